@@ -1,0 +1,26 @@
+# The entry points a user needs. Each target sets up what it needs first (idempotent).
+BUILD_DIR ?= _build
+JOBS ?= $(shell nproc)
+PY := .venv/bin/python
+
+.PHONY: setup build test test-cpp test-py table4 demo bench clean
+
+setup:
+	@bash build/setup.sh
+
+build: setup
+	@cmake -S . -B $(BUILD_DIR) -DCMAKE_BUILD_TYPE=Release >/dev/null
+	@cmake --build $(BUILD_DIR) -j $(JOBS)
+
+test: build
+	@cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
+	@$(PY) -m pytest -q tests/py
+
+table4: build
+	@$(PY) -m freefloat table4 --out out/table4
+
+bench: build
+	@for b in bench/*.py; do echo "== $$b"; $(PY) $$b || exit 1; done
+
+clean:
+	rm -rf $(BUILD_DIR) dist

@@ -1,0 +1,5 @@
+import sys
+
+from freefloat.cli import main
+
+sys.exit(main())
