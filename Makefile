@@ -14,7 +14,7 @@ build: setup
 
 test: build
 	@cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
-	@$(PY) -m pytest -q tests/py
+	@FREEFLOAT_BUILD_DIR=$(abspath $(BUILD_DIR)) $(PY) -m pytest -q tests/py
 
 table4: build
 	@$(PY) -m freefloat table4 --out out/table4

@@ -1,0 +1,266 @@
+// The model-facing side of the FreeFloat FMI 2.0 co-simulation layer.
+//
+// A model never sees an fmi2* type. It provides:
+//   - a trivially copyable State struct holding *all* of its instance state (parameters, inputs,
+//     outputs, continuous and discrete states, RNG state, ...) as plain doubles/ints/arrays, so
+//     that FMU state get/set/serialize is a copy of that struct;
+//   - a static ModelDescription built with Declarer<State>: the one variable table from which
+//     the build generates modelDescription.xml and documentation/index.html, and through which the
+//     layer reads and writes values;
+//   - a class derived from ModelT<State> with the callbacks below.
+// Errors are exceptions: ff::fmi::Error -> fmi2Error (message logged with the instance name),
+// ff::fmi::Discard -> fmi2Discard (doStep only), anything else -> fmi2Error as well.
+//
+// Each FMU's sources define, once, the two factory functions at the bottom of this file
+// (use FF_FMI_REGISTER_MODEL).
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+namespace ff::fmi {
+
+enum class Causality { Parameter, CalculatedParameter, Input, Output, Local, Independent };
+enum class Variability { Constant, Fixed, Tunable, Discrete, Continuous };
+/// Default: the standard's default for the causality/variability combination (attribute omitted).
+enum class Initial { Default, Exact, Approx, Calculated };
+/// Storage in State: Real -> double, Integer/Enumeration -> int, Boolean -> int (0/1).
+enum class Type { Real, Integer, Boolean, Enumeration };
+
+struct EnumItem {
+  std::string name;
+  std::string description;
+};
+/// An enumeration type of the modelDescription; item k (0-based) has the value k + 1.
+struct EnumType {
+  std::string name;
+  std::string description;
+  std::vector<EnumItem> items;
+};
+
+/// One scalar variable. Arrays are declared as scalars named name[1] ... name[N].
+struct Variable {
+  std::string name;
+  unsigned valueReference = 0;
+  Type type = Type::Real;
+  Causality causality = Causality::Local;
+  Variability variability = Variability::Continuous;
+  Initial initial = Initial::Default;
+  std::string unit;         ///< SI unit symbol, e.g. "m", "rad/s2", "N.m", "kg.m2"; "" = none
+  std::string displayUnit;  ///< optional, e.g. "deg" for a "rad" variable
+  std::string description;
+  double start = 0.0;       ///< start value (cast for Integer/Boolean/Enumeration)
+  bool hasStart = true;     ///< false for outputs/locals whose initial is calculated
+  std::string enumType;     ///< name of the EnumType for Type::Enumeration
+  std::size_t offset = 0;   ///< byte offset of the value inside State
+};
+
+/// Declared direct feedthrough: `output` (a scalar or array name) depends directly on `inputs`
+/// (scalar or array names). Outputs not listed have no direct dependency on any input.
+struct Feedthrough {
+  std::string output;
+  std::vector<std::string> inputs;
+};
+
+struct DefaultExperiment {
+  double startTime = 0.0;
+  double stopTime = 1.0;
+  double stepSize = 1e-3;
+  double tolerance = 0.0;  ///< 0: not written
+};
+
+struct ModelDescription {
+  std::string modelName;        ///< also the modelIdentifier and the binary's name
+  std::string description;
+  std::string version = "0.1.0";
+  std::vector<EnumType> enumTypes;
+  std::vector<Variable> variables;  ///< value references are indices into this vector
+  std::vector<Feedthrough> feedthrough;
+  DefaultExperiment defaultExperiment;
+  std::size_t stateSize = 0;    ///< sizeof(State)
+
+  /// Index of a variable by exact scalar name; throws std::out_of_range naming it.
+  const Variable& find(const std::string& name) const;
+};
+
+/// Builds a ModelDescription for State. Value references are assigned in declaration order.
+template <class State>
+class Declarer {
+  static_assert(std::is_trivially_copyable_v<State>, "model State must be trivially copyable");
+  static_assert(std::is_default_constructible_v<State>, "model State must be default-constructible");
+
+ public:
+  Declarer(ModelDescription& md) : md_(md) { md_.stateSize = sizeof(State); }
+
+  /// Scalar Real. Returns its value reference.
+  unsigned real(const std::string& name, double State::*member, Causality c, Variability v,
+                const std::string& unit, const std::string& description, double start,
+                Initial initial = Initial::Default) {
+    return add(name, Type::Real, offsetOf(member), c, v, initial, unit, description, start, "");
+  }
+
+  /// Real array name[1..N]. Returns the value reference of name[1]; the rest follow.
+  template <std::size_t N>
+  unsigned real(const std::string& name, double (State::*member)[N], Causality c, Variability v,
+                const std::string& unit, const std::string& description,
+                const std::array<double, N>& start, Initial initial = Initial::Default) {
+    const std::size_t base = offsetOf(member);
+    unsigned first = 0;
+    for (std::size_t i = 0; i < N; ++i) {
+      const unsigned vr = add(name + "[" + std::to_string(i + 1) + "]", Type::Real,
+                              base + i * sizeof(double), c, v, initial, unit, description,
+                              start[i], "");
+      if (i == 0) first = vr;
+    }
+    return first;
+  }
+
+  unsigned integer(const std::string& name, int State::*member, Causality c, Variability v,
+                   const std::string& description, int start, Initial initial = Initial::Default) {
+    return add(name, Type::Integer, offsetOf(member), c, v, initial, "", description, start, "");
+  }
+
+  unsigned boolean(const std::string& name, int State::*member, Causality c, Variability v,
+                   const std::string& description, bool start, Initial initial = Initial::Default) {
+    return add(name, Type::Boolean, offsetOf(member), c, v, initial, "", description,
+               start ? 1.0 : 0.0, "");
+  }
+
+  /// Enumeration variable of a type added with enumType(); the stored int is the item value.
+  unsigned enumeration(const std::string& name, int State::*member, const std::string& type,
+                       Causality c, Variability v, const std::string& description, int start,
+                       Initial initial = Initial::Default) {
+    return add(name, Type::Enumeration, offsetOf(member), c, v, initial, "", description, start,
+               type);
+  }
+
+  void enumType(EnumType t) { md_.enumTypes.push_back(std::move(t)); }
+
+  /// Declares that output (scalar or array name) depends directly on the listed inputs.
+  void feedthrough(const std::string& output, std::vector<std::string> inputs) {
+    md_.feedthrough.push_back({output, std::move(inputs)});
+  }
+
+  /// Sets a display unit on the last declared variable(s) with this exact name or array name.
+  void displayUnit(const std::string& name, const std::string& display) {
+    for (auto& var : md_.variables)
+      if (var.name == name || var.name.rfind(name + "[", 0) == 0) var.displayUnit = display;
+  }
+
+  ModelDescription& description() { return md_; }
+
+ private:
+  template <class M>
+  static std::size_t offsetOf(M State::*member) {
+    static const State probe{};
+    return static_cast<std::size_t>(reinterpret_cast<const char*>(&(probe.*member)) -
+                                    reinterpret_cast<const char*>(&probe));
+  }
+
+  unsigned add(const std::string& name, Type t, std::size_t offset, Causality c, Variability v,
+               Initial initial, const std::string& unit, const std::string& description,
+               double start, const std::string& enumTypeName) {
+    Variable var;
+    var.name = name;
+    var.valueReference = static_cast<unsigned>(md_.variables.size());
+    var.type = t;
+    var.causality = c;
+    var.variability = v;
+    var.initial = initial;
+    var.unit = unit;
+    var.description = description;
+    var.start = start;
+    // Outputs and locals are calculated unless declared exact/approx; they carry no start.
+    var.hasStart = !((c == Causality::Output || c == Causality::Local ||
+                      c == Causality::CalculatedParameter) &&
+                     (initial == Initial::Default || initial == Initial::Calculated));
+    var.enumType = enumTypeName;
+    var.offset = offset;
+    md_.variables.push_back(var);
+    return var.valueReference;
+  }
+
+  ModelDescription& md_;
+};
+
+class Error : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+/// From doStep only: the step could not be completed; fmi2Discard with fmi2LastSuccessfulTime.
+class Discard : public std::runtime_error {
+ public:
+  Discard(const std::string& what, double lastSuccessfulTime)
+      : std::runtime_error(what), lastSuccessfulTime(lastSuccessfulTime) {}
+  double lastSuccessfulTime;
+};
+
+/// What the layer hands to model callbacks: logging with the instance name and categories.
+class Context {
+ public:
+  virtual ~Context() = default;
+  virtual const std::string& instanceName() const = 0;
+  /// Logged as fmi2Warning in category "logStatusWarning" (if enabled).
+  virtual void warning(const std::string& message) = 0;
+  /// Logged as fmi2OK in category "logEvents" (if enabled).
+  virtual void info(const std::string& message) = 0;
+};
+
+/// Type-erased model instance, owned by the layer's instance object.
+class ModelBase {
+ public:
+  virtual ~ModelBase() = default;
+  virtual void* state() = 0;  ///< pointer to the State struct (ModelDescription::stateSize bytes)
+
+  /// Called after State was set to its start values (instantiate and fmi2Reset).
+  virtual void onReset(Context&) {}
+  /// fmi2EnterInitializationMode.
+  virtual void enterInitialization(Context&, double /*startTime*/) {}
+  /// fmi2ExitInitializationMode: validate parameters (throw Error naming the variable), set
+  /// up the initial state from parameters, compute outputs.
+  virtual void exitInitialization(Context&) = 0;
+  /// Advance the State from t to t + h with the inputs held constant. Throw Error/Discard.
+  virtual void doStep(Context&, double t, double h) = 0;
+  /// Recompute every output from State (parameters, inputs, states). The layer calls it lazily
+  /// before a get after any set, after exitInitialization and after each doStep.
+  virtual void updateOutputs(Context&) = 0;
+  /// After the layer copied a State in (fmi2SetFMUstate / deserialize): rebuild any derived,
+  /// non-State data (caches, solver memory) from it.
+  virtual void onStateRestored(Context&) {}
+};
+
+/// Convenience base holding the State.
+template <class S>
+class ModelT : public ModelBase {
+ public:
+  using State = S;
+  void* state() override { return &s; }
+
+ protected:
+  S s{};
+};
+
+/// Each FMU defines these two (FF_FMI_REGISTER_MODEL does it).
+const ModelDescription& modelDescription();
+std::unique_ptr<ModelBase> createModel();
+
+}  // namespace ff::fmi
+
+/// In exactly one source file of an FMU:
+///   FF_FMI_REGISTER_MODEL(PlantModel, describePlant)
+/// where `ff::fmi::ModelDescription describePlant()` builds the table and PlantModel derives
+/// from ModelT<PlantState> and is default-constructible.
+#define FF_FMI_REGISTER_MODEL(ModelClass, describeFunction)              \
+  const ::ff::fmi::ModelDescription& ::ff::fmi::modelDescription() {     \
+    static const ::ff::fmi::ModelDescription md = describeFunction();    \
+    return md;                                                           \
+  }                                                                      \
+  std::unique_ptr<::ff::fmi::ModelBase> ::ff::fmi::createModel() {       \
+    return std::make_unique<ModelClass>();                               \
+  }

@@ -1,0 +1,162 @@
+// FreeFloat dynamics core: the API every FMU uses. Eigen only, no FMI.
+//
+// Conventions (those of Pinocchio, so that it serves as the oracle):
+// - A placement aMb = (R, p) maps coordinates of frame b into frame a: x_a = R x_b + p.
+// - Motion vectors (twists) are (linear, angular); force vectors (wrenches) are (force, torque).
+// - Generalized velocity v = (v_b, qd): v_b the base twist in base coordinates (linear velocity
+//   of the base-frame origin and angular velocity, both in base axes), qd the joint rates.
+//   Configuration: base position p_b (world), base attitude Q_b (unit quaternion w,x,y,z,
+//   world <- base), joint angles q. Every revolute joint turns about its local z axis.
+// - The end-effector (ee) body twist nu = (R_e^T pdot_e, R_e^T omega_e); its "acceleration"
+//   a_e is the time derivative of those body components (Pinocchio's LOCAL frame acceleration).
+// - Inertia parameters pi (10) in the order (m, h_x, h_y, h_z, I_xx, I_yy, I_zz, I_xy, I_yz, I_xz)
+//   about the body origin in body axes, h = m c, off-diagonals are tensor entries.
+//   Note: Pinocchio's bodyRegressor/toDynamicParameters order is
+//   (m, h_x, h_y, h_z, I_xx, I_xy, I_yy, I_xz, I_yz, I_zz).
+//
+// Sizes are checked on entry (std::invalid_argument with expected/got). Algorithms taking Data
+// do not allocate on the heap.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <array>
+#include <vector>
+
+namespace ff::dyn {
+
+using Vec3 = Eigen::Vector3d;
+using Mat3 = Eigen::Matrix3d;
+using Vec6 = Eigen::Matrix<double, 6, 1>;
+using Mat6 = Eigen::Matrix<double, 6, 6>;
+using Vec10 = Eigen::Matrix<double, 10, 1>;
+using Mat6x10 = Eigen::Matrix<double, 6, 10>;
+using VecX = Eigen::VectorXd;
+using MatX = Eigen::MatrixXd;
+using Mat6X = Eigen::Matrix<double, 6, Eigen::Dynamic>;
+using Quat = Eigen::Quaterniond;
+
+// ---------------------------------------------------------------- spatial algebra (spatial.hpp)
+struct SE3 {
+  Mat3 R = Mat3::Identity();
+  Vec3 p = Vec3::Zero();
+  SE3 operator*(const SE3& bMc) const;  ///< aMb * bMc = aMc
+  SE3 inverse() const;
+};
+Mat3 skew(const Vec3& v);                          ///< [v]x
+Mat3 rpyToRotation(const Vec3& rpy);               ///< Rx(roll) Ry(pitch) Rz(yaw), radians
+Mat6 actionMotion(const SE3& aMb);                 ///< twist in b -> twist in a
+Mat6 actionForce(const SE3& aMb);                  ///< wrench in b -> wrench in a
+Mat6 crossMotion(const Vec6& v);                   ///< v x  (motion cross product matrix)
+Mat6 crossForce(const Vec6& v);                    ///< v x* = -(v x)^T
+
+// ---------------------------------------------------------------- single rigid body (inertia.hpp)
+/// pi from mass, CoM c and inertia about the CoM (body axes). No division by m anywhere.
+Vec10 inertiaParameters(double mass, const Vec3& com, const Mat3& inertiaAboutCom);
+/// M_t(pi) = [[m 1, -[h]x], [[h]x, I_O]] (6x6, body origin, body axes). Linear in pi.
+Mat6 spatialInertia(const Vec10& pi);
+/// C_t(v, pi) = (v x*) M_t + M_t (v x): skew-symmetric, C_t(v) v = v x* M_t v.
+Mat6 inertiaCoriolis(const Vec6& v, const Vec10& pi);
+/// Y(nu, eta, deta) pi = M_t(pi) deta + C_t(nu, pi) eta   (adaptation regressor, 6x10).
+Mat6x10 regressorY(const Vec6& nu, const Vec6& eta, const Vec6& deta);
+/// W(nu, a) pi = M_t(pi) a + nu x* M_t(pi) nu   (F/T regressor, 6x10).
+Mat6x10 regressorW(const Vec6& nu, const Vec6& a);
+
+// ---------------------------------------------------------------- model (model.hpp)
+/// Every number of DESIGN §2 as plain data; defaults are the DESIGN §2 values (angles in rad).
+/// Inertia arrays are (I_xx, I_yy, I_zz, I_xy, I_yz, I_xz) about the body's CoM, body axes.
+struct RobotParams {
+  static constexpr int kJoints = 7;
+  double baseMass = 140.0;
+  std::array<double, 3> baseCom{0, 0, 0};
+  std::array<double, 6> baseInertia{18, 20, 22, 0, 0, 0};
+  std::array<double, kJoints> linkMass;                       ///< 3.3 each
+  std::array<std::array<double, 3>, kJoints> linkCom;         ///< in joint i's frame
+  std::array<std::array<double, 6>, kJoints> linkInertia;     ///< 0.0056 diagonal
+  std::array<std::array<double, 3>, kJoints> jointXyz;        ///< in parent joint frame
+  std::array<std::array<double, 3>, kJoints> jointRpy;        ///< rad
+  std::array<double, 3> eeXyz{0, 0, 0.15};                    ///< in joint 7's frame
+  std::array<double, 3> eeRpy{0, 0, 0};
+  RobotParams();  ///< fills the DESIGN §2 defaults
+};
+/// True target of DESIGN §2 (plant default): mass 87.5, CoM (0,0,0.5) in ee frame, inertia
+/// about its CoM diag(11.25, 12.5, 12.5).
+struct TargetParams {
+  double mass = 87.5;
+  std::array<double, 3> com{0, 0, 0.5};
+  std::array<double, 6> inertia{11.25, 12.5, 12.5, 0, 0, 0};
+  Vec10 pi() const;  ///< (87.5, 0, 0, 43.75, 33.125, 34.375, 12.5, 0, 0, 0) for the default
+};
+/// Default initial joint angles q0 (rad) of DESIGN §2.
+std::array<double, 7> defaultQ0();
+
+/// Constant model of a serial chain of n revolute (z) joints on a free-floating base, with an
+/// optional payload rigidly fixed to the end-effector (the grasped target).
+struct Model {
+  int nj = 0;                            ///< number of joints
+  int nv = 0;                            ///< 6 + nj
+  Vec10 basePi;                          ///< base inertia parameters about the base origin
+  std::vector<SE3> jointPlacement;       ///< parent-joint frame (base frame for 1) M joint i
+  std::vector<Vec10> linkPi;             ///< link i about joint i's origin, joint-i axes
+  SE3 eePlacement;                       ///< last joint frame M end-effector frame
+  Vec10 payloadPi = Vec10::Zero();       ///< payload about the ee origin, ee axes (0 = none)
+};
+/// Throws std::invalid_argument naming the field for a non-physical value (mass <= 0, inertia
+/// not positive definite or violating the triangle inequality, non-finite numbers).
+Model buildModel(const RobotParams& robot);
+Model buildModel(const RobotParams& robot, const TargetParams& target);
+void validate(const RobotParams& robot);     ///< the checks of buildModel, without building
+void validate(const TargetParams& target);
+
+/// Workspace and results; sized once from a Model.
+struct Data {
+  explicit Data(const Model& model);
+  // kinematics (forwardKinematics)
+  std::vector<SE3> oMi;       ///< world M joint i (index 0 = base, 1..nj = joints)
+  SE3 oMee;                   ///< world M end-effector
+  SE3 eeMb;                   ///< end-effector M base
+  // velocities (computeVelocities)
+  Vec6 nu;                    ///< ee body twist
+  // matrices (crba, coriolis, jacobians, invertedChain); all nv x nv or 6 x nv
+  MatX M;                     ///< mass matrix, full symmetric
+  MatX C;                     ///< Christoffel-consistent Coriolis matrix (equal to Pinocchio's)
+  VecX nle;                   ///< C v (no gravity)
+  Mat6X J;                    ///< ee body Jacobian [J_b J_m] (6 x nv); nu = J v
+  Mat6X dJ;                   ///< its time derivative
+  MatX T, dT;                 ///< inverted-chain transform and its time derivative
+  MatX Hp, Cp;                ///< H' = T^T M T, C' = T^T M dT + T^T C T
+  VecX ddq;                   ///< forwardDynamics result (base accel local, joint accel)
+  Vec6 aee;                   ///< ee body acceleration of the last eeAcceleration call
+  // private workspace follows in the implementation (all preallocated)
+  struct Workspace;
+  std::shared_ptr<Workspace> ws;
+};
+
+// ---------------------------------------------------------------- algorithms (one file each)
+/// Placements of all joints and the ee for base pose (pb, Qb) and joint angles q.
+void forwardKinematics(const Model&, Data&, const Vec3& pb, const Quat& Qb, const VecX& q);
+/// Everything below needs forwardKinematics with the same q first.
+/// nu from v = (v_b, qd).
+void computeVelocities(const Model&, Data&, const VecX& v);
+void computeJacobian(const Model&, Data&);                       ///< data.J
+void computeJacobianTimeVariation(const Model&, Data&, const VecX& v);  ///< data.J, data.dJ
+void crba(const Model&, Data&);                                  ///< data.M (with payload)
+void coriolisMatrix(const Model&, Data&, const VecX& v);         ///< data.C (with payload)
+void nonLinearEffects(const Model&, Data&, const VecX& v);       ///< data.nle = C v
+/// M ddq + C v = tau (tau: nv = base wrench in base coordinates, then joint torques).
+void forwardDynamics(const Model&, Data&, const VecX& v, const VecX& tau);  ///< data.ddq
+/// Acceleration actuation (chapter's Remark 1): base accel from the momentum equations,
+/// vdot_b = -H_bb^-1 (H_bm qdd + c_b); data.ddq = (vdot_b, qdd).
+void baseAccelerationFromJoints(const Model&, Data&, const VecX& v, const VecX& qdd);
+/// a_e = J vdot + dJ v (needs computeJacobianTimeVariation). Returns data.aee.
+const Vec6& eeAcceleration(const Model&, Data&, const VecX& vdot);
+/// Total spatial momentum: (linear, angular about the world origin), world axes.
+Vec6 momentum(const Model&, Data&, const VecX& v);
+double kineticEnergy(const Model&, Data&, const VecX& v);
+/// Inverted-chain H' and C' (needs crba, coriolisMatrix, computeJacobianTimeVariation).
+/// Blocks: H_e = Hp.topLeftCorner(6,6), H_em = Hp.topRightCorner(6,nj), c_e, c_em likewise.
+void invertedChain(const Model&, Data&);
+/// Base twist from the ee twist and joint rates: v_b = J_b^-1 (nu - J_m qd) (needs J).
+Vec6 baseTwistFromEe(const Model&, Data&, const Vec6& nu, const VecX& qd);
+
+}  // namespace ff::dyn
