@@ -14,10 +14,13 @@
 //   Note: Pinocchio's bodyRegressor/toDynamicParameters order is
 //   (m, h_x, h_y, h_z, I_xx, I_xy, I_yy, I_xz, I_yz, I_zz).
 //
-// Sizes are checked on entry (std::invalid_argument with expected/got). Algorithms taking Data
-// do not allocate on the heap.
+// Sizes are checked on entry (std::invalid_argument with expected/got), and so is finiteness of
+// the inputs. Algorithms taking Data do not allocate on the heap (except to build the message of
+// an exception). The base quaternion is normalized on entry; one whose norm is not within 10% of
+// 1 (or not finite) is rejected.
 #pragma once
 
+#include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <array>
@@ -101,6 +104,11 @@ struct Model {
   SE3 eePlacement;                       ///< last joint frame M end-effector frame
   Vec10 payloadPi = Vec10::Zero();       ///< payload about the ee origin, ee axes (0 = none)
 };
+/// A model of any serial chain (nj = linkPi.size() joints). Checks that the sizes agree and that
+/// every number is finite (std::invalid_argument naming the argument and the index).
+Model buildChainModel(const Vec10& basePi, const std::vector<SE3>& jointPlacement,
+                      const std::vector<Vec10>& linkPi, const SE3& eePlacement,
+                      const Vec10& payloadPi = Vec10::Zero());
 /// Throws std::invalid_argument naming the field for a non-physical value (mass <= 0, inertia
 /// not positive definite or violating the triangle inequality, non-finite numbers).
 Model buildModel(const RobotParams& robot);
@@ -127,9 +135,24 @@ struct Data {
   MatX Hp, Cp;                ///< H' = T^T M T, C' = T^T M dT + T^T C T
   VecX ddq;                   ///< forwardDynamics result (base accel local, joint accel)
   Vec6 aee;                   ///< ee body acceleration of the last eeAcceleration call
-  // private workspace follows in the implementation (all preallocated)
-  struct Workspace;
-  std::shared_ptr<Workspace> ws;
+  VecX tau;                   ///< rnea result: M a + C v
+  /// Private workspace, sized once by the constructor (so that no algorithm allocates).
+  struct Workspace {
+    std::vector<Mat6> oY;     ///< body inertia (payload included in the last), world frame
+    std::vector<Mat6> oYcrb;  ///< composite inertia of the subtree, world frame
+    std::vector<Mat6> B;      ///< Coriolis factor of the subtree (Pinocchio's data.B), world
+    std::vector<Vec6> ov;     ///< body spatial velocity, world frame
+    std::vector<Vec6> oa;     ///< body spatial acceleration, world frame
+    std::vector<Vec6> of;     ///< body wrench, world frame
+    Mat6X Jw, dJw, dFdv;      ///< world-frame joint columns, their time derivative, dF/dv
+    SE3 eeMo;                 ///< end-effector M world
+    Vec6 dJv;                 ///< dJ v of the last computeJacobianTimeVariation
+    Eigen::LDLT<MatX> ldlt;   ///< factorization of M (preallocated)
+    Eigen::LDLT<Mat6> ldlt6;  ///< factorization of H_bb
+    VecX rhs;                 ///< nv
+    MatX nn1, nn2;            ///< nv x nv scratch for the inverted-chain products
+  };
+  Workspace ws;
 };
 
 // ---------------------------------------------------------------- algorithms (one file each)
@@ -143,10 +166,14 @@ void computeJacobianTimeVariation(const Model&, Data&, const VecX& v);  ///< dat
 void crba(const Model&, Data&);                                  ///< data.M (with payload)
 void coriolisMatrix(const Model&, Data&, const VecX& v);         ///< data.C (with payload)
 void nonLinearEffects(const Model&, Data&, const VecX& v);       ///< data.nle = C v
+/// Inverse dynamics by RNEA: data.tau = M a + C v (a = (base accel local, joint accel)).
+const VecX& rnea(const Model&, Data&, const VecX& v, const VecX& a);
 /// M ddq + C v = tau (tau: nv = base wrench in base coordinates, then joint torques).
+/// Self-contained after forwardKinematics: recomputes data.M (crba) and data.nle.
 void forwardDynamics(const Model&, Data&, const VecX& v, const VecX& tau);  ///< data.ddq
 /// Acceleration actuation (chapter's Remark 1): base accel from the momentum equations,
 /// vdot_b = -H_bb^-1 (H_bm qdd + c_b); data.ddq = (vdot_b, qdd).
+/// Self-contained after forwardKinematics: recomputes data.M (crba) and data.nle.
 void baseAccelerationFromJoints(const Model&, Data&, const VecX& v, const VecX& qdd);
 /// a_e = J vdot + dJ v (needs computeJacobianTimeVariation). Returns data.aee.
 const Vec6& eeAcceleration(const Model&, Data&, const VecX& vdot);

@@ -1,0 +1,22 @@
+// Composite rigid body algorithm (Featherstone, RBDA §6.2) in the world frame:
+// M(i, j) = S_i^T Ycrb_i S_j for j an ancestor of (or equal to) i, Ycrb_i the composite inertia
+// of the subtree of i. On a serial chain every earlier column is an ancestor.
+#include "checks.hpp"
+
+namespace ff::dyn {
+
+void crba(const Model& model, Data& data) {
+  detail::checkData("crba", model, data);
+  auto& ws = data.ws;
+  detail::compositeInertias(model, data);
+  for (int k = model.nj; k >= 1; --k) {
+    const int c = detail::colOf(k);
+    const Vec6 F = ws.oYcrb[k] * ws.Jw.col(c);  // force per unit rate of joint k
+    for (int j = 0; j <= c; ++j) data.M(c, j) = data.M(j, c) = F.dot(ws.Jw.col(j));
+  }
+  Eigen::Matrix<double, 6, 6> F0;
+  F0.noalias() = ws.oYcrb[0] * ws.Jw.leftCols<6>();
+  data.M.topLeftCorner<6, 6>().noalias() = ws.Jw.leftCols<6>().transpose() * F0;
+}
+
+}  // namespace ff::dyn

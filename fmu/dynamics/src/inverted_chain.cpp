@@ -1,0 +1,36 @@
+// Inverted-chain quantities of DESIGN §3 (chapter eq. 1-4): with nu = J_b v_b + J_m qd,
+//   T = [[J_b^-1, -J_b^-1 J_m], [0, 1]],  H' = T^T M T,  C' = T^T M dT + T^T C T,
+//   dT = [[-J_b^-1 dJ_b J_b^-1, J_b^-1 dJ_b J_b^-1 J_m - J_b^-1 dJ_m], [0, 0]].
+// J_b = Ad(eeMb) is invertible in closed form: J_b^-1 = Ad(bMee).
+#include "checks.hpp"
+
+namespace ff::dyn {
+
+void invertedChain(const Model& model, Data& data) {
+  detail::checkData("invertedChain", model, data);
+  auto& ws = data.ws;
+  const int nj = model.nj;
+  const Mat6 Jbi = actionMotion(data.eeMb.inverse());
+  const Mat6 dJbi = -Jbi * data.dJ.leftCols<6>() * Jbi;  // d/dt J_b^-1
+  data.T.topLeftCorner<6, 6>() = Jbi;
+  data.T.topRightCorner(6, nj).noalias() = -Jbi * data.J.rightCols(nj);
+  data.dT.topLeftCorner<6, 6>() = dJbi;
+  data.dT.topRightCorner(6, nj).noalias() = -dJbi * data.J.rightCols(nj);
+  data.dT.topRightCorner(6, nj).noalias() -= Jbi * data.dJ.rightCols(nj);
+  ws.nn1.noalias() = data.M * data.T;
+  data.Hp.noalias() = data.T.transpose() * ws.nn1;
+  ws.nn1.noalias() = data.M * data.dT;
+  ws.nn1.noalias() += data.C * data.T;
+  data.Cp.noalias() = data.T.transpose() * ws.nn1;
+}
+
+Vec6 baseTwistFromEe(const Model& model, Data& data, const Vec6& nu, const VecX& qd) {
+  detail::checkData("baseTwistFromEe", model, data);
+  detail::checkVector("baseTwistFromEe", "nu", nu, 6);
+  detail::checkVector("baseTwistFromEe", "qd", qd, model.nj);
+  Vec6 r = nu;
+  r.noalias() -= data.J.rightCols(model.nj) * qd;
+  return actionMotion(data.eeMb.inverse()) * r;
+}
+
+}  // namespace ff::dyn

@@ -1,0 +1,76 @@
+// Forward kinematics: placements, world-frame body inertias and joint columns (all functions of
+// the configuration only), and the body velocities of a given v.
+#include <cmath>
+#include <string>
+
+#include "checks.hpp"
+
+namespace ff::dyn {
+namespace detail {
+
+Mat6 transformInertia(const SE3& aMb, const Mat6& Yb) {
+  // Kinetic co-energy is frame independent: Y_a = X^-T Y_b X^-1 with X = actionMotion(aMb),
+  // and X^-T = actionForce(aMb).
+  const Mat6 F = actionForce(aMb);
+  Mat6 Ya;
+  Ya.noalias() = F * Yb * F.transpose();
+  return Ya;
+}
+
+void bodyVelocities(const Model& model, Data& data, const VecX& v) {
+  auto& ws = data.ws;
+  // World-frame velocities add along the chain; columns move with their body, d/dt S = ov x S.
+  ws.ov[0].noalias() = ws.Jw.leftCols<6>() * v.head<6>();
+  ws.dJw.leftCols<6>().noalias() = crossMotion(ws.ov[0]) * ws.Jw.leftCols<6>();
+  for (int k = 1; k <= model.nj; ++k) {
+    const int c = colOf(k);
+    ws.ov[k] = ws.ov[k - 1] + ws.Jw.col(c) * v[c];
+    ws.dJw.col(c).noalias() = crossMotion(ws.ov[k]) * ws.Jw.col(c);
+  }
+}
+
+void compositeInertias(const Model& model, Data& data) {
+  auto& ws = data.ws;
+  ws.oYcrb[model.nj] = ws.oY[model.nj];
+  for (int k = model.nj - 1; k >= 0; --k) ws.oYcrb[k] = ws.oY[k] + ws.oYcrb[k + 1];
+}
+
+}  // namespace detail
+
+void forwardKinematics(const Model& model, Data& data, const Vec3& pb, const Quat& Qb,
+                       const VecX& q) {
+  detail::checkData("forwardKinematics", model, data);
+  detail::checkVector("forwardKinematics", "pb", pb, 3);
+  detail::checkVector("forwardKinematics", "q", q, model.nj);
+  const double n = Qb.norm();
+  if (!std::isfinite(n) || std::abs(n - 1.0) > 0.1)
+    detail::fail("forwardKinematics", "base quaternion norm " + std::to_string(n) +
+                                          " is not 1 (w, x, y, z order)");
+  auto& ws = data.ws;
+  data.oMi[0].R = Quat(Qb.coeffs() / n).toRotationMatrix();
+  data.oMi[0].p = pb;
+  ws.oY[0] = detail::transformInertia(data.oMi[0], spatialInertia(model.basePi));
+  ws.Jw.leftCols<6>() = actionMotion(data.oMi[0]);
+  for (int k = 1; k <= model.nj; ++k) {
+    SE3 joint;  // revolute about the local z axis
+    joint.R = Eigen::AngleAxisd(q[k - 1], Vec3::UnitZ()).toRotationMatrix();
+    data.oMi[k] = data.oMi[k - 1] * (model.jointPlacement[k - 1] * joint);
+    ws.oY[k] = detail::transformInertia(data.oMi[k], spatialInertia(model.linkPi[k - 1]));
+    const Vec3 z = data.oMi[k].R.col(2);
+    ws.Jw.col(detail::colOf(k)) << data.oMi[k].p.cross(z), z;
+  }
+  data.oMee = data.oMi[model.nj] * model.eePlacement;
+  ws.eeMo = data.oMee.inverse();
+  data.eeMb = ws.eeMo * data.oMi[0];
+  // The payload is rigidly fixed to the ee, i.e. part of the last body (DESIGN §3).
+  ws.oY[model.nj] += detail::transformInertia(data.oMee, spatialInertia(model.payloadPi));
+}
+
+void computeVelocities(const Model& model, Data& data, const VecX& v) {
+  detail::checkData("computeVelocities", model, data);
+  detail::checkVector("computeVelocities", "v", v, model.nv);
+  detail::bodyVelocities(model, data, v);
+  data.nu.noalias() = actionMotion(data.ws.eeMo) * data.ws.ov[model.nj];
+}
+
+}  // namespace ff::dyn
