@@ -152,7 +152,7 @@ int ffdyn_inverted_chain(const double* payload, const double* x, const double* v
   });
 }
 
-int ffdyn_spatial_inertia(const double* pi, double* M6, double* v, double* C6) {
+int ffdyn_spatial_inertia(const double* pi, const double* v, double* M6, double* C6) {
   return guarded([&] {
     const Vec10 p = Eigen::Map<const Vec10>(pi);
     put(spatialInertia(p), M6);
