@@ -121,6 +121,31 @@ class Declarer {
     return first;
   }
 
+  /// Real array name[1..N] stored as std::array<double, N>.
+  template <std::size_t N>
+  unsigned real(const std::string& name, std::array<double, N> State::*member, Causality c,
+                Variability v, const std::string& unit, const std::string& description,
+                const std::array<double, N>& start, Initial initial = Initial::Default) {
+    const std::size_t base = offsetOf(member);
+    unsigned first = 0;
+    for (std::size_t i = 0; i < N; ++i) {
+      const unsigned vr = realAt(name + "[" + std::to_string(i + 1) + "]",
+                                 base + i * sizeof(double), c, v, unit, description, start[i],
+                                 initial);
+      if (i == 0) first = vr;
+    }
+    return first;
+  }
+
+  /// Scalar Real at a byte offset inside State: for members of nested structs (see
+  /// robot_parameters.hpp). Compute the offset with offsetOf() plus the offset inside the
+  /// nested struct.
+  unsigned realAt(const std::string& name, std::size_t offset, Causality c, Variability v,
+                  const std::string& unit, const std::string& description, double start,
+                  Initial initial = Initial::Default) {
+    return add(name, Type::Real, offset, c, v, initial, unit, description, start, "");
+  }
+
   unsigned integer(const std::string& name, int State::*member, Causality c, Variability v,
                    const std::string& description, int start, Initial initial = Initial::Default) {
     return add(name, Type::Integer, offsetOf(member), c, v, initial, "", description, start, "");
@@ -155,7 +180,7 @@ class Declarer {
 
   ModelDescription& description() { return md_; }
 
- private:
+  /// Byte offset of a data member inside State.
   template <class M>
   static std::size_t offsetOf(M State::*member) {
     static const State probe{};
@@ -163,6 +188,7 @@ class Declarer {
                                     reinterpret_cast<const char*>(&probe));
   }
 
+ private:
   unsigned add(const std::string& name, Type t, std::size_t offset, Causality c, Variability v,
                Initial initial, const std::string& unit, const std::string& description,
                double start, const std::string& enumTypeName) {
@@ -177,9 +203,13 @@ class Declarer {
     var.description = description;
     var.start = start;
     // Outputs and locals are calculated unless declared exact/approx; they carry no start.
+    // Constants are always exact and the independent variable never has a start (FMI 2.0,
+    // section 2.2.7).
     var.hasStart = !((c == Causality::Output || c == Causality::Local ||
                       c == Causality::CalculatedParameter) &&
                      (initial == Initial::Default || initial == Initial::Calculated));
+    if (v == Variability::Constant) var.hasStart = true;
+    if (c == Causality::Independent) var.hasStart = false;
     var.enumType = enumTypeName;
     var.offset = offset;
     md_.variables.push_back(var);
@@ -256,11 +286,13 @@ std::unique_ptr<ModelBase> createModel();
 ///   FF_FMI_REGISTER_MODEL(PlantModel, describePlant)
 /// where `ff::fmi::ModelDescription describePlant()` builds the table and PlantModel derives
 /// from ModelT<PlantState> and is default-constructible.
-#define FF_FMI_REGISTER_MODEL(ModelClass, describeFunction)              \
-  const ::ff::fmi::ModelDescription& ::ff::fmi::modelDescription() {     \
-    static const ::ff::fmi::ModelDescription md = describeFunction();    \
-    return md;                                                           \
-  }                                                                      \
-  std::unique_ptr<::ff::fmi::ModelBase> ::ff::fmi::createModel() {       \
-    return std::make_unique<ModelClass>();                               \
+/// (Trailing return types: `std::unique_ptr<...> ::ff::fmi::createModel()` would parse as a
+/// member of unique_ptr.)
+#define FF_FMI_REGISTER_MODEL(ModelClass, describeFunction)                       \
+  auto ::ff::fmi::modelDescription()->const ::ff::fmi::ModelDescription& {        \
+    static const ::ff::fmi::ModelDescription md = describeFunction();             \
+    return md;                                                                    \
+  }                                                                               \
+  auto ::ff::fmi::createModel()->std::unique_ptr<::ff::fmi::ModelBase> {          \
+    return std::make_unique<ModelClass>();                                        \
   }

@@ -1,0 +1,91 @@
+# freefloat_add_fmu(NAME <modelIdentifier> SOURCES <src...> [LIBS <lib...>] [DOCS <file...>]
+#                   [DIST ON|OFF])
+#
+# Builds one FMI 2.0 co-simulation FMU from model sources that define FF_FMI_REGISTER_MODEL:
+#   - <NAME>.so (no lib prefix): model objects + the layer's runtime, hidden visibility, only
+#     fmi2* exported (version script), libstdc++/libgcc linked statically, no undefined symbols;
+#   - fmu_<NAME>_mdgen: the same model objects + the generator, run at build time to write
+#     modelDescription.xml and documentation/index.html (one table, one GUID function);
+#   - the zip <NAME>.fmu in FREEFLOAT_DIST_DIR (DIST ON, the default) or in
+#     <build>/fmus (DIST OFF, for test FMUs), written atomically by build/package_fmu.py.
+#     DOCS files go to documentation/ inside the FMU.
+# Targets: fmu_<NAME>_model (OBJECT), fmu_<NAME> (the .so), fmu_<NAME>_mdgen, fmu_<NAME>_package
+# (part of `all`), and `fmus`, which depends on every FMU.
+include_guard(GLOBAL)
+
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
+set(FREEFLOAT_PACKAGE_FMU "${CMAKE_CURRENT_LIST_DIR}/../package_fmu.py" CACHE INTERNAL "")
+set(FREEFLOAT_FMI_EXPORTS "${CMAKE_CURRENT_LIST_DIR}/fmi2_exports.map" CACHE INTERNAL "")
+if(NOT TARGET fmus)
+  add_custom_target(fmus)
+endif()
+
+function(freefloat_add_fmu)
+  cmake_parse_arguments(PARSE_ARGV 0 FMU "" "NAME;DIST" "SOURCES;LIBS;DOCS")
+  if(NOT FMU_NAME OR NOT FMU_SOURCES)
+    message(FATAL_ERROR "freefloat_add_fmu: NAME and SOURCES are required")
+  endif()
+  if(FMU_UNPARSED_ARGUMENTS)
+    message(FATAL_ERROR "freefloat_add_fmu(${FMU_NAME}): unknown arguments ${FMU_UNPARSED_ARGUMENTS}")
+  endif()
+  if(NOT DEFINED FMU_DIST)
+    set(FMU_DIST ON)
+  endif()
+  set(name ${FMU_NAME})
+  if(FMU_DIST)
+    set(out_dir "${FREEFLOAT_DIST_DIR}")
+  else()
+    set(out_dir "${PROJECT_BINARY_DIR}/fmus")
+  endif()
+  set(stage "${CMAKE_CURRENT_BINARY_DIR}/${name}.fmu.d")
+  set(fmu_file "${out_dir}/${name}.fmu")
+
+  # Model objects, compiled once for both the binary and the generator.
+  add_library(fmu_${name}_model OBJECT ${FMU_SOURCES})
+  target_link_libraries(fmu_${name}_model PUBLIC FreeFloat::fmi ${FMU_LIBS})
+  set_target_properties(fmu_${name}_model PROPERTIES CXX_VISIBILITY_PRESET hidden
+                        VISIBILITY_INLINES_HIDDEN ON POSITION_INDEPENDENT_CODE ON)
+
+  add_library(fmu_${name} SHARED $<TARGET_OBJECTS:fmu_${name}_model>
+                                  $<TARGET_OBJECTS:freefloat_fmi_runtime>)
+  target_link_libraries(fmu_${name} PRIVATE FreeFloat::fmi ${FMU_LIBS})
+  set_target_properties(fmu_${name} PROPERTIES PREFIX "" OUTPUT_NAME ${name} SUFFIX ".so"
+                        LIBRARY_OUTPUT_DIRECTORY "${stage}/binaries/linux64"
+                        LINK_DEPENDS "${FREEFLOAT_FMI_EXPORTS}")
+  target_link_options(fmu_${name} PRIVATE -static-libstdc++ -static-libgcc
+                      -Wl,--no-undefined -Wl,-z,defs -Wl,--exclude-libs,ALL
+                      "-Wl,--version-script=${FREEFLOAT_FMI_EXPORTS}")
+
+  add_executable(fmu_${name}_mdgen $<TARGET_OBJECTS:fmu_${name}_model>
+                                   "${FREEFLOAT_GENERATOR_MAIN}")
+  target_link_libraries(fmu_${name}_mdgen PRIVATE freefloat_fmi_generator FreeFloat::fmi
+                        ${FMU_LIBS})
+
+  add_custom_command(
+    OUTPUT "${stage}/modelDescription.xml" "${stage}/documentation/index.html"
+    COMMAND fmu_${name}_mdgen "${stage}"
+    DEPENDS fmu_${name}_mdgen
+    COMMENT "Generating modelDescription.xml of ${name}" VERBATIM)
+
+  set(entries
+    "binaries/linux64/${name}.so=$<TARGET_FILE:fmu_${name}>"
+    "modelDescription.xml=${stage}/modelDescription.xml"
+    "documentation/index.html=${stage}/documentation/index.html")
+  set(doc_deps)
+  foreach(doc IN LISTS FMU_DOCS)
+    get_filename_component(doc_abs "${doc}" ABSOLUTE)
+    get_filename_component(doc_name "${doc}" NAME)
+    list(APPEND entries "documentation/${doc_name}=${doc_abs}")
+    list(APPEND doc_deps "${doc_abs}")
+  endforeach()
+  add_custom_command(
+    OUTPUT "${fmu_file}"
+    COMMAND "${Python3_EXECUTABLE}" "${FREEFLOAT_PACKAGE_FMU}" --output "${fmu_file}"
+            --model-identifier ${name} ${entries}
+    DEPENDS fmu_${name} "${stage}/modelDescription.xml" "${stage}/documentation/index.html"
+            "${FREEFLOAT_PACKAGE_FMU}" ${doc_deps}
+    COMMENT "Packaging ${fmu_file}" VERBATIM)
+  add_custom_target(fmu_${name}_package ALL DEPENDS "${fmu_file}")
+  add_dependencies(fmus fmu_${name}_package)
+  set_property(GLOBAL APPEND PROPERTY FREEFLOAT_FMUS "${fmu_file}")
+endfunction()

@@ -1,0 +1,39 @@
+# The FMI 2.0 co-simulation layer shared by every FMU, and the freefloat_add_fmu() function.
+#   FreeFloat::fmi          headers (model.hpp, robot_parameters.hpp) + the table code
+#                           (validation, GUID, units); what model sources link.
+#   freefloat_fmi_runtime   OBJECT library: the extern "C" fmi2* functions and the instance;
+#                           freefloat_add_fmu links its objects into every FMU binary.
+#   freefloat_fmi_generator modelDescription.xml / index.html writers; each FMU's generator
+#                           is its model objects + src/generator_main.cpp + this library.
+set(_ff_fmi_src ${CMAKE_CURRENT_SOURCE_DIR}/src)
+
+add_library(freefloat_fmi STATIC ${_ff_fmi_src}/table.cpp ${_ff_fmi_src}/units.cpp)
+add_library(FreeFloat::fmi ALIAS freefloat_fmi)
+target_include_directories(freefloat_fmi PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                                         PRIVATE ${_ff_fmi_src})
+set_target_properties(freefloat_fmi PROPERTIES CXX_VISIBILITY_PRESET hidden
+                                                VISIBILITY_INLINES_HIDDEN ON)
+
+add_library(freefloat_fmi_runtime OBJECT ${_ff_fmi_src}/fmi2Functions.cpp
+                                         ${_ff_fmi_src}/instance.cpp ${_ff_fmi_src}/fmu_state.cpp)
+target_include_directories(freefloat_fmi_runtime PRIVATE ${_ff_fmi_src})
+# The standard's headers, as system headers: they are not ours to make warning-free.
+target_include_directories(freefloat_fmi_runtime SYSTEM PRIVATE
+                           ${CMAKE_CURRENT_SOURCE_DIR}/third_party/fmi2)
+target_link_libraries(freefloat_fmi_runtime PUBLIC freefloat_fmi)
+set_target_properties(freefloat_fmi_runtime PROPERTIES CXX_VISIBILITY_PRESET hidden
+                                                        VISIBILITY_INLINES_HIDDEN ON)
+
+add_library(freefloat_fmi_generator STATIC ${_ff_fmi_src}/xml_writer.cpp
+                                           ${_ff_fmi_src}/html_writer.cpp)
+target_include_directories(freefloat_fmi_generator PUBLIC ${_ff_fmi_src})
+set(FREEFLOAT_GENERATOR_MAIN ${_ff_fmi_src}/generator_main.cpp CACHE INTERNAL "")
+target_link_libraries(freefloat_fmi_generator PUBLIC freefloat_fmi)
+
+include(FreeFloatFmu)
+
+# The layer's own test FMU (tests/cpp/fmi_probe); added here so that it builds whether or not
+# tests/cpp has a CMakeLists.txt. Its CMakeLists.txt guards against being added twice.
+if(EXISTS ${PROJECT_SOURCE_DIR}/tests/cpp/fmi_probe/CMakeLists.txt)
+  add_subdirectory(${PROJECT_SOURCE_DIR}/tests/cpp/fmi_probe ${PROJECT_BINARY_DIR}/tests/cpp/fmi_probe)
+endif()

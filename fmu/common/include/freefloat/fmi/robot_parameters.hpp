@@ -1,0 +1,119 @@
+// The robot and target parameter blocks shared by every FMU that models the robot (DESIGN §2).
+//
+// Plant and controllers declare the robot with the same names, units and defaults, so that one
+// robot.ssv binds to all of them:
+//
+//   struct PlantState { ff::dyn::RobotParams robot; ff::dyn::TargetParams target; ... };
+//   ff::fmi::Declarer<PlantState> d(md);
+//   ff::fmi::declareRobotParameters(d, &PlantState::robot);
+//   ff::fmi::declareTargetParameters(d, &PlantState::target);
+//
+// Every variable is causality parameter, variability fixed, SI units, start value = the
+// default of RobotParams / TargetParams (angles in rad, shown in deg). Inertias are
+// (I_xx, I_yy, I_zz, I_xy, I_yz, I_xz) about the body's CoM in body axes.
+//
+// Names (i = 1..7):
+//   robot.base.mass, robot.base.com[1..3], robot.base.inertia[1..6],
+//   robot.link[i].mass, robot.link[i].com[1..3], robot.link[i].inertia[1..6],
+//   robot.joint[i].xyz[1..3], robot.joint[i].rpy[1..3], robot.ee.xyz[1..3], robot.ee.rpy[1..3];
+//   target.mass, target.com[1..3] (end-effector frame), target.inertia[1..6].
+// Header-only; the FMU links the dynamics library for the RobotParams constructor.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <string>
+
+#include "freefloat/dynamics/api.hpp"
+#include "freefloat/fmi/model.hpp"
+
+namespace ff::fmi {
+namespace detail {
+
+/// Byte distance of a field from the start of its enclosing struct (both from one object).
+template <class Outer, class Field>
+std::size_t fieldOffset(const Outer& outer, const Field& field) {
+  return static_cast<std::size_t>(reinterpret_cast<const char*>(&field) -
+                                  reinterpret_cast<const char*>(&outer));
+}
+
+/// Declares name[1..N] for the N doubles of `field`, a std::array inside `outer`, itself at byte
+/// offset `base` inside State.
+template <class State, class Outer, std::size_t N>
+void declareFixedArray(Declarer<State>& d, std::size_t base, const Outer& outer,
+                       const std::array<double, N>& field, const std::string& name,
+                       const std::string& unit, const std::string& description) {
+  for (std::size_t k = 0; k < N; ++k) {
+    d.realAt(name + "[" + std::to_string(k + 1) + "]", base + fieldOffset(outer, field[k]),
+             Causality::Parameter, Variability::Fixed, unit, description, field[k]);
+  }
+}
+
+template <class State, class Outer>
+void declareFixedScalar(Declarer<State>& d, std::size_t base, const Outer& outer,
+                        const double& field, const std::string& name, const std::string& unit,
+                        const std::string& description) {
+  d.realAt(name, base + fieldOffset(outer, field), Causality::Parameter, Variability::Fixed, unit,
+           description, field);
+}
+
+inline const char* inertiaDescription() {
+  return "(I_xx, I_yy, I_zz, I_xy, I_yz, I_xz) about the CoM, body axes";
+}
+
+}  // namespace detail
+
+/// Declares the robot parameter block (names above) for the RobotParams member of State.
+template <class State>
+void declareRobotParameters(Declarer<State>& d, ff::dyn::RobotParams State::*member) {
+  using detail::declareFixedArray;
+  using detail::declareFixedScalar;
+  const ff::dyn::RobotParams def{};  // the defaults, and the object the offsets are taken in
+  const std::size_t base = Declarer<State>::offsetOf(member);
+  declareFixedScalar(d, base, def, def.baseMass, "robot.base.mass", "kg", "Base mass");
+  declareFixedArray(d, base, def, def.baseCom, "robot.base.com", "m",
+                    "Base CoM in the base frame");
+  declareFixedArray(d, base, def, def.baseInertia, "robot.base.inertia", "kg.m2",
+                    std::string("Base inertia ") + detail::inertiaDescription());
+  for (int i = 0; i < ff::dyn::RobotParams::kJoints; ++i) {
+    const std::string link = "robot.link[" + std::to_string(i + 1) + "]";
+    const std::string n = std::to_string(i + 1);
+    declareFixedScalar(d, base, def, def.linkMass[i], link + ".mass", "kg", "Mass of link " + n);
+    declareFixedArray(d, base, def, def.linkCom[i], link + ".com", "m",
+                      "CoM of link " + n + " in joint " + n + "'s frame");
+    declareFixedArray(d, base, def, def.linkInertia[i], link + ".inertia", "kg.m2",
+                      "Inertia of link " + n + " " + detail::inertiaDescription());
+  }
+  for (int i = 0; i < ff::dyn::RobotParams::kJoints; ++i) {
+    const std::string joint = "robot.joint[" + std::to_string(i + 1) + "]";
+    const std::string n = std::to_string(i + 1);
+    const std::string parent = i == 0 ? std::string("the base frame")
+                                      : "joint " + std::to_string(i) + "'s frame";
+    declareFixedArray(d, base, def, def.jointXyz[i], joint + ".xyz", "m",
+                      "Position of joint " + n + "'s frame in " + parent);
+    declareFixedArray(d, base, def, def.jointRpy[i], joint + ".rpy", "rad",
+                      "Roll, pitch, yaw of joint " + n + "'s frame in " + parent +
+                          " (R = Rx Ry Rz)");
+    d.displayUnit(joint + ".rpy", "deg");
+  }
+  declareFixedArray(d, base, def, def.eeXyz, "robot.ee.xyz", "m",
+                    "Position of the end-effector frame in joint 7's frame");
+  declareFixedArray(d, base, def, def.eeRpy, "robot.ee.rpy", "rad",
+                    "Roll, pitch, yaw of the end-effector frame in joint 7's frame (R = Rx Ry Rz)");
+  d.displayUnit("robot.ee.rpy", "deg");
+}
+
+/// Declares target.mass, target.com[1..3], target.inertia[1..6] for the TargetParams member.
+template <class State>
+void declareTargetParameters(Declarer<State>& d, ff::dyn::TargetParams State::*member) {
+  const ff::dyn::TargetParams def{};
+  const std::size_t base = Declarer<State>::offsetOf(member);
+  detail::declareFixedScalar(d, base, def, def.mass, "target.mass", "kg", "Target mass");
+  detail::declareFixedArray(d, base, def, def.com, "target.com", "m",
+                            "Target CoM in the end-effector frame");
+  detail::declareFixedArray(d, base, def, def.inertia, "target.inertia", "kg.m2",
+                            std::string("Target inertia ") + detail::inertiaDescription() +
+                                " (end-effector axes)");
+}
+
+}  // namespace ff::fmi

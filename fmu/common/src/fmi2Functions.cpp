@@ -1,0 +1,379 @@
+// The only extern "C" code of FreeFloat: every FMI 2.0 co-simulation function.
+//
+// Each function runs its body through guarded(), which checks the instance, the states the
+// function is allowed in (masks as in the FMI 2.0 state machine, section 4.2.4, and the
+// Reference FMUs), and translates exceptions to a status in one place:
+//   ff::fmi::Discard in fmi2DoStep -> fmi2Discard, state StepFailed;
+//   ff::fmi::Error, std::exception -> message logged, fmi2Error, state Error;
+//   anything else                  -> fmi2Fatal, state Fatal (every later call: fmi2Fatal).
+// After fmi2Error only the calls the standard allows in the Error state pass: getters,
+// FMU state get/set/free/serialize, fmi2Reset, fmi2FreeInstance, fmi2SetDebugLogging.
+#include <cstring>
+#include <memory>
+#include <string>
+
+#include "fmi2Functions.h"
+#include "instance.hpp"
+#include "table.hpp"
+
+using namespace ff::fmi;
+
+namespace {
+
+constexpr unsigned kAll = kInstantiated | kInitializationMode | kStepComplete | kStepInProgress |
+                          kStepFailed | kStepCanceled | kTerminated | kError;
+constexpr unsigned kFree = kAll & ~kStepInProgress;
+constexpr unsigned kGet =
+    kInitializationMode | kStepComplete | kStepFailed | kStepCanceled | kTerminated | kError;
+constexpr unsigned kSetReal = kInstantiated | kInitializationMode | kStepComplete;
+constexpr unsigned kStatus = kStepComplete | kStepInProgress | kStepFailed | kTerminated;
+
+Instance* toInstance(fmi2Component c) {
+  auto* inst = static_cast<Instance*>(c);
+  return inst && inst->magic == Instance::kMagic ? inst : nullptr;
+}
+
+fmi2Status fail(Instance& inst, const std::string& message) {
+  inst.log(fmi2Error, Category::Error, inst.where() + ": " + message);
+  inst.bk.fmiState = kError;  // FMI 2.0: after fmi2Error the simulation cannot go on as it was
+  return fmi2Error;
+}
+
+template <class Body>
+fmi2Status guarded(fmi2Component c, const char* function, unsigned allowed, Body&& body) {
+  Instance* inst = toInstance(c);
+  if (!inst) return fmi2Error;  // no instance, so no logger to tell
+  if (inst->bk.fmiState == kFatal) return fmi2Fatal;
+  inst->beginCall(function);
+  if (!(inst->bk.fmiState & allowed))
+    return fail(*inst, std::string("illegal call sequence: not allowed in state ") +
+                           stateName(inst->bk.fmiState));
+  try {
+    const fmi2Status s = body(*inst);
+    return s > inst->callStatus() ? s : inst->callStatus();
+  } catch (const Discard& e) {
+    if (std::strcmp(function, "fmi2DoStep") != 0) return fail(*inst, e.what());
+    inst->log(fmi2Discard, Category::Discard,
+              inst->where() + ": " + e.what() + " (last successful time " +
+                  std::to_string(e.lastSuccessfulTime) + ")");
+    return fmi2Discard;
+  } catch (const std::exception& e) {
+    return fail(*inst, e.what());
+  } catch (...) {
+    inst->log(fmi2Fatal, Category::Fatal, inst->where() + ": unknown exception");
+    inst->bk.fmiState = kFatal;
+    return fmi2Fatal;
+  }
+}
+
+void requireArgument(const void* p, const char* name) {
+  if (!p) throw Error(std::string(name) + " is NULL");
+}
+
+void requireArray(const void* p, std::size_t n, const char* name) {
+  if (n > 0 && !p) throw Error(std::string(name) + " is NULL but its length is " + std::to_string(n));
+}
+
+fmi2Status notSupported(Instance&, const char* what) { throw Error(std::string("not supported: ") + what); }
+
+Snapshot& snapshot(fmi2FMUstate s) {
+  requireArgument(s, "FMUstate");
+  auto* snap = static_cast<Snapshot*>(s);
+  if (snap->magic != Snapshot::kMagic) throw Error("FMUstate is not an FMU state of this FMU");
+  return *snap;
+}
+
+fmi2Component instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2String fmuGUID,
+                          const fmi2CallbackFunctions* functions, fmi2Boolean loggingOn) {
+  const char* name = instanceName ? instanceName : "";
+  auto reject = [&](const std::string& message) -> fmi2Component {
+    functions->logger(functions->componentEnvironment, name, fmi2Error, "logStatusError",
+                      escapeFormat("fmi2Instantiate: " + message).c_str());
+    return nullptr;
+  };
+  try {
+    const ModelDescription& md = modelDescription();
+    static const std::string tableProblem = [&md]() -> std::string {
+      try {
+        validateDescription(md);
+        return "";
+      } catch (const std::exception& e) {
+        return e.what();
+      }
+    }();
+    if (!tableProblem.empty()) return reject("invalid variable table: " + tableProblem);
+    if (!instanceName || !*instanceName) return reject("instanceName must be a non-empty string");
+    if (fmuType != fmi2CoSimulation)
+      return reject("model '" + md.modelName + "' supports co-simulation only (fmi2CoSimulation)");
+    static const std::string guid = computeGuid(md);
+    if (!fmuGUID || guid != fmuGUID)
+      return reject("GUID '" + std::string(fmuGUID ? fmuGUID : "(null)") +
+                    "' does not match this binary of model '" + md.modelName + "' (" + guid +
+                    "): the modelDescription.xml belongs to another build");
+    return new Instance(name, *functions, loggingOn != fmi2False);
+  } catch (const std::exception& e) {
+    return reject(e.what());
+  } catch (...) {
+    return reject("unknown exception");
+  }
+}
+
+}  // namespace
+
+extern "C" {
+
+const char* fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
+const char* fmi2GetVersion(void) { return fmi2Version; }
+
+fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, size_t nCategories,
+                               const fmi2String categories[]) {
+  return guarded(c, "fmi2SetDebugLogging", kAll, [&](Instance& i) {
+    i.setDebugLogging(loggingOn != fmi2False, nCategories, categories);
+    return fmi2OK;
+  });
+}
+
+fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2String fmuGUID,
+                              fmi2String /*fmuResourceLocation*/,
+                              const fmi2CallbackFunctions* functions, fmi2Boolean /*visible*/,
+                              fmi2Boolean loggingOn) {
+  if (!functions || !functions->logger) return nullptr;  // nobody to tell why
+  return instantiate(instanceName, fmuType, fmuGUID, functions, loggingOn);
+}
+
+void fmi2FreeInstance(fmi2Component c) {
+  Instance* inst = toInstance(c);
+  if (!inst) return;
+  inst->magic = 0;
+  delete inst;
+}
+
+fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined, fmi2Real tolerance,
+                               fmi2Real startTime, fmi2Boolean stopTimeDefined,
+                               fmi2Real stopTime) {
+  return guarded(c, "fmi2SetupExperiment", kInstantiated, [&](Instance& i) {
+    i.setupExperiment(toleranceDefined, tolerance, startTime, stopTimeDefined, stopTime);
+    return fmi2OK;
+  });
+}
+
+fmi2Status fmi2EnterInitializationMode(fmi2Component c) {
+  return guarded(c, "fmi2EnterInitializationMode", kInstantiated, [](Instance& i) {
+    i.enterInitialization();
+    return fmi2OK;
+  });
+}
+
+fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
+  return guarded(c, "fmi2ExitInitializationMode", kInitializationMode, [](Instance& i) {
+    i.exitInitialization();
+    return fmi2OK;
+  });
+}
+
+fmi2Status fmi2Terminate(fmi2Component c) {
+  return guarded(c, "fmi2Terminate", kStepComplete | kStepFailed, [](Instance& i) {
+    i.bk.fmiState = kTerminated;
+    return fmi2OK;
+  });
+}
+
+fmi2Status fmi2Reset(fmi2Component c) {
+  return guarded(c, "fmi2Reset", kFree, [](Instance& i) {
+    i.reset();
+    return fmi2OK;
+  });
+}
+
+// ------------------------------------------------------------------------- getters and setters
+#define FF_GETSET(Fn, Mask, Method, ValueType)                                           \
+  fmi2Status Fn(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,              \
+                ValueType value[]) {                                                    \
+    return guarded(c, #Fn, Mask, [&](Instance& i) {                                     \
+      requireArray(vr, nvr, "vr[]");                                                    \
+      requireArray(value, nvr, "value[]");                                              \
+      i.Method(vr, nvr, value);                                                         \
+      return fmi2OK;                                                                    \
+    });                                                                                 \
+  }
+FF_GETSET(fmi2GetReal, kGet, getReal, fmi2Real)
+FF_GETSET(fmi2GetInteger, kGet, getInteger, fmi2Integer)
+FF_GETSET(fmi2GetBoolean, kGet, getBoolean, fmi2Boolean)
+FF_GETSET(fmi2SetReal, kSetReal, setReal, const fmi2Real)
+FF_GETSET(fmi2SetInteger, kSetReal, setInteger, const fmi2Integer)
+FF_GETSET(fmi2SetBoolean, kSetReal, setBoolean, const fmi2Boolean)
+#undef FF_GETSET
+
+fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                         fmi2String value[]) {
+  return guarded(c, "fmi2GetString", kGet, [&](Instance&) {
+    requireArray(vr, nvr, "vr[]");
+    requireArray(value, nvr, "value[]");
+    if (nvr > 0)
+      throw Error("value reference " + std::to_string(vr[0]) + " is not a String variable "
+                  "(this FMU has none)");
+    return fmi2OK;
+  });
+}
+
+fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                         const fmi2String value[]) {
+  return guarded(c, "fmi2SetString", kSetReal, [&](Instance&) {
+    requireArray(vr, nvr, "vr[]");
+    requireArray(value, nvr, "value[]");
+    if (nvr > 0)
+      throw Error("value reference " + std::to_string(vr[0]) + " is not a String variable "
+                  "(this FMU has none)");
+    return fmi2OK;
+  });
+}
+
+// ------------------------------------------------------------------------- FMU state
+fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate* FMUstate) {
+  return guarded(c, "fmi2GetFMUstate", kFree, [&](Instance& i) {
+    requireArgument(FMUstate, "FMUstate");
+    if (*FMUstate) {  // FMI 2.0: a non-NULL *FMUstate is overwritten
+      i.saveState(snapshot(*FMUstate));
+    } else {
+      auto snap = std::make_unique<Snapshot>();
+      i.saveState(*snap);
+      *FMUstate = snap.release();
+    }
+    return fmi2OK;
+  });
+}
+
+fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate FMUstate) {
+  return guarded(c, "fmi2SetFMUstate", kFree, [&](Instance& i) {
+    i.restoreState(snapshot(FMUstate));
+    return fmi2OK;
+  });
+}
+
+fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate* FMUstate) {
+  return guarded(c, "fmi2FreeFMUstate", kFree, [&](Instance&) {
+    if (!FMUstate || !*FMUstate) return fmi2OK;
+    Snapshot* snap = &snapshot(*FMUstate);
+    snap->magic = 0;
+    delete snap;
+    *FMUstate = nullptr;
+    return fmi2OK;
+  });
+}
+
+fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate FMUstate, size_t* size) {
+  return guarded(c, "fmi2SerializedFMUstateSize", kFree, [&](Instance& i) {
+    snapshot(FMUstate);
+    requireArgument(size, "size");
+    *size = i.serializedSize();
+    return fmi2OK;
+  });
+}
+
+fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate FMUstate, fmi2Byte serialized[],
+                                 size_t size) {
+  return guarded(c, "fmi2SerializeFMUstate", kFree, [&](Instance& i) {
+    requireArgument(serialized, "serializedState");
+    i.serialize(snapshot(FMUstate), serialized, size);
+    return fmi2OK;
+  });
+}
+
+fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serialized[], size_t size,
+                                   fmi2FMUstate* FMUstate) {
+  return guarded(c, "fmi2DeSerializeFMUstate", kFree, [&](Instance& i) {
+    requireArgument(serialized, "serializedState");
+    requireArgument(FMUstate, "FMUstate");
+    if (*FMUstate) {
+      i.deserialize(serialized, size, snapshot(*FMUstate));
+    } else {
+      auto snap = std::make_unique<Snapshot>();
+      i.deserialize(serialized, size, *snap);
+      *FMUstate = snap.release();
+    }
+    return fmi2OK;
+  });
+}
+
+// ------------------------------------------------------------------------- not supported
+fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference[], size_t,
+                                        const fmi2ValueReference[], size_t, const fmi2Real[],
+                                        fmi2Real[]) {
+  return guarded(c, "fmi2GetDirectionalDerivative", kGet, [](Instance& i) {
+    return notSupported(i, "directional derivatives (providesDirectionalDerivative = false)");
+  });
+}
+
+fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference[], size_t,
+                                       const fmi2Integer[], const fmi2Real[]) {
+  return guarded(c, "fmi2SetRealInputDerivatives", kSetReal, [](Instance& i) {
+    return notSupported(i, "input derivatives (canInterpolateInputs = false)");
+  });
+}
+
+fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference[], size_t,
+                                        const fmi2Integer[], fmi2Real[]) {
+  return guarded(c, "fmi2GetRealOutputDerivatives",
+                 kStepComplete | kStepFailed | kStepCanceled | kTerminated | kError,
+                 [](Instance& i) {
+                   return notSupported(i, "output derivatives (maxOutputDerivativeOrder = 0)");
+                 });
+}
+
+// ------------------------------------------------------------------------- stepping
+fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint,
+                      fmi2Real communicationStepSize, fmi2Boolean /*noSetFMUStatePriorToCurrentPoint*/) {
+  return guarded(c, "fmi2DoStep", kStepComplete, [&](Instance& i) {
+    i.doStep(currentCommunicationPoint, communicationStepSize);
+    return fmi2OK;
+  });
+}
+
+fmi2Status fmi2CancelStep(fmi2Component c) {
+  // fmi2DoStep never returns fmi2Pending, so StepInProgress is never reached.
+  return guarded(c, "fmi2CancelStep", kStepInProgress, [](Instance& i) {
+    return notSupported(i, "asynchronous steps");
+  });
+}
+
+fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind, fmi2Status* value) {
+  return guarded(c, "fmi2GetStatus", kStatus, [&](Instance& i) {
+    requireArgument(value, "value");
+    i.log(fmi2Discard, Category::Discard, i.where() + ": no asynchronous step, no status");
+    return fmi2Discard;  // FMI 2.0: a status the slave cannot give -> fmi2Discard
+  });
+}
+
+fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real* value) {
+  return guarded(c, "fmi2GetRealStatus", kStatus, [&](Instance& i) {
+    requireArgument(value, "value");
+    if (s != fmi2LastSuccessfulTime) return fmi2Discard;
+    *value = i.bk.lastSuccessfulTime;
+    return fmi2OK;
+  });
+}
+
+fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind, fmi2Integer* value) {
+  return guarded(c, "fmi2GetIntegerStatus", kStatus, [&](Instance&) {
+    requireArgument(value, "value");
+    return fmi2Discard;
+  });
+}
+
+fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean* value) {
+  return guarded(c, "fmi2GetBooleanStatus", kStatus, [&](Instance&) {
+    requireArgument(value, "value");
+    if (s != fmi2Terminated) return fmi2Discard;
+    *value = fmi2False;  // the model never asks to end the simulation
+    return fmi2OK;
+  });
+}
+
+fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind, fmi2String* value) {
+  return guarded(c, "fmi2GetStringStatus", kStatus, [&](Instance&) {
+    requireArgument(value, "value");
+    return fmi2Discard;
+  });
+}
+
+}  // extern "C"

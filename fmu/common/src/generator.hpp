@@ -1,0 +1,23 @@
+// Build-time generation of an FMU's modelDescription.xml and documentation/index.html from the
+// model's variable table (the same table, and the same GUID code, that the binary uses).
+#pragma once
+
+#include <string>
+
+#include "freefloat/fmi/model.hpp"
+
+namespace ff::fmi {
+
+/// modelDescription.xml (FMI 2.0, co-simulation). Validates the table first (throws Error).
+std::string modelDescriptionXml(const ModelDescription& md);
+
+/// documentation/index.html: the model's description and its port tables.
+std::string documentationHtml(const ModelDescription& md);
+
+/// Escapes &, <, >, " and ' for XML/HTML text and attributes.
+std::string xmlEscape(const std::string& s);
+
+/// Shortest text that reads back as exactly x ("%.17g" trimmed).
+std::string formatReal(double x);
+
+}  // namespace ff::fmi

@@ -1,0 +1,294 @@
+#include "instance.hpp"
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <sstream>
+
+#include "table.hpp"
+
+namespace ff::fmi {
+
+const char* stateName(unsigned s) {
+  switch (s) {
+    case kInstantiated: return "Instantiated";
+    case kInitializationMode: return "InitializationMode";
+    case kStepComplete: return "StepComplete";
+    case kStepInProgress: return "StepInProgress";
+    case kStepFailed: return "StepFailed";
+    case kStepCanceled: return "StepCanceled";
+    case kTerminated: return "Terminated";
+    case kError: return "Error";
+    case kFatal: return "Fatal";
+  }
+  return "unknown";
+}
+
+namespace {
+std::string formatNumber(double x) {
+  std::ostringstream o;
+  o.precision(17);
+  o << x;
+  return o.str();
+}
+}  // namespace
+
+Instance::Instance(std::string name, const fmi2CallbackFunctions& callbacks, bool loggingOn)
+    : md_(modelDescription()), guid_(computeGuid(md_)), name_(std::move(name)),
+      callbacks_(callbacks), function_("fmi2Instantiate") {
+  // Errors are status reports, not debug output: on unless switched off explicitly.
+  enabled_.fill(loggingOn);
+  enabled_[static_cast<int>(Category::Error)] = true;
+  enabled_[static_cast<int>(Category::Fatal)] = true;
+  reset();
+}
+
+std::string escapeFormat(const std::string& message) {
+  std::string escaped;
+  escaped.reserve(message.size());
+  for (char ch : message) {
+    escaped += ch;
+    if (ch == '%') escaped += '%';
+  }
+  return escaped;
+}
+
+void Instance::log(fmi2Status status, Category category, const std::string& message) const {
+  if (!callbacks_.logger || !enabled_[static_cast<int>(category)]) return;
+  callbacks_.logger(callbacks_.componentEnvironment, name_.c_str(), status, categoryName(category),
+                    escapeFormat(message).c_str());
+}
+
+void Instance::warning(const std::string& message) {
+  if (callStatus_ < fmi2Warning) callStatus_ = fmi2Warning;
+  log(fmi2Warning, Category::Warning, where() + ": " + message);
+}
+
+void Instance::info(const std::string& message) {
+  log(fmi2OK, Category::Events, where() + ": " + message);
+}
+
+void Instance::setDebugLogging(bool on, std::size_t n, const fmi2String categories[]) {
+  if (n == 0) {
+    enabled_.fill(on);
+    return;
+  }
+  if (!categories) throw Error("categories[] is NULL but nCategories = " + std::to_string(n));
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!categories[i]) throw Error("categories[" + std::to_string(i) + "] is NULL");
+    const std::string c = categories[i];
+    bool known = c == "logAll";
+    if (known) enabled_.fill(on);
+    for (int k = 0; k < static_cast<int>(Category::Count); ++k) {
+      if (c == categoryName(static_cast<Category>(k))) {
+        enabled_[k] = on;
+        known = true;
+      }
+    }
+    if (!known)
+      throw Error("unknown log category '" + c + "' (known: logEvents, logStatusWarning, "
+                  "logStatusDiscard, logStatusError, logStatusFatal, logAll)");
+  }
+}
+
+fmi2Status Instance::beginCall(const char* function) {
+  function_ = function;
+  callStatus_ = fmi2OK;
+  return callStatus_;
+}
+
+std::string Instance::where() const {
+  return std::string(function_) + " (instance '" + name_ + "', t = " + formatNumber(bk.time) + ")";
+}
+
+void Instance::reset() {
+  // A new model object (fresh derived caches) with the State's own defaults, then the declared
+  // start values on top: the table is the one source of truth for what a variable starts at.
+  model_ = createModel();
+  if (!model_) throw Error("createModel() returned no model");
+  for (const auto& v : md_.variables) {
+    if (!v.hasStart) continue;
+    if (v.type == Type::Real)
+      std::memcpy(stateBytes() + v.offset, &v.start, sizeof(double));
+    else
+      writeInt(v, static_cast<int>(v.start));
+  }
+  bk = Bookkeeping{};
+  model_->onReset(*this);
+}
+
+void Instance::setupExperiment(bool toleranceDefined, double tolerance, double startTime,
+                               bool stopTimeDefined, double stopTime) {
+  if (!std::isfinite(startTime)) throw Error("startTime is not finite");
+  if (stopTimeDefined && !(stopTime >= startTime))
+    throw Error("stopTime " + formatNumber(stopTime) + " is before startTime " +
+                formatNumber(startTime));
+  if (toleranceDefined && !(tolerance > 0)) throw Error("tolerance must be > 0");
+  bk.toleranceDefined = toleranceDefined;
+  bk.tolerance = tolerance;
+  bk.startTime = startTime;
+  bk.stopTimeDefined = stopTimeDefined;
+  bk.stopTime = stopTime;
+  bk.time = startTime;
+  bk.lastSuccessfulTime = startTime;
+}
+
+void Instance::enterInitialization() {
+  model_->enterInitialization(*this, bk.startTime);
+  bk.fmiState = kInitializationMode;
+  bk.dirty = 1;
+}
+
+void Instance::exitInitialization() {
+  model_->exitInitialization(*this);
+  bk.fmiState = kStepComplete;
+  bk.dirty = 1;
+}
+
+void Instance::doStep(double t, double h) {
+  if (!std::isfinite(h) || !(h > 0))
+    throw Error("communicationStepSize must be a finite number > 0, got " + formatNumber(h));
+  // The master's clock t0 + k*h and ours (t_k-1 + h) differ by rounding only: allow that,
+  // relative to the step, plus a few ulps of the time itself.
+  const double eps = std::numeric_limits<double>::epsilon();
+  const double tol = 1e-6 * h + 16 * eps * std::max(std::fabs(t), std::fabs(bk.time));
+  if (!std::isfinite(t) || std::fabs(t - bk.time) > tol)
+    throw Error("currentCommunicationPoint " + formatNumber(t) + " is not the instance time " +
+                formatNumber(bk.time) + " (tolerance " + formatNumber(tol) +
+                "); steps must follow each other (restore an FMU state to go back)");
+  if (bk.stopTimeDefined && t + h > bk.stopTime + tol)
+    throw Error("step to " + formatNumber(t + h) + " goes past stopTime " +
+                formatNumber(bk.stopTime));
+  try {
+    model_->doStep(*this, t, h);
+  } catch (const Discard& d) {
+    bk.fmiState = kStepFailed;
+    bk.lastSuccessfulTime = d.lastSuccessfulTime;
+    bk.dirty = 1;
+    throw;
+  }
+  bk.time = t + h;  // the master's communication point is the reference, not a running sum
+  bk.lastSuccessfulTime = bk.time;
+  bk.dirty = 1;
+}
+
+const Variable& Instance::variable(fmi2ValueReference vr, Type expected, const char* what) const {
+  if (vr >= md_.variables.size())
+    throw Error("value reference " + std::to_string(vr) + " does not exist (model '" +
+                md_.modelName + "' has " + std::to_string(md_.variables.size()) + " variables)");
+  const Variable& v = md_.variables[vr];
+  const bool ok = v.type == expected ||
+                  (expected == Type::Integer && v.type == Type::Enumeration);
+  if (!ok)
+    throw Error("variable '" + v.name + "' (vr " + std::to_string(vr) + ") is a " +
+                toString(v.type) + ", not accessible with " + what);
+  return v;
+}
+
+void Instance::refreshOutputs() {
+  if (!bk.dirty || bk.fmiState == kError) return;
+  // In Initialization Mode the outputs are those of the initial state that the current
+  // parameters and inputs give: exitInitialization computes it (it may run repeatedly).
+  if (bk.fmiState == kInitializationMode) model_->exitInitialization(*this);
+  model_->updateOutputs(*this);
+  bk.dirty = 0;
+}
+
+void Instance::writeInt(const Variable& v, int x) {
+  std::memcpy(stateBytes() + v.offset, &x, sizeof(int));
+}
+
+int Instance::readInt(const Variable& v) const {
+  int x;
+  std::memcpy(&x, stateBytes() + v.offset, sizeof(int));
+  return x;
+}
+
+void Instance::getReal(const fmi2ValueReference vr[], std::size_t n, fmi2Real value[]) {
+  for (std::size_t i = 0; i < n; ++i) variable(vr[i], Type::Real, "fmi2GetReal");
+  refreshOutputs();
+  for (std::size_t i = 0; i < n; ++i) {
+    const Variable& v = md_.variables[vr[i]];
+    if (v.causality == Causality::Independent)
+      value[i] = bk.time;
+    else
+      std::memcpy(&value[i], stateBytes() + v.offset, sizeof(double));
+  }
+}
+
+void Instance::getInteger(const fmi2ValueReference vr[], std::size_t n, fmi2Integer value[]) {
+  for (std::size_t i = 0; i < n; ++i) variable(vr[i], Type::Integer, "fmi2GetInteger");
+  refreshOutputs();
+  for (std::size_t i = 0; i < n; ++i) value[i] = readInt(md_.variables[vr[i]]);
+}
+
+void Instance::getBoolean(const fmi2ValueReference vr[], std::size_t n, fmi2Boolean value[]) {
+  for (std::size_t i = 0; i < n; ++i) variable(vr[i], Type::Boolean, "fmi2GetBoolean");
+  refreshOutputs();
+  for (std::size_t i = 0; i < n; ++i)
+    value[i] = readInt(md_.variables[vr[i]]) ? fmi2True : fmi2False;
+}
+
+// FMI 2.0 section 4.2.4: what may be set in which state.
+void Instance::checkSettable(const Variable& v) const {
+  const std::string what = "variable '" + v.name + "' (vr " + std::to_string(v.valueReference) +
+                           ", " + toString(v.causality) + ", " + toString(v.variability) + ")";
+  const Initial init = effectiveInitial(v);
+  if (v.variability == Variability::Constant || v.causality == Causality::Independent ||
+      !requiresStart(v))
+    throw Error(what + " cannot be set: it is computed by the model");
+  const bool input = v.causality == Causality::Input;
+  switch (bk.fmiState) {
+    case kInstantiated: return;  // initial exact/approx, or an input's start
+    case kInitializationMode:
+      if (input || init == Initial::Exact) return;
+      throw Error(what + " has initial approx: set it before fmi2EnterInitializationMode");
+    case kStepComplete:
+      if (input || (v.causality == Causality::Parameter && v.variability == Variability::Tunable))
+        return;
+      throw Error(what + " can only be set before fmi2ExitInitializationMode");
+    default:
+      throw Error(what + " cannot be set in state " + stateName(bk.fmiState));
+  }
+}
+
+void Instance::setReal(const fmi2ValueReference vr[], std::size_t n, const fmi2Real value[]) {
+  // Check everything first, so that a rejected call changes nothing.
+  for (std::size_t i = 0; i < n; ++i) {
+    const Variable& v = variable(vr[i], Type::Real, "fmi2SetReal");
+    checkSettable(v);
+    if (!std::isfinite(value[i]))
+      throw Error("value " + formatNumber(value[i]) + " for variable '" + v.name +
+                  "' is not a finite number");
+  }
+  for (std::size_t i = 0; i < n; ++i)
+    std::memcpy(stateBytes() + md_.variables[vr[i]].offset, &value[i], sizeof(double));
+  if (n > 0) bk.dirty = 1;
+}
+
+void Instance::setInteger(const fmi2ValueReference vr[], std::size_t n,
+                          const fmi2Integer value[]) {
+  for (std::size_t i = 0; i < n; ++i) {
+    const Variable& v = variable(vr[i], Type::Integer, "fmi2SetInteger");
+    checkSettable(v);
+    if (v.type != Type::Enumeration) continue;
+    const EnumType* type = nullptr;
+    for (const auto& e : md_.enumTypes)
+      if (e.name == v.enumType) type = &e;
+    if (value[i] < 1 || static_cast<std::size_t>(value[i]) > type->items.size())
+      throw Error("value " + std::to_string(value[i]) + " for variable '" + v.name +
+                  "' is not an item of enumeration '" + v.enumType + "' (1.." +
+                  std::to_string(type->items.size()) + ")");
+  }
+  for (std::size_t i = 0; i < n; ++i) writeInt(md_.variables[vr[i]], value[i]);
+  if (n > 0) bk.dirty = 1;
+}
+
+void Instance::setBoolean(const fmi2ValueReference vr[], std::size_t n,
+                          const fmi2Boolean value[]) {
+  for (std::size_t i = 0; i < n; ++i) checkSettable(variable(vr[i], Type::Boolean, "fmi2SetBoolean"));
+  for (std::size_t i = 0; i < n; ++i) writeInt(md_.variables[vr[i]], value[i] ? 1 : 0);
+  if (n > 0) bk.dirty = 1;
+}
+
+}  // namespace ff::fmi

@@ -1,0 +1,128 @@
+// One FMU instance: the FMI 2.0 co-simulation state machine's data, logging, value access by
+// value reference, stepping and FMU-state snapshots. fmi2Functions.cpp checks the allowed
+// states and translates exceptions; everything here throws ff::fmi::Error on bad input.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <type_traits>
+#include <string>
+#include <vector>
+
+#include "fmi2Functions.h"
+#include "freefloat/fmi/model.hpp"
+#include "table.hpp"
+
+namespace ff::fmi {
+
+/// FMI 2.0 co-simulation states (section 4.2.4), as bits so that a function's allowed states
+/// are one mask. StartAndEnd has no instance; Fatal is sticky.
+enum FmiState : unsigned {
+  kInstantiated = 1u << 0,
+  kInitializationMode = 1u << 1,
+  kStepComplete = 1u << 2,
+  kStepInProgress = 1u << 3,  ///< never entered: fmi2DoStep is synchronous
+  kStepFailed = 1u << 4,
+  kStepCanceled = 1u << 5,
+  kTerminated = 1u << 6,
+  kError = 1u << 7,
+  kFatal = 1u << 8,
+};
+const char* stateName(unsigned s);
+
+
+/// The logger treats its message as a printf format (FMI 2.0 section 2.1.5): doubles each '%'.
+std::string escapeFormat(const std::string& message);
+
+/// The layer's own plain bookkeeping; it is part of every FMU state snapshot.
+struct Bookkeeping {
+  unsigned fmiState = kInstantiated;
+  int dirty = 1;              ///< outputs must be recomputed before the next get
+  int stopTimeDefined = 0;
+  int toleranceDefined = 0;
+  double startTime = 0.0;
+  double stopTime = 0.0;
+  double tolerance = 0.0;
+  double time = 0.0;          ///< the instance time: startTime, then each step's end
+  double lastSuccessfulTime = 0.0;
+};
+static_assert(std::is_trivially_copyable_v<Bookkeeping>);
+
+/// What an fmi2FMUstate points to.
+struct Snapshot {
+  static constexpr std::uint64_t kMagic = 0x46465f534e415053ULL;  // "FF_SNAPS"
+  std::uint64_t magic = kMagic;
+  Bookkeeping bk;
+  std::vector<unsigned char> state;  ///< ModelDescription::stateSize bytes
+};
+
+class Instance final : public Context {
+ public:
+  static constexpr std::uint64_t kMagic = 0x46465f494e535431ULL;  // "FF_INST1"
+
+  Instance(std::string name, const fmi2CallbackFunctions& callbacks, bool loggingOn);
+
+  // Context (model callbacks)
+  const std::string& instanceName() const override { return name_; }
+  void warning(const std::string& message) override;
+  void info(const std::string& message) override;
+
+  /// Logs to the importer if the category is enabled; message is escaped for printf.
+  void log(fmi2Status status, Category category, const std::string& message) const;
+  void setDebugLogging(bool on, std::size_t n, const fmi2String categories[]);
+
+  /// Status a call ends with when it throws nothing: OK, or Warning if the model warned.
+  fmi2Status beginCall(const char* function);
+  fmi2Status callStatus() const { return callStatus_; }
+  const char* function() const { return function_; }
+
+  void reset();  ///< new model object, start values, onReset, state Instantiated
+  void setupExperiment(bool toleranceDefined, double tolerance, double startTime,
+                       bool stopTimeDefined, double stopTime);
+  void enterInitialization();
+  void exitInitialization();
+  void doStep(double t, double h);
+
+  void getReal(const fmi2ValueReference vr[], std::size_t n, fmi2Real value[]);
+  void getInteger(const fmi2ValueReference vr[], std::size_t n, fmi2Integer value[]);
+  void getBoolean(const fmi2ValueReference vr[], std::size_t n, fmi2Boolean value[]);
+  void setReal(const fmi2ValueReference vr[], std::size_t n, const fmi2Real value[]);
+  void setInteger(const fmi2ValueReference vr[], std::size_t n, const fmi2Integer value[]);
+  void setBoolean(const fmi2ValueReference vr[], std::size_t n, const fmi2Boolean value[]);
+
+  void saveState(Snapshot& out) const;
+  void restoreState(const Snapshot& in);
+  std::size_t serializedSize() const;
+  void serialize(const Snapshot& in, fmi2Byte* out, std::size_t size) const;
+  void deserialize(const fmi2Byte* in, std::size_t size, Snapshot& out) const;
+
+  /// Text naming where we are, for messages: "fmi2DoStep (instance 'plant', t = 0.5)".
+  std::string where() const;
+
+  std::uint64_t magic = kMagic;
+  Bookkeeping bk;
+  const std::string& guid() const { return guid_; }
+
+ private:
+  const Variable& variable(fmi2ValueReference vr, Type expected, const char* what) const;
+  void checkSettable(const Variable& v) const;
+  void refreshOutputs();
+  unsigned char* stateBytes() { return static_cast<unsigned char*>(model_->state()); }
+  const unsigned char* stateBytes() const {
+    return static_cast<const unsigned char*>(model_->state());
+  }
+  void writeInt(const Variable& v, int x);
+  int readInt(const Variable& v) const;
+
+  const ModelDescription& md_;
+  std::string guid_;
+  std::string name_;
+  fmi2CallbackFunctions callbacks_;
+  std::array<bool, static_cast<std::size_t>(Category::Count)> enabled_{};
+  std::unique_ptr<ModelBase> model_;
+  fmi2Status callStatus_ = fmi2OK;
+  const char* function_;
+};
+
+}  // namespace ff::fmi

@@ -1,0 +1,87 @@
+// fmi_probe: the FMI layer's test FMU (not shipped). A first-order lag
+//   dx/dt = (k u - x) / tau,   y = x + k u   (y feeds through from u, x does not),
+// stepped exactly or by explicit Euler with `substeps` sub-steps. Its parameters exercise
+// every kind of variable the layer handles, and its error paths: tau <= 0 or substeps < 1
+// -> Error at fmi2ExitInitializationMode; a step past discard_after -> Discard; an Euler
+// sub-step longer than tau -> a warning.
+#include <algorithm>
+#include <cmath>
+
+#include "freefloat/fmi/model.hpp"
+
+namespace {
+
+using namespace ff::fmi;
+
+struct ProbeState {
+  double tau = 0.5;         // s
+  double k = 2.0;           // gain, tunable
+  double x0 = 0.0;
+  double discardAfter = 0;  // s, 0 = never
+  int method = 1;           // enumeration Method: 1 exact, 2 euler
+  int substeps = 1;
+  int clip = 0;             // Boolean: clip x to [-1, 1]
+  double u = 0.0;           // input
+  double x = 0.0;           // outputs
+  double y = 0.0;
+  int steps = 0;
+};
+
+class ProbeModel : public ModelT<ProbeState> {
+ public:
+  void exitInitialization(Context& ctx) override {
+    if (!(s.tau > 0)) throw Error("parameter tau = " + std::to_string(s.tau) + " must be > 0");
+    if (s.substeps < 1) throw Error("parameter substeps must be >= 1");
+    s.x = s.x0;
+    s.steps = 0;
+    ctx.info("initial state x = " + std::to_string(s.x));
+  }
+
+  void doStep(Context& ctx, double t, double h) override {
+    if (s.discardAfter > 0 && t + h > s.discardAfter)
+      throw Discard("step to " + std::to_string(t + h) + " passes discard_after", t);
+    const double dt = h / s.substeps;
+    if (s.method == 2 && dt > s.tau) ctx.warning("Euler sub-step longer than tau");
+    for (int i = 0; i < s.substeps; ++i) {
+      if (s.method == 1)
+        s.x = s.k * s.u + (s.x - s.k * s.u) * std::exp(-dt / s.tau);  // exact for constant u
+      else
+        s.x += dt * (s.k * s.u - s.x) / s.tau;
+      if (s.clip) s.x = std::clamp(s.x, -1.0, 1.0);
+    }
+    ++s.steps;
+  }
+
+  void updateOutputs(Context&) override { s.y = s.x + s.k * s.u; }
+};
+
+ModelDescription describeProbe() {
+  ModelDescription md;
+  md.modelName = "fmi_probe";
+  md.description = "Test FMU of the FreeFloat FMI layer: a first-order lag";
+  md.defaultExperiment = {0.0, 10.0, 0.01, 0.0};
+  using S = ProbeState;
+  using C = Causality;
+  using V = Variability;
+  Declarer<S> d(md);
+  d.enumType({"Method", "Integration method", {{"exact", "exact for constant input"},
+                                                 {"euler", "explicit Euler"}}});
+  d.real("tau", &S::tau, C::Parameter, V::Fixed, "s", "Time constant", 0.5);
+  d.real("k", &S::k, C::Parameter, V::Tunable, "", "Gain", 2.0);
+  d.real("x0", &S::x0, C::Parameter, V::Fixed, "m", "Initial state", 0.0);
+  d.real("discard_after", &S::discardAfter, C::Parameter, V::Fixed, "s",
+         "A step ending after this time is discarded (0: never)", 0.0);
+  d.enumeration("method", &S::method, "Method", C::Parameter, V::Fixed, "Integration method", 1);
+  d.integer("substeps", &S::substeps, C::Parameter, V::Fixed, "Sub-steps per step", 1);
+  d.boolean("clip", &S::clip, C::Parameter, V::Fixed, "Clip x to [-1, 1]", false);
+  d.real("u", &S::u, C::Input, V::Continuous, "m", "Input", 0.0);
+  d.real("x", &S::x, C::Output, V::Continuous, "m", "State", 0.0);
+  d.real("y", &S::y, C::Output, V::Continuous, "m", "x + k u", 0.0);
+  d.integer("steps", &S::steps, C::Output, V::Discrete, "Completed steps", 0);
+  d.feedthrough("y", {"u"});
+  return md;
+}
+
+}  // namespace
+
+FF_FMI_REGISTER_MODEL(ProbeModel, describeProbe)

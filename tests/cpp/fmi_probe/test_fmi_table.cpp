@@ -1,0 +1,146 @@
+// Unit tests of the layer's table code: units, FMI 2.0 rule checks, feedthrough resolution,
+// GUID determinism and the generated XML, on small hand-built tables.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "generator.hpp"
+#include "table.hpp"
+#include "units.hpp"
+
+namespace {
+
+using namespace ff::fmi;
+
+struct S {
+  double p = 1.0;
+  double u[2] = {0, 0};
+  double y = 0;
+  int n = 0;
+};
+
+ModelDescription small() {
+  ModelDescription md;
+  md.modelName = "small";
+  Declarer<S> d(md);
+  d.real("p", &S::p, Causality::Parameter, Variability::Fixed, "rad", "angle", 0.25);
+  d.displayUnit("p", "deg");
+  d.real("u", &S::u, Causality::Input, Variability::Continuous, "N.m", "torque",
+         std::array<double, 2>{0, 0});
+  d.real("y", &S::y, Causality::Output, Variability::Continuous, "kg.m2/s", "out", 0);
+  d.integer("n", &S::n, Causality::Output, Variability::Discrete, "count", 0);
+  d.feedthrough("y", {"u"});
+  return md;
+}
+
+TEST(Units, ParsesProductsQuotientsAndExponents) {
+  // kg, m, s, A, K, mol, cd, rad
+  EXPECT_EQ(parseUnit("N.m").e, (std::array<int, 8>{1, 2, -2, 0, 0, 0, 0, 0}));
+  EXPECT_EQ(parseUnit("rad/s2").e, (std::array<int, 8>{0, 0, -2, 0, 0, 0, 0, 1}));
+  EXPECT_EQ(parseUnit("kg.m2").e, (std::array<int, 8>{1, 2, 0, 0, 0, 0, 0, 0}));
+  EXPECT_EQ(parseUnit("1/s").e, (std::array<int, 8>{0, 0, -1, 0, 0, 0, 0, 0}));
+  EXPECT_EQ(parseUnit("m.s-1").e, parseUnit("m/s").e);
+}
+
+TEST(Units, RejectsUnknownSymbolsNamingThem) {
+  try {
+    parseUnit("furlong/s");
+    FAIL() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("furlong"), std::string::npos);
+  }
+  EXPECT_THROW(parseUnit("m//s"), std::invalid_argument);
+  EXPECT_THROW(parseUnit("m/s/s"), std::invalid_argument);
+  EXPECT_THROW(parseUnit(""), std::invalid_argument);
+}
+
+TEST(Table, ValidTableValidatesAndResolvesArrays) {
+  const ModelDescription md = small();
+  EXPECT_NO_THROW(validateDescription(md));
+  EXPECT_EQ(resolveName(md, "u"), (std::vector<unsigned>{1, 2}));
+  EXPECT_EQ(resolveName(md, "u[2]"), (std::vector<unsigned>{2}));
+  EXPECT_TRUE(resolveName(md, "v").empty());
+  const auto deps = outputDependencies(md);
+  EXPECT_EQ(deps[3], (std::vector<unsigned>{1, 2}));
+  EXPECT_TRUE(deps[4].empty());
+}
+
+void expectRejected(const ModelDescription& md, const std::string& fragment) {
+  try {
+    validateDescription(md);
+    FAIL() << "accepted a table that should fail with '" << fragment << "'";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+  }
+}
+
+TEST(Table, RejectsBreachesOfFmi2RulesNamingTheVariable) {
+  ModelDescription md = small();
+  md.variables[4].variability = Variability::Continuous;  // an Integer cannot be continuous
+  expectRejected(md, "'n'");
+  md = small();
+  md.variables[1].variability = Variability::Fixed;  // fixed input does not exist
+  expectRejected(md, "'u[1]'");
+  md = small();
+  md.variables[0].initial = Initial::Approx;  // a parameter is always exact
+  expectRejected(md, "'p'");
+  md = small();
+  md.variables[0].start = std::nan("");
+  expectRejected(md, "not finite");
+  md = small();
+  md.variables[0].unit = "parsec";
+  expectRejected(md, "parsec");
+  md = small();
+  md.feedthrough.push_back({"y", {"nothing"}});
+  expectRejected(md, "nothing");
+  md = small();
+  md.feedthrough.push_back({"u", {"u"}});  // an input is no output
+  expectRejected(md, "not an output");
+  md = small();
+  md.variables[2].name = "u[1]";
+  expectRejected(md, "twice");
+  md = small();
+  md.variables[3].offset = sizeof(S);
+  expectRejected(md, "offset");
+}
+
+TEST(Guid, DeterministicAndSensitiveToEveryAttribute) {
+  const std::string g = computeGuid(small());
+  EXPECT_EQ(g, computeGuid(small()));
+  EXPECT_EQ(g.size(), 38u);
+  ModelDescription md = small();
+  md.variables[0].start = 0.25000000000000006;  // next double: still a different table
+  EXPECT_NE(computeGuid(md), g);
+  md = small();
+  md.variables[3].unit = "kg.m2/s2";
+  EXPECT_NE(computeGuid(md), g);
+  md = small();
+  md.version = "0.1.1";
+  EXPECT_NE(computeGuid(md), g);
+}
+
+TEST(Xml, CarriesUnitsDependenciesAndInitialUnknowns) {
+  const std::string xml = modelDescriptionXml(small());
+  EXPECT_NE(xml.find("guid=\"" + computeGuid(small()) + "\""), std::string::npos);
+  EXPECT_NE(xml.find("<Unit name=\"N.m\">\n      <BaseUnit kg=\"1\" m=\"2\" s=\"-2\"/>"),
+            std::string::npos);
+  EXPECT_NE(xml.find("<DisplayUnit name=\"deg\" factor=\"57.29577951308232\""),
+            std::string::npos);
+  // Outputs: y (index 4) depends on u[1], u[2] (indices 2, 3); n (5) on nothing.
+  EXPECT_NE(xml.find("<Unknown index=\"4\" dependencies=\"2 3\"/>"), std::string::npos);
+  EXPECT_NE(xml.find("<Unknown index=\"5\" dependencies=\"\"/>"), std::string::npos);
+  // Initial unknowns also depend on the exact parameter p (index 1).
+  EXPECT_NE(xml.find("<Unknown index=\"4\" dependencies=\"1 2 3\"/>"), std::string::npos);
+  EXPECT_NE(xml.find("<Real unit=\"rad\" displayUnit=\"deg\" start=\"0.25\"/>"),
+            std::string::npos);
+}
+
+TEST(Xml, FormatRealRoundTripsShortest) {
+  EXPECT_EQ(formatReal(0.1), "0.1");
+  EXPECT_EQ(formatReal(1e-3), "0.001");
+  const double third = 1.0 / 3.0;
+  EXPECT_EQ(std::stod(formatReal(third)), third);
+}
+
+}  // namespace

@@ -1,0 +1,84 @@
+// The shared robot/target parameter block: names, order, units, defaults and that each
+// variable's offset addresses the RobotParams/TargetParams field it names.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+
+#include "freefloat/fmi/robot_parameters.hpp"
+#include "table.hpp"
+
+namespace {
+
+using namespace ff::fmi;
+
+struct RobotState {
+  double before = 0;
+  ff::dyn::RobotParams robot;
+  int flag = 0;
+  ff::dyn::TargetParams target;
+};
+
+ModelDescription describe() {
+  ModelDescription md;
+  md.modelName = "robot_probe";
+  Declarer<RobotState> d(md);
+  d.real("before", &RobotState::before, Causality::Parameter, Variability::Fixed, "m", "", 0.0);
+  declareRobotParameters(d, &RobotState::robot);
+  declareTargetParameters(d, &RobotState::target);
+  return md;
+}
+
+double readAt(const RobotState& s, const Variable& v) {
+  double x;
+  std::memcpy(&x, reinterpret_cast<const char*>(&s) + v.offset, sizeof x);
+  return x;
+}
+
+TEST(RobotParameters, NamesCountsAndValidity) {
+  const ModelDescription md = describe();
+  // base 1+3+6, links 7*(1+3+6), joints 7*(3+3), ee 3+3, target 1+3+6, plus "before"
+  EXPECT_EQ(md.variables.size(), 1u + 10 + 70 + 42 + 6 + 10);
+  EXPECT_NO_THROW(validateDescription(md));
+  EXPECT_EQ(md.variables[1].name, "robot.base.mass");
+  EXPECT_EQ(md.find("robot.link[7].inertia[6]").unit, "kg.m2");
+  EXPECT_EQ(md.find("robot.joint[3].rpy[1]").displayUnit, "deg");
+  EXPECT_EQ(md.find("robot.joint[3].xyz[1]").displayUnit, "");
+  EXPECT_EQ(md.find("robot.ee.rpy[3]").displayUnit, "deg");
+  EXPECT_EQ(md.find("target.com[3]").unit, "m");
+  for (const auto& v : md.variables) {
+    EXPECT_EQ(v.causality, Causality::Parameter) << v.name;
+    EXPECT_EQ(v.variability, Variability::Fixed) << v.name;
+  }
+}
+
+TEST(RobotParameters, StartsAreTheDefaultsAndOffsetsAddressTheFields) {
+  const ModelDescription md = describe();
+  RobotState s;
+  // Distinct values in every field the table covers, then read them back through the table.
+  s.robot.baseMass = 1;
+  s.robot.linkCom[4][1] = 2;
+  s.robot.jointRpy[6][2] = 3;
+  s.robot.eeXyz[2] = 4;
+  s.robot.linkInertia[0][5] = 5;
+  s.target.inertia[3] = 6;
+  s.target.mass = 7;
+  EXPECT_EQ(readAt(s, md.find("robot.base.mass")), 1);
+  EXPECT_EQ(readAt(s, md.find("robot.link[5].com[2]")), 2);
+  EXPECT_EQ(readAt(s, md.find("robot.joint[7].rpy[3]")), 3);
+  EXPECT_EQ(readAt(s, md.find("robot.ee.xyz[3]")), 4);
+  EXPECT_EQ(readAt(s, md.find("robot.link[1].inertia[6]")), 5);
+  EXPECT_EQ(readAt(s, md.find("target.inertia[4]")), 6);
+  EXPECT_EQ(readAt(s, md.find("target.mass")), 7);
+  // Start values are the RobotParams/TargetParams defaults (DESIGN §2).
+  const ff::dyn::RobotParams def;
+  EXPECT_EQ(md.find("robot.base.inertia[2]").start, 20.0);
+  EXPECT_EQ(md.find("robot.link[3].mass").start, def.linkMass[2]);
+  EXPECT_EQ(md.find("robot.joint[2].rpy[1]").start, def.jointRpy[1][0]);
+  EXPECT_EQ(md.find("robot.joint[1].xyz[1]").start, 0.3);
+  EXPECT_EQ(md.find("robot.ee.xyz[3]").start, 0.15);
+  EXPECT_EQ(md.find("target.com[3]").start, 0.5);
+  EXPECT_EQ(md.find("target.mass").start, 87.5);
+}
+
+}  // namespace
