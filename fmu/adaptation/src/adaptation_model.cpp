@@ -1,0 +1,178 @@
+// Adaptation FMU: the estimate ahat of the target's inertia parameters pi (DESIGN §3, §5, §6).
+// ahat is a continuous state, advanced exactly over each communication step with the inputs
+// held (laws.hpp); the output is the state, so it has no direct feedthrough.
+#include <freefloat/fmi/model.hpp>
+
+#include <array>
+#include <cmath>
+#include <sstream>
+#include <string>
+
+#include "laws.hpp"
+
+namespace {
+
+using ff::fmi::Causality;
+using ff::fmi::Variability;
+
+enum Law { kNone = 0, kGradient = 1, kComposite = 2 };
+
+struct AdaptationState {
+  // parameters
+  int law = kGradient;
+  int projection = 0;
+  double gamma_inv[10] = {}, R[6] = {}, ahat0[10] = {};
+  // inputs (end-effector body coordinates)
+  double ee_twist[6] = {}, ee_acc[6] = {}, eta[6] = {}, deta[6] = {}, s[6] = {};
+  double ft_wrench[6] = {};
+  // output and continuous state
+  double ahat[10] = {};
+  double x[10] = {};
+};
+using S = AdaptationState;
+
+// Chapter §6 gains in the pi order (m, h, I_xx, I_yy, I_zz, I_xy, I_yz, I_xz).
+constexpr std::array<double, 10> kGammaInv{5e3, 10, 10, 10, 5e2, 5e2, 5e2, 5e-4, 5e-4, 5e-4};
+constexpr std::array<const char*, 10> kPiUnits{"kg",    "kg.m",  "kg.m",  "kg.m",  "kg.m2",
+                                               "kg.m2", "kg.m2", "kg.m2", "kg.m2", "kg.m2"};
+
+// Per-component units of a (linear, angular) 6-vector or of a pi vector declared as one array.
+void setUnits(ff::fmi::Declarer<S>& d, unsigned first, int n, const char* lin, const char* ang) {
+  auto& vars = d.description().variables;
+  for (int i = 0; i < n; ++i) vars[first + i].unit = i < 3 ? lin : ang;
+}
+void setPiUnits(ff::fmi::Declarer<S>& d, unsigned first) {
+  auto& vars = d.description().variables;
+  for (unsigned i = 0; i < 10; ++i) vars[first + i].unit = kPiUnits[i];
+}
+
+void declareInputs(ff::fmi::Declarer<S>& d) {
+  const auto I = Causality::Input;
+  const auto C = Variability::Continuous;
+  const std::array<double, 6> zero{};
+  setUnits(d, d.real("ee.twist", &S::ee_twist, I, C, "m/s", "ee body twist nu", zero), 6, "m/s",
+           "rad/s");
+  setUnits(d, d.real("ee.acc", &S::ee_acc, I, C, "m/s2", "ee body acceleration a_e", zero), 6,
+           "m/s2", "rad/s2");
+  setUnits(d, d.real("eta", &S::eta, I, C, "m/s", "Reference twist eta, body", zero), 6, "m/s",
+           "rad/s");
+  setUnits(d, d.real("deta", &S::deta, I, C, "m/s2", "Derivative of eta, body", zero), 6, "m/s2",
+           "rad/s2");
+  setUnits(d, d.real("s", &S::s, I, C, "m/s", "Reference error s = eta - nu, body", zero), 6,
+           "m/s", "rad/s");
+  setUnits(d, d.real("ft.wrench", &S::ft_wrench, I, C, "N", "Wrist F/T wrench, ee axes", zero),
+           6, "N", "N.m");
+}
+
+ff::fmi::ModelDescription describeAdaptation() {
+  ff::fmi::ModelDescription md;
+  md.modelName = "adaptation";
+  md.description = "FreeFloat target-parameter adaptation: none, gradient (eq. 23), composite "
+                   "(eq. 25)";
+  md.defaultExperiment = {0.0, 20.0, 1e-3, 0.0};
+  ff::fmi::Declarer<S> d(md);
+  const auto P = Causality::Parameter;
+  const auto F = Variability::Fixed;
+  d.integer("law", &S::law, P, F, "Update law: 0 none, 1 gradient (eq. 23), 2 composite (eq. 25)",
+            kGradient);
+  // Gamma^-1 mixes units per entry (kg.s2/m2 for the mass, ...): declared dimensionless.
+  d.real("gamma_inv", &S::gamma_inv, P, F, "", "Adaptation gain Gamma^-1 (diagonal, pi order)",
+         kGammaInv);
+  // R weights force (N) and torque (N.m) errors alike, as the chapter's R = 0.5 1 does.
+  d.real("R", &S::R, P, F, "", "Composite law weight R (diagonal)",
+         std::array<double, 6>{0.5, 0.5, 0.5, 0.5, 0.5, 0.5});
+  setPiUnits(d, d.real("ahat0", &S::ahat0, P, F, "", "Initial estimate of pi",
+                       std::array<double, 10>{}));
+  d.boolean("projection", &S::projection, P, F,
+            "Project ahat onto physically consistent parameters after each step", false);
+  declareInputs(d);
+  setPiUnits(d, d.real("ahat", &S::ahat, Causality::Output, Variability::Continuous, "",
+                       "Estimate of pi = (m, h_x, h_y, h_z, I_xx, I_yy, I_zz, I_xy, I_yz, I_xz) "
+                       "about the ee origin, ee axes", std::array<double, 10>{}));
+  return md;  // ahat is a state: no feedthrough declared
+}
+
+std::string str(double v) {
+  std::ostringstream os;
+  os.precision(17);
+  os << v;
+  return os.str();
+}
+
+std::string item(const char* name, int i) {
+  return std::string(name) + "[" + std::to_string(i + 1) + "]";
+}
+
+class AdaptationModel : public ff::fmi::ModelT<AdaptationState> {
+ public:
+  void exitInitialization(ff::fmi::Context& ctx) override;
+  void doStep(ff::fmi::Context& ctx, double t, double h) override;
+  void updateOutputs(ff::fmi::Context&) override {
+    for (int i = 0; i < 10; ++i) s.ahat[i] = s.x[i];
+  }
+
+ private:
+  void validate() const;
+  bool project(ff::fmi::Context& ctx, const std::string& when);
+  ff::adapt::Signals signals() const;
+};
+
+void AdaptationModel::validate() const {
+  if (s.law < kNone || s.law > kComposite)
+    throw ff::fmi::Error("parameter 'law' = " + std::to_string(s.law) +
+                         " is not one of 0 (none), 1 (gradient), 2 (composite)");
+  for (int i = 0; i < 10; ++i) {
+    // Zero freezes that parameter; a negative gain would make V = a~^T Gamma a~ indefinite.
+    if (!(s.gamma_inv[i] >= 0.0) || !std::isfinite(s.gamma_inv[i]))
+      throw ff::fmi::Error("parameter '" + item("gamma_inv", i) + "' must be finite and >= 0, got " +
+                           str(s.gamma_inv[i]));
+    if (!std::isfinite(s.ahat0[i]))
+      throw ff::fmi::Error("parameter '" + item("ahat0", i) + "' is not finite (" +
+                           str(s.ahat0[i]) + ")");
+  }
+  for (int i = 0; i < 6; ++i)
+    if (!(s.R[i] > 0.0) || !std::isfinite(s.R[i]))
+      throw ff::fmi::Error("parameter '" + item("R", i) + "' must be finite and > 0, got " +
+                           str(s.R[i]));
+}
+
+bool AdaptationModel::project(ff::fmi::Context& ctx, const std::string& when) {
+  Eigen::Map<ff::adapt::Vec10> x(s.x);
+  bool changed = false;
+  x = ff::adapt::projectConsistent(x, &changed);
+  if (changed) ctx.info("ahat projected onto physically consistent values " + when);
+  return changed;
+}
+
+void AdaptationModel::exitInitialization(ff::fmi::Context& ctx) {
+  validate();
+  for (int i = 0; i < 10; ++i) s.x[i] = s.ahat0[i];
+  if (s.projection && project(ctx, "at initialization"))
+    ctx.warning("parameter 'ahat0' is not physically consistent; the initial ahat is its "
+                "projection");
+}
+
+ff::adapt::Signals AdaptationModel::signals() const {
+  using V = Eigen::Map<const ff::adapt::Vec6>;
+  return {V(s.ee_twist), V(s.ee_acc), V(s.eta), V(s.deta), V(s.s), V(s.ft_wrench)};
+}
+
+void AdaptationModel::doStep(ff::fmi::Context& ctx, double t, double h) {
+  if (s.law == kNone) return;  // ahat = ahat0, untouched
+  Eigen::Map<ff::adapt::Vec10> x(s.x);
+  const Eigen::Map<const ff::adapt::Vec10> gammaInv(s.gamma_inv);
+  const ff::adapt::Signals in = signals();
+  const ff::adapt::Vec10 next =
+      s.law == kGradient
+          ? ff::adapt::gradientStep(x, gammaInv, in, h)
+          : ff::adapt::compositeStep(x, gammaInv, Eigen::Map<const ff::adapt::Vec6>(s.R), in, h);
+  if (!next.allFinite())
+    throw ff::fmi::Error("ahat is no longer finite after the step from t = " + str(t) +
+                         " (h = " + str(h) + "); inputs or gains too large");
+  x = next;
+  if (s.projection) project(ctx, "after the step from t = " + str(t));
+}
+
+}  // namespace
+
+FF_FMI_REGISTER_MODEL(AdaptationModel, describeAdaptation)

@@ -1,0 +1,312 @@
+"""dist/adaptation.fmu through fmpy: validation, no feedthrough, one step of each law against an
+independent numpy/scipy/Pinocchio solution, law 0 bit-exact, projection, bad input."""
+
+import pathlib
+import xml.etree.ElementTree as ET
+import zipfile
+from ctypes import byref
+
+import numpy as np
+import pinocchio as pin
+import pytest
+import scipy.linalg
+from fmpy import calloc, extract, free, read_model_description
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
+                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+from fmpy.logging import addLoggerProxy
+from fmpy.validation import validate_fmu
+
+
+GAMMA_INV = np.array([5e3, 10, 10, 10, 5e2, 5e2, 5e2, 5e-4, 5e-4, 5e-4])
+INPUTS = ("ee.twist", "ee.acc", "eta", "deta", "s", "ft.wrench")
+AHAT = [f"ahat[{i}]" for i in range(1, 11)]
+# Our pi order (m, h, Ixx, Iyy, Izz, Ixy, Iyz, Ixz) from Pinocchio's (m, h, Ixx, Ixy, Iyy, Ixz,
+# Iyz, Izz): column k of ours is column PIN[k] of Pinocchio's.
+PIN = [0, 1, 2, 3, 4, 6, 9, 5, 8, 7]
+PI_TRUE = np.array([87.5, 0, 0, 43.75, 33.125, 34.375, 12.5, 0, 0, 0])
+
+
+@pytest.fixture(scope="module")
+def fmu_path(dist_dir):
+    path = dist_dir / "adaptation.fmu"
+    assert path.is_file(), f"{path} missing: run `make build`"
+    return path
+
+
+@pytest.fixture(scope="module")
+def unzipped(fmu_path):
+    return extract(str(fmu_path))
+
+
+class Adaptation:
+    """One FMU instance with its log; `start(params, inputs)` initializes, `step(h)` advances."""
+
+    def __init__(self, unzipdir):
+        md = read_model_description(unzipdir)
+        self.vr = {v.name: v.valueReference for v in md.modelVariables}
+        self.log = []
+        self._cb = fmi2CallbackFunctions()
+        self._cb.logger = fmi2CallbackLoggerTYPE(
+            lambda env, name, status, cat, msg: self.log.append((status, msg.decode())))
+        self._cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        self._cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        addLoggerProxy(byref(self._cb))
+        self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir,
+                             modelIdentifier=md.coSimulation.modelIdentifier, instanceName="adapt")
+        self.fmu.instantiate(callbacks=self._cb, loggingOn=True)
+        self.t = 0.0
+
+    def set(self, name, value):
+        if name in ("law",):
+            self.fmu.setInteger([self.vr[name]], [int(value)])
+        elif name == "projection":
+            self.fmu.setBoolean([self.vr[name]], [bool(value)])
+        elif np.ndim(value) == 0:
+            self.fmu.setReal([self.vr[name]], [float(value)])
+        else:
+            self.fmu.setReal([self.vr[f"{name}[{i}]"] for i in range(1, len(value) + 1)],
+                             [float(x) for x in value])
+
+    def start(self, params, inputs=None):
+        for name, value in params.items():
+            self.set(name, value)
+        self.fmu.setupExperiment(startTime=0.0)
+        self.fmu.enterInitializationMode()
+        for name, value in (inputs or {}).items():
+            self.set(name, value)
+        self.fmu.exitInitializationMode()
+        return self.ahat()
+
+    def step(self, h):
+        self.fmu.doStep(self.t, h)
+        self.t += h
+        return self.ahat()
+
+    def ahat(self):
+        return np.array(self.fmu.getReal([self.vr[n] for n in AHAT]))
+
+    def close(self):
+        try:
+            self.fmu.terminate()
+        except FMICallException:  # after an fmi2Error the layer already terminated it
+            assert any(status >= 3 for status, _ in self.log), self.log
+        self.fmu.freeInstance()
+
+
+@pytest.fixture
+def adapt(unzipped):
+    a = Adaptation(unzipped)
+    yield a
+    a.close()
+
+
+def random_inputs(seed):
+    """Signals of the size the Table 4 run sees (0.1 m/s, 0.05 rad/s, 0.5 m/s2, tens of N)."""
+    rng = np.random.default_rng(seed)
+    scale = np.array([0.1, 0.1, 0.1, 0.05, 0.05, 0.05])
+    nu, eta = scale * rng.standard_normal(6), scale * rng.standard_normal(6)
+    return {"ee.twist": nu, "ee.acc": 5 * scale * rng.standard_normal(6), "eta": eta,
+            "deta": 5 * scale * rng.standard_normal(6), "s": eta - nu,
+            "ft.wrench": 20 * rng.standard_normal(6)}
+
+
+# ------------------------------------------------------------------ independent reference
+
+def spatial_inertia(pi):
+    """M_t(pi) = [[m 1, -[h]x], [[h]x, I_O]] of DESIGN §3, written out in numpy."""
+    m, h = pi[0], pi[1:4]
+    I = np.array([[pi[4], pi[7], pi[9]], [pi[7], pi[5], pi[8]], [pi[9], pi[8], pi[6]]])
+    hx = np.array([[0, -h[2], h[1]], [h[2], 0, -h[0]], [-h[1], h[0], 0]])
+    return np.block([[m * np.eye(3), -hx], [hx, I]])
+
+
+def regressor_y(nu, eta, deta):
+    """Columns of Y pi = M_t deta + (nu x*) M_t eta + M_t (nu x eta), with Pinocchio's cross
+    products, for the unit vectors of pi."""
+    v = pin.Motion(nu)
+    cols = []
+    for k in range(10):
+        M = spatial_inertia(np.eye(10)[k])
+        f = pin.Force(M @ eta)
+        cols.append(M @ deta + v.cross(f).vector + M @ v.cross(pin.Motion(eta)).vector)
+    return np.array(cols).T
+
+
+def regressor_w(nu, a):
+    return pin.bodyRegressor(pin.Motion(nu), pin.Motion(a))[:, PIN]
+
+
+def exact_composite(x0, g, R, u, h):
+    """ahat(h) for ahat' = b - A ahat by the spectral route: A = G W^T R W is similar to the
+    symmetric S = G^1/2 W^T R W G^1/2, so e^{-Ah} and int_0^h e^{-At} dt follow from the
+    eigenvalues of S, with (1 - e^{-lh})/l -> h for l -> 0 (A is singular)."""
+    Y, W = regressor_y(u["ee.twist"], u["eta"], u["deta"]), regressor_w(u["ee.twist"], u["ee.acc"])
+    b = g * (Y.T @ u["s"] + W.T @ (R * u["ft.wrench"]))
+    sq = np.sqrt(g)
+    lam, V = np.linalg.eigh(sq[:, None] * (W.T @ (R[:, None] * W)) * sq[None, :])
+    lam = np.clip(lam, 0.0, None)  # PSD up to rounding
+    phi = np.where(lam * h > 1e-12, -np.expm1(-lam * h) / np.where(lam > 0, lam, 1), h)
+    E = (sq[:, None] * (V * np.exp(-lam * h)) @ V.T) / sq[None, :]
+    P = (sq[:, None] * (V * phi) @ V.T) / sq[None, :]
+    return E @ x0 + P @ b
+
+
+def expm_composite(x0, g, R, u, h):
+    """The same through scipy.linalg.expm of the augmented matrix."""
+    Y, W = regressor_y(u["ee.twist"], u["eta"], u["deta"]), regressor_w(u["ee.twist"], u["ee.acc"])
+    A = g[:, None] * (W.T @ (R[:, None] * W))
+    b = g * (Y.T @ u["s"] + W.T @ (R * u["ft.wrench"]))
+    M = np.zeros((11, 11))
+    M[:10, :10], M[:10, 10] = -A * h, b * h
+    return (scipy.linalg.expm(M) @ np.append(x0, 1.0))[:10]
+
+
+# ------------------------------------------------------------------ tests
+
+def test_fmpy_validate_finds_no_problems(fmu_path):
+    assert validate_fmu(str(fmu_path)) == []
+
+
+def test_ports_and_no_direct_feedthrough(unzipped):
+    md = read_model_description(unzipped)
+    inputs = [v.name for v in md.modelVariables if v.causality == "input"]
+    assert inputs == [f"{n}[{i}]" for n in INPUTS for i in range(1, 7)]
+    assert [v.name for v in md.modelVariables if v.causality == "output"] == AHAT
+    law = next(v for v in md.modelVariables if v.name == "law")
+    assert (law.type, law.start) == ("Integer", "1")
+    # ModelStructure: every output lists an empty dependency set (no feedthrough at all).
+    root = ET.parse(pathlib.Path(unzipped) / "modelDescription.xml").getroot()
+    unknowns = root.findall("./ModelStructure/Outputs/Unknown")
+    assert len(unknowns) == 10
+    assert all(u.get("dependencies") == "" for u in unknowns)
+
+
+def test_pinocchio_agrees_with_the_numpy_spatial_inertia():
+    # The reference's M_t must be Pinocchio's for a physical body, else the oracle is wrong.
+    inertia = pin.Inertia.Random()
+    pi = inertia.toDynamicParameters()[PIN]
+    np.testing.assert_allclose(spatial_inertia(pi), inertia.matrix(), atol=1e-14)
+    # W pi = M_t a + nu x* M_t nu (DESIGN §3) with W from bodyRegressor in our order
+    rng = np.random.default_rng(3)
+    nu, a = rng.standard_normal((2, 6))
+    M = spatial_inertia(pi)
+    expected = M @ a + pin.Motion(nu).cross(pin.Force(M @ nu)).vector
+    np.testing.assert_allclose(regressor_w(nu, a) @ pi, expected, atol=1e-12)
+
+
+def test_composite_reference_routes_agree():
+    u = random_inputs(11)
+    x0 = 0.3 * PI_TRUE
+    R = np.full(6, 0.5)
+    np.testing.assert_allclose(exact_composite(x0, GAMMA_INV, R, u, 1e-2),
+                               expm_composite(x0, GAMMA_INV, R, u, 1e-2), rtol=0, atol=1e-11)
+
+
+@pytest.mark.parametrize("h", [1e-3, 1e-2])
+@pytest.mark.parametrize("seed", [1, 2])
+def test_gradient_step_is_exact(adapt, h, seed):
+    u = random_inputs(seed)
+    x0 = np.linspace(-1.0, 1.0, 10)
+    assert np.array_equal(adapt.start({"law": 1, "ahat0": x0}, u), x0)
+    Y = regressor_y(u["ee.twist"], u["eta"], u["deta"])
+    expected = h * GAMMA_INV * (Y.T @ u["s"])  # eq. (23), constant over the step
+    # |delta| <= ~10 for the mass (G = 5e3); 1e-10 absolute is ~1e-11 relative: rounding only.
+    np.testing.assert_allclose(adapt.step(h) - x0, expected, rtol=0, atol=1e-10)
+    assert np.abs(expected).max() > 1e-3  # the step did something
+
+
+@pytest.mark.parametrize("h", [1e-3, 1e-2])
+@pytest.mark.parametrize("seed", [1, 2])
+def test_composite_step_is_exact(adapt, h, seed):
+    u = random_inputs(seed)
+    x0 = 0.3 * PI_TRUE
+    R = np.array([0.5, 0.4, 0.6, 0.5, 0.7, 0.3])
+    adapt.start({"law": 2, "ahat0": x0, "R": R}, u)
+    got = adapt.step(h) - x0
+    expected = exact_composite(x0, GAMMA_INV, R, u, h) - x0
+    # The largest change is the mass (~1e1); the spectral reference and Eigen's Pade
+    # exponential each round at ~1e-15 of it, so 1e-10 absolute leaves four orders to spare.
+    np.testing.assert_allclose(got, expected, rtol=0, atol=1e-10)
+    # A forward-Euler step differs by far more than the tolerance: the test has teeth.
+    Y, W = regressor_y(u["ee.twist"], u["eta"], u["deta"]), regressor_w(u["ee.twist"], u["ee.acc"])
+    euler = h * GAMMA_INV * (Y.T @ u["s"] + W.T @ (R * (u["ft.wrench"] - W @ x0)))
+    assert np.abs(euler - expected).max() > 1e-6
+
+
+def test_law_none_keeps_ahat0_bit_exactly(adapt):
+    x0 = np.array([1.5, -0.2, 0.1, 0.7, 3.0, 2.0, 1.0, 0.01, -0.02, 0.03])
+    adapt.start({"law": 0, "ahat0": x0}, random_inputs(5))
+    for k in range(50):
+        adapt.set("s", random_inputs(k)["s"])
+        assert np.array_equal(adapt.step(1e-3), x0)
+
+
+def test_output_waits_for_the_step(adapt):
+    # No direct feedthrough in behaviour too: new inputs change ahat only after doStep.
+    x0 = adapt.start({"law": 2}, random_inputs(1))
+    adapt.set("s", [1, 1, 1, 1, 1, 1])
+    assert np.array_equal(adapt.ahat(), x0)
+    assert not np.array_equal(adapt.step(1e-3), x0)
+
+
+def pseudo_inertia(pi):
+    I = spatial_inertia(pi)[3:, 3:]
+    J = np.zeros((4, 4))
+    J[:3, :3] = 0.5 * np.trace(I) * np.eye(3) - I
+    J[:3, 3] = J[3, :3] = pi[1:4]
+    J[3, 3] = pi[0]
+    return J
+
+
+def test_projection_leaves_a_consistent_estimate_alone(adapt):
+    x = adapt.start({"law": 0, "projection": True, "ahat0": PI_TRUE})
+    assert np.array_equal(x, PI_TRUE)
+
+
+@pytest.mark.parametrize("bad", [
+    np.array([-2.0, 0, 0, 0, 1, 1, 1, 0, 0, 0]),        # negative mass
+    np.array([0.0, 0.3, 0, 0, 1, 1, 1, 0, 0, 0]),       # m = 0 with a first moment
+    np.array([1.0, 0, 0, 0, 1, 1, 5, 0, 0, 0]),         # violates the triangle inequality
+])
+def test_projection_makes_the_estimate_consistent(adapt, bad):
+    x = adapt.start({"law": 0, "projection": True, "ahat0": bad})
+    assert any(s == 1 and "'ahat0'" in m for s, m in adapt.log), adapt.log
+    J = pseudo_inertia(x)
+    assert np.linalg.eigvalsh(J).min() >= -1e-12 * np.abs(np.linalg.eigvalsh(J)).max()
+    # the nearest PSD pseudo-inertia in the Frobenius norm: clip the eigenvalues of J(bad)
+    lam, V = np.linalg.eigh(pseudo_inertia(bad))
+    np.testing.assert_allclose(J, (V * np.clip(lam, 0, None)) @ V.T, atol=1e-12)
+    assert x[0] >= 0.0
+
+
+def test_projection_keeps_gradient_estimates_consistent(adapt):
+    adapt.start({"law": 1, "projection": True}, random_inputs(4))
+    for k in range(20):
+        u = random_inputs(100 + k)
+        for name, value in u.items():
+            adapt.set(name, value)
+        lam = np.linalg.eigvalsh(pseudo_inertia(adapt.step(1e-2)))
+        assert lam.min() >= -1e-12 * max(np.abs(lam).max(), 1e-300)
+
+
+@pytest.mark.parametrize("params,name", [
+    ({"gamma_inv": -GAMMA_INV}, "'gamma_inv[1]'"),
+    ({"gamma_inv": np.where(np.arange(10) == 4, -1.0, GAMMA_INV)}, "'gamma_inv[5]'"),
+    ({"R": [0.5, 0.0, 0.5, 0.5, 0.5, 0.5]}, "'R[2]'"),
+    ({"R": [0.5, 0.5, 0.5, 0.5, 0.5, -1.0]}, "'R[6]'"),
+    ({"law": 3}, "'law'"),
+    ({"ahat0": [0, 0, float("nan"), 0, 0, 0, 0, 0, 0, 0]}, "ahat0[3]"),
+])
+def test_bad_parameters_are_errors_naming_them(adapt, params, name):
+    with pytest.raises(Exception):
+        adapt.start(params)
+    assert any(s >= 3 and name in m for s, m in adapt.log), adapt.log
+
+
+def test_nan_input_is_an_error_naming_it(adapt):
+    adapt.start({"law": 2})
+    with pytest.raises(Exception):
+        adapt.set("ft.wrench", [0, 0, float("nan"), 0, 0, 0])
+        adapt.step(1e-3)
+    assert any(s >= 3 and "ft.wrench[3]" in m for s, m in adapt.log), adapt.log
