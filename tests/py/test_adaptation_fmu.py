@@ -310,3 +310,17 @@ def test_nan_input_is_an_error_naming_it(adapt):
         adapt.set("ft.wrench", [0, 0, float("nan"), 0, 0, 0])
         adapt.step(1e-3)
     assert any(s >= 3 and "ft.wrench[3]" in m for s, m in adapt.log), adapt.log
+
+
+def test_restored_fmu_state_continues_bit_identically(adapt):
+    adapt.start({"law": 2, "ahat0": 0.3 * PI_TRUE}, random_inputs(7))
+    adapt.step(1e-3)
+    saved = adapt.fmu.getFMUstate()
+    t = adapt.t
+    first = [adapt.step(1e-3) for _ in range(3)]
+    adapt.fmu.setFMUstate(saved)
+    adapt.t = t
+    again = [adapt.step(1e-3) for _ in range(3)]
+    adapt.fmu.freeFMUstate(saved)
+    assert all(np.array_equal(a, b) for a, b in zip(first, again))
+    assert not np.array_equal(first[0], first[2])
