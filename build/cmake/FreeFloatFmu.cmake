@@ -10,15 +10,21 @@
 #     <build>/fmus (DIST OFF, for test FMUs), written atomically by build/package_fmu.py.
 #     DOCS files go to documentation/ inside the FMU.
 # Targets: fmu_<NAME>_model (OBJECT), fmu_<NAME> (the .so), fmu_<NAME>_mdgen, fmu_<NAME>_package
-# (part of `all`), and `fmus`, which depends on every FMU.
+# (part of `all`), and `fmus`, which depends on every FMU. <build>/fmus/manifest.txt lists them.
 include_guard(GLOBAL)
 
 find_package(Python3 COMPONENTS Interpreter REQUIRED)
+# Cached: find_package results are directory-scoped, and the FMU folders are siblings.
+set(FREEFLOAT_PYTHON "${Python3_EXECUTABLE}" CACHE INTERNAL "")
 set(FREEFLOAT_PACKAGE_FMU "${CMAKE_CURRENT_LIST_DIR}/../package_fmu.py" CACHE INTERNAL "")
 set(FREEFLOAT_FMI_EXPORTS "${CMAKE_CURRENT_LIST_DIR}/fmi2_exports.map" CACHE INTERNAL "")
 if(NOT TARGET fmus)
   add_custom_target(fmus)
 endif()
+# <build>/fmus/manifest.txt: one line "<name> <dist|test> <path of the .fmu>" per FMU of this
+# configuration, so that tests know which FMUs the build must have made.
+set(FREEFLOAT_FMU_MANIFEST "${PROJECT_BINARY_DIR}/fmus/manifest.txt" CACHE INTERNAL "")
+file(WRITE "${FREEFLOAT_FMU_MANIFEST}" "")
 
 function(freefloat_add_fmu)
   cmake_parse_arguments(PARSE_ARGV 0 FMU "" "NAME;DIST" "SOURCES;LIBS;DOCS")
@@ -80,12 +86,16 @@ function(freefloat_add_fmu)
   endforeach()
   add_custom_command(
     OUTPUT "${fmu_file}"
-    COMMAND "${Python3_EXECUTABLE}" "${FREEFLOAT_PACKAGE_FMU}" --output "${fmu_file}"
+    COMMAND "${FREEFLOAT_PYTHON}" "${FREEFLOAT_PACKAGE_FMU}" --output "${fmu_file}"
             --model-identifier ${name} ${entries}
     DEPENDS fmu_${name} "${stage}/modelDescription.xml" "${stage}/documentation/index.html"
             "${FREEFLOAT_PACKAGE_FMU}" ${doc_deps}
     COMMENT "Packaging ${fmu_file}" VERBATIM)
   add_custom_target(fmu_${name}_package ALL DEPENDS "${fmu_file}")
   add_dependencies(fmus fmu_${name}_package)
-  set_property(GLOBAL APPEND PROPERTY FREEFLOAT_FMUS "${fmu_file}")
+  if(FMU_DIST)
+    file(APPEND "${FREEFLOAT_FMU_MANIFEST}" "${name} dist ${fmu_file}\n")
+  else()
+    file(APPEND "${FREEFLOAT_FMU_MANIFEST}" "${name} test ${fmu_file}\n")
+  endif()
 endfunction()

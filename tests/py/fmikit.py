@@ -1,0 +1,122 @@
+"""Helpers for the FMI layer tests: the probe FMU driven through fmpy's FMU2Slave with a
+logger that records every message, and direct fmi2* calls that report the status instead of
+raising."""
+
+from __future__ import annotations
+
+import ctypes
+import pathlib
+from dataclasses import dataclass, field
+
+from fmpy import extract, read_model_description
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
+                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+from fmpy import calloc, free
+
+OK, WARNING, DISCARD, ERROR, FATAL = 0, 1, 2, 3, 4
+ENVIRONMENT = 0x5EED  # a componentEnvironment the logger must get back unchanged
+
+
+@dataclass
+class Record:
+    environment: int | None
+    instance: str
+    status: int
+    category: str
+    message: str
+
+
+@dataclass
+class Log:
+    records: list[Record] = field(default_factory=list)
+
+    def __call__(self, env, instance, status, category, message):
+        self.records.append(Record(env, instance.decode(), status, category.decode(),
+                                   message.decode()))
+
+    def messages(self, status: int | None = None) -> list[str]:
+        return [r.message for r in self.records if status is None or r.status == status]
+
+    def last(self) -> Record:
+        assert self.records, "nothing was logged"
+        return self.records[-1]
+
+
+def callbacks_for(log: Log) -> fmi2CallbackFunctions:
+    cb = fmi2CallbackFunctions()
+    cb.logger = fmi2CallbackLoggerTYPE(log)
+    cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+    cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+    cb.componentEnvironment = ENVIRONMENT
+    return cb
+
+
+class Probe:
+    """One instance of an extracted FMU, with its own log and value references by name."""
+
+    def __init__(self, unzipped: pathlib.Path, name: str = "probe", logging_on: bool = False,
+                 guid: str | None = None):
+        self.md = read_model_description(str(unzipped))
+        self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
+        self.log = Log()
+        self.callbacks = callbacks_for(self.log)  # kept alive as long as the instance
+        self.slave = FMU2Slave(guid=guid or self.md.guid, unzipDirectory=str(unzipped),
+                               modelIdentifier=self.md.coSimulation.modelIdentifier,
+                               instanceName=name)
+        self.slave.instantiate(callbacks=self.callbacks, loggingOn=logging_on)
+        self.c = self.slave.component
+
+    def call(self, function: str, *args) -> int:
+        """fmi2<function>(component, *args) -> its status (fmpy raises above Warning)."""
+        try:
+            return getattr(self.slave, "fmi2" + function)(self.c, *args)
+        except FMICallException as e:
+            return e.status
+
+    def start(self, start_time: float = 0.0, stop_time: float | None = None, **params):
+        self.slave.setupExperiment(startTime=start_time, stopTime=stop_time)
+        self.slave.enterInitializationMode()
+        self.set(**params)
+        self.slave.exitInitializationMode()
+
+    def set(self, **values):
+        for name, value in values.items():
+            vr = [self.vr[name]]
+            kind = self.md.modelVariables[self.vr[name]].type
+            if kind == "Real":
+                self.slave.setReal(vr, [value])
+            elif kind == "Boolean":
+                self.slave.setBoolean(vr, [value])
+            else:
+                self.slave.setInteger(vr, [value])
+
+    def real(self, name: str) -> float:
+        return self.slave.getReal([self.vr[name]])[0]
+
+    def reals(self, names: list[str]) -> list[float]:
+        return self.slave.getReal([self.vr[n] for n in names])
+
+    def set_real_status(self, name: str, value: float) -> int:
+        vr = (ctypes.c_uint * 1)(self.vr[name])
+        val = (ctypes.c_double * 1)(value)
+        return self.call("SetReal", vr, 1, val)
+
+    def get_real_status(self, vrs: list[int]) -> int:
+        vr = (ctypes.c_uint * len(vrs))(*vrs)
+        val = (ctypes.c_double * len(vrs))()
+        return self.call("GetReal", vr, len(vrs), val)
+
+    def step_status(self, t: float, h: float) -> int:
+        return self.call("DoStep", t, h, 1)
+
+    def free(self):
+        if self.c is not None:
+            self.slave.freeInstance()
+            self.c = None
+
+
+def extract_fmu(fmu: pathlib.Path, where: pathlib.Path) -> pathlib.Path:
+    if not fmu.is_file():
+        raise AssertionError(f"{fmu} is missing: build first (make build)")
+    return pathlib.Path(extract(str(fmu), unzipdir=str(where)))
