@@ -12,7 +12,7 @@ import sys
 import pytest
 from fmpy.fmi2 import fmi2LastSuccessfulTime
 
-from fmikit import DISCARD, ENVIRONMENT, ERROR, OK, WARNING, Probe, extract_fmu
+from fmikit import DISCARD, ENVIRONMENT, ERROR, FATAL, OK, WARNING, Probe, extract_fmu
 
 TAU, K = 0.5, 2.0  # the probe's default time constant and gain
 
@@ -121,7 +121,7 @@ def test_nan_input_names_variable_instance_and_time(probe):
 
 def test_wrong_value_reference_and_wrong_type(probe):
     probe.start()
-    assert_error(probe, probe.get_real_status([999]), "value reference 999", "11 variables")
+    assert_error(probe, probe.get_real_status([999]), "value reference 999", "12 variables")
     probe.call("Reset")
     probe.start()
     assert_error(probe, probe.get_real_status([probe.vr["steps"]]), "'steps'", "Integer",
@@ -184,6 +184,17 @@ def test_discard_then_only_step_failed_calls(probe):
     assert probe.step_status(0.2, 0.2) == DISCARD
     assert probe.slave.getRealStatus(fmi2LastSuccessfulTime) == 0.2
     assert_error(probe, probe.step_status(0.2, 0.2), "state StepFailed")
+
+
+def test_unknown_exception_is_fatal_and_sticky(probe):
+    probe.start(fatal_after=0.15)
+    assert probe.step_status(0.0, 0.1) == OK
+    assert probe.step_status(0.1, 0.1) == FATAL
+    assert probe.log.last().category == "logStatusFatal"
+    assert "unknown exception" in probe.log.last().message
+    # FMI 2.0: after fmi2Fatal nothing works any more; fmi2FreeInstance still cleans up.
+    assert probe.get_real_status([probe.vr["x"]]) == FATAL
+    assert probe.call("Reset") == FATAL
 
 
 def test_model_warning_escalates_the_status(unzipped):

@@ -66,7 +66,8 @@ def current_values(p: Probe, names) -> dict[str, float]:
 def test_reset_returns_to_start_values(pair):
     p, _ = pair
     starts = start_values(p)
-    assert set(starts) == {"tau", "k", "x0", "discard_after", "method", "substeps", "clip", "u"}
+    assert set(starts) == {"tau", "k", "x0", "discard_after", "fatal_after", "method", "substeps",
+                           "clip", "u"}
     p.start(tau=0.2, k=-1.0, x0=0.4, method=2, substeps=3, clip=True)
     run(p, 0.0, 5)
     p.slave.reset()

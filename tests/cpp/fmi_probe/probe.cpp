@@ -2,7 +2,8 @@
 //   dx/dt = (k u - x) / tau,   y = x + k u   (y feeds through from u, x does not),
 // stepped exactly or by explicit Euler with `substeps` sub-steps. Its parameters exercise
 // every kind of variable the layer handles, and its error paths: tau <= 0 or substeps < 1
-// -> Error at fmi2ExitInitializationMode; a step past discard_after -> Discard; an Euler
+// -> Error at fmi2ExitInitializationMode; a step past discard_after -> Discard; a step past
+// fatal_after -> an exception that is no std::exception (the layer's Fatal path); an Euler
 // sub-step longer than tau -> a warning.
 #include <algorithm>
 #include <cmath>
@@ -18,6 +19,7 @@ struct ProbeState {
   double k = 2.0;           // gain, tunable
   double x0 = 0.0;
   double discardAfter = 0;  // s, 0 = never
+  double fatalAfter = 0;    // s, 0 = never
   int method = 1;           // enumeration Method: 1 exact, 2 euler
   int substeps = 1;
   int clip = 0;             // Boolean: clip x to [-1, 1]
@@ -40,6 +42,7 @@ class ProbeModel : public ModelT<ProbeState> {
   void doStep(Context& ctx, double t, double h) override {
     if (s.discardAfter > 0 && t + h > s.discardAfter)
       throw Discard("step to " + std::to_string(t + h) + " passes discard_after", t);
+    if (s.fatalAfter > 0 && t + h > s.fatalAfter) throw 42;  // not a std::exception
     const double dt = h / s.substeps;
     if (s.method == 2 && dt > s.tau) ctx.warning("Euler sub-step longer than tau");
     for (int i = 0; i < s.substeps; ++i) {
@@ -71,6 +74,8 @@ ModelDescription describeProbe() {
   d.real("x0", &S::x0, C::Parameter, V::Fixed, "m", "Initial state", 0.0);
   d.real("discard_after", &S::discardAfter, C::Parameter, V::Fixed, "s",
          "A step ending after this time is discarded (0: never)", 0.0);
+  d.real("fatal_after", &S::fatalAfter, C::Parameter, V::Fixed, "s",
+         "A step ending after this time throws a non-standard exception (0: never)", 0.0);
   d.enumeration("method", &S::method, "Method", C::Parameter, V::Fixed, "Integration method", 1);
   d.integer("substeps", &S::substeps, C::Parameter, V::Fixed, "Sub-steps per step", 1);
   d.boolean("clip", &S::clip, C::Parameter, V::Fixed, "Clip x to [-1, 1]", false);

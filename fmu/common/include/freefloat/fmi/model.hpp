@@ -254,6 +254,10 @@ class ModelBase {
   virtual void enterInitialization(Context&, double /*startTime*/) {}
   /// fmi2ExitInitializationMode: validate parameters (throw Error naming the variable), set
   /// up the initial state from parameters, compute outputs.
+  /// Also called by the layer before a get in Initialization Mode after any set (then
+  /// updateOutputs), so that outputs there are those of the initial state the current
+  /// parameters and inputs give (the master propagates them). It may therefore run several
+  /// times and must depend only on parameters and inputs.
   virtual void exitInitialization(Context&) = 0;
   /// Advance the State from t to t + h with the inputs held constant. Throw Error/Discard.
   virtual void doStep(Context&, double t, double h) = 0;
