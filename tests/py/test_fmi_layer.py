@@ -9,6 +9,7 @@ import pathlib
 import subprocess
 import sys
 
+import numpy
 import pytest
 from fmpy.fmi2 import fmi2LastSuccessfulTime
 
@@ -247,3 +248,16 @@ def test_wrong_guid_and_model_exchange_give_null_and_a_message(unzipped):
         assert "instanceName" in p.log.last().message
     finally:
         p.free()
+
+
+def test_fmpy_simulate_fmu_runs_the_probe_as_an_importer_would(probe_fmu):
+    from fmpy import simulate_fmu
+    result = simulate_fmu(str(probe_fmu), fmi_type="CoSimulation", stop_time=1.0,
+                          output_interval=0.01, start_values={"u": 1.0, "tau": 0.25},
+                          output=["x", "y", "steps"])
+    # fmpy steps on its own clock; with an exact update only rounding remains (see above).
+    t = result["time"]
+    assert t[-1] == pytest.approx(1.0)
+    assert result["x"] == pytest.approx(K * (1 - numpy.exp(-t / 0.25)), abs=1e-12)
+    assert result["y"] == pytest.approx(result["x"] + K * 1.0, abs=1e-15)
+    assert result["steps"][-1] == 100
