@@ -3,28 +3,77 @@
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from typing import Callable, Sequence
 
-from freefloat import __version__
+from freefloat import DIST_DIR, __version__
+
+
+def _positive(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"'{text}' is not a number") from None
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"'{text}' is not a positive number")
+    return value
+
+
+def _common(p: argparse.ArgumentParser, out: str) -> None:
+    p.add_argument("--stop", type=_positive, metavar="T",
+                   help="stop time in s (default: the SSD's DefaultExperiment)")
+    p.add_argument("--step", type=_positive, metavar="H",
+                   help="communication step in s (default: the FMUs' DefaultExperiment)")
+    p.add_argument("--set", action="append", default=[], metavar="COMPONENT.VARIABLE=VALUE",
+                   help="override a parameter of a component, e.g. plant.target.mass=50 "
+                        "(repeatable)")
+    p.add_argument("--out", default=out, metavar="DIR", help=f"output directory (default {out})")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
 def _build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="freefloat", description=__doc__)
+    parser = argparse.ArgumentParser(prog="freefloat", description=__doc__.splitlines()[0])
     parser.add_argument("--version", action="version", version=f"freefloat {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
+    run = sub.add_parser("run", help="run one variant of an SSP archive",
+                         description="Run one system structure of an SSP archive and write "
+                                     "DIR/result.csv and plots.")
+    run.add_argument("ssp", help="the .ssp archive, e.g. dist/freefloat.ssp")
+    run.add_argument("--variant", metavar="NAME",
+                     help="the .ssd inside the archive (default SystemStructure)")
+    _common(run, "out/run")
+    run.add_argument("--record", action="append", metavar="NAME",
+                     help="record only these outputs (component.variable, array names or "
+                          "'*' patterns; repeatable; default all)")
+    t4 = sub.add_parser("table4", help="the chapter's Table 4: three adaptation laws",
+                        description="Run the Table 4 scenario for the laws none, gradient and "
+                                    "composite; write table4.json, table4.md, CSVs and PNGs.")
+    t4.add_argument("--ssp", default=str(DIST_DIR / "freefloat.ssp"),
+                    help="the archive (default: dist/freefloat.ssp of this checkout)")
+    _common(t4, "out/table4")
     return parser
 
 
-COMMANDS: dict[str, Callable[[argparse.Namespace], int]] = {}
+def _dispatch(name: str) -> Callable[[argparse.Namespace], int]:
+    from freefloat import commands  # heavy imports (numpy, matplotlib) only when needed
+    return getattr(commands, name)
+
+
+COMMANDS: dict[str, str] = {"run": "run", "table4": "table4"}
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``freefloat`` console script; returns the process exit code."""
     parser = _build_parser()
     args = parser.parse_args(argv)
-    return COMMANDS[args.command](args)
+    from freefloat.errors import FreeFloatError
+    try:
+        return _dispatch(COMMANDS[args.command])(args)
+    except FreeFloatError as e:
+        print(f"freefloat: error: {e}", file=sys.stderr)
+        return 1
 
 
 if __name__ == "__main__":

@@ -1,0 +1,44 @@
+"""Figures of merit of a run: the chapter's RMS position error and the true target parameters."""
+
+from __future__ import annotations
+
+from typing import Mapping
+
+import numpy as np
+
+from freefloat.errors import FreeFloatError
+
+#: π order of DESIGN §3: (m, h_x, h_y, h_z, I_xx, I_yy, I_zz, I_xy, I_yz, I_xz) at the
+#: end-effector origin, with h = m c.
+PI_LABELS = ["m", "h_x", "h_y", "h_z", "I_xx", "I_yy", "I_zz", "I_xy", "I_yz", "I_xz"]
+PI_UNITS = ["kg", "kg m", "kg m", "kg m", "kg m²", "kg m²", "kg m²", "kg m²", "kg m²", "kg m²"]
+
+
+def columns(data: np.ndarray, array: str, n: int) -> np.ndarray:
+    """The columns array[1..n] of a result as an (rows, n) float array."""
+    names = [f"{array}[{i + 1}]" for i in range(n)]
+    missing = [c for c in names if c not in data.dtype.names]
+    if missing:
+        raise FreeFloatError(f"the result has no column '{missing[0]}' (recorded: "
+                             f"{', '.join(data.dtype.names[:6])}, ...)")
+    return np.column_stack([data[c] for c in names])
+
+
+def rms_position_error(data: np.ndarray, e_p: str = "controller.e_p") -> float:
+    """Chapter eq. (28): sqrt( Σ_i e_p(i)ᵀ e_p(i) / m ) over all m recorded points."""
+    e = columns(data, e_p, 3)
+    return float(np.sqrt(np.mean(np.sum(e * e, axis=1))))
+
+
+def true_pi(parameters: Mapping[str, float], prefix: str = "plant.target") -> np.ndarray:
+    """π of the target bound to the plant (DESIGN §3), from its mass, CoM and inertia about
+    the CoM: h = m c and I_O = I_C + m S(c)ᵀ S(c) = I_C + m (|c|² 1 − c cᵀ)."""
+    try:
+        m = parameters[f"{prefix}.mass"]
+        c = np.array([parameters[f"{prefix}.com[{i}]"] for i in (1, 2, 3)])
+        xx, yy, zz, xy, yz, xz = (parameters[f"{prefix}.inertia[{i}]"] for i in range(1, 7))
+    except KeyError as e:
+        raise FreeFloatError(f"no parameter {e} in the run's parameters") from None
+    ic = np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
+    io = ic + m * (np.dot(c, c) * np.eye(3) - np.outer(c, c))
+    return np.array([m, *(m * c), io[0, 0], io[1, 1], io[2, 2], io[0, 1], io[1, 2], io[0, 2]])

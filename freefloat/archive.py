@@ -1,0 +1,167 @@
+"""Safe handling of untrusted archives (.ssp, .fmu) and XML files.
+
+An SSP or FMU comes from somewhere else: it is checked completely before a single byte is
+written, and XML is parsed without DTDs, entity expansion or network access.
+"""
+
+from __future__ import annotations
+
+import os
+import posixpath
+import stat
+import zipfile
+import zlib
+from pathlib import Path
+
+from lxml import etree
+
+from freefloat.errors import ArchiveError, SspError
+
+# Limits far above any legitimate FreeFloat archive (the SSP is ~10 MB) and far below what a
+# zip bomb expands to.
+MAX_ENTRIES = 10_000
+MAX_TOTAL_BYTES = 2 << 30
+MAX_XML_BYTES = 64 << 20
+_CHUNK = 1 << 20
+
+
+def _check_name(archive: Path, name: str) -> str:
+    """Returns the normalized relative path of an entry, or raises naming the entry."""
+    def bad(why: str) -> ArchiveError:
+        return ArchiveError(f"{archive.name}: entry '{name}' {why}; nothing was extracted")
+
+    if not name or "\x00" in name:
+        raise bad("has an empty or NUL-containing name")
+    if "\\" in name:
+        raise bad("contains a backslash (a Windows path separator)")
+    if name.startswith("/") or (len(name) > 1 and name[1] == ":"):
+        raise bad("is an absolute path")
+    parts = [p for p in name.split("/") if p not in ("", ".")]
+    if ".." in parts:
+        raise bad("leaves the extraction directory ('..')")
+    if not parts:
+        raise bad("has no file name")
+    return posixpath.join(*parts)
+
+
+def _check_entry(archive: Path, info: zipfile.ZipInfo) -> str:
+    rel = _check_name(archive, info.filename)
+    mode = info.external_attr >> 16
+    if stat.S_ISLNK(mode):
+        raise ArchiveError(f"{archive.name}: entry '{info.filename}' is a symbolic link; "
+                           "nothing was extracted")
+    # Type bits 0 (archivers that store permissions only) count as a regular file.
+    if stat.S_IFMT(mode) not in (0, stat.S_IFREG, stat.S_IFDIR):
+        raise ArchiveError(f"{archive.name}: entry '{info.filename}' is not a regular file "
+                           f"(mode {oct(mode)}); nothing was extracted")
+    if info.flag_bits & 0x1:
+        raise ArchiveError(f"{archive.name}: entry '{info.filename}' is encrypted")
+    return rel
+
+
+def safe_extract(archive: str | os.PathLike, dest: str | os.PathLike) -> list[Path]:
+    """Extracts a zip archive into the directory dest after checking every entry.
+
+    Rejected, before anything is written: absolute paths, '..' components, backslashes,
+    symbolic links and other non-regular entries, duplicate names, encrypted entries, more
+    than MAX_ENTRIES entries or more than MAX_TOTAL_BYTES of content.
+
+    Parameters:
+        archive: path of the zip file (.ssp or .fmu).
+        dest: an existing directory, normally a fresh temporary one.
+
+    Returns the extracted regular files.
+    """
+    archive, dest = Path(archive), Path(dest).resolve()
+    try:
+        zf = zipfile.ZipFile(archive)
+    except (zipfile.BadZipFile, OSError) as e:
+        raise ArchiveError(f"{archive.name}: not a readable zip archive ({e})") from None
+    with zf:
+        infos = zf.infolist()
+        if len(infos) > MAX_ENTRIES:
+            raise ArchiveError(f"{archive.name}: {len(infos)} entries (limit {MAX_ENTRIES})")
+        plan, seen, total = [], set(), 0
+        for info in infos:
+            rel = _check_entry(archive, info)
+            if rel in seen:
+                raise ArchiveError(f"{archive.name}: entry '{info.filename}' appears twice; "
+                                   "nothing was extracted")
+            seen.add(rel)
+            total += info.file_size
+            if total > MAX_TOTAL_BYTES:
+                raise ArchiveError(f"{archive.name}: content exceeds {MAX_TOTAL_BYTES} bytes")
+            plan.append((info, rel))
+        return [p for p in (_write_entry(zf, archive, dest, info, rel) for info, rel in plan)
+                if p is not None]
+
+
+def _write_entry(zf: zipfile.ZipFile, archive: Path, dest: Path, info: zipfile.ZipInfo,
+                 rel: str) -> Path | None:
+    target = dest / rel
+    # The names were checked above; this guards against anything already inside dest.
+    if not target.resolve().is_relative_to(dest):
+        raise ArchiveError(f"{archive.name}: entry '{info.filename}' resolves outside the "
+                           "extraction directory")
+    if info.is_dir():
+        target.mkdir(parents=True, exist_ok=True)
+        return None
+    target.parent.mkdir(parents=True, exist_ok=True)
+    flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_NOFOLLOW", 0)
+    fd = os.open(target, flags, 0o755 if info.external_attr >> 16 & 0o111 else 0o644)
+    written = 0
+    try:
+        with os.fdopen(fd, "wb") as out, zf.open(info) as src:
+            while chunk := src.read(_CHUNK):
+                written += len(chunk)
+                if written > info.file_size:  # the header lied: stop a bomb early
+                    raise ArchiveError(f"{archive.name}: entry '{info.filename}' is larger "
+                                       "than its declared size")
+                out.write(chunk)
+    except (zipfile.BadZipFile, zlib.error, EOFError) as e:
+        raise ArchiveError(f"{archive.name}: entry '{info.filename}' is corrupt ({e})") from None
+    return target
+
+
+_PARSER = etree.XMLParser(resolve_entities=False, no_network=True, load_dtd=False,
+                          dtd_validation=False, huge_tree=False)
+
+
+def parse_xml(path: str | os.PathLike, what: str | None = None) -> etree._ElementTree:
+    """Parses an untrusted XML file; documents with a DTD (hence entities) are rejected.
+
+    Parameters:
+        path: the file.
+        what: how to name the file in errors (default: its name).
+    """
+    path = Path(path)
+    what = what or path.name
+    if path.stat().st_size > MAX_XML_BYTES:
+        raise SspError(f"{what}: larger than {MAX_XML_BYTES} bytes")
+    data = path.read_bytes()
+    # SSP and FMI files never need a DTD; refusing it rules out entity expansion attacks.
+    if b"<!DOCTYPE" in data or b"<!ENTITY" in data:
+        raise SspError(f"{what}: contains a DTD or entity declaration, which is not allowed")
+    try:
+        tree = etree.fromstring(data, _PARSER).getroottree()
+    except etree.XMLSyntaxError as e:
+        raise SspError(f"{what}: not well-formed XML: {e}") from None
+    if tree.docinfo.doctype or tree.docinfo.internalDTD is not None:
+        raise SspError(f"{what}: contains a DTD, which is not allowed")
+    return tree
+
+
+_SCHEMAS: dict[str, etree.XMLSchema] = {}
+
+
+def validate(tree: etree._ElementTree, schema_file: str, what: str) -> None:
+    """Validates against one of the SSP 1.0 schemas that fmpy ships (e.g.
+    'SystemStructureDescription.xsd'); raises SspError naming the file, line and problem."""
+    if schema_file not in _SCHEMAS:
+        import fmpy.ssp.ssd as fssd
+        schema_dir = Path(fssd.__file__).parent / "schema"
+        _SCHEMAS[schema_file] = etree.XMLSchema(etree.parse(str(schema_dir / schema_file)))
+    schema = _SCHEMAS[schema_file]
+    if not schema.validate(tree):
+        err = schema.error_log[0]
+        raise SspError(f"{what}:{err.line}: not valid SSP 1.0 ({schema_file}): {err.message}")

@@ -1,0 +1,249 @@
+"""Binds a system description to its FMUs: variables, units, transfers and parameter values.
+
+Everything here is checked before any FMU is loaded, so a wrong archive fails in a second
+with a one-line message naming the file, the component and the variable.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Mapping, Sequence
+
+from fmpy import read_model_description
+from fmpy.model_description import ModelDescription, ModelVariable
+
+from freefloat import units
+from freefloat.archive import parse_xml, safe_extract
+from freefloat.errors import ParameterError, SspError, UnitError
+from freefloat.ssp import Connector, ParameterValue, SspArchive, SystemSpec
+
+
+@dataclass
+class Transfer:
+    src: tuple[str, str]
+    dst: tuple[str, str]
+    factor: float
+    offset: float
+
+
+@dataclass
+class FmuComponent:
+    name: str
+    fmu_file: str                # archive-relative source, for messages
+    unzipdir: Path
+    md: ModelDescription
+    variables: dict[str, ModelVariable]
+    start: list[tuple[ModelVariable, object, str]] = field(default_factory=list)  # (var, value, origin)
+
+    def variable(self, name: str, where: str) -> ModelVariable:
+        if name not in self.variables:
+            close = difflib.get_close_matches(name, list(self.variables), n=1)
+            hint = f" (did you mean '{close[0]}'?)" if close else ""
+            raise ParameterError(f"{where}: component '{self.name}' ({Path(self.fmu_file).name})"
+                                 f" has no variable '{name}'{hint}")
+        return self.variables[name]
+
+    def unit(self, var: ModelVariable) -> units.Unit:
+        name = var.unit or (var.declaredType.unit if var.declaredType is not None else None)
+        if not name:
+            return units.DIMENSIONLESS
+        for u in self.md.unitDefinitions:
+            if u.name == name:
+                return units.from_base(name, u.baseUnit)
+        return units.Unit(name, None)
+
+    def dependencies(self) -> dict[str, set[str] | None]:
+        """Declared direct feedthrough: output name -> input names (None: undeclared)."""
+        out: dict[str, set[str] | None] = {}
+        for u in self.md.outputs:
+            deps = u.dependencies
+            out[u.variable.name] = None if deps is None else {
+                v.name for v in deps if v.causality == "input"}
+        return out
+
+
+@dataclass
+class BoundSystem:
+    spec: SystemSpec
+    components: dict[str, FmuComponent]
+    transfers: list[Transfer]
+    default_step: float | None   # smallest DefaultExperiment stepSize of the FMUs
+    ignored: list[str]           # bound parameters that match no FMU variable (SSP: ignored)
+
+
+def load_components(archive: SspArchive, spec: SystemSpec) -> dict[str, FmuComponent]:
+    """Extracts every component's FMU safely and reads its model description."""
+    comps = {}
+    for name, c in spec.components.items():
+        path = archive.file(c.source, f"{spec.ssd}: component '{name}'")
+        unzip = archive.dir / "_fmus" / name
+        unzip.mkdir(parents=True)
+        safe_extract(path, unzip)
+        md_file = unzip / "modelDescription.xml"
+        if not md_file.is_file():
+            raise SspError(f"{c.source}: no modelDescription.xml (component '{name}')")
+        parse_xml(md_file, f"{c.source}/modelDescription.xml")  # rejects DTDs before fmpy
+        md = read_model_description(str(unzip), validate=True)
+        if md.fmiVersion != "2.0" or md.coSimulation is None:
+            raise SspError(f"{c.source}: component '{name}' is not an FMI 2.0 co-simulation "
+                           "FMU")
+        comps[name] = FmuComponent(name, c.source, unzip, md,
+                                   {v.name: v for v in md.modelVariables})
+    return comps
+
+
+_KIND = {"input": {"input"}, "output": {"output"}, "parameter": {"parameter"},
+         "calculatedParameter": {"calculatedParameter"}, "inout": {"input", "output"}}
+
+
+def _check_connector(spec: SystemSpec, comp: FmuComponent, con: Connector) -> units.Unit:
+    where = f"{spec.ssd}: connector '{con.path}'"
+    if con.name not in comp.variables:
+        raise SspError(f"{where} has no variable in {Path(comp.fmu_file).name}")
+    var = comp.variables[con.name]
+    if var.causality not in _KIND.get(con.kind, set()):
+        raise SspError(f"{where} is of kind '{con.kind}' but the FMU variable's causality is "
+                       f"'{var.causality}'")
+    if con.type is not None and con.type != var.type:
+        raise SspError(f"{where} is typed {con.type} but the FMU variable is {var.type}")
+    fmu_unit = comp.unit(var)
+    if con.unit is None or var.type != "Real":
+        return fmu_unit
+    if not units.equivalent(con.unit, fmu_unit):
+        raise UnitError(f"unit mismatch: {where} has unit '{con.unit}' but variable "
+                        f"'{con.name}' of {Path(comp.fmu_file).name} has '{fmu_unit}'")
+    return con.unit
+
+
+def bind(archive: SspArchive, spec: SystemSpec,
+         overrides: Sequence[str] | Mapping[str, object] = ()) -> BoundSystem:
+    """Checks the system against its FMUs and resolves transfers and parameter values.
+
+    Parameters:
+        archive: the extracted archive.
+        spec: the system description read from one of its .ssd files.
+        overrides: "component.variable=value" strings (or a mapping "component.variable" ->
+            value) applied after all parameter bindings.
+    """
+    comps = load_components(archive, spec)
+    con_units = {}
+    for name, c in spec.components.items():
+        for con in c.connectors.values():
+            con_units[(name, con.name)] = _check_connector(spec, comps[name], con)
+    transfers = []
+    for conn in spec.connections:
+        transfers.append(_transfer(spec, conn, con_units))
+    ignored = []
+    for name, c in spec.components.items():
+        for p in c.parameters:
+            if p.name not in comps[name].variables:
+                ignored.append(f"{p.origin}: {name}.{p.name}")
+                continue
+            comps[name].start.append(_typed_value(comps[name], p.name, p, p.origin))
+    _apply_overrides(comps, overrides)
+    steps = [c.md.defaultExperiment.stepSize for c in comps.values()
+             if c.md.defaultExperiment is not None and c.md.defaultExperiment.stepSize]
+    return BoundSystem(spec, comps, transfers, min(map(float, steps)) if steps else None,
+                       ignored)
+
+
+def _transfer(spec: SystemSpec, conn, con_units) -> Transfer:
+    a, b = spec.components[conn.start[0]].connectors[conn.start[1]], \
+        spec.components[conn.end[0]].connectors[conn.end[1]]
+    if a.kind == "input" and b.kind == "output":  # SSP: start/end do not imply direction
+        a, b = b, a
+    if a.kind not in ("output", "inout") or b.kind not in ("input", "inout"):
+        raise SspError(f"{spec.ssd}: connection {a.path} -> {b.path} does not join an output "
+                       "to an input")
+    if a.type not in (None, "Real") or b.type not in (None, "Real"):
+        raise SspError(f"{spec.ssd}: connection {a.path} -> {b.path}: only Real connections "
+                       "are supported")
+    ua, ub = con_units[(a.element, a.name)], con_units[(b.element, b.name)]
+    factor, offset = 1.0, 0.0
+    if not conn.suppress_unit_conversion:
+        if not units.compatible(ua, ub):
+            raise UnitError(f"unit mismatch in {spec.ssd}: {a.path} [{ua}] -> {b.path} [{ub}]")
+        factor, offset = units.conversion(ua, ub)
+    # SSP: the LinearTransformation maps the (unit-converted) source value to the target.
+    return Transfer((a.element, a.name), (b.element, b.name), conn.factor * factor,
+                    conn.factor * offset + conn.offset)
+
+
+def _settable(var: ModelVariable) -> bool:
+    if var.variability == "constant":
+        return False
+    if var.causality in ("parameter", "input"):
+        return True
+    return var.initial in ("exact", "approx")
+
+
+def _typed_value(comp: FmuComponent, name: str, p: ParameterValue | None, where: str,
+                 raw: object = None) -> tuple[ModelVariable, object, str]:
+    var = comp.variable(name, where)
+    if not _settable(var):
+        raise ParameterError(f"{where}: variable '{comp.name}.{name}' (causality "
+                             f"'{var.causality}', variability '{var.variability}') cannot be "
+                             "set before initialization")
+    text = p.value if p is not None else raw
+    try:
+        value = _convert(var, text)
+    except ValueError:
+        raise ParameterError(f"{where}: '{text}' is not a valid {var.type} value for "
+                             f"'{comp.name}.{name}'") from None
+    if p is not None and p.unit is not None and var.type == "Real":
+        fu = comp.unit(var)
+        if not units.compatible(p.unit, fu):
+            raise UnitError(f"unit mismatch: {where}: parameter '{name}' is given in "
+                            f"'{p.unit}' but '{comp.name}.{name}' is in '{fu}'")
+        f, o = units.conversion(p.unit, fu)
+        value = f * value + o
+    return var, value, where
+
+
+def _convert(var: ModelVariable, text: object) -> object:
+    if var.type == "Real":
+        value = float(text)
+        if not math.isfinite(value):
+            raise ValueError
+        return value
+    if var.type in ("Integer", "Enumeration"):
+        if isinstance(text, str) and var.type == "Enumeration" and var.declaredType:
+            for k, item in enumerate(var.declaredType.items):
+                if item.name == text:
+                    return int(item.value) if item.value is not None else k + 1
+        f = float(text)
+        if f != int(f):
+            raise ValueError
+        return int(f)
+    if var.type == "Boolean":
+        s = str(text).strip().lower()
+        if s not in ("true", "false", "1", "0"):
+            raise ValueError
+        return s in ("true", "1")
+    return str(text)
+
+
+def parse_override(text: str) -> tuple[str, str]:
+    """'component.variable=value' -> ('component.variable', 'value')."""
+    key, sep, value = text.partition("=")
+    if not sep or not key.strip() or not value.strip():
+        raise ParameterError(f"--set '{text}': expected component.variable=value")
+    return key.strip(), value.strip()
+
+
+def _apply_overrides(comps: dict[str, FmuComponent],
+                     overrides: Sequence[str] | Mapping[str, object]) -> None:
+    items = (list(overrides.items()) if isinstance(overrides, Mapping)
+             else [parse_override(o) for o in overrides])
+    for key, value in items:
+        where = f"--set {key}={value}"
+        comp = next((c for c in sorted(comps, key=len, reverse=True)
+                     if key.startswith(c + ".")), None)
+        if comp is None:
+            raise ParameterError(f"{where}: no component '{key.partition('.')[0]}' "
+                                 f"(components: {', '.join(comps)})")
+        comps[comp].start.append(_typed_value(comps[comp], key[len(comp) + 1:], None, where,
+                                              raw=value))

@@ -1,0 +1,64 @@
+"""What the CLI commands do, given parsed arguments (cli.py only parses and dispatches)."""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import sys
+from pathlib import Path
+
+from freefloat.analysis import rms_position_error, true_pi
+from freefloat.errors import FreeFloatError
+from freefloat.master import simulate
+from freefloat.plots import plot_errors, plot_estimates, plot_result, plot_trajectory, write_csv
+from freefloat.scenarios.table4 import run_table4
+
+
+def _logging() -> None:
+    logging.basicConfig(level=logging.WARNING, format="%(name)s: %(message)s",
+                        stream=sys.stderr)
+
+
+def _progress(args: argparse.Namespace) -> bool | None:
+    return False if args.no_progress else None
+
+
+def _figures(data, parameters: dict, out: Path) -> list[Path]:
+    """The Table 4 figures when the run has their columns, else a generic plot."""
+    files = []
+    try:
+        files.append(out / "trajectory.png")
+        plot_trajectory(data, "End-effector trajectory", files[-1])
+        files.append(out / "error.png")
+        plot_errors({"run": data}, files[-1])
+        files.append(out / "estimates.png")
+        plot_estimates({"run": data}, true_pi(parameters), files[-1])
+    except FreeFloatError:  # not a FreeFloat robot system: plot what there is
+        files = [out / "result.png"]
+        plot_result(data, files[0])
+    return files
+
+
+def run(args: argparse.Namespace) -> int:
+    _logging()
+    r = simulate(args.ssp, args.variant, stop=args.stop, step=args.step, overrides=args.set,
+                 record=args.record, progress=_progress(args))
+    out = Path(args.out)
+    files = [write_csv(r.data, out / "result.csv")] + _figures(r.data, r.parameters, out)
+    print(f"{r.variant}: {r.steps} steps of {r.step:g} s to t = {r.stop:g} s in "
+          f"{r.wall_time:.2f} s ({r.steps / max(r.wall_time, 1e-9):.0f} steps/s)")
+    if "controller.e_p[1]" in r.data.dtype.names:
+        print(f"position RMS error (eq. 28): {rms_position_error(r.data):.6f} m")
+    for line in r.ignored:
+        print(f"warning: parameter matches no FMU variable (ignored): {line}", file=sys.stderr)
+    print("wrote " + ", ".join(str(f) for f in files))
+    return 0
+
+
+def table4(args: argparse.Namespace) -> int:
+    _logging()
+    t = run_table4(args.ssp, args.out, args.set, step=args.step, stop=args.stop,
+                   progress=_progress(args))
+    print(t.markdown)
+    print("wrote " + ", ".join(str(f) for f in t.files))
+    return 0

@@ -1,0 +1,44 @@
+"""Exceptions of the package. Every message is one line that names the place of the problem."""
+
+from __future__ import annotations
+
+
+class FreeFloatError(Exception):
+    """Base class: a problem a user can act on (bad input, bad file, failing FMU)."""
+
+
+class ArchiveError(FreeFloatError):
+    """An archive (.ssp, .fmu) is malformed or hostile; nothing of it was extracted."""
+
+
+class SspError(FreeFloatError):
+    """An SSP file is invalid, inconsistent with its FMUs, or uses what the master lacks."""
+
+
+class UnitError(SspError):
+    """Two connected ends, or a connector and its FMU variable, have incompatible units."""
+
+
+class AlgebraicLoopError(SspError):
+    """The direct-feedthrough dependencies of the connected FMUs contain a cycle."""
+
+
+class ParameterError(FreeFloatError):
+    """A parameter binding or a --set override names an unknown or non-settable variable."""
+
+
+class FmuCallError(FreeFloatError):
+    """An FMU call failed or an FMU produced a non-finite value during a simulation.
+
+    Attributes name the FMI function, the component (instance name), the variable when one
+    is known, and the simulation time of the communication point.
+    """
+
+    def __init__(self, message: str, *, call: str, instance: str, time: float,
+                 variable: str | None = None, status: int | None = None) -> None:
+        super().__init__(message)
+        self.call = call
+        self.instance = instance
+        self.time = time
+        self.variable = variable
+        self.status = status

@@ -1,0 +1,138 @@
+"""The order of value transfers at a communication point, from declared direct feedthrough.
+
+Each FMU output either depends on none of the FMU's connected inputs (its value after doStep
+is final), or directly on some of them (FMI 2.0 ModelStructure/Outputs dependencies): then it
+can only be read after those inputs were set at the same communication point. Levels:
+
+    L(output) = 0                                   without feedthrough from connected inputs
+    L(output) = 1 + max L(source of i), i in deps   otherwise
+
+Stage s sets the inputs that some level-s output depends on, then gets the level-s outputs;
+inputs nothing reads before doStep are set last, together in one call per FMU. A cycle in
+this graph is an algebraic loop, which a master without iteration cannot solve: reported.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from freefloat.errors import AlgebraicLoopError
+
+INF = float("inf")
+
+
+@dataclass
+class Op:
+    kind: str              # "get" or "set"
+    component: str
+    variables: list[str]
+
+
+@dataclass
+class Schedule:
+    ops: list[Op]
+    levels: dict[tuple[str, str], int] = field(default_factory=dict)  # output -> level
+
+    def describe(self) -> str:
+        return "; ".join(f"{op.kind} {op.component}[{len(op.variables)}]" for op in self.ops)
+
+
+@dataclass
+class Link:
+    src: tuple[str, str]   # (component, output)
+    dst: tuple[str, str]   # (component, input)
+
+
+def build_schedule(components: list[str], outputs: dict[str, list[str]],
+                   dependencies: dict[str, dict[str, set[str] | None]],
+                   links: list[Link]) -> Schedule:
+    """Orders gets and sets at a communication point.
+
+    Parameters:
+        components: component names, in the order used for ties.
+        outputs: per component, the outputs to read at every communication point.
+        dependencies: per component and output, the inputs it depends on directly
+            (None: not declared, i.e. all inputs, as FMI 2.0 prescribes).
+        links: the connections, output -> input.
+    """
+    source = {l.dst: l.src for l in links}
+    connected = {c: [i for (cc, i) in source if cc == c] for c in components}
+    deps = {}
+    for c in components:
+        for o in outputs[c]:
+            d = dependencies.get(c, {}).get(o)
+            ins = connected[c] if d is None else [i for i in connected[c] if i in d]
+            deps[(c, o)] = ins
+    missing = [l.src for l in links if l.src not in deps]
+    if missing:
+        raise ValueError(f"link sources not among the outputs read: {missing[:3]}")
+    levels = _levels(deps, source)
+    return Schedule(_ops(components, outputs, deps, source, levels, connected), levels)
+
+
+def _levels(deps: dict[tuple[str, str], list[str]], source: dict[tuple[str, str],
+            tuple[str, str]]) -> dict[tuple[str, str], int]:
+    levels: dict[tuple[str, str], int] = {}
+    on_path: list[tuple[str, str]] = []
+    via: list[str] = []  # via[k]: the input of on_path[k] through which the search goes on
+
+    def visit(node: tuple[str, str]) -> int:
+        if node in levels:
+            return levels[node]
+        if node in on_path:
+            k = on_path.index(node)
+            raise AlgebraicLoopError(_loop_message(on_path[k:], via[k:]))
+        on_path.append(node)
+        comp = node[0]
+        level = 0
+        for i in deps.get(node, []):
+            via.append(i)
+            level = max(level, 1 + visit(source[(comp, i)]))
+            via.pop()
+        on_path.pop()
+        levels[node] = level
+        return level
+
+    for node in list(deps):
+        visit(node)
+    return levels
+
+
+def _loop_message(cycle: list[tuple[str, str]], inputs: list[str]) -> str:
+    # cycle[k] depends directly on its input inputs[k], which cycle[k + 1] (cyclically) feeds.
+    n = len(cycle)
+    flow = []
+    for k in range(n, 0, -1):
+        src, dst = cycle[k % n], cycle[k - 1]
+        flow.append(f"{src[0]}.{src[1]} -> {dst[0]}.{inputs[k - 1]}")
+    return ("algebraic loop through direct feedthrough (FMI ModelStructure): "
+            + ", ".join(flow) + "; a master without iteration cannot solve it")
+
+
+def _ops(components: list[str], outputs: dict[str, list[str]],
+         deps: dict[tuple[str, str], list[str]], source: dict[tuple[str, str], tuple[str, str]],
+         levels: dict[tuple[str, str], int], connected: dict[str, list[str]]) -> list[Op]:
+    need: dict[tuple[str, str], float] = {(c, i): INF for c in components for i in connected[c]}
+    for (c, o), ins in deps.items():
+        for i in ins:
+            need[(c, i)] = min(need[(c, i)], levels[(c, o)])
+    top = max([0] + list(levels.values()))
+    done: set[tuple[str, str]] = set()
+    ops: list[Op] = []
+    for s in range(top + 1):
+        for c in components:
+            now = [i for i in connected[c] if need[(c, i)] == s]
+            if now:  # also pass the deferred inputs that are ready, saving a call later
+                now += [i for i in connected[c] if need[(c, i)] == INF
+                        and levels[source[(c, i)]] < s and (c, i) not in done]
+                done.update((c, i) for i in now)
+                ops.append(Op("set", c, sorted(now, key=connected[c].index)))
+        for c in components:
+            got = [o for o in outputs[c] if levels.get((c, o), 0) == s]
+            if got:
+                ops.append(Op("get", c, got))
+    for c in components:
+        rest = [i for i in connected[c] if (c, i) not in done]
+        if rest:
+            ops.append(Op("set", c, rest))
+    return ops

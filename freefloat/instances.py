@@ -1,0 +1,173 @@
+"""The FMU instances of one run: fmpy FMU2Slave objects, their log, and failing calls turned
+into FmuCallError naming the FMI function, the instance, the variable and the time."""
+
+from __future__ import annotations
+
+import ctypes
+import logging
+from collections import deque
+
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
+                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, fmi2True)
+
+from fmpy import calloc, free
+from freefloat.binding import BoundSystem
+from freefloat.errors import FmuCallError, SspError
+
+log = logging.getLogger("freefloat.fmu")
+_STATUS = ["OK", "Warning", "Discard", "Error", "Fatal", "Pending"]
+
+
+class Instances:
+    """All FMU instances of a system, in the system's component order."""
+
+    def __init__(self, system: BoundSystem) -> None:
+        self.system = system
+        self.slaves: dict[str, FMU2Slave] = {}
+        self.messages: dict[str, deque[str]] = {c: deque(maxlen=8) for c in system.components}
+        self._callbacks = self._make_callbacks()
+        self._initialized: set[str] = set()
+
+    def _make_callbacks(self) -> fmi2CallbackFunctions:
+        cb = fmi2CallbackFunctions()
+        cb.logger = fmi2CallbackLoggerTYPE(self._log)
+        cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        try:  # fmpy's native proxy formats printf-style messages before they reach Python
+            from fmpy.logging import addLoggerProxy
+            addLoggerProxy(ctypes.byref(cb))
+        except Exception:  # pragma: no cover - platform without the proxy library
+            pass
+        return cb
+
+    def _log(self, env, instance: bytes, status: int, category: bytes, message: bytes) -> None:
+        name = instance.decode("utf-8", "replace") if instance else "?"
+        text = message.decode("utf-8", "replace") if message else ""
+        if name in self.messages:
+            self.messages[name].append(text)
+        level = logging.INFO if status == 0 else logging.WARNING if status == 1 else logging.ERROR
+        log.log(level, "[%s] %s: %s", _STATUS[status] if 0 <= status < 6 else status, name, text)
+
+    def _error(self, e: FMICallException, call: str, comp: str, t: float,
+               variable: str | None = None) -> FmuCallError:
+        last = self.messages[comp][-1] if self.messages[comp] else ""
+        what = f" ({variable})" if variable else ""
+        msg = (f"{call}{what}: component '{comp}' returned {_STATUS[e.status]} at t={t:.6g} s"
+               + (f": {last}" if last else ""))
+        return FmuCallError(msg, call=call, instance=comp, time=t, variable=variable,
+                            status=e.status)
+
+    def instantiate(self, t0: float, t1: float) -> None:
+        for name, c in self.system.components.items():
+            try:
+                slave = FMU2Slave(guid=c.md.guid, unzipDirectory=str(c.unzipdir),
+                                  modelIdentifier=c.md.coSimulation.modelIdentifier,
+                                  instanceName=name)
+            except Exception as e:  # fmpy: missing or unloadable binary for this platform
+                raise SspError(f"{c.fmu_file}: component '{name}': {e}") from None
+            try:
+                slave.instantiate(callbacks=self._callbacks)
+            except Exception:
+                raise FmuCallError(f"fmi2Instantiate: component '{name}' failed to instantiate"
+                                   + self._last(name), call="fmi2Instantiate", instance=name,
+                                   time=t0) from None
+            self.slaves[name] = slave
+            self._call(name, "fmi2SetupExperiment", t0, slave.setupExperiment,
+                       startTime=t0, stopTime=t1)
+
+    def _last(self, comp: str) -> str:
+        return f": {self.messages[comp][-1]}" if self.messages[comp] else ""
+
+    def _call(self, comp: str, call: str, t: float, fn, *args, **kwargs):
+        try:
+            return fn(*args, **kwargs)
+        except FMICallException as e:
+            raise self._error(e, call, comp, t) from None
+
+    def apply_start_values(self) -> None:
+        """Bound parameter values and --set overrides, one call per FMU and type; on failure
+        the values are set one by one to name the variable the FMU refuses."""
+        for name, c in self.system.components.items():
+            by_type: dict[str, list] = {}
+            for var, value, origin in c.start:
+                by_type.setdefault(var.type, []).append((var, value, origin))
+            for typ, items in by_type.items():
+                setter = self._setter(self.slaves[name], typ)
+                try:
+                    setter([v.valueReference for v, _, _ in items], [x for _, x, _ in items])
+                except FMICallException:
+                    for var, value, origin in items:
+                        try:
+                            setter([var.valueReference], [value])
+                        except FMICallException as e:
+                            raise self._error(e, f"fmi2Set{typ}", name,
+                                              self.system.spec.start_time,
+                                              f"{var.name} = {value} from {origin}") from None
+
+    @staticmethod
+    def _setter(slave: FMU2Slave, typ: str):
+        return {"Real": slave.setReal, "Integer": slave.setInteger,
+                "Enumeration": slave.setInteger, "Boolean": slave.setBoolean,
+                "String": slave.setString}[typ]
+
+    def enter_initialization(self) -> None:
+        for name, s in self.slaves.items():
+            self._call(name, "fmi2EnterInitializationMode", self.system.spec.start_time,
+                       s.enterInitializationMode)
+
+    def exit_initialization(self) -> None:
+        for name, s in self.slaves.items():
+            self._call(name, "fmi2ExitInitializationMode", self.system.spec.start_time,
+                       s.exitInitializationMode)
+            self._initialized.add(name)
+
+    def parameter_values(self) -> dict[str, float]:
+        """Every Real, Integer and Boolean parameter of every FMU, after initialization."""
+        out = {}
+        for name, c in self.system.components.items():
+            s = self.slaves[name]
+            for typ, getter in (("Real", s.getReal), ("Integer", s.getInteger),
+                                ("Enumeration", s.getInteger), ("Boolean", s.getBoolean)):
+                vs = [v for v in c.md.modelVariables
+                      if v.causality == "parameter" and v.type == typ]
+                if vs:
+                    vals = self._call(name, f"fmi2Get{typ}", 0.0, getter,
+                                      [v.valueReference for v in vs])
+                    out.update({f"{name}.{v.name}": float(x) for v, x in zip(vs, vals)})
+        return out
+
+    def get_real(self, op, t: float) -> None:
+        s = self.slaves[op.comp]
+        try:
+            s.fmi2GetReal(s.component, op.vr, op.n, op.ptr)
+        except FMICallException as e:
+            raise self._error(e, "fmi2GetReal", op.comp, t) from None
+
+    def set_real(self, op, t: float) -> None:
+        s = self.slaves[op.comp]
+        try:
+            s.fmi2SetReal(s.component, op.vr, op.n, op.ptr)
+        except FMICallException as e:
+            raise self._error(e, "fmi2SetReal", op.comp, t) from None
+
+    def do_step(self, t: float, h: float) -> None:
+        for name, s in self.slaves.items():
+            try:
+                s.fmi2DoStep(s.component, t, h, fmi2True)
+            except FMICallException as e:
+                raise self._error(e, "fmi2DoStep", name, t) from None
+
+    def free(self) -> None:
+        """Terminates (when initialized) and frees every instance; never raises."""
+        for name, s in self.slaves.items():
+            if name in self._initialized:
+                try:
+                    s.terminate()
+                except Exception:
+                    pass
+            try:
+                s.freeInstance()
+            except Exception:
+                pass
+        self.slaves.clear()

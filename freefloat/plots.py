@@ -1,0 +1,121 @@
+"""Output helpers in one place: CSV, a generic plot, and the figures of the chapter's Figs. 6–8."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Mapping, Sequence
+
+import matplotlib
+
+matplotlib.use("Agg")  # files only; no display is needed or assumed
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from freefloat.analysis import PI_LABELS, PI_UNITS, columns  # noqa: E402
+
+
+def write_csv(result: np.ndarray, filename: str | Path) -> Path:
+    """Writes a structured result array as CSV: a header of column names, 12 significant
+    digits (far below the integrators' tolerances, so nothing of meaning is rounded away)."""
+    filename = Path(filename)
+    filename.parent.mkdir(parents=True, exist_ok=True)
+    names = result.dtype.names
+    table = np.column_stack([result[n] for n in names])
+    np.savetxt(filename, table, fmt="%.12g", delimiter=",", header=",".join(names),
+               comments="")
+    return filename
+
+
+def plot_result(result: np.ndarray, filename: str | Path | None = None,
+                names: Sequence[str] | None = None, max_plots: int = 12) -> plt.Figure:
+    """One subplot per column over time (default: the first max_plots columns after time).
+
+    Parameters:
+        result: structured array with a 'time' column.
+        filename: PNG to write; None returns the figure without writing.
+        names: the columns to plot.
+        max_plots: cap on the number of subplots.
+    """
+    names = list(names or [n for n in result.dtype.names if n != "time"])[:max_plots]
+    fig, axes = plt.subplots(len(names), 1, sharex=True, squeeze=False,
+                             figsize=(8, 1.6 * len(names) + 1))
+    for ax, name in zip(axes[:, 0], names):
+        ax.plot(result["time"], result[name], lw=1)
+        ax.set_ylabel(name, rotation=0, ha="right", fontsize=8)
+        ax.grid(alpha=0.3)
+    axes[-1, 0].set_xlabel("time [s]")
+    return _finish(fig, filename)
+
+
+def _finish(fig: plt.Figure, filename: str | Path | None) -> plt.Figure:
+    fig.tight_layout()
+    if filename is not None:
+        Path(filename).parent.mkdir(parents=True, exist_ok=True)
+        fig.savefig(filename, dpi=120)
+        plt.close(fig)
+    return fig
+
+
+def plot_trajectory(result: np.ndarray, title: str, filename: str | Path | None = None
+                    ) -> plt.Figure:
+    """Like the chapter's Figs. 6 and 7: desired (solid) and actual (dashed) end-effector
+    position in the xy plane (left) and the xz plane (right)."""
+    ref = columns(result, "trajectory.ref.r", 3)
+    act = columns(result, "plant.ee.r", 3)
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4.6))
+    for ax, (i, j, label) in zip(axes, ((0, 1, "y"), (0, 2, "z"))):
+        ax.plot(ref[:, i], ref[:, j], "k-", lw=1.5, label="desired")
+        ax.plot(act[:, i], act[:, j], "r--", lw=1.2, label="actual")
+        ax.plot(ref[0, i], ref[0, j], "ko", ms=4)
+        ax.set_xlabel("x [m]")
+        ax.set_ylabel(f"{label} [m]")
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.grid(alpha=0.3)
+        ax.legend(loc="best", fontsize=8)
+    fig.suptitle(title)
+    return _finish(fig, filename)
+
+
+def plot_errors(results: Mapping[str, np.ndarray], filename: str | Path | None = None
+                ) -> plt.Figure:
+    """Norm of the position error |e_p| and orientation error |e_o| over time, one line per
+    run."""
+    fig, (ax1, ax2) = plt.subplots(2, 1, sharex=True, figsize=(9, 6))
+    for label, data in results.items():
+        ep = np.linalg.norm(columns(data, "controller.e_p", 3), axis=1)
+        eo = np.linalg.norm(columns(data, "controller.e_o", 3), axis=1)
+        ax1.plot(data["time"], 1e3 * ep, lw=1, label=label)
+        ax2.semilogy(data["time"], np.maximum(eo, 1e-12), lw=1, label=label)
+    ax1.set_ylabel("|e_p| [mm]")
+    ax2.set_ylabel("|e_o| [-]")
+    ax2.set_xlabel("time [s]")
+    for ax in (ax1, ax2):
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.suptitle("Tracking error")
+    return _finish(fig, filename)
+
+
+def plot_estimates(results: Mapping[str, np.ndarray], true_pi: np.ndarray,
+                   filename: str | Path | None = None) -> plt.Figure:
+    """Like the chapter's Fig. 8: the estimates over time against the true values (dotted).
+    Panels: m, h, diagonal of I_O, products of inertia."""
+    groups = [([0], "mass"), ([1, 2, 3], "first moment h = m c"),
+              ([4, 5, 6], "moments of inertia (EE origin)"), ([7, 8, 9], "products of inertia")]
+    fig, axes = plt.subplots(2, 2, sharex=True, figsize=(11, 7))
+    styles = ["-", "--", "-."]
+    for ax, (idx, title) in zip(axes.flat, groups):
+        for (label, data), ls in zip(results.items(), styles):
+            est = columns(data, "adaptation.ahat", 10)
+            for k, colour in zip(idx, ("C0", "C1", "C2")):
+                ax.plot(data["time"], est[:, k], ls, color=colour, lw=1,
+                        label=f"{PI_LABELS[k]} {label}")
+        for k, colour in zip(idx, ("C0", "C1", "C2")):
+            ax.axhline(true_pi[k], color=colour, ls=":", lw=1.5)
+        ax.set_title(f"{title} [{PI_UNITS[idx[0]]}], dotted: true", fontsize=9)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7, ncol=2)
+    for ax in axes[-1]:
+        ax.set_xlabel("time [s]")
+    fig.suptitle("Parameter adaptation")
+    return _finish(fig, filename)

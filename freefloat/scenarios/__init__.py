@@ -1,0 +1,1 @@
+"""Scripted scenarios built on the master (one module each)."""

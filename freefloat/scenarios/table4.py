@@ -1,0 +1,87 @@
+"""The Table 4 scenario (DESIGN §7): the same motion under the three adaptation laws.
+
+Each law is one variant of the archive; `--set` overrides apply to all three. Writes
+table4.json ({"none": rms, "gradient": rms, "composite": rms}, metres, chapter eq. 28 over
+every communication point), table4.md (beside the chapter's Table 4 and the prototype of
+DESIGN §7), one CSV per law and the figures of the chapter's Figs. 6–8.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Sequence
+
+from freefloat.analysis import rms_position_error, true_pi
+from freefloat.master import SimulationResult, simulate
+from freefloat.plots import plot_errors, plot_estimates, plot_trajectory, write_csv
+
+#: law -> variant (.ssd) of dist/freefloat.ssp
+VARIANTS = {"none": "NoAdaptation", "gradient": "SystemStructure", "composite": "Composite"}
+CHAPTER = {"none": 0.0141, "gradient": 0.0048, "composite": 0.0032}     # chapter Table 4
+PROTOTYPE = {"none": 0.0082, "gradient": 0.0037, "composite": 0.0004}   # DESIGN §7
+TITLES = {"none": "without adaptation (w/o AC)", "gradient": "gradient law, eq. 23 (with AC)",
+          "composite": "composite law, eq. 25 (with CAC)"}
+
+#: What the figures and the table need; recording only this keeps the CSVs small.
+RECORD = ["controller.e_p", "controller.e_o", "plant.ee.r", "trajectory.ref.r",
+          "adaptation.ahat", "plant.momentum"]
+
+
+@dataclass
+class Table4:
+    rms: dict[str, float]
+    results: dict[str, SimulationResult]
+    markdown: str
+    files: list[Path]
+
+
+def markdown_table(rms: dict[str, float], step: float, stop: float) -> str:
+    lines = [f"Position RMS error, chapter eq. (28), over every communication point "
+             f"(step {step * 1e3:g} ms, 0 to {stop:g} s):", "",
+             "| law | FreeFloat [m] | chapter Table 4 [m] | prototype (DESIGN §7) [m] "
+             "| FreeFloat / prototype |",
+             "|---|---|---|---|---|"]
+    for law, value in rms.items():
+        lines.append(f"| {law} | {value:.4f} | {CHAPTER[law]:.4f} | {PROTOTYPE[law]:.4f} "
+                     f"| {value / PROTOTYPE[law]:.2f} |")
+    order = " > ".join(sorted(rms, key=rms.get, reverse=True))
+    lines += ["", f"Ordering: {order} (chapter: none > gradient > composite)."]
+    return "\n".join(lines) + "\n"
+
+
+def run_table4(ssp: str | Path, out: str | Path, overrides: Sequence[str] = (),
+               step: float | None = None, stop: float | None = None,
+               progress: bool | None = None) -> Table4:
+    """Runs the three laws and writes the table, the CSVs and the figures into `out`.
+
+    Parameters:
+        ssp: the archive (normally dist/freefloat.ssp).
+        out: output directory (created).
+        overrides: 'component.variable=value' strings, applied to every law.
+        step, stop: communication step and stop time (defaults: the archive's).
+        progress: progress bar on stderr (default: when stderr is a terminal).
+    """
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    results, files = {}, []
+    for law, variant in VARIANTS.items():
+        results[law] = simulate(ssp, variant, stop=stop, step=step, overrides=overrides,
+                                record=RECORD, progress=progress)
+        files.append(write_csv(results[law].data, out / f"result_{law}.csv"))
+    rms = {law: rms_position_error(r.data) for law, r in results.items()}
+    first = results["none"]
+    md = markdown_table(rms, first.step, first.stop)
+    (out / "table4.json").write_text(json.dumps(rms, indent=2) + "\n")
+    (out / "table4.md").write_text(md)
+    files += [out / "table4.json", out / "table4.md"]
+    for law, r in results.items():
+        files.append(out / f"trajectory_{law}.png")
+        plot_trajectory(r.data, f"End-effector trajectory, {TITLES[law]}", files[-1])
+    files.append(out / "error.png")
+    plot_errors({law: r.data for law, r in results.items()}, files[-1])
+    files.append(out / "estimates.png")
+    plot_estimates({law: results[law].data for law in ("gradient", "composite")},
+                   true_pi(results["gradient"].parameters), files[-1])
+    return Table4(rms, results, md, files)

@@ -1,0 +1,92 @@
+"""The transfer schedule from declared direct feedthrough, and algebraic-loop detection."""
+
+from __future__ import annotations
+
+import pytest
+
+from freefloat.errors import AlgebraicLoopError
+from freefloat.graph import Link, build_schedule
+from freefloat.units import DIMENSIONLESS, Unit, compatible, conversion, equivalent
+
+COMPS = ["plant", "controller", "adaptation", "trajectory"]
+
+
+def _freefloat(adaptation_feedthrough: bool = False):
+    """The wiring of DESIGN §5 reduced to one variable per port group."""
+    outputs = {"plant": ["q", "ee.acc", "ft"], "controller": ["qdd", "s"],
+               "adaptation": ["ahat"], "trajectory": ["ref"]}
+    deps = {"plant": {"q": set(), "ee.acc": {"qdd_cmd"}, "ft": {"qdd_cmd"}},
+            "controller": {"qdd": None, "s": None},  # None: undeclared = all inputs
+            "adaptation": {"ahat": None if adaptation_feedthrough else set()},
+            "trajectory": {"ref": set()}}
+    links = [Link(("plant", "q"), ("controller", "q")),
+             Link(("trajectory", "ref"), ("controller", "ref")),
+             Link(("adaptation", "ahat"), ("controller", "ahat")),
+             Link(("controller", "qdd"), ("plant", "qdd_cmd")),
+             Link(("plant", "ee.acc"), ("adaptation", "acc")),
+             Link(("plant", "ft"), ("adaptation", "ft")),
+             Link(("controller", "s"), ("adaptation", "s"))]
+    return outputs, deps, links
+
+
+def test_freefloat_order_is_gauss_seidel_at_the_communication_point():
+    s = build_schedule(COMPS, *_freefloat())
+    # The controller sees this point's plant state and estimate; the plant's feedthrough
+    # outputs (acceleration, F/T) are read after this point's command was set; the
+    # adaptation's inputs, read by doStep only, go in last with one call.
+    assert s.describe() == ("get plant[1]; get adaptation[1]; get trajectory[1]; "
+                            "set controller[3]; get controller[2]; set plant[1]; get plant[2]; "
+                            "set adaptation[3]")
+    assert s.levels[("plant", "q")] == 0 and s.levels[("controller", "qdd")] == 1
+    assert s.levels[("plant", "ft")] == 2
+
+
+def test_every_connected_input_is_set_once_after_its_source_was_read():
+    s = build_schedule(COMPS, *_freefloat())
+    got, set_ = set(), []
+    _, _, links = _freefloat()
+    src = {l.dst: l.src for l in links}
+    for op in s.ops:
+        for v in op.variables:
+            if op.kind == "get":
+                got.add((op.component, v))
+            else:
+                assert src[(op.component, v)] in got
+                set_.append((op.component, v))
+    assert sorted(set_) == sorted(src)
+
+
+def test_feedthrough_cycle_is_an_algebraic_loop_naming_its_path():
+    with pytest.raises(AlgebraicLoopError) as err:
+        build_schedule(COMPS, *_freefloat(adaptation_feedthrough=True))
+    msg = str(err.value)
+    assert "\n" not in msg
+    for hop in ("plant.ee.acc -> adaptation.acc", "adaptation.ahat -> controller.ahat",
+                "controller.qdd -> plant.qdd_cmd"):
+        assert hop in msg
+
+
+def test_self_loop_through_one_fmu():
+    with pytest.raises(AlgebraicLoopError, match=r"a\.y -> a\.u"):
+        build_schedule(["a"], {"a": ["y"]}, {"a": {"y": {"u"}}}, [Link(("a", "y"), ("a", "u"))])
+
+
+def test_unconnected_inputs_do_not_create_levels():
+    # y depends on u, but u is not connected: a constant, so y is final after doStep.
+    s = build_schedule(["a", "b"], {"a": ["y"], "b": ["z"]}, {"a": {"y": {"u"}}, "b": {"z": set()}},
+                       [Link(("a", "y"), ("b", "w"))])
+    assert s.describe() == "get a[1]; get b[1]; set b[1]"
+
+
+def test_unit_conversion_factors():
+    mm = Unit("mm", (0, 1, 0, 0, 0, 0, 0, 0), 0.001)
+    m = Unit("m", (0, 1, 0, 0, 0, 0, 0, 0))
+    degc = Unit("degC", (0, 0, 0, 0, 1, 0, 0, 0), 1.0, 273.15)
+    kelvin = Unit("K", (0, 0, 0, 0, 1, 0, 0, 0))
+    assert conversion(mm, m) == (0.001, 0.0)
+    f, o = conversion(degc, kelvin)
+    assert f * 20.0 + o == pytest.approx(293.15, abs=1e-12)
+    assert compatible(mm, m) and not equivalent(mm, m)
+    assert not compatible(m, DIMENSIONLESS)
+    assert not compatible(Unit("furlong", None), m)  # undefined: by name only
+    assert compatible(Unit("furlong", None), Unit("furlong", None))
