@@ -12,7 +12,17 @@ struct Row {
   std::string name;
   const Variable* first;
   std::vector<const Variable*> elements;
+  long firstIndex;  ///< k of the first element name[k]; 0 for a scalar
 };
+
+long arrayIndex(const std::string& name) {
+  if (name.empty() || name.back() != ']') return 0;
+  const std::size_t open = name.rfind('[');
+  if (open == std::string::npos) return 0;
+  const std::string digits = name.substr(open + 1, name.size() - open - 2);
+  if (digits.empty() || digits.find_first_not_of("0123456789") != std::string::npos) return 0;
+  return std::stol(digits);
+}
 
 std::string arrayBase(const std::string& name) {
   if (name.empty() || name.back() != ']') return name;
@@ -22,10 +32,10 @@ std::string arrayBase(const std::string& name) {
 
 bool sameRow(const Row& row, const Variable& v) {
   const Variable& f = *row.first;
-  return arrayBase(v.name) == arrayBase(f.name) && v.name != f.name && v.type == f.type &&
+  return row.firstIndex > 0 && arrayBase(v.name) == arrayBase(f.name) && v.type == f.type &&
          v.causality == f.causality && v.variability == f.variability && v.unit == f.unit &&
-         v.description == f.description &&
-         v.name == arrayBase(f.name) + "[" + std::to_string(row.elements.size() + 1) + "]";
+         v.displayUnit == f.displayUnit && v.description == f.description &&
+         arrayIndex(v.name) == row.firstIndex + static_cast<long>(row.elements.size());
 }
 
 std::vector<Row> rows(const ModelDescription& md, Causality c) {
@@ -36,11 +46,12 @@ std::vector<Row> rows(const ModelDescription& md, Causality c) {
       out.back().elements.push_back(&v);
       continue;
     }
-    out.push_back({v.name, &v, {&v}});
+    out.push_back({v.name, &v, {&v}, arrayIndex(v.name)});
   }
   for (auto& r : out)
     if (r.elements.size() > 1)
-      r.name = arrayBase(r.first->name) + "[1.." + std::to_string(r.elements.size()) + "]";
+      r.name = arrayBase(r.first->name) + "[" + std::to_string(r.firstIndex) + ".." +
+               std::to_string(r.firstIndex + static_cast<long>(r.elements.size()) - 1) + "]";
   return out;
 }
 

@@ -229,27 +229,29 @@ void Instance::getBoolean(const fmi2ValueReference vr[], std::size_t n, fmi2Bool
     value[i] = readInt(md_.variables[vr[i]]) ? fmi2True : fmi2False;
 }
 
-// FMI 2.0 section 4.2.4: what may be set in which state.
+// FMI 2.0 section 4.2.4: what may be set in which state. On the hot path (inputs while
+// stepping) no string is built; the message is made only when the set is refused.
 void Instance::checkSettable(const Variable& v) const {
-  const std::string what = "variable '" + v.name + "' (vr " + std::to_string(v.valueReference) +
-                           ", " + toString(v.causality) + ", " + toString(v.variability) + ")";
-  const Initial init = effectiveInitial(v);
-  if (v.variability == Variability::Constant || v.causality == Causality::Independent ||
-      !requiresStart(v))
-    throw Error(what + " cannot be set: it is computed by the model");
+  const char* refusal = nullptr;
   const bool input = v.causality == Causality::Input;
-  switch (bk.fmiState) {
-    case kInstantiated: return;  // initial exact/approx, or an input's start
-    case kInitializationMode:
-      if (input || init == Initial::Exact) return;
-      throw Error(what + " has initial approx: set it before fmi2EnterInitializationMode");
-    case kStepComplete:
-      if (input || (v.causality == Causality::Parameter && v.variability == Variability::Tunable))
-        return;
-      throw Error(what + " can only be set before fmi2ExitInitializationMode");
-    default:
-      throw Error(what + " cannot be set in state " + stateName(bk.fmiState));
+  if (v.variability == Variability::Constant || v.causality == Causality::Independent ||
+      !requiresStart(v)) {
+    refusal = " cannot be set: it is computed by the model";
+  } else if (bk.fmiState == kInstantiated) {
+    return;  // initial exact/approx, or an input's start
+  } else if (bk.fmiState == kInitializationMode) {
+    if (input || effectiveInitial(v) == Initial::Exact) return;
+    refusal = " has initial approx: set it before fmi2EnterInitializationMode";
+  } else if (bk.fmiState == kStepComplete) {
+    if (input || (v.causality == Causality::Parameter && v.variability == Variability::Tunable))
+      return;
+    refusal = " can only be set before fmi2ExitInitializationMode";
+  } else {
+    refusal = " cannot be set in this state";
   }
+  throw Error("variable '" + v.name + "' (vr " + std::to_string(v.valueReference) + ", " +
+              toString(v.causality) + ", " + toString(v.variability) + ")" + refusal +
+              " (state " + stateName(bk.fmiState) + ")");
 }
 
 void Instance::setReal(const fmi2ValueReference vr[], std::size_t n, const fmi2Real value[]) {

@@ -144,3 +144,19 @@ TEST(Xml, FormatRealRoundTripsShortest) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Html, CollapsesArraysAndSplitsWhereTheUnitChanges) {
+  ModelDescription md = small();
+  md.variables[2].unit = "N";  // u[2] now differs from u[1]
+  const std::string html = documentationHtml(md);
+  EXPECT_NE(html.find("<code>u[1]</code>"), std::string::npos);
+  EXPECT_NE(html.find("<code>u[2]</code>"), std::string::npos);
+  const std::string same = documentationHtml(small());
+  EXPECT_NE(same.find("<code>u[1..2]</code></td><td>1..2</td>"), std::string::npos);
+  EXPECT_NE(same.find("rad (shown in deg)"), std::string::npos);
+  EXPECT_NE(same.find("<code>y</code> depends on <code>u</code>"), std::string::npos);
+}
+
+}  // namespace
