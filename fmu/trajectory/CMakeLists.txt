@@ -3,8 +3,6 @@ if(NOT COMMAND freefloat_add_fmu)
   message(STATUS "FreeFloat: trajectory FMU skipped (the FMI layer's freefloat_add_fmu is absent)")
   return()
 endif()
-# freefloat_add_fmu packages with Python3_EXECUTABLE from the caller's scope.
-find_package(Python3 COMPONENTS Interpreter REQUIRED)
 freefloat_add_fmu(NAME trajectory
   SOURCES src/trajectory_model.cpp src/shapes.cpp src/checks.cpp
   LIBS Eigen3::Eigen)

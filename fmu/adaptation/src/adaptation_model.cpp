@@ -124,8 +124,8 @@ void AdaptationModel::validate() const {
   for (int i = 0; i < 10; ++i) {
     // Zero freezes that parameter; a negative gain would make V = a~^T Gamma a~ indefinite.
     if (!(s.gamma_inv[i] >= 0.0) || !std::isfinite(s.gamma_inv[i]))
-      throw ff::fmi::Error("parameter '" + item("gamma_inv", i) + "' must be finite and >= 0, got " +
-                           str(s.gamma_inv[i]));
+      throw ff::fmi::Error("parameter '" + item("gamma_inv", i) +
+                           "' must be finite and >= 0, got " + str(s.gamma_inv[i]));
     if (!std::isfinite(s.ahat0[i]))
       throw ff::fmi::Error("parameter '" + item("ahat0", i) + "' is not finite (" +
                            str(s.ahat0[i]) + ")");
