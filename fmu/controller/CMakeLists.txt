@@ -1,0 +1,27 @@
+# The two controller FMUs (DESIGN §5-6): dist/controller.fmu (eq. 14) and dist/controller_gj.fmu
+# (generalized-Jacobian baseline). Both share the task error, the pseudo-inverse and the port
+# table, so their port sets are identical by construction.
+
+# Law pieces without FMI: unit-tested directly.
+add_library(freefloat_controller_law STATIC src/task_error.cpp src/pseudo_inverse.cpp)
+target_include_directories(freefloat_controller_law PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(freefloat_controller_law PUBLIC Eigen3::Eigen)
+set_target_properties(freefloat_controller_law PROPERTIES
+  POSITION_INDEPENDENT_CODE ON CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+
+# freefloat_add_fmu packages with ${Python3_EXECUTABLE}, a variable that FindPython3 sets in the
+# directory that ran it (fmu/common): find it here too, so the packaging command is not empty.
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
+freefloat_add_fmu(NAME controller
+  SOURCES src/controller_model.cpp src/controller_state.cpp
+  LIBS freefloat_controller_law freefloat_dynamics
+  DOCS README.md)
+freefloat_add_fmu(NAME controller_gj
+  SOURCES src/controller_gj_model.cpp src/controller_state.cpp
+  LIBS freefloat_controller_law freefloat_dynamics
+  DOCS README.md)
+
+include(GoogleTest)
+add_executable(test_controller_law test/test_task_error.cpp test/test_pseudo_inverse.cpp)
+target_link_libraries(test_controller_law PRIVATE freefloat_controller_law GTest::gtest_main)
+gtest_discover_tests(test_controller_law)

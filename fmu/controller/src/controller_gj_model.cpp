@@ -1,0 +1,88 @@
+// controller_gj.fmu: resolved acceleration through the generalized Jacobian (the classic
+// baseline of DESIGN §6), of the current model: the robot with the estimated target ahat as a
+// payload fixed to the end-effector.
+//
+// Free-floating, no base wrench: the base rows of M vdot + C v = 0 give
+//   vdot_b = -H_bb^-1 (H_bm qdd + c_b),
+// so the end-effector body acceleration a_e = J vdot + Jdot v is
+//   a_e = J* qdd + b,   J* = J_m - J_b H_bb^-1 H_bm,   b = Jdot v - J_b H_bb^-1 c_b.
+// (J* is the generalized Jacobian; b holds its drift term and stays exact when the momentum is
+// not zero.) PD on the task error: a_des = deta + H_e^-1 Lambda s, i.e.
+//   a_des = xddot_d + (Kv + K) x~dot + K Kv x~ in body axes, with K = H_e^-1 Lambda, so that
+// Lambda keeps its unit and meaning (force per reference error) and H_e^-1 = J_b H_bb^-1 J_b^T.
+//   qdd_cmd = J*^+ (a_des - b) + (1 - J*^+ J*)(-k_null qd)
+#include <freefloat/dynamics/api.hpp>
+#include <freefloat/fmi/model.hpp>
+
+#include <Eigen/Cholesky>
+
+#include "controller_base.hpp"
+#include "pseudo_inverse.hpp"
+#include "task_error.hpp"
+
+namespace ff::ctrl {
+namespace {
+
+namespace dyn = ff::dyn;
+
+ff::fmi::ModelDescription describe() {
+  return describeController(
+      "controller_gj",
+      "FreeFloat resolved-acceleration controller through the generalized Jacobian of the "
+      "robot with the estimated target ahat (baseline with the ports of controller.fmu)",
+      "J*, the generalized Jacobian (6 x 7) that is pseudo-inverted", {"q", "ahat"});
+}
+
+class GeneralizedJacobianController : public ControllerBase {
+ protected:
+  void compute(ff::fmi::Context& ctx) override;
+
+ private:
+  dyn::VecX q_ = dyn::VecX(kJoints), qd_ = dyn::VecX(kJoints), qdd_ = dyn::VecX(kJoints);
+  dyn::VecX v_ = dyn::VecX(6 + kJoints);
+  Eigen::MatrixXd Jstar_ = Eigen::MatrixXd(6, kJoints);
+  PseudoInverse pinv_{6, kJoints};
+};
+
+void GeneralizedJacobianController::compute(ff::fmi::Context& ctx) {
+  dyn::Model& m = *model_;
+  dyn::Data& d = *data_;
+  const TaskInputs in = readTaskInputs(s, ctx);
+  const Eigen::Map<const Vec6> Kv(s.Kv), Lambda(s.Lambda);
+  const TaskReference ref = taskReference(in, Kv);
+  writeTaskOutputs(s, ref);
+
+  // The current model: robot + ahat as the payload of the end-effector. M and J depend on q
+  // only (base twist in base axes), so the base sits at the origin.
+  m.payloadPi = Eigen::Map<const dyn::Vec10>(s.ahat);
+  q_ = Eigen::Map<const dyn::VecX>(s.q, kJoints);
+  qd_ = Eigen::Map<const dyn::VecX>(s.qd, kJoints);
+  dyn::forwardKinematics(m, d, dyn::Vec3::Zero(), dyn::Quat::Identity(), q_);
+  dyn::computeJacobian(m, d);
+  v_.head<6>() = dyn::baseTwistFromEe(m, d, in.nu, qd_);
+  v_.tail(kJoints) = qd_;
+  dyn::crba(m, d);
+  dyn::nonLinearEffects(m, d, v_);
+  dyn::computeJacobianTimeVariation(m, d, v_);
+
+  const Eigen::LLT<dyn::Mat6> Hbb(d.M.topLeftCorner<6, 6>());
+  if (Hbb.info() != Eigen::Success)
+    throw ff::fmi::Error(
+        "input ahat: the estimated target makes the base inertia H_bb of the model not "
+        "positive definite, so the generalized Jacobian does not exist");
+  const auto Jb = d.J.leftCols<6>();
+  Jstar_ = d.J.rightCols(kJoints) - Jb * Hbb.solve(d.M.topRightCorner(6, kJoints));
+  const Vec6 b = d.dJ * v_ - Jb * Hbb.solve(d.nle.head<6>());
+  const Vec6 aDes = ref.deta + Jb * Hbb.solve(Jb.transpose() * Lambda.cwiseProduct(ref.s));
+
+  pinv_.compute(Jstar_, s.condMax, s.pinvDamping);
+  qdd_.noalias() = pinv_.pinv() * (aDes - b);
+  qdd_.noalias() -= s.kNull * (pinv_.nullProjector() * qd_);  // null-space damping
+  Eigen::Map<dyn::VecX>(s.qddCmd, kJoints) = qdd_;
+  reportConditioning(s, ctx, "J*", pinv_.cond(), pinv_.damped(), pinv_.lambda());
+}
+
+}  // namespace
+}  // namespace ff::ctrl
+
+FF_FMI_REGISTER_MODEL(ff::ctrl::GeneralizedJacobianController, ff::ctrl::describe)

@@ -1,0 +1,222 @@
+#include "controller_state.hpp"
+
+#include <freefloat/fmi/robot_parameters.hpp>
+
+#include <array>
+#include <cmath>
+#include <sstream>
+
+namespace ff::ctrl {
+namespace {
+
+using ff::fmi::Causality;
+using ff::fmi::Variability;
+using S = ControllerState;
+
+/// A 6-vector of (linear, angular) parts gets one unit per half.
+void splitUnits(ff::fmi::Declarer<S>& d, unsigned first, const char* lin, const char* ang) {
+  auto& vars = d.description().variables;
+  for (unsigned i = 0; i < 6; ++i) vars[first + i].unit = i < 3 ? lin : ang;
+}
+
+void declareParameters(ff::fmi::Declarer<S>& d) {
+  const auto P = Causality::Parameter;
+  const auto F = Variability::Fixed;
+  // Chapter gains (DESIGN §6): Kv = diag(10, 10, 10, 1000, 1000, 1000), Lambda = diag(20, 20, 20,
+  // 3000, 3000, 3000).
+  d.real("Kv", &S::Kv, P, F, "1/s", "Error gain of eta = xdot_d + Kv x~ (position, orientation)",
+         std::array<double, 6>{10, 10, 10, 1000, 1000, 1000});
+  const unsigned lam =
+      d.real("Lambda", &S::Lambda, P, F, "kg/s", "Reference-error gain Lambda of eq. (14), body",
+             std::array<double, 6>{20, 20, 20, 3000, 3000, 3000});
+  splitUnits(d, lam, "kg/s", "kg.m2/s");
+  d.real("k_null", &S::kNull, P, F, "1/s", "Null-space joint-rate damping: (1 - A^+ A)(-k_null qd)",
+         10.0);
+  d.real("pinv_damping", &S::pinvDamping, P, F, "",
+         "Largest damping of the pseudo-inverse, relative to the largest singular value", 1e-3);
+  d.real("cond_max", &S::condMax, P, F, "",
+         "Condition number above which the pseudo-inverse is damped (warning logged)", 500.0);
+  ff::fmi::declareRobotParameters(d, &S::robot);
+}
+
+void declareInputs(ff::fmi::Declarer<S>& d) {
+  const auto I = Causality::Input;
+  const auto C = Variability::Continuous;
+  const std::array<double, 7> z7{};
+  const std::array<double, 6> z6{};
+  const std::array<double, 3> z3{};
+  const std::array<double, 4> unitQ{1, 0, 0, 0};
+  d.real("q", &S::q, I, C, "rad", "Joint angles", z7);
+  d.real("qd", &S::qd, I, C, "rad/s", "Joint rates", z7);
+  d.real("ee.r", &S::eeR, I, C, "m", "End-effector position, world", z3);
+  d.real("ee.quat", &S::eeQuat, I, C, "", "End-effector attitude (w, x, y, z), world <- ee", unitQ);
+  splitUnits(d, d.real("ee.twist", &S::eeTwist, I, C, "m/s", "End-effector body twist nu", z6),
+             "m/s", "rad/s");
+  d.real("ref.r", &S::refR, I, C, "m", "Desired ee position, world", z3);
+  d.real("ref.quat", &S::refQuat, I, C, "", "Desired ee attitude (w, x, y, z), world <- ee", unitQ);
+  splitUnits(d, d.real("ref.twist", &S::refTwist, I, C, "m/s", "Desired (pdot, omega), world", z6),
+             "m/s", "rad/s");
+  splitUnits(d, d.real("ref.acc", &S::refAcc, I, C, "m/s2", "Desired (pddot, omegadot), world", z6),
+             "m/s2", "rad/s2");
+  const unsigned a = d.real("ahat", &S::ahat, I, C, "kg",
+                            "Estimated target inertia parameters pi (DESIGN §3 order)",
+                            std::array<double, 10>{});
+  auto& vars = d.description().variables;
+  for (unsigned i = 1; i < 10; ++i) vars[a + i].unit = i < 4 ? "kg.m" : "kg.m2";
+}
+
+void declareOutputs(ff::fmi::Declarer<S>& d, const std::string& condOf) {
+  const auto O = Causality::Output;
+  const auto C = Variability::Continuous;
+  d.real("qdd_cmd", &S::qddCmd, O, C, "rad/s2", "Joint acceleration command",
+         std::array<double, 7>{});
+  splitUnits(d, d.real("s", &S::s, O, C, "m/s", "Reference error s = eta - nu, body",
+                       std::array<double, 6>{}),
+             "m/s", "rad/s");
+  splitUnits(d, d.real("eta", &S::eta, O, C, "m/s", "Reference velocity eta, body",
+                       std::array<double, 6>{}),
+             "m/s", "rad/s");
+  splitUnits(d, d.real("deta", &S::deta, O, C, "m/s2", "d/dt of the body components of eta",
+                       std::array<double, 6>{}),
+             "m/s2", "rad/s2");
+  d.real("e_p", &S::eP, O, C, "m", "Position error p_d - p, world", std::array<double, 3>{});
+  d.real("e_o", &S::eO, O, C, "", "Orientation error vec(Q_d Q^*), world", std::array<double, 3>{});
+  d.real("cond", &S::cond, O, C, "", "Condition number of " + condOf, 0.0);
+}
+
+}  // namespace
+
+ff::fmi::ModelDescription describeController(const std::string& modelName,
+                                             const std::string& description,
+                                             const std::string& condOf,
+                                             const std::vector<std::string>& condInputs) {
+  ff::fmi::ModelDescription md;
+  md.modelName = modelName;
+  md.description = description;
+  md.defaultExperiment = {0.0, 20.0, 1e-3, 0.0};
+  ff::fmi::Declarer<S> d(md);
+  declareParameters(d);
+  declareInputs(d);
+  declareOutputs(d, condOf);
+  // Direct feedthrough, exactly as the law reads its inputs (DESIGN §6).
+  const std::vector<std::string> pose{"ee.r", "ee.quat", "ref.r", "ref.quat"};
+  std::vector<std::string> etaIn = pose;
+  etaIn.push_back("ref.twist");
+  std::vector<std::string> sIn = etaIn;
+  sIn.push_back("ee.twist");
+  std::vector<std::string> detaIn = sIn;
+  detaIn.push_back("ref.acc");
+  d.feedthrough("qdd_cmd", {"q", "qd", "ee.r", "ee.quat", "ee.twist", "ref.r", "ref.quat",
+                            "ref.twist", "ref.acc", "ahat"});
+  d.feedthrough("s", sIn);
+  d.feedthrough("eta", etaIn);
+  d.feedthrough("deta", detaIn);
+  d.feedthrough("e_p", {"ee.r", "ref.r"});
+  d.feedthrough("e_o", {"ee.quat", "ref.quat"});
+  d.feedthrough("cond", condInputs);
+  return md;
+}
+
+}  // namespace ff::ctrl
+
+namespace ff::ctrl {
+namespace {
+
+// A quaternion from the plant or trajectory is unit to round-off (~1e-15) or to the plant's
+// renormalization; 1e-6 is far above both and still catches a hand-typed, unnormalized value.
+constexpr double kUnitTolerance = 1e-6;
+// Below this norm the four numbers carry no attitude at all ("zero quaternion").
+constexpr double kZeroNorm = 1e-9;
+
+std::string str(double x) {
+  std::ostringstream os;
+  os.precision(12);
+  os << x;
+  return os.str();
+}
+
+Quat readQuaternion(const double* v, const std::string& name, int& offUnit,
+                    ff::fmi::Context& ctx) {
+  const double n = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2] + v[3] * v[3]);
+  if (!std::isfinite(n)) throw ff::fmi::Error("input " + name + " is not finite");
+  if (n <= kZeroNorm)
+    throw ff::fmi::Error("input " + name + " is a zero quaternion (norm " + str(n) +
+                         "): it describes no attitude");
+  const bool off = std::abs(n - 1.0) > kUnitTolerance;
+  if (off && !offUnit)
+    ctx.warning("input " + name + " has norm " + str(n) +
+                ", not 1: normalized (not repeated while it stays non-unit)");
+  if (!off && offUnit) ctx.info("input " + name + " is a unit quaternion again");
+  offUnit = off ? 1 : 0;
+  return Quat(v[0] / n, v[1] / n, v[2] / n, v[3] / n);
+}
+
+void requirePositive(const std::string& name, double x) {
+  if (!(std::isfinite(x) && x > 0.0))
+    throw ff::fmi::Error("parameter " + name + " = " + str(x) + " must be finite and > 0");
+}
+
+}  // namespace
+
+void validateParameters(const ControllerState& s) {
+  for (int i = 0; i < 6; ++i) {
+    // The chapter takes Kv strictly and Lambda positive definite (§3.1, eq. 9).
+    requirePositive("Kv[" + std::to_string(i + 1) + "]", s.Kv[i]);
+    requirePositive("Lambda[" + std::to_string(i + 1) + "]", s.Lambda[i]);
+  }
+  if (!(std::isfinite(s.kNull) && s.kNull >= 0.0))
+    throw ff::fmi::Error("parameter k_null = " + str(s.kNull) + " must be finite and >= 0");
+  requirePositive("pinv_damping", s.pinvDamping);
+  if (!(std::isfinite(s.condMax) && s.condMax > 1.0))
+    throw ff::fmi::Error("parameter cond_max = " + str(s.condMax) + " must be finite and > 1");
+}
+
+TaskInputs readTaskInputs(ControllerState& s, ff::fmi::Context& ctx) {
+  TaskInputs in;
+  in.p = Eigen::Map<const Vec3>(s.eeR);
+  in.Q = readQuaternion(s.eeQuat, "ee.quat", s.eeQuatOffUnit, ctx);
+  in.nu = Eigen::Map<const Vec6>(s.eeTwist);
+  in.pd = Eigen::Map<const Vec3>(s.refR);
+  in.Qd = readQuaternion(s.refQuat, "ref.quat", s.refQuatOffUnit, ctx);
+  in.refTwist = Eigen::Map<const Vec6>(s.refTwist);
+  in.refAcc = Eigen::Map<const Vec6>(s.refAcc);
+  return in;
+}
+
+void writeTaskOutputs(ControllerState& s, const TaskReference& r) {
+  Eigen::Map<Vec3>(s.eP) = r.ep;
+  Eigen::Map<Vec3>(s.eO) = r.eo;
+  Eigen::Map<Vec6>(s.eta) = r.eta;
+  Eigen::Map<Vec6>(s.deta) = r.deta;
+  Eigen::Map<Vec6>(s.s) = r.s;
+}
+
+void reportConditioning(ControllerState& s, ff::fmi::Context& ctx, const char* matrixName,
+                        double cond, bool damped, double lambda) {
+  if (damped && !s.damped)
+    ctx.warning(std::string("cond(") + matrixName + ") = " + str(cond) + " > cond_max = " +
+                str(s.condMax) + " (near-singular pose): damped pseudo-inverse, lambda = " +
+                str(lambda) + "; the command no longer tracks exactly");
+  if (!damped && s.damped)
+    ctx.info(std::string("cond(") + matrixName + ") = " + str(cond) +
+             " <= cond_max again: exact pseudo-inverse");
+  s.damped = damped ? 1 : 0;
+  s.cond = cond;
+}
+
+void checkOutputsFinite(const ControllerState& s, double t) {
+  struct Out {
+    const char* name;
+    const double* v;
+    int n;
+  };
+  const Out outs[] = {{"qdd_cmd", s.qddCmd, kJoints}, {"s", s.s, 6},   {"eta", s.eta, 6},
+                      {"deta", s.deta, 6},            {"e_p", s.eP, 3}, {"e_o", s.eO, 3}};
+  for (const Out& o : outs)
+    for (int i = 0; i < o.n; ++i)
+      if (!std::isfinite(o.v[i]))
+        throw ff::fmi::Error(std::string("output ") + o.name + "[" + std::to_string(i + 1) +
+                             "] is not finite at t = " + str(t));
+}
+
+}  // namespace ff::ctrl

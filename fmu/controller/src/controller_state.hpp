@@ -1,0 +1,77 @@
+// State, port table and input handling shared by both controller FMUs (DESIGN §5).
+//
+// controller.fmu and controller_gj.fmu declare their variables with the one function below, so
+// their port sets (names, causalities, variabilities, units, start values) are identical by
+// construction and an SSP swaps one for the other by its source alone.
+#pragma once
+
+#include <freefloat/dynamics/api.hpp>
+#include <freefloat/fmi/model.hpp>
+
+#include <string>
+#include <vector>
+
+#include "task_error.hpp"
+
+namespace ff::ctrl {
+
+constexpr int kJoints = ff::dyn::RobotParams::kJoints;
+
+struct ControllerState {
+  // ---- parameters (DESIGN §6 defaults: the chapter's gains)
+  double Kv[6];
+  double Lambda[6];
+  double kNull = 0.0;
+  double pinvDamping = 0.0;
+  double condMax = 0.0;
+  ff::dyn::RobotParams robot;
+  // ---- inputs
+  double q[kJoints];
+  double qd[kJoints];
+  double eeR[3];
+  double eeQuat[4];
+  double eeTwist[6];
+  double refR[3];
+  double refQuat[4];
+  double refTwist[6];
+  double refAcc[6];
+  double ahat[10];
+  // ---- outputs
+  double qddCmd[kJoints];
+  double s[6];
+  double eta[6];
+  double deta[6];
+  double eP[3];
+  double eO[3];
+  double cond = 0.0;
+  // ---- log bookkeeping: warn on entering a condition, inform on leaving it, not every step
+  int damped = 0;          ///< the last pseudo-inverse was damped
+  int eeQuatOffUnit = 0;   ///< the last ee.quat input was not unit
+  int refQuatOffUnit = 0;  ///< the last ref.quat input was not unit
+};
+
+/// The common variable table. `law` is a sentence for the description of qdd_cmd and cond.
+/// `condInputs` are the inputs cond depends on (q for H_em; q and ahat for J*).
+ff::fmi::ModelDescription describeController(const std::string& modelName,
+                                             const std::string& description,
+                                             const std::string& condOf,
+                                             const std::vector<std::string>& condInputs);
+
+/// Checks the gains at initialization; throws ff::fmi::Error naming the parameter.
+void validateParameters(const ControllerState& s);
+
+/// Reads the task inputs of State: normalizes a non-unit quaternion (a warning on entering that
+/// condition), rejects a zero or non-finite one with an Error naming the variable.
+TaskInputs readTaskInputs(ControllerState& s, ff::fmi::Context& ctx);
+
+/// Writes e_p, e_o, eta, deta, s into State.
+void writeTaskOutputs(ControllerState& s, const TaskReference& r);
+
+/// Logs entering / leaving the damped pseudo-inverse (once per transition) and stores cond.
+void reportConditioning(ControllerState& s, ff::fmi::Context& ctx, const char* matrixName,
+                        double cond, bool damped, double lambda);
+
+/// Throws ff::fmi::Error naming the first non-finite output (after doStep: "doStep only checks").
+void checkOutputsFinite(const ControllerState& s, double t);
+
+}  // namespace ff::ctrl

@@ -1,0 +1,96 @@
+// Pseudo-inverse with variable damping: exact Moore-Penrose below the threshold, damped least
+// squares above it, continuous at the threshold, finite at a singularity.
+#include <gtest/gtest.h>
+
+#include <Eigen/LU>
+#include <Eigen/QR>
+#include <cmath>
+
+#include "pseudo_inverse.hpp"
+
+namespace ff::ctrl {
+namespace {
+
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+
+// A 6 x 7 matrix with the given singular values (random orthogonal factors, fixed seed).
+MatrixXd withSingularValues(const VectorXd& sigma) {
+  std::srand(7);
+  const MatrixXd U = Eigen::HouseholderQR<MatrixXd>(MatrixXd::Random(6, 6)).householderQ();
+  const MatrixXd V = Eigen::HouseholderQR<MatrixXd>(MatrixXd::Random(7, 7)).householderQ();
+  return U * sigma.asDiagonal() * V.leftCols(6).transpose();
+}
+
+VectorXd spread(double cond) {  // singular values from 100 down to 100 / cond
+  VectorXd s(6);
+  for (int i = 0; i < 6; ++i) s(i) = 100.0 * std::pow(cond, -i / 5.0);
+  return s;
+}
+
+// Round-off of an SVD-based inverse is ~ cond * eps relative; cond <= 100 here gives ~2e-14.
+constexpr double kTol = 1e-11;
+
+TEST(PseudoInverse, ExactBelowThreshold) {
+  const MatrixXd A = withSingularValues(spread(50.0));
+  PseudoInverse p(6, 7);
+  p.compute(A, 500.0, 1e-3);
+  EXPECT_FALSE(p.damped());
+  EXPECT_NEAR(p.cond(), 50.0, 50.0 * kTol);
+  const MatrixXd mp = A.completeOrthogonalDecomposition().pseudoInverse();
+  EXPECT_LT((p.pinv() - mp).norm() / mp.norm(), kTol);
+  EXPECT_LT((A * p.pinv() - MatrixXd::Identity(6, 6)).norm(), kTol);
+  EXPECT_LT((A * p.nullProjector()).norm() / A.norm(), kTol);
+  const MatrixXd N = p.nullProjector();
+  EXPECT_LT((N * N - N).norm(), kTol);  // a projector
+}
+
+TEST(PseudoInverse, DampedLeastSquaresAboveThreshold) {
+  const double condMax = 100.0, damping = 1e-2;
+  const VectorXd sigma = spread(1e4);
+  const MatrixXd A = withSingularValues(sigma);
+  PseudoInverse p(6, 7);
+  p.compute(A, condMax, damping);
+  ASSERT_TRUE(p.damped());
+  const double eps = sigma(0) / condMax, ratio = sigma(5) / eps;
+  const double lambda2 = (1 - ratio * ratio) * std::pow(damping * sigma(0), 2);
+  EXPECT_NEAR(p.lambda(), std::sqrt(lambda2), 1e-12 * sigma(0));
+  const MatrixXd dls =
+      A.transpose() * (A * A.transpose() + lambda2 * MatrixXd::Identity(6, 6)).inverse();
+  EXPECT_LT((p.pinv() - dls).norm() / dls.norm(), 1e-9);  // cond(A A^T + l^2) <= 1e4 here
+  // The damped gain is bounded by 1 / (2 lambda) in every direction.
+  EXPECT_LE(p.pinv().norm(), 6.0 / (2.0 * std::sqrt(lambda2)));
+}
+
+TEST(PseudoInverse, ContinuousAtThreshold) {
+  const MatrixXd below = withSingularValues(spread(99.999));
+  const MatrixXd above = withSingularValues(spread(100.001));
+  PseudoInverse a(6, 7), b(6, 7);
+  a.compute(below, 100.0, 1e-2);
+  b.compute(above, 100.0, 1e-2);
+  EXPECT_FALSE(a.damped());
+  EXPECT_TRUE(b.damped());
+  // A 2e-5 relative change of the matrix may change the inverse by ~cond * 2e-5 = 2e-3, not
+  // by the jump a fixed damping would cause (tens of percent).
+  EXPECT_LT((a.pinv() - b.pinv()).norm() / a.pinv().norm(), 5e-3);
+}
+
+TEST(PseudoInverse, FiniteAtSingularity) {
+  VectorXd sigma = spread(10.0);
+  sigma(5) = 0.0;
+  PseudoInverse p(6, 7);
+  p.compute(withSingularValues(sigma), 500.0, 1e-3);
+  EXPECT_GT(p.cond(), 1e12);  // the zero singular value comes back as round-off, ~1e-14
+  EXPECT_TRUE(p.damped());
+  EXPECT_TRUE(p.pinv().allFinite());
+  EXPECT_TRUE(p.nullProjector().allFinite());
+}
+
+TEST(PseudoInverse, RejectsWrongSizes) {
+  PseudoInverse p(6, 7);
+  EXPECT_THROW(p.compute(MatrixXd::Ones(7, 6), 500.0, 1e-3), std::invalid_argument);
+  EXPECT_THROW(PseudoInverse(7, 6), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace ff::ctrl
