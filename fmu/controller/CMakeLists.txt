@@ -9,9 +9,6 @@ target_link_libraries(freefloat_controller_law PUBLIC Eigen3::Eigen)
 set_target_properties(freefloat_controller_law PROPERTIES
   POSITION_INDEPENDENT_CODE ON CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
 
-# freefloat_add_fmu packages with ${Python3_EXECUTABLE}, a variable that FindPython3 sets in the
-# directory that ran it (fmu/common): find it here too, so the packaging command is not empty.
-find_package(Python3 COMPONENTS Interpreter REQUIRED)
 freefloat_add_fmu(NAME controller
   SOURCES src/controller_model.cpp src/controller_state.cpp
   LIBS freefloat_controller_law freefloat_dynamics
