@@ -133,9 +133,14 @@ def bind(archive: SspArchive, spec: SystemSpec,
     for name, c in spec.components.items():
         for con in c.connectors.values():
             con_units[(name, con.name)] = _check_connector(spec, comps[name], con)
-    transfers = []
+    transfers: list[Transfer] = []
     for conn in spec.connections:
-        transfers.append(_transfer(spec, conn, con_units))
+        t = _transfer(spec, conn, con_units)
+        first = next((x for x in transfers if x.dst == t.dst), None)
+        if first is not None:
+            raise SspError(f"{spec.ssd}: input {'.'.join(t.dst)} is connected twice (from "
+                           f"{'.'.join(first.src)} and {'.'.join(t.src)})")
+        transfers.append(t)
     ignored = []
     for name, c in spec.components.items():
         for p in c.parameters:

@@ -142,14 +142,14 @@ class Instances:
         try:
             s.fmi2GetReal(s.component, op.vr, op.n, op.ptr)
         except FMICallException as e:
-            raise self._error(e, "fmi2GetReal", op.comp, t) from None
+            raise self._error(e, "fmi2GetReal", op.comp, t, _only(op)) from None
 
     def set_real(self, op, t: float) -> None:
         s = self.slaves[op.comp]
         try:
             s.fmi2SetReal(s.component, op.vr, op.n, op.ptr)
         except FMICallException as e:
-            raise self._error(e, "fmi2SetReal", op.comp, t) from None
+            raise self._error(e, "fmi2SetReal", op.comp, t, _only(op)) from None
 
     def do_step(self, t: float, h: float) -> None:
         for name, s in self.slaves.items():
@@ -171,3 +171,9 @@ class Instances:
             except Exception:
                 pass
         self.slaves.clear()
+
+
+def _only(op) -> str | None:
+    """The variable of a one-variable transfer. For more, the FMU's message names it: after
+    fmi2Error an FMU accepts no further calls, so the master cannot narrow it down itself."""
+    return op.names[0] if op.n == 1 else None

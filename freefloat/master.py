@@ -63,8 +63,8 @@ class Master:
     ssp: path of the .ssp archive.
     variant: .ssd name inside the archive (default SystemStructure).
     overrides: 'component.variable=value' strings applied after every .ssv binding.
-    record: 'component.variable' outputs to record: names, array names ('plant.q') or
-        patterns with '*' (default: every Real output of every FMU).
+    record: outputs to record: 'component.variable' names, prefixes ('plant', 'plant.q' for
+        plant.q[1..7]) or patterns with '*' (default: every Real output of every FMU).
     workdir: where the temporary extraction goes (default: the system's temp dir).
     """
 
@@ -165,14 +165,17 @@ class Master:
         t0, h, n = self._times(start, stop, step)
         rows = np.empty((n + 1, 1 + len(self.record_index)))
         inst = Instances(self.system)
+        # A transformation may overflow to inf: the receiving FMU refuses it with a message
+        # naming its input, which is clearer than numpy's warning.
         try:
-            inst.instantiate(t0, t0 + n * h)
-            inst.apply_start_values()
-            inst.enter_initialization()
-            self._propagate(inst, t0)
-            inst.exit_initialization()
-            params = inst.parameter_values()
-            wall = self._loop(inst, rows, t0, h, n, Progress(n, progress))
+            with np.errstate(over="ignore", invalid="ignore"):
+                inst.instantiate(t0, t0 + n * h)
+                inst.apply_start_values()
+                inst.enter_initialization()
+                self._propagate(inst, t0)
+                inst.exit_initialization()
+                params = inst.parameter_values()
+                wall = self._loop(inst, rows, t0, h, n, Progress(n, progress))
         finally:
             inst.free()
         dtype = np.dtype([("time", np.float64)] + [(c, np.float64) for c in self.record_names])
@@ -216,8 +219,9 @@ class Master:
 
 
 def matches(name: str, pattern: str) -> bool:
-    """'plant.q' matches the array plant.q[1..7]; '*' and '?' are wildcards; '[' is literal."""
-    return (name == pattern or name.startswith(pattern + "[")
+    """'plant.q' matches the array plant.q[1..7], 'plant' or 'plant.ee' every variable below
+    them; '*' and '?' are wildcards; '[' is literal."""
+    return (name == pattern or name.startswith((pattern + "[", pattern + "."))
             or fnmatch.fnmatchcase(name, pattern.replace("[", "[[]")))
 
 

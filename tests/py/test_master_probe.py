@@ -1,0 +1,98 @@
+"""The master on small systems of the FMI layer's probe FMU (a first-order lag,
+dx/dt = (k u - x)/tau, y = x + k u with y fed through from u), built in temporary dirs."""
+
+from __future__ import annotations
+
+import io
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from freefloat.instances import Instances
+from freefloat.master import Master, simulate
+from freefloat.plots import write_csv
+from freefloat.progress import Progress
+from sspkit import Comp, ssd_text, write_ssp
+
+IO = [("u", "input", "m"), ("x", "output", "m"), ("y", "output", "m")]
+
+
+@pytest.fixture(scope="session")
+def probe(build_dir: Path) -> Path:
+    path = build_dir / "fmus" / "fmi_probe.fmu"
+    assert path.is_file(), f"{path} missing: build the probe FMU (make build)"
+    return path
+
+
+def _chain(tmp_path: Path, probe: Path, lt: str = "", **params) -> Path:
+    """a.y -> b.u (feedthrough into b), b.x -> a.u (no feedthrough): no algebraic loop."""
+    comps = [Comp("a", "fmi_probe.fmu", IO, params.get("a", {})),
+             Comp("b", "fmi_probe.fmu", IO, params.get("b", {}))]
+    ssd = ssd_text(comps, [("a", "y", "b", "u", ""), ("b", "x", "a", "u", lt)], stop=2.0)
+    return write_ssp(tmp_path / "chain.ssp", ssd, {"fmi_probe.fmu": probe})
+
+
+def test_values_are_consistent_at_every_communication_point(tmp_path: Path, probe: Path):
+    ssp = _chain(tmp_path, probe, '<ssc:LinearTransformation factor="-0.5" offset="1"/>',
+                 a={"k": 3.0, "tau": 0.2}, b={"k": 0.7, "tau": 0.3})
+    d = simulate(ssp).data
+    # y = x + k u with u taken at the same t_k (Gauss–Seidel, no delay), row 0 included:
+    # b.u = a.y and a.u = -0.5 b.x + 1 (the LinearTransformation).
+    np.testing.assert_allclose(d["b.y"] - d["b.x"], 0.7 * d["a.y"], rtol=1e-13, atol=1e-15)
+    np.testing.assert_allclose(d["a.y"] - d["a.x"], 3.0 * (-0.5 * d["b.x"] + 1.0),
+                               rtol=1e-13, atol=1e-15)
+    assert d["a.y"][0] == pytest.approx(3.0)  # at t0: a.u = 1 from the initial propagation
+
+
+def test_binding_override_and_exact_time_grid(tmp_path: Path, probe: Path):
+    comps = [Comp("p", "fmi_probe.fmu", IO, {"tau": 0.4, "u": 0.25})]
+    ssp = write_ssp(tmp_path / "one.ssp", ssd_text(comps, [], stop=3.0),
+                    {"fmi_probe.fmu": probe})
+    r = simulate(ssp, step=0.1, overrides=["p.k=4"])
+    t = r.data["time"]
+    # t_k = t0 + k h exactly; a running sum of 0.1 would not hit these (checked: it drifts).
+    assert np.array_equal(t, np.arange(31) * 0.1) and not np.array_equal(t, np.cumsum(
+        np.r_[0, np.full(30, 0.1)]))
+    # exact lag for constant input: x = k u (1 - exp(-t/tau)), with k from --set, u and tau
+    # from the inline .ssv values (rounding only: 1e-14)
+    np.testing.assert_allclose(r.data["p.x"], 1.0 * (1 - np.exp(-t / 0.4)), rtol=1e-12,
+                               atol=1e-14)
+    assert r.parameters["p.k"] == 4.0 and r.parameters["p.tau"] == 0.4
+    assert r.steps == 30 and r.stop == pytest.approx(3.0)
+
+
+def test_one_transfer_call_per_fmu_and_stage(tmp_path: Path, probe: Path, monkeypatch):
+    calls = {"get": 0, "set": 0}
+    orig_get, orig_set = Instances.get_real, Instances.set_real
+    monkeypatch.setattr(Instances, "get_real",
+                        lambda self, op, t: (calls.__setitem__("get", calls["get"] + 1),
+                                             orig_get(self, op, t)))
+    monkeypatch.setattr(Instances, "set_real",
+                        lambda self, op, t: (calls.__setitem__("set", calls["set"] + 1),
+                                             orig_set(self, op, t)))
+    with Master(_chain(tmp_path, probe)) as m:
+        ops = m.schedule.describe()
+        r = m.run(stop=1.0, step=0.01)
+    # a.x, b.x are final after doStep (level 0); a.u <- b.x, then a.y (level 1); b.u <- a.y,
+    # then b.y (level 2).
+    assert ops == "get a[1]; get b[1]; set a[1]; get a[1]; set b[1]; get b[1]"
+    points = r.steps + 2  # every communication point, plus the initialization-mode pass
+    assert calls == {"get": 4 * points, "set": 2 * points}
+
+
+def test_record_selection_progress_and_csv(tmp_path: Path, probe: Path):
+    r = simulate(_chain(tmp_path, probe), record=["b.*", "a.x"], stop=0.5)
+    assert r.data.dtype.names == ("time", "a.x", "b.x", "b.y")
+    path = write_csv(r.data, tmp_path / "out" / "r.csv")
+    assert path.read_text().splitlines()[0] == "time,a.x,b.x,b.y"
+    back = np.loadtxt(path, delimiter=",", skiprows=1)
+    for k, n in enumerate(r.data.dtype.names):  # 12 significant digits: 1e-11 relative
+        np.testing.assert_allclose(back[:, k], r.data[n], rtol=1e-11, atol=1e-300)
+    out = io.StringIO()
+    bar = Progress(10, True, out)
+    for k in range(1, 11):
+        bar.update(k, k * 0.1)
+    bar.close()
+    assert "100.0%" in out.getvalue() and "t = 1.000 s" in out.getvalue()
+    assert not Progress(10, None, io.StringIO()).enabled  # not a terminal: silent
