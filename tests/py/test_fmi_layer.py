@@ -11,7 +11,8 @@ import sys
 
 import numpy
 import pytest
-from fmpy.fmi2 import fmi2LastSuccessfulTime
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import fmi2CallbackFunctions, fmi2LastSuccessfulTime
 
 from fmikit import DISCARD, ENVIRONMENT, ERROR, FATAL, OK, WARNING, Probe, extract_fmu
 
@@ -246,6 +247,16 @@ def test_wrong_guid_and_model_exchange_give_null_and_a_message(unzipped):
         assert not p.slave.fmi2Instantiate(b"", 1, p.md.guid.encode(), b"",
                                            ctypes.byref(p.callbacks), 0, 0)
         assert "instanceName" in p.log.last().message
+        # No callbacks, or no logger: NULL (there is nobody to tell why), and no crash.
+        assert not p.slave.fmi2Instantiate(b"x", 1, p.md.guid.encode(), b"", None, 0, 0)
+        silent = fmi2CallbackFunctions()
+        assert not p.slave.fmi2Instantiate(b"x", 1, p.md.guid.encode(), b"",
+                                           ctypes.byref(silent), 0, 0)
+        # A NULL component: fmi2Error, nothing else happens.
+        with pytest.raises(FMICallException) as failed:
+            p.slave.fmi2DoStep(None, 0.0, 0.1, 1)
+        assert failed.value.status == ERROR
+        p.slave.fmi2FreeInstance(None)
     finally:
         p.free()
 
