@@ -1,0 +1,16 @@
+# dist/plant.fmu: the free-floating robot with its grasped target, integrated by CVODE
+# (DESIGN §2, §4, §5). The equations and the solver wrapper are a static library of their own
+# so that the C++ tests exercise them without the FMI layer.
+add_library(freefloat_plant_core STATIC
+  src/plant_dynamics.cpp
+  src/cvode_integrator.cpp
+  src/plant_checks.cpp)
+set_target_properties(freefloat_plant_core PROPERTIES
+  POSITION_INDEPENDENT_CODE ON CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+target_include_directories(freefloat_plant_core
+  PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(freefloat_plant_core PUBLIC freefloat_dynamics FreeFloat::fmi FreeFloat::cvode)
+
+freefloat_add_fmu(NAME plant
+  SOURCES src/plant_model.cpp src/plant_description.cpp
+  LIBS freefloat_plant_core)

@@ -1,0 +1,136 @@
+// The plant's variable table (DESIGN §5): the one source of modelDescription.xml.
+#include <freefloat/fmi/robot_parameters.hpp>
+
+#include "plant_model.hpp"
+
+namespace ff::plant {
+namespace {
+
+using ff::fmi::Causality;
+using ff::fmi::Variability;
+using S = PlantState;
+using A7 = std::array<double, kJoints>;
+using A6 = std::array<double, 6>;
+using A4 = std::array<double, 4>;
+using A3 = std::array<double, 3>;
+
+/// Per-element units of an array declared with one unit (twists, wrenches, momentum).
+void setUnits(ff::fmi::ModelDescription& md, const std::string& array,
+              const std::vector<std::string>& units) {
+  for (std::size_t i = 0; i < units.size(); ++i) {
+    const std::string name = array + "[" + std::to_string(i + 1) + "]";
+    for (auto& var : md.variables)
+      if (var.name == name) var.unit = units[i];
+  }
+}
+
+void declareInputs(ff::fmi::Declarer<S>& d) {
+  const auto in = Causality::Input;
+  const auto c = Variability::Continuous;
+  d.real("qdd_cmd", &S::qddCmd, in, c, "rad/s2",
+         "Joint acceleration command (acceleration mode: imposed; servo mode: integrated to "
+         "the velocity reference)", A7{});
+  d.real("tau", &S::tau, in, c, "N.m",
+         "Joint torques (torque mode; feed-forward added to the servo torque in servo mode)",
+         A7{});
+  d.real("base_wrench", &S::baseWrench, in, c, "N",
+         "External wrench on the base (force, torque), base frame, about the base origin", A6{});
+}
+
+void declareOutputs(ff::fmi::Declarer<S>& d) {
+  const auto out = Causality::Output;
+  const auto c = Variability::Continuous;
+  d.real("q", &S::q, out, c, "rad", "Joint angles", A7{});
+  d.displayUnit("q", "deg");
+  d.real("qd", &S::qd, out, c, "rad/s", "Joint rates", A7{});
+  d.real("ee.r", &S::eeR, out, c, "m", "End-effector position, world", A3{});
+  d.real("ee.quat", &S::eeQuat, out, c, "",
+         "End-effector attitude quaternion (w, x, y, z), world <- end-effector; sign kept "
+         "continuous in time", A4{});
+  d.real("ee.twist", &S::eeTwist, out, c, "m/s",
+         "End-effector body twist nu = (R_e^T dp_e/dt, R_e^T w_e)", A6{});
+  d.real("ee.acc", &S::eeAcc, out, c, "m/s2",
+         "Time derivative of the end-effector body twist components", A6{});
+  d.real("base.r", &S::baseR, out, c, "m", "Base position (CoM frame origin), world", A3{});
+  d.real("base.quat", &S::baseQuat, out, c, "",
+         "Base attitude quaternion (w, x, y, z), world <- base", A4{});
+  d.real("base.twist", &S::baseTwist, out, c, "m/s",
+         "Base twist (linear velocity of the base origin, angular velocity), base frame", A6{});
+  d.real("ft.wrench", &S::ftWrench, out, c, "N",
+         "Wrist F/T sensor: wrench the end-effector applies to the target (force, torque), "
+         "end-effector axes, plus optional noise", A6{});
+  d.real("momentum", &S::momentum, out, c, "kg.m/s",
+         "Total spatial momentum (linear, angular about the world origin), world axes", A6{});
+  d.real("kinetic_energy", &S::kineticEnergy, out, c, "J", "Total kinetic energy", 0.0);
+  auto& md = d.description();
+  setUnits(md, "ee.twist", {"m/s", "m/s", "m/s", "rad/s", "rad/s", "rad/s"});
+  setUnits(md, "ee.acc", {"m/s2", "m/s2", "m/s2", "rad/s2", "rad/s2", "rad/s2"});
+  setUnits(md, "base.twist", {"m/s", "m/s", "m/s", "rad/s", "rad/s", "rad/s"});
+  setUnits(md, "ft.wrench", {"N", "N", "N", "N.m", "N.m", "N.m"});
+  setUnits(md, "momentum", {"kg.m/s", "kg.m/s", "kg.m/s", "kg.m2/s", "kg.m2/s", "kg.m2/s"});
+  setUnits(md, "base_wrench", {"N", "N", "N", "N.m", "N.m", "N.m"});
+}
+
+void declareInitialState(ff::fmi::Declarer<S>& d) {
+  const auto p = Causality::Parameter;
+  const auto f = Variability::Fixed;
+  const auto q0 = ff::dyn::defaultQ0();
+  d.real("q0", &S::q0, p, f, "rad", "Initial joint angles", A7(q0));
+  d.displayUnit("q0", "deg");
+  d.real("qd0", &S::qd0, p, f, "rad/s", "Initial joint rates", A7{});
+  d.real("base.twist0", &S::baseTwist0, p, f, "m/s", "Initial base twist, base frame", A6{});
+  setUnits(d.description(), "base.twist0", {"m/s", "m/s", "m/s", "rad/s", "rad/s", "rad/s"});
+  d.real("base.r0", &S::baseR0, p, f, "m", "Initial base position, world", A3{});
+  d.real("base.quat0", &S::baseQuat0, p, f, "",
+         "Initial base attitude (w, x, y, z), world <- base; normalized, must be nonzero",
+         A4{1, 0, 0, 0});
+}
+
+void declareSettings(ff::fmi::Declarer<S>& d) {
+  const auto p = Causality::Parameter;
+  d.enumType({"Actuation",
+              "How the joints are driven",
+              {{"acceleration", "joint accelerations imposed (chapter Remark 1)"},
+               {"torque", "joint torques and base wrench, full forward dynamics"},
+               {"servo", "joint velocity servo on the integrated acceleration command"}}});
+  d.enumeration("actuation", &S::actuation, "Actuation", p, Variability::Fixed,
+                "Actuation mode", kAcceleration);
+  d.real("servo.gain", &S::servoGain, p, Variability::Tunable, "N.m.s/rad",
+         "Velocity servo gain K: tau = K (qd_ref - qd)", 1000.0);
+  d.real("ft.noise.force_std", &S::ftForceStd, p, Variability::Tunable, "N",
+         "Standard deviation of the Gaussian F/T force noise (0 = off)", 0.0);
+  d.real("ft.noise.torque_std", &S::ftTorqueStd, p, Variability::Tunable, "N.m",
+         "Standard deviation of the Gaussian F/T torque noise (0 = off)", 0.0);
+  d.integer("ft.noise.seed", &S::ftSeed, p, Variability::Fixed, "Seed of the F/T noise", 1);
+  d.real("rtol", &S::rtol, p, Variability::Fixed, "", "CVODE relative tolerance", 1e-12);
+  d.real("atol", &S::atol, p, Variability::Fixed, "", "CVODE absolute tolerance (all states)",
+         1e-12);
+  d.integer("solver.rhs_evals", &S::rhsEvals, Causality::Local, Variability::Discrete,
+            "Cumulative right-hand-side evaluations of CVODE (incl. Jacobian ones)", 0);
+  d.integer("solver.steps", &S::solverSteps, Causality::Local, Variability::Discrete,
+            "Cumulative internal CVODE steps", 0);
+}
+
+}  // namespace
+
+ff::fmi::ModelDescription describePlant() {
+  ff::fmi::ModelDescription md;
+  md.modelName = "plant";
+  md.description =
+      "Free-floating space robot (base, 7-DOF arm, grasped target) integrated by CVODE";
+  md.defaultExperiment = {0.0, 20.0, 1e-3, 0.0};
+  ff::fmi::Declarer<S> d(md);
+  declareInputs(d);
+  declareOutputs(d);
+  ff::fmi::declareRobotParameters(d, &S::robot);
+  ff::fmi::declareTargetParameters(d, &S::target);
+  declareInitialState(d);
+  declareSettings(d);
+  // ee.acc and F/T depend on the inputs held over the step: qdd_cmd (acceleration mode), the
+  // base wrench (all modes) and the joint torques (torque and servo modes).
+  d.feedthrough("ee.acc", {"qdd_cmd", "tau", "base_wrench"});
+  d.feedthrough("ft.wrench", {"qdd_cmd", "tau", "base_wrench"});
+  return md;
+}
+
+}  // namespace ff::plant

@@ -1,0 +1,175 @@
+#include "plant_dynamics.hpp"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace ff::plant {
+
+using namespace ff::dyn;
+
+PlantInputs inputsOf(const PlantState& s) {
+  PlantInputs in;
+  in.actuation = s.actuation;
+  in.servoGain = s.servoGain;
+  in.qddCmd = s.qddCmd;
+  in.tau = s.tau;
+  in.baseWrench = s.baseWrench;
+  return in;
+}
+
+PlantDynamics::PlantDynamics(const Model& model)
+    : model_(model),
+      data_(model_),
+      q_(VecX::Zero(model.nj)),
+      v_(VecX::Zero(model.nv)),
+      vdot_(VecX::Zero(model.nv)),
+      tauFull_(VecX::Zero(model.nv)),
+      qdd_(VecX::Zero(model.nj)),
+      ldltM_(model.nv),
+      minv_(MatX::Zero(model.nv, model.nv)),
+      eye_(MatX::Identity(model.nv, model.nv)) {
+  if (model.nj != kJoints)
+    throw std::invalid_argument("plant: the robot model has " + std::to_string(model.nj) +
+                                " joints, expected " + std::to_string(kJoints));
+}
+
+int PlantDynamics::stateSize(int actuation) {
+  return actuation == kServo ? ix::kSizeServo : ix::kSizeNoServo;
+}
+
+void PlantDynamics::initialState(const PlantState& s, double* x) {
+  const Quat Qb = Quat(s.baseQuat0[0], s.baseQuat0[1], s.baseQuat0[2], s.baseQuat0[3]).normalized();
+  for (int i = 0; i < 3; ++i) x[ix::kBasePos + i] = s.baseR0[i];
+  x[ix::kBaseQuat + 0] = Qb.w();
+  x[ix::kBaseQuat + 1] = Qb.x();
+  x[ix::kBaseQuat + 2] = Qb.y();
+  x[ix::kBaseQuat + 3] = Qb.z();
+  for (int i = 0; i < kJoints; ++i) {
+    x[ix::kJointPos + i] = s.q0[i];
+    x[ix::kJointVel + i] = s.qd0[i];
+    q_[i] = s.q0[i];
+    v_[6 + i] = s.qd0[i];
+  }
+  for (int i = 0; i < 6; ++i) v_[i] = s.baseTwist0[i];
+  forwardKinematics(model_, data_, Vec3(s.baseR0[0], s.baseR0[1], s.baseR0[2]), Qb, q_);
+  // The conserved quantity of the free-floating system: h = total spatial momentum (world).
+  const Vec6 h = ff::dyn::momentum(model_, data_, v_);
+  for (int i = 0; i < 6; ++i) x[ix::kMomentum + i] = h[i];
+  if (s.actuation == kServo)
+    for (int i = 0; i < kJoints; ++i) x[ix::kServoRef + i] = s.qd0[i];
+}
+
+void PlantDynamics::configure(const double* x) {
+  const Vec3 pb(x[ix::kBasePos], x[ix::kBasePos + 1], x[ix::kBasePos + 2]);
+  // The integrated quaternion drifts off the unit sphere by O(rtol); kinematics use its
+  // direction only (it is renormalized in the state at every communication point).
+  const Quat Qb = Quat(x[ix::kBaseQuat], x[ix::kBaseQuat + 1], x[ix::kBaseQuat + 2],
+                       x[ix::kBaseQuat + 3]).normalized();
+  for (int i = 0; i < kJoints; ++i) {
+    q_[i] = x[ix::kJointPos + i];
+    v_[6 + i] = x[ix::kJointVel + i];
+  }
+  forwardKinematics(model_, data_, pb, Qb, q_);
+  crba(model_, data_);
+  // Momentum in base coordinates about the base origin equals the first six rows of M v
+  // (the base is the root of the tree): M_bb v_b + M_bm qd = X*(bMo) h.
+  const Vec6 h(x + ix::kMomentum);
+  const Vec6 hBase = actionForce(data_.oMi[0].inverse()) * h;
+  llt_.compute(data_.M.topLeftCorner<6, 6>());
+  v_.head<6>() = llt_.solve(hBase - data_.M.topRightCorner(6, kJoints) * v_.tail(kJoints));
+}
+
+void PlantDynamics::assembleTorques(const double* x, const PlantInputs& in) {
+  for (int i = 0; i < 6; ++i) tauFull_[i] = in.baseWrench[i];
+  for (int i = 0; i < kJoints; ++i) {
+    double tau = in.tau[i];
+    // DESIGN §4 mode 3: the joint velocity servo tau = K (qd_ref - qd); the tau input adds
+    // a feed-forward torque on top.
+    if (in.actuation == kServo) tau += in.servoGain * (x[ix::kServoRef + i] - x[ix::kJointVel + i]);
+    tauFull_[6 + i] = tau;
+  }
+}
+
+void PlantDynamics::accelerations(const double* x, const PlantInputs& in) {
+  if (in.actuation == kAcceleration) {
+    // Chapter Remark 1: qdd imposed; the base follows from the momentum equations,
+    // vdot_b = M_bb^-1 (w_b - M_bm qdd - c_b) (DESIGN §4, with the optional base wrench).
+    for (int i = 0; i < kJoints; ++i) qdd_[i] = in.qddCmd[i];
+    nonLinearEffects(model_, data_, v_);
+    const Vec6 wb(in.baseWrench);
+    vdot_.head<6>() = llt_.solve(wb - data_.M.topRightCorner(6, kJoints) * qdd_ -
+                                 data_.nle.head<6>());
+    vdot_.tail(kJoints) = qdd_;
+    return;
+  }
+  // Torque and servo modes: M vdot + C v = (w_b, tau) (DESIGN §4 mode 2).
+  assembleTorques(x, in);
+  forwardDynamics(model_, data_, v_, tauFull_);
+  vdot_ = data_.ddq;
+}
+
+void PlantDynamics::rhs(const double* x, const PlantInputs& in, double* xdot) {
+  configure(x);
+  const SE3& oMb = data_.oMi[0];
+  // Base pose kinematics: p_b' = R_b v_lin, Q_b' = 1/2 Q_b (x) (0, w) with w in base axes.
+  const Vec3 pdot = oMb.R * v_.head<3>();
+  const Vec3 w = v_.segment<3>(3);
+  const double qw = x[ix::kBaseQuat];
+  const Vec3 qv(x[ix::kBaseQuat + 1], x[ix::kBaseQuat + 2], x[ix::kBaseQuat + 3]);
+  const Vec3 qvdot = 0.5 * (qw * w + qv.cross(w));
+  for (int i = 0; i < 3; ++i) {
+    xdot[ix::kBasePos + i] = pdot[i];
+    xdot[ix::kBaseQuat + 1 + i] = qvdot[i];
+  }
+  xdot[ix::kBaseQuat] = -0.5 * qv.dot(w);
+  if (in.actuation == kAcceleration) {
+    for (int i = 0; i < kJoints; ++i) qdd_[i] = in.qddCmd[i];
+  } else {
+    assembleTorques(x, in);
+    forwardDynamics(model_, data_, v_, tauFull_);
+    qdd_ = data_.ddq.tail(kJoints);
+  }
+  for (int i = 0; i < kJoints; ++i) {
+    xdot[ix::kJointPos + i] = v_[6 + i];
+    xdot[ix::kJointVel + i] = qdd_[i];
+  }
+  // Only an external (base) wrench changes the total momentum: h' = X*(oMb) w_b.
+  const Vec6 hdot = actionForce(oMb) * Vec6(in.baseWrench);
+  for (int i = 0; i < 6; ++i) xdot[ix::kMomentum + i] = hdot[i];
+  const int n = stateSize(in.actuation);
+  if (in.actuation == kServo)
+    for (int i = 0; i < kJoints; ++i) xdot[ix::kServoRef + i] = in.qddCmd[i];
+  for (int i = 0; i < n; ++i)
+    if (!std::isfinite(xdot[i]))
+      throw std::domain_error("plant: the derivative of state component " + std::to_string(i) +
+                               " is not finite");
+}
+
+void PlantDynamics::servoJacobian(const double* x, double servoGain, double* dfdx) {
+  configure(x);
+  ldltM_.compute(data_.M);
+  minv_ = ldltM_.solve(eye_);
+  const int n = ix::kSizeServo;
+  const auto at = [&](int row, int col) -> double& { return dfdx[col * n + row]; };
+  for (int i = 0; i < kJoints; ++i) {
+    at(ix::kJointPos + i, ix::kJointVel + i) = 1.0;
+    for (int j = 0; j < kJoints; ++j) {
+      const double k = servoGain * minv_(6 + i, 6 + j);
+      at(ix::kJointVel + i, ix::kJointVel + j) = -k;
+      at(ix::kJointVel + i, ix::kServoRef + j) = k;
+    }
+  }
+}
+
+void PlantDynamics::evaluate(const double* x, const PlantInputs& in) {
+  configure(x);
+  accelerations(x, in);
+  computeVelocities(model_, data_, v_);
+  computeJacobianTimeVariation(model_, data_, v_);
+  eeAcceleration(model_, data_, vdot_);
+  momentum_ = ff::dyn::momentum(model_, data_, v_);
+  kineticEnergy_ = ff::dyn::kineticEnergy(model_, data_, v_);
+}
+
+}  // namespace ff::plant

@@ -1,0 +1,169 @@
+#include "plant_model.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "integrated_state.hpp"
+#include "plant_checks.hpp"
+
+namespace ff::plant {
+
+namespace {
+// A single doStep may span many internal steps (a user stepping 20 s at once needs a few
+// thousand); the cap only stops a runaway integration with CVODE's own message.
+constexpr long kMaxInternalSteps = 200000;
+}  // namespace
+
+CvodeIntegrator::Method PlantModel::methodFor(int actuation) {
+  // Free-floating dynamics without the servo have no stiff part: Adams with fixed-point
+  // iteration needs no Jacobian. The servo adds poles at -K / (joint inertia): BDF + Newton.
+  return actuation == kServo ? CvodeIntegrator::Method::Bdf : CvodeIntegrator::Method::Adams;
+}
+
+void PlantModel::onReset(ff::fmi::Context&) {
+  s.nx = 0;
+  dynamics_.reset();
+  solver_.reset();
+}
+
+void PlantModel::prepare() {
+  validateParameters(s);
+  try {
+    dynamics_ = std::make_unique<PlantDynamics>(ff::dyn::buildModel(s.robot, s.target));
+  } catch (const std::invalid_argument& e) {
+    throw ff::fmi::Error(toParameterName(e.what()));
+  }
+  if (initialized()) return;
+  dynamics_->initialState(s, s.x);
+  s.rng = seedRng(static_cast<std::uint64_t>(static_cast<std::uint32_t>(s.ftSeed)));
+  drawNoise();
+  s.rhsEvals = 0;
+  s.solverSteps = 0;
+  for (double& c : s.eeQuat) c = 0.0;  // no previous attitude: start with w >= 0
+}
+
+void PlantModel::buildSolver() {
+  solver_ = std::make_unique<CvodeIntegrator>(integratedSize(s.actuation), methodFor(s.actuation),
+                                              s.rtol, s.atol,
+                                              kMaxInternalSteps);
+}
+
+void PlantModel::exitInitialization(ff::fmi::Context&) {
+  s.nx = 0;
+  prepare();
+  s.nx = PlantDynamics::stateSize(s.actuation);
+  buildSolver();
+}
+
+void PlantModel::onStateRestored(ff::fmi::Context&) {
+  if (!initialized()) {
+    dynamics_.reset();
+    solver_.reset();
+    return;
+  }
+  prepare();  // the restored State may carry other parameters: rebuild everything derived
+  buildSolver();
+}
+
+void PlantModel::rhs(double t, const double* z, double* zdot) {
+  unpackState(s.actuation, z, xStart_, stepInputs_.qddCmd, t - tStart_, x_);
+  dynamics_->rhs(x_, stepInputs_, xdot_);
+  packState(s.actuation, xdot_, zdot);
+}
+
+void PlantModel::jacobian(double, const double* z, double* dfdx) {
+  // Servo mode only: CVODE integrates the full state, z = x.
+  dynamics_->servoJacobian(z, stepInputs_.servoGain, dfdx);
+}
+
+void PlantModel::doStep(ff::fmi::Context&, double t, double h) {
+  if (!initialized()) throw ff::fmi::Error("plant: doStep before exitInitializationMode");
+  validateTunables(s);
+  stepInputs_ = inputsOf(s);
+  std::copy(s.x, s.x + ix::kSizeServo, xStart_);
+  tStart_ = t;
+  double z[ix::kSizeServo];
+  packState(s.actuation, s.x, z);
+  CvodeIntegrator::Stats stats;
+  try {
+    stats = solver_->advance(*this, t, t + h, z);
+  } catch (const std::runtime_error& e) {
+    throw ff::fmi::Error(e.what());
+  }
+  unpackState(s.actuation, z, xStart_, stepInputs_.qddCmd, h, s.x);
+  // The quaternion ODE keeps the norm only to O(rtol): project back at each communication point.
+  double norm = 0.0;
+  for (int i = 0; i < 4; ++i) norm += s.x[ix::kBaseQuat + i] * s.x[ix::kBaseQuat + i];
+  norm = std::sqrt(norm);
+  for (int i = 0; i < 4; ++i) s.x[ix::kBaseQuat + i] /= norm;
+  s.rhsEvals += static_cast<int>(stats.rhsEvals);
+  s.solverSteps += static_cast<int>(stats.steps);
+  drawNoise();
+}
+
+void PlantModel::drawNoise() {
+  // Standard normals; scaled by the (tunable) std parameters when the outputs are written.
+  for (int i = 0; i < 6; i += 2) nextNormalPair(s.rng, s.ftNoise[i], s.ftNoise[i + 1]);
+}
+
+void PlantModel::updateOutputs(ff::fmi::Context&) {
+  if (!initialized()) prepare();  // initialization mode: outputs of the initial state
+  writeOutputs();
+}
+
+void PlantModel::writeOutputs() {
+  using namespace ff::dyn;
+  PlantDynamics& dyn = *dynamics_;
+  dyn.evaluate(s.x, inputsOf(s));
+  const Data& data = dyn.data();
+  for (int i = 0; i < kJoints; ++i) {
+    s.q[i] = s.x[ix::kJointPos + i];
+    s.qd[i] = s.x[ix::kJointVel + i];
+  }
+  for (int i = 0; i < 3; ++i) {
+    s.eeR[i] = data.oMee.p[i];
+    s.baseR[i] = s.x[ix::kBasePos + i];
+  }
+  const Quat qe(data.oMee.R);
+  double c[4] = {qe.w(), qe.x(), qe.y(), qe.z()};
+  // q and -q are the same attitude; keep the sign continuous with the last output so that
+  // a controller's quaternion error does not jump.
+  double dot = 0.0, prev2 = 0.0;
+  for (int i = 0; i < 4; ++i) {
+    dot += c[i] * s.eeQuat[i];
+    prev2 += s.eeQuat[i] * s.eeQuat[i];
+  }
+  const bool flip = prev2 > 0.5 ? dot < 0.0 : c[0] < 0.0;
+  double qbNorm = 0.0;
+  for (int i = 0; i < 4; ++i) qbNorm += s.x[ix::kBaseQuat + i] * s.x[ix::kBaseQuat + i];
+  qbNorm = std::sqrt(qbNorm);
+  for (int i = 0; i < 4; ++i) {
+    s.eeQuat[i] = flip ? -c[i] : c[i];
+    s.baseQuat[i] = s.x[ix::kBaseQuat + i] / qbNorm;
+  }
+  // F/T sensor (DESIGN §4): f = W(nu, a_e) pi_true + noise.
+  const Vec6 f = regressorW(data.nu, data.aee) * dyn.model().payloadPi;
+  const double stdev[6] = {s.ftForceStd, s.ftForceStd, s.ftForceStd,
+                           s.ftTorqueStd, s.ftTorqueStd, s.ftTorqueStd};
+  for (int i = 0; i < 6; ++i) {
+    s.eeTwist[i] = data.nu[i];
+    s.eeAcc[i] = data.aee[i];
+    s.baseTwist[i] = dyn.v()[i];
+    s.ftWrench[i] = f[i] + stdev[i] * s.ftNoise[i];
+    s.momentum[i] = dyn.momentum()[i];
+  }
+  s.kineticEnergy = dyn.kineticEnergy();
+}
+
+}  // namespace ff::plant
+
+// FF_FMI_REGISTER_MODEL spelled out: as written, its `std::unique_ptr<...> ::ff::fmi::createModel()`
+// parses as a member of unique_ptr.
+const ff::fmi::ModelDescription& ff::fmi::modelDescription() {
+  static const ModelDescription md = ff::plant::describePlant();
+  return md;
+}
+std::unique_ptr<ff::fmi::ModelBase> ff::fmi::createModel() {
+  return std::make_unique<ff::plant::PlantModel>();
+}

@@ -1,0 +1,50 @@
+// The plant FMU model: State handling, CVODE stepping and the outputs (DESIGN §4).
+#pragma once
+
+#include <freefloat/fmi/model.hpp>
+
+#include <memory>
+
+#include "cvode_integrator.hpp"
+#include "plant_dynamics.hpp"
+#include "plant_state.hpp"
+
+namespace ff::plant {
+
+ff::fmi::ModelDescription describePlant();
+
+/// Derived data (dynamics workspace, CVODE memory) is rebuilt from the State whenever the
+/// State changes wholesale, so that a restored state continues bit-identically.
+class PlantModel : public ff::fmi::ModelT<PlantState>, private OdeSystem {
+ public:
+  void onReset(ff::fmi::Context&) override;
+  void exitInitialization(ff::fmi::Context&) override;
+  void doStep(ff::fmi::Context&, double t, double h) override;
+  void updateOutputs(ff::fmi::Context&) override;
+  void onStateRestored(ff::fmi::Context&) override;
+
+  /// The CVODE method of an actuation mode (see README, "Integration").
+  static CvodeIntegrator::Method methodFor(int actuation);
+
+ private:
+  void rhs(double t, const double* x, double* xdot) override;
+  bool hasJacobian() const override { return s.actuation == kServo; }
+  void jacobian(double t, const double* x, double* dfdx) override;
+  /// Validates the parameters, builds the dynamics and (unless initialized) the initial state,
+  /// the seeded generator and its first noise sample.
+  void prepare();
+  void buildSolver();
+  void drawNoise();
+  void writeOutputs();
+
+  bool initialized() const { return s.nx > 0; }
+
+  std::unique_ptr<PlantDynamics> dynamics_;
+  std::unique_ptr<CvodeIntegrator> solver_;
+  PlantInputs stepInputs_;  // the inputs frozen for the step being integrated
+  double tStart_ = 0.0;     // the step's start time and full state (closed-form joints)
+  double xStart_[ix::kSizeServo] = {};
+  double x_[ix::kSizeServo] = {}, xdot_[ix::kSizeServo] = {};  // scratch of rhs()
+};
+
+}  // namespace ff::plant

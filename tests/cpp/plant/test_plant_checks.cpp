@@ -1,0 +1,87 @@
+#include <gtest/gtest.h>
+
+#include <freefloat/fmi/model.hpp>
+
+#include <string>
+
+#include "plant_checks.hpp"
+
+using namespace ff::plant;
+
+namespace {
+
+PlantState validState() {
+  PlantState s{};
+  s.baseQuat0[0] = 1.0;
+  s.actuation = kAcceleration;
+  s.servoGain = 1000.0;
+  s.rtol = 1e-10;
+  s.atol = 1e-12;
+  return s;
+}
+
+/// The message of the ff::fmi::Error that validateParameters throws ("" if none).
+std::string errorOf(const PlantState& s) {
+  try {
+    validateParameters(s);
+  } catch (const ff::fmi::Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST(PlantChecks, DefaultsAreValid) { EXPECT_EQ(errorOf(validState()), ""); }
+
+TEST(PlantChecks, ErrorsNameTheFmiParameter) {
+  struct Case {
+    void (*spoil)(PlantState&);
+    const char* name;
+  };
+  const Case cases[] = {
+      {[](PlantState& s) { s.robot.baseMass = 0.0; }, "parameter robot.base.mass:"},
+      {[](PlantState& s) { s.robot.linkMass[2] = -1.0; }, "parameter robot.link[3].mass:"},
+      {[](PlantState& s) { s.robot.linkInertia[6] = {1, 1, -1, 0, 0, 0}; },
+       "parameter robot.link[7].inertia:"},
+      // Positive definite but l1 + l2 < l3: no rigid body has these principal moments.
+      {[](PlantState& s) { s.robot.baseInertia = {1, 1, 3, 0, 0, 0}; },
+       "parameter robot.base.inertia:"},
+      {[](PlantState& s) { s.target.mass = -87.5; }, "parameter target.mass:"},
+      {[](PlantState& s) { s.target.inertia = {1, 1, 5, 0, 0, 0}; }, "parameter target.inertia:"},
+      {[](PlantState& s) {
+         s.target.mass = 0.0;
+         s.target.inertia = {1, 1, 1, 0, 0, 0};
+       },
+       "parameter target.inertia:"},
+      {[](PlantState& s) { s.baseQuat0[0] = 0.0; }, "parameter base.quat0:"},
+      {[](PlantState& s) { s.actuation = 4; }, "parameter actuation:"},
+      {[](PlantState& s) {
+         s.actuation = kServo;
+         s.servoGain = 0.0;
+       },
+       "parameter servo.gain:"},
+      {[](PlantState& s) { s.ftForceStd = -1.0; }, "parameter ft.noise.force_std:"},
+      {[](PlantState& s) { s.rtol = 0.0; }, "parameter rtol:"},
+      {[](PlantState& s) { s.atol = -1e-9; }, "parameter atol:"},
+  };
+  for (const Case& c : cases) {
+    PlantState s = validState();
+    c.spoil(s);
+    const std::string what = errorOf(s);
+    EXPECT_EQ(what.rfind(c.name, 0), 0u) << "expected '" << c.name << "...', got '" << what << "'";
+  }
+}
+
+TEST(PlantChecks, NoTargetIsAllowed) {
+  PlantState s = validState();
+  s.target.mass = 0.0;
+  s.target.inertia = {0, 0, 0, 0, 0, 0};
+  EXPECT_EQ(errorOf(s), "");
+}
+
+TEST(PlantChecks, UnknownMessagesPassThrough) {
+  EXPECT_EQ(toParameterName("something else: x"), "something else: x");
+  EXPECT_EQ(toParameterName("RobotParams.jointRpy[0] (link 1): component 2 is not finite"),
+            "robot.joint[1].rpy: component 2 is not finite");
+}
