@@ -71,10 +71,13 @@ void requireArgument(const void* p, const char* name) {
 }
 
 void requireArray(const void* p, std::size_t n, const char* name) {
-  if (n > 0 && !p) throw Error(std::string(name) + " is NULL but its length is " + std::to_string(n));
+  if (n > 0 && !p)
+    throw Error(std::string(name) + " is NULL but its length is " + std::to_string(n));
 }
 
-fmi2Status notSupported(Instance&, const char* what) { throw Error(std::string("not supported: ") + what); }
+fmi2Status notSupported(Instance&, const char* what) {
+  throw Error(std::string("not supported: ") + what);
+}
 
 Snapshot& snapshot(fmi2FMUstate s) {
   requireArgument(s, "FMUstate");
@@ -322,7 +325,8 @@ fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReferenc
 
 // ------------------------------------------------------------------------- stepping
 fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint,
-                      fmi2Real communicationStepSize, fmi2Boolean /*noSetFMUStatePriorToCurrentPoint*/) {
+                      fmi2Real communicationStepSize,
+                      fmi2Boolean /*noSetFMUStatePriorToCurrentPoint*/) {
   return guarded(c, "fmi2DoStep", kStepComplete, [&](Instance& i) {
     i.doStep(currentCommunicationPoint, communicationStepSize);
     return fmi2OK;

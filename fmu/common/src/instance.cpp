@@ -288,7 +288,8 @@ void Instance::setInteger(const fmi2ValueReference vr[], std::size_t n,
 
 void Instance::setBoolean(const fmi2ValueReference vr[], std::size_t n,
                           const fmi2Boolean value[]) {
-  for (std::size_t i = 0; i < n; ++i) checkSettable(variable(vr[i], Type::Boolean, "fmi2SetBoolean"));
+  for (std::size_t i = 0; i < n; ++i)
+    checkSettable(variable(vr[i], Type::Boolean, "fmi2SetBoolean"));
   for (std::size_t i = 0; i < n; ++i) writeInt(md_.variables[vr[i]], value[i] ? 1 : 0);
   if (n > 0) bk.dirty = 1;
 }
