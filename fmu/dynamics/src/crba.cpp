@@ -14,9 +14,11 @@ void crba(const Model& model, Data& data) {
     const Vec6 F = ws.oYcrb[k] * ws.Jw.col(c);  // force per unit rate of joint k
     for (int j = 0; j <= c; ++j) data.M(c, j) = data.M(j, c) = F.dot(ws.Jw.col(j));
   }
-  Eigen::Matrix<double, 6, 6> F0;
+  Mat6 F0, Mbb;
   F0.noalias() = ws.oYcrb[0] * ws.Jw.leftCols<6>();
-  data.M.topLeftCorner<6, 6>().noalias() = ws.Jw.leftCols<6>().transpose() * F0;
+  Mbb.noalias() = ws.Jw.leftCols<6>().transpose() * F0;
+  // exactly symmetric, as the joint rows are (rounding would break it at 1e-16)
+  data.M.topLeftCorner<6, 6>() = 0.5 * (Mbb + Mbb.transpose());
 }
 
 }  // namespace ff::dyn
