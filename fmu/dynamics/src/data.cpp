@@ -43,7 +43,6 @@ Data::Data(const Model& model) {
   ws.ldlt = Eigen::LDLT<MatX>(nv);
   ws.rhs = VecX::Zero(nv);
   ws.nn1 = MatX::Zero(nv, nv);
-  ws.nn2 = MatX::Zero(nv, nv);
 }
 
 }  // namespace ff::dyn

@@ -59,6 +59,8 @@ Vec10 inertiaParameters(double mass, const Vec3& com, const Mat3& inertiaAboutCo
 /// M_t(pi) = [[m 1, -[h]x], [[h]x, I_O]] (6x6, body origin, body axes). Linear in pi.
 Mat6 spatialInertia(const Vec10& pi);
 /// C_t(v, pi) = (v x*) M_t + M_t (v x): skew-symmetric, C_t(v) v = v x* M_t v.
+/// Not the target's block of the core's (Pinocchio's) C': that one is 1/2 C_t + 1/2 [M_t v]x̄
+/// ([f]x̄ m = m x* f); both are skew and agree on v (see fmu/dynamics/README.md).
 Mat6 inertiaCoriolis(const Vec6& v, const Vec10& pi);
 /// Y(nu, eta, deta) pi = M_t(pi) deta + C_t(nu, pi) eta   (adaptation regressor, 6x10).
 Mat6x10 regressorY(const Vec6& nu, const Vec6& eta, const Vec6& deta);
@@ -150,7 +152,7 @@ struct Data {
     Eigen::LDLT<MatX> ldlt;   ///< factorization of M (preallocated)
     Eigen::LDLT<Mat6> ldlt6;  ///< factorization of H_bb
     VecX rhs;                 ///< nv
-    MatX nn1, nn2;            ///< nv x nv scratch for the inverted-chain products
+    MatX nn1;                 ///< nv x nv scratch for the inverted-chain products
   };
   Workspace ws;
 };
@@ -162,7 +164,8 @@ void forwardKinematics(const Model&, Data&, const Vec3& pb, const Quat& Qb, cons
 /// nu from v = (v_b, qd).
 void computeVelocities(const Model&, Data&, const VecX& v);
 void computeJacobian(const Model&, Data&);                       ///< data.J
-void computeJacobianTimeVariation(const Model&, Data&, const VecX& v);  ///< data.J, data.dJ
+/// data.J, data.dJ (= d/dt J, Pinocchio's LOCAL time variation) and data.nu.
+void computeJacobianTimeVariation(const Model&, Data&, const VecX& v);
 void crba(const Model&, Data&);                                  ///< data.M (with payload)
 void coriolisMatrix(const Model&, Data&, const VecX& v);         ///< data.C (with payload)
 void nonLinearEffects(const Model&, Data&, const VecX& v);       ///< data.nle = C v
