@@ -57,7 +57,8 @@ def build_model(with_target: bool = True, target_pi: np.ndarray | None = None) -
     """The DESIGN §2 model: free-flyer base, 7 revolute-z joints, frame "ee", optional target.
 
     with_target: append the true target (or ``target_pi`` if given) to joint 7 at the ee.
-    target_pi: inertia parameters in our pi order about the ee origin (ee axes).
+    target_pi: inertia parameters in our pi order about the ee origin (ee axes); a zero mass
+        means no target (Pinocchio's FromDynamicParameters divides by the mass).
     Joints are named "joint1".."joint7", the base joint "base"; model.gravity is zero.
     """
     model = pin.Model()
@@ -72,6 +73,10 @@ def build_model(with_target: bool = True, target_pi: np.ndarray | None = None) -
                                                     LINK_INERTIA), pin.SE3.Identity())
     ee = pin.SE3(np.eye(3), np.array(EE_XYZ))
     model.addFrame(pin.Frame("ee", parent, ee, pin.FrameType.OP_FRAME))
+    if target_pi is not None and float(target_pi[0]) == 0.0:
+        if np.any(np.asarray(target_pi) != 0.0):
+            raise ValueError("target_pi: zero mass with nonzero moments is not a rigid body")
+        with_target = False
     if with_target:
         if target_pi is None:
             inertia = pin.Inertia(TARGET_MASS, np.array(TARGET_COM), TARGET_INERTIA)
