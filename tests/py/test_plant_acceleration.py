@@ -109,7 +109,9 @@ def test_halving_the_communication_step_changes_nothing(plant_fmu):
     a = run(plant_fmu, qdd, H, ALL_OUTPUTS)
     b = run(plant_fmu, qdd, H / 2, ALL_OUTPUTS, repeat=2)
     diff = np.abs(a - b).max(axis=0)
-    # Each restarted step adds ~rtol x |x| of error (C++ test CvodeMethods: ~1e-12 here), so
-    # 2000 or 4000 restarts stay near 1e-9; 1e-8 is the acceptance bound.
+    print(f"largest change on halving the step: {diff.max():.2e}")
+    # Each restart adds ~(internal steps ~8) x rtol x |x| (C++ test CvodeMethods); with the
+    # default rtol = 1e-13 the 2000 or 4000 restarts stay below ~1e-9 (seen: 4e-10); 1e-8 is
+    # the acceptance bound.
     assert diff.max() < 1e-8, diff.max()
     assert np.abs(a[-1] - a[0]).max() > 0.1  # the outputs do change over the 2 s

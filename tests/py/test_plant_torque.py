@@ -89,7 +89,7 @@ def test_trajectory_matches_pinocchio_forward_dynamics(plant_fmu, base_wrench):
     err = np.abs(fmu - ref).max(axis=0)
     print(f"max error: joints {err[7:14].max():.2e} rad, rates {err[20:27].max():.2e} rad/s, "
           f"base {err[0:3].max():.2e} m")
-    # The bound; CVODE (rtol 1e-12 per restarted step) and DOP853 (1e-12) both sit
+    # The bound; CVODE (rtol 1e-13 per restarted step) and DOP853 (1e-12) both sit
     # orders of magnitude below it.
     assert err.max() < 1e-6
     assert np.abs(ref[-1, 20:27] - ref[0, 20:27]).max() > 0.05  # the torques do act

@@ -102,9 +102,9 @@ void declareSettings(ff::fmi::Declarer<S>& d) {
   d.real("ft.noise.torque_std", &S::ftTorqueStd, p, Variability::Tunable, "N.m",
          "Standard deviation of the Gaussian F/T torque noise (0 = off)", 0.0);
   d.integer("ft.noise.seed", &S::ftSeed, p, Variability::Fixed, "Seed of the F/T noise", 1);
-  d.real("rtol", &S::rtol, p, Variability::Fixed, "", "CVODE relative tolerance", 1e-12);
+  d.real("rtol", &S::rtol, p, Variability::Fixed, "", "CVODE relative tolerance", 1e-13);
   d.real("atol", &S::atol, p, Variability::Fixed, "", "CVODE absolute tolerance (all states)",
-         1e-12);
+         1e-13);
   d.integer("solver.rhs_evals", &S::rhsEvals, Causality::Local, Variability::Discrete,
             "Cumulative right-hand-side evaluations of CVODE (incl. Jacobian ones)", 0);
   d.integer("solver.steps", &S::solverSteps, Causality::Local, Variability::Discrete,

@@ -3,7 +3,8 @@ add_executable(test_plant
   test_gaussian_rng.cpp
   test_cvode_integrator.cpp
   test_plant_dynamics.cpp
-  test_plant_checks.cpp)
+  test_plant_checks.cpp
+  test_integrated_state.cpp)
 target_link_libraries(test_plant PRIVATE freefloat_plant_core GTest::gtest_main)
 include(GoogleTest)
 gtest_discover_tests(test_plant)
