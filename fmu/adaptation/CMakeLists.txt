@@ -1,9 +1,6 @@
 # dist/adaptation.fmu: the target-parameter update laws (DESIGN §5, §6). The composite law uses
 # Eigen's unsupported MatrixFunctions module (part of the Debian Eigen package).
-if(NOT COMMAND freefloat_add_fmu OR NOT TARGET freefloat_dynamics)
-  message(STATUS "FreeFloat: adaptation FMU skipped (no freefloat_add_fmu or freefloat_dynamics)")
-  return()
-endif()
 freefloat_add_fmu(NAME adaptation
   SOURCES src/adaptation_model.cpp src/laws.cpp
-  LIBS freefloat_dynamics Eigen3::Eigen)
+  LIBS freefloat_dynamics Eigen3::Eigen
+  DOCS README.md)
