@@ -3,7 +3,6 @@ into FmuCallError naming the FMI function, the instance, the variable and the ti
 
 from __future__ import annotations
 
-import ctypes
 import logging
 from collections import deque
 
@@ -34,16 +33,14 @@ class Instances:
         cb.logger = fmi2CallbackLoggerTYPE(self._log)
         cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
         cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        try:  # fmpy's native proxy formats printf-style messages before they reach Python
-            from fmpy.logging import addLoggerProxy
-            addLoggerProxy(ctypes.byref(cb))
-        except Exception:  # pragma: no cover - platform without the proxy library
-            pass
+        # Not fmpy's addLoggerProxy: it keeps the logger it wraps in one process-wide slot,
+        # so fmpy's own callbacks would call this instance's logger after it is freed.
+        # The message arrives as a printf format: FreeFloat FMUs pass text with '%' doubled.
         return cb
 
     def _log(self, env, instance: bytes, status: int, category: bytes, message: bytes) -> None:
         name = instance.decode("utf-8", "replace") if instance else "?"
-        text = message.decode("utf-8", "replace") if message else ""
+        text = message.decode("utf-8", "replace").replace("%%", "%") if message else ""
         if name in self.messages:
             self.messages[name].append(text)
         level = logging.INFO if status == 0 else logging.WARNING if status == 1 else logging.ERROR

@@ -31,6 +31,8 @@ FMPY_GAPS = [
     "ignores units (connector types are not read)",
     "ignores DefaultExperiment (stop time 1 s, step stop/100 unless given)",
     "starts every connector at 0.0: the first step sees zero inputs, no initial propagation",
+    "fails on an input connector without a connection, or gives it the source of the "
+    "input connector before it",
     "steps Jacobi, with one ctypes call per variable per step",
     "accumulates time as t += h",
 ]

@@ -56,24 +56,45 @@ def _finish(fig: plt.Figure, filename: str | Path | None) -> plt.Figure:
     return fig
 
 
-def plot_trajectory(result: np.ndarray, title: str, filename: str | Path | None = None
-                    ) -> plt.Figure:
+def plot_trajectory(result: np.ndarray, title: str, filename: str | Path | None = None,
+                    magnify: float = 10.0) -> plt.Figure:
     """Like the chapter's Figs. 6 and 7: desired (solid) and actual (dashed) end-effector
-    position in the xy plane (left) and the xz plane (right)."""
+    position in the xy plane and the xz plane. Millimetre errors vanish at the scale of the
+    motion, so the deviation is also drawn magnified (dotted); a third panel shows the
+    coordinate along the main direction of the desired path over time, with its error."""
     ref = columns(result, "trajectory.ref.r", 3)
     act = columns(result, "plant.ee.r", 3)
-    fig, axes = plt.subplots(1, 2, figsize=(10, 4.6))
+    big = ref + magnify * (act - ref)
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.6))
     for ax, (i, j, label) in zip(axes, ((0, 1, "y"), (0, 2, "z"))):
         ax.plot(ref[:, i], ref[:, j], "k-", lw=1.5, label="desired")
         ax.plot(act[:, i], act[:, j], "r--", lw=1.2, label="actual")
+        ax.plot(big[:, i], big[:, j], "b:", lw=1.0, label=f"actual, deviation x{magnify:g}")
         ax.plot(ref[0, i], ref[0, j], "ko", ms=4)
         ax.set_xlabel("x [m]")
         ax.set_ylabel(f"{label} [m]")
         ax.set_aspect("equal", adjustable="datalim")
         ax.grid(alpha=0.3)
         ax.legend(loc="best", fontsize=8)
+    _along_path(axes[2], result["time"], ref, act)
     fig.suptitle(title)
     return _finish(fig, filename)
+
+
+def _along_path(ax: plt.Axes, t: np.ndarray, ref: np.ndarray, act: np.ndarray) -> None:
+    # Main direction of the desired path: its first principal axis (the line of DESIGN §7).
+    d = ref - ref[0]
+    u = np.linalg.svd(d, full_matrices=False)[2][0] if np.any(d) else np.array([1.0, 0, 0])
+    sd, sa = d @ u, (act - ref[0]) @ u
+    ax.plot(t, sd, "k-", lw=1.5, label="desired")
+    ax.plot(t, sa, "r--", lw=1.2, label="actual")
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("along the path [m]")
+    ax.grid(alpha=0.3)
+    err = ax.twinx()
+    err.plot(t, 1e3 * np.linalg.norm(act - ref, axis=1), color="0.5", lw=0.8)
+    err.set_ylabel("|p_d - p| [mm] (grey)")
+    ax.legend(loc="upper left", fontsize=8)
 
 
 def plot_errors(results: Mapping[str, np.ndarray], filename: str | Path | None = None

@@ -130,6 +130,10 @@ def component(elements: etree._Element, name: str, fmu: str, bindings: list[str]
                             type="application/x-fmu-sharedlibrary")
     conns = etree.SubElement(comp, q(SSD, "Connectors"))
     inputs, outputs = PORTS[name]
+    # Inputs without a connection (plant tau, base_wrench) get no connector: SSP does not
+    # need one, and fmpy's simulate_ssp mis-wires or rejects an unconnected input connector.
+    wired = {a for src, dst, arrays in WIRING if dst == name for a in arrays}
+    inputs = [(p, u) for p, u in inputs if p.partition("[")[0] in wired]
     for kind, ports in (("input", inputs), ("output", outputs)):
         for port, unit in ports:
             c = etree.SubElement(conns, q(SSD, "Connector"), name=port, kind=kind)

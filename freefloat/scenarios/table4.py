@@ -44,7 +44,7 @@ def markdown_table(rms: dict[str, float], step: float, stop: float) -> str:
              "| FreeFloat / prototype |",
              "|---|---|---|---|---|"]
     for law, value in rms.items():
-        lines.append(f"| {law} | {value:.4f} | {CHAPTER[law]:.4f} | {PROTOTYPE[law]:.4f} "
+        lines.append(f"| {law} | {value:.5f} | {CHAPTER[law]:.4f} | {PROTOTYPE[law]:.4f} "
                      f"| {value / PROTOTYPE[law]:.2f} |")
     order = " > ".join(sorted(rms, key=rms.get, reverse=True))
     lines += ["", f"Ordering: {order} (chapter: none > gradient > composite)."]

@@ -50,7 +50,8 @@ def test_every_connector_is_typed_with_a_defined_unit(variant: str):
     root = parse_xml(SSP / f"{variant}.ssd").getroot()
     defined = {u.get("name") for u in root.findall("ssd:Units/ssc:Unit", NS)}
     connectors = root.findall(".//ssd:Connector", NS)
-    assert len(connectors) == 79 + 87 + 46 + 19  # the ports of DESIGN §5
+    # the ports of DESIGN §5, without the plant's unconnected inputs tau and base_wrench
+    assert len(connectors) == 79 - 13 + 87 + 46 + 19
     for c in connectors:
         real = c.find("ssc:Real", NS)
         assert real is not None and real.get("unit") in defined, c.get("name")
