@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import ctypes
 import fnmatch
+import math
 import time as _time
 from dataclasses import dataclass
 from pathlib import Path
@@ -205,12 +206,14 @@ class Master:
             if op.kind == "get":
                 inst.get_real(op, t)
             else:
-                np.take(y, op.gather, out=op.values)
+                y.take(op.gather, out=op.values)
                 if op.factor is not None:
                     op.values *= op.factor
                     op.values += op.offset
                 inst.set_real(op, t)
-        if not np.isfinite(y).all():
+        # One sum is cheaper than isfinite() on every value; it is non-finite whenever a value
+        # is (or, for values near the largest double, on overflow: then the full check runs).
+        if not math.isfinite(y.sum()) and not np.isfinite(y).all():
             bad = int(np.flatnonzero(~np.isfinite(y))[0])
             comp, _, var = self.y_names[bad].partition(".")
             raise FmuCallError(f"fmi2GetReal: component '{comp}' returned {y[bad]} for "
