@@ -57,8 +57,12 @@ def run(args: argparse.Namespace) -> int:
 
 def table4(args: argparse.Namespace) -> int:
     _logging()
+    def starting(law: str, variant: str) -> None:
+        print(f"law {law}: {variant}.ssd", file=sys.stderr, flush=True)
+
     t = run_table4(args.ssp, args.out, args.set, step=args.step, stop=args.stop,
-                   progress=_progress(args))
-    print(t.markdown)
+                   progress=_progress(args), on_start=starting)
     print("wrote " + ", ".join(str(f) for f in t.files))
+    print()
+    print(t.markdown, end="")  # the comparison is the last thing a user sees
     return 0

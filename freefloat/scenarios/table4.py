@@ -11,7 +11,7 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Sequence
+from typing import Callable, Sequence
 
 from freefloat.analysis import rms_position_error, true_pi
 from freefloat.master import SimulationResult, simulate
@@ -44,16 +44,20 @@ def markdown_table(rms: dict[str, float], step: float, stop: float) -> str:
              "| FreeFloat / prototype |",
              "|---|---|---|---|---|"]
     for law, value in rms.items():
-        lines.append(f"| {law} | {value:.5f} | {CHAPTER[law]:.4f} | {PROTOTYPE[law]:.4f} "
+        lines.append(f"| {law} | {value:.3g} | {CHAPTER[law]:.4f} | {PROTOTYPE[law]:.4f} "
                      f"| {value / PROTOTYPE[law]:.2f} |")
     order = " > ".join(sorted(rms, key=rms.get, reverse=True))
-    lines += ["", f"Ordering: {order} (chapter: none > gradient > composite)."]
+    close = [law for law, v in rms.items() if abs(v / PROTOTYPE[law] - 1) <= 0.10]
+    lines += ["", f"Ordering: {order} (chapter: none > gradient > composite).",
+              f"Within 10 % of the prototype: {len(close)} of {len(rms)} laws"
+              + (f" ({', '.join(close)})." if close else ".")]
     return "\n".join(lines) + "\n"
 
 
 def run_table4(ssp: str | Path, out: str | Path, overrides: Sequence[str] = (),
                step: float | None = None, stop: float | None = None,
-               progress: bool | None = None) -> Table4:
+               progress: bool | None = None,
+               on_start: Callable[[str, str], None] | None = None) -> Table4:
     """Runs the three laws and writes the table, the CSVs and the figures into `out`.
 
     Parameters:
@@ -62,11 +66,14 @@ def run_table4(ssp: str | Path, out: str | Path, overrides: Sequence[str] = (),
         overrides: 'component.variable=value' strings, applied to every law.
         step, stop: communication step and stop time (defaults: the archive's).
         progress: progress bar on stderr (default: when stderr is a terminal).
+        on_start: called with (law, variant) before each run.
     """
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     results, files = {}, []
     for law, variant in VARIANTS.items():
+        if on_start is not None:
+            on_start(law, variant)
         results[law] = simulate(ssp, variant, stop=stop, step=step, overrides=overrides,
                                 record=RECORD, progress=progress)
         files.append(write_csv(results[law].data, out / f"result_{law}.csv"))
