@@ -189,3 +189,30 @@ def test_cvode_failure_is_an_error_with_cvodes_message(plant_fmu):
         assert "CV_TOO_MUCH_ACC" in text and "too much accuracy requested" in text, text
     finally:
         inst.close()
+
+
+def test_absurd_torque_is_an_error_not_a_nan(plant_fmu):
+    """A finite but absurd torque passes the layer's input check; what it implies must not come
+    back as NaN/Inf or as a silently wrong step."""
+    inst = open_plant(plant_fmu, {"actuation": 2})
+    try:
+        # 1e308 N.m: the accelerations overflow; the get is an error naming the output.
+        inst.fmu.setReal([inst.variables["tau[1]"].valueReference], [1e308])
+        with pytest.raises(FMICallException):
+            inst.port(["ee.acc"]).get()
+        assert "plant: output " in log_text(inst) and "is not finite" in log_text(inst)
+    finally:
+        inst.close()
+    inst = open_plant(plant_fmu, {"actuation": 2})
+    try:
+        # 1e300 N.m: finite accelerations ~1e299 rad/s2, for which CVODE's first step underflows
+        # to 0 (it logs an error yet returns success without advancing): the step fails.
+        inst.fmu.setReal([inst.variables["tau[1]"].valueReference], [1e300])
+        with pytest.raises(FMICallException) as info:
+            inst.fmu.doStep(0.0, 1e-3)
+        assert info.value.function == "fmi2DoStep"
+        text = log_text(inst)
+        assert "CVODE failed in the step from t = 0 to 0.001" in text, text
+        assert "t + h = t" in text, text
+    finally:
+        inst.close()

@@ -100,3 +100,18 @@ def test_two_plants_with_different_targets_stay_independent(plant_fmu):
     np.testing.assert_array_equal(np.vstack(rows_a), alone)
     np.testing.assert_array_equal(np.vstack(rows_b), alone_light)
     assert np.abs(alone - alone_light).max() > 1e-3  # the targets do make a difference
+
+
+def test_reset_starts_the_same_run_again(plant_fmu):
+    inst = open_plant(plant_fmu, NOISY)
+    try:
+        first = advance(inst, 0, 200, 1)
+        inst.fmu.reset()
+        inst.set_start(NOISY)
+        inst.fmu.setupExperiment(startTime=0.0)
+        inst.fmu.enterInitializationMode()
+        inst.fmu.exitInitializationMode()
+        second = advance(inst, 0, 200, 1)
+    finally:
+        inst.close()
+    np.testing.assert_array_equal(first, second)

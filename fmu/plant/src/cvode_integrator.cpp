@@ -21,7 +21,9 @@ struct CvodeIntegrator::Impl {
   SUNLinearSolver linsol = nullptr;
   SUNNonlinearSolver nonlin = nullptr;
   OdeSystem* system = nullptr;
-  std::string cvodeMessage;  // last message of CVODE's error handler
+  std::string cvodeMessage;  // last error message of CVODE's error handler
+  std::string warnings;      // its warnings (positive codes) during the current advance()
+  int worstCode = 0;         // most negative code reported during the current advance()
   std::string rhsMessage;    // what() of the last exception thrown by the right-hand side
 
   ~Impl() {
@@ -63,10 +65,16 @@ struct CvodeIntegrator::Impl {
     }
   }
   // Installing a handler also keeps CVODE from printing to stderr inside a host process.
-  static void error(int, const char* module, const char* function, char* msg, void* self) {
-    static_cast<Impl*>(self)->cvodeMessage =
-        std::string(module ? module : "CVODE") + "." + (function ? function : "?") + ": " +
-        (msg ? msg : "");
+  static void error(int code, const char* module, const char* function, char* msg, void* self) {
+    auto* impl = static_cast<Impl*>(self);
+    const std::string text = std::string(module ? module : "CVODE") + "." +
+                             (function ? function : "?") + ": " + (msg ? msg : "");
+    if (code > 0) {
+      if (impl->warnings.empty()) impl->warnings = text;
+      return;
+    }
+    impl->cvodeMessage = text;
+    impl->worstCode = std::min(impl->worstCode, code);
   }
 
   void check(int flag, const char* call) const {
@@ -108,6 +116,8 @@ CvodeIntegrator::Stats CvodeIntegrator::advance(OdeSystem& f, double t0, double 
   Impl& m = *impl_;
   m.system = &f;
   m.cvodeMessage.clear();
+  m.warnings.clear();
+  m.worstCode = 0;
   m.rhsMessage.clear();
   double* y = N_VGetArrayPointer(m.y);
   std::copy(x, x + n_, y);
@@ -117,12 +127,18 @@ CvodeIntegrator::Stats CvodeIntegrator::advance(OdeSystem& f, double t0, double 
   if (method_ == Method::Bdf)
     m.check(CVodeSetJacFn(m.mem, f.hasJacobian() ? &Impl::jacobian : nullptr), "CVodeSetJacFn");
   realtype tret = t0;
-  const int flag = CVode(m.mem, t1, m.y, &tret, CV_NORMAL);
+  int flag = CVode(m.mem, t1, m.y, &tret, CV_NORMAL);
+  // CVODE can report success after an internal error it only logged (seen: a step size that
+  // underflowed to 0, then CVodeGetDky refusing t1, and y never advanced): any error it
+  // reported during the call fails the step.
+  if (flag >= 0 && m.worstCode < 0) flag = m.worstCode;
   if (flag < 0) {
-    char when[64];
-    std::snprintf(when, sizeof when, "%.17g", tret);
-    std::string what = std::string("CVODE failed at t = ") + when + " (" +
+    char when[128];
+    std::snprintf(when, sizeof when, "in the step from t = %.17g to %.17g (at t = %.17g)", t0, t1,
+                  tret);
+    std::string what = std::string("CVODE failed ") + when + " (" +
                        CVodeGetReturnFlagName(flag) + "): " + m.cvodeMessage;
+    if (!m.warnings.empty()) what += " (after: " + m.warnings + ")";
     if (!m.rhsMessage.empty()) what += " [right-hand side: " + m.rhsMessage + "]";
     throw std::runtime_error(what);
   }
@@ -133,6 +149,7 @@ CvodeIntegrator::Stats CvodeIntegrator::advance(OdeSystem& f, double t0, double 
   if (method_ == Method::Bdf) m.check(CVodeGetNumLinRhsEvals(m.mem, &nfeLs), "CVodeGetNumLinRhsEvals");
   m.check(CVodeGetNumSteps(m.mem, &stats.steps), "CVodeGetNumSteps");
   stats.rhsEvals = nfe + nfeLs;
+  stats.warning = m.warnings;
   return stats;
 }
 

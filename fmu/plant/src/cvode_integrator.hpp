@@ -30,6 +30,7 @@ class CvodeIntegrator {
   struct Stats {
     long rhsEvals = 0;   ///< right-hand-side evaluations, including those for the Jacobian
     long steps = 0;      ///< internal steps
+    std::string warning; ///< CVODE's first warning of the step, if any (e.g. t + h = t)
   };
 
   CvodeIntegrator(int n, Method method, double rtol, double atol, long maxSteps);

@@ -77,7 +77,7 @@ void PlantModel::jacobian(double, const double* z, double* dfdx) {
   dynamics_->servoJacobian(z, stepInputs_.servoGain, dfdx);
 }
 
-void PlantModel::doStep(ff::fmi::Context&, double t, double h) {
+void PlantModel::doStep(ff::fmi::Context& ctx, double t, double h) {
   if (!initialized()) throw ff::fmi::Error("plant: doStep before exitInitializationMode");
   validateTunables(s);
   stepInputs_ = inputsOf(s);
@@ -92,6 +92,7 @@ void PlantModel::doStep(ff::fmi::Context&, double t, double h) {
     throw ff::fmi::Error(e.what());
   }
   unpackState(s.actuation, z, xStart_, stepInputs_.qddCmd, h, s.x);
+  if (!stats.warning.empty()) ctx.warning(stats.warning);
   // The quaternion ODE keeps the norm only to O(rtol): project back at each communication point.
   double norm = 0.0;
   for (int i = 0; i < 4; ++i) norm += s.x[ix::kBaseQuat + i] * s.x[ix::kBaseQuat + i];
@@ -154,6 +155,26 @@ void PlantModel::writeOutputs() {
     s.momentum[i] = dyn.momentum()[i];
   }
   s.kineticEnergy = dyn.kineticEnergy();
+  checkOutputsFinite();
+}
+
+void PlantModel::checkOutputsFinite() const {
+  // A state that blew up (e.g. an absurd torque) must not reach the master as a silent NaN.
+  const struct {
+    const char* name;
+    const double* values;
+    int n;
+  } outputs[] = {{"q", s.q, kJoints},          {"qd", s.qd, kJoints},
+                 {"ee.r", s.eeR, 3},           {"ee.quat", s.eeQuat, 4},
+                 {"ee.twist", s.eeTwist, 6},   {"ee.acc", s.eeAcc, 6},
+                 {"base.r", s.baseR, 3},       {"base.quat", s.baseQuat, 4},
+                 {"base.twist", s.baseTwist, 6}, {"ft.wrench", s.ftWrench, 6},
+                 {"momentum", s.momentum, 6},  {"kinetic_energy", &s.kineticEnergy, 1}};
+  for (const auto& out : outputs)
+    for (int i = 0; i < out.n; ++i)
+      if (!std::isfinite(out.values[i]))
+        throw ff::fmi::Error(std::string("plant: output ") + out.name + "[" +
+                             std::to_string(i + 1) + "] is not finite");
 }
 
 }  // namespace ff::plant

@@ -36,6 +36,7 @@ class PlantModel : public ff::fmi::ModelT<PlantState>, private OdeSystem {
   void buildSolver();
   void drawNoise();
   void writeOutputs();
+  void checkOutputsFinite() const;
 
   bool initialized() const { return s.nx > 0; }
 

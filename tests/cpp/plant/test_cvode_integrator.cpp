@@ -88,3 +88,22 @@ TEST(CvodeIntegrator, TooManyStepsIsReportedWithCvodesFlag) {
   }
   EXPECT_EQ(x[0], 1.0);
 }
+
+TEST(CvodeIntegrator, AnErrorCvodeOnlyLoggedStillFailsTheStep) {
+  // From y = 0 with y' = 1e300 CVODE's initial step underflows to 0; it logs "t + h = t" and
+  // a CVodeGetDky error but returns success with y not advanced. advance() must not accept it.
+  struct Huge : OdeSystem {
+    void rhs(double, const double*, double* xdot) override { xdot[0] = 1e300; }
+  } f;
+  CvodeIntegrator cvode(1, CvodeIntegrator::Method::Adams, 1e-13, 1e-13, 1000);
+  double x[1] = {0.0};
+  try {
+    cvode.advance(f, 0.0, 1e-3, x);
+    FAIL() << "expected an exception, got x = " << x[0];
+  } catch (const std::runtime_error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("t + h = t"), std::string::npos) << what;
+    EXPECT_NE(what.find("from t = 0 to 0.001"), std::string::npos) << what;
+  }
+  EXPECT_EQ(x[0], 0.0);
+}
