@@ -216,3 +216,23 @@ def test_absurd_torque_is_an_error_not_a_nan(plant_fmu):
         assert "t + h = t" in text, text
     finally:
         inst.close()
+
+
+def test_ee_quaternion_sign_stays_continuous(plant_fmu):
+    """Turning joint 7 (about the end-effector z axis) by 1 rad takes the attitude through
+    w = 0 (w0 = 0.19 = cos of a 0.39 rad half-turn offset); the output must not flip to -q."""
+    inst = open_plant(plant_fmu)
+    try:
+        u, quat = inst.port(["qdd_cmd"]), inst.port(["ee.quat"])
+        u.set([0, 0, 0, 0, 0, 0, 2.0])
+        rows = [quat.get().copy()]
+        for k in range(1000):
+            inst.fmu.doStep(k * 1e-3, 1e-3)
+            rows.append(quat.get().copy())
+    finally:
+        inst.close()
+    rows = np.array(rows)
+    assert rows[:, 0].min() < -0.02  # w did cross zero
+    dots = np.sum(rows[1:] * rows[:-1], axis=1)
+    assert dots.min() > 0.999  # 1 ms apart: consecutive attitudes are nearly equal
+    np.testing.assert_allclose(np.linalg.norm(rows, axis=1), 1.0, atol=1e-12)

@@ -10,6 +10,20 @@
 namespace ff::plant {
 
 namespace {
+
+/// q and -q are the same attitude: keep the sign continuous with the last output (out holds
+/// it; all zero = none yet, then w >= 0) so that a controller's quaternion error never jumps.
+void writeContinuousQuaternion(const ff::dyn::Quat& q, double* out) {
+  const double c[4] = {q.w(), q.x(), q.y(), q.z()};
+  double dot = 0.0, prev2 = 0.0;
+  for (int i = 0; i < 4; ++i) {
+    dot += c[i] * out[i];
+    prev2 += out[i] * out[i];
+  }
+  const bool flip = prev2 > 0.5 ? dot < 0.0 : c[0] < 0.0;
+  for (int i = 0; i < 4; ++i) out[i] = flip ? -c[i] : c[i];
+}
+
 // A single doStep may span many internal steps (a user stepping 20 s at once needs a few
 // thousand); the cap only stops a runaway integration with CVODE's own message.
 constexpr long kMaxInternalSteps = 200000;
@@ -126,23 +140,11 @@ void PlantModel::writeOutputs() {
     s.eeR[i] = data.oMee.p[i];
     s.baseR[i] = s.x[ix::kBasePos + i];
   }
-  const Quat qe(data.oMee.R);
-  double c[4] = {qe.w(), qe.x(), qe.y(), qe.z()};
-  // q and -q are the same attitude; keep the sign continuous with the last output so that
-  // a controller's quaternion error does not jump.
-  double dot = 0.0, prev2 = 0.0;
-  for (int i = 0; i < 4; ++i) {
-    dot += c[i] * s.eeQuat[i];
-    prev2 += s.eeQuat[i] * s.eeQuat[i];
-  }
-  const bool flip = prev2 > 0.5 ? dot < 0.0 : c[0] < 0.0;
+  writeContinuousQuaternion(Quat(data.oMee.R), s.eeQuat);
   double qbNorm = 0.0;
   for (int i = 0; i < 4; ++i) qbNorm += s.x[ix::kBaseQuat + i] * s.x[ix::kBaseQuat + i];
   qbNorm = std::sqrt(qbNorm);
-  for (int i = 0; i < 4; ++i) {
-    s.eeQuat[i] = flip ? -c[i] : c[i];
-    s.baseQuat[i] = s.x[ix::kBaseQuat + i] / qbNorm;
-  }
+  for (int i = 0; i < 4; ++i) s.baseQuat[i] = s.x[ix::kBaseQuat + i] / qbNorm;
   // F/T sensor (DESIGN §4): f = W(nu, a_e) pi_true + noise.
   const Vec6 f = regressorW(data.nu, data.aee) * dyn.model().payloadPi;
   const double stdev[6] = {s.ftForceStd, s.ftForceStd, s.ftForceStd,
