@@ -9,9 +9,10 @@ One fixed wiring (DESIGN §5), Gauss-Seidel at each communication point t_k = t0
 4. adaptation: set its inputs;
 5. record, then doStep every FMU from t_k to t_k + h.
 
-Values move with one fmi2GetReal / fmi2SetReal call per FMU and direction, through
-preallocated ctypes buffers. The product master (package ``freefloat``) does all of this in
-general; this file stays small so that tests can rely on it.
+Values move through preallocated ctypes buffers, one fmi2GetReal / fmi2SetReal call per FMU
+and direction (the plant's ee.acc and ft.wrench are a second read, after qdd_cmd is set, and
+the recorded variables one more read per FMU). The product master (package ``freefloat``)
+does all of this in general; this file stays small so that tests can rely on it.
 """
 
 from __future__ import annotations
@@ -196,32 +197,51 @@ def run_loop(plant: str | Path, controller: str | Path, trajectory: str | Path,
             fmu.close()
 
 
+class _Recorder:
+    """Every recorded variable of one instance, read in one call per step into a preallocated
+    (N+1) x n table."""
+
+    def __init__(self, role: str, instance: Instance, names: Sequence[str], n_points: int):
+        self.role = role
+        self.port = instance.port(names)
+        self.table = np.empty((n_points, len(self.port.names)))
+        # column range of each requested name (a scalar: one column, an array: its elements)
+        self.columns = {}
+        start = 0
+        for name in names:
+            width = len(expand([name], instance.variables))
+            self.columns[name] = (slice(start, start + width), name in instance.variables)
+            start += width
+
+    def sample(self, k: int) -> None:
+        self.table[k] = self.port.get()
+
+    def results(self) -> dict[str, np.ndarray]:
+        return {f"{self.role}.{name}": self.table[:, cols][:, 0] if scalar else self.table[:, cols]
+                for name, (cols, scalar) in self.columns.items()}
+
+
 def _loop(inst: dict[str, Instance], t0: float, t_stop: float, h: float,
           record: Mapping[str, Sequence[str]]) -> dict[str, np.ndarray]:
     ctrl, plant, traj = inst["controller"], inst["plant"], inst["trajectory"]
     adapt = inst.get("adaptation")
-    # Wiring by name: the controller's input list is exactly plant state + trajectory (+ ahat).
-    traj_out = traj.port(TRAJECTORY_OUT)
-    plant_out = plant.port(PLANT_STATE)
+    # Wiring by name: the controller's input list is plant state + trajectory (+ ahat).
+    traj_out, plant_out = traj.port(TRAJECTORY_OUT), plant.port(PLANT_STATE)
     ctrl_in = ctrl.port(PLANT_STATE + TRAJECTORY_OUT + (["ahat"] if adapt else []))
     ctrl_out = ctrl.port(["qdd_cmd"] + CONTROLLER_TO_ADAPTATION)
     plant_in = plant.port(["qdd_cmd"])
     if adapt:
-        adapt_out = adapt.port(["ahat"])
-        plant_ft = plant.port(PLANT_FEEDTHROUGH)
+        adapt_out, plant_ft = adapt.port(["ahat"]), plant.port(PLANT_FEEDTHROUGH)
         adapt_in = adapt.port(["ee.twist"] + PLANT_FEEDTHROUGH + CONTROLLER_TO_ADAPTATION)
     n_plant, n_traj, n_q = len(plant_out.names), len(traj_out.names), len(plant_in.names)
-    twist = slice(plant_out.names.index("ee.twist[1]"), plant_out.names.index("ee.twist[1]") + 6)
-
-    recorders = {}
-    for role, fmu in inst.items():
-        names = list(dict.fromkeys(list(DEFAULT_RECORD.get(role, [])) + list(record.get(role, []))))
-        for name in names:
-            recorders[f"{role}.{name}"] = fmu.port([name])
+    first = plant_out.names.index("ee.twist[1]")
+    twist = slice(first, first + 6)
 
     n = int(round((t_stop - t0) / h))
-    out = {key: np.empty((n + 1, len(p.names))) for key, p in recorders.items()}
-    time = t0 + h * np.arange(n + 1)
+    recorders = [_Recorder(role, fmu, list(dict.fromkeys([*DEFAULT_RECORD.get(role, []),
+                                                          *record.get(role, [])])), n + 1)
+                 for role, fmu in inst.items()]
+    time = t0 + h * np.arange(n + 1)  # t_k = t0 + k h, never a running sum
     x_ctrl = np.empty(len(ctrl_in.names))
     for k in range(n + 1):
         x_ctrl[:n_plant] = plant_out.get()
@@ -233,14 +253,14 @@ def _loop(inst: dict[str, Instance], t0: float, t_stop: float, h: float,
         plant_in.set(u[:n_q])
         if adapt:
             adapt_in.set(np.concatenate([plant_out.values[twist], plant_ft.get(), u[n_q:]]))
-        for key, port in recorders.items():
-            out[key][k] = port.get()
+        for rec in recorders:
+            rec.sample(k)
         if k < n:
             for fmu in inst.values():
                 fmu.fmu.doStep(currentCommunicationPoint=time[k], communicationStepSize=h)
     result = {"time": time}
-    result.update({key: (v[:, 0] if v.shape[1] == 1 and "[" not in recorders[key].names[0] else v)
-                   for key, v in out.items()})
+    for rec in recorders:
+        result.update(rec.results())
     return result
 
 
