@@ -65,7 +65,8 @@ class Port:
         self.instance = instance
         self.names = expand(names, instance.variables)
         n = len(self.names)
-        self._vr = (fmi2ValueReference * n)(*[instance.variables[v].valueReference for v in self.names])
+        vrs = [instance.variables[v].valueReference for v in self.names]
+        self._vr = (fmi2ValueReference * n)(*vrs)
         self._buf = (fmi2Real * n)()
         self.values = np.ctypeslib.as_array(self._buf)  # a view: valid until the next get
 
@@ -123,7 +124,8 @@ class Instance:
             values = list(value) if isinstance(value, (list, tuple, np.ndarray)) else [value]
             scalars = expand([name], self.variables)
             if len(scalars) != len(values):
-                raise ValueError(f"{self.name}: {name} has {len(scalars)} elements, got {len(values)}")
+                raise ValueError(f"{self.name}: {name} has {len(scalars)} elements, "
+                                 f"got {len(values)}")
             for scalar, val in zip(scalars, values):
                 var = self.variables[scalar]
                 vr = [var.valueReference]

@@ -35,7 +35,8 @@ def signature(md):
 def test_identical_port_sets(dist_dir):
     a, b = (read_model_description(str(fmu_path(dist_dir, n))) for n in FMUS)
     sa, sb = signature(a), signature(b)
-    assert sa == sb, {k: (sa.get(k), sb.get(k)) for k in set(sa) | set(sb) if sa.get(k) != sb.get(k)}
+    diff = {k: (sa.get(k), sb.get(k)) for k in set(sa) | set(sb) if sa.get(k) != sb.get(k)}
+    assert not diff, diff
     # value references too, so a master that caches them per FMU type is not surprised
     assert [(v.name, v.valueReference) for v in a.modelVariables] == \
         [(v.name, v.valueReference) for v in b.modelVariables]

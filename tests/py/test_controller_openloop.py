@@ -168,14 +168,14 @@ def random_target(rng):
 def random_inputs(rng):
     """Poses near q0 (cond(H_em) stays moderate), errors of every size, physical target."""
     qe = random_unit_quat(rng)
+    # half the references near the ee attitude, half anywhere; either sign of the quaternion
     small = np.concatenate([[1.0], rng.normal(0.0, 0.2, 3)])
+    near = _qmul(small / np.linalg.norm(small), qe)
+    qd = random_unit_quat(rng) if rng.random() < 0.5 else near
     return {
         "q": pinmodel.default_q0() + rng.normal(0.0, 0.3, 7), "qd": rng.normal(0.0, 0.5, 7),
         "ee.r": rng.normal(0.0, 0.5, 3), "ee.quat": qe, "ee.twist": rng.normal(0.0, 0.3, 6),
-        "ref.r": rng.normal(0.0, 0.5, 3),
-        # half the references near the ee attitude, half anywhere (both quaternion hemispheres)
-        "ref.quat": rng.permutation([1, -1])[0] * (random_unit_quat(rng) if rng.random() < 0.5
-                                                   else _qmul(small / np.linalg.norm(small), qe)),
+        "ref.r": rng.normal(0.0, 0.5, 3), "ref.quat": rng.choice([1.0, -1.0]) * qd,
         "ref.twist": rng.normal(0.0, 0.3, 6), "ref.acc": rng.normal(0.0, 1.0, 6),
         "ahat": random_target(rng),
     }
@@ -218,7 +218,8 @@ def test_open_loop_matches_oracle(dist_dir, robot, fmu):
     try:
         for k in range(25):
             x = random_inputs(rng)
-            want = oracle_passivity(x, PARAMS, robot) if fmu == "controller" else oracle_gj(x, PARAMS)
+            want = (oracle_passivity(x, PARAMS, robot) if fmu == "controller"
+                    else oracle_gj(x, PARAMS))
             assert want["cond"][0] < 1e3  # the sampled poses stay well-conditioned (see RTOL)
             assert_outputs_close(evaluate(inst, x), want, f"{fmu} sample {k}")
     finally:

@@ -53,7 +53,8 @@ void PassivityController::compute(ff::fmi::Context& ctx) {
   dyn::computeJacobianTimeVariation(m, d, v_);
   dyn::invertedChain(m, d);
 
-  // The target is fixed to the root of the inverted chain: it adds to H_e and c_e only (DESIGN §3).
+  // The target is fixed to the root of the inverted chain: it adds to H_e and c_e only
+  // (DESIGN §3).
   const dyn::Vec10 ahat = Eigen::Map<const dyn::Vec10>(s.ahat);
   const dyn::Mat6 He = d.Hp.topLeftCorner<6, 6>() + dyn::spatialInertia(ahat);
   const dyn::Mat6 ce = d.Cp.topLeftCorner<6, 6>() + dyn::inertiaCoriolis(in.nu, ahat);

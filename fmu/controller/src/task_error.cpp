@@ -17,7 +17,8 @@ OrientationError orientationError(const Quat& Q, const Quat& QdIn, const Vec3& o
   // Chapter §3.1: e_o = xi eps_d - xi_d eps - eps_d x eps, the vector part of Q_err = Q_d Q^*.
   out.eo = xi * epsD - xiD * eps - epsD.cross(eps);
   out.xi = xiD * xi + epsD.dot(eps);
-  // With Qdot = 1/2 (0, omega) Q (world omega): Q_err' = 1/2 (0, omega_d) Q_err - 1/2 Q_err (0, omega),
+  // With Qdot = 1/2 (0, omega) Q (world omega):
+  //   Q_err' = 1/2 (0, omega_d) Q_err - 1/2 Q_err (0, omega),
   // whose vector part is 1/2 xi_err (omega_d - omega) + 1/2 (omega_d + omega) x e_o.
   out.deo = 0.5 * out.xi * (omegaD - omega) + 0.5 * (omegaD + omega).cross(out.eo);
   return out;
@@ -44,7 +45,8 @@ TaskReference taskReference(const TaskInputs& in, const Vec6& Kv) {
   const Vec3 dwrLin = in.refAcc.head<3>() + Kv.head<3>().cwiseProduct(r.dep);
   const Vec3 dwrAng = in.refAcc.tail<3>() + Kv.tail<3>().cwiseProduct(r.deo);
 
-  // Body components: eta = R^T w_r; d/dt(R^T w) = R^T wdot - omega_b x (R^T w) since Rdot = R [omega_b]x.
+  // Body components: eta = R^T w_r; d/dt(R^T w) = R^T wdot - omega_b x (R^T w), since
+  // Rdot = R [omega_b]x.
   r.eta.head<3>() = R.transpose() * wrLin;
   r.eta.tail<3>() = R.transpose() * wrAng;
   r.deta.head<3>() = R.transpose() * dwrLin - omegaB.cross(r.eta.head<3>());
