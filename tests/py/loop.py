@@ -82,8 +82,23 @@ class Port:
         fmu.fmi2SetReal(fmu.component, self._vr, len(self.names), self._buf)
 
 
+# fmpy's C logger proxy keeps ONE Python logger for the whole process (the last registered), so
+# every instance registers the same function and messages are routed by instance name.
+_LOGS: dict[bytes, list[tuple[int, str, str]]] = {}
+
+
+def _route_log(_env, instance, status, category, message):
+    log = _LOGS.get(instance or b"")
+    if log is not None:
+        log.append((status, (category or b"").decode(), (message or b"").decode()))
+
+
+_LOGGER = fmi2CallbackLoggerTYPE(_route_log)
+
+
 class Instance:
     """One FMU instance: instantiated, parameters set, in initialization mode after __init__.
+    Its log messages go to ``log``; instance names must be unique among open instances.
 
     :param path: the .fmu file
     :param name: instance name (appears in the FMU's log messages)
@@ -108,11 +123,9 @@ class Instance:
         self.fmu.enterInitializationMode()
 
     def _make_callbacks(self) -> fmi2CallbackFunctions:
-        def logger(_env, _instance, status, category, message):
-            self.log.append((status, (category or b"").decode(), (message or b"").decode()))
-
+        _LOGS[self.name.encode()] = self.log
         cb = fmi2CallbackFunctions()
-        cb.logger = fmi2CallbackLoggerTYPE(logger)
+        cb.logger = _LOGGER
         cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
         cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
         addLoggerProxy(ctypes.byref(cb))  # formats the printf-style message in C
@@ -152,6 +165,7 @@ class Instance:
         except Exception:  # noqa: BLE001 - an instance that failed is already terminated
             pass
         self.fmu.freeInstance()
+        _LOGS.pop(self.name.encode(), None)
         shutil.rmtree(self._unzipdir, ignore_errors=True)
 
 

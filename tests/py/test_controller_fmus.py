@@ -172,3 +172,19 @@ def test_fmu_state_restores_inputs_and_outputs(dist_dir, name):
         inst.fmu.freeFMUstate(state)
     finally:
         inst.close()
+
+
+def test_log_messages_reach_their_own_instance(dist_dir):
+    """loop.Instance routes log messages by instance name (fmpy's C proxy keeps one logger)."""
+    a = open_instance(fmu_path(dist_dir, "controller"), {})
+    b = Instance(fmu_path(dist_dir, "controller"), "other", {})
+    b.fmu.exitInitializationMode()
+    try:
+        x = random_inputs(np.random.default_rng(13))
+        x["ref.quat"] = 2.0 * x["ref.quat"]
+        evaluate(a, x)
+        assert any("ref.quat" in m for m in a.warnings()), a.log
+        assert b.log == []
+    finally:
+        a.close()
+        b.close()
