@@ -152,11 +152,28 @@ def _first_assignment_kept(base: type) -> type:
     return Kept
 
 
+def reset_fmpy_logger() -> None:
+    """Re-arms fmpy's default FMU callbacks before simulate_ssp uses them.
+
+    fmpy's native logger proxy (which formats printf-style messages) keeps the Python logger
+    it forwards to in one process-wide slot, and every `addLoggerProxy` call (fmpy's
+    simulate_fmu with a custom logger does one) overwrites it. Once that logger is freed, the
+    next FMU message through fmpy's default callbacks crashes the process. This restores the
+    state fmpy's import leaves: the default callbacks, with a logger that lives as long as
+    the module."""
+    import fmpy.fmi2 as fmi2
+    from fmpy.fmi1 import printLogMessage
+    from fmpy.logging import addLoggerProxy
+    fmi2.defaultCallbacks.logger = fmi2.fmi2CallbackLoggerTYPE(printLogMessage)
+    addLoggerProxy(ctypes.byref(fmi2.defaultCallbacks))
+
+
 def run_simulate_ssp(ssp: str | Path, stop: float, step: float, record: Sequence[str],
                      prime: dict[str, float] | None = None) -> ForeignRun:
     """fmpy's simulate_ssp on the archive's SystemStructure.ssd; prime: start values of the
     connectors ('component.connector' -> value), see the module docstring."""
     from fmpy.ssp.simulation import simulate_ssp
+    reset_fmpy_logger()
     begin = time.perf_counter()
     if prime is None:
         r = simulate_ssp(str(ssp), stop_time=stop, step_size=step)

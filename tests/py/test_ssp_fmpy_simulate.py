@@ -10,11 +10,18 @@ import numpy as np
 import pytest
 from fmpy.ssp.simulation import simulate_ssp
 
-from freefloat.interop import FMPY_GAPS
+from freefloat.interop import FMPY_GAPS, reset_fmpy_logger
 from freefloat.master import simulate
 from sspkit import Comp, ssd_text, write_ssp
 
 IO = [("u", "input", "m"), ("x", "output", "m"), ("y", "output", "m")]
+
+
+@pytest.fixture(autouse=True, scope="module")
+def _fmpy_default_logger():
+    """Other tests may have left fmpy's logger proxy pointing at a freed logger (module
+    scope: autouse fixtures of a scope come before the module's other fixtures)."""
+    reset_fmpy_logger()
 
 
 @pytest.fixture(scope="module")
