@@ -96,3 +96,42 @@ def test_record_selection_progress_and_csv(tmp_path: Path, probe: Path):
     bar.close()
     assert "100.0%" in out.getvalue() and "t = 1.000 s" in out.getvalue()
     assert not Progress(10, None, io.StringIO()).enabled  # not a terminal: silent
+
+
+def _ssv(params: list[tuple[str, str, str]]) -> str:
+    """A .ssv with mm and s defined; params: (name, value, unit)."""
+    body = "".join(f'<ssv:Parameter name="{n}"><ssv:Real value="{v}" unit="{u}"/>'
+                   "</ssv:Parameter>" for n, v, u in params)
+    return ('<?xml version="1.0" encoding="UTF-8"?><ssv:ParameterSet version="1.0" name="p" '
+            'xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues" '
+            'xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon">'
+            f"<ssv:Parameters>{body}</ssv:Parameters><ssv:Units>"
+            '<ssc:Unit name="mm"><ssc:BaseUnit m="1" factor="0.001"/></ssc:Unit>'
+            '<ssc:Unit name="ms"><ssc:BaseUnit s="1" factor="0.001"/></ssc:Unit>'
+            "</ssv:Units></ssv:ParameterSet>")
+
+
+def _bound(tmp_path: Path, probe: Path, ssv: str) -> Path:
+    """One probe 'a' bound to resources/p.ssv (the binding follows the connectors)."""
+    ssd = ssd_text([Comp("a", "fmi_probe.fmu", IO)], []).replace(
+        "</ssd:Connectors>", "</ssd:Connectors><ssd:ParameterBindings><ssd:ParameterBinding "
+        'source="resources/p.ssv"/></ssd:ParameterBindings>', 1)
+    return write_ssp(tmp_path / "bound.ssp", ssd, {"fmi_probe.fmu": probe},
+                     extra={"resources/p.ssv": ssv.encode()})
+
+
+def test_ssv_values_are_converted_to_the_fmu_unit(tmp_path: Path, probe: Path):
+    ssp = _bound(tmp_path, probe, _ssv([("x0", "500", "mm"), ("tau", "250", "ms")]))
+    r = simulate(ssp, stop=0.1, step=0.01)
+    assert r.parameters["a.x0"] == pytest.approx(0.5, rel=1e-15)
+    assert r.parameters["a.tau"] == pytest.approx(0.25, rel=1e-15)
+    assert r.data["a.x"][0] == pytest.approx(0.5, rel=1e-15)
+
+
+def test_ssv_value_in_an_incompatible_unit_is_refused(tmp_path: Path, probe: Path):
+    from freefloat.errors import UnitError
+    ssp = _bound(tmp_path, probe, _ssv([("x0", "5", "ms")]))
+    with pytest.raises(UnitError) as err:
+        simulate(ssp)
+    assert str(err.value) == ("unit mismatch: resources/p.ssv: parameter 'x0' is given in 'ms' "
+                              "but 'a.x0' is in 'm'")
