@@ -233,6 +233,19 @@ def simulate(ssp: str | Path, variant: str | None = None, *, start: float | None
              overrides: Sequence[str] | Mapping[str, object] = (),
              record: Sequence[str] | None = None, progress: bool | None = None,
              workdir: str | Path | None = None) -> SimulationResult:
-    """Loads and runs one variant of an SSP archive (see Master and Master.run)."""
+    """Loads and runs one variant of an SSP archive.
+
+    Parameters:
+        ssp: path of the .ssp archive.
+        variant: .ssd inside the archive, with or without the suffix (default SystemStructure).
+        start, stop: simulation interval in s (default: the SSD's DefaultExperiment).
+        step: communication step in s (default: the smallest FMU DefaultExperiment stepSize).
+        overrides: 'component.variable=value' strings (or a mapping), after every .ssv binding.
+        record: outputs to record (see Master); default every Real output.
+        progress: progress bar on stderr; None: when stderr is a terminal and the run is long.
+        workdir: parent of the temporary extraction directory.
+
+    Returns a SimulationResult; raises a FreeFloatError subclass with a one-line message.
+    """
     with Master(ssp, variant, overrides, record, workdir) as m:
         return m.run(start, stop, step, progress)
