@@ -105,8 +105,11 @@ def freefloat_ssp(dist_dir: Path) -> Path:
     return path
 
 
-def test_on_the_archive_zero_start_inputs_stop_it(freefloat_ssp: Path):
+def test_on_the_archive_zero_start_inputs_stop_it(freefloat_ssp: Path, tmp_path: Path,
+                                                  monkeypatch):
     """Its first step feeds 0.0 to every input: the controller refuses ee.quat = 0."""
+    import tempfile
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))  # it leaves its extraction behind
     with pytest.raises(Exception, match="fmi2GetReal failed with status 3"):
         simulate_ssp(str(freefloat_ssp), stop_time=0.01, step_size=1e-3)
 
