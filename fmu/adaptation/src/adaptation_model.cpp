@@ -1,11 +1,11 @@
 // Adaptation FMU: the estimate ahat of the target's inertia parameters pi (DESIGN §3, §5, §6).
 // ahat is a continuous state, advanced exactly over each communication step with the inputs
 // held (laws.hpp); the output is the state, so it has no direct feedthrough.
+#include <freefloat/fmi/checks.hpp>
 #include <freefloat/fmi/model.hpp>
 
 #include <array>
 #include <cmath>
-#include <sstream>
 #include <string>
 
 #include "laws.hpp"
@@ -92,12 +92,7 @@ ff::fmi::ModelDescription describeAdaptation() {
   return md;  // ahat is a state: no feedthrough declared
 }
 
-std::string str(double v) {
-  std::ostringstream os;
-  os.precision(17);
-  os << v;
-  return os.str();
-}
+std::string str(double v) { return ff::fmi::formatNumber(v); }
 
 std::string item(const char* name, int i) {
   return std::string(name) + "[" + std::to_string(i + 1) + "]";

@@ -3,8 +3,8 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
-#include <sstream>
 
+#include "freefloat/fmi/checks.hpp"
 #include "table.hpp"
 
 namespace ff::fmi {
@@ -23,15 +23,6 @@ const char* stateName(unsigned s) {
   }
   return "unknown";
 }
-
-namespace {
-std::string formatNumber(double x) {
-  std::ostringstream o;
-  o.precision(17);
-  o << x;
-  return o.str();
-}
-}  // namespace
 
 Instance::Instance(std::string name, const fmi2CallbackFunctions& callbacks, bool loggingOn)
     : md_(modelDescription()), guid_(computeGuid(md_)), name_(std::move(name)),

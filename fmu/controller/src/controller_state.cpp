@@ -1,10 +1,10 @@
 #include "controller_state.hpp"
 
+#include <freefloat/fmi/checks.hpp>
 #include <freefloat/fmi/robot_parameters.hpp>
 
 #include <array>
 #include <cmath>
-#include <sstream>
 
 namespace ff::ctrl {
 namespace {
@@ -128,26 +128,13 @@ constexpr double kUnitTolerance = 1e-6;
 // Below this norm the four numbers carry no attitude at all ("zero quaternion").
 constexpr double kZeroNorm = 1e-9;
 
-std::string str(double x) {
-  std::ostringstream os;
-  os.precision(12);
-  os << x;
-  return os.str();
-}
+std::string str(double x) { return ff::fmi::formatNumber(x, 12); }
 
 Quat readQuaternion(const double* v, const std::string& name, int& offUnit,
                     ff::fmi::Context& ctx) {
   const double n = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2] + v[3] * v[3]);
-  if (!std::isfinite(n)) throw ff::fmi::Error("input " + name + " is not finite");
-  if (n <= kZeroNorm)
-    throw ff::fmi::Error("input " + name + " is a zero quaternion (norm " + str(n) +
-                         "): it describes no attitude");
-  const bool off = std::abs(n - 1.0) > kUnitTolerance;
-  if (off && !offUnit)
-    ctx.warning("input " + name + " has norm " + str(n) +
-                ", not 1: normalized (not repeated while it stays non-unit)");
-  if (!off && offUnit) ctx.info("input " + name + " is a unit quaternion again");
-  offUnit = off ? 1 : 0;
+  ff::fmi::checkNorm(ctx, "input " + name, "quaternion", n, {kZeroNorm, kUnitTolerance}, 12,
+                     &offUnit);
   return Quat(v[0] / n, v[1] / n, v[2] / n, v[3] / n);
 }
 

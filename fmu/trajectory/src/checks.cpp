@@ -1,8 +1,9 @@
 #include "checks.hpp"
 
+#include <freefloat/fmi/checks.hpp>
+
 #include <Eigen/Core>
 #include <cmath>
-#include <sstream>
 #include <string>
 
 namespace ff::traj {
@@ -14,24 +15,15 @@ constexpr double kZeroNorm = 1e-9;
 // larger deviation is worth a warning. The value is normalized in either case.
 constexpr double kUnitTolerance = 1e-5;
 
-std::string str(double v) {
-  std::ostringstream os;
-  os.precision(17);
-  os << v;
-  return os.str();
-}
+std::string str(double v) { return ff::fmi::formatNumber(v); }
 
 template <int N>
 void normalized(ff::fmi::Context& ctx, const char* name, const double* in, double* out,
                 const char* what) {
   const Eigen::Map<const Eigen::Matrix<double, N, 1>> x(in);
   const double norm = x.norm();
-  if (!(norm > kZeroNorm))
-    throw ff::fmi::Error(std::string("parameter '") + name + "' is a zero " + what +
-                         " (norm " + str(norm) + "); it has no direction");
-  if (std::abs(norm - 1.0) > kUnitTolerance)
-    ctx.warning(std::string("parameter '") + name + "' has norm " + str(norm) +
-                "; it is normalized to a unit " + what);
+  ff::fmi::checkNorm(ctx, std::string("parameter '") + name + "'", what, norm,
+                     {kZeroNorm, kUnitTolerance}, 17);
   Eigen::Map<Eigen::Matrix<double, N, 1>> y(out);
   y = x / norm;
 }
