@@ -3,6 +3,7 @@
 // held (laws.hpp); the output is the state, so it has no direct feedthrough.
 #include <freefloat/fmi/checks.hpp>
 #include <freefloat/fmi/model.hpp>
+#include <freefloat/fmi/vector_units.hpp>
 
 #include <array>
 #include <cmath>
@@ -14,6 +15,8 @@ namespace {
 
 using ff::fmi::Causality;
 using ff::fmi::Variability;
+using ff::fmi::piUnits;
+using ff::fmi::splitUnits;
 
 enum Law { kNone = 0, kGradient = 1, kComposite = 2 };
 
@@ -33,35 +36,23 @@ using S = AdaptationState;
 
 // Chapter §6 gains in the pi order (m, h, I_xx, I_yy, I_zz, I_xy, I_yz, I_xz).
 constexpr std::array<double, 10> kGammaInv{5e3, 10, 10, 10, 5e2, 5e2, 5e2, 5e-4, 5e-4, 5e-4};
-constexpr std::array<const char*, 10> kPiUnits{"kg",    "kg.m",  "kg.m",  "kg.m",  "kg.m2",
-                                               "kg.m2", "kg.m2", "kg.m2", "kg.m2", "kg.m2"};
-
-// Per-component units of a (linear, angular) 6-vector or of a pi vector declared as one array.
-void setUnits(ff::fmi::Declarer<S>& d, unsigned first, int n, const char* lin, const char* ang) {
-  auto& vars = d.description().variables;
-  for (int i = 0; i < n; ++i) vars[first + i].unit = i < 3 ? lin : ang;
-}
-void setPiUnits(ff::fmi::Declarer<S>& d, unsigned first) {
-  auto& vars = d.description().variables;
-  for (unsigned i = 0; i < 10; ++i) vars[first + i].unit = kPiUnits[i];
-}
 
 void declareInputs(ff::fmi::Declarer<S>& d) {
   const auto I = Causality::Input;
   const auto C = Variability::Continuous;
   const std::array<double, 6> zero{};
-  setUnits(d, d.real("ee.twist", &S::ee_twist, I, C, "m/s", "ee body twist nu", zero), 6, "m/s",
-           "rad/s");
-  setUnits(d, d.real("ee.acc", &S::ee_acc, I, C, "m/s2", "ee body acceleration a_e", zero), 6,
-           "m/s2", "rad/s2");
-  setUnits(d, d.real("eta", &S::eta, I, C, "m/s", "Reference twist eta, body", zero), 6, "m/s",
-           "rad/s");
-  setUnits(d, d.real("deta", &S::deta, I, C, "m/s2", "Derivative of eta, body", zero), 6, "m/s2",
-           "rad/s2");
-  setUnits(d, d.real("s", &S::s, I, C, "m/s", "Reference error s = eta - nu, body", zero), 6,
-           "m/s", "rad/s");
-  setUnits(d, d.real("ft.wrench", &S::ft_wrench, I, C, "N", "Wrist F/T wrench, ee axes", zero),
-           6, "N", "N.m");
+  splitUnits(d, d.real("ee.twist", &S::ee_twist, I, C, "m/s", "ee body twist nu", zero), "m/s",
+             "rad/s");
+  splitUnits(d, d.real("ee.acc", &S::ee_acc, I, C, "m/s2", "ee body acceleration a_e", zero),
+             "m/s2", "rad/s2");
+  splitUnits(d, d.real("eta", &S::eta, I, C, "m/s", "Reference twist eta, body", zero), "m/s",
+             "rad/s");
+  splitUnits(d, d.real("deta", &S::deta, I, C, "m/s2", "Derivative of eta, body", zero), "m/s2",
+             "rad/s2");
+  splitUnits(d, d.real("s", &S::s, I, C, "m/s", "Reference error s = eta - nu, body", zero),
+             "m/s", "rad/s");
+  splitUnits(d, d.real("ft.wrench", &S::ft_wrench, I, C, "N", "Wrist F/T wrench, ee axes", zero),
+             "N", "N.m");
 }
 
 ff::fmi::ModelDescription describeAdaptation() {
@@ -81,14 +72,14 @@ ff::fmi::ModelDescription describeAdaptation() {
   // R weights force (N) and torque (N.m) errors alike, as the chapter's R = 0.5 1 does.
   d.real("R", &S::R, P, F, "", "Composite law weight R (diagonal)",
          std::array<double, 6>{0.5, 0.5, 0.5, 0.5, 0.5, 0.5});
-  setPiUnits(d, d.real("ahat0", &S::ahat0, P, F, "", "Initial estimate of pi",
-                       std::array<double, 10>{}));
+  piUnits(d, d.real("ahat0", &S::ahat0, P, F, "", "Initial estimate of pi",
+                    std::array<double, 10>{}));
   d.boolean("projection", &S::projection, P, F,
             "Project ahat onto physically consistent parameters after each step", false);
   declareInputs(d);
-  setPiUnits(d, d.real("ahat", &S::ahat, Causality::Output, Variability::Continuous, "",
-                       "Estimate of pi = (m, h_x, h_y, h_z, I_xx, I_yy, I_zz, I_xy, I_yz, I_xz) "
-                       "about the ee origin, ee axes", std::array<double, 10>{}));
+  piUnits(d, d.real("ahat", &S::ahat, Causality::Output, Variability::Continuous, "",
+                    "Estimate of pi = (m, h_x, h_y, h_z, I_xx, I_yy, I_zz, I_xy, I_yz, I_xz) "
+                    "about the ee origin, ee axes", std::array<double, 10>{}));
   return md;  // ahat is a state: no feedthrough declared
 }
 

@@ -2,6 +2,7 @@
 
 #include <freefloat/fmi/checks.hpp>
 #include <freefloat/fmi/robot_parameters.hpp>
+#include <freefloat/fmi/vector_units.hpp>
 
 #include <array>
 #include <cmath>
@@ -11,13 +12,8 @@ namespace {
 
 using ff::fmi::Causality;
 using ff::fmi::Variability;
+using ff::fmi::splitUnits;
 using S = ControllerState;
-
-/// A 6-vector of (linear, angular) parts gets one unit per half.
-void splitUnits(ff::fmi::Declarer<S>& d, unsigned first, const char* lin, const char* ang) {
-  auto& vars = d.description().variables;
-  for (unsigned i = 0; i < 6; ++i) vars[first + i].unit = i < 3 ? lin : ang;
-}
 
 void declareParameters(ff::fmi::Declarer<S>& d) {
   const auto P = Causality::Parameter;
@@ -58,11 +54,9 @@ void declareInputs(ff::fmi::Declarer<S>& d) {
              "m/s", "rad/s");
   splitUnits(d, d.real("ref.acc", &S::refAcc, I, C, "m/s2", "Desired (pddot, omegadot), world", z6),
              "m/s2", "rad/s2");
-  const unsigned a = d.real("ahat", &S::ahat, I, C, "kg",
-                            "Estimated target inertia parameters pi (DESIGN §3 order)",
-                            std::array<double, 10>{});
-  auto& vars = d.description().variables;
-  for (unsigned i = 1; i < 10; ++i) vars[a + i].unit = i < 4 ? "kg.m" : "kg.m2";
+  ff::fmi::piUnits(d, d.real("ahat", &S::ahat, I, C, "kg",
+                             "Estimated target inertia parameters pi (DESIGN §3 order)",
+                             std::array<double, 10>{}));
 }
 
 void declareOutputs(ff::fmi::Declarer<S>& d, const std::string& condOf) {

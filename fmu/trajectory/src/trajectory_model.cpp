@@ -2,6 +2,7 @@
 // No inputs; the outputs are the reference at the instance time (t0 after initialization,
 // t + h after doStep(t, h)).
 #include <freefloat/fmi/model.hpp>
+#include <freefloat/fmi/vector_units.hpp>
 
 #include <array>
 #include <cmath>
@@ -14,6 +15,7 @@ namespace {
 
 using ff::fmi::Causality;
 using ff::fmi::Variability;
+using ff::fmi::splitUnits;
 using ff::traj::Quat;
 using ff::traj::Vec3;
 
@@ -38,12 +40,6 @@ using S = TrajectoryState;
 
 constexpr std::array<double, 3> kP0{-0.507806, -0.536343, 0.624681};
 constexpr std::array<double, 4> kQuat0{0.192773, -0.116381, -0.232860, 0.946082};
-
-// Per-component units of a (linear, angular) 6-vector declared as one array.
-void splitUnits(ff::fmi::Declarer<S>& d, unsigned first, const char* lin, const char* ang) {
-  auto& vars = d.description().variables;
-  for (unsigned i = 0; i < 6; ++i) vars[first + i].unit = i < 3 ? lin : ang;
-}
 
 void declareParameters(ff::fmi::Declarer<S>& d) {
   const auto P = Causality::Parameter;
