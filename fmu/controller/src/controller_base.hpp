@@ -10,6 +10,8 @@
 #include <string>
 
 #include "controller_state.hpp"
+#include "pseudo_inverse.hpp"
+#include "task_error.hpp"
 
 namespace ff::ctrl {
 
@@ -34,8 +36,52 @@ class ControllerBase : public ff::fmi::ModelT<ControllerState> {
   /// The control law: reads the inputs of s, writes every output of s.
   virtual void compute(ff::fmi::Context& ctx) = 0;
 
+  /// The task inputs of s and the reference they give (e_p, e_o, eta, deta, s: DESIGN §6),
+  /// written to the outputs of s.
+  struct Task {
+    TaskInputs in;
+    TaskReference ref;
+  };
+  Task readTask(ff::fmi::Context& ctx) {
+    Task task{readTaskInputs(s, ctx), {}};
+    const Eigen::Map<const Vec6> Kv(s.Kv);
+    task.ref = taskReference(task.in, Kv);
+    writeTaskOutputs(s, task.ref);
+    return task;
+  }
+
+  /// Kinematics, Jacobian and mass matrix of *model_ at the input q, with q_, qd_ and
+  /// v_ = (v_b, qd) where v_b = J_b^-1 (nu - J_m qd). What the laws use depends on q and v only,
+  /// not on the base pose, so the base sits at the origin.
+  void robotAtInputs(const Vec6& nu) {
+    const ff::dyn::Model& m = *model_;
+    ff::dyn::Data& d = *data_;
+    q_ = Eigen::Map<const ff::dyn::VecX>(s.q, kJoints);
+    qd_ = Eigen::Map<const ff::dyn::VecX>(s.qd, kJoints);
+    ff::dyn::forwardKinematics(m, d, ff::dyn::Vec3::Zero(), ff::dyn::Quat::Identity(), q_);
+    ff::dyn::computeJacobian(m, d);
+    v_.head<6>() = ff::dyn::baseTwistFromEe(m, d, nu, qd_);
+    v_.tail(kJoints) = qd_;
+    ff::dyn::crba(m, d);
+  }
+
+  /// qdd_cmd = A^+ rhs + (1 - A^+ A)(-k_null qd): the task command plus null-space damping of
+  /// the joint rates; logs the conditioning of A (named matrixName) and stores cond.
+  void commandThrough(ff::fmi::Context& ctx, const Eigen::MatrixXd& A, const Vec6& rhs,
+                      const char* matrixName) {
+    pinv_.compute(A, s.condMax, s.pinvDamping);
+    qdd_.noalias() = pinv_.pinv() * rhs;
+    qdd_.noalias() -= s.kNull * (pinv_.nullProjector() * qd_);  // null-space damping
+    Eigen::Map<ff::dyn::VecX>(s.qddCmd, kJoints) = qdd_;
+    reportConditioning(s, ctx, matrixName, pinv_.cond(), pinv_.damped(), pinv_.lambda());
+  }
+
   std::optional<ff::dyn::Model> model_;  ///< robot only; derived from s.robot
   std::optional<ff::dyn::Data> data_;
+  ff::dyn::VecX q_ = ff::dyn::VecX(kJoints), qd_ = ff::dyn::VecX(kJoints);
+  ff::dyn::VecX qdd_ = ff::dyn::VecX(kJoints);
+  ff::dyn::VecX v_ = ff::dyn::VecX(6 + kJoints);  ///< (base twist, qd)
+  PseudoInverse pinv_{6, kJoints};
 
  private:
   void prepare() {

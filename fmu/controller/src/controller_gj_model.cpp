@@ -17,8 +17,6 @@
 #include <Eigen/Cholesky>
 
 #include "controller_base.hpp"
-#include "pseudo_inverse.hpp"
-#include "task_error.hpp"
 
 namespace ff::ctrl {
 namespace {
@@ -38,30 +36,19 @@ class GeneralizedJacobianController : public ControllerBase {
   void compute(ff::fmi::Context& ctx) override;
 
  private:
-  dyn::VecX q_ = dyn::VecX(kJoints), qd_ = dyn::VecX(kJoints), qdd_ = dyn::VecX(kJoints);
-  dyn::VecX v_ = dyn::VecX(6 + kJoints);
   Eigen::MatrixXd Jstar_ = Eigen::MatrixXd(6, kJoints);
-  PseudoInverse pinv_{6, kJoints};
 };
 
 void GeneralizedJacobianController::compute(ff::fmi::Context& ctx) {
   dyn::Model& m = *model_;
   dyn::Data& d = *data_;
-  const TaskInputs in = readTaskInputs(s, ctx);
-  const Eigen::Map<const Vec6> Kv(s.Kv), Lambda(s.Lambda);
-  const TaskReference ref = taskReference(in, Kv);
-  writeTaskOutputs(s, ref);
+  const Task task = readTask(ctx);
+  const Eigen::Map<const Vec6> Lambda(s.Lambda);
 
   // The current model: robot + ahat as the payload of the end-effector. M and J depend on q
   // only (base twist in base axes), so the base sits at the origin.
   m.payloadPi = Eigen::Map<const dyn::Vec10>(s.ahat);
-  q_ = Eigen::Map<const dyn::VecX>(s.q, kJoints);
-  qd_ = Eigen::Map<const dyn::VecX>(s.qd, kJoints);
-  dyn::forwardKinematics(m, d, dyn::Vec3::Zero(), dyn::Quat::Identity(), q_);
-  dyn::computeJacobian(m, d);
-  v_.head<6>() = dyn::baseTwistFromEe(m, d, in.nu, qd_);
-  v_.tail(kJoints) = qd_;
-  dyn::crba(m, d);
+  robotAtInputs(task.in.nu);
   dyn::nonLinearEffects(m, d, v_);
   dyn::computeJacobianTimeVariation(m, d, v_);
 
@@ -73,13 +60,9 @@ void GeneralizedJacobianController::compute(ff::fmi::Context& ctx) {
   const auto Jb = d.J.leftCols<6>();
   Jstar_ = d.J.rightCols(kJoints) - Jb * Hbb.solve(d.M.topRightCorner(6, kJoints));
   const Vec6 b = d.dJ * v_ - Jb * Hbb.solve(d.nle.head<6>());
-  const Vec6 aDes = ref.deta + Jb * Hbb.solve(Jb.transpose() * Lambda.cwiseProduct(ref.s));
-
-  pinv_.compute(Jstar_, s.condMax, s.pinvDamping);
-  qdd_.noalias() = pinv_.pinv() * (aDes - b);
-  qdd_.noalias() -= s.kNull * (pinv_.nullProjector() * qd_);  // null-space damping
-  Eigen::Map<dyn::VecX>(s.qddCmd, kJoints) = qdd_;
-  reportConditioning(s, ctx, "J*", pinv_.cond(), pinv_.damped(), pinv_.lambda());
+  const Vec6 aDes = task.ref.deta +
+                    Jb * Hbb.solve(Jb.transpose() * Lambda.cwiseProduct(task.ref.s));
+  commandThrough(ctx, Jstar_, aDes - b, "J*");
 }
 
 }  // namespace

@@ -6,8 +6,6 @@
 #include <freefloat/fmi/model.hpp>
 
 #include "controller_base.hpp"
-#include "pseudo_inverse.hpp"
-#include "task_error.hpp"
 
 namespace ff::ctrl {
 namespace {
@@ -25,30 +23,16 @@ ff::fmi::ModelDescription describe() {
 class PassivityController : public ControllerBase {
  protected:
   void compute(ff::fmi::Context& ctx) override;
-
- private:
-  dyn::VecX q_ = dyn::VecX(kJoints), qd_ = dyn::VecX(kJoints), qdd_ = dyn::VecX(kJoints);
-  dyn::VecX v_ = dyn::VecX(6 + kJoints);
-  PseudoInverse pinv_{6, kJoints};
 };
 
 void PassivityController::compute(ff::fmi::Context& ctx) {
   const dyn::Model& m = *model_;
   dyn::Data& d = *data_;
-  const TaskInputs in = readTaskInputs(s, ctx);
-  const Eigen::Map<const Vec6> Kv(s.Kv), Lambda(s.Lambda);
-  const TaskReference ref = taskReference(in, Kv);
-  writeTaskOutputs(s, ref);
+  const Task task = readTask(ctx);
+  const Eigen::Map<const Vec6> Lambda(s.Lambda);
 
-  // Inverted-chain model at the input q. H' and C' depend on q and v only, not on the base
-  // pose, so the base sits at the origin; its twist is v_b = J_b^-1 (nu - J_m qd).
-  q_ = Eigen::Map<const dyn::VecX>(s.q, kJoints);
-  qd_ = Eigen::Map<const dyn::VecX>(s.qd, kJoints);
-  dyn::forwardKinematics(m, d, dyn::Vec3::Zero(), dyn::Quat::Identity(), q_);
-  dyn::computeJacobian(m, d);
-  v_.head<6>() = dyn::baseTwistFromEe(m, d, in.nu, qd_);
-  v_.tail(kJoints) = qd_;
-  dyn::crba(m, d);
+  // Inverted-chain model at the input q (H' and C' depend on q and v only).
+  robotAtInputs(task.in.nu);
   dyn::coriolisMatrix(m, d, v_);
   dyn::computeJacobianTimeVariation(m, d, v_);
   dyn::invertedChain(m, d);
@@ -57,15 +41,11 @@ void PassivityController::compute(ff::fmi::Context& ctx) {
   // (DESIGN §3).
   const dyn::Vec10 ahat = Eigen::Map<const dyn::Vec10>(s.ahat);
   const dyn::Mat6 He = d.Hp.topLeftCorner<6, 6>() + dyn::spatialInertia(ahat);
-  const dyn::Mat6 ce = d.Cp.topLeftCorner<6, 6>() + dyn::inertiaCoriolis(in.nu, ahat);
-  const Vec6 u = He * ref.deta + ce * ref.eta + d.Cp.topRightCorner(6, kJoints) * qd_ +
-                 Lambda.cwiseProduct(ref.s);  // eq. (14)
-
-  pinv_.compute(d.Hp.topRightCorner(6, kJoints), s.condMax, s.pinvDamping);
-  qdd_.noalias() = -pinv_.pinv() * u;
-  qdd_.noalias() -= s.kNull * (pinv_.nullProjector() * qd_);  // null-space damping
-  Eigen::Map<dyn::VecX>(s.qddCmd, kJoints) = qdd_;
-  reportConditioning(s, ctx, "H_em", pinv_.cond(), pinv_.damped(), pinv_.lambda());
+  const dyn::Mat6 ce = d.Cp.topLeftCorner<6, 6>() + dyn::inertiaCoriolis(task.in.nu, ahat);
+  const Vec6 u = He * task.ref.deta + ce * task.ref.eta +
+                 d.Cp.topRightCorner(6, kJoints) * qd_ +
+                 Lambda.cwiseProduct(task.ref.s);  // eq. (14)
+  commandThrough(ctx, d.Hp.topRightCorner(6, kJoints), -u, "H_em");
 }
 
 }  // namespace
