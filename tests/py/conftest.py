@@ -9,6 +9,8 @@ from __future__ import annotations
 import os
 import pathlib
 
+from collections.abc import Callable
+
 import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
@@ -37,3 +39,19 @@ def build_dir() -> pathlib.Path:
 def dist_dir() -> pathlib.Path:
     """Where `make build` puts the FMUs and the SSP (FREEFLOAT_DIST_DIR overrides)."""
     return pathlib.Path(os.environ.get("FREEFLOAT_DIST_DIR", ROOT / "dist"))
+
+
+@pytest.fixture(scope="session")
+def dist_fmu(dist_dir: pathlib.Path) -> Callable[[str], pathlib.Path]:
+    """dist_fmu(name) -> dist/<name>.fmu, asserting that it was built."""
+    def find(name: str) -> pathlib.Path:
+        path = dist_dir / f"{name}.fmu"
+        assert path.is_file(), f"{path} missing: run `make build`"
+        return path
+    return find
+
+
+@pytest.fixture(scope="session")
+def plant_fmu(dist_fmu) -> pathlib.Path:
+    """dist/plant.fmu (must exist)."""
+    return dist_fmu("plant")

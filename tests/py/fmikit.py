@@ -1,11 +1,12 @@
 """Helpers for the FMI layer tests: the probe FMU driven through fmpy's FMU2Slave with a
 logger that records every message, and direct fmi2* calls that report the status instead of
-raising."""
+raising; LoggedSlave, one FMU instance with its log, for the tests of single FMUs."""
 
 from __future__ import annotations
 
 import ctypes
 import pathlib
+from ctypes import byref
 from dataclasses import dataclass, field
 
 from fmpy import extract, read_model_description
@@ -13,6 +14,7 @@ from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
                        fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
 from fmpy import calloc, free
+from fmpy.logging import addLoggerProxy
 
 OK, WARNING, DISCARD, ERROR, FATAL = 0, 1, 2, 3, 4
 ENVIRONMENT = 0x5EED  # a componentEnvironment the logger must get back unchanged
@@ -120,3 +122,34 @@ def extract_fmu(fmu: pathlib.Path, where: pathlib.Path) -> pathlib.Path:
     if not fmu.is_file():
         raise AssertionError(f"{fmu} is missing: build first (make build)")
     return pathlib.Path(extract(str(fmu), unzipdir=str(where)))
+
+
+class LoggedSlave:
+    """One instance of an extracted FMU, logging on, through fmpy's FMU2Slave (self.fmu).
+    Messages go to self.log as (status, message), formatted by fmpy's logger proxy; self.vr and
+    self.types give value references and types by scalar name."""
+
+    def __init__(self, unzipdir: str, instance_name: str):
+        md = read_model_description(unzipdir)
+        self.vr = {v.name: v.valueReference for v in md.modelVariables}
+        self.types = {v.name: v.type for v in md.modelVariables}
+        self.log: list[tuple[int, str]] = []
+        self._callbacks = fmi2CallbackFunctions()  # kept alive as long as the instance
+        self._callbacks.logger = fmi2CallbackLoggerTYPE(self._logger)
+        self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        addLoggerProxy(byref(self._callbacks))
+        self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir,
+                             modelIdentifier=md.coSimulation.modelIdentifier,
+                             instanceName=instance_name)
+        self.fmu.instantiate(callbacks=self._callbacks, loggingOn=True)
+
+    def _logger(self, env, name, status, category, message):
+        self.log.append((status, message.decode()))
+
+    def close(self):
+        try:
+            self.fmu.terminate()
+        except FMICallException:  # after an fmi2Error the layer already terminated it
+            assert any(status >= 3 for status, _ in self.log), self.log
+        self.fmu.freeInstance()

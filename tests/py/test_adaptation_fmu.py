@@ -4,18 +4,15 @@ independent numpy/scipy/Pinocchio solution, law 0 bit-exact, projection, bad inp
 import pathlib
 import xml.etree.ElementTree as ET
 import zipfile
-from ctypes import byref
 
 import numpy as np
 import pinocchio as pin
 import pytest
 import scipy.linalg
-from fmpy import calloc, extract, free, read_model_description
-from fmpy.fmi1 import FMICallException
-from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
-                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
-from fmpy.logging import addLoggerProxy
+from fmpy import extract, read_model_description
 from fmpy.validation import validate_fmu
+
+from fmikit import LoggedSlave
 
 
 GAMMA_INV = np.array([5e3, 10, 10, 10, 5e2, 5e2, 5e2, 5e-4, 5e-4, 5e-4])
@@ -28,10 +25,8 @@ PI_TRUE = np.array([87.5, 0, 0, 43.75, 33.125, 34.375, 12.5, 0, 0, 0])
 
 
 @pytest.fixture(scope="module")
-def fmu_path(dist_dir):
-    path = dist_dir / "adaptation.fmu"
-    assert path.is_file(), f"{path} missing: run `make build`"
-    return path
+def fmu_path(dist_fmu):
+    return dist_fmu("adaptation")
 
 
 @pytest.fixture(scope="module")
@@ -39,22 +34,11 @@ def unzipped(fmu_path):
     return extract(str(fmu_path))
 
 
-class Adaptation:
+class Adaptation(LoggedSlave):
     """One FMU instance with its log; `start(params, inputs)` initializes, `step(h)` advances."""
 
     def __init__(self, unzipdir):
-        md = read_model_description(unzipdir)
-        self.vr = {v.name: v.valueReference for v in md.modelVariables}
-        self.log = []
-        self._cb = fmi2CallbackFunctions()
-        self._cb.logger = fmi2CallbackLoggerTYPE(
-            lambda env, name, status, cat, msg: self.log.append((status, msg.decode())))
-        self._cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-        self._cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        addLoggerProxy(byref(self._cb))
-        self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir,
-                             modelIdentifier=md.coSimulation.modelIdentifier, instanceName="adapt")
-        self.fmu.instantiate(callbacks=self._cb, loggingOn=True)
+        super().__init__(unzipdir, "adapt")
         self.t = 0.0
 
     def set(self, name, value):
@@ -85,14 +69,6 @@ class Adaptation:
 
     def ahat(self):
         return np.array(self.fmu.getReal([self.vr[n] for n in AHAT]))
-
-    def close(self):
-        try:
-            self.fmu.terminate()
-        except FMICallException:  # after an fmi2Error the layer already terminated it
-            assert any(status >= 3 for status, _ in self.log), self.log
-        self.fmu.freeInstance()
-
 
 @pytest.fixture
 def adapt(unzipped):

@@ -15,15 +15,9 @@ from test_controller_openloop import INPUTS, OUTPUTS, evaluate, open_instance, r
 FMUS = ["controller", "controller_gj"]
 
 
-def fmu_path(dist_dir, name):
-    path = dist_dir / f"{name}.fmu"
-    assert path.is_file(), f"{path} missing: run `make build`"
-    return path
-
-
 @pytest.mark.parametrize("name", FMUS)
-def test_fmpy_validate(dist_dir, name):
-    assert validate_fmu(str(fmu_path(dist_dir, name))) == []
+def test_fmpy_validate(dist_fmu, name):
+    assert validate_fmu(str(dist_fmu(name))) == []
 
 
 def signature(md):
@@ -32,8 +26,8 @@ def signature(md):
             for v in md.modelVariables}
 
 
-def test_identical_port_sets(dist_dir):
-    a, b = (read_model_description(str(fmu_path(dist_dir, n))) for n in FMUS)
+def test_identical_port_sets(dist_fmu):
+    a, b = (read_model_description(str(dist_fmu(n))) for n in FMUS)
     sa, sb = signature(a), signature(b)
     diff = {k: (sa.get(k), sb.get(k)) for k in set(sa) | set(sb) if sa.get(k) != sb.get(k)}
     assert not diff, diff
@@ -51,8 +45,8 @@ def test_identical_port_sets(dist_dir):
 
 
 @pytest.mark.parametrize("name", FMUS)
-def test_direct_feedthrough_declared(dist_dir, name):
-    md = read_model_description(str(fmu_path(dist_dir, name)))
+def test_direct_feedthrough_declared(dist_fmu, name):
+    md = read_model_description(str(dist_fmu(name)))
     deps = {u.variable.name: {d.name for d in (u.dependencies or [])} for u in md.outputs}
     inputs = {v.name for v in md.modelVariables if v.causality == "input"}
     assert deps["qdd_cmd[1]"] == inputs  # the command reads every input
@@ -61,9 +55,9 @@ def test_direct_feedthrough_declared(dist_dir, name):
     assert not any(n.startswith("ahat") for n in deps["s[1]"])
 
 
-def test_outputs_follow_set_inputs_without_step(dist_dir):
+def test_outputs_follow_set_inputs_without_step(dist_fmu):
     """Outputs are recomputed on fmi2GetReal after fmi2SetReal (direct feedthrough)."""
-    inst = open_instance(fmu_path(dist_dir, "controller"), {})
+    inst = open_instance(dist_fmu("controller"), {})
     try:
         rng = np.random.default_rng(3)
         x1, x2 = random_inputs(rng), random_inputs(rng)
@@ -76,8 +70,8 @@ def test_outputs_follow_set_inputs_without_step(dist_dir):
 
 
 @pytest.mark.parametrize("name", FMUS)
-def test_non_unit_quaternion_is_normalized_with_a_warning(dist_dir, name):
-    inst = open_instance(fmu_path(dist_dir, name), {})
+def test_non_unit_quaternion_is_normalized_with_a_warning(dist_fmu, name):
+    inst = open_instance(dist_fmu(name), {})
     try:
         x = random_inputs(np.random.default_rng(8))
         x["q"] = pinmodel.default_q0()
@@ -97,8 +91,8 @@ def test_non_unit_quaternion_is_normalized_with_a_warning(dist_dir, name):
 
 @pytest.mark.parametrize("name", FMUS)
 @pytest.mark.parametrize("var", ["ee.quat", "ref.quat"])
-def test_zero_quaternion_is_an_error_naming_it(dist_dir, name, var):
-    inst = open_instance(fmu_path(dist_dir, name), {})
+def test_zero_quaternion_is_an_error_naming_it(dist_fmu, name, var):
+    inst = open_instance(dist_fmu(name), {})
     try:
         x = random_inputs(np.random.default_rng(9))
         x[var] = np.zeros(4)
@@ -111,8 +105,8 @@ def test_zero_quaternion_is_an_error_naming_it(dist_dir, name, var):
 
 
 @pytest.mark.parametrize("name", FMUS)
-def test_nan_input_is_rejected(dist_dir, name):
-    inst = open_instance(fmu_path(dist_dir, name), {})
+def test_nan_input_is_rejected(dist_fmu, name):
+    inst = open_instance(dist_fmu(name), {})
     try:
         vr = inst.variables["qd[3]"].valueReference
         with pytest.raises(Exception):
@@ -123,9 +117,9 @@ def test_nan_input_is_rejected(dist_dir, name):
 
 
 @pytest.mark.parametrize("name", FMUS)
-def test_singular_pose_keeps_outputs_finite_and_logs_it(dist_dir, name):
+def test_singular_pose_keeps_outputs_finite_and_logs_it(dist_fmu, name):
     """q = 0 stretches the arm (cond ~1e17): the damped inverse keeps qdd_cmd finite."""
-    inst = open_instance(fmu_path(dist_dir, name), {})
+    inst = open_instance(dist_fmu(name), {})
     try:
         x = random_inputs(np.random.default_rng(10))
         x["q"] = np.zeros(7)
@@ -145,8 +139,8 @@ def test_singular_pose_keeps_outputs_finite_and_logs_it(dist_dir, name):
 @pytest.mark.parametrize("param,value", [("Kv[4]", 0.0), ("Lambda[1]", -1.0),
                                          ("k_null", -1.0), ("cond_max", 1.0),
                                          ("robot.base.mass", 0.0)])
-def test_bad_parameter_is_an_error_at_initialization(dist_dir, name, param, value):
-    inst = Instance(fmu_path(dist_dir, name), "ctrl", {param: value})
+def test_bad_parameter_is_an_error_at_initialization(dist_fmu, name, param, value):
+    inst = Instance(dist_fmu(name), "ctrl", {param: value})
     try:
         with pytest.raises(Exception):
             inst.fmu.exitInitializationMode()
@@ -157,9 +151,9 @@ def test_bad_parameter_is_an_error_at_initialization(dist_dir, name, param, valu
 
 
 @pytest.mark.parametrize("name", FMUS)
-def test_fmu_state_restores_inputs_and_outputs(dist_dir, name):
+def test_fmu_state_restores_inputs_and_outputs(dist_fmu, name):
     """get/set FMU state: the restored instance gives the outputs of the saved inputs."""
-    inst = open_instance(fmu_path(dist_dir, name), {})
+    inst = open_instance(dist_fmu(name), {})
     try:
         rng = np.random.default_rng(12)
         x1, x2 = random_inputs(rng), random_inputs(rng)
@@ -174,10 +168,10 @@ def test_fmu_state_restores_inputs_and_outputs(dist_dir, name):
         inst.close()
 
 
-def test_log_messages_reach_their_own_instance(dist_dir):
+def test_log_messages_reach_their_own_instance(dist_fmu):
     """loop.Instance routes log messages by instance name (fmpy's C proxy keeps one logger)."""
-    a = open_instance(fmu_path(dist_dir, "controller"), {})
-    b = Instance(fmu_path(dist_dir, "controller"), "other", {})
+    a = open_instance(dist_fmu("controller"), {})
+    b = Instance(dist_fmu("controller"), "other", {})
     b.fmu.exitInitializationMode()
     try:
         x = random_inputs(np.random.default_rng(13))

@@ -12,13 +12,6 @@ from plant_harness import (ALL_OUTPUTS, STATE_OUTPUTS, Oracle, initial_state, op
 H = 1e-3
 
 
-@pytest.fixture(scope="module")
-def plant_fmu(dist_dir):
-    path = dist_dir / "plant.fmu"
-    assert path.is_file(), f"{path} missing: run `make build`"
-    return path
-
-
 def run(plant_fmu, inputs: np.ndarray, h: float, outputs: list[str], params=None,
         repeat: int = 1) -> np.ndarray:
     """Steps the plant with qdd_cmd = inputs[k] held for `repeat` steps of h; records outputs

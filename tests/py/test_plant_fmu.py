@@ -17,13 +17,6 @@ from plant_harness import Oracle, initial_state, open_plant
 
 
 @pytest.fixture(scope="module")
-def plant_fmu(dist_dir):
-    path = dist_dir / "plant.fmu"
-    assert path.is_file(), f"{path} missing: run `make build`"
-    return path
-
-
-@pytest.fixture(scope="module")
 def md(plant_fmu):
     return read_model_description(str(plant_fmu))
 

@@ -14,13 +14,6 @@ H = 1e-3
 SAMPLED = STATE_OUTPUTS + ["ee.twist", "ee.acc", "ft.wrench"]
 
 
-@pytest.fixture(scope="module")
-def plant_fmu(dist_dir):
-    path = dist_dir / "plant.fmu"
-    assert path.is_file(), f"{path} missing: run `make build`"
-    return path
-
-
 def to_oracle(row: np.ndarray) -> np.ndarray:
     return np.concatenate([row[0:7], row[13:20], row[7:13], row[20:27]])
 

@@ -12,13 +12,6 @@ H = 1e-3
 N = 600
 
 
-@pytest.fixture(scope="module")
-def plant_fmu(dist_dir):
-    path = dist_dir / "plant.fmu"
-    assert path.is_file(), f"{path} missing: run `make build`"
-    return path
-
-
 def velocity_error(plant_fmu, gain: float) -> tuple[float, float]:
     """Max |qd - qd_ref| over 0.6 s of the smooth profile, and max |qd_ref|."""
     inst = open_plant(plant_fmu, {"actuation": 3, "servo.gain": gain})

@@ -12,13 +12,6 @@ H = 1e-3
 NOISY = {"ft.noise.force_std": 0.5, "ft.noise.torque_std": 0.05, "ft.noise.seed": 5}
 
 
-@pytest.fixture(scope="module")
-def plant_fmu(dist_dir):
-    path = dist_dir / "plant.fmu"
-    assert path.is_file(), f"{path} missing: run `make build`"
-    return path
-
-
 def command(k: int, actuation: int) -> np.ndarray:
     """The input at step k: qdd_cmd for modes 1 and 3, tau for mode 2."""
     qdd = smooth_rates(k * H, amplitude=0.2)[1]

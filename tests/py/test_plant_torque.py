@@ -13,13 +13,6 @@ QD0 = 0.2 * np.sin(1.0 + np.arange(7))
 TWIST0 = np.array([0.02, -0.01, 0.015, 0.01, -0.02, 0.01])
 
 
-@pytest.fixture(scope="module")
-def plant_fmu(dist_dir):
-    path = dist_dir / "plant.fmu"
-    assert path.is_file(), f"{path} missing: run `make build`"
-    return path
-
-
 def oracle_rows(rows: np.ndarray) -> np.ndarray:
     """(base.r, base.quat, base.twist, q, qd) rows in the oracle's order (p, quat, q, v_b, qd)."""
     return np.concatenate([rows[:, 0:7], rows[:, 13:20], rows[:, 7:13], rows[:, 20:27]], axis=1)

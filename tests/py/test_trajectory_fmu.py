@@ -2,16 +2,13 @@
 against finite differences of its own positions for every shape, rest at both ends, bad input."""
 
 import pathlib
-from ctypes import byref
 
 import numpy as np
 import pytest
-from fmpy import calloc, extract, free, read_model_description
-from fmpy.fmi1 import FMICallException
-from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
-                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
-from fmpy.logging import addLoggerProxy
+from fmpy import extract, read_model_description
 from fmpy.validation import validate_fmu
+
+from fmikit import LoggedSlave
 
 
 P0 = np.array([-0.507806, -0.536343, 0.624681])
@@ -43,10 +40,8 @@ MINJERK["goal.quat"] = qmul(QUAT0 / np.linalg.norm(QUAT0),
 
 
 @pytest.fixture(scope="module")
-def fmu_path(dist_dir):
-    path = dist_dir / "trajectory.fmu"
-    assert path.is_file(), f"{path} missing: run `make build`"
-    return path
+def fmu_path(dist_fmu):
+    return dist_fmu("trajectory")
 
 
 @pytest.fixture(scope="module")
@@ -54,28 +49,14 @@ def unzipped(fmu_path):
     return extract(str(fmu_path))
 
 
-class Trajectory:
+class Trajectory(LoggedSlave):
     """One FMU instance; `start(params, t0)` (re)initializes it at t0, `step(h)` advances it."""
 
     def __init__(self, unzipdir):
-        md = read_model_description(unzipdir)
-        self.vr = {v.name: v.valueReference for v in md.modelVariables}
-        self.types = {v.name: v.type for v in md.modelVariables}
-        self.log = []
-        self._callbacks = fmi2CallbackFunctions()
-        self._callbacks.logger = fmi2CallbackLoggerTYPE(self._logger)
-        self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-        self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        addLoggerProxy(byref(self._callbacks))
-        self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir,
-                             modelIdentifier=md.coSimulation.modelIdentifier, instanceName="traj")
-        self.fmu.instantiate(callbacks=self._callbacks, loggingOn=True)
+        super().__init__(unzipdir, "traj")
         self.out = [self.vr[n] for n in OUTPUTS]
         self.t = None
         self.started = False
-
-    def _logger(self, env, name, status, category, message):
-        self.log.append((status, message.decode()))
 
     def set(self, name, value):
         if isinstance(value, (list, tuple, np.ndarray)):
@@ -107,14 +88,6 @@ class Trajectory:
         y = np.array(self.fmu.getReal(self.out))
         return {"r": y[0:3], "quat": y[3:7], "v": y[7:10], "w": y[10:13], "a": y[13:16],
                 "dw": y[16:19]}
-
-    def close(self):
-        try:
-            self.fmu.terminate()
-        except FMICallException:  # after an fmi2Error the layer already terminated it
-            assert any(status >= 3 for status, _ in self.log), self.log
-        self.fmu.freeInstance()
-
 
 @pytest.fixture
 def traj(unzipped):
