@@ -3,7 +3,7 @@ BUILD_DIR ?= _build
 JOBS ?= $(shell nproc)
 PY := .venv/bin/python
 
-.PHONY: setup build test test-cpp test-py table4 demo bench clean
+.PHONY: setup build test table4 bench clean
 
 setup:
 	@bash build/setup.sh
@@ -14,7 +14,7 @@ build: setup
 
 test: build
 	@cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
-	@FREEFLOAT_BUILD_DIR=$(abspath $(BUILD_DIR)) $(PY) -m pytest -q tests/py
+	@FREEFLOAT_BUILD_DIR=$(abspath $(BUILD_DIR)) $(PY) -m pytest -q -n auto tests/py
 
 table4: build
 	@$(PY) -m freefloat table4 --out out/table4
