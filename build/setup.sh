@@ -8,7 +8,11 @@ cd "$top"
 deps="$top/.deps"
 mkdir -p "$deps"
 
-as_root() { if [ "$(id -u)" -eq 0 ]; then "$@"; else sudo "$@"; fi; }
+as_root() {
+  if [ "$(id -u)" -eq 0 ]; then "$@"
+  elif command -v sudo >/dev/null; then sudo "$@"
+  else echo "setup: needs root (or sudo) to run: $*" >&2; exit 1; fi
+}
 
 # --- system packages -------------------------------------------------------------------------
 apt_pkgs=(build-essential cmake make libeigen3-dev libgtest-dev python3-venv binutils)
@@ -23,21 +27,44 @@ if [ ${#missing[@]} -gt 0 ]; then
 fi
 
 # --- SUNDIALS (CVODE) ------------------------------------------------------------------------
-# An existing install wins: SUNDIALS_ROOT, or a system cvode with its static archive. Otherwise
-# the Debian package libsundials-dev is unpacked (not installed: installing it pulls ~150
-# packages such as PETSc and OpenMPI) into .deps/sundials; only its headers and .a are used.
+# The rule of build/cmake/FreeFloatSundials.cmake: a prefix is usable when it has the CVODE
+# headers of a double-precision SUNDIALS 6.x and the static archives CVODE links from.
+usable_sundials() {
+  local prefix=$1 cfg=$1/include/sundials/sundials_config.h lib dir found
+  [ -f "$prefix/include/cvode/cvode.h" ] && [ -f "$cfg" ] || return 1
+  grep -Eq '^#define SUNDIALS_VERSION_MAJOR +6([^0-9]|$)' "$cfg" || return 1
+  grep -q '^#define SUNDIALS_DOUBLE_PRECISION 1' "$cfg" || return 1
+  for lib in cvode nvecserial sunmatrixdense sunlinsoldense; do
+    found=
+    for dir in lib lib64 "lib/$(gcc -print-multiarch)"; do
+      [ -f "$prefix/$dir/libsundials_$lib.a" ] && found=1
+    done
+    [ -n "$found" ] || return 1
+  done
+}
+# An existing install wins: SUNDIALS_ROOT (which must then be usable), /usr/local or /usr.
+# Otherwise the Debian package libsundials-dev is unpacked (not installed: installing it pulls
+# ~150 packages such as PETSc and OpenMPI) into .deps/sundials; only its headers and .a are used.
 if [ -n "${SUNDIALS_ROOT:-}" ]; then
+  usable_sundials "$SUNDIALS_ROOT" || {
+    echo "setup: SUNDIALS_ROOT=$SUNDIALS_ROOT has no static double-precision CVODE 6.x" \
+      "(include/cvode/cvode.h, lib*/libsundials_cvode.a, ...)" >&2; exit 1; }
   echo "setup: using SUNDIALS_ROOT=$SUNDIALS_ROOT"
-elif [ -f /usr/include/cvode/cvode.h ] && [ -f /usr/lib/x86_64-linux-gnu/libsundials_cvode.a ]; then
+elif usable_sundials /usr/local; then
+  echo "setup: using the SUNDIALS in /usr/local"
+elif usable_sundials /usr; then
   echo "setup: using the system SUNDIALS"
-elif [ ! -f "$deps/sundials/usr/include/cvode/cvode.h" ]; then
+elif ! usable_sundials "$deps/sundials/usr"; then
   echo "setup: unpacking libsundials-dev into .deps/sundials"
   tmp=$(mktemp -d)
+  trap 'rm -rf "$tmp"' EXIT
   ( cd "$tmp" && apt-get download libsundials-dev 2>/dev/null ) || {
     as_root apt-get update -qq; ( cd "$tmp" && apt-get download libsundials-dev ); }
   rm -rf "$deps/sundials"
   dpkg-deb -x "$tmp"/libsundials-dev_*.deb "$deps/sundials"
-  rm -rf "$tmp"
+  usable_sundials "$deps/sundials/usr" || {
+    echo "setup: the unpacked libsundials-dev is not a static double-precision CVODE 6.x" >&2
+    exit 1; }
 fi
 
 # --- Python environment ----------------------------------------------------------------------
