@@ -148,8 +148,10 @@ class LoggedSlave:
         self.log.append((status, message.decode()))
 
     def close(self):
+        # Taken before fmi2Terminate, whose own refusal is logged as an error too.
+        failed_before = any(status >= ERROR for status, _ in self.log)
         try:
             self.fmu.terminate()
-        except FMICallException:  # after an fmi2Error the layer already terminated it
-            assert any(status >= 3 for status, _ in self.log), self.log
+        except FMICallException:  # in the Error state fmi2Terminate is not allowed
+            assert failed_before, self.log
         self.fmu.freeInstance()
