@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import difflib
 import math
+import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Mapping, Sequence
@@ -77,10 +78,11 @@ class BoundSystem:
 def load_components(archive: SspArchive, spec: SystemSpec) -> dict[str, FmuComponent]:
     """Extracts every component's FMU safely and reads its model description."""
     comps = {}
-    for name, c in spec.components.items():
+    for k, (name, c) in enumerate(spec.components.items()):
         path = archive.file(c.source, f"{spec.ssd}: component '{name}'")
-        unzip = archive.dir / "_fmus" / name
-        unzip.mkdir(parents=True)
+        # A fresh directory per component, not one named after it: the name is the archive's
+        # text ('../..' would land outside) and the archive may hold a directory of that name.
+        unzip = Path(tempfile.mkdtemp(prefix=f"fmu{k}-", dir=archive.dir))
         safe_extract(path, unzip)
         md_file = unzip / "modelDescription.xml"
         if not md_file.is_file():

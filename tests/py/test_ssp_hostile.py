@@ -157,6 +157,21 @@ def test_hostile_fmu_inside_the_archive_is_rejected(tmp_path: Path, work: Path):
     _only_archive_left(tmp_path, ssp)
 
 
+@pytest.mark.parametrize("name", ["../../../escaped", "/ABSOLUTE/escaped"])
+def test_component_name_cannot_place_its_fmu_outside(tmp_path: Path, work: Path, name: str):
+    # The component's name is the archive's text too: its FMU is extracted under the
+    # temporary directory whatever the name says (this FMU is then refused: no XML).
+    name = name.replace("/ABSOLUTE", str(tmp_path))
+    fmu = _zip(tmp_path / "x.fmu", [("payload.txt", "pwned")])
+    ssp = _zip(tmp_path / "h.ssp", [("SystemStructure.ssd", ssd_text([Comp(name, "x.fmu", [])],
+                                                                     [])),
+                                     ("resources/x.fmu", fmu.read_bytes())])
+    fmu.unlink()
+    with pytest.raises(SspError, match=r"resources/x.fmu: no modelDescription.xml"):
+        Master(ssp, workdir=work)
+    _only_archive_left(tmp_path, ssp)
+
+
 def test_safe_extract_keeps_ordinary_archives(tmp_path: Path):
     ssp = _zip(tmp_path / "ok.ssp", [("SystemStructure.ssd", MINIMAL),
                                       ("resources/x.ssv", "<a/>"), ("./resources/y.txt", "y")])
