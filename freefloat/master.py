@@ -192,7 +192,7 @@ class Master:
             t = t0 + k * h  # never accumulated (DESIGN §8)
             self._propagate(inst, t)
             rows[k, 0] = t
-            rows[k, 1:] = y[rec]
+            y.take(rec, out=rows[k, 1:])  # no temporary array per step
             if k < n:
                 inst.do_step(t, h)
                 bar.update(k + 1, t + h)
@@ -205,20 +205,28 @@ class Master:
         for op in self.ops:
             if op.kind == "get":
                 inst.get_real(op, t)
+                # Checked before the values move on, so that the error names the FMU that
+                # returned them, not the one that refuses them as input. One sum is cheaper
+                # than isfinite() on every value; it is non-finite whenever a value is (or, for
+                # values near the largest double, on overflow: then the full check decides).
+                if not math.isfinite(op.values.sum()):
+                    _check_finite(op, t)
             else:
                 y.take(op.gather, out=op.values)
                 if op.factor is not None:
                     op.values *= op.factor
                     op.values += op.offset
                 inst.set_real(op, t)
-        # One sum is cheaper than isfinite() on every value; it is non-finite whenever a value
-        # is (or, for values near the largest double, on overflow: then the full check runs).
-        if not math.isfinite(y.sum()) and not np.isfinite(y).all():
-            bad = int(np.flatnonzero(~np.isfinite(y))[0])
-            comp, _, var = self.y_names[bad].partition(".")
-            raise FmuCallError(f"fmi2GetReal: component '{comp}' returned {y[bad]} for "
-                               f"'{var}' at t={t:.6g} s", call="fmi2GetReal", instance=comp,
-                               variable=var, time=t)
+
+
+def _check_finite(op: _Op, t: float) -> None:
+    """Raises naming the first non-finite value of a get."""
+    bad = np.flatnonzero(~np.isfinite(op.values))
+    if bad.size:
+        k = int(bad[0])
+        raise FmuCallError(f"fmi2GetReal: component '{op.comp}' returned {op.values[k]} for "
+                           f"'{op.names[k]}' at t={t:.6g} s", call="fmi2GetReal",
+                           instance=op.comp, variable=op.names[k], time=t)
 
 
 def matches(name: str, pattern: str) -> bool:

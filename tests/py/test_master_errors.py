@@ -84,6 +84,17 @@ def test_nan_from_an_fmu_names_component_variable_and_time(tmp_path: Path, probe
     assert (err.value.instance, err.value.variable, err.value.time) == ("a", "x", 0.01)
 
 
+def test_nan_is_blamed_on_the_fmu_that_returned_it(tmp_path: Path, probe: Path):
+    # The same NaN in a.x (see above), now connected to b.u: b would refuse it as input with
+    # fmi2Error, but the master stops at the get, before the value moves on.
+    comps = [Comp("a", "fmi_probe.fmu", IO, {"tau": 1e-320, "x0": 1e308, "k": -1.0,
+                                             "u": 1e308}),
+             Comp("b", "fmi_probe.fmu", IO, {"k": 1e-300})]  # b.y stays finite at t0
+    with pytest.raises(FmuCallError) as err:
+        simulate(_ssp(tmp_path, probe, comps, [("a", "x", "b", "u", "")]), step=0.01)
+    assert _one_line(err) == "fmi2GetReal: component 'a' returned nan for 'x' at t=0.01 s"
+
+
 def test_overflow_mid_run(tmp_path: Path, probe: Path):
     # a.x rises as 1e308 (1 - exp(-t)); b.x stays at 1.5e308 (tau = 1e300), so
     # b.y = b.x + a.x passes the largest double (1.798e308) once 1 - exp(-t) > 0.298, i.e.
