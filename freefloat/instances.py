@@ -27,6 +27,7 @@ class Instances:
         self.messages: dict[str, deque[str]] = {c: deque(maxlen=8) for c in system.components}
         self._callbacks = self._make_callbacks()
         self._initialized: set[str] = set()
+        self.t0 = system.spec.start_time  # the run's start time, for messages
 
     def _make_callbacks(self) -> fmi2CallbackFunctions:
         cb = fmi2CallbackFunctions()
@@ -56,6 +57,7 @@ class Instances:
                             status=e.status)
 
     def instantiate(self, t0: float, t1: float) -> None:
+        self.t0 = t0
         for name, c in self.system.components.items():
             try:
                 slave = FMU2Slave(guid=c.md.guid, unzipDirectory=str(c.unzipdir),
@@ -98,8 +100,7 @@ class Instances:
                         try:
                             setter([var.valueReference], [value])
                         except FMICallException as e:
-                            raise self._error(e, f"fmi2Set{typ}", name,
-                                              self.system.spec.start_time,
+                            raise self._error(e, f"fmi2Set{typ}", name, self.t0,
                                               f"{var.name} = {value} from {origin}") from None
 
     @staticmethod
@@ -110,13 +111,11 @@ class Instances:
 
     def enter_initialization(self) -> None:
         for name, s in self.slaves.items():
-            self._call(name, "fmi2EnterInitializationMode", self.system.spec.start_time,
-                       s.enterInitializationMode)
+            self._call(name, "fmi2EnterInitializationMode", self.t0, s.enterInitializationMode)
 
     def exit_initialization(self) -> None:
         for name, s in self.slaves.items():
-            self._call(name, "fmi2ExitInitializationMode", self.system.spec.start_time,
-                       s.exitInitializationMode)
+            self._call(name, "fmi2ExitInitializationMode", self.t0, s.exitInitializationMode)
             self._initialized.add(name)
 
     def parameter_values(self) -> dict[str, float]:
@@ -129,7 +128,7 @@ class Instances:
                 vs = [v for v in c.md.modelVariables
                       if v.causality == "parameter" and v.type == typ]
                 if vs:
-                    vals = self._call(name, f"fmi2Get{typ}", 0.0, getter,
+                    vals = self._call(name, f"fmi2Get{typ}", self.t0, getter,
                                       [v.valueReference for v in vs])
                     out.update({f"{name}.{v.name}": float(x) for v, x in zip(vs, vals)})
         return out

@@ -142,6 +142,9 @@ def test_initialization_error_names_the_parameter(tmp_path: Path, probe: Path):
     msg = _one_line(err)  # the layer checks parameters on the first get or at exit
     assert msg.startswith("fmi2") and "component 'a' returned Error at t=0 s: " in msg
     assert "tau = -1" in msg
+    with pytest.raises(FmuCallError) as err:  # the time is the run's, not the SSD's start
+        simulate(_ssp(tmp_path, probe, comps, []), start=0.5, step=0.01)
+    assert "component 'a' returned Error at t=0.5 s: " in _one_line(err)
 
 
 def test_inconsistent_wiring_is_refused(tmp_path: Path, probe: Path):
