@@ -1,5 +1,6 @@
 #include "plant_checks.hpp"
 
+#include <freefloat/fmi/checks.hpp>
 #include <freefloat/fmi/model.hpp>
 
 #include <cmath>
@@ -16,7 +17,7 @@ namespace {
 void checkPositive(const std::string& name, double value, bool allowZero) {
   if (!std::isfinite(value) || value < 0.0 || (!allowZero && value == 0.0))
     bad(name, std::string("must be finite and ") + (allowZero ? ">= 0" : "> 0") + ", got " +
-                  std::to_string(value));
+                  ff::fmi::formatNumber(value, 12));
 }
 
 template <std::size_t N>
@@ -81,7 +82,7 @@ void validateParameters(const PlantState& s) {
   for (double c : s.baseQuat0) norm2 += c * c;
   if (!std::isfinite(norm2) || norm2 < 1e-12)
     bad("base.quat0", "must be a nonzero quaternion (it is normalized), got norm " +
-                          std::to_string(std::sqrt(norm2)));
+                          ff::fmi::formatNumber(std::sqrt(norm2), 12));
   if (s.actuation < kAcceleration || s.actuation > kServo)
     bad("actuation", "must be 1 (acceleration), 2 (torque) or 3 (servo), got " +
                          std::to_string(s.actuation));

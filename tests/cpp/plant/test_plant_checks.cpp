@@ -73,6 +73,14 @@ TEST(PlantChecks, ErrorsNameTheFmiParameter) {
   }
 }
 
+TEST(PlantChecks, MessagesQuoteSmallValuesAsTheyAre) {
+  // A tolerance is ~1e-10: fixed-point formatting ("-0.000000") would hide the bad value.
+  PlantState s = validState();
+  s.atol = -1e-9;
+  const std::string what = errorOf(s);
+  EXPECT_NE(what.find("got -1e-09"), std::string::npos) << what;
+}
+
 TEST(PlantChecks, NoTargetIsAllowed) {
   PlantState s = validState();
   s.target.mass = 0.0;
