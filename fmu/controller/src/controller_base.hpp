@@ -24,7 +24,9 @@ class ControllerBase : public ff::fmi::ModelT<ControllerState> {
     initializing_ = false;
   }
   /// Nothing to integrate: the step only checks that the outputs held over it are finite.
-  void doStep(ff::fmi::Context&, double t, double h) override { checkOutputsFinite(s, t + h); }
+  /// The outputs were computed from the inputs at t (the start of the step), so t is the time
+  /// an error names.
+  void doStep(ff::fmi::Context&, double t, double) override { checkOutputsFinite(s, t); }
   void updateOutputs(ff::fmi::Context& ctx) override {
     // Parameters may still change during initialization mode: rebuild on every evaluation there.
     if (initializing_ || !ready_) prepare();

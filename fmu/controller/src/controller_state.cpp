@@ -197,7 +197,7 @@ void checkOutputsFinite(const ControllerState& s, double t) {
     for (int i = 0; i < o.n; ++i)
       if (!std::isfinite(o.v[i]))
         throw ff::fmi::Error(std::string("output ") + o.name + "[" + std::to_string(i + 1) +
-                             "] is not finite at t = " + str(t));
+                             "] is not finite (held over the step from t = " + str(t) + ")");
 }
 
 }  // namespace ff::ctrl
