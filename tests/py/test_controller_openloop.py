@@ -266,3 +266,33 @@ def test_damped_pseudo_inverse_past_threshold(dist_dir, robot, fmu):
         assert "cond(" in warnings[0] and "lambda" in warnings[0]
     finally:
         inst.close()
+
+
+def test_gj_is_eq14_without_the_ce_s_term(dist_dir, robot):
+    """README "Why controller_gj nearly equals controller": the base rows of the inverted-chain
+    dynamics give J* = -H_e^-1 H_em, so J*^+ = -H_em^+ H_e and both null projectors agree;
+    with the exact pseudo-inverses the two commands differ by H_em^+ c_e s alone."""
+    rng = np.random.default_rng(20240605)
+    a = open_instance(dist_dir / "controller.fmu", PARAMS)
+    b = open_instance(dist_dir / "controller_gj.fmu", PARAMS)
+    model, data = robot
+    try:
+        for k in range(10):
+            x = random_inputs(rng)
+            ya, yb = evaluate(a, x), evaluate(b, x)
+            ref = task_reference(x, np.asarray(PARAMS["Kv"]))
+            qp, v = base_velocity(model, data, x["q"], x["ee.twist"], x["qd"])
+            _, _, hp, cp = pinmodel.inverted_chain(model, data, qp, v)
+            c_e = cp[:6, :6] + target_coriolis(x["ee.twist"], x["ahat"])
+            want = np.linalg.pinv(hp[:6, 6:]) @ c_e @ ref["s"]
+            got = yb["qdd_cmd"] - ya["qdd_cmd"]
+            # Each command is within ~1e-12 of its exact value relative to its size (RTOL's
+            # derivation); the difference inherits that absolute error, so 1e-9 of the larger
+            # command bounds it with the same margin. The term itself is O(1) relative here
+            # (random s), so a law that dropped or doubled it fails.
+            scale = max(np.linalg.norm(ya["qdd_cmd"]), np.linalg.norm(yb["qdd_cmd"]))
+            assert np.linalg.norm(got - want) <= RTOL * scale, (k, got, want)
+            assert np.linalg.norm(want) > 1e-3 * scale
+    finally:
+        a.close()
+        b.close()
