@@ -300,3 +300,32 @@ def test_restored_fmu_state_continues_bit_identically(adapt):
     adapt.fmu.freeFMUstate(saved)
     assert all(np.array_equal(a, b) for a, b in zip(first, again))
     assert not np.array_equal(first[0], first[2])
+
+
+def test_two_instances_are_independent_and_reset_restarts(unzipped):
+    """Standards: two instances in one process keep their own estimate; fmi2Reset returns an
+    instance to its start values, so a second run with the same set-up is bit-identical."""
+    u = random_inputs(11)
+
+    def run(inst, params, n=4):
+        inst.t = 0.0
+        inst.start(params, u)
+        return [inst.step(1e-3) for _ in range(n)]
+
+    a, b = Adaptation(unzipped), Adaptation(unzipped)
+    try:
+        first = run(a, {"law": 2, "ahat0": 0.3 * PI_TRUE})
+        other = run(b, {"law": 1})  # b's whole life happens while a is alive
+        assert np.array_equal(a.ahat(), first[-1])  # b did not touch a's estimate
+        assert not np.array_equal(first[-1], other[-1])
+        a.fmu.reset()
+        # after the reset the parameters are at their start values again (law 1, ahat0 = 0):
+        # the run equals b's, not a's first one
+        again = run(a, {})
+        assert all(np.array_equal(x, y) for x, y in zip(again, other))
+        a.fmu.reset()
+        assert all(np.array_equal(x, y)
+                   for x, y in zip(run(a, {"law": 2, "ahat0": 0.3 * PI_TRUE}), first))
+    finally:
+        a.close()
+        b.close()

@@ -182,3 +182,32 @@ def test_log_messages_reach_their_own_instance(dist_fmu):
     finally:
         a.close()
         b.close()
+
+
+@pytest.mark.parametrize("name", FMUS)
+def test_two_instances_are_independent_and_reset_restarts(dist_fmu, name):
+    """Standards: instances with different gains in one process do not share them; fmi2Reset
+    returns an instance to its start values (the defaults), so it then answers as a fresh one."""
+    gains = {"Kv": [8.0, 9.0, 11.0, 900.0, 1000.0, 1100.0], "k_null": 3.0}
+    a = open_instance(dist_fmu(name), gains)
+    b = Instance(dist_fmu(name), "fresh", {})
+    b.fmu.exitInitializationMode()
+    try:
+        x = random_inputs(np.random.default_rng(14))
+        ya = inst_outputs(a, x)
+        yb = inst_outputs(b, x)
+        assert not np.array_equal(ya, yb)  # the gains reach the law ...
+        np.testing.assert_array_equal(inst_outputs(a, x), ya)  # ... and stay a's own
+        a.fmu.reset()
+        a.fmu.setupExperiment(startTime=0.0)
+        a.fmu.enterInitializationMode()
+        a.fmu.exitInitializationMode()
+        np.testing.assert_array_equal(inst_outputs(a, x), yb)
+    finally:
+        a.close()
+        b.close()
+
+
+def inst_outputs(inst, x):
+    y = evaluate(inst, x)
+    return np.concatenate([y[k] for k in OUTPUTS])

@@ -240,3 +240,30 @@ def test_non_unit_quaternion_is_normalized_with_a_warning(traj):
     y = traj.start({"quat0": 2 * QUAT0})
     np.testing.assert_allclose(y["quat"], QUAT0 / np.linalg.norm(QUAT0), atol=1e-15)
     assert any(s == 1 and "'quat0'" in m for s, m in traj.log), traj.log
+
+
+def test_fmu_state_two_instances_and_reset(unzipped):
+    """Standards: a restored FMU state continues bit-identically; two instances with different
+    parameters stay independent; fmi2Reset returns to the start values."""
+    a, b = Trajectory(unzipped), Trajectory(unzipped)
+    try:
+        a.start({"A": 0.1})
+        for _ in range(50):
+            a.step(0.1)
+        saved, t_saved = a.fmu.getFMUstate(), a.t
+        first = [a.step(0.1)["r"] for _ in range(5)]
+        b.start({})  # the default A = 0.3, stepped while a is alive
+        b_run = [b.step(0.1)["r"] for _ in range(55)][-5:]
+        a.fmu.setFMUstate(saved)
+        a.fmu.freeFMUstate(saved)
+        a.t = t_saved
+        again = [a.step(0.1)["r"] for _ in range(5)]
+        assert all(np.array_equal(x, y) for x, y in zip(first, again))
+        # The two amplitudes give different points on the same line through P0.
+        assert not np.allclose(first[-1], b_run[-1], atol=1e-3)
+        a.start({})  # fmi2Reset first: A is back at its start value, a repeats b's run
+        a_run = [a.step(0.1)["r"] for _ in range(55)][-5:]
+        assert all(np.array_equal(x, y) for x, y in zip(a_run, b_run))
+    finally:
+        a.close()
+        b.close()
