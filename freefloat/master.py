@@ -129,7 +129,8 @@ class Master:
                 o = np.array([t.offset for t in ts])
                 if np.any(f != 1.0) or np.any(o != 0.0):  # skip the arithmetic when identity
                     op.factor, op.offset = f, o
-        self.y_names = [f"{c}.{v}" for c, v in sorted(index, key=index.get)]
+        self.y_keys = sorted(index, key=index.get)  # (component, variable) of each y
+        self.y_names = [f"{c}.{v}" for c, v in self.y_keys]
         ordered = [f"{c}.{v.name}" for c in self.order for v in comps[c].md.modelVariables
                    if (c, v.name) in index]
         if record is not None:
@@ -192,7 +193,7 @@ class Master:
             t = t0 + k * h  # never accumulated (DESIGN §8)
             self._propagate(inst, t)
             rows[k, 0] = t
-            y.take(rec, out=rows[k, 1:])  # no temporary array per step
+            rows[k, 1:] = y[rec]
             if k < n:
                 inst.do_step(t, h)
                 bar.update(k + 1, t + h)
@@ -205,28 +206,32 @@ class Master:
         for op in self.ops:
             if op.kind == "get":
                 inst.get_real(op, t)
-                # Checked before the values move on, so that the error names the FMU that
-                # returned them, not the one that refuses them as input. One sum is cheaper
-                # than isfinite() on every value; it is non-finite whenever a value is (or, for
-                # values near the largest double, on overflow: then the full check decides).
-                if not math.isfinite(op.values.sum()):
-                    _check_finite(op, t)
             else:
                 y.take(op.gather, out=op.values)
                 if op.factor is not None:
                     op.values *= op.factor
                     op.values += op.offset
-                inst.set_real(op, t)
+                try:
+                    inst.set_real(op, t)
+                except FmuCallError:
+                    # An FMU refusing a NaN as input: the error is the FMU that returned it.
+                    self._check_finite(t)
+                    raise
+        # One sum is cheaper than isfinite() on every value; it is non-finite whenever a value
+        # is (or, for values near the largest double, on overflow: then the full check runs).
+        if not math.isfinite(y.sum()):
+            self._check_finite(t)
 
-
-def _check_finite(op: _Op, t: float) -> None:
-    """Raises naming the first non-finite value of a get."""
-    bad = np.flatnonzero(~np.isfinite(op.values))
-    if bad.size:
-        k = int(bad[0])
-        raise FmuCallError(f"fmi2GetReal: component '{op.comp}' returned {op.values[k]} for "
-                           f"'{op.names[k]}' at t={t:.6g} s", call="fmi2GetReal",
-                           instance=op.comp, variable=op.names[k], time=t)
+    def _check_finite(self, t: float) -> None:
+        """Raises naming the first non-finite value read (values not yet read at t are those
+        of the previous point, which passed this check)."""
+        bad = np.flatnonzero(~np.isfinite(self.y))
+        if bad.size:
+            k = int(bad[0])
+            comp, var = self.y_keys[k]
+            raise FmuCallError(f"fmi2GetReal: component '{comp}' returned {self.y[k]} for "
+                               f"'{var}' at t={t:.6g} s", call="fmi2GetReal", instance=comp,
+                               variable=var, time=t)
 
 
 def matches(name: str, pattern: str) -> bool:
