@@ -7,6 +7,7 @@ import math
 import sys
 from typing import Callable, Sequence
 
+import freefloat
 from freefloat import DIST_DIR, __version__
 
 
@@ -33,7 +34,9 @@ def _common(p: argparse.ArgumentParser, out: str) -> None:
 
 
 def _build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="freefloat", description=__doc__.splitlines()[0])
+    # The package's one-line summary: this module's docstring is for readers of the code.
+    parser = argparse.ArgumentParser(prog="freefloat",
+                                     description=freefloat.__doc__.splitlines()[0])
     parser.add_argument("--version", action="version", version=f"freefloat {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True

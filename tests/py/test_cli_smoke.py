@@ -17,3 +17,10 @@ def test_unknown_command_is_a_usage_error():
                          capture_output=True, text=True)
     assert out.returncode == 2
     assert "invalid choice" in out.stderr
+
+
+def test_help_describes_the_tool_and_its_commands():
+    out = subprocess.run([sys.executable, "-m", "freefloat", "--help"],
+                         capture_output=True, text=True, check=True).stdout
+    assert "free-floating space robot" in out  # the package's summary, not cli.py's docstring
+    assert "run one variant of an SSP archive" in out and "table4" in out
