@@ -33,9 +33,9 @@ def _figures(data, parameters: dict, out: Path) -> list[Path]:
         plot_errors({"run": data}, files[-1])
         files.append(out / "estimates.png")
         plot_estimates({"run": data}, true_pi(parameters), files[-1])
-    except FreeFloatError:  # not a FreeFloat robot system: plot what there is
-        files = [out / "result.png"]
-        plot_result(data, files[0])
+    except FreeFloatError:  # columns missing (a subset, or another system): plot what there is
+        files = files[:-1] + [out / "result.png"]  # the figures already written stay listed
+        plot_result(data, files[-1])
     return files
 
 

@@ -66,3 +66,16 @@ def test_bad_input_is_one_line_on_stderr(ssp: Path, tmp_path: Path, args, code, 
 def test_missing_archive(tmp_path: Path):
     r = _cli("run", str(tmp_path / "none.ssp"))
     assert r.returncode == 1 and r.stderr.strip().endswith("none.ssp: no such SSP file")
+
+
+def test_recorded_subset_keeps_the_figures_it_has_columns_for(dist_dir: Path, tmp_path: Path):
+    ssp = dist_dir / "freefloat.ssp"
+    assert ssp.is_file(), f"{ssp} missing: run make build"
+    out = tmp_path / "sub"
+    r = _cli("run", str(ssp), "--stop", "0.01", "--record", "plant.ee.r", "--record",
+             "trajectory.ref.r", "--out", str(out), "--no-progress")
+    assert r.returncode == 0, r.stderr
+    # the path figure has its columns, the error figure has not: the generic plot instead
+    assert sorted(p.name for p in out.iterdir()) == ["result.csv", "result.png",
+                                                     "trajectory.png"]
+    assert f"{out / 'trajectory.png'}, {out / 'result.png'}" in r.stdout
