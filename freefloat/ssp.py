@@ -123,7 +123,8 @@ class SspArchive:
         name = variant or DEFAULT_SSD
         if not name.endswith(".ssd"):
             name += ".ssd"
-        if not (self.dir / name).is_file():
+        # Only the archive's root-level files: a name with a path could reach outside it.
+        if "/" in name or "\\" in name or not (self.dir / name).is_file():
             raise SspError(f"{self.path.name}: no variant '{name}' (available: "
                            f"{', '.join(self.variants()) or 'none'})")
         tree = parse_xml(self.dir / name, name)

@@ -166,3 +166,9 @@ def test_bad_time_grid(tmp_path: Path, probe: Path):
         simulate(ssp, stop=1.0, step=0.3)
     with pytest.raises(FreeFloatError, match="no variant 'Other.ssd'"):
         simulate(ssp, "Other")
+    work = tmp_path / "work"  # a system beside the extraction directory is not a variant
+    work.mkdir()
+    (work / "Outside.ssd").write_text(ssd_text([Comp("a", "fmi_probe.fmu", IO)], []))
+    with pytest.raises(FreeFloatError, match=r"no variant '\.\./Outside.ssd' \(available: "
+                                             r"SystemStructure\)"):
+        simulate(ssp, "../Outside", workdir=work)
