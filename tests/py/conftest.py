@@ -55,3 +55,11 @@ def dist_fmu(dist_dir: pathlib.Path) -> Callable[[str], pathlib.Path]:
 def plant_fmu(dist_fmu) -> pathlib.Path:
     """dist/plant.fmu (must exist)."""
     return dist_fmu("plant")
+
+
+@pytest.fixture(scope="session")
+def probe_fmu(build_dir: pathlib.Path) -> pathlib.Path:
+    """Path of the layer's probe FMU (tests/cpp/fmi_probe), built into the build dir, not dist/."""
+    path = build_dir / "fmus" / "fmi_probe.fmu"
+    assert path.is_file(), f"{path} missing: build the probe FMU (make build)"
+    return path

@@ -20,11 +20,6 @@ TAU, K = 0.5, 2.0  # the probe's default time constant and gain
 
 
 @pytest.fixture(scope="session")
-def probe_fmu(build_dir: pathlib.Path) -> pathlib.Path:
-    return build_dir / "fmus" / "fmi_probe.fmu"
-
-
-@pytest.fixture(scope="session")
 def unzipped(probe_fmu, tmp_path_factory) -> pathlib.Path:
     return extract_fmu(probe_fmu, tmp_path_factory.mktemp("fmi_probe"))
 

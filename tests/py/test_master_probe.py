@@ -18,23 +18,17 @@ from sspkit import Comp, ssd_text, write_ssp
 IO = [("u", "input", "m"), ("x", "output", "m"), ("y", "output", "m")]
 
 
-@pytest.fixture(scope="session")
-def probe(build_dir: Path) -> Path:
-    path = build_dir / "fmus" / "fmi_probe.fmu"
-    assert path.is_file(), f"{path} missing: build the probe FMU (make build)"
-    return path
 
-
-def _chain(tmp_path: Path, probe: Path, lt: str = "", **params) -> Path:
+def _chain(tmp_path: Path, probe_fmu: Path, lt: str = "", **params) -> Path:
     """a.y -> b.u (feedthrough into b), b.x -> a.u (no feedthrough): no algebraic loop."""
     comps = [Comp("a", "fmi_probe.fmu", IO, params.get("a", {})),
              Comp("b", "fmi_probe.fmu", IO, params.get("b", {}))]
     ssd = ssd_text(comps, [("a", "y", "b", "u", ""), ("b", "x", "a", "u", lt)], stop=2.0)
-    return write_ssp(tmp_path / "chain.ssp", ssd, {"fmi_probe.fmu": probe})
+    return write_ssp(tmp_path / "chain.ssp", ssd, {"fmi_probe.fmu": probe_fmu})
 
 
-def test_values_are_consistent_at_every_communication_point(tmp_path: Path, probe: Path):
-    ssp = _chain(tmp_path, probe, '<ssc:LinearTransformation factor="-0.5" offset="1"/>',
+def test_values_are_consistent_at_every_communication_point(tmp_path: Path, probe_fmu: Path):
+    ssp = _chain(tmp_path, probe_fmu, '<ssc:LinearTransformation factor="-0.5" offset="1"/>',
                  a={"k": 3.0, "tau": 0.2}, b={"k": 0.7, "tau": 0.3})
     d = simulate(ssp).data
     # y = x + k u with u taken at the same t_k (Gauss–Seidel, no delay), row 0 included:
@@ -45,10 +39,10 @@ def test_values_are_consistent_at_every_communication_point(tmp_path: Path, prob
     assert d["a.y"][0] == pytest.approx(3.0)  # at t0: a.u = 1 from the initial propagation
 
 
-def test_binding_override_and_exact_time_grid(tmp_path: Path, probe: Path):
+def test_binding_override_and_exact_time_grid(tmp_path: Path, probe_fmu: Path):
     comps = [Comp("p", "fmi_probe.fmu", IO, {"tau": 0.4, "u": 0.25})]
     ssp = write_ssp(tmp_path / "one.ssp", ssd_text(comps, [], stop=3.0),
-                    {"fmi_probe.fmu": probe})
+                    {"fmi_probe.fmu": probe_fmu})
     r = simulate(ssp, step=0.1, overrides=["p.k=4"])
     t = r.data["time"]
     # t_k = t0 + k h exactly; a running sum of 0.1 would not hit these (checked: it drifts).
@@ -62,7 +56,7 @@ def test_binding_override_and_exact_time_grid(tmp_path: Path, probe: Path):
     assert r.steps == 30 and r.stop == pytest.approx(3.0)
 
 
-def test_one_transfer_call_per_fmu_and_stage(tmp_path: Path, probe: Path, monkeypatch):
+def test_one_transfer_call_per_fmu_and_stage(tmp_path: Path, probe_fmu: Path, monkeypatch):
     calls = {"get": 0, "set": 0}
     orig_get, orig_set = Instances.get_real, Instances.set_real
     monkeypatch.setattr(Instances, "get_real",
@@ -71,7 +65,7 @@ def test_one_transfer_call_per_fmu_and_stage(tmp_path: Path, probe: Path, monkey
     monkeypatch.setattr(Instances, "set_real",
                         lambda self, op, t: (calls.__setitem__("set", calls["set"] + 1),
                                              orig_set(self, op, t)))
-    with Master(_chain(tmp_path, probe)) as m:
+    with Master(_chain(tmp_path, probe_fmu)) as m:
         ops = m.schedule.describe()
         r = m.run(stop=1.0, step=0.01)
     # a.x, b.x are final after doStep (level 0); a.u <- b.x, then a.y (level 1); b.u <- a.y,
@@ -81,8 +75,8 @@ def test_one_transfer_call_per_fmu_and_stage(tmp_path: Path, probe: Path, monkey
     assert calls == {"get": 4 * points, "set": 2 * points}
 
 
-def test_record_selection_progress_and_csv(tmp_path: Path, probe: Path):
-    r = simulate(_chain(tmp_path, probe), record=["b.*", "a.x"], stop=0.5)
+def test_record_selection_progress_and_csv(tmp_path: Path, probe_fmu: Path):
+    r = simulate(_chain(tmp_path, probe_fmu), record=["b.*", "a.x"], stop=0.5)
     assert r.data.dtype.names == ("time", "a.x", "b.x", "b.y")
     path = write_csv(r.data, tmp_path / "out" / "r.csv")
     assert path.read_text().splitlines()[0] == "time,a.x,b.x,b.y"
@@ -111,26 +105,26 @@ def _ssv(params: list[tuple[str, str, str]]) -> str:
             "</ssv:Units></ssv:ParameterSet>")
 
 
-def _bound(tmp_path: Path, probe: Path, ssv: str) -> Path:
+def _bound(tmp_path: Path, probe_fmu: Path, ssv: str) -> Path:
     """One probe 'a' bound to resources/p.ssv (the binding follows the connectors)."""
     ssd = ssd_text([Comp("a", "fmi_probe.fmu", IO)], []).replace(
         "</ssd:Connectors>", "</ssd:Connectors><ssd:ParameterBindings><ssd:ParameterBinding "
         'source="resources/p.ssv"/></ssd:ParameterBindings>', 1)
-    return write_ssp(tmp_path / "bound.ssp", ssd, {"fmi_probe.fmu": probe},
+    return write_ssp(tmp_path / "bound.ssp", ssd, {"fmi_probe.fmu": probe_fmu},
                      extra={"resources/p.ssv": ssv.encode()})
 
 
-def test_ssv_values_are_converted_to_the_fmu_unit(tmp_path: Path, probe: Path):
-    ssp = _bound(tmp_path, probe, _ssv([("x0", "500", "mm"), ("tau", "250", "ms")]))
+def test_ssv_values_are_converted_to_the_fmu_unit(tmp_path: Path, probe_fmu: Path):
+    ssp = _bound(tmp_path, probe_fmu, _ssv([("x0", "500", "mm"), ("tau", "250", "ms")]))
     r = simulate(ssp, stop=0.1, step=0.01)
     assert r.parameters["a.x0"] == pytest.approx(0.5, rel=1e-15)
     assert r.parameters["a.tau"] == pytest.approx(0.25, rel=1e-15)
     assert r.data["a.x"][0] == pytest.approx(0.5, rel=1e-15)
 
 
-def test_ssv_value_in_an_incompatible_unit_is_refused(tmp_path: Path, probe: Path):
+def test_ssv_value_in_an_incompatible_unit_is_refused(tmp_path: Path, probe_fmu: Path):
     from freefloat.errors import UnitError
-    ssp = _bound(tmp_path, probe, _ssv([("x0", "5", "ms")]))
+    ssp = _bound(tmp_path, probe_fmu, _ssv([("x0", "5", "ms")]))
     with pytest.raises(UnitError) as err:
         simulate(ssp)
     assert str(err.value) == ("unit mismatch: resources/p.ssv: parameter 'x0' is given in 'ms' "
