@@ -3,7 +3,7 @@ BUILD_DIR ?= _build
 JOBS ?= $(shell nproc)
 PY := .venv/bin/python
 
-.PHONY: setup build test table4 bench clean
+.PHONY: setup build lint test table4 bench clean
 
 setup:
 	@bash build/setup.sh
@@ -12,7 +12,13 @@ build: setup
 	@cmake -S . -B $(BUILD_DIR) -DCMAKE_BUILD_TYPE=Release >/dev/null
 	@cmake --build $(BUILD_DIR) -j $(JOBS)
 
-test: build
+# C/C++ formatting (.clang-format) and the Python rule set of pyproject.toml [tool.ruff].
+lint: setup
+	@git ls-files '*.c' '*.cpp' '*.h' '*.hpp' | grep -v /third_party/ | \
+	  xargs .venv/bin/clang-format --dry-run -Werror
+	@.venv/bin/ruff check -q
+
+test: lint build
 	@cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
 	@FREEFLOAT_BUILD_DIR=$(abspath $(BUILD_DIR)) $(PY) -m pytest -q -n auto tests/py
 

@@ -37,7 +37,8 @@ class FmuComponent:
     unzipdir: Path
     md: ModelDescription
     variables: dict[str, ModelVariable]
-    start: list[tuple[ModelVariable, object, str]] = field(default_factory=list)  # (var, value, origin)
+    # (var, value, origin)
+    start: list[tuple[ModelVariable, object, str]] = field(default_factory=list)
 
     def variable(self, name: str, where: str) -> ModelVariable:
         if name not in self.variables:

@@ -11,11 +11,10 @@ import math
 from collections.abc import Callable, Mapping
 
 import numpy as np
-import pinocchio as pin
-from scipy.integrate import solve_ivp
-
 import pinmodel as pm
+import pinocchio as pin
 from loop import Instance, ParamValue
+from scipy.integrate import solve_ivp
 
 #: The plant's state as outputs, in the order of :func:`oracle_state`.
 STATE_OUTPUTS = ["base.r", "base.quat", "base.twist", "q", "qd"]
@@ -24,7 +23,9 @@ ALL_OUTPUTS = ["q", "qd", "ee.r", "ee.quat", "ee.twist", "ee.acc", "base.r", "ba
                "base.twist", "ft.wrench", "momentum", "kinetic_energy"]
 
 
-def open_plant(fmu, params: Mapping[str, ParamValue] | None = None, name: str = "plant") -> Instance:
+def open_plant(
+    fmu, params: Mapping[str, ParamValue] | None = None, name: str = "plant"
+) -> Instance:
     """An instance of the plant, initialized (after exitInitializationMode) with params."""
     inst = Instance(fmu, name, params)
     inst.fmu.exitInitializationMode()
@@ -161,7 +162,7 @@ def ivp_zoh(f: Callable[[np.ndarray, np.ndarray], np.ndarray], y0: np.ndarray,
     ys = np.empty((len(inputs) + 1, len(y0)))
     ys[0] = y = np.array(y0, dtype=float)
     for k, u in enumerate(inputs):
-        sol = solve_ivp(lambda _t, x: f(x, u), (k * h, (k + 1) * h), y, method="DOP853",
+        sol = solve_ivp(lambda _t, x, u=u: f(x, u), (k * h, (k + 1) * h), y, method="DOP853",
                         rtol=rtol, atol=atol)
         assert sol.success, sol.message
         ys[k + 1] = y = sol.y[:, -1]

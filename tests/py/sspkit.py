@@ -32,7 +32,7 @@ def ssd_text(comps: list[Comp], connections: list[tuple[str, str, str, str, str]
     """connections: (start element, start connector, end element, end connector,
     extra XML inside the Connection, e.g. a LinearTransformation)."""
     units = sorted({u for c in comps for _, _, u in c.connectors})
-    out = [f'<?xml version="1.0" encoding="UTF-8"?>',
+    out = ['<?xml version="1.0" encoding="UTF-8"?>',
            f'<ssd:SystemStructureDescription xmlns:ssd="{SSD_NS}" xmlns:ssc="{SSC_NS}" '
            f'xmlns:ssv="{SSV_NS}" version="1.0" name="{name}">',
            '<ssd:System name="S"><ssd:Elements>']

@@ -6,7 +6,6 @@ import functools
 
 import numpy as np
 import pytest
-
 from loop import position_rms, run_loop
 
 M_TRUE = 87.5  # kg, DESIGN §2

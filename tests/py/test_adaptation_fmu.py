@@ -3,17 +3,14 @@ independent numpy/scipy/Pinocchio solution, law 0 bit-exact, projection, bad inp
 
 import pathlib
 import xml.etree.ElementTree as ET
-import zipfile
 
 import numpy as np
 import pinocchio as pin
 import pytest
 import scipy.linalg
+from fmikit import LoggedSlave
 from fmpy import extract, read_model_description
 from fmpy.validation import validate_fmu
-
-from fmikit import LoggedSlave
-
 
 GAMMA_INV = np.array([5e3, 10, 10, 10, 5e2, 5e2, 5e2, 5e-4, 5e-4, 5e-4])
 INPUTS = ("ee.twist", "ee.acc", "eta", "deta", "s", "ft.wrench")

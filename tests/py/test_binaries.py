@@ -14,9 +14,8 @@ import sys
 import zipfile
 
 import pytest
-from fmpy import read_model_description
-
 from fmikit import Probe, extract_fmu
+from fmpy import read_model_description
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 DIST = pathlib.Path(os.environ.get("FREEFLOAT_DIST_DIR", ROOT / "dist"))

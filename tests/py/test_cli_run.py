@@ -8,7 +8,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 from sspkit import Comp, ssd_text, write_ssp
 
 IO = [("u", "input", "m"), ("x", "output", "m"), ("y", "output", "m")]

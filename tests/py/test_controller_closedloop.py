@@ -10,9 +10,8 @@ Jacobian baseline with the true model tracks to < 1 mm.
 from __future__ import annotations
 
 import numpy as np
-import pytest
-
 import pinmodel
+import pytest
 from loop import position_rms, run_loop
 
 PLANT = {"actuation": 1}  # acceleration (the chapter's Remark 1)

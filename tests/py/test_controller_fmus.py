@@ -4,11 +4,10 @@ direct feedthrough, and bad input (issue 4)."""
 from __future__ import annotations
 
 import numpy as np
+import pinmodel
 import pytest
 from fmpy import read_model_description
 from fmpy.validation import validate_fmu
-
-import pinmodel
 from loop import Instance
 from test_controller_openloop import INPUTS, OUTPUTS, evaluate, open_instance, random_inputs
 

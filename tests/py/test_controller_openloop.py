@@ -10,10 +10,9 @@ quaternion kinematics (the FMU uses the closed form of README "Quaternion error"
 from __future__ import annotations
 
 import numpy as np
+import pinmodel
 import pinocchio as pin
 import pytest
-
-import pinmodel
 from loop import Instance
 
 INPUTS = ["q", "qd", "ee.r", "ee.quat", "ee.twist", "ref.r", "ref.quat", "ref.twist", "ref.acc",

@@ -17,10 +17,9 @@ from __future__ import annotations
 import ctypes
 
 import numpy as np
+import pinmodel as pm
 import pinocchio as pin
 import pytest
-
-import pinmodel as pm
 
 NJ = pm.N_JOINTS
 NV = 6 + NJ

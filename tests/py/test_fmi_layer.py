@@ -11,10 +11,9 @@ import sys
 
 import numpy
 import pytest
+from fmikit import DISCARD, ENVIRONMENT, ERROR, FATAL, OK, WARNING, Probe, extract_fmu
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import fmi2CallbackFunctions, fmi2LastSuccessfulTime
-
-from fmikit import DISCARD, ENVIRONMENT, ERROR, FATAL, OK, WARNING, Probe, extract_fmu
 
 TAU, K = 0.5, 2.0  # the probe's default time constant and gain
 

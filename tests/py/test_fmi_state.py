@@ -10,7 +10,6 @@ import pathlib
 import struct
 
 import pytest
-
 from fmikit import ERROR, OK, Probe, extract_fmu
 
 H = 0.05

@@ -6,11 +6,17 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-
-from freefloat.errors import (AlgebraicLoopError, FmuCallError, FreeFloatError, ParameterError,
-                              SspError, UnitError)
-from freefloat.master import simulate
 from sspkit import Comp, ssd_text, write_ssp
+
+from freefloat.errors import (
+    AlgebraicLoopError,
+    FmuCallError,
+    FreeFloatError,
+    ParameterError,
+    SspError,
+    UnitError,
+)
+from freefloat.master import simulate
 
 IO = [("u", "input", "m"), ("x", "output", "m"), ("y", "output", "m")]
 
@@ -29,7 +35,8 @@ def _one_line(err: pytest.ExceptionInfo) -> str:
 
 def test_algebraic_loop_is_reported(tmp_path: Path, probe_fmu: Path):
     # y feeds through from u in both: a.y -> b.u -> b.y -> a.u -> a.y
-    ssp = _ssp(tmp_path, probe_fmu, [Comp("a", "fmi_probe.fmu", IO), Comp("b", "fmi_probe.fmu", IO)],
+    comps = [Comp("a", "fmi_probe.fmu", IO), Comp("b", "fmi_probe.fmu", IO)]
+    ssp = _ssp(tmp_path, probe_fmu, comps,
                [("a", "y", "b", "u", ""), ("b", "y", "a", "u", "")])
     with pytest.raises(AlgebraicLoopError) as err:
         simulate(ssp)

@@ -8,12 +8,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from sspkit import Comp, ssd_text, write_ssp
 
 from freefloat.instances import Instances
 from freefloat.master import Master, simulate
 from freefloat.plots import write_csv
 from freefloat.progress import Progress
-from sspkit import Comp, ssd_text, write_ssp
 
 IO = [("u", "input", "m"), ("x", "output", "m"), ("y", "output", "m")]
 

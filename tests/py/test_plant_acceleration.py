@@ -5,9 +5,16 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
-from plant_harness import (ALL_OUTPUTS, STATE_OUTPUTS, Oracle, initial_state, open_plant,
-                           rk4_zoh, rotation_angle, smooth_rates)
+from plant_harness import (
+    ALL_OUTPUTS,
+    STATE_OUTPUTS,
+    Oracle,
+    initial_state,
+    open_plant,
+    rk4_zoh,
+    rotation_angle,
+    smooth_rates,
+)
 
 H = 1e-3
 

@@ -6,12 +6,11 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pinmodel as pm
 import pytest
 from fmpy import read_model_description, simulate_fmu
 from fmpy.fmi1 import FMICallException
 from fmpy.validation import validate_fmu
-
-import pinmodel as pm
 from loop import Instance
 from plant_harness import Oracle, initial_state, open_plant
 

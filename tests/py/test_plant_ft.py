@@ -4,10 +4,8 @@ bodyRegressor, and its seeded Gaussian noise."""
 from __future__ import annotations
 
 import numpy as np
-import pinocchio as pin
-import pytest
-
 import pinmodel as pm
+import pinocchio as pin
 from plant_harness import STATE_OUTPUTS, Oracle, open_plant, smooth_rates
 
 H = 1e-3
@@ -40,7 +38,7 @@ def test_ft_is_the_body_regressor_times_the_true_target_in_acceleration_mode(pla
             u.set(qdd)  # ee.acc and ft.wrench follow the input just set (feedthrough)
             if k % 20 == 0:
                 row = y.get().copy()
-                check_against_pinocchio(oracle, row, lambda yy: np.concatenate(
+                check_against_pinocchio(oracle, row, lambda yy, qdd=qdd: np.concatenate(
                     [oracle.base_acceleration(oracle.pin_q(yy), yy[14:27], qdd), qdd]))
             inst.fmu.doStep(k * H, H)
     finally:
@@ -60,7 +58,7 @@ def test_ft_is_the_body_regressor_times_the_true_target_in_torque_mode(plant_fmu
             if k % 25 == 0:
                 row = y.get().copy()
                 full = np.concatenate([wrench, tau])
-                check_against_pinocchio(oracle, row, lambda yy: pin.aba(
+                check_against_pinocchio(oracle, row, lambda yy, full=full: pin.aba(
                     oracle.model, oracle.data, oracle.pin_q(yy), yy[14:27], full).copy())
             inst.fmu.doStep(k * H, H)
     finally:

@@ -4,8 +4,6 @@ qd_ref the integral of the acceleration command."""
 from __future__ import annotations
 
 import numpy as np
-import pytest
-
 from plant_harness import open_plant, smooth_rates
 
 H = 1e-3

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
 from plant_harness import ALL_OUTPUTS, open_plant, smooth_rates
 
 H = 1e-3

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
 from plant_harness import STATE_OUTPUTS, Oracle, initial_state, ivp_zoh, open_plant
 
 H = 1e-3
@@ -67,7 +66,8 @@ def test_trajectory_matches_pinocchio_forward_dynamics(plant_fmu, base_wrench):
                      for j in range(n_seg)])
     inst = open_plant(plant_fmu, {"actuation": 2, "qd0": QD0, "base.twist0": TWIST0})
     try:
-        u_tau, u_wrench, y = inst.port(["tau"]), inst.port(["base_wrench"]), inst.port(STATE_OUTPUTS)
+        u_tau, u_wrench = inst.port(["tau"]), inst.port(["base_wrench"])
+        y = inst.port(STATE_OUTPUTS)
         rows = [y.get().copy()]
         for j, tau in enumerate(taus):
             u_wrench.set(tau[:6])

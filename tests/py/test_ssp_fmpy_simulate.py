@@ -9,10 +9,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 from fmpy.ssp.simulation import simulate_ssp
+from sspkit import Comp, ssd_text, write_ssp
 
 from freefloat.interop import FMPY_GAPS, reset_fmpy_logger
 from freefloat.master import simulate
-from sspkit import Comp, ssd_text, write_ssp
 
 IO = [("u", "input", "m"), ("x", "output", "m"), ("y", "output", "m")]
 

@@ -8,12 +8,12 @@ import zipfile
 from pathlib import Path
 
 import pytest
+from sspkit import SSC_NS, SSD_NS, Comp, files_under, ssd_text
 
 from freefloat.archive import safe_extract
 from freefloat.errors import ArchiveError, SspError
 from freefloat.master import Master
 from freefloat.ssp import SspArchive
-from sspkit import SSD_NS, SSC_NS, Comp, files_under, ssd_text
 
 BILLION_LAUGHS = """<?xml version="1.0"?>
 <!DOCTYPE lolz [

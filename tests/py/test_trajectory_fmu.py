@@ -1,15 +1,12 @@
 """dist/trajectory.fmu through fmpy: validation, Table 4 start values, analytic derivatives
 against finite differences of its own positions for every shape, rest at both ends, bad input."""
 
-import pathlib
 
 import numpy as np
 import pytest
+from fmikit import LoggedSlave
 from fmpy import extract, read_model_description
 from fmpy.validation import validate_fmu
-
-from fmikit import LoggedSlave
-
 
 P0 = np.array([-0.507806, -0.536343, 0.624681])
 QUAT0 = np.array([0.192773, -0.116381, -0.232860, 0.946082])

@@ -1,12 +1,11 @@
 // Adaptation FMU: the estimate ahat of the target's inertia parameters pi (DESIGN §3, §5, §6).
 // ahat is a continuous state, advanced exactly over each communication step with the inputs
 // held (laws.hpp); the output is the state, so it has no direct feedthrough.
+#include <array>
+#include <cmath>
 #include <freefloat/fmi/checks.hpp>
 #include <freefloat/fmi/model.hpp>
 #include <freefloat/fmi/vector_units.hpp>
-
-#include <array>
-#include <cmath>
 #include <string>
 
 #include "laws.hpp"
@@ -14,9 +13,9 @@
 namespace {
 
 using ff::fmi::Causality;
-using ff::fmi::Variability;
 using ff::fmi::piUnits;
 using ff::fmi::splitUnits;
+using ff::fmi::Variability;
 
 enum Law { kNone = 0, kGradient = 1, kComposite = 2 };
 
@@ -49,8 +48,8 @@ void declareInputs(ff::fmi::Declarer<S>& d) {
              "rad/s");
   splitUnits(d, d.real("deta", &S::deta, I, C, "m/s2", "Derivative of eta, body", zero), "m/s2",
              "rad/s2");
-  splitUnits(d, d.real("s", &S::s, I, C, "m/s", "Reference error s = eta - nu, body", zero),
-             "m/s", "rad/s");
+  splitUnits(d, d.real("s", &S::s, I, C, "m/s", "Reference error s = eta - nu, body", zero), "m/s",
+             "rad/s");
   splitUnits(d, d.real("ft.wrench", &S::ft_wrench, I, C, "N", "Wrist F/T wrench, ee axes", zero),
              "N", "N.m");
 }
@@ -58,8 +57,9 @@ void declareInputs(ff::fmi::Declarer<S>& d) {
 ff::fmi::ModelDescription describeAdaptation() {
   ff::fmi::ModelDescription md;
   md.modelName = "adaptation";
-  md.description = "FreeFloat target-parameter adaptation: none, gradient (eq. 23), composite "
-                   "(eq. 25)";
+  md.description =
+      "FreeFloat target-parameter adaptation: none, gradient (eq. 23), composite "
+      "(eq. 25)";
   md.defaultExperiment = {0.0, 20.0, 1e-3, 0.0};
   ff::fmi::Declarer<S> d(md);
   const auto P = Causality::Parameter;
@@ -72,14 +72,15 @@ ff::fmi::ModelDescription describeAdaptation() {
   // R weights force (N) and torque (N.m) errors alike, as the chapter's R = 0.5 1 does.
   d.real("R", &S::R, P, F, "", "Composite law weight R (diagonal)",
          std::array<double, 6>{0.5, 0.5, 0.5, 0.5, 0.5, 0.5});
-  piUnits(d, d.real("ahat0", &S::ahat0, P, F, "", "Initial estimate of pi",
-                    std::array<double, 10>{}));
+  piUnits(d,
+          d.real("ahat0", &S::ahat0, P, F, "", "Initial estimate of pi", std::array<double, 10>{}));
   d.boolean("projection", &S::projection, P, F,
             "Project ahat onto physically consistent parameters after each step", false);
   declareInputs(d);
   piUnits(d, d.real("ahat", &S::ahat, Causality::Output, Variability::Continuous, "",
                     "Estimate of pi = (m, h_x, h_y, h_z, I_xx, I_yy, I_zz, I_xy, I_yz, I_xz) "
-                    "about the ee origin, ee axes", std::array<double, 10>{}));
+                    "about the ee origin, ee axes",
+                    std::array<double, 10>{}));
   return md;  // ahat is a state: no feedthrough declared
 }
 
@@ -134,8 +135,9 @@ void AdaptationModel::exitInitialization(ff::fmi::Context& ctx) {
   validate();
   for (int i = 0; i < 10; ++i) s.x[i] = s.ahat0[i];
   if (s.projection && project(ctx, "at initialization"))
-    ctx.warning("parameter 'ahat0' is not physically consistent; the initial ahat is its "
-                "projection");
+    ctx.warning(
+        "parameter 'ahat0' is not physically consistent; the initial ahat is its "
+        "projection");
 }
 
 ff::adapt::Signals AdaptationModel::signals() const {

@@ -11,12 +11,12 @@ using ff::dyn::Vec6;
 
 /// The signals the laws read, all in end-effector body coordinates (DESIGN §5).
 struct Signals {
-  Vec6 nu;     ///< ee.twist
-  Vec6 a_e;    ///< ee.acc
-  Vec6 eta;    ///< reference twist
-  Vec6 deta;   ///< its derivative
-  Vec6 s;      ///< eta - nu
-  Vec6 f;      ///< ft.wrench
+  Vec6 nu;    ///< ee.twist
+  Vec6 a_e;   ///< ee.acc
+  Vec6 eta;   ///< reference twist
+  Vec6 deta;  ///< its derivative
+  Vec6 s;     ///< eta - nu
+  Vec6 f;     ///< ft.wrench
 };
 
 /// Gradient law, eq. (23): ahat' = G Y^T s with Y = Y(nu, eta, deta), constant over the step,

@@ -8,11 +8,12 @@
 //   anything else                  -> fmi2Fatal, state Fatal (every later call: fmi2Fatal).
 // After fmi2Error only the calls the standard allows in the Error state pass: getters,
 // FMU state get/set/free/serialize, fmi2Reset, fmi2FreeInstance, fmi2SetDebugLogging.
+#include "fmi2Functions.h"
+
 #include <cstring>
 #include <memory>
 #include <string>
 
-#include "fmi2Functions.h"
 #include "instance.hpp"
 #include "table.hpp"
 
@@ -152,8 +153,7 @@ void fmi2FreeInstance(fmi2Component c) {
 }
 
 fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined, fmi2Real tolerance,
-                               fmi2Real startTime, fmi2Boolean stopTimeDefined,
-                               fmi2Real stopTime) {
+                               fmi2Real startTime, fmi2Boolean stopTimeDefined, fmi2Real stopTime) {
   return guarded(c, "fmi2SetupExperiment", kInstantiated, [&](Instance& i) {
     i.setupExperiment(toleranceDefined, tolerance, startTime, stopTimeDefined, stopTime);
     return fmi2OK;
@@ -189,15 +189,14 @@ fmi2Status fmi2Reset(fmi2Component c) {
 }
 
 // ------------------------------------------------------------------------- getters and setters
-#define FF_GETSET(Fn, Mask, Method, ValueType)                                           \
-  fmi2Status Fn(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,              \
-                ValueType value[]) {                                                    \
-    return guarded(c, #Fn, Mask, [&](Instance& i) {                                     \
-      requireArray(vr, nvr, "vr[]");                                                    \
-      requireArray(value, nvr, "value[]");                                              \
-      i.Method(vr, nvr, value);                                                         \
-      return fmi2OK;                                                                    \
-    });                                                                                 \
+#define FF_GETSET(Fn, Mask, Method, ValueType)                                                   \
+  fmi2Status Fn(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, ValueType value[]) { \
+    return guarded(c, #Fn, Mask, [&](Instance& i) {                                              \
+      requireArray(vr, nvr, "vr[]");                                                             \
+      requireArray(value, nvr, "value[]");                                                       \
+      i.Method(vr, nvr, value);                                                                  \
+      return fmi2OK;                                                                             \
+    });                                                                                          \
   }
 FF_GETSET(fmi2GetReal, kGet, getReal, fmi2Real)
 FF_GETSET(fmi2GetInteger, kGet, getInteger, fmi2Integer)
@@ -213,7 +212,8 @@ fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t 
     requireArray(vr, nvr, "vr[]");
     requireArray(value, nvr, "value[]");
     if (nvr > 0)
-      throw Error("value reference " + std::to_string(vr[0]) + " is not a String variable "
+      throw Error("value reference " + std::to_string(vr[0]) +
+                  " is not a String variable "
                   "(this FMU has none)");
     return fmi2OK;
   });
@@ -225,7 +225,8 @@ fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t 
     requireArray(vr, nvr, "vr[]");
     requireArray(value, nvr, "value[]");
     if (nvr > 0)
-      throw Error("value reference " + std::to_string(vr[0]) + " is not a String variable "
+      throw Error("value reference " + std::to_string(vr[0]) +
+                  " is not a String variable "
                   "(this FMU has none)");
     return fmi2OK;
   });
@@ -335,9 +336,8 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint,
 
 fmi2Status fmi2CancelStep(fmi2Component c) {
   // fmi2DoStep never returns fmi2Pending, so StepInProgress is never reached.
-  return guarded(c, "fmi2CancelStep", kStepInProgress, [](Instance& i) {
-    return notSupported(i, "asynchronous steps");
-  });
+  return guarded(c, "fmi2CancelStep", kStepInProgress,
+                 [](Instance& i) { return notSupported(i, "asynchronous steps"); });
 }
 
 fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind, fmi2Status* value) {

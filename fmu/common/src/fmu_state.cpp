@@ -22,8 +22,8 @@ constexpr std::size_t kGuidField = 40;
 constexpr std::size_t kHeader = 8 + 4 + 4 + 8 + kGuidField;
 
 bool knownState(unsigned s) {
-  return s == kInstantiated || s == kInitializationMode || s == kStepComplete ||
-         s == kStepFailed || s == kStepCanceled || s == kTerminated || s == kError;
+  return s == kInstantiated || s == kInitializationMode || s == kStepComplete || s == kStepFailed ||
+         s == kStepCanceled || s == kTerminated || s == kError;
 }
 
 }  // namespace
@@ -81,8 +81,7 @@ void Instance::deserialize(const fmi2Byte* in, std::size_t size, Snapshot& out) 
     throw Error("serialized state has format " + std::to_string(format) + ", expected " +
                 std::to_string(kFormat));
   if (guid != guid_)
-    throw Error("serialized state belongs to the FMU with GUID " + guid + ", this one is " +
-                guid_);
+    throw Error("serialized state belongs to the FMU with GUID " + guid + ", this one is " + guid_);
   if (bkSize != sizeof(Bookkeeping) || stateSize != md_.stateSize || size != serializedSize())
     throw Error("serialized state has the wrong size (" + std::to_string(size) + " bytes, " +
                 "expected " + std::to_string(serializedSize()) + ")");

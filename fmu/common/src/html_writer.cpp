@@ -77,7 +77,8 @@ std::string startText(const Row& r, const ModelDescription& md) {
 void table(std::ostream& o, const ModelDescription& md, Causality c, const char* title) {
   const auto rs = rows(md, c);
   if (rs.empty()) return;
-  o << "<h2>" << title << "</h2>\n<table>\n<tr><th>name</th><th>value reference</th>"
+  o << "<h2>" << title
+    << "</h2>\n<table>\n<tr><th>name</th><th>value reference</th>"
        "<th>type</th><th>variability</th><th>unit</th><th>start</th><th>description</th></tr>\n";
   for (const auto& r : rs) {
     const Variable& f = *r.first;
@@ -88,9 +89,9 @@ void table(std::ostream& o, const ModelDescription& md, Causality c, const char*
     std::string unit = f.unit;
     if (!f.displayUnit.empty()) unit += " (shown in " + f.displayUnit + ")";
     o << "<tr><td><code>" << xmlEscape(r.name) << "</code></td><td>" << vr << "</td><td>"
-      << xmlEscape(type) << "</td><td>" << toString(f.variability) << "</td><td>"
-      << xmlEscape(unit) << "</td><td>" << xmlEscape(startText(r, md)) << "</td><td>"
-      << xmlEscape(f.description) << "</td></tr>\n";
+      << xmlEscape(type) << "</td><td>" << toString(f.variability) << "</td><td>" << xmlEscape(unit)
+      << "</td><td>" << xmlEscape(startText(r, md)) << "</td><td>" << xmlEscape(f.description)
+      << "</td></tr>\n";
   }
   o << "</table>\n";
 }

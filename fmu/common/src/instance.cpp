@@ -11,22 +11,34 @@ namespace ff::fmi {
 
 const char* stateName(unsigned s) {
   switch (s) {
-    case kInstantiated: return "Instantiated";
-    case kInitializationMode: return "InitializationMode";
-    case kStepComplete: return "StepComplete";
-    case kStepInProgress: return "StepInProgress";
-    case kStepFailed: return "StepFailed";
-    case kStepCanceled: return "StepCanceled";
-    case kTerminated: return "Terminated";
-    case kError: return "Error";
-    case kFatal: return "Fatal";
+    case kInstantiated:
+      return "Instantiated";
+    case kInitializationMode:
+      return "InitializationMode";
+    case kStepComplete:
+      return "StepComplete";
+    case kStepInProgress:
+      return "StepInProgress";
+    case kStepFailed:
+      return "StepFailed";
+    case kStepCanceled:
+      return "StepCanceled";
+    case kTerminated:
+      return "Terminated";
+    case kError:
+      return "Error";
+    case kFatal:
+      return "Fatal";
   }
   return "unknown";
 }
 
 Instance::Instance(std::string name, const fmi2CallbackFunctions& callbacks, bool loggingOn)
-    : md_(modelDescription()), guid_(computeGuid(md_)), name_(std::move(name)),
-      callbacks_(callbacks), function_("fmi2Instantiate") {
+    : md_(modelDescription()),
+      guid_(computeGuid(md_)),
+      name_(std::move(name)),
+      callbacks_(callbacks),
+      function_("fmi2Instantiate") {
   // Errors are status reports, not debug output: on unless switched off explicitly.
   enabled_.fill(loggingOn);
   enabled_[static_cast<int>(Category::Error)] = true;
@@ -77,7 +89,8 @@ void Instance::setDebugLogging(bool on, std::size_t n, const fmi2String categori
       }
     }
     if (!known)
-      throw Error("unknown log category '" + c + "' (known: logEvents, logStatusWarning, "
+      throw Error("unknown log category '" + c +
+                  "' (known: logEvents, logStatusWarning, "
                   "logStatusDiscard, logStatusError, logStatusFatal, logAll)");
   }
 }
@@ -168,8 +181,7 @@ const Variable& Instance::variable(fmi2ValueReference vr, Type expected, const c
     throw Error("value reference " + std::to_string(vr) + " does not exist (model '" +
                 md_.modelName + "' has " + std::to_string(md_.variables.size()) + " variables)");
   const Variable& v = md_.variables[vr];
-  const bool ok = v.type == expected ||
-                  (expected == Type::Integer && v.type == Type::Enumeration);
+  const bool ok = v.type == expected || (expected == Type::Integer && v.type == Type::Enumeration);
   if (!ok)
     throw Error("variable '" + v.name + "' (vr " + std::to_string(vr) + ") is a " +
                 toString(v.type) + ", not accessible with " + what);
@@ -241,8 +253,8 @@ void Instance::checkSettable(const Variable& v) const {
     refusal = " cannot be set in this state";
   }
   throw Error("variable '" + v.name + "' (vr " + std::to_string(v.valueReference) + ", " +
-              toString(v.causality) + ", " + toString(v.variability) + ")" + refusal +
-              " (state " + stateName(bk.fmiState) + ")");
+              toString(v.causality) + ", " + toString(v.variability) + ")" + refusal + " (state " +
+              stateName(bk.fmiState) + ")");
 }
 
 void Instance::setReal(const fmi2ValueReference vr[], std::size_t n, const fmi2Real value[]) {
@@ -259,8 +271,7 @@ void Instance::setReal(const fmi2ValueReference vr[], std::size_t n, const fmi2R
   if (n > 0) bk.dirty = 1;
 }
 
-void Instance::setInteger(const fmi2ValueReference vr[], std::size_t n,
-                          const fmi2Integer value[]) {
+void Instance::setInteger(const fmi2ValueReference vr[], std::size_t n, const fmi2Integer value[]) {
   for (std::size_t i = 0; i < n; ++i) {
     const Variable& v = variable(vr[i], Type::Integer, "fmi2SetInteger");
     checkSettable(v);
@@ -277,8 +288,7 @@ void Instance::setInteger(const fmi2ValueReference vr[], std::size_t n,
   if (n > 0) bk.dirty = 1;
 }
 
-void Instance::setBoolean(const fmi2ValueReference vr[], std::size_t n,
-                          const fmi2Boolean value[]) {
+void Instance::setBoolean(const fmi2ValueReference vr[], std::size_t n, const fmi2Boolean value[]) {
   for (std::size_t i = 0; i < n; ++i)
     checkSettable(variable(vr[i], Type::Boolean, "fmi2SetBoolean"));
   for (std::size_t i = 0; i < n; ++i) writeInt(md_.variables[vr[i]], value[i] ? 1 : 0);

@@ -6,8 +6,8 @@
 #include <array>
 #include <cstdint>
 #include <memory>
-#include <type_traits>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "fmi2Functions.h"
@@ -31,20 +31,19 @@ enum FmiState : unsigned {
 };
 const char* stateName(unsigned s);
 
-
 /// The logger treats its message as a printf format (FMI 2.0 section 2.1.5): doubles each '%'.
 std::string escapeFormat(const std::string& message);
 
 /// The layer's own plain bookkeeping; it is part of every FMU state snapshot.
 struct Bookkeeping {
   unsigned fmiState = kInstantiated;
-  int dirty = 1;              ///< outputs must be recomputed before the next get
+  int dirty = 1;  ///< outputs must be recomputed before the next get
   int stopTimeDefined = 0;
   int toleranceDefined = 0;
   double startTime = 0.0;
   double stopTime = 0.0;
   double tolerance = 0.0;
-  double time = 0.0;          ///< the instance time: startTime, then each step's end
+  double time = 0.0;  ///< the instance time: startTime, then each step's end
   double lastSuccessfulTime = 0.0;
 };
 static_assert(std::is_trivially_copyable_v<Bookkeeping>);

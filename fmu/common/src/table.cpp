@@ -20,40 +20,59 @@ const Variable& ModelDescription::find(const std::string& name) const {
 
 const char* toString(Causality c) {
   switch (c) {
-    case Causality::Parameter: return "parameter";
-    case Causality::CalculatedParameter: return "calculatedParameter";
-    case Causality::Input: return "input";
-    case Causality::Output: return "output";
-    case Causality::Local: return "local";
-    case Causality::Independent: return "independent";
+    case Causality::Parameter:
+      return "parameter";
+    case Causality::CalculatedParameter:
+      return "calculatedParameter";
+    case Causality::Input:
+      return "input";
+    case Causality::Output:
+      return "output";
+    case Causality::Local:
+      return "local";
+    case Causality::Independent:
+      return "independent";
   }
   return "?";
 }
 const char* toString(Variability v) {
   switch (v) {
-    case Variability::Constant: return "constant";
-    case Variability::Fixed: return "fixed";
-    case Variability::Tunable: return "tunable";
-    case Variability::Discrete: return "discrete";
-    case Variability::Continuous: return "continuous";
+    case Variability::Constant:
+      return "constant";
+    case Variability::Fixed:
+      return "fixed";
+    case Variability::Tunable:
+      return "tunable";
+    case Variability::Discrete:
+      return "discrete";
+    case Variability::Continuous:
+      return "continuous";
   }
   return "?";
 }
 const char* toString(Initial i) {
   switch (i) {
-    case Initial::Default: return "";
-    case Initial::Exact: return "exact";
-    case Initial::Approx: return "approx";
-    case Initial::Calculated: return "calculated";
+    case Initial::Default:
+      return "";
+    case Initial::Exact:
+      return "exact";
+    case Initial::Approx:
+      return "approx";
+    case Initial::Calculated:
+      return "calculated";
   }
   return "?";
 }
 const char* toString(Type t) {
   switch (t) {
-    case Type::Real: return "Real";
-    case Type::Integer: return "Integer";
-    case Type::Boolean: return "Boolean";
-    case Type::Enumeration: return "Enumeration";
+    case Type::Real:
+      return "Real";
+    case Type::Integer:
+      return "Integer";
+    case Type::Boolean:
+      return "Boolean";
+    case Type::Enumeration:
+      return "Enumeration";
   }
   return "?";
 }
@@ -96,11 +115,16 @@ using I = Initial;
 bool combinationAllowed(Causality c, Variability v) {
   switch (c) {
     case Causality::Parameter:
-    case Causality::CalculatedParameter: return v == V::Fixed || v == V::Tunable;
-    case Causality::Input: return v == V::Discrete || v == V::Continuous;
-    case Causality::Output: return v == V::Constant || v == V::Discrete || v == V::Continuous;
-    case Causality::Local: return true;
-    case Causality::Independent: return v == V::Continuous;
+    case Causality::CalculatedParameter:
+      return v == V::Fixed || v == V::Tunable;
+    case Causality::Input:
+      return v == V::Discrete || v == V::Continuous;
+    case Causality::Output:
+      return v == V::Constant || v == V::Discrete || v == V::Continuous;
+    case Causality::Local:
+      return true;
+    case Causality::Independent:
+      return v == V::Continuous;
   }
   return false;
 }
@@ -187,8 +211,8 @@ void checkUnits(const Variable& v, const std::string& where) {
   if (v.displayUnit.empty()) return;
   for (const auto& d : knownDisplayUnits(v.unit))
     if (d.name == v.displayUnit) return;
-  throw Error(where + ": display unit '" + v.displayUnit + "' is not defined for unit '" +
-              v.unit + "'");
+  throw Error(where + ": display unit '" + v.displayUnit + "' is not defined for unit '" + v.unit +
+              "'");
 }
 
 void checkVariable(const ModelDescription& md, const Variable& v, std::size_t index) {
@@ -269,7 +293,8 @@ void validateDescription(const ModelDescription& md) {
   checkFeedthrough(md);
   const auto& de = md.defaultExperiment;
   if (!(de.stopTime > de.startTime) || !(de.stepSize > 0) || !(de.tolerance >= 0))
-    throw Error("model '" + md.modelName + "': DefaultExperiment needs stopTime > startTime, "
+    throw Error("model '" + md.modelName +
+                "': DefaultExperiment needs stopTime > startTime, "
                 "stepSize > 0 and tolerance >= 0");
 }
 
@@ -311,8 +336,11 @@ std::string canonicalForm(const ModelDescription& md) {
     std::snprintf(num, sizeof num, "%a", x);
     return std::string(num);
   };
-  o << "FreeFloat FMI table 1\n" << md.modelName << '\n' << md.version << '\n'
-    << md.description << '\n' << md.stateSize << '\n';
+  o << "FreeFloat FMI table 1\n"
+    << md.modelName << '\n'
+    << md.version << '\n'
+    << md.description << '\n'
+    << md.stateSize << '\n';
   for (const auto& e : md.enumTypes) {
     o << "enum " << e.name << '|' << e.description;
     for (const auto& it : e.items) o << '|' << it.name << '=' << it.description;
@@ -339,9 +367,9 @@ std::string computeGuid(const ModelDescription& md) {
   const std::uint64_t a = fnv1a(text, 0xcbf29ce484222325ULL);  // the standard offset basis
   const std::uint64_t b = fnv1a(text, a ^ 0x9e3779b97f4a7c15ULL);
   char buf[48];
-  std::snprintf(buf, sizeof buf, "{%08x-%04x-%04x-%04x-%012llx}",
-                static_cast<unsigned>(a >> 32), static_cast<unsigned>((a >> 16) & 0xffff),
-                static_cast<unsigned>(a & 0xffff), static_cast<unsigned>(b >> 48),
+  std::snprintf(buf, sizeof buf, "{%08x-%04x-%04x-%04x-%012llx}", static_cast<unsigned>(a >> 32),
+                static_cast<unsigned>((a >> 16) & 0xffff), static_cast<unsigned>(a & 0xffff),
+                static_cast<unsigned>(b >> 48),
                 static_cast<unsigned long long>(b & 0xffffffffffffULL));
   return buf;
 }

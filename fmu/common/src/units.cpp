@@ -12,13 +12,20 @@ using E = BaseUnitExponents;
 // Symbols a unit may be built of, with their base-unit exponents (kg, m, s, A, K, mol, cd, rad).
 const std::map<std::string, E>& symbols() {
   static const std::map<std::string, E> table = {
-      {"kg", E{{1, 0, 0, 0, 0, 0, 0, 0}}},  {"m", E{{0, 1, 0, 0, 0, 0, 0, 0}}},
-      {"s", E{{0, 0, 1, 0, 0, 0, 0, 0}}},   {"A", E{{0, 0, 0, 1, 0, 0, 0, 0}}},
-      {"K", E{{0, 0, 0, 0, 1, 0, 0, 0}}},   {"mol", E{{0, 0, 0, 0, 0, 1, 0, 0}}},
-      {"cd", E{{0, 0, 0, 0, 0, 0, 1, 0}}},  {"rad", E{{0, 0, 0, 0, 0, 0, 0, 1}}},
-      {"N", E{{1, 1, -2, 0, 0, 0, 0, 0}}},  {"J", E{{1, 2, -2, 0, 0, 0, 0, 0}}},
-      {"W", E{{1, 2, -3, 0, 0, 0, 0, 0}}},  {"Pa", E{{1, -1, -2, 0, 0, 0, 0, 0}}},
-      {"Hz", E{{0, 0, -1, 0, 0, 0, 0, 0}}}, {"V", E{{1, 2, -3, -1, 0, 0, 0, 0}}},
+      {"kg", E{{1, 0, 0, 0, 0, 0, 0, 0}}},
+      {"m", E{{0, 1, 0, 0, 0, 0, 0, 0}}},
+      {"s", E{{0, 0, 1, 0, 0, 0, 0, 0}}},
+      {"A", E{{0, 0, 0, 1, 0, 0, 0, 0}}},
+      {"K", E{{0, 0, 0, 0, 1, 0, 0, 0}}},
+      {"mol", E{{0, 0, 0, 0, 0, 1, 0, 0}}},
+      {"cd", E{{0, 0, 0, 0, 0, 0, 1, 0}}},
+      {"rad", E{{0, 0, 0, 0, 0, 0, 0, 1}}},
+      {"N", E{{1, 1, -2, 0, 0, 0, 0, 0}}},
+      {"J", E{{1, 2, -2, 0, 0, 0, 0, 0}}},
+      {"W", E{{1, 2, -3, 0, 0, 0, 0, 0}}},
+      {"Pa", E{{1, -1, -2, 0, 0, 0, 0, 0}}},
+      {"Hz", E{{0, 0, -1, 0, 0, 0, 0, 0}}},
+      {"V", E{{1, 2, -3, -1, 0, 0, 0, 0}}},
       {"1", E{}},
   };
   return table;
@@ -30,7 +37,10 @@ void addFactor(const std::string& unit, const std::string& factor, int sign, E& 
   while (k < factor.size() && std::isalpha(static_cast<unsigned char>(factor[k]))) ++k;
   std::string symbol = factor.substr(0, k);
   std::string exponent = factor.substr(k);
-  if (symbol.empty() && factor == "1") { symbol = "1"; exponent.clear(); }
+  if (symbol.empty() && factor == "1") {
+    symbol = "1";
+    exponent.clear();
+  }
   const auto it = symbols().find(symbol);
   if (it == symbols().end())
     throw std::invalid_argument("unit '" + unit + "': unknown symbol '" + factor + "'");

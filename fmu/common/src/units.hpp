@@ -24,8 +24,8 @@ const std::array<const char*, 8>& baseUnitNames();
 BaseUnitExponents parseUnit(const std::string& unit);
 
 struct DisplayUnitDef {
-  std::string name;    ///< e.g. "deg"
-  double factor;       ///< display value = factor * value + offset
+  std::string name;  ///< e.g. "deg"
+  double factor;     ///< display value = factor * value + offset
   double offset;
 };
 

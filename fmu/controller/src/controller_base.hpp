@@ -4,7 +4,6 @@
 
 #include <freefloat/dynamics/api.hpp>
 #include <freefloat/fmi/model.hpp>
-
 #include <optional>
 #include <stdexcept>
 #include <string>

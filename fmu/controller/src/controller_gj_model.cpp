@@ -11,10 +11,9 @@
 //   a_des = xddot_d + (Kv + K) x~dot + K Kv x~ in body axes, with K = H_e^-1 Lambda, so that
 // Lambda keeps its unit and meaning (force per reference error) and H_e^-1 = J_b H_bb^-1 J_b^T.
 //   qdd_cmd = J*^+ (a_des - b) + (1 - J*^+ J*)(-k_null qd)
+#include <Eigen/Cholesky>
 #include <freefloat/dynamics/api.hpp>
 #include <freefloat/fmi/model.hpp>
-
-#include <Eigen/Cholesky>
 
 #include "controller_base.hpp"
 
@@ -60,8 +59,8 @@ void GeneralizedJacobianController::compute(ff::fmi::Context& ctx) {
   const auto Jb = d.J.leftCols<6>();
   Jstar_ = d.J.rightCols(kJoints) - Jb * Hbb.solve(d.M.topRightCorner(6, kJoints));
   const Vec6 b = d.dJ * v_ - Jb * Hbb.solve(d.nle.head<6>());
-  const Vec6 aDes = task.ref.deta +
-                    Jb * Hbb.solve(Jb.transpose() * Lambda.cwiseProduct(task.ref.s));
+  const Vec6 aDes =
+      task.ref.deta + Jb * Hbb.solve(Jb.transpose() * Lambda.cwiseProduct(task.ref.s));
   commandThrough(ctx, Jstar_, aDes - b, "J*");
 }
 

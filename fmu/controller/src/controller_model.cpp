@@ -42,8 +42,7 @@ void PassivityController::compute(ff::fmi::Context& ctx) {
   const dyn::Vec10 ahat = Eigen::Map<const dyn::Vec10>(s.ahat);
   const dyn::Mat6 He = d.Hp.topLeftCorner<6, 6>() + dyn::spatialInertia(ahat);
   const dyn::Mat6 ce = d.Cp.topLeftCorner<6, 6>() + dyn::inertiaCoriolis(task.in.nu, ahat);
-  const Vec6 u = He * task.ref.deta + ce * task.ref.eta +
-                 d.Cp.topRightCorner(6, kJoints) * qd_ +
+  const Vec6 u = He * task.ref.deta + ce * task.ref.eta + d.Cp.topRightCorner(6, kJoints) * qd_ +
                  Lambda.cwiseProduct(task.ref.s);  // eq. (14)
   commandThrough(ctx, d.Hp.topRightCorner(6, kJoints), -u, "H_em");
 }

@@ -1,18 +1,17 @@
 #include "controller_state.hpp"
 
+#include <array>
+#include <cmath>
 #include <freefloat/fmi/checks.hpp>
 #include <freefloat/fmi/robot_parameters.hpp>
 #include <freefloat/fmi/vector_units.hpp>
-
-#include <array>
-#include <cmath>
 
 namespace ff::ctrl {
 namespace {
 
 using ff::fmi::Causality;
-using ff::fmi::Variability;
 using ff::fmi::splitUnits;
+using ff::fmi::Variability;
 using S = ControllerState;
 
 void declareParameters(ff::fmi::Declarer<S>& d) {
@@ -64,14 +63,17 @@ void declareOutputs(ff::fmi::Declarer<S>& d, const std::string& condOf) {
   const auto C = Variability::Continuous;
   d.real("qdd_cmd", &S::qddCmd, O, C, "rad/s2", "Joint acceleration command",
          std::array<double, 7>{});
-  splitUnits(d, d.real("s", &S::s, O, C, "m/s", "Reference error s = eta - nu, body",
-                       std::array<double, 6>{}),
+  splitUnits(d,
+             d.real("s", &S::s, O, C, "m/s", "Reference error s = eta - nu, body",
+                    std::array<double, 6>{}),
              "m/s", "rad/s");
-  splitUnits(d, d.real("eta", &S::eta, O, C, "m/s", "Reference velocity eta, body",
-                       std::array<double, 6>{}),
-             "m/s", "rad/s");
-  splitUnits(d, d.real("deta", &S::deta, O, C, "m/s2", "d/dt of the body components of eta",
-                       std::array<double, 6>{}),
+  splitUnits(
+      d,
+      d.real("eta", &S::eta, O, C, "m/s", "Reference velocity eta, body", std::array<double, 6>{}),
+      "m/s", "rad/s");
+  splitUnits(d,
+             d.real("deta", &S::deta, O, C, "m/s2", "d/dt of the body components of eta",
+                    std::array<double, 6>{}),
              "m/s2", "rad/s2");
   d.real("e_p", &S::eP, O, C, "m", "Position error p_d - p, world", std::array<double, 3>{});
   d.real("e_o", &S::eO, O, C, "", "Orientation error vec(Q_d Q^*), world", std::array<double, 3>{});
@@ -124,8 +126,7 @@ constexpr double kZeroNorm = 1e-9;
 
 std::string str(double x) { return ff::fmi::formatNumber(x, 12); }
 
-Quat readQuaternion(const double* v, const std::string& name, int& offUnit,
-                    ff::fmi::Context& ctx) {
+Quat readQuaternion(const double* v, const std::string& name, int& offUnit, ff::fmi::Context& ctx) {
   const double n = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2] + v[3] * v[3]);
   ff::fmi::checkNorm(ctx, "input " + name, "quaternion", n, {kZeroNorm, kUnitTolerance}, 12,
                      &offUnit);
@@ -175,9 +176,10 @@ void writeTaskOutputs(ControllerState& s, const TaskReference& r) {
 void reportConditioning(ControllerState& s, ff::fmi::Context& ctx, const char* matrixName,
                         double cond, bool damped, double lambda) {
   if (damped && !s.damped)
-    ctx.warning(std::string("cond(") + matrixName + ") = " + str(cond) + " > cond_max = " +
-                str(s.condMax) + " (near-singular pose): damped pseudo-inverse, lambda = " +
-                str(lambda) + "; the command no longer tracks exactly");
+    ctx.warning(std::string("cond(") + matrixName + ") = " + str(cond) +
+                " > cond_max = " + str(s.condMax) +
+                " (near-singular pose): damped pseudo-inverse, lambda = " + str(lambda) +
+                "; the command no longer tracks exactly");
   if (!damped && s.damped)
     ctx.info(std::string("cond(") + matrixName + ") = " + str(cond) +
              " <= cond_max again: exact pseudo-inverse");
@@ -191,8 +193,12 @@ void checkOutputsFinite(const ControllerState& s, double t) {
     const double* v;
     int n;
   };
-  const Out outs[] = {{"qdd_cmd", s.qddCmd, kJoints}, {"s", s.s, 6},   {"eta", s.eta, 6},
-                      {"deta", s.deta, 6},            {"e_p", s.eP, 3}, {"e_o", s.eO, 3}};
+  const Out outs[] = {{"qdd_cmd", s.qddCmd, kJoints},
+                      {"s", s.s, 6},
+                      {"eta", s.eta, 6},
+                      {"deta", s.deta, 6},
+                      {"e_p", s.eP, 3},
+                      {"e_o", s.eO, 3}};
   for (const Out& o : outs)
     for (int i = 0; i < o.n; ++i)
       if (!std::isfinite(o.v[i]))

@@ -7,7 +7,6 @@
 
 #include <freefloat/dynamics/api.hpp>
 #include <freefloat/fmi/model.hpp>
-
 #include <string>
 #include <vector>
 

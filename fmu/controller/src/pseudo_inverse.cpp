@@ -20,8 +20,8 @@ PseudoInverse::PseudoInverse(int rows, int cols)
 void PseudoInverse::compute(const Eigen::MatrixXd& A, double condMax, double damping) {
   if (A.rows() != pinv_.cols() || A.cols() != pinv_.rows())
     throw std::invalid_argument("PseudoInverse: expected " + std::to_string(pinv_.cols()) + " x " +
-                                std::to_string(pinv_.rows()) + ", got " +
-                                std::to_string(A.rows()) + " x " + std::to_string(A.cols()));
+                                std::to_string(pinv_.rows()) + ", got " + std::to_string(A.rows()) +
+                                " x " + std::to_string(A.cols()));
   svd_.compute(A);
   const auto& sigma = svd_.singularValues();  // descending
   const double sMax = sigma(0);

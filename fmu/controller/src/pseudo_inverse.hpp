@@ -21,7 +21,7 @@ class PseudoInverse {
   /// condMax > 1, damping > 0 (checked by the caller at initialization).
   void compute(const Eigen::MatrixXd& A, double condMax, double damping);
 
-  const Eigen::MatrixXd& pinv() const { return pinv_; }       ///< n x 6
+  const Eigen::MatrixXd& pinv() const { return pinv_; }           ///< n x 6
   const Eigen::MatrixXd& nullProjector() const { return null_; }  ///< n x n
   double cond() const { return cond_; }  ///< undamped sigma_max / sigma_min (inf if singular)
   bool damped() const { return lambda2_ > 0.0; }

@@ -47,8 +47,9 @@ TEST(TaskError, OrientationErrorRateMatchesFiniteDifference) {
   const Motion m;
   for (double t : {0.0, 0.8, 2.5}) {
     const TaskInputs a = m.at(t - kStep), b = m.at(t + kStep), c = m.at(t);
-    const Vec3 fd = (orientationError(b.Q, b.Qd, m.w, m.wd).eo -
-                     orientationError(a.Q, a.Qd, m.w, m.wd).eo) / (2 * kStep);
+    const Vec3 fd =
+        (orientationError(b.Q, b.Qd, m.w, m.wd).eo - orientationError(a.Q, a.Qd, m.w, m.wd).eo) /
+        (2 * kStep);
     EXPECT_LT((orientationError(c.Q, c.Qd, m.w, m.wd).deo - fd).norm(), kTol) << "t = " << t;
   }
 }
@@ -79,8 +80,9 @@ TEST(TaskError, ErrorIsVectorPartOfQdQconjAndSignInvariant) {
   Quat minusQd = Qd;
   minusQd.coeffs() *= -1.0;
   EXPECT_LT((orientationError(Q, minusQd, m.w, m.wd).eo - e.eo).norm(), 1e-15);
-  EXPECT_LT((orientationError(Q, minusQd, m.w, m.wd).deo -
-             orientationError(Q, Qd, m.w, m.wd).deo).norm(), 1e-15);
+  EXPECT_LT(
+      (orientationError(Q, minusQd, m.w, m.wd).deo - orientationError(Q, Qd, m.w, m.wd).deo).norm(),
+      1e-15);
 }
 
 TEST(TaskError, ZeroErrorAtTheReference) {

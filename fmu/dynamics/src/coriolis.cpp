@@ -31,8 +31,7 @@ void coriolisRows(const Model& model, Data& data, int k, int c) {
   ws.dFdv.middleCols<w>(c).noalias() = ws.oYcrb[k] * ws.dJw.middleCols<w>(c);
   ws.dFdv.middleCols<w>(c).noalias() += ws.B[k] * S;
   // descendants (and k itself): C(k, j) = S_k^T dFdv_j
-  data.C.block(c, c, w, model.nv - c).noalias() =
-      S.transpose() * ws.dFdv.rightCols(model.nv - c);
+  data.C.block(c, c, w, model.nv - c).noalias() = S.transpose() * ws.dFdv.rightCols(model.nv - c);
   if (c == 0) return;
   // ancestors: C(k, j) = (Ycrb_k S_k)^T dJ_j + S_k^T B_k J_j
   const Eigen::Matrix<double, 6, w> Ag = ws.oYcrb[k] * S;

@@ -10,10 +10,10 @@ Data::Data(const Model& model) {
   if (model.nj < 0 || model.nv != model.nj + 6 ||
       static_cast<int>(model.jointPlacement.size()) != model.nj ||
       static_cast<int>(model.linkPi.size()) != model.nj)
-    throw std::invalid_argument("ff::dyn::Data: inconsistent Model (nj = " +
-                                std::to_string(model.nj) + ", nv = " + std::to_string(model.nv) +
-                                ", " + std::to_string(model.jointPlacement.size()) +
-                                " placements, " + std::to_string(model.linkPi.size()) + " links)");
+    throw std::invalid_argument(
+        "ff::dyn::Data: inconsistent Model (nj = " + std::to_string(model.nj) +
+        ", nv = " + std::to_string(model.nv) + ", " + std::to_string(model.jointPlacement.size()) +
+        " placements, " + std::to_string(model.linkPi.size()) + " links)");
   const int nb = model.nj + 1, nv = model.nv;
   oMi.assign(nb, SE3());
   nu.setZero();

@@ -44,8 +44,8 @@ void forwardKinematics(const Model& model, Data& data, const Vec3& pb, const Qua
   detail::checkVector("forwardKinematics", "q", q, model.nj);
   const double n = Qb.norm();
   if (!std::isfinite(n) || std::abs(n - 1.0) > 0.1)
-    detail::fail("forwardKinematics", "base quaternion norm " + std::to_string(n) +
-                                          " is not 1 (w, x, y, z order)");
+    detail::fail("forwardKinematics",
+                 "base quaternion norm " + std::to_string(n) + " is not 1 (w, x, y, z order)");
   auto& ws = data.ws;
   data.oMi[0].R = Quat(Qb.coeffs() / n).toRotationMatrix();
   data.oMi[0].p = pb;

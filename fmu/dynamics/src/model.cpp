@@ -43,19 +43,18 @@ struct BodyFields {
 void checkBody(const BodyFields& f, double mass, const std::array<double, 3>& com,
                const std::array<double, 6>& inertia, bool allowZero) {
   if (!std::isfinite(mass) || mass < 0.0 || (!allowZero && mass == 0.0))
-    bad(f.mass, std::string("must be ") + (allowZero ? ">= 0" : "> 0") +
-                             " and finite, got " + std::to_string(mass));
+    bad(f.mass, std::string("must be ") + (allowZero ? ">= 0" : "> 0") + " and finite, got " +
+                    std::to_string(mass));
   checkFinite(f.com, com);
   checkFinite(f.inertia, inertia);
   const Vec3 l = Eigen::SelfAdjointEigenSolver<Mat3>(tensor(inertia)).eigenvalues();  // ascending
   const double tol = 1e-12 * std::max(1.0, l.cwiseAbs().maxCoeff());
   if (l[0] < -tol || (!allowZero && l[0] <= 0.0))
     bad(f.inertia, std::string("must be positive ") + (allowZero ? "semi-" : "") +
-                                "definite, smallest principal moment " + std::to_string(l[0]));
+                       "definite, smallest principal moment " + std::to_string(l[0]));
   if (l[0] + l[1] < l[2] - tol)
-    bad(f.inertia, "violates the triangle inequality (principal moments " +
-                                std::to_string(l[0]) + ", " + std::to_string(l[1]) + ", " +
-                                std::to_string(l[2]) + ")");
+    bad(f.inertia, "violates the triangle inequality (principal moments " + std::to_string(l[0]) +
+                       ", " + std::to_string(l[1]) + ", " + std::to_string(l[2]) + ")");
 }
 
 Vec10 bodyPi(double mass, const std::array<double, 3>& com, const std::array<double, 6>& I) {
@@ -74,11 +73,19 @@ SE3 placement(const std::array<double, 3>& xyz, const std::array<double, 3>& rpy
 RobotParams::RobotParams() {
   // DESIGN §2 table (rpy in degrees there).
   const double rollDeg[kJoints] = {0, -90, 90, -90, 90, -90, 90};
-  const std::array<std::array<double, 3>, kJoints> xyz{{{0.3, 0, 0.5}, {0, 0, 0.3}, {0, -0.4, 0},
-                                                        {0, 0, 0.4}, {0, -0.2, 0}, {0, 0, 0.2},
+  const std::array<std::array<double, 3>, kJoints> xyz{{{0.3, 0, 0.5},
+                                                        {0, 0, 0.3},
+                                                        {0, -0.4, 0},
+                                                        {0, 0, 0.4},
+                                                        {0, -0.2, 0},
+                                                        {0, 0, 0.2},
                                                         {0, 0, 0}}};
-  const std::array<std::array<double, 3>, kJoints> com{{{0, 0, 0.15}, {0, -0.2, 0}, {0, 0, 0.2},
-                                                        {0, -0.1, 0}, {0, 0, 0.1}, {0, 0, 0},
+  const std::array<std::array<double, 3>, kJoints> com{{{0, 0, 0.15},
+                                                        {0, -0.2, 0},
+                                                        {0, 0, 0.2},
+                                                        {0, -0.1, 0},
+                                                        {0, 0, 0.1},
+                                                        {0, 0, 0},
                                                         {0, 0, 0.075}}};
   for (int i = 0; i < kJoints; ++i) {
     linkMass[i] = 3.3;
@@ -99,8 +106,8 @@ std::array<double, 7> defaultQ0() {
 }
 
 void validate(const RobotParams& r) {
-  checkBody({"RobotParams.baseMass", "RobotParams.baseCom", "RobotParams.baseInertia"},
-            r.baseMass, r.baseCom, r.baseInertia, false);
+  checkBody({"RobotParams.baseMass", "RobotParams.baseCom", "RobotParams.baseInertia"}, r.baseMass,
+            r.baseCom, r.baseInertia, false);
   for (int i = 0; i < RobotParams::kJoints; ++i) {
     // e.g. "RobotParams.linkMass[2] (link 3): must be > 0 and finite, got -1"
     const std::string link = " (link " + std::to_string(i + 1) + ")";

@@ -18,8 +18,7 @@ double kineticEnergy(const Model& model, Data& data, const VecX& v) {
   detail::checkVector("kineticEnergy", "v", v, model.nv);
   detail::bodyVelocities(model, data, v);
   double e = 0.0;
-  for (int k = 0; k <= model.nj; ++k)
-    e += 0.5 * data.ws.ov[k].dot(data.ws.oY[k] * data.ws.ov[k]);
+  for (int k = 0; k <= model.nj; ++k) e += 0.5 * data.ws.ov[k].dot(data.ws.oY[k] * data.ws.ov[k]);
   return e;
 }
 

@@ -52,8 +52,8 @@ struct CvodeIntegrator::Impl {
       return -1;
     }
   }
-  static int jacobian(realtype t, N_Vector y, N_Vector, SUNMatrix J, void* self, N_Vector,
-                      N_Vector, N_Vector) {
+  static int jacobian(realtype t, N_Vector y, N_Vector, SUNMatrix J, void* self, N_Vector, N_Vector,
+                      N_Vector) {
     auto* impl = static_cast<Impl*>(self);
     try {
       SUNMatZero(J);
@@ -136,8 +136,8 @@ CvodeIntegrator::Stats CvodeIntegrator::advance(OdeSystem& f, double t0, double 
     char when[128];
     std::snprintf(when, sizeof when, "in the step from t = %.17g to %.17g (at t = %.17g)", t0, t1,
                   tret);
-    std::string what = std::string("CVODE failed ") + when + " (" +
-                       CVodeGetReturnFlagName(flag) + "): " + m.cvodeMessage;
+    std::string what = std::string("CVODE failed ") + when + " (" + CVodeGetReturnFlagName(flag) +
+                       "): " + m.cvodeMessage;
     if (!m.warnings.empty()) what += " (after: " + m.warnings + ")";
     if (!m.rhsMessage.empty()) what += " [right-hand side: " + m.rhsMessage + "]";
     throw std::runtime_error(what);
@@ -146,7 +146,8 @@ CvodeIntegrator::Stats CvodeIntegrator::advance(OdeSystem& f, double t0, double 
   Stats stats;
   long nfe = 0, nfeLs = 0;
   m.check(CVodeGetNumRhsEvals(m.mem, &nfe), "CVodeGetNumRhsEvals");
-  if (method_ == Method::Bdf) m.check(CVodeGetNumLinRhsEvals(m.mem, &nfeLs), "CVodeGetNumLinRhsEvals");
+  if (method_ == Method::Bdf)
+    m.check(CVodeGetNumLinRhsEvals(m.mem, &nfeLs), "CVodeGetNumLinRhsEvals");
   m.check(CVodeGetNumSteps(m.mem, &stats.steps), "CVodeGetNumSteps");
   stats.rhsEvals = nfe + nfeLs;
   stats.warning = m.warnings;

@@ -28,9 +28,9 @@ class CvodeIntegrator {
     Bdf,    ///< BDF with Newton iteration and a dense difference-quotient Jacobian: stiff
   };
   struct Stats {
-    long rhsEvals = 0;   ///< right-hand-side evaluations, including those for the Jacobian
-    long steps = 0;      ///< internal steps
-    std::string warning; ///< CVODE's first warning of the step, if any (e.g. t + h = t)
+    long rhsEvals = 0;    ///< right-hand-side evaluations, including those for the Jacobian
+    long steps = 0;       ///< internal steps
+    std::string warning;  ///< CVODE's first warning of the step, if any (e.g. t + h = t)
   };
 
   CvodeIntegrator(int n, Method method, double rtol, double atol, long maxSteps);

@@ -1,9 +1,8 @@
 #include "plant_checks.hpp"
 
+#include <cmath>
 #include <freefloat/fmi/checks.hpp>
 #include <freefloat/fmi/model.hpp>
-
-#include <cmath>
 #include <regex>
 #include <stdexcept>
 
@@ -84,8 +83,8 @@ void validateParameters(const PlantState& s) {
     bad("base.quat0", "must be a nonzero quaternion (it is normalized), got norm " +
                           ff::fmi::formatNumber(std::sqrt(norm2), 12));
   if (s.actuation < kAcceleration || s.actuation > kServo)
-    bad("actuation", "must be 1 (acceleration), 2 (torque) or 3 (servo), got " +
-                         std::to_string(s.actuation));
+    bad("actuation",
+        "must be 1 (acceleration), 2 (torque) or 3 (servo), got " + std::to_string(s.actuation));
   checkFinite("q0", s.q0);
   checkFinite("qd0", s.qd0);
   checkFinite("base.twist0", s.baseTwist0);

@@ -29,10 +29,10 @@ void declareInputs(ff::fmi::Declarer<S>& d) {
   const auto c = Variability::Continuous;
   d.real("qdd_cmd", &S::qddCmd, in, c, "rad/s2",
          "Joint acceleration command (acceleration mode: imposed; servo mode: integrated to "
-         "the velocity reference)", A7{});
-  d.real("tau", &S::tau, in, c, "N.m",
-         "Joint torques (torque mode; feed-forward added to the servo torque in servo mode)",
+         "the velocity reference)",
          A7{});
+  d.real("tau", &S::tau, in, c, "N.m",
+         "Joint torques (torque mode; feed-forward added to the servo torque in servo mode)", A7{});
   d.real("base_wrench", &S::baseWrench, in, c, "N",
          "External wrench on the base (force, torque), base frame, about the base origin", A6{});
 }
@@ -46,7 +46,8 @@ void declareOutputs(ff::fmi::Declarer<S>& d) {
   d.real("ee.r", &S::eeR, out, c, "m", "End-effector position, world", A3{});
   d.real("ee.quat", &S::eeQuat, out, c, "",
          "End-effector attitude quaternion (w, x, y, z), world <- end-effector; sign kept "
-         "continuous in time", A4{});
+         "continuous in time",
+         A4{});
   d.real("ee.twist", &S::eeTwist, out, c, "m/s",
          "End-effector body twist nu = (R_e^T dp_e/dt, R_e^T w_e)", A6{});
   d.real("ee.acc", &S::eeAcc, out, c, "m/s2",
@@ -58,7 +59,8 @@ void declareOutputs(ff::fmi::Declarer<S>& d) {
          "Base twist (linear velocity of the base origin, angular velocity), base frame", A6{});
   d.real("ft.wrench", &S::ftWrench, out, c, "N",
          "Wrist F/T sensor: wrench the end-effector applies to the target (force, torque), "
-         "end-effector axes, plus optional noise", A6{});
+         "end-effector axes, plus optional noise",
+         A6{});
   d.real("momentum", &S::momentum, out, c, "kg.m/s",
          "Total spatial momentum (linear, angular about the world origin), world axes", A6{});
   d.real("kinetic_energy", &S::kineticEnergy, out, c, "J", "Total kinetic energy", 0.0);
@@ -93,8 +95,8 @@ void declareSettings(ff::fmi::Declarer<S>& d) {
               {{"acceleration", "joint accelerations imposed (chapter Remark 1)"},
                {"torque", "joint torques and base wrench, full forward dynamics"},
                {"servo", "joint velocity servo on the integrated acceleration command"}}});
-  d.enumeration("actuation", &S::actuation, "Actuation", p, Variability::Fixed,
-                "Actuation mode", kAcceleration);
+  d.enumeration("actuation", &S::actuation, "Actuation", p, Variability::Fixed, "Actuation mode",
+                kAcceleration);
   d.real("servo.gain", &S::servoGain, p, Variability::Tunable, "N.m.s/rad",
          "Velocity servo gain K: tau = K (qd_ref - qd)", 1000.0);
   d.real("ft.noise.force_std", &S::ftForceStd, p, Variability::Tunable, "N",

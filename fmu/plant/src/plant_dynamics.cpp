@@ -64,8 +64,9 @@ void PlantDynamics::configure(const double* x) {
   const Vec3 pb(x[ix::kBasePos], x[ix::kBasePos + 1], x[ix::kBasePos + 2]);
   // The integrated quaternion drifts off the unit sphere by O(rtol); kinematics use its
   // direction only (it is renormalized in the state at every communication point).
-  const Quat Qb = Quat(x[ix::kBaseQuat], x[ix::kBaseQuat + 1], x[ix::kBaseQuat + 2],
-                       x[ix::kBaseQuat + 3]).normalized();
+  const Quat Qb =
+      Quat(x[ix::kBaseQuat], x[ix::kBaseQuat + 1], x[ix::kBaseQuat + 2], x[ix::kBaseQuat + 3])
+          .normalized();
   for (int i = 0; i < kJoints; ++i) {
     q_[i] = x[ix::kJointPos + i];
     v_[6 + i] = x[ix::kJointVel + i];
@@ -98,8 +99,8 @@ void PlantDynamics::accelerations(const double* x, const PlantInputs& in) {
     for (int i = 0; i < kJoints; ++i) qdd_[i] = in.qddCmd[i];
     nonLinearEffects(model_, data_, v_);
     const Vec6 wb(in.baseWrench);
-    vdot_.head<6>() = llt_.solve(wb - data_.M.topRightCorner(6, kJoints) * qdd_ -
-                                 data_.nle.head<6>());
+    vdot_.head<6>() =
+        llt_.solve(wb - data_.M.topRightCorner(6, kJoints) * qdd_ - data_.nle.head<6>());
     vdot_.tail(kJoints) = qdd_;
     return;
   }
@@ -143,7 +144,7 @@ void PlantDynamics::rhs(const double* x, const PlantInputs& in, double* xdot) {
   for (int i = 0; i < n; ++i)
     if (!std::isfinite(xdot[i]))
       throw std::domain_error("plant: the derivative of state component " + std::to_string(i) +
-                               " is not finite");
+                              " is not finite");
 }
 
 void PlantDynamics::servoJacobian(const double* x, double servoGain, double* dfdx) {

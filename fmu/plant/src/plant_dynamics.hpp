@@ -67,7 +67,7 @@ class PlantDynamics {
   ff::dyn::Model model_;
   ff::dyn::Data data_;
   ff::dyn::VecX q_, v_, vdot_, tauFull_, qdd_;
-  Eigen::LLT<ff::dyn::Mat6> llt_;  ///< of M_bb at the last configure()
+  Eigen::LLT<ff::dyn::Mat6> llt_;     ///< of M_bb at the last configure()
   Eigen::LDLT<ff::dyn::MatX> ldltM_;  ///< of M, for servoJacobian()
   ff::dyn::MatX minv_, eye_;
   ff::dyn::Vec6 momentum_ = ff::dyn::Vec6::Zero();

@@ -59,8 +59,7 @@ void PlantModel::prepare() {
 
 void PlantModel::buildSolver() {
   solver_ = std::make_unique<CvodeIntegrator>(integratedSize(s.actuation), methodFor(s.actuation),
-                                              s.rtol, s.atol,
-                                              kMaxInternalSteps);
+                                              s.rtol, s.atol, kMaxInternalSteps);
 }
 
 void PlantModel::exitInitialization(ff::fmi::Context&) {
@@ -147,7 +146,7 @@ void PlantModel::writeOutputs() {
   for (int i = 0; i < 4; ++i) s.baseQuat[i] = s.x[ix::kBaseQuat + i] / qbNorm;
   // F/T sensor (DESIGN §4): f = W(nu, a_e) pi_true + noise.
   const Vec6 f = regressorW(data.nu, data.aee) * dyn.model().payloadPi;
-  const double stdev[6] = {s.ftForceStd, s.ftForceStd, s.ftForceStd,
+  const double stdev[6] = {s.ftForceStd,  s.ftForceStd,  s.ftForceStd,
                            s.ftTorqueStd, s.ftTorqueStd, s.ftTorqueStd};
   for (int i = 0; i < 6; ++i) {
     s.eeTwist[i] = data.nu[i];
@@ -166,12 +165,18 @@ void PlantModel::checkOutputsFinite() const {
     const char* name;
     const double* values;
     int n;
-  } outputs[] = {{"q", s.q, kJoints},          {"qd", s.qd, kJoints},
-                 {"ee.r", s.eeR, 3},           {"ee.quat", s.eeQuat, 4},
-                 {"ee.twist", s.eeTwist, 6},   {"ee.acc", s.eeAcc, 6},
-                 {"base.r", s.baseR, 3},       {"base.quat", s.baseQuat, 4},
-                 {"base.twist", s.baseTwist, 6}, {"ft.wrench", s.ftWrench, 6},
-                 {"momentum", s.momentum, 6},  {"kinetic_energy", &s.kineticEnergy, 1}};
+  } outputs[] = {{"q", s.q, kJoints},
+                 {"qd", s.qd, kJoints},
+                 {"ee.r", s.eeR, 3},
+                 {"ee.quat", s.eeQuat, 4},
+                 {"ee.twist", s.eeTwist, 6},
+                 {"ee.acc", s.eeAcc, 6},
+                 {"base.r", s.baseR, 3},
+                 {"base.quat", s.baseQuat, 4},
+                 {"base.twist", s.baseTwist, 6},
+                 {"ft.wrench", s.ftWrench, 6},
+                 {"momentum", s.momentum, 6},
+                 {"kinetic_energy", &s.kineticEnergy, 1}};
   for (const auto& out : outputs)
     for (int i = 0; i < out.n; ++i)
       if (!std::isfinite(out.values[i]))
@@ -181,8 +186,8 @@ void PlantModel::checkOutputsFinite() const {
 
 }  // namespace ff::plant
 
-// FF_FMI_REGISTER_MODEL spelled out: as written, its `std::unique_ptr<...> ::ff::fmi::createModel()`
-// parses as a member of unique_ptr.
+// FF_FMI_REGISTER_MODEL spelled out: as written, its `std::unique_ptr<...>
+// ::ff::fmi::createModel()` parses as a member of unique_ptr.
 const ff::fmi::ModelDescription& ff::fmi::modelDescription() {
   static const ModelDescription md = ff::plant::describePlant();
   return md;

@@ -2,7 +2,6 @@
 #pragma once
 
 #include <freefloat/fmi/model.hpp>
-
 #include <memory>
 
 #include "cvode_integrator.hpp"

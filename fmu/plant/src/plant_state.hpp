@@ -14,12 +14,12 @@ enum Actuation : int { kAcceleration = 1, kTorque = 2, kServo = 3 };
 
 /// Layout of the continuous state vector x (see README, "State").
 namespace ix {
-constexpr int kBasePos = 0;     ///< base position p_b, world (3)
-constexpr int kBaseQuat = 3;    ///< base attitude Q_b (w, x, y, z), world <- base (4)
-constexpr int kJointPos = 7;    ///< joint angles q (7)
-constexpr int kJointVel = 14;   ///< joint rates qd (7)
-constexpr int kMomentum = 21;   ///< total spatial momentum h, world axes, about the origin (6)
-constexpr int kServoRef = 27;   ///< servo velocity reference qd_ref (7, servo mode only)
+constexpr int kBasePos = 0;    ///< base position p_b, world (3)
+constexpr int kBaseQuat = 3;   ///< base attitude Q_b (w, x, y, z), world <- base (4)
+constexpr int kJointPos = 7;   ///< joint angles q (7)
+constexpr int kJointVel = 14;  ///< joint rates qd (7)
+constexpr int kMomentum = 21;  ///< total spatial momentum h, world axes, about the origin (6)
+constexpr int kServoRef = 27;  ///< servo velocity reference qd_ref (7, servo mode only)
 constexpr int kSizeNoServo = 27;
 constexpr int kSizeServo = 34;
 }  // namespace ix
@@ -46,9 +46,9 @@ struct PlantState {
   double baseWrench[6];
   // ---- continuous state (ix layout) and solver bookkeeping
   double x[ix::kSizeServo];
-  int nx = 0;                 ///< 0 before exitInitialization
-  int rhsEvals = 0;           ///< cumulative right-hand-side evaluations (incl. Jacobian ones)
-  int solverSteps = 0;        ///< cumulative CVODE internal steps
+  int nx = 0;           ///< 0 before exitInitialization
+  int rhsEvals = 0;     ///< cumulative right-hand-side evaluations (incl. Jacobian ones)
+  int solverSteps = 0;  ///< cumulative CVODE internal steps
   // ---- F/T noise: generator state and the sample held over the current communication step
   RngState rng;
   double ftNoise[6];

@@ -1,9 +1,8 @@
 #include "checks.hpp"
 
-#include <freefloat/fmi/checks.hpp>
-
 #include <Eigen/Core>
 #include <cmath>
+#include <freefloat/fmi/checks.hpp>
 #include <string>
 
 namespace ff::traj {
@@ -32,8 +31,7 @@ void normalized(ff::fmi::Context& ctx, const char* name, const double* in, doubl
 void requireFiniteParameters(const ff::fmi::ModelDescription& md, const void* state) {
   const char* base = static_cast<const char*>(state);
   for (const auto& var : md.variables) {
-    if (var.causality != ff::fmi::Causality::Parameter || var.type != ff::fmi::Type::Real)
-      continue;
+    if (var.causality != ff::fmi::Causality::Parameter || var.type != ff::fmi::Type::Real) continue;
     const double value = *reinterpret_cast<const double*>(base + var.offset);
     if (!std::isfinite(value))
       throw ff::fmi::Error("parameter '" + var.name + "' is not finite (" + str(value) + ")");
@@ -64,8 +62,9 @@ void circlePlane(ff::fmi::Context& ctx, const double normal[3], const double dir
   const Eigen::Vector3d inPlane = v - n * n.dot(v);
   // Below this the in-plane direction is dominated by the rounding of dir (angle < ~0.06 deg).
   if (inPlane.norm() < 1e-3)
-    throw ff::fmi::Error("parameter 'circle.dir' is parallel to 'circle.normal'; it must point "
-                         "from p0 towards the centre, inside the plane of the circle");
+    throw ff::fmi::Error(
+        "parameter 'circle.dir' is parallel to 'circle.normal'; it must point "
+        "from p0 towards the centre, inside the plane of the circle");
   Eigen::Map<Eigen::Vector3d> u1(e1);
   u1 = inPlane.normalized();
 }

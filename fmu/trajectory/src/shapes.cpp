@@ -18,7 +18,7 @@ TimeLaw quintic(double t, double duration) {
   law.s = tau2 * tau * (10.0 + tau * (-15.0 + 6.0 * tau));
   if (tau <= 0.0 || tau >= 1.0) return law;
   const double omt = 1.0 - tau;
-  law.ds = 30.0 * tau2 * omt * omt / duration;                              // sigma' / T
+  law.ds = 30.0 * tau2 * omt * omt / duration;                             // sigma' / T
   law.dds = 60.0 * tau * omt * (1.0 - 2.0 * tau) / (duration * duration);  // sigma'' / T^2
   return law;
 }
@@ -65,8 +65,8 @@ Sample circle(const Circle& c, double t) {
   const double k = 2.0 * kPi * c.turns;
   const double phi = k * law.s, dphi = k * law.ds, ddphi = k * law.dds;
   const Vec3 e2 = c.e3.cross(c.e1);
-  const Vec3 radial = std::cos(phi) * c.e1 + std::sin(phi) * e2;    // centre -> point is -r radial
-  const Vec3 tangent = std::sin(phi) * c.e1 - std::cos(phi) * e2;   // d(-radial)/dphi
+  const Vec3 radial = std::cos(phi) * c.e1 + std::sin(phi) * e2;   // centre -> point is -r radial
+  const Vec3 tangent = std::sin(phi) * c.e1 - std::cos(phi) * e2;  // d(-radial)/dphi
   Sample out;
   out.p = c.p0 + c.radius * (c.e1 - radial);
   out.v = c.radius * dphi * tangent;

@@ -61,7 +61,7 @@ struct Circle {
   Vec3 e3 = Vec3::UnitZ();  ///< unit plane normal
   double radius = 0.0;      ///< m
   double turns = 1.0;
-  double duration = 1.0;    ///< s
+  double duration = 1.0;  ///< s
 };
 Sample circle(const Circle& c, double t);
 

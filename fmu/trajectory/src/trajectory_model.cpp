@@ -1,11 +1,10 @@
 // Trajectory FMU: the desired end-effector pose, twist and acceleration (DESIGN §5, §7).
 // No inputs; the outputs are the reference at the instance time (t0 after initialization,
 // t + h after doStep(t, h)).
-#include <freefloat/fmi/model.hpp>
-#include <freefloat/fmi/vector_units.hpp>
-
 #include <array>
 #include <cmath>
+#include <freefloat/fmi/model.hpp>
+#include <freefloat/fmi/vector_units.hpp>
 #include <string>
 
 #include "checks.hpp"
@@ -14,8 +13,8 @@
 namespace {
 
 using ff::fmi::Causality;
-using ff::fmi::Variability;
 using ff::fmi::splitUnits;
+using ff::fmi::Variability;
 using ff::traj::Quat;
 using ff::traj::Vec3;
 
@@ -44,7 +43,8 @@ constexpr std::array<double, 4> kQuat0{0.192773, -0.116381, -0.232860, 0.946082}
 void declareParameters(ff::fmi::Declarer<S>& d) {
   const auto P = Causality::Parameter;
   const auto F = Variability::Fixed;
-  d.enumType({"Shape", "Trajectory shape",
+  d.enumType({"Shape",
+              "Trajectory shape",
               {{"table4", "Table 4 out-and-back line of DESIGN §7"},
                {"minjerk", "minimum-jerk point-to-point move to the goal pose"},
                {"circle", "circle through p0 on a quintic time law"}}});
@@ -129,8 +129,7 @@ ff::traj::Sample TrajectoryModel::evaluate() const {
   const auto quat = [](const double* x) { return Quat(x[0], x[1], x[2], x[3]); };
   const double t = s.time - s.t_start;
   if (s.shape == kMinJerk)
-    return ff::traj::minJerk({vec(s.p0), vec(s.goal_r), quat(s.q0n), quat(s.q1n), s.duration},
-                             t);
+    return ff::traj::minJerk({vec(s.p0), vec(s.goal_r), quat(s.q0n), quat(s.q1n), s.duration}, t);
   if (s.shape == kCircle)
     return ff::traj::circle({vec(s.p0), quat(s.q0n), vec(s.e1), vec(s.e3), s.circle_radius,
                              s.circle_turns, s.circle_duration},

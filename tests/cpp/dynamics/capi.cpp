@@ -89,8 +89,8 @@ int ffdyn_coriolis(const double* payload, const double* x, const double* v, doub
   });
 }
 
-int ffdyn_jacobian(const double* payload, const double* x, const double* v, double* J,
-                   double* dJ, double* nu) {
+int ffdyn_jacobian(const double* payload, const double* x, const double* v, double* J, double* dJ,
+                   double* nu) {
   return guarded([&] {
     Eval e(payload, x, v);
     computeJacobianTimeVariation(e.model, e.data, e.v);
@@ -128,8 +128,7 @@ int ffdyn_base_acceleration(const double* payload, const double* x, const double
   });
 }
 
-int ffdyn_momentum(const double* payload, const double* x, const double* v, double* h,
-                   double* ke) {
+int ffdyn_momentum(const double* payload, const double* x, const double* v, double* h, double* ke) {
   return guarded([&] {
     Eval e(payload, x, v);
     put(momentum(e.model, e.data, e.v), h);
@@ -169,8 +168,7 @@ int ffdyn_regressors(const double* nu, const double* eta, const double* deta, co
   });
 }
 
-int ffdyn_inertia_parameters(double mass, const double* com, const double* inertia6,
-                             double* pi) {
+int ffdyn_inertia_parameters(double mass, const double* com, const double* inertia6, double* pi) {
   return guarded([&] {
     TargetParams t;
     t.mass = mass;

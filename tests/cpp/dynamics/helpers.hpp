@@ -78,8 +78,8 @@ struct Trajectory {
     const Mat3 Rt = Qb(t).toRotationMatrix().transpose();
     a.head<3>() = Rt * c2 - w.cross(Rt * (c1 + c2 * t));
     a.segment<3>(3).setZero();
-    a.tail(q0.size()) = -A.cwiseProduct(W).cwiseProduct(W).cwiseProduct(
-        (W * t + phi).array().sin().matrix());
+    a.tail(q0.size()) =
+        -A.cwiseProduct(W).cwiseProduct(W).cwiseProduct((W * t + phi).array().sin().matrix());
     return a;
   }
   void kinematics(const Model& m, Data& d, double t) const {

@@ -29,7 +29,11 @@ struct Motion {
 /// d/dt of (p, Q, q, v) with vdot from `accel`: pdot = R v_lin, Qdot = Q (0, w) / 2, qdot = qd.
 template <typename Accel>
 void rk4Step(const Model& m, Data& d, Motion& x, double h, double t, Accel&& accel) {
-  struct D { Vec3 p; Eigen::Vector4d Q; VecX q, v; };
+  struct D {
+    Vec3 p;
+    Eigen::Vector4d Q;
+    VecX q, v;
+  };
   auto f = [&](const Motion& s, double ts) {
     forwardKinematics(m, d, s.p, s.Q, s.q);
     D r;

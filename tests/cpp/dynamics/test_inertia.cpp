@@ -54,7 +54,9 @@ TEST(Inertia, LinearInPiAndNoDivisionByMass) {
   const Mat6 lin = 2.0 * spatialInertia(a) - 0.5 * spatialInertia(b);
   EXPECT_LT((spatialInertia(2.0 * a - 0.5 * b) - lin).cwiseAbs().maxCoeff(), kTol);
   EXPECT_LT((inertiaCoriolis(v, a + b) - inertiaCoriolis(v, a) - inertiaCoriolis(v, b))
-                .cwiseAbs().maxCoeff(), kTol);
+                .cwiseAbs()
+                .maxCoeff(),
+            kTol);
   // the adaptation starts from pi = 0: everything must stay finite and zero
   EXPECT_TRUE(spatialInertia(Vec10::Zero()).isZero(0));
   EXPECT_TRUE(inertiaCoriolis(v, Vec10::Zero()).isZero(0));
@@ -80,13 +82,16 @@ TEST(Inertia, RegressorsYAndW) {
                a = randomVec6(rng);
     const Mat6 Mt = spatialInertia(pi);
     EXPECT_LT((regressorY(nu, eta, deta) * pi - (Mt * deta + inertiaCoriolis(nu, pi) * eta))
-                  .cwiseAbs().maxCoeff(), kTol);
+                  .cwiseAbs()
+                  .maxCoeff(),
+              kTol);
     EXPECT_LT((regressorW(nu, a) * pi - (Mt * a + crossForce(nu) * Mt * nu)).cwiseAbs().maxCoeff(),
               kTol);
     // with eta = nu, deta = a the two regressors coincide: C_t(nu) nu = nu x* M_t nu
     EXPECT_LT((regressorY(nu, nu, a) - regressorW(nu, a)).cwiseAbs().maxCoeff(), kTol);
     // linear in (eta, deta) for fixed nu
-    EXPECT_LT((regressorY(nu, 2 * eta, 2 * deta) - 2 * regressorY(nu, eta, deta))
-                  .cwiseAbs().maxCoeff(), kTol);
+    EXPECT_LT(
+        (regressorY(nu, 2 * eta, 2 * deta) - 2 * regressorY(nu, eta, deta)).cwiseAbs().maxCoeff(),
+        kTol);
   }
 }

@@ -59,7 +59,10 @@ TEST(InvertedChain, Property2SkewSymmetryAlongATrajectory) {
       allInvertedChain(m, d, tr.v(t));
       return MatX(d.Hp);
     };
-    auto T = [&](double t) { H(t); return MatX(d.T); };
+    auto T = [&](double t) {
+      H(t);
+      return MatX(d.T);
+    };
     const double t = 0.9, h = 1e-4;
     // H' = T^T M T: three chained products of nv terms each, rho = 3 nv eps (helpers.hpp
     // derives the bound; the factor 2 covers its remainder).
@@ -131,6 +134,8 @@ TEST(InvertedChain, TargetEntersOnlyTheEeBlocks) {
     EXPECT_GT(N.cwiseAbs().maxCoeff(), 1e-3 * Ct.cwiseAbs().maxCoeff());  // N is not zero
     // the robot-only model with C_t added still satisfies the equations of motion in nu
     EXPECT_LT(((dr.Cp.topLeftCorner<6, 6>() + Ct) * nu - df.Cp.topLeftCorner<6, 6>() * nu)
-                  .cwiseAbs().maxCoeff(), tol);
+                  .cwiseAbs()
+                  .maxCoeff(),
+              tol);
   }
 }

@@ -20,8 +20,9 @@ void expectInvalid(const std::function<void()>& f, std::initializer_list<const c
     f();
     ADD_FAILURE() << "no exception";
   } catch (const std::invalid_argument& e) {
-    for (const char* p : parts) EXPECT_NE(std::string(e.what()).find(p), std::string::npos)
-        << "message '" << e.what() << "' lacks '" << p << "'";
+    for (const char* p : parts)
+      EXPECT_NE(std::string(e.what()).find(p), std::string::npos)
+          << "message '" << e.what() << "' lacks '" << p << "'";
   }
 }
 
@@ -37,7 +38,9 @@ TEST(Model, ReferenceValuesAtQ0) {
   Quat Q(d.oMee.R);
   if (Q.w() < 0) Q.coeffs() *= -1;  // q and -q are the same attitude
   EXPECT_LT((Q.coeffs() - Eigen::Vector4d(-0.116381, -0.232860, 0.946082, 0.192773))
-                .cwiseAbs().maxCoeff(), 5e-7);  // Eigen stores (x, y, z, w)
+                .cwiseAbs()
+                .maxCoeff(),
+            5e-7);  // Eigen stores (x, y, z, w)
   const Vec3 targetCom = d.oMee.R * Vec3(0, 0, 0.5) + d.oMee.p;
   EXPECT_LT((targetCom - Vec3(-0.662800, -0.734212, 1.056913)).cwiseAbs().maxCoeff(), 5e-7);
   crba(m, d);
@@ -60,8 +63,8 @@ TEST(Model, RobotOnlyInvertedChainReferenceValues) {
   EXPECT_NEAR(He(0, 4), -133.897867, 5e-7);
   EXPECT_NEAR(He(0, 5), 47.660855, 5e-7);
   EXPECT_NEAR(He(3, 4), -8.580857, 5e-7);
-  const double row[7] = {17.596266, -87.058522, 42.836267, -37.813876, 41.927925, 33.893097,
-                         -47.660855};
+  const double row[7] = {17.596266, -87.058522, 42.836267, -37.813876,
+                         41.927925, 33.893097,  -47.660855};
   const MatX Hem = d.Hp.topRightCorner(6, 7);
   for (int j = 0; j < 7; ++j) EXPECT_NEAR(Hem(0, j), row[j], 5e-7) << "H_em(0," << j << ")";
   const Eigen::JacobiSVD<MatX> svd(Hem);

@@ -83,7 +83,9 @@ TEST(NoAlloc, CountersSeeOperatorNewAndEigen) {
   // and inside the library: building a Data allocates its Eigen matrices
   const Model m = defaultModel(true);
   const long before = g_mallocs;
-  { const Data d(m); }
+  {
+    const Data d(m);
+  }
   EXPECT_GE(g_mallocs - before, 10);
 }
 

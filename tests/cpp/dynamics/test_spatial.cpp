@@ -24,7 +24,8 @@ constexpr double kTol = 1e-13;
 TEST(Spatial, RpyIsRxRyRzInRadians) {
   const Mat3 R = rpyToRotation(Vec3(0.1, -0.2, 0.3));
   const Mat3 ref = (Eigen::AngleAxisd(0.1, Vec3::UnitX()) * Eigen::AngleAxisd(-0.2, Vec3::UnitY()) *
-                    Eigen::AngleAxisd(0.3, Vec3::UnitZ())).toRotationMatrix();
+                    Eigen::AngleAxisd(0.3, Vec3::UnitZ()))
+                       .toRotationMatrix();
   EXPECT_LT((R - ref).norm(), kTol);
   // -90 deg about x maps the local z axis onto +y of the parent (joint 2 of DESIGN §2).
   EXPECT_LT((rpyToRotation(Vec3(-M_PI / 2, 0, 0)) * Vec3::UnitZ() - Vec3::UnitY()).norm(), kTol);

@@ -15,16 +15,16 @@ namespace {
 using namespace ff::fmi;
 
 struct ProbeState {
-  double tau = 0.5;         // s
-  double k = 2.0;           // gain, tunable
+  double tau = 0.5;  // s
+  double k = 2.0;    // gain, tunable
   double x0 = 0.0;
   double discardAfter = 0;  // s, 0 = never
   double fatalAfter = 0;    // s, 0 = never
   int method = 1;           // enumeration Method: 1 exact, 2 euler
   int substeps = 1;
-  int clip = 0;             // Boolean: clip x to [-1, 1]
-  double u = 0.0;           // input
-  double x = 0.0;           // outputs
+  int clip = 0;    // Boolean: clip x to [-1, 1]
+  double u = 0.0;  // input
+  double x = 0.0;  // outputs
   double y = 0.0;
   int steps = 0;
 };
@@ -67,8 +67,9 @@ ModelDescription describeProbe() {
   using C = Causality;
   using V = Variability;
   Declarer<S> d(md);
-  d.enumType({"Method", "Integration method", {{"exact", "exact for constant input"},
-                                                 {"euler", "explicit Euler"}}});
+  d.enumType({"Method",
+              "Integration method",
+              {{"exact", "exact for constant input"}, {"euler", "explicit Euler"}}});
   d.real("tau", &S::tau, C::Parameter, V::Fixed, "s", "Time constant", 0.5);
   d.real("k", &S::k, C::Parameter, V::Tunable, "", "Gain", 2.0);
   d.real("x0", &S::x0, C::Parameter, V::Fixed, "m", "Initial state", 0.0);

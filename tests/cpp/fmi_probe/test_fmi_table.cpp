@@ -125,15 +125,13 @@ TEST(Xml, CarriesUnitsDependenciesAndInitialUnknowns) {
   EXPECT_NE(xml.find("guid=\"" + computeGuid(small()) + "\""), std::string::npos);
   EXPECT_NE(xml.find("<Unit name=\"N.m\">\n      <BaseUnit kg=\"1\" m=\"2\" s=\"-2\"/>"),
             std::string::npos);
-  EXPECT_NE(xml.find("<DisplayUnit name=\"deg\" factor=\"57.29577951308232\""),
-            std::string::npos);
+  EXPECT_NE(xml.find("<DisplayUnit name=\"deg\" factor=\"57.29577951308232\""), std::string::npos);
   // Outputs: y (index 4) depends on u[1], u[2] (indices 2, 3); n (5) on nothing.
   EXPECT_NE(xml.find("<Unknown index=\"4\" dependencies=\"2 3\"/>"), std::string::npos);
   EXPECT_NE(xml.find("<Unknown index=\"5\" dependencies=\"\"/>"), std::string::npos);
   // Initial unknowns also depend on the exact parameter p (index 1).
   EXPECT_NE(xml.find("<Unknown index=\"4\" dependencies=\"1 2 3\"/>"), std::string::npos);
-  EXPECT_NE(xml.find("<Real unit=\"rad\" displayUnit=\"deg\" start=\"0.25\"/>"),
-            std::string::npos);
+  EXPECT_NE(xml.find("<Real unit=\"rad\" displayUnit=\"deg\" start=\"0.25\"/>"), std::string::npos);
 }
 
 TEST(Xml, FormatRealRoundTripsShortest) {

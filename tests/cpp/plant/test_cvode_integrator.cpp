@@ -22,9 +22,7 @@ struct Oscillator : OdeSystem {
 };
 
 struct Throwing : OdeSystem {
-  void rhs(double, const double*, double*) override {
-    throw std::runtime_error("model says no");
-  }
+  void rhs(double, const double*, double*) override { throw std::runtime_error("model says no"); }
 };
 
 class CvodeMethods : public ::testing::TestWithParam<CvodeIntegrator::Method> {};

@@ -1,7 +1,6 @@
 #include <gtest/gtest.h>
 
 #include <freefloat/fmi/model.hpp>
-
 #include <string>
 
 #include "plant_checks.hpp"

@@ -83,8 +83,8 @@ TEST_P(PlantDynamicsTest, BaseTwistRateAlongTheFlowEqualsTheDirectBaseAccelerati
   dyn.evaluate(x, in);
   const Vec6 direct = dyn.vdot().head<6>();
   // Relative 1e-7 covers the difference errors estimated in baseTwistRate with margin.
-  EXPECT_LT((fd - direct).norm(), 1e-7 * direct.norm()) << "fd " << fd.transpose()
-                                                         << "\ndirect " << direct.transpose();
+  EXPECT_LT((fd - direct).norm(), 1e-7 * direct.norm())
+      << "fd " << fd.transpose() << "\ndirect " << direct.transpose();
   EXPECT_GT(direct.norm(), 1e-3);  // the check is not vacuous
 }
 
@@ -100,8 +100,7 @@ TEST(PlantDynamics, ServoIsTorqueModeWithTheServoTorque) {
   dyn.rhs(x, inputsOf(servo), xdotServo);
   PlantState torque = servo;
   torque.actuation = kTorque;
-  for (int i = 0; i < kJoints; ++i)
-    torque.tau[i] = servo.tau[i] + servo.servoGain * 0.02 * (i - 3);
+  for (int i = 0; i < kJoints; ++i) torque.tau[i] = servo.tau[i] + servo.servoGain * 0.02 * (i - 3);
   dyn.rhs(x, inputsOf(torque), xdotTorque);
   for (int i = 0; i < ix::kSizeNoServo; ++i)
     EXPECT_NEAR(xdotServo[i], xdotTorque[i], 1e-12 * (1 + std::abs(xdotTorque[i]))) << i;

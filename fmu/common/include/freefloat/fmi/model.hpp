@@ -55,10 +55,10 @@ struct Variable {
   std::string unit;         ///< SI unit symbol, e.g. "m", "rad/s2", "N.m", "kg.m2"; "" = none
   std::string displayUnit;  ///< optional, e.g. "deg" for a "rad" variable
   std::string description;
-  double start = 0.0;       ///< start value (cast for Integer/Boolean/Enumeration)
-  bool hasStart = true;     ///< false for outputs/locals whose initial is calculated
-  std::string enumType;     ///< name of the EnumType for Type::Enumeration
-  std::size_t offset = 0;   ///< byte offset of the value inside State
+  double start = 0.0;      ///< start value (cast for Integer/Boolean/Enumeration)
+  bool hasStart = true;    ///< false for outputs/locals whose initial is calculated
+  std::string enumType;    ///< name of the EnumType for Type::Enumeration
+  std::size_t offset = 0;  ///< byte offset of the value inside State
 };
 
 /// Declared direct feedthrough: `output` (a scalar or array name) depends directly on `inputs`
@@ -76,14 +76,14 @@ struct DefaultExperiment {
 };
 
 struct ModelDescription {
-  std::string modelName;        ///< also the modelIdentifier and the binary's name
+  std::string modelName;  ///< also the modelIdentifier and the binary's name
   std::string description;
   std::string version = "0.1.0";
   std::vector<EnumType> enumTypes;
   std::vector<Variable> variables;  ///< value references are indices into this vector
   std::vector<Feedthrough> feedthrough;
   DefaultExperiment defaultExperiment;
-  std::size_t stateSize = 0;    ///< sizeof(State)
+  std::size_t stateSize = 0;  ///< sizeof(State)
 
   /// Index of a variable by exact scalar name; throws std::out_of_range naming it.
   const Variable& find(const std::string& name) const;
@@ -93,13 +93,14 @@ struct ModelDescription {
 template <class State>
 class Declarer {
   static_assert(std::is_trivially_copyable_v<State>, "model State must be trivially copyable");
-  static_assert(std::is_default_constructible_v<State>, "model State must be default-constructible");
+  static_assert(std::is_default_constructible_v<State>,
+                "model State must be default-constructible");
 
  public:
   Declarer(ModelDescription& md) : md_(md) { md_.stateSize = sizeof(State); }
 
   /// Scalar Real. Returns its value reference.
-  unsigned real(const std::string& name, double State::*member, Causality c, Variability v,
+  unsigned real(const std::string& name, double State::* member, Causality c, Variability v,
                 const std::string& unit, const std::string& description, double start,
                 Initial initial = Initial::Default) {
     return add(name, Type::Real, offsetOf(member), c, v, initial, unit, description, start, "");
@@ -113,9 +114,9 @@ class Declarer {
     const std::size_t base = offsetOf(member);
     unsigned first = 0;
     for (std::size_t i = 0; i < N; ++i) {
-      const unsigned vr = add(name + "[" + std::to_string(i + 1) + "]", Type::Real,
-                              base + i * sizeof(double), c, v, initial, unit, description,
-                              start[i], "");
+      const unsigned vr =
+          add(name + "[" + std::to_string(i + 1) + "]", Type::Real, base + i * sizeof(double), c, v,
+              initial, unit, description, start[i], "");
       if (i == 0) first = vr;
     }
     return first;
@@ -123,15 +124,15 @@ class Declarer {
 
   /// Real array name[1..N] stored as std::array<double, N>.
   template <std::size_t N>
-  unsigned real(const std::string& name, std::array<double, N> State::*member, Causality c,
+  unsigned real(const std::string& name, std::array<double, N> State::* member, Causality c,
                 Variability v, const std::string& unit, const std::string& description,
                 const std::array<double, N>& start, Initial initial = Initial::Default) {
     const std::size_t base = offsetOf(member);
     unsigned first = 0;
     for (std::size_t i = 0; i < N; ++i) {
-      const unsigned vr = realAt(name + "[" + std::to_string(i + 1) + "]",
-                                 base + i * sizeof(double), c, v, unit, description, start[i],
-                                 initial);
+      const unsigned vr =
+          realAt(name + "[" + std::to_string(i + 1) + "]", base + i * sizeof(double), c, v, unit,
+                 description, start[i], initial);
       if (i == 0) first = vr;
     }
     return first;
@@ -146,19 +147,19 @@ class Declarer {
     return add(name, Type::Real, offset, c, v, initial, unit, description, start, "");
   }
 
-  unsigned integer(const std::string& name, int State::*member, Causality c, Variability v,
+  unsigned integer(const std::string& name, int State::* member, Causality c, Variability v,
                    const std::string& description, int start, Initial initial = Initial::Default) {
     return add(name, Type::Integer, offsetOf(member), c, v, initial, "", description, start, "");
   }
 
-  unsigned boolean(const std::string& name, int State::*member, Causality c, Variability v,
+  unsigned boolean(const std::string& name, int State::* member, Causality c, Variability v,
                    const std::string& description, bool start, Initial initial = Initial::Default) {
     return add(name, Type::Boolean, offsetOf(member), c, v, initial, "", description,
                start ? 1.0 : 0.0, "");
   }
 
   /// Enumeration variable of a type added with enumType(); the stored int is the item value.
-  unsigned enumeration(const std::string& name, int State::*member, const std::string& type,
+  unsigned enumeration(const std::string& name, int State::* member, const std::string& type,
                        Causality c, Variability v, const std::string& description, int start,
                        Initial initial = Initial::Default) {
     return add(name, Type::Enumeration, offsetOf(member), c, v, initial, "", description, start,
@@ -182,7 +183,7 @@ class Declarer {
 
   /// Byte offset of a data member inside State.
   template <class M>
-  static std::size_t offsetOf(M State::*member) {
+  static std::size_t offsetOf(M State::* member) {
     static const State probe{};
     return static_cast<std::size_t>(reinterpret_cast<const char*>(&(probe.*member)) -
                                     reinterpret_cast<const char*>(&probe));
@@ -205,9 +206,9 @@ class Declarer {
     // Outputs and locals are calculated unless declared exact/approx; they carry no start.
     // Constants are always exact and the independent variable never has a start (FMI 2.0,
     // section 2.2.7).
-    var.hasStart = !((c == Causality::Output || c == Causality::Local ||
-                      c == Causality::CalculatedParameter) &&
-                     (initial == Initial::Default || initial == Initial::Calculated));
+    var.hasStart = !(
+        (c == Causality::Output || c == Causality::Local || c == Causality::CalculatedParameter) &&
+        (initial == Initial::Default || initial == Initial::Calculated));
     if (v == Variability::Constant) var.hasStart = true;
     if (c == Causality::Independent) var.hasStart = false;
     var.enumType = enumTypeName;
@@ -292,11 +293,11 @@ std::unique_ptr<ModelBase> createModel();
 /// from ModelT<PlantState> and is default-constructible.
 /// (Trailing return types: `std::unique_ptr<...> ::ff::fmi::createModel()` would parse as a
 /// member of unique_ptr.)
-#define FF_FMI_REGISTER_MODEL(ModelClass, describeFunction)                       \
-  auto ::ff::fmi::modelDescription()->const ::ff::fmi::ModelDescription& {        \
-    static const ::ff::fmi::ModelDescription md = describeFunction();             \
-    return md;                                                                    \
-  }                                                                               \
-  auto ::ff::fmi::createModel()->std::unique_ptr<::ff::fmi::ModelBase> {          \
-    return std::make_unique<ModelClass>();                                        \
+#define FF_FMI_REGISTER_MODEL(ModelClass, describeFunction)                \
+  auto ::ff::fmi::modelDescription()->const ::ff::fmi::ModelDescription& { \
+    static const ::ff::fmi::ModelDescription md = describeFunction();      \
+    return md;                                                             \
+  }                                                                        \
+  auto ::ff::fmi::createModel()->std::unique_ptr<::ff::fmi::ModelBase> {   \
+    return std::make_unique<ModelClass>();                                 \
   }

@@ -65,14 +65,13 @@ inline const char* inertiaDescription() {
 
 /// Declares the robot parameter block (names above) for the RobotParams member of State.
 template <class State>
-void declareRobotParameters(Declarer<State>& d, ff::dyn::RobotParams State::*member) {
+void declareRobotParameters(Declarer<State>& d, ff::dyn::RobotParams State::* member) {
   using detail::declareFixedArray;
   using detail::declareFixedScalar;
   const ff::dyn::RobotParams def{};  // the defaults, and the object the offsets are taken in
   const std::size_t base = Declarer<State>::offsetOf(member);
   declareFixedScalar(d, base, def, def.baseMass, "robot.base.mass", "kg", "Base mass");
-  declareFixedArray(d, base, def, def.baseCom, "robot.base.com", "m",
-                    "Base CoM in the base frame");
+  declareFixedArray(d, base, def, def.baseCom, "robot.base.com", "m", "Base CoM in the base frame");
   declareFixedArray(d, base, def, def.baseInertia, "robot.base.inertia", "kg.m2",
                     std::string("Base inertia ") + detail::inertiaDescription());
   for (int i = 0; i < ff::dyn::RobotParams::kJoints; ++i) {
@@ -87,13 +86,13 @@ void declareRobotParameters(Declarer<State>& d, ff::dyn::RobotParams State::*mem
   for (int i = 0; i < ff::dyn::RobotParams::kJoints; ++i) {
     const std::string joint = "robot.joint[" + std::to_string(i + 1) + "]";
     const std::string n = std::to_string(i + 1);
-    const std::string parent = i == 0 ? std::string("the base frame")
-                                      : "joint " + std::to_string(i) + "'s frame";
+    const std::string parent =
+        i == 0 ? std::string("the base frame") : "joint " + std::to_string(i) + "'s frame";
     declareFixedArray(d, base, def, def.jointXyz[i], joint + ".xyz", "m",
                       "Position of joint " + n + "'s frame in " + parent);
-    declareFixedArray(d, base, def, def.jointRpy[i], joint + ".rpy", "rad",
-                      "Roll, pitch, yaw of joint " + n + "'s frame in " + parent +
-                          " (R = Rx Ry Rz)");
+    declareFixedArray(
+        d, base, def, def.jointRpy[i], joint + ".rpy", "rad",
+        "Roll, pitch, yaw of joint " + n + "'s frame in " + parent + " (R = Rx Ry Rz)");
     d.displayUnit(joint + ".rpy", "deg");
   }
   declareFixedArray(d, base, def, def.eeXyz, "robot.ee.xyz", "m",
@@ -105,15 +104,15 @@ void declareRobotParameters(Declarer<State>& d, ff::dyn::RobotParams State::*mem
 
 /// Declares target.mass, target.com[1..3], target.inertia[1..6] for the TargetParams member.
 template <class State>
-void declareTargetParameters(Declarer<State>& d, ff::dyn::TargetParams State::*member) {
+void declareTargetParameters(Declarer<State>& d, ff::dyn::TargetParams State::* member) {
   const ff::dyn::TargetParams def{};
   const std::size_t base = Declarer<State>::offsetOf(member);
   detail::declareFixedScalar(d, base, def, def.mass, "target.mass", "kg", "Target mass");
   detail::declareFixedArray(d, base, def, def.com, "target.com", "m",
                             "Target CoM in the end-effector frame");
-  detail::declareFixedArray(d, base, def, def.inertia, "target.inertia", "kg.m2",
-                            std::string("Target inertia ") + detail::inertiaDescription() +
-                                " (end-effector axes)");
+  detail::declareFixedArray(
+      d, base, def, def.inertia, "target.inertia", "kg.m2",
+      std::string("Target inertia ") + detail::inertiaDescription() + " (end-effector axes)");
 }
 
 }  // namespace ff::fmi

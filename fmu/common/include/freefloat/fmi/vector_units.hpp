@@ -19,9 +19,8 @@ void splitUnits(Declarer<State>& d, unsigned first, const char* lin, const char*
 /// I_xy, I_yz, I_xz): kg, kg.m (first moments), kg.m2 (inertias).
 template <class State>
 void piUnits(Declarer<State>& d, unsigned first) {
-  static constexpr std::array<const char*, 10> kUnits{"kg",    "kg.m",  "kg.m",  "kg.m",
-                                                      "kg.m2", "kg.m2", "kg.m2", "kg.m2",
-                                                      "kg.m2", "kg.m2"};
+  static constexpr std::array<const char*, 10> kUnits{"kg",    "kg.m",  "kg.m",  "kg.m",  "kg.m2",
+                                                      "kg.m2", "kg.m2", "kg.m2", "kg.m2", "kg.m2"};
   auto& vars = d.description().variables;
   for (unsigned i = 0; i < 10; ++i) vars[first + i].unit = kUnits[i];
 }

@@ -46,12 +46,12 @@ struct SE3 {
   SE3 operator*(const SE3& bMc) const;  ///< aMb * bMc = aMc
   SE3 inverse() const;
 };
-Mat3 skew(const Vec3& v);                          ///< [v]x
-Mat3 rpyToRotation(const Vec3& rpy);               ///< Rx(roll) Ry(pitch) Rz(yaw), radians
-Mat6 actionMotion(const SE3& aMb);                 ///< twist in b -> twist in a
-Mat6 actionForce(const SE3& aMb);                  ///< wrench in b -> wrench in a
-Mat6 crossMotion(const Vec6& v);                   ///< v x  (motion cross product matrix)
-Mat6 crossForce(const Vec6& v);                    ///< v x* = -(v x)^T
+Mat3 skew(const Vec3& v);             ///< [v]x
+Mat3 rpyToRotation(const Vec3& rpy);  ///< Rx(roll) Ry(pitch) Rz(yaw), radians
+Mat6 actionMotion(const SE3& aMb);    ///< twist in b -> twist in a
+Mat6 actionForce(const SE3& aMb);     ///< wrench in b -> wrench in a
+Mat6 crossMotion(const Vec6& v);      ///< v x  (motion cross product matrix)
+Mat6 crossForce(const Vec6& v);       ///< v x* = -(v x)^T
 
 // ---------------------------------------------------------------- single rigid body (inertia.hpp)
 /// pi from mass, CoM c and inertia about the CoM (body axes). No division by m anywhere.
@@ -75,12 +75,12 @@ struct RobotParams {
   double baseMass = 140.0;
   std::array<double, 3> baseCom{0, 0, 0};
   std::array<double, 6> baseInertia{18, 20, 22, 0, 0, 0};
-  std::array<double, kJoints> linkMass;                       ///< 3.3 each
-  std::array<std::array<double, 3>, kJoints> linkCom;         ///< in joint i's frame
-  std::array<std::array<double, 6>, kJoints> linkInertia;     ///< 0.0056 diagonal
-  std::array<std::array<double, 3>, kJoints> jointXyz;        ///< in parent joint frame
-  std::array<std::array<double, 3>, kJoints> jointRpy;        ///< rad
-  std::array<double, 3> eeXyz{0, 0, 0.15};                    ///< in joint 7's frame
+  std::array<double, kJoints> linkMass;                    ///< 3.3 each
+  std::array<std::array<double, 3>, kJoints> linkCom;      ///< in joint i's frame
+  std::array<std::array<double, 6>, kJoints> linkInertia;  ///< 0.0056 diagonal
+  std::array<std::array<double, 3>, kJoints> jointXyz;     ///< in parent joint frame
+  std::array<std::array<double, 3>, kJoints> jointRpy;     ///< rad
+  std::array<double, 3> eeXyz{0, 0, 0.15};                 ///< in joint 7's frame
   std::array<double, 3> eeRpy{0, 0, 0};
   RobotParams();  ///< fills the DESIGN §2 defaults
 };
@@ -98,13 +98,13 @@ std::array<double, 7> defaultQ0();
 /// Constant model of a serial chain of n revolute (z) joints on a free-floating base, with an
 /// optional payload rigidly fixed to the end-effector (the grasped target).
 struct Model {
-  int nj = 0;                            ///< number of joints
-  int nv = 0;                            ///< 6 + nj
-  Vec10 basePi;                          ///< base inertia parameters about the base origin
-  std::vector<SE3> jointPlacement;       ///< parent-joint frame (base frame for 1) M joint i
-  std::vector<Vec10> linkPi;             ///< link i about joint i's origin, joint-i axes
-  SE3 eePlacement;                       ///< last joint frame M end-effector frame
-  Vec10 payloadPi = Vec10::Zero();       ///< payload about the ee origin, ee axes (0 = none)
+  int nj = 0;                       ///< number of joints
+  int nv = 0;                       ///< 6 + nj
+  Vec10 basePi;                     ///< base inertia parameters about the base origin
+  std::vector<SE3> jointPlacement;  ///< parent-joint frame (base frame for 1) M joint i
+  std::vector<Vec10> linkPi;        ///< link i about joint i's origin, joint-i axes
+  SE3 eePlacement;                  ///< last joint frame M end-effector frame
+  Vec10 payloadPi = Vec10::Zero();  ///< payload about the ee origin, ee axes (0 = none)
 };
 /// A model of any serial chain (nj = linkPi.size() joints). Checks that the sizes agree and that
 /// every number is finite (std::invalid_argument naming the argument and the index).
@@ -115,29 +115,29 @@ Model buildChainModel(const Vec10& basePi, const std::vector<SE3>& jointPlacemen
 /// not positive definite or violating the triangle inequality, non-finite numbers).
 Model buildModel(const RobotParams& robot);
 Model buildModel(const RobotParams& robot, const TargetParams& target);
-void validate(const RobotParams& robot);     ///< the checks of buildModel, without building
+void validate(const RobotParams& robot);  ///< the checks of buildModel, without building
 void validate(const TargetParams& target);
 
 /// Workspace and results; sized once from a Model.
 struct Data {
   explicit Data(const Model& model);
   // kinematics (forwardKinematics)
-  std::vector<SE3> oMi;       ///< world M joint i (index 0 = base, 1..nj = joints)
-  SE3 oMee;                   ///< world M end-effector
-  SE3 eeMb;                   ///< end-effector M base
+  std::vector<SE3> oMi;  ///< world M joint i (index 0 = base, 1..nj = joints)
+  SE3 oMee;              ///< world M end-effector
+  SE3 eeMb;              ///< end-effector M base
   // velocities (computeVelocities)
-  Vec6 nu;                    ///< ee body twist
+  Vec6 nu;  ///< ee body twist
   // matrices (crba, coriolis, jacobians, invertedChain); all nv x nv or 6 x nv
-  MatX M;                     ///< mass matrix, full symmetric
-  MatX C;                     ///< Christoffel-consistent Coriolis matrix (equal to Pinocchio's)
-  VecX nle;                   ///< C v (no gravity)
-  Mat6X J;                    ///< ee body Jacobian [J_b J_m] (6 x nv); nu = J v
-  Mat6X dJ;                   ///< its time derivative
-  MatX T, dT;                 ///< inverted-chain transform and its time derivative
-  MatX Hp, Cp;                ///< H' = T^T M T, C' = T^T M dT + T^T C T
-  VecX ddq;                   ///< forwardDynamics result (base accel local, joint accel)
-  Vec6 aee;                   ///< ee body acceleration of the last eeAcceleration call
-  VecX tau;                   ///< rnea result: M a + C v
+  MatX M;       ///< mass matrix, full symmetric
+  MatX C;       ///< Christoffel-consistent Coriolis matrix (equal to Pinocchio's)
+  VecX nle;     ///< C v (no gravity)
+  Mat6X J;      ///< ee body Jacobian [J_b J_m] (6 x nv); nu = J v
+  Mat6X dJ;     ///< its time derivative
+  MatX T, dT;   ///< inverted-chain transform and its time derivative
+  MatX Hp, Cp;  ///< H' = T^T M T, C' = T^T M dT + T^T C T
+  VecX ddq;     ///< forwardDynamics result (base accel local, joint accel)
+  Vec6 aee;     ///< ee body acceleration of the last eeAcceleration call
+  VecX tau;     ///< rnea result: M a + C v
   /// Private workspace, sized once by the constructor (so that no algorithm allocates).
   struct Workspace {
     std::vector<Mat6> oY;     ///< body inertia (payload included in the last), world frame
@@ -163,12 +163,12 @@ void forwardKinematics(const Model&, Data&, const Vec3& pb, const Quat& Qb, cons
 /// Everything below needs forwardKinematics with the same q first.
 /// nu from v = (v_b, qd).
 void computeVelocities(const Model&, Data&, const VecX& v);
-void computeJacobian(const Model&, Data&);                       ///< data.J
+void computeJacobian(const Model&, Data&);  ///< data.J
 /// data.J, data.dJ (= d/dt J, Pinocchio's LOCAL time variation) and data.nu.
 void computeJacobianTimeVariation(const Model&, Data&, const VecX& v);
-void crba(const Model&, Data&);                                  ///< data.M (with payload)
-void coriolisMatrix(const Model&, Data&, const VecX& v);         ///< data.C (with payload)
-void nonLinearEffects(const Model&, Data&, const VecX& v);       ///< data.nle = C v
+void crba(const Model&, Data&);                             ///< data.M (with payload)
+void coriolisMatrix(const Model&, Data&, const VecX& v);    ///< data.C (with payload)
+void nonLinearEffects(const Model&, Data&, const VecX& v);  ///< data.nle = C v
 /// Inverse dynamics by RNEA: data.tau = M a + C v (a = (base accel local, joint accel)).
 const VecX& rnea(const Model&, Data&, const VecX& v, const VecX& a);
 /// M ddq + C v = tau (tau: nv = base wrench in base coordinates, then joint torques).
