@@ -15,7 +15,10 @@ as_root() {
 }
 
 # --- system packages -------------------------------------------------------------------------
-apt_pkgs=(build-essential cmake make libeigen3-dev libgtest-dev python3-venv binutils)
+# MinGW-w64 (win32 thread model: nothing to import from winpthread) builds the win64 binaries,
+# Wine runs their tests; libtbb12 is what the ecospy wheel links against (DESIGN §12).
+apt_pkgs=(build-essential cmake make libeigen3-dev libgtest-dev python3-venv binutils
+  g++-mingw-w64-x86-64-win32 gcc-mingw-w64-x86-64-win32 wine64 libtbb12)
 missing=()
 for p in "${apt_pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -65,6 +68,73 @@ elif ! usable_sundials "$deps/sundials/usr"; then
   usable_sundials "$deps/sundials/usr" || {
     echo "setup: the unpacked libsundials-dev is not a static double-precision CVODE 6.x" >&2
     exit 1; }
+fi
+
+# --- CVODE for win64 ----------------------------------------------------------------------
+# Built once from Debian's source package of the same SUNDIALS version (apt-get source, with a
+# deb-src entry of our own), with the MinGW-w64 toolchain, into .deps/sundials-win64: static
+# CVODE, serial N_Vector, dense SUNMatrix and SUNLinearSolver only. Also kept: the source tree
+# (.deps/src) and cvode_sources.txt, the C files of libsundials_cvode.a, which is the CVODE
+# subset the plant FMU ships in sources/.
+sundials_version() {  # the SUNDIALS_VERSION of a usable prefix
+  sed -n 's/^#define SUNDIALS_VERSION "\(.*\)"/\1/p' "$1/include/sundials/sundials_config.h"
+}
+host_prefix=${SUNDIALS_ROOT:-}
+for p in /usr/local /usr "$deps/sundials/usr"; do
+  [ -n "$host_prefix" ] || ! usable_sundials "$p" || host_prefix=$p
+done
+want_ver=$(sundials_version "$host_prefix")
+win="$deps/sundials-win64"
+if [ "$(sundials_version "$win" 2>/dev/null)" != "$want_ver" ] || \
+   [ ! -f "$win/cvode_sources.txt" ]; then
+  deb_ver=$(apt-cache show libsundials-dev 2>/dev/null | sed -n 's/^Version: //p' | \
+    while read -r v; do case $v in "$want_ver"+*|"$want_ver"-*) echo "$v";; esac; done | head -1)
+  [ -n "$deb_ver" ] || { echo "setup: Debian has no SUNDIALS $want_ver source to build" \
+    "CVODE for win64 (the host SUNDIALS is $want_ver, in $host_prefix)" >&2; exit 1; }
+  echo "setup: building CVODE $deb_ver for win64 into .deps/sundials-win64"
+  src_list=/etc/apt/sources.list.d/freefloat-src.sources
+  if [ ! -f "$src_list" ]; then
+    uri=$(sed -n 's/^URIs: *//p' /etc/apt/sources.list.d/debian.sources 2>/dev/null | head -1)
+    printf 'Types: deb-src\nURIs: %s\nSuites: %s\nComponents: main\nSigned-By: %s\n' \
+      "${uri:-http://deb.debian.org/debian}" "$(. /etc/os-release && echo "$VERSION_CODENAME")" \
+      /usr/share/keyrings/debian-archive-keyring.gpg > "$deps/freefloat-src.sources"
+    as_root cp "$deps/freefloat-src.sources" "$src_list"
+  fi
+  # Only our deb-src list is refreshed; the others stay as they are.
+  as_root apt-get update -qq -o Dir::Etc::SourceList="$src_list" -o Dir::Etc::SourceParts=- \
+    -o APT::Get::List-Cleanup=0
+  rm -rf "$deps/src" "$win"
+  mkdir -p "$deps/src"
+  ( cd "$deps/src" && apt-get source -qq --download-only "sundials=$deb_ver" 2>/dev/null &&
+    dpkg-source -x --no-check sundials_*.dsc sundials >/dev/null && rm -f sundials_* ) || {
+    echo "setup: could not fetch and unpack the Debian source of sundials=$deb_ver" \
+      "(deb-src list $src_list)" >&2; exit 1; }
+  bw="$deps/src/build-win64"
+  cmake -S "$deps/src/sundials" -B "$bw" -DCMAKE_BUILD_TYPE=Release \
+    -DCMAKE_TOOLCHAIN_FILE="$top/build/cmake/mingw-w64-x86_64.cmake" \
+    -DBUILD_SHARED_LIBS=OFF -DBUILD_STATIC_LIBS=ON -DBUILD_CVODE=ON -DBUILD_ARKODE=OFF \
+    -DBUILD_CVODES=OFF -DBUILD_IDA=OFF -DBUILD_IDAS=OFF -DBUILD_KINSOL=OFF \
+    -DEXAMPLES_ENABLE_C=OFF -DEXAMPLES_INSTALL=OFF -DCMAKE_EXPORT_COMPILE_COMMANDS=ON \
+    >"$deps/src/build-win64.log" 2>&1 || { cat "$deps/src/build-win64.log"; exit 1; }
+  cmake --build "$bw" -j "$(nproc)" --target sundials_cvode_static sundials_nvecserial_static \
+    sundials_sunmatrixdense_static sundials_sunlinsoldense_static \
+    >>"$deps/src/build-win64.log" 2>&1 || { cat "$deps/src/build-win64.log"; exit 1; }
+  mkdir -p "$win/lib"
+  cp -r "$deps/src/sundials/include" "$win/include"
+  cp "$bw"/include/sundials/*.h "$win/include/sundials/"
+  for lib in cvode nvecserial sunmatrixdense sunlinsoldense; do
+    cp "$bw/bin/libsundials_$lib.a" "$win/lib/"
+  done
+  # The C file of each object of libsundials_cvode.a (the others are subsets of it).
+  x86_64-w64-mingw32-ar t "$win/lib/libsundials_cvode.a" | python3 -c '
+import json, os, sys
+src = os.path.realpath(sys.argv[1])
+files = {os.path.basename(e["file"]) + ".obj": os.path.relpath(e["file"], src)
+         for e in json.load(open(sys.argv[2]))}
+print("\n".join(sorted(files[m.strip()] for m in sys.stdin if m.strip())))
+' "$deps/src/sundials" "$bw/compile_commands.json" > "$win/cvode_sources.txt.tmp"
+  mv "$win/cvode_sources.txt.tmp" "$win/cvode_sources.txt"
+  rm -rf "$bw"
 fi
 
 # --- Python environment ----------------------------------------------------------------------

@@ -45,6 +45,9 @@ function(freefloat_add_fmu)
   endif()
   set(stage "${CMAKE_CURRENT_BINARY_DIR}/${name}.fmu.d")
   set(fmu_file "${out_dir}/${name}.fmu")
+  if(FREEFLOAT_BINARIES_ONLY AND NOT FMU_DIST)
+    return()  # the cross build makes the binaries of the distributed FMUs only
+  endif()
 
   # Model objects, compiled once for both the binary and the generator.
   add_library(fmu_${name}_model OBJECT ${FMU_SOURCES})
@@ -55,6 +58,15 @@ function(freefloat_add_fmu)
   add_library(fmu_${name} SHARED $<TARGET_OBJECTS:fmu_${name}_model>
                                   $<TARGET_OBJECTS:freefloat_fmi_runtime>)
   target_link_libraries(fmu_${name} PRIVATE FreeFloat::fmi ${FMU_LIBS})
+  if(WIN32)
+    # <build>/binaries/<id>.dll: exports are the FMI header's __declspec(dllexport) functions
+    # only; the runtime of the compiler is linked in (see the toolchain file), no lib prefix,
+    # no import library.
+    set_target_properties(fmu_${name} PROPERTIES PREFIX "" OUTPUT_NAME ${name}
+                          RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/binaries")
+    target_link_options(fmu_${name} PRIVATE -s -Wl,--no-undefined -Wl,--exclude-libs,ALL)
+    return()
+  endif()
   set_target_properties(fmu_${name} PROPERTIES PREFIX "" OUTPUT_NAME ${name} SUFFIX ".so"
                         LIBRARY_OUTPUT_DIRECTORY "${stage}/binaries/linux64"
                         LINK_DEPENDS "${FREEFLOAT_FMI_EXPORTS}")
@@ -78,6 +90,12 @@ function(freefloat_add_fmu)
     "modelDescription.xml=${stage}/modelDescription.xml"
     "documentation/index.html=${stage}/documentation/index.html")
   set(doc_deps)
+  if(FMU_DIST AND TARGET freefloat_win64)
+    # Built by the cross build (FreeFloatWin64.cmake), which runs before the packaging.
+    set(dll "${FREEFLOAT_WIN64_BINARIES}/${name}.dll")
+    list(APPEND entries "binaries/win64/${name}.dll=${dll}")
+    list(APPEND doc_deps freefloat_win64 "${dll}")
+  endif()
   foreach(doc IN LISTS FMU_DOCS)
     get_filename_component(doc_abs "${doc}" ABSOLUTE)
     get_filename_component(doc_name "${doc}" NAME)

@@ -35,7 +35,7 @@ include(FreeFloatFmu)
 
 # The layer's own test FMU (tests/cpp/fmi_probe); added here so that it builds whether or not
 # tests/cpp has a CMakeLists.txt. Its CMakeLists.txt guards against being added twice.
-if(EXISTS ${PROJECT_SOURCE_DIR}/tests/cpp/fmi_probe/CMakeLists.txt)
+if(NOT FREEFLOAT_BINARIES_ONLY AND EXISTS ${PROJECT_SOURCE_DIR}/tests/cpp/fmi_probe/CMakeLists.txt)
   add_subdirectory(${PROJECT_SOURCE_DIR}/tests/cpp/fmi_probe
                    ${PROJECT_BINARY_DIR}/tests/cpp/fmi_probe)
 endif()

@@ -18,7 +18,9 @@ freefloat_add_fmu(NAME controller_gj
   LIBS freefloat_controller_law freefloat_dynamics
   DOCS README.md)
 
-include(GoogleTest)
-add_executable(test_controller_law test/test_task_error.cpp test/test_pseudo_inverse.cpp)
-target_link_libraries(test_controller_law PRIVATE freefloat_controller_law GTest::gtest_main)
-gtest_discover_tests(test_controller_law)
+if(NOT FREEFLOAT_BINARIES_ONLY)  # no tests in the win64 cross build
+  include(GoogleTest)
+  add_executable(test_controller_law test/test_task_error.cpp test/test_pseudo_inverse.cpp)
+  target_link_libraries(test_controller_law PRIVATE freefloat_controller_law GTest::gtest_main)
+  gtest_discover_tests(test_controller_law)
+endif()

@@ -20,6 +20,9 @@ from fmpy import read_model_description
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 DIST = pathlib.Path(os.environ.get("FREEFLOAT_DIST_DIR", ROOT / "dist"))
 ALLOWED_NEEDED = {"libc.so.6", "libm.so.6", "ld-linux-x86-64.so.2"}
+# Windows system DLLs (present on every Windows): what a static MinGW-w64 build may import.
+ALLOWED_IMPORTS = {"kernel32.dll", "msvcrt.dll", "user32.dll", "advapi32.dll", "ntdll.dll"}
+OBJDUMP_PE = "x86_64-w64-mingw32-objdump"
 REQUIRED = {  # FMI 2.0 common and co-simulation functions
     "fmi2GetTypesPlatform", "fmi2GetVersion", "fmi2SetDebugLogging", "fmi2Instantiate",
     "fmi2FreeInstance", "fmi2SetupExperiment", "fmi2EnterInitializationMode",
@@ -94,6 +97,42 @@ def test_exports_only_fmi2_functions(unzipped):
         foreign = sorted(s for s in symbols if not s.startswith("fmi2"))
         assert not foreign, f"{so.name} exports {foreign[:10]}"
         assert REQUIRED <= symbols, f"{so.name} lacks {sorted(REQUIRED - symbols)}"
+
+
+def dll_of(unzipped: pathlib.Path) -> pathlib.Path | None:
+    """binaries/win64/<id>.dll, which every FMU for dist/ has (DESIGN §12); None for the probe,
+    the layer's test FMU, which the cross build leaves out."""
+    identifier = read_model_description(str(unzipped)).coSimulation.modelIdentifier
+    dll = unzipped / "binaries" / "win64" / f"{identifier}.dll"
+    if identifier == "fmi_probe":
+        assert not dll.exists(), "the probe is built for linux64 only"
+        return None
+    assert dll.is_file(), f"{unzipped.name}: no binaries/win64/{identifier}.dll"
+    return dll
+
+
+def pe_table(dll: pathlib.Path) -> tuple[set[str], set[str]]:
+    """(imported DLL names, exported symbol names) from `objdump -p`."""
+    out = subprocess.run([OBJDUMP_PE, "-p", str(dll)], capture_output=True, text=True,
+                         check=True).stdout
+    imports = {m.lower() for m in re.findall(r"DLL Name: (\S+)", out)}
+    table = out.split("[Ordinal/Name Pointer] Table", 1)
+    assert len(table) == 2, f"{dll.name} has no export table"
+    exports = set(re.findall(r"^\s*\[\s*\d+\]\s+(\S+)\s*$", table[1].split("\n\n")[0],
+                             re.MULTILINE))
+    return imports, exports
+
+
+def test_win64_imports_only_system_dlls_and_exports_only_fmi2(unzipped):
+    dll = dll_of(unzipped)
+    if dll is None:
+        return
+    imports, exports = pe_table(dll)
+    assert "kernel32.dll" in imports, f"{dll.name}: objdump found no imports: {imports}"
+    assert imports <= ALLOWED_IMPORTS, f"{dll.name} imports {sorted(imports - ALLOWED_IMPORTS)}"
+    foreign = sorted(s for s in exports if not s.startswith("fmi2"))
+    assert not foreign, f"{dll.name} exports {foreign[:10]}"
+    assert REQUIRED <= exports, f"{dll.name} lacks {sorted(REQUIRED - exports)}"
 
 
 def test_model_description_validates_and_matches_the_binary(unzipped):
