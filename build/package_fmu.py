@@ -3,6 +3,7 @@
 
     package_fmu.py --output dist/plant.fmu --model-identifier plant \
         binaries/linux64/plant.so=/abs/plant.so modelDescription.xml=/abs/md.xml ...
+        sources/=/abs/stage/sources   (an ARCNAME ending in / takes a folder's files)
 
 Entries are written in sorted order with a fixed timestamp (1980-01-01) and fixed permissions,
 so the same inputs give the same bytes. The archive is written to a temporary file in the
@@ -31,6 +32,14 @@ def parse_args(argv):
         arcname, sep, path = item.partition("=")
         if not sep or not arcname or not path:
             parser.error(f"entry '{item}' is not ARCNAME=PATH")
+        if arcname.endswith("/"):  # a folder: every file under it
+            if not os.path.isdir(path):
+                parser.error(f"entry '{arcname}': no folder {path}")
+            for folder, _, files in os.walk(path):
+                for f in files:
+                    full = os.path.join(folder, f)
+                    entries[arcname + os.path.relpath(full, path).replace(os.sep, "/")] = full
+            continue
         if not os.path.isfile(path):
             parser.error(f"entry '{arcname}': no file {path}")
         entries[arcname] = path

@@ -12,6 +12,7 @@
 # Targets: fmu_<NAME>_model (OBJECT), fmu_<NAME> (the .so), fmu_<NAME>_mdgen, fmu_<NAME>_package
 # (part of `all`), and `fmus`, which depends on every FMU. <build>/fmus/manifest.txt lists them.
 include_guard(GLOBAL)
+include(FreeFloatFmuSources)
 
 find_package(Python3 COMPONENTS Interpreter REQUIRED)
 # Cached: find_package results are directory-scoped, and the FMU folders are siblings.
@@ -79,17 +80,28 @@ function(freefloat_add_fmu)
   target_link_libraries(fmu_${name}_mdgen PRIVATE freefloat_fmi_generator FreeFloat::fmi
                         ${FMU_LIBS})
 
+  # FMUs for dist/ carry sources/ (FreeFloatFmuSources.cmake), listed in <SourceFiles>.
+  set(source_list)
+  set(source_entries)
+  if(FMU_DIST)
+    freefloat_fmu_sources(${name} "${stage}" fmu_${name}_model ${FMU_LIBS})
+    set(source_list "${stage}/source_files.txt")
+    set(source_entries "sources/=${stage}/sources")
+  endif()
   add_custom_command(
     OUTPUT "${stage}/modelDescription.xml" "${stage}/documentation/index.html"
-    COMMAND fmu_${name}_mdgen "${stage}"
-    DEPENDS fmu_${name}_mdgen
+    COMMAND fmu_${name}_mdgen "${stage}" ${source_list}
+    DEPENDS fmu_${name}_mdgen ${source_list}
     COMMENT "Generating modelDescription.xml of ${name}" VERBATIM)
 
   set(entries
     "binaries/linux64/${name}.so=$<TARGET_FILE:fmu_${name}>"
     "modelDescription.xml=${stage}/modelDescription.xml"
-    "documentation/index.html=${stage}/documentation/index.html")
+    "documentation/index.html=${stage}/documentation/index.html" ${source_entries})
   set(doc_deps)
+  if(FMU_DIST)
+    list(APPEND doc_deps "${stage}/sources.stamp")
+  endif()
   if(FMU_DIST AND TARGET freefloat_win64)
     # Built by the cross build (FreeFloatWin64.cmake), which runs before the packaging.
     set(dll "${FREEFLOAT_WIN64_BINARIES}/${name}.dll")

@@ -3,13 +3,17 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "freefloat/fmi/model.hpp"
 
 namespace ff::fmi {
 
 /// modelDescription.xml (FMI 2.0, co-simulation). Validates the table first (throws Error).
-std::string modelDescriptionXml(const ModelDescription& md);
+/// sourceFiles: the compilation units in the FMU's sources/ folder (relative paths), written
+/// as <SourceFiles> of <CoSimulation>; none: no sources/.
+std::string modelDescriptionXml(const ModelDescription& md,
+                                const std::vector<std::string>& sourceFiles = {});
 
 /// documentation/index.html: the model's description and its port tables.
 std::string documentationHtml(const ModelDescription& md);

@@ -54,7 +54,8 @@ std::string attr(const char* name, const std::string& value) {
   return std::string(" ") + name + "=\"" + xmlEscape(value) + "\"";
 }
 
-void writeCoSimulation(std::ostream& o, const ModelDescription& md) {
+void writeCoSimulation(std::ostream& o, const ModelDescription& md,
+                       const std::vector<std::string>& sourceFiles) {
   // Capabilities, honestly: any step size, FMU state get/set/serialize, no input
   // interpolation, no output or directional derivatives, synchronous steps only, no use of
   // the importer's memory callbacks (the layer uses new/delete).
@@ -63,7 +64,15 @@ void writeCoSimulation(std::ostream& o, const ModelDescription& md) {
        "\n    canInterpolateInputs=\"false\"\n    maxOutputDerivativeOrder=\"0\""
        "\n    canRunAsynchronuously=\"false\"\n    canBeInstantiatedOnlyOncePerProcess=\"false\""
        "\n    canNotUseMemoryManagementFunctions=\"true\"\n    canGetAndSetFMUstate=\"true\""
-       "\n    canSerializeFMUstate=\"true\"\n    providesDirectionalDerivative=\"false\"/>\n";
+       "\n    canSerializeFMUstate=\"true\"\n    providesDirectionalDerivative=\"false\"";
+  if (sourceFiles.empty()) {
+    o << "/>\n";
+    return;
+  }
+  // FMI 2.0, 4.3.1: the files of sources/ to compile (a CMakeLists.txt there builds them).
+  o << ">\n    <SourceFiles>\n";
+  for (const auto& f : sourceFiles) o << "      <File" << attr("name", f) << "/>\n";
+  o << "    </SourceFiles>\n  </CoSimulation>\n";
 }
 
 void writeUnits(std::ostream& o, const ModelDescription& md) {
@@ -189,7 +198,8 @@ void writeStructure(std::ostream& o, const ModelDescription& md) {
 
 }  // namespace
 
-std::string modelDescriptionXml(const ModelDescription& md) {
+std::string modelDescriptionXml(const ModelDescription& md,
+                                const std::vector<std::string>& sourceFiles) {
   validateDescription(md);
   std::ostringstream o;
   o << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
@@ -200,7 +210,7 @@ std::string modelDescriptionXml(const ModelDescription& md) {
   o << "\n " << attr("version", md.version)
     << "\n  generationTool=\"FreeFloat\"\n  variableNamingConvention=\"structured\""
        "\n  numberOfEventIndicators=\"0\">\n";
-  writeCoSimulation(o, md);
+  writeCoSimulation(o, md, sourceFiles);
   writeUnits(o, md);
   writeTypes(o, md);
   writeHeaderParts(o, md);

@@ -34,21 +34,48 @@ void declareParameters(ff::fmi::Declarer<S>& d) {
   ff::fmi::declareRobotParameters(d, &S::robot);
 }
 
+// The plant's initial state with the default robot (DESIGN §2): q0 at rest, the base at the
+// origin with identity attitude, and the end-effector pose there.
+struct RestPose {
+  std::array<double, 7> q;
+  std::array<double, 3> r;
+  std::array<double, 4> quat;  // (w, x, y, z), w >= 0 as the plant writes it
+};
+
+RestPose restPose() {
+  using namespace ff::dyn;
+  const Model model = buildModel(RobotParams{});
+  Data data(model);
+  RestPose pose;
+  pose.q = defaultQ0();
+  forwardKinematics(model, data, Vec3::Zero(), Quat::Identity(),
+                    Eigen::Map<const VecX>(pose.q.data(), 7));
+  Quat Q(data.oMee.R);
+  if (Q.w() < 0) Q.coeffs() = -Q.coeffs();
+  pose.r = {data.oMee.p[0], data.oMee.p[1], data.oMee.p[2]};
+  pose.quat = {Q.w(), Q.x(), Q.y(), Q.z()};
+  return pose;
+}
+
+// Start values of the inputs: the plant's initial state, and the reference on it, so that the
+// FMU run alone with its defaults (as fmusim-style tools do) starts at a regular pose with zero
+// error, not at the singular stretched-out q = 0.
 void declareInputs(ff::fmi::Declarer<S>& d) {
   const auto I = Causality::Input;
   const auto C = Variability::Continuous;
   const std::array<double, 7> z7{};
   const std::array<double, 6> z6{};
-  const std::array<double, 3> z3{};
-  const std::array<double, 4> unitQ{1, 0, 0, 0};
-  d.real("q", &S::q, I, C, "rad", "Joint angles", z7);
+  const RestPose rest = restPose();
+  d.real("q", &S::q, I, C, "rad", "Joint angles", rest.q);
   d.real("qd", &S::qd, I, C, "rad/s", "Joint rates", z7);
-  d.real("ee.r", &S::eeR, I, C, "m", "End-effector position, world", z3);
-  d.real("ee.quat", &S::eeQuat, I, C, "", "End-effector attitude (w, x, y, z), world <- ee", unitQ);
+  d.real("ee.r", &S::eeR, I, C, "m", "End-effector position, world", rest.r);
+  d.real("ee.quat", &S::eeQuat, I, C, "", "End-effector attitude (w, x, y, z), world <- ee",
+         rest.quat);
   splitUnits(d, d.real("ee.twist", &S::eeTwist, I, C, "m/s", "End-effector body twist nu", z6),
              "m/s", "rad/s");
-  d.real("ref.r", &S::refR, I, C, "m", "Desired ee position, world", z3);
-  d.real("ref.quat", &S::refQuat, I, C, "", "Desired ee attitude (w, x, y, z), world <- ee", unitQ);
+  d.real("ref.r", &S::refR, I, C, "m", "Desired ee position, world", rest.r);
+  d.real("ref.quat", &S::refQuat, I, C, "", "Desired ee attitude (w, x, y, z), world <- ee",
+         rest.quat);
   splitUnits(d, d.real("ref.twist", &S::refTwist, I, C, "m/s", "Desired (pdot, omega), world", z6),
              "m/s", "rad/s");
   splitUnits(d, d.real("ref.acc", &S::refAcc, I, C, "m/s2", "Desired (pddot, omegadot), world", z6),

@@ -97,6 +97,12 @@ void declareSettings(ff::fmi::Declarer<S>& d) {
                {"servo", "joint velocity servo on the integrated acceleration command"}}});
   d.enumeration("actuation", &S::actuation, "Actuation", p, Variability::Fixed, "Actuation mode",
                 kAcceleration);
+  // The same setting as an Integer, for importers that skip Enumeration variables (libcosim):
+  // both variables are the one State field, so either sets it.
+  d.integer("actuation_code", &S::actuation, p, Variability::Fixed,
+            "Actuation mode as an Integer (same setting as actuation): 1 = acceleration, "
+            "2 = torque, 3 = servo",
+            kAcceleration);
   d.real("servo.gain", &S::servoGain, p, Variability::Tunable, "N.m.s/rad",
          "Velocity servo gain K: tau = K (qd_ref - qd)", 1000.0);
   d.real("ft.noise.force_std", &S::ftForceStd, p, Variability::Tunable, "N",

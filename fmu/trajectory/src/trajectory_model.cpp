@@ -49,6 +49,12 @@ void declareParameters(ff::fmi::Declarer<S>& d) {
                {"minjerk", "minimum-jerk point-to-point move to the goal pose"},
                {"circle", "circle through p0 on a quintic time law"}}});
   d.enumeration("shape", &S::shape, "Shape", P, F, "Trajectory shape", kTable4);
+  // The same setting as an Integer, for importers that skip Enumeration variables (libcosim):
+  // both variables are the one State field, so either sets it.
+  d.integer("shape_code", &S::shape, P, F,
+            "Trajectory shape as an Integer (same setting as shape): 1 = table4, 2 = minjerk, "
+            "3 = circle",
+            kTable4);
   d.real("t_start", &S::t_start, P, F, "s", "Time at which the motion starts", 0.0);
   d.real("p0", &S::p0, P, F, "m", "Start position, world (all shapes)", kP0);
   d.real("quat0", &S::quat0, P, F, "", "Start attitude (w, x, y, z), world <- ee (all shapes)",
