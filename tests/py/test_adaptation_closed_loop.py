@@ -1,6 +1,6 @@
 """The Table 4 scenario of DESIGN §7 in closed loop (plant, controller, trajectory, adaptation;
 1 ms, 20 s, acceleration actuation, chapter gains, ahat0 = 0): the adaptation laws must pay off
-as issue 5 demands. Five 20 s runs (~9 s each), computed once for the module."""
+as issue 5 demands. Three 20 s runs (~9 s each), computed once for the module."""
 
 import functools
 
@@ -9,7 +9,6 @@ import pytest
 from loop import position_rms, run_loop
 
 M_TRUE = 87.5  # kg, DESIGN §2
-NOISE = {"ft.noise.force_std": 1.0, "ft.noise.torque_std": 0.1}  # issue 5
 
 
 @pytest.fixture(scope="module")
@@ -19,13 +18,13 @@ def scenario(dist_dir):
     assert not missing, f"missing {missing}: run `make build`"
 
     @functools.lru_cache(maxsize=None)
-    def run(law: int, noise: bool = False):
+    def run(law: int):
         result = run_loop(paths["plant"], paths["controller"], paths["trajectory"],
                           paths["adaptation"], h=1e-3, t_stop=20.0,
-                          params={"adaptation": {"law": law}, "plant": NOISE if noise else {}})
+                          params={"adaptation": {"law": law}})
         rms = position_rms(result)
         mass = result["adaptation.ahat"][-1, 0]
-        print(f"\nlaw {law}{' with F/T noise' if noise else ''}: position RMS {rms:.6f} m, "
+        print(f"\nlaw {law}: position RMS {rms:.6f} m, "
               f"mass estimate at 20 s {mass:.4f} kg")
         return rms, mass, result
 
@@ -49,13 +48,3 @@ def test_composite_mass_estimate_within_2_percent(scenario):
     _, mass, _ = scenario(2)
     assert abs(mass - M_TRUE) <= 0.02 * M_TRUE, mass
 
-
-def test_composite_with_ft_noise_stays_below_gradient(scenario):
-    grad_noisy, _, _ = scenario(1, noise=True)
-    comp_noisy, mass_noisy, _ = scenario(2, noise=True)
-    assert comp_noisy < grad_noisy, (comp_noisy, grad_noisy)
-    # The gradient law (eq. 23) does not read ft.wrench: the noise cannot change its run.
-    assert grad_noisy == scenario(1)[0]
-    # and the noise did reach the composite law
-    assert comp_noisy != scenario(2)[0]
-    assert np.isfinite(mass_noisy)

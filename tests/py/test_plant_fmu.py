@@ -69,10 +69,10 @@ def test_ports_are_the_contract(md):
         assert variables[f"{name}[1]"].unit == unit_first, name
         assert variables[f"{name}[{size}]"].unit == unit_last, name
     assert variables["kinetic_energy"].unit == "J"
-    for name, unit in [("target.mass", "kg"), ("servo.gain", "N.m.s/rad"),
-                       ("ft.noise.force_std", "N"), ("ft.noise.torque_std", "N.m")]:
+    for name, unit in [("target.mass", "kg"), ("servo.gain", "N.m.s/rad")]:
         assert variables[name].causality == "parameter" and variables[name].unit == unit, name
-    assert variables["ft.noise.seed"].type == "Integer"
+    # ft.wrench is the true wrench: sensor models (noise, ...) live in sensor.fmu only
+    assert not [n for n in variables if "noise" in n]
     # q0 in rad with the DESIGN §2 defaults, shown in degrees.
     for i, deg in enumerate(pm.Q0_DEG, 1):
         assert float(variables[f"q0[{i}]"].start) == pytest.approx(math.radians(deg), abs=1e-15)

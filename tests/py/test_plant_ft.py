@@ -1,5 +1,5 @@
 """The wrist F/T sensor (DESIGN §4): f = W(nu, a_e) pi_true, against Pinocchio's
-bodyRegressor, and its seeded Gaussian noise."""
+bodyRegressor (the true wrench; sensor.fmu adds the measurement effects)."""
 
 from __future__ import annotations
 
@@ -63,42 +63,3 @@ def test_ft_is_the_body_regressor_times_the_true_target_in_torque_mode(plant_fmu
             inst.fmu.doStep(k * H, H)
     finally:
         inst.close()
-
-
-def noise_samples(plant_fmu, n: int, seed: int, std=(0.5, 0.05)) -> np.ndarray:
-    """ft.wrench at rest (noise-free value 0) over n steps."""
-    inst = open_plant(plant_fmu, {"ft.noise.force_std": std[0], "ft.noise.torque_std": std[1],
-                                  "ft.noise.seed": seed})
-    try:
-        ft = inst.port(["ft.wrench"])
-        out = np.empty((n, 6))
-        for k in range(n):
-            out[k] = ft.get()
-            np.testing.assert_array_equal(ft.get(), out[k])  # one sample per step
-            inst.fmu.doStep(k * H, H)
-        return out
-    finally:
-        inst.close()
-
-
-def test_noise_has_the_given_std_and_is_white(plant_fmu):
-    n = 4000
-    x = noise_samples(plant_fmu, n, seed=11)
-    std = np.array([0.5] * 3 + [0.05] * 3)
-    z = x / std
-    # n = 4000 standard normals per channel: the mean has std 1/sqrt(n) = 0.016, the sample
-    # std sqrt(1/(2n)) = 0.011 and a correlation 1/sqrt(n) = 0.016; 5-sigma bounds.
-    assert np.abs(z.mean(axis=0)).max() < 5 * 0.016
-    assert np.abs(z.std(axis=0) - 1.0).max() < 5 * 0.011
-    corr = np.corrcoef(np.column_stack([z[1:], z[:-1]]).T)
-    assert np.abs(corr - np.eye(12)).max() < 5 * 0.016  # across channels and one step apart
-
-
-def test_noise_is_reproducible_from_its_seed(plant_fmu):
-    a = noise_samples(plant_fmu, 50, seed=3)
-    b = noise_samples(plant_fmu, 50, seed=3)
-    c = noise_samples(plant_fmu, 50, seed=4)
-    np.testing.assert_array_equal(a, b)
-    assert np.abs(a - c).min() > 0.0
-    off = noise_samples(plant_fmu, 5, seed=3, std=(0.0, 0.0))
-    assert np.abs(off).max() == 0.0

@@ -1,4 +1,4 @@
-"""FMU state of the plant: a restored run is bit-identical (noise on), the serialized state
+"""FMU state of the plant: a restored run is bit-identical, the serialized state
 round-trips into another instance, and instances in one process are independent."""
 
 from __future__ import annotations
@@ -8,7 +8,7 @@ import pytest
 from plant_harness import ALL_OUTPUTS, open_plant, smooth_rates
 
 H = 1e-3
-NOISY = {"ft.noise.force_std": 0.5, "ft.noise.torque_std": 0.05, "ft.noise.seed": 5}
+START = {"target.mass": 60.0}  # not the default, so that restoring parameters counts too
 
 
 def command(k: int, actuation: int) -> np.ndarray:
@@ -33,7 +33,7 @@ def advance(inst, k0: int, k1: int, actuation: int) -> np.ndarray:
                                                      (3, 200, 400)],
                          ids=["acceleration 5 s -> 10 s", "torque", "servo"])
 def test_restored_state_continues_bit_identically(plant_fmu, actuation, k_get, k_end):
-    inst = open_plant(plant_fmu, {**NOISY, "actuation": actuation})
+    inst = open_plant(plant_fmu, {**START, "actuation": actuation})
     try:
         advance(inst, 0, k_get, actuation)
         state = inst.fmu.getFMUstate()
@@ -43,14 +43,14 @@ def test_restored_state_continues_bit_identically(plant_fmu, actuation, k_get, k
         inst.fmu.freeFMUstate(state)
     finally:
         inst.close()
-    assert np.array_equal(first, second)  # bit for bit, noise included
-    ft = first[:, -13:-7]  # ft.wrench: with noise, it differs at every step
+    assert np.array_equal(first, second)  # bit for bit
+    ft = first[:, -13:-7]  # ft.wrench: the motion changes it at every step
     assert np.all(np.abs(np.diff(ft, axis=0)).max(axis=1) > 0)
 
 
 def test_serialized_state_round_trips_into_another_instance(plant_fmu):
-    a = open_plant(plant_fmu, NOISY, name="a")
-    b = open_plant(plant_fmu, NOISY, name="b")
+    a = open_plant(plant_fmu, START, name="a")
+    b = open_plant(plant_fmu, START, name="b")
     try:
         advance(a, 0, 500, 1)
         state = a.fmu.getFMUstate()
@@ -68,8 +68,8 @@ def test_serialized_state_round_trips_into_another_instance(plant_fmu):
 
 
 def test_two_plants_with_different_targets_stay_independent(plant_fmu):
-    light = {**NOISY, "target.mass": 20.0, "target.com": [0.0, 0.1, 0.3]}
-    solo_default = open_plant(plant_fmu, NOISY)
+    light = {**START, "target.mass": 20.0, "target.com": [0.0, 0.1, 0.3]}
+    solo_default = open_plant(plant_fmu, START)
     try:
         alone = advance(solo_default, 0, 300, 1)
     finally:
@@ -79,7 +79,7 @@ def test_two_plants_with_different_targets_stay_independent(plant_fmu):
         alone_light = advance(solo_light, 0, 300, 1)
     finally:
         solo_light.close()
-    a = open_plant(plant_fmu, NOISY, name="default")
+    a = open_plant(plant_fmu, START, name="default")
     b = open_plant(plant_fmu, light, name="light")
     try:
         rows_a, rows_b = [], []
@@ -95,11 +95,11 @@ def test_two_plants_with_different_targets_stay_independent(plant_fmu):
 
 
 def test_reset_starts_the_same_run_again(plant_fmu):
-    inst = open_plant(plant_fmu, NOISY)
+    inst = open_plant(plant_fmu, START)
     try:
         first = advance(inst, 0, 200, 1)
         inst.fmu.reset()
-        inst.set_start(NOISY)
+        inst.set_start(START)
         inst.fmu.setupExperiment(startTime=0.0)
         inst.fmu.enterInitializationMode()
         inst.fmu.exitInitializationMode()

@@ -29,8 +29,6 @@ void checkFinite(const std::string& name, const double (&values)[N]) {
 
 void validateTunables(const PlantState& s) {
   checkPositive("servo.gain", s.servoGain, s.actuation != kServo);
-  checkPositive("ft.noise.force_std", s.ftForceStd, true);
-  checkPositive("ft.noise.torque_std", s.ftTorqueStd, true);
 }
 
 std::string toParameterName(const std::string& message) {

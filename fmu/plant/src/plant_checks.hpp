@@ -8,10 +8,10 @@
 namespace ff::plant {
 
 /// Throws ff::fmi::Error naming the offending parameter (robot.*, target.*, base.quat0,
-/// actuation, servo.gain, ft.noise.*, rtol, atol).
+/// actuation, servo.gain, rtol, atol).
 void validateParameters(const PlantState& s);
 
-/// The checks of the tunable parameters (servo.gain, ft.noise.*), also run before each step.
+/// The checks of the tunable parameters (servo.gain), also run before each step.
 void validateTunables(const PlantState& s);
 
 /// Rewrites a dynamics-core field name at the start of `message` ("RobotParams.linkMass[2]

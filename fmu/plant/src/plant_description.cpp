@@ -59,7 +59,7 @@ void declareOutputs(ff::fmi::Declarer<S>& d) {
          "Base twist (linear velocity of the base origin, angular velocity), base frame", A6{});
   d.real("ft.wrench", &S::ftWrench, out, c, "N",
          "Wrist F/T sensor: wrench the end-effector applies to the target (force, torque), "
-         "end-effector axes, plus optional noise",
+         "end-effector axes, true value (sensor.fmu measures it)",
          A6{});
   d.real("momentum", &S::momentum, out, c, "kg.m/s",
          "Total spatial momentum (linear, angular about the world origin), world axes", A6{});
@@ -99,11 +99,6 @@ void declareSettings(ff::fmi::Declarer<S>& d) {
                 kAcceleration);
   d.real("servo.gain", &S::servoGain, p, Variability::Tunable, "N.m.s/rad",
          "Velocity servo gain K: tau = K (qd_ref - qd)", 1000.0);
-  d.real("ft.noise.force_std", &S::ftForceStd, p, Variability::Tunable, "N",
-         "Standard deviation of the Gaussian F/T force noise (0 = off)", 0.0);
-  d.real("ft.noise.torque_std", &S::ftTorqueStd, p, Variability::Tunable, "N.m",
-         "Standard deviation of the Gaussian F/T torque noise (0 = off)", 0.0);
-  d.integer("ft.noise.seed", &S::ftSeed, p, Variability::Fixed, "Seed of the F/T noise", 1);
   d.real("rtol", &S::rtol, p, Variability::Fixed, "", "CVODE relative tolerance", 1e-13);
   d.real("atol", &S::atol, p, Variability::Fixed, "", "CVODE absolute tolerance (all states)",
          1e-13);

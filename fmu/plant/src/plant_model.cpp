@@ -50,8 +50,6 @@ void PlantModel::prepare() {
   }
   if (initialized()) return;
   dynamics_->initialState(s, s.x);
-  s.rng = seedRng(static_cast<std::uint64_t>(static_cast<std::uint32_t>(s.ftSeed)));
-  drawNoise();
   s.rhsEvals = 0;
   s.solverSteps = 0;
   for (double& c : s.eeQuat) c = 0.0;  // no previous attitude: start with w >= 0
@@ -113,12 +111,6 @@ void PlantModel::doStep(ff::fmi::Context& ctx, double t, double h) {
   for (int i = 0; i < 4; ++i) s.x[ix::kBaseQuat + i] /= norm;
   s.rhsEvals += static_cast<int>(stats.rhsEvals);
   s.solverSteps += static_cast<int>(stats.steps);
-  drawNoise();
-}
-
-void PlantModel::drawNoise() {
-  // Standard normals; scaled by the (tunable) std parameters when the outputs are written.
-  for (int i = 0; i < 6; i += 2) nextNormalPair(s.rng, s.ftNoise[i], s.ftNoise[i + 1]);
 }
 
 void PlantModel::updateOutputs(ff::fmi::Context&) {
@@ -144,15 +136,13 @@ void PlantModel::writeOutputs() {
   for (int i = 0; i < 4; ++i) qbNorm += s.x[ix::kBaseQuat + i] * s.x[ix::kBaseQuat + i];
   qbNorm = std::sqrt(qbNorm);
   for (int i = 0; i < 4; ++i) s.baseQuat[i] = s.x[ix::kBaseQuat + i] / qbNorm;
-  // F/T sensor (DESIGN §4): f = W(nu, a_e) pi_true + noise.
+  // True wrist wrench (DESIGN §4): f = W(nu, a_e) pi_true; sensor.fmu models the measurement.
   const Vec6 f = regressorW(data.nu, data.aee) * dyn.model().payloadPi;
-  const double stdev[6] = {s.ftForceStd,  s.ftForceStd,  s.ftForceStd,
-                           s.ftTorqueStd, s.ftTorqueStd, s.ftTorqueStd};
   for (int i = 0; i < 6; ++i) {
     s.eeTwist[i] = data.nu[i];
     s.eeAcc[i] = data.aee[i];
     s.baseTwist[i] = dyn.v()[i];
-    s.ftWrench[i] = f[i] + stdev[i] * s.ftNoise[i];
+    s.ftWrench[i] = f[i];
     s.momentum[i] = dyn.momentum()[i];
   }
   s.kineticEnergy = dyn.kineticEnergy();

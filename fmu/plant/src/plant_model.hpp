@@ -29,11 +29,9 @@ class PlantModel : public ff::fmi::ModelT<PlantState>, private OdeSystem {
   void rhs(double t, const double* x, double* xdot) override;
   bool hasJacobian() const override { return s.actuation == kServo; }
   void jacobian(double t, const double* x, double* dfdx) override;
-  /// Validates the parameters, builds the dynamics and (unless initialized) the initial state,
-  /// the seeded generator and its first noise sample.
+  /// Validates the parameters, builds the dynamics and (unless initialized) the initial state.
   void prepare();
   void buildSolver();
-  void drawNoise();
   void writeOutputs();
   void checkOutputsFinite() const;
 

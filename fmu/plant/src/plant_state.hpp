@@ -3,8 +3,6 @@
 
 #include <freefloat/dynamics/api.hpp>
 
-#include "gaussian_rng.hpp"
-
 namespace ff::plant {
 
 constexpr int kJoints = ff::dyn::RobotParams::kJoints;
@@ -35,9 +33,6 @@ struct PlantState {
   double baseQuat0[4];
   int actuation = kAcceleration;
   double servoGain = 0.0;
-  double ftForceStd = 0.0;
-  double ftTorqueStd = 0.0;
-  int ftSeed = 0;
   double rtol = 0.0;
   double atol = 0.0;
   // ---- inputs
@@ -49,9 +44,6 @@ struct PlantState {
   int nx = 0;           ///< 0 before exitInitialization
   int rhsEvals = 0;     ///< cumulative right-hand-side evaluations (incl. Jacobian ones)
   int solverSteps = 0;  ///< cumulative CVODE internal steps
-  // ---- F/T noise: generator state and the sample held over the current communication step
-  RngState rng;
-  double ftNoise[6];
   // ---- outputs
   double q[kJoints];
   double qd[kJoints];

@@ -1,6 +1,5 @@
-# Unit tests of the plant's equations, CVODE wrapper, noise generator and parameter checks.
+# Unit tests of the plant's equations, CVODE wrapper and parameter checks.
 add_executable(test_plant
-  test_gaussian_rng.cpp
   test_cvode_integrator.cpp
   test_plant_dynamics.cpp
   test_plant_checks.cpp

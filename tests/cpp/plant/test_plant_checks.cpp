@@ -60,7 +60,6 @@ TEST(PlantChecks, ErrorsNameTheFmiParameter) {
          s.servoGain = 0.0;
        },
        "parameter servo.gain:"},
-      {[](PlantState& s) { s.ftForceStd = -1.0; }, "parameter ft.noise.force_std:"},
       {[](PlantState& s) { s.rtol = 0.0; }, "parameter rtol:"},
       {[](PlantState& s) { s.atol = -1e-9; }, "parameter atol:"},
   };

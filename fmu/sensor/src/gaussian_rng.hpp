@@ -1,4 +1,4 @@
-// Gaussian noise for the wrist F/T sensor whose whole state is four 64-bit words, so that it
+// Gaussian noise of the sensor FMU whose whole state is four 64-bit words, so that it
 // lives in the plain FMU State and a restored run draws the very same numbers.
 // xoshiro256** (Blackman & Vigna) seeded through splitmix64; normals by Box-Muller.
 #pragma once
@@ -6,7 +6,7 @@
 #include <cmath>
 #include <cstdint>
 
-namespace ff::plant {
+namespace ff::sensor {
 
 /// Plain data: copied with the FMU State.
 struct RngState {
@@ -54,4 +54,4 @@ inline void nextNormalPair(RngState& r, double& a, double& b) {
   b = radius * std::sin(angle);
 }
 
-}  // namespace ff::plant
+}  // namespace ff::sensor

@@ -4,7 +4,7 @@
 
 #include "gaussian_rng.hpp"
 
-using namespace ff::plant;
+using namespace ff::sensor;
 
 TEST(GaussianRng, SameSeedSameSequenceAndCopiedStateContinues) {
   RngState a = seedRng(42), b = seedRng(42);
