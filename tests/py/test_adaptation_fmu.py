@@ -7,6 +7,7 @@ import xml.etree.ElementTree as ET
 import numpy as np
 import pinocchio as pin
 import pytest
+import scipy.integrate
 import scipy.linalg
 from fmikit import LoggedSlave
 from fmpy import extract, read_model_description
@@ -207,6 +208,96 @@ def test_composite_step_is_exact(adapt, h, seed):
     assert np.abs(euler - expected).max() > 1e-6
 
 
+def law3_rhs(g, R, lam, u):
+    """DESIGN §11 as an ODE in z = (ahat, L[nu], L[W(nu, 0)], L[f]) with the inputs u held:
+    L[x]' = lam (x - L[x]), a_f = lam (nu - L[nu]), W_f = W(0, a_f) + L[W(nu, 0)],
+    ahat' = G (Y^T s + W_f^T R (L[f] - W_f ahat)). Pinocchio's W, numpy's Y."""
+    nu, f = u["ee.twist"], u["ft.wrench"]
+    Y, Wq = regressor_y(nu, u["eta"], u["deta"]), regressor_w(nu, np.zeros(6))
+
+    def parts(z):
+        return z[:10], z[10:16], z[16:76].reshape(6, 10), z[76:82]
+
+    def rhs(_t, z):
+        ahat, nu_f, wq_f, f_f = parts(z)
+        W_f = regressor_w(np.zeros(6), lam * (nu - nu_f)) + wq_f
+        dahat = g * (Y.T @ u["s"] + W_f.T @ (R * (f_f - W_f @ ahat)))
+        return np.concatenate([dahat, lam * (nu - nu_f), (lam * (Wq - wq_f)).ravel(),
+                               lam * (f - f_f)])
+
+    def coefficients(z0, t):
+        """[[-A(t), b(t)], [0, 0]] of ahat' = b - A ahat along the exact filter solution."""
+        _, nu_f, wq_f, f_f = parts(z0)
+        e = np.exp(-lam * t)
+        W_f = regressor_w(np.zeros(6), lam * e * (nu - nu_f)) + Wq + e * (wq_f - Wq)
+        M = np.zeros((11, 11))
+        M[:10, :10] = -g[:, None] * (W_f.T @ (R[:, None] * W_f))
+        M[:10, 10] = g * (Y.T @ u["s"] + W_f.T @ (R * (f + e * (f_f - f))))
+        return M
+
+    return rhs, coefficients
+
+
+def settled(u):
+    return np.concatenate([u["ee.twist"], regressor_w(u["ee.twist"], np.zeros(6)).ravel(),
+                           u["ft.wrench"]])
+
+
+def averaged_step(coefficients, z, h, n=8):
+    """ahat(h) of the law with its coefficients replaced by their averages over the step, the
+    averages by n-point Gauss-Legendre quadrature of the exact filter trajectories (the FMU
+    has them in closed form; the integrand is a polynomial in e^{-lam t} of degree 2, so 8
+    points are exact to rounding for lam h << 1), then scipy's expm."""
+    x, w = np.polynomial.legendre.leggauss(n)
+    M = sum(wi / 2 * coefficients(z, h * (xi + 1) / 2) for xi, wi in zip(x, w))
+    return (scipy.linalg.expm(M * h) @ np.append(z[:10], 1.0))[:10]
+
+
+@pytest.mark.parametrize("h", [1e-3, 1e-2])
+@pytest.mark.parametrize("seed", [1, 2])
+def test_composite_filtered_two_steps(adapt, h, seed):
+    """Law 3 from a filter settled at u0, one step with u1 and one with u2 held (so the filter
+    states must be carried exactly): against an independent numpy evaluation of the method
+    (averaged coefficients by quadrature, scipy expm, Pinocchio's W, the filter states from
+    scipy's DOP853 on the ODE of DESIGN §11), and against that ODE itself."""
+    u0, u1, u2 = random_inputs(seed), random_inputs(seed + 10), random_inputs(seed + 20)
+    x0 = 0.3 * PI_TRUE
+    R, fc = np.array([0.5, 0.4, 0.6, 0.5, 0.7, 0.3]), 5.0
+    lam = 2 * np.pi * fc
+    adapt.start({"law": 3, "ahat0": x0, "R": R, "filter.cutoff": fc}, u0)
+    z = np.concatenate([x0, settled(u0)])
+    for u in (u1, u2):
+        for name, value in u.items():
+            adapt.set(name, value)
+        got = adapt.step(h)
+        rhs, coefficients = law3_rhs(GAMMA_INV, R, lam, u)
+        expected = averaged_step(coefficients, z, h)
+        # Changes of up to ~30 (the mass, G = 5e3) rounded at ~1e-15 relative in both
+        # exponentials; 1e-9 absolute leaves margin for the quadrature's rounding.
+        np.testing.assert_allclose(got, expected, rtol=0, atol=1e-9)
+        ode = scipy.integrate.solve_ivp(rhs, (0, h), z, method="DOP853", rtol=1e-13,
+                                        atol=1e-14).y[:, -1]
+        if h == 1e-3:
+            # The averaged coefficients are first-order right in the in-step variation of
+            # the filtered signals, coefficients held at the step's start zeroth-order: at
+            # the communication step the FMU is closer to the ODE than holding, by 2 at least.
+            held = scipy.linalg.expm(coefficients(z, 0.0) * h) @ np.append(z[:10], 1.0)
+            assert (np.abs(got - ode[:10]).max()
+                    < 0.5 * np.abs(held[:10] - ode[:10]).max())
+        assert np.abs(ode[:10] - z[:10]).max() > 1e-2  # the step did something
+        z = np.concatenate([got, ode[10:]])
+
+
+def test_composite_filtered_uses_no_acceleration(adapt):
+    u = random_inputs(3)
+    adapt.start({"law": 3}, u)
+    first = [adapt.step(1e-3) for _ in range(3)]
+    adapt.fmu.reset()
+    adapt.t = 0.0
+    adapt.start({"law": 3}, {**u, "ee.acc": 100 * u["ee.acc"] + 1.0})
+    assert all(np.array_equal(x, adapt.step(1e-3)) for x in first)
+
+
 def test_law_none_keeps_ahat0_bit_exactly(adapt):
     x0 = np.array([1.5, -0.2, 0.1, 0.7, 3.0, 2.0, 1.0, 0.01, -0.02, 0.03])
     adapt.start({"law": 0, "ahat0": x0}, random_inputs(5))
@@ -268,7 +359,8 @@ def test_projection_keeps_gradient_estimates_consistent(adapt):
     ({"gamma_inv": np.where(np.arange(10) == 4, -1.0, GAMMA_INV)}, "'gamma_inv[5]'"),
     ({"R": [0.5, 0.0, 0.5, 0.5, 0.5, 0.5]}, "'R[2]'"),
     ({"R": [0.5, 0.5, 0.5, 0.5, 0.5, -1.0]}, "'R[6]'"),
-    ({"law": 3}, "'law'"),
+    ({"law": 4}, "'law'"),
+    ({"law": 3, "filter.cutoff": 0.0}, "'filter.cutoff'"),
     ({"ahat0": [0, 0, float("nan"), 0, 0, 0, 0, 0, 0, 0]}, "ahat0[3]"),
 ])
 def test_bad_parameters_are_errors_naming_them(adapt, params, name):

@@ -17,19 +17,22 @@ using ff::fmi::piUnits;
 using ff::fmi::splitUnits;
 using ff::fmi::Variability;
 
-enum Law { kNone = 0, kGradient = 1, kComposite = 2 };
+enum Law { kNone = 0, kGradient = 1, kComposite = 2, kCompositeFiltered = 3 };
 
 struct AdaptationState {
   // parameters
   int law = kGradient;
   int projection = 0;
   double gamma_inv[10] = {}, R[6] = {}, ahat0[10] = {};
+  double filter_cutoff = 0.0;
   // inputs (end-effector body coordinates)
   double ee_twist[6] = {}, ee_acc[6] = {}, eta[6] = {}, deta[6] = {}, s[6] = {};
   double ft_wrench[6] = {};
   // output and continuous state
   double ahat[10] = {};
   double x[10] = {};
+  // law 3: L[nu], L[W(nu, 0)] (column-major 6 x 10), L[f]
+  double nu_f[6] = {}, wq_f[60] = {}, f_f[6] = {};
 };
 using S = AdaptationState;
 
@@ -59,12 +62,14 @@ ff::fmi::ModelDescription describeAdaptation() {
   md.modelName = "adaptation";
   md.description =
       "FreeFloat target-parameter adaptation: none, gradient (eq. 23), composite "
-      "(eq. 25)";
+      "(eq. 25), composite on filtered signals";
   md.defaultExperiment = {0.0, 20.0, 1e-3, 0.0};
   ff::fmi::Declarer<S> d(md);
   const auto P = Causality::Parameter;
   const auto F = Variability::Fixed;
-  d.integer("law", &S::law, P, F, "Update law: 0 none, 1 gradient (eq. 23), 2 composite (eq. 25)",
+  d.integer("law", &S::law, P, F,
+            "Update law: 0 none, 1 gradient (eq. 23), 2 composite (eq. 25), 3 composite on "
+            "filtered signals (no acceleration)",
             kGradient);
   // Gamma^-1 mixes units per entry (kg.s2/m2 for the mass, ...): declared dimensionless.
   d.real("gamma_inv", &S::gamma_inv, P, F, "", "Adaptation gain Gamma^-1 (diagonal, pi order)",
@@ -72,6 +77,8 @@ ff::fmi::ModelDescription describeAdaptation() {
   // R weights force (N) and torque (N.m) errors alike, as the chapter's R = 0.5 1 does.
   d.real("R", &S::R, P, F, "", "Composite law weight R (diagonal)",
          std::array<double, 6>{0.5, 0.5, 0.5, 0.5, 0.5, 0.5});
+  d.real("filter.cutoff", &S::filter_cutoff, P, F, "Hz",
+         "Law 3: cutoff of the first-order filter of the prediction error", 5.0);
   piUnits(d,
           d.real("ahat0", &S::ahat0, P, F, "", "Initial estimate of pi", std::array<double, 10>{}));
   d.boolean("projection", &S::projection, P, F,
@@ -100,14 +107,20 @@ class AdaptationModel : public ff::fmi::ModelT<AdaptationState> {
 
  private:
   void validate() const;
+  ff::adapt::Filtered filter() const;
+  void storeFilter(const ff::adapt::Filtered& f);
   bool project(ff::fmi::Context& ctx, const std::string& when);
   ff::adapt::Signals signals() const;
 };
 
 void AdaptationModel::validate() const {
-  if (s.law < kNone || s.law > kComposite)
+  if (s.law < kNone || s.law > kCompositeFiltered)
     throw ff::fmi::Error("parameter 'law' = " + std::to_string(s.law) +
-                         " is not one of 0 (none), 1 (gradient), 2 (composite)");
+                         " is not one of 0 (none), 1 (gradient), 2 (composite), 3 "
+                         "(composite_filtered)");
+  if (s.law == kCompositeFiltered && !(s.filter_cutoff > 0.0 && std::isfinite(s.filter_cutoff)))
+    throw ff::fmi::Error("parameter 'filter.cutoff' must be finite and > 0 for law 3, got " +
+                         str(s.filter_cutoff) + " Hz");
   for (int i = 0; i < 10; ++i) {
     // Zero freezes that parameter; a negative gain would make V = a~^T Gamma a~ indefinite.
     if (!(s.gamma_inv[i] >= 0.0) || !std::isfinite(s.gamma_inv[i]))
@@ -131,9 +144,21 @@ bool AdaptationModel::project(ff::fmi::Context& ctx, const std::string& when) {
   return changed;
 }
 
+ff::adapt::Filtered AdaptationModel::filter() const {
+  return {Eigen::Map<const ff::adapt::Vec6>(s.nu_f), Eigen::Map<const ff::dyn::Mat6x10>(s.wq_f),
+          Eigen::Map<const ff::adapt::Vec6>(s.f_f)};
+}
+
+void AdaptationModel::storeFilter(const ff::adapt::Filtered& f) {
+  Eigen::Map<ff::adapt::Vec6>(s.nu_f) = f.nu;
+  Eigen::Map<ff::dyn::Mat6x10>(s.wq_f) = f.wq;
+  Eigen::Map<ff::adapt::Vec6>(s.f_f) = f.f;
+}
+
 void AdaptationModel::exitInitialization(ff::fmi::Context& ctx) {
   validate();
   for (int i = 0; i < 10; ++i) s.x[i] = s.ahat0[i];
+  storeFilter(ff::adapt::settledFilter(signals()));  // law 3's filter starts in steady state
   if (s.projection && project(ctx, "at initialization"))
     ctx.warning(
         "parameter 'ahat0' is not physically consistent; the initial ahat is its "
@@ -150,10 +175,18 @@ void AdaptationModel::doStep(ff::fmi::Context& ctx, double t, double h) {
   Eigen::Map<ff::adapt::Vec10> x(s.x);
   const Eigen::Map<const ff::adapt::Vec10> gammaInv(s.gamma_inv);
   const ff::adapt::Signals in = signals();
-  const ff::adapt::Vec10 next =
-      s.law == kGradient
-          ? ff::adapt::gradientStep(x, gammaInv, in, h)
-          : ff::adapt::compositeStep(x, gammaInv, Eigen::Map<const ff::adapt::Vec6>(s.R), in, h);
+  const Eigen::Map<const ff::adapt::Vec6> R(s.R);
+  ff::adapt::Vec10 next;
+  if (s.law == kGradient) {
+    next = ff::adapt::gradientStep(x, gammaInv, in, h);
+  } else if (s.law == kComposite) {
+    next = ff::adapt::compositeStep(x, gammaInv, R, in, h);
+  } else {
+    constexpr double kTwoPi = 6.283185307179586476925286766559;
+    ff::adapt::Filtered f = filter();
+    next = ff::adapt::compositeFilteredStep(x, gammaInv, R, kTwoPi * s.filter_cutoff, in, f, h);
+    if (next.allFinite()) storeFilter(f);
+  }
   if (!next.allFinite())
     throw ff::fmi::Error("ahat is no longer finite after the step from t = " + str(t) +
                          " (h = " + str(h) + "); inputs or gains too large");

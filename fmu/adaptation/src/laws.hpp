@@ -29,6 +29,29 @@ Vec10 gradientStep(const Vec10& ahat, const Vec10& gammaInv, const Signals& in, 
 Vec10 compositeStep(const Vec10& ahat, const Vec10& gammaInv, const Vec6& R, const Signals& in,
                     double h);
 
+/// The filtered signals of law 3, the first-order filter L = lambda / (s + lambda) applied to
+/// nu, to the part of W quadratic in nu and to f (a continuous state of the FMU).
+struct Filtered {
+  Vec6 nu;              ///< L[nu]
+  ff::dyn::Mat6x10 wq;  ///< L[W(nu, 0)]
+  Vec6 f;               ///< L[f]
+};
+
+/// The filter in steady state at constant signals: L[x] = x.
+Filtered settledFilter(const Signals& in);
+
+/// Law 3, composite_filtered (DESIGN §11; Slotine & Li 1991 §8.8): eq. (25) with the prediction
+/// error on filtered signals, ahat' = G (Y^T s + W_f^T R (L[f] - W_f ahat)), where
+/// W_f = W(0, a_f) + L[W(nu, 0)] and a_f = lambda (nu - L[nu]) = L[nu'] (no acceleration).
+/// Over the held step the filter states are exact exponentials and W_f, L[f] move as
+/// c + e^{-lambda t} d, so the law's coefficients vary within the step and no single
+/// exponential solves it: the step uses their exact averages over [0, h] (the first Magnus
+/// term) in the augmented exponential of the composite law, i.e. it is exact for coefficients
+/// held at their step averages, as the composite law is for inputs held at their values at t.
+/// `state` is advanced to t + h exactly. lambda = 2 pi cutoff (1/s).
+Vec10 compositeFilteredStep(const Vec10& ahat, const Vec10& gammaInv, const Vec6& R, double lambda,
+                            const Signals& in, Filtered& state, double h);
+
 /// Physical-consistency projection: the pseudo-inertia J(pi) = [[Sigma, h], [h^T, m]],
 /// Sigma = tr(I_O)/2 1 - I_O, is made positive semidefinite by clipping its negative
 /// eigenvalues (nearest PSD matrix in the Frobenius norm of J). J >= 0 holds exactly when
