@@ -34,7 +34,7 @@ usable_sundials() {
   [ -f "$prefix/include/cvode/cvode.h" ] && [ -f "$cfg" ] || return 1
   grep -Eq '^#define SUNDIALS_VERSION_MAJOR +6([^0-9]|$)' "$cfg" || return 1
   grep -q '^#define SUNDIALS_DOUBLE_PRECISION 1' "$cfg" || return 1
-  for lib in cvode nvecserial sunmatrixdense sunlinsoldense; do
+  for lib in cvode arkode nvecserial sunmatrixdense sunlinsoldense; do
     found=
     for dir in lib lib64 "lib/$(gcc -print-multiarch)"; do
       [ -f "$prefix/$dir/libsundials_$lib.a" ] && found=1

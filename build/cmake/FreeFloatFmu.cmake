@@ -48,6 +48,10 @@ function(freefloat_add_fmu)
 
   # Model objects, compiled once for both the binary and the generator.
   add_library(fmu_${name}_model OBJECT ${FMU_SOURCES})
+  # What freefloat_hosted_model() needs to build the same model without the FMI layer.
+  list(TRANSFORM FMU_SOURCES PREPEND "${CMAKE_CURRENT_SOURCE_DIR}/" REGEX "^[^/]")
+  set_property(GLOBAL PROPERTY FREEFLOAT_FMU_${name}_SOURCES ${FMU_SOURCES})
+  set_property(GLOBAL PROPERTY FREEFLOAT_FMU_${name}_LIBS ${FMU_LIBS})
   target_link_libraries(fmu_${name}_model PUBLIC FreeFloat::fmi ${FMU_LIBS})
   set_target_properties(fmu_${name}_model PROPERTIES CXX_VISIBILITY_PRESET hidden
                         VISIBILITY_INLINES_HIDDEN ON POSITION_INDEPENDENT_CODE ON)
@@ -98,4 +102,22 @@ function(freefloat_add_fmu)
   else()
     file(APPEND "${FREEFLOAT_FMU_MANIFEST}" "${name} test ${fmu_file}\n")
   endif()
+endfunction()
+
+# fmu_<name>_hosted: the model objects of FMU <name> compiled with FF_FMI_REGISTER_AS=<name>,
+# so that one program can link the models of several FMUs and call them directly, without the
+# fmi2* layer (bench/monolithic.cpp, the controller and adaptation allocation test). Made on
+# first use, after the FMU's freefloat_add_fmu().
+function(freefloat_hosted_model name)
+  if(TARGET fmu_${name}_hosted)
+    return()
+  endif()
+  get_property(sources GLOBAL PROPERTY FREEFLOAT_FMU_${name}_SOURCES)
+  get_property(libs GLOBAL PROPERTY FREEFLOAT_FMU_${name}_LIBS)
+  if(NOT sources)
+    message(FATAL_ERROR "freefloat_hosted_model(${name}): no FMU ${name} declared before")
+  endif()
+  add_library(fmu_${name}_hosted STATIC ${sources})
+  target_compile_definitions(fmu_${name}_hosted PRIVATE FF_FMI_REGISTER_AS=${name})
+  target_link_libraries(fmu_${name}_hosted PUBLIC FreeFloat::fmi ${libs})
 endfunction()

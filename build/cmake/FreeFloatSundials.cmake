@@ -12,7 +12,7 @@
 # The probe runs at every configure (no cached paths), so a changed SUNDIALS_ROOT takes effect.
 include_guard(GLOBAL)
 
-set(_ff_sundials_components cvode nvecserial sunmatrixdense sunlinsoldense)
+set(_ff_sundials_components cvode arkode nvecserial sunmatrixdense sunlinsoldense)
 
 # Sets _ff_problem (empty when usable) and _ff_archives in the caller's scope.
 function(_ff_probe_sundials prefix)

@@ -4,6 +4,7 @@
 add_library(freefloat_plant_core STATIC
   src/plant_dynamics.cpp
   src/cvode_integrator.cpp
+  src/erk_integrator.cpp
   src/plant_checks.cpp)
 set_target_properties(freefloat_plant_core PROPERTIES
   POSITION_INDEPENDENT_CODE ON CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)

@@ -186,12 +186,4 @@ void PlantModel::checkOutputsFinite() const {
 
 }  // namespace ff::plant
 
-// FF_FMI_REGISTER_MODEL spelled out: as written, its `std::unique_ptr<...>
-// ::ff::fmi::createModel()` parses as a member of unique_ptr.
-const ff::fmi::ModelDescription& ff::fmi::modelDescription() {
-  static const ModelDescription md = ff::plant::describePlant();
-  return md;
-}
-std::unique_ptr<ff::fmi::ModelBase> ff::fmi::createModel() {
-  return std::make_unique<ff::plant::PlantModel>();
-}
+FF_FMI_REGISTER_MODEL(ff::plant::PlantModel, ff::plant::describePlant)

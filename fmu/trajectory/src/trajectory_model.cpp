@@ -93,6 +93,12 @@ ff::fmi::ModelDescription describeTrajectory() {
   return md;  // no inputs, so no feedthrough to declare
 }
 
+/// The table, built once (also where the FMI layer is not linked: bench/monolithic.cpp).
+const ff::fmi::ModelDescription& trajectoryTable() {
+  static const ff::fmi::ModelDescription md = describeTrajectory();
+  return md;
+}
+
 class TrajectoryModel : public ff::fmi::ModelT<TrajectoryState> {
  public:
   void enterInitialization(ff::fmi::Context&, double startTime) override { s.time = startTime; }
@@ -106,7 +112,7 @@ class TrajectoryModel : public ff::fmi::ModelT<TrajectoryState> {
 
 void TrajectoryModel::exitInitialization(ff::fmi::Context& ctx) {
   using namespace ff::traj;
-  requireFiniteParameters(ff::fmi::modelDescription(), &s);
+  requireFiniteParameters(trajectoryTable(), &s);
   if (s.shape < kTable4 || s.shape > kCircle)
     throw ff::fmi::Error("parameter 'shape' = " + std::to_string(s.shape) +
                          " is not one of table4 (1), minjerk (2), circle (3)");
@@ -154,4 +160,4 @@ void TrajectoryModel::updateOutputs(ff::fmi::Context&) {
 
 }  // namespace
 
-FF_FMI_REGISTER_MODEL(TrajectoryModel, describeTrajectory)
+FF_FMI_REGISTER_MODEL(TrajectoryModel, trajectoryTable)

@@ -293,6 +293,22 @@ std::unique_ptr<ModelBase> createModel();
 /// from ModelT<PlantState> and is default-constructible.
 /// (Trailing return types: `std::unique_ptr<...> ::ff::fmi::createModel()` would parse as a
 /// member of unique_ptr.)
+///
+/// A program that links the models of several FMUs into one process without the FMI layer
+/// (bench/monolithic.cpp) compiles each FMU's sources with FF_FMI_REGISTER_AS=<name>: the two
+/// functions are then ff::fmi::registry::<name>::description() and create().
+#ifdef FF_FMI_REGISTER_AS
+#define FF_FMI_REGISTER_MODEL(ModelClass, describeFunction)           \
+  namespace ff::fmi::registry::FF_FMI_REGISTER_AS {                   \
+  auto description() -> const ::ff::fmi::ModelDescription& {          \
+    static const ::ff::fmi::ModelDescription md = describeFunction(); \
+    return md;                                                        \
+  }                                                                   \
+  auto create() -> std::unique_ptr<::ff::fmi::ModelBase> {            \
+    return std::make_unique<ModelClass>();                            \
+  }                                                                   \
+  }
+#else
 #define FF_FMI_REGISTER_MODEL(ModelClass, describeFunction)                \
   auto ::ff::fmi::modelDescription()->const ::ff::fmi::ModelDescription& { \
     static const ::ff::fmi::ModelDescription md = describeFunction();      \
@@ -301,3 +317,4 @@ std::unique_ptr<ModelBase> createModel();
   auto ::ff::fmi::createModel()->std::unique_ptr<::ff::fmi::ModelBase> {   \
     return std::make_unique<ModelClass>();                                 \
   }
+#endif

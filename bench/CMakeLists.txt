@@ -1,0 +1,9 @@
+# Benchmark programs (not tests, not part of any FMU): bench/monolithic, the Table 4 closed
+# loop of the FMUs' own model classes in one C++ loop without the FMI layer.
+foreach(model plant controller adaptation trajectory)
+  freefloat_hosted_model(${model})
+endforeach()
+add_executable(monolithic monolithic.cpp)
+target_link_libraries(monolithic PRIVATE fmu_plant_hosted fmu_controller_hosted
+                      fmu_adaptation_hosted fmu_trajectory_hosted)
+set_target_properties(monolithic PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)

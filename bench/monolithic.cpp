@@ -1,0 +1,224 @@
+// The Table 4 closed loop as one C++ program, without the FMI layer: the models of plant,
+// controller, adaptation and trajectory (the very classes inside the FMUs, compiled with
+// FF_FMI_REGISTER_AS) called directly, values moved between their State structs by pointer,
+// in the order of our master's schedule (Gauss-Seidel from the declared feedthrough):
+//
+//   plant outputs, adaptation ahat, trajectory ref -> controller -> plant qdd_cmd
+//   -> plant ee.acc, ft.wrench -> adaptation; record e_p; doStep of every model.
+//
+// No fmi2* call, no value-reference lookup, no state machine, no Python: what is left is the
+// cost of the physics and the laws. bench/bench_master.py compares it with the co-simulation,
+// tests/py/test_monolithic.py checks that both give the same RMS error (chapter eq. 28).
+//
+//   monolithic [--law none|gradient|composite] [--stop 20] [--step 0.001] [--runs 1]
+//
+// Prints one line per run: law, macro steps, wall time of the stepping loop (s), RMS (m).
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <freefloat/fmi/model.hpp>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace ff::fmi::registry {
+#define FF_HOSTED(name)                             \
+  namespace name {                                  \
+  const ::ff::fmi::ModelDescription& description(); \
+  std::unique_ptr<::ff::fmi::ModelBase> create();   \
+  }
+FF_HOSTED(plant)
+FF_HOSTED(controller)
+FF_HOSTED(adaptation)
+FF_HOSTED(trajectory)
+#undef FF_HOSTED
+}  // namespace ff::fmi::registry
+
+namespace {
+
+using ff::fmi::ModelBase;
+using ff::fmi::ModelDescription;
+using ff::fmi::Type;
+
+/// One model with its State at the table's start values, as the FMI layer's reset leaves it.
+class Hosted : public ff::fmi::Context {
+ public:
+  Hosted(std::string name, const ModelDescription& md, std::unique_ptr<ModelBase> model)
+      : name_(std::move(name)), md_(md), model_(std::move(model)) {
+    auto* bytes = static_cast<unsigned char*>(model_->state());
+    for (const auto& v : md_.variables) {
+      if (!v.hasStart) continue;
+      if (v.type == Type::Real) {
+        std::memcpy(bytes + v.offset, &v.start, sizeof(double));
+      } else {
+        const int i = static_cast<int>(v.start);
+        std::memcpy(bytes + v.offset, &i, sizeof(int));
+      }
+    }
+    model_->onReset(*this);
+  }
+  const std::string& instanceName() const override { return name_; }
+  void warning(const std::string& message) override {
+    std::fprintf(stderr, "warning: %s: %s\n", name_.c_str(), message.c_str());
+  }
+  void info(const std::string&) override {}
+
+  ModelBase& model() { return *model_; }
+  /// The Real variable `name` or the array name[1..N]: its first element and N.
+  double* real(const std::string& name, int* n) {
+    const ff::fmi::Variable* first = nullptr;
+    int count = 0;
+    for (const auto& v : md_.variables) {
+      if (v.type != Type::Real) continue;
+      if (v.name == name || v.name == name + "[" + std::to_string(count + 1) + "]") {
+        if (!first) first = &v;
+        ++count;
+      }
+    }
+    if (!first) throw std::runtime_error(name_ + " has no Real variable '" + name + "'");
+    if (n) *n = count;
+    return reinterpret_cast<double*>(static_cast<unsigned char*>(model_->state()) + first->offset);
+  }
+  void setInteger(const std::string& name, int value) {
+    std::memcpy(static_cast<unsigned char*>(model_->state()) + md_.find(name).offset, &value,
+                sizeof(int));
+  }
+
+ private:
+  std::string name_;
+  const ModelDescription& md_;
+  std::unique_ptr<ModelBase> model_;
+};
+
+/// A connection: n contiguous doubles copied from one State to another.
+struct Link {
+  const double* src;
+  double* dst;
+  int n;
+  void move() const { std::memcpy(dst, src, sizeof(double) * n); }
+};
+
+Link link(Hosted& from, const char* out, Hosted& to, const char* in) {
+  int n = 0, m = 0;
+  const double* src = from.real(out, &n);
+  double* dst = to.real(in, &m);
+  if (n != m)
+    throw std::runtime_error(std::string(out) + " has " + std::to_string(n) + " elements, " + in +
+                             " " + std::to_string(m));
+  return {src, dst, n};
+}
+
+struct Run {
+  long steps = 0;
+  double wall = 0.0;
+  double rms = 0.0;
+};
+
+int lawNumber(const std::string& law) {
+  if (law == "none") return 0;
+  if (law == "gradient") return 1;
+  if (law == "composite") return 2;
+  throw std::runtime_error("--law " + law + ": expected none, gradient or composite");
+}
+
+Run runOnce(int law, double t0, double h, long n) {
+  namespace reg = ff::fmi::registry;
+  Hosted plant("plant", reg::plant::description(), reg::plant::create());
+  Hosted controller("controller", reg::controller::description(), reg::controller::create());
+  Hosted adaptation("adaptation", reg::adaptation::description(), reg::adaptation::create());
+  Hosted trajectory("trajectory", reg::trajectory::description(), reg::trajectory::create());
+  adaptation.setInteger("law", law);
+  Hosted* all[] = {&plant, &controller, &adaptation, &trajectory};  // the SSD's order
+
+  // The connections of SystemStructure.ssd, in the stages of the master's schedule.
+  const std::vector<Link> toController = {link(plant, "q", controller, "q"),
+                                          link(plant, "qd", controller, "qd"),
+                                          link(plant, "ee.r", controller, "ee.r"),
+                                          link(plant, "ee.quat", controller, "ee.quat"),
+                                          link(plant, "ee.twist", controller, "ee.twist"),
+                                          link(adaptation, "ahat", controller, "ahat"),
+                                          link(trajectory, "ref.r", controller, "ref.r"),
+                                          link(trajectory, "ref.quat", controller, "ref.quat"),
+                                          link(trajectory, "ref.twist", controller, "ref.twist"),
+                                          link(trajectory, "ref.acc", controller, "ref.acc")};
+  const Link toPlant = link(controller, "qdd_cmd", plant, "qdd_cmd");
+  const std::vector<Link> toAdaptation = {link(plant, "ee.twist", adaptation, "ee.twist"),
+                                          link(plant, "ee.acc", adaptation, "ee.acc"),
+                                          link(controller, "eta", adaptation, "eta"),
+                                          link(controller, "deta", adaptation, "deta"),
+                                          link(controller, "s", adaptation, "s"),
+                                          link(plant, "ft.wrench", adaptation, "ft.wrench")};
+  const double* ep = controller.real("e_p", nullptr);
+
+  const auto propagate = [&] {
+    plant.model().updateOutputs(plant);
+    adaptation.model().updateOutputs(adaptation);
+    trajectory.model().updateOutputs(trajectory);
+    for (const Link& l : toController) l.move();
+    controller.model().updateOutputs(controller);
+    toPlant.move();
+    plant.model().updateOutputs(plant);  // ee.acc and ft.wrench feel the new qdd_cmd
+    for (const Link& l : toAdaptation) l.move();
+  };
+
+  for (Hosted* m : all) m->model().enterInitialization(*m, t0);
+  for (Hosted* m : all) m->model().exitInitialization(*m);
+  propagate();  // the initialization mode's propagation, as the master does it
+
+  double sum = 0.0;
+  const auto begin = std::chrono::steady_clock::now();
+  for (long k = 0; k <= n; ++k) {
+    const double t = t0 + static_cast<double>(k) * h;  // never accumulated
+    propagate();
+    sum += ep[0] * ep[0] + ep[1] * ep[1] + ep[2] * ep[2];
+    if (k < n)
+      for (Hosted* m : all) m->model().doStep(*m, t, h);
+  }
+  const auto end = std::chrono::steady_clock::now();
+  Run r;
+  r.steps = n;
+  r.wall = std::chrono::duration<double>(end - begin).count();
+  r.rms = std::sqrt(sum / static_cast<double>(n + 1));  // chapter eq. (28) over n + 1 points
+  return r;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string law = "gradient";
+  double stop = 20.0, step = 1e-3;
+  int runs = 1;
+  try {
+    for (int i = 1; i < argc; ++i) {
+      const std::string a = argv[i];
+      if (i + 1 >= argc) throw std::runtime_error("option " + a + " needs a value");
+      const std::string v = argv[++i];
+      if (a == "--law")
+        law = v;
+      else if (a == "--stop")
+        stop = std::stod(v);
+      else if (a == "--step")
+        step = std::stod(v);
+      else if (a == "--runs")
+        runs = std::stoi(v);
+      else
+        throw std::runtime_error("unknown option " + a);
+    }
+    const long n = std::lround(stop / step);
+    if (!(step > 0.0) || n < 1 || runs < 1)
+      throw std::runtime_error("need --step > 0, --stop >= --step and --runs >= 1");
+    const int lawId = lawNumber(law);
+    for (int r = 0; r < runs; ++r) {
+      const Run run = runOnce(lawId, 0.0, step, n);
+      std::printf("law=%s steps=%ld wall=%.6f rms=%.17g\n", law.c_str(), run.steps, run.wall,
+                  run.rms);
+      std::fflush(stdout);
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "monolithic: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,38 @@
+// A thin RAII owner of one SUNDIALS ARKODE ERKStep integrator with a fixed step: an explicit
+// Runge-Kutta method of one of ARKODE's built-in Butcher tables, taking `substeps` equal steps
+// per advance(). For a smooth, non-stiff right-hand side over a short communication step this
+// costs (stages x substeps) evaluations and no error estimation, where an adaptive method that
+// restarts at every communication point pays for its first tiny steps (README, "Integration").
+#pragma once
+
+#include <memory>
+
+#include "integrator.hpp"
+
+namespace ff::plant {
+
+class ErkIntegrator : public Integrator {
+ public:
+  /// table: an ARKODE_ERKTableID (arkode_butcher_erk.h); substeps >= 1.
+  ErkIntegrator(int n, int table, int substeps);
+  ~ErkIntegrator() override;
+  ErkIntegrator(const ErkIntegrator&) = delete;
+  ErkIntegrator& operator=(const ErkIntegrator&) = delete;
+
+  int size() const override { return n_; }
+  int stages() const { return stages_; }
+  int order() const { return order_; }
+
+  /// Resets ARKODE at (t0, x) and takes `substeps` steps of (t1 - t0) / substeps to exactly t1.
+  Stats advance(OdeSystem& f, double t0, double t1, double* x) override;
+
+ private:
+  struct Impl;  // the SUNDIALS objects; their headers stay out of this one
+  std::unique_ptr<Impl> impl_;
+  int n_;
+  int substeps_;
+  int stages_ = 0;
+  int order_ = 0;
+};
+
+}  // namespace ff::plant

@@ -1,0 +1,40 @@
+// The interface between the plant's equations and the SUNDIALS integrators that advance them
+// over one communication step: CVODE (cvode_integrator.hpp) and ARKODE's explicit Runge-Kutta
+// stepper (erk_integrator.hpp). An integrator keeps nothing between calls that the result
+// depends on: every advance() starts a fresh initial-value problem (the inputs are piecewise
+// constant), so a restored FMU state continues bit-identically.
+#pragma once
+
+#include <string>
+
+namespace ff::plant {
+
+/// The ODE x' = f(t, x). rhs() may throw: std::domain_error = recoverable (an adaptive method
+/// retries with a smaller step), anything else stops the integration with the exception's
+/// message.
+class OdeSystem {
+ public:
+  virtual ~OdeSystem() = default;
+  virtual void rhs(double t, const double* x, double* xdot) = 0;
+  /// Whether jacobian() is provided (BDF only); otherwise CVODE uses difference quotients.
+  virtual bool hasJacobian() const { return false; }
+  /// An approximation of df/dx for the Newton iteration, column-major n x n, zero on entry.
+  /// It only steers convergence: the accuracy is that of the error test either way.
+  virtual void jacobian(double /*t*/, const double* /*x*/, double* /*dfdx*/) {}
+};
+
+class Integrator {
+ public:
+  struct Stats {
+    long rhsEvals = 0;    ///< right-hand-side evaluations, including those for the Jacobian
+    long steps = 0;       ///< internal steps
+    std::string warning;  ///< the integrator's first warning of the step, if any
+  };
+  virtual ~Integrator() = default;
+  virtual int size() const = 0;
+  /// Integrates from (t0, x) to exactly t1 with f. On success x holds x(t1); on failure x is
+  /// unchanged and std::runtime_error carries the integrator's flag name and message.
+  virtual Stats advance(OdeSystem& f, double t0, double t1, double* x) = 0;
+};
+
+}  // namespace ff::plant
