@@ -234,6 +234,14 @@ def _convert(var: ModelVariable, text: object) -> object:
     return str(text)
 
 
+def start_value(comp: FmuComponent, var: ModelVariable) -> object:
+    """The value a variable starts with: its last binding or --set, else the FMU's start."""
+    bound = [value for v, value, _ in comp.start if v.name == var.name]
+    if bound:
+        return bound[-1]
+    return _convert(var, var.start) if var.start is not None else 0
+
+
 def parse_override(text: str) -> tuple[str, str]:
     """'component.variable=value' -> ('component.variable', 'value')."""
     key, sep, value = text.partition("=")

@@ -27,6 +27,11 @@ class ParameterError(FreeFloatError):
     """A parameter binding or a --set override names an unknown or non-settable variable."""
 
 
+class ScenarioError(FreeFloatError):
+    """A scenario (file, dict or step-by-step call) names an unknown model, variable or action,
+    a time outside the run, a value of the wrong type, or a change the FMU does not allow."""
+
+
 class FmuCallError(FreeFloatError):
     """An FMU call failed or an FMU produced a non-finite value during a simulation.
 

@@ -84,11 +84,12 @@ class Instances:
     def _last(self, comp: str) -> str:
         return f": {self.messages[comp][-1]}" if self.messages[comp] else ""
 
-    def _call(self, comp: str, call: str, t: float, fn, *args, **kwargs):
+    def _call(self, comp: str, call: str, t: float, fn, *args, variable: str | None = None,
+              **kwargs):
         try:
             return fn(*args, **kwargs)
         except FMICallException as e:
-            raise self._error(e, call, comp, t) from None
+            raise self._error(e, call, comp, t, variable) from None
 
     def apply_start_values(self) -> None:
         """Bound parameter values and --set overrides, one call per FMU and type; on failure
@@ -114,6 +115,19 @@ class Instances:
         return {"Real": slave.setReal, "Integer": slave.setInteger,
                 "Enumeration": slave.setInteger, "Boolean": slave.setBoolean,
                 "String": slave.setString}[typ]
+
+    def set_value(self, comp: str, var, value: object, t: float) -> None:
+        """One variable of any type, e.g. a free input or a tunable parameter between steps."""
+        setter = self._setter(self.slaves[comp], var.type)
+        self._call(comp, f"fmi2Set{var.type}", t, setter, [var.valueReference], [value],
+                   variable=var.name)
+
+    def get_value(self, comp: str, var, t: float) -> float | int | bool:
+        s = self.slaves[comp]
+        getter = {"Real": s.getReal, "Integer": s.getInteger, "Enumeration": s.getInteger,
+                  "Boolean": s.getBoolean}[var.type]
+        return self._call(comp, f"fmi2Get{var.type}", t, getter, [var.valueReference],
+                          variable=var.name)[0]
 
     def enter_initialization(self) -> None:
         for name, s in self.slaves.items():
