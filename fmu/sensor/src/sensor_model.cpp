@@ -154,11 +154,4 @@ void SensorModel::doStep(ff::fmi::Context&, double t, double h) {
 
 }  // namespace ff::sensor
 
-// FF_FMI_REGISTER_MODEL spelled out: the model lives in a namespace.
-const ff::fmi::ModelDescription& ff::fmi::modelDescription() {
-  static const ModelDescription md = ff::sensor::describeSensor();
-  return md;
-}
-std::unique_ptr<ff::fmi::ModelBase> ff::fmi::createModel() {
-  return std::make_unique<ff::sensor::SensorModel>();
-}
+FF_FMI_REGISTER_MODEL(ff::sensor::SensorModel, ff::sensor::describeSensor)
