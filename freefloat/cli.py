@@ -52,9 +52,14 @@ def _build_parser() -> argparse.ArgumentParser:
                           "'*' patterns; repeatable; default all)")
     t4 = sub.add_parser("table4", help="the chapter's Table 4: three adaptation laws",
                         description="Run the Table 4 scenario for the laws none, gradient and "
-                                    "composite; write table4.json, table4.md, CSVs and PNGs.")
+                                    "composite (and composite_filtered with --sensing "
+                                    "realistic); write table4.json, table4.md, CSVs and PNGs.")
     t4.add_argument("--ssp", default=str(DIST_DIR / "freefloat.ssp"),
                     help="the archive (default: dist/freefloat.ssp of this checkout)")
+    t4.add_argument("--sensing", choices=["ideal", "realistic"], default="ideal",
+                    help="ideal: the plant's signals (the sensor's identity defaults); "
+                         "realistic: resources/sensing_realistic.ssv bound to the sensor, and "
+                         "law 3 (composite_filtered) as a fourth row")
     _common(t4, "out/table4")
     return parser
 

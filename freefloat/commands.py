@@ -61,7 +61,7 @@ def table4(args: argparse.Namespace) -> int:
         print(f"law {law}: {variant}.ssd", file=sys.stderr, flush=True)
 
     t = run_table4(args.ssp, args.out, args.set, step=args.step, stop=args.stop,
-                   progress=_progress(args), on_start=starting)
+                   progress=_progress(args), on_start=starting, sensing=args.sensing)
     print("wrote " + ", ".join(str(f) for f in t.files))
     print()
     print(t.markdown, end="")  # the comparison is the last thing a user sees

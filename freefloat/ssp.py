@@ -118,6 +118,13 @@ class SspArchive:
             raise SspError(f"{what}: '{rel}' is not in the archive {self.path.name}")
         return p
 
+    def parameter_set(self, rel: str) -> list[tuple[str, str]]:
+        """(name, value text) of the parameters of an archive's .ssv, in file order; parsed
+        without DTDs, checked against the SSP schema, read by fmpy's .ssv reader."""
+        path = self.file(rel, "parameter set")
+        validate(parse_xml(path, rel), "SystemStructureParameterValues.xsd", rel)
+        return [(p.name, p.value) for p in fssd.read_ssv(str(path), validate=False).parameters]
+
     def read_system(self, variant: str | None = None) -> SystemSpec:
         """Reads one system structure (default SystemStructure.ssd) with its parameter sets."""
         name = variant or DEFAULT_SSD

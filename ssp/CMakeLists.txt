@@ -1,7 +1,7 @@
-# dist/freefloat.ssp: the .ssd variants and .ssv sets of this folder with the five FMUs of
+# dist/freefloat.ssp: the .ssd variants and .ssv sets of this folder with the six FMUs of
 # dist/ (DESIGN §1, §7, §8), zipped by package_ssp.py (deterministic, atomic). The sources are
 # written by generate.py and committed; a pytest checks that they are current.
-set(ssp_fmus plant controller controller_gj adaptation trajectory)
+set(ssp_fmus plant controller controller_gj adaptation trajectory sensor)
 set(fmu_files)
 set(fmu_targets)
 foreach(f IN LISTS ssp_fmus)

@@ -37,6 +37,7 @@ UNITS = {
     "kg.m": {"kg": 1, "m": 1},
     "kg.m2": {"kg": 1, "m": 2},
     "s": {"s": 1},
+    "Hz": {"s": -1},
 }
 
 # Element units of the 6-vectors of DESIGN §5 (linear part first, then angular).
@@ -75,6 +76,10 @@ PORTS = {
         + vec("s", TWIST) + vec("ft.wrench", WRENCH),
         vec("ahat", PI_UNITS),
     ),
+    "sensor": (
+        vec("true.ft.wrench", WRENCH) + vec("true.ee.twist", TWIST) + vec("true.ee.acc", ACC),
+        vec("ft.wrench", WRENCH) + vec("ee.twist", TWIST) + vec("ee.acc", ACC),
+    ),
     "trajectory": (
         [],
         vec("ref.r", "m", 3) + vec("ref.quat", "1", 4) + vec("ref.twist", TWIST)
@@ -82,13 +87,16 @@ PORTS = {
     ),
 }
 
-# Connections: (from component, to component, array names). Every element is connected.
+# Connections: (from component, to component, arrays), an array a name of both ends or a
+# (start, end) pair of names. Every element is connected. The sensor sits between the plant
+# and the adaptation (DESIGN §11); its inputs are the plant's outputs with the prefix 'true.'.
 WIRING = [
     ("trajectory", "controller", ["ref.r", "ref.quat", "ref.twist", "ref.acc"]),
     ("plant", "controller", ["q", "qd", "ee.r", "ee.quat", "ee.twist"]),
     ("adaptation", "controller", ["ahat"]),
     ("controller", "plant", ["qdd_cmd"]),
-    ("plant", "adaptation", ["ee.twist", "ee.acc", "ft.wrench"]),
+    ("plant", "sensor", [(a, "true." + a) for a in ("ee.twist", "ee.acc", "ft.wrench")]),
+    ("sensor", "adaptation", ["ee.twist", "ee.acc", "ft.wrench"]),
     ("controller", "adaptation", ["eta", "deta", "s"]),
 ]
 
@@ -96,7 +104,10 @@ DESCRIPTIONS = {
     "plant": "Free-floating base, 7-DOF arm and grasped target (CVODE inside each step)",
     "controller": "Operational-space controller in inverted-chain form (chapter eq. 14)",
     "controller_gj": "Generalized-Jacobian resolved-acceleration controller (baseline)",
-    "adaptation": "Target-parameter update law (none / gradient eq. 23 / composite eq. 25)",
+    "adaptation": "Target-parameter update law (none / gradient eq. 23 / composite eq. 25 / "
+                  "composite on filtered signals)",
+    "sensor": "Measured F/T wrench, twist and acceleration (identity unless a sensing set is "
+              "bound)",
     "trajectory": "Desired end-effector trajectory of the Table 4 scenario (DESIGN §7)",
 }
 
@@ -110,6 +121,8 @@ VARIANTS = {
                   "controller", "law_composite"),
     "GeneralizedJacobian": ("Generalized-Jacobian controller baseline, gradient law",
                             "controller_gj", "law_gradient"),
+    "CompositeFiltered": ("Composite law on filtered signals, no acceleration (DESIGN §11)",
+                          "controller", "law_composite_filtered"),
 }
 
 
@@ -132,7 +145,7 @@ def component(elements: etree._Element, name: str, fmu: str, bindings: list[str]
     inputs, outputs = PORTS[name]
     # Inputs without a connection (plant tau, base_wrench) get no connector: SSP does not
     # need one, and fmpy's simulate_ssp mis-wires or rejects an unconnected input connector.
-    wired = {a for src, dst, arrays in WIRING if dst == name for a in arrays}
+    wired = {end for _src, dst, arrays in WIRING if dst == name for _start, end in pairs(arrays)}
     inputs = [(p, u) for p, u in inputs if p.partition("[")[0] in wired]
     for kind, ports in (("input", inputs), ("output", outputs)):
         for port, unit in ports:
@@ -145,14 +158,20 @@ def component(elements: etree._Element, name: str, fmu: str, bindings: list[str]
                              type="application/x-ssp-parameter-set")
 
 
+def pairs(arrays: list) -> list[tuple[str, str]]:
+    """(start array, end array) of a WIRING entry's arrays."""
+    return [a if isinstance(a, tuple) else (a, a) for a in arrays]
+
+
 def connections(system: etree._Element) -> None:
     conns = etree.SubElement(system, q(SSD, "Connections"))
     for src, dst, arrays in WIRING:
-        for array in arrays:
+        for start, end in pairs(arrays):
             for port, _unit in PORTS[dst][0]:
-                if port == array or port.startswith(array + "["):
+                if port == end or port.startswith(end + "["):
                     etree.SubElement(conns, q(SSD, "Connection"), startElement=src,
-                                     startConnector=port, endElement=dst, endConnector=port)
+                                     startConnector=start + port[len(end):], endElement=dst,
+                                     endConnector=port)
 
 
 def ssd(name: str) -> etree._ElementTree:
@@ -168,6 +187,7 @@ def ssd(name: str) -> etree._ElementTree:
     component(elements, "controller", controller_fmu, ["robot", "controller_gains"])
     component(elements, "adaptation", "adaptation", [law])
     component(elements, "trajectory", "trajectory", ["trajectory"])
+    component(elements, "sensor", "sensor", [])  # identity at its defaults
     connections(system)
     add_units(root, SSD, {u for ins, outs in PORTS.values() for _, u in ins + outs})
     etree.SubElement(root, q(SSD, "DefaultExperiment"), startTime="0.0", stopTime="20.0")
@@ -222,7 +242,27 @@ def law_set(law: int) -> list[tuple[str, float, str]]:
     p += [(f"gamma_inv[{i + 1}]", v, "") for i, v in enumerate(GAMMA_INV)]
     p += [(f"R[{i + 1}]", 0.5, "") for i in range(6)]
     p += [(f"ahat0[{i + 1}]", 0.0, u) for i, u in enumerate(PI_UNITS)]
+    if law == 3:
+        p.append(("filter.cutoff", ACC_CUTOFF, "Hz"))
     return p
+
+
+# Realistic sensing (README "Sensing"): an ATI-class 6-axis F/T sensor and an encoder-derived
+# twist; stated once here, not fitted to any result.
+ACC_CUTOFF = 20.0  # Hz: differentiated acceleration, and law 3's filter (one bandwidth)
+SENSING_REALISTIC = [
+    ("ft.bias[1]", 0.2, "N"), ("ft.bias[2]", -0.15, "N"), ("ft.bias[3]", 0.1, "N"),
+    ("ft.bias[4]", 0.01, "N.m"), ("ft.bias[5]", -0.008, "N.m"), ("ft.bias[6]", 0.005, "N.m"),
+    ("ft.noise.force_std", 0.1, "N"), ("ft.noise.torque_std", 0.005, "N.m"),
+    ("ft.filter.order", 2, ""), ("ft.filter.cutoff", 100.0, "Hz"),
+    ("ft.sample_period", 1e-3, "s"), ("ft.delay", 0, ""),
+    ("ft.resolution.force", 1 / 16, "N"), ("ft.resolution.torque", 1 / 752, "N.m"),
+    ("twist.noise.linear_std", 1e-3, "m/s"), ("twist.noise.angular_std", 1e-3, "rad/s"),
+    ("twist.filter.order", 1, ""), ("twist.filter.cutoff", 100.0, "Hz"),
+    ("acc.source", "differentiated", ""), ("acc.filter.order", 2, ""),
+    ("acc.filter.cutoff", ACC_CUTOFF, "Hz"),
+    ("noise.seed", 1, ""),
+]
 
 
 def gains_set() -> list[tuple[str, float, str]]:
@@ -245,7 +285,8 @@ def trajectory_set() -> list[tuple[str, float, str]]:
     return p
 
 
-INTEGER_PARAMETERS = {"law"}
+INTEGER_PARAMETERS = {"law", "ft.filter.order", "ft.delay", "twist.filter.order",
+                      "acc.filter.order", "noise.seed"}
 
 SETS = {
     "robot": ("Robot of DESIGN §2: base, links, joint placements, end-effector", robot_set),
@@ -255,6 +296,11 @@ SETS = {
     "law_none": ("No adaptation", lambda: law_set(0)),
     "law_gradient": ("Gradient law, eq. (23), chapter gains", lambda: law_set(1)),
     "law_composite": ("Composite law, eq. (25), chapter gains", lambda: law_set(2)),
+    "law_composite_filtered": ("Composite law on filtered signals (law 3), chapter gains",
+                               lambda: law_set(3)),
+    "sensing_realistic": ("ATI-class F/T sensor (0.1 N / 0.005 N.m noise per sample, 1 kHz, "
+                          "100 Hz low-pass, small bias), encoder twist, differentiated "
+                          "acceleration (sensor)", lambda: SENSING_REALISTIC),
 }
 
 
@@ -266,7 +312,9 @@ def ssv(name: str) -> etree._ElementTree:
     used: set[str] = set()
     for pname, value, unit in make():
         p = etree.SubElement(params, q(SSV, "Parameter"), name=pname)
-        if pname in INTEGER_PARAMETERS:
+        if isinstance(value, str):
+            etree.SubElement(p, q(SSV, "Enumeration"), value=value)
+        elif pname in INTEGER_PARAMETERS:
             etree.SubElement(p, q(SSV, "Integer"), value=str(int(value)))
         elif unit:
             etree.SubElement(p, q(SSV, "Real"), value=repr(float(value)), unit=unit)

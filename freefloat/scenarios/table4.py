@@ -4,6 +4,10 @@ Each law is one variant of the archive; `--set` overrides apply to all three. Wr
 table4.json ({"none": rms, "gradient": rms, "composite": rms}, metres, chapter eq. 28 over
 every communication point), table4.md (beside the chapter's Table 4 and the prototype of
 DESIGN §7), one CSV per law and the figures of the chapter's Figs. 6–8.
+
+With sensing "realistic" (DESIGN §11) the archive's resources/sensing_realistic.ssv is bound
+to the sensor component of every run (before `--set`), and law 3 (composite_filtered) is a
+fourth row.
 """
 
 from __future__ import annotations
@@ -14,15 +18,24 @@ from pathlib import Path
 from typing import Callable, Sequence
 
 from freefloat.analysis import rms_position_error, true_pi
+from freefloat.errors import ParameterError
 from freefloat.master import SimulationResult, simulate
 from freefloat.plots import plot_errors, plot_estimates, plot_trajectory, write_csv
+from freefloat.ssp import SspArchive
 
 #: law -> variant (.ssd) of dist/freefloat.ssp
-VARIANTS = {"none": "NoAdaptation", "gradient": "SystemStructure", "composite": "Composite"}
+VARIANTS = {"none": "NoAdaptation", "gradient": "SystemStructure", "composite": "Composite",
+            "composite_filtered": "CompositeFiltered"}
+#: sensing -> (parameter set bound to the sensor component, or None: its identity defaults;
+#: the laws of the table)
+SENSING = {"ideal": (None, ("none", "gradient", "composite")),
+           "realistic": ("resources/sensing_realistic.ssv", tuple(VARIANTS))}
+SENSOR = "sensor"  # the component the sensing set is bound to
 CHAPTER = {"none": 0.0141, "gradient": 0.0048, "composite": 0.0032}     # chapter Table 4
 PROTOTYPE = {"none": 0.0082, "gradient": 0.0037, "composite": 0.0004}   # DESIGN §7
 TITLES = {"none": "without adaptation (w/o AC)", "gradient": "gradient law, eq. 23 (with AC)",
-          "composite": "composite law, eq. 25 (with CAC)"}
+          "composite": "composite law, eq. 25 (with CAC)",
+          "composite_filtered": "composite law on filtered signals (law 3)"}
 
 #: What the figures and the table need; recording only this keeps the CSVs small.
 RECORD = ["controller.e_p", "controller.e_o", "plant.ee.r", "trajectory.ref.r",
@@ -37,28 +50,49 @@ class Table4:
     files: list[Path]
 
 
-def markdown_table(rms: dict[str, float], step: float, stop: float) -> str:
+def markdown_table(rms: dict[str, float], step: float, stop: float,
+                   sensing: str = "ideal") -> str:
+    def ref(table: dict[str, float], law: str) -> str:
+        return f"{table[law]:.4f}" if law in table else "–"
+
     lines = [f"Position RMS error, chapter eq. (28), over every communication point "
-             f"(step {step * 1e3:g} ms, 0 to {stop:g} s):", "",
+             f"(step {step * 1e3:g} ms, 0 to {stop:g} s, {sensing} sensing):", "",
              "| law | FreeFloat [m] | chapter Table 4 [m] | prototype (DESIGN §7) [m] "
              "| FreeFloat / prototype |",
              "|---|---|---|---|---|"]
     for law, value in rms.items():
-        lines.append(f"| {law} | {value:.3g} | {CHAPTER[law]:.4f} | {PROTOTYPE[law]:.4f} "
-                     f"| {value / PROTOTYPE[law]:.2f} |")
+        ratio = f"{value / PROTOTYPE[law]:.2f}" if law in PROTOTYPE else "–"
+        lines.append(f"| {law} | {value:.3g} | {ref(CHAPTER, law)} | {ref(PROTOTYPE, law)} "
+                     f"| {ratio} |")
     order = " > ".join(sorted(rms, key=rms.get, reverse=True))
-    close = [law for law, v in rms.items() if abs(v / PROTOTYPE[law] - 1) <= 0.10]
-    lines += ["", f"Ordering: {order} (chapter: none > gradient > composite).",
-              f"Within 10 % of the prototype: {len(close)} of {len(rms)} laws"
-              + (f" ({', '.join(close)})." if close else ".")]
+    lines += ["", f"Ordering: {order} (chapter: none > gradient > composite)."]
+    if sensing == "ideal":
+        close = [law for law, v in rms.items() if abs(v / PROTOTYPE[law] - 1) <= 0.10]
+        lines.append(f"Within 10 % of the prototype: {len(close)} of {len(rms)} laws"
+                     + (f" ({', '.join(close)})." if close else "."))
+    else:
+        lines.append(f"Sensor: {SENSING[sensing][0]}; the chapter's and the prototype's "
+                     "values are for the ideal signals.")
     return "\n".join(lines) + "\n"
+
+
+def sensing_overrides(ssp: str | Path, sensing: str) -> list[str]:
+    """'sensor.<name>=<value>' for every parameter of the sensing set in the archive."""
+    if sensing not in SENSING:
+        raise ParameterError(f"sensing '{sensing}' is not one of {', '.join(SENSING)}")
+    rel = SENSING[sensing][0]
+    if rel is None:
+        return []
+    with SspArchive(ssp) as archive:
+        return [f"{SENSOR}.{name}={value}" for name, value in archive.parameter_set(rel)]
 
 
 def run_table4(ssp: str | Path, out: str | Path, overrides: Sequence[str] = (),
                step: float | None = None, stop: float | None = None,
                progress: bool | None = None,
-               on_start: Callable[[str, str], None] | None = None) -> Table4:
-    """Runs the three laws and writes the table, the CSVs and the figures into `out`.
+               on_start: Callable[[str, str], None] | None = None,
+               sensing: str = "ideal") -> Table4:
+    """Runs the laws and writes the table, the CSVs and the figures into `out`.
 
     Parameters:
         ssp: the archive (normally dist/freefloat.ssp).
@@ -67,11 +101,15 @@ def run_table4(ssp: str | Path, out: str | Path, overrides: Sequence[str] = (),
         step, stop: communication step and stop time (defaults: the archive's).
         progress: progress bar on stderr (default: when stderr is a terminal).
         on_start: called with (law, variant) before each run.
+        sensing: "ideal" (the sensor's identity defaults; laws none, gradient, composite) or
+            "realistic" (resources/sensing_realistic.ssv bound to the sensor; law 3 as well).
     """
+    overrides = sensing_overrides(ssp, sensing) + list(overrides)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     results, files = {}, []
-    for law, variant in VARIANTS.items():
+    for law in SENSING[sensing][1]:
+        variant = VARIANTS[law]
         if on_start is not None:
             on_start(law, variant)
         results[law] = simulate(ssp, variant, stop=stop, step=step, overrides=overrides,
@@ -79,7 +117,7 @@ def run_table4(ssp: str | Path, out: str | Path, overrides: Sequence[str] = (),
         files.append(write_csv(results[law].data, out / f"result_{law}.csv"))
     rms = {law: rms_position_error(r.data) for law, r in results.items()}
     first = results["none"]
-    md = markdown_table(rms, first.step, first.stop)
+    md = markdown_table(rms, first.step, first.stop, sensing)
     (out / "table4.json").write_text(json.dumps(rms, indent=2) + "\n")
     (out / "table4.md").write_text(md)
     files += [out / "table4.json", out / "table4.md"]
@@ -89,6 +127,6 @@ def run_table4(ssp: str | Path, out: str | Path, overrides: Sequence[str] = (),
     files.append(out / "error.png")
     plot_errors({law: r.data for law, r in results.items()}, files[-1])
     files.append(out / "estimates.png")
-    plot_estimates({law: results[law].data for law in ("gradient", "composite")},
+    plot_estimates({law: r.data for law, r in results.items() if law != "none"},
                    true_pi(results["gradient"].parameters), files[-1])
     return Table4(rms, results, md, files)

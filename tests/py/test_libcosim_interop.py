@@ -17,7 +17,8 @@ from freefloat.analysis import columns, rms_position_error
 from freefloat.interop import run_libcosim
 from freefloat.master import simulate
 
-VARIANTS = ["SystemStructure", "NoAdaptation", "Composite", "GeneralizedJacobian"]
+VARIANTS = ["SystemStructure", "NoAdaptation", "Composite", "GeneralizedJacobian",
+            "CompositeFiltered"]
 E_P = ["controller.e_p[1]", "controller.e_p[2]", "controller.e_p[3]"]
 STOP, STEP = 4.0, 1e-3
 

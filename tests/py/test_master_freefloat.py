@@ -1,4 +1,4 @@
-"""The master on dist/freefloat.ssp: every variant binds cleanly to the five FMUs, and the
+"""The master on dist/freefloat.ssp: every variant binds cleanly to the six FMUs, and the
 one-line errors name the place when the real archive is broken on purpose."""
 
 from __future__ import annotations
@@ -11,7 +11,8 @@ import pytest
 from freefloat.errors import ParameterError, SspError, UnitError
 from freefloat.master import Master
 
-VARIANTS = ["SystemStructure", "NoAdaptation", "Composite", "GeneralizedJacobian"]
+VARIANTS = ["SystemStructure", "NoAdaptation", "Composite", "GeneralizedJacobian",
+            "CompositeFiltered"]
 
 
 @pytest.fixture(scope="module")
@@ -37,14 +38,20 @@ def test_every_variant_binds_completely(ssp: Path, variant: str):
         # every parameter of every .ssv names a variable of its FMU: nothing ignored
         assert m.system.ignored == []
         # robot set: base 10 + 7 links x (mass, com 3, inertia 6, xyz 3, rpy 3) + ee 6 = 128
+        # (law 3 binds its filter cutoff too; the sensor is bound to nothing: identity)
         assert {c: len(s.start) for c, s in m.system.components.items()} == {
-            "plant": 128 + 10, "controller": 128 + 13, "adaptation": 27, "trajectory": 13}
+            "plant": 128 + 10, "controller": 128 + 13,
+            "adaptation": 28 if variant == "CompositeFiltered" else 27, "trajectory": 13,
+            "sensor": 0}
         # the plant's F/T and acceleration feed through from this point's command, so they
-        # are read after it is set; everything else moves once per step
+        # are read after it is set, and the sensor passes them through at the same point
+        # (its twist, which does not wait for the command, earlier); everything else moves
+        # once per step
         assert m.schedule.describe() == (
             "get plant[47]; get adaptation[10]; get trajectory[19]; set controller[56]; "
-            "get controller[32]; set plant[7]; get plant[12]; set adaptation[36]")
-        assert len(m.system.transfers) == 99
+            "set sensor[6]; get controller[32]; get sensor[6]; set plant[7]; get plant[12]; "
+            "set sensor[12]; get sensor[12]; set adaptation[36]")
+        assert len(m.system.transfers) == 117
 
 
 def test_unit_mismatch_names_both_ends(ssp: Path, tmp_path: Path):

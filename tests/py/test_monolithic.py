@@ -11,7 +11,7 @@ import pytest
 
 from freefloat.analysis import rms_position_error
 from freefloat.master import simulate
-from freefloat.scenarios.table4 import VARIANTS
+from freefloat.scenarios.table4 import SENSING, VARIANTS
 
 STOP = 4.0  # s: the first hump of the error (DESIGN §7 motion), every law already apart
 
@@ -24,7 +24,9 @@ def monolithic(build_dir: Path, law: str, stop: float) -> dict[str, str]:
     return dict(item.split("=", 1) for item in out)
 
 
-@pytest.mark.parametrize("law", list(VARIANTS))
+# The laws of bench/monolithic; it has no sensor, so this also shows that the sensor at its
+# defaults (in every variant of the archive) changes nothing.
+@pytest.mark.parametrize("law", SENSING["ideal"][1])
 def test_rms_equals_the_co_simulation(build_dir: Path, dist_dir: Path, law: str):
     mono = monolithic(build_dir, law, STOP)
     cosim = simulate(dist_dir / "freefloat.ssp", VARIANTS[law], stop=STOP,

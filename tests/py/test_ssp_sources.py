@@ -14,7 +14,8 @@ from freefloat.ssp import NS, SspArchive
 
 ROOT = Path(__file__).resolve().parents[2]
 SSP = ROOT / "ssp"
-VARIANTS = ["SystemStructure", "NoAdaptation", "Composite", "GeneralizedJacobian"]
+VARIANTS = ["SystemStructure", "NoAdaptation", "Composite", "GeneralizedJacobian",
+            "CompositeFiltered"]
 STANDARD = {"http://ssp-standard.org/SSP1/SystemStructureDescription",
             "http://ssp-standard.org/SSP1/SystemStructureCommon",
             "http://ssp-standard.org/SSP1/SystemStructureParameterValues"}
@@ -50,8 +51,9 @@ def test_every_connector_is_typed_with_a_defined_unit(variant: str):
     root = parse_xml(SSP / f"{variant}.ssd").getroot()
     defined = {u.get("name") for u in root.findall("ssd:Units/ssc:Unit", NS)}
     connectors = root.findall(".//ssd:Connector", NS)
-    # the ports of DESIGN §5, without the plant's unconnected inputs tau and base_wrench
-    assert len(connectors) == 79 - 13 + 87 + 46 + 19
+    # the ports of DESIGN §5, without the plant's unconnected inputs tau and base_wrench, and
+    # the sensor's 18 inputs and 18 outputs
+    assert len(connectors) == 79 - 13 + 87 + 46 + 19 + 36
     for c in connectors:
         real = c.find("ssc:Real", NS)
         assert real is not None and real.get("unit") in defined, c.get("name")
@@ -74,16 +76,24 @@ def test_variants_differ_only_in_controller_and_law(sources_only: Path):
         assert a.variants() == sorted(VARIANTS)
         systems = {v: a.read_system(v) for v in VARIANTS}
     base = systems["SystemStructure"]
-    assert list(base.components) == ["plant", "controller", "adaptation", "trajectory"]
+    assert list(base.components) == ["plant", "controller", "adaptation", "trajectory",
+                                     "sensor"]
     law = {v: {p.name: p.value for p in s.components["adaptation"].parameters}["law"]
            for v, s in systems.items()}
     assert law == {"SystemStructure": "1", "NoAdaptation": "0", "Composite": "2",
-                   "GeneralizedJacobian": "1"}
+                   "GeneralizedJacobian": "1", "CompositeFiltered": "3"}
     sources = {v: s.components["controller"].source for v, s in systems.items()}
     assert sources["GeneralizedJacobian"] == "resources/controller_gj.fmu"
-    assert {sources[v] for v in VARIANTS[:3]} == {"resources/controller.fmu"}
+    assert {sources[v] for v in VARIANTS if v != "GeneralizedJacobian"} == {
+        "resources/controller.fmu"}
     for s in systems.values():
-        assert s.connections == base.connections and len(s.connections) == 99
+        assert s.connections == base.connections and len(s.connections) == 117
+        # the sensor between plant and adaptation in every variant, at its identity defaults
+        assert s.components["sensor"].parameters == []
+        into = {(c.start[0], c.end[0]) for c in s.connections
+                if c.end[0] in ("sensor", "adaptation")}
+        assert ("plant", "adaptation") not in into and {("plant", "sensor"),
+                                                         ("sensor", "adaptation")} <= into
         assert s.components["plant"].parameters == base.components["plant"].parameters
         # robot set bound to the plant and to both controllers, target set to the plant only
         robot = [p for p in s.components["controller"].parameters if p.name.startswith("robot.")]
@@ -98,7 +108,7 @@ def test_fmpy_read_ssd_reads_the_default_structure(sources_only: Path):
     from fmpy.ssp.ssd import read_ssd
     ssd = read_ssd(str(sources_only))
     comps = {c.name: c for c in ssd.system.elements}
-    assert set(comps) == {"plant", "controller", "adaptation", "trajectory"}
-    assert len(ssd.system.connections) == 99
+    assert set(comps) == {"plant", "controller", "adaptation", "trajectory", "sensor"}
+    assert len(ssd.system.connections) == 117
     assert not hasattr(comps["plant"].connectors[0], "unit")
     assert ssd.defaultExperiment is None  # fmpy does not read DefaultExperiment

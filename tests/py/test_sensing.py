@@ -1,0 +1,110 @@
+"""The sensor in the closed loop of dist/freefloat.ssp (DESIGN §11): at its defaults it passes
+the plant's signals bit for bit; the realistic set binds completely; law 3 with ideal sensors
+tracks like the composite law; what realistic sensing costs; `freefloat table4 --sensing
+realistic` writes four rows."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from freefloat.analysis import columns, rms_position_error
+from freefloat.master import simulate
+from freefloat.scenarios.table4 import sensing_overrides
+
+SIGNALS = ["ft.wrench", "ee.twist", "ee.acc"]
+
+
+@pytest.fixture(scope="module")
+def ssp(dist_dir: Path) -> Path:
+    path = dist_dir / "freefloat.ssp"
+    assert path.is_file(), f"{path} missing: run make build"
+    return path
+
+
+@pytest.fixture(scope="module")
+def realistic(ssp: Path) -> list[str]:
+    return sensing_overrides(ssp, "realistic")
+
+
+def test_sensor_at_its_defaults_passes_the_plant_signals_bit_for_bit(ssp: Path):
+    r = simulate(ssp, "Composite", stop=1.0,
+                 record=[f"{c}.{s}" for c in ("plant", "sensor") for s in SIGNALS])
+    for s in SIGNALS:
+        plant, sensor = columns(r.data, f"plant.{s}", 6), columns(r.data, f"sensor.{s}", 6)
+        assert np.array_equal(plant.view(np.uint64), sensor.view(np.uint64)), s
+        assert np.abs(plant).max() > 0, s  # not vacuous: the signals move
+
+
+def test_realistic_set_binds_completely_to_the_sensor(ssp: Path, realistic: list[str]):
+    assert len(realistic) == 22 and all(o.startswith("sensor.") for o in realistic)
+    r = simulate(ssp, "CompositeFiltered", stop=0.05, overrides=realistic,
+                 record=["plant.ft.wrench", "sensor.ft.wrench", "sensor.ee.acc"])
+    assert r.ignored == []
+    assert r.parameters["sensor.acc.source"] == 2  # 'differentiated' in the .ssv
+    assert r.parameters["sensor.ft.noise.force_std"] == 0.1
+    # the measured wrench carries bias and noise, quantized to 1/16 N
+    f = columns(r.data, "sensor.ft.wrench", 6)
+    assert not np.array_equal(f, columns(r.data, "plant.ft.wrench", 6))
+    np.testing.assert_array_equal(f[:, :3] * 16, np.round(f[:, :3] * 16))
+
+
+@pytest.fixture(scope="module")
+def table(ssp: Path, realistic: list[str]):
+    """Position RMS (eq. 28) over the Table 4 motion for (law, sensing); 20 s, computed once."""
+    cache: dict[tuple[str, str], float] = {}
+
+    def rms(variant: str, sensing: str) -> float:
+        if (variant, sensing) not in cache:
+            r = simulate(ssp, variant, overrides=realistic if sensing == "realistic" else [],
+                         record=["controller.e_p"])
+            cache[variant, sensing] = rms_position_error(r.data)
+            print(f"\n{variant}, {sensing} sensing: RMS {cache[variant, sensing]:.6g} m")
+        return cache[variant, sensing]
+
+    return rms
+
+
+def test_law3_with_ideal_sensors_tracks_like_the_composite_law(table):
+    composite, law3 = table("Composite", "ideal"), table("CompositeFiltered", "ideal")
+    gradient = table("SystemStructure", "ideal")
+    # With exact signals the filtered prediction error vanishes at the true parameters as the
+    # unfiltered one does; what the filter costs is lag: W_f follows W with the time constant
+    # 1/lambda = 8 ms (20 Hz), 400 times shorter than the 3 s in which the composite law
+    # identifies the mass. Expected: the same tracking within a factor 1.5 either way, and
+    # both far below the gradient law.
+    assert composite / 1.5 < law3 < 1.5 * composite, (law3, composite)
+    assert law3 < 0.3 * gradient
+
+
+def test_what_realistic_sensing_costs(table):
+    """The composite law fed the differentiated acceleration of the measured twist loses
+    against the ideal acceleration; law 3 stays below the gradient law. Law 3 does not beat
+    the composite law here (README "Sensing": the twist noise in its filtered regressor)."""
+    gradient = table("SystemStructure", "ideal")
+    assert table("Composite", "realistic") > 1.5 * table("Composite", "ideal")
+    assert table("CompositeFiltered", "realistic") < 0.7 * gradient
+    assert table("Composite", "realistic") < 0.7 * gradient
+
+
+def test_cli_table4_realistic_writes_four_laws(ssp: Path, tmp_path: Path):
+    out = tmp_path / "t4"
+    r = subprocess.run([sys.executable, "-m", "freefloat", "table4", "--ssp", str(ssp),
+                        "--sensing", "realistic", "--out", str(out), "--stop", "0.3",
+                        "--no-progress"], capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr
+    rms = json.loads((out / "table4.json").read_text())
+    assert list(rms) == ["none", "gradient", "composite", "composite_filtered"]
+    md = (out / "table4.md").read_text()
+    assert "realistic sensing" in md and "| composite_filtered |" in md
+    assert "resources/sensing_realistic.ssv" in md
+    for name in ("trajectory_composite_filtered", "error", "estimates"):
+        assert (out / f"{name}.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", name
+    bad = subprocess.run([sys.executable, "-m", "freefloat", "table4", "--sensing", "noisy"],
+                         capture_output=True, text=True)
+    assert bad.returncode == 2 and "invalid choice: 'noisy'" in bad.stderr
