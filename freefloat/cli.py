@@ -50,6 +50,9 @@ def _build_parser() -> argparse.ArgumentParser:
     run.add_argument("--record", action="append", metavar="NAME",
                      help="record only these outputs (component.variable, array names or "
                           "'*' patterns; repeatable; default all)")
+    run.add_argument("--scenario", metavar="FILE",
+                     help="an OSP scenario file (.json, .yml, .yaml): override, bias and reset "
+                          "events at given times; its 'end' is the stop time unless --stop")
     t4 = sub.add_parser("table4", help="the chapter's Table 4: three adaptation laws",
                         description="Run the Table 4 scenario for the laws none, gradient and "
                                     "composite; write table4.json, table4.md, CSVs and PNGs.")

@@ -10,7 +10,14 @@ from pathlib import Path
 from freefloat.analysis import rms_position_error, true_pi
 from freefloat.errors import FreeFloatError
 from freefloat.master import simulate
-from freefloat.plots import plot_errors, plot_estimates, plot_result, plot_trajectory, write_csv
+from freefloat.plots import (
+    plot_changes,
+    plot_errors,
+    plot_estimates,
+    plot_result,
+    plot_trajectory,
+    write_csv,
+)
 from freefloat.scenarios.table4 import run_table4
 
 
@@ -42,9 +49,12 @@ def _figures(data, parameters: dict, out: Path) -> list[Path]:
 def run(args: argparse.Namespace) -> int:
     _logging()
     r = simulate(args.ssp, args.variant, stop=args.stop, step=args.step, overrides=args.set,
-                 record=args.record, progress=_progress(args))
+                 record=args.record, progress=_progress(args), scenario=args.scenario)
     out = Path(args.out)
     files = [write_csv(r.data, out / "result.csv")] + _figures(r.data, r.parameters, out)
+    if r.changed:
+        files.append(out / "scenario.png")
+        plot_changes(r.data, r.changed, files[-1])
     print(f"{r.variant}: {r.steps} steps of {r.step:g} s to t = {r.stop:g} s in "
           f"{r.wall_time:.2f} s ({r.steps / max(r.wall_time, 1e-9):.0f} steps/s)")
     if "controller.e_p[1]" in r.data.dtype.names:

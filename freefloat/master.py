@@ -20,7 +20,7 @@ import ctypes
 import fnmatch
 import math
 import time as _time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Mapping, Sequence
 
@@ -49,6 +49,9 @@ class SimulationResult:
     wall_time: float               # seconds spent in the simulation loop
     schedule: str                  # the transfer order, for the record
     ignored: list[str]             # bound parameters matching no FMU variable
+    changed: list[tuple[str, str | None]] = field(default_factory=list)
+    # columns a modifier or a set acted on: (consumer input or free variable, producer output
+    # feeding it, None for a free variable)
 
 
 class _Op:
@@ -330,7 +333,11 @@ class Master:
             self._check_running(f"{action} {name}")
         self.changes.act(name, action, value)
         if self.inst is not None:
-            self._point(self.k)
+            try:
+                self._point(self.k)
+            except FreeFloatError as e:
+                self._failed = str(e)
+                raise
 
     def result(self) -> SimulationResult:
         """The recorded rows from t0 to now: 'time', the recorded outputs, then where a
@@ -347,7 +354,7 @@ class Master:
         return SimulationResult(data.view(dtype).reshape(-1), dict(self.parameters),
                                 self.spec.ssd, self.t0, self.t0 + self.k * self.h, self.h,
                                 self.k, self.wall, self.schedule.describe(),
-                                self.system.ignored)
+                                self.system.ignored, self.changes.changed())
 
     def terminate(self) -> None:
         """Terminates and frees the FMU instances; result() stays available. Never raises."""

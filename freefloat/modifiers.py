@@ -52,20 +52,29 @@ class Modifier:
         return self.value if self.action == "override" else x + self.value
 
 
-def check_action(target: Target, action: str, where: str, initialized: bool) -> None:
-    """Raises when the action cannot apply to the target (unknown action, bias on a Boolean,
-    a parameter that is not tunable once initialized)."""
+def checked(target: Target, action: str, value: object, where: str, initialized: bool
+            ) -> float | int | bool | None:
+    """The action's value in the target's type (None for reset); raises when the action
+    cannot apply: an unknown action, bias on a Boolean, a value of the wrong type, a
+    parameter that is not tunable once initialized."""
+    check_action(target, action, where)
+    v = None if action == "reset" else typed_value(target, value, where)
+    var = target.variable
+    if initialized and var.causality == "parameter" and var.variability != "tunable":
+        raise ScenarioError(f"{where}: parameter '{var.name}' of component "
+                            f"'{target.component}' is {var.variability}, not tunable: it can "
+                            "only be set before initialization")
+    return v
+
+
+def check_action(target: Target, action: str, where: str) -> None:
+    """Raises on an unknown action or a bias on a Boolean."""
     if action not in ACTIONS:
         raise ScenarioError(f"{where}: action '{action}' is not one of "
                             f"{', '.join(ACTIONS)}")
     if action == "bias" and target.type == "Boolean":
         raise ScenarioError(f"{where}: 'bias' does not apply to the Boolean variable "
                             f"'{target.name}' (use override)")
-    var = target.variable
-    if initialized and var.causality == "parameter" and var.variability != "tunable":
-        raise ScenarioError(f"{where}: parameter '{var.name}' of component "
-                            f"'{target.component}' is {var.variability}, not tunable: it can "
-                            "only be set before initialization")
 
 
 def typed_value(target: Target, value: object, where: str) -> float | int | bool:
@@ -190,8 +199,7 @@ class Changes:
         """One action now (at the current point, or as a start before initialization)."""
         where = self._where(action, name)
         target = self.target(name, where)
-        check_action(target, action, where, self.m.inst is not None)
-        v = None if action == "reset" else typed_value(target, value, where)
+        v = checked(target, action, value, where, self.m.inst is not None)
         k = self.m.k if self.m.inst is not None else None
         self._apply(target, action, v, k)
 
@@ -273,8 +281,7 @@ class Changes:
         events = []
         for e in scenario.events:
             target = self.target(f"{e.model}.{e.variable}", e.where)
-            check_action(target, e.action, e.where, True)
-            value = None if e.action == "reset" else typed_value(target, e.value, e.where)
+            value = checked(target, e.action, e.value, e.where, True)
             k = math.ceil(e.time / h - 1e-9)  # libcosim: the first step at or after it
             if e.time < 0 or k > n:
                 raise ScenarioError(f"{e.where}: time {e.time:g} s is outside the run (0 to "
@@ -299,6 +306,12 @@ class Changes:
         for state in self.free.values():
             state.pending = None
         self.events, self.next_k = [], math.inf
+
+    def changed(self) -> list[tuple[str, str | None]]:
+        """(changed column, producer column or None) for each column a change showed in."""
+        m = self.m
+        return [(m.u_names[p], m.y_names[int(m.u_source[p])]) for p in sorted(self.shown_u)] \
+            + [(name, None) for name in self.free]
 
     def columns(self, rows: int) -> tuple[list[str], np.ndarray]:
         """Names and values of the result's columns after 'time'."""

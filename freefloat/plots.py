@@ -140,3 +140,36 @@ def plot_estimates(results: Mapping[str, np.ndarray], true_pi: np.ndarray,
         ax.set_xlabel("time [s]")
     fig.suptitle("Parameter adaptation")
     return _finish(fig, filename)
+
+
+def plot_changes(result: np.ndarray, changed: Sequence[tuple[str, str | None]],
+                 filename: str | Path | None = None, max_plots: int = 8) -> plt.Figure:
+    """What a scenario changed: per changed column, what the consumer got (solid) and what
+    the producer gave (dashed), or the value of a changed input or parameter; and |e_p| when
+    the run has it, to see the reaction.
+
+    Parameters:
+        result: structured array with a 'time' column.
+        changed: (column, producer column or None) pairs, SimulationResult.changed.
+        filename: PNG to write; None returns the figure without writing.
+        max_plots: cap on the number of changed columns drawn.
+    """
+    pairs = list(changed)[:max_plots]
+    error = "controller.e_p[1]" in result.dtype.names
+    n = len(pairs) + error
+    fig, axes = plt.subplots(n, 1, sharex=True, squeeze=False, figsize=(9, 1.7 * n + 1))
+    t = result["time"]
+    for ax, (name, producer) in zip(axes[:, 0], pairs):
+        if producer is not None:
+            ax.plot(t, result[producer], "k--", lw=1, label=f"{producer} (producer)")
+        ax.plot(t, result[name], "C3-", lw=1, label=name + (" (consumer)" if producer else ""))
+        ax.legend(fontsize=7, loc="best")
+        ax.grid(alpha=0.3)
+    if error:
+        ax = axes[-1, 0]
+        ax.plot(t, 1e3 * np.linalg.norm(columns(result, "controller.e_p", 3), axis=1), lw=1)
+        ax.set_ylabel("|e_p| [mm]")
+        ax.grid(alpha=0.3)
+    axes[-1, 0].set_xlabel("time [s]")
+    fig.suptitle("Scenario: changed signals")
+    return _finish(fig, filename)

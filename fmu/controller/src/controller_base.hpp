@@ -29,6 +29,7 @@ class ControllerBase : public ff::fmi::ModelT<ControllerState> {
   void updateOutputs(ff::fmi::Context& ctx) override {
     // Parameters may still change during initialization mode: rebuild on every evaluation there.
     if (initializing_ || !ready_) prepare();
+    validateGains(s);  // tunable: set between steps, checked before they are used
     compute(ctx);
   }
   void onStateRestored(ff::fmi::Context&) override { prepare(); }

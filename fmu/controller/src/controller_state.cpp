@@ -17,12 +17,15 @@ using S = ControllerState;
 void declareParameters(ff::fmi::Declarer<S>& d) {
   const auto P = Causality::Parameter;
   const auto F = Variability::Fixed;
+  // The gains are tuned during a run (a gain schedule, a scripted change): tunable, read at every
+  // evaluation of the law. The rest builds the robot model once, at initialization.
+  const auto T = Variability::Tunable;
   // Chapter gains (DESIGN §6): Kv = diag(10, 10, 10, 1000, 1000, 1000), Lambda = diag(20, 20, 20,
   // 3000, 3000, 3000).
-  d.real("Kv", &S::Kv, P, F, "1/s", "Error gain of eta = xdot_d + Kv x~ (position, orientation)",
+  d.real("Kv", &S::Kv, P, T, "1/s", "Error gain of eta = xdot_d + Kv x~ (position, orientation)",
          std::array<double, 6>{10, 10, 10, 1000, 1000, 1000});
   const unsigned lam =
-      d.real("Lambda", &S::Lambda, P, F, "kg/s", "Reference-error gain Lambda of eq. (14), body",
+      d.real("Lambda", &S::Lambda, P, T, "kg/s", "Reference-error gain Lambda of eq. (14), body",
              std::array<double, 6>{20, 20, 20, 3000, 3000, 3000});
   splitUnits(d, lam, "kg/s", "kg.m2/s");
   d.real("k_null", &S::kNull, P, F, "1/s", "Null-space joint-rate damping: (1 - A^+ A)(-k_null qd)",
@@ -140,12 +143,16 @@ void requirePositive(const std::string& name, double x) {
 
 }  // namespace
 
-void validateParameters(const ControllerState& s) {
+void validateGains(const ControllerState& s) {
   for (int i = 0; i < 6; ++i) {
     // The chapter takes Kv strictly and Lambda positive definite (§3.1, eq. 9).
     requirePositive("Kv[" + std::to_string(i + 1) + "]", s.Kv[i]);
     requirePositive("Lambda[" + std::to_string(i + 1) + "]", s.Lambda[i]);
   }
+}
+
+void validateParameters(const ControllerState& s) {
+  validateGains(s);
   if (!(std::isfinite(s.kNull) && s.kNull >= 0.0))
     throw ff::fmi::Error("parameter k_null = " + str(s.kNull) + " must be finite and >= 0");
   requirePositive("pinv_damping", s.pinvDamping);

@@ -56,8 +56,11 @@ ff::fmi::ModelDescription describeController(const std::string& modelName,
                                              const std::string& condOf,
                                              const std::vector<std::string>& condInputs);
 
-/// Checks the gains at initialization; throws ff::fmi::Error naming the parameter.
+/// Checks the parameters at initialization; throws ff::fmi::Error naming the parameter.
 void validateParameters(const ControllerState& s);
+
+/// Checks the tunable gains Kv and Lambda (at every evaluation: they may change between steps).
+void validateGains(const ControllerState& s);
 
 /// Reads the task inputs of State: normalizes a non-unit quaternion (a warning on entering that
 /// condition), rejects a zero or non-finite one with an Error naming the variable.
