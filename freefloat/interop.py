@@ -73,12 +73,13 @@ def _libcosim_samples(obs, slave: int, vr: int, count: int) -> tuple[np.ndarray,
 
 
 def run_libcosim(ssp: str | Path, variant: str, stop: float, step: float,
-                 record: Sequence[str]) -> ForeignRun:
+                 record: Sequence[str], scenario: str | Path | None = None) -> ForeignRun:
     """Runs one .ssd of the archive in OSP libcosim (fixed step, Jacobi) and returns the
     recorded 'component.variable' Real outputs at every communication point, t = 0 included.
 
     libcosim reads the SSD itself (its ParameterBindings: only the first one per component
-    enters its default parameter set; LinearTransformations; no unit checks)."""
+    enters its default parameter set; LinearTransformations; no unit checks). scenario: an
+    OSP scenario file, run by libcosim's scenario manager from the start."""
     from libcosimpy.CosimEnums import CosimVariableType
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
@@ -91,6 +92,14 @@ def run_libcosim(ssp: str | Path, variant: str, stop: float, step: float,
         ex = CosimExecution.from_ssp_file(str(ssd), step_size=round(step * 1e9))
         obs = CosimObserver.create_time_series(buffer_size=n + 2)
         ex.add_observer(obs)
+        manager = None
+        if scenario is not None:
+            from libcosimpy.CosimManipulator import CosimManipulator
+            manager = CosimManipulator.create_scenario_manager()
+            if not (ex.add_manipulator(manager) and ex.load_scenario(manager, str(scenario))):
+                from libcosimpy._internal import get_last_error_message
+                raise FreeFloatError(f"libcosim: scenario {scenario}: "
+                                     f"{get_last_error_message()}")
         refs = {}
         for full in record:
             comp, _, var = full.partition(".")
@@ -106,7 +115,7 @@ def run_libcosim(ssp: str | Path, variant: str, stop: float, step: float,
         cols, times = {}, None
         for full, (idx, vr) in refs.items():
             times, cols[full] = _libcosim_samples(obs, idx, vr, n + 2)
-        del ex, obs
+        del ex, obs, manager
     return ForeignRun(_stack(times, cols), wall, n)
 
 

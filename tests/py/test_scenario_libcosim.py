@@ -1,0 +1,85 @@
+"""The same OSP scenario file in OSP libcosim (its scenario manager, libcosimpy) and in our
+master. libcosim steps Jacobi (the plant integrates each step with the command of the point
+before), so the runs differ by what that one-step lag does: the comparison is to a few
+percent, with the unscripted runs' difference as the scale (README: -3.6 % to +1.3 % RMS)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from freefloat.analysis import rms_position_error
+from freefloat.interop import run_libcosim
+from freefloat.master import simulate
+from freefloat.scenario import load_scenario
+
+ROOT = Path(__file__).resolve().parents[2]
+E_P = [f"controller.e_p[{i}]" for i in (1, 2, 3)]
+P = [f"plant.momentum[{i}]" for i in (1, 2, 3)]
+
+
+@pytest.fixture(scope="module")
+def ssp(dist_dir: Path) -> Path:
+    path = dist_dir / "freefloat.ssp"
+    assert path.is_file(), f"{path} missing: run make build"
+    return path
+
+
+def _both(ssp: Path, variant: str, file: Path, record: list[str]):
+    sc = load_scenario(file)
+    ours = simulate(ssp, variant, scenario=file, record=record, progress=False).data
+    cosim = run_libcosim(ssp, variant, sc.end, 1e-3, record, scenario=file).data
+    assert len(ours) == len(cosim)
+    np.testing.assert_allclose(ours["time"], cosim["time"], rtol=0, atol=1e-12)  # ns clock
+    return ours, cosim
+
+
+def _momentum(d: np.ndarray, t: float) -> np.ndarray:
+    return np.array([d[c][round(t / 1e-3)] for c in P])
+
+
+def test_thruster_pulse_in_libcosim_and_ours(ssp: Path):
+    file = ROOT / "scenarios" / "thruster_pulse.yml"
+    ours, cosim = _both(ssp, "Composite", file, E_P + P)
+    # the first half of the pulse: 20 N x 0.25 s = 5 N s along the base's x axis. The base
+    # turns by at most (0.12 rad/s) x 0.25 s = 0.03 rad meanwhile, which shortens the world
+    # vector by at most 1 - cos(0.03) = 4.5e-4 of it: rel 1e-3.
+    for d in (ours, cosim):
+        dp = _momentum(d, 3.25) - _momentum(d, 3.0)
+        assert np.linalg.norm(dp) == pytest.approx(5.0, rel=1e-3)
+        assert np.all(_momentum(d, 2.9) == pytest.approx(0.0, abs=1e-9))
+    dp_ours = _momentum(ours, 3.25) - _momentum(ours, 3.0)
+    dp_cosim = _momentum(cosim, 3.25) - _momentum(cosim, 3.0)
+    # the direction is the base's x axis, which the one-step lag turns slightly differently
+    assert np.linalg.norm(dp_ours - dp_cosim) < 0.03 * 5.0
+    after_ours, after_cosim = _momentum(ours, 10.0), _momentum(cosim, 10.0)
+    assert np.linalg.norm(after_ours - after_cosim) < 0.03 * 5.0  # what the brake left
+    rms_ours, rms_cosim = rms_position_error(ours), rms_position_error(cosim)
+    assert rms_cosim == pytest.approx(rms_ours, rel=0.05)
+    # and the scenario acted in both: the unscripted composite run tracks better
+    plain = simulate(ssp, "Composite", stop=10.0, record=E_P, progress=False).data
+    assert rms_position_error(plain) < 0.95 * min(rms_ours, rms_cosim)
+
+
+def test_output_bias_in_libcosim_and_ours(ssp: Path, tmp_path: Path):
+    # a bias on an output (libcosim: an output modifier): every consumer sees it
+    file = tmp_path / "bias.yml"
+    file.write_text("defaults: {model: plant, action: bias}\n"
+                    "events:\n  - {time: 1.0, variable: 'ft.wrench[3]', value: -1.0}\n"
+                    "end: 3.0\n")
+    record = E_P + ["adaptation.ahat[1]"]
+    ours, cosim = _both(ssp, "Composite", file, record)
+    plain = simulate(ssp, "Composite", stop=3.0, record=record, progress=False).data
+    m_ours, m_cosim, m_plain = (d["adaptation.ahat[1]"] for d in (ours, cosim, plain))
+
+    def rms(x: np.ndarray) -> float:
+        return float(np.sqrt(np.mean(x**2)))
+
+    # a 1 N bias moves the composite law's mass estimate; the two masters' estimates differ
+    # by less than 3 % of it over the run (measured: 0.2 %, the one-step lag), and the bias
+    # moved it far more than the masters differ (measured: 250 times)
+    assert rms(m_ours - m_cosim) < 0.03 * rms(m_ours)
+    assert rms(m_ours - m_plain) > 10 * rms(m_ours - m_cosim)
+    assert rms_position_error(cosim) == pytest.approx(rms_position_error(ours), rel=0.05)
