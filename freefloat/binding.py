@@ -242,6 +242,13 @@ def start_value(comp: FmuComponent, var: ModelVariable) -> object:
     return _convert(var, var.start) if var.start is not None else 0
 
 
+def component_of(comps: Mapping[str, object], name: str) -> str | None:
+    """The component of 'component.variable' (the longest component name that prefixes it:
+    component names may contain dots), or None."""
+    return next((c for c in sorted(comps, key=len, reverse=True)
+                 if name.startswith(c + ".")), None)
+
+
 def parse_override(text: str) -> tuple[str, str]:
     """'component.variable=value' -> ('component.variable', 'value')."""
     key, sep, value = text.partition("=")
@@ -256,8 +263,7 @@ def _apply_overrides(comps: dict[str, FmuComponent],
              else [parse_override(o) for o in overrides])
     for key, value in items:
         where = f"--set {key}={value}"
-        comp = next((c for c in sorted(comps, key=len, reverse=True)
-                     if key.startswith(c + ".")), None)
+        comp = component_of(comps, key)
         if comp is None:
             raise ParameterError(f"{where}: no component '{key.partition('.')[0]}' "
                                  f"(components: {', '.join(comps)})")

@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from fmpy.model_description import ModelVariable
 
-from freefloat.binding import start_value
+from freefloat.binding import component_of, start_value
 from freefloat.errors import ScenarioError
 
 ACTIONS = ("override", "bias", "reset")
@@ -182,8 +182,7 @@ class Changes:
     def target(self, name: str, where: str, for_get: bool = False) -> Target:
         m = self.m
         comps = m.system.components
-        comp = next((c for c in sorted(comps, key=len, reverse=True)
-                     if name.startswith(c + ".")), name.partition(".")[0])
+        comp = component_of(comps, name) or name.partition(".")[0]
         return resolve(comps, m.y_index, m.u_index, set(self.consumers_keys()), comp,
                        name[len(comp) + 1:], where, for_get)
 
