@@ -13,7 +13,20 @@ list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/build/cmake")
 # Warnings are errors everywhere (DESIGN §9); FMU code is built with hidden visibility.
 add_compile_options(-Wall -Wextra -Wpedantic -Werror)
 
-set(FREEFLOAT_DIST_DIR "${CMAKE_CURRENT_SOURCE_DIR}/dist" CACHE PATH "Where FMUs and the SSP go")
+# FREEFLOAT_SANITIZE: every FMU, test and tool with AddressSanitizer (LeakSanitizer included)
+# and UndefinedBehaviorSanitizer, aborting at the first report. Its FMUs need the sanitizer
+# runtime in the process that loads them (tests/fuzz/fmi_fuzz is built with it too), so they
+# go to <build>/dist, never to the dist/ that users load.
+option(FREEFLOAT_SANITIZE "Build with ASan + UBSan, no recovery (into <build>/dist)" OFF)
+if(FREEFLOAT_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+  set(default_dist "${PROJECT_BINARY_DIR}/dist")
+else()
+  set(default_dist "${CMAKE_CURRENT_SOURCE_DIR}/dist")
+endif()
+set(FREEFLOAT_DIST_DIR "${default_dist}" CACHE PATH "Where FMUs and the SSP go")
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 include(FreeFloatSundials)
 
@@ -21,7 +34,7 @@ enable_testing()
 find_package(GTest REQUIRED)
 
 # Parts, in dependency order. Each folder owns its CMakeLists.txt.
-foreach(part fmu/dynamics fmu/common fmu/plant fmu/controller fmu/adaptation fmu/trajectory ssp tests/cpp)
+foreach(part fmu/dynamics fmu/common fmu/plant fmu/controller fmu/adaptation fmu/trajectory ssp tests/cpp tests/fuzz)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt")
     add_subdirectory(${part})
   endif()

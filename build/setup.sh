@@ -15,7 +15,7 @@ as_root() {
 }
 
 # --- system packages -------------------------------------------------------------------------
-apt_pkgs=(build-essential cmake make libeigen3-dev libgtest-dev python3-venv binutils)
+apt_pkgs=(build-essential cmake make libeigen3-dev libgtest-dev python3-venv binutils libexpat1-dev)
 missing=()
 for p in "${apt_pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

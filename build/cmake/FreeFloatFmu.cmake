@@ -94,6 +94,9 @@ function(freefloat_add_fmu)
   add_custom_target(fmu_${name}_package ALL DEPENDS "${fmu_file}")
   add_dependencies(fmus fmu_${name}_package)
   if(FMU_DIST)
+    # Every shipped FMU of the build, with the folder of its unzipped layout (tests/fuzz).
+    # Test FMUs (DIST OFF) are left out: the probe returns fmi2Fatal on request.
+    set_property(GLOBAL APPEND PROPERTY FREEFLOAT_FMUS "${name}=${stage}")
     file(APPEND "${FREEFLOAT_FMU_MANIFEST}" "${name} dist ${fmu_file}\n")
   else()
     file(APPEND "${FREEFLOAT_FMU_MANIFEST}" "${name} test ${fmu_file}\n")

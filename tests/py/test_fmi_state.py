@@ -144,7 +144,9 @@ def test_state_restores_from_the_error_state(pair):
     (lambda d: b"XX" + d[2:], "bad magic"),
     (lambda d: d[:40], "too short"),
     (lambda d: d[:-8], "wrong size"),
-    (lambda d: d[:30] + bytes([d[30] ^ 1]) + d[31:], "belongs to the FMU with GUID"),
+    (lambda d: d[:30] + bytes([d[30] ^ 1]) + d[31:], "belongs to model"),  # model identifier
+    (lambda d: d[:70] + bytes([d[70] ^ 1]) + d[71:], "(GUID"),  # GUID
+    (lambda d: d[:-20] + bytes([d[-20] ^ 1]) + d[-19:], "checksum does not match"),  # body
 ])
 def test_foreign_serialized_data_is_rejected(pair, corrupt, fragment):
     p, _ = pair

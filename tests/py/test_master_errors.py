@@ -81,8 +81,12 @@ def test_nan_from_an_fmu_names_component_variable_and_time(tmp_path: Path, probe
                   {"tau": 1e-320, "x0": 1e308, "k": -1.0, "u": 1e308})]
     with pytest.raises(FmuCallError) as err:
         simulate(_ssp(tmp_path, probe_fmu, comps, []), step=0.01)
-    assert _one_line(err) == "fmi2GetReal: component 'a' returned nan for 'x' at t=0.01 s"
-    assert (err.value.instance, err.value.variable, err.value.time) == ("a", "x", 0.01)
+    # The FMU itself refuses to hand out the NaN: fmi2Error at the get, its message naming
+    # the output (the master read several outputs in that call: the FMU's message says which).
+    msg = _one_line(err)
+    assert msg.startswith("fmi2GetReal") and "component 'a' returned Error at t=0.01 s: " in msg
+    assert "output 'x' (vr 9) is nan, not a finite number" in msg
+    assert (err.value.instance, err.value.call, err.value.time) == ("a", "fmi2GetReal", 0.01)
 
 
 def test_nan_is_blamed_on_the_fmu_that_returned_it(tmp_path: Path, probe_fmu: Path):
@@ -93,7 +97,9 @@ def test_nan_is_blamed_on_the_fmu_that_returned_it(tmp_path: Path, probe_fmu: Pa
              Comp("b", "fmi_probe.fmu", IO, {"k": 1e-300})]  # b.y stays finite at t0
     with pytest.raises(FmuCallError) as err:
         simulate(_ssp(tmp_path, probe_fmu, comps, [("a", "x", "b", "u", "")]), step=0.01)
-    assert _one_line(err) == "fmi2GetReal: component 'a' returned nan for 'x' at t=0.01 s"
+    msg = _one_line(err)
+    assert msg.startswith("fmi2GetReal") and "component 'a' returned Error at t=0.01 s: " in msg
+    assert "output 'x' (vr 9) is nan, not a finite number" in msg
 
 
 def test_overflow_mid_run(tmp_path: Path, probe_fmu: Path):
@@ -106,7 +112,8 @@ def test_overflow_mid_run(tmp_path: Path, probe_fmu: Path):
     ssp = _ssp(tmp_path, probe_fmu, comps, [("a", "x", "b", "u", "")], stop=3.0)
     with pytest.raises(FmuCallError) as err:
         simulate(ssp, step=0.01)
-    assert _one_line(err) == "fmi2GetReal: component 'b' returned inf for 'y' at t=0.36 s"
+    assert _one_line(err).startswith("fmi2GetReal (y): component 'b' returned Error at t=0.36 s: ")
+    assert "output 'y' (vr 10) is inf, not a finite number" in str(err.value)
 
 
 def test_fmi2_error_mid_run_names_the_refused_variable(tmp_path: Path, probe_fmu: Path):

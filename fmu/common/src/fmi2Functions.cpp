@@ -80,11 +80,16 @@ fmi2Status notSupported(Instance&, const char* what) {
   throw Error(std::string("not supported: ") + what);
 }
 
-Snapshot& snapshot(fmi2FMUstate s) {
-  requireArgument(s, "FMUstate");
-  auto* snap = static_cast<Snapshot*>(s);
-  if (snap->magic != Snapshot::kMagic) throw Error("FMUstate is not an FMU state of this FMU");
-  return *snap;
+// An importer may pass any integer as the status kind: read its bits as an int (loading an
+// enum outside 0..3 is undefined behaviour) and refuse what is not a kind of FMI 2.0.
+fmi2StatusKind statusKind(const fmi2StatusKind& kind) {
+  int k = 0;
+  static_assert(sizeof(kind) == sizeof(k));
+  std::memcpy(&k, &kind, sizeof k);
+  if (k < fmi2DoStepStatus || k > fmi2Terminated)
+    throw Error("status kind " + std::to_string(k) +
+                " is not an fmi2StatusKind (0 fmi2DoStepStatus .. 3 fmi2Terminated)");
+  return static_cast<fmi2StatusKind>(k);
 }
 
 fmi2Component instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2String fmuGUID,
@@ -237,7 +242,7 @@ fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate* FMUstate) {
   return guarded(c, "fmi2GetFMUstate", kFree, [&](Instance& i) {
     requireArgument(FMUstate, "FMUstate");
     if (*FMUstate) {  // FMI 2.0: a non-NULL *FMUstate is overwritten
-      i.saveState(snapshot(*FMUstate));
+      i.saveState(i.snapshot(*FMUstate));
     } else {
       auto snap = std::make_unique<Snapshot>();
       i.saveState(*snap);
@@ -249,15 +254,15 @@ fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate* FMUstate) {
 
 fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate FMUstate) {
   return guarded(c, "fmi2SetFMUstate", kFree, [&](Instance& i) {
-    i.restoreState(snapshot(FMUstate));
+    i.restoreState(i.snapshot(FMUstate));
     return fmi2OK;
   });
 }
 
 fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate* FMUstate) {
-  return guarded(c, "fmi2FreeFMUstate", kFree, [&](Instance&) {
+  return guarded(c, "fmi2FreeFMUstate", kFree, [&](Instance& i) {
     if (!FMUstate || !*FMUstate) return fmi2OK;
-    Snapshot* snap = &snapshot(*FMUstate);
+    Snapshot* snap = &i.snapshot(*FMUstate);
     snap->magic = 0;
     delete snap;
     *FMUstate = nullptr;
@@ -267,7 +272,7 @@ fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate* FMUstate) {
 
 fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate FMUstate, size_t* size) {
   return guarded(c, "fmi2SerializedFMUstateSize", kFree, [&](Instance& i) {
-    snapshot(FMUstate);
+    i.snapshot(FMUstate);
     requireArgument(size, "size");
     *size = i.serializedSize();
     return fmi2OK;
@@ -278,7 +283,7 @@ fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate FMUstate, fmi2Byt
                                  size_t size) {
   return guarded(c, "fmi2SerializeFMUstate", kFree, [&](Instance& i) {
     requireArgument(serialized, "serializedState");
-    i.serialize(snapshot(FMUstate), serialized, size);
+    i.serialize(i.snapshot(FMUstate), serialized, size);
     return fmi2OK;
   });
 }
@@ -289,7 +294,7 @@ fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serialized[],
     requireArgument(serialized, "serializedState");
     requireArgument(FMUstate, "FMUstate");
     if (*FMUstate) {
-      i.deserialize(serialized, size, snapshot(*FMUstate));
+      i.deserialize(serialized, size, i.snapshot(*FMUstate));
     } else {
       auto snap = std::make_unique<Snapshot>();
       i.deserialize(serialized, size, *snap);
@@ -340,9 +345,10 @@ fmi2Status fmi2CancelStep(fmi2Component c) {
                  [](Instance& i) { return notSupported(i, "asynchronous steps"); });
 }
 
-fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind, fmi2Status* value) {
+fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status* value) {
   return guarded(c, "fmi2GetStatus", kStatus, [&](Instance& i) {
     requireArgument(value, "value");
+    statusKind(s);
     i.log(fmi2Discard, Category::Discard, i.where() + ": no asynchronous step, no status");
     return fmi2Discard;  // FMI 2.0: a status the slave cannot give -> fmi2Discard
   });
@@ -351,15 +357,16 @@ fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind, fmi2Status* valu
 fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real* value) {
   return guarded(c, "fmi2GetRealStatus", kStatus, [&](Instance& i) {
     requireArgument(value, "value");
-    if (s != fmi2LastSuccessfulTime) return fmi2Discard;
+    if (statusKind(s) != fmi2LastSuccessfulTime) return fmi2Discard;
     *value = i.bk.lastSuccessfulTime;
     return fmi2OK;
   });
 }
 
-fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind, fmi2Integer* value) {
+fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, fmi2Integer* value) {
   return guarded(c, "fmi2GetIntegerStatus", kStatus, [&](Instance&) {
     requireArgument(value, "value");
+    statusKind(s);
     return fmi2Discard;
   });
 }
@@ -367,15 +374,16 @@ fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind, fmi2Integ
 fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean* value) {
   return guarded(c, "fmi2GetBooleanStatus", kStatus, [&](Instance&) {
     requireArgument(value, "value");
-    if (s != fmi2Terminated) return fmi2Discard;
+    if (statusKind(s) != fmi2Terminated) return fmi2Discard;
     *value = fmi2False;  // the model never asks to end the simulation
     return fmi2OK;
   });
 }
 
-fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind, fmi2String* value) {
+fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2String* value) {
   return guarded(c, "fmi2GetStringStatus", kStatus, [&](Instance&) {
     requireArgument(value, "value");
+    statusKind(s);
     return fmi2Discard;
   });
 }

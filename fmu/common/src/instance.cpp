@@ -217,6 +217,17 @@ void Instance::getReal(const fmi2ValueReference vr[], std::size_t n, fmi2Real va
     else
       std::memcpy(&value[i], stateBytes() + v.offset, sizeof(double));
   }
+  // No importer may receive a NaN or an infinity with fmi2OK or fmi2Warning: whatever the
+  // model computed from inputs that were finite but absurd (qd = -1e308), it is an error here,
+  // at the get that would hand it out, naming the variable.
+  for (std::size_t i = 0; i < n; ++i)
+    if (!std::isfinite(value[i])) {
+      const Variable& v = md_.variables[vr[i]];
+      throw Error(std::string(toString(v.causality)) + " '" + v.name + "' (vr " +
+                  std::to_string(vr[i]) + ") is " +
+                  (std::isnan(value[i]) ? "nan" : formatNumber(value[i])) +
+                  ", not a finite number");
+    }
 }
 
 void Instance::getInteger(const fmi2ValueReference vr[], std::size_t n, fmi2Integer value[]) {

@@ -48,10 +48,15 @@ struct Bookkeeping {
 };
 static_assert(std::is_trivially_copyable_v<Bookkeeping>);
 
-/// What an fmi2FMUstate points to.
+/// What an fmi2FMUstate points to. The tag (model identifier and GUID, right after the magic so
+/// that it is read at the same place whatever FMU made the snapshot) lets an instance refuse a
+/// state made by another FMU, even one of the same state size.
 struct Snapshot {
   static constexpr std::uint64_t kMagic = 0x46465f534e415053ULL;  // "FF_SNAPS"
+  static constexpr std::size_t kTagField = 40;  ///< a GUID is 36 characters (8-4-4-4-12)
   std::uint64_t magic = kMagic;
+  char model[kTagField] = {};  ///< modelIdentifier, NUL padded (truncated if longer)
+  char guid[kTagField] = {};   ///< GUID of the FMU, NUL padded
   Bookkeeping bk;
   std::vector<unsigned char> state;  ///< ModelDescription::stateSize bytes
 };
@@ -90,6 +95,9 @@ class Instance final : public Context {
   void setInteger(const fmi2ValueReference vr[], std::size_t n, const fmi2Integer value[]);
   void setBoolean(const fmi2ValueReference vr[], std::size_t n, const fmi2Boolean value[]);
 
+  /// The snapshot behind an fmi2FMUstate, checked: made by this layer and by this FMU (model
+  /// identifier and GUID), else Error naming what did not match.
+  Snapshot& snapshot(void* fmuState) const;
   void saveState(Snapshot& out) const;
   void restoreState(const Snapshot& in);
   std::size_t serializedSize() const;

@@ -40,7 +40,10 @@ Data::Data(const Model& model) {
   ws.dJw = Mat6X::Zero(6, nv);
   ws.dFdv = Mat6X::Zero(6, nv);
   ws.dJv.setZero();
-  ws.ldlt = Eigen::LDLT<MatX>(nv);
+  // Factorize once here: that sizes the storage and sets the factorization's ComputationInfo,
+  // which Eigen's size constructor leaves uninitialized (copying such an LDLT reads it).
+  ws.ldlt.compute(MatX::Identity(nv, nv));
+  ws.ldlt6.compute(Mat6::Identity());
   ws.rhs = VecX::Zero(nv);
   ws.nn1 = MatX::Zero(nv, nv);
 }

@@ -9,9 +9,21 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <stdexcept>
 
 namespace ff::plant {
+namespace {
+
+// CVodeGetReturnFlagName returns a string it allocated with malloc: the caller frees it.
+std::string flagName(int flag) {
+  char* name = CVodeGetReturnFlagName(flag);
+  std::string copy = name ? name : "unknown flag " + std::to_string(flag);
+  std::free(name);
+  return copy;
+}
+
+}  // namespace
 
 struct CvodeIntegrator::Impl {
   SUNContext context = nullptr;
@@ -79,7 +91,7 @@ struct CvodeIntegrator::Impl {
 
   void check(int flag, const char* call) const {
     if (flag >= 0) return;
-    throw std::runtime_error(std::string(call) + " failed (" + CVodeGetReturnFlagName(flag) +
+    throw std::runtime_error(std::string(call) + " failed (" + flagName(flag) +
                              "): " + cvodeMessage);
   }
 };
@@ -112,6 +124,10 @@ CvodeIntegrator::CvodeIntegrator(int n, Method method, double rtol, double atol,
 
 CvodeIntegrator::~CvodeIntegrator() = default;
 
+void CvodeIntegrator::setMaxSteps(long maxSteps) {
+  impl_->check(CVodeSetMaxNumSteps(impl_->mem, maxSteps), "CVodeSetMaxNumSteps");
+}
+
 CvodeIntegrator::Stats CvodeIntegrator::advance(OdeSystem& f, double t0, double t1, double* x) {
   Impl& m = *impl_;
   m.system = &f;
@@ -136,8 +152,8 @@ CvodeIntegrator::Stats CvodeIntegrator::advance(OdeSystem& f, double t0, double 
     char when[128];
     std::snprintf(when, sizeof when, "in the step from t = %.17g to %.17g (at t = %.17g)", t0, t1,
                   tret);
-    std::string what = std::string("CVODE failed ") + when + " (" + CVodeGetReturnFlagName(flag) +
-                       "): " + m.cvodeMessage;
+    std::string what =
+        std::string("CVODE failed ") + when + " (" + flagName(flag) + "): " + m.cvodeMessage;
     if (!m.warnings.empty()) what += " (after: " + m.warnings + ")";
     if (!m.rhsMessage.empty()) what += " [right-hand side: " + m.rhsMessage + "]";
     throw std::runtime_error(what);

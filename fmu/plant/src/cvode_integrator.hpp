@@ -39,6 +39,8 @@ class CvodeIntegrator {
   CvodeIntegrator& operator=(const CvodeIntegrator&) = delete;
 
   int size() const { return n_; }
+  /// The most internal steps the next advance() may take (CVodeSetMaxNumSteps).
+  void setMaxSteps(long maxSteps);
   Method method() const { return method_; }
 
   /// Re-initializes CVODE at (t0, x) and integrates to exactly t1 (stop time) with f; CVODE

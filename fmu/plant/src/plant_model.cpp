@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <freefloat/fmi/checks.hpp>
 #include <stdexcept>
+#include <string>
 
 #include "integrated_state.hpp"
 #include "plant_checks.hpp"
@@ -24,9 +26,44 @@ void writeContinuousQuaternion(const ff::dyn::Quat& q, double* out) {
   for (int i = 0; i < 4; ++i) out[i] = flip ? -c[i] : c[i];
 }
 
-// A single doStep may span many internal steps (a user stepping 20 s at once needs a few
-// thousand); the cap only stops a runaway integration with CVODE's own message.
-constexpr long kMaxInternalSteps = 200000;
+// The work CVODE may spend on one communication step of h seconds. A smooth 1 ms step takes
+// a few internal steps (bench/bench_plant.py; solver.steps), a user stepping 20 s at once a few
+// thousand. An absurd but finite input (qdd_cmd = -1e20, a 1e89 base wrench) makes CVODE shrink
+// its step without end: with a fixed cap of 200 000 one 1 ms step took 1-2 s to fail. This
+// budget grows with h (5 internal steps per simulated ms, 100x what the scenarios need) on top
+// of a floor of 500, so such a step fails after at most ~500 internal steps (milliseconds).
+constexpr long kMinInternalSteps = 500;
+constexpr double kInternalStepsPerSecond = 5000.0;
+constexpr double kMaxBudgetedSeconds = 1e4;  // keeps the product far inside a long
+
+long stepBudget(double h) {
+  return kMinInternalSteps +
+         static_cast<long>(std::min(h, kMaxBudgetedSeconds) * kInternalStepsPerSecond);
+}
+
+/// "qdd_cmd[5] = -1e+20": the input of largest magnitude among those the mode uses, so that a
+/// failed step names the value that most likely made it fail.
+std::string largestInput(const PlantState& s) {
+  struct Port {
+    const char* name;
+    const double* v;
+    int n;
+    bool used;
+  };
+  const Port ports[] = {{"qdd_cmd", s.qddCmd, kJoints, s.actuation != kTorque},
+                        {"tau", s.tau, kJoints, s.actuation != kAcceleration},
+                        {"base_wrench", s.baseWrench, 6, true}};
+  std::string name = "none";
+  double largest = -1.0, value = 0.0;
+  for (const Port& p : ports)
+    for (int i = 0; p.used && i < p.n; ++i)
+      if (std::fabs(p.v[i]) > largest) {
+        largest = std::fabs(p.v[i]);
+        value = p.v[i];
+        name = std::string(p.name) + "[" + std::to_string(i + 1) + "]";
+      }
+  return name + " = " + ff::fmi::formatNumber(value, 6);
+}
 }  // namespace
 
 CvodeIntegrator::Method PlantModel::methodFor(int actuation) {
@@ -59,7 +96,7 @@ void PlantModel::prepare() {
 
 void PlantModel::buildSolver() {
   solver_ = std::make_unique<CvodeIntegrator>(integratedSize(s.actuation), methodFor(s.actuation),
-                                              s.rtol, s.atol, kMaxInternalSteps);
+                                              s.rtol, s.atol, stepBudget(1.0));
 }
 
 void PlantModel::exitInitialization(ff::fmi::Context&) {
@@ -100,9 +137,13 @@ void PlantModel::doStep(ff::fmi::Context& ctx, double t, double h) {
   packState(s.actuation, s.x, z);
   CvodeIntegrator::Stats stats;
   try {
+    solver_->setMaxSteps(stepBudget(h));
     stats = solver_->advance(*this, t, t + h, z);
   } catch (const std::runtime_error& e) {
-    throw ff::fmi::Error(e.what());
+    throw ff::fmi::Error(std::string("plant: the step could not be integrated; largest input ") +
+                         largestInput(s) + " (" + ff::fmi::formatNumber(h, 6) +
+                         " s step, at most " + std::to_string(stepBudget(h)) +
+                         " internal steps): " + e.what());
   }
   unpackState(s.actuation, z, xStart_, stepInputs_.qddCmd, h, s.x);
   if (!stats.warning.empty()) ctx.warning(stats.warning);

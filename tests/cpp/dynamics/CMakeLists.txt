@@ -8,10 +8,13 @@ add_executable(dynamics_tests
 target_link_libraries(dynamics_tests PRIVATE freefloat_dynamics GTest::gtest_main)
 gtest_discover_tests(dynamics_tests)
 
-# Replaces the global operator new, hence its own binary.
-add_executable(dynamics_no_alloc_test test_no_alloc.cpp)
-target_link_libraries(dynamics_no_alloc_test PRIVATE freefloat_dynamics GTest::gtest_main)
-gtest_discover_tests(dynamics_no_alloc_test)
+# Replaces the global operator new and malloc, hence its own binary; not with the sanitizers,
+# whose runtime owns malloc.
+if(NOT FREEFLOAT_SANITIZE)
+  add_executable(dynamics_no_alloc_test test_no_alloc.cpp)
+  target_link_libraries(dynamics_no_alloc_test PRIVATE freefloat_dynamics GTest::gtest_main)
+  gtest_discover_tests(dynamics_no_alloc_test)
+endif()
 
 add_library(ffdyn_capi SHARED capi.cpp)
 target_link_libraries(ffdyn_capi PRIVATE freefloat_dynamics)

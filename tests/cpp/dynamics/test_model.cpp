@@ -158,3 +158,22 @@ TEST(Model, SizesAndFinitenessCheckedOnEntry) {
   const Model small = buildChainModel(m.basePi, {SE3()}, {m.linkPi[0]}, SE3());
   expectInvalid([&] { crba(small, d); }, {"crba", "Data was built for a model with 7 joints"});
 }
+
+// Data is built once and then copied or moved with its owner (an FMU's model object). Its LDLT
+// workspaces must be in a defined state from the start: Eigen's size constructor leaves the
+// ComputationInfo uninitialized, so copying or moving a fresh Data read an indeterminate enum
+// (UndefinedBehaviorSanitizer, in the sanitizer build, reported it on every plant and
+// controller exitInitializationMode). Here, in any build, the fresh factorizations must be
+// usable: both report Success and solve with the identity they were primed with.
+TEST(Data, FreshWorkspacesAreDefinedAndCopyable) {
+  const Model model = defaultModel(true);
+  const Data data(model);
+  EXPECT_EQ(data.ws.ldlt.info(), Eigen::Success);
+  EXPECT_EQ(data.ws.ldlt6.info(), Eigen::Success);
+  Data copy = data;  // copy-constructs both LDLTs: reads every member
+  Data moved(model);
+  moved = std::move(copy);
+  const VecX b = VecX::LinSpaced(model.nv, 1.0, 2.0);
+  EXPECT_EQ(moved.ws.ldlt.solve(b), b);
+  EXPECT_EQ(moved.ws.ldlt6.solve(Vec6::Ones()), Vec6::Ones());
+}

@@ -87,6 +87,22 @@ TEST(CvodeIntegrator, TooManyStepsIsReportedWithCvodesFlag) {
   EXPECT_EQ(x[0], 1.0);
 }
 
+// The budget of each advance() can be changed between calls (the plant derives it from the
+// step): a budget too small for the step fails it, the next larger one integrates it. Every
+// failure also exercises the flag name that CVODE allocates (freed: the sanitizer build's
+// LeakSanitizer reported 24 bytes per failure).
+TEST(CvodeIntegrator, StepBudgetIsSetPerAdvance) {
+  CvodeIntegrator cvode(2, CvodeIntegrator::Method::Adams, 1e-10, 1e-12, 100000);
+  Oscillator f;
+  double x[2] = {1.0, 0.0};
+  cvode.setMaxSteps(5);
+  EXPECT_THROW(cvode.advance(f, 0.0, 10.0, x), std::runtime_error);
+  EXPECT_EQ(x[0], 1.0);
+  cvode.setMaxSteps(100000);
+  EXPECT_NO_THROW(cvode.advance(f, 0.0, 10.0, x));
+  EXPECT_NE(x[0], 1.0);
+}
+
 TEST(CvodeIntegrator, AnErrorCvodeOnlyLoggedStillFailsTheStep) {
   // From y = 0 with y' = 1e300 CVODE's initial step underflows to 0; it logs "t + h = t" and
   // a CVodeGetDky error but returns success with y not advanced. advance() must not accept it.

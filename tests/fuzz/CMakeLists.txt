@@ -1,0 +1,20 @@
+# fmi_fuzz (tests/fuzz/fuzz_main.cpp): random FMI 2.0 call sequences against an FMU binary.
+# One ctest `fuzz_<name>` (label `fuzz`) per FMU that freefloat_add_fmu defined anywhere in
+# the build (registered at the end of the configuration, so an FMU folder added later is
+# covered without naming it here). Sequences per FMU: $FREEFLOAT_FUZZ_SEQUENCES, else 200.
+find_package(EXPAT REQUIRED)
+add_executable(fmi_fuzz fuzz_main.cpp model_description.cpp)
+target_include_directories(fmi_fuzz PRIVATE ${PROJECT_SOURCE_DIR}/fmu/common/third_party/fmi2)
+target_link_libraries(fmi_fuzz PRIVATE EXPAT::EXPAT ${CMAKE_DL_LIBS})
+
+function(freefloat_fuzz_every_fmu)
+  get_property(fmus GLOBAL PROPERTY FREEFLOAT_FMUS)
+  foreach(entry IN LISTS fmus)
+    string(REPLACE "=" ";" parts "${entry}")
+    list(GET parts 0 name)
+    list(GET parts 1 stage)
+    add_test(NAME fuzz_${name} COMMAND fmi_fuzz "${stage}")
+    set_tests_properties(fuzz_${name} PROPERTIES LABELS fuzz TIMEOUT 3600)
+  endforeach()
+endfunction()
+cmake_language(DEFER DIRECTORY "${PROJECT_SOURCE_DIR}" CALL freefloat_fuzz_every_fmu)
