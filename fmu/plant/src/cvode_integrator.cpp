@@ -9,19 +9,12 @@
 
 #include <algorithm>
 #include <cstdio>
-#include <cstdlib>
 #include <stdexcept>
 
 namespace ff::plant {
 namespace {
 
-// CVodeGetReturnFlagName returns a string it allocated with malloc: the caller frees it.
-std::string flagName(int flag) {
-  char* name = CVodeGetReturnFlagName(flag);
-  std::string copy = name ? name : "unknown flag " + std::to_string(flag);
-  std::free(name);
-  return copy;
-}
+std::string flagName(int flag) { return takeFlagName(CVodeGetReturnFlagName(flag), flag); }
 
 }  // namespace
 
