@@ -5,9 +5,18 @@
 // constant), so a restored FMU state continues bit-identically.
 #pragma once
 
+#include <cstdlib>
 #include <string>
 
 namespace ff::plant {
+
+/// The text of a SUNDIALS return-flag name (CVodeGetReturnFlagName, ERKStepGetReturnFlagName):
+/// SUNDIALS allocates it with malloc and the caller frees it, here.
+inline std::string takeFlagName(char* name, int flag) {
+  std::string text = name ? name : "flag " + std::to_string(flag);
+  std::free(name);
+  return text;
+}
 
 /// The ODE x' = f(t, x). rhs() may throw: std::domain_error = recoverable (an adaptive method
 /// retries with a smaller step), anything else stops the integration with the exception's
