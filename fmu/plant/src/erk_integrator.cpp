@@ -55,8 +55,8 @@ struct ErkIntegrator::Impl {
 
   void check(int flag, const char* call) const {
     if (flag >= 0) return;
-    throw std::runtime_error(std::string(call) + " failed (" + ERKStepGetReturnFlagName(flag) +
-                             "): " + message);
+    throw std::runtime_error(std::string(call) + " failed (" +
+                             takeFlagName(ERKStepGetReturnFlagName(flag), flag) + "): " + message);
   }
 };
 
@@ -110,7 +110,7 @@ Integrator::Stats ErkIntegrator::advance(OdeSystem& f, double t0, double t1, dou
     std::snprintf(when, sizeof when, "in the step from t = %.17g to %.17g (at t = %.17g)", t0, t1,
                   tret);
     std::string what = std::string("ARKODE failed ") + when + " (" +
-                       ERKStepGetReturnFlagName(flag) + "): " + m.message;
+                       takeFlagName(ERKStepGetReturnFlagName(flag), flag) + "): " + m.message;
     if (!m.warnings.empty()) what += " (after: " + m.warnings + ")";
     if (!m.rhsMessage.empty()) what += " [right-hand side: " + m.rhsMessage + "]";
     throw std::runtime_error(what);
