@@ -143,27 +143,32 @@ def plot_estimates(results: Mapping[str, np.ndarray], true_pi: np.ndarray,
 
 
 def plot_changes(result: np.ndarray, changed: Sequence[tuple[str, str | None]],
-                 filename: str | Path | None = None, max_plots: int = 8) -> plt.Figure:
-    """What a scenario changed: per changed column, what the consumer got (solid) and what
-    the producer gave (dashed), or the value of a changed input or parameter; and |e_p| when
-    the run has it, to see the reaction.
+                 filename: str | Path | None = None, max_plots: int = 6) -> plt.Figure:
+    """What a scenario changed: one panel per changed variable (array elements together),
+    what the consumer got (solid) beside what the producer gave (dashed, same colour), or the
+    value of a changed input or parameter; and |e_p| when the run has it, to see the reaction.
 
     Parameters:
         result: structured array with a 'time' column.
         changed: (column, producer column or None) pairs, SimulationResult.changed.
         filename: PNG to write; None returns the figure without writing.
-        max_plots: cap on the number of changed columns drawn.
+        max_plots: cap on the number of panels of changed variables.
     """
-    pairs = list(changed)[:max_plots]
+    groups: dict[str, list[tuple[str, str | None]]] = {}
+    for name, producer in changed:
+        groups.setdefault(name.partition("[")[0], []).append((name, producer))
+    panels = list(groups.values())[:max_plots]
     error = "controller.e_p[1]" in result.dtype.names
-    n = len(pairs) + error
-    fig, axes = plt.subplots(n, 1, sharex=True, squeeze=False, figsize=(9, 1.7 * n + 1))
+    n = len(panels) + error
+    fig, axes = plt.subplots(n, 1, sharex=True, squeeze=False, figsize=(9, 1.9 * n + 1))
     t = result["time"]
-    for ax, (name, producer) in zip(axes[:, 0], pairs):
-        if producer is not None:
-            ax.plot(t, result[producer], "k--", lw=1, label=f"{producer} (producer)")
-        ax.plot(t, result[name], "C3-", lw=1, label=name + (" (consumer)" if producer else ""))
-        ax.legend(fontsize=7, loc="best")
+    for ax, pairs in zip(axes[:, 0], panels):
+        for k, (name, producer) in enumerate(pairs):
+            colour = f"C{k % 10}"
+            if producer is not None:
+                ax.plot(t, result[producer], "--", color=colour, lw=1, label=producer)
+            ax.plot(t, result[name], "-", color=colour, lw=1.2, label=name)
+        ax.legend(fontsize=7, loc="best", ncol=2)
         ax.grid(alpha=0.3)
     if error:
         ax = axes[-1, 0]
@@ -171,5 +176,6 @@ def plot_changes(result: np.ndarray, changed: Sequence[tuple[str, str | None]],
         ax.set_ylabel("|e_p| [mm]")
         ax.grid(alpha=0.3)
     axes[-1, 0].set_xlabel("time [s]")
-    fig.suptitle("Scenario: changed signals")
+    fig.suptitle("Scenario: changed signals (solid: what the consumer got or the value set; "
+                 "dashed: the producer's)", fontsize=10)
     return _finish(fig, filename)

@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
+from sspkit import Comp, ssd_text, write_ssp
 
 from freefloat.errors import FmuCallError, ScenarioError
 from freefloat.master import Master, simulate
@@ -208,3 +209,55 @@ def test_a_bad_tunable_value_is_the_fmus_error_naming_it(ssp: Path):
         with pytest.raises(ScenarioError, match=r"^step_until\(0.01\): the run ended with an "
                                                 r"error: fmi2GetReal: component 'controller'"):
             m.step_until(0.01)
+
+
+def _probe_chain(tmp_path: Path, probe_fmu: Path) -> Path:
+    """Probe FMUs (dx/dt = (k u - x)/tau, y = x + k u): a.y -> b.u, and b.x -> a.u through
+    the LinearTransformation a.u = -0.5 b.x + 1."""
+    io = [("u", "input", "m"), ("x", "output", "m"), ("y", "output", "m")]
+    comps = [Comp("a", "fmi_probe.fmu", io, {"k": 3.0}), Comp("b", "fmi_probe.fmu", io, {})]
+    lt = '<ssc:LinearTransformation factor="-0.5" offset="1"/>'
+    ssd = ssd_text(comps, [("a", "y", "b", "u", ""), ("b", "x", "a", "u", lt)], stop=1.0)
+    return write_ssp(tmp_path / "chain.ssp", ssd, {"fmi_probe.fmu": probe_fmu})
+
+
+def test_modifiers_around_a_linear_transformation(tmp_path: Path, probe_fmu: Path):
+    with Master(_probe_chain(tmp_path, probe_fmu)) as m:
+        m.set("a.substeps", 3)  # Integer and Boolean parameters, before initialization
+        m.set("a.clip", False)
+        m.initialize(step=0.1)
+        assert (m.get("a.substeps"), m.get("a.clip")) == (3, False)
+        m.step_until(0.3)
+        bx = m.get("b.x")
+        m.bias("b.x", 2.0)  # output modifier: before the transformation
+        assert m.get("a.u") == -0.5 * (bx + 2.0) + 1.0
+        m.set("a.u", 5.0)   # input modifier on the same transfer: after it, and it wins
+        assert m.get("a.u") == 5.0
+        assert m.get("a.y") == m.get("a.x") + 3.0 * 5.0  # fed through at the same point
+        m.set("a.k", 4.0)   # tunable: the feedthrough output follows at once
+        assert m.get("a.y") == m.get("a.x") + 4.0 * 5.0
+        m.reset("a.u")
+        assert m.get("a.u") == -0.5 * (bx + 2.0) + 1.0
+        m.reset("b.x")
+        m.reset("a.k")      # its start value, the binding's 3
+        assert m.get("a.u") == -0.5 * bx + 1.0 and m.get("a.k") == 3.0
+        m.step_until(1.0)
+        r = m.result()
+    assert r.changed == [("a.u", "b.x"), ("a.substeps", None), ("a.clip", None),
+                         ("a.k", None)]
+    # set to 4 and reset within the point t = 0.3: the row shows what the step from it used
+    assert list(r.data["a.k"]) == [3.0] * 11
+    assert list(r.data["a.substeps"]) == [3.0] * 11
+
+
+def test_readme_example_runs(ssp: Path, capsys):
+    text = (Path(__file__).resolve().parents[2] / "README.md").read_text()
+    section = text[text.index("### Scripted scenarios"):]
+    code = section[section.index("```python\n") + 10:section.index("```\n", 10)]
+    assert len(code.strip().splitlines()) <= 12
+    scope: dict = {}
+    exec(code.replace('"dist/freefloat.ssp"', repr(str(ssp))), scope)  # noqa: S102
+    r = scope["r"]
+    assert r.stop == 10.0 and "adaptation.ft.wrench[3]" in r.data.dtype.names
+    momentum = float(capsys.readouterr().out.split()[0])
+    assert abs(momentum) == pytest.approx(5.0, rel=1e-3)  # 20 N x 0.25 s, base turned a little
