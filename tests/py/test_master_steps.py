@@ -63,10 +63,12 @@ def test_scenario_equals_the_same_changes_made_step_by_step(ssp: Path):
         assert m.step_until(STOP) == STOP
         by_hand = m.result()
     assert by_file.data.dtype.names == by_hand.data.dtype.names
-    # The changed columns follow the recorded outputs: consumers, then free variables.
-    assert by_file.data.dtype.names[-4:] == ("adaptation.ft.wrench[2]", "adaptation.s[1]",
-                                             "plant.base_wrench[1]", "controller.Lambda[1]")
-    assert [c for c, _ in by_file.changed] == list(by_file.data.dtype.names[-4:])
+    # The changed columns follow the recorded outputs: consumers (of plant.ft.wrench[2]
+    # whichever FMU reads it, and adaptation.s[1]), then free variables.
+    changed = by_file.changed
+    assert [c for c, _ in changed] == list(by_file.data.dtype.names[-4:])
+    assert {p for _, p in changed[:2]} == {"plant.ft.wrench[2]", "controller.s[1]"}
+    assert [c for c, p in changed[2:]] == ["plant.base_wrench[1]", "controller.Lambda[1]"]
     np.testing.assert_array_equal(_table(by_file), _table(by_hand))  # bit for bit
     # and the changes did change the run
     plain = simulate(ssp, "Composite", stop=STOP, progress=False)
@@ -95,9 +97,11 @@ def test_override_then_reset_of_a_connected_input(ssp: Path):
 def test_bias_adds_exactly_to_what_the_consumer_gets(ssp: Path):
     sc = {"events": [{"time": 0.05, "model": "plant", "variable": "ft.wrench[3]",
                       "action": "bias", "value": 3.25}], "end": 0.2}
-    d = simulate(ssp, "Composite", record=["plant.ft.wrench"], scenario=sc,
-                 progress=False).data
-    got, gave = d["adaptation.ft.wrench[3]"], d["plant.ft.wrench[3]"]
+    r = simulate(ssp, "Composite", record=["plant.ft.wrench"], scenario=sc, progress=False)
+    d = r.data
+    [(consumer, producer)] = r.changed
+    assert producer == "plant.ft.wrench[3]" and consumer.endswith("ft.wrench[3]")
+    got, gave = d[consumer], d[producer]
     np.testing.assert_array_equal(got[:50], gave[:50])
     np.testing.assert_array_equal(got[50:], gave[50:] + 3.25)  # one addition, no other change
 
@@ -258,6 +262,6 @@ def test_readme_example_runs(ssp: Path, capsys):
     scope: dict = {}
     exec(code.replace('"dist/freefloat.ssp"', repr(str(ssp))), scope)  # noqa: S102
     r = scope["r"]
-    assert r.stop == 10.0 and "adaptation.ft.wrench[3]" in r.data.dtype.names
+    assert r.stop == 10.0 and [p for _, p in r.changed] == ["plant.ft.wrench[3]", None]
     momentum = float(capsys.readouterr().out.split()[0])
     assert abs(momentum) == pytest.approx(5.0, rel=1e-3)  # 20 N x 0.25 s, base turned a little

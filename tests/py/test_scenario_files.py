@@ -43,7 +43,7 @@ def _event(**changes) -> dict:
 
 BAD = [
     (_event(model="plnt"), "scenario: event 1 (t=0.5 s, plnt.base_wrench[1]): no component "
-     "'plnt' (components: plant, controller, adaptation, trajectory)"),
+     "'plnt' (components: {components})"),
     (_event(variable="base_wrench[7]"), "scenario: event 1 (t=0.5 s, plant.base_wrench[7]): "
      "component 'plant' (plant.fmu) has no variable 'base_wrench[7]' (did you mean "
      "'base_wrench[6]'?)"),
@@ -92,7 +92,8 @@ BAD = [
 
 @pytest.mark.parametrize("doc,message", BAD, ids=[m.split(": ", 2)[-1][:40] for _, m in BAD])
 def test_bad_scenario_is_refused_before_the_run(master: Master, doc: dict, message: str):
-    assert _error(master, doc) == message
+    components = ", ".join(master.system.components)
+    assert _error(master, doc) == message.replace("{components}", components)
 
 
 def test_end_is_the_stop_time_unless_a_stop_is_given(master: Master):
