@@ -126,8 +126,9 @@ class Instances:
         s = self.slaves[comp]
         getter = {"Real": s.getReal, "Integer": s.getInteger, "Enumeration": s.getInteger,
                   "Boolean": s.getBoolean}[var.type]
-        return self._call(comp, f"fmi2Get{var.type}", t, getter, [var.valueReference],
-                          variable=var.name)[0]
+        value = self._call(comp, f"fmi2Get{var.type}", t, getter, [var.valueReference],
+                           variable=var.name)[0]
+        return bool(value) if var.type == "Boolean" else value
 
     def enter_initialization(self) -> None:
         for name, s in self.slaves.items():

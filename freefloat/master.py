@@ -304,7 +304,7 @@ class Master:
         as its producer gave it, a connected input as its consumer got it (after modifiers),
         any other variable as the FMU reports it."""
         self._check_running(f"get {name}")
-        target = self.changes.target(name, f"get {name}", for_get=True)
+        target = self.changes.target(name, f"get {name} at t={self.time:g} s", for_get=True)
         if target.kind == "output":
             return float(self.y[target.index])
         if target.kind == "input":
@@ -362,6 +362,8 @@ class Master:
             self.inst.free()
             self.inst = None
             self.changes.clear()
+            if self.k < self.n:  # stopped early: end the progress bar's line
+                self._bar.close()
 
     def run(self, start: float | None = None, stop: float | None = None,
             step: float | None = None, progress: bool | None = None,

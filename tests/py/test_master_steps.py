@@ -231,6 +231,7 @@ def test_modifiers_around_a_linear_transformation(tmp_path: Path, probe_fmu: Pat
         m.set("a.clip", False)
         m.initialize(step=0.1)
         assert (m.get("a.substeps"), m.get("a.clip")) == (3, False)
+        assert m.get("a.clip") is False
         m.step_until(0.3)
         bx = m.get("b.x")
         m.bias("b.x", 2.0)  # output modifier: before the transformation
