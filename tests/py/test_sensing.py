@@ -59,10 +59,13 @@ def table(ssp: Path, realistic: list[str]):
     """Position RMS (eq. 28) over the Table 4 motion for (law, sensing); 20 s, computed once."""
     cache: dict[tuple[str, str], float] = {}
 
+    sets = {"ideal": [], "realistic": realistic,
+            "realistic, no twist noise": realistic + ["sensor.twist.noise.linear_std=0",
+                                                      "sensor.twist.noise.angular_std=0"]}
+
     def rms(variant: str, sensing: str) -> float:
         if (variant, sensing) not in cache:
-            r = simulate(ssp, variant, overrides=realistic if sensing == "realistic" else [],
-                         record=["controller.e_p"])
+            r = simulate(ssp, variant, overrides=sets[sensing], record=["controller.e_p"])
             cache[variant, sensing] = rms_position_error(r.data)
             print(f"\n{variant}, {sensing} sensing: RMS {cache[variant, sensing]:.6g} m")
         return cache[variant, sensing]
@@ -90,6 +93,15 @@ def test_what_realistic_sensing_costs(table):
     assert table("Composite", "realistic") > 1.5 * table("Composite", "ideal")
     assert table("CompositeFiltered", "realistic") < 0.7 * gradient
     assert table("Composite", "realistic") < 0.7 * gradient
+
+
+def test_the_twist_noise_is_what_costs_law3(table):
+    """README "Sensing": with the twist noise off and the rest realistic, law 3 is back at the
+    composite law's level (its regressor passes the twist noise with the gain lambda)."""
+    law3 = table("CompositeFiltered", "realistic, no twist noise")
+    composite = table("Composite", "realistic, no twist noise")
+    assert law3 < 1.1 * composite, (law3, composite)
+    assert law3 < 0.5 * table("CompositeFiltered", "realistic")
 
 
 def test_cli_table4_realistic_writes_four_laws(ssp: Path, tmp_path: Path):
