@@ -16,7 +16,20 @@ if(WIN32)
   add_compile_definitions(_USE_MATH_DEFINES)  # M_PI in <cmath> with strict C++17
 endif()
 
-set(FREEFLOAT_DIST_DIR "${CMAKE_CURRENT_SOURCE_DIR}/dist" CACHE PATH "Where FMUs and the SSP go")
+# FREEFLOAT_SANITIZE: every FMU, test and tool with AddressSanitizer (LeakSanitizer included)
+# and UndefinedBehaviorSanitizer, aborting at the first report. Its FMUs need the sanitizer
+# runtime in the process that loads them (tests/fuzz/fmi_fuzz is built with it too), so they
+# go to <build>/dist, never to the dist/ that users load.
+option(FREEFLOAT_SANITIZE "Build with ASan + UBSan, no recovery (into <build>/dist)" OFF)
+if(FREEFLOAT_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+  set(default_dist "${PROJECT_BINARY_DIR}/dist")
+else()
+  set(default_dist "${CMAKE_CURRENT_SOURCE_DIR}/dist")
+endif()
+set(FREEFLOAT_DIST_DIR "${default_dist}" CACHE PATH "Where FMUs and the SSP go")
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 include(FreeFloatSundials)
 
@@ -33,11 +46,12 @@ else()
 endif()
 
 # Parts, in dependency order. Each folder owns its CMakeLists.txt.
-set(_ff_parts fmu/dynamics fmu/common fmu/plant fmu/controller fmu/adaptation fmu/trajectory)
+set(_ff_parts fmu/dynamics fmu/common fmu/plant fmu/controller fmu/adaptation fmu/trajectory
+    fmu/sensor)
 if(FREEFLOAT_BINARIES_ONLY)
   list(APPEND _ff_parts tests/fmu_runner)
 else()
-  list(APPEND _ff_parts ssp tests/cpp tests/fmu_runner)
+  list(APPEND _ff_parts ssp bench tests/cpp tests/fuzz tests/fmu_runner)
 endif()
 foreach(part IN LISTS _ff_parts)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt")

@@ -11,10 +11,10 @@ alone, on any platform (DESIGN §12).
 Files: each compilation unit and every header it includes, found by following the #include
 lines through the include directories (every branch of every #if, so that the headers another
 platform's preprocessor picks, e.g. Eigen's NEON kernels for arm64, are there too). Project
-files keep their repository path, Eigen goes to third_party/eigen, CVODE to third_party/cvode,
-each with its licence. Also written: sources/CMakeLists.txt, the list of compilation units for
-<SourceFiles> in modelDescription.xml (relative to sources/) and a depfile of every file read,
-so that the build re-stages when any of them changes.
+files keep their repository path, Eigen goes to third_party/eigen, the CVODE and ARKODE subset
+of SUNDIALS to third_party/cvode, each with its licence. Also written: sources/CMakeLists.txt,
+the list of compilation units for <SourceFiles> in modelDescription.xml (relative to sources/)
+and a depfile of every file read, so that the build re-stages when any of them changes.
 """
 
 from __future__ import annotations
@@ -149,7 +149,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--cvode", type=Path, help="the SUNDIALS source tree")
     p.add_argument("--cvode-include", type=Path,
                    help="CVODE's public headers with the generated sundials_config.h")
-    p.add_argument("--cvode-units", type=Path, help="CVODE's C files, relative to --cvode")
+    p.add_argument("--cvode-units", type=Path,
+                   help="the C files of CVODE and ARKODE, relative to --cvode")
     a = p.parse_args(argv)
 
     repo = Tree(a.root, "")

@@ -3,7 +3,7 @@
 # Stages <stage>/sources, the sources/ folder of FMU <name> (DESIGN §12), with
 # build/fmu_sources.py: the compilation units of the model target, of the FMI runtime and of
 # every library of the project it links (walked through LINK_LIBRARIES), the headers they
-# include (with Eigen's, from its imported target), the CVODE subset that build/setup.sh keeps
+# include (with Eigen's, from its imported target), the SUNDIALS subset that build/setup.sh keeps
 # in .deps when FreeFloat::cvode is linked, licences and a CMakeLists.txt. Leaves
 # <stage>/source_files.txt (the units, for <SourceFiles> of modelDescription.xml) and
 # <stage>/sources.stamp (touched by every staging, for the packaging to depend on).
@@ -92,12 +92,12 @@ function(freefloat_fmu_sources name stage model)
   if("FreeFloat::cvode" IN_LIST thirds)
     set(src "${PROJECT_SOURCE_DIR}/.deps/src/sundials")
     set(win "${PROJECT_SOURCE_DIR}/.deps/sundials-win64")
-    if(NOT EXISTS "${win}/cvode_sources.txt" OR NOT EXISTS "${src}/LICENSE")
-      message(FATAL_ERROR "FreeFloat: ${name}.fmu ships CVODE in sources/, but "
-        "${src} or ${win}/cvode_sources.txt is missing: run build/setup.sh")
+    if(NOT EXISTS "${win}/sundials_sources.txt" OR NOT EXISTS "${src}/LICENSE")
+      message(FATAL_ERROR "FreeFloat: ${name}.fmu ships CVODE and ARKODE in sources/, but "
+        "${src} or ${win}/sundials_sources.txt is missing: run build/setup.sh")
     endif()
     list(APPEND args --cvode "${src}" --cvode-include "${win}/include"
-                     --cvode-units "${win}/cvode_sources.txt")
+                     --cvode-units "${win}/sundials_sources.txt")
   endif()
   add_custom_command(
     OUTPUT "${stage}/sources.stamp" "${stage}/source_files.txt"
