@@ -2,6 +2,7 @@
 """Zip the SSP sources of this folder and the FMUs into dist/freefloat.ssp, atomically.
 
     package_ssp.py --output dist/freefloat.ssp --sources ssp/ FMU...
+    package_ssp.py --output dist/variants/Composite.ssp --variant Composite --sources ssp/ FMU...
 
 Layout: the .ssd variants at the root, resources/<name>.fmu and resources/<set>.ssv. Every
 component source and parameter-binding source that an .ssd names must be in the archive,
@@ -9,6 +10,10 @@ otherwise nothing is written. Entries are sorted with a fixed timestamp, so the 
 give the same bytes; FMUs are stored (they are zips already), XML is deflated. The archive is
 written to a temporary file beside OUTPUT and renamed over it, so that a concurrent build or a
 running test never sees half an archive. Standard library only (runs with any Python 3).
+
+With --variant, a one-variant archive (DESIGN §12) for importers that read only
+SystemStructure.ssd (Ecos, fmpy's simulate_ssp): that variant's .ssd as SystemStructure.ssd
+and only the FMUs and parameter sets it names.
 """
 
 import argparse
@@ -33,6 +38,23 @@ def entries(sources, fmus):
             out[f"resources/{name}"] = os.path.join(res, name)
     for fmu in fmus:
         out[f"resources/{os.path.basename(fmu)}"] = fmu
+    return out
+
+
+def one_variant(files, variant):
+    """The entries of the archive of one variant: its .ssd as SystemStructure.ssd and the
+    resources it names."""
+    ssd = files.get(f"{variant}.ssd")
+    if ssd is None:
+        sys.exit(f"package_ssp: no variant '{variant}' (no {variant}.ssd among "
+                 f"{sorted(n for n in files if n.endswith('.ssd'))})")
+    out = {"SystemStructure.ssd": ssd}
+    root = ET.parse(ssd).getroot()
+    for tag in ("Component", "ParameterBinding"):
+        for el in root.iter(SSD + tag):
+            src = el.get("source")
+            if src is not None and src in files:
+                out[src] = files[src]
     return out
 
 
@@ -73,12 +95,15 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--output", required=True)
     parser.add_argument("--sources", required=True, help="folder with the .ssd and resources/")
+    parser.add_argument("--variant", help="write the archive of this variant only")
     parser.add_argument("fmus", nargs="+", help="the .fmu files to include")
     args = parser.parse_args(argv)
     for fmu in args.fmus:
         if not os.path.isfile(fmu):
             parser.error(f"no FMU {fmu}")
     files = entries(args.sources, args.fmus)
+    if args.variant:
+        files = one_variant(files, args.variant)
     check_references(files)
     write_zip(args.output, files)
     return 0

@@ -60,6 +60,12 @@ void declareTwistAndAcc(ff::fmi::Declarer<S>& d) {
                {"differentiated", "filtered backward difference of the measured twist"}}});
   d.enumeration("acc.source", &S::accSource, "AccSource", P, F,
                 "Measured acceleration: plant (ideal) or differentiated", kAccPlant);
+  // The same setting as an Integer, for importers that skip Enumeration variables (libcosim):
+  // both variables are the one State field, so either sets it.
+  d.integer("acc.source_code", &S::accSource, P, F,
+            "Measured acceleration as an Integer (same setting as acc.source): 1 = plant, "
+            "2 = differentiated",
+            kAccPlant);
   d.integer("acc.filter.order", &S::accOrder, P, F,
             "Low-pass order of the differentiated acceleration: 0 off, 1, 2 Butterworth", 2);
   d.real("acc.filter.cutoff", &S::accCutoff, P, F, "Hz",

@@ -1,0 +1,98 @@
+"""dist/variants/<Variant>.ssp (DESIGN §12): one archive per variant of dist/freefloat.ssp, that
+variant as its SystemStructure.ssd and only the FMUs and parameter sets it names, for importers
+that read nothing else (Ecos, fmpy's simulate_ssp).
+
+Ecos (pip ecospy) runs each for 20 s at 1 ms. Ecos reads the SSD's components and connections
+but not its ParameterBindings, so the test applies the .ssv sets of each component (read by
+our SSP reader, in binding order) as Ecos start values before its initialization. Ecos steps
+Jacobi, as libcosim does: the plant integrates each step with the command computed from the
+previous point's state, one step (1 ms) late; the RMS error stays within 5 % of our
+Gauss-Seidel master's (measured: see README "Using the FMUs in other tools"). libcosim runs
+each one-variant archive too, with the same results as the variant in the full archive.
+"""
+
+from __future__ import annotations
+
+import pathlib
+import zipfile
+
+import numpy as np
+import pytest
+
+from freefloat.analysis import rms_position_error
+from freefloat.interop import run_libcosim
+from freefloat.master import simulate
+from freefloat.ssp import SspArchive
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+VARIANTS = sorted(p.stem for p in (ROOT / "ssp").glob("*.ssd"))
+STOP, STEP = 20.0, 1e-3
+E_P = ["controller.e_p[1]", "controller.e_p[2]", "controller.e_p[3]"]
+
+
+def variant_archive(dist_dir: pathlib.Path, variant: str) -> pathlib.Path:
+    path = dist_dir / "variants" / f"{variant}.ssp"
+    assert path.is_file(), f"{path} missing: run make build"
+    return path
+
+
+@pytest.mark.parametrize("variant", VARIANTS)
+def test_variant_archive_holds_that_variant_only(variant, dist_dir):
+    with zipfile.ZipFile(dist_dir / "freefloat.ssp") as full, \
+            zipfile.ZipFile(variant_archive(dist_dir, variant)) as one:
+        names = set(one.namelist())
+        assert [n for n in names if n.endswith(".ssd")] == ["SystemStructure.ssd"]
+        assert one.read("SystemStructure.ssd") == full.read(f"{variant}.ssd")
+        for n in names - {"SystemStructure.ssd"}:
+            assert one.read(n) == full.read(n), n
+    with SspArchive(variant_archive(dist_dir, variant)) as a:
+        spec = a.read_system()
+        used = {c.source for c in spec.components.values()}
+        assert {n for n in names if n.endswith(".fmu")} == used
+
+
+def ecos_rms(path: pathlib.Path) -> float:
+    """RMS position error of the archive's SystemStructure.ssd run in Ecos, .ssv applied."""
+    import ecospy
+    with SspArchive(path) as a:
+        spec = a.read_system()
+    sim = ecospy.EcosSimulation(step_size=STEP, ssp_path=str(path))
+    try:
+        setters = {"Real": lambda k, v: sim.set_real(k, float(v)),
+                   "Integer": lambda k, v: sim.set_integer(k, int(v)),
+                   "Enumeration": lambda k, v: sim.set_integer(k, int(v)),
+                   "Boolean": lambda k, v: sim.set_bool(k, str(v).lower() in ("true", "1"))}
+        for comp in spec.components.values():
+            for p in comp.parameters:
+                setters[p.type](f"{comp.name}::{p.name}", p.value)
+        assert sim.init(0, None), ecospy.EcosLib.get_last_error()
+        n = round(STOP / STEP)
+        e = np.empty((n + 1, 3))
+        keys = [f"controller::e_p[{i}]" for i in (1, 2, 3)]
+        e[0] = [sim.get_real(k) for k in keys]
+        for k in range(1, n + 1):
+            sim.step(1)
+            e[k] = [sim.get_real(key) for key in keys]
+        assert abs(sim.get_time() - STOP) < STEP / 2, sim.get_time()
+        sim.terminate()
+    finally:
+        sim.free()
+    return float(np.sqrt((e ** 2).sum(axis=1).mean()))
+
+
+@pytest.mark.parametrize("variant", VARIANTS)
+def test_ecos_runs_the_variant_within_5_percent(variant, dist_dir):
+    ours = rms_position_error(simulate(dist_dir / "freefloat.ssp", variant, stop=STOP,
+                                       step=STEP, record=["controller.e_p"]).data)
+    theirs = ecos_rms(variant_archive(dist_dir, variant))
+    print(f"{variant}: ours {ours:.6g} m, Ecos {theirs:.6g} m ({theirs / ours - 1:+.2%})")
+    assert abs(theirs - ours) < 0.05 * ours, f"{variant}: ours {ours:.6g}, Ecos {theirs:.6g}"
+
+
+@pytest.mark.parametrize("variant", VARIANTS)
+def test_libcosim_runs_the_variant_archive(variant, dist_dir):
+    one = run_libcosim(variant_archive(dist_dir, variant), "SystemStructure", 1.0, STEP, E_P).data
+    full = run_libcosim(dist_dir / "freefloat.ssp", variant, 1.0, STEP, E_P).data
+    for c in E_P:
+        np.testing.assert_array_equal(one[c], full[c], err_msg=f"{variant} {c}")
+    assert np.abs(np.asarray(one[E_P[0]])).max() > 0, "no motion: nothing was compared"
