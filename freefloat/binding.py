@@ -242,16 +242,34 @@ def parse_override(text: str) -> tuple[str, str]:
     return key.strip(), value.strip()
 
 
+def resolve_override(comps: Mapping[str, FmuComponent], key: str, value: object,
+                     where: str | None = None) -> tuple[str, tuple[ModelVariable, object, str]]:
+    """Checks one 'component.variable' = value against the components: the component, the
+    variable (with a "did you mean" for either), that it may be set, and the value's type.
+
+    Parameters:
+        comps: the bound components by name.
+        key: 'component.variable' (the longest matching component name wins).
+        value: the value, as text or a number.
+        where: the place named in an error (default '--set key=value').
+
+    Returns the component name and its (variable, typed value, where) start entry."""
+    where = where or f"--set {key}={value}"
+    comp = next((c for c in sorted(comps, key=len, reverse=True)
+                 if key.startswith(c + ".")), None)
+    if comp is None:
+        head = key.partition(".")[0]
+        close = difflib.get_close_matches(head, list(comps), n=1)
+        hint = f"did you mean '{close[0]}'? " if close else ""
+        raise ParameterError(f"{where}: no component '{head}' ({hint}components: "
+                             f"{', '.join(comps)})")
+    return comp, _typed_value(comps[comp], key[len(comp) + 1:], None, where, raw=value)
+
+
 def _apply_overrides(comps: dict[str, FmuComponent],
                      overrides: Sequence[str] | Mapping[str, object]) -> None:
     items = (list(overrides.items()) if isinstance(overrides, Mapping)
              else [parse_override(o) for o in overrides])
     for key, value in items:
-        where = f"--set {key}={value}"
-        comp = next((c for c in sorted(comps, key=len, reverse=True)
-                     if key.startswith(c + ".")), None)
-        if comp is None:
-            raise ParameterError(f"{where}: no component '{key.partition('.')[0]}' "
-                                 f"(components: {', '.join(comps)})")
-        comps[comp].start.append(_typed_value(comps[comp], key[len(comp) + 1:], None, where,
-                                              raw=value))
+        comp, entry = resolve_override(comps, key, value)
+        comps[comp].start.append(entry)

@@ -21,6 +21,16 @@ def _positive(text: str) -> float:
     return value
 
 
+def _count(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"'{text}' is not an integer") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"'{text}' is not a positive integer")
+    return value
+
+
 def _common(p: argparse.ArgumentParser, out: str) -> None:
     p.add_argument("--stop", type=_positive, metavar="T",
                    help="stop time in s (default: the SSD's DefaultExperiment)")
@@ -56,6 +66,20 @@ def _build_parser() -> argparse.ArgumentParser:
     t4.add_argument("--ssp", default=str(DIST_DIR / "freefloat.ssp"),
                     help="the archive (default: dist/freefloat.ssp of this checkout)")
     _common(t4, "out/table4")
+    sw = sub.add_parser("sweep", help="a robustness study: many cases x variants on Dask",
+                        description="Run every (case, variant) of a study file on a Dask "
+                                    "cluster; write DIR/results.parquet, summary.json, "
+                                    "summary.md and PNGs.")
+    sw.add_argument("study", help="the study file (TOML), e.g. studies/targets.toml")
+    sw.add_argument("--out", required=True, metavar="DIR", help="output directory")
+    where = sw.add_mutually_exclusive_group()
+    where.add_argument("--workers", type=_count, metavar="N",
+                       help="worker processes of the local cluster (default: the cores)")
+    where.add_argument("--scheduler", metavar="ADDRESS",
+                       help="a running Dask scheduler, e.g. tcp://10.0.0.5:8786")
+    sw.add_argument("--resume", action="store_true",
+                    help="continue the sweep in DIR: run only the pairs it lacks")
+    sw.add_argument("--no-progress", action="store_true", help="no progress bar")
     return parser
 
 
@@ -64,7 +88,7 @@ def _dispatch(name: str) -> Callable[[argparse.Namespace], int]:
     return getattr(commands, name)
 
 
-COMMANDS: dict[str, str] = {"run": "run", "table4": "table4"}
+COMMANDS: dict[str, str] = {"run": "run", "table4": "table4", "sweep": "sweep"}
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -66,3 +66,21 @@ def table4(args: argparse.Namespace) -> int:
     print()
     print(t.markdown, end="")  # the comparison is the last thing a user sees
     return 0
+
+
+def sweep(args: argparse.Namespace) -> int:
+    from freefloat.sweep import sweep as run_sweep  # Dask and pyarrow only for this command
+
+    _logging()
+    try:
+        r = run_sweep(args.study, args.out, workers=args.workers, scheduler=args.scheduler,
+                      resume=args.resume, progress=_progress(args))
+    except KeyboardInterrupt:
+        print(f"freefloat: interrupted; the finished runs are in {args.out}/results.parquet "
+              "(--resume continues)", file=sys.stderr)
+        return 130
+    print(f"{r.rows} rows ({r.ran} run now, {r.errors} errors) in {r.out / 'results.parquet'}")
+    print("wrote " + ", ".join(str(f) for f in r.files[1:]))
+    print()
+    print(r.summary.markdown, end="")
+    return 0

@@ -11,7 +11,7 @@ MIN_STEPS = 2000
 
 
 class Progress:
-    """Draws `[#####.....]  50%  t = 10.000 s` on one line, at most every 0.25 s.
+    """Draws `[#####.....]  50%  t = 10.000 s` (or a note) on one line, at most every 0.25 s.
 
     Parameters:
         total: number of macro steps.
@@ -27,7 +27,8 @@ class Progress:
         self.enabled, self.total = bool(enabled) and total > 0, total
         self._next = 0.0
 
-    def update(self, done: int, t: float) -> None:
+    def update(self, done: int, t: float | None = None, note: str | None = None) -> None:
+        """done of total; after the bar 't = ... s', or `note` instead."""
         if not self.enabled:
             return
         now = time.monotonic()
@@ -36,7 +37,8 @@ class Progress:
         self._next = now + 0.25
         frac = done / self.total
         bar = "#" * int(30 * frac)
-        self.stream.write(f"\r[{bar:<30}] {100 * frac:5.1f}%  t = {t:.3f} s")
+        note = f"t = {t:.3f} s" if note is None else note
+        self.stream.write(f"\r[{bar:<30}] {100 * frac:5.1f}%  {note}\x1b[K")
         self.stream.flush()
 
     def close(self) -> None:

@@ -1,0 +1,171 @@
+"""The worker side of a sweep: one task is one (case, variant) run of `simulate()`.
+
+On a Dask worker, `run_task` receives the archive as bytes (scattered once to every worker)
+and writes it to a worker-local file the first time it sees it, so workers need no shared file
+system. The run itself happens in a runner process that the worker starts once per thread and
+reuses (``python -m freefloat.sweep_worker``, requests and rows as pickles on its stdin and
+stdout): a run that hangs past the study's timeout, or crashes its process, is killed and
+becomes an error row, and the next run gets a fresh runner; the Dask worker lives on.
+"""
+
+from __future__ import annotations
+
+import atexit
+import hashlib
+import math
+import os
+import pickle
+import select
+import shutil
+import struct
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+from pathlib import Path
+from typing import Any, BinaryIO
+
+import freefloat
+
+#: What a row needs from a run (chapter eq. 28 and the mass estimate).
+RECORD = ["controller.e_p", "controller.e_o", "adaptation.ahat[1]"]
+
+_lock = threading.Lock()
+_files: dict[str, Path] = {}      # archive digest -> its worker-local copy
+_local = threading.local()        # this thread's runner
+
+
+def error_row(message: str, wall: float = math.nan) -> dict[str, Any]:
+    """A failed run: status error with its message on one line."""
+    return {"status": "error", "message": " ".join(str(message).split()) or "error",
+            "rms": math.nan, "max_e_p": math.nan, "max_e_o": math.nan,
+            "mass_estimate": math.nan, "steps": 0, "wall_s": wall, "parameters": {}}
+
+
+def run_case(ssp: str | Path, request: dict[str, Any]) -> dict[str, Any]:
+    """Runs one (case, variant) in this process and returns its row (never raises for a
+    failing run). request: variant, overrides, stop, step, parameters (names whose value
+    after initialization the row reports)."""
+    import numpy as np
+
+    from freefloat.analysis import columns, rms_position_error
+    from freefloat.errors import FreeFloatError
+    from freefloat.master import simulate
+
+    begin = time.perf_counter()
+    try:
+        r = simulate(ssp, request["variant"], stop=request["stop"], step=request["step"],
+                     overrides=request["overrides"], record=RECORD, progress=False)
+        e_p = columns(r.data, "controller.e_p", 3)
+        e_o = columns(r.data, "controller.e_o", 3)
+        names = r.data.dtype.names
+        mass = float(r.data["adaptation.ahat[1]"][-1]) if "adaptation.ahat[1]" in names \
+            else math.nan
+        row = {"status": "ok", "message": "", "rms": rms_position_error(r.data),
+               "max_e_p": float(np.sqrt((e_p * e_p).sum(axis=1)).max()),
+               "max_e_o": float(np.sqrt((e_o * e_o).sum(axis=1)).max()),
+               "mass_estimate": mass, "steps": r.steps,
+               "parameters": {k: r.parameters[k] for k in request["parameters"]
+                              if k in r.parameters}}
+    except FreeFloatError as e:
+        row = error_row(str(e))
+    except Exception as e:  # any failure of one run is that run's row, not the sweep's
+        row = error_row(f"{type(e).__name__}: {e}")
+    row["wall_s"] = time.perf_counter() - begin
+    return row
+
+
+def _send(stream: BinaryIO, obj: object) -> None:
+    data = pickle.dumps(obj, protocol=pickle.HIGHEST_PROTOCOL)
+    stream.write(struct.pack("<Q", len(data)) + data)
+    stream.flush()
+
+
+def _receive(stream: BinaryIO) -> Any:
+    head = stream.read(8)
+    if len(head) < 8:
+        raise EOFError
+    (n,) = struct.unpack("<Q", head)
+    data = stream.read(n)
+    if len(data) < n:
+        raise EOFError
+    return pickle.loads(data)
+
+
+class Runner:
+    """A persistent runner process; `run` returns a row, or an error row when the process
+    exceeds the time limit (it is killed) or dies."""
+
+    def __init__(self) -> None:
+        env = dict(os.environ)
+        root = str(Path(freefloat.__file__).resolve().parent.parent)
+        env["PYTHONPATH"] = os.pathsep.join(p for p in (root, env.get("PYTHONPATH")) if p)
+        self.proc = subprocess.Popen([sys.executable, "-m", "freefloat.sweep_worker"],
+                                     stdin=subprocess.PIPE, stdout=subprocess.PIPE, env=env)
+
+    def alive(self) -> bool:
+        return self.proc.poll() is None
+
+    def run(self, ssp: Path, request: dict[str, Any], timeout: float) -> dict[str, Any]:
+        begin = time.perf_counter()
+        try:
+            _send(self.proc.stdin, (str(ssp), request))
+            ready, _, _ = select.select([self.proc.stdout], [], [], timeout)
+            if not ready:
+                self.kill()
+                return error_row(f"timeout: no result after {timeout:g} s (run killed)",
+                                 time.perf_counter() - begin)
+            return _receive(self.proc.stdout)
+        except (EOFError, BrokenPipeError, OSError):
+            code = self.proc.wait()
+            how = f"signal {-code}" if code < 0 else f"exit code {code}"
+            return error_row(f"the run's process died ({how})", time.perf_counter() - begin)
+
+    def kill(self) -> None:
+        self.proc.kill()
+        self.proc.wait()
+
+
+def _archive_file(blob: bytes, digest: str) -> Path:
+    """This worker's copy of the archive, written once per worker process."""
+    with _lock:
+        if digest not in _files:
+            if hashlib.sha256(blob).hexdigest() != digest:
+                raise ValueError("the archive arrived corrupted (sha256 differs)")
+            folder = Path(tempfile.mkdtemp(prefix="freefloat-sweep-"))
+            atexit.register(shutil.rmtree, folder, ignore_errors=True)
+            path = folder / f"{digest[:16]}.ssp"
+            path.write_bytes(blob)
+            _files[digest] = path
+        return _files[digest]
+
+
+def run_task(blob: bytes, digest: str, request: dict[str, Any], timeout: float
+             ) -> dict[str, Any]:
+    """The Dask task: one (case, variant) run in this thread's runner process."""
+    path = _archive_file(blob, digest)
+    runner = getattr(_local, "runner", None)
+    if runner is None or not runner.alive():
+        runner = _local.runner = Runner()
+    return runner.run(path, request, timeout)
+
+
+def main() -> int:
+    """Runner process: requests on stdin, rows on stdout, until stdin closes."""
+    import logging
+    # A failing run is a row with its message: its log lines would only repeat it.
+    logging.basicConfig(level=logging.CRITICAL, format="%(name)s: %(message)s")
+    requests = os.fdopen(os.dup(0), "rb")
+    rows = os.fdopen(os.dup(1), "wb")
+    os.dup2(2, 1)  # what an FMU prints goes to stderr, never into the row stream
+    while True:
+        try:
+            ssp, request = _receive(requests)
+        except EOFError:
+            return 0
+        _send(rows, run_case(ssp, request))
+
+
+if __name__ == "__main__":
+    sys.exit(main())
