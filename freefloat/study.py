@@ -66,9 +66,7 @@ class Dist:
             return float(rng.normal(a[0], a[1]))
         if self.kind == "fixed":
             return a[0]
-        value = a[0][int(rng.integers(len(a[0])))]  # choice
-        return float(value) if isinstance(value, int) and not isinstance(value, bool) \
-            else value
+        return a[0][int(rng.integers(len(a[0])))]  # choice
 
     def examples(self) -> list[Any]:
         """Values whose type and settability the FMU check sees (the ends of a range)."""

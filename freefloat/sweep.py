@@ -69,7 +69,7 @@ def _client(workers: int | None, scheduler: str | None):
 
     if scheduler:
         try:
-            return Client(scheduler, timeout="20s"), None
+            return Client(scheduler, timeout="60s"), None
         except (OSError, TimeoutError) as e:
             raise StudyError(f"--scheduler {scheduler}: cannot connect ({e})") from None
     n = workers or os.cpu_count() or 1

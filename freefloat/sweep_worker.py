@@ -1,11 +1,13 @@
-"""The worker side of a sweep: one task is one (case, variant) run of `simulate()`.
+"""The worker side of a sweep: one task is one (case, variant) run of the master.
 
 On a Dask worker, `run_task` receives the archive as bytes (scattered once to every worker)
 and writes it to a worker-local file the first time it sees it, so workers need no shared file
 system. The run itself happens in a runner process that the worker starts once per thread and
 reuses (``python -m freefloat.sweep_worker``, requests and rows as pickles on its stdin and
-stdout): a run that hangs past the study's timeout, or crashes its process, is killed and
-becomes an error row, and the next run gets a fresh runner; the Dask worker lives on.
+stdout). The runner keeps one Master per variant, so the archive and its FMUs are extracted
+once, and runs each case on it with the case's values set before initialization. A run that
+hangs past the study's timeout, or crashes its process, is killed and becomes an error row,
+and the next run gets a fresh runner; the Dask worker lives on.
 """
 
 from __future__ import annotations
@@ -43,20 +45,44 @@ def error_row(message: str, wall: float = math.nan) -> dict[str, Any]:
             "mass_estimate": math.nan, "steps": 0, "wall_s": wall, "parameters": {}}
 
 
-def run_case(ssp: str | Path, request: dict[str, Any]) -> dict[str, Any]:
+def _simulate(ssp: str | Path, request: dict[str, Any], masters: dict | None):
+    """One run. With `masters` (the runner's cache), through a Master per (archive, variant)
+    that is built, so its archive extracted, once and run again for every case: the case's
+    values are set before initialize (Master.set), as simulate() applies its overrides. A
+    case with text values (enumeration names) goes through simulate(); a Master that raised
+    is dropped, so that nothing of a failed run reaches the next one."""
+    from freefloat.master import Master, simulate
+
+    overrides = request["overrides"]
+    times = {"stop": request["stop"], "step": request["step"], "progress": False}
+    if masters is None or any(isinstance(v, str) for v in overrides.values()):
+        return simulate(ssp, request["variant"], overrides=overrides, record=RECORD, **times)
+    key = (str(ssp), request["variant"])
+    m = masters.pop(key, None) or Master(ssp, request["variant"], record=RECORD)
+    try:
+        for name, value in overrides.items():
+            m.set(name, value)
+        r = m.run(**times)
+    except BaseException:
+        m.close()
+        raise
+    masters[key] = m
+    return r
+
+
+def run_case(ssp: str | Path, request: dict[str, Any], masters: dict | None = None
+             ) -> dict[str, Any]:
     """Runs one (case, variant) in this process and returns its row (never raises for a
     failing run). request: variant, overrides, stop, step, parameters (names whose value
-    after initialization the row reports)."""
+    after initialization the row reports). masters: a cache of built Masters to reuse."""
     import numpy as np
 
     from freefloat.analysis import columns, rms_position_error
     from freefloat.errors import FreeFloatError
-    from freefloat.master import simulate
 
     begin = time.perf_counter()
     try:
-        r = simulate(ssp, request["variant"], stop=request["stop"], step=request["step"],
-                     overrides=request["overrides"], record=RECORD, progress=False)
+        r = _simulate(ssp, request, masters)
         e_p = columns(r.data, "controller.e_p", 3)
         e_o = columns(r.data, "controller.e_o", 3)
         names = r.data.dtype.names
@@ -159,12 +185,13 @@ def main() -> int:
     requests = os.fdopen(os.dup(0), "rb")
     rows = os.fdopen(os.dup(1), "wb")
     os.dup2(2, 1)  # what an FMU prints goes to stderr, never into the row stream
+    masters: dict = {}
     while True:
         try:
             ssp, request = _receive(requests)
         except EOFError:
             return 0
-        _send(rows, run_case(ssp, request))
+        _send(rows, run_case(ssp, request, masters))
 
 
 if __name__ == "__main__":

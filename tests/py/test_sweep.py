@@ -145,6 +145,19 @@ def _dask(*args: str, cwd: Path) -> subprocess.Popen:
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
 
 
+def _wait_for(port: int, proc: subprocess.Popen) -> None:
+    """Until the scheduler accepts connections (its start-up takes seconds on a busy
+    machine)."""
+    deadline = time.monotonic() + 180
+    while time.monotonic() < deadline:
+        assert proc.poll() is None, "dask scheduler exited"
+        with socket.socket() as s:
+            if s.connect_ex(("127.0.0.1", port)) == 0:
+                return
+        time.sleep(0.2)
+    pytest.fail(f"dask scheduler not listening on port {port} after 180 s")
+
+
 def test_sweep_on_a_running_scheduler_and_two_workers(tmp_path, ssp):
     """`dask scheduler` and two `dask worker` processes on 127.0.0.1, in directories of
     their own (the archive reaches them as bytes), driven through --scheduler."""
@@ -158,6 +171,7 @@ def test_sweep_on_a_running_scheduler_and_two_workers(tmp_path, ssp):
             wd.mkdir()
             procs.append(_dask("worker", address, "--nworkers", "1", "--nthreads", "1",
                                "--host", "127.0.0.1", "--no-dashboard", cwd=wd))
+        _wait_for(port, procs[0])
         study = _write(tmp_path, ssp, samples=0)
         p = subprocess.run([sys.executable, "-m", "freefloat", "sweep", str(study), "--out",
                             str(tmp_path / "out"), "--scheduler", address, "--no-progress"],
