@@ -19,8 +19,10 @@ add_compile_options(-Wall -Wextra -Wpedantic -Werror)
 # go to <build>/dist, never to the dist/ that users load.
 option(FREEFLOAT_SANITIZE "Build with ASan + UBSan, no recovery (into <build>/dist)" OFF)
 if(FREEFLOAT_SANITIZE)
+  # -O1: what the sanitizers' documentation advises (usable stacks, tolerable speed); with a
+  # Debug build type, Eigen's and the standard library's assertions are on as well.
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all
-                      -fno-omit-frame-pointer -g)
+                      -fno-omit-frame-pointer -g -O1)
   add_link_options(-fsanitize=address,undefined)
   set(default_dist "${PROJECT_BINARY_DIR}/dist")
 else()
@@ -36,6 +38,9 @@ find_package(GTest REQUIRED)
 # Parts, in dependency order. Each folder owns its CMakeLists.txt.
 foreach(part fmu/dynamics fmu/common fmu/plant fmu/controller fmu/adaptation fmu/trajectory ssp bench
      tests/cpp tests/fuzz)
+  if(FREEFLOAT_SANITIZE AND part STREQUAL "bench")
+    continue()  # benchmarks measure the normal build
+  endif()
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt")
     add_subdirectory(${part})
   endif()

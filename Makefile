@@ -3,7 +3,14 @@ BUILD_DIR ?= _build
 JOBS ?= $(shell nproc)
 PY := .venv/bin/python
 
-.PHONY: setup build lint test table4 bench clean
+SAN_BUILD_DIR ?= _build-san
+N ?= 2000
+# Any sanitizer report ends the process with an error (the build has no recovery); leaks are
+# reported at exit. fmi_fuzz prints the failing sequence's calls on a report.
+SAN_ENV := ASAN_OPTIONS=detect_leaks=1:halt_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1 \
+  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+
+.PHONY: setup build lint test sanitize fuzz fuzz-run san-build table4 bench clean
 
 setup:
 	@bash build/setup.sh
@@ -22,6 +29,26 @@ test: lint build
 	@cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
 	@FREEFLOAT_BUILD_DIR=$(abspath $(BUILD_DIR)) $(PY) -m pytest -q -n auto tests/py
 
+# The sanitizer build (ASan + UBSan, no recovery) in $(SAN_BUILD_DIR): every FMU, the C++
+# tests and tests/fuzz/fmi_fuzz. Its FMUs stay in $(SAN_BUILD_DIR)/dist.
+san-build: setup
+	@cmake -S . -B $(SAN_BUILD_DIR) -DCMAKE_BUILD_TYPE=Debug -DFREEFLOAT_SANITIZE=ON \
+	  >/dev/null
+	@cmake --build $(SAN_BUILD_DIR) -j $(JOBS)
+
+# The C++ tests under the sanitizers, then N random FMI call sequences per FMU (fuzz).
+sanitize: san-build
+	@cd $(SAN_BUILD_DIR) && $(SAN_ENV) ctest --output-on-failure -j $(JOBS) -LE fuzz
+	@$(MAKE) --no-print-directory fuzz-run N=$(N)
+
+# `make fuzz N=100000`: a longer fuzz pass (sequences per FMU), under the sanitizers.
+fuzz: san-build
+	@$(MAKE) --no-print-directory fuzz-run N=$(N)
+
+fuzz-run:
+	@cd $(SAN_BUILD_DIR) && $(SAN_ENV) FREEFLOAT_FUZZ_SEQUENCES=$(N) \
+	  ctest --output-on-failure -j $(JOBS) -L fuzz -V
+
 table4: build
 	@$(PY) -m freefloat table4 --out out/table4
 
@@ -29,4 +56,4 @@ bench: build
 	@for b in bench/*.py; do echo "== $$b"; $(PY) $$b || exit 1; done
 
 clean:
-	rm -rf $(BUILD_DIR) dist
+	rm -rf $(BUILD_DIR) $(SAN_BUILD_DIR) dist

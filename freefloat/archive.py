@@ -21,6 +21,11 @@ from freefloat.errors import ArchiveError, SspError
 # zip bomb expands to.
 MAX_ENTRIES = 10_000
 MAX_TOTAL_BYTES = 2 << 30
+# Deflate compresses an FMU binary ~3:1 and XML ~10-20:1; 100:1 or more is what a bomb (a
+# run of zeros, ~1000:1) claims. Entries below the floor may compress as they like. The whole
+# content may not exceed what the archive's own size makes plausible either.
+MAX_RATIO = 100
+RATIO_FLOOR_BYTES = 1 << 20
 MAX_XML_BYTES = 64 << 20
 _CHUNK = 1 << 20
 
@@ -64,7 +69,9 @@ def safe_extract(archive: str | os.PathLike, dest: str | os.PathLike) -> list[Pa
 
     Rejected, before anything is written: absolute paths, '..' components, backslashes,
     symbolic links and other non-regular entries, duplicate names, encrypted entries, more
-    than MAX_ENTRIES entries or more than MAX_TOTAL_BYTES of content.
+    than MAX_ENTRIES entries, an entry above RATIO_FLOOR_BYTES that claims more than
+    MAX_RATIO times its compressed size, and more content in all than MAX_RATIO times the
+    archive's size (plus RATIO_FLOOR_BYTES) or MAX_TOTAL_BYTES.
 
     Parameters:
         archive: path of the zip file (.ssp or .fmu).
@@ -82,18 +89,33 @@ def safe_extract(archive: str | os.PathLike, dest: str | os.PathLike) -> list[Pa
         if len(infos) > MAX_ENTRIES:
             raise ArchiveError(f"{archive.name}: {len(infos)} entries (limit {MAX_ENTRIES})")
         plan, seen, total = [], set(), 0
+        limit = min(MAX_TOTAL_BYTES, MAX_RATIO * archive.stat().st_size + RATIO_FLOOR_BYTES)
         for info in infos:
             rel = _check_entry(archive, info)
             if rel in seen:
                 raise ArchiveError(f"{archive.name}: entry '{info.filename}' appears twice; "
                                    "nothing was extracted")
             seen.add(rel)
+            _check_ratio(archive, info)
             total += info.file_size
-            if total > MAX_TOTAL_BYTES:
-                raise ArchiveError(f"{archive.name}: content exceeds {MAX_TOTAL_BYTES} bytes")
+            if total > limit:
+                raise ArchiveError(f"{archive.name}: its entries claim more than {limit} bytes "
+                                   f"(at most {MAX_RATIO}x the archive's size, 2 GiB in all) at "
+                                   f"'{info.filename}'; nothing was extracted")
             plan.append((info, rel))
         return [p for p in (_write_entry(zf, archive, dest, info, rel) for info, rel in plan)
                 if p is not None]
+
+
+def _check_ratio(archive: Path, info: zipfile.ZipInfo) -> None:
+    """Refuses an entry whose claimed size is implausible for its compressed size."""
+    if info.file_size <= RATIO_FLOOR_BYTES:
+        return
+    ratio = info.file_size / max(info.compress_size, 1)
+    if ratio > MAX_RATIO:
+        raise ArchiveError(f"{archive.name}: entry '{info.filename}' claims {info.file_size} "
+                           f"bytes from {info.compress_size} compressed (ratio {ratio:.0f}:1, "
+                           f"limit {MAX_RATIO}:1); nothing was extracted")
 
 
 def _write_entry(zf: zipfile.ZipFile, archive: Path, dest: Path, info: zipfile.ZipInfo,

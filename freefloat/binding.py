@@ -254,6 +254,12 @@ def _apply_overrides(comps: dict[str, FmuComponent],
                      overrides: Sequence[str] | Mapping[str, object]) -> None:
     items = (list(overrides.items()) if isinstance(overrides, Mapping)
              else [parse_override(o) for o in overrides])
+    given: dict[str, object] = {}
+    for key, value in items:  # a parameter given twice is a typo or a script bug: refuse it
+        if key in given:
+            raise ParameterError(f"--set {key}={value}: {key} is already set by --set "
+                                 f"{key}={given[key]} (give each parameter once)")
+        given[key] = value
     for key, value in items:
         where = f"--set {key}={value}"
         comp = next((c for c in sorted(comps, key=len, reverse=True)

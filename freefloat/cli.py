@@ -21,6 +21,13 @@ def _positive(text: str) -> float:
     return value
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse with its errors on one line (usage is what --help is for)."""
+
+    def error(self, message: str):
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
 def _common(p: argparse.ArgumentParser, out: str) -> None:
     p.add_argument("--stop", type=_positive, metavar="T",
                    help="stop time in s (default: the SSD's DefaultExperiment)")
@@ -35,8 +42,8 @@ def _common(p: argparse.ArgumentParser, out: str) -> None:
 
 def _build_parser() -> argparse.ArgumentParser:
     # The package's one-line summary: this module's docstring is for readers of the code.
-    parser = argparse.ArgumentParser(prog="freefloat",
-                                     description=freefloat.__doc__.splitlines()[0])
+    parser = _Parser(prog="freefloat",
+                     description=freefloat.__doc__.splitlines()[0])
     parser.add_argument("--version", action="version", version=f"freefloat {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
@@ -76,6 +83,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         return _dispatch(COMMANDS[args.command])(args)
     except FreeFloatError as e:
         print(f"freefloat: error: {e}", file=sys.stderr)
+        return 1
+    except OSError as e:  # a file that vanished or cannot be written, mid-run
+        print(f"freefloat: error: {e.filename or ''}: {e.strerror or e}", file=sys.stderr)
         return 1
 
 

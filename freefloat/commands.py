@@ -5,10 +5,11 @@ from __future__ import annotations
 import argparse
 import logging
 import sys
+import tempfile
 from pathlib import Path
 
 from freefloat.analysis import rms_position_error, true_pi
-from freefloat.errors import FreeFloatError
+from freefloat.errors import FreeFloatError, OutputError
 from freefloat.master import simulate
 from freefloat.plots import plot_errors, plot_estimates, plot_result, plot_trajectory, write_csv
 from freefloat.scenarios.table4 import run_table4
@@ -17,6 +18,26 @@ from freefloat.scenarios.table4 import run_table4
 def _logging() -> None:
     logging.basicConfig(level=logging.WARNING, format="%(name)s: %(message)s",
                         stream=sys.stderr)
+    # An FMU's error messages reach the user in the one-line error that ends the run (the
+    # first one, the cause); printed as they come they would be a second, third... line.
+    for handler in logging.getLogger().handlers:
+        handler.addFilter(lambda r: not (r.name == "freefloat.fmu" and r.levelno >= logging.ERROR))
+
+
+def output_dir(text: str) -> Path:
+    """The --out directory, created and proven writable before the run starts (a run of
+    minutes must not end in a traceback because its results cannot be written)."""
+    out = Path(text)
+    for p in (out, *out.parents):
+        if p.exists() and not p.is_dir():
+            raise OutputError(f"--out {text}: '{p}' is a file, not a directory")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryFile(dir=out):
+            pass
+    except OSError as e:
+        raise OutputError(f"--out {text}: cannot write there ({e.strerror or e})") from None
+    return out
 
 
 def _progress(args: argparse.Namespace) -> bool | None:
@@ -41,9 +62,9 @@ def _figures(data, parameters: dict, out: Path) -> list[Path]:
 
 def run(args: argparse.Namespace) -> int:
     _logging()
+    out = output_dir(args.out)
     r = simulate(args.ssp, args.variant, stop=args.stop, step=args.step, overrides=args.set,
                  record=args.record, progress=_progress(args))
-    out = Path(args.out)
     files = [write_csv(r.data, out / "result.csv")] + _figures(r.data, r.parameters, out)
     print(f"{r.variant}: {r.steps} steps of {r.step:g} s to t = {r.stop:g} s in "
           f"{r.wall_time:.2f} s ({r.steps / max(r.wall_time, 1e-9):.0f} steps/s)")
@@ -60,7 +81,7 @@ def table4(args: argparse.Namespace) -> int:
     def starting(law: str, variant: str) -> None:
         print(f"law {law}: {variant}.ssd", file=sys.stderr, flush=True)
 
-    t = run_table4(args.ssp, args.out, args.set, step=args.step, stop=args.stop,
+    t = run_table4(args.ssp, output_dir(args.out), args.set, step=args.step, stop=args.stop,
                    progress=_progress(args), on_start=starting)
     print("wrote " + ", ".join(str(f) for f in t.files))
     print()

@@ -27,6 +27,14 @@ class ParameterError(FreeFloatError):
     """A parameter binding or a --set override names an unknown or non-settable variable."""
 
 
+class OutputError(FreeFloatError):
+    """The output directory cannot be used: a file is in its place, or it is not writable."""
+
+
+class RunSizeError(FreeFloatError):
+    """Start, stop and step give more communication points than a run can hold."""
+
+
 class ScenarioError(FreeFloatError):
     """A scenario (file, dict or step-by-step call) names an unknown model, variable or action,
     a time outside the run, a value of the wrong type, or a change the FMU does not allow."""

@@ -31,6 +31,9 @@ class Instances:
         self.system = system
         self.slaves: dict[str, FMU2Slave] = {}
         self.messages: dict[str, deque[str]] = {c: deque(maxlen=8) for c in system.components}
+        # The first error each instance logged: after fmi2Error an FMU refuses what follows
+        # ("illegal call sequence"), so the first one is the cause a user must see.
+        self.first_error: dict[str, str] = {}
         self._callbacks = self._make_callbacks()
         self._initialized: set[str] = set()
         self.t0 = system.spec.start_time  # the run's start time, for messages
@@ -50,12 +53,15 @@ class Instances:
         text = message.decode("utf-8", "replace").replace("%%", "%") if message else ""
         if name in self.messages:
             self.messages[name].append(text)
+            if status >= 3:
+                self.first_error.setdefault(name, text)
         level = logging.INFO if status == 0 else logging.WARNING if status == 1 else logging.ERROR
         log.log(level, "[%s] %s: %s", _STATUS[status] if 0 <= status < 6 else status, name, text)
 
     def _error(self, e: FMICallException, call: str, comp: str, t: float,
                variable: str | None = None) -> FmuCallError:
-        last = self.messages[comp][-1] if self.messages[comp] else ""
+        last = self.first_error.get(comp) or (self.messages[comp][-1] if self.messages[comp]
+                                              else "")
         what = f" ({variable})" if variable else ""
         msg = (f"{call}{what}: component '{comp}' returned {_STATUS[e.status]} at t={t:.6g} s"
                + (f": {last}" if last else ""))
@@ -92,8 +98,10 @@ class Instances:
             raise self._error(e, call, comp, t, variable) from None
 
     def apply_start_values(self) -> None:
-        """Bound parameter values and --set overrides, one call per FMU and type; on failure
-        the values are set one by one to name the variable the FMU refuses."""
+        """Bound parameter values and --set overrides, one call per FMU and type. On failure
+        the variable is the one the FMU's error names (after fmi2Error it accepts no other
+        call, so setting them one by one would report "illegal call sequence", not the
+        cause)."""
         for name, c in self.system.components.items():
             by_type: dict[str, list] = {}
             for var, value, origin in c.start:
@@ -102,13 +110,12 @@ class Instances:
                 setter = self._setter(self.slaves[name], typ)
                 try:
                     setter([v.valueReference for v, _, _ in items], [x for _, x, _ in items])
-                except FMICallException:
-                    for var, value, origin in items:
-                        try:
-                            setter([var.valueReference], [value])
-                        except FMICallException as e:
-                            raise self._error(e, f"fmi2Set{typ}", name, self.t0,
-                                              f"{var.name} = {value} from {origin}") from None
+                except FMICallException as e:
+                    cause = self.first_error.get(name, "")
+                    named = [it for it in items if len(items) == 1 or f"'{it[0].name}'" in cause]
+                    what = (f"{named[0][0].name} = {named[0][1]} from {named[0][2]}" if named
+                            else None)
+                    raise self._error(e, f"fmi2Set{typ}", name, self.t0, what) from None
 
     @staticmethod
     def _setter(slave: FMU2Slave, typ: str):

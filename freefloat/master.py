@@ -30,6 +30,7 @@ from freefloat.binding import BoundSystem, bind
 from freefloat.errors import FmuCallError, FreeFloatError, ScenarioError, SspError
 from freefloat.graph import Link, Schedule, build_schedule
 from freefloat.instances import Instances
+from freefloat.limits import check_points
 from freefloat.modifiers import Changes
 from freefloat.progress import Progress
 from freefloat.scenario import Scenario, load_scenario
@@ -183,7 +184,7 @@ class Master:
         if h is None or not h > 0:
             raise SspError(f"{self.spec.ssd}: no positive step size (the FMUs declare none); "
                            "give one")
-        n = round((t1 - t0) / h)
+        n = check_points(t0, t1, h, len(self.y) + len(self.u))
         # t_k = t0 + k h must hit the stop time; 1e-9 relative leaves room for decimal steps.
         if n < 1 or abs(t0 + n * h - t1) > 1e-9 * max(1.0, abs(t1)):
             raise SspError(f"stop time {t1} is not start time {t0} plus a positive whole "

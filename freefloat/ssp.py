@@ -143,6 +143,7 @@ class _SsdReader:
         self._reject_unsupported(sys_el)
         self._check_parameter_sources(sys_el)
         # fmpy reads the bound .ssv files straight from the archive; they were checked above.
+        self._check_unique_names(sys_el)
         system = fssd.handle_system(sys_el, filename=str(self.archive.path))
         comps = {c.name: self._component(c, el) for c, el in
                  zip(system.elements, sys_el.findall("ssd:Elements/ssd:Component", NS))}
@@ -173,6 +174,23 @@ class _SsdReader:
             if pb.get("type", SET_TYPE) != SET_TYPE:
                 raise SspError(f"{self.name}:{pb.sourceline}: parameter binding of type "
                                f"'{pb.get('type')}' is not supported")
+
+    def _check_unique_names(self, sys_el: etree._Element) -> None:
+        """Component names, and connector names within a component, are identifiers."""
+        first: dict[str, int] = {}
+        for c in sys_el.findall("ssd:Elements/ssd:Component", NS):
+            name = c.get("name")
+            if name in first:
+                raise SspError(f"{self.name}:{c.sourceline}: component name '{name}' is used "
+                               f"twice (first at line {first[name]})")
+            first[name] = c.sourceline
+            seen: dict[str, int] = {}
+            for k in c.findall("ssd:Connectors/ssd:Connector", NS):
+                if k.get("name") in seen:
+                    raise SspError(f"{self.name}:{k.sourceline}: component '{name}' has two "
+                                   f"connectors '{k.get('name')}' (first at line "
+                                   f"{seen[k.get('name')]})")
+                seen[k.get("name")] = k.sourceline
 
     def _check_parameter_sources(self, sys_el: etree._Element) -> None:
         for pb in sys_el.iter(f"{{{NS['ssd']}}}ParameterBinding"):

@@ -1,0 +1,96 @@
+"""A table of bad inputs to the `freefloat` command line: each must end with one line on
+stderr that names what was wrong, a non-zero exit, no traceback, and no file written outside
+the output and temporary directories."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import pytest
+from sspkit import Comp, ssd_text, write_ssp
+
+IO = [("u", "input", "m"), ("x", "output", "m"), ("y", "output", "m")]
+
+
+@pytest.fixture(scope="module")
+def inputs(tmp_path_factory, probe_fmu, dist_fmu) -> dict[str, Path]:
+    d = tmp_path_factory.mktemp("inputs")
+    ok = write_ssp(d / "ok.ssp", ssd_text([Comp("a", "fmi_probe.fmu", IO)], [], stop=0.02),
+                   {"fmi_probe.fmu": probe_fmu})
+    twice = write_ssp(d / "twice.ssp", ssd_text([Comp("a", "fmi_probe.fmu", IO),
+                                                 Comp("a", "fmi_probe.fmu", IO)], []),
+                      {"fmi_probe.fmu": probe_fmu})
+    # A zip bomb in small: 64 MiB of zeros deflate to ~64 KiB (ratio ~1000:1).
+    bomb = d / "bomb.ssp"
+    with zipfile.ZipFile(bomb, "w", zipfile.ZIP_DEFLATED) as zf:
+        zf.writestr("SystemStructure.ssd", ssd_text([Comp("a", "fmi_probe.fmu", IO)], []))
+        zf.writestr("resources/zeros.bin", bytes(64 << 20))
+    (d / "a_file").write_text("not a directory")
+    (d / "not_a_zip.ssp").write_text("hello")
+    return {"ok": ok, "twice": twice, "bomb": bomb, "file": d / "a_file",
+            "not_zip": d / "not_a_zip.ssp", "freefloat": dist_fmu("plant").parent / "freefloat.ssp"}
+
+
+# (case id, arguments with {placeholders}, fragments the one line must contain)
+CASES = [
+    ("tiny step", ["run", "{ok}", "--step", "1e-300"], ["step 1e-300 s", "limit 2 GiB"]),
+    ("900 GiB run", ["run", "{ok}", "--stop", "1", "--step", "1e-9"],
+     ["1e+09 communication points", "GiB"]),
+    ("denormal step", ["run", "{ok}", "--step", "5e-324"], ["inf communication points"]),
+    ("zero step", ["run", "{ok}", "--step", "0"], ["--step", "'0' is not a positive number"]),
+    ("step not a number", ["run", "{ok}", "--step", "fast"], ["'fast' is not a number"]),
+    ("stop not whole steps", ["run", "{ok}", "--stop", "0.015", "--step", "0.01"],
+     ["is not start time"]),
+    ("out is a file", ["run", "{ok}", "--out", "{file}"], ["is a file, not a directory"]),
+    ("out under a file", ["run", "{ok}", "--out", "{file}/sub"], ["is a file, not a directory"]),
+    ("out unwritable", ["run", "{ok}", "--out", "/proc/freefloat"], ["--out /proc/freefloat",
+                                                                    "cannot write there"]),
+    ("set twice", ["run", "{ok}", "--set", "a.k=1", "--set", "a.k=2"],
+     ["a.k is already set by --set a.k=1"]),
+    ("set syntax", ["run", "{ok}", "--set", "a.k"], ["expected component.variable=value"]),
+    ("set unknown", ["run", "{ok}", "--set", "b.k=1"], ["no component 'b'"]),
+    ("set not settable", ["run", "{ok}", "--set", "a.y=1"], ["'a.y'", "cannot be set"]),
+    ("bad enumeration value", ["run", "{freefloat}", "--stop", "0.002", "--set",
+                               "plant.actuation=7"],
+     ["actuation = 7 from --set plant.actuation=7", "not an item of enumeration"]),
+    ("record nothing", ["run", "{ok}", "--record", "nothing"], ["match no output"]),
+    ("unknown variant", ["run", "{ok}", "--variant", "Gone"], ["no variant 'Gone.ssd'"]),
+    ("missing archive", ["run", "{ok}.gone"], ["no such SSP file"]),
+    ("not a zip", ["run", "{not_zip}"], ["not a readable zip archive"]),
+    ("zip bomb", ["run", "{bomb}"], ["zeros.bin", "ratio", "nothing was extracted"]),
+    ("duplicate component", ["run", "{twice}"], ["component name 'a' is used twice"]),
+    ("unknown option", ["run", "{ok}", "--frobnicate"], ["unrecognized arguments"]),
+    ("table4 bad ssp", ["table4", "--ssp", "{not_zip}"], ["not a readable zip archive"]),
+]
+
+
+def _tree(root: Path) -> set[str]:
+    return {str(p.relative_to(root)) for p in root.rglob("*")}
+
+
+@pytest.mark.parametrize("args, fragments", [c[1:] for c in CASES], ids=[c[0] for c in CASES])
+def test_bad_input_is_one_line_and_writes_nothing_outside(tmp_path, inputs, args, fragments):
+    cwd, tmp, out = tmp_path / "cwd", tmp_path / "tmp", tmp_path / "out"
+    cwd.mkdir()
+    tmp.mkdir()
+    argv = [a.format(**{k: str(v) for k, v in inputs.items()}) for a in args]
+    if "--out" not in argv and argv[0] in ("run", "table4"):
+        argv += ["--out", str(out)]
+    before = _tree(inputs["ok"].parent)
+    env = dict(os.environ, TMPDIR=str(tmp))
+    p = subprocess.run([sys.executable, "-m", "freefloat", *argv, "--no-progress"], cwd=cwd,
+                       env=env, capture_output=True, text=True, timeout=300)
+    # table4 announces each law it starts ("law none: NoAdaptation.ssd"): progress, not error
+    lines = [ln for ln in p.stderr.splitlines() if not ln.startswith("law ")]
+    assert p.returncode != 0, p.stdout + p.stderr
+    assert len(lines) == 1, p.stderr
+    assert "Traceback" not in p.stderr
+    for f in fragments:
+        assert f in lines[0], lines[0]
+    assert _tree(cwd) == set(), "files written in the working directory"
+    assert _tree(inputs["ok"].parent) == before, "files written beside the inputs"
+    assert not any(p.name != "out" and p.name not in ("cwd", "tmp") for p in tmp_path.iterdir())
