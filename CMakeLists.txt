@@ -36,8 +36,8 @@ enable_testing()
 find_package(GTest REQUIRED)
 
 # Parts, in dependency order. Each folder owns its CMakeLists.txt.
-foreach(part fmu/dynamics fmu/common fmu/plant fmu/controller fmu/adaptation fmu/trajectory ssp bench
-     tests/cpp tests/fuzz)
+foreach(part fmu/dynamics fmu/common fmu/plant fmu/controller fmu/adaptation fmu/trajectory
+     fmu/sensor ssp bench tests/cpp tests/fuzz)
   if(FREEFLOAT_SANITIZE AND part STREQUAL "bench")
     continue()  # benchmarks measure the normal build
   endif()
