@@ -242,6 +242,13 @@ def start_value(comp: FmuComponent, var: ModelVariable) -> object:
     return _convert(var, var.start) if var.start is not None else 0
 
 
+def component_of(comps: Mapping[str, object], name: str) -> str | None:
+    """The component of 'component.variable' (the longest component name that prefixes it:
+    component names may contain dots), or None."""
+    return next((c for c in sorted(comps, key=len, reverse=True)
+                 if name.startswith(c + ".")), None)
+
+
 def parse_override(text: str) -> tuple[str, str]:
     """'component.variable=value' -> ('component.variable', 'value')."""
     key, sep, value = text.partition("=")
@@ -263,8 +270,7 @@ def resolve_override(comps: Mapping[str, FmuComponent], key: str, value: object,
 
     Returns the component name and its (variable, typed value, where) start entry."""
     where = where or f"--set {key}={value}"
-    comp = next((c for c in sorted(comps, key=len, reverse=True)
-                 if key.startswith(c + ".")), None)
+    comp = component_of(comps, key)
     if comp is None:
         head = key.partition(".")[0]
         close = difflib.get_close_matches(head, list(comps), n=1)
@@ -278,6 +284,12 @@ def _apply_overrides(comps: dict[str, FmuComponent],
                      overrides: Sequence[str] | Mapping[str, object]) -> None:
     items = (list(overrides.items()) if isinstance(overrides, Mapping)
              else [parse_override(o) for o in overrides])
+    given: dict[str, object] = {}
+    for key, value in items:  # a parameter given twice is a typo or a script bug: refuse it
+        if key in given:
+            raise ParameterError(f"--set {key}={value}: {key} is already set by --set "
+                                 f"{key}={given[key]} (give each parameter once)")
+        given[key] = value
     for key, value in items:
         comp, entry = resolve_override(comps, key, value)
         comps[comp].start.append(entry)

@@ -31,6 +31,13 @@ def _count(text: str) -> int:
     return value
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse with its errors on one line (usage is what --help is for)."""
+
+    def error(self, message: str):
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
 def _common(p: argparse.ArgumentParser, out: str) -> None:
     p.add_argument("--stop", type=_positive, metavar="T",
                    help="stop time in s (default: the SSD's DefaultExperiment)")
@@ -45,8 +52,8 @@ def _common(p: argparse.ArgumentParser, out: str) -> None:
 
 def _build_parser() -> argparse.ArgumentParser:
     # The package's one-line summary: this module's docstring is for readers of the code.
-    parser = argparse.ArgumentParser(prog="freefloat",
-                                     description=freefloat.__doc__.splitlines()[0])
+    parser = _Parser(prog="freefloat",
+                     description=freefloat.__doc__.splitlines()[0])
     parser.add_argument("--version", action="version", version=f"freefloat {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
@@ -60,11 +67,19 @@ def _build_parser() -> argparse.ArgumentParser:
     run.add_argument("--record", action="append", metavar="NAME",
                      help="record only these outputs (component.variable, array names or "
                           "'*' patterns; repeatable; default all)")
+    run.add_argument("--scenario", metavar="FILE",
+                     help="an OSP scenario file (.json, .yml, .yaml): override, bias and reset "
+                          "events at given times; its 'end' is the stop time unless --stop")
     t4 = sub.add_parser("table4", help="the chapter's Table 4: three adaptation laws",
                         description="Run the Table 4 scenario for the laws none, gradient and "
-                                    "composite; write table4.json, table4.md, CSVs and PNGs.")
+                                    "composite (and composite_filtered with --sensing "
+                                    "realistic); write table4.json, table4.md, CSVs and PNGs.")
     t4.add_argument("--ssp", default=str(DIST_DIR / "freefloat.ssp"),
                     help="the archive (default: dist/freefloat.ssp of this checkout)")
+    t4.add_argument("--sensing", choices=["ideal", "realistic"], default="ideal",
+                    help="ideal: the plant's signals (the sensor's identity defaults); "
+                         "realistic: resources/sensing_realistic.ssv bound to the sensor, and "
+                         "law 3 (composite_filtered) as a fourth row")
     _common(t4, "out/table4")
     sw = sub.add_parser("sweep", help="a robustness study: many cases x variants on Dask",
                         description="Run every (case, variant) of a study file on a Dask "
@@ -100,6 +115,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         return _dispatch(COMMANDS[args.command])(args)
     except FreeFloatError as e:
         print(f"freefloat: error: {e}", file=sys.stderr)
+        return 1
+    except OSError as e:  # a file that vanished or cannot be written, mid-run
+        print(f"freefloat: error: {e.filename or ''}: {e.strerror or e}", file=sys.stderr)
         return 1
 
 

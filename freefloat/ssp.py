@@ -118,6 +118,13 @@ class SspArchive:
             raise SspError(f"{what}: '{rel}' is not in the archive {self.path.name}")
         return p
 
+    def parameter_set(self, rel: str) -> list[tuple[str, str]]:
+        """(name, value text) of the parameters of an archive's .ssv, in file order; parsed
+        without DTDs, checked against the SSP schema, read by fmpy's .ssv reader."""
+        path = self.file(rel, "parameter set")
+        validate(parse_xml(path, rel), "SystemStructureParameterValues.xsd", rel)
+        return [(p.name, p.value) for p in fssd.read_ssv(str(path), validate=False).parameters]
+
     def read_system(self, variant: str | None = None) -> SystemSpec:
         """Reads one system structure (default SystemStructure.ssd) with its parameter sets."""
         name = variant or DEFAULT_SSD
@@ -143,6 +150,7 @@ class _SsdReader:
         self._reject_unsupported(sys_el)
         self._check_parameter_sources(sys_el)
         # fmpy reads the bound .ssv files straight from the archive; they were checked above.
+        self._check_unique_names(sys_el)
         system = fssd.handle_system(sys_el, filename=str(self.archive.path))
         comps = {c.name: self._component(c, el) for c, el in
                  zip(system.elements, sys_el.findall("ssd:Elements/ssd:Component", NS))}
@@ -173,6 +181,23 @@ class _SsdReader:
             if pb.get("type", SET_TYPE) != SET_TYPE:
                 raise SspError(f"{self.name}:{pb.sourceline}: parameter binding of type "
                                f"'{pb.get('type')}' is not supported")
+
+    def _check_unique_names(self, sys_el: etree._Element) -> None:
+        """Component names, and connector names within a component, are identifiers."""
+        first: dict[str, int] = {}
+        for c in sys_el.findall("ssd:Elements/ssd:Component", NS):
+            name = c.get("name")
+            if name in first:
+                raise SspError(f"{self.name}:{c.sourceline}: component name '{name}' is used "
+                               f"twice (first at line {first[name]})")
+            first[name] = c.sourceline
+            seen: dict[str, int] = {}
+            for k in c.findall("ssd:Connectors/ssd:Connector", NS):
+                if k.get("name") in seen:
+                    raise SspError(f"{self.name}:{k.sourceline}: component '{name}' has two "
+                                   f"connectors '{k.get('name')}' (first at line "
+                                   f"{seen[k.get('name')]})")
+                seen[k.get("name")] = k.sourceline
 
     def _check_parameter_sources(self, sys_el: etree._Element) -> None:
         for pb in sys_el.iter(f"{{{NS['ssd']}}}ParameterBinding"):

@@ -99,7 +99,7 @@ shape = ["box", "cylinder", "ellipsoid"]
 size = [0.2, 1.5]
 mass = { dist = "loguniform", low = 10.0, high = 500.0 }
 com = [[-0.2, 0.2], [-0.2, 0.2], [0.3, 0.8]]
-[sample."plant.ft.noise.force_std"]
+[sample."sensor.ft.noise.force_std"]
 dist = "choice"
 values = [0.0, 0.5, 1.0]
 """

@@ -33,7 +33,7 @@ step = 0.001
 samples = {samples}
 seed = 11
 [set]
-"plant.ft.noise.force_std" = 0.2
+"sensor.ft.noise.force_std" = 0.2
 [target]
 shape = ["box", "ellipsoid"]
 size = [0.3, 1.0]
@@ -118,7 +118,7 @@ def test_local_cluster_equals_serial_runs_and_records_the_failing_case(tmp_path,
     # Columns: set, explicit and generated parameters; the explicit case's unset target
     # parameters are the values the run had (the FMU defaults of DESIGN §2).
     first = rows[0]
-    assert first["plant.ft.noise.force_std"] == 0.2 and first["plant.target.com[3]"] == 0.5
+    assert first["sensor.ft.noise.force_std"] == 0.2 and first["plant.target.com[3]"] == 0.5
     assert all(math.isnan(x["plant.target.mass"]) for x in failed)  # not set, never known
     summary = (tmp_path / "out" / "summary.md").read_text()
     assert "| Composite | 4 | 1 |" in summary
