@@ -177,11 +177,20 @@ def run_task(blob: bytes, digest: str, request: dict[str, Any], timeout: float
     return runner.run(path, request, timeout)
 
 
+def _exit_with_parent(parent: int) -> None:
+    """A runner outlives no worker: a worker that is closed or killed mid-run leaves no
+    process computing a row nobody will read."""
+    while os.getppid() == parent:
+        time.sleep(1.0)
+    os._exit(1)
+
+
 def main() -> int:
     """Runner process: requests on stdin, rows on stdout, until stdin closes."""
     import logging
     # A failing run is a row with its message: its log lines would only repeat it.
     logging.basicConfig(level=logging.CRITICAL, format="%(name)s: %(message)s")
+    threading.Thread(target=_exit_with_parent, args=(os.getppid(),), daemon=True).start()
     requests = os.fdopen(os.dup(0), "rb")
     rows = os.fdopen(os.dup(1), "wb")
     os.dup2(2, 1)  # what an FMU prints goes to stderr, never into the row stream
