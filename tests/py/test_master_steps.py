@@ -266,3 +266,20 @@ def test_readme_example_runs(ssp: Path, capsys):
     assert r.stop == 10.0 and [p for _, p in r.changed] == ["plant.ft.wrench[3]", None]
     momentum = float(capsys.readouterr().out.split()[0])
     assert abs(momentum) == pytest.approx(5.0, rel=1e-3)  # 20 N x 0.25 s, base turned a little
+
+
+def test_sensor_bias_step_equals_a_bias_on_the_plants_wrench(ssp: Path):
+    # the sensor at its defaults is the identity plus ft.bias (tunable): a bias step of the
+    # sensor and a bias modifier on the wrench it reads give the same run, bit for bit
+    def run(model: str, variable: str, action: str) -> np.ndarray:
+        sc = {"events": [{"time": 0.1, "model": model, "variable": variable,
+                          "action": action, "value": 5.0}], "end": 0.3}
+        return simulate(ssp, "Composite", record=["adaptation.ahat", "plant.q"], scenario=sc,
+                        progress=False).data
+    by_sensor = run("sensor", "ft.bias[1]", "override")
+    by_modifier = run("plant", "ft.wrench[1]", "bias")
+    for name in ("adaptation.ahat[1]", "adaptation.ahat[4]", "plant.q[1]"):
+        np.testing.assert_array_equal(by_sensor[name], by_modifier[name])
+    assert by_sensor["adaptation.ahat[1]"][-1] != simulate(
+        ssp, "Composite", stop=0.3, record=["adaptation.ahat"], progress=False
+    ).data["adaptation.ahat[1]"][-1]

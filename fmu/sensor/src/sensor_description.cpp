@@ -21,9 +21,11 @@ constexpr auto P = Causality::Parameter;
 constexpr auto F = Variability::Fixed;
 
 void declareFt(ff::fmi::Declarer<S>& d) {
+  // Tunable: a bias that steps during a run is the sensor fault a scenario scripts; it is read
+  // at every evaluation, and the FMI layer refuses a non-finite value when it is set.
   splitUnits(d,
-             d.real("ft.bias", &S::ftBias, P, F, "N", "F/T bias added to the true wrench",
-                    std::array<double, 6>{}),
+             d.real("ft.bias", &S::ftBias, P, Variability::Tunable, "N",
+                    "F/T bias added to the true wrench", std::array<double, 6>{}),
              "N", "N.m");
   d.real("ft.noise.force_std", &S::ftForceStd, P, F, "N",
          "Std of the Gaussian force noise per communication step, before the filter (0 = off)",
