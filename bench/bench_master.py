@@ -5,7 +5,7 @@ master, OSP libcosim and fmpy's simulate_ssp, side by side in one run.
 
 Wall time is the stepping loop only for ours and libcosim (loading excluded) and the whole
 call for simulate_ssp (it offers no other hook). simulate_ssp runs with primed start values
-(see freefloat.interop): unprimed it fails at the first step. The RMS column (chapter eq. 28
+(see bench/interop.py): unprimed it fails at the first step. The RMS column (chapter eq. 28
 over the run) shows that the three compute the same case.
 """
 
@@ -17,9 +17,10 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from interop import initial_values, run_libcosim, run_simulate_ssp  # noqa: E402
+
 from freefloat import DIST_DIR  # noqa: E402
 from freefloat.analysis import rms_position_error  # noqa: E402
-from freefloat.interop import initial_values, run_libcosim, run_simulate_ssp  # noqa: E402
 from freefloat.master import simulate  # noqa: E402
 
 E_P = ["controller.e_p[1]", "controller.e_p[2]", "controller.e_p[3]"]

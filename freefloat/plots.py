@@ -3,15 +3,26 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Mapping, Sequence
+from typing import TYPE_CHECKING, Mapping, Sequence
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")  # files only; no display is needed or assumed
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+from freefloat.analysis import PI_LABELS, PI_UNITS, columns
 
-from freefloat.analysis import PI_LABELS, PI_UNITS, columns  # noqa: E402
+if TYPE_CHECKING:
+    import matplotlib.pyplot as plt
+
+
+def _pyplot():
+    """matplotlib.pyplot on the file-only Agg backend (no display is needed or assumed),
+    imported on first use: the import is most of the CLI's start-up time, which a command that
+    fails or writes only CSV should not pay."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
 
 
 def write_csv(result: np.ndarray, filename: str | Path) -> Path:
@@ -37,7 +48,7 @@ def plot_result(result: np.ndarray, filename: str | Path | None = None,
         max_plots: cap on the number of subplots.
     """
     names = list(names or [n for n in result.dtype.names if n != "time"])[:max_plots]
-    fig, axes = plt.subplots(len(names), 1, sharex=True, squeeze=False,
+    fig, axes = _pyplot().subplots(len(names), 1, sharex=True, squeeze=False,
                              figsize=(8, 1.6 * len(names) + 1))
     for ax, name in zip(axes[:, 0], names):
         ax.plot(result["time"], result[name], lw=1)
@@ -52,7 +63,7 @@ def _finish(fig: plt.Figure, filename: str | Path | None) -> plt.Figure:
     if filename is not None:
         Path(filename).parent.mkdir(parents=True, exist_ok=True)
         fig.savefig(filename, dpi=120)
-        plt.close(fig)
+        _pyplot().close(fig)
     return fig
 
 
@@ -65,7 +76,7 @@ def plot_trajectory(result: np.ndarray, title: str, filename: str | Path | None 
     ref = columns(result, "trajectory.ref.r", 3)
     act = columns(result, "plant.ee.r", 3)
     big = ref + magnify * (act - ref)
-    fig, axes = plt.subplots(1, 3, figsize=(15, 4.6))
+    fig, axes = _pyplot().subplots(1, 3, figsize=(15, 4.6))
     for ax, (i, j, label) in zip(axes, ((0, 1, "y"), (0, 2, "z"))):
         ax.plot(ref[:, i], ref[:, j], "k-", lw=1.5, label="desired")
         ax.plot(act[:, i], act[:, j], "r--", lw=1.2, label="actual")
@@ -101,7 +112,7 @@ def plot_errors(results: Mapping[str, np.ndarray], filename: str | Path | None =
                 ) -> plt.Figure:
     """Norm of the position error |e_p| and orientation error |e_o| over time, one line per
     run."""
-    fig, (ax1, ax2) = plt.subplots(2, 1, sharex=True, figsize=(9, 6))
+    fig, (ax1, ax2) = _pyplot().subplots(2, 1, sharex=True, figsize=(9, 6))
     for label, data in results.items():
         ep = np.linalg.norm(columns(data, "controller.e_p", 3), axis=1)
         eo = np.linalg.norm(columns(data, "controller.e_o", 3), axis=1)
@@ -123,7 +134,7 @@ def plot_estimates(results: Mapping[str, np.ndarray], true_pi: np.ndarray,
     Panels: m, h, diagonal of I_O, products of inertia."""
     groups = [([0], "mass"), ([1, 2, 3], "first moment h = m c"),
               ([4, 5, 6], "moments of inertia (EE origin)"), ([7, 8, 9], "products of inertia")]
-    fig, axes = plt.subplots(2, 2, sharex=True, figsize=(11, 7))
+    fig, axes = _pyplot().subplots(2, 2, sharex=True, figsize=(11, 7))
     styles = ["-", "--", "-."]
     for ax, (idx, title) in zip(axes.flat, groups):
         for (label, data), ls in zip(results.items(), styles):

@@ -1,6 +1,7 @@
-# dist/freefloat.ssp: the .ssd variants and .ssv sets of this folder with the five FMUs of
-# dist/ (DESIGN §1, §7, §8), zipped by package_ssp.py (deterministic, atomic). The sources are
-# written by generate.py and committed; a pytest checks that they are current.
+# dist/freefloat.ssp: the five FMUs of dist/ with the .ssd variants and .ssv sets that
+# generate.py writes at build time from the FMUs' modelDescription.xml and the hand-written
+# table system.toml (DESIGN §1, §7, §8); zipped by package_ssp.py (deterministic, atomic).
+# Nothing generated is committed: a port, unit or default is written once, in the FMU.
 set(ssp_fmus plant controller controller_gj adaptation trajectory)
 set(fmu_files)
 set(fmu_targets)
@@ -13,16 +14,19 @@ foreach(f IN LISTS ssp_fmus)
   list(APPEND fmu_targets fmu_${f}_package)
 endforeach()
 
-find_package(Python3 COMPONENTS Interpreter REQUIRED)
-file(GLOB ssp_sources CONFIGURE_DEPENDS
-     "${CMAKE_CURRENT_SOURCE_DIR}/*.ssd" "${CMAKE_CURRENT_SOURCE_DIR}/resources/*.ssv")
+# generate.py reads the table with tomllib (Python 3.11).
+find_package(Python3 3.11 COMPONENTS Interpreter REQUIRED)
+set(ssp_table "${CMAKE_CURRENT_SOURCE_DIR}/system.toml")
+set(ssp_sources "${CMAKE_CURRENT_BINARY_DIR}/sources")
 set(ssp_file "${FREEFLOAT_DIST_DIR}/freefloat.ssp")
 add_custom_command(
   OUTPUT "${ssp_file}"
+  COMMAND "${Python3_EXECUTABLE}" "${CMAKE_CURRENT_SOURCE_DIR}/generate.py"
+          --table "${ssp_table}" --out "${ssp_sources}" ${fmu_files}
   COMMAND "${Python3_EXECUTABLE}" "${CMAKE_CURRENT_SOURCE_DIR}/package_ssp.py"
-          --output "${ssp_file}" --sources "${CMAKE_CURRENT_SOURCE_DIR}" ${fmu_files}
+          --output "${ssp_file}" --sources "${ssp_sources}" ${fmu_files}
   # Target-level dependencies order the FMU packaging first; the files retrigger on change.
-  DEPENDS ${fmu_targets} ${fmu_files} ${ssp_sources}
-          "${CMAKE_CURRENT_SOURCE_DIR}/package_ssp.py"
-  COMMENT "Packaging ${ssp_file}" VERBATIM)
+  DEPENDS ${fmu_targets} ${fmu_files} "${ssp_table}"
+          "${CMAKE_CURRENT_SOURCE_DIR}/generate.py" "${CMAKE_CURRENT_SOURCE_DIR}/package_ssp.py"
+  COMMENT "Generating the SSP sources and packaging ${ssp_file}" VERBATIM)
 add_custom_target(freefloat_ssp ALL DEPENDS "${ssp_file}")

@@ -1,300 +1,366 @@
-"""Writes the SSP 1.0 sources of dist/freefloat.ssp: four .ssd variants and the .ssv sets.
+#!/usr/bin/env python3
+"""Writes the SSP 1.0 sources of dist/freefloat.ssp: one .ssd per variant and the .ssv sets.
 
-The variants differ only in the controller FMU and the adaptation-law parameter set, so they
-are generated from one port table (DESIGN §5) instead of being kept in sync by hand. The
-generated files are committed; tests/py/test_ssp_sources.py fails when they drift from this
-script. Run from the repository root:  .venv/bin/python ssp/generate.py
+    generate.py --table ssp/system.toml --out DIR FMU...
+
+Run at build time (ssp/CMakeLists.txt) on the packaged FMUs. The hand-written table
+(system.toml) says which FMUs, how they are wired, which parameter sets bind where and how the
+variants differ; every connector, unit, component description and parameter value is read from
+the FMUs' modelDescription.xml, which the FMUs generate from their variable tables. So a port,
+unit or default is written once, in the FMU's code. Writes DIR/<Variant>.ssd and
+DIR/resources/<set>.ssv (and removes other .ssd/.ssv files there); the same inputs give the same
+bytes. Standard library only (Python 3.11 or newer, for tomllib).
 """
 
 from __future__ import annotations
 
-import math
+import argparse
 import sys
+import tomllib
+import xml.etree.ElementTree as ET
+import zipfile
+from dataclasses import dataclass, field
 from pathlib import Path
-
-from lxml import etree
 
 SSD = "http://ssp-standard.org/SSP1/SystemStructureDescription"
 SSC = "http://ssp-standard.org/SSP1/SystemStructureCommon"
 SSV = "http://ssp-standard.org/SSP1/SystemStructureParameterValues"
-HERE = Path(__file__).resolve().parent
-
-# SI units used by connectors and parameters: name -> base-unit exponents (SSP ssc:BaseUnit).
-UNITS = {
-    "1": {},
-    "m": {"m": 1},
-    "m/s": {"m": 1, "s": -1},
-    "m/s2": {"m": 1, "s": -2},
-    "rad": {"rad": 1},
-    "rad/s": {"rad": 1, "s": -1},
-    "rad/s2": {"rad": 1, "s": -2},
-    "N": {"kg": 1, "m": 1, "s": -2},
-    "N.m": {"kg": 1, "m": 2, "s": -2},
-    "N.s": {"kg": 1, "m": 1, "s": -1},
-    "N.m.s": {"kg": 1, "m": 2, "s": -1},
-    "J": {"kg": 1, "m": 2, "s": -2},
-    "kg": {"kg": 1},
-    "kg.m": {"kg": 1, "m": 1},
-    "kg.m2": {"kg": 1, "m": 2},
-    "s": {"s": 1},
-}
-
-# Element units of the 6-vectors of DESIGN §5 (linear part first, then angular).
-TWIST = ["m/s"] * 3 + ["rad/s"] * 3
-ACC = ["m/s2"] * 3 + ["rad/s2"] * 3
-WRENCH = ["N"] * 3 + ["N.m"] * 3
-MOMENTUM = ["N.s"] * 3 + ["N.m.s"] * 3
-PI_UNITS = ["kg"] + ["kg.m"] * 3 + ["kg.m2"] * 6  # π = (m, h, I_O) of DESIGN §3
+for _prefix, _uri in (("ssd", SSD), ("ssc", SSC), ("ssv", SSV)):
+    ET.register_namespace(_prefix, _uri)
+FMU_TYPE = "application/x-fmu-sharedlibrary"
+SET_TYPE = "application/x-ssp-parameter-set"
+DIMENSIONLESS = "1"  # the unit of connectors whose FMU variable has none
+BASE_UNIT_ATTRIBUTES = ("kg", "m", "s", "A", "K", "mol", "cd", "rad", "factor", "offset")
+SSV_TYPES = ("Real", "Integer", "Boolean")  # the parameter types the sets may hold
 
 
-def vec(name: str, units: list[str] | str, n: int | None = None) -> list[tuple[str, str]]:
-    """Scalar connectors name[1..n] with one unit each (a list) or a common unit (a str)."""
-    if isinstance(units, str):
-        units = [units] * (n or 1)
-    return [(f"{name}[{i + 1}]", u) for i, u in enumerate(units)]
+class GenerateError(Exception):
+    """A table or FMU that cannot make a consistent system; the message names the place."""
 
 
-# Ports per component kind: (inputs, outputs), each a list of (scalar name, unit).
-PORTS = {
-    "plant": (
-        vec("qdd_cmd", "rad/s2", 7) + vec("tau", "N.m", 7) + vec("base_wrench", WRENCH),
-        vec("q", "rad", 7) + vec("qd", "rad/s", 7) + vec("ee.r", "m", 3) + vec("ee.quat", "1", 4)
-        + vec("ee.twist", TWIST) + vec("ee.acc", ACC) + vec("base.r", "m", 3)
-        + vec("base.quat", "1", 4) + vec("base.twist", TWIST) + vec("ft.wrench", WRENCH)
-        + vec("momentum", MOMENTUM) + [("kinetic_energy", "J")],
-    ),
-    "controller": (
-        vec("q", "rad", 7) + vec("qd", "rad/s", 7) + vec("ee.r", "m", 3) + vec("ee.quat", "1", 4)
-        + vec("ee.twist", TWIST) + vec("ref.r", "m", 3) + vec("ref.quat", "1", 4)
-        + vec("ref.twist", TWIST) + vec("ref.acc", ACC) + vec("ahat", PI_UNITS),
-        vec("qdd_cmd", "rad/s2", 7) + vec("s", TWIST) + vec("eta", TWIST) + vec("deta", ACC)
-        + vec("e_p", "m", 3) + vec("e_o", "1", 3),
-    ),
-    "adaptation": (
-        vec("ee.twist", TWIST) + vec("ee.acc", ACC) + vec("eta", TWIST) + vec("deta", ACC)
-        + vec("s", TWIST) + vec("ft.wrench", WRENCH),
-        vec("ahat", PI_UNITS),
-    ),
-    "trajectory": (
-        [],
-        vec("ref.r", "m", 3) + vec("ref.quat", "1", 4) + vec("ref.twist", TWIST)
-        + vec("ref.acc", ACC),
-    ),
-}
-
-# Connections: (from component, to component, array names). Every element is connected.
-WIRING = [
-    ("trajectory", "controller", ["ref.r", "ref.quat", "ref.twist", "ref.acc"]),
-    ("plant", "controller", ["q", "qd", "ee.r", "ee.quat", "ee.twist"]),
-    ("adaptation", "controller", ["ahat"]),
-    ("controller", "plant", ["qdd_cmd"]),
-    ("plant", "adaptation", ["ee.twist", "ee.acc", "ft.wrench"]),
-    ("controller", "adaptation", ["eta", "deta", "s"]),
-]
-
-DESCRIPTIONS = {
-    "plant": "Free-floating base, 7-DOF arm and grasped target (CVODE inside each step)",
-    "controller": "Operational-space controller in inverted-chain form (chapter eq. 14)",
-    "controller_gj": "Generalized-Jacobian resolved-acceleration controller (baseline)",
-    "adaptation": "Target-parameter update law (none / gradient eq. 23 / composite eq. 25)",
-    "trajectory": "Desired end-effector trajectory of the Table 4 scenario (DESIGN §7)",
-}
-
-# name -> (description, controller FMU, law parameter set)
-VARIANTS = {
-    "SystemStructure": ("Adaptive operational-space control, gradient law (eq. 23)",
-                        "controller", "law_gradient"),
-    "NoAdaptation": ("Operational-space control without adaptation (ahat = ahat0 = 0)",
-                     "controller", "law_none"),
-    "Composite": ("Composite adaptive operational-space control (eq. 25)",
-                  "controller", "law_composite"),
-    "GeneralizedJacobian": ("Generalized-Jacobian controller baseline, gradient law",
-                            "controller_gj", "law_gradient"),
-}
+@dataclass
+class Variable:
+    name: str
+    causality: str
+    type: str                 # Real, Integer, Boolean, String, Enumeration
+    unit: str | None
+    start: str | None
 
 
-def q(ns: str, tag: str) -> str:
+@dataclass
+class Fmu:
+    name: str                 # file stem: resources/<name>.fmu
+    description: str
+    variables: dict[str, Variable]               # in the modelDescription's order
+    units: dict[str, dict[str, str]]             # unit name -> BaseUnit attributes
+    experiment: tuple[str, str] | None           # DefaultExperiment (startTime, stopTime)
+
+    def of(self, causality: str) -> list[Variable]:
+        return [v for v in self.variables.values() if v.causality == causality]
+
+
+def read_fmu(path: str | Path) -> Fmu:
+    """The parts of an FMU's modelDescription.xml that the SSP needs."""
+    path = Path(path)
+    with zipfile.ZipFile(path) as z:
+        root = ET.fromstring(z.read("modelDescription.xml"))
+    units = {}
+    for u in root.iterfind("UnitDefinitions/Unit"):
+        base = u.find("BaseUnit")
+        units[u.get("name")] = {} if base is None else {
+            k: v for k, v in base.attrib.items() if k in BASE_UNIT_ATTRIBUTES}
+    types = {t.get("name"): t[0] for t in root.iterfind("TypeDefinitions/SimpleType")}
+    variables = {}
+    for sv in root.iterfind("ModelVariables/ScalarVariable"):
+        el = sv[0]
+        declared = types.get(el.get("declaredType"))
+        unit = el.get("unit") or (declared.get("unit") if declared is not None else None)
+        variables[sv.get("name")] = Variable(sv.get("name"), sv.get("causality", "local"),
+                                             el.tag, unit, el.get("start"))
+    de = root.find("DefaultExperiment")
+    experiment = None if de is None else (de.get("startTime", "0"), de.get("stopTime"))
+    return Fmu(path.stem, root.get("description") or root.get("modelName"), variables, units,
+               experiment)
+
+
+def elements(fmu: Fmu, causality: str, array: str) -> list[Variable]:
+    """The variables of one causality named `array` or `array[...]` (scalar or its elements)."""
+    found = [v for v in fmu.of(causality)
+             if v.name == array or (v.name.startswith(array + "[")
+                                    and "." not in v.name[len(array):].partition("]")[2])]
+    if not found:
+        raise GenerateError(f"{fmu.name}.fmu has no {causality} named '{array}'")
+    return found
+
+
+def selected(fmu: Fmu, selectors: list[str], where: str) -> list[Variable]:
+    """Parameters of `fmu` chosen by scalar names, array names or prefixes ending in '.'."""
+    chosen: dict[str, Variable] = {}
+    for sel in selectors:
+        if sel.endswith("."):
+            found = [v for v in fmu.of("parameter") if v.name.startswith(sel)]
+            if not found:
+                raise GenerateError(f"{where}: {fmu.name}.fmu has no parameter '{sel}*'")
+        else:
+            try:
+                found = elements(fmu, "parameter", sel)
+            except GenerateError as e:
+                raise GenerateError(f"{where}: {e}") from None
+        chosen.update({v.name: v for v in found})
+    order = list(fmu.variables)
+    return sorted(chosen.values(), key=lambda v: order.index(v.name))
+
+
+def text(value: object, type_: str) -> str:
+    """A table value as SSP writes it for the type."""
+    if type_ == "Boolean":
+        return "true" if value in (True, "true", "1", 1) else "false"
+    if type_ == "Integer":
+        return str(int(value))
+    return repr(float(value))
+
+
+@dataclass
+class Connection:
+    start: tuple[str, str]    # (component, connector)
+    end: tuple[str, str]
+
+
+@dataclass
+class Variant:
+    name: str
+    description: str
+    fmus: dict[str, str]                       # component -> FMU name
+    bindings: dict[str, list[str]]             # component -> parameter sets
+    connections: list[Connection] = field(default_factory=list)
+
+
+class System:
+    """The table, resolved against the FMUs: variants, connections and parameter sets."""
+
+    def __init__(self, table: dict, fmus: dict[str, Fmu], where: str = "system.toml"):
+        self.table, self.fmus, self.where = table, fmus, where
+        try:
+            self.system = table["system"]
+            self.components = table["components"]
+            self.sets = table.get("parameter_sets", {})
+            self.variants = {name: self._variant(name, v)
+                             for name, v in table["variants"].items()}
+        except KeyError as e:
+            raise GenerateError(f"{where}: no {e}") from None
+        self.set_values = {name: self._set(name) for name in self.sets}
+
+    def fmu(self, name: str, where: str) -> Fmu:
+        if name not in self.fmus:
+            raise GenerateError(f"{self.where}: {where}: no FMU '{name}' among "
+                                f"{', '.join(sorted(self.fmus))}")
+        return self.fmus[name]
+
+    def _variant(self, name: str, spec: dict) -> Variant:
+        for key in ("fmus", "bindings"):
+            unknown = set(spec.get(key, {})) - set(self.components)
+            if unknown:
+                raise GenerateError(f"{self.where}: variant {name}: {key} of no component "
+                                    f"{sorted(unknown)}")
+        fmus = {c: spec.get("fmus", {}).get(c, comp["fmu"])
+                for c, comp in self.components.items()}
+        bindings = {c: spec.get("bindings", {}).get(c, comp.get("bindings", []))
+                    for c, comp in self.components.items()}
+        v = Variant(name, spec["description"], fmus, bindings)
+        for c in self.components:
+            fmu = self.fmu(fmus[c], f"variant {name}, component {c}")
+            for s in bindings[c]:
+                if s not in self.sets:
+                    raise GenerateError(f"{self.where}: variant {name}: component {c} binds "
+                                        f"no parameter set '{s}'")
+                self._check_binding(s, c, fmu)
+        for conn in self.table.get("connections", []):
+            src, dst = conn["from"], conn["to"]
+            for comp in (src, dst):
+                if comp not in self.components:
+                    raise GenerateError(f"{self.where}: connection {src} -> {dst}: no "
+                                        f"component '{comp}'")
+            a, b = self.fmus[fmus[src]], self.fmus[fmus[dst]]
+            for port in conn["ports"]:
+                try:
+                    ins = elements(b, "input", port)
+                    outs = {o.name for o in elements(a, "output", port)}
+                except GenerateError as e:
+                    raise GenerateError(f"{self.where}: connection {src} -> {dst} ({name}): "
+                                        f"{e}") from None
+                for var in ins:
+                    if var.name not in outs:
+                        raise GenerateError(f"{self.where}: connection {src} -> {dst}: "
+                                            f"{a.name}.fmu has no output '{var.name}'")
+                    v.connections.append(Connection((src, var.name), (dst, var.name)))
+        return v
+
+    def _check_binding(self, set_name: str, comp: str, fmu: Fmu) -> None:
+        """Every parameter of the set exists in the FMU it is bound to, with its type."""
+        for var in selected(self.fmu(self.sets[set_name]["fmu"], f"set {set_name}"),
+                            self.sets[set_name]["variables"], f"parameter set {set_name}"):
+            other = fmu.variables.get(var.name)
+            if other is None or other.causality != "parameter" or other.type != var.type:
+                raise GenerateError(f"{self.where}: parameter set {set_name} bound to {comp}: "
+                                    f"{fmu.name}.fmu has no {var.type} parameter '{var.name}'")
+
+    def _set(self, name: str) -> list[tuple[Variable, str]]:
+        spec = self.sets[name]
+        where = f"parameter set {name}"
+        chosen = selected(self.fmu(spec["fmu"], where), spec["variables"], where)
+        changes = dict(spec.get("set", {}))
+        unknown = set(changes) - {v.name for v in chosen}
+        if unknown:
+            raise GenerateError(f"{self.where}: {where}: 'set' names {sorted(unknown)}, which "
+                                "its variables do not select")
+        out = []
+        for var in chosen:
+            if var.type not in SSV_TYPES:
+                raise GenerateError(f"{self.where}: {where}: '{var.name}' is {var.type}; a set "
+                                    f"holds {', '.join(SSV_TYPES)}")
+            if var.name in changes:
+                out.append((var, text(changes[var.name], var.type)))
+            elif var.start is None:
+                raise GenerateError(f"{self.where}: {where}: '{var.name}' has no start value")
+            else:
+                out.append((var, text(var.start, var.type)))
+        return out
+
+    def unit_definitions(self, names: set[str]) -> dict[str, dict[str, str]]:
+        """BaseUnit attributes of each unit, as the FMUs define it (they must agree)."""
+        out: dict[str, dict[str, str]] = {}
+        for name in sorted(names):
+            if name == DIMENSIONLESS:
+                out[name] = {}
+                continue
+            defs = {f.name: f.units[name] for f in self.fmus.values() if name in f.units}
+            if not defs:
+                raise GenerateError(f"unit '{name}' is defined by no FMU")
+            first = next(iter(defs.values()))
+            if any(d != first for d in defs.values()):
+                raise GenerateError(f"unit '{name}' is defined differently by {sorted(defs)}")
+            out[name] = first
+        return out
+
+    def experiment(self) -> tuple[str, str]:
+        name = self.system["experiment"]
+        exp = self.fmu(name, "system.experiment").experiment
+        if exp is None or exp[1] is None:
+            raise GenerateError(f"{name}.fmu declares no DefaultExperiment stopTime")
+        return exp
+
+
+def _q(ns: str, tag: str) -> str:
     return f"{{{ns}}}{tag}"
 
 
-def add_units(parent: etree._Element, tag_ns: str, used: set[str]) -> None:
-    units = etree.SubElement(parent, q(tag_ns, "Units"))
-    for name in sorted(used):
-        unit = etree.SubElement(units, q(SSC, "Unit"), name=name)
-        etree.SubElement(unit, q(SSC, "BaseUnit"), {k: str(v) for k, v in UNITS[name].items()})
+def _units(parent: ET.Element, ns: str, defs: dict[str, dict[str, str]]) -> None:
+    units = ET.SubElement(parent, _q(ns, "Units"))
+    for name, base in defs.items():
+        unit = ET.SubElement(units, _q(SSC, "Unit"), name=name)
+        ET.SubElement(unit, _q(SSC, "BaseUnit"), base)
 
 
-def component(elements: etree._Element, name: str, fmu: str, bindings: list[str]) -> None:
-    comp = etree.SubElement(elements, q(SSD, "Component"), name=name,
-                            source=f"resources/{fmu}.fmu", description=DESCRIPTIONS[fmu],
-                            type="application/x-fmu-sharedlibrary")
-    conns = etree.SubElement(comp, q(SSD, "Connectors"))
-    inputs, outputs = PORTS[name]
-    # Inputs without a connection (plant tau, base_wrench) get no connector: SSP does not
-    # need one, and fmpy's simulate_ssp mis-wires or rejects an unconnected input connector.
-    wired = {a for src, dst, arrays in WIRING if dst == name for a in arrays}
-    inputs = [(p, u) for p, u in inputs if p.partition("[")[0] in wired]
-    for kind, ports in (("input", inputs), ("output", outputs)):
-        for port, unit in ports:
-            c = etree.SubElement(conns, q(SSD, "Connector"), name=port, kind=kind)
-            etree.SubElement(c, q(SSC, "Real"), unit=unit)
-    if bindings:
-        pbs = etree.SubElement(comp, q(SSD, "ParameterBindings"))
-        for b in bindings:
-            etree.SubElement(pbs, q(SSD, "ParameterBinding"), source=f"resources/{b}.ssv",
-                             type="application/x-ssp-parameter-set")
-
-
-def connections(system: etree._Element) -> None:
-    conns = etree.SubElement(system, q(SSD, "Connections"))
-    for src, dst, arrays in WIRING:
-        for array in arrays:
-            for port, _unit in PORTS[dst][0]:
-                if port == array or port.startswith(array + "["):
-                    etree.SubElement(conns, q(SSD, "Connection"), startElement=src,
-                                     startConnector=port, endElement=dst, endConnector=port)
-
-
-def ssd(name: str) -> etree._ElementTree:
-    description, controller_fmu, law = VARIANTS[name]
-    root = etree.Element(q(SSD, "SystemStructureDescription"), nsmap={"ssd": SSD, "ssc": SSC},
-                         version="1.0", name=name, description=description)
-    system = etree.SubElement(root, q(SSD, "System"), name="FreeFloat",
-                              description="Free-floating space robot grasping an unknown target")
-    elements = etree.SubElement(system, q(SSD, "Elements"))
-    # The first binding of each component carries what differs from the FMU defaults: some
-    # importers (OSP libcosim) apply only the first ParameterBinding of a component.
-    component(elements, "plant", "plant", ["robot", "target"])
-    component(elements, "controller", controller_fmu, ["robot", "controller_gains"])
-    component(elements, "adaptation", "adaptation", [law])
-    component(elements, "trajectory", "trajectory", ["trajectory"])
-    connections(system)
-    add_units(root, SSD, {u for ins, outs in PORTS.values() for _, u in ins + outs})
-    etree.SubElement(root, q(SSD, "DefaultExperiment"), startTime="0.0", stopTime="20.0")
-    return etree.ElementTree(root)
-
-
-def deg(a: float) -> float:
-    return math.radians(a)
-
-
-# Robot of DESIGN §2 (angles in rad; inertia order Ixx, Iyy, Izz, Ixy, Iyz, Ixz about the CoM).
-JOINT_RPY_DEG = [(0, 0, 0), (-90, 0, 0), (90, 0, 0), (-90, 0, 0), (90, 0, 0), (-90, 0, 0),
-                 (90, 0, 0)]
-JOINT_XYZ = [(0.3, 0, 0.5), (0, 0, 0.3), (0, -0.4, 0), (0, 0, 0.4), (0, -0.2, 0), (0, 0, 0.2),
-             (0, 0, 0)]
-LINK_COM = [(0, 0, 0.15), (0, -0.2, 0), (0, 0, 0.2), (0, -0.1, 0), (0, 0, 0.1), (0, 0, 0),
-            (0, 0, 0.075)]
-
-
-def robot_set() -> list[tuple[str, float, str]]:
-    p = [("robot.base.mass", 140.0, "kg")]
-    p += [(f"robot.base.com[{i + 1}]", 0.0, "m") for i in range(3)]
-    p += [(f"robot.base.inertia[{i + 1}]", v, "kg.m2")
-          for i, v in enumerate((18.0, 20.0, 22.0, 0.0, 0.0, 0.0))]
-    for j in range(7):
-        k = f"robot.link[{j + 1}]"
-        p.append((f"{k}.mass", 3.3, "kg"))
-        p += [(f"{k}.com[{i + 1}]", float(v), "m") for i, v in enumerate(LINK_COM[j])]
-        p += [(f"{k}.inertia[{i + 1}]", v, "kg.m2")
-              for i, v in enumerate((0.0056, 0.0056, 0.0056, 0.0, 0.0, 0.0))]
-        k = f"robot.joint[{j + 1}]"
-        p += [(f"{k}.xyz[{i + 1}]", float(v), "m") for i, v in enumerate(JOINT_XYZ[j])]
-        p += [(f"{k}.rpy[{i + 1}]", deg(v), "rad") for i, v in enumerate(JOINT_RPY_DEG[j])]
-    p += [(f"robot.ee.xyz[{i + 1}]", v, "m") for i, v in enumerate((0.0, 0.0, 0.15))]
-    p += [(f"robot.ee.rpy[{i + 1}]", 0.0, "rad") for i in range(3)]
-    return p
-
-
-def target_set() -> list[tuple[str, float, str]]:
-    p = [("target.mass", 87.5, "kg")]
-    p += [(f"target.com[{i + 1}]", v, "m") for i, v in enumerate((0.0, 0.0, 0.5))]
-    p += [(f"target.inertia[{i + 1}]", v, "kg.m2")
-          for i, v in enumerate((11.25, 12.5, 12.5, 0.0, 0.0, 0.0))]
-    return p
-
-
-GAMMA_INV = (5e3, 10.0, 10.0, 10.0, 5e2, 5e2, 5e2, 5e-4, 5e-4, 5e-4)  # chapter §6
-
-
-def law_set(law: int) -> list[tuple[str, float, str]]:
-    p: list[tuple[str, float, str]] = [("law", law, "")]
-    p += [(f"gamma_inv[{i + 1}]", v, "") for i, v in enumerate(GAMMA_INV)]
-    p += [(f"R[{i + 1}]", 0.5, "") for i in range(6)]
-    p += [(f"ahat0[{i + 1}]", 0.0, u) for i, u in enumerate(PI_UNITS)]
-    return p
-
-
-def gains_set() -> list[tuple[str, float, str]]:
-    p = [(f"Kv[{i + 1}]", v, "") for i, v in enumerate((10.0,) * 3 + (1000.0,) * 3)]
-    p += [(f"Lambda[{i + 1}]", v, "") for i, v in enumerate((20.0,) * 3 + (3000.0,) * 3)]
-    p.append(("k_null", 10.0, ""))
-    return p
-
-
-P0 = (-0.507806, -0.536343, 0.624681)          # DESIGN §2, end-effector at q0
-QUAT0 = (0.192773, -0.116381, -0.232860, 0.946082)
-U = (-0.457873, -0.507206, 0.730133)            # DESIGN §7, base CoM -> target CoM
-
-
-def trajectory_set() -> list[tuple[str, float, str]]:
-    p = [("A", 0.3, "m"), ("n", 4.0, ""), ("T", 20.0, "s")]
-    p += [(f"u[{i + 1}]", v, "") for i, v in enumerate(U)]
-    p += [(f"p0[{i + 1}]", v, "m") for i, v in enumerate(P0)]
-    p += [(f"quat0[{i + 1}]", v, "") for i, v in enumerate(QUAT0)]
-    return p
-
-
-INTEGER_PARAMETERS = {"law"}
-
-SETS = {
-    "robot": ("Robot of DESIGN §2: base, links, joint placements, end-effector", robot_set),
-    "target": ("True target of the chapter's Table 3 (plant only)", target_set),
-    "controller_gains": ("Controller gains of the chapter §6", gains_set),
-    "trajectory": ("Table 4 trajectory of DESIGN §7", trajectory_set),
-    "law_none": ("No adaptation", lambda: law_set(0)),
-    "law_gradient": ("Gradient law, eq. (23), chapter gains", lambda: law_set(1)),
-    "law_composite": ("Composite law, eq. (25), chapter gains", lambda: law_set(2)),
-}
-
-
-def ssv(name: str) -> etree._ElementTree:
-    description, make = SETS[name]
-    root = etree.Element(q(SSV, "ParameterSet"), nsmap={"ssv": SSV, "ssc": SSC},
-                         version="1.0", name=name, description=description)
-    params = etree.SubElement(root, q(SSV, "Parameters"))
+def ssd(system: System, variant: str) -> ET.ElementTree:
+    """The system structure of one variant."""
+    v = system.variants[variant]
+    root = ET.Element(_q(SSD, "SystemStructureDescription"), version="1.0", name=v.name,
+                      description=v.description)
+    sys_el = ET.SubElement(root, _q(SSD, "System"), name=system.system["name"],
+                           description=system.system["description"])
+    elements_el = ET.SubElement(sys_el, _q(SSD, "Elements"))
     used: set[str] = set()
-    for pname, value, unit in make():
-        p = etree.SubElement(params, q(SSV, "Parameter"), name=pname)
-        if pname in INTEGER_PARAMETERS:
-            etree.SubElement(p, q(SSV, "Integer"), value=str(int(value)))
-        elif unit:
-            etree.SubElement(p, q(SSV, "Real"), value=repr(float(value)), unit=unit)
-            used.add(unit)
-        else:
-            etree.SubElement(p, q(SSV, "Real"), value=repr(float(value)))
+    wired = {c.end for c in v.connections}
+    for comp in system.components:
+        fmu = system.fmus[v.fmus[comp]]
+        el = ET.SubElement(elements_el, _q(SSD, "Component"), name=comp,
+                           source=f"resources/{fmu.name}.fmu", description=fmu.description,
+                           type=FMU_TYPE)
+        conns = ET.SubElement(el, _q(SSD, "Connectors"))
+        inputs = [x for x in fmu.of("input") if (comp, x.name) in wired]
+        for kind, variables in (("input", inputs), ("output", fmu.of("output"))):
+            for var in variables:
+                c = ET.SubElement(conns, _q(SSD, "Connector"), name=var.name, kind=kind)
+                attrs = {}
+                if var.type == "Real":
+                    attrs["unit"] = var.unit or DIMENSIONLESS
+                    used.add(attrs["unit"])
+                ET.SubElement(c, _q(SSC, var.type), attrs)
+        if v.bindings[comp]:
+            pbs = ET.SubElement(el, _q(SSD, "ParameterBindings"))
+            for s in v.bindings[comp]:
+                ET.SubElement(pbs, _q(SSD, "ParameterBinding"), source=f"resources/{s}.ssv",
+                              type=SET_TYPE)
+    conns = ET.SubElement(sys_el, _q(SSD, "Connections"))
+    for c in v.connections:
+        ET.SubElement(conns, _q(SSD, "Connection"), startElement=c.start[0],
+                      startConnector=c.start[1], endElement=c.end[0], endConnector=c.end[1])
+    _units(root, SSD, system.unit_definitions(used))
+    start, stop = system.experiment()
+    ET.SubElement(root, _q(SSD, "DefaultExperiment"), startTime=start, stopTime=stop)
+    return ET.ElementTree(root)
+
+
+def ssv(system: System, name: str) -> ET.ElementTree:
+    """One parameter set."""
+    root = ET.Element(_q(SSV, "ParameterSet"), version="1.0", name=name,
+                      description=system.sets[name]["description"])
+    params = ET.SubElement(root, _q(SSV, "Parameters"))
+    used = set()
+    for var, value in system.set_values[name]:
+        p = ET.SubElement(params, _q(SSV, "Parameter"), name=var.name)
+        attrs = {"value": value}
+        if var.type == "Real" and var.unit:
+            attrs["unit"] = var.unit
+            used.add(var.unit)
+        ET.SubElement(p, _q(SSV, var.type), attrs)
     if used:
-        add_units(root, SSV, used)
-    return etree.ElementTree(root)
+        _units(root, SSV, system.unit_definitions(used))
+    return ET.ElementTree(root)
 
 
-def render(tree: etree._ElementTree) -> bytes:
-    return etree.tostring(tree, xml_declaration=True, encoding="UTF-8", pretty_print=True)
+def render(tree: ET.ElementTree) -> bytes:
+    ET.indent(tree, "  ")
+    return ET.tostring(tree.getroot(), encoding="UTF-8", xml_declaration=True) + b"\n"
 
 
-def sources() -> dict[str, bytes]:
-    """File name (relative to ssp/) -> content of every generated source."""
-    out = {f"{name}.ssd": render(ssd(name)) for name in VARIANTS}
-    out.update({f"resources/{name}.ssv": render(ssv(name)) for name in SETS})
+def sources(system: System) -> dict[str, bytes]:
+    """Archive-relative file name -> content of every generated source."""
+    out = {f"{name}.ssd": render(ssd(system, name)) for name in system.variants}
+    out.update({f"resources/{name}.ssv": render(ssv(system, name)) for name in system.sets})
     return out
 
 
-def main() -> int:
-    for rel, content in sources().items():
-        path = HERE / rel
-        path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_bytes(content)
-        print(f"wrote ssp/{rel}")
+def load(table: str | Path, fmus: list[str | Path]) -> System:
+    """The table resolved against the FMU files (named resources/<stem>.fmu)."""
+    table = Path(table)
+    try:
+        spec = tomllib.loads(table.read_text())
+    except (OSError, tomllib.TOMLDecodeError) as e:
+        raise GenerateError(f"{table}: {e}") from None
+    return System(spec, {Path(f).stem: read_fmu(f) for f in fmus}, table.name)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--table", required=True, help="the hand-written system table (TOML)")
+    parser.add_argument("--out", required=True, help="folder for the .ssd and resources/*.ssv")
+    parser.add_argument("fmus", nargs="+", help="the .fmu files of the system")
+    args = parser.parse_args(argv)
+    try:
+        files = sources(load(args.table, args.fmus))
+    except (GenerateError, OSError, KeyError, zipfile.BadZipFile) as e:
+        print(f"generate.py: {e}", file=sys.stderr)
+        return 1
+    out = Path(args.out)
+    (out / "resources").mkdir(parents=True, exist_ok=True)
+    for old in [*out.glob("*.ssd"), *out.glob("resources/*.ssv")]:
+        if old.relative_to(out).as_posix() not in files:
+            old.unlink()  # a variant or set that the table no longer has
+    for rel, content in files.items():
+        path = out / rel
+        if not path.is_file() or path.read_bytes() != content:
+            path.write_bytes(content)
     return 0
 
 

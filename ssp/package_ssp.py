@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Zip the SSP sources of this folder and the FMUs into dist/freefloat.ssp, atomically.
+"""Zip the SSP sources (written by generate.py) and the FMUs into dist/freefloat.ssp, atomically.
 
     package_ssp.py --output dist/freefloat.ssp --sources ssp/ FMU...
 

@@ -1,18 +1,37 @@
-"""Shared pytest fixtures: where the repository, the build directory and dist/ are.
+"""Shared pytest fixtures: where the repository, the build directory and dist/ are, and the
+closed-loop runs of dist/freefloat.ssp that several test files assert on.
 
 `make test` sets FREEFLOAT_BUILD_DIR to the absolute build directory. A test that needs the
 build fails (it never skips) when that directory is missing, so a broken set-up cannot pass.
+
+Closed loops run through the product master (freefloat.master.simulate). A 20 s run costs
+seconds, so each distinct run is computed once per pytest invocation, by whichever process
+(pytest-xdist worker) asks first, and shared with the other workers through a pickle in the
+invocation's common temporary directory, under a file lock.
 """
 
 from __future__ import annotations
 
+import fcntl
+import hashlib
+import importlib.util
 import os
 import pathlib
-from collections.abc import Callable
+import pickle
+import sys
+import zipfile
+from collections.abc import Callable, Sequence
 
 import pytest
 
+from freefloat.master import SimulationResult, simulate
+from freefloat.scenarios.table4 import RECORD as TABLE4_RECORD
+from freefloat.scenarios.table4 import VARIANTS as TABLE4_VARIANTS
+
 ROOT = pathlib.Path(__file__).resolve().parents[2]
+# bench/interop.py (running the archive in other masters) serves the benchmarks and the tests;
+# it is not part of the runtime package.
+sys.path.insert(0, str(ROOT / "bench"))
 
 
 @pytest.fixture(scope="session")
@@ -62,3 +81,102 @@ def probe_fmu(build_dir: pathlib.Path) -> pathlib.Path:
     path = build_dir / "fmus" / "fmi_probe.fmu"
     assert path.is_file(), f"{path} missing: build the probe FMU (make build)"
     return path
+
+
+@pytest.fixture(scope="session")
+def freefloat_ssp(dist_dir: pathlib.Path) -> pathlib.Path:
+    """dist/freefloat.ssp (must exist)."""
+    path = dist_dir / "freefloat.ssp"
+    assert path.is_file(), f"{path} missing: run `make build`"
+    return path
+
+
+#: What every shared run records: the Table 4 columns, plus what the closed-loop tests check.
+SHARED_RECORD = [*TABLE4_RECORD, "controller.cond", "controller.qdd_cmd", "plant.ft.wrench"]
+
+
+class SharedRuns:
+    """run(variant, stop=..., step=..., overrides=...) -> the SimulationResult of simulate() on
+    dist/freefloat.ssp, recording SHARED_RECORD. stop and step None: the archive's
+    DefaultExperiment (0 to 20 s) and step (1 ms). Equal arguments give the same run, computed
+    once for all workers of this pytest invocation."""
+
+    def __init__(self, ssp: pathlib.Path, folder: pathlib.Path):
+        self.ssp, self.folder = ssp, folder
+        self._memo: dict[str, SimulationResult] = {}
+
+    def __call__(self, variant: str, *, stop: float | None = None, step: float | None = None,
+                 overrides: Sequence[str] = ()) -> SimulationResult:
+        args = (variant, stop, step, tuple(overrides))
+        key = hashlib.sha256(repr(args).encode()).hexdigest()[:16]
+        if key not in self._memo:
+            self._memo[key] = self._load_or_run(key, args)
+        return self._memo[key]
+
+    def _load_or_run(self, key: str, args: tuple) -> SimulationResult:
+        path = self.folder / f"run-{key}.pickle"
+        with open(self.folder / f"run-{key}.lock", "w") as lock:
+            fcntl.flock(lock, fcntl.LOCK_EX)  # released when the file closes
+            if path.is_file():
+                with open(path, "rb") as f:
+                    return pickle.load(f)
+            variant, stop, step, overrides = args
+            result = simulate(self.ssp, variant, stop=stop, step=step, overrides=overrides,
+                              record=SHARED_RECORD, progress=False)
+            tmp = path.with_suffix(".tmp")
+            with open(tmp, "wb") as f:
+                pickle.dump(result, f)
+            tmp.replace(path)
+            return result
+
+
+@pytest.fixture(scope="session")
+def shared_run(freefloat_ssp: pathlib.Path, tmp_path_factory) -> SharedRuns:
+    """Closed-loop runs of dist/freefloat.ssp shared by every test and worker (SharedRuns)."""
+    base = tmp_path_factory.getbasetemp()
+    # Under pytest-xdist each worker has its own basetemp below the invocation's common one.
+    folder = base.parent if os.environ.get("PYTEST_XDIST_WORKER") else base
+    return SharedRuns(freefloat_ssp, folder)
+
+
+@pytest.fixture(scope="session")
+def table4_run(shared_run: SharedRuns) -> Callable[[str], SimulationResult]:
+    """table4_run(law) -> the 20 s, 1 ms run of DESIGN §7 for law none, gradient or composite:
+    the archive's variant for that law with its bound parameters, as `freefloat table4` runs
+    it."""
+    def run(law: str) -> SimulationResult:
+        return shared_run(TABLE4_VARIANTS[law])
+    return run
+
+
+
+def load_generator():
+    """ssp/generate.py as a module (it is a build script, not part of the package)."""
+    spec = importlib.util.spec_from_file_location("ssp_generate", ROOT / "ssp" / "generate.py")
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module  # its dataclasses look their module up there
+    spec.loader.exec_module(module)
+    return module
+
+
+@pytest.fixture(scope="session")
+def ssp_generator():
+    """The module ssp/generate.py."""
+    return load_generator()
+
+
+@pytest.fixture(scope="session")
+def ssp_fmus(freefloat_ssp: pathlib.Path, tmp_path_factory) -> dict[str, pathlib.Path]:
+    """The FMUs inside dist/freefloat.ssp, extracted: name -> path."""
+    folder = tmp_path_factory.mktemp("ssp_fmus")
+    with zipfile.ZipFile(freefloat_ssp) as z:
+        names = [n for n in z.namelist() if n.startswith("resources/") and n.endswith(".fmu")]
+        z.extractall(folder, names)
+    return {pathlib.Path(n).stem: folder / n for n in names}
+
+
+@pytest.fixture(scope="session")
+def ssp_system(ssp_generator, ssp_fmus):
+    """ssp/system.toml resolved against the archive's FMUs (generate.System): what the archive's
+    structure must be, derived from the hand-written table and the FMUs' variables."""
+    return ssp_generator.load(ROOT / "ssp" / "system.toml", list(ssp_fmus.values()))

@@ -1,14 +1,21 @@
 """Helpers for the FMI layer tests: the probe FMU driven through fmpy's FMU2Slave with a
 logger that records every message, and direct fmi2* calls that report the status instead of
-raising; LoggedSlave, one FMU instance with its log, for the tests of single FMUs."""
+raising; LoggedSlave, one FMU instance with its log, for the tests of single FMUs; Instance, one
+FMU instance with start values by name and Ports that move a fixed list of Real variables in
+one fmi2GetReal / fmi2SetReal call (closed loops run through the product master,
+freefloat.master, not through a harness of their own)."""
 
 from __future__ import annotations
 
 import ctypes
 import pathlib
+import shutil
+from collections.abc import Iterable, Mapping, Sequence
 from ctypes import byref
 from dataclasses import dataclass, field
+from pathlib import Path
 
+import numpy as np
 from fmpy import calloc, extract, free, read_model_description
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import (
@@ -17,6 +24,8 @@ from fmpy.fmi2 import (
     fmi2CallbackFreeMemoryTYPE,
     fmi2CallbackFunctions,
     fmi2CallbackLoggerTYPE,
+    fmi2Real,
+    fmi2ValueReference,
 )
 from fmpy.logging import addLoggerProxy
 
@@ -159,3 +168,137 @@ class LoggedSlave:
         except FMICallException:  # in the Error state fmi2Terminate is not allowed
             assert failed_before, self.log
         self.fmu.freeInstance()
+
+
+ParamValue = float | int | bool | Sequence[float]
+
+
+def expand(names: Iterable[str], variables: Mapping[str, object]) -> list[str]:
+    """Scalar names of `names`, where an array name ``x`` stands for ``x[1]``, ``x[2]``, ...
+
+    :param names: scalar or array names
+    :param variables: the model's scalar variables by name
+    """
+    out: list[str] = []
+    for name in names:
+        if name in variables:
+            out.append(name)
+            continue
+        k = 1
+        while f"{name}[{k}]" in variables:
+            out.append(f"{name}[{k}]")
+            k += 1
+        if k == 1:
+            raise KeyError(f"no variable or array named {name!r}")
+    return out
+
+
+class Port:
+    """A fixed list of Real variables of one instance, moved in one FMI call."""
+
+    def __init__(self, instance: Instance, names: Iterable[str]):
+        self.instance = instance
+        self.names = expand(names, instance.variables)
+        n = len(self.names)
+        vrs = [instance.variables[v].valueReference for v in self.names]
+        self._vr = (fmi2ValueReference * n)(*vrs)
+        self._buf = (fmi2Real * n)()
+        self.values = np.ctypeslib.as_array(self._buf)  # a view: valid until the next get
+
+    def get(self) -> np.ndarray:
+        """Reads the variables; returns the (reused) buffer."""
+        fmu = self.instance.fmu
+        fmu.fmi2GetReal(fmu.component, self._vr, len(self.names), self._buf)
+        return self.values
+
+    def set(self, values: np.ndarray | Sequence[float]) -> None:
+        self.values[:] = values
+        fmu = self.instance.fmu
+        fmu.fmi2SetReal(fmu.component, self._vr, len(self.names), self._buf)
+
+
+# fmpy's C logger proxy keeps ONE Python logger for the whole process (the last registered), so
+# every instance registers the same function and messages are routed by instance name.
+_LOGS: dict[bytes, list[tuple[int, str, str]]] = {}
+
+
+def _route_log(_env, instance, status, category, message):
+    log = _LOGS.get(instance or b"")
+    if log is not None:
+        log.append((status, (category or b"").decode(), (message or b"").decode()))
+
+
+_LOGGER = fmi2CallbackLoggerTYPE(_route_log)
+
+
+class Instance:
+    """One FMU instance: instantiated, parameters set, in initialization mode after __init__.
+    Its log messages go to ``log``; instance names must be unique among open instances.
+
+    :param path: the .fmu file
+    :param name: instance name (appears in the FMU's log messages)
+    :param params: start values by scalar or array name (parameters, or inputs left unwired)
+    :param t0: start time of the experiment
+    """
+
+    def __init__(self, path: str | Path, name: str, params: Mapping[str, ParamValue] | None = None,
+                 t0: float = 0.0):
+        self.name = name
+        self.md = read_model_description(str(path))
+        self.variables = {v.name: v for v in self.md.modelVariables}
+        self.log: list[tuple[int, str, str]] = []  # (status, category, message)
+        self._unzipdir = extract(str(path))
+        self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self._unzipdir,
+                             modelIdentifier=self.md.coSimulation.modelIdentifier,
+                             instanceName=name)
+        self._callbacks = self._make_callbacks()
+        self.fmu.instantiate(callbacks=self._callbacks, loggingOn=True)
+        self.fmu.setupExperiment(startTime=t0)
+        self.set_start(params or {})
+        self.fmu.enterInitializationMode()
+
+    def _make_callbacks(self) -> fmi2CallbackFunctions:
+        _LOGS[self.name.encode()] = self.log
+        cb = fmi2CallbackFunctions()
+        cb.logger = _LOGGER
+        cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        addLoggerProxy(ctypes.byref(cb))  # formats the printf-style message in C
+        return cb
+
+    def set_start(self, params: Mapping[str, ParamValue]) -> None:
+        """Sets values by name; a sequence sets name[1..n], integers/enums/booleans by type."""
+        for name, value in params.items():
+            values = list(value) if isinstance(value, (list, tuple, np.ndarray)) else [value]
+            scalars = expand([name], self.variables)
+            if len(scalars) != len(values):
+                raise ValueError(f"{self.name}: {name} has {len(scalars)} elements, "
+                                 f"got {len(values)}")
+            for scalar, val in zip(scalars, values):
+                var = self.variables[scalar]
+                vr = [var.valueReference]
+                if var.type == "Real":
+                    self.fmu.setReal(vr, [float(val)])
+                elif var.type in ("Integer", "Enumeration"):
+                    self.fmu.setInteger(vr, [int(val)])
+                elif var.type == "Boolean":
+                    self.fmu.setBoolean(vr, [bool(val)])
+                else:
+                    raise TypeError(f"{self.name}: {scalar} has type {var.type}")
+
+    def port(self, names: Iterable[str]) -> Port:
+        return Port(self, names)
+
+    def warnings(self) -> list[str]:
+        """Messages logged with status warning or worse."""
+        return [m for status, _, m in self.log if status >= 1]
+
+    def close(self) -> None:
+        """Terminates and frees the instance, then removes its extracted files."""
+        try:
+            self.fmu.terminate()
+        except Exception:  # noqa: BLE001 - an instance that failed is already terminated
+            pass
+        self.fmu.freeInstance()
+        _LOGS.pop(self.name.encode(), None)
+        shutil.rmtree(self._unzipdir, ignore_errors=True)

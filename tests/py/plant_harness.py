@@ -13,7 +13,7 @@ from collections.abc import Callable, Mapping
 import numpy as np
 import pinmodel as pm
 import pinocchio as pin
-from loop import Instance, ParamValue
+from fmikit import Instance, ParamValue
 from scipy.integrate import solve_ivp
 
 #: The plant's state as outputs, in the order of :func:`oracle_state`.

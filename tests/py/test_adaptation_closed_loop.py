@@ -1,61 +1,52 @@
-"""The Table 4 scenario of DESIGN §7 in closed loop (plant, controller, trajectory, adaptation;
-1 ms, 20 s, acceleration actuation, chapter gains, ahat0 = 0): the adaptation laws must pay off
-as issue 5 demands. Five 20 s runs (~9 s each), computed once for the module."""
-
-import functools
+"""The Table 4 scenario of DESIGN §7 in closed loop through the master (freefloat.master) on the
+variants of dist/freefloat.ssp (plant, controller, trajectory, adaptation; 1 ms, 20 s,
+acceleration actuation, chapter gains, ahat0 = 0): the adaptation laws must pay off as issue 5
+demands. The run of each law is the session's shared one (conftest table4_run)."""
 
 import numpy as np
-import pytest
-from loop import position_rms, run_loop
+
+from freefloat.analysis import columns, rms_position_error
 
 M_TRUE = 87.5  # kg, DESIGN §2
-NOISE = {"ft.noise.force_std": 1.0, "ft.noise.torque_std": 0.1}  # issue 5
+NOISE = ["plant.ft.noise.force_std=1.0", "plant.ft.noise.torque_std=0.1"]  # issue 5
 
 
-@pytest.fixture(scope="module")
-def scenario(dist_dir):
-    paths = {n: dist_dir / f"{n}.fmu" for n in ("plant", "controller", "trajectory", "adaptation")}
-    missing = [str(p) for p in paths.values() if not p.is_file()]
-    assert not missing, f"missing {missing}: run `make build`"
-
-    @functools.lru_cache(maxsize=None)
-    def run(law: int, noise: bool = False):
-        result = run_loop(paths["plant"], paths["controller"], paths["trajectory"],
-                          paths["adaptation"], h=1e-3, t_stop=20.0,
-                          params={"adaptation": {"law": law}, "plant": NOISE if noise else {}})
-        rms = position_rms(result)
-        mass = result["adaptation.ahat"][-1, 0]
-        print(f"\nlaw {law}{' with F/T noise' if noise else ''}: position RMS {rms:.6f} m, "
-              f"mass estimate at 20 s {mass:.4f} kg")
-        return rms, mass, result
-
-    return run
+def test_gradient_law_at_least_40_percent_below_no_adaptation(table4_run):
+    none, grad = table4_run("none"), table4_run("gradient")
+    assert none.parameters["adaptation.law"] == 0 and grad.parameters["adaptation.law"] == 1
+    assert np.all(columns(none.data, "adaptation.ahat", 10) == 0.0)  # law 0 held ahat0 = 0
+    assert rms_position_error(grad.data) <= 0.6 * rms_position_error(none.data)
 
 
-def test_gradient_law_at_least_40_percent_below_no_adaptation(scenario):
-    none, _, result = scenario(0)
-    grad, _, _ = scenario(1)
-    assert np.all(result["adaptation.ahat"] == 0.0)  # law 0 really held ahat0 = 0
-    assert grad <= 0.6 * none, (grad, none)
+def test_composite_law_at_least_30_percent_below_gradient(table4_run):
+    grad, comp = table4_run("gradient"), table4_run("composite")
+    assert comp.parameters["adaptation.law"] == 2
+    assert rms_position_error(comp.data) <= 0.7 * rms_position_error(grad.data)
 
 
-def test_composite_law_at_least_30_percent_below_gradient(scenario):
-    grad, _, _ = scenario(1)
-    comp, _, _ = scenario(2)
-    assert comp <= 0.7 * grad, (comp, grad)
-
-
-def test_composite_mass_estimate_within_2_percent(scenario):
-    _, mass, _ = scenario(2)
+def test_composite_mass_estimate_within_2_percent(table4_run):
+    mass = table4_run("composite").data["adaptation.ahat[1]"][-1]
     assert abs(mass - M_TRUE) <= 0.02 * M_TRUE, mass
 
 
-def test_composite_with_ft_noise_stays_below_gradient(scenario):
-    grad_noisy, _, _ = scenario(1, noise=True)
-    comp_noisy, mass_noisy, _ = scenario(2, noise=True)
-    assert comp_noisy < grad_noisy, (comp_noisy, grad_noisy)
-    # The gradient law (eq. 23) does not read ft.wrench: the noise cannot change its run.
-    assert grad_noisy == scenario(1)[0]
-    # and the noise did reach the composite law
-    assert comp_noisy != scenario(2)[0]
-    assert np.isfinite(mass_noisy)
+def test_composite_with_ft_noise_stays_below_gradient(shared_run, table4_run):
+    noisy = shared_run("Composite", overrides=NOISE)
+    rms = rms_position_error(noisy.data)
+    assert rms < rms_position_error(table4_run("gradient").data)
+    # the noise did reach the composite law
+    assert rms != rms_position_error(table4_run("composite").data)
+    assert np.isfinite(noisy.data["adaptation.ahat[1]"][-1])
+
+
+def test_gradient_law_ignores_ft_noise(shared_run, table4_run):
+    """The gradient law (eq. 23) does not read ft.wrench: with F/T noise its run is the same, bit
+    for bit (compared over the first second of the shared 20 s run: the loop is deterministic
+    and its first steps do not depend on the stop time)."""
+    noisy = shared_run("SystemStructure", stop=1.0, overrides=NOISE).data
+    clean = table4_run("gradient").data[:len(noisy)]
+    assert np.array_equal(noisy["time"], clean["time"])
+    for array, n in (("controller.e_p", 3), ("adaptation.ahat", 10), ("plant.ee.r", 3)):
+        assert np.array_equal(columns(noisy, array, n), columns(clean, array, n)), array
+    # ... while the wrench it was given is noisy indeed
+    assert not np.array_equal(columns(noisy, "plant.ft.wrench", 6),
+                              columns(clean, "plant.ft.wrench", 6))

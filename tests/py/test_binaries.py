@@ -2,7 +2,7 @@
 always, and each FMU the build makes for dist/ (listed in <build>/fmus/manifest.txt, so a
 missing one fails). For each: `readelf -d` NEEDED lists only glibc's libc, libm and
 the loader; `nm -D --defined-only` lists only fmi2* symbols and all co-simulation functions;
-its modelDescription.xml passes `fmpy validate` and its GUID is the one the binary accepts."""
+its modelDescription.xml passes fmpy's validation and its GUID is the one the binary accepts."""
 
 from __future__ import annotations
 
@@ -10,12 +10,12 @@ import os
 import pathlib
 import re
 import subprocess
-import sys
 import zipfile
 
 import pytest
 from fmikit import Probe, extract_fmu
 from fmpy import read_model_description
+from fmpy.validation import validate_fmu
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 DIST = pathlib.Path(os.environ.get("FREEFLOAT_DIST_DIR", ROOT / "dist"))
@@ -97,9 +97,8 @@ def test_exports_only_fmi2_functions(unzipped):
 
 
 def test_model_description_validates_and_matches_the_binary(unzipped):
-    out = subprocess.run([sys.executable, "-m", "fmpy.cli", "validate", str(unzipped)],
-                         capture_output=True, text=True)
-    assert out.returncode == 0 and "No problems found" in out.stdout, out.stdout + out.stderr
+    # what `fmpy validate` runs, in this process (an interpreter per FMU costs more than it)
+    assert validate_fmu(str(unzipped)) == []
     p = Probe(unzipped, "guid_check")  # instantiation checks the XML's GUID against the binary
     try:
         assert p.c is not None and p.log.records == []

@@ -6,9 +6,9 @@ from __future__ import annotations
 import numpy as np
 import pinmodel
 import pytest
+from fmikit import Instance
 from fmpy import read_model_description
 from fmpy.validation import validate_fmu
-from loop import Instance
 from test_controller_openloop import INPUTS, OUTPUTS, evaluate, open_instance, random_inputs
 
 FMUS = ["controller", "controller_gj"]
@@ -168,7 +168,7 @@ def test_fmu_state_restores_inputs_and_outputs(dist_fmu, name):
 
 
 def test_log_messages_reach_their_own_instance(dist_fmu):
-    """loop.Instance routes log messages by instance name (fmpy's C proxy keeps one logger)."""
+    """fmikit.Instance routes log messages by instance name (fmpy's C proxy keeps one logger)."""
     a = open_instance(dist_fmu("controller"), {})
     b = Instance(dist_fmu("controller"), "other", {})
     b.fmu.exitInitializationMode()

@@ -13,7 +13,7 @@ import numpy as np
 import pinmodel
 import pinocchio as pin
 import pytest
-from loop import Instance
+from fmikit import Instance
 
 INPUTS = ["q", "qd", "ee.r", "ee.quat", "ee.twist", "ref.r", "ref.quat", "ref.twist", "ref.acc",
           "ahat"]

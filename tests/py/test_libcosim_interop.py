@@ -12,9 +12,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from interop import run_libcosim
 
 from freefloat.analysis import columns, rms_position_error
-from freefloat.interop import run_libcosim
 from freefloat.master import simulate
 
 VARIANTS = ["SystemStructure", "NoAdaptation", "Composite", "GeneralizedJacobian"]
@@ -22,16 +22,13 @@ E_P = ["controller.e_p[1]", "controller.e_p[2]", "controller.e_p[3]"]
 STOP, STEP = 4.0, 1e-3
 
 
-@pytest.fixture(scope="module")
-def ssp(dist_dir: Path) -> Path:
-    path = dist_dir / "freefloat.ssp"
-    assert path.is_file(), f"{path} missing: run make build"
-    return path
-
-
 @pytest.mark.parametrize("variant", VARIANTS)
-def test_libcosim_agrees_within_10_percent(ssp: Path, variant: str):
-    ours = simulate(ssp, variant, stop=STOP, step=STEP, record=["controller.e_p"]).data
+def test_libcosim_agrees_within_10_percent(freefloat_ssp: Path, shared_run, variant: str):
+    ssp = freefloat_ssp
+    if variant == "GeneralizedJacobian":
+        ours = simulate(ssp, variant, stop=STOP, step=STEP, record=["controller.e_p"]).data
+    else:  # the first STOP seconds of the session's shared 20 s run of this variant
+        ours = shared_run(variant).data[:round(STOP / STEP) + 1]
     theirs = run_libcosim(ssp, variant, STOP, STEP, E_P).data
     # Same communication points, t = 0 included.
     np.testing.assert_allclose(theirs["time"], ours["time"], rtol=0, atol=1e-12)

@@ -11,14 +11,10 @@ import pytest
 from freefloat.errors import ParameterError, SspError, UnitError
 from freefloat.master import Master
 
-VARIANTS = ["SystemStructure", "NoAdaptation", "Composite", "GeneralizedJacobian"]
-
 
 @pytest.fixture(scope="module")
-def ssp(dist_dir: Path) -> Path:
-    path = dist_dir / "freefloat.ssp"
-    assert path.is_file(), f"{path} missing: run make build"
-    return path
+def ssp(freefloat_ssp: Path) -> Path:
+    return freefloat_ssp
 
 
 def _copy(ssp: Path, dest: Path, edit: dict[str, bytes | None]) -> Path:
@@ -31,20 +27,46 @@ def _copy(ssp: Path, dest: Path, edit: dict[str, bytes | None]) -> Path:
     return dest
 
 
-@pytest.mark.parametrize("variant", VARIANTS)
-def test_every_variant_binds_completely(ssp: Path, variant: str):
-    with Master(ssp, variant) as m:
-        # every parameter of every .ssv names a variable of its FMU: nothing ignored
-        assert m.system.ignored == []
-        # robot set: base 10 + 7 links x (mass, com 3, inertia 6, xyz 3, rpy 3) + ee 6 = 128
-        assert {c: len(s.start) for c, s in m.system.components.items()} == {
-            "plant": 128 + 10, "controller": 128 + 13, "adaptation": 27, "trajectory": 13}
-        # the plant's F/T and acceleration feed through from this point's command, so they
-        # are read after it is set; everything else moves once per step
-        assert m.schedule.describe() == (
-            "get plant[47]; get adaptation[10]; get trajectory[19]; set controller[56]; "
-            "get controller[32]; set plant[7]; get plant[12]; set adaptation[36]")
-        assert len(m.system.transfers) == 99
+def test_every_variant_binds_completely(ssp: Path, ssp_system):
+    """Counts from ssp/system.toml and the FMUs' variables (conftest ssp_system)."""
+    for variant, spec in ssp_system.variants.items():
+        with Master(ssp, variant) as m:
+            # every parameter of every .ssv names a variable of its FMU: nothing ignored
+            assert m.system.ignored == []
+            bound = {c: len({v.name for s in sets for v, _ in ssp_system.set_values[s]})
+                     for c, sets in spec.bindings.items()}
+            assert {c: len(s.start) for c, s in m.system.components.items()} == bound
+            assert len(m.system.transfers) == len(spec.connections)
+            _check_schedule(m, spec)
+
+
+def _check_schedule(m: Master, spec) -> None:
+    """Every Real output read once and every connected input set once per point; a value is
+    set after it is read, and an output that feeds through from an input is read after that
+    input is set (the plant's F/T and acceleration depend on this point's command)."""
+    comps = m.system.components
+    got, put = {}, {}
+    for k, op in enumerate(m.schedule.ops):
+        for v in op.variables:
+            assert (op.component, v) not in (got if op.kind == "get" else put)
+            (got if op.kind == "get" else put)[(op.component, v)] = k
+    assert set(got) == {(c, v.name) for c, s in comps.items() for v in s.md.modelVariables
+                        if v.causality == "output" and v.type == "Real"}
+    assert set(put) == {c.end for c in spec.connections}
+    for c in spec.connections:
+        assert got[c.start] < put[c.end], c
+    for c, s in comps.items():
+        inputs = [v for v in s.md.modelVariables if v.causality == "input"]
+        for out in s.md.outputs:
+            # FMI 2.0: no dependencies attribute means a dependency on every input
+            for dep in inputs if out.dependencies is None else out.dependencies:
+                if (c, dep.name) in put:
+                    assert put[(c, dep.name)] < got[(c, out.variable.name)], (c, dep.name)
+
+
+def test_readme_shows_the_default_schedule(ssp: Path, repo_root: Path):
+    with Master(ssp) as m:
+        assert m.schedule.describe() in " ".join((repo_root / "README.md").read_text().split())
 
 
 def test_unit_mismatch_names_both_ends(ssp: Path, tmp_path: Path):

@@ -8,10 +8,10 @@ import math
 import numpy as np
 import pinmodel as pm
 import pytest
+from fmikit import Instance
 from fmpy import read_model_description, simulate_fmu
 from fmpy.fmi1 import FMICallException
 from fmpy.validation import validate_fmu
-from loop import Instance
 from plant_harness import Oracle, initial_state, open_plant
 
 

@@ -1,5 +1,5 @@
 """What fmpy's own `simulate_ssp` (0.3.32) ignores, shown on probe systems where the right
-answer is known, next to our master on the same archive (freefloat.interop.FMPY_GAPS)."""
+answer is known, next to our master on the same archive (bench/interop.py, FMPY_GAPS)."""
 
 from __future__ import annotations
 
@@ -9,9 +9,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 from fmpy.ssp.simulation import simulate_ssp
+from interop import FMPY_GAPS, reset_fmpy_logger
 from sspkit import Comp, ssd_text, write_ssp
 
-from freefloat.interop import FMPY_GAPS, reset_fmpy_logger
 from freefloat.master import simulate
 
 IO = [("u", "input", "m"), ("x", "output", "m"), ("y", "output", "m")]
@@ -118,8 +118,9 @@ def test_on_the_archive_primed_it_computes_the_gradient_case(freefloat_ssp: Path
     """With the start values of our initialization (and FMU defaults, which equal the
     archive's parameter sets for the gradient case) fmpy's Jacobi stepping tracks like ours:
     RMS within 2 % over 0.5 s (its one-step delay of the command; measured 0.8 % at 2 s)."""
+    from interop import initial_values, run_simulate_ssp
+
     from freefloat.analysis import rms_position_error
-    from freefloat.interop import initial_values, run_simulate_ssp
     e_p = [f"controller.e_p[{i}]" for i in (1, 2, 3)]
     theirs = run_simulate_ssp(freefloat_ssp, 0.5, 1e-3, e_p,
                               prime=initial_values(freefloat_ssp, 1e-3))

@@ -1,104 +1,163 @@
-"""The SSP sources in ssp/: current with their generator, standard SSP 1.0, complete."""
+"""The SSP sources of dist/freefloat.ssp: generated at build time from the FMUs and
+ssp/system.toml (none committed), standard SSP 1.0, complete, and every bound value the FMU's
+own default unless the table means to change it. Counts are derived from the table."""
 
 from __future__ import annotations
 
-import importlib.util
 import zipfile
 from pathlib import Path
 
 import pytest
+from fmpy import read_model_description
 from lxml import etree
 
 from freefloat.archive import parse_xml, validate
 from freefloat.ssp import NS, SspArchive
 
 ROOT = Path(__file__).resolve().parents[2]
-SSP = ROOT / "ssp"
-VARIANTS = ["SystemStructure", "NoAdaptation", "Composite", "GeneralizedJacobian"]
 STANDARD = {"http://ssp-standard.org/SSP1/SystemStructureDescription",
             "http://ssp-standard.org/SSP1/SystemStructureCommon",
             "http://ssp-standard.org/SSP1/SystemStructureParameterValues"}
 
 
-def _generator():
-    spec = importlib.util.spec_from_file_location("ssp_generate", SSP / "generate.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
-
-
-def test_committed_sources_match_the_generator():
-    for rel, content in _generator().sources().items():
-        assert (SSP / rel).read_bytes() == content, f"ssp/{rel} is stale: run ssp/generate.py"
-    on_disk = {p.relative_to(SSP).as_posix() for p in SSP.rglob("*.ss[dv]")}
-    assert on_disk == set(_generator().sources()), "ssp/ holds files the generator does not make"
-
-
-@pytest.mark.parametrize("path", sorted(SSP.glob("*.ssd")) + sorted(SSP.glob("resources/*.ssv")),
-                         ids=lambda p: p.name)
-def test_every_file_validates_and_uses_only_standard_namespaces(path: Path):
-    tree = parse_xml(path)
-    schema = ("SystemStructureDescription.xsd" if path.suffix == ".ssd"
-              else "SystemStructureParameterValues.xsd")
-    validate(tree, schema, path.name)
-    used = {etree.QName(el).namespace for el in tree.iter()}
-    assert used <= STANDARD, f"{path.name} uses {used - STANDARD}"
-
-
-@pytest.mark.parametrize("variant", VARIANTS)
-def test_every_connector_is_typed_with_a_defined_unit(variant: str):
-    root = parse_xml(SSP / f"{variant}.ssd").getroot()
-    defined = {u.get("name") for u in root.findall("ssd:Units/ssc:Unit", NS)}
-    connectors = root.findall(".//ssd:Connector", NS)
-    # the ports of DESIGN §5, without the plant's unconnected inputs tau and base_wrench
-    assert len(connectors) == 79 - 13 + 87 + 46 + 19
-    for c in connectors:
-        real = c.find("ssc:Real", NS)
-        assert real is not None and real.get("unit") in defined, c.get("name")
-    de = root.find("ssd:DefaultExperiment", NS)
-    assert (float(de.get("startTime")), float(de.get("stopTime"))) == (0.0, 20.0)
+@pytest.fixture(scope="module")
+def entries(freefloat_ssp: Path) -> dict[str, bytes]:
+    """The archive's .ssd and .ssv files."""
+    with zipfile.ZipFile(freefloat_ssp) as z:
+        return {n: z.read(n) for n in z.namelist() if n.endswith((".ssd", ".ssv"))}
 
 
 @pytest.fixture(scope="module")
-def sources_only(tmp_path_factory) -> Path:
-    """The archive without FMUs: enough to read the system structures."""
-    path = tmp_path_factory.mktemp("ssp") / "sources.ssp"
+def unpacked(entries: dict[str, bytes], tmp_path_factory) -> Path:
+    folder = tmp_path_factory.mktemp("sources")
+    for name, data in entries.items():
+        (folder / name).parent.mkdir(parents=True, exist_ok=True)
+        (folder / name).write_bytes(data)
+    return folder
+
+
+def test_no_generated_source_is_committed():
+    assert not list((ROOT / "ssp").rglob("*.ss[dv]")), "ssp/ holds generated files"
+
+
+def test_archive_sources_are_what_the_generator_makes(entries, ssp_generator, ssp_system):
+    assert entries == ssp_generator.sources(ssp_system)
+    assert sorted(n[:-4] for n in entries if n.endswith(".ssd")) == sorted(ssp_system.variants)
+
+
+def test_every_file_validates_and_uses_only_standard_namespaces(unpacked: Path, entries):
+    for name in entries:
+        tree = parse_xml(unpacked / name)
+        schema = ("SystemStructureDescription.xsd" if name.endswith(".ssd")
+                  else "SystemStructureParameterValues.xsd")
+        validate(tree, schema, name)
+        used = {etree.QName(el).namespace for el in tree.iter()}
+        assert used <= STANDARD, f"{name} uses {used - STANDARD}"
+
+
+def test_every_connector_has_its_fmu_variables_unit(unpacked: Path, ssp_system, ssp_fmus):
+    for name, variant in ssp_system.variants.items():
+        root = parse_xml(unpacked / f"{name}.ssd").getroot()
+        defined = {u.get("name") for u in root.findall("ssd:Units/ssc:Unit", NS)}
+        wired = {c.end for c in variant.connections}
+        expected = 0
+        for comp in root.findall(".//ssd:Component", NS):
+            md = read_model_description(str(ssp_fmus[Path(comp.get("source")).stem]))
+            units = {v.name: v.unit or "1" for v in md.modelVariables}
+            expected += sum(v.causality == "output" or (v.causality == "input" and (
+                comp.get("name"), v.name) in wired) for v in md.modelVariables)
+            for c in comp.findall("ssd:Connectors/ssd:Connector", NS):
+                unit = c.find("ssc:Real", NS).get("unit")
+                assert unit == units[c.get("name")] and unit in defined, (name, c.get("name"))
+        # every output, and the inputs that a connection of the table feeds
+        assert len(root.findall(".//ssd:Connector", NS)) == expected, name
+        de = root.find("ssd:DefaultExperiment", NS)
+        assert (de.get("startTime"), de.get("stopTime")) == ssp_system.experiment()
+
+
+def test_every_bound_value_is_the_fmu_default_unless_the_set_changes_it(freefloat_ssp: Path,
+                                                                       ssp_system, ssp_fmus):
+    """Read by the master's SSP reader and fmpy's modelDescription reader, not the generator:
+    a value in an .ssv equals the start value of the variable it binds, except the values that
+    the table's `set` lists (the adaptation law of law_none/law_gradient/law_composite)."""
+    changes = {name: spec.get("set", {}) for name, spec in ssp_system.sets.items()}
+    changed = 0
+    with SspArchive(freefloat_ssp) as archive:
+        for variant in ssp_system.variants:
+            for comp in archive.read_system(variant).components.values():
+                md = read_model_description(str(ssp_fmus[Path(comp.source).stem]))
+                start = {v.name: v.start for v in md.modelVariables}
+                for p in comp.parameters:
+                    listed = changes[Path(p.origin).stem]
+                    where = f"{variant}: {comp.name}.{p.name} from {p.origin}"
+                    if p.name in listed:
+                        assert float(p.value) == listed[p.name], where
+                        changed += 1
+                    else:
+                        assert float(p.value) == float(start[p.name]), where
+    assert changed > 0  # the exceptions are bound somewhere: the check sees them
+
+
+def test_variants_differ_only_as_the_table_says(unpacked: Path, entries, ssp_system):
+    path = unpacked.parent / "sources_only.ssp"
     with zipfile.ZipFile(path, "w") as zf:
-        for p in sorted(SSP.glob("*.ssd")) + sorted(SSP.glob("resources/*.ssv")):
-            zf.write(p, p.relative_to(SSP).as_posix())
-    return path
-
-
-def test_variants_differ_only_in_controller_and_law(sources_only: Path):
-    with SspArchive(sources_only) as a:
-        assert a.variants() == sorted(VARIANTS)
-        systems = {v: a.read_system(v) for v in VARIANTS}
+        for name, data in entries.items():
+            zf.writestr(name, data)
+    with SspArchive(path) as a:
+        assert a.variants() == sorted(ssp_system.variants)
+        systems = {v: a.read_system(v) for v in ssp_system.variants}
+    for name, s in systems.items():
+        v = ssp_system.variants[name]
+        assert list(s.components) == list(ssp_system.components)
+        for comp, spec in s.components.items():
+            assert spec.source == f"resources/{v.fmus[comp]}.fmu"
+            assert sorted({Path(p.origin).stem for p in spec.parameters}) == sorted(
+                v.bindings[comp]), (name, comp)
+        assert [(c.start, c.end) for c in s.connections] == [(c.start, c.end)
+                                                            for c in v.connections]
+    # the robot set binds to the plant and to both controllers, the target set to the plant only
     base = systems["SystemStructure"]
-    assert list(base.components) == ["plant", "controller", "adaptation", "trajectory"]
-    law = {v: {p.name: p.value for p in s.components["adaptation"].parameters}["law"]
-           for v, s in systems.items()}
-    assert law == {"SystemStructure": "1", "NoAdaptation": "0", "Composite": "2",
-                   "GeneralizedJacobian": "1"}
-    sources = {v: s.components["controller"].source for v, s in systems.items()}
-    assert sources["GeneralizedJacobian"] == "resources/controller_gj.fmu"
-    assert {sources[v] for v in VARIANTS[:3]} == {"resources/controller.fmu"}
+    robot = [p for p in base.components["plant"].parameters if p.name.startswith("robot.")]
     for s in systems.values():
-        assert s.connections == base.connections and len(s.connections) == 99
-        assert s.components["plant"].parameters == base.components["plant"].parameters
-        # robot set bound to the plant and to both controllers, target set to the plant only
-        robot = [p for p in s.components["controller"].parameters if p.name.startswith("robot.")]
-        assert robot == [p for p in base.components["plant"].parameters
-                         if p.name.startswith("robot.")]
+        assert [p for p in s.components["controller"].parameters
+                if p.name.startswith("robot.")] == robot
         assert not any(p.name.startswith("target.")
                        for p in s.components["controller"].parameters)
 
 
-def test_fmpy_read_ssd_reads_the_default_structure(sources_only: Path):
+def test_fmpy_read_ssd_reads_the_default_structure(unpacked: Path, entries, ssp_system):
     """fmpy's own reader accepts the archive; it sees the structure but not the units."""
     from fmpy.ssp.ssd import read_ssd
-    ssd = read_ssd(str(sources_only))
+    path = unpacked.parent / "for_fmpy.ssp"
+    with zipfile.ZipFile(path, "w") as zf:
+        for name, data in entries.items():
+            zf.writestr(name, data)
+    ssd = read_ssd(str(path))
     comps = {c.name: c for c in ssd.system.elements}
-    assert set(comps) == {"plant", "controller", "adaptation", "trajectory"}
-    assert len(ssd.system.connections) == 99
+    assert list(comps) == list(ssp_system.components)
+    assert len(ssd.system.connections) == len(ssp_system.variants["SystemStructure"].connections)
     assert not hasattr(comps["plant"].connectors[0], "unit")
     assert ssd.defaultExperiment is None  # fmpy does not read DefaultExperiment
+
+
+@pytest.mark.parametrize("edit, message", [
+    (lambda t: t["connections"][0]["ports"].append("ref.rr"),
+     "connection trajectory -> controller (SystemStructure): controller.fmu has no input "
+     "named 'ref.rr'"),
+    (lambda t: t["parameter_sets"]["law_none"].update(set={"lawn": 0}),
+     "parameter set law_none: 'set' names ['lawn'], which its variables do not select"),
+    (lambda t: t["components"]["plant"]["bindings"].append("gains"),
+     "variant SystemStructure: component plant binds no parameter set 'gains'"),
+    (lambda t: t["variants"]["Composite"].update(fmus={"controller": "controller_x"}),
+     "variant Composite, component controller: no FMU 'controller_x' among"),
+    (lambda t: t["components"]["plant"]["bindings"].append("controller_gains"),
+     "parameter set controller_gains bound to plant: plant.fmu has no Real parameter 'Kv[1]'"),
+])
+def test_a_table_error_names_the_place(ssp_generator, ssp_fmus, edit, message):
+    import tomllib
+    table = tomllib.loads((ROOT / "ssp" / "system.toml").read_text())
+    edit(table)
+    fmus = {name: ssp_generator.read_fmu(path) for name, path in ssp_fmus.items()}
+    with pytest.raises(ssp_generator.GenerateError) as err:
+        ssp_generator.System(table, fmus)
+    assert str(err.value).startswith("system.toml: ") and message in str(err.value)
