@@ -21,7 +21,7 @@ enable_testing()
 find_package(GTest REQUIRED)
 
 # Parts, in dependency order. Each folder owns its CMakeLists.txt.
-foreach(part fmu/dynamics fmu/common fmu/plant fmu/controller fmu/adaptation fmu/trajectory ssp tests/cpp)
+foreach(part fmu/dynamics fmu/common fmu/robot_fmi fmu/plant fmu/controller fmu/adaptation fmu/trajectory ssp tests/cpp)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt")
     add_subdirectory(${part})
   endif()

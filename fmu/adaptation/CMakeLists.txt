@@ -2,5 +2,5 @@
 # Eigen's unsupported MatrixFunctions module (part of the Debian Eigen package).
 freefloat_add_fmu(NAME adaptation
   SOURCES src/adaptation_model.cpp src/laws.cpp
-  LIBS freefloat_dynamics Eigen3::Eigen
+  LIBS FreeFloat::robot_fmi Eigen3::Eigen
   DOCS README.md)

@@ -1,5 +1,5 @@
 # The FMI 2.0 co-simulation layer shared by every FMU, and the freefloat_add_fmu() function.
-#   FreeFloat::fmi          headers (model.hpp, robot_parameters.hpp) + the table code
+#   FreeFloat::fmi          headers (model.hpp, checks.hpp) + the table code
 #                           (validation, GUID, units); what model sources link.
 #   freefloat_fmi_runtime   OBJECT library: the extern "C" fmi2* functions and the instance;
 #                           freefloat_add_fmu links its objects into every FMU binary.

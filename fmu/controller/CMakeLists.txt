@@ -11,11 +11,11 @@ set_target_properties(freefloat_controller_law PROPERTIES
 
 freefloat_add_fmu(NAME controller
   SOURCES src/controller_model.cpp src/controller_state.cpp
-  LIBS freefloat_controller_law freefloat_dynamics
+  LIBS freefloat_controller_law FreeFloat::robot_fmi
   DOCS README.md)
 freefloat_add_fmu(NAME controller_gj
   SOURCES src/controller_gj_model.cpp src/controller_state.cpp
-  LIBS freefloat_controller_law freefloat_dynamics
+  LIBS freefloat_controller_law FreeFloat::robot_fmi
   DOCS README.md)
 
 include(GoogleTest)

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <freefloat/fmi/checks.hpp>
 #include <freefloat/fmi/model.hpp>
-#include <freefloat/fmi/vector_units.hpp>
+#include <freefloat/robot_fmi/vector_units.hpp>
 #include <string>
 
 #include "laws.hpp"
@@ -13,8 +13,8 @@
 namespace {
 
 using ff::fmi::Causality;
+using ff::fmi::linearAngular;
 using ff::fmi::piUnits;
-using ff::fmi::splitUnits;
 using ff::fmi::Variability;
 
 enum Law { kNone = 0, kGradient = 1, kComposite = 2 };
@@ -37,21 +37,17 @@ using S = AdaptationState;
 constexpr std::array<double, 10> kGammaInv{5e3, 10, 10, 10, 5e2, 5e2, 5e2, 5e-4, 5e-4, 5e-4};
 
 void declareInputs(ff::fmi::Declarer<S>& d) {
-  const auto I = Causality::Input;
-  const auto C = Variability::Continuous;
-  const std::array<double, 6> zero{};
-  splitUnits(d, d.real("ee.twist", &S::ee_twist, I, C, "m/s", "ee body twist nu", zero), "m/s",
-             "rad/s");
-  splitUnits(d, d.real("ee.acc", &S::ee_acc, I, C, "m/s2", "ee body acceleration a_e", zero),
-             "m/s2", "rad/s2");
-  splitUnits(d, d.real("eta", &S::eta, I, C, "m/s", "Reference twist eta, body", zero), "m/s",
-             "rad/s");
-  splitUnits(d, d.real("deta", &S::deta, I, C, "m/s2", "Derivative of eta, body", zero), "m/s2",
-             "rad/s2");
-  splitUnits(d, d.real("s", &S::s, I, C, "m/s", "Reference error s = eta - nu, body", zero), "m/s",
-             "rad/s");
-  splitUnits(d, d.real("ft.wrench", &S::ft_wrench, I, C, "N", "Wrist F/T wrench, ee axes", zero),
-             "N", "N.m");
+  const auto twist = linearAngular("m/s", "rad/s");
+  const auto acc = linearAngular("m/s2", "rad/s2");
+  d.real("ee.twist", &S::ee_twist).input().units(twist).description("ee body twist nu");
+  d.real("ee.acc", &S::ee_acc).input().units(acc).description("ee body acceleration a_e");
+  d.real("eta", &S::eta).input().units(twist).description("Reference twist eta, body");
+  d.real("deta", &S::deta).input().units(acc).description("Derivative of eta, body");
+  d.real("s", &S::s).input().units(twist).description("Reference error s = eta - nu, body");
+  d.real("ft.wrench", &S::ft_wrench)
+      .input()
+      .units(linearAngular("N", "N.m"))
+      .description("Wrist F/T wrench, ee axes");
 }
 
 ff::fmi::ModelDescription describeAdaptation() {
@@ -72,15 +68,16 @@ ff::fmi::ModelDescription describeAdaptation() {
   // R weights force (N) and torque (N.m) errors alike, as the chapter's R = 0.5 1 does.
   d.real("R", &S::R, P, F, "", "Composite law weight R (diagonal)",
          std::array<double, 6>{0.5, 0.5, 0.5, 0.5, 0.5, 0.5});
-  piUnits(d,
-          d.real("ahat0", &S::ahat0, P, F, "", "Initial estimate of pi", std::array<double, 10>{}));
+  d.real("ahat0", &S::ahat0).parameter().units(piUnits()).description("Initial estimate of pi");
   d.boolean("projection", &S::projection, P, F,
             "Project ahat onto physically consistent parameters after each step", false);
   declareInputs(d);
-  piUnits(d, d.real("ahat", &S::ahat, Causality::Output, Variability::Continuous, "",
-                    "Estimate of pi = (m, h_x, h_y, h_z, I_xx, I_yy, I_zz, I_xy, I_yz, I_xz) "
-                    "about the ee origin, ee axes",
-                    std::array<double, 10>{}));
+  d.real("ahat", &S::ahat)
+      .output()
+      .units(piUnits())
+      .description(
+          "Estimate of pi = (m, h_x, h_y, h_z, I_xx, I_yy, I_zz, I_xy, I_yz, I_xz) about the ee "
+          "origin, ee axes");
   return md;  // ahat is a state: no feedthrough declared
 }
 

@@ -3,14 +3,14 @@
 #include <array>
 #include <cmath>
 #include <freefloat/fmi/checks.hpp>
-#include <freefloat/fmi/robot_parameters.hpp>
-#include <freefloat/fmi/vector_units.hpp>
+#include <freefloat/robot_fmi/robot_parameters.hpp>
+#include <freefloat/robot_fmi/vector_units.hpp>
 
 namespace ff::ctrl {
 namespace {
 
 using ff::fmi::Causality;
-using ff::fmi::splitUnits;
+using ff::fmi::linearAngular;
 using ff::fmi::Variability;
 using S = ControllerState;
 
@@ -21,10 +21,11 @@ void declareParameters(ff::fmi::Declarer<S>& d) {
   // 3000, 3000, 3000).
   d.real("Kv", &S::Kv, P, F, "1/s", "Error gain of eta = xdot_d + Kv x~ (position, orientation)",
          std::array<double, 6>{10, 10, 10, 1000, 1000, 1000});
-  const unsigned lam =
-      d.real("Lambda", &S::Lambda, P, F, "kg/s", "Reference-error gain Lambda of eq. (14), body",
-             std::array<double, 6>{20, 20, 20, 3000, 3000, 3000});
-  splitUnits(d, lam, "kg/s", "kg.m2/s");
+  d.real("Lambda", &S::Lambda)
+      .parameter()
+      .units(linearAngular("kg/s", "kg.m2/s"))
+      .description("Reference-error gain Lambda of eq. (14), body")
+      .start(std::array<double, 6>{20, 20, 20, 3000, 3000, 3000});
   d.real("k_null", &S::kNull, P, F, "1/s", "Null-space joint-rate damping: (1 - A^+ A)(-k_null qd)",
          10.0);
   d.real("pinv_damping", &S::pinvDamping, P, F, "",
@@ -38,24 +39,28 @@ void declareInputs(ff::fmi::Declarer<S>& d) {
   const auto I = Causality::Input;
   const auto C = Variability::Continuous;
   const std::array<double, 7> z7{};
-  const std::array<double, 6> z6{};
   const std::array<double, 3> z3{};
   const std::array<double, 4> unitQ{1, 0, 0, 0};
   d.real("q", &S::q, I, C, "rad", "Joint angles", z7);
   d.real("qd", &S::qd, I, C, "rad/s", "Joint rates", z7);
   d.real("ee.r", &S::eeR, I, C, "m", "End-effector position, world", z3);
   d.real("ee.quat", &S::eeQuat, I, C, "", "End-effector attitude (w, x, y, z), world <- ee", unitQ);
-  splitUnits(d, d.real("ee.twist", &S::eeTwist, I, C, "m/s", "End-effector body twist nu", z6),
-             "m/s", "rad/s");
+  const auto twist = linearAngular("m/s", "rad/s");
+  d.real("ee.twist", &S::eeTwist).input().units(twist).description("End-effector body twist nu");
   d.real("ref.r", &S::refR, I, C, "m", "Desired ee position, world", z3);
   d.real("ref.quat", &S::refQuat, I, C, "", "Desired ee attitude (w, x, y, z), world <- ee", unitQ);
-  splitUnits(d, d.real("ref.twist", &S::refTwist, I, C, "m/s", "Desired (pdot, omega), world", z6),
-             "m/s", "rad/s");
-  splitUnits(d, d.real("ref.acc", &S::refAcc, I, C, "m/s2", "Desired (pddot, omegadot), world", z6),
-             "m/s2", "rad/s2");
-  ff::fmi::piUnits(d, d.real("ahat", &S::ahat, I, C, "kg",
-                             "Estimated target inertia parameters pi (DESIGN §3 order)",
-                             std::array<double, 10>{}));
+  d.real("ref.twist", &S::refTwist)
+      .input()
+      .units(twist)
+      .description("Desired (pdot, omega), world");
+  d.real("ref.acc", &S::refAcc)
+      .input()
+      .units(linearAngular("m/s2", "rad/s2"))
+      .description("Desired (pddot, omegadot), world");
+  d.real("ahat", &S::ahat)
+      .input()
+      .units(ff::fmi::piUnits())
+      .description("Estimated target inertia parameters pi (DESIGN §3 order)");
 }
 
 void declareOutputs(ff::fmi::Declarer<S>& d, const std::string& condOf) {
@@ -63,18 +68,13 @@ void declareOutputs(ff::fmi::Declarer<S>& d, const std::string& condOf) {
   const auto C = Variability::Continuous;
   d.real("qdd_cmd", &S::qddCmd, O, C, "rad/s2", "Joint acceleration command",
          std::array<double, 7>{});
-  splitUnits(d,
-             d.real("s", &S::s, O, C, "m/s", "Reference error s = eta - nu, body",
-                    std::array<double, 6>{}),
-             "m/s", "rad/s");
-  splitUnits(
-      d,
-      d.real("eta", &S::eta, O, C, "m/s", "Reference velocity eta, body", std::array<double, 6>{}),
-      "m/s", "rad/s");
-  splitUnits(d,
-             d.real("deta", &S::deta, O, C, "m/s2", "d/dt of the body components of eta",
-                    std::array<double, 6>{}),
-             "m/s2", "rad/s2");
+  const auto twist = linearAngular("m/s", "rad/s");
+  d.real("s", &S::s).output().units(twist).description("Reference error s = eta - nu, body");
+  d.real("eta", &S::eta).output().units(twist).description("Reference velocity eta, body");
+  d.real("deta", &S::deta)
+      .output()
+      .units(linearAngular("m/s2", "rad/s2"))
+      .description("d/dt of the body components of eta");
   d.real("e_p", &S::eP, O, C, "m", "Position error p_d - p, world", std::array<double, 3>{});
   d.real("e_o", &S::eO, O, C, "", "Orientation error vec(Q_d Q^*), world", std::array<double, 3>{});
   d.real("cond", &S::cond, O, C, "", "Condition number of " + condOf, 0.0);

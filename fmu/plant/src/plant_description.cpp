@@ -1,5 +1,6 @@
 // The plant's variable table (DESIGN §5): the one source of modelDescription.xml.
-#include <freefloat/fmi/robot_parameters.hpp>
+#include <freefloat/robot_fmi/robot_parameters.hpp>
+#include <freefloat/robot_fmi/vector_units.hpp>
 
 #include "plant_model.hpp"
 
@@ -7,22 +8,12 @@ namespace ff::plant {
 namespace {
 
 using ff::fmi::Causality;
+using ff::fmi::linearAngular;
 using ff::fmi::Variability;
 using S = PlantState;
 using A7 = std::array<double, kJoints>;
-using A6 = std::array<double, 6>;
 using A4 = std::array<double, 4>;
 using A3 = std::array<double, 3>;
-
-/// Per-element units of an array declared with one unit (twists, wrenches, momentum).
-void setUnits(ff::fmi::ModelDescription& md, const std::string& array,
-              const std::vector<std::string>& units) {
-  for (std::size_t i = 0; i < units.size(); ++i) {
-    const std::string name = array + "[" + std::to_string(i + 1) + "]";
-    for (auto& var : md.variables)
-      if (var.name == name) var.unit = units[i];
-  }
-}
 
 void declareInputs(ff::fmi::Declarer<S>& d) {
   const auto in = Causality::Input;
@@ -33,8 +24,11 @@ void declareInputs(ff::fmi::Declarer<S>& d) {
          A7{});
   d.real("tau", &S::tau, in, c, "N.m",
          "Joint torques (torque mode; feed-forward added to the servo torque in servo mode)", A7{});
-  d.real("base_wrench", &S::baseWrench, in, c, "N",
-         "External wrench on the base (force, torque), base frame, about the base origin", A6{});
+  d.real("base_wrench", &S::baseWrench)
+      .input()
+      .units(linearAngular("N", "N.m"))
+      .description(
+          "External wrench on the base (force, torque), base frame, about the base origin");
 }
 
 void declareOutputs(ff::fmi::Declarer<S>& d) {
@@ -48,29 +42,33 @@ void declareOutputs(ff::fmi::Declarer<S>& d) {
          "End-effector attitude quaternion (w, x, y, z), world <- end-effector; sign kept "
          "continuous in time",
          A4{});
-  d.real("ee.twist", &S::eeTwist, out, c, "m/s",
-         "End-effector body twist nu = (R_e^T dp_e/dt, R_e^T w_e)", A6{});
-  d.real("ee.acc", &S::eeAcc, out, c, "m/s2",
-         "Time derivative of the end-effector body twist components", A6{});
+  const auto twist = linearAngular("m/s", "rad/s");
+  d.real("ee.twist", &S::eeTwist)
+      .output()
+      .units(twist)
+      .description("End-effector body twist nu = (R_e^T dp_e/dt, R_e^T w_e)");
+  d.real("ee.acc", &S::eeAcc)
+      .output()
+      .units(linearAngular("m/s2", "rad/s2"))
+      .description("Time derivative of the end-effector body twist components");
   d.real("base.r", &S::baseR, out, c, "m", "Base position (CoM frame origin), world", A3{});
   d.real("base.quat", &S::baseQuat, out, c, "",
          "Base attitude quaternion (w, x, y, z), world <- base", A4{});
-  d.real("base.twist", &S::baseTwist, out, c, "m/s",
-         "Base twist (linear velocity of the base origin, angular velocity), base frame", A6{});
-  d.real("ft.wrench", &S::ftWrench, out, c, "N",
-         "Wrist F/T sensor: wrench the end-effector applies to the target (force, torque), "
-         "end-effector axes, plus optional noise",
-         A6{});
-  d.real("momentum", &S::momentum, out, c, "kg.m/s",
-         "Total spatial momentum (linear, angular about the world origin), world axes", A6{});
+  d.real("base.twist", &S::baseTwist)
+      .output()
+      .units(twist)
+      .description("Base twist (linear velocity of the base origin, angular velocity), base frame");
+  d.real("ft.wrench", &S::ftWrench)
+      .output()
+      .units(linearAngular("N", "N.m"))
+      .description(
+          "Wrist F/T sensor: wrench the end-effector applies to the target (force, torque), "
+          "end-effector axes, plus optional noise");
+  d.real("momentum", &S::momentum)
+      .output()
+      .units(linearAngular("kg.m/s", "kg.m2/s"))
+      .description("Total spatial momentum (linear, angular about the world origin), world axes");
   d.real("kinetic_energy", &S::kineticEnergy, out, c, "J", "Total kinetic energy", 0.0);
-  auto& md = d.description();
-  setUnits(md, "ee.twist", {"m/s", "m/s", "m/s", "rad/s", "rad/s", "rad/s"});
-  setUnits(md, "ee.acc", {"m/s2", "m/s2", "m/s2", "rad/s2", "rad/s2", "rad/s2"});
-  setUnits(md, "base.twist", {"m/s", "m/s", "m/s", "rad/s", "rad/s", "rad/s"});
-  setUnits(md, "ft.wrench", {"N", "N", "N", "N.m", "N.m", "N.m"});
-  setUnits(md, "momentum", {"kg.m/s", "kg.m/s", "kg.m/s", "kg.m2/s", "kg.m2/s", "kg.m2/s"});
-  setUnits(md, "base_wrench", {"N", "N", "N", "N.m", "N.m", "N.m"});
 }
 
 void declareInitialState(ff::fmi::Declarer<S>& d) {
@@ -80,8 +78,10 @@ void declareInitialState(ff::fmi::Declarer<S>& d) {
   d.real("q0", &S::q0, p, f, "rad", "Initial joint angles", A7(q0));
   d.displayUnit("q0", "deg");
   d.real("qd0", &S::qd0, p, f, "rad/s", "Initial joint rates", A7{});
-  d.real("base.twist0", &S::baseTwist0, p, f, "m/s", "Initial base twist, base frame", A6{});
-  setUnits(d.description(), "base.twist0", {"m/s", "m/s", "m/s", "rad/s", "rad/s", "rad/s"});
+  d.real("base.twist0", &S::baseTwist0)
+      .parameter()
+      .units(linearAngular("m/s", "rad/s"))
+      .description("Initial base twist, base frame");
   d.real("base.r0", &S::baseR0, p, f, "m", "Initial base position, world", A3{});
   d.real("base.quat0", &S::baseQuat0, p, f, "",
          "Initial base attitude (w, x, y, z), world <- base; normalized, must be nonzero",

@@ -4,7 +4,7 @@
 #include <array>
 #include <cmath>
 #include <freefloat/fmi/model.hpp>
-#include <freefloat/fmi/vector_units.hpp>
+#include <freefloat/robot_fmi/vector_units.hpp>
 #include <string>
 
 #include "checks.hpp"
@@ -13,7 +13,7 @@
 namespace {
 
 using ff::fmi::Causality;
-using ff::fmi::splitUnits;
+using ff::fmi::linearAngular;
 using ff::fmi::Variability;
 using ff::traj::Quat;
 using ff::traj::Vec3;
@@ -39,6 +39,8 @@ using S = TrajectoryState;
 
 constexpr std::array<double, 3> kP0{-0.507806, -0.536343, 0.624681};
 constexpr std::array<double, 4> kQuat0{0.192773, -0.116381, -0.232860, 0.946082};
+// DESIGN §7: the unit vector from the initial base CoM to the initial target CoM
+constexpr std::array<double, 3> kBaseToTarget{-0.457873, -0.507206, 0.730133};
 
 void declareParameters(ff::fmi::Declarer<S>& d) {
   const auto P = Causality::Parameter;
@@ -56,15 +58,14 @@ void declareParameters(ff::fmi::Declarer<S>& d) {
   d.real("A", &S::A, P, F, "m", "Table 4: amplitude", 0.3);
   d.real("n", &S::n, P, F, "", "Table 4: number of out-and-back cycles", 4.0);
   d.real("T", &S::T, P, F, "s", "Table 4: duration", 20.0);
-  d.real("u", &S::u, P, F, "", "Table 4: direction (normalized)",
-         std::array<double, 3>{-0.457873, -0.507206, 0.730133});
+  d.real("u", &S::u, P, F, "", "Table 4: direction (normalized)", kBaseToTarget);
   d.real("goal.r", &S::goal_r, P, F, "m", "minjerk: goal position, world",
          std::array<double, 3>{-0.45, -0.45, 0.70});
   d.real("goal.quat", &S::goal_quat, P, F, "", "minjerk: goal attitude (w, x, y, z)", kQuat0);
   d.real("duration", &S::duration, P, F, "s", "minjerk: duration of the move", 10.0);
   d.real("circle.radius", &S::circle_radius, P, F, "m", "circle: radius", 0.05);
   d.real("circle.normal", &S::circle_normal, P, F, "", "circle: plane normal (normalized)",
-         std::array<double, 3>{-0.457873, -0.507206, 0.730133});
+         kBaseToTarget);
   d.real("circle.dir", &S::circle_dir, P, F, "",
          "circle: direction from p0 to the centre (made orthogonal to the normal)",
          std::array<double, 3>{0.0, 0.0, 1.0});
@@ -84,12 +85,14 @@ ff::fmi::ModelDescription describeTrajectory() {
   d.real("ref.r", &S::ref_r, O, C, "m", "Desired ee position, world", std::array<double, 3>{});
   d.real("ref.quat", &S::ref_quat, O, C, "", "Desired ee attitude (w, x, y, z), world <- ee",
          std::array<double, 4>{});
-  const unsigned tw = d.real("ref.twist", &S::ref_twist, O, C, "m/s",
-                             "Desired (pdot, omega), world", std::array<double, 6>{});
-  splitUnits(d, tw, "m/s", "rad/s");
-  const unsigned ac = d.real("ref.acc", &S::ref_acc, O, C, "m/s2",
-                             "Desired (pddot, omegadot), world", std::array<double, 6>{});
-  splitUnits(d, ac, "m/s2", "rad/s2");
+  d.real("ref.twist", &S::ref_twist)
+      .output()
+      .units(linearAngular("m/s", "rad/s"))
+      .description("Desired (pdot, omega), world");
+  d.real("ref.acc", &S::ref_acc)
+      .output()
+      .units(linearAngular("m/s2", "rad/s2"))
+      .description("Desired (pddot, omegadot), world");
   return md;  // no inputs, so no feedthrough to declare
 }
 

@@ -34,6 +34,61 @@ ModelDescription small() {
   return md;
 }
 
+ModelDescription smallByBuilder() {
+  ModelDescription md;
+  md.modelName = "small";
+  Declarer<S> d(md);
+  d.real("p", &S::p).parameter().unit("rad").description("angle").start(0.25);
+  d.displayUnit("p", "deg");
+  d.real("u", &S::u).input().unit("N.m").description("torque");
+  d.real("y", &S::y).output().unit("kg.m2/s").description("out");
+  d.integer("n", &S::n).output().variability(Variability::Discrete).description("count");
+  d.feedthrough("y", {"u"});
+  return md;
+}
+
+TEST(Declarer, BuilderAndPositionalFormsGiveTheSameTable) {
+  const std::string a = modelDescriptionXml(small());
+  EXPECT_EQ(modelDescriptionXml(smallByBuilder()), a);
+  EXPECT_NE(a.find("unit=\"kg.m2/s\""), std::string::npos);
+}
+
+TEST(Declarer, PerElementUnitsAndStartsAtDeclaration) {
+  ModelDescription md;
+  Declarer<S> d(md);
+  const unsigned vr = d.real("u", &S::u)
+                          .parameter()
+                          .units({"N", "N.m"})
+                          .start(std::array<double, 2>{3.0, 4.0})
+                          .valueReference();
+  ASSERT_EQ(md.variables.size(), 2u);
+  EXPECT_EQ(vr, 0u);
+  EXPECT_EQ(md.variables[0].name, "u[1]");
+  EXPECT_EQ(md.variables[0].unit, "N");
+  EXPECT_EQ(md.variables[1].unit, "N.m");
+  EXPECT_EQ(md.variables[1].start, 4.0);
+  EXPECT_EQ(md.variables[1].offset, md.variables[0].offset + sizeof(double));
+  EXPECT_TRUE(md.variables[1].hasStart);
+  // An output of default initial is calculated: no start value (FMI 2.0 section 2.2.7) ...
+  d.real("y", &S::y).output();
+  EXPECT_FALSE(md.variables[2].hasStart);
+  // ... unless declared exact.
+  Declarer<S>(md).real("p", &S::p).output().initial(Initial::Exact);
+  EXPECT_TRUE(md.variables[3].hasStart);
+}
+
+TEST(Declarer, AWrongNumberOfUnitsOrStartsNamesTheArray) {
+  ModelDescription md;
+  Declarer<S> d(md);
+  try {
+    d.real("u", &S::u).units({"m", "m", "m"});
+    FAIL() << "no exception";
+  } catch (const std::logic_error& e) {
+    EXPECT_STREQ(e.what(), "u[1]: 3 units for 2 elements");
+  }
+  EXPECT_THROW(d.real("v", &S::u).start(std::array<double, 3>{}), std::logic_error);
+}
+
 TEST(Units, ParsesProductsQuotientsAndExponents) {
   // kg, m, s, A, K, mol, cd, rad
   EXPECT_EQ(parseUnit("N.m").e, (std::array<int, 8>{1, 2, -2, 0, 0, 0, 0, 0}));

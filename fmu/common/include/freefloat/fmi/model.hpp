@@ -89,7 +89,105 @@ struct ModelDescription {
   const Variable& find(const std::string& name) const;
 };
 
+/// FMI 2.0 (section 2.2.7): whether a variable of this causality, variability and initial has a
+/// start value. Outputs and locals are calculated unless declared exact/approx; constants are
+/// always exact; the independent variable never has a start.
+inline bool hasStartValue(Causality c, Variability v, Initial initial) {
+  if (c == Causality::Independent) return false;
+  if (v == Variability::Constant) return true;
+  return !(
+      (c == Causality::Output || c == Causality::Local || c == Causality::CalculatedParameter) &&
+      (initial == Initial::Default || initial == Initial::Calculated));
+}
+
+/// A variable just declared by Declarer, or all elements name[1..N] of an array, with chained
+/// setters for its attributes:
+///
+///   d.real("ee.twist", &S::eeTwist).input().units({"m/s", "m/s", "m/s", "rad/s", ...})
+///       .description("End-effector body twist nu");
+///   d.real("Kv", &S::Kv).parameter().unit("1/s").description("...").start(kv);
+///
+/// Until set: causality local, variability continuous, initial default, no unit, no
+/// description, start 0 for every element.
+class Declared {
+ public:
+  Declared(ModelDescription& md, std::size_t first, std::size_t count)
+      : md_(md), first_(first), count_(count) {}
+
+  Declared& causality(Causality c) {
+    return each([c](Variable& v) { v.causality = c; });
+  }
+  Declared& variability(Variability x) {
+    return each([x](Variable& v) { v.variability = x; });
+  }
+  Declared& initial(Initial i) {
+    return each([i](Variable& v) { v.initial = i; });
+  }
+  /// Causality parameter, variability fixed: set before initialization, then constant.
+  Declared& parameter() { return causality(Causality::Parameter).variability(Variability::Fixed); }
+  /// Causality input, variability continuous.
+  Declared& input() { return causality(Causality::Input).variability(Variability::Continuous); }
+  /// Causality output, variability continuous.
+  Declared& output() { return causality(Causality::Output).variability(Variability::Continuous); }
+
+  /// One SI unit symbol for every element ("" = none).
+  Declared& unit(const std::string& u) {
+    return each([&u](Variable& v) { v.unit = u; });
+  }
+  /// One unit per element, in element order; as many as there are elements.
+  Declared& units(const std::vector<std::string>& u) {
+    check(u.size(), "units");
+    for (std::size_t i = 0; i < count_; ++i) var(i).unit = u[i];
+    return *this;
+  }
+  Declared& displayUnit(const std::string& u) {
+    return each([&u](Variable& v) { v.displayUnit = u; });
+  }
+  Declared& description(const std::string& text) {
+    return each([&text](Variable& v) { v.description = text; });
+  }
+  /// The same start value for every element.
+  Declared& start(double x) {
+    return each([x](Variable& v) { v.start = x; });
+  }
+  /// One start value per element.
+  template <std::size_t N>
+  Declared& start(const std::array<double, N>& x) {
+    check(N, "start values");
+    for (std::size_t i = 0; i < count_; ++i) var(i).start = x[i];
+    return *this;
+  }
+
+  /// Value reference of the variable (of name[1] for an array; the others follow).
+  unsigned valueReference() const { return md_.variables[first_].valueReference; }
+
+ private:
+  Variable& var(std::size_t i) { return md_.variables[first_ + i]; }
+  template <class F>
+  Declared& each(F f) {
+    for (std::size_t i = 0; i < count_; ++i) {
+      Variable& v = var(i);
+      f(v);
+      v.hasStart = hasStartValue(v.causality, v.variability, v.initial);
+    }
+    return *this;
+  }
+  void check(std::size_t given, const char* what) const {
+    if (given != count_)
+      throw std::logic_error(md_.variables[first_].name + ": " + std::to_string(given) + " " +
+                             what + " for " + std::to_string(count_) + " elements");
+  }
+
+  ModelDescription& md_;
+  std::size_t first_;
+  std::size_t count_;
+};
+
 /// Builds a ModelDescription for State. Value references are assigned in declaration order.
+///
+/// Each variable is declared once, by name and the State member that holds it; the returned
+/// Declared sets its attributes (see there). The positional forms real(name, member,
+/// causality, variability, unit, description, start) and the like are shorthands for the same.
 template <class State>
 class Declarer {
   static_assert(std::is_trivially_copyable_v<State>, "model State must be trivially copyable");
@@ -99,71 +197,89 @@ class Declarer {
  public:
   Declarer(ModelDescription& md) : md_(md) { md_.stateSize = sizeof(State); }
 
-  /// Scalar Real. Returns its value reference.
+  /// Scalar Real held in `member`.
+  Declared real(const std::string& name, double State::* member) {
+    return realAt(name, offsetOf(member));
+  }
+  /// Real array name[1..N] held in a C array member.
+  template <std::size_t N>
+  Declared real(const std::string& name, double (State::*member)[N]) {
+    return array(name, Type::Real, offsetOf(member), N, "");
+  }
+  /// Real array name[1..N] held in a std::array member.
+  template <std::size_t N>
+  Declared real(const std::string& name, std::array<double, N> State::* member) {
+    return array(name, Type::Real, offsetOf(member), N, "");
+  }
+  /// Scalar Real at a byte offset inside State: for members of nested structs (see
+  /// freefloat/robot_fmi/robot_parameters.hpp). Compute the offset with offsetOf() plus the
+  /// offset inside the nested struct.
+  Declared realAt(const std::string& name, std::size_t offset) {
+    return scalar(name, Type::Real, offset, "");
+  }
+  Declared integer(const std::string& name, int State::* member) {
+    return scalar(name, Type::Integer, offsetOf(member), "");
+  }
+  /// Boolean stored as int 0/1.
+  Declared boolean(const std::string& name, int State::* member) {
+    return scalar(name, Type::Boolean, offsetOf(member), "");
+  }
+  /// Enumeration variable of a type added with enumType(); the stored int is the item value.
+  Declared enumeration(const std::string& name, int State::* member, const std::string& type) {
+    return scalar(name, Type::Enumeration, offsetOf(member), type);
+  }
+
+  // Positional shorthands of the above; each returns the value reference (of name[1]).
   unsigned real(const std::string& name, double State::* member, Causality c, Variability v,
                 const std::string& unit, const std::string& description, double start,
                 Initial initial = Initial::Default) {
-    return add(name, Type::Real, offsetOf(member), c, v, initial, unit, description, start, "");
+    return set(real(name, member), c, v, initial, description)
+        .unit(unit)
+        .start(start)
+        .valueReference();
   }
-
-  /// Real array name[1..N]. Returns the value reference of name[1]; the rest follow.
   template <std::size_t N>
   unsigned real(const std::string& name, double (State::*member)[N], Causality c, Variability v,
                 const std::string& unit, const std::string& description,
                 const std::array<double, N>& start, Initial initial = Initial::Default) {
-    const std::size_t base = offsetOf(member);
-    unsigned first = 0;
-    for (std::size_t i = 0; i < N; ++i) {
-      const unsigned vr =
-          add(name + "[" + std::to_string(i + 1) + "]", Type::Real, base + i * sizeof(double), c, v,
-              initial, unit, description, start[i], "");
-      if (i == 0) first = vr;
-    }
-    return first;
+    return set(real(name, member), c, v, initial, description)
+        .unit(unit)
+        .start(start)
+        .valueReference();
   }
-
-  /// Real array name[1..N] stored as std::array<double, N>.
   template <std::size_t N>
   unsigned real(const std::string& name, std::array<double, N> State::* member, Causality c,
                 Variability v, const std::string& unit, const std::string& description,
                 const std::array<double, N>& start, Initial initial = Initial::Default) {
-    const std::size_t base = offsetOf(member);
-    unsigned first = 0;
-    for (std::size_t i = 0; i < N; ++i) {
-      const unsigned vr =
-          realAt(name + "[" + std::to_string(i + 1) + "]", base + i * sizeof(double), c, v, unit,
-                 description, start[i], initial);
-      if (i == 0) first = vr;
-    }
-    return first;
+    return set(real(name, member), c, v, initial, description)
+        .unit(unit)
+        .start(start)
+        .valueReference();
   }
-
-  /// Scalar Real at a byte offset inside State: for members of nested structs (see
-  /// robot_parameters.hpp). Compute the offset with offsetOf() plus the offset inside the
-  /// nested struct.
   unsigned realAt(const std::string& name, std::size_t offset, Causality c, Variability v,
                   const std::string& unit, const std::string& description, double start,
                   Initial initial = Initial::Default) {
-    return add(name, Type::Real, offset, c, v, initial, unit, description, start, "");
+    return set(realAt(name, offset), c, v, initial, description)
+        .unit(unit)
+        .start(start)
+        .valueReference();
   }
-
   unsigned integer(const std::string& name, int State::* member, Causality c, Variability v,
                    const std::string& description, int start, Initial initial = Initial::Default) {
-    return add(name, Type::Integer, offsetOf(member), c, v, initial, "", description, start, "");
+    return set(integer(name, member), c, v, initial, description).start(start).valueReference();
   }
-
   unsigned boolean(const std::string& name, int State::* member, Causality c, Variability v,
                    const std::string& description, bool start, Initial initial = Initial::Default) {
-    return add(name, Type::Boolean, offsetOf(member), c, v, initial, "", description,
-               start ? 1.0 : 0.0, "");
+    return set(boolean(name, member), c, v, initial, description)
+        .start(start ? 1.0 : 0.0)
+        .valueReference();
   }
-
-  /// Enumeration variable of a type added with enumType(); the stored int is the item value.
   unsigned enumeration(const std::string& name, int State::* member, const std::string& type,
                        Causality c, Variability v, const std::string& description, int start,
                        Initial initial = Initial::Default) {
-    return add(name, Type::Enumeration, offsetOf(member), c, v, initial, "", description, start,
-               type);
+    return set(enumeration(name, member, type), c, v, initial, description)
+        .start(start)
+        .valueReference();
   }
 
   void enumType(EnumType t) { md_.enumTypes.push_back(std::move(t)); }
@@ -190,31 +306,35 @@ class Declarer {
   }
 
  private:
-  unsigned add(const std::string& name, Type t, std::size_t offset, Causality c, Variability v,
-               Initial initial, const std::string& unit, const std::string& description,
-               double start, const std::string& enumTypeName) {
+  static Declared& set(Declared&& d, Causality c, Variability v, Initial initial,
+                       const std::string& description) {
+    return d.causality(c).variability(v).initial(initial).description(description);
+  }
+
+  Declared scalar(const std::string& name, Type t, std::size_t offset,
+                  const std::string& enumTypeName) {
+    const std::size_t first = md_.variables.size();
+    add(name, t, offset, enumTypeName);
+    return Declared(md_, first, 1);
+  }
+
+  Declared array(const std::string& name, Type t, std::size_t offset, std::size_t n,
+                 const std::string& enumTypeName) {
+    const std::size_t first = md_.variables.size();
+    for (std::size_t i = 0; i < n; ++i)
+      add(name + "[" + std::to_string(i + 1) + "]", t, offset + i * sizeof(double), enumTypeName);
+    return Declared(md_, first, n);
+  }
+
+  void add(const std::string& name, Type t, std::size_t offset, const std::string& enumTypeName) {
     Variable var;
     var.name = name;
     var.valueReference = static_cast<unsigned>(md_.variables.size());
     var.type = t;
-    var.causality = c;
-    var.variability = v;
-    var.initial = initial;
-    var.unit = unit;
-    var.description = description;
-    var.start = start;
-    // Outputs and locals are calculated unless declared exact/approx; they carry no start.
-    // Constants are always exact and the independent variable never has a start (FMI 2.0,
-    // section 2.2.7).
-    var.hasStart = !(
-        (c == Causality::Output || c == Causality::Local || c == Causality::CalculatedParameter) &&
-        (initial == Initial::Default || initial == Initial::Calculated));
-    if (v == Variability::Constant) var.hasStart = true;
-    if (c == Causality::Independent) var.hasStart = false;
+    var.hasStart = hasStartValue(var.causality, var.variability, var.initial);
     var.enumType = enumTypeName;
     var.offset = offset;
     md_.variables.push_back(var);
-    return var.valueReference;
   }
 
   ModelDescription& md_;

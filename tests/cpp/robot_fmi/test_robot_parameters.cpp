@@ -5,7 +5,7 @@
 #include <cmath>
 #include <cstring>
 
-#include "freefloat/fmi/robot_parameters.hpp"
+#include "freefloat/robot_fmi/robot_parameters.hpp"
 #include "table.hpp"
 
 namespace {

@@ -44,8 +44,11 @@ void declareFixedArray(Declarer<State>& d, std::size_t base, const Outer& outer,
                        const std::array<double, N>& field, const std::string& name,
                        const std::string& unit, const std::string& description) {
   for (std::size_t k = 0; k < N; ++k) {
-    d.realAt(name + "[" + std::to_string(k + 1) + "]", base + fieldOffset(outer, field[k]),
-             Causality::Parameter, Variability::Fixed, unit, description, field[k]);
+    d.realAt(name + "[" + std::to_string(k + 1) + "]", base + fieldOffset(outer, field[k]))
+        .parameter()
+        .unit(unit)
+        .description(description)
+        .start(field[k]);
   }
 }
 
@@ -53,8 +56,11 @@ template <class State, class Outer>
 void declareFixedScalar(Declarer<State>& d, std::size_t base, const Outer& outer,
                         const double& field, const std::string& name, const std::string& unit,
                         const std::string& description) {
-  d.realAt(name, base + fieldOffset(outer, field), Causality::Parameter, Variability::Fixed, unit,
-           description, field);
+  d.realAt(name, base + fieldOffset(outer, field))
+      .parameter()
+      .unit(unit)
+      .description(description)
+      .start(field);
 }
 
 inline const char* inertiaDescription() {
