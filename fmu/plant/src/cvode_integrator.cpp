@@ -12,6 +12,11 @@
 #include <stdexcept>
 
 namespace ff::plant {
+namespace {
+
+std::string flagName(int flag) { return takeFlagName(CVodeGetReturnFlagName(flag), flag); }
+
+}  // namespace
 
 struct CvodeIntegrator::Impl {
   SUNContext context = nullptr;
@@ -79,7 +84,7 @@ struct CvodeIntegrator::Impl {
 
   void check(int flag, const char* call) const {
     if (flag >= 0) return;
-    throw std::runtime_error(std::string(call) + " failed (" + CVodeGetReturnFlagName(flag) +
+    throw std::runtime_error(std::string(call) + " failed (" + flagName(flag) +
                              "): " + cvodeMessage);
   }
 };
@@ -112,6 +117,10 @@ CvodeIntegrator::CvodeIntegrator(int n, Method method, double rtol, double atol,
 
 CvodeIntegrator::~CvodeIntegrator() = default;
 
+void CvodeIntegrator::setMaxSteps(long maxSteps) {
+  impl_->check(CVodeSetMaxNumSteps(impl_->mem, maxSteps), "CVodeSetMaxNumSteps");
+}
+
 CvodeIntegrator::Stats CvodeIntegrator::advance(OdeSystem& f, double t0, double t1, double* x) {
   Impl& m = *impl_;
   m.system = &f;
@@ -136,8 +145,8 @@ CvodeIntegrator::Stats CvodeIntegrator::advance(OdeSystem& f, double t0, double 
     char when[128];
     std::snprintf(when, sizeof when, "in the step from t = %.17g to %.17g (at t = %.17g)", t0, t1,
                   tret);
-    std::string what = std::string("CVODE failed ") + when + " (" + CVodeGetReturnFlagName(flag) +
-                       "): " + m.cvodeMessage;
+    std::string what =
+        std::string("CVODE failed ") + when + " (" + flagName(flag) + "): " + m.cvodeMessage;
     if (!m.warnings.empty()) what += " (after: " + m.warnings + ")";
     if (!m.rhsMessage.empty()) what += " [right-hand side: " + m.rhsMessage + "]";
     throw std::runtime_error(what);
