@@ -168,7 +168,7 @@ def plot_changes(result: np.ndarray, changed: Sequence[tuple[str, str | None]],
     pairs = list(changed)[:max_plots]
     error = "controller.e_p[1]" in result.dtype.names
     n = len(pairs) + error
-    fig, axes = plt.subplots(n, 1, sharex=True, squeeze=False, figsize=(9, 1.7 * n + 1))
+    fig, axes = _pyplot().subplots(n, 1, sharex=True, squeeze=False, figsize=(9, 1.7 * n + 1))
     t = result["time"]
     for ax, (name, producer) in zip(axes[:, 0], pairs):
         if producer is not None:

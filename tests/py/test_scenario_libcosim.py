@@ -9,9 +9,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from interop import run_libcosim
 
 from freefloat.analysis import rms_position_error
-from freefloat.interop import run_libcosim
 from freefloat.master import simulate
 from freefloat.scenario import load_scenario
 
