@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
+from sspkit import Comp, ssd_text, write_ssp
 
 from freefloat.errors import FmuCallError, ScenarioError
 from freefloat.master import Master, simulate
@@ -62,10 +63,12 @@ def test_scenario_equals_the_same_changes_made_step_by_step(ssp: Path):
         assert m.step_until(STOP) == STOP
         by_hand = m.result()
     assert by_file.data.dtype.names == by_hand.data.dtype.names
-    # The changed columns follow the recorded outputs: consumers, then free variables.
-    assert by_file.data.dtype.names[-4:] == ("adaptation.ft.wrench[2]", "adaptation.s[1]",
-                                             "plant.base_wrench[1]", "controller.Lambda[1]")
-    assert [c for c, _ in by_file.changed] == list(by_file.data.dtype.names[-4:])
+    # The changed columns follow the recorded outputs: consumers (of plant.ft.wrench[2]
+    # whichever FMU reads it, and adaptation.s[1]), then free variables.
+    changed = by_file.changed
+    assert [c for c, _ in changed] == list(by_file.data.dtype.names[-4:])
+    assert {p for _, p in changed[:2]} == {"plant.ft.wrench[2]", "controller.s[1]"}
+    assert [c for c, p in changed[2:]] == ["plant.base_wrench[1]", "controller.Lambda[1]"]
     np.testing.assert_array_equal(_table(by_file), _table(by_hand))  # bit for bit
     # and the changes did change the run
     plain = simulate(ssp, "Composite", stop=STOP, progress=False)
@@ -94,9 +97,11 @@ def test_override_then_reset_of_a_connected_input(ssp: Path):
 def test_bias_adds_exactly_to_what_the_consumer_gets(ssp: Path):
     sc = {"events": [{"time": 0.05, "model": "plant", "variable": "ft.wrench[3]",
                       "action": "bias", "value": 3.25}], "end": 0.2}
-    d = simulate(ssp, "Composite", record=["plant.ft.wrench"], scenario=sc,
-                 progress=False).data
-    got, gave = d["adaptation.ft.wrench[3]"], d["plant.ft.wrench[3]"]
+    r = simulate(ssp, "Composite", record=["plant.ft.wrench"], scenario=sc, progress=False)
+    d = r.data
+    [(consumer, producer)] = r.changed
+    assert producer == "plant.ft.wrench[3]" and consumer.endswith("ft.wrench[3]")
+    got, gave = d[consumer], d[producer]
     np.testing.assert_array_equal(got[:50], gave[:50])
     np.testing.assert_array_equal(got[50:], gave[50:] + 3.25)  # one addition, no other change
 
@@ -208,3 +213,56 @@ def test_a_bad_tunable_value_is_the_fmus_error_naming_it(ssp: Path):
         with pytest.raises(ScenarioError, match=r"^step_until\(0.01\): the run ended with an "
                                                 r"error: fmi2GetReal: component 'controller'"):
             m.step_until(0.01)
+
+
+def _probe_chain(tmp_path: Path, probe_fmu: Path) -> Path:
+    """Probe FMUs (dx/dt = (k u - x)/tau, y = x + k u): a.y -> b.u, and b.x -> a.u through
+    the LinearTransformation a.u = -0.5 b.x + 1."""
+    io = [("u", "input", "m"), ("x", "output", "m"), ("y", "output", "m")]
+    comps = [Comp("a", "fmi_probe.fmu", io, {"k": 3.0}), Comp("b", "fmi_probe.fmu", io, {})]
+    lt = '<ssc:LinearTransformation factor="-0.5" offset="1"/>'
+    ssd = ssd_text(comps, [("a", "y", "b", "u", ""), ("b", "x", "a", "u", lt)], stop=1.0)
+    return write_ssp(tmp_path / "chain.ssp", ssd, {"fmi_probe.fmu": probe_fmu})
+
+
+def test_modifiers_around_a_linear_transformation(tmp_path: Path, probe_fmu: Path):
+    with Master(_probe_chain(tmp_path, probe_fmu)) as m:
+        m.set("a.substeps", 3)  # Integer and Boolean parameters, before initialization
+        m.set("a.clip", False)
+        m.initialize(step=0.1)
+        assert (m.get("a.substeps"), m.get("a.clip")) == (3, False)
+        assert m.get("a.clip") is False
+        m.step_until(0.3)
+        bx = m.get("b.x")
+        m.bias("b.x", 2.0)  # output modifier: before the transformation
+        assert m.get("a.u") == -0.5 * (bx + 2.0) + 1.0
+        m.set("a.u", 5.0)   # input modifier on the same transfer: after it, and it wins
+        assert m.get("a.u") == 5.0
+        assert m.get("a.y") == m.get("a.x") + 3.0 * 5.0  # fed through at the same point
+        m.set("a.k", 4.0)   # tunable: the feedthrough output follows at once
+        assert m.get("a.y") == m.get("a.x") + 4.0 * 5.0
+        m.reset("a.u")
+        assert m.get("a.u") == -0.5 * (bx + 2.0) + 1.0
+        m.reset("b.x")
+        m.reset("a.k")      # its start value, the binding's 3
+        assert m.get("a.u") == -0.5 * bx + 1.0 and m.get("a.k") == 3.0
+        m.step_until(1.0)
+        r = m.result()
+    assert r.changed == [("a.u", "b.x"), ("a.substeps", None), ("a.clip", None),
+                         ("a.k", None)]
+    # set to 4 and reset within the point t = 0.3: the row shows what the step from it used
+    assert list(r.data["a.k"]) == [3.0] * 11
+    assert list(r.data["a.substeps"]) == [3.0] * 11
+
+
+def test_readme_example_runs(ssp: Path, capsys):
+    text = (Path(__file__).resolve().parents[2] / "README.md").read_text()
+    section = text[text.index("### Scripted scenarios"):]
+    code = section[section.index("```python\n") + 10:section.index("```\n", 10)]
+    assert len(code.strip().splitlines()) <= 12
+    scope: dict = {}
+    exec(code.replace('"dist/freefloat.ssp"', repr(str(ssp))), scope)  # noqa: S102
+    r = scope["r"]
+    assert r.stop == 10.0 and [p for _, p in r.changed] == ["plant.ft.wrench[3]", None]
+    momentum = float(capsys.readouterr().out.split()[0])
+    assert abs(momentum) == pytest.approx(5.0, rel=1e-3)  # 20 N x 0.25 s, base turned a little
