@@ -35,7 +35,7 @@ find_package(GTest REQUIRED)
 
 # Parts, in dependency order. Each folder owns its CMakeLists.txt.
 foreach(part fmu/dynamics fmu/common fmu/robot_fmi fmu/plant fmu/controller fmu/adaptation
-     fmu/trajectory ssp bench tests/cpp tests/fuzz)
+     fmu/trajectory fmu/sensor ssp bench tests/cpp tests/fuzz)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt")
     add_subdirectory(${part})
   endif()

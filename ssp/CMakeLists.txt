@@ -1,8 +1,9 @@
-# dist/freefloat.ssp: the five FMUs of dist/ with the .ssd variants and .ssv sets that
+# dist/freefloat.ssp: the six FMUs of dist/ with the .ssd variants and .ssv sets that
 # generate.py writes at build time from the FMUs' modelDescription.xml and the hand-written
 # table system.toml (DESIGN §1, §7, §8); zipped by package_ssp.py (deterministic, atomic).
 # Nothing generated is committed: a port, unit or default is written once, in the FMU.
-set(ssp_fmus plant controller controller_gj adaptation trajectory)
+# generate.py fails, naming it, when the table uses an FMU that is not in this list.
+set(ssp_fmus plant controller controller_gj adaptation trajectory sensor)
 set(fmu_files)
 set(fmu_targets)
 foreach(f IN LISTS ssp_fmus)

@@ -31,7 +31,7 @@ FMU_TYPE = "application/x-fmu-sharedlibrary"
 SET_TYPE = "application/x-ssp-parameter-set"
 DIMENSIONLESS = "1"  # the unit of connectors whose FMU variable has none
 BASE_UNIT_ATTRIBUTES = ("kg", "m", "s", "A", "K", "mol", "cd", "rad", "factor", "offset")
-SSV_TYPES = ("Real", "Integer", "Boolean")  # the parameter types the sets may hold
+SSV_TYPES = ("Real", "Integer", "Boolean", "Enumeration")  # parameter types the sets may hold
 
 
 class GenerateError(Exception):
@@ -45,6 +45,7 @@ class Variable:
     type: str                 # Real, Integer, Boolean, String, Enumeration
     unit: str | None
     start: str | None
+    items: dict[str, str] = field(default_factory=dict)  # Enumeration: value -> item name
 
 
 @dataclass
@@ -70,13 +71,16 @@ def read_fmu(path: str | Path) -> Fmu:
         units[u.get("name")] = {} if base is None else {
             k: v for k, v in base.attrib.items() if k in BASE_UNIT_ATTRIBUTES}
     types = {t.get("name"): t[0] for t in root.iterfind("TypeDefinitions/SimpleType")}
+    items = {name: {i.get("value"): i.get("name") for i in t.iterfind("Item")}
+             for name, t in types.items()}
     variables = {}
     for sv in root.iterfind("ModelVariables/ScalarVariable"):
         el = sv[0]
         declared = types.get(el.get("declaredType"))
         unit = el.get("unit") or (declared.get("unit") if declared is not None else None)
         variables[sv.get("name")] = Variable(sv.get("name"), sv.get("causality", "local"),
-                                             el.tag, unit, el.get("start"))
+                                             el.tag, unit, el.get("start"),
+                                             items.get(el.get("declaredType"), {}))
     de = root.find("DefaultExperiment")
     experiment = None if de is None else (de.get("startTime", "0"), de.get("stopTime"))
     return Fmu(path.stem, root.get("description") or root.get("modelName"), variables, units,
@@ -111,8 +115,15 @@ def selected(fmu: Fmu, selectors: list[str], where: str) -> list[Variable]:
     return sorted(chosen.values(), key=lambda v: order.index(v.name))
 
 
-def text(value: object, type_: str) -> str:
-    """A table value as SSP writes it for the type."""
+def text(value: object, var: Variable) -> str:
+    """A value as SSP writes it for the variable's type (an Enumeration by its item name)."""
+    type_ = var.type
+    if type_ == "Enumeration":
+        name = var.items.get(str(value), value)
+        if name not in var.items.values():
+            raise GenerateError(f"'{var.name}': {value!r} is none of its items "
+                                f"{sorted(var.items.values())}")
+        return str(name)
     if type_ == "Boolean":
         return "true" if value in (True, "true", "1", 1) else "false"
     if type_ == "Integer":
@@ -182,23 +193,26 @@ class System:
                                         f"component '{comp}'")
             a, b = self.fmus[fmus[src]], self.fmus[fmus[dst]]
             for port in conn["ports"]:
+                # an array of the same name at both ends, or [output array, input array]
+                start, end = (port, port) if isinstance(port, str) else port
                 try:
-                    ins = elements(b, "input", port)
-                    outs = {o.name for o in elements(a, "output", port)}
+                    ins = elements(b, "input", end)
+                    outs = {o.name for o in elements(a, "output", start)}
                 except GenerateError as e:
                     raise GenerateError(f"{self.where}: connection {src} -> {dst} ({name}): "
                                         f"{e}") from None
                 for var in ins:
-                    if var.name not in outs:
+                    out = start + var.name[len(end):]
+                    if out not in outs:
                         raise GenerateError(f"{self.where}: connection {src} -> {dst}: "
-                                            f"{a.name}.fmu has no output '{var.name}'")
-                    v.connections.append(Connection((src, var.name), (dst, var.name)))
+                                            f"{a.name}.fmu has no output '{out}'")
+                    v.connections.append(Connection((src, out), (dst, var.name)))
         return v
 
     def _check_binding(self, set_name: str, comp: str, fmu: Fmu) -> None:
         """Every parameter of the set exists in the FMU it is bound to, with its type."""
         for var in selected(self.fmu(self.sets[set_name]["fmu"], f"set {set_name}"),
-                            self.sets[set_name]["variables"], f"parameter set {set_name}"):
+                            self._selectors(set_name), f"parameter set {set_name}"):
             other = fmu.variables.get(var.name)
             if other is None or other.causality != "parameter" or other.type != var.type:
                 raise GenerateError(f"{self.where}: parameter set {set_name} bound to {comp}: "
@@ -207,7 +221,7 @@ class System:
     def _set(self, name: str) -> list[tuple[Variable, str]]:
         spec = self.sets[name]
         where = f"parameter set {name}"
-        chosen = selected(self.fmu(spec["fmu"], where), spec["variables"], where)
+        chosen = selected(self.fmu(spec["fmu"], where), self._selectors(name), where)
         changes = dict(spec.get("set", {}))
         unknown = set(changes) - {v.name for v in chosen}
         if unknown:
@@ -218,13 +232,32 @@ class System:
             if var.type not in SSV_TYPES:
                 raise GenerateError(f"{self.where}: {where}: '{var.name}' is {var.type}; a set "
                                     f"holds {', '.join(SSV_TYPES)}")
-            if var.name in changes:
-                out.append((var, text(changes[var.name], var.type)))
-            elif var.start is None:
-                raise GenerateError(f"{self.where}: {where}: '{var.name}' has no start value")
-            else:
-                out.append((var, text(var.start, var.type)))
+            try:
+                if var.name in changes:
+                    out.append((var, text(self._resolve(changes[var.name], where), var)))
+                elif var.start is None:
+                    raise GenerateError(f"'{var.name}' has no start value")
+                else:
+                    out.append((var, text(var.start, var)))
+            except GenerateError as e:
+                raise GenerateError(f"{self.where}: {where}: {e}") from None
         return out
+
+    def _selectors(self, set_name: str) -> list[str]:
+        """The set's `variables`; without them, the names its `set` gives values to."""
+        spec = self.sets[set_name]
+        return spec["variables"] if "variables" in spec else list(spec.get("set", {}))
+
+    def _resolve(self, value: object, where: str) -> object:
+        """A `set` value, or "@<set>:<variable>", the value another set gives (a number that
+        two sets share is written once)."""
+        if not (isinstance(value, str) and value.startswith("@")):
+            return value
+        other, _, name = value[1:].partition(":")
+        if other == where.rpartition(" ")[2] or name not in self.sets.get(other, {}).get(
+                "set", {}):
+            raise GenerateError(f"{value!r} names no value that another set's 'set' gives")
+        return self._resolve(self.sets[other]["set"][name], f"parameter set {other}")
 
     def unit_definitions(self, names: set[str]) -> dict[str, dict[str, str]]:
         """BaseUnit attributes of each unit, as the FMUs define it (they must agree)."""

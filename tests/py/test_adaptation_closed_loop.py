@@ -8,7 +8,6 @@ import numpy as np
 from freefloat.analysis import columns, rms_position_error
 
 M_TRUE = 87.5  # kg, DESIGN §2
-NOISE = ["plant.ft.noise.force_std=1.0", "plant.ft.noise.torque_std=0.1"]  # issue 5
 
 
 def test_gradient_law_at_least_40_percent_below_no_adaptation(table4_run):
@@ -28,25 +27,3 @@ def test_composite_mass_estimate_within_2_percent(table4_run):
     mass = table4_run("composite").data["adaptation.ahat[1]"][-1]
     assert abs(mass - M_TRUE) <= 0.02 * M_TRUE, mass
 
-
-def test_composite_with_ft_noise_stays_below_gradient(shared_run, table4_run):
-    noisy = shared_run("Composite", overrides=NOISE)
-    rms = rms_position_error(noisy.data)
-    assert rms < rms_position_error(table4_run("gradient").data)
-    # the noise did reach the composite law
-    assert rms != rms_position_error(table4_run("composite").data)
-    assert np.isfinite(noisy.data["adaptation.ahat[1]"][-1])
-
-
-def test_gradient_law_ignores_ft_noise(shared_run, table4_run):
-    """The gradient law (eq. 23) does not read ft.wrench: with F/T noise its run is the same, bit
-    for bit (compared over the first second of the shared 20 s run: the loop is deterministic
-    and its first steps do not depend on the stop time)."""
-    noisy = shared_run("SystemStructure", stop=1.0, overrides=NOISE).data
-    clean = table4_run("gradient").data[:len(noisy)]
-    assert np.array_equal(noisy["time"], clean["time"])
-    for array, n in (("controller.e_p", 3), ("adaptation.ahat", 10), ("plant.ee.r", 3)):
-        assert np.array_equal(columns(noisy, array, n), columns(clean, array, n)), array
-    # ... while the wrench it was given is noisy indeed
-    assert not np.array_equal(columns(noisy, "plant.ft.wrench", 6),
-                              columns(clean, "plant.ft.wrench", 6))

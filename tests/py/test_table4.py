@@ -15,7 +15,9 @@ import pytest
 from freefloat.analysis import columns, rms_position_error, true_pi
 from freefloat.master import simulate
 from freefloat.scenarios import table4
-from freefloat.scenarios.table4 import VARIANTS, markdown_table, run_table4
+from freefloat.scenarios.table4 import SENSING, VARIANTS, markdown_table, run_table4
+
+IDEAL = SENSING["ideal"][1]  # the laws of the README's Table 4 (ideal sensing)
 
 PNG = b"\x89PNG\r\n\x1a\n"
 
@@ -28,13 +30,13 @@ def ssp(freefloat_ssp: Path) -> Path:
 def test_readme_table4_numbers_to_their_printed_digits(table4_run, repo_root: Path):
     """README.md shows what `freefloat table4` prints: each row of its table, digit for digit,
     and the ordering line."""
-    runs = {law: table4_run(law) for law in VARIANTS}
+    runs = {law: table4_run(law) for law in IDEAL}
     first = runs["none"]
     assert (first.start, first.stop, first.step) == (0.0, 20.0, 1e-3)  # DESIGN §7
     rms = {law: rms_position_error(r.data) for law, r in runs.items()}
     printed = markdown_table(rms, first.step, first.stop).splitlines()
     readme = (repo_root / "README.md").read_text().splitlines()
-    for law in VARIANTS:
+    for law in IDEAL:
         row = next(line for line in printed if line.startswith(f"| {law} |"))
         assert row in readme, f"README.md lacks the printed row {row!r}"
     # the chapter's ordering, which the README states
