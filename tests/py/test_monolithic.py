@@ -10,8 +10,7 @@ from pathlib import Path
 import pytest
 
 from freefloat.analysis import rms_position_error
-from freefloat.master import simulate
-from freefloat.scenarios.table4 import SENSING, VARIANTS
+from freefloat.scenarios.table4 import SENSING
 
 STOP = 4.0  # s: the first hump of the error (DESIGN §7 motion), every law already apart
 
@@ -27,16 +26,17 @@ def monolithic(build_dir: Path, law: str, stop: float) -> dict[str, str]:
 # The laws of bench/monolithic; it has no sensor, so this also shows that the sensor at its
 # defaults (in every variant of the archive) changes nothing.
 @pytest.mark.parametrize("law", SENSING["ideal"][1])
-def test_rms_equals_the_co_simulation(build_dir: Path, dist_dir: Path, law: str):
+def test_rms_equals_the_co_simulation(build_dir: Path, table4_run, law: str):
     mono = monolithic(build_dir, law, STOP)
-    cosim = simulate(dist_dir / "freefloat.ssp", VARIANTS[law], stop=STOP,
-                     record=["controller.e_p"])
-    assert int(mono["steps"]) == cosim.steps == round(STOP / 1e-3)
+    # the co-simulation: the first STOP seconds of the session's shared 20 s run of the law
+    steps = round(STOP / 1e-3)
+    data = table4_run(law).data[:steps + 1]
+    assert int(mono["steps"]) == steps and data["time"][-1] == pytest.approx(STOP, abs=1e-12)
     # Both run the same machine code on the same doubles in the same order; only the sum of
     # eq. (28) differs (numpy's pairwise sum against a running sum): ~1e-16 relative of an
     # RMS of a few mm. 1e-12 absolute would still catch one step of delay or a missed input
     # (they move the RMS by 1e-6 and more).
-    assert abs(float(mono["rms"]) - rms_position_error(cosim.data)) < 1e-12
+    assert abs(float(mono["rms"]) - rms_position_error(data)) < 1e-12
 
 
 def test_bad_option_is_a_one_line_error(build_dir: Path):

@@ -55,17 +55,12 @@ def test_realistic_set_binds_completely_to_the_sensor(ssp: Path, realistic: list
 
 
 @pytest.fixture(scope="module")
-def table(ssp: Path, realistic: list[str]):
-    """Position RMS (eq. 28) over the Table 4 motion for (law, sensing); 20 s, computed once."""
-    cache: dict[tuple[str, str], float] = {}
-
+def table(shared_run, realistic: list[str]):
+    """Position RMS (eq. 28) over the Table 4 motion for (law, sensing); 20 s, the session's
+    shared runs (conftest shared_run: with ideal sensing, the runs of the Table 4 tests)."""
     def rms(variant: str, sensing: str) -> float:
-        if (variant, sensing) not in cache:
-            r = simulate(ssp, variant, overrides=realistic if sensing == "realistic" else [],
-                         record=["controller.e_p"])
-            cache[variant, sensing] = rms_position_error(r.data)
-            print(f"\n{variant}, {sensing} sensing: RMS {cache[variant, sensing]:.6g} m")
-        return cache[variant, sensing]
+        r = shared_run(variant, overrides=realistic if sensing == "realistic" else ())
+        return rms_position_error(r.data)
 
     return rms
 

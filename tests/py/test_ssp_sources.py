@@ -79,8 +79,11 @@ def test_every_bound_value_is_the_fmu_default_unless_the_set_changes_it(freefloa
                                                                        ssp_system, ssp_fmus):
     """Read by the master's SSP reader and fmpy's modelDescription reader, not the generator:
     a value in an .ssv equals the start value of the variable it binds, except the values that
-    the table's `set` lists (the adaptation law of law_none/law_gradient/law_composite)."""
-    changes = {name: spec.get("set", {}) for name, spec in ssp_system.sets.items()}
+    the table's `set` lists (the adaptation law of each law_*.ssv, law 3's filter cutoff), which
+    hold the value the table gives (an "@set:variable" reference resolved)."""
+    changes = {name: {var.name: value for var, value in ssp_system.set_values[name]
+                      if var.name in spec.get("set", {})}
+               for name, spec in ssp_system.sets.items()}
     changed = 0
     with SspArchive(freefloat_ssp) as archive:
         for variant in ssp_system.variants:
@@ -91,7 +94,7 @@ def test_every_bound_value_is_the_fmu_default_unless_the_set_changes_it(freefloa
                     listed = changes[Path(p.origin).stem]
                     where = f"{variant}: {comp.name}.{p.name} from {p.origin}"
                     if p.name in listed:
-                        assert float(p.value) == listed[p.name], where
+                        assert p.value == listed[p.name], where
                         changed += 1
                     else:
                         assert float(p.value) == float(start[p.name]), where
