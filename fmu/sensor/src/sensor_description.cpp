@@ -21,8 +21,11 @@ constexpr auto P = Causality::Parameter;
 constexpr auto F = Variability::Fixed;
 
 void declareFt(ff::fmi::Declarer<S>& d) {
+  // Tunable: a bias that steps during a run is the sensor fault a scenario scripts; it is read
+  // at every evaluation, and the FMI layer refuses a non-finite value when it is set.
   d.real("ft.bias", &S::ftBias)
       .parameter()
+      .variability(Variability::Tunable)
       .units(linearAngular("N", "N.m"))
       .description("F/T bias added to the true wrench");
   d.real("ft.noise.force_std", &S::ftForceStd, P, F, "N",
