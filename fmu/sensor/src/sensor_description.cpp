@@ -5,7 +5,7 @@
 #include <array>
 #include <cmath>
 #include <freefloat/fmi/checks.hpp>
-#include <freefloat/fmi/vector_units.hpp>
+#include <freefloat/robot_fmi/vector_units.hpp>
 #include <string>
 
 namespace ff::sensor {
@@ -13,7 +13,7 @@ namespace ff::sensor {
 namespace {
 
 using ff::fmi::Causality;
-using ff::fmi::splitUnits;
+using ff::fmi::linearAngular;
 using ff::fmi::Variability;
 using S = SensorState;
 
@@ -23,10 +23,11 @@ constexpr auto F = Variability::Fixed;
 void declareFt(ff::fmi::Declarer<S>& d) {
   // Tunable: a bias that steps during a run is the sensor fault a scenario scripts; it is read
   // at every evaluation, and the FMI layer refuses a non-finite value when it is set.
-  splitUnits(d,
-             d.real("ft.bias", &S::ftBias, P, Variability::Tunable, "N",
-                    "F/T bias added to the true wrench", std::array<double, 6>{}),
-             "N", "N.m");
+  d.real("ft.bias", &S::ftBias)
+      .parameter()
+      .variability(Variability::Tunable)
+      .units(linearAngular("N", "N.m"))
+      .description("F/T bias added to the true wrench");
   d.real("ft.noise.force_std", &S::ftForceStd, P, F, "N",
          "Std of the Gaussian force noise per communication step, before the filter (0 = off)",
          0.0);
@@ -70,24 +71,17 @@ void declareTwistAndAcc(ff::fmi::Declarer<S>& d) {
 }
 
 void declarePorts(ff::fmi::Declarer<S>& d) {
-  const std::array<double, 6> zero{};
-  const auto I = Causality::Input;
-  const auto O = Causality::Output;
-  const auto C = Variability::Continuous;
+  const auto wrench = linearAngular("N", "N.m");
+  const auto twist = linearAngular("m/s", "rad/s");
+  const auto acc = linearAngular("m/s2", "rad/s2");
   // FMI 2.0 names are unique within an FMU: the outputs carry the plant's names (what the
   // adaptation reads), the inputs the prefix 'true.'.
-  splitUnits(d, d.real("true.ft.wrench", &S::inFt, I, C, "N", "True F/T wrench, ee axes", zero),
-             "N", "N.m");
-  splitUnits(d, d.real("true.ee.twist", &S::inTwist, I, C, "m/s", "True ee body twist nu", zero),
-             "m/s", "rad/s");
-  splitUnits(d, d.real("true.ee.acc", &S::inAcc, I, C, "m/s2", "True ee body acceleration", zero),
-             "m/s2", "rad/s2");
-  splitUnits(d, d.real("ft.wrench", &S::outFt, O, C, "N", "Measured F/T wrench, ee axes", zero),
-             "N", "N.m");
-  splitUnits(d, d.real("ee.twist", &S::outTwist, O, C, "m/s", "Measured ee body twist", zero),
-             "m/s", "rad/s");
-  splitUnits(d, d.real("ee.acc", &S::outAcc, O, C, "m/s2", "Measured ee body acceleration", zero),
-             "m/s2", "rad/s2");
+  d.real("true.ft.wrench", &S::inFt).input().units(wrench).description("True F/T wrench, ee axes");
+  d.real("true.ee.twist", &S::inTwist).input().units(twist).description("True ee body twist nu");
+  d.real("true.ee.acc", &S::inAcc).input().units(acc).description("True ee body acceleration");
+  d.real("ft.wrench", &S::outFt).output().units(wrench).description("Measured F/T wrench, ee axes");
+  d.real("ee.twist", &S::outTwist).output().units(twist).description("Measured ee body twist");
+  d.real("ee.acc", &S::outAcc).output().units(acc).description("Measured ee body acceleration");
   d.feedthrough("ft.wrench", {"true.ft.wrench"});
   d.feedthrough("ee.twist", {"true.ee.twist"});
   d.feedthrough("ee.acc", {"true.ee.acc", "true.ee.twist"});
