@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 import pyarrow as pa
 
-from freefloat.plots import _finish, plt  # plots.py chose the non-interactive backend
+from freefloat.plots import _finish, _pyplot  # pyplot on the Agg backend, on first use
 from freefloat.scenarios.table4 import VARIANTS
 from freefloat.study import Study
 
@@ -96,6 +96,7 @@ def write_summary(table: pa.Table, study: Study, out: Path) -> Summary:
 
 
 def _figures(rows: dict[str, np.ndarray], variants: list[str], out: Path) -> list[Path]:
+    plt = _pyplot()
     ok = rows["status"] == "ok"
     fig, ax = plt.subplots(figsize=(7, 4.5))
     for v in variants:
