@@ -22,8 +22,10 @@ endif()
 # go to <build>/dist, never to the dist/ that users load.
 option(FREEFLOAT_SANITIZE "Build with ASan + UBSan, no recovery (into <build>/dist)" OFF)
 if(FREEFLOAT_SANITIZE)
+  # -O1: what the sanitizers' documentation advises (usable stacks, tolerable speed); with a
+  # Debug build type, Eigen's and the standard library's assertions are on as well.
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all
-                      -fno-omit-frame-pointer -g)
+                      -fno-omit-frame-pointer -g -O1)
   add_link_options(-fsanitize=address,undefined)
   set(default_dist "${PROJECT_BINARY_DIR}/dist")
 else()
@@ -46,14 +48,17 @@ else()
 endif()
 
 # Parts, in dependency order. Each folder owns its CMakeLists.txt.
-set(_ff_parts fmu/dynamics fmu/common fmu/plant fmu/controller fmu/adaptation fmu/trajectory
-    fmu/sensor)
+set(_ff_parts fmu/dynamics fmu/common fmu/robot_fmi fmu/plant fmu/controller fmu/adaptation
+    fmu/trajectory fmu/sensor)
 if(FREEFLOAT_BINARIES_ONLY)
   list(APPEND _ff_parts tests/fmu_runner)
 else()
   list(APPEND _ff_parts ssp bench tests/cpp tests/fuzz tests/fmu_runner)
 endif()
 foreach(part IN LISTS _ff_parts)
+  if(FREEFLOAT_SANITIZE AND part STREQUAL "bench")
+    continue()  # benchmarks measure the normal build
+  endif()
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt")
     add_subdirectory(${part})
   endif()

@@ -21,6 +21,23 @@ def _positive(text: str) -> float:
     return value
 
 
+def _count(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"'{text}' is not an integer") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"'{text}' is not a positive integer")
+    return value
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with its errors on one line (usage is what --help is for)."""
+
+    def error(self, message: str):
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
 def _common(p: argparse.ArgumentParser, out: str) -> None:
     p.add_argument("--stop", type=_positive, metavar="T",
                    help="stop time in s (default: the SSD's DefaultExperiment)")
@@ -35,8 +52,8 @@ def _common(p: argparse.ArgumentParser, out: str) -> None:
 
 def _build_parser() -> argparse.ArgumentParser:
     # The package's one-line summary: this module's docstring is for readers of the code.
-    parser = argparse.ArgumentParser(prog="freefloat",
-                                     description=freefloat.__doc__.splitlines()[0])
+    parser = _Parser(prog="freefloat",
+                     description=freefloat.__doc__.splitlines()[0])
     parser.add_argument("--version", action="version", version=f"freefloat {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
@@ -64,6 +81,20 @@ def _build_parser() -> argparse.ArgumentParser:
                          "realistic: resources/sensing_realistic.ssv bound to the sensor, and "
                          "law 3 (composite_filtered) as a fourth row")
     _common(t4, "out/table4")
+    sw = sub.add_parser("sweep", help="a robustness study: many cases x variants on Dask",
+                        description="Run every (case, variant) of a study file on a Dask "
+                                    "cluster; write DIR/results.parquet, summary.json, "
+                                    "summary.md and PNGs.")
+    sw.add_argument("study", help="the study file (TOML), e.g. studies/targets.toml")
+    sw.add_argument("--out", required=True, metavar="DIR", help="output directory")
+    where = sw.add_mutually_exclusive_group()
+    where.add_argument("--workers", type=_count, metavar="N",
+                       help="worker processes of the local cluster (default: the cores)")
+    where.add_argument("--scheduler", metavar="ADDRESS",
+                       help="a running Dask scheduler, e.g. tcp://10.0.0.5:8786")
+    sw.add_argument("--resume", action="store_true",
+                    help="continue the sweep in DIR: run only the pairs it lacks")
+    sw.add_argument("--no-progress", action="store_true", help="no progress bar")
     return parser
 
 
@@ -72,7 +103,7 @@ def _dispatch(name: str) -> Callable[[argparse.Namespace], int]:
     return getattr(commands, name)
 
 
-COMMANDS: dict[str, str] = {"run": "run", "table4": "table4"}
+COMMANDS: dict[str, str] = {"run": "run", "table4": "table4", "sweep": "sweep"}
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -84,6 +115,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         return _dispatch(COMMANDS[args.command])(args)
     except FreeFloatError as e:
         print(f"freefloat: error: {e}", file=sys.stderr)
+        return 1
+    except OSError as e:  # a file that vanished or cannot be written, mid-run
+        print(f"freefloat: error: {e.filename or ''}: {e.strerror or e}", file=sys.stderr)
         return 1
 
 

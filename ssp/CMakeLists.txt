@@ -1,8 +1,11 @@
-# dist/freefloat.ssp: the .ssd variants and .ssv sets of this folder with the FMUs of
-# dist/ (DESIGN §1, §7, §8), zipped by package_ssp.py (deterministic, atomic). The sources are
-# written by generate.py and committed; a pytest checks that they are current.
-# Every FMU the build makes for dist/ (freefloat_add_fmu records them), whatever the SSDs use;
-# package_ssp.py checks that each FMU an SSD names is among them.
+# dist/freefloat.ssp: the FMUs of dist/ with the .ssd variants and .ssv sets that generate.py
+# writes at build time from the FMUs' modelDescription.xml and the hand-written table
+# system.toml (DESIGN §1, §7, §8); zipped by package_ssp.py (deterministic, atomic). Nothing
+# generated is committed: a port, unit or default is written once, in the FMU.
+# The FMUs: every one the build makes for dist/ (freefloat_add_fmu records them); generate.py
+# fails, naming it, when the table uses an FMU that is not among them.
+# dist/variants/<Variant>.ssp: one archive per variant, that variant as its SystemStructure.ssd
+# with only the FMUs and sets it names (DESIGN §12), for importers that read only that file.
 get_property(ssp_fmus GLOBAL PROPERTY FREEFLOAT_FMUS)
 list(TRANSFORM ssp_fmus REPLACE "=.*$" "")
 set(fmu_files)
@@ -12,35 +15,23 @@ foreach(f IN LISTS ssp_fmus)
   list(APPEND fmu_targets fmu_${f}_package)
 endforeach()
 
-find_package(Python3 COMPONENTS Interpreter REQUIRED)
-file(GLOB ssp_sources CONFIGURE_DEPENDS
-     "${CMAKE_CURRENT_SOURCE_DIR}/*.ssd" "${CMAKE_CURRENT_SOURCE_DIR}/resources/*.ssv")
+# generate.py reads the table with tomllib (Python 3.11).
+find_package(Python3 3.11 COMPONENTS Interpreter REQUIRED)
+set(ssp_table "${CMAKE_CURRENT_SOURCE_DIR}/system.toml")
+set(ssp_sources "${CMAKE_CURRENT_BINARY_DIR}/sources")
 set(ssp_file "${FREEFLOAT_DIST_DIR}/freefloat.ssp")
 add_custom_command(
   OUTPUT "${ssp_file}"
+  COMMAND "${Python3_EXECUTABLE}" "${CMAKE_CURRENT_SOURCE_DIR}/generate.py"
+          --table "${ssp_table}" --out "${ssp_sources}" ${fmu_files}
   COMMAND "${Python3_EXECUTABLE}" "${CMAKE_CURRENT_SOURCE_DIR}/package_ssp.py"
-          --output "${ssp_file}" --sources "${CMAKE_CURRENT_SOURCE_DIR}" ${fmu_files}
+          --output "${ssp_file}" --sources "${ssp_sources}" ${fmu_files}
+  COMMAND "${Python3_EXECUTABLE}" "${CMAKE_CURRENT_SOURCE_DIR}/package_ssp.py"
+          --variants-dir "${FREEFLOAT_DIST_DIR}/variants" --sources "${ssp_sources}"
+          ${fmu_files}
   # Target-level dependencies order the FMU packaging first; the files retrigger on change.
-  DEPENDS ${fmu_targets} ${fmu_files} ${ssp_sources}
-          "${CMAKE_CURRENT_SOURCE_DIR}/package_ssp.py"
-  COMMENT "Packaging ${ssp_file}" VERBATIM)
+  DEPENDS ${fmu_targets} ${fmu_files} "${ssp_table}"
+          "${CMAKE_CURRENT_SOURCE_DIR}/generate.py" "${CMAKE_CURRENT_SOURCE_DIR}/package_ssp.py"
+  COMMENT "Generating the SSP sources, packaging ${ssp_file} and dist/variants" VERBATIM)
 add_custom_target(freefloat_ssp ALL DEPENDS "${ssp_file}")
 
-# dist/variants/<Variant>.ssp: one archive per .ssd, that variant as its SystemStructure.ssd
-# (DESIGN §12), for importers that read only that file.
-file(GLOB ssp_variants CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.ssd")
-set(variant_files)
-foreach(ssd IN LISTS ssp_variants)
-  get_filename_component(variant "${ssd}" NAME_WE)
-  set(out "${FREEFLOAT_DIST_DIR}/variants/${variant}.ssp")
-  add_custom_command(
-    OUTPUT "${out}"
-    COMMAND "${Python3_EXECUTABLE}" "${CMAKE_CURRENT_SOURCE_DIR}/package_ssp.py"
-            --output "${out}" --variant ${variant} --sources "${CMAKE_CURRENT_SOURCE_DIR}"
-            ${fmu_files}
-    DEPENDS ${fmu_targets} ${fmu_files} ${ssp_sources}
-            "${CMAKE_CURRENT_SOURCE_DIR}/package_ssp.py"
-    COMMENT "Packaging ${out}" VERBATIM)
-  list(APPEND variant_files "${out}")
-endforeach()
-add_custom_target(freefloat_ssp_variants ALL DEPENDS ${variant_files})

@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
-"""Zip the SSP sources of this folder and the FMUs into dist/freefloat.ssp, atomically.
+"""Zip the SSP sources (written by generate.py) and the FMUs into dist/freefloat.ssp, atomically.
 
     package_ssp.py --output dist/freefloat.ssp --sources ssp/ FMU...
-    package_ssp.py --output dist/variants/Composite.ssp --variant Composite --sources ssp/ FMU...
+    package_ssp.py --variants-dir dist/variants --sources ssp/ FMU...
 
 Layout: the .ssd variants at the root, resources/<name>.fmu and resources/<set>.ssv. Every
 component source and parameter-binding source that an .ssd names must be in the archive,
@@ -11,9 +11,10 @@ give the same bytes; FMUs are stored (they are zips already), XML is deflated. T
 written to a temporary file beside OUTPUT and renamed over it, so that a concurrent build or a
 running test never sees half an archive. Standard library only (runs with any Python 3).
 
-With --variant, a one-variant archive (DESIGN §12) for importers that read only
-SystemStructure.ssd (Ecos, fmpy's simulate_ssp): that variant's .ssd as SystemStructure.ssd
-and only the FMUs and parameter sets it names.
+With --variants-dir, one archive per variant, <Variant>.ssp (DESIGN §12), for importers that
+read only SystemStructure.ssd (Ecos, fmpy's simulate_ssp): that variant's .ssd as
+SystemStructure.ssd and only the FMUs and parameter sets it names; archives of variants no
+longer there are removed.
 """
 
 import argparse
@@ -93,21 +94,28 @@ def write_zip(output, files):
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--output", required=True)
+    out = parser.add_mutually_exclusive_group(required=True)
+    out.add_argument("--output", help="the archive of every variant")
+    out.add_argument("--variants-dir", help="write <dir>/<Variant>.ssp for each .ssd")
     parser.add_argument("--sources", required=True, help="folder with the .ssd and resources/")
-    parser.add_argument("--variant", help="write the archive of this variant only")
     parser.add_argument("fmus", nargs="+", help="the .fmu files to include")
     args = parser.parse_args(argv)
     for fmu in args.fmus:
         if not os.path.isfile(fmu):
             parser.error(f"no FMU {fmu}")
     files = entries(args.sources, args.fmus)
-    if args.variant:
-        files = one_variant(files, args.variant)
     check_references(files)
-    write_zip(args.output, files)
+    if args.output:
+        write_zip(args.output, files)
+        return 0
+    variants = [n[:-4] for n in files if n.endswith(".ssd")]
+    os.makedirs(args.variants_dir, exist_ok=True)
+    for stale in os.listdir(args.variants_dir):  # a variant the table no longer has
+        if stale.endswith(".ssp") and stale[:-4] not in variants:
+            os.unlink(os.path.join(args.variants_dir, stale))
+    for v in variants:
+        write_zip(os.path.join(args.variants_dir, f"{v}.ssp"), one_variant(files, v))
     return 0
-
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -13,19 +13,30 @@ each one-variant archive too, with the same results as the variant in the full a
 
 from __future__ import annotations
 
+import os
 import pathlib
 import zipfile
 
 import numpy as np
 import pytest
+from interop import run_libcosim
 
 from freefloat.analysis import rms_position_error
-from freefloat.interop import run_libcosim
 from freefloat.master import simulate
 from freefloat.ssp import SspArchive
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
-VARIANTS = sorted(p.stem for p in (ROOT / "ssp").glob("*.ssd"))
+
+
+def built_variants() -> list[str]:
+    """The variants of the built dist/freefloat.ssp (generated at build time), at collection."""
+    full = pathlib.Path(os.environ.get("FREEFLOAT_DIST_DIR", ROOT / "dist")) / "freefloat.ssp"
+    assert full.is_file(), f"{full} missing: run make build"
+    with zipfile.ZipFile(full) as zf:
+        return sorted(n[:-4] for n in zf.namelist() if n.endswith(".ssd") and "/" not in n)
+
+
+VARIANTS = built_variants()
 STOP, STEP = 20.0, 1e-3
 E_P = ["controller.e_p[1]", "controller.e_p[2]", "controller.e_p[3]"]
 
