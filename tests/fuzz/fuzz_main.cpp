@@ -1,6 +1,7 @@
 // fmi_fuzz: random FMI 2.0 call sequences against one FMU binary (dlopen), checked against the
 // oracle of oracle.hpp. Usage:
 //   fmi_fuzz <unzipped FMU dir> [--sequences N] [--seed S] [--calls L] [--trace]
+//   fmi_fuzz <unzipped FMU dir> --cycles N   (plain life cycles, for valgrind)
 // Sequence k runs from seed S + k (S = 1, N = $FREEFLOAT_FUZZ_SEQUENCES or 200 by default),
 // so `--seed S+k --sequences 1 --trace` replays it call by call. A sequence fails when
 //   - a call the standard forbids in the current state, or with arguments it must refuse
@@ -77,6 +78,7 @@ class Sequence {
   const std::string& failure() const { return failure_; }
   const std::vector<std::string>& trace() const { return trace_; }
   static Sequence* current;
+  static bool stream;  ///< --trace: print each call as it returns (a hang shows where)
 
  private:
   struct Inst {
@@ -147,6 +149,11 @@ class Sequence {
     self->lastLog_ = text;
   }
 
+  void note(const std::string& line) {
+    trace_.push_back(line);
+    if (stream) std::fprintf(stderr, "  %4zu  %s\n", trace_.size(), line.c_str());
+  }
+
   void fail(const std::string& why) {
     if (failure_.empty()) failure_ = why;
   }
@@ -159,7 +166,7 @@ class Sequence {
     std::string line =
         (inst ? inst->name + " " : std::string("- ")) + what + " -> " + statusName(s);
     if (s == kError && !lastLog_.empty()) line += "  [" + lastLog_ + "]";
-    trace_.push_back(line);
+    note(line);
     if (s < kOK || s > kError)
       fail(what + " returned " + statusName(s) + " (" + std::to_string(s) + ")");
     if (e == Expect::Error) {
@@ -217,6 +224,7 @@ class Sequence {
 };
 
 Sequence* Sequence::current = nullptr;
+bool Sequence::stream = false;
 
 std::vector<unsigned> Sequence::realVrs(bool settableOnly, unsigned state, VarType type) {
   std::vector<unsigned> out;
@@ -301,8 +309,8 @@ void Sequence::instantiate() {
                                      &callbacks_, fmi2False, chance(0.3) ? fmi2True : fmi2False);
   const std::string what = "fmi2Instantiate(\"" + name + "\", type " + std::to_string(type) +
                            (guid == md_.guid ? "" : ", wrong GUID") + ")";
-  trace_.push_back("- " + what + " -> " + (c ? "instance" : "NULL") +
-                   (lastLog_.empty() ? "" : "  [" + lastLog_ + "]"));
+  note("- " + what + " -> " + (c ? "instance" : "NULL") +
+       (lastLog_.empty() ? "" : "  [" + lastLog_ + "]"));
   ++st_.calls;
   if (valid && !c) fail(what + " returned NULL: " + lastLog_);
   if (!valid && c) fail(what + " must return NULL, got an instance");
@@ -317,7 +325,7 @@ void Sequence::instantiate() {
 void Sequence::freeInstance(std::size_t k) {
   Inst& i = insts_[k];
   api_.freeInstance(i.c);
-  trace_.push_back(i.name + " fmi2FreeInstance");
+  note(i.name + " fmi2FreeInstance");
   ++st_.calls;
   insts_.erase(insts_.begin() + static_cast<long>(k));
 }
@@ -510,10 +518,8 @@ void Sequence::doStep(Inst& i, bool sensible) {
                       api_.doStep(i.c, t, h, chance(0.5) ? fmi2True : fmi2False), e);
   if (!wasStepping || invalid) return;
   if (s <= kWarning) {
-    if (!stepIsExact(i.rec, t, h)) {
-      i.rec.state = kErrorState;  // the oracle is unsure of the FMU's time: stop stepping it
-      return;
-    }
+    // A t within rounding of the instance time was accepted: from now on the instance's time
+    // is the importer's t + h (FMI 2.0: the master's communication points are the reference).
     ++st_.okSteps;
     i.rec.time = t + h;
   } else {
@@ -733,11 +739,54 @@ std::uint64_t g_seed = 0;
   printTrace(Sequence::current->trace());
 }
 
+void quietLogger(void*, fmi2String, int, fmi2String, fmi2String, ...) {}
+
+/// --cycles N: N plain life cycles (instantiate, initialize, 3 steps, get every Real, FMU state
+/// get/serialize/deserialize/free, terminate, free), for a memory checker such as valgrind.
+int lifeCycles(FmiApi& api, const ModelDescription& md, const std::string& dir, long n) {
+  CallbackFunctions cb{};
+  cb.logger = &quietLogger;
+  cb.allocateMemory = std::calloc;
+  cb.freeMemory = std::free;
+  const std::string location = "file://" + dir;
+  std::vector<VR> reals;
+  for (const auto& v : md.variables)
+    if (v.type == VarType::Real) reals.push_back(v.vr);
+  std::vector<double> values(reals.size());
+  int worst = kOK;
+  auto ok = [&worst](int s) { worst = std::max(worst, s); };
+  for (long k = 0; k < n; ++k) {
+    fmi2Component c =
+        api.instantiate("cycle", 1, md.guid.c_str(), location.c_str(), &cb, fmi2False, fmi2False);
+    if (!c) return std::fprintf(stderr, "fmi_fuzz: fmi2Instantiate returned NULL\n"), 1;
+    ok(api.setupExperiment(c, fmi2False, 0.0, 0.0, fmi2False, 0.0));
+    ok(api.enterInitializationMode(c));
+    ok(api.exitInitializationMode(c));
+    for (int i = 0; i < 3; ++i) ok(api.doStep(c, i * 1e-3, 1e-3, fmi2True));
+    ok(api.getReal(c, reals.data(), reals.size(), values.data()));
+    fmi2FMUstate s = nullptr, t = nullptr;
+    std::size_t size = 0;
+    ok(api.getFMUstate(c, &s));
+    ok(api.serializedFMUstateSize(c, s, &size));
+    std::vector<char> bytes(size);
+    ok(api.serializeFMUstate(c, s, bytes.data(), size));
+    ok(api.deSerializeFMUstate(c, bytes.data(), size, &t));
+    ok(api.setFMUstate(c, t));
+    ok(api.freeFMUstate(c, &s));
+    ok(api.freeFMUstate(c, &t));
+    ok(api.terminate(c));
+    api.freeInstance(c);
+  }
+  std::printf("fmi_fuzz %s: %ld life cycles, worst status %s\n", md.modelIdentifier.c_str(), n,
+              statusName(worst));
+  return worst <= kWarning ? 0 : 1;
+}
+
 int run(int argc, char** argv) {
   if (argc < 2) {
     std::fprintf(stderr,
                  "usage: fmi_fuzz <unzipped FMU dir> [--sequences N] [--seed S] [--calls L] "
-                 "[--trace]\n");
+                 "[--trace] [--cycles N]\n");
     return 2;
   }
   const std::string dir = argv[1];
@@ -746,6 +795,7 @@ int run(int argc, char** argv) {
   std::uint64_t seed = 1;
   int calls = 120;
   bool trace = false;
+  long cycles = 0;
   for (int a = 2; a < argc; ++a) {
     const std::string arg = argv[a];
     const bool more = a + 1 < argc;
@@ -757,6 +807,8 @@ int run(int argc, char** argv) {
       calls = std::atoi(argv[++a]);
     else if (arg == "--trace")
       trace = true;
+    else if (arg == "--cycles" && more)
+      cycles = std::atol(argv[++a]);
     else {
       std::fprintf(stderr, "fmi_fuzz: unknown argument '%s'\n", arg.c_str());
       return 2;
@@ -764,10 +816,12 @@ int run(int argc, char** argv) {
   }
   const ModelDescription md = readModelDescription(dir);
   FmiApi api(dir + "/binaries/linux64/" + md.modelIdentifier + ".so");
+  if (cycles > 0) return lifeCycles(api, md, dir, cycles);
 #if defined(__SANITIZE_ADDRESS__)
   __sanitizer_set_death_callback(&onSanitizerReport);
 #endif
   Stats stats;
+  Sequence::stream = trace;
   for (long k = 0; k < sequences; ++k) {
     g_seed = seed + static_cast<std::uint64_t>(k);
     Sequence seq(api, md, dir, g_seed, calls, stats);
@@ -775,9 +829,9 @@ int run(int argc, char** argv) {
     const bool ok = seq.run();
     Sequence::current = nullptr;
     ++stats.sequences;
-    if (trace || !ok) {
+    if (!ok && !trace) {
       std::fprintf(stderr, "fmi_fuzz %s: seed %" PRIu64 " (%s):\n", md.modelIdentifier.c_str(),
-                   g_seed, ok ? "passed" : seq.failure().c_str());
+                   g_seed, seq.failure().c_str());
       printTrace(seq.trace());
     }
     if (!ok) {

@@ -89,9 +89,4 @@ inline bool stepIsInvalid(const Record& r, double t, double h) {
   return r.stopDefined && t + h > r.stopTime + slack;
 }
 
-/// A step the oracle is sure is legal: exactly at the instance time, within the stop time.
-inline bool stepIsExact(const Record& r, double t, double h) {
-  return std::isfinite(h) && h > 0 && t == r.time && (!r.stopDefined || t + h <= r.stopTime);
-}
-
 }  // namespace ff::fuzz

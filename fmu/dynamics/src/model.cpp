@@ -2,6 +2,7 @@
 // the constant Model from the parameters.
 #include <Eigen/Eigenvalues>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 
@@ -37,24 +38,32 @@ Mat3 tensor(const std::array<double, 6>& I) {
 struct BodyFields {
   std::string mass, com, inertia;
 };
+/// A value in a message: 12 significant digits (std::to_string prints 1e308 with 309 digits
+/// and -1e-9 as -0.000000).
+std::string num(double x) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.12g", x);
+  return text;
+}
+
 /// Mass and inertia about the CoM of one body. A rigid body has principal moments that are
 /// positive (zero allowed only where allowZero, for a payload that may be absent) and satisfy
 /// the triangle inequality; the tolerance admits rounding of parameters given to ~1e-12.
 void checkBody(const BodyFields& f, double mass, const std::array<double, 3>& com,
                const std::array<double, 6>& inertia, bool allowZero) {
   if (!std::isfinite(mass) || mass < 0.0 || (!allowZero && mass == 0.0))
-    bad(f.mass, std::string("must be ") + (allowZero ? ">= 0" : "> 0") + " and finite, got " +
-                    std::to_string(mass));
+    bad(f.mass,
+        std::string("must be ") + (allowZero ? ">= 0" : "> 0") + " and finite, got " + num(mass));
   checkFinite(f.com, com);
   checkFinite(f.inertia, inertia);
   const Vec3 l = Eigen::SelfAdjointEigenSolver<Mat3>(tensor(inertia)).eigenvalues();  // ascending
   const double tol = 1e-12 * std::max(1.0, l.cwiseAbs().maxCoeff());
   if (l[0] < -tol || (!allowZero && l[0] <= 0.0))
     bad(f.inertia, std::string("must be positive ") + (allowZero ? "semi-" : "") +
-                       "definite, smallest principal moment " + std::to_string(l[0]));
+                       "definite, smallest principal moment " + num(l[0]));
   if (l[0] + l[1] < l[2] - tol)
-    bad(f.inertia, "violates the triangle inequality (principal moments " + std::to_string(l[0]) +
-                       ", " + std::to_string(l[1]) + ", " + std::to_string(l[2]) + ")");
+    bad(f.inertia, "violates the triangle inequality (principal moments " + num(l[0]) + ", " +
+                       num(l[1]) + ", " + num(l[2]) + ")");
 }
 
 Vec10 bodyPi(double mass, const std::array<double, 3>& com, const std::array<double, 6>& I) {

@@ -30,11 +30,12 @@ void writeContinuousQuaternion(const ff::dyn::Quat& q, double* out) {
 // a few internal steps (bench/bench_plant.py; solver.steps), a user stepping 20 s at once a few
 // thousand. An absurd but finite input (qdd_cmd = -1e20, a 1e89 base wrench) makes CVODE shrink
 // its step without end: with a fixed cap of 200 000 one 1 ms step took 1-2 s to fail. This
-// budget grows with h (5 internal steps per simulated ms, 100x what the scenarios need) on top
-// of a floor of 500, so such a step fails after at most ~500 internal steps (milliseconds).
+// budget grows with h (5 internal steps per simulated ms) on top of a floor of 500, so such a
+// step fails after at most ~500 internal steps (milliseconds); it stops growing at h = 20 s
+// (100 500 steps, ~1 s), so that an absurd h (1e20 s) cannot run for hours either.
 constexpr long kMinInternalSteps = 500;
 constexpr double kInternalStepsPerSecond = 5000.0;
-constexpr double kMaxBudgetedSeconds = 1e4;  // keeps the product far inside a long
+constexpr double kMaxBudgetedSeconds = 20.0;
 
 long stepBudget(double h) {
   return kMinInternalSteps +
