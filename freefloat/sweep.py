@@ -20,7 +20,7 @@ import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 from freefloat.progress import Progress
 from freefloat.study import Study, StudyError, check_study, load_study
@@ -90,7 +90,8 @@ def _request(study: Study, values: dict[str, Any], variant: str) -> dict[str, An
 
 def sweep(study: str | Path, out: str | Path, *, workers: int | None = None,
           scheduler: str | None = None, resume: bool = False,
-          progress: bool | None = None) -> SweepResult:
+          progress: bool | None = None,
+          on_row: Callable[[dict[str, Any]], None] | None = None) -> SweepResult:
     """Runs a study: every (case, variant) pair, on Dask.
 
     Parameters:
@@ -101,6 +102,7 @@ def sweep(study: str | Path, out: str | Path, *, workers: int | None = None,
         scheduler: address of a running Dask scheduler, e.g. tcp://10.0.0.5:8786.
         resume: continue the sweep in `out`, running only the pairs it lacks.
         progress: progress bar on stderr (None: when stderr is a terminal).
+        on_row: called with each row as it is written (e.g. a display of one's own).
 
     Every check of the study runs before any task: a bad file raises StudyError (one line).
     """
@@ -115,7 +117,7 @@ def sweep(study: str | Path, out: str | Path, *, workers: int | None = None,
     ran = 0
     try:
         if todo:
-            ran = _run(st, cases, todo, store, workers, scheduler, progress)
+            ran = _run(st, cases, todo, store, workers, scheduler, progress, on_row)
     finally:
         store.compact()  # also after an interruption: what finished is in results.parquet
     rows = store.read()
@@ -125,7 +127,8 @@ def sweep(study: str | Path, out: str | Path, *, workers: int | None = None,
 
 
 def _run(st: Study, cases: list[dict], todo: list[tuple[int, str]], store: ResultStore,
-         workers: int | None, scheduler: str | None, progress: bool | None) -> int:
+         workers: int | None, scheduler: str | None, progress: bool | None,
+         on_row: Callable[[dict[str, Any]], None] | None) -> int:
     from distributed import as_completed
 
     blob = st.ssp.read_bytes()
@@ -149,6 +152,8 @@ def _run(st: Study, cases: list[dict], todo: list[tuple[int, str]], store: Resul
                 rows.append(store.row(i, v, cases[i], _result(f)))
                 f.release()
             store.append(rows)
+            for row in rows if on_row is not None else ():
+                on_row(row)
             done += len(rows)
             errors += sum(r["status"] == "error" for r in rows)
             bar.update(done, note=_note(done, len(todo), errors, time.monotonic() - begin))

@@ -108,9 +108,12 @@ def _check_against_serial(rows: list[dict], study: Path) -> None:
 
 def test_local_cluster_equals_serial_runs_and_records_the_failing_case(tmp_path, ssp):
     study = _write(tmp_path, ssp)
-    r = sweep(study, tmp_path / "out", workers=2, progress=False)
+    seen: list[dict] = []
+    r = sweep(study, tmp_path / "out", workers=2, progress=False, on_row=seen.append)
     rows = _rows(tmp_path / "out")
     _check_against_serial(rows, study)
+    seen.sort(key=lambda x: (x["case"], ["NoAdaptation", "Composite"].index(x["variant"])))
+    assert len(seen) == len(rows) and all(_same(a, b) for a, b in zip(seen, rows))
     failed = [x for x in rows if x["status"] == "error"]
     assert [(x["case"], x["variant"]) for x in failed] == [(1, "NoAdaptation"), (1, "Composite")]
     assert "fmi2DoStep: component 'plant' returned Error" in failed[0]["message"]
