@@ -9,5 +9,5 @@ target_link_libraries(freefloat_sensor_core PUBLIC Eigen3::Eigen)
 
 freefloat_add_fmu(NAME sensor
   SOURCES src/sensor_model.cpp src/sensor_description.cpp
-  LIBS freefloat_sensor_core
+  LIBS freefloat_sensor_core FreeFloat::robot_fmi
   DOCS README.md)

@@ -1,3 +1,4 @@
 add_subdirectory(dynamics)
 add_subdirectory(plant)
+add_subdirectory(robot_fmi)
 add_subdirectory(sensor)
