@@ -21,8 +21,10 @@ option(FREEFLOAT_SANITIZE "Build with ASan + UBSan, no recovery (into <build>/di
 if(FREEFLOAT_SANITIZE)
   # -O1: what the sanitizers' documentation advises (usable stacks, tolerable speed); with a
   # Debug build type, Eigen's and the standard library's assertions are on as well.
+  # GCC's -Wmaybe-uninitialized gives false positives under the sanitizers' instrumentation
+  # (GCC manual, -fsanitize=address; seen in std::regex of libstdc++ 12): off there only.
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all
-                      -fno-omit-frame-pointer -g -O1)
+                      -fno-omit-frame-pointer -g -O1 -Wno-maybe-uninitialized)
   add_link_options(-fsanitize=address,undefined)
   set(default_dist "${PROJECT_BINARY_DIR}/dist")
 else()
