@@ -7,3 +7,8 @@ add_executable(monolithic monolithic.cpp)
 target_link_libraries(monolithic PRIVATE fmu_plant_hosted fmu_controller_hosted
                       fmu_adaptation_hosted fmu_trajectory_hosted)
 set_target_properties(monolithic PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
+
+# bench/plant_methods: the plant's method study (fmu/plant/README.md, "Integration").
+add_executable(plant_methods plant_methods.cpp)
+target_link_libraries(plant_methods PRIVATE fmu_plant_hosted)
+set_target_properties(plant_methods PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)

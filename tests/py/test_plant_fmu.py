@@ -171,8 +171,10 @@ def test_non_physical_parameter_is_an_error_at_exit_initialization(plant_fmu, pa
 
 
 def test_cvode_failure_is_an_error_with_cvodes_message(plant_fmu):
-    # rtol = 1e-20 is far below the unit roundoff: CVODE refuses it at its first step.
-    inst = open_plant(plant_fmu, {"rtol": 1e-20, "atol": 1e-22, "qd0": [0.1] * 7})
+    # rtol = 1e-20 is far below the unit roundoff: CVODE refuses it at its first step. Torque
+    # mode: CVODE integrates it (acceleration mode takes fixed explicit steps, no tolerance).
+    inst = open_plant(plant_fmu, {"rtol": 1e-20, "atol": 1e-22, "qd0": [0.1] * 7,
+                                  "actuation": 2})
     try:
         with pytest.raises(FMICallException) as info:
             inst.fmu.doStep(0.0, 1e-3)

@@ -42,7 +42,7 @@ inline int colOf(int k) { return k == 0 ? 0 : 5 + k; }
 void bodyVelocities(const Model& model, Data& data, const VecX& v);  ///< ws.ov, ws.dJw
 void compositeInertias(const Model& model, Data& data);              ///< ws.oYcrb
 void rneaInto(const Model& model, Data& data, const VecX& v, const VecX* a, VecX& out);
-/// Inertia of frame-b coordinates expressed in frame a: Y_a = X* Y_b X^-1 = F Y_b F^T.
-Mat6 transformInertia(const SE3& aMb, const Mat6& Yb);
+/// Spatial inertia of the body with parameters pi (frame b) in frame a: X* Y_b X^-1.
+Mat6 transformInertia(const SE3& aMb, const Vec10& pi);
 
 }  // namespace ff::dyn::detail

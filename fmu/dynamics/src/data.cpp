@@ -43,6 +43,7 @@ Data::Data(const Model& model) {
   ws.ldlt = Eigen::LDLT<MatX>(nv);
   ws.rhs = VecX::Zero(nv);
   ws.nn1 = MatX::Zero(nv, nv);
+  ws.topRows = Mat6X::Zero(6, nv);
 }
 
 }  // namespace ff::dyn

@@ -24,6 +24,34 @@ void invertedChain(const Model& model, Data& data) {
   data.Cp.noalias() = data.T.transpose() * ws.nn1;
 }
 
+void invertedChainTaskRows(const Model& model, Data& data) {
+  detail::checkData("invertedChainTaskRows", model, data);
+  const int nj = model.nj;
+  // T = [[A, B], [0, 1]] with A = J_b^-1, B = -A J_m, so the first six rows of T^T X are
+  // A^T X_top: H'_top = A^T (M T)_top, C'_top = A^T (M dT + C T)_top, and the top rows of
+  // M T are M_bb [A, B] + [0, M_bm] (C T and M dT alike; dT has no bottom rows).
+  const Mat6 A = actionMotion(data.eeMb.inverse());
+  const Mat6 dA = -A * data.dJ.leftCols<6>() * A;  // d/dt J_b^-1
+  data.T.topLeftCorner<6, 6>() = A;
+  data.T.topRightCorner(6, nj).noalias() = -A * data.J.rightCols(nj);
+  data.dT.topLeftCorner<6, 6>() = dA;
+  data.dT.topRightCorner(6, nj).noalias() = -dA * data.J.rightCols(nj);
+  data.dT.topRightCorner(6, nj).noalias() -= A * data.dJ.rightCols(nj);
+  const auto Mbb = data.M.topLeftCorner<6, 6>();
+  const auto Cbb = data.C.topLeftCorner<6, 6>();
+  Mat6X& top = data.ws.topRows;
+  top.leftCols<6>().noalias() = Mbb * A;
+  top.rightCols(nj) = data.M.topRightCorner(6, nj);
+  top.rightCols(nj).noalias() += Mbb * data.T.topRightCorner(6, nj);
+  data.Hp.topRows<6>().noalias() = A.transpose() * top;
+  top.leftCols<6>().noalias() = Mbb * dA;
+  top.leftCols<6>().noalias() += Cbb * A;
+  top.rightCols(nj) = data.C.topRightCorner(6, nj);
+  top.rightCols(nj).noalias() += Mbb * data.dT.topRightCorner(6, nj);
+  top.rightCols(nj).noalias() += Cbb * data.T.topRightCorner(6, nj);
+  data.Cp.topRows<6>().noalias() = A.transpose() * top;
+}
+
 Vec6 baseTwistFromEe(const Model& model, Data& data, const Vec6& nu, const VecX& qd) {
   detail::checkData("baseTwistFromEe", model, data);
   detail::checkVector("baseTwistFromEe", "nu", nu, 6);

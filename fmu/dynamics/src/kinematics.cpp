@@ -8,12 +8,27 @@
 namespace ff::dyn {
 namespace detail {
 
-Mat6 transformInertia(const SE3& aMb, const Mat6& Yb) {
-  // Kinetic co-energy is frame independent: Y_a = X^-T Y_b X^-1 with X = actionMotion(aMb),
-  // and X^-T = actionForce(aMb).
-  const Mat6 F = actionForce(aMb);
+Mat6 transformInertia(const SE3& aMb, const Vec10& pi) {
+  // Y_a = X^-T Y_b X^-1 (X = actionMotion(aMb)) is again [[m 1, -[h_a]x], [[h_a]x, I_a]]: with
+  // r_a = R r_b + p for every mass element and c = R h_b,
+  //   h_a = c + m p,   I_a = R I_b R^T + m (|p|^2 1 - p p^T) + 2 (p.c) 1 - p c^T - c p^T,
+  // some 100 flops where the two 6 x 6 products take 900.
+  const double m = pi[0];
+  const Vec3& p = aMb.p;
+  const Vec3 c = aMb.R * pi.segment<3>(1);
+  Mat3 Ib;
+  Ib << pi[4], pi[7], pi[9], pi[7], pi[5], pi[8], pi[9], pi[8], pi[6];
+  Mat3 Ia;
+  Ia.noalias() = aMb.R * Ib * aMb.R.transpose();
+  Ia.diagonal().array() += m * p.squaredNorm() + 2.0 * p.dot(c);
+  Ia.noalias() -= (m * p + c) * p.transpose();
+  Ia.noalias() -= p * c.transpose();
+  const Vec3 h = c + m * p;
   Mat6 Ya;
-  Ya.noalias() = F * Yb * F.transpose();
+  Ya.topLeftCorner<3, 3>() = m * Mat3::Identity();
+  Ya.topRightCorner<3, 3>() = -skew(h);
+  Ya.bottomLeftCorner<3, 3>() = skew(h);
+  Ya.bottomRightCorner<3, 3>() = Ia;
   return Ya;
 }
 
@@ -49,13 +64,13 @@ void forwardKinematics(const Model& model, Data& data, const Vec3& pb, const Qua
   auto& ws = data.ws;
   data.oMi[0].R = Quat(Qb.coeffs() / n).toRotationMatrix();
   data.oMi[0].p = pb;
-  ws.oY[0] = detail::transformInertia(data.oMi[0], spatialInertia(model.basePi));
+  ws.oY[0] = detail::transformInertia(data.oMi[0], model.basePi);
   ws.Jw.leftCols<6>() = actionMotion(data.oMi[0]);
   for (int k = 1; k <= model.nj; ++k) {
     SE3 joint;  // revolute about the local z axis
     joint.R = Eigen::AngleAxisd(q[k - 1], Vec3::UnitZ()).toRotationMatrix();
     data.oMi[k] = data.oMi[k - 1] * (model.jointPlacement[k - 1] * joint);
-    ws.oY[k] = detail::transformInertia(data.oMi[k], spatialInertia(model.linkPi[k - 1]));
+    ws.oY[k] = detail::transformInertia(data.oMi[k], model.linkPi[k - 1]);
     const Vec3 z = data.oMi[k].R.col(2);
     ws.Jw.col(detail::colOf(k)) << data.oMi[k].p.cross(z), z;
   }
@@ -63,7 +78,7 @@ void forwardKinematics(const Model& model, Data& data, const Vec3& pb, const Qua
   ws.eeMo = data.oMee.inverse();
   data.eeMb = ws.eeMo * data.oMi[0];
   // The payload is rigidly fixed to the ee, i.e. part of the last body (DESIGN §3).
-  ws.oY[model.nj] += detail::transformInertia(data.oMee, spatialInertia(model.payloadPi));
+  ws.oY[model.nj] += detail::transformInertia(data.oMee, model.payloadPi);
 }
 
 void computeVelocities(const Model& model, Data& data, const VecX& v) {

@@ -60,7 +60,7 @@ struct ErkIntegrator::Impl {
   }
 };
 
-ErkIntegrator::ErkIntegrator(int n, int table, int substeps)
+ErkIntegrator::ErkIntegrator(int n, const std::string& table, int substeps)
     : impl_(std::make_unique<Impl>()), n_(n), substeps_(substeps) {
   if (substeps < 1)
     throw std::invalid_argument("ErkIntegrator: substeps must be >= 1, got " +
@@ -75,11 +75,14 @@ ErkIntegrator::ErkIntegrator(int n, int table, int substeps)
   if (!m.mem) throw std::runtime_error("ARKODE: out of memory creating the integrator");
   m.check(ERKStepSetErrHandlerFn(m.mem, &Impl::error, &m), "ERKStepSetErrHandlerFn");
   m.check(ERKStepSetUserData(m.mem, &m), "ERKStepSetUserData");
-  m.check(ERKStepSetTableNum(m.mem, static_cast<ARKODE_ERKTableID>(table)), "ERKStepSetTableNum");
+  m.check(ERKStepSetTableName(m.mem, table.c_str()), "ERKStepSetTableName");
   ARKodeButcherTable bt = nullptr;
   m.check(ERKStepGetCurrentButcherTable(m.mem, &bt), "ERKStepGetCurrentButcherTable");
   stages_ = bt->stages;
   order_ = bt->q;
+  // Only y(t1) is wanted, never dense output: the Lagrange interpolant keeps past solutions
+  // and needs no right-hand side at the end of each step (Hermite's would cost one more).
+  m.check(ERKStepSetInterpolantType(m.mem, ARK_INTERP_LAGRANGE), "ERKStepSetInterpolantType");
   // A few more than substeps: the stop time may leave a last step shortened by rounding.
   m.check(ERKStepSetMaxNumSteps(m.mem, substeps + 2), "ERKStepSetMaxNumSteps");
 }

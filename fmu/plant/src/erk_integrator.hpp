@@ -6,6 +6,7 @@
 #pragma once
 
 #include <memory>
+#include <string>
 
 #include "integrator.hpp"
 
@@ -13,8 +14,9 @@ namespace ff::plant {
 
 class ErkIntegrator : public Integrator {
  public:
-  /// table: an ARKODE_ERKTableID (arkode_butcher_erk.h); substeps >= 1.
-  ErkIntegrator(int n, int table, int substeps);
+  /// table: the name of a built-in ERK table, e.g. "ARKODE_ZONNEVELD_5_3_4"
+  /// (arkode_butcher_erk.h: name_stages_embedding_order); substeps >= 1.
+  ErkIntegrator(int n, const std::string& table, int substeps);
   ~ErkIntegrator() override;
   ErkIntegrator(const ErkIntegrator&) = delete;
   ErkIntegrator& operator=(const ErkIntegrator&) = delete;

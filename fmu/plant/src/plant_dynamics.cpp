@@ -1,5 +1,6 @@
 #include "plant_dynamics.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -39,6 +40,7 @@ int PlantDynamics::stateSize(int actuation) {
 }
 
 void PlantDynamics::initialState(const PlantState& s, double* x) {
+  configured_ = evaluated_ = false;  // the kinematics below overwrite data_
   const Quat Qb = Quat(s.baseQuat0[0], s.baseQuat0[1], s.baseQuat0[2], s.baseQuat0[3]).normalized();
   for (int i = 0; i < 3; ++i) x[ix::kBasePos + i] = s.baseR0[i];
   x[ix::kBaseQuat + 0] = Qb.w();
@@ -61,6 +63,10 @@ void PlantDynamics::initialState(const PlantState& s, double* x) {
 }
 
 void PlantDynamics::configure(const double* x) {
+  // Every component the kinematics read: base pose, joints, momentum (not qd_ref).
+  constexpr int n = ix::kSizeNoServo;
+  if (configured_ && std::equal(x, x + n, configuredX_)) return;
+  configured_ = evaluated_ = false;  // data_ is about to change (a throw leaves it unknown)
   const Vec3 pb(x[ix::kBasePos], x[ix::kBasePos + 1], x[ix::kBasePos + 2]);
   // The integrated quaternion drifts off the unit sphere by O(rtol); kinematics use its
   // direction only (it is renormalized in the state at every communication point).
@@ -79,6 +85,8 @@ void PlantDynamics::configure(const double* x) {
   const Vec6 hBase = actionForce(data_.oMi[0].inverse()) * h;
   llt_.compute(data_.M.topLeftCorner<6, 6>());
   v_.head<6>() = llt_.solve(hBase - data_.M.topRightCorner(6, kJoints) * v_.tail(kJoints));
+  std::copy(x, x + n, configuredX_);
+  configured_ = true;
 }
 
 void PlantDynamics::assembleTorques(const double* x, const PlantInputs& in) {
@@ -95,9 +103,9 @@ void PlantDynamics::assembleTorques(const double* x, const PlantInputs& in) {
 void PlantDynamics::accelerations(const double* x, const PlantInputs& in) {
   if (in.actuation == kAcceleration) {
     // Chapter Remark 1: qdd imposed; the base follows from the momentum equations,
-    // vdot_b = M_bb^-1 (w_b - M_bm qdd - c_b) (DESIGN §4, with the optional base wrench).
+    // vdot_b = M_bb^-1 (w_b - M_bm qdd - c_b) (DESIGN §4, with the optional base wrench);
+    // c_b = (C v)_b of evaluateState().
     for (int i = 0; i < kJoints; ++i) qdd_[i] = in.qddCmd[i];
-    nonLinearEffects(model_, data_, v_);
     const Vec6 wb(in.baseWrench);
     vdot_.head<6>() =
         llt_.solve(wb - data_.M.topRightCorner(6, kJoints) * qdd_ - data_.nle.head<6>());
@@ -163,14 +171,22 @@ void PlantDynamics::servoJacobian(const double* x, double servoGain, double* dfd
   }
 }
 
-void PlantDynamics::evaluate(const double* x, const PlantInputs& in) {
+void PlantDynamics::evaluateState(const double* x, int actuation) {
   configure(x);
-  accelerations(x, in);
+  if (evaluated_) return;
+  if (actuation == kAcceleration) nonLinearEffects(model_, data_, v_);
   computeVelocities(model_, data_, v_);
   computeJacobianTimeVariation(model_, data_, v_);
-  eeAcceleration(model_, data_, vdot_);
   momentum_ = ff::dyn::momentum(model_, data_, v_);
   kineticEnergy_ = ff::dyn::kineticEnergy(model_, data_, v_);
+  evaluated_ = true;
+}
+
+void PlantDynamics::evaluate(const double* x, const PlantInputs& in) {
+  evaluateState(x, in.actuation);
+  // Torque and servo modes: forwardDynamics recomputes M and C v of the same x (same values).
+  accelerations(x, in);
+  eeAcceleration(model_, data_, vdot_);
 }
 
 }  // namespace ff::plant

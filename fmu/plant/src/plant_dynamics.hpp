@@ -47,6 +47,8 @@ class PlantDynamics {
 
   /// Everything the outputs need at x: kinematics, v = (v_b, qd), vdot, ee twist and
   /// acceleration (body), momentum and kinetic energy. Results in the accessors below.
+  /// What depends on x alone is kept: a second call at the same x (a master's get after it set
+  /// the input) recomputes only the accelerations, which depend on the input.
   void evaluate(const double* x, const PlantInputs& in);
 
   const ff::dyn::Model& model() const { return model_; }
@@ -57,8 +59,12 @@ class PlantDynamics {
   double kineticEnergy() const { return kineticEnergy_; }
 
  private:
-  /// Forward kinematics, mass matrix and v_b from the momentum (fills q_, v_).
+  /// Forward kinematics, mass matrix and v_b from the momentum (fills q_, v_); nothing when
+  /// they are already those of x (the first stage of a step is at the last output point).
   void configure(const double* x);
+  /// ee twist, Jacobian and its time variation, momentum, kinetic energy and (acceleration
+  /// mode) C v at x: the outputs' part that does not depend on the input.
+  void evaluateState(const double* x, int actuation);
   /// Joint torques of the torque/servo modes (input + servo term) into tauFull_.
   void assembleTorques(const double* x, const PlantInputs& in);
   /// vdot_ = (vdot_b, qdd) for the current mode (needs configure()).
@@ -72,6 +78,10 @@ class PlantDynamics {
   ff::dyn::MatX minv_, eye_;
   ff::dyn::Vec6 momentum_ = ff::dyn::Vec6::Zero();
   double kineticEnergy_ = 0.0;
+  // What data_ holds: configure() of configuredX_ and, if evaluated_, evaluateState() too.
+  double configuredX_[ix::kSizeServo] = {};
+  bool configured_ = false;
+  bool evaluated_ = false;
 };
 
 }  // namespace ff::plant

@@ -57,10 +57,17 @@ void PlantModel::prepare() {
   for (double& c : s.eeQuat) c = 0.0;  // no previous attitude: start with w >= 0
 }
 
-void PlantModel::buildSolver() {
-  solver_ = std::make_unique<CvodeIntegrator>(integratedSize(s.actuation), methodFor(s.actuation),
-                                              s.rtol, s.atol, kMaxInternalSteps);
+std::unique_ptr<Integrator> PlantModel::defaultIntegrator(const PlantState& s) {
+  // Acceleration mode integrates only the base pose and the momentum along the joints' closed
+  // form: smooth over a step, time scales of the motion (>= 0.1 s) >> 1 ms. One explicit step
+  // of order 4 per communication step is exact to ~1e-13 there (README, method study).
+  if (s.actuation == kAcceleration)
+    return std::make_unique<ErkIntegrator>(integratedSize(s.actuation), kErkTable, 1);
+  return std::make_unique<CvodeIntegrator>(integratedSize(s.actuation), methodFor(s.actuation),
+                                           s.rtol, s.atol, kMaxInternalSteps);
 }
+
+void PlantModel::buildSolver() { solver_ = factory_ ? factory_(s) : defaultIntegrator(s); }
 
 void PlantModel::exitInitialization(ff::fmi::Context&) {
   s.nx = 0;
@@ -98,7 +105,7 @@ void PlantModel::doStep(ff::fmi::Context& ctx, double t, double h) {
   tStart_ = t;
   double z[ix::kSizeServo];
   packState(s.actuation, s.x, z);
-  CvodeIntegrator::Stats stats;
+  Integrator::Stats stats;
   try {
     stats = solver_->advance(*this, t, t + h, z);
   } catch (const std::runtime_error& e) {

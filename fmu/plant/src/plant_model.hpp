@@ -2,9 +2,11 @@
 #pragma once
 
 #include <freefloat/fmi/model.hpp>
+#include <functional>
 #include <memory>
 
 #include "cvode_integrator.hpp"
+#include "erk_integrator.hpp"
 #include "plant_dynamics.hpp"
 #include "plant_state.hpp"
 
@@ -22,8 +24,17 @@ class PlantModel : public ff::fmi::ModelT<PlantState>, private OdeSystem {
   void updateOutputs(ff::fmi::Context&) override;
   void onStateRestored(ff::fmi::Context&) override;
 
-  /// The CVODE method of an actuation mode (see README, "Integration").
+  /// The CVODE method of the torque and servo modes (see README, "Integration").
   static CvodeIntegrator::Method methodFor(int actuation);
+  /// The integrator of a mode (README, "Integration"): ARKODE's fixed-step ERK with one step of
+  /// kErkTable per communication step in acceleration mode, CVODE at rtol/atol otherwise.
+  static std::unique_ptr<Integrator> defaultIntegrator(const PlantState& s);
+  static constexpr const char* kErkTable = "ARKODE_ZONNEVELD_5_3_4";  ///< 5 stages, order 4
+
+  /// Replaces defaultIntegrator from the next initialization or restore on: the method study
+  /// of bench/plant_methods.cpp runs the same model with other integrators.
+  using IntegratorFactory = std::function<std::unique_ptr<Integrator>(const PlantState&)>;
+  void setIntegratorFactory(IntegratorFactory factory) { factory_ = std::move(factory); }
 
  private:
   void rhs(double t, const double* x, double* xdot) override;
@@ -40,7 +51,8 @@ class PlantModel : public ff::fmi::ModelT<PlantState>, private OdeSystem {
   bool initialized() const { return s.nx > 0; }
 
   std::unique_ptr<PlantDynamics> dynamics_;
-  std::unique_ptr<CvodeIntegrator> solver_;
+  std::unique_ptr<Integrator> solver_;
+  IntegratorFactory factory_;
   PlantInputs stepInputs_;  // the inputs frozen for the step being integrated
   double tStart_ = 0.0;     // the step's start time and full state (closed-form joints)
   double xStart_[ix::kSizeServo] = {};

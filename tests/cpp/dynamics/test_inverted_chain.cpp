@@ -139,3 +139,24 @@ TEST(InvertedChain, TargetEntersOnlyTheEeBlocks) {
               tol);
   }
 }
+
+TEST(InvertedChain, TaskRowsEqualTheTopRowsOfTheFullProduct) {
+  // The controller's cheaper pass: the first six rows of H' and C' from the top rows of M, C.
+  const Model m = defaultModel(true);
+  Data full(m), rows(m);
+  std::mt19937 rng(51);
+  for (int s = 0; s < 10; ++s) {
+    const State st = randomState(m, rng);
+    for (Data* d : {&full, &rows}) forwardKinematics(m, *d, st.pb, st.Qb, st.q);
+    allInvertedChain(m, full, st.v);
+    crba(m, rows);
+    coriolisMatrix(m, rows, st.v);
+    computeJacobianTimeVariation(m, rows, st.v);
+    invertedChainTaskRows(m, rows);
+    // The same sums in another order: rounding of |H'| ~ 1e3 entries, 1e-12 relative.
+    const double h = full.Hp.topRows<6>().norm(), c = full.Cp.topRows<6>().norm();
+    EXPECT_LT((rows.Hp.topRows<6>() - full.Hp.topRows<6>()).norm(), 1e-12 * h);
+    EXPECT_LT((rows.Cp.topRows<6>() - full.Cp.topRows<6>()).norm(), 1e-12 * c);
+    EXPECT_GT(c, 0.0);
+  }
+}

@@ -112,6 +112,7 @@ TEST(NoAlloc, HotPathDoesNotAllocate) {
     forwardDynamics(m, d, st.v, tau);
     baseAccelerationFromJoints(m, d, st.v, qdd);
     invertedChain(m, d);
+    invertedChainTaskRows(m, d);
     sink += baseTwistFromEe(m, d, nu, st.q)[0];
     sink += momentum(m, d, st.v)[0] + kineticEnergy(m, d, st.v);
     sink += regressorY(nu, eta, deta)(0, 0) + regressorW(nu, deta)(0, 0);

@@ -153,6 +153,7 @@ struct Data {
     Eigen::LDLT<Mat6> ldlt6;  ///< factorization of H_bb
     VecX rhs;                 ///< nv
     MatX nn1;                 ///< nv x nv scratch for the inverted-chain products
+    Mat6X topRows;            ///< 6 x nv scratch of invertedChainTaskRows
   };
   Workspace ws;
 };
@@ -186,6 +187,10 @@ double kineticEnergy(const Model&, Data&, const VecX& v);
 /// Inverted-chain H' and C' (needs crba, coriolisMatrix, computeJacobianTimeVariation).
 /// Blocks: H_e = Hp.topLeftCorner(6,6), H_em = Hp.topRightCorner(6,nj), c_e, c_em likewise.
 void invertedChain(const Model&, Data&);
+/// Only the first six rows of H' and C' (H_e, H_em, c_e, c_em: what the operational-space laws
+/// use), from the top rows of M and C alone; the other rows of Hp and Cp are left as they were.
+/// Same needs as invertedChain.
+void invertedChainTaskRows(const Model&, Data&);
 /// Base twist from the ee twist and joint rates: v_b = J_b^-1 (nu - J_m qd) (needs J).
 Vec6 baseTwistFromEe(const Model&, Data&, const Vec6& nu, const VecX& qd);
 
