@@ -17,17 +17,21 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <freefloat/fmi/hosted.hpp>
 #include <freefloat/fmi/model.hpp>
 #include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
-#include "hosted.hpp"
+FF_FMI_HOSTED(plant)
+FF_FMI_HOSTED(controller)
+FF_FMI_HOSTED(adaptation)
+FF_FMI_HOSTED(trajectory)
 
 namespace {
 
-using ff::bench::Hosted;
+using ff::fmi::Hosted;
 
 /// A connection: n contiguous doubles copied from one State to another.
 struct Link {

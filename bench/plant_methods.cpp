@@ -11,16 +11,18 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <freefloat/fmi/hosted.hpp>
 #include <memory>
 #include <string>
 #include <vector>
 
-#include "hosted.hpp"
 #include "plant_model.hpp"
+
+FF_FMI_HOSTED(plant)
 
 namespace {
 
-using ff::bench::Hosted;
+using ff::fmi::Hosted;
 using ff::plant::CvodeIntegrator;
 using ff::plant::ErkIntegrator;
 using ff::plant::Integrator;

@@ -1,2 +1,3 @@
 add_subdirectory(dynamics)
 add_subdirectory(plant)
+add_subdirectory(models)

@@ -68,11 +68,11 @@ class ControllerBase : public ff::fmi::ModelT<ControllerState> {
 
   /// qdd_cmd = A^+ rhs + (1 - A^+ A)(-k_null qd): the task command plus null-space damping of
   /// the joint rates; logs the conditioning of A (named matrixName) and stores cond.
-  void commandThrough(ff::fmi::Context& ctx, const Eigen::MatrixXd& A, const Vec6& rhs,
+  void commandThrough(ff::fmi::Context& ctx, const PseudoInverse::WideRef& A, const Vec6& rhs,
                       const char* matrixName) {
     pinv_.compute(A, s.condMax, s.pinvDamping);
     qdd_.noalias() = pinv_.pinv() * rhs;
-    qdd_.noalias() -= s.kNull * (pinv_.nullProjector() * qd_);  // null-space damping
+    qdd_.noalias() -= s.kNull * pinv_.nullProjector() * qd_;  // null-space damping (no temporary)
     Eigen::Map<ff::dyn::VecX>(s.qddCmd, kJoints) = qdd_;
     reportConditioning(s, ctx, matrixName, pinv_.cond(), pinv_.damped(), pinv_.lambda());
   }

@@ -35,16 +35,17 @@ void PassivityController::compute(ff::fmi::Context& ctx) {
   robotAtInputs(task.in.nu);
   dyn::coriolisMatrix(m, d, v_);
   dyn::computeJacobianTimeVariation(m, d, v_);
-  dyn::invertedChain(m, d);
+  dyn::invertedChainTaskRows(m, d);  // eq. (14) needs only the rows of H_e, H_em, c_e, c_em
 
   // The target is fixed to the root of the inverted chain: it adds to H_e and c_e only
   // (DESIGN §3).
   const dyn::Vec10 ahat = Eigen::Map<const dyn::Vec10>(s.ahat);
   const dyn::Mat6 He = d.Hp.topLeftCorner<6, 6>() + dyn::spatialInertia(ahat);
   const dyn::Mat6 ce = d.Cp.topLeftCorner<6, 6>() + dyn::inertiaCoriolis(task.in.nu, ahat);
-  const Vec6 u = He * task.ref.deta + ce * task.ref.eta + d.Cp.topRightCorner(6, kJoints) * qd_ +
+  // Fixed-size blocks: a product of dynamic ones would be evaluated into a heap temporary.
+  const Vec6 u = He * task.ref.deta + ce * task.ref.eta + d.Cp.topRightCorner<6, kJoints>() * qd_ +
                  Lambda.cwiseProduct(task.ref.s);  // eq. (14)
-  commandThrough(ctx, d.Hp.topRightCorner(6, kJoints), -u, "H_em");
+  commandThrough(ctx, d.Hp.topRightCorner<6, kJoints>(), -u, "H_em");
 }
 
 }  // namespace

@@ -8,24 +8,23 @@
 namespace ff::ctrl {
 
 PseudoInverse::PseudoInverse(int rows, int cols)
-    : svd_(rows, cols, Eigen::ComputeThinU | Eigen::ComputeThinV),
-      gain_(rows),
-      pinv_(cols, rows),
-      null_(cols, cols) {
-  if (rows > cols)
-    throw std::invalid_argument("PseudoInverse: expected a wide matrix, got " +
+    : gram_(Mat6::Zero()), gain_(Vec6::Zero()), atu_(cols, 6), pinv_(cols, 6), null_(cols, cols) {
+  if (rows != 6 || cols < rows)
+    throw std::invalid_argument("PseudoInverse: expected a task matrix of 6 x n, n >= 6, got " +
                                 std::to_string(rows) + " x " + std::to_string(cols));
 }
 
-void PseudoInverse::compute(const Eigen::MatrixXd& A, double condMax, double damping) {
-  if (A.rows() != pinv_.cols() || A.cols() != pinv_.rows())
-    throw std::invalid_argument("PseudoInverse: expected " + std::to_string(pinv_.cols()) + " x " +
-                                std::to_string(pinv_.rows()) + ", got " + std::to_string(A.rows()) +
-                                " x " + std::to_string(A.cols()));
-  svd_.compute(A);
-  const auto& sigma = svd_.singularValues();  // descending
-  const double sMax = sigma(0);
-  const double sMin = sigma(sigma.size() - 1);
+void PseudoInverse::compute(const WideRef& A, double condMax, double damping) {
+  if (A.cols() != pinv_.rows())
+    throw std::invalid_argument("PseudoInverse: expected 6 x " + std::to_string(pinv_.rows()) +
+                                ", got " + std::to_string(A.rows()) + " x " +
+                                std::to_string(A.cols()));
+  gram_.noalias() = A * A.transpose();
+  eig_.compute(gram_);  // eigenvalues sigma^2, ascending
+  const Vec6& s2 = eig_.eigenvalues();
+  const double sMax = std::sqrt(std::max(s2(5), 0.0));
+  // Round-off can leave the eigenvalue of a singular direction slightly negative.
+  const double sMin = std::sqrt(std::max(s2(0), 0.0));
   cond_ = sMin > 0.0 ? sMax / sMin : std::numeric_limits<double>::infinity();
   lambda2_ = 0.0;
   if (cond_ > condMax) {
@@ -33,13 +32,16 @@ void PseudoInverse::compute(const Eigen::MatrixXd& A, double condMax, double dam
     const double ratio = sMin / eps;  // in [0, 1) here
     lambda2_ = (1.0 - ratio * ratio) * (damping * sMax) * (damping * sMax);
   }
-  for (Eigen::Index i = 0; i < sigma.size(); ++i) {
-    const double den = sigma(i) * sigma(i) + lambda2_;
-    gain_(i) = den > 0.0 ? sigma(i) / den : 0.0;
+  for (int i = 0; i < 6; ++i) {
+    const double den = std::max(s2(i), 0.0) + lambda2_;
+    gain_(i) = den > 0.0 ? 1.0 / den : 0.0;
   }
-  const auto& U = svd_.matrixU();
-  const auto& V = svd_.matrixV();
-  pinv_.noalias() = V * gain_.asDiagonal() * U.transpose();
+  const Mat6& U = eig_.eigenvectors();
+  atu_.noalias() = A.transpose() * U;  // = V Sigma
+  // In place: (atu_ diag(gain)) U^T in one expression would evaluate its left factor into a
+  // heap temporary.
+  atu_.array().rowwise() *= gain_.transpose().array();
+  pinv_.noalias() = atu_ * U.transpose();
   null_.setIdentity();
   null_.noalias() -= pinv_ * A;
 }

@@ -80,7 +80,9 @@ TEST(PseudoInverse, FiniteAtSingularity) {
   sigma(5) = 0.0;
   PseudoInverse p(6, 7);
   p.compute(withSingularValues(sigma), 500.0, 1e-3);
-  EXPECT_GT(p.cond(), 1e12);  // the zero singular value comes back as round-off, ~1e-14
+  // The zero singular value comes back from the Gram matrix's eigenvalue: round-off of
+  // ~eps sigma_max^2 there, so sigma_min <~ sqrt(eps) sigma_max and cond >~ 1 / sqrt(eps) ~ 7e7.
+  EXPECT_GT(p.cond(), 1e7);
   EXPECT_TRUE(p.damped());
   EXPECT_TRUE(p.pinv().allFinite());
   EXPECT_TRUE(p.nullProjector().allFinite());
@@ -88,7 +90,7 @@ TEST(PseudoInverse, FiniteAtSingularity) {
 
 TEST(PseudoInverse, RejectsWrongSizes) {
   PseudoInverse p(6, 7);
-  EXPECT_THROW(p.compute(MatrixXd::Ones(7, 6), 500.0, 1e-3), std::invalid_argument);
+  EXPECT_THROW(p.compute(MatrixXd::Ones(6, 8), 500.0, 1e-3), std::invalid_argument);
   EXPECT_THROW(PseudoInverse(7, 6), std::invalid_argument);
 }
 

@@ -1,39 +1,32 @@
-// The models of the FMUs hosted in one program without the FMI layer (bench/CMakeLists.txt:
-// freefloat_hosted_model): their factories, and a Hosted model with its State at the table's
-// start values, as the layer's reset leaves it, and a Context that prints warnings.
+// Models of FMUs hosted in one program without the fmi2* layer (freefloat_hosted_model in
+// build/cmake/FreeFloatFmu.cmake): FF_FMI_HOSTED declares a model's factory, Hosted holds one
+// model with its State at the table's start values, as the layer's reset leaves it, and is
+// its Context (warnings to stderr). Used by bench/monolithic.cpp and the allocation tests.
 #pragma once
 
 #include <cstdio>
 #include <cstring>
-#include <freefloat/fmi/model.hpp>
 #include <memory>
 #include <stdexcept>
 #include <string>
 
-namespace ff::fmi::registry {
-#define FF_HOSTED(name)                             \
-  namespace name {                                  \
+#include "freefloat/fmi/model.hpp"
+
+/// Declares the two functions of a model built with FF_FMI_REGISTER_AS=name (model.hpp).
+#define FF_FMI_HOSTED(name)                         \
+  namespace ff::fmi::registry::name {               \
   const ::ff::fmi::ModelDescription& description(); \
   std::unique_ptr<::ff::fmi::ModelBase> create();   \
   }
-FF_HOSTED(plant)
-FF_HOSTED(controller)
-FF_HOSTED(adaptation)
-FF_HOSTED(trajectory)
-#undef FF_HOSTED
-}  // namespace ff::fmi::registry
 
-namespace ff::bench {
-
-using ff::fmi::ModelBase;
-using ff::fmi::ModelDescription;
-using ff::fmi::Type;
+namespace ff::fmi {
 
 /// One model with its State at the table's start values, as the FMI layer's reset leaves it.
-class Hosted : public ff::fmi::Context {
+class Hosted : public Context {
  public:
   Hosted(std::string name, const ModelDescription& md, std::unique_ptr<ModelBase> model)
       : name_(std::move(name)), md_(md), model_(std::move(model)) {
+    // What Instance::reset() does: the State's defaults, then the declared start values.
     auto* bytes = static_cast<unsigned char*>(model_->state());
     for (const auto& v : md_.variables) {
       if (!v.hasStart) continue;
@@ -55,7 +48,7 @@ class Hosted : public ff::fmi::Context {
   ModelBase& model() { return *model_; }
   /// The Real variable `name` or the array name[1..N]: its first element and N.
   double* real(const std::string& name, int* n) {
-    const ff::fmi::Variable* first = nullptr;
+    const Variable* first = nullptr;
     int count = 0;
     for (const auto& v : md_.variables) {
       if (v.type != Type::Real) continue;
@@ -79,4 +72,4 @@ class Hosted : public ff::fmi::Context {
   std::unique_ptr<ModelBase> model_;
 };
 
-}  // namespace ff::bench
+}  // namespace ff::fmi

@@ -1,0 +1,10 @@
+# The FMUs' models hosted without the FMI layer: no heap allocation per step (its own binary,
+# because alloc_counter.hpp replaces the allocation functions).
+include(GoogleTest)
+foreach(model controller adaptation)
+  freefloat_hosted_model(${model})
+endforeach()
+add_executable(models_no_alloc_test test_models_no_alloc.cpp)
+target_link_libraries(models_no_alloc_test PRIVATE fmu_controller_hosted fmu_adaptation_hosted
+                      freefloat_dynamics GTest::gtest_main)
+gtest_discover_tests(models_no_alloc_test)
