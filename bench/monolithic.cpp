@@ -1,10 +1,10 @@
 // The Table 4 closed loop as one C++ program, without the FMI layer: the models of plant,
-// controller, adaptation and trajectory (the very classes inside the FMUs, compiled with
+// controller, adaptation, trajectory and sensor (the very classes inside the FMUs, compiled with
 // FF_FMI_REGISTER_AS) called directly, values moved between their State structs by pointer,
 // in the order of our master's schedule (Gauss-Seidel from the declared feedthrough):
 //
 //   plant outputs, adaptation ahat, trajectory ref -> controller -> plant qdd_cmd
-//   -> plant ee.acc, ft.wrench -> adaptation; record e_p; doStep of every model.
+//   -> plant ee.acc, ft.wrench -> sensor -> adaptation; record e_p; doStep of every model.
 //
 // No fmi2* call, no value-reference lookup, no state machine, no Python: what is left is the
 // cost of the physics and the laws. bench/bench_master.py compares it with the co-simulation,
@@ -28,6 +28,7 @@ FF_FMI_HOSTED(plant)
 FF_FMI_HOSTED(controller)
 FF_FMI_HOSTED(adaptation)
 FF_FMI_HOSTED(trajectory)
+FF_FMI_HOSTED(sensor)
 
 namespace {
 
@@ -70,8 +71,9 @@ Run runOnce(int law, double t0, double h, long n) {
   Hosted controller("controller", reg::controller::description(), reg::controller::create());
   Hosted adaptation("adaptation", reg::adaptation::description(), reg::adaptation::create());
   Hosted trajectory("trajectory", reg::trajectory::description(), reg::trajectory::create());
+  Hosted sensor("sensor", reg::sensor::description(), reg::sensor::create());
   adaptation.setInteger("law", law);
-  Hosted* all[] = {&plant, &controller, &adaptation, &trajectory};  // the SSD's order
+  Hosted* all[] = {&plant, &controller, &adaptation, &trajectory, &sensor};  // the SSD's order
 
   // The connections of SystemStructure.ssd, in the stages of the master's schedule.
   const std::vector<Link> toController = {link(plant, "q", controller, "q"),
@@ -85,12 +87,15 @@ Run runOnce(int law, double t0, double h, long n) {
                                           link(trajectory, "ref.twist", controller, "ref.twist"),
                                           link(trajectory, "ref.acc", controller, "ref.acc")};
   const Link toPlant = link(controller, "qdd_cmd", plant, "qdd_cmd");
-  const std::vector<Link> toAdaptation = {link(plant, "ee.twist", adaptation, "ee.twist"),
-                                          link(plant, "ee.acc", adaptation, "ee.acc"),
+  const std::vector<Link> toSensor = {link(plant, "ee.twist", sensor, "true.ee.twist"),
+                                      link(plant, "ee.acc", sensor, "true.ee.acc"),
+                                      link(plant, "ft.wrench", sensor, "true.ft.wrench")};
+  const std::vector<Link> toAdaptation = {link(sensor, "ee.twist", adaptation, "ee.twist"),
+                                          link(sensor, "ee.acc", adaptation, "ee.acc"),
                                           link(controller, "eta", adaptation, "eta"),
                                           link(controller, "deta", adaptation, "deta"),
                                           link(controller, "s", adaptation, "s"),
-                                          link(plant, "ft.wrench", adaptation, "ft.wrench")};
+                                          link(sensor, "ft.wrench", adaptation, "ft.wrench")};
   const double* ep = controller.real("e_p", nullptr);
 
   const auto propagate = [&] {
@@ -101,6 +106,8 @@ Run runOnce(int law, double t0, double h, long n) {
     controller.model().updateOutputs(controller);
     toPlant.move();
     plant.model().updateOutputs(plant);  // ee.acc and ft.wrench feel the new qdd_cmd
+    for (const Link& l : toSensor) l.move();
+    sensor.model().updateOutputs(sensor);
     for (const Link& l : toAdaptation) l.move();
   };
 

@@ -20,7 +20,7 @@ import ctypes
 import fnmatch
 import math
 import time as _time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Mapping, Sequence
 
@@ -49,6 +49,9 @@ class SimulationResult:
     wall_time: float               # seconds spent in the simulation loop
     schedule: str                  # the transfer order, for the record
     ignored: list[str]             # bound parameters matching no FMU variable
+    changed: list[tuple[str, str | None]] = field(default_factory=list)
+    # columns a modifier or a set acted on: (consumer input or free variable, producer output
+    # feeding it, None for a free variable)
 
 
 class _Op:
@@ -301,7 +304,7 @@ class Master:
         as its producer gave it, a connected input as its consumer got it (after modifiers),
         any other variable as the FMU reports it."""
         self._check_running(f"get {name}")
-        target = self.changes.target(name, f"get {name}", for_get=True)
+        target = self.changes.target(name, f"get {name} at t={self.time:g} s", for_get=True)
         if target.kind == "output":
             return float(self.y[target.index])
         if target.kind == "input":
@@ -330,7 +333,11 @@ class Master:
             self._check_running(f"{action} {name}")
         self.changes.act(name, action, value)
         if self.inst is not None:
-            self._point(self.k)
+            try:
+                self._point(self.k)
+            except FreeFloatError as e:
+                self._failed = str(e)
+                raise
 
     def result(self) -> SimulationResult:
         """The recorded rows from t0 to now: 'time', the recorded outputs, then where a
@@ -347,7 +354,7 @@ class Master:
         return SimulationResult(data.view(dtype).reshape(-1), dict(self.parameters),
                                 self.spec.ssd, self.t0, self.t0 + self.k * self.h, self.h,
                                 self.k, self.wall, self.schedule.describe(),
-                                self.system.ignored)
+                                self.system.ignored, self.changes.changed())
 
     def terminate(self) -> None:
         """Terminates and frees the FMU instances; result() stays available. Never raises."""
@@ -355,6 +362,8 @@ class Master:
             self.inst.free()
             self.inst = None
             self.changes.clear()
+            if self.k < self.n:  # stopped early: end the progress bar's line
+                self._bar.close()
 
     def run(self, start: float | None = None, stop: float | None = None,
             step: float | None = None, progress: bool | None = None,

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <stdexcept>
+#include <string>
 
 namespace ff::plant {
 
@@ -55,8 +56,8 @@ struct ErkIntegrator::Impl {
 
   void check(int flag, const char* call) const {
     if (flag >= 0) return;
-    throw std::runtime_error(std::string(call) + " failed (" + ERKStepGetReturnFlagName(flag) +
-                             "): " + message);
+    throw std::runtime_error(std::string(call) + " failed (" +
+                             takeFlagName(ERKStepGetReturnFlagName(flag), flag) + "): " + message);
   }
 };
 
@@ -83,8 +84,6 @@ ErkIntegrator::ErkIntegrator(int n, const std::string& table, int substeps)
   // Only y(t1) is wanted, never dense output: the Lagrange interpolant keeps past solutions
   // and needs no right-hand side at the end of each step (Hermite's would cost one more).
   m.check(ERKStepSetInterpolantType(m.mem, ARK_INTERP_LAGRANGE), "ERKStepSetInterpolantType");
-  // A few more than substeps: the stop time may leave a last step shortened by rounding.
-  m.check(ERKStepSetMaxNumSteps(m.mem, substeps + 2), "ERKStepSetMaxNumSteps");
 }
 
 ErkIntegrator::~ErkIntegrator() = default;
@@ -98,12 +97,19 @@ Integrator::Stats ErkIntegrator::advance(OdeSystem& f, double t0, double t1, dou
   m.rhsMessage.clear();
   double* y = N_VGetArrayPointer(m.y);
   std::copy(x, x + n_, y);
+  const long taken = std::max<long>(substeps_, minSteps_);
+  if (taken > maxSteps_)
+    throw std::runtime_error("ARKODE: the step from t = " + std::to_string(t0) + " needs " +
+                             std::to_string(taken) + " explicit steps to resolve the motion");
   // Inputs are piecewise constant: each communication step is a fresh initial-value problem.
   m.check(ERKStepReset(m.mem, t0, m.y), "ERKStepReset");
+  // A few more than taken: the stop time may leave a last step shortened by rounding.
+  m.check(ERKStepSetMaxNumSteps(m.mem, taken + 2), "ERKStepSetMaxNumSteps");
   long nfe0 = 0, steps0 = 0;  // cumulative counters: the step's share is the difference
   m.check(ERKStepGetNumRhsEvals(m.mem, &nfe0), "ERKStepGetNumRhsEvals");
   m.check(ERKStepGetNumSteps(m.mem, &steps0), "ERKStepGetNumSteps");
-  m.check(ERKStepSetFixedStep(m.mem, (t1 - t0) / substeps_), "ERKStepSetFixedStep");
+  m.check(ERKStepSetFixedStep(m.mem, (t1 - t0) / static_cast<double>(taken)),
+          "ERKStepSetFixedStep");
   m.check(ERKStepSetStopTime(m.mem, t1), "ERKStepSetStopTime");
   realtype tret = t0;
   int flag = ERKStepEvolve(m.mem, t1, m.y, &tret, ARK_NORMAL);
@@ -113,7 +119,7 @@ Integrator::Stats ErkIntegrator::advance(OdeSystem& f, double t0, double t1, dou
     std::snprintf(when, sizeof when, "in the step from t = %.17g to %.17g (at t = %.17g)", t0, t1,
                   tret);
     std::string what = std::string("ARKODE failed ") + when + " (" +
-                       ERKStepGetReturnFlagName(flag) + "): " + m.message;
+                       takeFlagName(ERKStepGetReturnFlagName(flag), flag) + "): " + m.message;
     if (!m.warnings.empty()) what += " (after: " + m.warnings + ")";
     if (!m.rhsMessage.empty()) what += " [right-hand side: " + m.rhsMessage + "]";
     throw std::runtime_error(what);

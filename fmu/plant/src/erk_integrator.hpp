@@ -22,10 +22,13 @@ class ErkIntegrator : public Integrator {
   ErkIntegrator& operator=(const ErkIntegrator&) = delete;
 
   int size() const override { return n_; }
+  void setMaxSteps(long maxSteps) override { maxSteps_ = maxSteps; }
+  void setMinSteps(long steps) override { minSteps_ = steps; }
   int stages() const { return stages_; }
   int order() const { return order_; }
 
-  /// Resets ARKODE at (t0, x) and takes `substeps` steps of (t1 - t0) / substeps to exactly t1.
+  /// Resets ARKODE at (t0, x) and takes m = max(substeps, setMinSteps) steps of (t1 - t0) / m
+  /// to exactly t1; fails if m exceeds setMaxSteps.
   Stats advance(OdeSystem& f, double t0, double t1, double* x) override;
 
  private:
@@ -33,6 +36,8 @@ class ErkIntegrator : public Integrator {
   std::unique_ptr<Impl> impl_;
   int n_;
   int substeps_;
+  long minSteps_ = 1;
+  long maxSteps_ = 1000000;
   int stages_ = 0;
   int order_ = 0;
 };

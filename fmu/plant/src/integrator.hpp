@@ -5,9 +5,18 @@
 // constant), so a restored FMU state continues bit-identically.
 #pragma once
 
+#include <cstdlib>
 #include <string>
 
 namespace ff::plant {
+
+/// The text of a SUNDIALS return-flag name (CVodeGetReturnFlagName, ERKStepGetReturnFlagName):
+/// SUNDIALS allocates it with malloc and the caller frees it, here.
+inline std::string takeFlagName(char* name, int flag) {
+  std::string text = name ? name : "flag " + std::to_string(flag);
+  std::free(name);
+  return text;
+}
 
 /// The ODE x' = f(t, x). rhs() may throw: std::domain_error = recoverable (an adaptive method
 /// retries with a smaller step), anything else stops the integration with the exception's
@@ -32,6 +41,12 @@ class Integrator {
   };
   virtual ~Integrator() = default;
   virtual int size() const = 0;
+  /// The most internal steps the next advance() may take: the budget of an adaptive method; a
+  /// fixed-step one takes the same steps every time and ignores it.
+  virtual void setMaxSteps(long /*maxSteps*/) {}
+  /// For a fixed-step method: the fewest equal steps the next advance() must take (more than
+  /// its budget fails the step); an adaptive method chooses its own and ignores it.
+  virtual void setMinSteps(long /*steps*/) {}
   /// Integrates from (t0, x) to exactly t1 with f. On success x holds x(t1); on failure x is
   /// unchanged and std::runtime_error carries the integrator's flag name and message.
   virtual Stats advance(OdeSystem& f, double t0, double t1, double* x) = 0;

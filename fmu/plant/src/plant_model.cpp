@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <freefloat/fmi/checks.hpp>
 #include <stdexcept>
+#include <string>
 
 #include "integrated_state.hpp"
 #include "plant_checks.hpp"
@@ -24,9 +26,58 @@ void writeContinuousQuaternion(const ff::dyn::Quat& q, double* out) {
   for (int i = 0; i < 4; ++i) out[i] = flip ? -c[i] : c[i];
 }
 
-// A single doStep may span many internal steps (a user stepping 20 s at once needs a few
-// thousand); the cap only stops a runaway integration with CVODE's own message.
-constexpr long kMaxInternalSteps = 200000;
+// The work CVODE may spend on one communication step of h seconds. A smooth 1 ms step takes
+// a few internal steps (bench/bench_plant.py; solver.steps), a user stepping 20 s at once a few
+// thousand. An absurd but finite input (qdd_cmd = -1e20, a 1e89 base wrench) makes CVODE shrink
+// its step without end: with a fixed cap of 200 000 one 1 ms step took 1-2 s to fail. This
+// budget grows with h (5 internal steps per simulated ms, 100x what the scenarios need) on top
+// of a floor of 500, so such a step fails after at most ~500 internal steps (milliseconds).
+constexpr long kMinInternalSteps = 500;
+constexpr double kInternalStepsPerSecond = 5000.0;
+constexpr double kMaxBudgetedSeconds = 1e4;  // keeps the product far inside a long
+
+long stepBudget(double h) {
+  return kMinInternalSteps +
+         static_cast<long>(std::min(h, kMaxBudgetedSeconds) * kInternalStepsPerSecond);
+}
+
+/// Equal explicit steps that acceleration mode needs over h: a step of order 4 drops the
+/// fifth Taylor term, so a rotation by `turn` over it errs by about turn^5 / 5!; it meets rtol
+/// while the joints turn less than (5! rtol)^(1/5) per step (6.4e-3 rad at rtol = 1e-13; the
+/// Table 4 motion turns ~1e-3 rad per 1 ms). Exact joint travel of the closed form, bounded.
+long explicitSteps(const PlantState& s, double h) {
+  double travel = 0.0;
+  for (int i = 0; i < kJoints; ++i)
+    travel = std::max(travel,
+                      std::abs(s.x[ix::kJointVel + i]) * h + 0.5 * std::abs(s.qddCmd[i]) * h * h);
+  const double perStep = std::pow(120.0 * s.rtol, 0.2);
+  const double n = std::ceil(travel / perStep);
+  return n >= 1e15 || !(n == n) ? 1000000000000000L : std::max(1L, static_cast<long>(n));
+}
+
+/// "qdd_cmd[5] = -1e+20": the input of largest magnitude among those the mode uses, so that a
+/// failed step names the value that most likely made it fail.
+std::string largestInput(const PlantState& s) {
+  struct Port {
+    const char* name;
+    const double* v;
+    int n;
+    bool used;
+  };
+  const Port ports[] = {{"qdd_cmd", s.qddCmd, kJoints, s.actuation != kTorque},
+                        {"tau", s.tau, kJoints, s.actuation != kAcceleration},
+                        {"base_wrench", s.baseWrench, 6, true}};
+  std::string name = "none";
+  double largest = -1.0, value = 0.0;
+  for (const Port& p : ports)
+    for (int i = 0; p.used && i < p.n; ++i)
+      if (std::fabs(p.v[i]) > largest) {
+        largest = std::fabs(p.v[i]);
+        value = p.v[i];
+        name = std::string(p.name) + "[" + std::to_string(i + 1) + "]";
+      }
+  return name + " = " + ff::fmi::formatNumber(value, 6);
+}
 }  // namespace
 
 CvodeIntegrator::Method PlantModel::methodFor(int actuation) {
@@ -50,8 +101,6 @@ void PlantModel::prepare() {
   }
   if (initialized()) return;
   dynamics_->initialState(s, s.x);
-  s.rng = seedRng(static_cast<std::uint64_t>(static_cast<std::uint32_t>(s.ftSeed)));
-  drawNoise();
   s.rhsEvals = 0;
   s.solverSteps = 0;
   for (double& c : s.eeQuat) c = 0.0;  // no previous attitude: start with w >= 0
@@ -60,11 +109,12 @@ void PlantModel::prepare() {
 std::unique_ptr<Integrator> PlantModel::defaultIntegrator(const PlantState& s) {
   // Acceleration mode integrates only the base pose and the momentum along the joints' closed
   // form: smooth over a step, time scales of the motion (>= 0.1 s) >> 1 ms. One explicit step
-  // of order 4 per communication step is exact to ~1e-13 there (README, method study).
+  // of order 4 per communication step is exact to ~1e-13 there (README, method study); a faster
+  // motion takes more (explicitSteps).
   if (s.actuation == kAcceleration)
     return std::make_unique<ErkIntegrator>(integratedSize(s.actuation), kErkTable, 1);
   return std::make_unique<CvodeIntegrator>(integratedSize(s.actuation), methodFor(s.actuation),
-                                           s.rtol, s.atol, kMaxInternalSteps);
+                                           s.rtol, s.atol, stepBudget(1.0));
 }
 
 void PlantModel::buildSolver() { solver_ = factory_ ? factory_(s) : defaultIntegrator(s); }
@@ -107,9 +157,14 @@ void PlantModel::doStep(ff::fmi::Context& ctx, double t, double h) {
   packState(s.actuation, s.x, z);
   Integrator::Stats stats;
   try {
+    solver_->setMaxSteps(stepBudget(h));
+    if (s.actuation == kAcceleration) solver_->setMinSteps(explicitSteps(s, h));
     stats = solver_->advance(*this, t, t + h, z);
   } catch (const std::runtime_error& e) {
-    throw ff::fmi::Error(e.what());
+    throw ff::fmi::Error(std::string("plant: the step could not be integrated; largest input ") +
+                         largestInput(s) + " (" + ff::fmi::formatNumber(h, 6) +
+                         " s step, at most " + std::to_string(stepBudget(h)) +
+                         " internal steps): " + e.what());
   }
   unpackState(s.actuation, z, xStart_, stepInputs_.qddCmd, h, s.x);
   if (!stats.warning.empty()) ctx.warning(stats.warning);
@@ -120,12 +175,6 @@ void PlantModel::doStep(ff::fmi::Context& ctx, double t, double h) {
   for (int i = 0; i < 4; ++i) s.x[ix::kBaseQuat + i] /= norm;
   s.rhsEvals += static_cast<int>(stats.rhsEvals);
   s.solverSteps += static_cast<int>(stats.steps);
-  drawNoise();
-}
-
-void PlantModel::drawNoise() {
-  // Standard normals; scaled by the (tunable) std parameters when the outputs are written.
-  for (int i = 0; i < 6; i += 2) nextNormalPair(s.rng, s.ftNoise[i], s.ftNoise[i + 1]);
 }
 
 void PlantModel::updateOutputs(ff::fmi::Context&) {
@@ -151,15 +200,13 @@ void PlantModel::writeOutputs() {
   for (int i = 0; i < 4; ++i) qbNorm += s.x[ix::kBaseQuat + i] * s.x[ix::kBaseQuat + i];
   qbNorm = std::sqrt(qbNorm);
   for (int i = 0; i < 4; ++i) s.baseQuat[i] = s.x[ix::kBaseQuat + i] / qbNorm;
-  // F/T sensor (DESIGN §4): f = W(nu, a_e) pi_true + noise.
+  // True wrist wrench (DESIGN §4): f = W(nu, a_e) pi_true; sensor.fmu models the measurement.
   const Vec6 f = regressorW(data.nu, data.aee) * dyn.model().payloadPi;
-  const double stdev[6] = {s.ftForceStd,  s.ftForceStd,  s.ftForceStd,
-                           s.ftTorqueStd, s.ftTorqueStd, s.ftTorqueStd};
   for (int i = 0; i < 6; ++i) {
     s.eeTwist[i] = data.nu[i];
     s.eeAcc[i] = data.aee[i];
     s.baseTwist[i] = dyn.v()[i];
-    s.ftWrench[i] = f[i] + stdev[i] * s.ftNoise[i];
+    s.ftWrench[i] = f[i];
     s.momentum[i] = dyn.momentum()[i];
   }
   s.kineticEnergy = dyn.kineticEnergy();
