@@ -1,56 +1,241 @@
-"""Wall time and macro steps per second of the gradient case (SystemStructure.ssd) with our
-master, OSP libcosim and fmpy's simulate_ssp, side by side in one run.
+"""The gradient case (SystemStructure.ssd) in every master we have, side by side in one run:
+ours, OSP libcosim, Ecos (ecospy), the FMU container of fmu-manipulation-toolbox built from the
+archive's SystemStructure.ssd (run by fmpy), fmpy's simulate_ssp (primed) and bench/monolithic
+(the same models in one C++ loop, no FMI layer); then where our master's time goes.
 
-    .venv/bin/python bench/bench_master.py [--ssp dist/freefloat.ssp] [--stop 2] [--step 0.001]
+    .venv/bin/python bench/bench_master.py [--ssp dist/freefloat.ssp] [--stop 20] [--runs 3]
 
-Wall time is the stepping loop only for ours and libcosim (loading excluded) and the whole
-call for simulate_ssp (it offers no other hook). simulate_ssp runs with primed start values
-(see freefloat.interop): unprimed it fails at the first step. The RMS column (chapter eq. 28
-over the run) shows that the three compute the same case.
+Wall time is the stepping loop only (loading and initialization excluded) for every master
+but simulate_ssp, which offers no hook (the whole call). Each master runs --runs times,
+interleaved, and the best run counts (the machine may be shared). cpu is the process CPU time of
+that loop where it runs in this process, of the whole call for ours, libcosim and simulate_ssp
+(loading included), of the child for monolithic: on a shared machine the figure of the work.
+The RMS column (chapter eq. 28) shows that all compute the same case; the Jacobi masters
+(libcosim, Ecos, the container, simulate_ssp) hold the controller's command one step longer,
+so theirs differs slightly. The container does not apply the .ssv bindings, which only restate
+the FMU defaults.
 """
 
 from __future__ import annotations
 
 import argparse
+import ctypes
+import os
+import shutil
+import subprocess
 import sys
+import tempfile
+import time
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Callable
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
 
 from freefloat import DIST_DIR  # noqa: E402
 from freefloat.analysis import rms_position_error  # noqa: E402
 from freefloat.interop import initial_values, run_libcosim, run_simulate_ssp  # noqa: E402
-from freefloat.master import simulate  # noqa: E402
+from freefloat.master import Master, simulate  # noqa: E402
 
 E_P = ["controller.e_p[1]", "controller.e_p[2]", "controller.e_p[3]"]
+
+
+@dataclass
+class Run:
+    wall: float
+    cpu: float | None
+    steps: int
+    rms: float
+
+
+def rms_of(e: np.ndarray) -> float:
+    """Chapter eq. (28) of an (N, 3) array of e_p."""
+    return float(np.sqrt(np.mean(np.sum(e * e, axis=1))))
+
+
+def ours(ssp: Path, stop: float, step: float) -> Run:
+    c0 = time.process_time()  # cpu: the whole call, loading included (a small share)
+    r = simulate(ssp, stop=stop, step=step, record=["controller.e_p"], progress=False)
+    return Run(r.wall_time, time.process_time() - c0, r.steps, rms_position_error(r.data))
+
+
+def libcosim(ssp: Path, stop: float, step: float) -> Run:
+    c0 = time.process_time()
+    r = run_libcosim(ssp, "SystemStructure", stop, step, E_P)
+    return Run(r.wall_time, time.process_time() - c0, r.steps, rms_position_error(r.data))
+
+
+def ecos(ssp: Path, stop: float, step: float) -> Run:
+    from ecospy.EcosSimulation import EcosSimulation
+    n = round(stop / step)
+    with tempfile.TemporaryDirectory() as tmp:
+        csv = Path(tmp) / "ecos.csv"
+        with EcosSimulation(step_size=step, ssp_path=str(ssp)) as sim:
+            sim.add_csv_writer(str(csv), identifiers=[f"controller::e_p[{i}]" for i in (1, 2, 3)])
+            sim.init()
+            c0, w0 = time.process_time(), time.perf_counter()
+            sim.step(n)
+            wall, cpu = time.perf_counter() - w0, time.process_time() - c0
+            sim.terminate()
+        data = np.genfromtxt(csv, delimiter=",", names=True)
+    cols = [c for c in data.dtype.names if "e_p" in c]
+    return Run(wall, cpu, n, rms_of(np.column_stack([data[c] for c in cols])))
+
+
+def build_container(ssp: Path, workdir: Path) -> Path:
+    """fmucontainer's SSP reader: SystemStructure.ssd only, no bindings, the FMUs initialized
+    in the order of the SSD (plant, controller, adaptation, trajectory, sensor). e_p is exposed
+    as outputs of the container so that its RMS can be computed."""
+    from fmu_manipulation_toolbox.assembly import Assembly
+    local = workdir / "freefloat.ssp"
+    shutil.copy(ssp, local)
+    assembly = Assembly(local.name, fmu_directory=workdir, default_step_size=None)
+    for i in (1, 2, 3):
+        assembly.root.add_output("controller.fmu", f"e_p[{i}]", f"e_p_{i}")
+    assembly.make_fmu()
+    fmu = workdir / "freefloat.fmu"
+    if not fmu.is_file():
+        raise RuntimeError(f"fmucontainer made no {fmu}")
+    return fmu
+
+
+def container(fmu: Path, stop: float, step: float) -> Run:
+    from fmpy import extract, read_model_description
+    from fmpy.fmi2 import FMU2Slave
+    md = read_model_description(str(fmu))
+    unzip = extract(str(fmu))
+    try:
+        vr = {v.name: v.valueReference for v in md.modelVariables}
+        out = [vr[f"e_p_{i}"] for i in (1, 2, 3)]
+        slave = FMU2Slave(guid=md.guid, unzipDirectory=unzip,
+                          modelIdentifier=md.coSimulation.modelIdentifier, instanceName="c")
+        slave.instantiate()
+        slave.setupExperiment(startTime=0.0)
+        slave.enterInitializationMode()
+        slave.exitInitializationMode()
+        n = round(stop / step)
+        e = np.empty((n + 1, 3))
+        vrs = (ctypes.c_uint * 3)(*out)
+        buf = (ctypes.c_double * 3)()
+        get, do = slave.fmi2GetReal, slave.fmi2DoStep
+        comp = slave.component
+        c0, w0 = time.process_time(), time.perf_counter()
+        for k in range(n + 1):
+            get(comp, vrs, 3, buf)
+            e[k] = buf[:]
+            if k < n:
+                do(comp, k * step, step, 1)
+        wall, cpu = time.perf_counter() - w0, time.process_time() - c0
+        slave.terminate()
+        slave.freeInstance()
+    finally:
+        shutil.rmtree(unzip, ignore_errors=True)
+    return Run(wall, cpu, n, rms_of(e))
+
+
+def fmpy_ssp(ssp: Path, stop: float, step: float, prime: dict[str, float]) -> Run:
+    c0 = time.process_time()
+    r = run_simulate_ssp(ssp, stop, step, E_P, prime=prime)
+    return Run(r.wall_time, time.process_time() - c0, r.steps, rms_position_error(r.data))
+
+
+def monolithic(exe: Path, stop: float, step: float) -> Run:
+    c0 = os.times()
+    out = subprocess.run([str(exe), "--law", "gradient", "--stop", repr(stop), "--step",
+                          repr(step)], check=True, capture_output=True, text=True).stdout
+    c1 = os.times()
+    f = dict(item.split("=", 1) for item in out.split())
+    # the child's CPU time includes its (short) set-up
+    return Run(float(f["wall"]), c1.children_user - c0.children_user, int(f["steps"]),
+               float(f["rms"]))
+
+
+def breakdown(ssp: Path, stop: float, step: float) -> list[tuple[str, float]]:
+    """µs per macro step inside each FMU call of our master, and the rest (the master's own),
+    from one run whose FMU functions are wrapped in timers (the timers' own cost, ~0.1 µs a
+    call, is counted in the FMU calls)."""
+    spent: dict[str, float] = {}
+    clock = time.perf_counter
+
+    def timed(key: str, f: Callable) -> Callable:
+        spent[key] = 0.0
+
+        def call(*args):
+            t0 = clock()
+            r = f(*args)
+            spent[key] += clock() - t0
+            return r
+        return call
+
+    with Master(ssp, record=["controller.e_p"]) as m:
+        m.initialize(stop=stop, step=step, progress=False)
+        for name, c in m.inst.calls.items():
+            c.get_real = timed(f"{name} GetReal", c.get_real)
+            c.set_real = timed(f"{name} SetReal", c.set_real)
+            c.do_step = timed(f"{name} DoStep", c.do_step)
+        w0 = clock()
+        m.step_until(stop)
+        wall = clock() - w0
+        n = m.n
+        m.terminate()
+    rows = [(k, v / n * 1e6) for k, v in spent.items() if v > 0]
+    rows.append(("master (the rest)", (wall - sum(spent.values())) / n * 1e6))
+    rows.append(("total", wall / n * 1e6))
+    return rows
 
 
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--ssp", default=str(DIST_DIR / "freefloat.ssp"))
-    p.add_argument("--stop", type=float, default=2.0, help="simulated seconds (default 2)")
+    p.add_argument("--stop", type=float, default=20.0, help="simulated seconds (default 20)")
     p.add_argument("--step", type=float, default=1e-3, help="communication step (default 1 ms)")
+    p.add_argument("--runs", type=int, default=3, help="runs of each master, best counts")
+    build = Path(os.environ.get("FREEFLOAT_BUILD_DIR", ROOT / "_build"))
+    p.add_argument("--monolithic", default=str(build / "bench" / "monolithic"))
     args = p.parse_args(argv)
+    ssp = Path(args.ssp)
+    for path in (ssp, Path(args.monolithic)):
+        if not path.is_file():
+            p.error(f"{path} not found: run `make build`")
+    work = Path(tempfile.mkdtemp(prefix="ff-bench-"))
+    try:
+        fmu = build_container(ssp, work)
+        prime = initial_values(ssp, args.step)
+        masters: dict[str, Callable[[], Run]] = {
+            "freefloat (Gauss-Seidel)": lambda: ours(ssp, args.stop, args.step),
+            "OSP libcosim (Jacobi)": lambda: libcosim(ssp, args.stop, args.step),
+            "Ecos / ecospy (Jacobi)": lambda: ecos(ssp, args.stop, args.step),
+            "FMU container (Jacobi)": lambda: container(fmu, args.stop, args.step),
+            "fmpy simulate_ssp (Jacobi)": lambda: fmpy_ssp(ssp, args.stop, args.step, prime),
+            "monolithic C++ (no FMI)": lambda: monolithic(Path(args.monolithic), args.stop,
+                                                           args.step),
+        }
+        best: dict[str, Run] = {}
+        for _ in range(args.runs):  # interleaved: each round runs every master once
+            for name, run in masters.items():
+                r = run()
+                if name not in best or r.wall < best[name].wall:
+                    best[name] = r
+        rows = breakdown(ssp, args.stop, args.step)
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
 
-    ours = simulate(args.ssp, stop=args.stop, step=args.step, record=["controller.e_p"],
-                    progress=False)
-    rows = [("freefloat (Gauss-Seidel)", ours.steps, ours.wall_time,
-             rms_position_error(ours.data))]
-    cosim = run_libcosim(args.ssp, "SystemStructure", args.stop, args.step, E_P)
-    rows.append(("OSP libcosim (Jacobi)", cosim.steps, cosim.wall_time,
-                 rms_position_error(cosim.data)))
-    fmpy = run_simulate_ssp(args.ssp, args.stop, args.step, E_P,
-                            prime=initial_values(args.ssp, args.step))
-    rows.append(("fmpy simulate_ssp (Jacobi)", fmpy.steps, fmpy.wall_time,
-                 rms_position_error(fmpy.data)))
-
-    print(f"gradient case, {args.stop:g} s at {args.step * 1e3:g} ms")
-    print(f"{'master':28s} {'steps':>7s} {'wall [s]':>9s} {'steps/s':>9s} {'vs ours':>8s} "
-          f"{'RMS [m]':>10s}")
-    base = ours.steps / ours.wall_time
-    for name, steps, wall, rms in rows:
-        rate = steps / wall
-        print(f"{name:28s} {steps:7d} {wall:9.2f} {rate:9.0f} {rate / base:7.2f}x {rms:10.6f}")
+    print(f"gradient case, {args.stop:g} s at {args.step * 1e3:g} ms, best of {args.runs} "
+          "interleaved runs")
+    print(f"{'master':28s} {'steps':>7s} {'wall [s]':>9s} {'cpu [s]':>8s} {'steps/s':>9s} "
+          f"{'vs ours':>8s} {'RMS [m]':>12s}")
+    base = best["freefloat (Gauss-Seidel)"]
+    for name, r in best.items():
+        rate = r.steps / r.wall
+        cpu = f"{r.cpu:8.2f}" if r.cpu is not None else f"{'-':>8s}"
+        print(f"{name:28s} {r.steps:7d} {r.wall:9.3f} {cpu} {rate:9.0f} "
+              f"{rate / (base.steps / base.wall):7.2f}x {r.rms:12.9f}")
+    print("\nours, µs per macro step (one run with timed FMU calls):")
+    for key, us in rows:
+        print(f"  {key:28s} {us:8.2f}")
     return 0
 
 

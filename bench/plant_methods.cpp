@@ -6,11 +6,12 @@
 //
 // Columns: method, tolerance or steps per 1 ms, largest base position and attitude error over
 // the run, RHS evaluations per step, microseconds per step of doStep + the outputs (the work of
-// fmi2DoStep and the two fmi2GetReal of a master's step, without the FMI layer), best of runs.
+// fmi2DoStep and the two fmi2GetReal of a master's step, without the FMI layer), in process
+// CPU time, best of runs.
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <freefloat/fmi/hosted.hpp>
 #include <memory>
 #include <string>
@@ -85,7 +86,8 @@ Trace run(const Method& m, long n) {
     tr.pose.insert(tr.pose.end(), s.baseQuat, s.baseQuat + 4);
   };
   record();
-  const auto begin = std::chrono::steady_clock::now();
+  // Process CPU time, not wall time: the figure of the work on a machine shared with others.
+  const std::clock_t begin = std::clock();
   for (long k = 0; k < n; ++k) {
     const double t = static_cast<double>(k) * kH;
     smoothAcceleration(t, s.qddCmd);
@@ -94,8 +96,8 @@ Trace run(const Method& m, long n) {
     model.updateOutputs(plant);  // its first get of the next point
     record();
   }
-  const auto end = std::chrono::steady_clock::now();
-  tr.usPerStep = std::chrono::duration<double, std::micro>(end - begin).count() / n;
+  const std::clock_t end = std::clock();
+  tr.usPerStep = 1e6 * static_cast<double>(end - begin) / CLOCKS_PER_SEC / static_cast<double>(n);
   tr.rhsPerStep = static_cast<double>(s.rhsEvals) / n;
   return tr;
 }
@@ -134,8 +136,8 @@ int main(int argc, char** argv) {
         "plant, acceleration mode, %g s of the smooth profile, 1 ms steps; reference: "
         "Verner 8-5-6 ERK, 16 steps per 1 ms\n",
         stop);
-    std::printf("%-22s %-22s %12s %12s %10s %10s\n", "method", "tolerance / step", "base pos [m]",
-                "attitude", "RHS/step", "us/step");
+    std::printf("%-22s %-22s %12s %12s %10s %12s\n", "method", "tolerance / step", "base pos [m]",
+                "attitude", "RHS/step", "cpu us/step");
     const std::vector<Method> methods = {
         cvode(1e-13),
         cvode(1e-12),
@@ -154,7 +156,7 @@ int main(int argc, char** argv) {
       }
       double dp = 0.0, angle = 0.0;
       compare(best, ref, &dp, &angle);
-      std::printf("%-22s %-22s %12.1e %12.1e %10.1f %10.2f\n", m.name.c_str(), m.setting.c_str(),
+      std::printf("%-22s %-22s %12.1e %12.1e %10.1f %12.2f\n", m.name.c_str(), m.setting.c_str(),
                   dp, angle, best.rhsPerStep, best.usPerStep);
       std::fflush(stdout);
     }

@@ -15,7 +15,9 @@ as_root() {
 }
 
 # --- system packages -------------------------------------------------------------------------
-apt_pkgs=(build-essential cmake make libeigen3-dev libgtest-dev python3-venv binutils libexpat1-dev)
+# libtbb12: the ecospy wheel (bench/bench_master.py) links it.
+apt_pkgs=(build-essential cmake make libeigen3-dev libgtest-dev python3-venv binutils libtbb12
+  libexpat1-dev)
 missing=()
 for p in "${apt_pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import logging
 from collections import deque
+from dataclasses import dataclass
+from typing import Callable
 
 from fmpy import calloc, free
 from fmpy.fmi1 import FMICallException
@@ -15,6 +17,7 @@ from fmpy.fmi2 import (
     fmi2CallbackFunctions,
     fmi2CallbackLoggerTYPE,
     fmi2True,
+    fmi2Warning,
 )
 
 from freefloat.binding import BoundSystem
@@ -30,6 +33,7 @@ class Instances:
     def __init__(self, system: BoundSystem) -> None:
         self.system = system
         self.slaves: dict[str, FMU2Slave] = {}
+        self.calls: dict[str, FmuCalls] = {}  # the stepping loop's calls, per instance
         self.messages: dict[str, deque[str]] = {c: deque(maxlen=8) for c in system.components}
         self._callbacks = self._make_callbacks()
         self._initialized: set[str] = set()
@@ -78,6 +82,7 @@ class Instances:
                                    + self._last(name), call="fmi2Instantiate", instance=name,
                                    time=t0) from None
             self.slaves[name] = slave
+            self.calls[name] = FmuCalls.of(slave)
             self._call(name, "fmi2SetupExperiment", t0, slave.setupExperiment,
                        startTime=t0, stopTime=t1)
 
@@ -155,25 +160,25 @@ class Instances:
         return out
 
     def get_real(self, op, t: float) -> None:
-        s = self.slaves[op.comp]
-        try:
-            s.fmi2GetReal(s.component, op.vr, op.n, op.ptr)
-        except FMICallException as e:
-            raise self._error(e, "fmi2GetReal", op.comp, t, _only(op)) from None
+        c = self.calls[op.comp]
+        status = c.get_real(c.component, op.vr, op.n, op.ptr)
+        if status > fmi2Warning:
+            raise self._error(FMICallException("fmi2GetReal", status), "fmi2GetReal", op.comp,
+                              t, _only(op)) from None
 
     def set_real(self, op, t: float) -> None:
-        s = self.slaves[op.comp]
-        try:
-            s.fmi2SetReal(s.component, op.vr, op.n, op.ptr)
-        except FMICallException as e:
-            raise self._error(e, "fmi2SetReal", op.comp, t, _only(op)) from None
+        c = self.calls[op.comp]
+        status = c.set_real(c.component, op.vr, op.n, op.ptr)
+        if status > fmi2Warning:
+            raise self._error(FMICallException("fmi2SetReal", status), "fmi2SetReal", op.comp,
+                              t, _only(op)) from None
 
     def do_step(self, t: float, h: float) -> None:
-        for name, s in self.slaves.items():
-            try:
-                s.fmi2DoStep(s.component, t, h, fmi2True)
-            except FMICallException as e:
-                raise self._error(e, "fmi2DoStep", name, t) from None
+        for name, c in self.calls.items():
+            status = c.do_step(c.component, t, h, fmi2True)
+            if status > fmi2Warning:
+                raise self._error(FMICallException("fmi2DoStep", status), "fmi2DoStep", name,
+                                  t) from None
 
     def free(self) -> None:
         """Terminates (when initialized) and frees every instance; never raises."""
@@ -188,6 +193,23 @@ class Instances:
             except Exception:
                 pass
         self.slaves.clear()
+
+
+@dataclass
+class FmuCalls:
+    """The three functions of the stepping loop as fmpy's ctypes functions themselves, with the
+    instance handle. fmpy's FMU2Slave methods wrap each in two Python calls (its _call checks
+    the status and an optional call logger): ~1 µs each, a dozen times per macro step. The
+    status is checked here the same way (above fmi2Warning raises)."""
+    component: object
+    get_real: Callable
+    set_real: Callable
+    do_step: Callable
+
+    @staticmethod
+    def of(slave: FMU2Slave) -> "FmuCalls":
+        f = slave._functions  # fmpy 0.3.32 (pinned): name -> ctypes function, types set
+        return FmuCalls(slave.component, f["fmi2GetReal"], f["fmi2SetReal"], f["fmi2DoStep"])
 
 
 def _only(op) -> str | None:
