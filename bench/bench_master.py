@@ -6,7 +6,8 @@ archive's SystemStructure.ssd (run by fmpy), fmpy's simulate_ssp (primed) and be
     .venv/bin/python bench/bench_master.py [--ssp dist/freefloat.ssp] [--stop 20] [--runs 3]
 
 Wall time is the stepping loop only (loading and initialization excluded) for every master
-but simulate_ssp, which offers no hook (the whole call). Each master runs --runs times,
+but simulate_ssp, which offers no hook (the whole call; primed start values, see
+bench/interop.py: unprimed it fails at the first step). Each master runs --runs times,
 interleaved, and the best run counts (the machine may be shared). cpu is the process CPU time of
 that loop where it runs in this process, of the whole call for ours, libcosim and simulate_ssp
 (loading included), of the child for monolithic: on a shared machine the figure of the work.
@@ -35,9 +36,10 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from interop import initial_values, run_libcosim, run_simulate_ssp  # noqa: E402
+
 from freefloat import DIST_DIR  # noqa: E402
 from freefloat.analysis import rms_position_error  # noqa: E402
-from freefloat.interop import initial_values, run_libcosim, run_simulate_ssp  # noqa: E402
 from freefloat.master import Master, simulate  # noqa: E402
 
 E_P = ["controller.e_p[1]", "controller.e_p[2]", "controller.e_p[3]"]

@@ -55,17 +55,18 @@ def test_realistic_set_binds_completely_to_the_sensor(ssp: Path, realistic: list
 
 
 @pytest.fixture(scope="module")
-def table(ssp: Path, realistic: list[str]):
-    """Position RMS (eq. 28) over the Table 4 motion for (law, sensing); 20 s, computed once."""
-    cache: dict[tuple[str, str], float] = {}
+def table(shared_run, realistic: list[str]):
+    """Position RMS (eq. 28) over the Table 4 motion for (law, sensing); 20 s, the session's
+    shared runs (conftest shared_run: with ideal sensing, the runs of the Table 4 tests)."""
+    # the master takes each parameter once: the twist noise replaced, not set a second time
+    quiet = ["sensor.twist.noise.linear_std=0", "sensor.twist.noise.angular_std=0"]
+    keep = [o for o in realistic if o.partition("=")[0] not in {q.partition("=")[0]
+                                                                 for q in quiet}]
+    assert len(keep) == len(realistic) - 2
+    sets = {"ideal": [], "realistic": realistic, "realistic, no twist noise": keep + quiet}
 
     def rms(variant: str, sensing: str) -> float:
-        if (variant, sensing) not in cache:
-            r = simulate(ssp, variant, overrides=realistic if sensing == "realistic" else [],
-                         record=["controller.e_p"])
-            cache[variant, sensing] = rms_position_error(r.data)
-            print(f"\n{variant}, {sensing} sensing: RMS {cache[variant, sensing]:.6g} m")
-        return cache[variant, sensing]
+        return rms_position_error(shared_run(variant, overrides=sets[sensing]).data)
 
     return rms
 
@@ -90,6 +91,15 @@ def test_what_realistic_sensing_costs(table):
     assert table("Composite", "realistic") > 1.5 * table("Composite", "ideal")
     assert table("CompositeFiltered", "realistic") < 0.7 * gradient
     assert table("Composite", "realistic") < 0.7 * gradient
+
+
+def test_the_twist_noise_is_what_costs_law3(table):
+    """README "Sensing": with the twist noise off and the rest realistic, law 3 is back at the
+    composite law's level (its regressor passes the twist noise with the gain lambda)."""
+    law3 = table("CompositeFiltered", "realistic, no twist noise")
+    composite = table("Composite", "realistic, no twist noise")
+    assert law3 < 1.1 * composite, (law3, composite)
+    assert law3 < 0.5 * table("CompositeFiltered", "realistic")
 
 
 def test_cli_table4_realistic_writes_four_laws(ssp: Path, tmp_path: Path):
