@@ -117,13 +117,15 @@ def test_nan_input_is_rejected(dist_fmu, name):
 
 @pytest.mark.parametrize("name", FMUS)
 def test_singular_pose_keeps_outputs_finite_and_logs_it(dist_fmu, name):
-    """q = 0 stretches the arm (cond ~1e17): the damped inverse keeps qdd_cmd finite."""
+    """q = 0 stretches the arm (singular): the damped inverse keeps qdd_cmd finite."""
     inst = open_instance(dist_fmu(name), {})
     try:
         x = random_inputs(np.random.default_rng(10))
         x["q"] = np.zeros(7)
         y = evaluate(inst, x)
-        assert y["cond"][0] > 1e12
+        # A A^T resolves no singular value below sqrt(eps) sigma_max: cond saturates at
+        # 1 / sqrt(eps) ~ 6.7e7 there (far above cond_max = 500), a finite output.
+        assert y["cond"][0] > 1e7
         assert np.all(np.isfinite(y["qdd_cmd"]))
         # the damping bounds the gain by 1 / (2 lambda_max), lambda_max = 1e-3 sigma_max: the
         # command stays within a few thousand times the undamped scale, far from blowing up

@@ -23,8 +23,11 @@ void PseudoInverse::compute(const WideRef& A, double condMax, double damping) {
   eig_.compute(gram_);  // eigenvalues sigma^2, ascending
   const Vec6& s2 = eig_.eigenvalues();
   const double sMax = std::sqrt(std::max(s2(5), 0.0));
-  // Round-off can leave the eigenvalue of a singular direction slightly negative.
-  const double sMin = std::sqrt(std::max(s2(0), 0.0));
+  // The Gram matrix resolves no singular value below ~sqrt(eps) sigma_max (its eigenvalues
+  // carry round-off of eps sigma_max^2, which can even leave them negative): cond saturates at
+  // 1 / sqrt(eps) ~ 6.7e7 at a singular pose, finite, and far past any cond_max.
+  const double floor = std::sqrt(std::numeric_limits<double>::epsilon()) * sMax;
+  const double sMin = std::max(std::sqrt(std::max(s2(0), 0.0)), floor);
   cond_ = sMin > 0.0 ? sMax / sMin : std::numeric_limits<double>::infinity();
   lambda2_ = 0.0;
   if (cond_ > condMax) {

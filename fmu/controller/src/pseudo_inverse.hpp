@@ -33,7 +33,8 @@ class PseudoInverse {
 
   const Eigen::MatrixXd& pinv() const { return pinv_; }           ///< n x 6
   const Eigen::MatrixXd& nullProjector() const { return null_; }  ///< n x n
-  double cond() const { return cond_; }  ///< undamped sigma_max / sigma_min (inf if singular)
+  /// Undamped sigma_max / sigma_min; at most 1 / sqrt(eps) ~ 6.7e7 (see compute), inf for A = 0.
+  double cond() const { return cond_; }
   bool damped() const { return lambda2_ > 0.0; }
   double lambda() const;  ///< the damping lambda used
 

@@ -80,9 +80,10 @@ TEST(PseudoInverse, FiniteAtSingularity) {
   sigma(5) = 0.0;
   PseudoInverse p(6, 7);
   p.compute(withSingularValues(sigma), 500.0, 1e-3);
-  // The zero singular value comes back from the Gram matrix's eigenvalue: round-off of
-  // ~eps sigma_max^2 there, so sigma_min <~ sqrt(eps) sigma_max and cond >~ 1 / sqrt(eps) ~ 7e7.
+  // The Gram matrix resolves no singular value below sqrt(eps) sigma_max: cond saturates at
+  // 1 / sqrt(eps) ~ 6.7e7 there (finite, so the FMU's cond output stays a number).
   EXPECT_GT(p.cond(), 1e7);
+  EXPECT_LE(p.cond(), 1.0 / std::sqrt(2.220446049250313e-16) * (1 + 1e-12));
   EXPECT_TRUE(p.damped());
   EXPECT_TRUE(p.pinv().allFinite());
   EXPECT_TRUE(p.nullProjector().allFinite());

@@ -6,9 +6,10 @@
 
 namespace ff::dyn {
 
-void invertedChain(const Model& model, Data& data) {
-  detail::checkData("invertedChain", model, data);
-  auto& ws = data.ws;
+namespace {
+
+/// The rows of T and dT that change with the configuration: T = [[J_b^-1, -J_b^-1 J_m], [0, 1]].
+void transformRows(const Model& model, Data& data) {
   const int nj = model.nj;
   const Mat6 Jbi = actionMotion(data.eeMb.inverse());
   const Mat6 dJbi = -Jbi * data.dJ.leftCols<6>() * Jbi;  // d/dt J_b^-1
@@ -17,6 +18,14 @@ void invertedChain(const Model& model, Data& data) {
   data.dT.topLeftCorner<6, 6>() = dJbi;
   data.dT.topRightCorner(6, nj).noalias() = -dJbi * data.J.rightCols(nj);
   data.dT.topRightCorner(6, nj).noalias() -= Jbi * data.dJ.rightCols(nj);
+}
+
+}  // namespace
+
+void invertedChain(const Model& model, Data& data) {
+  detail::checkData("invertedChain", model, data);
+  auto& ws = data.ws;
+  transformRows(model, data);
   ws.nn1.noalias() = data.M * data.T;
   data.Hp.noalias() = data.T.transpose() * ws.nn1;
   ws.nn1.noalias() = data.M * data.dT;
@@ -30,13 +39,9 @@ void invertedChainTaskRows(const Model& model, Data& data) {
   // T = [[A, B], [0, 1]] with A = J_b^-1, B = -A J_m, so the first six rows of T^T X are
   // A^T X_top: H'_top = A^T (M T)_top, C'_top = A^T (M dT + C T)_top, and the top rows of
   // M T are M_bb [A, B] + [0, M_bm] (C T and M dT alike; dT has no bottom rows).
-  const Mat6 A = actionMotion(data.eeMb.inverse());
-  const Mat6 dA = -A * data.dJ.leftCols<6>() * A;  // d/dt J_b^-1
-  data.T.topLeftCorner<6, 6>() = A;
-  data.T.topRightCorner(6, nj).noalias() = -A * data.J.rightCols(nj);
-  data.dT.topLeftCorner<6, 6>() = dA;
-  data.dT.topRightCorner(6, nj).noalias() = -dA * data.J.rightCols(nj);
-  data.dT.topRightCorner(6, nj).noalias() -= A * data.dJ.rightCols(nj);
+  transformRows(model, data);
+  const Mat6 A = data.T.topLeftCorner<6, 6>();
+  const Mat6 dA = data.dT.topLeftCorner<6, 6>();
   const auto Mbb = data.M.topLeftCorner<6, 6>();
   const auto Cbb = data.C.topLeftCorner<6, 6>();
   Mat6X& top = data.ws.topRows;
