@@ -1,4 +1,5 @@
 add_subdirectory(dynamics)
 add_subdirectory(plant)
+add_subdirectory(models)
 add_subdirectory(robot_fmi)
 add_subdirectory(sensor)

@@ -80,7 +80,10 @@ TEST(PseudoInverse, FiniteAtSingularity) {
   sigma(5) = 0.0;
   PseudoInverse p(6, 7);
   p.compute(withSingularValues(sigma), 500.0, 1e-3);
-  EXPECT_GT(p.cond(), 1e12);  // the zero singular value comes back as round-off, ~1e-14
+  // The Gram matrix resolves no singular value below sqrt(eps) sigma_max: cond saturates at
+  // 1 / sqrt(eps) ~ 6.7e7 there (finite, so the FMU's cond output stays a number).
+  EXPECT_GT(p.cond(), 1e7);
+  EXPECT_LE(p.cond(), 1.0 / std::sqrt(2.220446049250313e-16) * (1 + 1e-12));
   EXPECT_TRUE(p.damped());
   EXPECT_TRUE(p.pinv().allFinite());
   EXPECT_TRUE(p.nullProjector().allFinite());
@@ -88,7 +91,7 @@ TEST(PseudoInverse, FiniteAtSingularity) {
 
 TEST(PseudoInverse, RejectsWrongSizes) {
   PseudoInverse p(6, 7);
-  EXPECT_THROW(p.compute(MatrixXd::Ones(7, 6), 500.0, 1e-3), std::invalid_argument);
+  EXPECT_THROW(p.compute(MatrixXd::Ones(6, 8), 500.0, 1e-3), std::invalid_argument);
   EXPECT_THROW(PseudoInverse(7, 6), std::invalid_argument);
 }
 

@@ -23,7 +23,7 @@ class CvodeIntegrator : public Integrator {
 
   int size() const override { return n_; }
   /// The most internal steps the next advance() may take (CVodeSetMaxNumSteps).
-  void setMaxSteps(long maxSteps);
+  void setMaxSteps(long maxSteps) override;
   Method method() const { return method_; }
 
   /// Re-initializes CVODE at (t0, x) and integrates to exactly t1 (stop time) with f; CVODE

@@ -42,6 +42,20 @@ long stepBudget(double h) {
          static_cast<long>(std::min(h, kMaxBudgetedSeconds) * kInternalStepsPerSecond);
 }
 
+/// Equal explicit steps that acceleration mode needs over h: a step of order 4 drops the
+/// fifth Taylor term, so a rotation by `turn` over it errs by about turn^5 / 5!; it meets rtol
+/// while the joints turn less than (5! rtol)^(1/5) per step (6.4e-3 rad at rtol = 1e-13; the
+/// Table 4 motion turns ~1e-3 rad per 1 ms). Exact joint travel of the closed form, bounded.
+long explicitSteps(const PlantState& s, double h) {
+  double travel = 0.0;
+  for (int i = 0; i < kJoints; ++i)
+    travel = std::max(travel,
+                      std::abs(s.x[ix::kJointVel + i]) * h + 0.5 * std::abs(s.qddCmd[i]) * h * h);
+  const double perStep = std::pow(120.0 * s.rtol, 0.2);
+  const double n = std::ceil(travel / perStep);
+  return n >= 1e15 || !(n == n) ? 1000000000000000L : std::max(1L, static_cast<long>(n));
+}
+
 /// "qdd_cmd[5] = -1e+20": the input of largest magnitude among those the mode uses, so that a
 /// failed step names the value that most likely made it fail.
 std::string largestInput(const PlantState& s) {
@@ -93,10 +107,18 @@ void PlantModel::prepare() {
   for (double& c : s.eeQuat) c = 0.0;  // no previous attitude: start with w >= 0
 }
 
-void PlantModel::buildSolver() {
-  solver_ = std::make_unique<CvodeIntegrator>(integratedSize(s.actuation), methodFor(s.actuation),
-                                              s.rtol, s.atol, stepBudget(1.0));
+std::unique_ptr<Integrator> PlantModel::defaultIntegrator(const PlantState& s) {
+  // Acceleration mode integrates only the base pose and the momentum along the joints' closed
+  // form: smooth over a step, time scales of the motion (>= 0.1 s) >> 1 ms. One explicit step
+  // of order 4 per communication step is exact to ~1e-13 there (README, method study); a faster
+  // motion takes more (explicitSteps).
+  if (s.actuation == kAcceleration)
+    return std::make_unique<ErkIntegrator>(integratedSize(s.actuation), kErkTable, 1);
+  return std::make_unique<CvodeIntegrator>(integratedSize(s.actuation), methodFor(s.actuation),
+                                           s.rtol, s.atol, stepBudget(1.0));
 }
+
+void PlantModel::buildSolver() { solver_ = factory_ ? factory_(s) : defaultIntegrator(s); }
 
 void PlantModel::exitInitialization(ff::fmi::Context&) {
   s.nx = 0;
@@ -134,9 +156,10 @@ void PlantModel::doStep(ff::fmi::Context& ctx, double t, double h) {
   tStart_ = t;
   double z[ix::kSizeServo];
   packState(s.actuation, s.x, z);
-  CvodeIntegrator::Stats stats;
+  Integrator::Stats stats;
   try {
     solver_->setMaxSteps(stepBudget(h));
+    if (s.actuation == kAcceleration) solver_->setMinSteps(explicitSteps(s, h));
     stats = solver_->advance(*this, t, t + h, z);
   } catch (const std::runtime_error& e) {
     throw ff::fmi::Error(std::string("plant: the step could not be integrated; largest input ") +
