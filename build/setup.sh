@@ -16,10 +16,9 @@ as_root() {
 
 # --- system packages -------------------------------------------------------------------------
 # MinGW-w64 (win32 thread model: nothing to import from winpthread) builds the win64 binaries,
-# Wine runs their tests; libtbb12 is what the ecospy wheel links against (DESIGN §12).
-apt_pkgs=(build-essential cmake make libeigen3-dev libgtest-dev python3-venv binutils
-  libexpat1-dev
-  g++-mingw-w64-x86-64-win32 gcc-mingw-w64-x86-64-win32 wine64 libtbb12)
+# Wine runs their tests (DESIGN §12); libtbb12: the ecospy wheel links it.
+apt_pkgs=(build-essential cmake make libeigen3-dev libgtest-dev python3-venv binutils libtbb12
+  libexpat1-dev g++-mingw-w64-x86-64-win32 gcc-mingw-w64-x86-64-win32 wine64)
 missing=()
 for p in "${apt_pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -1,4 +1,4 @@
-"""bench/monolithic (the four models in one C++ loop, no FMI layer) computes the very closed loop
+"""bench/monolithic (the five models in one C++ loop, no FMI layer) computes the very closed loop
 that the master computes from the SSP: same models, same zero-order hold, same Gauss-Seidel
 order. Its RMS error (chapter eq. 28) equals the co-simulation's."""
 
@@ -23,8 +23,8 @@ def monolithic(build_dir: Path, law: str, stop: float) -> dict[str, str]:
     return dict(item.split("=", 1) for item in out)
 
 
-# The laws of bench/monolithic; it has no sensor, so this also shows that the sensor at its
-# defaults (in every variant of the archive) changes nothing.
+# The laws of bench/monolithic, with the sensor at its defaults between plant and adaptation as
+# in every variant of the archive.
 @pytest.mark.parametrize("law", SENSING["ideal"][1])
 def test_rms_equals_the_co_simulation(build_dir: Path, table4_run, law: str):
     mono = monolithic(build_dir, law, STOP)

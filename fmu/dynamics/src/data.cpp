@@ -46,6 +46,7 @@ Data::Data(const Model& model) {
   ws.ldlt6.compute(Mat6::Identity());
   ws.rhs = VecX::Zero(nv);
   ws.nn1 = MatX::Zero(nv, nv);
+  ws.topRows = Mat6X::Zero(6, nv);
 }
 
 }  // namespace ff::dyn
