@@ -1,5 +1,9 @@
 # The FMUs' models hosted without the FMI layer: no heap allocation per step (its own binary,
-# because alloc_counter.hpp replaces the allocation functions).
+# because alloc_counter.hpp replaces the allocation functions). Not with the sanitizers, whose
+# runtime owns malloc.
+if(FREEFLOAT_SANITIZE)
+  return()
+endif()
 include(GoogleTest)
 foreach(model controller adaptation)
   freefloat_hosted_model(${model})
