@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <stdexcept>
+#include <string>
 
 namespace ff::plant {
 
@@ -60,7 +61,7 @@ struct ErkIntegrator::Impl {
   }
 };
 
-ErkIntegrator::ErkIntegrator(int n, int table, int substeps)
+ErkIntegrator::ErkIntegrator(int n, const std::string& table, int substeps)
     : impl_(std::make_unique<Impl>()), n_(n), substeps_(substeps) {
   if (substeps < 1)
     throw std::invalid_argument("ErkIntegrator: substeps must be >= 1, got " +
@@ -75,13 +76,14 @@ ErkIntegrator::ErkIntegrator(int n, int table, int substeps)
   if (!m.mem) throw std::runtime_error("ARKODE: out of memory creating the integrator");
   m.check(ERKStepSetErrHandlerFn(m.mem, &Impl::error, &m), "ERKStepSetErrHandlerFn");
   m.check(ERKStepSetUserData(m.mem, &m), "ERKStepSetUserData");
-  m.check(ERKStepSetTableNum(m.mem, static_cast<ARKODE_ERKTableID>(table)), "ERKStepSetTableNum");
+  m.check(ERKStepSetTableName(m.mem, table.c_str()), "ERKStepSetTableName");
   ARKodeButcherTable bt = nullptr;
   m.check(ERKStepGetCurrentButcherTable(m.mem, &bt), "ERKStepGetCurrentButcherTable");
   stages_ = bt->stages;
   order_ = bt->q;
-  // A few more than substeps: the stop time may leave a last step shortened by rounding.
-  m.check(ERKStepSetMaxNumSteps(m.mem, substeps + 2), "ERKStepSetMaxNumSteps");
+  // Only y(t1) is wanted, never dense output: the Lagrange interpolant keeps past solutions
+  // and needs no right-hand side at the end of each step (Hermite's would cost one more).
+  m.check(ERKStepSetInterpolantType(m.mem, ARK_INTERP_LAGRANGE), "ERKStepSetInterpolantType");
 }
 
 ErkIntegrator::~ErkIntegrator() = default;
@@ -95,12 +97,19 @@ Integrator::Stats ErkIntegrator::advance(OdeSystem& f, double t0, double t1, dou
   m.rhsMessage.clear();
   double* y = N_VGetArrayPointer(m.y);
   std::copy(x, x + n_, y);
+  const long taken = std::max<long>(substeps_, minSteps_);
+  if (taken > maxSteps_)
+    throw std::runtime_error("ARKODE: the step from t = " + std::to_string(t0) + " needs " +
+                             std::to_string(taken) + " explicit steps to resolve the motion");
   // Inputs are piecewise constant: each communication step is a fresh initial-value problem.
   m.check(ERKStepReset(m.mem, t0, m.y), "ERKStepReset");
+  // A few more than taken: the stop time may leave a last step shortened by rounding.
+  m.check(ERKStepSetMaxNumSteps(m.mem, taken + 2), "ERKStepSetMaxNumSteps");
   long nfe0 = 0, steps0 = 0;  // cumulative counters: the step's share is the difference
   m.check(ERKStepGetNumRhsEvals(m.mem, &nfe0), "ERKStepGetNumRhsEvals");
   m.check(ERKStepGetNumSteps(m.mem, &steps0), "ERKStepGetNumSteps");
-  m.check(ERKStepSetFixedStep(m.mem, (t1 - t0) / substeps_), "ERKStepSetFixedStep");
+  m.check(ERKStepSetFixedStep(m.mem, (t1 - t0) / static_cast<double>(taken)),
+          "ERKStepSetFixedStep");
   m.check(ERKStepSetStopTime(m.mem, t1), "ERKStepSetStopTime");
   realtype tret = t0;
   int flag = ERKStepEvolve(m.mem, t1, m.y, &tret, ARK_NORMAL);

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <memory>
+#include <string>
 
 #include "integrator.hpp"
 
@@ -13,17 +14,21 @@ namespace ff::plant {
 
 class ErkIntegrator : public Integrator {
  public:
-  /// table: an ARKODE_ERKTableID (arkode_butcher_erk.h); substeps >= 1.
-  ErkIntegrator(int n, int table, int substeps);
+  /// table: the name of a built-in ERK table, e.g. "ARKODE_ZONNEVELD_5_3_4"
+  /// (arkode_butcher_erk.h: name_stages_embedding_order); substeps >= 1.
+  ErkIntegrator(int n, const std::string& table, int substeps);
   ~ErkIntegrator() override;
   ErkIntegrator(const ErkIntegrator&) = delete;
   ErkIntegrator& operator=(const ErkIntegrator&) = delete;
 
   int size() const override { return n_; }
+  void setMaxSteps(long maxSteps) override { maxSteps_ = maxSteps; }
+  void setMinSteps(long steps) override { minSteps_ = steps; }
   int stages() const { return stages_; }
   int order() const { return order_; }
 
-  /// Resets ARKODE at (t0, x) and takes `substeps` steps of (t1 - t0) / substeps to exactly t1.
+  /// Resets ARKODE at (t0, x) and takes m = max(substeps, setMinSteps) steps of (t1 - t0) / m
+  /// to exactly t1; fails if m exceeds setMaxSteps.
   Stats advance(OdeSystem& f, double t0, double t1, double* x) override;
 
  private:
@@ -31,6 +36,8 @@ class ErkIntegrator : public Integrator {
   std::unique_ptr<Impl> impl_;
   int n_;
   int substeps_;
+  long minSteps_ = 1;
+  long maxSteps_ = 1000000;
   int stages_ = 0;
   int order_ = 0;
 };

@@ -41,6 +41,12 @@ class Integrator {
   };
   virtual ~Integrator() = default;
   virtual int size() const = 0;
+  /// The most internal steps the next advance() may take: the budget of an adaptive method; a
+  /// fixed-step one takes the same steps every time and ignores it.
+  virtual void setMaxSteps(long /*maxSteps*/) {}
+  /// For a fixed-step method: the fewest equal steps the next advance() must take (more than
+  /// its budget fails the step); an adaptive method chooses its own and ignores it.
+  virtual void setMinSteps(long /*steps*/) {}
   /// Integrates from (t0, x) to exactly t1 with f. On success x holds x(t1); on failure x is
   /// unchanged and std::runtime_error carries the integrator's flag name and message.
   virtual Stats advance(OdeSystem& f, double t0, double t1, double* x) = 0;
