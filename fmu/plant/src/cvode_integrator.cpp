@@ -15,6 +15,7 @@ namespace ff::plant {
 namespace {
 
 std::string flagName(int flag) { return takeFlagName(CVodeGetReturnFlagName(flag), flag); }
+constexpr char kCvode[] = "CVODE";
 
 }  // namespace
 
@@ -26,10 +27,8 @@ struct CvodeIntegrator::Impl {
   SUNLinearSolver linsol = nullptr;
   SUNNonlinearSolver nonlin = nullptr;
   OdeSystem* system = nullptr;
-  std::string cvodeMessage;  // last error message of CVODE's error handler
-  std::string warnings;      // its warnings (positive codes) during the current advance()
-  int worstCode = 0;         // most negative code reported during the current advance()
-  std::string rhsMessage;    // what() of the last exception thrown by the right-hand side
+  SolverLog log;           // what CVODE's error handler reported during the current advance()
+  std::string rhsMessage;  // what() of the last exception thrown by the right-hand side
 
   ~Impl() {
     if (mem) CVodeFree(&mem);
@@ -69,23 +68,10 @@ struct CvodeIntegrator::Impl {
       return -1;
     }
   }
-  // Installing a handler also keeps CVODE from printing to stderr inside a host process.
-  static void error(int code, const char* module, const char* function, char* msg, void* self) {
-    auto* impl = static_cast<Impl*>(self);
-    const std::string text = std::string(module ? module : "CVODE") + "." +
-                             (function ? function : "?") + ": " + (msg ? msg : "");
-    if (code > 0) {
-      if (impl->warnings.empty()) impl->warnings = text;
-      return;
-    }
-    impl->cvodeMessage = text;
-    impl->worstCode = std::min(impl->worstCode, code);
-  }
-
   void check(int flag, const char* call) const {
     if (flag >= 0) return;
     throw std::runtime_error(std::string(call) + " failed (" + flagName(flag) +
-                             "): " + cvodeMessage);
+                             "): " + log.message);
   }
 };
 
@@ -97,7 +83,7 @@ CvodeIntegrator::CvodeIntegrator(int n, Method method, double rtol, double atol,
   m.y = N_VNew_Serial(n, m.context);
   m.mem = CVodeCreate(method == Method::Bdf ? CV_BDF : CV_ADAMS, m.context);
   if (!m.y || !m.mem) throw std::runtime_error("CVODE: out of memory creating the integrator");
-  m.check(CVodeSetErrHandlerFn(m.mem, &Impl::error, &m), "CVodeSetErrHandlerFn");
+  m.check(CVodeSetErrHandlerFn(m.mem, &SolverLog::handler<kCvode>, &m.log), "CVodeSetErrHandlerFn");
   N_VConst(0.0, m.y);
   m.check(CVodeInit(m.mem, &Impl::rhs, 0.0, m.y), "CVodeInit");
   m.check(CVodeSetUserData(m.mem, &m), "CVodeSetUserData");
@@ -124,9 +110,7 @@ void CvodeIntegrator::setMaxSteps(long maxSteps) {
 CvodeIntegrator::Stats CvodeIntegrator::advance(OdeSystem& f, double t0, double t1, double* x) {
   Impl& m = *impl_;
   m.system = &f;
-  m.cvodeMessage.clear();
-  m.warnings.clear();
-  m.worstCode = 0;
+  m.log.clear();
   m.rhsMessage.clear();
   double* y = N_VGetArrayPointer(m.y);
   std::copy(x, x + n_, y);
@@ -140,14 +124,14 @@ CvodeIntegrator::Stats CvodeIntegrator::advance(OdeSystem& f, double t0, double 
   // CVODE can report success after an internal error it only logged (seen: a step size that
   // underflowed to 0, then CVodeGetDky refusing t1, and y never advanced): any error it
   // reported during the call fails the step.
-  if (flag >= 0 && m.worstCode < 0) flag = m.worstCode;
+  if (flag >= 0 && m.log.worstCode < 0) flag = m.log.worstCode;
   if (flag < 0) {
     char when[128];
     std::snprintf(when, sizeof when, "in the step from t = %.17g to %.17g (at t = %.17g)", t0, t1,
                   tret);
     std::string what =
-        std::string("CVODE failed ") + when + " (" + flagName(flag) + "): " + m.cvodeMessage;
-    if (!m.warnings.empty()) what += " (after: " + m.warnings + ")";
+        std::string("CVODE failed ") + when + " (" + flagName(flag) + "): " + m.log.message;
+    if (!m.log.warnings.empty()) what += " (after: " + m.log.warnings + ")";
     if (!m.rhsMessage.empty()) what += " [right-hand side: " + m.rhsMessage + "]";
     throw std::runtime_error(what);
   }
@@ -159,7 +143,7 @@ CvodeIntegrator::Stats CvodeIntegrator::advance(OdeSystem& f, double t0, double 
     m.check(CVodeGetNumLinRhsEvals(m.mem, &nfeLs), "CVodeGetNumLinRhsEvals");
   m.check(CVodeGetNumSteps(m.mem, &stats.steps), "CVodeGetNumSteps");
   stats.rhsEvals = nfe + nfeLs;
-  stats.warning = m.warnings;
+  stats.warning = m.log.warnings;
   return stats;
 }
 

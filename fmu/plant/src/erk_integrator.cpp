@@ -10,15 +10,16 @@
 #include <string>
 
 namespace ff::plant {
+namespace {
+constexpr char kArkode[] = "ARKODE";
+}  // namespace
 
 struct ErkIntegrator::Impl {
   SUNContext context = nullptr;
   void* mem = nullptr;
   N_Vector y = nullptr;
   OdeSystem* system = nullptr;
-  std::string message;     // last error message of ARKODE's error handler
-  std::string warnings;    // its warnings (positive codes) during the current advance()
-  int worstCode = 0;       // most negative code reported during the current advance()
+  SolverLog log;           // what ARKODE's error handler reported during the current advance()
   std::string rhsMessage;  // what() of the last exception thrown by the right-hand side
 
   ~Impl() {
@@ -41,23 +42,11 @@ struct ErkIntegrator::Impl {
       return -1;
     }
   }
-  // Installing a handler also keeps ARKODE from printing to stderr inside a host process.
-  static void error(int code, const char* module, const char* function, char* msg, void* self) {
-    auto* impl = static_cast<Impl*>(self);
-    const std::string text = std::string(module ? module : "ARKODE") + "." +
-                             (function ? function : "?") + ": " + (msg ? msg : "");
-    if (code > 0) {
-      if (impl->warnings.empty()) impl->warnings = text;
-      return;
-    }
-    impl->message = text;
-    impl->worstCode = std::min(impl->worstCode, code);
-  }
-
   void check(int flag, const char* call) const {
     if (flag >= 0) return;
     throw std::runtime_error(std::string(call) + " failed (" +
-                             takeFlagName(ERKStepGetReturnFlagName(flag), flag) + "): " + message);
+                             takeFlagName(ERKStepGetReturnFlagName(flag), flag) +
+                             "): " + log.message);
   }
 };
 
@@ -74,7 +63,8 @@ ErkIntegrator::ErkIntegrator(int n, const std::string& table, int substeps)
   N_VConst(0.0, m.y);
   m.mem = ERKStepCreate(&Impl::rhs, 0.0, m.y, m.context);
   if (!m.mem) throw std::runtime_error("ARKODE: out of memory creating the integrator");
-  m.check(ERKStepSetErrHandlerFn(m.mem, &Impl::error, &m), "ERKStepSetErrHandlerFn");
+  m.check(ERKStepSetErrHandlerFn(m.mem, &SolverLog::handler<kArkode>, &m.log),
+          "ERKStepSetErrHandlerFn");
   m.check(ERKStepSetUserData(m.mem, &m), "ERKStepSetUserData");
   m.check(ERKStepSetTableName(m.mem, table.c_str()), "ERKStepSetTableName");
   ARKodeButcherTable bt = nullptr;
@@ -91,9 +81,7 @@ ErkIntegrator::~ErkIntegrator() = default;
 Integrator::Stats ErkIntegrator::advance(OdeSystem& f, double t0, double t1, double* x) {
   Impl& m = *impl_;
   m.system = &f;
-  m.message.clear();
-  m.warnings.clear();
-  m.worstCode = 0;
+  m.log.clear();
   m.rhsMessage.clear();
   double* y = N_VGetArrayPointer(m.y);
   std::copy(x, x + n_, y);
@@ -113,14 +101,14 @@ Integrator::Stats ErkIntegrator::advance(OdeSystem& f, double t0, double t1, dou
   m.check(ERKStepSetStopTime(m.mem, t1), "ERKStepSetStopTime");
   realtype tret = t0;
   int flag = ERKStepEvolve(m.mem, t1, m.y, &tret, ARK_NORMAL);
-  if (flag >= 0 && m.worstCode < 0) flag = m.worstCode;
+  if (flag >= 0 && m.log.worstCode < 0) flag = m.log.worstCode;
   if (flag < 0) {
     char when[128];
     std::snprintf(when, sizeof when, "in the step from t = %.17g to %.17g (at t = %.17g)", t0, t1,
                   tret);
     std::string what = std::string("ARKODE failed ") + when + " (" +
-                       takeFlagName(ERKStepGetReturnFlagName(flag), flag) + "): " + m.message;
-    if (!m.warnings.empty()) what += " (after: " + m.warnings + ")";
+                       takeFlagName(ERKStepGetReturnFlagName(flag), flag) + "): " + m.log.message;
+    if (!m.log.warnings.empty()) what += " (after: " + m.log.warnings + ")";
     if (!m.rhsMessage.empty()) what += " [right-hand side: " + m.rhsMessage + "]";
     throw std::runtime_error(what);
   }
@@ -131,7 +119,7 @@ Integrator::Stats ErkIntegrator::advance(OdeSystem& f, double t0, double t1, dou
   m.check(ERKStepGetNumSteps(m.mem, &steps), "ERKStepGetNumSteps");
   stats.rhsEvals = nfe - nfe0;
   stats.steps = steps - steps0;
-  stats.warning = m.warnings;
+  stats.warning = m.log.warnings;
   return stats;
 }
 

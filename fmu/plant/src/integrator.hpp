@@ -18,6 +18,34 @@ inline std::string takeFlagName(char* name, int flag) {
   return text;
 }
 
+/// What a SUNDIALS error handler (CVODE's and ARKODE's share its signature) reported during one
+/// advance(). Installing a handler also keeps SUNDIALS from printing to stderr inside a host.
+struct SolverLog {
+  std::string message;   ///< the last error message (negative code)
+  std::string warnings;  ///< the first warning (positive code)
+  int worstCode = 0;     ///< the most negative code
+
+  void clear() {
+    message.clear();
+    warnings.clear();
+    worstCode = 0;
+  }
+  /// The handler; user data is the SolverLog. `solver` names the package when SUNDIALS gives
+  /// no module name.
+  template <const char* solver>
+  static void handler(int code, const char* module, const char* function, char* msg, void* self) {
+    auto* log = static_cast<SolverLog*>(self);
+    const std::string text = std::string(module ? module : solver) + "." +
+                             (function ? function : "?") + ": " + (msg ? msg : "");
+    if (code > 0) {
+      if (log->warnings.empty()) log->warnings = text;
+      return;
+    }
+    log->message = text;
+    log->worstCode = code < log->worstCode ? code : log->worstCode;
+  }
+};
+
 /// The ODE x' = f(t, x). rhs() may throw: std::domain_error = recoverable (an adaptive method
 /// retries with a smaller step), anything else stops the integration with the exception's
 /// message.
