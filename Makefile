@@ -33,7 +33,7 @@ test: lint build
 # tests and tests/fuzz/fmi_fuzz. Its FMUs stay in $(SAN_BUILD_DIR)/dist.
 san-build: setup
 	@cmake -S . -B $(SAN_BUILD_DIR) -DCMAKE_BUILD_TYPE=Debug -DFREEFLOAT_SANITIZE=ON \
-	  >/dev/null
+	  -DFREEFLOAT_WIN64=OFF >/dev/null
 	@cmake --build $(SAN_BUILD_DIR) -j $(JOBS)
 
 # The C++ tests under the sanitizers, then N random FMI call sequences per FMU (fuzz).
