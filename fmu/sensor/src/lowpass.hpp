@@ -13,6 +13,10 @@ namespace ff::sensor {
 /// Both have unit DC gain, so a constant input passes unchanged in steady state.
 struct Lowpass {
   int order = 0;
+  // Named, so that no padding byte sits in the FMU state: a Lowpass built on the stack and
+  // copied into the state would carry indeterminate padding into the serialized state and
+  // its checksum.
+  int reserved = 0;
   double phi[2][2] = {{1.0, 0.0}, {0.0, 1.0}};
   double gam[2] = {0.0, 0.0};
 };
