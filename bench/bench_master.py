@@ -156,33 +156,20 @@ def monolithic(exe: Path, stop: float, step: float) -> Run:
 
 
 def breakdown(ssp: Path, stop: float, step: float) -> list[tuple[str, float]]:
-    """µs per macro step inside each FMU call of our master, and the rest (the master's own),
-    from one run whose FMU functions are wrapped in timers (the timers' own cost, ~0.1 µs a
-    call, is counted in the FMU calls)."""
-    spent: dict[str, float] = {}
-    clock = time.perf_counter
-
-    def timed(key: str, f: Callable) -> Callable:
-        spent[key] = 0.0
-
-        def call(*args):
-            t0 = clock()
-            r = f(*args)
-            spent[key] += clock() - t0
-            return r
-        return call
-
+    """µs per macro step inside each FMU call of our master, and the rest (the master's own:
+    the C loop's transfers and checks, the recording, and the Python around it), from one run
+    in which the C loop reads a clock around every FMU call (~50 ns a call, counted in the
+    calls)."""
     with Master(ssp, record=["controller.e_p"]) as m:
         m.initialize(stop=stop, step=step, progress=False)
-        for name, c in m.inst.calls.items():
-            c.get_real = timed(f"{name} GetReal", c.get_real)
-            c.set_real = timed(f"{name} SetReal", c.set_real)
-            c.do_step = timed(f"{name} DoStep", c.do_step)
-        w0 = clock()
+        if m._stepper is None:
+            raise RuntimeError("the C stepping loop is not built (pip install -e .)")
+        m._stepper.time_calls()
+        w0 = time.perf_counter()
         m.step_until(stop)
-        wall = clock() - w0
+        wall = time.perf_counter() - w0
+        spent = m._stepper.call_seconds(m.order)
         n = m.n
-        m.terminate()
     rows = [(k, v / n * 1e6) for k, v in spent.items() if v > 0]
     rows.append(("master (the rest)", (wall - sum(spent.values())) / n * 1e6))
     rows.append(("total", wall / n * 1e6))

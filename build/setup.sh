@@ -16,8 +16,10 @@ as_root() {
 
 # --- system packages -------------------------------------------------------------------------
 # MinGW-w64 (win32 thread model: nothing to import from winpthread) builds the win64 binaries,
-# Wine runs their tests (DESIGN §12); libtbb12: the ecospy wheel links it.
+# Wine runs their tests (DESIGN §12); libtbb12: the ecospy wheel links it; python3-dev: the
+# headers the master's C stepping loop (setup.py) compiles against.
 apt_pkgs=(build-essential cmake make libeigen3-dev libgtest-dev python3-venv binutils libtbb12
+  python3-dev
   libexpat1-dev g++-mingw-w64-x86-64-win32 gcc-mingw-w64-x86-64-win32 wine64)
 missing=()
 for p in "${apt_pkgs[@]}"; do
@@ -142,7 +144,7 @@ fi
 # --- Python environment ----------------------------------------------------------------------
 py=python3
 stamp="$top/.venv/.requirements.sha"
-want=$(cat requirements.txt pyproject.toml | sha256sum | cut -d' ' -f1)
+want=$(cat requirements.txt pyproject.toml setup.py freefloat/_stepper.c | sha256sum | cut -d' ' -f1)
 if [ ! -x "$top/.venv/bin/python" ]; then
   "$py" -m venv "$top/.venv"
 fi

@@ -12,6 +12,7 @@ import stat
 import zipfile
 import zlib
 from pathlib import Path
+from typing import Callable
 
 from lxml import etree
 
@@ -64,7 +65,8 @@ def _check_entry(archive: Path, info: zipfile.ZipInfo) -> str:
     return rel
 
 
-def safe_extract(archive: str | os.PathLike, dest: str | os.PathLike) -> list[Path]:
+def safe_extract(archive: str | os.PathLike, dest: str | os.PathLike,
+                 only: Callable[[str], bool] | None = None) -> list[Path]:
     """Extracts a zip archive into the directory dest after checking every entry.
 
     Rejected, before anything is written: absolute paths, '..' components, backslashes,
@@ -76,6 +78,8 @@ def safe_extract(archive: str | os.PathLike, dest: str | os.PathLike) -> list[Pa
     Parameters:
         archive: path of the zip file (.ssp or .fmu).
         dest: an existing directory, normally a fresh temporary one.
+        only: if given, only the entries whose normalized path it accepts are written (every
+            entry is checked all the same).
 
     Returns the extracted regular files.
     """
@@ -102,7 +106,8 @@ def safe_extract(archive: str | os.PathLike, dest: str | os.PathLike) -> list[Pa
                 raise ArchiveError(f"{archive.name}: its entries claim more than {limit} bytes "
                                    f"(at most {MAX_RATIO}x the archive's size, 2 GiB in all) at "
                                    f"'{info.filename}'; nothing was extracted")
-            plan.append((info, rel))
+            if only is None or only(rel):
+                plan.append((info, rel))
         return [p for p in (_write_entry(zf, archive, dest, info, rel) for info, rel in plan)
                 if p is not None]
 

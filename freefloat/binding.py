@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Mapping, Sequence
 
+import fmpy
 from fmpy import read_model_description
 from fmpy.model_description import ModelDescription, ModelVariable
 
@@ -76,6 +77,14 @@ class BoundSystem:
     ignored: list[str]           # bound parameters that match no FMU variable (SSP: ignored)
 
 
+def needed_to_run(rel: str) -> bool:
+    """What an importer needs of an FMU (FMI 2.0 §2.3): its model description, the binaries of
+    this platform and its resources; not sources/, documentation/ or other platforms'
+    binaries (most of a FreeFloat FMU's entries are its sources)."""
+    return (rel == "modelDescription.xml" or rel.startswith(f"binaries/{fmpy.platform}/")
+            or rel.startswith("resources/"))
+
+
 def load_components(archive: SspArchive, spec: SystemSpec) -> dict[str, FmuComponent]:
     """Extracts every component's FMU safely and reads its model description."""
     comps = {}
@@ -84,7 +93,7 @@ def load_components(archive: SspArchive, spec: SystemSpec) -> dict[str, FmuCompo
         # A fresh directory per component, not one named after it: the name is the archive's
         # text ('../..' would land outside) and the archive may hold a directory of that name.
         unzip = Path(tempfile.mkdtemp(prefix=f"fmu{k}-", dir=archive.dir))
-        safe_extract(path, unzip)
+        safe_extract(path, unzip, needed_to_run)
         md_file = unzip / "modelDescription.xml"
         if not md_file.is_file():
             raise SspError(f"{c.source}: no modelDescription.xml (component '{name}')")

@@ -166,26 +166,28 @@ class Instances:
                     out.update({f"{name}.{v.name}": float(x) for v, x in zip(vs, vals)})
         return out
 
+    def status_error(self, call: str, comp: str, status: int, t: float,
+                     variable: str | None = None) -> FmuCallError:
+        """The error of a stepping-loop call that returned status (above fmi2Warning)."""
+        return self._error(FMICallException(call, status), call, comp, t, variable)
+
     def get_real(self, op, t: float) -> None:
         c = self.calls[op.comp]
         status = c.get_real(c.component, op.vr, op.n, op.ptr)
         if status > fmi2Warning:
-            raise self._error(FMICallException("fmi2GetReal", status), "fmi2GetReal", op.comp,
-                              t, _only(op)) from None
+            raise self.status_error("fmi2GetReal", op.comp, status, t, single_variable(op))
 
     def set_real(self, op, t: float) -> None:
         c = self.calls[op.comp]
         status = c.set_real(c.component, op.vr, op.n, op.ptr)
         if status > fmi2Warning:
-            raise self._error(FMICallException("fmi2SetReal", status), "fmi2SetReal", op.comp,
-                              t, _only(op)) from None
+            raise self.status_error("fmi2SetReal", op.comp, status, t, single_variable(op))
 
     def do_step(self, t: float, h: float) -> None:
         for name, c in self.calls.items():
             status = c.do_step(c.component, t, h, fmi2True)
             if status > fmi2Warning:
-                raise self._error(FMICallException("fmi2DoStep", status), "fmi2DoStep", name,
-                                  t) from None
+                raise self.status_error("fmi2DoStep", name, status, t)
 
     def free(self) -> None:
         """Terminates (when initialized) and frees every instance; never raises."""
@@ -219,7 +221,7 @@ class FmuCalls:
         return FmuCalls(slave.component, f["fmi2GetReal"], f["fmi2SetReal"], f["fmi2DoStep"])
 
 
-def _only(op) -> str | None:
+def single_variable(op) -> str | None:
     """The variable of a one-variable transfer. For more, the FMU's message names it: after
     fmi2Error an FMU accepts no further calls, so the master cannot narrow it down itself."""
     return op.names[0] if op.n == 1 else None

@@ -26,10 +26,11 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
+from freefloat import stepper as stepper_mod
 from freefloat.binding import BoundSystem, bind
 from freefloat.errors import FmuCallError, FreeFloatError, ScenarioError, SspError
 from freefloat.graph import Link, Schedule, build_schedule
-from freefloat.instances import Instances
+from freefloat.instances import Instances, single_variable
 from freefloat.limits import check_points
 from freefloat.modifiers import Changes
 from freefloat.progress import Progress
@@ -53,6 +54,11 @@ class SimulationResult:
     changed: list[tuple[str, str | None]] = field(default_factory=list)
     # columns a modifier or a set acted on: (consumer input or free variable, producer output
     # feeding it, None for a free variable)
+
+
+#: Macro steps per call of the C loop (at 30 µs a step, 30 ms: the progress bar and Ctrl-C
+#: stay responsive; the call itself costs about a microsecond).
+_STRETCH = 1000
 
 
 class _Op:
@@ -99,6 +105,8 @@ class Master:
                  record: Sequence[str] | None = None, workdir: str | Path | None = None):
         self.archive = SspArchive(ssp, workdir)
         self.inst: Instances | None = None
+        self._stepper: stepper_mod.Stepper | None = None
+        self.loop = "python"  # the stepping loop of the last initialize: "c" or "python"
         try:
             self.spec = self.archive.read_system(variant)
             self.system: BoundSystem = bind(self.archive, self.spec, overrides)
@@ -238,6 +246,10 @@ class Master:
         try:
             with np.errstate(over="ignore", invalid="ignore"):
                 inst.instantiate(self.t0, self.t0 + self.n * self.h)
+                self._stepper = (stepper_mod.Stepper(inst.calls, self.order, self.ops, self.y,
+                                                     self.u, self.Y, self.U, self.t0, self.h)
+                                 if stepper_mod.available() else None)
+                self.loop = "python" if self._stepper is None else "c"
                 inst.apply_start_values()
                 self.changes.apply_start(inst)
                 inst.enter_initialization()
@@ -264,22 +276,19 @@ class Master:
         return self.time
 
     def _advance(self, k_end: int) -> None:
-        inst, y, u, Y, U, t0, h = self.inst, self.y, self.u, self.Y, self.U, self.t0, self.h
-        changes, bar = self.changes, self._bar
+        changes, bar, stepper = self.changes, self._bar, self._stepper
         begin = _time.perf_counter()
         try:
             with np.errstate(over="ignore", invalid="ignore"):
-                for k in range(self.k, k_end):
-                    inst.do_step(t0 + k * h, h)  # t_k = t0 + k h, never accumulated (§8)
-                    k += 1
-                    t = t0 + k * h
-                    if k >= changes.next_k:
-                        changes.due(k, t)
-                    self._propagate(inst, t)
-                    Y[k] = y
-                    U[k] = u
-                    self.k = k
-                    bar.update(k, t)
+                while self.k < k_end:
+                    k = self.k
+                    # The C loop up to the point before the next event, in stretches short
+                    # enough for the progress bar and Ctrl-C; with a modifier active, Python.
+                    if stepper is not None and k + 1 < changes.next_k and not changes.active:
+                        self._fast(min(k_end, changes.next_k - 1, k + _STRETCH))
+                    else:
+                        self._step()
+                    bar.update(self.k, self.time)
         except FreeFloatError as e:
             self._failed = str(e)
             raise
@@ -287,6 +296,41 @@ class Master:
             self.wall += _time.perf_counter() - begin
         if self.k == self.n:
             bar.close()
+
+    def _step(self) -> None:
+        """One macro step in Python: from t_k to t_{k+1} = t0 + (k+1) h, never accumulated
+        (§8), the events of point k+1, its propagation and its row."""
+        inst, t0, h = self.inst, self.t0, self.h
+        k = self.k
+        inst.do_step(t0 + k * h, h)
+        k += 1
+        t = t0 + k * h
+        if k >= self.changes.next_k:
+            self.changes.due(k, t)
+        self._propagate(inst, t)
+        self.Y[k] = self.y
+        self.U[k] = self.u
+        self.k = k
+
+    def _fast(self, k_end: int) -> None:
+        """Macro steps to point k_end in the C loop, which makes _step's calls; a failed call
+        raises the same error as there."""
+        code, k, where, status = self._stepper.advance(self.k, k_end)
+        self.k = k
+        if code == stepper_mod.OK:
+            return
+        inst, t = self.inst, self.t0 + (k + 1) * self.h
+        if code == stepper_mod.DO_STEP:
+            raise inst.status_error("fmi2DoStep", self.order[where], status,
+                                    self.t0 + k * self.h)
+        if code == stepper_mod.NOT_FINITE:
+            self._check_finite(t)  # raises: it names the variable
+            raise FreeFloatError(f"a non-finite output at t={t:.6g} s")  # not reached
+        op = self.ops[where]
+        if code == stepper_mod.SET:
+            self._check_finite(t)  # an FMU refusing a NaN input: the error is its producer
+        raise inst.status_error(f"fmi2{'GetReal' if code == stepper_mod.GET else 'SetReal'}",
+                                op.comp, status, t, single_variable(op))
 
     def _point(self, k: int) -> None:
         """Propagation and the recorded row of communication point k."""
@@ -360,6 +404,7 @@ class Master:
     def terminate(self) -> None:
         """Terminates and frees the FMU instances; result() stays available. Never raises."""
         if self.inst is not None:
+            self._stepper = None
             self.inst.free()
             self.inst = None
             self.changes.clear()

@@ -176,6 +176,7 @@ class Changes:
         for p, src in enumerate(master.u_source):
             consumers.setdefault(int(src), []).append(p)
         self.consumers = consumers
+        self.set_ops = [op for op in master.ops if op.kind == "set"]
         self.u_op = {p: op for op in master.ops if op.kind == "set"
                      for p in range(op.first, op.first + op.n)}
 
@@ -185,6 +186,11 @@ class Changes:
         comp = component_of(comps, name) or name.partition(".")[0]
         return resolve(comps, m.y_index, m.u_index, set(self.consumers_keys()), comp,
                        name[len(comp) + 1:], where, for_get)
+
+    @property
+    def active(self) -> bool:
+        """A modifier acts on some input (the C stepping loop does not apply modifiers)."""
+        return any(op.mods is not None for op in self.set_ops)
 
     def consumers_keys(self) -> list[tuple[str, str]]:
         return [self.m.y_keys[i] for i in self.consumers]

@@ -21,6 +21,13 @@ from freefloat.master import simulate
 IO = [("u", "input", "m"), ("x", "output", "m"), ("y", "output", "m")]
 
 
+@pytest.fixture(autouse=True, params=["c", "python"])
+def loop(request, monkeypatch) -> str:
+    """Every error through both stepping loops: the C loop reports what failed and the master
+    turns it into the same message as the Python loop's."""
+    monkeypatch.setenv("FREEFLOAT_STEPPER", request.param)
+    return request.param
+
 
 def _ssp(tmp_path: Path, probe_fmu: Path, comps, conns, stop=2.0, fmus=None) -> Path:
     return write_ssp(tmp_path / "t.ssp", ssd_text(comps, conns, stop=stop),

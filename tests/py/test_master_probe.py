@@ -3,6 +3,7 @@ dx/dt = (k u - x)/tau, y = x + k u with y fed through from u), built in temporar
 
 from __future__ import annotations
 
+import ctypes
 import io
 from pathlib import Path
 
@@ -10,7 +11,7 @@ import numpy as np
 import pytest
 from sspkit import Comp, ssd_text, write_ssp
 
-from freefloat.instances import Instances
+from freefloat.instances import FmuCalls
 from freefloat.master import Master, simulate
 from freefloat.plots import write_csv
 from freefloat.progress import Progress
@@ -56,23 +57,45 @@ def test_binding_override_and_exact_time_grid(tmp_path: Path, probe_fmu: Path):
     assert r.steps == 30 and r.stop == pytest.approx(3.0)
 
 
-def test_one_transfer_call_per_fmu_and_stage(tmp_path: Path, probe_fmu: Path, monkeypatch):
-    calls = {"get": 0, "set": 0}
-    orig_get, orig_set = Instances.get_real, Instances.set_real
-    monkeypatch.setattr(Instances, "get_real",
-                        lambda self, op, t: (calls.__setitem__("get", calls["get"] + 1),
-                                             orig_get(self, op, t)))
-    monkeypatch.setattr(Instances, "set_real",
-                        lambda self, op, t: (calls.__setitem__("set", calls["set"] + 1),
-                                             orig_set(self, op, t)))
+def _counting(calls: dict[str, int], original):
+    """FmuCalls.of with each FMI function behind a ctypes callback that counts its calls: the
+    C loop and the Python loop both call through it."""
+    d, vr = ctypes.POINTER(ctypes.c_double), ctypes.POINTER(ctypes.c_uint)
+    get_t = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, vr, ctypes.c_size_t, d)
+    step_t = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.c_double, ctypes.c_double,
+                              ctypes.c_int)
+    keep = []  # the callbacks must outlive the run
+
+    def of(slave):
+        real = original(slave)
+
+        def count(kind, fn):
+            def call(*args):
+                calls[kind] += 1
+                return fn(*args)
+            return call
+        c = FmuCalls(real.component, get_t(count("get", real.get_real)),
+                     get_t(count("set", real.set_real)), step_t(count("step", real.do_step)))
+        keep.append(c)
+        return c
+    return of
+
+
+@pytest.mark.parametrize("loop", ["c", "python"])
+def test_one_transfer_call_per_fmu_and_stage(tmp_path: Path, probe_fmu: Path, monkeypatch,
+                                             loop: str):
+    calls = {"get": 0, "set": 0, "step": 0}
+    monkeypatch.setenv("FREEFLOAT_STEPPER", loop)
+    monkeypatch.setattr(FmuCalls, "of", staticmethod(_counting(calls, FmuCalls.of)))
     with Master(_chain(tmp_path, probe_fmu)) as m:
         ops = m.schedule.describe()
         r = m.run(stop=1.0, step=0.01)
+    assert m.loop == loop
     # a.x, b.x are final after doStep (level 0); a.u <- b.x, then a.y (level 1); b.u <- a.y,
     # then b.y (level 2).
     assert ops == "get a[1]; get b[1]; set a[1]; get a[1]; set b[1]; get b[1]"
     points = r.steps + 2  # every communication point, plus the initialization-mode pass
-    assert calls == {"get": 4 * points, "set": 2 * points}
+    assert calls == {"get": 4 * points, "set": 2 * points, "step": 2 * r.steps}
 
 
 def test_record_selection_progress_and_csv(tmp_path: Path, probe_fmu: Path):

@@ -189,3 +189,33 @@ def test_schema_violation_names_file_and_line(tmp_path: Path, work: Path):
         Master(ssp, "Variant", workdir=work)
     assert "bogus" in str(err.value)
     assert SSC_NS  # the helper's namespaces are the standard ones
+
+
+def test_only_selected_entries_are_written_but_all_are_checked(tmp_path: Path):
+    entries = [("modelDescription.xml", "<x/>"), ("sources/a.c", "int a;"),
+               ("binaries/linux64/m.so", "so"), ("binaries/win64/m.dll", "dll")]
+    fmu = _zip(tmp_path / "m.fmu", entries)
+    (tmp_path / "out").mkdir()
+    files = safe_extract(fmu, tmp_path / "out", lambda rel: not rel.startswith("sources/"))
+    assert sorted(p.relative_to(tmp_path / "out").as_posix() for p in files) == [
+        "binaries/linux64/m.so", "binaries/win64/m.dll", "modelDescription.xml"]
+    bad = _zip(tmp_path / "bad.fmu", entries + [("sources/../../evil.c", "x")])
+    (tmp_path / "out2").mkdir()
+    with pytest.raises(ArchiveError, match=r"'sources/../../evil.c' leaves"):
+        safe_extract(bad, tmp_path / "out2", lambda rel: rel == "modelDescription.xml")
+    assert files_under(tmp_path / "out2") == set()
+
+
+def test_master_extracts_what_running_needs(freefloat_ssp: Path):
+    """The FMUs carry their sources (most of their entries); the master writes only the model
+    description, this platform's binaries and the resources."""
+    import fmpy
+    with Master(freefloat_ssp, "SystemStructure") as m:
+        for c in m.system.components.values():
+            names = {p.relative_to(c.unzipdir).parts[0] for p in c.unzipdir.rglob("*")}
+            plats = {p.name for p in (c.unzipdir / "binaries").iterdir()}
+            assert names <= {"modelDescription.xml", "binaries", "resources"}, c.name
+            assert plats == {fmpy.platform}, c.name
+            with zipfile.ZipFile(c.fmu_file if Path(c.fmu_file).is_absolute()
+                                 else m.archive.dir / c.fmu_file) as zf:
+                assert any(n.startswith("sources/") for n in zf.namelist())

@@ -1,0 +1,193 @@
+/* The master's stepping loop in C (freefloat/stepper.py builds the plan it runs).
+ *
+ * One macro step is what Master._advance does in Python: fmi2DoStep of every FMU from t_k to
+ * t_k + h, then at t_{k+1} = t0 + (k+1) h the communication point's gets and sets in schedule
+ * order (a set gathers its values from y, applies the connection's factor and offset when they
+ * are not the identity), a check that every output read is finite, and the point's row of y
+ * and u copied into the recording. The same calls with the same values in the same order, so
+ * the results are bit-identical to the Python loop (no contraction of x * f + o into an FMA:
+ * setup.py compiles with -ffp-contract=off, and t_k is t0 + k * h as in Python).
+ *
+ * The loop stops at the first call that returns more than fmi2Warning or at a non-finite
+ * output and says which; the Python side turns that into the master's error message. The GIL
+ * is released while it runs: the FMUs' logger callbacks (ctypes) take it back themselves.
+ */
+#define PY_SSIZE_T_CLEAN
+#include <Python.h>
+#include <math.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <string.h>
+#ifdef _WIN32
+#include <windows.h>
+#else
+#include <time.h>
+#endif
+
+typedef unsigned int ff_vr; /* fmi2ValueReference */
+typedef int (*ff_get_real)(void*, const ff_vr*, size_t, double*);
+typedef int (*ff_set_real)(void*, const ff_vr*, size_t, const double*);
+typedef int (*ff_do_step)(void*, double, double, int);
+
+/* Mirrored by ctypes Structures in freefloat/stepper.py; layout() below lets it check. */
+typedef struct {
+  void* component;
+  ff_get_real get_real;
+  ff_set_real set_real;
+  ff_do_step do_step;
+} ff_fmu;
+
+typedef struct {
+  int32_t kind; /* 0: get, 1: set */
+  int32_t fmu;  /* index into plan.fmus */
+  size_t n;
+  const ff_vr* vr;
+  double* values;           /* n values inside y (get) or u (set) */
+  const Py_ssize_t* gather; /* set: the y position of each value */
+  const double* factor;     /* set: NULL for the identity */
+  const double* offset;
+} ff_op;
+
+typedef struct {
+  Py_ssize_t n_fmus;
+  const ff_fmu* fmus;
+  Py_ssize_t n_ops;
+  const ff_op* ops;
+  const double* y;
+  Py_ssize_t ny;
+  const double* u;
+  Py_ssize_t nu;
+  double* Y; /* recorded rows: row k of y at Y + k * ny */
+  double* U;
+  double* seconds; /* NULL, or per FMU the time inside fmi2GetReal, fmi2SetReal, fmi2DoStep */
+} ff_plan;
+
+/* A monotonic clock in seconds, for the optional timing of the FMU calls. */
+static double now(void) {
+#ifdef _WIN32
+  LARGE_INTEGER c, f;
+  QueryPerformanceCounter(&c);
+  QueryPerformanceFrequency(&f);
+  return (double)c.QuadPart / (double)f.QuadPart;
+#else
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+#endif
+}
+
+enum { FF_OK = 0, FF_DO_STEP = 1, FF_GET = 2, FF_SET = 3, FF_NOT_FINITE = 4 };
+enum { FMI2_WARNING = 1, FMI2_TRUE = 1 };
+
+/* Steps from point k0 to k1 (k0 < k1). Returns the code; *k_done is the last point completed
+ * (recorded), *where the FMU (do step) or operation (get, set) that failed, *status its
+ * status. */
+static int run(const ff_plan* p, Py_ssize_t k0, Py_ssize_t k1, double t0, double h,
+               Py_ssize_t* k_done, Py_ssize_t* where, int* status) {
+  for (Py_ssize_t k = k0; k < k1; ++k) {
+    *k_done = k;
+    const double t = t0 + (double)k * h;
+    for (Py_ssize_t i = 0; i < p->n_fmus; ++i) {
+      const ff_fmu* f = &p->fmus[i];
+      const double c0 = p->seconds != NULL ? now() : 0.0;
+      const int s = f->do_step(f->component, t, h, FMI2_TRUE);
+      if (p->seconds != NULL) p->seconds[3 * i + 2] += now() - c0;
+      if (s > FMI2_WARNING) {
+        *where = i;
+        *status = s;
+        return FF_DO_STEP;
+      }
+    }
+    for (Py_ssize_t j = 0; j < p->n_ops; ++j) {
+      const ff_op* op = &p->ops[j];
+      const ff_fmu* f = &p->fmus[op->fmu];
+      int s;
+      double c0 = 0.0;
+      if (op->kind == 0) {
+        if (p->seconds != NULL) c0 = now();
+        s = f->get_real(f->component, op->vr, op->n, op->values);
+      } else {
+        for (size_t i = 0; i < op->n; ++i) op->values[i] = p->y[op->gather[i]];
+        if (op->factor != NULL) {
+          for (size_t i = 0; i < op->n; ++i) {
+            double v = op->values[i] * op->factor[i];
+            op->values[i] = v + op->offset[i];
+          }
+        }
+        if (p->seconds != NULL) c0 = now();
+        s = f->set_real(f->component, op->vr, op->n, op->values);
+      }
+      if (p->seconds != NULL) p->seconds[3 * op->fmu + op->kind] += now() - c0;
+      if (s > FMI2_WARNING) {
+        *where = j;
+        *status = s;
+        return op->kind == 0 ? FF_GET : FF_SET;
+      }
+    }
+    for (Py_ssize_t i = 0; i < p->ny; ++i) {
+      if (!isfinite(p->y[i])) {
+        *where = i;
+        *status = 0;
+        return FF_NOT_FINITE;
+      }
+    }
+    memcpy(p->Y + (k + 1) * p->ny, p->y, (size_t)p->ny * sizeof(double));
+    memcpy(p->U + (k + 1) * p->nu, p->u, (size_t)p->nu * sizeof(double));
+  }
+  *k_done = k1;
+  return FF_OK;
+}
+
+static PyObject* advance(PyObject* self, PyObject* args) {
+  (void)self;
+  Py_ssize_t address, k0, k1;
+  double t0, h;
+  if (!PyArg_ParseTuple(args, "nnndd:advance", &address, &k0, &k1, &t0, &h)) return NULL;
+  if (address == 0 || k0 < 0 || k1 < k0) {
+    PyErr_SetString(PyExc_ValueError, "advance: no plan, or k1 < k0 or k0 < 0");
+    return NULL;
+  }
+  const ff_plan* plan = (const ff_plan*)address;
+  Py_ssize_t k_done = k0, where = -1;
+  int status = 0;
+  PyThreadState* thread = PyEval_SaveThread();
+  const int code = run(plan, k0, k1, t0, h, &k_done, &where, &status);
+  PyEval_RestoreThread(thread);
+  return Py_BuildValue("(inni)", code, k_done, where, status);
+}
+
+/* sizeof and offsets of the structures, for the ctypes side to compare with its own. */
+static int put(PyObject* d, const char* key, size_t value) {
+  PyObject* v = PyLong_FromSize_t(value);
+  const int r = v == NULL ? -1 : PyDict_SetItemString(d, key, v);
+  Py_XDECREF(v);
+  return r;
+}
+
+static PyObject* layout(PyObject* self, PyObject* unused) {
+  (void)self;
+  (void)unused;
+  PyObject* d = PyDict_New();
+  if (d == NULL) return NULL;
+  if (put(d, "fmu", sizeof(ff_fmu)) || put(d, "op", sizeof(ff_op)) ||
+      put(d, "plan", sizeof(ff_plan)) || put(d, "op.n", offsetof(ff_op, n)) ||
+      put(d, "op.gather", offsetof(ff_op, gather)) ||
+      put(d, "op.offset", offsetof(ff_op, offset)) || put(d, "plan.ops", offsetof(ff_plan, ops)) ||
+      put(d, "plan.nu", offsetof(ff_plan, nu)) || put(d, "plan.U", offsetof(ff_plan, U)) ||
+      put(d, "plan.seconds", offsetof(ff_plan, seconds))) {
+    Py_DECREF(d);
+    return NULL;
+  }
+  return d;
+}
+
+static PyMethodDef methods[] = {
+    {"advance", advance, METH_VARARGS,
+     "advance(plan_address, k0, k1, t0, h) -> (code, k_done, where, status)"},
+    {"layout", layout, METH_NOARGS, "sizes and offsets of the plan's C structures"},
+    {NULL, NULL, 0, NULL}};
+
+static struct PyModuleDef module = {PyModuleDef_HEAD_INIT, "_stepper",
+                                    "The master's stepping loop in C.", -1, methods};
+
+PyMODINIT_FUNC PyInit__stepper(void) { return PyModule_Create(&module); }
