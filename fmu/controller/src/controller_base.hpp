@@ -52,9 +52,9 @@ class ControllerBase : public ff::fmi::ModelT<ControllerState> {
     return task;
   }
 
-  /// Kinematics, Jacobian and mass matrix of *model_ at the input q, with q_, qd_ and
-  /// v_ = (v_b, qd) where v_b = J_b^-1 (nu - J_m qd). What the laws use depends on q and v only,
-  /// not on the base pose, so the base sits at the origin.
+  /// Kinematics, Jacobian and the first six rows of the mass matrix of *model_ at the input q, with
+  /// q_, qd_ and v_ = (v_b, qd) where v_b = J_b^-1 (nu - J_m qd). What the laws use depends on q
+  /// and v only, not on the base pose, so the base sits at the origin.
   void robotAtInputs(const Vec6& nu) {
     const ff::dyn::Model& m = *model_;
     ff::dyn::Data& d = *data_;
@@ -64,13 +64,13 @@ class ControllerBase : public ff::fmi::ModelT<ControllerState> {
     ff::dyn::computeJacobian(m, d);
     v_.head<6>() = ff::dyn::baseTwistFromEe(m, d, nu, qd_);
     v_.tail(kJoints) = qd_;
-    ff::dyn::crba(m, d);
+    ff::dyn::crbaTopRows(m, d);  // both laws read the base rows of M only
   }
 
   /// qdd_cmd = A^+ rhs + (1 - A^+ A)(-k_null qd): the task command plus null-space damping of
   /// the joint rates; logs the conditioning of A (named matrixName) and stores cond.
-  void commandThrough(ff::fmi::Context& ctx, const PseudoInverse::WideRef& A, const Vec6& rhs,
-                      const char* matrixName) {
+  void commandThrough(ff::fmi::Context& ctx, const PseudoInverse<kJoints>::WideRef& A,
+                      const Vec6& rhs, const char* matrixName) {
     pinv_.compute(A, s.condMax, s.pinvDamping);
     qdd_.noalias() = pinv_.pinv() * rhs;
     qdd_.noalias() -= s.kNull * pinv_.nullProjector() * qd_;  // null-space damping (no temporary)
@@ -81,9 +81,9 @@ class ControllerBase : public ff::fmi::ModelT<ControllerState> {
   std::optional<ff::dyn::Model> model_;  ///< robot only; derived from s.robot
   std::optional<ff::dyn::Data> data_;
   ff::dyn::VecX q_ = ff::dyn::VecX(kJoints), qd_ = ff::dyn::VecX(kJoints);
-  ff::dyn::VecX qdd_ = ff::dyn::VecX(kJoints);
+  Eigen::Matrix<double, kJoints, 1> qdd_;
   ff::dyn::VecX v_ = ff::dyn::VecX(6 + kJoints);  ///< (base twist, qd)
-  PseudoInverse pinv_{6, kJoints};
+  PseudoInverse<kJoints> pinv_;
 
  private:
   void prepare() {

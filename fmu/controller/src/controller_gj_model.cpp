@@ -35,7 +35,7 @@ class GeneralizedJacobianController : public ControllerBase {
   void compute(ff::fmi::Context& ctx) override;
 
  private:
-  Eigen::MatrixXd Jstar_ = Eigen::MatrixXd(6, kJoints);
+  Eigen::Matrix<double, 6, kJoints> Jstar_;
 };
 
 void GeneralizedJacobianController::compute(ff::fmi::Context& ctx) {
@@ -49,7 +49,7 @@ void GeneralizedJacobianController::compute(ff::fmi::Context& ctx) {
   m.payloadPi = Eigen::Map<const dyn::Vec10>(s.ahat);
   robotAtInputs(task.in.nu);
   dyn::nonLinearEffects(m, d, v_);
-  dyn::computeJacobianTimeVariation(m, d, v_);
+  dyn::updateJacobianTimeVariation(m, d, v_);  // J and the body velocities of v_ are there
 
   const Eigen::LLT<dyn::Mat6> Hbb(d.M.topLeftCorner<6, 6>());
   if (Hbb.info() != Eigen::Success)
@@ -57,7 +57,10 @@ void GeneralizedJacobianController::compute(ff::fmi::Context& ctx) {
         "input ahat: the estimated target makes the base inertia H_bb of the model not "
         "positive definite, so the generalized Jacobian does not exist");
   const auto Jb = d.J.leftCols<6>();
-  Jstar_ = d.J.rightCols(kJoints) - Jb * Hbb.solve(d.M.topRightCorner(6, kJoints));
+  // Fixed-size operands: solve() of a dynamic block would return a heap temporary.
+  const Eigen::Matrix<double, 6, kJoints> Hbm = d.M.topRightCorner<6, kJoints>();
+  Jstar_ = d.J.rightCols<kJoints>();
+  Jstar_.noalias() -= Jb * Hbb.solve(Hbm);
   const Vec6 b = d.dJ * v_ - Jb * Hbb.solve(d.nle.head<6>());
   const Vec6 aDes =
       task.ref.deta + Jb * Hbb.solve(Jb.transpose() * Lambda.cwiseProduct(task.ref.s));

@@ -33,8 +33,8 @@ void PassivityController::compute(ff::fmi::Context& ctx) {
 
   // Inverted-chain model at the input q (H' and C' depend on q and v only).
   robotAtInputs(task.in.nu);
-  dyn::coriolisMatrix(m, d, v_);
-  dyn::computeJacobianTimeVariation(m, d, v_);
+  dyn::coriolisMatrixTopRows(m, d, v_);        // the task rows read the base rows of C only
+  dyn::updateJacobianTimeVariation(m, d, v_);  // J and the body velocities of v_ are there
   dyn::invertedChainTaskRows(m, d);  // eq. (14) needs only the rows of H_e, H_em, c_e, c_em
 
   // The target is fixed to the root of the inverted chain: it adds to H_e and c_e only

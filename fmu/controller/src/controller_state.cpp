@@ -157,15 +157,18 @@ constexpr double kZeroNorm = 1e-9;
 
 std::string str(double x) { return ff::fmi::formatNumber(x, 12); }
 
-Quat readQuaternion(const double* v, const std::string& name, int& offUnit, ff::fmi::Context& ctx) {
+/// subject: "input ee.quat" etc., a constant, so that a regular evaluation builds no string.
+Quat readQuaternion(const double* v, const std::string& subject, int& offUnit,
+                    ff::fmi::Context& ctx) {
   const double n = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2] + v[3] * v[3]);
-  ff::fmi::checkNorm(ctx, "input " + name, "quaternion", n, {kZeroNorm, kUnitTolerance}, 12,
-                     &offUnit);
+  ff::fmi::checkNorm(ctx, subject, "quaternion", n, {kZeroNorm, kUnitTolerance}, 12, &offUnit);
   return Quat(v[0] / n, v[1] / n, v[2] / n, v[3] / n);
 }
 
+bool positive(double x) { return std::isfinite(x) && x > 0.0; }
+
 void requirePositive(const std::string& name, double x) {
-  if (!(std::isfinite(x) && x > 0.0))
+  if (!positive(x))
     throw ff::fmi::Error("parameter " + name + " = " + str(x) + " must be finite and > 0");
 }
 
@@ -173,9 +176,11 @@ void requirePositive(const std::string& name, double x) {
 
 void validateGains(const ControllerState& s) {
   for (int i = 0; i < 6; ++i) {
-    // The chapter takes Kv strictly and Lambda positive definite (§3.1, eq. 9).
-    requirePositive("Kv[" + std::to_string(i + 1) + "]", s.Kv[i]);
-    requirePositive("Lambda[" + std::to_string(i + 1) + "]", s.Lambda[i]);
+    // The chapter takes Kv strictly and Lambda positive definite (§3.1, eq. 9). The name is
+    // built only for the message (this runs at every evaluation).
+    if (!positive(s.Kv[i])) requirePositive("Kv[" + std::to_string(i + 1) + "]", s.Kv[i]);
+    if (!positive(s.Lambda[i]))
+      requirePositive("Lambda[" + std::to_string(i + 1) + "]", s.Lambda[i]);
   }
 }
 
@@ -191,10 +196,11 @@ void validateParameters(const ControllerState& s) {
 TaskInputs readTaskInputs(ControllerState& s, ff::fmi::Context& ctx) {
   TaskInputs in;
   in.p = Eigen::Map<const Vec3>(s.eeR);
-  in.Q = readQuaternion(s.eeQuat, "ee.quat", s.eeQuatOffUnit, ctx);
+  static const std::string eeQuat = "input ee.quat", refQuat = "input ref.quat";
+  in.Q = readQuaternion(s.eeQuat, eeQuat, s.eeQuatOffUnit, ctx);
   in.nu = Eigen::Map<const Vec6>(s.eeTwist);
   in.pd = Eigen::Map<const Vec3>(s.refR);
-  in.Qd = readQuaternion(s.refQuat, "ref.quat", s.refQuatOffUnit, ctx);
+  in.Qd = readQuaternion(s.refQuat, refQuat, s.refQuatOffUnit, ctx);
   in.refTwist = Eigen::Map<const Vec6>(s.refTwist);
   in.refAcc = Eigen::Map<const Vec6>(s.refAcc);
   return in;

@@ -7,20 +7,14 @@
 
 namespace ff::ctrl {
 
-PseudoInverse::PseudoInverse(int rows, int cols)
-    : gram_(Mat6::Zero()), gain_(Vec6::Zero()), atu_(cols, 6), pinv_(cols, 6), null_(cols, cols) {
-  if (rows != 6 || cols < rows)
-    throw std::invalid_argument("PseudoInverse: expected a task matrix of 6 x n, n >= 6, got " +
-                                std::to_string(rows) + " x " + std::to_string(cols));
-}
-
-void PseudoInverse::compute(const WideRef& A, double condMax, double damping) {
-  if (A.cols() != pinv_.rows())
-    throw std::invalid_argument("PseudoInverse: expected 6 x " + std::to_string(pinv_.rows()) +
-                                ", got " + std::to_string(A.rows()) + " x " +
-                                std::to_string(A.cols()));
-  gram_.noalias() = A * A.transpose();
-  eig_.compute(gram_);  // eigenvalues sigma^2, ascending
+template <int N>
+void PseudoInverse<N>::compute(const WideRef& A, double condMax, double damping) {
+  if (A.cols() != N)
+    throw std::invalid_argument("PseudoInverse: expected 6 x " + std::to_string(N) + ", got " +
+                                std::to_string(A.rows()) + " x " + std::to_string(A.cols()));
+  A_ = A;
+  gram_.noalias() = A_ * A_.transpose();
+  eig_.compute(gram_, Eigen::EigenvaluesOnly);  // sigma^2, ascending
   const Vec6& s2 = eig_.eigenvalues();
   const double sMax = std::sqrt(std::max(s2(5), 0.0));
   // The Gram matrix resolves no singular value below ~sqrt(eps) sigma_max (its eigenvalues
@@ -35,20 +29,42 @@ void PseudoInverse::compute(const WideRef& A, double condMax, double damping) {
     const double ratio = sMin / eps;  // in [0, 1) here
     lambda2_ = (1.0 - ratio * ratio) * (damping * sMax) * (damping * sMax);
   }
-  for (int i = 0; i < 6; ++i) {
-    const double den = std::max(s2(i), 0.0) + lambda2_;
-    gain_(i) = den > 0.0 ? 1.0 / den : 0.0;
+  // Below cond_max the Gram matrix has cond <= cond_max^2; above it lambda^2 bounds its cond by
+  // ~1 / damping^2: positive definite either way unless A = 0 (or round-off at a singular pose
+  // with no damping, which cond_max > 1 excludes).
+  gram_.diagonal().array() += lambda2_;
+  llt_.compute(gram_);
+  if (!(lambda2_ >= 0.0) || llt_.info() != Eigen::Success) {
+    fromEigenvectors();
+  } else {
+    x_ = llt_.solve(A_);
+    pinv_ = x_.transpose();
   }
-  const Mat6& U = eig_.eigenvectors();
-  atu_.noalias() = A.transpose() * U;  // = V Sigma
-  // In place: (atu_ diag(gain)) U^T in one expression would evaluate its left factor into a
-  // heap temporary.
-  atu_.array().rowwise() *= gain_.transpose().array();
-  pinv_.noalias() = atu_ * U.transpose();
   null_.setIdentity();
-  null_.noalias() -= pinv_ * A;
+  null_.noalias() -= pinv_ * A_;
 }
 
-double PseudoInverse::lambda() const { return std::sqrt(lambda2_); }
+template <int N>
+void PseudoInverse<N>::fromEigenvectors() {
+  gram_.noalias() = A_ * A_.transpose();
+  eig_.compute(gram_);
+  Vec6 gain;
+  for (int i = 0; i < 6; ++i) {
+    const double den = std::max(eig_.eigenvalues()(i), 0.0) + lambda2_;
+    gain(i) = den > 0.0 ? 1.0 / den : 0.0;
+  }
+  const Mat6& U = eig_.eigenvectors();
+  Inverse atu;
+  atu.noalias() = A_.transpose() * U;  // = V Sigma
+  atu.array().rowwise() *= gain.transpose().array();
+  pinv_.noalias() = atu * U.transpose();
+}
+
+template <int N>
+double PseudoInverse<N>::lambda() const {
+  return std::sqrt(lambda2_);
+}
+
+template class PseudoInverse<7>;
 
 }  // namespace ff::ctrl

@@ -33,7 +33,7 @@ constexpr double kTol = 1e-11;
 
 TEST(PseudoInverse, ExactBelowThreshold) {
   const MatrixXd A = withSingularValues(spread(50.0));
-  PseudoInverse p(6, 7);
+  PseudoInverse<7> p;
   p.compute(A, 500.0, 1e-3);
   EXPECT_FALSE(p.damped());
   EXPECT_NEAR(p.cond(), 50.0, 50.0 * kTol);
@@ -49,7 +49,7 @@ TEST(PseudoInverse, DampedLeastSquaresAboveThreshold) {
   const double condMax = 100.0, damping = 1e-2;
   const VectorXd sigma = spread(1e4);
   const MatrixXd A = withSingularValues(sigma);
-  PseudoInverse p(6, 7);
+  PseudoInverse<7> p;
   p.compute(A, condMax, damping);
   ASSERT_TRUE(p.damped());
   const double eps = sigma(0) / condMax, ratio = sigma(5) / eps;
@@ -65,7 +65,7 @@ TEST(PseudoInverse, DampedLeastSquaresAboveThreshold) {
 TEST(PseudoInverse, ContinuousAtThreshold) {
   const MatrixXd below = withSingularValues(spread(99.999));
   const MatrixXd above = withSingularValues(spread(100.001));
-  PseudoInverse a(6, 7), b(6, 7);
+  PseudoInverse<7> a, b;
   a.compute(below, 100.0, 1e-2);
   b.compute(above, 100.0, 1e-2);
   EXPECT_FALSE(a.damped());
@@ -78,7 +78,7 @@ TEST(PseudoInverse, ContinuousAtThreshold) {
 TEST(PseudoInverse, FiniteAtSingularity) {
   VectorXd sigma = spread(10.0);
   sigma(5) = 0.0;
-  PseudoInverse p(6, 7);
+  PseudoInverse<7> p;
   p.compute(withSingularValues(sigma), 500.0, 1e-3);
   // The Gram matrix resolves no singular value below sqrt(eps) sigma_max: cond saturates at
   // 1 / sqrt(eps) ~ 6.7e7 there (finite, so the FMU's cond output stays a number).
@@ -89,10 +89,20 @@ TEST(PseudoInverse, FiniteAtSingularity) {
   EXPECT_TRUE(p.nullProjector().allFinite());
 }
 
+TEST(PseudoInverse, ZeroMatrix) {
+  // No direction to invert (the Cholesky factorization does not apply): A^+ = 0, all of the
+  // joint space is null space, cond is infinite.
+  PseudoInverse<7> p;
+  p.compute(MatrixXd::Zero(6, 7), 500.0, 1e-3);
+  EXPECT_TRUE(std::isinf(p.cond()));
+  EXPECT_EQ(p.pinv().norm(), 0.0);
+  EXPECT_EQ((p.nullProjector() - MatrixXd::Identity(7, 7)).norm(), 0.0);
+}
+
 TEST(PseudoInverse, RejectsWrongSizes) {
-  PseudoInverse p(6, 7);
+  PseudoInverse<7> p;
   EXPECT_THROW(p.compute(MatrixXd::Ones(6, 8), 500.0, 1e-3), std::invalid_argument);
-  EXPECT_THROW(PseudoInverse(7, 6), std::invalid_argument);
+  EXPECT_THROW(p.compute(MatrixXd::Ones(6, 6), 500.0, 1e-3), std::invalid_argument);
 }
 
 }  // namespace

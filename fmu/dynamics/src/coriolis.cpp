@@ -9,18 +9,41 @@
 namespace ff::dyn {
 namespace {
 
-/// B_k of one body (see the file comment).
+/// B_k of one body (see the file comment), for Y = [[m 1, -[h]x], [[h]x, I]] (the form of every
+/// world-frame inertia of the core) and v = (v_l, w). With the identities
+/// [a]x [b]x - [b]x [a]x = [a x b]x and [a]x [b]x = b a^T - (a.b) 1, the 6 x 6 products
+/// v x* Y and Y v x reduce to
+///   B = [[0, [a]x], [0, 1/2 ([w]x I - I [w]x - h v_l^T - v_l h^T + 2 (v_l.h) 1 - [n]x)]],
+///   a = h x w - m v_l,   n = h x v_l + I w   ((-a, n) = Y v),
+/// a tenth of the flops of the dense form (equal to it up to rounding).
 Mat6 coriolisFactor(const Mat6& Y, const Vec6& v) {
-  const Vec6 h = Y * v;
+  const double m = Y(0, 0);
+  const Vec3 h(Y(5, 1), Y(3, 2), Y(4, 0));  // from the block [h]x
+  const Mat3 I = Y.bottomRightCorner<3, 3>();
+  const Vec3 vl = v.head<3>(), w = v.tail<3>();
+  const Vec3 a = h.cross(w) - m * vl;
+  const Vec3 n = h.cross(vl) + I * w;
+  const Mat3 W = skew(w);
+  Mat3 D;
+  D.noalias() = W * I;
+  D.noalias() -= I * W;
+  D.noalias() -= h * vl.transpose();
+  D.noalias() -= vl * h.transpose();
+  D.diagonal().array() += 2.0 * vl.dot(h);
+  D -= skew(n);
   Mat6 B;
-  B.noalias() = crossForce(v) * Y;
-  B.noalias() -= Y * crossMotion(v);
-  B *= 0.5;
-  // [h]x̄ = [[0, -[h_f]x], [-[h_f]x, -[h_n]x]] (m x* h as a linear map of m)
-  B.topRightCorner<3, 3>() -= 0.5 * skew(h.head<3>());
-  B.bottomLeftCorner<3, 3>() -= 0.5 * skew(h.head<3>());
-  B.bottomRightCorner<3, 3>() -= 0.5 * skew(h.tail<3>());
+  B.leftCols<3>().setZero();
+  B.topRightCorner<3, 3>() = skew(a);
+  B.bottomRightCorner<3, 3>() = 0.5 * D;
   return B;
+}
+
+/// dF/dv of the columns [c, c + w) of body k: Ycrb_k dS + B_k S.
+template <int w>
+void forceDerivative(Data& data, int k, int c) {
+  auto& ws = data.ws;
+  ws.dFdv.middleCols<w>(c).noalias() = ws.oYcrb[k] * ws.dJw.middleCols<w>(c);
+  ws.dFdv.middleCols<w>(c).noalias() += ws.B[k] * ws.Jw.middleCols<w>(c);
 }
 
 /// Rows of C for the columns [c, c + w) of body k (w = 6 for the base, 1 for a joint).
@@ -28,8 +51,7 @@ template <int w>
 void coriolisRows(const Model& model, Data& data, int k, int c) {
   auto& ws = data.ws;
   const auto S = ws.Jw.middleCols<w>(c);
-  ws.dFdv.middleCols<w>(c).noalias() = ws.oYcrb[k] * ws.dJw.middleCols<w>(c);
-  ws.dFdv.middleCols<w>(c).noalias() += ws.B[k] * S;
+  forceDerivative<w>(data, k, c);
   // descendants (and k itself): C(k, j) = S_k^T dFdv_j
   data.C.block(c, c, w, model.nv - c).noalias() = S.transpose() * ws.dFdv.rightCols(model.nv - c);
   if (c == 0) return;
@@ -40,17 +62,31 @@ void coriolisRows(const Model& model, Data& data, int k, int c) {
   data.C.block(c, 0, w, c).noalias() += SB * ws.Jw.leftCols(c);
 }
 
-}  // namespace
-
-void coriolisMatrix(const Model& model, Data& data, const VecX& v) {
-  detail::checkData("coriolisMatrix", model, data);
-  detail::checkVector("coriolisMatrix", "v", v, model.nv);
+/// Velocities, the factors B_k summed over subtrees, composite inertias: what every row needs.
+void coriolisPrelude(const Model& model, Data& data, const VecX& v) {
   auto& ws = data.ws;
   detail::bodyVelocities(model, data, v);
   for (int k = 0; k <= model.nj; ++k) ws.B[k] = coriolisFactor(ws.oY[k], ws.ov[k]);
   detail::compositeInertias(model, data);
   for (int k = model.nj - 1; k >= 0; --k) ws.B[k] += ws.B[k + 1];
+}
+
+}  // namespace
+
+void coriolisMatrix(const Model& model, Data& data, const VecX& v) {
+  detail::checkData("coriolisMatrix", model, data);
+  detail::checkVector("coriolisMatrix", "v", v, model.nv);
+  coriolisPrelude(model, data, v);
   for (int k = model.nj; k >= 1; --k) coriolisRows<1>(model, data, k, detail::colOf(k));
+  coriolisRows<6>(model, data, 0, 0);
+}
+
+void coriolisMatrixTopRows(const Model& model, Data& data, const VecX& v) {
+  detail::checkData("coriolisMatrixTopRows", model, data);
+  detail::checkVector("coriolisMatrixTopRows", "v", v, model.nv);
+  coriolisPrelude(model, data, v);
+  // The base rows read dF/dv of every column; the joint rows themselves are not formed.
+  for (int k = model.nj; k >= 1; --k) forceDerivative<1>(data, k, detail::colOf(k));
   coriolisRows<6>(model, data, 0, 0);
 }
 

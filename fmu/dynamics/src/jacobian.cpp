@@ -10,18 +10,32 @@ void computeJacobian(const Model& model, Data& data) {
   data.J.noalias() = actionMotion(data.ws.eeMo) * data.ws.Jw;
 }
 
+namespace {
+
+/// dJ, nu and dJv from data.J and the body velocities (ws.ov, ws.dJw) of v.
+void jacobianTimeVariation(const Model& model, Data& data, const VecX& v) {
+  auto& ws = data.ws;
+  ws.dFdv = ws.dJw;  // dFdv is free scratch of the right size here
+  ws.dFdv.noalias() -= crossMotion(ws.ov[model.nj]) * ws.Jw;
+  data.dJ.noalias() = actionMotion(ws.eeMo) * ws.dFdv;
+  data.nu.noalias() = data.J * v;
+  ws.dJv.noalias() = data.dJ * v;
+}
+
+}  // namespace
+
 void computeJacobianTimeVariation(const Model& model, Data& data, const VecX& v) {
   detail::checkData("computeJacobianTimeVariation", model, data);
   detail::checkVector("computeJacobianTimeVariation", "v", v, model.nv);
-  auto& ws = data.ws;
   detail::bodyVelocities(model, data, v);
-  const Mat6 X = actionMotion(ws.eeMo);
-  data.J.noalias() = X * ws.Jw;
-  ws.dFdv = ws.dJw;  // dFdv is free scratch of the right size here
-  ws.dFdv.noalias() -= crossMotion(ws.ov[model.nj]) * ws.Jw;
-  data.dJ.noalias() = X * ws.dFdv;
-  data.nu.noalias() = data.J * v;
-  ws.dJv.noalias() = data.dJ * v;
+  data.J.noalias() = actionMotion(data.ws.eeMo) * data.ws.Jw;
+  jacobianTimeVariation(model, data, v);
+}
+
+void updateJacobianTimeVariation(const Model& model, Data& data, const VecX& v) {
+  detail::checkData("updateJacobianTimeVariation", model, data);
+  detail::checkVector("updateJacobianTimeVariation", "v", v, model.nv);
+  jacobianTimeVariation(model, data, v);
 }
 
 const Vec6& eeAcceleration(const Model& model, Data& data, const VecX& vdot) {

@@ -5,10 +5,10 @@ if(FREEFLOAT_SANITIZE)
   return()
 endif()
 include(GoogleTest)
-foreach(model controller adaptation)
+foreach(model controller controller_gj adaptation)
   freefloat_hosted_model(${model})
 endforeach()
 add_executable(models_no_alloc_test test_models_no_alloc.cpp)
-target_link_libraries(models_no_alloc_test PRIVATE fmu_controller_hosted fmu_adaptation_hosted
-                      freefloat_dynamics GTest::gtest_main)
+target_link_libraries(models_no_alloc_test PRIVATE fmu_controller_hosted fmu_controller_gj_hosted
+                      fmu_adaptation_hosted freefloat_dynamics GTest::gtest_main)
 gtest_discover_tests(models_no_alloc_test)

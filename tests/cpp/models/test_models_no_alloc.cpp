@@ -12,6 +12,7 @@
 #include "../alloc_counter.hpp"
 
 FF_FMI_HOSTED(controller)
+FF_FMI_HOSTED(controller_gj)
 FF_FMI_HOSTED(adaptation)
 
 namespace {
@@ -48,25 +49,46 @@ TEST(ModelsNoAlloc, CountersSeeAnAllocation) {
   EXPECT_GE(g_news + g_mallocs - before, 2);
 }
 
-TEST(ModelsNoAlloc, ControllerEvaluationDoesNotAllocate) {
-  Hosted c("controller", reg::controller::description(), reg::controller::create());
+/// Both controllers: the evaluation of the law (kinematics, dynamics, pseudo-inverse) and the
+/// step, at a regular pose (the exact pseudo-inverse) and at the singular stretched-out q = 0
+/// (the damped one, after its warning was logged once).
+void expectControllerDoesNotAllocate(Hosted& c, bool singular) {
   int n = 0;
   double* q = c.real("q", &n);
-  const auto q0 = ff::dyn::defaultQ0();  // a regular pose: the exact pseudo-inverse
-  for (int i = 0; i < n; ++i) q[i] = q0[i];
+  const auto q0 = ff::dyn::defaultQ0();
+  for (int i = 0; i < n; ++i) q[i] = singular ? 0.0 : q0[i];
   fill(c, "qd", 0.01);
   fill(c, "ee.twist", 0.02);
   fill(c, "ahat", 1.0);
   fill(c, "ref.acc", 0.001);
   double* refR = c.real("ref.r", nullptr);
   const long allocs = allocationsOfSteps(c, 20, [&](int k) {
-    q[0] = q0[0] + 1e-3 * k;
+    q[1] = (singular ? 0.0 : q0[1]) + 1e-3 * k;
     refR[0] = 1e-3 * k;
   });
   EXPECT_EQ(allocs, 0);
   double* qdd = c.real("qdd_cmd", nullptr);
   EXPECT_TRUE(std::isfinite(qdd[0]) && qdd[0] != 0.0);  // it did compute
+  // cond_max = 500: the pose chosen is (or is not) past it, so both pseudo-inverses are covered
+  EXPECT_EQ(*c.real("cond", nullptr) > 500.0, singular);
 }
+
+class ControllerNoAlloc : public ::testing::TestWithParam<bool> {};
+
+TEST_P(ControllerNoAlloc, PassivityEvaluationDoesNotAllocate) {
+  Hosted c("controller", reg::controller::description(), reg::controller::create());
+  expectControllerDoesNotAllocate(c, GetParam());
+}
+
+TEST_P(ControllerNoAlloc, GeneralizedJacobianEvaluationDoesNotAllocate) {
+  Hosted c("controller_gj", reg::controller_gj::description(), reg::controller_gj::create());
+  expectControllerDoesNotAllocate(c, GetParam());
+}
+
+INSTANTIATE_TEST_SUITE_P(Poses, ControllerNoAlloc, ::testing::Values(false, true),
+                         [](const auto& info) {
+                           return std::string(info.param ? "singular" : "regular");
+                         });
 
 class AdaptationNoAlloc : public ::testing::TestWithParam<int> {};
 
@@ -84,8 +106,11 @@ TEST_P(AdaptationNoAlloc, StepDoesNotAllocate) {
   EXPECT_NE(a.real("ahat", nullptr)[0], 0.0);  // it did adapt
 }
 
-INSTANTIATE_TEST_SUITE_P(Laws, AdaptationNoAlloc, ::testing::Values(1, 2), [](const auto& info) {
-  return std::string(info.param == 1 ? "gradient" : "composite");
-});
+std::string lawName(const ::testing::TestParamInfo<int>& info) {
+  const char* names[] = {"none", "gradient", "composite", "composite_filtered"};
+  return names[info.param];
+}
+
+INSTANTIATE_TEST_SUITE_P(Laws, AdaptationNoAlloc, ::testing::Values(1, 2, 3), lawName);
 
 }  // namespace

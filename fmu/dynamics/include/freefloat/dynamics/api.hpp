@@ -167,8 +167,18 @@ void computeVelocities(const Model&, Data&, const VecX& v);
 void computeJacobian(const Model&, Data&);  ///< data.J
 /// data.J, data.dJ (= d/dt J, Pinocchio's LOCAL time variation) and data.nu.
 void computeJacobianTimeVariation(const Model&, Data&, const VecX& v);
-void crba(const Model&, Data&);                             ///< data.M (with payload)
-void coriolisMatrix(const Model&, Data&, const VecX& v);    ///< data.C (with payload)
+/// What computeJacobianTimeVariation computes, the same numbers, without recomputing what is
+/// already there: needs data.J (computeJacobian) and the body velocities of the same v, which
+/// coriolisMatrix, coriolisMatrixTopRows, computeVelocities, rnea and nonLinearEffects leave.
+void updateJacobianTimeVariation(const Model&, Data&, const VecX& v);
+void crba(const Model&, Data&);                           ///< data.M (with payload)
+void coriolisMatrix(const Model&, Data&, const VecX& v);  ///< data.C (with payload)
+/// Only the first six rows of data.M (M_bb, M_bm) and, by symmetry, its first six columns; the
+/// other entries are left as they were. The same arithmetic as crba: the same numbers.
+void crbaTopRows(const Model&, Data&);
+/// Only the first six rows of data.C (C_bb, C_bm); the other rows are left as they were. The
+/// same arithmetic as coriolisMatrix: the same numbers.
+void coriolisMatrixTopRows(const Model&, Data&, const VecX& v);
 void nonLinearEffects(const Model&, Data&, const VecX& v);  ///< data.nle = C v
 /// Inverse dynamics by RNEA: data.tau = M a + C v (a = (base accel local, joint accel)).
 const VecX& rnea(const Model&, Data&, const VecX& v, const VecX& a);

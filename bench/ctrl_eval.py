@@ -1,0 +1,75 @@
+"""Cost of one evaluation of the controller law (fmi2GetReal after fmi2SetReal of qd).
+
+Loads a controller FMU (an archive or an extracted directory) with fmpy, sets the seven joint
+rates and gets qdd_cmd and s in a loop, and subtracts the same loop without the get. Prints the
+best batch (the figure least disturbed by other load) and the median, in us per evaluation.
+
+    python bench/ctrl_eval.py [FMU] [--batches 30] [--per-batch 1000]
+"""
+
+from __future__ import annotations
+
+import argparse
+import ctypes
+import math
+import statistics
+import time
+from pathlib import Path
+
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import FMU2Slave
+
+DEFAULT = Path(__file__).resolve().parent.parent / "dist" / "controller.fmu"
+
+
+def _loop(set_real, get_real, c, vin, bi, vout, bo, n: int, k0: int, with_get: bool) -> float:
+    t0 = time.perf_counter()
+    for k in range(k0, k0 + n):
+        for i in range(7):
+            bi[i] = 0.01 * math.sin(k * 1e-3 + i)
+        set_real(c, vin, 7, bi)
+        if with_get:
+            get_real(c, vout, len(vout), bo)
+    return time.perf_counter() - t0
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("fmu", nargs="?", default=str(DEFAULT))
+    ap.add_argument("--batches", type=int, default=30)
+    ap.add_argument("--per-batch", type=int, default=1000)
+    args = ap.parse_args(argv)
+    path = Path(args.fmu).resolve()
+    unzipped = str(path) if path.is_dir() else extract(str(path))
+    md = read_model_description(unzipped)
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    s = FMU2Slave(guid=md.guid, unzipDirectory=unzipped,
+                  modelIdentifier=md.coSimulation.modelIdentifier, instanceName="c")
+    s.instantiate()
+    s.setupExperiment(startTime=0)
+    s.enterInitializationMode()
+    s.exitInitializationMode()
+    ins = [vr[f"qd[{i}]"] for i in range(1, 8)]
+    outs = [vr[f"qdd_cmd[{i}]"] for i in range(1, 8)] + [vr[f"s[{i}]"] for i in range(1, 7)]
+    vin = (ctypes.c_uint * 7)(*ins)
+    vout = (ctypes.c_uint * len(outs))(*outs)
+    bi = (ctypes.c_double * 7)()
+    bo = (ctypes.c_double * len(outs))()
+    f = s._functions
+    n = args.per_batch
+    evals = []
+    for b in range(args.batches):
+        with_get = _loop(f["fmi2SetReal"], f["fmi2GetReal"], s.component, vin, bi, vout, bo, n,
+                         b * n, True)
+        set_only = _loop(f["fmi2SetReal"], f["fmi2GetReal"], s.component, vin, bi, vout, bo, n,
+                         b * n, False)
+        evals.append((with_get - set_only) / n * 1e6)
+    s.terminate()
+    s.freeInstance()
+    print(f"{md.modelName}: evaluation (get after set) best {min(evals):.2f} us, "
+          f"median {statistics.median(evals):.2f} us ({args.batches} batches of {n})")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
