@@ -37,11 +37,27 @@ void PseudoInverse<N>::compute(const WideRef& A, double condMax, double damping)
   if (!(lambda2_ >= 0.0) || llt_.info() != Eigen::Success) {
     fromEigenvectors();
   } else {
-    x_ = llt_.solve(A_);
+    solveGram();
     pinv_ = x_.transpose();
   }
   null_.setIdentity();
   null_.noalias() -= pinv_ * A_;
+}
+
+template <int N>
+void PseudoInverse<N>::solveGram() {
+  // x = L^-T L^-1 A by substitution on whole rows (fixed size N): what llt_.solve(A_) does,
+  // without the blocked kernel it dispatches to, which costs more than the arithmetic here.
+  const Mat6& L = llt_.matrixLLT();  // lower triangle
+  x_ = A_;
+  for (int i = 0; i < 6; ++i) {
+    for (int k = 0; k < i; ++k) x_.row(i) -= L(i, k) * x_.row(k);
+    x_.row(i) /= L(i, i);
+  }
+  for (int i = 5; i >= 0; --i) {
+    for (int k = i + 1; k < 6; ++k) x_.row(i) -= L(k, i) * x_.row(k);
+    x_.row(i) /= L(i, i);
+  }
 }
 
 template <int N>

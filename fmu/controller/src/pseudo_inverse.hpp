@@ -50,6 +50,8 @@ class PseudoInverse {
   /// A^+ from the eigenvectors of the Gram matrix, gain 0 in the directions with
   /// sigma^2 + lambda^2 <= 0: where the Cholesky factorization does not apply (A = 0, round-off).
   void fromEigenvectors();
+  /// x_ = (A A^T + lambda^2 1)^-1 A from the Cholesky factor in llt_.
+  void solveGram();
 
   Task A_;
   Mat6 gram_;

@@ -9,15 +9,18 @@ namespace ff::dyn {
 namespace {
 
 /// The rows of T and dT that change with the configuration: T = [[J_b^-1, -J_b^-1 J_m], [0, 1]].
+/// (Blocks with six rows known at compile time: the products are unrolled over them.)
 void transformRows(const Model& model, Data& data) {
   const int nj = model.nj;
   const Mat6 Jbi = actionMotion(data.eeMb.inverse());
   const Mat6 dJbi = -Jbi * data.dJ.leftCols<6>() * Jbi;  // d/dt J_b^-1
+  const auto Jm = data.J.rightCols(nj);
   data.T.topLeftCorner<6, 6>() = Jbi;
-  data.T.topRightCorner(6, nj).noalias() = -Jbi * data.J.rightCols(nj);
+  data.T.topRows<6>().rightCols(nj).noalias() = -Jbi * Jm;
   data.dT.topLeftCorner<6, 6>() = dJbi;
-  data.dT.topRightCorner(6, nj).noalias() = -dJbi * data.J.rightCols(nj);
-  data.dT.topRightCorner(6, nj).noalias() -= Jbi * data.dJ.rightCols(nj);
+  auto dB = data.dT.topRows<6>().rightCols(nj);
+  dB.noalias() = -dJbi * Jm;
+  dB.noalias() -= Jbi * data.dJ.rightCols(nj);
 }
 
 }  // namespace
@@ -42,18 +45,20 @@ void invertedChainTaskRows(const Model& model, Data& data) {
   transformRows(model, data);
   const Mat6 A = data.T.topLeftCorner<6, 6>();
   const Mat6 dA = data.dT.topLeftCorner<6, 6>();
-  const auto Mbb = data.M.topLeftCorner<6, 6>();
-  const auto Cbb = data.C.topLeftCorner<6, 6>();
+  const Mat6 Mbb = data.M.topLeftCorner<6, 6>();
+  const Mat6 Cbb = data.C.topLeftCorner<6, 6>();
+  const auto B = data.T.topRows<6>().rightCols(nj);
+  const auto dB = data.dT.topRows<6>().rightCols(nj);
   Mat6X& top = data.ws.topRows;
   top.leftCols<6>().noalias() = Mbb * A;
-  top.rightCols(nj) = data.M.topRightCorner(6, nj);
-  top.rightCols(nj).noalias() += Mbb * data.T.topRightCorner(6, nj);
+  top.rightCols(nj) = data.M.topRows<6>().rightCols(nj);
+  top.rightCols(nj).noalias() += Mbb * B;
   data.Hp.topRows<6>().noalias() = A.transpose() * top;
   top.leftCols<6>().noalias() = Mbb * dA;
   top.leftCols<6>().noalias() += Cbb * A;
-  top.rightCols(nj) = data.C.topRightCorner(6, nj);
-  top.rightCols(nj).noalias() += Mbb * data.dT.topRightCorner(6, nj);
-  top.rightCols(nj).noalias() += Cbb * data.T.topRightCorner(6, nj);
+  top.rightCols(nj) = data.C.topRows<6>().rightCols(nj);
+  top.rightCols(nj).noalias() += Mbb * dB;
+  top.rightCols(nj).noalias() += Cbb * B;
   data.Cp.topRows<6>().noalias() = A.transpose() * top;
 }
 

@@ -149,9 +149,11 @@ TEST(InvertedChain, TaskRowsEqualTheTopRowsOfTheFullProduct) {
     const State st = randomState(m, rng);
     for (Data* d : {&full, &rows}) forwardKinematics(m, *d, st.pb, st.Qb, st.q);
     allInvertedChain(m, full, st.v);
-    crba(m, rows);
-    coriolisMatrix(m, rows, st.v);
-    computeJacobianTimeVariation(m, rows, st.v);
+    // the controller's sequence: base rows of M and C only, dJ from what they leave
+    computeJacobian(m, rows);
+    crbaTopRows(m, rows);
+    coriolisMatrixTopRows(m, rows, st.v);
+    updateJacobianTimeVariation(m, rows, st.v);
     invertedChainTaskRows(m, rows);
     // The same sums in another order: rounding of |H'| ~ 1e3 entries, 1e-12 relative.
     const double h = full.Hp.topRows<6>().norm(), c = full.Cp.topRows<6>().norm();
