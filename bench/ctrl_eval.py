@@ -12,6 +12,7 @@ from __future__ import annotations
 import argparse
 import ctypes
 import math
+import shutil
 import statistics
 import time
 from pathlib import Path
@@ -66,6 +67,8 @@ def main(argv: list[str] | None = None) -> int:
         evals.append((with_get - set_only) / n * 1e6)
     s.terminate()
     s.freeInstance()
+    if not path.is_dir():
+        shutil.rmtree(unzipped, ignore_errors=True)
     print(f"{md.modelName}: evaluation (get after set) best {min(evals):.2f} us, "
           f"median {statistics.median(evals):.2f} us ({args.batches} batches of {n})")
     return 0
