@@ -17,9 +17,10 @@ as_root() {
 # --- system packages -------------------------------------------------------------------------
 # MinGW-w64 (win32 thread model: nothing to import from winpthread) builds the win64 binaries,
 # Wine runs their tests (DESIGN §12); libtbb12: the ecospy wheel links it; python3-dev: the
-# headers the master's C stepping loop (setup.py) compiles against.
+# headers the master's C stepping loop (setup.py) compiles against; ccache: the test that builds
+# every FMU from its sources/ compiles their shared files once (tests/py/test_fmu_sources.py).
 apt_pkgs=(build-essential cmake make libeigen3-dev libgtest-dev python3-venv binutils libtbb12
-  python3-dev
+  python3-dev ccache
   libexpat1-dev g++-mingw-w64-x86-64-win32 gcc-mingw-w64-x86-64-win32 wine64)
 missing=()
 for p in "${apt_pkgs[@]}"; do

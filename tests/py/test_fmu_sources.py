@@ -33,8 +33,25 @@ def build_env() -> dict[str, str]:
     return env
 
 
+@pytest.fixture(scope="session")
+def compiler_cache(tmp_path_factory) -> tuple[list[str], dict[str, str]]:
+    """ccache for the six builds, with a cache of this test session only: every FMU's sources/
+    holds the same FMI runtime and dynamics files, which it then compiles once instead of six
+    times (a hit needs the same preprocessed text and compiler options, so an object is reused
+    only where the compiler would have made the same one). Paths under the session's temporary
+    root are taken relative to each build directory, which all have the same layout. Without
+    ccache the builds simply compile everything."""
+    if shutil.which("ccache") is None:
+        return [], {}
+    root = tmp_path_factory.getbasetemp().parent  # shared by the xdist workers
+    return (["-DCMAKE_C_COMPILER_LAUNCHER=ccache", "-DCMAKE_CXX_COMPILER_LAUNCHER=ccache"],
+            {"CCACHE_DIR": str(root / "ccache"), "CCACHE_BASEDIR": str(root),
+             "CCACHE_NOHASHDIR": "1", "CCACHE_MAXSIZE": "2G", "CCACHE_CONFIGPATH": os.devnull})
+
+
 @pytest.mark.parametrize("name", dist_names())
-def test_sources_build_a_binary_equal_to_the_shipped_one(name, dist_dir, build_dir, tmp_path):
+def test_sources_build_a_binary_equal_to_the_shipped_one(name, dist_dir, build_dir, tmp_path,
+                                                        compiler_cache):
     fmu = dist_dir / f"{name}.fmu"
     with zipfile.ZipFile(fmu) as zf:
         zf.extractall(tmp_path / "fmu")
@@ -52,10 +69,11 @@ def test_sources_build_a_binary_equal_to_the_shipped_one(name, dist_dir, build_d
         assert licences, f"{name}: no licence file in sources/{folder}"
 
     build = tmp_path / "b"
-    for cmd in (["cmake", "-S", "sources", "-B", str(build), "-DCMAKE_BUILD_TYPE=Release"],
+    for cmd in (["cmake", "-S", "sources", "-B", str(build), "-DCMAKE_BUILD_TYPE=Release",
+                 *compiler_cache[0]],
                 ["cmake", "--build", str(build), "-j", str(os.cpu_count() or 2)]):
         proc = subprocess.run(cmd, cwd=unzipped, capture_output=True, text=True,
-                              env=build_env(), timeout=1200)
+                              env={**build_env(), **compiler_cache[1]}, timeout=1200)
         assert proc.returncode == 0, f"{name}: {' '.join(cmd)}:\n{proc.stdout[-3000:]}" \
                                      f"{proc.stderr[-3000:]}"
     built = build / "binaries" / "linux64" / f"{name}.so"
