@@ -48,10 +48,28 @@ Mat6 spatialInertia(const Vec10& pi) {
 }
 
 Mat6 inertiaCoriolis(const Vec6& v, const Vec10& pi) {
-  const Mat6 Y = spatialInertia(pi);
+  // (v x*) M_t + M_t (v x) by blocks, v = (v_l, w), W = [w]x: with
+  // [a]x [b]x - [b]x [a]x = [a x b]x and [a]x [b]x = b a^T - (a.b) 1,
+  //   C_t = [[2 m W, m [v_l]x - S], [m [v_l]x + S, [h x v_l]x + W I_O + I_O W]],
+  //   S = [w]x [h]x + [h]x [w]x = h w^T + w h^T - 2 (w.h) 1,
+  // a quarter of the flops of the two dense 6 x 6 products (equal to them up to rounding).
+  const double m = pi[0];
+  const Vec3 h = pi.segment<3>(1);
+  Mat3 IO;
+  IO << pi[4], pi[7], pi[9], pi[7], pi[5], pi[8], pi[9], pi[8], pi[6];
+  const Vec3 vl = v.head<3>(), w = v.tail<3>();
+  const Mat3 W = skew(w), mV = m * skew(vl);
+  Mat3 S;
+  S.noalias() = h * w.transpose();
+  S.noalias() += w * h.transpose();
+  S.diagonal().array() -= 2.0 * w.dot(h);
   Mat6 C;
-  C.noalias() = crossForce(v) * Y;
-  C.noalias() += Y * crossMotion(v);
+  C.topLeftCorner<3, 3>() = 2.0 * m * W;
+  C.topRightCorner<3, 3>() = mV - S;
+  C.bottomLeftCorner<3, 3>() = mV + S;
+  C.bottomRightCorner<3, 3>() = skew(h.cross(vl));
+  C.bottomRightCorner<3, 3>().noalias() += W * IO;
+  C.bottomRightCorner<3, 3>().noalias() += IO * W;
   return C;
 }
 
