@@ -1,8 +1,9 @@
 """Cost of one evaluation of the controller law (fmi2GetReal after fmi2SetReal of qd).
 
 Loads a controller FMU (an archive or an extracted directory) with fmpy, sets the seven joint
-rates and gets qdd_cmd and s in a loop, and subtracts the same loop without the get. Prints the
-best batch (the figure least disturbed by other load) and the median, in us per evaluation.
+rates and gets qdd_cmd and s in a loop, and subtracts the same loop without the get, batch by
+batch alternating. Prints best minus best (the figures least disturbed by other load) and median
+minus median over the batches, in us per evaluation.
 
     python bench/ctrl_eval.py [FMU] [--batches 30] [--per-batch 1000]
 """
@@ -58,19 +59,20 @@ def main(argv: list[str] | None = None) -> int:
     bo = (ctypes.c_double * len(outs))()
     f = s._functions
     n = args.per_batch
-    evals = []
+    with_get, set_only = [], []
     for b in range(args.batches):
-        with_get = _loop(f["fmi2SetReal"], f["fmi2GetReal"], s.component, vin, bi, vout, bo, n,
-                         b * n, True)
-        set_only = _loop(f["fmi2SetReal"], f["fmi2GetReal"], s.component, vin, bi, vout, bo, n,
-                         b * n, False)
-        evals.append((with_get - set_only) / n * 1e6)
+        for with_, times in ((True, with_get), (False, set_only)):
+            t = _loop(f["fmi2SetReal"], f["fmi2GetReal"], s.component, vin, bi, vout, bo, n,
+                      b * n, with_)
+            times.append(t / n * 1e6)
     s.terminate()
     s.freeInstance()
     if not path.is_dir():
         shutil.rmtree(unzipped, ignore_errors=True)
-    print(f"{md.modelName}: evaluation (get after set) best {min(evals):.2f} us, "
-          f"median {statistics.median(evals):.2f} us ({args.batches} batches of {n})")
+    best = min(with_get) - min(set_only)
+    median = statistics.median(with_get) - statistics.median(set_only)
+    print(f"{md.modelName}: evaluation (get after set) best {best:.2f} us, "
+          f"median {median:.2f} us ({args.batches} batches of {n})")
     return 0
 
 
