@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import argparse
 import ctypes
+import math
 import os
 import shutil
 import subprocess
@@ -41,6 +42,7 @@ from interop import initial_values, run_libcosim, run_simulate_ssp  # noqa: E402
 from freefloat import DIST_DIR  # noqa: E402
 from freefloat.analysis import rms_position_error  # noqa: E402
 from freefloat.master import Master, simulate  # noqa: E402
+from freefloat.scenarios.table4 import VARIANTS  # noqa: E402
 
 E_P = ["controller.e_p[1]", "controller.e_p[2]", "controller.e_p[3]"]
 
@@ -176,6 +178,17 @@ def breakdown(ssp: Path, stop: float, step: float) -> list[tuple[str, float]]:
     return rows
 
 
+def table4_walls(ssp: Path, stop: float, step: float, runs: int) -> dict[str, float]:
+    """Stepping-loop wall time of each Table 4 run (none, gradient, composite), as the table4
+    command runs them (every output recorded), best of `runs`."""
+    best: dict[str, float] = {}
+    for _ in range(runs):
+        for law in ("none", "gradient", "composite"):
+            r = simulate(ssp, VARIANTS[law], stop=stop, step=step, progress=False)
+            best[law] = min(best.get(law, math.inf), r.wall_time)
+    return best
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--ssp", default=str(DIST_DIR / "freefloat.ssp"))
@@ -209,6 +222,7 @@ def main(argv: list[str] | None = None) -> int:
                 if name not in best or r.wall < best[name].wall:
                     best[name] = r
         rows = breakdown(ssp, args.stop, args.step)
+        t4 = table4_walls(ssp, args.stop, args.step, args.runs)
     finally:
         shutil.rmtree(work, ignore_errors=True)
 
@@ -225,6 +239,11 @@ def main(argv: list[str] | None = None) -> int:
     print("\nours, µs per macro step (one run with timed FMU calls):")
     for key, us in rows:
         print(f"  {key:28s} {us:8.2f}")
+    print(f"\nTable 4, stepping-loop wall time of each run (best of {args.runs}), every output "
+          "recorded:")
+    for law, wall in t4.items():
+        print(f"  {law:12s} {wall:7.3f} s")
+    print(f"  {'together':12s} {sum(t4.values()):7.3f} s")
     return 0
 
 

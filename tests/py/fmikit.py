@@ -7,9 +7,13 @@ freefloat.master, not through a harness of their own)."""
 
 from __future__ import annotations
 
+import atexit
 import ctypes
+import functools
+import os
 import pathlib
 import shutil
+import tempfile
 from collections.abc import Iterable, Mapping, Sequence
 from ctypes import byref
 from dataclasses import dataclass, field
@@ -28,6 +32,9 @@ from fmpy.fmi2 import (
     fmi2ValueReference,
 )
 from fmpy.logging import addLoggerProxy
+
+from freefloat.archive import safe_extract
+from freefloat.binding import needed_to_run
 
 OK, WARNING, DISCARD, ERROR, FATAL = 0, 1, 2, 3, 4
 ENVIRONMENT = 0x5EED  # a componentEnvironment the logger must get back unchanged
@@ -129,6 +136,37 @@ class Probe:
         if self.c is not None:
             self.slave.freeInstance()
             self.c = None
+
+
+def _stamp(path: str | Path) -> tuple[str, int, int]:
+    st = os.stat(path)
+    return str(Path(path).resolve()), st.st_mtime_ns, st.st_size
+
+
+@functools.lru_cache(maxsize=None)
+def _unzipped(path: str, mtime_ns: int, size: int) -> str:
+    where = tempfile.mkdtemp(prefix="fmikit-")
+    atexit.register(shutil.rmtree, where, True)
+    safe_extract(path, where, needed_to_run)
+    return where
+
+
+def unzipped(fmu: str | Path) -> str:
+    """The FMU extracted once per process (while the file is unchanged), with what running it
+    needs (as the master extracts it: model description, this platform's binaries,
+    resources): instances of one FMU share one directory, as they share one loaded binary.
+    Read-only: a test that alters an FMU's files extracts its own copy (extract_fmu)."""
+    return _unzipped(*_stamp(fmu))
+
+
+@functools.lru_cache(maxsize=None)
+def _model_description(path: str, mtime_ns: int, size: int):
+    return read_model_description(path)
+
+
+def model_description(fmu: str | Path):
+    """read_model_description (validated against the schema) once per process and file."""
+    return _model_description(*_stamp(fmu))
 
 
 def extract_fmu(fmu: pathlib.Path, where: pathlib.Path) -> pathlib.Path:
@@ -244,10 +282,10 @@ class Instance:
     def __init__(self, path: str | Path, name: str, params: Mapping[str, ParamValue] | None = None,
                  t0: float = 0.0):
         self.name = name
-        self.md = read_model_description(str(path))
+        self.md = model_description(path)
         self.variables = {v.name: v for v in self.md.modelVariables}
         self.log: list[tuple[int, str, str]] = []  # (status, category, message)
-        self._unzipdir = extract(str(path))
+        self._unzipdir = unzipped(path)
         self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self._unzipdir,
                              modelIdentifier=self.md.coSimulation.modelIdentifier,
                              instanceName=name)
@@ -294,11 +332,10 @@ class Instance:
         return [m for status, _, m in self.log if status >= 1]
 
     def close(self) -> None:
-        """Terminates and frees the instance, then removes its extracted files."""
+        """Terminates and frees the instance (its extracted files are shared: unzipped)."""
         try:
             self.fmu.terminate()
         except Exception:  # noqa: BLE001 - an instance that failed is already terminated
             pass
         self.fmu.freeInstance()
         _LOGS.pop(self.name.encode(), None)
-        shutil.rmtree(self._unzipdir, ignore_errors=True)

@@ -4,13 +4,14 @@ independent numpy/scipy/Pinocchio solution, law 0 bit-exact, projection, bad inp
 import pathlib
 import xml.etree.ElementTree as ET
 
+import fmikit
 import numpy as np
 import pinocchio as pin
 import pytest
 import scipy.integrate
 import scipy.linalg
 from fmikit import LoggedSlave
-from fmpy import extract, read_model_description
+from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
 GAMMA_INV = np.array([5e3, 10, 10, 10, 5e2, 5e2, 5e2, 5e-4, 5e-4, 5e-4])
@@ -29,7 +30,7 @@ def fmu_path(dist_fmu):
 
 @pytest.fixture(scope="module")
 def unzipped(fmu_path):
-    return extract(str(fmu_path))
+    return fmikit.unzipped(fmu_path)
 
 
 class Adaptation(LoggedSlave):

@@ -5,12 +5,11 @@ shipped scenarios are valid; `freefloat run --scenario` end to end."""
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
+from clikit import run_cli
 
 from freefloat.errors import ScenarioError
 from freefloat.master import Master
@@ -167,17 +166,17 @@ def test_cli_run_with_a_scenario(dist_dir: Path, tmp_path: Path):
         "events:\n  - {time: 0.02, action: override, value: 15}\n"
         "  - {time: 0.04, action: reset}\nend: 0.05\n")
     out = tmp_path / "out"
-    cmd = [sys.executable, "-m", "freefloat", "run", str(dist_dir / "freefloat.ssp"),
+    cmd = ["run", str(dist_dir / "freefloat.ssp"),
            "--scenario", str(tmp_path / "pulse.yml"), "--record", "plant.momentum",
            "--out", str(out), "--no-progress"]
-    p = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT)
+    p = run_cli(cmd, cwd=ROOT)
     assert p.returncode == 0, p.stderr
     assert "50 steps of 0.001 s to t = 0.05 s" in p.stdout  # end: the stop time
     assert str(out / "scenario.png") in p.stdout and (out / "scenario.png").is_file()
     d = np.genfromtxt(out / "result.csv", delimiter=",", names=True, deletechars="")
     assert np.all(d["plant.base_wrench[2]"][20:40] == 15) and d["plant.base_wrench[2]"][40] == 0
     # --stop wins over the scenario's end, and then the event at 0.04 s is outside the run
-    p = subprocess.run(cmd + ["--stop", "0.03"], capture_output=True, text=True, cwd=ROOT)
+    p = run_cli(cmd + ["--stop", "0.03"], cwd=ROOT)
     assert p.returncode == 1
     assert p.stderr == ("freefloat: error: pulse.yml: event 2 (t=0.04 s, "
                         "plant.base_wrench[2]): time 0.04 s is outside the run (0 to 0.03 s "

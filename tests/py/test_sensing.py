@@ -6,12 +6,11 @@ realistic` writes four rows."""
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
+from clikit import run_cli
 
 from freefloat.analysis import columns, rms_position_error
 from freefloat.master import simulate
@@ -104,9 +103,8 @@ def test_the_twist_noise_is_what_costs_law3(table):
 
 def test_cli_table4_realistic_writes_four_laws(ssp: Path, tmp_path: Path):
     out = tmp_path / "t4"
-    r = subprocess.run([sys.executable, "-m", "freefloat", "table4", "--ssp", str(ssp),
-                        "--sensing", "realistic", "--out", str(out), "--stop", "0.3",
-                        "--no-progress"], capture_output=True, text=True, timeout=600)
+    r = run_cli(["table4", "--ssp", ssp, "--sensing", "realistic", "--out", out, "--stop", "0.3",
+                 "--no-progress"])
     assert r.returncode == 0, r.stderr
     rms = json.loads((out / "table4.json").read_text())
     assert list(rms) == ["none", "gradient", "composite", "composite_filtered"]
@@ -115,6 +113,5 @@ def test_cli_table4_realistic_writes_four_laws(ssp: Path, tmp_path: Path):
     assert "resources/sensing_realistic.ssv" in md
     for name in ("trajectory_composite_filtered", "error", "estimates"):
         assert (out / f"{name}.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", name
-    bad = subprocess.run([sys.executable, "-m", "freefloat", "table4", "--sensing", "noisy"],
-                         capture_output=True, text=True)
+    bad = run_cli(["table4", "--sensing", "noisy"])
     assert bad.returncode == 2 and "invalid choice: 'noisy'" in bad.stderr

@@ -5,11 +5,12 @@ instances and fmi2Reset."""
 
 import xml.etree.ElementTree as ET
 
+import fmikit
 import numpy as np
 import pytest
 import scipy.signal
 from fmikit import LoggedSlave
-from fmpy import extract, read_model_description
+from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
 H = 1e-3
@@ -29,7 +30,7 @@ def fmu_path(dist_fmu):
 
 @pytest.fixture(scope="module")
 def unzipped(fmu_path):
-    return extract(str(fmu_path))
+    return fmikit.unzipped(fmu_path)
 
 
 class Sensor(LoggedSlave):

@@ -5,12 +5,11 @@ applied to every law."""
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
+from clikit import run_cli
 
 from freefloat.analysis import columns, rms_position_error, true_pi
 from freefloat.master import simulate
@@ -80,9 +79,8 @@ def test_set_applies_to_every_law(ssp: Path, tmp_path: Path, monkeypatch):
 
 def test_cli_writes_table_json_and_figures(ssp: Path, tmp_path: Path, table4_run):
     out = tmp_path / "t4"
-    r = subprocess.run([sys.executable, "-m", "freefloat", "table4", "--ssp", str(ssp),
-                        "--out", str(out), "--stop", "0.5", "--step", "0.001", "--no-progress"],
-                       capture_output=True, text=True, timeout=600)
+    r = run_cli(["table4", "--ssp", ssp, "--out", out, "--stop", "0.5", "--step", "0.001",
+                 "--no-progress"])
     assert r.returncode == 0, r.stderr
     rms = json.loads((out / "table4.json").read_text())
     assert list(rms) == ["none", "gradient", "composite"]

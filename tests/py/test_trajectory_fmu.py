@@ -2,10 +2,11 @@
 against finite differences of its own positions for every shape, rest at both ends, bad input."""
 
 
+import fmikit
 import numpy as np
 import pytest
 from fmikit import LoggedSlave
-from fmpy import extract, read_model_description
+from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
 P0 = np.array([-0.507806, -0.536343, 0.624681])
@@ -43,7 +44,7 @@ def fmu_path(dist_fmu):
 
 @pytest.fixture(scope="module")
 def unzipped(fmu_path):
-    return extract(str(fmu_path))
+    return fmikit.unzipped(fmu_path)
 
 
 class Trajectory(LoggedSlave):
