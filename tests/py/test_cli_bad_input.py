@@ -7,10 +7,12 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
+import tempfile
 import zipfile
 from pathlib import Path
 
 import pytest
+from clikit import run_cli
 from sspkit import Comp, ssd_text, write_ssp
 
 IO = [("u", "input", "m"), ("x", "output", "m"), ("y", "output", "m")]
@@ -72,18 +74,7 @@ def _tree(root: Path) -> set[str]:
     return {str(p.relative_to(root)) for p in root.rglob("*")}
 
 
-@pytest.mark.parametrize("args, fragments", [c[1:] for c in CASES], ids=[c[0] for c in CASES])
-def test_bad_input_is_one_line_and_writes_nothing_outside(tmp_path, inputs, args, fragments):
-    cwd, tmp, out = tmp_path / "cwd", tmp_path / "tmp", tmp_path / "out"
-    cwd.mkdir()
-    tmp.mkdir()
-    argv = [a.format(**{k: str(v) for k, v in inputs.items()}) for a in args]
-    if "--out" not in argv and argv[0] in ("run", "table4"):
-        argv += ["--out", str(out)]
-    before = _tree(inputs["ok"].parent)
-    env = dict(os.environ, TMPDIR=str(tmp))
-    p = subprocess.run([sys.executable, "-m", "freefloat", *argv, "--no-progress"], cwd=cwd,
-                       env=env, capture_output=True, text=True, timeout=300)
+def _check(p, tmp_path: Path, inputs, before: set[str], fragments) -> None:
     # table4 announces each law it starts ("law none: NoAdaptation.ssd"): progress, not error
     lines = [ln for ln in p.stderr.splitlines() if not ln.startswith("law ")]
     assert p.returncode != 0, p.stdout + p.stderr
@@ -91,6 +82,39 @@ def test_bad_input_is_one_line_and_writes_nothing_outside(tmp_path, inputs, args
     assert "Traceback" not in p.stderr
     for f in fragments:
         assert f in lines[0], lines[0]
-    assert _tree(cwd) == set(), "files written in the working directory"
+    assert _tree(tmp_path / "cwd") == set(), "files written in the working directory"
     assert _tree(inputs["ok"].parent) == before, "files written beside the inputs"
     assert not any(p.name != "out" and p.name not in ("cwd", "tmp") for p in tmp_path.iterdir())
+
+
+def _argv(tmp_path: Path, inputs, args) -> list[str]:
+    for d in ("cwd", "tmp"):
+        (tmp_path / d).mkdir()
+    argv = [a.format(**{k: str(v) for k, v in inputs.items()}) for a in args]
+    if "--out" not in argv and argv[0] in ("run", "table4"):
+        argv += ["--out", str(tmp_path / "out")]
+    return argv + ["--no-progress"]
+
+
+@pytest.mark.parametrize("args, fragments", [c[1:] for c in CASES], ids=[c[0] for c in CASES])
+def test_bad_input_is_one_line_and_writes_nothing_outside(tmp_path, inputs, args, fragments,
+                                                          monkeypatch):
+    """In the test process (freefloat.cli.main, as the console script runs it), with the
+    temporary directory in tmp_path: an exception escaping main fails the test outright."""
+    argv = _argv(tmp_path, inputs, args)
+    before = _tree(inputs["ok"].parent)
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path / "tmp"))
+    _check(run_cli(argv, cwd=tmp_path / "cwd"), tmp_path, inputs, before, fragments)
+
+
+@pytest.mark.parametrize("case", ["zip bomb", "set unknown", "unknown option"])
+def test_bad_input_through_the_real_process(tmp_path, inputs, case):
+    """The same in `python -m freefloat` with TMPDIR set: exit status and stderr as a shell
+    sees them (a few cases: the table above runs in the test process)."""
+    args, fragments = next(c[1:] for c in CASES if c[0] == case)
+    argv = _argv(tmp_path, inputs, args)
+    before = _tree(inputs["ok"].parent)
+    env = dict(os.environ, TMPDIR=str(tmp_path / "tmp"))
+    p = subprocess.run([sys.executable, "-m", "freefloat", *argv], cwd=tmp_path / "cwd",
+                       env=env, capture_output=True, text=True, timeout=300)
+    _check(p, tmp_path, inputs, before, fragments)
