@@ -28,7 +28,7 @@ from freefloat.sweep_worker import RECORD, Runner, run_case
 # stretched out; CVODE gives up at t = 3 ms and the plant returns fmi2Error).
 STUDY = """ssp = "{ssp}"
 variants = {variants}
-stop = 0.5
+stop = {stop}
 step = 0.001
 samples = {samples}
 seed = 11
@@ -56,9 +56,10 @@ def ssp(dist_dir: Path) -> Path:
 
 
 def _write(tmp_path: Path, ssp: Path, samples: int = 2,
-           variants: tuple[str, ...] = ("NoAdaptation", "Composite")) -> Path:
+           variants: tuple[str, ...] = ("NoAdaptation", "Composite"), stop: float = 0.5) -> Path:
     path = tmp_path / "study.toml"
-    path.write_text(STUDY.format(ssp=ssp, samples=samples, variants=json.dumps(variants)))
+    path.write_text(STUDY.format(ssp=ssp, samples=samples, variants=json.dumps(variants),
+                                 stop=stop))
     return path
 
 
@@ -192,7 +193,9 @@ def test_sweep_on_a_running_scheduler_and_two_workers(tmp_path, ssp):
 def test_interrupted_and_resumed_equals_uninterrupted(tmp_path, ssp):
     """The sweep's process group is killed (SIGKILL: no clean-up) once some rows are on disk;
     --resume runs the rest; the rows equal those of one uninterrupted sweep."""
-    study = _write(tmp_path, ssp, samples=4, variants=("Composite",))
+    # 5 s a case (about 0.15 s of CPU): the rows still missing when the first is on disk take
+    # far longer than the 50 ms the interruption may lag behind it.
+    study = _write(tmp_path, ssp, samples=4, variants=("Composite",), stop=5.0)
     whole = tmp_path / "whole"
     sweep(study, whole, workers=2, progress=False)
     part = tmp_path / "part"
@@ -228,7 +231,12 @@ def test_runner_turns_a_timeout_and_a_dying_process_into_rows(ssp):
     assert row["status"] == "error" and row["message"].startswith("timeout: no result after")
     assert not runner.alive()
     runner = Runner()
-    threading.Timer(1.0, runner.proc.kill).start()  # mid-run: after start-up, before the end
+    for _ in range(2):  # start-up, then a run on the runner's built master: its time alone
+        warm = runner.run(ssp, request, timeout=600)
+        assert warm["status"] == "ok"
+    # 20 s of simulation take about 20 times the 1 s just timed; the kill comes after a quarter
+    # of that: mid-run on a slow machine and on a fast one.
+    threading.Timer(5 * warm["wall_s"], runner.proc.kill).start()
     row = runner.run(ssp, dict(request, stop=20.0), timeout=600)
     assert row == dict(row, status="error", message="the run's process died (signal 9)")
     runner = Runner()
