@@ -37,7 +37,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from interop import initial_values, run_libcosim, run_simulate_ssp  # noqa: E402
+from interop import initial_values, run_libcosim, run_simulate_ssp, started_slave  # noqa: E402
 
 from freefloat import DIST_DIR  # noqa: E402
 from freefloat.analysis import rms_position_error  # noqa: E402
@@ -107,19 +107,12 @@ def build_container(ssp: Path, workdir: Path) -> Path:
 
 
 def container(fmu: Path, stop: float, step: float) -> Run:
-    from fmpy import extract, read_model_description
-    from fmpy.fmi2 import FMU2Slave
-    md = read_model_description(str(fmu))
+    from fmpy import extract
     unzip = extract(str(fmu))
     try:
+        slave, md = started_slave(unzip, "c")
         vr = {v.name: v.valueReference for v in md.modelVariables}
         out = [vr[f"e_p_{i}"] for i in (1, 2, 3)]
-        slave = FMU2Slave(guid=md.guid, unzipDirectory=unzip,
-                          modelIdentifier=md.coSimulation.modelIdentifier, instanceName="c")
-        slave.instantiate()
-        slave.setupExperiment(startTime=0.0)
-        slave.enterInitializationMode()
-        slave.exitInitializationMode()
         n = round(stop / step)
         e = np.empty((n + 1, 3))
         vrs = (ctypes.c_uint * 3)(*out)

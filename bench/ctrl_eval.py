@@ -18,8 +18,8 @@ import statistics
 import time
 from pathlib import Path
 
-from fmpy import extract, read_model_description
-from fmpy.fmi2 import FMU2Slave
+from fmpy import extract
+from interop import started_slave
 
 DEFAULT = Path(__file__).resolve().parent.parent / "dist" / "controller.fmu"
 
@@ -43,14 +43,8 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     path = Path(args.fmu).resolve()
     unzipped = str(path) if path.is_dir() else extract(str(path))
-    md = read_model_description(unzipped)
+    s, md = started_slave(unzipped, "c")
     vr = {v.name: v.valueReference for v in md.modelVariables}
-    s = FMU2Slave(guid=md.guid, unzipDirectory=unzipped,
-                  modelIdentifier=md.coSimulation.modelIdentifier, instanceName="c")
-    s.instantiate()
-    s.setupExperiment(startTime=0)
-    s.enterInitializationMode()
-    s.exitInitializationMode()
     ins = [vr[f"qd[{i}]"] for i in range(1, 8)]
     outs = [vr[f"qdd_cmd[{i}]"] for i in range(1, 8)] + [vr[f"s[{i}]"] for i in range(1, 7)]
     vin = (ctypes.c_uint * 7)(*ins)

@@ -39,6 +39,22 @@ FMPY_GAPS = [
 ]
 
 
+def started_slave(unzipdir: str, name: str):
+    """One FMU instance through fmpy's FMU2Slave, initialized at t = 0 with its defaults (no
+    stop time): the set-up of the benchmarks that drive a single FMU by hand. Returns the slave
+    and its model description."""
+    from fmpy import read_model_description
+    from fmpy.fmi2 import FMU2Slave
+    md = read_model_description(unzipdir)
+    slave = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir,
+                      modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
+    slave.instantiate()
+    slave.setupExperiment(startTime=0.0)
+    slave.enterInitializationMode()
+    slave.exitInitializationMode()
+    return slave, md
+
+
 @dataclass
 class ForeignRun:
     data: np.ndarray      # structured: time, then 'component.variable'

@@ -177,8 +177,7 @@ class Changes:
             consumers.setdefault(int(src), []).append(p)
         self.consumers = consumers
         self.set_ops = [op for op in master.ops if op.kind == "set"]
-        self.u_op = {p: op for op in master.ops if op.kind == "set"
-                     for p in range(op.first, op.first + op.n)}
+        self.u_op = {p: op for op in self.set_ops for p in range(op.first, op.first + op.n)}
 
     def target(self, name: str, where: str, for_get: bool = False) -> Target:
         m = self.m

@@ -64,8 +64,9 @@ def available() -> bool:
 OK, DO_STEP, GET, SET, NOT_FINITE = range(5)
 
 
-def _address(fn) -> int:
-    return ctypes.cast(fn, ctypes.c_void_p).value
+def _address(pointer) -> int:
+    """The address a ctypes function or pointer (the instance handle) holds."""
+    return ctypes.cast(pointer, ctypes.c_void_p).value
 
 
 class Stepper:
@@ -81,9 +82,8 @@ class Stepper:
         self._fmus = (_Fmu * len(order))()
         for name, i in index.items():
             c = calls[name]
-            self._fmus[i] = _Fmu(c.component.value if hasattr(c.component, "value")
-                                 else c.component, _address(c.get_real), _address(c.set_real),
-                                 _address(c.do_step))
+            self._fmus[i] = _Fmu(_address(c.component), _address(c.get_real),
+                                 _address(c.set_real), _address(c.do_step))
         self._ops = (_Op * len(ops))()
         for j, op in enumerate(ops):
             s = self._ops[j]

@@ -28,7 +28,7 @@ void computeJacobianTimeVariation(const Model& model, Data& data, const VecX& v)
   detail::checkData("computeJacobianTimeVariation", model, data);
   detail::checkVector("computeJacobianTimeVariation", "v", v, model.nv);
   detail::bodyVelocities(model, data, v);
-  data.J.noalias() = actionMotion(data.ws.eeMo) * data.ws.Jw;
+  computeJacobian(model, data);
   jacobianTimeVariation(model, data, v);
 }
 
