@@ -39,7 +39,9 @@ using MatX = Eigen::MatrixXd;
 using Mat6X = Eigen::Matrix<double, 6, Eigen::Dynamic>;
 using Quat = Eigen::Quaterniond;
 
-// ---------------------------------------------------------------- spatial algebra (spatial.hpp)
+// ---------------------------------------------------------------- spatial algebra (spatial.cpp)
+// The small operators are defined here, inline: the algorithms call them a few dozen times per
+// evaluation, and a call that returns a 6 x 6 matrix by value costs as much as its arithmetic.
 struct SE3 {
   Mat3 R = Mat3::Identity();
   Vec3 p = Vec3::Zero();
@@ -52,6 +54,69 @@ Mat6 actionMotion(const SE3& aMb);    ///< twist in b -> twist in a
 Mat6 actionForce(const SE3& aMb);     ///< wrench in b -> wrench in a
 Mat6 crossMotion(const Vec6& v);      ///< v x  (motion cross product matrix)
 Mat6 crossForce(const Vec6& v);       ///< v x* = -(v x)^T
+
+inline SE3 SE3::operator*(const SE3& bMc) const {
+  SE3 aMc;
+  aMc.R.noalias() = R * bMc.R;
+  aMc.p.noalias() = R * bMc.p;
+  aMc.p += p;
+  return aMc;
+}
+
+inline SE3 SE3::inverse() const {
+  SE3 bMa;
+  bMa.R = R.transpose();
+  bMa.p.noalias() = -(bMa.R * p);
+  return bMa;
+}
+
+inline Mat3 skew(const Vec3& v) {
+  Mat3 S;
+  S << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+  return S;
+}
+
+inline Mat6 actionMotion(const SE3& aMb) {
+  // (v, w)_a = (R v + p x R w, R w)
+  Mat6 X;
+  X.topLeftCorner<3, 3>() = aMb.R;
+  X.topRightCorner<3, 3>().noalias() = skew(aMb.p) * aMb.R;
+  X.bottomLeftCorner<3, 3>().setZero();
+  X.bottomRightCorner<3, 3>() = aMb.R;
+  return X;
+}
+
+inline Mat6 actionForce(const SE3& aMb) {
+  // (f, n)_a = (R f, p x R f + R n) = actionMotion(aMb)^-T
+  Mat6 X;
+  X.topLeftCorner<3, 3>() = aMb.R;
+  X.topRightCorner<3, 3>().setZero();
+  X.bottomLeftCorner<3, 3>().noalias() = skew(aMb.p) * aMb.R;
+  X.bottomRightCorner<3, 3>() = aMb.R;
+  return X;
+}
+
+inline Mat6 crossMotion(const Vec6& v) {
+  // v x m = (w x m_v + v x m_w, w x m_w)
+  Mat6 X;
+  const Mat3 W = skew(v.tail<3>());
+  X.topLeftCorner<3, 3>() = W;
+  X.topRightCorner<3, 3>() = skew(v.head<3>());
+  X.bottomLeftCorner<3, 3>().setZero();
+  X.bottomRightCorner<3, 3>() = W;
+  return X;
+}
+
+inline Mat6 crossForce(const Vec6& v) {
+  // v x* f = (w x f, w x n + v x f) = -(v x)^T
+  Mat6 X;
+  const Mat3 W = skew(v.tail<3>());
+  X.topLeftCorner<3, 3>() = W;
+  X.topRightCorner<3, 3>().setZero();
+  X.bottomLeftCorner<3, 3>() = skew(v.head<3>());
+  X.bottomRightCorner<3, 3>() = W;
+  return X;
+}
 
 // ---------------------------------------------------------------- single rigid body (inertia.hpp)
 /// pi from mass, CoM c and inertia about the CoM (body axes). No division by m anywhere.
