@@ -41,6 +41,22 @@ inline State randomState(const Model& m, std::mt19937& rng) {
   return s;
 }
 
+/// The tests that compare a cheaper pass with the full one: two Data of the model with the
+/// target at the same n random states (seeded), forward kinematics done on both, then
+/// check(model, full, part, state, index).
+template <typename F>
+void forPairedStates(unsigned seed, int n, F&& check) {
+  const Model m = defaultModel(true);
+  Data full(m), part(m);
+  std::mt19937 rng(seed);
+  for (int s = 0; s < n; ++s) {
+    const State st = randomState(m, rng);
+    forwardKinematics(m, full, st.pb, st.Qb, st.q);
+    forwardKinematics(m, part, st.pb, st.Qb, st.q);
+    check(m, full, part, st, s);
+  }
+}
+
 /// An analytic motion whose velocity is exactly consistent with its configuration:
 /// p_b(t) = p0 + c1 t + c2 t^2 / 2, R_b(t) = R0 exp(t [w]x) (constant body angular rate w),
 /// q(t) = q0 + A sin(W t + phi). Then v(t) = (R_b^T pdot_b, w, qdot).

@@ -28,18 +28,12 @@ TEST(Coriolis, TimesVelocityIsRneaNonlinearEffects) {
 
 TEST(Coriolis, TopRowsAreThoseOfTheFullMatrix) {
   // The same arithmetic for the base rows: the same numbers, not just to rounding.
-  const Model m = defaultModel(true);
-  Data full(m), top(m);
-  std::mt19937 rng(22);
-  for (int s = 0; s < 10; ++s) {
-    const State st = randomState(m, rng);
-    forwardKinematics(m, full, st.pb, st.Qb, st.q);
-    forwardKinematics(m, top, st.pb, st.Qb, st.q);
+  forPairedStates(22, 10, [](const Model& m, Data& full, Data& top, const State& st, int) {
     coriolisMatrix(m, full, st.v);
     coriolisMatrixTopRows(m, top, st.v);
     EXPECT_EQ(top.C.topRows(6), full.C.topRows(6));
     EXPECT_NE(full.C.topRows(6).norm(), 0.0);
-  }
+  });
 }
 
 TEST(Coriolis, MassMatrixDerivativeMinusTwiceCIsSkew) {

@@ -34,18 +34,12 @@ TEST(Crba, EqualsRneaColumnsAndIsSymmetricPositiveDefinite) {
 
 TEST(Crba, TopRowsAreThoseOfTheFullMatrix) {
   // The same arithmetic for the base rows and columns: the same numbers, not just to rounding.
-  const Model m = defaultModel(true);
-  Data full(m), top(m);
-  std::mt19937 rng(11);
-  for (int s = 0; s < 10; ++s) {
-    const State st = randomState(m, rng);
-    forwardKinematics(m, full, st.pb, st.Qb, st.q);
-    forwardKinematics(m, top, st.pb, st.Qb, st.q);
+  forPairedStates(11, 10, [](const Model& m, Data& full, Data& top, const State&, int) {
     crba(m, full);
     crbaTopRows(m, top);
     EXPECT_EQ(top.M.topRows(6), full.M.topRows(6));
     EXPECT_EQ(top.M.leftCols(6), full.M.leftCols(6));
-  }
+  });
 }
 
 TEST(Crba, SingleJointByHand) {

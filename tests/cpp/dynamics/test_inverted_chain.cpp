@@ -142,12 +142,7 @@ TEST(InvertedChain, TargetEntersOnlyTheEeBlocks) {
 
 TEST(InvertedChain, TaskRowsEqualTheTopRowsOfTheFullProduct) {
   // The controller's cheaper pass: the first six rows of H' and C' from the top rows of M, C.
-  const Model m = defaultModel(true);
-  Data full(m), rows(m);
-  std::mt19937 rng(51);
-  for (int s = 0; s < 10; ++s) {
-    const State st = randomState(m, rng);
-    for (Data* d : {&full, &rows}) forwardKinematics(m, *d, st.pb, st.Qb, st.q);
+  forPairedStates(51, 10, [](const Model& m, Data& full, Data& rows, const State& st, int) {
     allInvertedChain(m, full, st.v);
     // the controller's sequence: base rows of M and C only, dJ from what they leave
     computeJacobian(m, rows);
@@ -160,5 +155,5 @@ TEST(InvertedChain, TaskRowsEqualTheTopRowsOfTheFullProduct) {
     EXPECT_LT((rows.Hp.topRows<6>() - full.Hp.topRows<6>()).norm(), 1e-12 * h);
     EXPECT_LT((rows.Cp.topRows<6>() - full.Cp.topRows<6>()).norm(), 1e-12 * c);
     EXPECT_GT(c, 0.0);
-  }
+  });
 }

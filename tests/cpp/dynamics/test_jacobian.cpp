@@ -27,14 +27,8 @@ TEST(Jacobian, MapsVelocityToEeBodyTwist) {
 
 TEST(Jacobian, UpdatedTimeVariationIsTheComputedOne) {
   // Reusing J and the body velocities left by another algorithm: the same numbers.
-  const Model m = defaultModel(true);
-  Data full(m), upd(m);
-  std::mt19937 rng(41);
-  for (int s = 0; s < 10; ++s) {
-    const State st = randomState(m, rng);
-    forwardKinematics(m, full, st.pb, st.Qb, st.q);
+  forPairedStates(41, 10, [](const Model& m, Data& full, Data& upd, const State& st, int s) {
     computeJacobianTimeVariation(m, full, st.v);
-    forwardKinematics(m, upd, st.pb, st.Qb, st.q);
     computeJacobian(m, upd);
     if (s % 2 == 0)
       coriolisMatrixTopRows(m, upd, st.v);
@@ -45,7 +39,7 @@ TEST(Jacobian, UpdatedTimeVariationIsTheComputedOne) {
     EXPECT_EQ(upd.dJ, full.dJ);
     EXPECT_EQ(upd.nu, full.nu);
     EXPECT_NE(full.dJ.norm(), 0.0);
-  }
+  });
 }
 
 TEST(Jacobian, TimeVariationAndEeAccelerationByFiniteDifferences) {
