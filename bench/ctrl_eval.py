@@ -1,9 +1,10 @@
 """Cost of one evaluation of the controller law (fmi2GetReal after fmi2SetReal of qd).
 
 Loads a controller FMU (an archive or an extracted directory) with fmpy, sets the seven joint
-rates and gets qdd_cmd and s in a loop, and subtracts the same loop without the get, batch by
-batch alternating. Prints best minus best (the figures least disturbed by other load) and median
-minus median over the batches, in us per evaluation.
+rates and gets qdd_cmd and s in a loop, and subtracts the same loop with an empty fmi2SetReal
+(no values) in place of the get, so that the Python and ctypes cost of a call cancels; batch
+by batch alternating. Prints best minus best (the figures least disturbed by other load) and
+median minus median over the batches, in us per evaluation.
 
     python bench/ctrl_eval.py [FMU] [--batches 30] [--per-batch 1000]
 """
@@ -32,6 +33,8 @@ def _loop(set_real, get_real, c, vin, bi, vout, bo, n: int, k0: int, with_get: b
         set_real(c, vin, 7, bi)
         if with_get:
             get_real(c, vout, len(vout), bo)
+        else:  # a call that does nothing, so that the difference keeps no ctypes overhead
+            set_real(c, vin, 0, bi)
     return time.perf_counter() - t0
 
 
