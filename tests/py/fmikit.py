@@ -169,6 +169,19 @@ def model_description(fmu: str | Path):
     return _model_description(*_stamp(fmu))
 
 
+@functools.lru_cache(maxsize=None)
+def _validation_problems(path: str, mtime_ns: int, size: int) -> tuple[str, ...]:
+    from fmpy.validation import validate_fmu
+    return tuple(validate_fmu(path))
+
+
+def validation_problems(fmu: str | Path) -> list[str]:
+    """fmpy's validate_fmu (what `fmpy validate` prints) of an FMU archive, once per process
+    and file: it parses every variable name with an Earley parser (about 0.5 s for the plant),
+    and the FMU's own tests and the binaries' test both ask."""
+    return list(_validation_problems(*_stamp(fmu)))
+
+
 def extract_fmu(fmu: pathlib.Path, where: pathlib.Path) -> pathlib.Path:
     if not fmu.is_file():
         raise AssertionError(f"{fmu} is missing: build first (make build)")

@@ -10,9 +10,8 @@ import pinocchio as pin
 import pytest
 import scipy.integrate
 import scipy.linalg
-from fmikit import LoggedSlave
+from fmikit import LoggedSlave, validation_problems
 from fmpy import read_model_description
-from fmpy.validation import validate_fmu
 
 GAMMA_INV = np.array([5e3, 10, 10, 10, 5e2, 5e2, 5e2, 5e-4, 5e-4, 5e-4])
 INPUTS = ("ee.twist", "ee.acc", "eta", "deta", "s", "ft.wrench")
@@ -140,7 +139,7 @@ def expm_composite(x0, g, R, u, h):
 # ------------------------------------------------------------------ tests
 
 def test_fmpy_validate_finds_no_problems(fmu_path):
-    assert validate_fmu(str(fmu_path)) == []
+    assert validation_problems(fmu_path) == []
 
 
 def test_ports_and_no_direct_feedthrough(unzipped):

@@ -13,9 +13,8 @@ import subprocess
 import zipfile
 
 import pytest
-from fmikit import Probe, extract_fmu
+from fmikit import Probe, extract_fmu, validation_problems
 from fmpy import read_model_description
-from fmpy.validation import validate_fmu
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 DIST = pathlib.Path(os.environ.get("FREEFLOAT_DIST_DIR", ROOT / "dist"))
@@ -53,10 +52,15 @@ def candidate_ids() -> list[str]:
     return ["fmi_probe"] + sorted(p.stem for p in DIST.glob("*.fmu"))
 
 
+ARCHIVE: dict[pathlib.Path, pathlib.Path] = {}  # extracted directory -> its .fmu
+
+
 @pytest.fixture(scope="module", params=candidate_ids())
 def unzipped(request, build_dir, tmp_path_factory) -> pathlib.Path:
     where = {name: fmu for name, _, fmu in manifest(build_dir)}
-    return extract_fmu(where[request.param], tmp_path_factory.mktemp(request.param))
+    directory = extract_fmu(where[request.param], tmp_path_factory.mktemp(request.param))
+    ARCHIVE[directory] = where[request.param]
+    return directory
 
 
 def test_every_configured_fmu_was_built(build_dir):
@@ -136,8 +140,9 @@ def test_win64_imports_only_system_dlls_and_exports_only_fmi2(unzipped):
 
 
 def test_model_description_validates_and_matches_the_binary(unzipped):
-    # what `fmpy validate` runs, in this process (an interpreter per FMU costs more than it)
-    assert validate_fmu(str(unzipped)) == []
+    # what `fmpy validate` runs on the archive, in this process (an interpreter per FMU costs
+    # more than it) and once per process (the FMU's own test file asks too)
+    assert validation_problems(ARCHIVE[unzipped]) == []
     p = Probe(unzipped, "guid_check")  # instantiation checks the XML's GUID against the binary
     try:
         assert p.c is not None and p.log.records == []

@@ -6,9 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pinmodel
 import pytest
-from fmikit import Instance
+from fmikit import Instance, validation_problems
 from fmpy import read_model_description
-from fmpy.validation import validate_fmu
 from test_controller_openloop import INPUTS, OUTPUTS, evaluate, open_instance, random_inputs
 
 FMUS = ["controller", "controller_gj"]
@@ -16,7 +15,7 @@ FMUS = ["controller", "controller_gj"]
 
 @pytest.mark.parametrize("name", FMUS)
 def test_fmpy_validate(dist_fmu, name):
-    assert validate_fmu(str(dist_fmu(name))) == []
+    assert validation_problems(dist_fmu(name)) == []
 
 
 def signature(md):

@@ -8,10 +8,9 @@ import math
 import numpy as np
 import pinmodel as pm
 import pytest
-from fmikit import Instance
+from fmikit import Instance, validation_problems
 from fmpy import read_model_description, simulate_fmu
 from fmpy.fmi1 import FMICallException
-from fmpy.validation import validate_fmu
 from plant_harness import Oracle, initial_state, open_plant
 
 
@@ -21,7 +20,7 @@ def md(plant_fmu):
 
 
 def test_fmpy_validate_finds_no_problems(plant_fmu):
-    assert validate_fmu(str(plant_fmu)) == []
+    assert validation_problems(plant_fmu) == []
 
 
 def test_simulate_fmu_runs_it_with_its_defaults(plant_fmu):

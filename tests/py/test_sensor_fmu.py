@@ -9,9 +9,8 @@ import fmikit
 import numpy as np
 import pytest
 import scipy.signal
-from fmikit import LoggedSlave
+from fmikit import LoggedSlave, validation_problems
 from fmpy import read_model_description
-from fmpy.validation import validate_fmu
 
 H = 1e-3
 FT_IN = [f"true.ft.wrench[{i}]" for i in range(1, 7)]
@@ -94,7 +93,7 @@ def random_inputs(seed, n):
 
 
 def test_fmpy_validate_finds_no_problems(fmu_path):
-    assert validate_fmu(str(fmu_path)) == []
+    assert validation_problems(fmu_path) == []
 
 
 def test_ports_units_and_feedthrough(unzipped):

@@ -5,9 +5,8 @@ against finite differences of its own positions for every shape, rest at both en
 import fmikit
 import numpy as np
 import pytest
-from fmikit import LoggedSlave
+from fmikit import LoggedSlave, validation_problems
 from fmpy import read_model_description
-from fmpy.validation import validate_fmu
 
 P0 = np.array([-0.507806, -0.536343, 0.624681])
 QUAT0 = np.array([0.192773, -0.116381, -0.232860, 0.946082])
@@ -95,7 +94,7 @@ def traj(unzipped):
 
 
 def test_fmpy_validate_finds_no_problems(fmu_path):
-    assert validate_fmu(str(fmu_path)) == []
+    assert validation_problems(fmu_path) == []
 
 
 def test_ports_are_the_contract(unzipped):
