@@ -9,6 +9,7 @@ shipped sources are not the ones the binary was built from.
 
 from __future__ import annotations
 
+import fcntl
 import os
 import pathlib
 import re
@@ -16,6 +17,9 @@ import shutil
 import subprocess
 import xml.etree.ElementTree as ET
 import zipfile
+from collections.abc import Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass
 
 import numpy as np
 import pytest
@@ -33,20 +37,38 @@ def build_env() -> dict[str, str]:
     return env
 
 
-@pytest.fixture(scope="session")
-def compiler_cache(tmp_path_factory) -> tuple[list[str], dict[str, str]]:
+@dataclass
+class CompilerCache:
     """ccache for the six builds, with a cache of this test session only: every FMU's sources/
     holds the same FMI runtime and dynamics files, which it then compiles once instead of six
     times (a hit needs the same preprocessed text and compiler options, so an object is reused
     only where the compiler would have made the same one). Paths under the session's temporary
-    root are taken relative to each build directory, which all have the same layout. Without
-    ccache the builds simply compile everything."""
-    if shutil.which("ccache") is None:
-        return [], {}
+    root are taken relative to each build directory, which all have the same layout. The builds
+    take turns (a lock shared by the xdist workers): two builds at once would both miss on the
+    files they share, and each build already runs on every core. Without ccache the builds
+    simply compile everything."""
+    cmake_args: list[str]
+    env: dict[str, str]
+    lock: pathlib.Path
+
+    @contextmanager
+    def turn(self) -> Iterator[None]:
+        with open(self.lock, "w") as f:
+            fcntl.flock(f, fcntl.LOCK_EX)  # released when the file closes
+            yield
+
+
+@pytest.fixture(scope="session")
+def compiler_cache(tmp_path_factory) -> CompilerCache:
     root = tmp_path_factory.getbasetemp().parent  # shared by the xdist workers
-    return (["-DCMAKE_C_COMPILER_LAUNCHER=ccache", "-DCMAKE_CXX_COMPILER_LAUNCHER=ccache"],
-            {"CCACHE_DIR": str(root / "ccache"), "CCACHE_BASEDIR": str(root),
-             "CCACHE_NOHASHDIR": "1", "CCACHE_MAXSIZE": "2G", "CCACHE_CONFIGPATH": os.devnull})
+    lock = root / "sources-build.lock"
+    if shutil.which("ccache") is None:
+        return CompilerCache([], {}, lock)
+    return CompilerCache(
+        ["-DCMAKE_C_COMPILER_LAUNCHER=ccache", "-DCMAKE_CXX_COMPILER_LAUNCHER=ccache"],
+        {"CCACHE_DIR": str(root / "ccache"), "CCACHE_BASEDIR": str(root),
+         "CCACHE_NOHASHDIR": "1", "CCACHE_MAXSIZE": "2G", "CCACHE_CONFIGPATH": os.devnull},
+        lock)
 
 
 @pytest.mark.parametrize("name", dist_names())
@@ -69,13 +91,14 @@ def test_sources_build_a_binary_equal_to_the_shipped_one(name, dist_dir, build_d
         assert licences, f"{name}: no licence file in sources/{folder}"
 
     build = tmp_path / "b"
-    for cmd in (["cmake", "-S", "sources", "-B", str(build), "-DCMAKE_BUILD_TYPE=Release",
-                 *compiler_cache[0]],
-                ["cmake", "--build", str(build), "-j", str(os.cpu_count() or 2)]):
-        proc = subprocess.run(cmd, cwd=unzipped, capture_output=True, text=True,
-                              env={**build_env(), **compiler_cache[1]}, timeout=1200)
-        assert proc.returncode == 0, f"{name}: {' '.join(cmd)}:\n{proc.stdout[-3000:]}" \
-                                     f"{proc.stderr[-3000:]}"
+    with compiler_cache.turn():
+        for cmd in (["cmake", "-S", "sources", "-B", str(build), "-DCMAKE_BUILD_TYPE=Release",
+                     *compiler_cache.cmake_args],
+                    ["cmake", "--build", str(build), "-j", str(os.cpu_count() or 2)]):
+            proc = subprocess.run(cmd, cwd=unzipped, capture_output=True, text=True,
+                                  env={**build_env(), **compiler_cache.env}, timeout=1200)
+            assert proc.returncode == 0, f"{name}: {' '.join(cmd)}:\n{proc.stdout[-3000:]}" \
+                                         f"{proc.stderr[-3000:]}"
     built = build / "binaries" / "linux64" / f"{name}.so"
     assert built.is_file(), f"{name}: the sources build made no {built}"
 
