@@ -37,7 +37,13 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from interop import initial_values, run_libcosim, run_simulate_ssp, started_slave  # noqa: E402
+from interop import (  # noqa: E402
+    ecos_scratch,
+    initial_values,
+    run_libcosim,
+    run_simulate_ssp,
+    started_slave,
+)
 
 from freefloat import DIST_DIR  # noqa: E402
 from freefloat.analysis import rms_position_error  # noqa: E402
@@ -75,8 +81,8 @@ def libcosim(ssp: Path, stop: float, step: float) -> Run:
 def ecos(ssp: Path, stop: float, step: float) -> Run:
     from ecospy.EcosSimulation import EcosSimulation
     n = round(stop / step)
-    with tempfile.TemporaryDirectory() as tmp:
-        csv = Path(tmp) / "ecos.csv"
+    with ecos_scratch() as tmp:
+        csv = tmp / "ecos.csv"
         with EcosSimulation(step_size=step, ssp_path=str(ssp)) as sim:
             sim.add_csv_writer(str(csv), identifiers=[f"controller::e_p[{i}]" for i in (1, 2, 3)])
             sim.init()

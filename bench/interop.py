@@ -14,6 +14,9 @@ initialization instead; nothing else of fmpy's algorithm is changed.
 from __future__ import annotations
 
 import ctypes
+import os
+import shutil
+import tempfile
 import time
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -53,6 +56,25 @@ def started_slave(unzipdir: str, name: str):
     slave.enterInitializationMode()
     slave.exitInitializationMode()
     return slave, md
+
+
+@contextmanager
+def ecos_scratch() -> Iterator[Path]:
+    """Where Ecos may unpack archives: Ecos (ecospy 0.7) extracts an SSP into
+    ecos_ssp_<uuid> under the temporary directory and leaves it there after free() (10-15 MB a
+    run); with TMPDIR pointing into a directory of ours for the block, that directory goes with
+    it. Not for concurrent use from threads (TMPDIR is the process's)."""
+    scratch = Path(tempfile.mkdtemp(prefix="freefloat-ecos-"))
+    before = os.environ.get("TMPDIR")
+    os.environ["TMPDIR"] = str(scratch)
+    try:
+        yield scratch
+    finally:
+        if before is None:
+            del os.environ["TMPDIR"]
+        else:
+            os.environ["TMPDIR"] = before
+        shutil.rmtree(scratch, ignore_errors=True)
 
 
 @dataclass

@@ -15,11 +15,12 @@ from __future__ import annotations
 
 import os
 import pathlib
+import tempfile
 import zipfile
 
 import numpy as np
 import pytest
-from interop import run_libcosim
+from interop import ecos_scratch, run_libcosim
 
 from freefloat.analysis import rms_position_error
 from freefloat.master import simulate
@@ -67,27 +68,28 @@ def ecos_rms(path: pathlib.Path) -> float:
     import ecospy
     with SspArchive(path) as a:
         spec = a.read_system()
-    sim = ecospy.EcosSimulation(step_size=STEP, ssp_path=str(path))
-    try:
-        setters = {"Real": lambda k, v: sim.set_real(k, float(v)),
-                   "Integer": lambda k, v: sim.set_integer(k, int(v)),
-                   "Enumeration": lambda k, v: sim.set_integer(k, int(v)),
-                   "Boolean": lambda k, v: sim.set_bool(k, str(v).lower() in ("true", "1"))}
-        for comp in spec.components.values():
-            for p in comp.parameters:
-                setters[p.type](f"{comp.name}::{p.name}", p.value)
-        assert sim.init(0, None), ecospy.EcosLib.get_last_error()
-        n = round(STOP / STEP)
-        e = np.empty((n + 1, 3))
-        keys = [f"controller::e_p[{i}]" for i in (1, 2, 3)]
-        e[0] = [sim.get_real(k) for k in keys]
-        for k in range(1, n + 1):
-            sim.step(1)
-            e[k] = [sim.get_real(key) for key in keys]
-        assert abs(sim.get_time() - STOP) < STEP / 2, sim.get_time()
-        sim.terminate()
-    finally:
-        sim.free()
+    with ecos_scratch():  # Ecos leaves its unpacked archive in the temporary directory
+        sim = ecospy.EcosSimulation(step_size=STEP, ssp_path=str(path))
+        try:
+            setters = {"Real": lambda k, v: sim.set_real(k, float(v)),
+                       "Integer": lambda k, v: sim.set_integer(k, int(v)),
+                       "Enumeration": lambda k, v: sim.set_integer(k, int(v)),
+                       "Boolean": lambda k, v: sim.set_bool(k, str(v).lower() in ("true", "1"))}
+            for comp in spec.components.values():
+                for p in comp.parameters:
+                    setters[p.type](f"{comp.name}::{p.name}", p.value)
+            assert sim.init(0, None), ecospy.EcosLib.get_last_error()
+            n = round(STOP / STEP)
+            e = np.empty((n + 1, 3))
+            keys = [f"controller::e_p[{i}]" for i in (1, 2, 3)]
+            e[0] = [sim.get_real(k) for k in keys]
+            for k in range(1, n + 1):
+                sim.step(1)
+                e[k] = [sim.get_real(key) for key in keys]
+            assert abs(sim.get_time() - STOP) < STEP / 2, sim.get_time()
+            sim.terminate()
+        finally:
+            sim.free()
     return float(np.sqrt((e ** 2).sum(axis=1).mean()))
 
 
@@ -95,7 +97,11 @@ def ecos_rms(path: pathlib.Path) -> float:
 def test_ecos_runs_the_variant_within_5_percent(variant, dist_dir):
     ours = rms_position_error(simulate(dist_dir / "freefloat.ssp", variant, stop=STOP,
                                        step=STEP, record=["controller.e_p"]).data)
+    left = set(pathlib.Path(tempfile.gettempdir()).glob("ecos_ssp_*"))
     theirs = ecos_rms(variant_archive(dist_dir, variant))
+    # Ecos unpacked the archive into ecos_scratch, which is gone: nothing new in the temporary
+    # directory (every Ecos run of the suite goes through ecos_scratch)
+    assert set(pathlib.Path(tempfile.gettempdir()).glob("ecos_ssp_*")) <= left
     print(f"{variant}: ours {ours:.6g} m, Ecos {theirs:.6g} m ({theirs / ours - 1:+.2%})")
     assert abs(theirs - ours) < 0.05 * ours, f"{variant}: ours {ours:.6g}, Ecos {theirs:.6g}"
 
