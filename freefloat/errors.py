@@ -55,3 +55,9 @@ class FmuCallError(FreeFloatError):
         self.time = time
         self.variable = variable
         self.status = status
+
+
+class UrdfError(FreeFloatError):
+    """A URDF file cannot be read as a free-floating robot: not URDF, a malformed or
+    non-physical element, or a chain FreeFloat does not model (the message names the joint or
+    link)."""

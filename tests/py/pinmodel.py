@@ -46,7 +46,7 @@ def rpy_matrix(roll: float, pitch: float, yaw: float) -> np.ndarray:
     """R = Rx(roll) Ry(pitch) Rz(yaw) (DESIGN §2; note pin.rpy.rpyToMatrix is Rz Ry Rx)."""
     def rot(axis, a):
         c, s = np.cos(a), np.sin(a)
-        i, j = [k for k in range(3) if k != axis]
+        i, j = ((1, 2), (2, 0), (0, 1))[axis]  # cyclic order: Ry turns z towards x
         r = np.eye(3)
         r[i, i], r[i, j], r[j, i], r[j, j] = c, -s, s, c
         return r
