@@ -8,7 +8,7 @@
 set(_ff_fmi_src ${CMAKE_CURRENT_SOURCE_DIR}/src)
 
 add_library(freefloat_fmi STATIC ${_ff_fmi_src}/table.cpp ${_ff_fmi_src}/units.cpp
-                          ${_ff_fmi_src}/checks.cpp)
+                          ${_ff_fmi_src}/checks.cpp ${_ff_fmi_src}/parameter_file.cpp)
 add_library(FreeFloat::fmi ALIAS freefloat_fmi)
 target_include_directories(freefloat_fmi PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                          PRIVATE ${_ff_fmi_src})

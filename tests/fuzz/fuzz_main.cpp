@@ -17,6 +17,7 @@
 // sanitizers (FREEFLOAT_SANITIZE), a sanitizer report prints the sequence so far and aborts.
 #include <algorithm>
 #include <cinttypes>
+#include <cmath>
 #include <cstdarg>
 #include <cstdio>
 #include <cstdlib>
@@ -60,7 +61,12 @@ class Sequence {
  public:
   Sequence(FmiApi& api, const ModelDescription& md, const std::string& dir, std::uint64_t seed,
            int calls, Stats& stats)
-      : api_(api), md_(md), location_("file://" + dir), rng_(seed), calls_(calls), st_(stats) {
+      : api_(api),
+        md_(md),
+        location_("file://" + dir + "/resources"),
+        rng_(seed),
+        calls_(calls),
+        st_(stats) {
     callbacks_.logger = &Sequence::logger;
     callbacks_.allocateMemory = std::calloc;
     callbacks_.freeMemory = std::free;
@@ -739,47 +745,74 @@ std::uint64_t g_seed = 0;
   printTrace(Sequence::current->trace());
 }
 
-void quietLogger(void*, fmi2String, int, fmi2String, fmi2String, ...) {}
+std::string g_lastMessage;  ///< the last message of the life cycles' logger
+void recordingLogger(void*, fmi2String, int, fmi2String, fmi2String message, ...) {
+  g_lastMessage = message ? message : "";
+}
 
-/// --cycles N: N plain life cycles (instantiate, initialize, 3 steps, get every Real, FMU state
-/// get/serialize/deserialize/free, terminate, free), for a memory checker such as valgrind.
+/// N plain life cycles of legal calls only (instantiate, initialize, 3 steps, get every Real, FMU
+/// state get/serialize/deserialize/set/free, reset, initialize and step again, terminate, free):
+/// every call must return fmi2OK and every value read be finite. Run before the random sequences
+/// (an FMU that refused every legal call with a tidy fmi2Error would pass those), and alone with
+/// --cycles N for a memory checker such as valgrind. Returns 0, or 1 naming the first failure.
 int lifeCycles(FmiApi& api, const ModelDescription& md, const std::string& dir, long n) {
   CallbackFunctions cb{};
-  cb.logger = &quietLogger;
+  cb.logger = &recordingLogger;
   cb.allocateMemory = std::calloc;
   cb.freeMemory = std::free;
-  const std::string location = "file://" + dir;
+  const std::string location = "file://" + dir + "/resources";
   std::vector<VR> reals;
   for (const auto& v : md.variables)
     if (v.type == VarType::Real) reals.push_back(v.vr);
   std::vector<double> values(reals.size());
-  int worst = kOK;
-  auto ok = [&worst](int s) { worst = std::max(worst, s); };
-  for (long k = 0; k < n; ++k) {
+  std::string failure;
+  auto ok = [&failure](const char* call, int s) {
+    if (s != kOK && failure.empty())
+      failure = std::string(call) + " returned " + statusName(s) + " (" + g_lastMessage + ")";
+  };
+  auto initializeAndStep = [&](fmi2Component c) {
+    ok("fmi2SetupExperiment", api.setupExperiment(c, fmi2False, 0.0, 0.0, fmi2False, 0.0));
+    ok("fmi2EnterInitializationMode", api.enterInitializationMode(c));
+    ok("fmi2ExitInitializationMode", api.exitInitializationMode(c));
+    for (int i = 0; i < 3; ++i) ok("fmi2DoStep", api.doStep(c, i * 1e-3, 1e-3, fmi2True));
+    ok("fmi2GetReal", api.getReal(c, reals.data(), reals.size(), values.data()));
+    for (std::size_t k = 0; k < values.size() && failure.empty(); ++k)
+      if (!std::isfinite(values[k]))
+        failure =
+            "fmi2GetReal: value reference " + std::to_string(reals[k]) + " is " + num(values[k]);
+  };
+  for (long k = 0; k < n && failure.empty(); ++k) {
+    g_lastMessage.clear();
     fmi2Component c =
         api.instantiate("cycle", 1, md.guid.c_str(), location.c_str(), &cb, fmi2False, fmi2False);
-    if (!c) return std::fprintf(stderr, "fmi_fuzz: fmi2Instantiate returned NULL\n"), 1;
-    ok(api.setupExperiment(c, fmi2False, 0.0, 0.0, fmi2False, 0.0));
-    ok(api.enterInitializationMode(c));
-    ok(api.exitInitializationMode(c));
-    for (int i = 0; i < 3; ++i) ok(api.doStep(c, i * 1e-3, 1e-3, fmi2True));
-    ok(api.getReal(c, reals.data(), reals.size(), values.data()));
+    if (!c) {
+      failure = "fmi2Instantiate returned NULL (" + g_lastMessage + ")";
+      break;
+    }
+    initializeAndStep(c);
     fmi2FMUstate s = nullptr, t = nullptr;
     std::size_t size = 0;
-    ok(api.getFMUstate(c, &s));
-    ok(api.serializedFMUstateSize(c, s, &size));
+    ok("fmi2GetFMUstate", api.getFMUstate(c, &s));
+    ok("fmi2SerializedFMUstateSize", api.serializedFMUstateSize(c, s, &size));
     std::vector<char> bytes(size);
-    ok(api.serializeFMUstate(c, s, bytes.data(), size));
-    ok(api.deSerializeFMUstate(c, bytes.data(), size, &t));
-    ok(api.setFMUstate(c, t));
-    ok(api.freeFMUstate(c, &s));
-    ok(api.freeFMUstate(c, &t));
-    ok(api.terminate(c));
+    ok("fmi2SerializeFMUstate", api.serializeFMUstate(c, s, bytes.data(), size));
+    ok("fmi2DeSerializeFMUstate", api.deSerializeFMUstate(c, bytes.data(), size, &t));
+    ok("fmi2SetFMUstate", api.setFMUstate(c, t));
+    ok("fmi2FreeFMUstate", api.freeFMUstate(c, &s));
+    ok("fmi2FreeFMUstate", api.freeFMUstate(c, &t));
+    ok("fmi2Reset", api.reset(c));
+    initializeAndStep(c);
+    ok("fmi2Terminate", api.terminate(c));
     api.freeInstance(c);
   }
-  std::printf("fmi_fuzz %s: %ld life cycles, worst status %s\n", md.modelIdentifier.c_str(), n,
-              statusName(worst));
-  return worst <= kWarning ? 0 : 1;
+  if (!failure.empty()) {
+    std::fprintf(stderr, "fmi_fuzz %s: FAILED: a legal life cycle: %s\n",
+                 md.modelIdentifier.c_str(), failure.c_str());
+    return 1;
+  }
+  std::printf("fmi_fuzz %s: %ld legal life cycles, every call fmi2OK\n", md.modelIdentifier.c_str(),
+              n);
+  return 0;
 }
 
 int run(int argc, char** argv) {
@@ -817,6 +850,7 @@ int run(int argc, char** argv) {
   const ModelDescription md = readModelDescription(dir);
   FmiApi api(dir + "/binaries/linux64/" + md.modelIdentifier + ".so");
   if (cycles > 0) return lifeCycles(api, md, dir, cycles);
+  if (lifeCycles(api, md, dir, 1) != 0) return 1;
 #if defined(__SANITIZE_ADDRESS__)
   __sanitizer_set_death_callback(&onSanitizerReport);
 #endif
@@ -843,6 +877,13 @@ int run(int argc, char** argv) {
                    calls);
       return 1;
     }
+  }
+  // The sequences step as often as a master would: a random but legal doStep succeeds unless
+  // a random value set before it makes it fail (refusing all of them is a broken FMU).
+  if (sequences >= 20 && stats.okSteps == 0) {
+    std::fprintf(stderr, "fmi_fuzz %s: FAILED: no fmi2DoStep succeeded in %ld sequences\n",
+                 md.modelIdentifier.c_str(), sequences);
+    return 1;
   }
   std::printf("fmi_fuzz %s: %ld sequences (seeds %" PRIu64 "..%" PRIu64
               "), %ld calls, "

@@ -15,6 +15,7 @@
 #include <string>
 
 #include "instance.hpp"
+#include "parameter_file.hpp"
 #include "table.hpp"
 
 using namespace ff::fmi;
@@ -93,7 +94,8 @@ fmi2StatusKind statusKind(const fmi2StatusKind& kind) {
 }
 
 fmi2Component instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2String fmuGUID,
-                          const fmi2CallbackFunctions* functions, fmi2Boolean loggingOn) {
+                          fmi2String resourceLocation, const fmi2CallbackFunctions* functions,
+                          fmi2Boolean loggingOn) {
   const char* name = instanceName ? instanceName : "";
   auto reject = [&](const std::string& message) -> fmi2Component {
     functions->logger(functions->componentEnvironment, name, fmi2Error, "logStatusError",
@@ -114,12 +116,25 @@ fmi2Component instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2String 
     if (!instanceName || !*instanceName) return reject("instanceName must be a non-empty string");
     if (fmuType != fmi2CoSimulation)
       return reject("model '" + md.modelName + "' supports co-simulation only (fmi2CoSimulation)");
-    static const std::string guid = computeGuid(md);
+    static const std::string tableGuid = computeGuid(md);
+    // Start values written for this FMU (a robot of `freefloat fmus`) replace the table's and
+    // enter the GUID: the modelDescription.xml beside them is the only one accepted.
+    ModelDescription effective = md;
+    std::string guid = tableGuid;
+    ParameterFile file;
+    const std::string path = parameterFilePath(resourceLocation);
+    const bool hasFile = !path.empty() && readParameterFile(path, md, tableGuid, file);
+    if (hasFile) {
+      for (const auto& [vr, start] : file.overrides) effective.variables[vr].start = start;
+      guid = effectiveGuid(tableGuid, file.text);
+    }
     if (!fmuGUID || guid != fmuGUID)
       return reject("GUID '" + std::string(fmuGUID ? fmuGUID : "(null)") +
                     "' does not match this binary of model '" + md.modelName + "' (" + guid +
-                    "): the modelDescription.xml belongs to another build");
-    return new Instance(name, *functions, loggingOn != fmi2False);
+                    (hasFile ? std::string(" with its ") + parameterFileName()
+                             : std::string(", no ") + parameterFileName()) +
+                    "): the modelDescription.xml belongs to another build or robot");
+    return new Instance(name, *functions, loggingOn != fmi2False, std::move(effective), guid);
   } catch (const std::exception& e) {
     return reject(e.what());
   } catch (...) {
@@ -143,11 +158,11 @@ fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, size_t nC
 }
 
 fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2String fmuGUID,
-                              fmi2String /*fmuResourceLocation*/,
+                              fmi2String fmuResourceLocation,
                               const fmi2CallbackFunctions* functions, fmi2Boolean /*visible*/,
                               fmi2Boolean loggingOn) {
   if (!functions || !functions->logger) return nullptr;  // nobody to tell why
-  return instantiate(instanceName, fmuType, fmuGUID, functions, loggingOn);
+  return instantiate(instanceName, fmuType, fmuGUID, fmuResourceLocation, functions, loggingOn);
 }
 
 void fmi2FreeInstance(fmi2Component c) {

@@ -33,9 +33,10 @@ const char* stateName(unsigned s) {
   return "unknown";
 }
 
-Instance::Instance(std::string name, const fmi2CallbackFunctions& callbacks, bool loggingOn)
-    : md_(modelDescription()),
-      guid_(computeGuid(md_)),
+Instance::Instance(std::string name, const fmi2CallbackFunctions& callbacks, bool loggingOn,
+                   ModelDescription md, std::string guid)
+    : md_(std::move(md)),
+      guid_(std::move(guid)),
       name_(std::move(name)),
       callbacks_(callbacks),
       function_("fmi2Instantiate") {

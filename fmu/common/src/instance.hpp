@@ -65,7 +65,10 @@ class Instance final : public Context {
  public:
   static constexpr std::uint64_t kMagic = 0x46465f494e535431ULL;  // "FF_INST1"
 
-  Instance(std::string name, const fmi2CallbackFunctions& callbacks, bool loggingOn);
+  /// md: the binary's table with the start values of resources/parameters.txt, if any; guid:
+  /// its GUID (computeGuid of the table, or effectiveGuid with the file).
+  Instance(std::string name, const fmi2CallbackFunctions& callbacks, bool loggingOn,
+           ModelDescription md, std::string guid);
 
   // Context (model callbacks)
   const std::string& instanceName() const override { return name_; }
@@ -122,7 +125,7 @@ class Instance final : public Context {
   void writeInt(const Variable& v, int x);
   int readInt(const Variable& v) const;
 
-  const ModelDescription& md_;
+  const ModelDescription md_;
   std::string guid_;
   std::string name_;
   fmi2CallbackFunctions callbacks_;

@@ -262,7 +262,8 @@ void checkFeedthrough(const ModelDescription& md) {
   }
 }
 
-// FNV-1a, 64 bit, over the bytes of s, from the given offset basis.
+}  // namespace
+
 std::uint64_t fnv1a(const std::string& s, std::uint64_t hash) {
   for (unsigned char ch : s) {
     hash ^= ch;
@@ -270,8 +271,6 @@ std::uint64_t fnv1a(const std::string& s, std::uint64_t hash) {
   }
   return hash;
 }
-
-}  // namespace
 
 void validateDescription(const ModelDescription& md) {
   if (!validIdentifier(md.modelName))
@@ -362,8 +361,9 @@ std::string canonicalForm(const ModelDescription& md) {
   return o.str();
 }
 
-std::string computeGuid(const ModelDescription& md) {
-  const std::string text = canonicalForm(md);
+std::string computeGuid(const ModelDescription& md) { return guidOfText(canonicalForm(md)); }
+
+std::string guidOfText(const std::string& text) {
   const std::uint64_t a = fnv1a(text, 0xcbf29ce484222325ULL);  // the standard offset basis
   const std::uint64_t b = fnv1a(text, a ^ 0x9e3779b97f4a7c15ULL);
   char buf[48];

@@ -3,6 +3,7 @@
 // (fmi2Functions.cpp) and by the generator, so the two can never disagree.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -41,6 +42,10 @@ std::string canonicalForm(const ModelDescription& md);
 
 /// "{xxxxxxxx-xxxx-xxxx-xxxx-xxxxxxxxxxxx}": 128 bits of two FNV-1a hashes of canonicalForm.
 std::string computeGuid(const ModelDescription& md);
+/// The same 128 bits of any text (computeGuid(md) = guidOfText(canonicalForm(md))).
+std::string guidOfText(const std::string& text);
+/// FNV-1a, 64 bit, over the bytes of s, from the given offset basis.
+std::uint64_t fnv1a(const std::string& s, std::uint64_t hash);
 
 const char* toString(Causality c);
 const char* toString(Variability v);

@@ -12,3 +12,8 @@ add_executable(test_fmi_table test_fmi_table.cpp)
 target_link_libraries(test_fmi_table PRIVATE freefloat_fmi_generator FreeFloat::fmi
                       GTest::gtest_main)
 gtest_discover_tests(test_fmi_table)
+
+add_executable(test_parameter_file test_parameter_file.cpp)
+target_link_libraries(test_parameter_file PRIVATE freefloat_fmi_generator FreeFloat::fmi
+                      GTest::gtest_main)
+gtest_discover_tests(test_parameter_file)

@@ -1,0 +1,120 @@
+// resources/parameters.txt (parameter_file.hpp): a valid file's start values, and one error of
+// one line for every way a file can be wrong: truncated anywhere, any single bit flipped, a
+// huge count, unknown or non-parameter names, duplicates, non-finite values, another model's
+// or another build's file.
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "parameter_file.hpp"
+#include "table.hpp"
+
+namespace {
+
+using namespace ff::fmi;
+
+struct S {
+  double p = 1.0;
+  double q[2] = {0, 0};
+  double u = 0;
+};
+
+ModelDescription small() {
+  ModelDescription md;
+  md.modelName = "small";
+  Declarer<S> d(md);
+  d.real("p", &S::p).parameter().unit("rad").description("angle").start(0.25);
+  d.real("q", &S::q).parameter().unit("m").description("lengths");
+  d.real("u", &S::u).input().unit("N.m").description("torque");
+  return md;
+}
+
+std::string file(const std::string& body, std::size_t count, const std::string& guid) {
+  const std::string text = "FreeFloat parameters 1\nmodel small\ntable " + guid + "\ncount " +
+                           std::to_string(count) + "\n" + body;
+  return text + "end " + fnv1aHex(text) + "\n";
+}
+
+std::string message(const std::string& text, const ModelDescription& md) {
+  try {
+    parseParameterFile(text, md, computeGuid(md));
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(ParameterFile, ValidFileGivesTheStartValues) {
+  const ModelDescription md = small();
+  const std::string text = file("p 0.5\nq[2] -1e-05\n", 2, computeGuid(md));
+  const ParameterFile f = parseParameterFile(text, md, computeGuid(md));
+  ASSERT_EQ(f.overrides.size(), 2u);
+  EXPECT_EQ(md.variables[f.overrides[0].first].name, "p");
+  EXPECT_EQ(f.overrides[0].second, 0.5);
+  EXPECT_EQ(md.variables[f.overrides[1].first].name, "q[2]");
+  EXPECT_EQ(f.overrides[1].second, -1e-05);
+  EXPECT_NE(effectiveGuid(computeGuid(md), text), computeGuid(md));
+  EXPECT_EQ(effectiveGuid(computeGuid(md), text), effectiveGuid(computeGuid(md), text));
+  EXPECT_NE(effectiveGuid(computeGuid(md), text),
+            effectiveGuid(computeGuid(md), file("p 0.5\nq[2] -1e-06\n", 2, computeGuid(md))));
+}
+
+TEST(ParameterFile, EveryTruncationAndEveryBitFlipIsRefused) {
+  const ModelDescription md = small();
+  const std::string text = file("p 0.5\nq[2] 3\n", 2, computeGuid(md));
+  for (std::size_t n = 0; n < text.size(); ++n) {
+    const std::string m = message(text.substr(0, n), md);
+    EXPECT_EQ(m.rfind("resources/parameters.txt: line ", 0), 0u) << n << ": " << m;
+  }
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    for (int bit = 0; bit < 8; ++bit) {
+      std::string flipped = text;
+      flipped[i] = static_cast<char>(flipped[i] ^ (1 << bit));
+      const std::string m = message(flipped, md);
+      EXPECT_EQ(m.rfind("resources/parameters.txt: line ", 0), 0u)
+          << "byte " << i << " bit " << bit << ": " << m;
+      EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+    }
+  }
+}
+
+TEST(ParameterFile, EachWrongFileHasItsMessage) {
+  const ModelDescription md = small();
+  const std::string g = computeGuid(md);
+  const struct {
+    std::string text, expected;
+  } cases[] = {
+      {file("", 1000000000, g), "line 4: count 1000000000 exceeds the 3 Real parameters"},
+      {"FreeFloat parameters 1\nmodel small\ntable " + g + "\ncount -1\n",
+       "line 4: count '-1' is not a non-negative integer"},
+      {file("nope 1\n", 1, g), "line 5: model 'small' has no variable 'nope'"},
+      {file("u 1\n", 1, g), "line 5: 'u' is not a Real parameter with a start value"},
+      {file("p 1\np 2\n", 2, g), "line 6: 'p' is given twice"},
+      {file("p inf\n", 1, g), "line 5: value 'inf' of 'p' is not a finite number"},
+      {file("p nan\n", 1, g), "line 5: value 'nan' of 'p' is not a finite number"},
+      {file("p 1x\n", 1, g), "line 5: value '1x' of 'p' is not a finite number"},
+      {file("p\n", 1, g), "line 5: expected 'name value'"},
+      {file("", 0, "{other}"), "line 3: written for another build of 'small' (table {other}"},
+      {"FreeFloat parameters 2\n", "line 1: not a FreeFloat parameter file"},
+      {file("", 0, g) + "more\n", "line 6: text after the 'end' line"},
+      {file("p 1\r\n", 1, g), "line 5: contains a carriage return or NUL byte"},
+  };
+  for (const auto& c : cases) {
+    const std::string m = message(c.text, md);
+    EXPECT_NE(m.find(c.expected), std::string::npos) << "got: " << m;
+  }
+  std::string other = file("", 0, g);
+  other.replace(other.find("model small"), 11, "model large");
+  EXPECT_NE(message(other, md).find("line 2: written for model 'large', this is 'small'"),
+            std::string::npos);
+}
+
+TEST(ParameterFile, PathFromTheResourceLocation) {
+  EXPECT_EQ(parameterFilePath("file:///tmp/a%20b/resources"), "/tmp/a b/resources/parameters.txt");
+  EXPECT_EQ(parameterFilePath("file:/tmp/x/resources/"), "/tmp/x/resources/parameters.txt");
+  EXPECT_EQ(parameterFilePath("file://localhost/r"), "/r/parameters.txt");
+  EXPECT_EQ(parameterFilePath("http://host/r"), "");
+  EXPECT_EQ(parameterFilePath(nullptr), "");
+}
+
+}  // namespace
