@@ -95,7 +95,51 @@ def _build_parser() -> argparse.ArgumentParser:
     sw.add_argument("--resume", action="store_true",
                     help="continue the sweep in DIR: run only the pairs it lacks")
     sw.add_argument("--no-progress", action="store_true", help="no progress bar")
+    _fmus_parser(sub)
     return parser
+
+
+def _numbers(*counts: int) -> Callable[[str], list[float]]:
+    """A comma-separated list of finite numbers with one of the given lengths."""
+    def parse(text: str) -> list[float]:
+        try:
+            values = [float(t) for t in text.split(",")]
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"'{text}' is not a comma-separated list of "
+                                             "numbers") from None
+        if len(values) not in counts or not all(math.isfinite(v) for v in values):
+            raise argparse.ArgumentTypeError(
+                f"'{text}' is not {' or '.join(map(str, counts))} finite numbers")
+        return values
+    return parse
+
+
+def _fmus_parser(sub) -> None:
+    p = sub.add_parser("fmus", help="the FMU set and SSP for a robot of a URDF file",
+                       description="Write plant.fmu, controller.fmu, controller_gj.fmu, "
+                                   "adaptation.fmu, trajectory.fmu, sensor.fmu, freefloat.ssp "
+                                   "and variants/ for the robot of a URDF file (the shipped "
+                                   "binaries; no compiler).")
+    p.add_argument("urdf", help="the URDF file, e.g. robots/chapter.urdf")
+    p.add_argument("--ee", required=True, metavar="LINK", help="the end-effector link")
+    p.add_argument("--out", required=True, metavar="DIR", help="output directory")
+    p.add_argument("--ee-xyz", type=_numbers(3), metavar="X,Y,Z",
+                   help="end-effector frame origin in the LINK frame (m)")
+    p.add_argument("--ee-rpy", type=_numbers(3), metavar="R,P,Y",
+                   help="end-effector frame rotation in the LINK frame (deg, URDF's order)")
+    p.add_argument("--q0", type=_numbers(*range(1, 13)), metavar="DEG,...",
+                   help="initial joint angles (deg; default: the chapter's q0 inside the "
+                        "joint limits, refused where singular)")
+    p.add_argument("--base-mass", type=_positive, metavar="KG",
+                   help="mount the URDF's root on a satellite of this mass (default 140)")
+    p.add_argument("--base-com", type=_numbers(3), metavar="X,Y,Z",
+                   help="the satellite's CoM in its frame (m; default 0,0,0)")
+    p.add_argument("--base-inertia", type=_numbers(3, 6), metavar="IXX,IYY,IZZ[,IXY,IYZ,IXZ]",
+                   help="the satellite's inertia about its CoM (kg m2; default 18,20,22)")
+    p.add_argument("--mount-xyz", type=_numbers(3), metavar="X,Y,Z",
+                   help="the URDF root's origin in the satellite frame (m; default 0,0,0)")
+    p.add_argument("--mount-rpy", type=_numbers(3), metavar="R,P,Y",
+                   help="the URDF root's rotation in the satellite frame (deg, URDF's order)")
 
 
 def _dispatch(name: str) -> Callable[[argparse.Namespace], int]:
@@ -103,7 +147,7 @@ def _dispatch(name: str) -> Callable[[argparse.Namespace], int]:
     return getattr(commands, name)
 
 
-COMMANDS: dict[str, str] = {"run": "run", "table4": "table4", "sweep": "sweep"}
+COMMANDS: dict[str, str] = {"run": "run", "table4": "table4", "sweep": "sweep", "fmus": "fmus"}
 
 
 def main(argv: Sequence[str] | None = None) -> int:

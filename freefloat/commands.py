@@ -115,3 +115,43 @@ def sweep(args: argparse.Namespace) -> int:
     print()
     print(r.summary.markdown, end="")
     return 0
+
+
+def fmus(args: argparse.Namespace) -> int:
+    """The FMU set and SSP of a URDF robot (freefloat.robot.fmus)."""
+    import numpy as np
+
+    from freefloat import DIST_DIR
+    from freefloat.robot.arrange import CHAPTER_BASE
+    from freefloat.robot.chain import Body
+    from freefloat.robot.fmus import Satellite, degrees, write_fmus
+    from freefloat.robot.spatial import Placement, urdf_rpy_matrix
+
+    def placement(xyz, rpy_deg) -> Placement | None:
+        if xyz is None and rpy_deg is None:
+            return None
+        rpy = np.radians(rpy_deg) if rpy_deg is not None else np.zeros(3)
+        return Placement(urdf_rpy_matrix(rpy), np.array(xyz if xyz is not None else [0, 0, 0],
+                                                         dtype=float))
+
+    satellite = None
+    options = (args.base_mass, args.base_com, args.base_inertia, args.mount_xyz, args.mount_rpy)
+    if any(o is not None for o in options):
+        inertia = list(args.base_inertia or CHAPTER_BASE.inertia)
+        inertia += [0.0] * (6 - len(inertia))
+        base = Body(args.base_mass or CHAPTER_BASE.mass,
+                    np.array(args.base_com or CHAPTER_BASE.com, dtype=float), np.array(inertia))
+        satellite = Satellite(base, placement(args.mount_xyz, args.mount_rpy)
+                              or Placement.identity())
+    out = output_dir(args.out)
+    w = write_fmus(args.urdf, args.ee, out, DIST_DIR,
+                   ee_offset=placement(args.ee_xyz, args.ee_rpy), satellite=satellite,
+                   q0_deg=args.q0)
+    for line in w.notices:
+        print(f"notice: {line}", file=sys.stderr)
+    r = w.robot
+    print(f"{r.name}: {r.n} joints from '{r.base_link}' to '{r.ee_link}', base "
+          f"{r.base.mass:g} kg, q0 = ({degrees(w.q0)}) deg, Table 4 amplitude {w.amplitude:g} m")
+    print(f"wrote {len(w.files)} files to {out}: " + ", ".join(
+        str(f.relative_to(out)) for f in w.files if f.parent == out))
+    return 0

@@ -1,0 +1,152 @@
+"""An FMU of dist/ with other start values: a robot's numbers, for the shipped binaries.
+
+The FMUs read ``resources/parameters.txt`` at ``fmi2Instantiate`` (fmu/common,
+``parameter_file.hpp``): start values of Real parameters that replace those compiled in, checked
+against the binary's own variable table (its GUID), and folded into the FMU's GUID. This module
+writes that file and the ``modelDescription.xml`` that goes with it: the binary's own
+description with those start values and the derived GUID, every other byte unchanged. Two
+functions here mirror the C++ on purpose (a deliberate second copy, tested against the binaries):
+:func:`format_real` (``std::to_chars``, how the description prints a double) and
+:func:`effective_guid` (``effectiveGuid``).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import re
+import zipfile
+from decimal import Decimal
+from pathlib import Path
+
+from freefloat.archive import parse_xml, safe_extract
+from freefloat.errors import FreeFloatError
+
+PARAMETER_FILE = "resources/parameters.txt"
+_BASIS = 0xCBF29CE484222325
+_PRIME = 0x100000001B3
+_MASK = (1 << 64) - 1
+
+
+def fnv1a(data: bytes, h: int = _BASIS) -> int:
+    """FNV-1a, 64 bit (fmu/common table.cpp)."""
+    for byte in data:
+        h = ((h ^ byte) * _PRIME) & _MASK
+    return h
+
+
+def guid_of_text(text: bytes) -> str:
+    """The C++ ``guidOfText``: two FNV-1a hashes formatted as a GUID."""
+    a = fnv1a(text)
+    b = fnv1a(text, a ^ 0x9E3779B97F4A7C15)
+    return (f"{{{a >> 32:08x}-{(a >> 16) & 0xFFFF:04x}-{a & 0xFFFF:04x}-{b >> 48:04x}-"
+            f"{b & 0xFFFFFFFFFFFF:012x}}}")
+
+
+def effective_guid(table_guid: str, file_text: bytes) -> str:
+    """The GUID of a binary whose table GUID is ``table_guid`` with this parameter file."""
+    return guid_of_text(b"FreeFloat parameters GUID 1\n" + table_guid.encode() + b"\n" + file_text)
+
+
+def format_real(x: float) -> str:
+    """``std::to_chars(double)``: the shortest digits that read back exactly, in fixed or
+    scientific notation, whichever is shorter (fixed on a tie); exponents of 2 digits or more."""
+    if not math.isfinite(x):
+        raise ValueError(f"{x} is not finite")
+    if x == 0:
+        return "-0" if math.copysign(1.0, x) < 0 else "0"
+    sign, digits, exp = Decimal(repr(x)).normalize().as_tuple()
+    text = "".join(map(str, digits))
+    e10 = exp + len(text) - 1  # exponent of the first digit
+    mantissa = text[0] + ("." + text[1:] if len(text) > 1 else "")
+    sci = f"{mantissa}e{'+' if e10 >= 0 else '-'}{abs(e10):02d}"
+    if exp >= 0:
+        fixed = text + "0" * exp
+    elif e10 >= 0:
+        fixed = text[:e10 + 1] + "." + text[e10 + 1:]
+    else:
+        fixed = "0." + "0" * (-e10 - 1) + text
+    return ("-" if sign else "") + (fixed if len(fixed) <= len(sci) else sci)
+
+
+def parameter_file(model: str, table_guid: str, values: dict[str, float]) -> bytes:
+    """The text of resources/parameters.txt (format: fmu/common/src/parameter_file.hpp)."""
+    lines = ["FreeFloat parameters 1", f"model {model}", f"table {table_guid}",
+             f"count {len(values)}"]
+    lines += [f"{name} {format_real(float(v))}" for name, v in values.items()]
+    body = ("\n".join(lines) + "\n").encode()
+    return body + f"end {fnv1a(body):016x}\n".encode()
+
+
+_VARIABLE = re.compile(r'(<ScalarVariable\s+name="([^"]*)"[^>]*>\s*<Real\b[^>]*?\sstart=")'
+                       r'([^"]*)(")')
+_GUID = re.compile(r'(\sguid=")(\{[0-9a-f-]+\})(")')
+
+
+def _description(xml: bytes, values: dict[str, float], what: str) -> tuple[bytes, str, bytes]:
+    """(new modelDescription.xml, table GUID, parameter file) for an FMU's description."""
+    text = xml.decode("utf-8")
+    guid = _GUID.search(text)
+    model = re.search(r'<CoSimulation\s+modelIdentifier="([^"]+)"', text)
+    if guid is None or model is None:
+        raise FreeFloatError(f"{what}: modelDescription.xml has no guid or modelIdentifier")
+    pfile = parameter_file(model.group(1), guid.group(2), values)
+    left = set(values)
+
+    def start(m: re.Match) -> str:
+        name = m.group(2)
+        if name not in values:
+            return m.group(0)
+        left.discard(name)
+        return m.group(1) + format_real(float(values[name])) + m.group(4)
+    text = _VARIABLE.sub(start, text)
+    if left:
+        raise FreeFloatError(f"{what}: no Real parameter '{sorted(left)[0]}' with a start value "
+                             f"(of {len(left)} names not found)")
+    text = _GUID.sub(lambda m: m.group(1) + effective_guid(guid.group(2), pfile) + m.group(3),
+                     text, count=1)
+    return text.encode("utf-8"), guid.group(2), pfile
+
+
+def write_fmu(source: str | os.PathLike, target: str | os.PathLike,
+              values: dict[str, float]) -> str:
+    """Writes a copy of the FMU ``source`` to ``target`` with the start values ``values``.
+
+    Parameters:
+        source: an FMU of dist/ (its description is the binary's own: no parameters.txt yet).
+        target: the FMU to write (replaced if it exists).
+        values: Real parameter name -> start value; every name must be a Real parameter of
+            the FMU with a start value.
+
+    Returns the new GUID. Raises FreeFloatError naming the FMU and the variable.
+    """
+    source, target = Path(source), Path(target)
+    with zipfile.ZipFile(source) as zin:
+        names = zin.namelist()
+        if PARAMETER_FILE in names:
+            raise FreeFloatError(f"{source.name}: already has {PARAMETER_FILE}")
+        xml, _, pfile = _description(zin.read("modelDescription.xml"), values, source.name)
+        tmp = target.with_name(target.name + ".tmp")
+        with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as zout:
+            for info in zin.infolist():
+                data = xml if info.filename == "modelDescription.xml" else zin.read(info)
+                zout.writestr(info, data, compress_type=zipfile.ZIP_DEFLATED)
+            zout.writestr(zipfile.ZipInfo(PARAMETER_FILE, date_time=(2026, 1, 1, 0, 0, 0)),
+                          pfile, compress_type=zipfile.ZIP_DEFLATED)
+    os.replace(tmp, target)
+    _check(target)
+    return parse_xml_guid(target)
+
+
+def parse_xml_guid(fmu: Path) -> str:
+    with zipfile.ZipFile(fmu) as z:
+        text = z.read("modelDescription.xml").decode()
+    return _GUID.search(text).group(2)
+
+
+def _check(fmu: Path) -> None:
+    """The written FMU passes the checks of an untrusted one (safe extraction, XML parse)."""
+    import tempfile
+    with tempfile.TemporaryDirectory() as d:
+        safe_extract(fmu, d, only=lambda rel: rel == "modelDescription.xml")
+        parse_xml(Path(d) / "modelDescription.xml", f"{fmu.name}: modelDescription.xml")

@@ -1,0 +1,209 @@
+"""``freefloat fmus ROBOT.urdf --ee LINK --out DIR``: the FMU set and SSP for a user's robot.
+
+The six FMUs are dist/'s (the same linux64 and win64 binaries and sources/), each that needs
+the robot with a ``resources/parameters.txt`` and its ``modelDescription.xml`` rewritten by
+:mod:`freefloat.robot.fmu_writer`: plant, controller and controller_gj get the robot (and the
+plant q0), the trajectory the Table 4 motion's start pose and direction; adaptation and sensor
+are copied as they are. ``freefloat.ssp`` and ``variants/`` are then generated from those FMUs
+by the SSP generator, so every parameter set carries the robot's numbers.
+"""
+
+from __future__ import annotations
+
+import importlib
+import logging
+import math
+import shutil
+import sys
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from freefloat.errors import FreeFloatError, UrdfError
+from freefloat.robot.arrange import initial_configuration, on_satellite, trajectory_parameters
+from freefloat.robot.chain import Body, Robot, read_robot
+from freefloat.robot.fmu_writer import write_fmu
+from freefloat.robot.spatial import Placement
+
+FMUS = ("plant", "controller", "controller_gj", "adaptation", "trajectory", "sensor")
+ROBOT_FMUS = ("plant", "controller", "controller_gj")
+
+
+@dataclass(frozen=True)
+class Satellite:
+    """The base an arm is mounted on (``--base-*``, ``--mount-*``)."""
+
+    base: Body
+    mount: Placement
+
+
+@dataclass(frozen=True)
+class Written:
+    robot: Robot
+    q0: np.ndarray
+    amplitude: float  # m, of the Table 4 motion
+    files: list[Path]
+    notices: tuple[str, ...]
+
+
+def _joint_count(fmu: Path) -> int:
+    import fmpy
+    md = fmpy.read_model_description(str(fmu), validate=False)
+    return sum(1 for v in md.modelVariables if v.name.startswith("q0["))
+
+
+def _start(fmu: Path, prefix: str) -> np.ndarray:
+    import fmpy
+    md = fmpy.read_model_description(str(fmu), validate=False)
+    return np.array([float(v.start) for v in md.modelVariables if v.name.startswith(prefix)])
+
+
+def _sspgen():
+    """The SSP generator and packager: freefloat.sspgen, or ssp/ of a source checkout until the
+    package layout moves them there."""
+    try:
+        return (importlib.import_module("freefloat.sspgen.generate"),
+                importlib.import_module("freefloat.sspgen.package"))
+    except ImportError:
+        ssp = Path(__file__).resolve().parents[2] / "ssp"
+        if not (ssp / "generate.py").is_file():
+            raise FreeFloatError("the SSP generator (freefloat.sspgen) is not installed") from None
+        sys.path.insert(0, str(ssp))
+        try:
+            return importlib.import_module("generate"), importlib.import_module("package_ssp")
+        finally:
+            sys.path.remove(str(ssp))
+
+
+def _table() -> Path:
+    for where in (Path(__file__).resolve().parents[1] / "sspgen" / "system.toml",
+                  Path(__file__).resolve().parents[2] / "ssp" / "system.toml"):
+        if where.is_file():
+            return where
+    raise FreeFloatError("the SSP system table (system.toml) is not installed")
+
+
+def write_fmus(urdf: str | Path, ee: str, out: str | Path, dist: str | Path, *,
+               ee_offset: Placement | None = None, satellite: Satellite | None = None,
+               q0_deg: list[float] | None = None) -> Written:
+    """Writes the six FMUs, freefloat.ssp and variants/ for the robot of a URDF file.
+
+    Parameters:
+        urdf: the URDF file; ee: the end-effector link; out: the output folder (created; the
+            files it already has of these names are replaced); dist: the folder with the
+            shipped FMUs (dist/).
+        ee_offset: the end-effector frame in the ee link's frame; satellite: put the URDF's
+            root on this base; q0_deg: initial joint angles (deg; default: see
+            :func:`~freefloat.robot.arrange.initial_configuration`).
+
+    Everything is checked before anything is written (UrdfError or FreeFloatError, one line).
+    """
+    dist, out = Path(dist), Path(out)
+    robot = read_robot(urdf, ee, ee_offset)
+    if satellite is not None:
+        robot = on_satellite(robot, satellite.base, satellite.mount)
+    missing = [name for name in FMUS if not (dist / f"{name}.fmu").is_file()]
+    if missing:
+        raise FreeFloatError(f"{dist}: no {missing[0]}.fmu (build dist/ first: make build)")
+    n_fmu = _joint_count(dist / "plant.fmu")
+    if robot.n != n_fmu:
+        raise UrdfError(f"{robot.source.name}: {robot.n} joints from '{robot.base_link}' to "
+                        f"'{ee}': the shipped FMUs have {n_fmu} (FMUs that read any joint count "
+                        "from their resources are not built yet)")
+    q0 = initial_configuration(robot, q0_deg)
+    _check_physical_for_fmus(robot)
+    params = robot.parameters()
+    traj = trajectory_parameters(robot, q0, _start(dist / "plant.fmu", "target.com["))
+    values = {"plant": {**params, **{f"q0[{k + 1}]": float(a) for k, a in enumerate(q0)}},
+              "controller": params, "controller_gj": params, "trajectory": traj}
+    out.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(dir=out, prefix=".fmus-") as tmp:
+        stage = Path(tmp)
+        for name in FMUS:
+            if name in values:
+                write_fmu(dist / f"{name}.fmu", stage / f"{name}.fmu", values[name])
+            else:
+                shutil.copyfile(dist / f"{name}.fmu", stage / f"{name}.fmu")
+        _write_ssp(stage)
+        amplitude = _amplitude(stage, robot, _start(dist / "trajectory.fmu", "A")[0])
+        if amplitude != _start(dist / "trajectory.fmu", "A")[0]:
+            write_fmu(dist / "trajectory.fmu", stage / "trajectory.fmu", {**traj, "A": amplitude})
+            _write_ssp(stage)
+        files = []
+        for path in sorted(stage.rglob("*")):
+            if path.is_file():
+                target = out / path.relative_to(stage)
+                target.parent.mkdir(parents=True, exist_ok=True)
+                path.replace(target)
+                files.append(target)
+    return Written(robot, q0, amplitude, files, robot.notices)
+
+
+#: The Table 4 amplitudes tried, largest first (m); the chapter's is the first.
+AMPLITUDES = (0.3, 0.2, 0.15, 0.1, 0.05)
+
+
+def _amplitude(stage: Path, robot: Robot, chapter: float) -> float:
+    """The largest amplitude of the Table 4 motion that stays in the workspace: its run without
+    adaptation keeps cond(H_em) below the controller's cond_max (the limit past which the
+    controller's pseudo-inverse is damped) and ends without an error. One 20 s run per
+    candidate (under a second each): a workspace of a free-floating arm depends on how its
+    base moves, which only the dynamics tells."""
+    from freefloat.master import simulate
+    limit = _start(stage / "controller.fmu", "cond_max")[0]
+    worst = {}
+    fmu_log = logging.getLogger("freefloat.fmu")  # a trial's near-singular warnings are expected
+    for a in (chapter, *[x for x in AMPLITUDES if x < chapter]):
+        disabled, fmu_log.disabled = fmu_log.disabled, True
+        try:
+            r = simulate(stage / "freefloat.ssp", "NoAdaptation", overrides=[f"trajectory.A={a}"],
+                         record=["controller.cond"], progress=False)
+        except FreeFloatError:
+            worst[a] = math.inf
+            continue
+        finally:
+            fmu_log.disabled = disabled
+        worst[a] = float(np.max(r.data["controller.cond"]))
+        if worst[a] < limit:
+            return a
+    shown = ", ".join(f"{a:g} m: {c:.3g}" for a, c in worst.items())
+    raise UrdfError(f"{robot.source.name}: the Table 4 motion leaves the workspace at q0 for "
+                    f"every amplitude (largest cond(H_em) without adaptation, limit {limit:g}: "
+                    f"{shown}); give another --q0")
+
+
+def _check_physical_for_fmus(robot: Robot) -> None:
+    """The FMUs model every body as a rigid body of positive mass and inertia (they refuse
+    anything else at initialization): checked here, before anything is written."""
+    what = robot.source.name
+    bodies = [(robot.base, f"the base '{robot.base_link}'",
+               " (give --base-mass and --base-inertia)")]
+    bodies += [(j.link, f"joint '{j.name}''s link", "") for j in robot.joints]
+    for body, name, hint in bodies:
+        xx, yy, zz, xy, yz, xz = body.inertia
+        smallest = np.linalg.eigvalsh(np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]]))[0]
+        if not (body.mass > 0 and smallest > 0):
+            raise UrdfError(f"{what}: {name} has mass {body.mass:g} kg and smallest principal "
+                            f"moment {smallest:g} kg m2 after lumping: the FMUs need both > 0"
+                            + hint)
+
+
+def _write_ssp(stage: Path) -> None:
+    generate, package = _sspgen()
+    fmus = [str(stage / f"{name}.fmu") for name in FMUS]
+    sources = stage / ".ssp-sources"
+    if generate.main(["--table", str(_table()), "--out", str(sources), *fmus]) != 0:
+        raise FreeFloatError("the SSP generator failed on the robot's FMUs")
+    if package.main(["--output", str(stage / "freefloat.ssp"), "--sources", str(sources),
+                     *fmus]) != 0:
+        raise FreeFloatError("packaging freefloat.ssp failed")
+    if package.main(["--variants-dir", str(stage / "variants"), "--sources", str(sources),
+                     *fmus]) != 0:
+        raise FreeFloatError("packaging variants/ failed")
+    shutil.rmtree(sources)
+
+
+def degrees(q: np.ndarray) -> str:
+    return ", ".join(f"{math.degrees(a):.6g}" for a in q)

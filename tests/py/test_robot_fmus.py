@@ -1,0 +1,209 @@
+"""`freefloat fmus`: the FMU set of a URDF robot on the shipped binaries (resources/parameters.txt).
+
+- the Python mirror of the description's number format is the generator's, on every start value
+  of dist/ (the written descriptions change only the robot's start values and the GUID);
+- the Panda on the chapter's base: the plant FMU (the C++ dynamics with the URDF's numbers) puts
+  the end-effector where Pinocchio's reading of the same URDF does (1e-12 m), with zero momentum;
+- a robot FMU whose resource is removed, truncated, bit-flipped or claims a huge count fails to
+  instantiate with one line naming resources/parameters.txt and what is wrong;
+- robots/chapter.urdf gives FMUs whose Table 4 runs equal dist/'s (bit for bit, asserted to
+  1e-12), the chapter's numbers being written as the binaries' own defaults.
+"""
+
+from __future__ import annotations
+
+import re
+import shutil
+import zipfile
+
+import clikit
+import fmikit
+import numpy as np
+import pinocchio as pin
+import pytest
+from fmpy.fmi2 import FMU2Slave
+from robotkit import SHIPPED
+
+from freefloat.errors import UrdfError
+from freefloat.robot.arrange import CHAPTER_BASE
+from freefloat.robot.fmu_writer import format_real
+from freefloat.robot.fmus import AMPLITUDES, FMUS, Satellite, write_fmus
+from freefloat.robot.spatial import Placement
+
+MOUNT = Placement(np.eye(3), np.array([0.3, 0.0, 0.5]))  # the chapter's shoulder position
+
+
+@pytest.fixture(scope="module")
+def panda_set(tmp_path_factory, dist_dir):
+    path, ee, _ = SHIPPED["panda"]
+    out = tmp_path_factory.mktemp("panda")
+    # Franka's "ready" posture (the README's row; its amplitude search takes three runs).
+    written = write_fmus(path, ee, out, dist_dir, satellite=Satellite(CHAPTER_BASE, MOUNT),
+                         q0_deg=[0, -45, 0, -135, 0, 90, 45])
+    return out, written
+
+
+def test_number_format_is_the_generators(dist_fmu):
+    checked = 0
+    for name in FMUS:
+        with zipfile.ZipFile(dist_fmu(name)) as z:
+            xml = z.read("modelDescription.xml").decode()
+        for text in re.findall(r'<Real\b[^>]*\sstart="([^"]+)"', xml):
+            assert format_real(float(text)) == text
+            checked += 1
+    assert checked > 500  # the robot block alone has ~150 per robot FMU
+
+
+def test_written_set(panda_set):
+    out, written = panda_set
+    names = {p.relative_to(out).as_posix() for p in written.files}
+    assert {f"{n}.fmu" for n in FMUS} | {"freefloat.ssp"} <= names
+    assert any(n.startswith("variants/") and n.endswith(".ssp") for n in names)
+    for name in ("adaptation", "sensor"):
+        with zipfile.ZipFile(out / f"{name}.fmu") as z:
+            assert "resources/parameters.txt" not in z.namelist()
+    assert len(written.notices) == 2  # the two fingers
+    # The chapter's 0.3 m takes the Panda (a smaller arm) near-singular: a smaller amplitude
+    # was chosen, and it is the trajectory FMU's start value.
+    assert written.amplitude in AMPLITUDES and written.amplitude < 0.3
+    a = [v for v in fmikit.model_description(out / "trajectory.fmu").modelVariables
+         if v.name == "A"]
+    assert float(a[0].start) == written.amplitude
+
+
+def _instantiate(unzipped, guid=None) -> tuple[FMU2Slave | None, list[str]]:
+    md = fmikit.read_model_description(str(unzipped))
+    log = fmikit.Log()
+    callbacks = fmikit.callbacks_for(log)
+    slave = FMU2Slave(guid=guid or md.guid, unzipDirectory=str(unzipped),
+                      modelIdentifier=md.coSimulation.modelIdentifier, instanceName="robot")
+    try:
+        slave.instantiate(callbacks=callbacks)
+    except Exception:
+        return None, log.messages()
+    slave.callbacks = callbacks  # alive as long as the instance
+    return slave, log.messages()
+
+
+def test_panda_plant_puts_the_ee_where_pinocchio_does(panda_set, tmp_path):
+    out, written = panda_set
+    unzipped = fmikit.extract_fmu(out / "plant.fmu", tmp_path)
+    probe = fmikit.Probe(unzipped, name="plant")
+    probe.start(stop_time=1.0)
+    ee = probe.reals([f"ee.r[{k}]" for k in range(1, 4)] + [f"ee.quat[{k}]" for k in range(1, 5)])
+    q = probe.reals([f"q[{k}]" for k in range(1, 8)])
+    momentum = probe.reals([f"momentum[{k}]" for k in range(1, 7)])
+    probe.free()
+    np.testing.assert_array_equal(q, written.q0)
+    path, link, _ = SHIPPED["panda"]
+    model = pin.buildModelFromUrdf(str(path), pin.JointModelFreeFlyer())
+    data = model.createData()
+    qp = pin.neutral(model)
+    qp[:7] = pin.SE3ToXYZQUAT(pin.SE3(MOUNT.R, MOUNT.p))  # the root at its mount, t = 0
+    qp[7:14] = written.q0
+    pin.framesForwardKinematics(model, data, qp)
+    oMe = data.oMf[model.getFrameId(link)]
+    # A product of ~12 placements of entries <= 1 m: rounding is a few 1e-16.
+    np.testing.assert_allclose(ee[:3], oMe.translation, rtol=0, atol=1e-12)
+    quat = pin.Quaternion(oMe.rotation)
+    want = np.array([quat.w, quat.x, quat.y, quat.z]) * np.sign(quat.w * ee[3])
+    np.testing.assert_allclose(ee[3:], want, rtol=0, atol=1e-12)
+    np.testing.assert_array_equal(momentum, 0.0)  # at rest
+
+
+@pytest.mark.parametrize("damage, expected", [
+    ("removed", "no resources/parameters.txt"),
+    ("truncated", "resources/parameters.txt: line "),
+    ("bit flipped", "does not match the file's"),
+    ("huge count", "exceeds the"),
+    ("wrong model", "written for model 'controller', this is 'plant'"),
+])
+def test_damaged_resource_fails_to_instantiate(panda_set, tmp_path, damage, expected):
+    out, _ = panda_set
+    unzipped = fmikit.extract_fmu(out / "plant.fmu", tmp_path)
+    resource = unzipped / "resources" / "parameters.txt"
+    text = resource.read_bytes()
+    if damage == "removed":
+        resource.unlink()
+    elif damage == "truncated":
+        resource.write_bytes(text[:len(text) // 2])
+    elif damage == "bit flipped":
+        at = text.index(b"robot.link[3].mass ") + len(b"robot.link[3].mass ")
+        resource.write_bytes(text[:at] + bytes([text[at] ^ 0x01]) + text[at + 1:])
+    elif damage == "huge count":
+        resource.write_bytes(re.sub(rb"count \d+", b"count 4000000000", text))
+    elif damage == "wrong model":
+        resource.write_bytes(text.replace(b"model plant", b"model controller"))
+    slave, messages = _instantiate(unzipped)
+    assert slave is None
+    assert len(messages) == 1 and "\n" not in messages[0], messages
+    assert messages[0].startswith("fmi2Instantiate: ") and expected in messages[0], messages
+
+
+def test_unchanged_resource_instantiates_and_dist_fmu_still_does(panda_set, tmp_path, dist_fmu):
+    """The control case of the test above, and dist/'s FMU (no resource) as it always was."""
+    out, _ = panda_set
+    for fmu, where in ((out / "plant.fmu", tmp_path / "ours"), (dist_fmu("plant"), tmp_path / "d")):
+        where.mkdir()
+        slave, messages = _instantiate(fmikit.extract_fmu(fmu, where))
+        assert slave is not None, messages
+        slave.freeInstance()
+
+
+def test_six_joint_robot_is_refused_by_this_build(tmp_path, dist_dir):
+    path, ee, _ = SHIPPED["ur5"]
+    with pytest.raises(UrdfError, match=r"ur5_robot.urdf: 6 joints from 'world' to 'ee_link': "
+                                        r"the shipped FMUs have 7"):
+        write_fmus(path, ee, tmp_path, dist_dir)
+    assert not list(tmp_path.iterdir())
+
+
+@pytest.mark.parametrize("args, expected", [
+    (["--q0", "0,0,0,0,0,0,0"], "is singular: the end-effector Jacobian's condition number"),
+    (["--q0", "1,2,3"], "--q0 has 3 angles, the robot 7 joints"),
+    (["--ee", "link9"], "no link 'link9' for the end-effector"),
+])
+def test_command_refuses(tmp_path, args, expected):
+    path, ee, _ = SHIPPED["chapter"]
+    argv = ["fmus", str(path), "--out", str(tmp_path / "out")]
+    argv += args if "--ee" in args else ["--ee", ee, *args]
+    r = clikit.run_cli(argv)
+    assert r.returncode == 1 and expected in r.stderr and r.stderr.count("\n") == 1, r.stderr
+    assert not (tmp_path / "out" / "plant.fmu").exists()
+
+
+def test_chapter_urdf_reproduces_dists_table4(tmp_path, table4_run):
+    """The Table 4 runs of `freefloat fmus robots/chapter.urdf --ee ee` equal dist/'s."""
+    from conftest import SharedRuns
+
+    from freefloat.analysis import rms_position_error
+    from freefloat.scenarios.table4 import VARIANTS
+    path, ee, _ = SHIPPED["chapter"]
+    r = clikit.run_cli(["fmus", str(path), "--ee", ee, "--out", str(tmp_path / "chapter")])
+    assert r.returncode == 0, r.stderr
+    assert r.stderr == ""  # nothing off the chain, nothing to notice
+    ours = SharedRuns(tmp_path / "chapter" / "freefloat.ssp", tmp_path)
+    for law in ("none", "gradient", "composite"):
+        a, b = ours(VARIANTS[law]).data, table4_run(law).data
+        assert a.dtype.names == b.dtype.names
+        for name, count in (("plant.ee.r", 3), ("controller.e_p", 3), ("adaptation.ahat", 10)):
+            cols = [c for c in a.dtype.names if c.startswith(name + "[")]
+            assert len(cols) == count, a.dtype.names
+            for c in cols:
+                np.testing.assert_allclose(a[c], b[c], rtol=0, atol=1e-12, err_msg=c)
+        assert rms_position_error(a) == pytest.approx(rms_position_error(b), rel=0, abs=1e-12)
+    shutil.rmtree(tmp_path / "chapter")
+
+
+def test_panda_table4_ordering(panda_set, tmp_path):
+    """The Panda on the chapter's base runs every Table 4 law in our master, and adaptation
+    helps as in the chapter: none > gradient > composite (README "Your robot")."""
+    from conftest import SharedRuns
+
+    from freefloat.analysis import rms_position_error
+    from freefloat.scenarios.table4 import VARIANTS
+    out, _ = panda_set
+    runs = SharedRuns(out / "freefloat.ssp", tmp_path)
+    rms = {law: rms_position_error(runs(VARIANTS[law]).data)
+           for law in ("none", "gradient", "composite")}
+    assert rms["none"] > rms["gradient"] > rms["composite"], rms
