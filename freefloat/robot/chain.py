@@ -125,6 +125,16 @@ class Robot:
         put("robot.ee.rpy", self.ee_rpy)
         return out
 
+    def limit_parameters(self) -> dict[str, float]:
+        """The joints' URDF limits as the plant's limits.effort, limits.lower, limits.upper
+        (an absent bound as the largest double, as Pinocchio keeps it)."""
+        big = float(np.finfo(float).max)
+        out: dict[str, float] = {}
+        for field in ("effort", "lower", "upper"):
+            for i, j in enumerate(self.joints, start=1):
+                out[f"limits.{field}[{i}]"] = float(np.clip(getattr(j.limit, field), -big, big))
+        return out
+
 
 def _tree(model: UrdfModel) -> tuple[str, dict[str, UrdfJoint], dict[str, list[UrdfJoint]]]:
     """(root link, child link -> its joint, parent link -> joints to its children)."""

@@ -2,10 +2,11 @@
 
 The six FMUs are dist/'s (the same linux64 and win64 binaries and sources/), each that needs
 the robot with a ``resources/parameters.txt`` and its ``modelDescription.xml`` rewritten by
-:mod:`freefloat.robot.fmu_writer`: plant, controller and controller_gj get the robot (and the
-plant q0), the trajectory the Table 4 motion's start pose and direction; adaptation and sensor
-are copied as they are. ``freefloat.ssp`` and ``variants/`` are then generated from those FMUs
-by the SSP generator, so every parameter set carries the robot's numbers.
+:mod:`freefloat.robot.fmu_writer`: plant, controller and controller_gj get the robot (the
+plant also q0 and the URDF's joint limits), the trajectory the Table 4 motion's start pose,
+direction and amplitude; adaptation and sensor are copied as they are. ``freefloat.ssp`` and
+``variants/`` are then generated from those FMUs by the SSP generator, so every parameter set
+carries the robot's numbers.
 """
 
 from __future__ import annotations
@@ -116,7 +117,9 @@ def write_fmus(urdf: str | Path, ee: str, out: str | Path, dist: str | Path, *,
     _check_physical_for_fmus(robot)
     params = robot.parameters()
     traj = trajectory_parameters(robot, q0, _start(dist / "plant.fmu", "target.com["))
-    values = {"plant": {**params, **{f"q0[{k + 1}]": float(a) for k, a in enumerate(q0)}},
+    plant = {**params, **robot.limit_parameters(),
+             **{f"q0[{k + 1}]": float(a) for k, a in enumerate(q0)}}
+    values = {"plant": plant,
               "controller": params, "controller_gj": params, "trajectory": traj}
     out.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(dir=out, prefix=".fmus-") as tmp:

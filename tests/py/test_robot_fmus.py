@@ -69,6 +69,10 @@ def test_written_set(panda_set):
     a = [v for v in fmikit.model_description(out / "trajectory.fmu").modelVariables
          if v.name == "A"]
     assert float(a[0].start) == written.amplitude
+    limits = {v.name: float(v.start) for v in fmikit.model_description(out / "plant.fmu")
+              .modelVariables if v.name.startswith("limits.") and "[" in v.name}
+    assert limits == written.robot.limit_parameters()
+    assert limits["limits.effort[5]"] == 12.0 and limits["limits.upper[6]"] == 3.7525  # URDF
 
 
 def _instantiate(unzipped, guid=None) -> tuple[FMU2Slave | None, list[str]]:
@@ -207,3 +211,64 @@ def test_panda_table4_ordering(panda_set, tmp_path):
     rms = {law: rms_position_error(runs(VARIANTS[law]).data)
            for law in ("none", "gradient", "composite")}
     assert rms["none"] > rms["gradient"] > rms["composite"], rms
+
+
+def test_panda_plant_torque_run_is_pinocchios_forward_dynamics(panda_set):
+    """An open-loop run of the Panda's plant FMU (torque mode, the default target grasped)
+    under a torque profile against scipy's DOP853 integration of Pinocchio's ABA on the URDF
+    (fingers locked, the satellite lumped into the root body): the same joint motion.
+
+    Pinocchio's free-flyer frame is the root link's, at the mount in the satellite frame; the
+    joint angles and rates do not depend on that choice of base frame, so they are compared.
+    """
+    import pinmodel
+    from plant_harness import STATE_OUTPUTS, Oracle, ivp_zoh, open_plant
+    from robotkit import oracle
+    from test_plant_torque import torque_profile
+
+    from freefloat.robot import read_robot
+    from freefloat.robot.spatial import Inertia
+
+    out, written = panda_set
+    path, link, _ = SHIPPED["panda"]
+    model = oracle(path, read_robot(path, link))
+    rMs = Placement(MOUNT.R.T, -(MOUNT.R.T @ MOUNT.p))  # the satellite in the root's frame
+    sat = Inertia(CHAPTER_BASE.mass, CHAPTER_BASE.com, np.diag(CHAPTER_BASE.inertia[:3]))
+    sat = sat.moved(rMs)
+    model.inertias[1] = model.inertias[1] + pin.Inertia(sat.mass, sat.com, sat.tensor)
+    fid = model.getFrameId(link)
+    target = pin.Inertia(pinmodel.TARGET_MASS, np.array(pinmodel.TARGET_COM),
+                         pinmodel.TARGET_INERTIA)
+    model.appendBodyToJoint(model.frames[fid].parentJoint, target, model.frames[fid].placement)
+    model.gravity = pin.Motion.Zero()
+    qd0 = 0.2 * np.sin(1.0 + np.arange(7))
+    seg, n_seg, h = 10, 50, 1e-3
+    taus = np.array([np.concatenate([np.zeros(6), 3.0 * torque_profile(j * seg * h)])
+                     for j in range(n_seg)])
+    inst = open_plant(out / "plant.fmu", {"actuation": 2, "qd0": qd0}, name="panda")
+    try:
+        u_tau, y = inst.port(["tau"]), inst.port(STATE_OUTPUTS)
+        momentum = inst.port(["momentum"])
+        rows, h0 = [y.get().copy()], momentum.get().copy()
+        for j, tau in enumerate(taus):
+            u_tau.set(tau[6:])
+            for i in range(seg):
+                inst.fmu.doStep((j * seg + i) * h, h)
+            rows.append(y.get().copy())
+        h1 = momentum.get().copy()
+    finally:
+        inst.close()
+    # No external wrench: the total momentum stays what qd0 gave it (the plant integrates it
+    # as a state whose derivative is the external wrench: exactly constant).
+    assert np.abs(h0).max() > 1e-3
+    np.testing.assert_allclose(h1, h0, rtol=0, atol=1e-12 * np.abs(h0).max())
+    rows = np.array(rows)  # base.r 3, base.quat 4, base.twist 6, q 7, qd 7
+    y0 = np.concatenate([MOUNT.p, [1.0, 0, 0, 0], written.q0, np.zeros(6), qd0])
+    ref = ivp_zoh(Oracle(model).rhs_torque, y0, taus, seg * h)
+    err_q = np.abs(rows[:, 13:20] - ref[:, 7:14]).max()
+    err_qd = np.abs(rows[:, 20:27] - ref[:, 20:27]).max()
+    print(f"max error: joints {err_q:.2e} rad, rates {err_qd:.2e} rad/s")
+    # CVODE (rtol 1e-13 per restarted step) and DOP853 (1e-12) agree far below this bound,
+    # the one the chapter robot's torque test uses (test_plant_torque.py).
+    assert err_q < 1e-6 and err_qd < 1e-6
+    assert np.abs(ref[-1, 20:27] - ref[0, 20:27]).max() > 0.05  # the torques do act

@@ -83,6 +83,18 @@ void validateParameters(const PlantState& s) {
   if (s.actuation < kAcceleration || s.actuation > kServo)
     bad("actuation",
         "must be 1 (acceleration), 2 (torque) or 3 (servo), got " + std::to_string(s.actuation));
+  if (s.limitsMode != kIgnore && s.limitsMode != kSaturate)
+    bad("limits.mode", "must be 1 (ignore) or 2 (saturate), got " + std::to_string(s.limitsMode));
+  checkFinite("limits.lower", s.lower);
+  checkFinite("limits.upper", s.upper);
+  for (int i = 0; i < kJoints; ++i) {
+    const std::string k = "[" + std::to_string(i + 1) + "]";
+    checkPositive("limits.effort" + k, s.effort[i], false);
+    if (!(s.lower[i] <= s.upper[i]))
+      bad("limits.lower" + k, "must be <= limits.upper" + k + ", got " +
+                                  ff::fmi::formatNumber(s.lower[i], 12) + " > " +
+                                  ff::fmi::formatNumber(s.upper[i], 12));
+  }
   checkFinite("q0", s.q0);
   checkFinite("qd0", s.qd0);
   checkFinite("base.twist0", s.baseTwist0);

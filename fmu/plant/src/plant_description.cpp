@@ -114,6 +114,45 @@ void declareSettings(ff::fmi::Declarer<S>& d) {
             "Cumulative internal CVODE steps", 0);
 }
 
+// The chapter gives no joint limits: these defaults are those of robots/chapter.urdf (ours,
+// wide enough that the Table 4 motion never reaches them; a test checks the two agree).
+constexpr double kEffortDefault = 200.0;
+constexpr double kPositionDefault = 6.283185307179586;  // 2 pi
+
+void declareLimits(ff::fmi::Declarer<S>& d) {
+  const auto p = Causality::Parameter;
+  const auto f = Variability::Fixed;
+  d.enumType({"LimitsMode",
+              "What the joint torque limits do in the torque and servo modes",
+              {{"ignore", "torques as commanded; limits.clipped_steps counts the steps beyond"},
+               {"saturate", "each joint torque clipped at +-limits.effort"}}});
+  d.enumeration("limits.mode", &S::limitsMode, "LimitsMode", p, f, "Joint torque limits", kIgnore);
+  d.integer("limits.mode_code", &S::limitsMode, p, f,
+            "Joint torque limits as an Integer (same setting as limits.mode): 1 = ignore, "
+            "2 = saturate",
+            kIgnore);
+  A7 effort, lower, upper;
+  effort.fill(kEffortDefault);
+  lower.fill(-kPositionDefault);
+  upper.fill(kPositionDefault);
+  d.real("limits.effort", &S::effort, p, f, "N.m", "Joint torque limits (URDF effort), > 0",
+         effort);
+  d.real("limits.lower", &S::lower, p, f, "rad", "Lower joint position limits (URDF lower)", lower);
+  d.displayUnit("limits.lower", "deg");
+  d.real("limits.upper", &S::upper, p, f, "rad", "Upper joint position limits (URDF upper)", upper);
+  d.displayUnit("limits.upper", "deg");
+  d.integer("limits.clipped_steps", &S::clippedSteps)
+      .output()
+      .variability(Variability::Discrete)
+      .description(
+          "Communication steps in which a joint torque exceeded its limit (torque and servo "
+          "modes; clipped when limits.mode = saturate)");
+  d.integer("limits.position_steps", &S::positionSteps)
+      .output()
+      .variability(Variability::Discrete)
+      .description("Communication steps that ended with a joint beyond its position limits");
+}
+
 }  // namespace
 
 ff::fmi::ModelDescription describePlant() {
@@ -129,6 +168,7 @@ ff::fmi::ModelDescription describePlant() {
   ff::fmi::declareTargetParameters(d, &S::target);
   declareInitialState(d);
   declareSettings(d);
+  declareLimits(d);
   // ee.acc and F/T depend on the inputs held over the step: qdd_cmd (acceleration mode), the
   // base wrench (all modes) and the joint torques (torque and servo modes).
   d.feedthrough("ee.acc", {"qdd_cmd", "tau", "base_wrench"});

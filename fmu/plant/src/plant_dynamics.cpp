@@ -16,6 +16,8 @@ PlantInputs inputsOf(const PlantState& s) {
   in.qddCmd = s.qddCmd;
   in.tau = s.tau;
   in.baseWrench = s.baseWrench;
+  in.effort = s.effort;
+  in.saturate = s.limitsMode == kSaturate;
   return in;
 }
 
@@ -96,6 +98,11 @@ void PlantDynamics::assembleTorques(const double* x, const PlantInputs& in) {
     // DESIGN §4 mode 3: the joint velocity servo tau = K (qd_ref - qd); the tau input adds
     // a feed-forward torque on top.
     if (in.actuation == kServo) tau += in.servoGain * (x[ix::kServoRef + i] - x[ix::kJointVel + i]);
+    // The joint delivers at most its effort limit (URDF <limit effort>), in saturate mode.
+    if (in.effort && std::fabs(tau) > in.effort[i]) {
+      exceeded_ = true;
+      if (in.saturate) tau = std::copysign(in.effort[i], tau);
+    }
     tauFull_[6 + i] = tau;
   }
 }

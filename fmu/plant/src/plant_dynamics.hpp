@@ -18,6 +18,8 @@ struct PlantInputs {
   const double* qddCmd = nullptr;      ///< 7
   const double* tau = nullptr;         ///< 7
   const double* baseWrench = nullptr;  ///< 6, base frame
+  const double* effort = nullptr;      ///< 7, joint torque limits
+  bool saturate = false;               ///< clip the joint torques at +-effort
 };
 
 PlantInputs inputsOf(const PlantState& s);
@@ -57,6 +59,10 @@ class PlantDynamics {
   const ff::dyn::VecX& vdot() const { return vdot_; }  ///< (vdot_b, qdd) of evaluate()
   const ff::dyn::Vec6& momentum() const { return momentum_; }
   double kineticEnergy() const { return kineticEnergy_; }
+  /// Whether a joint torque exceeded its effort limit in a right-hand side since the last
+  /// clearExceeded() (torque and servo modes; the count of limits.clipped_steps).
+  bool exceeded() const { return exceeded_; }
+  void clearExceeded() { exceeded_ = false; }
 
  private:
   /// Forward kinematics, mass matrix and v_b from the momentum (fills q_, v_); nothing when
@@ -82,6 +88,7 @@ class PlantDynamics {
   double configuredX_[ix::kSizeServo] = {};
   bool configured_ = false;
   bool evaluated_ = false;
+  bool exceeded_ = false;
 };
 
 }  // namespace ff::plant

@@ -104,6 +104,8 @@ void PlantModel::prepare() {
   dynamics_->initialState(s, s.x);
   s.rhsEvals = 0;
   s.solverSteps = 0;
+  s.clippedSteps = 0;
+  s.positionSteps = 0;
   for (double& c : s.eeQuat) c = 0.0;  // no previous attitude: start with w >= 0
 }
 
@@ -160,6 +162,7 @@ void PlantModel::doStep(ff::fmi::Context& ctx, double t, double h) {
   try {
     solver_->setMaxSteps(stepBudget(h));
     if (s.actuation == kAcceleration) solver_->setMinSteps(explicitSteps(s, h));
+    dynamics_->clearExceeded();
     stats = solver_->advance(*this, t, t + h, z);
   } catch (const std::runtime_error& e) {
     throw ff::fmi::Error(std::string("plant: the step could not be integrated; largest input ") +
@@ -176,6 +179,14 @@ void PlantModel::doStep(ff::fmi::Context& ctx, double t, double h) {
   for (int i = 0; i < 4; ++i) s.x[ix::kBaseQuat + i] /= norm;
   s.rhsEvals += static_cast<int>(stats.rhsEvals);
   s.solverSteps += static_cast<int>(stats.steps);
+  if (dynamics_->exceeded()) ++s.clippedSteps;
+  for (int i = 0; i < kJoints; ++i) {
+    const double q = s.x[ix::kJointPos + i];
+    if (q < s.lower[i] || q > s.upper[i]) {
+      ++s.positionSteps;
+      break;
+    }
+  }
 }
 
 void PlantModel::updateOutputs(ff::fmi::Context&) {

@@ -9,6 +9,8 @@ constexpr int kJoints = ff::dyn::RobotParams::kJoints;
 
 /// Values of the `actuation` enumeration parameter (DESIGN §4).
 enum Actuation : int { kAcceleration = 1, kTorque = 2, kServo = 3 };
+/// Values of the `limits.mode` enumeration parameter: what the joint torque limits do.
+enum LimitsMode : int { kIgnore = 1, kSaturate = 2 };
 
 /// Layout of the continuous state vector x (see README, "State").
 namespace ix {
@@ -35,6 +37,11 @@ struct PlantState {
   double servoGain = 0.0;
   double rtol = 0.0;
   double atol = 0.0;
+  // ---- joint limits (URDF <limit>): torque saturation, counts of steps beyond the limits
+  int limitsMode = kIgnore;
+  double effort[kJoints];
+  double lower[kJoints];
+  double upper[kJoints];
   // ---- inputs
   double qddCmd[kJoints];
   double tau[kJoints];
@@ -57,6 +64,8 @@ struct PlantState {
   double ftWrench[6];
   double momentum[6];
   double kineticEnergy = 0.0;
+  int clippedSteps = 0;   ///< steps in which a joint torque exceeded its effort limit
+  int positionSteps = 0;  ///< steps that ended with a joint beyond its position limits
 };
 
 }  // namespace ff::plant

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <freefloat/fmi/model.hpp>
 #include <string>
 
@@ -16,6 +17,11 @@ PlantState validState() {
   s.servoGain = 1000.0;
   s.rtol = 1e-10;
   s.atol = 1e-12;
+  for (int i = 0; i < kJoints; ++i) {
+    s.effort[i] = 200.0;
+    s.lower[i] = -6.0;
+    s.upper[i] = 6.0;
+  }
   return s;
 }
 
@@ -62,6 +68,10 @@ TEST(PlantChecks, ErrorsNameTheFmiParameter) {
        "parameter servo.gain:"},
       {[](PlantState& s) { s.rtol = 0.0; }, "parameter rtol:"},
       {[](PlantState& s) { s.atol = -1e-9; }, "parameter atol:"},
+      {[](PlantState& s) { s.limitsMode = 0; }, "parameter limits.mode:"},
+      {[](PlantState& s) { s.effort[3] = 0.0; }, "parameter limits.effort[4]:"},
+      {[](PlantState& s) { s.lower[6] = 7.0; }, "parameter limits.lower[7]:"},
+      {[](PlantState& s) { s.upper[0] = NAN; }, "parameter limits.upper[1]:"},
   };
   for (const Case& c : cases) {
     PlantState s = validState();
