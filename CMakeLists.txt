@@ -65,3 +65,8 @@ foreach(part IN LISTS _ff_parts)
     add_subdirectory(${part})
   endif()
 endforeach()
+# `make dist` (and `make table4`): what users load, nothing else: every FMU of dist/ and the
+# SSP archives (ssp/CMakeLists.txt's freefloat_ssp depends on every FMU's packaging).
+if(NOT FREEFLOAT_BINARIES_ONLY)
+  add_custom_target(freefloat_dist DEPENDS freefloat_ssp)
+endif()

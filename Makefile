@@ -10,13 +10,20 @@ N ?= 2000
 SAN_ENV := ASAN_OPTIONS=detect_leaks=1:halt_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1 \
   UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 
-.PHONY: setup build lint test sanitize fuzz fuzz-run san-build table4 bench clean
+.PHONY: setup configure dist build lint test sanitize fuzz fuzz-run san-build table4 bench clean
 
 setup:
 	@bash build/setup.sh
 
-build: setup
+configure: setup
 	@cmake -S . -B $(BUILD_DIR) -DCMAKE_BUILD_TYPE=Release >/dev/null
+
+# dist/ only: the FMUs (linux64 and win64 binaries) and the SSP archives; no test or benchmark.
+dist: configure
+	@cmake --build $(BUILD_DIR) -j $(JOBS) --target freefloat_dist
+
+# Everything: dist/, the C++ tests, the fuzzer, the test harnesses and the benchmarks.
+build: configure
 	@cmake --build $(BUILD_DIR) -j $(JOBS)
 
 # C/C++ formatting (.clang-format) and the Python rule set of pyproject.toml [tool.ruff].
@@ -49,7 +56,7 @@ fuzz-run:
 	@cd $(SAN_BUILD_DIR) && $(SAN_ENV) FREEFLOAT_FUZZ_SEQUENCES=$(N) \
 	  ctest --output-on-failure -j $(JOBS) -L fuzz -V
 
-table4: build
+table4: dist
 	@$(PY) -m freefloat table4 --out out/table4
 
 bench: build

@@ -46,9 +46,9 @@ from interop import (  # noqa: E402
 )
 
 from freefloat import DIST_DIR  # noqa: E402
-from freefloat.analysis import rms_position_error  # noqa: E402
-from freefloat.master import Master, simulate  # noqa: E402
-from freefloat.scenarios.table4 import VARIANTS  # noqa: E402
+from freefloat.cosim.master import Master, simulate  # noqa: E402
+from freefloat.report.analysis import rms_position_error  # noqa: E402
+from freefloat.report.table4 import VARIANTS  # noqa: E402
 
 E_P = ["controller.e_p[1]", "controller.e_p[2]", "controller.e_p[3]"]
 

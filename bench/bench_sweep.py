@@ -20,10 +20,10 @@ import time
 from pathlib import Path
 
 from freefloat import DIST_DIR
-from freefloat.master import simulate
-from freefloat.study import load_study
-from freefloat.sweep import sweep
-from freefloat.sweep_worker import RECORD
+from freefloat.cosim.master import simulate
+from freefloat.study.spec import load_study
+from freefloat.study.sweep import sweep
+from freefloat.study.worker import RECORD
 
 STUDY = """ssp = "{ssp}"
 variants = ["Composite"]

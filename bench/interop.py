@@ -25,8 +25,8 @@ from typing import Iterator, Sequence
 
 import numpy as np
 
+from freefloat.cosim.archive import SspArchive
 from freefloat.errors import FreeFloatError
-from freefloat.ssp import SspArchive
 
 FMPY_GAPS = [
     "reads SystemStructure.ssd only (no variants)",
@@ -245,7 +245,7 @@ def _fmpy_column(r: np.ndarray, full: str) -> str:
 def initial_values(ssp: str | Path, step: float) -> dict[str, float]:
     """'component.connector' -> value at the start time, for every output and connected input
     of SystemStructure.ssd, from our master's initialization (one step run)."""
-    from freefloat.master import Master
+    from freefloat.cosim.master import Master
     with Master(ssp) as m:
         r = m.run(stop=m.spec.start_time + step, step=step)
         row = {n: float(r.data[n][0]) for n in r.data.dtype.names if n != "time"}

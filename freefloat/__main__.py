@@ -1,5 +1,5 @@
 import sys
 
-from freefloat.cli import main
+from freefloat.cli.main import main
 
 sys.exit(main())

@@ -36,3 +36,10 @@ ExternalProject_Add(freefloat_win64
   INSTALL_COMMAND ""
   BUILD_ALWAYS ON
   USES_TERMINAL_BUILD OFF)
+# The Wine test harness of the cross build is a test target: `make build` (ALL) builds it after
+# the binaries, the dist/ target that `make table4` builds does not (the cross build's own ALL
+# leaves it out, tests/fmu_runner/CMakeLists.txt).
+add_custom_target(freefloat_win64_runner ALL
+  COMMAND ${CMAKE_COMMAND} --build "${FREEFLOAT_WIN64_BUILD}" --target fmu_runner
+  COMMENT "Building the win64 test harness (tests/fmu_runner) for the Wine tests" VERBATIM)
+add_dependencies(freefloat_win64_runner freefloat_win64)

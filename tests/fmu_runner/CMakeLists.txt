@@ -5,3 +5,7 @@ add_executable(fmu_runner fmu_runner.cpp)
 target_include_directories(fmu_runner SYSTEM PRIVATE
                            ${PROJECT_SOURCE_DIR}/fmu/common/third_party/fmi2)
 target_link_libraries(fmu_runner PRIVATE ${CMAKE_DL_LIBS})
+if(CMAKE_CROSSCOMPILING)
+  # Built on request of the host build (freefloat_win64_runner), not with the win64 binaries.
+  set_target_properties(fmu_runner PROPERTIES EXCLUDE_FROM_ALL ON)
+endif()

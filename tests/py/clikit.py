@@ -14,7 +14,7 @@ import subprocess
 from collections.abc import Sequence
 from pathlib import Path
 
-from freefloat.cli import main
+from freefloat.cli.main import main
 
 
 def run_cli(argv: Sequence[str], cwd: str | Path | None = None) -> subprocess.CompletedProcess:

@@ -14,19 +14,19 @@ from __future__ import annotations
 
 import fcntl
 import hashlib
-import importlib.util
 import os
 import pathlib
 import pickle
 import sys
+import types
 import zipfile
 from collections.abc import Callable, Sequence
 
 import pytest
 
-from freefloat.master import SimulationResult, simulate
-from freefloat.scenarios.table4 import RECORD as TABLE4_RECORD
-from freefloat.scenarios.table4 import VARIANTS as TABLE4_VARIANTS
+from freefloat.cosim.master import SimulationResult, simulate
+from freefloat.report.table4 import RECORD as TABLE4_RECORD
+from freefloat.report.table4 import VARIANTS as TABLE4_VARIANTS
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 # bench/interop.py (running the archive in other masters) serves the benchmarks and the tests;
@@ -150,19 +150,13 @@ def table4_run(shared_run: SharedRuns) -> Callable[[str], SimulationResult]:
 
 
 
-def load_generator():
-    """ssp/generate.py as a module (it is a build script, not part of the package)."""
-    spec = importlib.util.spec_from_file_location("ssp_generate", ROOT / "ssp" / "generate.py")
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module  # its dataclasses look their module up there
-    spec.loader.exec_module(module)
-    return module
-
-
 @pytest.fixture(scope="session")
 def ssp_generator():
-    """The module ssp/generate.py."""
-    return load_generator()
+    """The SSP generator of the package: its table reader and its writer under one name."""
+    from freefloat.sspgen import system, writer
+    return types.SimpleNamespace(GenerateError=system.GenerateError, System=system.System,
+                                 load=system.load, read_fmu=system.read_fmu,
+                                 sources=writer.sources)
 
 
 @pytest.fixture(scope="session")

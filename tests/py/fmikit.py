@@ -33,8 +33,7 @@ from fmpy.fmi2 import (
 )
 from fmpy.logging import addLoggerProxy
 
-from freefloat.archive import safe_extract
-from freefloat.binding import needed_to_run
+from freefloat.cosim.archive import needed_to_run, safe_extract
 
 OK, WARNING, DISCARD, ERROR, FATAL = 0, 1, 2, 3, 4
 ENVIRONMENT = 0x5EED  # a componentEnvironment the logger must get back unchanged

@@ -22,7 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 from fmpy import read_model_description
 
-from freefloat.master import simulate
+from freefloat.cosim.master import simulate
 
 SSD = "{http://ssp-standard.org/SSP1/SystemStructureDescription}"
 STEPS = 300      # communication points per profile

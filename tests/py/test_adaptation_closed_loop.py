@@ -5,7 +5,7 @@ demands. The run of each law is the session's shared one (conftest table4_run)."
 
 import numpy as np
 
-from freefloat.analysis import columns, rms_position_error
+from freefloat.report.analysis import columns, rms_position_error
 
 M_TRUE = 87.5  # kg, DESIGN §2
 

@@ -14,8 +14,8 @@ import numpy as np
 import pinmodel
 import pytest
 
-from freefloat.analysis import columns, rms_position_error
-from freefloat.master import simulate
+from freefloat.cosim.master import simulate
+from freefloat.report.analysis import columns, rms_position_error
 
 #: the true target as the constant estimate: law 0 (none) holds ahat = ahat0
 TRUE_MODEL = ["adaptation.law=0"] + [f"adaptation.ahat0[{i + 1}]={float(v)!r}"

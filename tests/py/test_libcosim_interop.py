@@ -14,8 +14,8 @@ import numpy as np
 import pytest
 from interop import run_libcosim
 
-from freefloat.analysis import columns, rms_position_error
-from freefloat.master import simulate
+from freefloat.cosim.master import simulate
+from freefloat.report.analysis import columns, rms_position_error
 
 VARIANTS = ["SystemStructure", "NoAdaptation", "Composite", "GeneralizedJacobian",
             "CompositeFiltered"]

@@ -8,6 +8,7 @@ from pathlib import Path
 import pytest
 from sspkit import Comp, ssd_text, write_ssp
 
+from freefloat.cosim.master import simulate
 from freefloat.errors import (
     AlgebraicLoopError,
     FmuCallError,
@@ -16,7 +17,6 @@ from freefloat.errors import (
     SspError,
     UnitError,
 )
-from freefloat.master import simulate
 
 IO = [("u", "input", "m"), ("x", "output", "m"), ("y", "output", "m")]
 

@@ -8,8 +8,8 @@ from pathlib import Path
 
 import pytest
 
+from freefloat.cosim.master import Master
 from freefloat.errors import ParameterError, SspError, UnitError
-from freefloat.master import Master
 
 
 @pytest.fixture(scope="module")

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import pytest
 
+from freefloat.cosim.graph import Link, build_schedule
+from freefloat.cosim.units import DIMENSIONLESS, Unit, compatible, conversion, equivalent
 from freefloat.errors import AlgebraicLoopError
-from freefloat.graph import Link, build_schedule
-from freefloat.units import DIMENSIONLESS, Unit, compatible, conversion, equivalent
 
 COMPS = ["plant", "controller", "adaptation", "trajectory"]
 

@@ -11,10 +11,10 @@ import numpy as np
 import pytest
 from sspkit import Comp, ssd_text, write_ssp
 
-from freefloat.instances import FmuCalls
-from freefloat.master import Master, simulate
-from freefloat.plots import write_csv
-from freefloat.progress import Progress
+from freefloat.cosim.instances import FmuCalls
+from freefloat.cosim.master import Master, simulate
+from freefloat.cosim.progress import Progress
+from freefloat.report.plots import write_csv
 
 IO = [("u", "input", "m"), ("x", "output", "m"), ("y", "output", "m")]
 

@@ -10,8 +10,8 @@ import pytest
 from scipy.spatial.transform import Rotation
 from sspkit import Comp, ssd_text, write_ssp
 
+from freefloat.cosim.master import Master, simulate
 from freefloat.errors import FmuCallError, ScenarioError
-from freefloat.master import Master, simulate
 
 STOP = 0.5  # s: 500 steps of 1 ms, long enough for every change to show in the outputs
 

@@ -9,8 +9,8 @@ from pathlib import Path
 
 import pytest
 
-from freefloat.analysis import rms_position_error
-from freefloat.scenarios.table4 import SENSING
+from freefloat.report.analysis import rms_position_error
+from freefloat.report.table4 import SENSING
 
 STOP = 4.0  # s: the first hump of the error (DESIGN §7 motion), every law already apart
 

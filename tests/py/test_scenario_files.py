@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 from clikit import run_cli
 
+from freefloat.cosim.master import Master
+from freefloat.cosim.scenario import load_scenario
 from freefloat.errors import ScenarioError
-from freefloat.master import Master
-from freefloat.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parents[2]
 PULSE = {"time": 0.5, "model": "plant", "variable": "base_wrench[1]", "action": "override",

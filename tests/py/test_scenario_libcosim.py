@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 from interop import run_libcosim
 
-from freefloat.analysis import rms_position_error
-from freefloat.master import simulate
-from freefloat.scenario import load_scenario
+from freefloat.cosim.master import simulate
+from freefloat.cosim.scenario import load_scenario
+from freefloat.report.analysis import rms_position_error
 
 ROOT = Path(__file__).resolve().parents[2]
 E_P = [f"controller.e_p[{i}]" for i in (1, 2, 3)]

@@ -12,9 +12,9 @@ import numpy as np
 import pytest
 from clikit import run_cli
 
-from freefloat.analysis import columns, rms_position_error
-from freefloat.master import simulate
-from freefloat.scenarios.table4 import sensing_overrides
+from freefloat.cosim.master import simulate
+from freefloat.report.analysis import columns, rms_position_error
+from freefloat.report.table4 import sensing_overrides
 
 SIGNALS = ["ft.wrench", "ee.twist", "ee.acc"]
 

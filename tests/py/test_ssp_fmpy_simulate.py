@@ -12,7 +12,7 @@ from fmpy.ssp.simulation import simulate_ssp
 from interop import FMPY_GAPS, reset_fmpy_logger
 from sspkit import Comp, ssd_text, write_ssp
 
-from freefloat.master import simulate
+from freefloat.cosim.master import simulate
 
 IO = [("u", "input", "m"), ("x", "output", "m"), ("y", "output", "m")]
 
@@ -120,7 +120,7 @@ def test_on_the_archive_primed_it_computes_the_gradient_case(freefloat_ssp: Path
     RMS within 2 % over 0.5 s (its one-step delay of the command; measured 0.8 % at 2 s)."""
     from interop import initial_values, run_simulate_ssp
 
-    from freefloat.analysis import rms_position_error
+    from freefloat.report.analysis import rms_position_error
     e_p = [f"controller.e_p[{i}]" for i in (1, 2, 3)]
     theirs = run_simulate_ssp(freefloat_ssp, 0.5, 1e-3, e_p,
                               prime=initial_values(freefloat_ssp, 1e-3))

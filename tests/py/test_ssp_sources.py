@@ -11,8 +11,9 @@ import pytest
 from fmpy import read_model_description
 from lxml import etree
 
-from freefloat.archive import parse_xml, validate
-from freefloat.ssp import NS, SspArchive
+from freefloat.cosim.archive import SspArchive, parse_xml, validate
+from freefloat.cosim.load import read_variant
+from freefloat.cosim.ssp import NS
 
 ROOT = Path(__file__).resolve().parents[2]
 STANDARD = {"http://ssp-standard.org/SSP1/SystemStructureDescription",
@@ -87,7 +88,7 @@ def test_every_bound_value_is_the_fmu_default_unless_the_set_changes_it(freefloa
     changed = 0
     with SspArchive(freefloat_ssp) as archive:
         for variant in ssp_system.variants:
-            for comp in archive.read_system(variant).components.values():
+            for comp in read_variant(archive, variant).components.values():
                 md = read_model_description(str(ssp_fmus[Path(comp.source).stem]))
                 start = {v.name: v.start for v in md.modelVariables}
                 for p in comp.parameters:
@@ -108,7 +109,7 @@ def test_variants_differ_only_as_the_table_says(unpacked: Path, entries, ssp_sys
             zf.writestr(name, data)
     with SspArchive(path) as a:
         assert a.variants() == sorted(ssp_system.variants)
-        systems = {v: a.read_system(v) for v in ssp_system.variants}
+        systems = {v: read_variant(a, v) for v in ssp_system.variants}
     for name, s in systems.items():
         v = ssp_system.variants[name]
         assert list(s.components) == list(ssp_system.components)

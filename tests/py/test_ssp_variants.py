@@ -22,9 +22,10 @@ import numpy as np
 import pytest
 from interop import ecos_scratch, run_libcosim
 
-from freefloat.analysis import rms_position_error
-from freefloat.master import simulate
-from freefloat.ssp import SspArchive
+from freefloat.cosim.archive import SspArchive
+from freefloat.cosim.load import read_variant
+from freefloat.cosim.master import simulate
+from freefloat.report.analysis import rms_position_error
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 
@@ -58,7 +59,7 @@ def test_variant_archive_holds_that_variant_only(variant, dist_dir):
         for n in names - {"SystemStructure.ssd"}:
             assert one.read(n) == full.read(n), n
     with SspArchive(variant_archive(dist_dir, variant)) as a:
-        spec = a.read_system()
+        spec = read_variant(a)
         used = {c.source for c in spec.components.values()}
         assert {n for n in names if n.endswith(".fmu")} == used
 
@@ -67,7 +68,7 @@ def ecos_rms(path: pathlib.Path) -> float:
     """RMS position error of the archive's SystemStructure.ssd run in Ecos, .ssv applied."""
     import ecospy
     with SspArchive(path) as a:
-        spec = a.read_system()
+        spec = read_variant(a)
     with ecos_scratch():  # Ecos leaves its unpacked archive in the temporary directory
         sim = ecospy.EcosSimulation(step_size=STEP, ssp_path=str(path))
         try:

@@ -1,5 +1,5 @@
 """Study files (freefloat.study): the checks done before anything runs, the reproducibility of
-the cases, and the physically consistent target generator (freefloat.study_target)."""
+the cases, and the physically consistent target generator (freefloat.study.target)."""
 
 from __future__ import annotations
 
@@ -10,8 +10,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from freefloat.study import StudyError, check_study, load_study
-from freefloat.study_target import TargetSpec, parse_target, principal_inertia, volume
+from freefloat.study.spec import StudyError, check_study, load_study
+from freefloat.study.target import TargetSpec, parse_target, principal_inertia, volume
 
 HEAD = 'ssp = "{ssp}"\nvariants = ["Composite"]\nstop = 0.5\nstep = 0.001\nsamples = 2\nseed = 1\n'
 
@@ -118,7 +118,7 @@ def test_cases_depend_only_on_seed_and_index(tmp_path, ssp):
 def test_generated_inertia_is_physical_for_every_sample(tmp_path, ssp):
     """Every sample of a wide study: positive definite, triangle inequality, the moments of the
     drawn body (eigenvalues are rotation-invariant), and products of inertia from the
-    attitude. Checked here with numpy, independently of study_target.check_inertia."""
+    attitude. Checked here with numpy, independently of freefloat.study.target.check_inertia."""
     text = HEAD.replace("samples = 2", "samples = 600")
     st = load_study(_study(tmp_path, ssp, TARGET, text))
     check_study(st)  # every case passes the checks done before a sweep
@@ -138,8 +138,8 @@ def test_generated_inertia_is_physical_for_every_sample(tmp_path, ssp):
 
 @pytest.mark.parametrize("shape", ["box", "cylinder", "ellipsoid"])
 def test_inertia_formulas_against_a_grid_integration(shape):
-    """The closed forms of study_target against a midpoint-rule integration over the body's
-    bounding box; the body's boundary cuts cells, an error of about one cell in 80 per
+    """The closed forms of freefloat.study.target against a midpoint-rule integration over the
+    body's bounding box; the body's boundary cuts cells, an error of about one cell in 80 per
     extent, hence 3 %."""
     d = np.array([0.4, 0.7, 1.1]) if shape != "cylinder" else np.array([0.6, 0.6, 1.1])
     n = 80
@@ -162,7 +162,7 @@ def test_inertia_formulas_against_a_grid_integration(shape):
 
 
 def test_aligned_attitude_gives_principal_axes():
-    from freefloat.study import parse_dist
+    from freefloat.study.spec import parse_dist
     spec: TargetSpec = parse_target("t", {"shape": "box", "size": [0.5, 0.5001],
                                           "density": 100.0, "attitude": "aligned"},
                                     parse_dist, StudyError)

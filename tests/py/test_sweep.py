@@ -18,11 +18,11 @@ from pathlib import Path
 import pyarrow.parquet as pq
 import pytest
 
+from freefloat.cosim.master import simulate
 from freefloat.errors import FreeFloatError
-from freefloat.master import simulate
-from freefloat.study import StudyError, load_study
-from freefloat.sweep import sweep
-from freefloat.sweep_worker import RECORD, Runner, run_case
+from freefloat.study.spec import StudyError, load_study
+from freefloat.study.sweep import sweep
+from freefloat.study.worker import RECORD, Runner, run_case
 
 # Two sampled targets, the chapter's target and a singular start pose (q2 = q4 = 0: the arm
 # stretched out; CVODE gives up at t = 3 ms and the plant returns fmi2Error).

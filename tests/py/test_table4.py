@@ -11,10 +11,10 @@ import numpy as np
 import pytest
 from clikit import run_cli
 
-from freefloat.analysis import columns, rms_position_error, true_pi
-from freefloat.master import simulate
-from freefloat.scenarios import table4
-from freefloat.scenarios.table4 import SENSING, VARIANTS, markdown_table, run_table4
+from freefloat.cosim.master import simulate
+from freefloat.report import table4
+from freefloat.report.analysis import columns, rms_position_error, true_pi
+from freefloat.report.table4 import SENSING, VARIANTS, markdown_table, run_table4
 
 IDEAL = SENSING["ideal"][1]  # the laws of the README's Table 4 (ideal sensing)
 

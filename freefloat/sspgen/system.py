@@ -1,21 +1,15 @@
-#!/usr/bin/env python3
-"""Writes the SSP 1.0 sources of dist/freefloat.ssp: one .ssd per variant and the .ssv sets.
+"""The system an SSP is generated from: the hand-written table (ssp/system.toml) resolved
+against the FMUs' modelDescription.xml.
 
-    generate.py --table ssp/system.toml --out DIR FMU...
-
-Run at build time (ssp/CMakeLists.txt) on the packaged FMUs. The hand-written table
-(system.toml) says which FMUs, how they are wired, which parameter sets bind where and how the
+The table says which FMUs, how they are wired, which parameter sets bind where and how the
 variants differ; every connector, unit, component description and parameter value is read from
 the FMUs' modelDescription.xml, which the FMUs generate from their variable tables. So a port,
-unit or default is written once, in the FMU's code. Writes DIR/<Variant>.ssd and
-DIR/resources/<set>.ssv (and removes other .ssd/.ssv files there); the same inputs give the same
-bytes. Standard library only (Python 3.11 or newer, for tomllib).
+unit or default is written once, in the FMU's code. writer.py turns a `System` into files.
+Standard library only (Python 3.11 or newer, for tomllib).
 """
 
 from __future__ import annotations
 
-import argparse
-import sys
 import tomllib
 import xml.etree.ElementTree as ET
 import zipfile
@@ -283,87 +277,6 @@ class System:
         return exp
 
 
-def _q(ns: str, tag: str) -> str:
-    return f"{{{ns}}}{tag}"
-
-
-def _units(parent: ET.Element, ns: str, defs: dict[str, dict[str, str]]) -> None:
-    units = ET.SubElement(parent, _q(ns, "Units"))
-    for name, base in defs.items():
-        unit = ET.SubElement(units, _q(SSC, "Unit"), name=name)
-        ET.SubElement(unit, _q(SSC, "BaseUnit"), base)
-
-
-def ssd(system: System, variant: str) -> ET.ElementTree:
-    """The system structure of one variant."""
-    v = system.variants[variant]
-    root = ET.Element(_q(SSD, "SystemStructureDescription"), version="1.0", name=v.name,
-                      description=v.description)
-    sys_el = ET.SubElement(root, _q(SSD, "System"), name=system.system["name"],
-                           description=system.system["description"])
-    elements_el = ET.SubElement(sys_el, _q(SSD, "Elements"))
-    used: set[str] = set()
-    wired = {c.end for c in v.connections}
-    for comp in system.components:
-        fmu = system.fmus[v.fmus[comp]]
-        el = ET.SubElement(elements_el, _q(SSD, "Component"), name=comp,
-                           source=f"resources/{fmu.name}.fmu", description=fmu.description,
-                           type=FMU_TYPE)
-        conns = ET.SubElement(el, _q(SSD, "Connectors"))
-        inputs = [x for x in fmu.of("input") if (comp, x.name) in wired]
-        for kind, variables in (("input", inputs), ("output", fmu.of("output"))):
-            for var in variables:
-                c = ET.SubElement(conns, _q(SSD, "Connector"), name=var.name, kind=kind)
-                attrs = {}
-                if var.type == "Real":
-                    attrs["unit"] = var.unit or DIMENSIONLESS
-                    used.add(attrs["unit"])
-                ET.SubElement(c, _q(SSC, var.type), attrs)
-        if v.bindings[comp]:
-            pbs = ET.SubElement(el, _q(SSD, "ParameterBindings"))
-            for s in v.bindings[comp]:
-                ET.SubElement(pbs, _q(SSD, "ParameterBinding"), source=f"resources/{s}.ssv",
-                              type=SET_TYPE)
-    conns = ET.SubElement(sys_el, _q(SSD, "Connections"))
-    for c in v.connections:
-        ET.SubElement(conns, _q(SSD, "Connection"), startElement=c.start[0],
-                      startConnector=c.start[1], endElement=c.end[0], endConnector=c.end[1])
-    _units(root, SSD, system.unit_definitions(used))
-    start, stop = system.experiment()
-    ET.SubElement(root, _q(SSD, "DefaultExperiment"), startTime=start, stopTime=stop)
-    return ET.ElementTree(root)
-
-
-def ssv(system: System, name: str) -> ET.ElementTree:
-    """One parameter set."""
-    root = ET.Element(_q(SSV, "ParameterSet"), version="1.0", name=name,
-                      description=system.sets[name]["description"])
-    params = ET.SubElement(root, _q(SSV, "Parameters"))
-    used = set()
-    for var, value in system.set_values[name]:
-        p = ET.SubElement(params, _q(SSV, "Parameter"), name=var.name)
-        attrs = {"value": value}
-        if var.type == "Real" and var.unit:
-            attrs["unit"] = var.unit
-            used.add(var.unit)
-        ET.SubElement(p, _q(SSV, var.type), attrs)
-    if used:
-        _units(root, SSV, system.unit_definitions(used))
-    return ET.ElementTree(root)
-
-
-def render(tree: ET.ElementTree) -> bytes:
-    ET.indent(tree, "  ")
-    return ET.tostring(tree.getroot(), encoding="UTF-8", xml_declaration=True) + b"\n"
-
-
-def sources(system: System) -> dict[str, bytes]:
-    """Archive-relative file name -> content of every generated source."""
-    out = {f"{name}.ssd": render(ssd(system, name)) for name in system.variants}
-    out.update({f"resources/{name}.ssv": render(ssv(system, name)) for name in system.sets})
-    return out
-
-
 def load(table: str | Path, fmus: list[str | Path]) -> System:
     """The table resolved against the FMU files (named resources/<stem>.fmu)."""
     table = Path(table)
@@ -372,30 +285,3 @@ def load(table: str | Path, fmus: list[str | Path]) -> System:
     except (OSError, tomllib.TOMLDecodeError) as e:
         raise GenerateError(f"{table}: {e}") from None
     return System(spec, {Path(f).stem: read_fmu(f) for f in fmus}, table.name)
-
-
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--table", required=True, help="the hand-written system table (TOML)")
-    parser.add_argument("--out", required=True, help="folder for the .ssd and resources/*.ssv")
-    parser.add_argument("fmus", nargs="+", help="the .fmu files of the system")
-    args = parser.parse_args(argv)
-    try:
-        files = sources(load(args.table, args.fmus))
-    except (GenerateError, OSError, KeyError, zipfile.BadZipFile) as e:
-        print(f"generate.py: {e}", file=sys.stderr)
-        return 1
-    out = Path(args.out)
-    (out / "resources").mkdir(parents=True, exist_ok=True)
-    for old in [*out.glob("*.ssd"), *out.glob("resources/*.ssv")]:
-        if old.relative_to(out).as_posix() not in files:
-            old.unlink()  # a variant or set that the table no longer has
-    for rel, content in files.items():
-        path = out / rel
-        if not path.is_file() or path.read_bytes() != content:
-            path.write_bytes(content)
-    return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -10,13 +10,19 @@ can only be read after those inputs were set at the same communication point. Le
 Stage s sets the inputs that some level-s output depends on, then gets the level-s outputs;
 inputs nothing reads before doStep are set last, together in one call per FMU. A cycle in
 this graph is an algebraic loop, which a master without iteration cannot solve: reported.
+
+Stage 4 of loading a run (`schedule_system`): the bound system's transfer order.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
-from freefloat.errors import AlgebraicLoopError
+from freefloat.errors import AlgebraicLoopError, SspError
+
+if TYPE_CHECKING:  # stage 3's type: this stage reads what it hands on
+    from freefloat.cosim.binding import BoundSystem
 
 INF = float("inf")
 
@@ -41,6 +47,22 @@ class Schedule:
 class Link:
     src: tuple[str, str]   # (component, output)
     dst: tuple[str, str]   # (component, input)
+
+
+def schedule_system(system: BoundSystem) -> Schedule:
+    """Stage 4: the transfer order of a bound system, from its FMUs' declared feedthrough.
+    Only Real outputs can be connected (one getReal per FMU and stage moves them)."""
+    comps = system.components
+    order = list(comps)
+    outputs = {c: [v.name for v in comps[c].md.modelVariables
+                   if v.causality == "output" and v.type == "Real"] for c in order}
+    for t in system.transfers:
+        if t.src[1] not in outputs[t.src[0]]:
+            raise SspError(f"{system.spec.ssd}: connection from {t.src[0]}.{t.src[1]}: "
+                           "only Real outputs can be connected")
+    deps = {c: comps[c].dependencies() for c in order}
+    links = [Link(t.src, t.dst) for t in system.transfers]
+    return build_schedule(order, outputs, deps, links)
 
 
 def build_schedule(components: list[str], outputs: dict[str, list[str]],

@@ -16,7 +16,7 @@ from typing import Any, Sequence
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from freefloat.study import Study
+from freefloat.study.spec import Study
 
 METRICS = [("rms", pa.float64()), ("max_e_p", pa.float64()), ("max_e_o", pa.float64()),
            ("mass_estimate", pa.float64()), ("status", pa.string()), ("message", pa.string()),

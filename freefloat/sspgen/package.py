@@ -1,8 +1,7 @@
-#!/usr/bin/env python3
-"""Zip the SSP sources (written by generate.py) and the FMUs into dist/freefloat.ssp, atomically.
+"""Zip the SSP sources (written by writer.py) and the FMUs into dist/freefloat.ssp, atomically.
 
-    package_ssp.py --output dist/freefloat.ssp --sources ssp/ FMU...
-    package_ssp.py --variants-dir dist/variants --sources ssp/ FMU...
+    python -m freefloat.sspgen.package --output dist/freefloat.ssp --sources DIR FMU...
+    python -m freefloat.sspgen.package --variants-dir dist/variants --sources DIR FMU...
 
 Layout: the .ssd variants at the root, resources/<name>.fmu and resources/<set>.ssv. Every
 component source and parameter-binding source that an .ssd names must be in the archive,
@@ -17,6 +16,8 @@ SystemStructure.ssd and only the FMUs and parameter sets it names; archives of v
 longer there are removed.
 """
 
+from __future__ import annotations
+
 import argparse
 import os
 import sys
@@ -28,7 +29,12 @@ FIXED_TIME = (1980, 1, 1, 0, 0, 0)
 SSD = "{http://ssp-standard.org/SSP1/SystemStructureDescription}"
 
 
-def entries(sources, fmus):
+class PackageError(Exception):
+    """Sources and FMUs that do not make a consistent archive; the message names the file."""
+
+
+def entries(sources: str, fmus: list[str]) -> dict[str, str]:
+    """Archive name -> file of every .ssd and .ssv in `sources` and of every FMU."""
     out = {}
     for name in sorted(os.listdir(sources)):
         if name.endswith(".ssd"):
@@ -42,13 +48,13 @@ def entries(sources, fmus):
     return out
 
 
-def one_variant(files, variant):
+def one_variant(files: dict[str, str], variant: str) -> dict[str, str]:
     """The entries of the archive of one variant: its .ssd as SystemStructure.ssd and the
     resources it names."""
     ssd = files.get(f"{variant}.ssd")
     if ssd is None:
-        sys.exit(f"package_ssp: no variant '{variant}' (no {variant}.ssd among "
-                 f"{sorted(n for n in files if n.endswith('.ssd'))})")
+        raise PackageError(f"no variant '{variant}' (no {variant}.ssd among "
+                           f"{sorted(n for n in files if n.endswith('.ssd'))})")
     out = {"SystemStructure.ssd": ssd}
     root = ET.parse(ssd).getroot()
     for tag in ("Component", "ParameterBinding"):
@@ -59,7 +65,8 @@ def one_variant(files, variant):
     return out
 
 
-def check_references(files):
+def check_references(files: dict[str, str]) -> None:
+    """Every component and parameter-binding source an .ssd names is among the entries."""
     for name, path in files.items():
         if not name.endswith(".ssd"):
             continue
@@ -68,11 +75,12 @@ def check_references(files):
             for el in root.iter(SSD + tag):
                 src = el.get("source")
                 if src is not None and src not in files:
-                    sys.exit(f"package_ssp: {name}: {tag} source '{src}' is not among the "
-                             "archive's entries")
+                    raise PackageError(f"{name}: {tag} source '{src}' is not among the "
+                                       "archive's entries")
 
 
-def write_zip(output, files):
+def write_zip(output: str, files: dict[str, str]) -> None:
+    """The archive of `files`, deterministic, written beside `output` and renamed over it."""
     folder = os.path.dirname(os.path.abspath(output))
     os.makedirs(folder, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=".tmp-", suffix=".ssp", dir=folder)
@@ -92,7 +100,18 @@ def write_zip(output, files):
         raise
 
 
-def main(argv=None):
+def write_variants(folder: str, files: dict[str, str]) -> None:
+    """<folder>/<Variant>.ssp for each .ssd of `files`; archives of variants gone are removed."""
+    variants = [n[:-4] for n in files if n.endswith(".ssd")]
+    os.makedirs(folder, exist_ok=True)
+    for stale in os.listdir(folder):  # a variant the table no longer has
+        if stale.endswith(".ssp") and stale[:-4] not in variants:
+            os.unlink(os.path.join(folder, stale))
+    for v in variants:
+        write_zip(os.path.join(folder, f"{v}.ssp"), one_variant(files, v))
+
+
+def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     out = parser.add_mutually_exclusive_group(required=True)
     out.add_argument("--output", help="the archive of every variant")
@@ -103,19 +122,18 @@ def main(argv=None):
     for fmu in args.fmus:
         if not os.path.isfile(fmu):
             parser.error(f"no FMU {fmu}")
-    files = entries(args.sources, args.fmus)
-    check_references(files)
-    if args.output:
-        write_zip(args.output, files)
-        return 0
-    variants = [n[:-4] for n in files if n.endswith(".ssd")]
-    os.makedirs(args.variants_dir, exist_ok=True)
-    for stale in os.listdir(args.variants_dir):  # a variant the table no longer has
-        if stale.endswith(".ssp") and stale[:-4] not in variants:
-            os.unlink(os.path.join(args.variants_dir, stale))
-    for v in variants:
-        write_zip(os.path.join(args.variants_dir, f"{v}.ssp"), one_variant(files, v))
+    try:
+        files = entries(args.sources, args.fmus)
+        check_references(files)
+        if args.output:
+            write_zip(args.output, files)
+        else:
+            write_variants(args.variants_dir, files)
+    except PackageError as e:
+        print(f"freefloat.sspgen.package: {e}", file=sys.stderr)
+        return 1
     return 0
+
 
 if __name__ == "__main__":
     sys.exit(main())

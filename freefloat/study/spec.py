@@ -14,7 +14,7 @@
     dist = "loguniform"
     low = 1e-3
     high = 1.0
-    [target]                               # a rigid body (study_target.py)
+    [target]                               # a rigid body (target.py)
     ...
     [[case]]                               # explicit cases, run first, in order
     "plant.target.mass" = 10.0
@@ -36,10 +36,11 @@ from typing import Any
 
 import numpy as np
 
-from freefloat.binding import bind, resolve_override
+from freefloat.cosim.archive import SspArchive
+from freefloat.cosim.binding import resolve_override
+from freefloat.cosim.load import bind_variant
 from freefloat.errors import FreeFloatError, ParameterError
-from freefloat.ssp import SspArchive
-from freefloat.study_target import TargetSpec, check_inertia, parse_target
+from freefloat.study.target import TargetSpec, check_inertia, parse_target
 
 KEYS = {"ssp", "variants", "stop", "step", "samples", "seed", "timeout", "set", "sample",
         "target", "case"}
@@ -270,10 +271,9 @@ def check_study(study: Study) -> None:
     with SspArchive(study.ssp) as archive:
         for variant in study.variants:
             try:
-                spec = archive.read_system(variant)
+                comps = bind_variant(archive, variant).components
             except FreeFloatError as e:
                 raise StudyError(f"{name}: variants: {e}") from None
-            comps = bind(archive, spec).components
             for key, value, where in checks:
                 try:
                     resolve_override(comps, key, value, f"{where} ({variant})")

@@ -19,11 +19,11 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Callable
 
-import numpy as np
 from fmpy.model_description import ModelVariable
 
-from freefloat.binding import component_of, start_value
+from freefloat.cosim.binding import component_of, start_value
 from freefloat.errors import ScenarioError
 
 ACTIONS = ("override", "bias", "reset")
@@ -161,10 +161,17 @@ class _Event:
 
 
 class Changes:
-    """The modifiers and free-variable changes of one master, and the scenario's events."""
+    """The modifiers and free-variable changes of one master, and the scenario's events.
 
-    def __init__(self, master) -> None:
-        self.m = master
+    Parameters:
+        system: the bound system (binding.BoundSystem).
+        buffers: its value vectors and operations (buffers.Buffers).
+        now: () -> (instances, point k, time t) of the running run, or None before
+            initialization (changes then become start values).
+    """
+
+    def __init__(self, system, buffers, now: Callable[[], tuple | None]) -> None:
+        self.system, self.b, self.now = system, buffers, now
         self.out_mods: dict[int, Modifier] = {}   # y position -> modifier
         self.in_mods: dict[int, Modifier] = {}    # u position -> modifier
         self.free: dict[str, _Free] = {}
@@ -173,18 +180,17 @@ class Changes:
         self.events: list[_Event] = []
         self.next_k = math.inf                    # point of the next event
         consumers: dict[int, list[int]] = {}
-        for p, src in enumerate(master.u_source):
+        for p, src in enumerate(buffers.u_source):
             consumers.setdefault(int(src), []).append(p)
         self.consumers = consumers
-        self.set_ops = [op for op in master.ops if op.kind == "set"]
+        self.set_ops = [op for op in buffers.ops if op.kind == "set"]
         self.u_op = {p: op for op in self.set_ops for p in range(op.first, op.first + op.n)}
 
     def target(self, name: str, where: str, for_get: bool = False) -> Target:
-        m = self.m
-        comps = m.system.components
+        comps = self.system.components
         comp = component_of(comps, name) or name.partition(".")[0]
-        return resolve(comps, m.y_index, m.u_index, set(self.consumers_keys()), comp,
-                       name[len(comp) + 1:], where, for_get)
+        return resolve(comps, self.b.y_index, self.b.u_index, set(self.consumers_keys()),
+                       comp, name[len(comp) + 1:], where, for_get)
 
     @property
     def active(self) -> bool:
@@ -192,20 +198,21 @@ class Changes:
         return any(op.mods is not None for op in self.set_ops)
 
     def consumers_keys(self) -> list[tuple[str, str]]:
-        return [self.m.y_keys[i] for i in self.consumers]
+        return [self.b.y_keys[i] for i in self.consumers]
 
     def _where(self, action: str, name: str) -> str:
-        if self.m.inst is None:
+        now = self.now()
+        if now is None:
             return f"{action} {name} (before initialization)"
-        return f"{action} {name} at t={self.m.time:g} s"
+        return f"{action} {name} at t={now[2]:g} s"
 
     def act(self, name: str, action: str, value: object) -> None:
         """One action now (at the current point, or as a start before initialization)."""
         where = self._where(action, name)
         target = self.target(name, where)
-        v = checked(target, action, value, where, self.m.inst is not None)
-        k = self.m.k if self.m.inst is not None else None
-        self._apply(target, action, v, k)
+        now = self.now()
+        v = checked(target, action, value, where, now is not None)
+        self._apply(target, action, v, None if now is None else now[1])
 
     def _apply(self, target: Target, action: str, value, k: int | None) -> None:
         mod = None if action == "reset" else Modifier(action, value)
@@ -226,19 +233,20 @@ class Changes:
     def _free(self, target: Target, mod: Modifier | None, k: int | None) -> None:
         state = self.free.get(target.name)
         if state is None:
-            comp = self.m.system.components[target.component]
+            comp = self.system.components[target.component]
             state = self.free[target.name] = _Free(target, start_value(comp, target.variable))
         value = state.base if mod is None else mod.apply(state.base)
         if k is None:  # before initialization: a start value, like --set
             state.pending = None if mod is None else value
             return
         state.log.setdefault(0, state.base)
-        self.m.inst.set_value(target.component, target.variable, value, self.m.time)
+        inst, _, t = self.now()
+        inst.set_value(target.component, target.variable, value, t)
         state.log[k] = value
 
     def refresh(self, positions: list[int]) -> None:
         """Rebuilds the active-modifier list of the set operations holding these inputs."""
-        u_source = self.m.u_source
+        u_source = self.b.u_source
         for op in {id(self.u_op[p]): self.u_op[p] for p in positions}.values():
             mods = []
             for j in range(op.n):
@@ -247,21 +255,6 @@ class Changes:
                 if om is not None or im is not None:
                     mods.append((j, om, im))
             op.mods = mods or None
-
-    @staticmethod
-    def transform(op) -> None:
-        """The consumer's values of one set operation: output modifiers, the connection's
-        transformation, then input modifiers."""
-        v = op.values
-        for j, om, _ in op.mods:
-            if om is not None:
-                v[j] = om.apply(v[j])
-        if op.factor is not None:
-            v *= op.factor
-            v += op.offset
-        for j, _, im in op.mods:
-            if im is not None:
-                v[j] = im.apply(v[j])
 
     def apply_start(self, inst) -> None:
         """Free variables set before initialization, as start values."""
@@ -310,29 +303,3 @@ class Changes:
         for state in self.free.values():
             state.pending = None
         self.events, self.next_k = [], math.inf
-
-    def changed(self) -> list[tuple[str, str | None]]:
-        """(changed column, producer column or None) for each column a change showed in."""
-        m = self.m
-        return [(m.u_names[p], m.y_names[int(m.u_source[p])]) for p in sorted(self.shown_u)] \
-            + [(name, None) for name in self.free]
-
-    def columns(self, rows: int) -> tuple[list[str], np.ndarray]:
-        """Names and values of the result's columns after 'time'."""
-        m = self.m
-        rec = list(m.record_index)
-        extra_y = [i for i in sorted(self.shown_y) if i not in set(rec)]
-        u_cols = sorted(self.shown_u)
-        names = list(m.record_names) + [m.y_names[i] for i in extra_y] + \
-            [m.u_names[p] for p in u_cols] + list(self.free)
-        block = np.empty((rows, len(names)))
-        ny = len(rec) + len(extra_y)
-        block[:, :ny] = m.Y[:rows, rec + extra_y]
-        block[:, ny:ny + len(u_cols)] = m.U[:rows, u_cols]
-        for j, state in enumerate(self.free.values()):
-            col = block[:, ny + len(u_cols) + j]
-            col[:] = float(state.base)
-            for k in sorted(state.log):
-                if k < rows:
-                    col[k:] = float(state.log[k])
-        return names, block

@@ -99,7 +99,7 @@ def _build_parser() -> argparse.ArgumentParser:
 
 
 def _dispatch(name: str) -> Callable[[argparse.Namespace], int]:
-    from freefloat import commands  # heavy imports (numpy, matplotlib) only when needed
+    from freefloat.cli import commands  # heavy imports (numpy, matplotlib) only when needed
     return getattr(commands, name)
 
 

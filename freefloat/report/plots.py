@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING, Mapping, Sequence
 
 import numpy as np
 
-from freefloat.analysis import PI_LABELS, PI_UNITS, columns
+from freefloat.report.analysis import PI_LABELS, PI_UNITS, columns
 
 if TYPE_CHECKING:
     import matplotlib.pyplot as plt

@@ -3,7 +3,7 @@
 On a Dask worker, `run_task` receives the archive as bytes (scattered once to every worker)
 and writes it to a worker-local file the first time it sees it, so workers need no shared file
 system. The run itself happens in a runner process that the worker starts once per thread and
-reuses (``python -m freefloat.sweep_worker``, requests and rows as pickles on its stdin and
+reuses (``python -m freefloat.study.worker``, requests and rows as pickles on its stdin and
 stdout). The runner keeps one Master per variant, so the archive and its FMUs are extracted
 once, and runs each case on it with the case's values set before initialization. A run that
 hangs past the study's timeout, or crashes its process, is killed and becomes an error row,
@@ -51,7 +51,7 @@ def _simulate(ssp: str | Path, request: dict[str, Any], masters: dict | None):
     values are set before initialize (Master.set), as simulate() applies its overrides. A
     case with text values (enumeration names) goes through simulate(); a Master that raised
     is dropped, so that nothing of a failed run reaches the next one."""
-    from freefloat.master import Master, simulate
+    from freefloat.cosim.master import Master, simulate
 
     overrides = request["overrides"]
     times = {"stop": request["stop"], "step": request["step"], "progress": False}
@@ -77,8 +77,8 @@ def run_case(ssp: str | Path, request: dict[str, Any], masters: dict | None = No
     after initialization the row reports). masters: a cache of built Masters to reuse."""
     import numpy as np
 
-    from freefloat.analysis import columns, rms_position_error
     from freefloat.errors import FreeFloatError
+    from freefloat.report.analysis import columns, rms_position_error
 
     begin = time.perf_counter()
     try:
@@ -127,7 +127,7 @@ class Runner:
         env = dict(os.environ)
         root = str(Path(freefloat.__file__).resolve().parent.parent)
         env["PYTHONPATH"] = os.pathsep.join(p for p in (root, env.get("PYTHONPATH")) if p)
-        self.proc = subprocess.Popen([sys.executable, "-m", "freefloat.sweep_worker"],
+        self.proc = subprocess.Popen([sys.executable, "-m", "freefloat.study.worker"],
                                      stdin=subprocess.PIPE, stdout=subprocess.PIPE, env=env)
 
     def alive(self) -> bool:

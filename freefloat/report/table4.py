@@ -17,11 +17,12 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Sequence
 
-from freefloat.analysis import rms_position_error, true_pi
+from freefloat.cosim.archive import SspArchive
+from freefloat.cosim.master import SimulationResult, simulate
+from freefloat.cosim.ssp import parameter_values
 from freefloat.errors import ParameterError
-from freefloat.master import SimulationResult, simulate
-from freefloat.plots import plot_errors, plot_estimates, plot_trajectory, write_csv
-from freefloat.ssp import SspArchive
+from freefloat.report.analysis import rms_position_error, true_pi
+from freefloat.report.plots import plot_errors, plot_estimates, plot_trajectory, write_csv
 
 #: law -> variant (.ssd) of dist/freefloat.ssp
 VARIANTS = {"none": "NoAdaptation", "gradient": "SystemStructure", "composite": "Composite",
@@ -84,7 +85,7 @@ def sensing_overrides(ssp: str | Path, sensing: str) -> list[str]:
     if rel is None:
         return []
     with SspArchive(ssp) as archive:
-        return [f"{SENSOR}.{name}={value}" for name, value in archive.parameter_set(rel)]
+        return [f"{SENSOR}.{name}={value}" for name, value in parameter_values(archive, rel)]
 
 
 def run_table4(ssp: str | Path, out: str | Path, overrides: Sequence[str] = (),

@@ -16,9 +16,9 @@ from typing import Any
 import numpy as np
 import pyarrow as pa
 
-from freefloat.plots import _finish, _pyplot  # pyplot on the Agg backend, on first use
-from freefloat.scenarios.table4 import VARIANTS
-from freefloat.study import Study
+from freefloat.report.plots import _finish, _pyplot  # pyplot on the Agg backend, on first use
+from freefloat.report.table4 import VARIANTS
+from freefloat.study.spec import Study
 
 
 @dataclass

@@ -1,4 +1,5 @@
-"""Binds a system description to its FMUs: variables, units, transfers and parameter values.
+"""Stage 3 of loading a run: bind the system description to its FMUs: variables, units
+(units.py is this stage's arithmetic), transfers and parameter values.
 
 Everything here is checked before any FMU is loaded, so a wrong archive fails in a second
 with a one-line message naming the file, the component and the variable.
@@ -8,19 +9,19 @@ from __future__ import annotations
 
 import difflib
 import math
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Mapping, Sequence
+from typing import TYPE_CHECKING, Mapping, Sequence
 
-import fmpy
 from fmpy import read_model_description
 from fmpy.model_description import ModelDescription, ModelVariable
 
-from freefloat import units
-from freefloat.archive import parse_xml, safe_extract
+from freefloat.cosim import units
 from freefloat.errors import ParameterError, SspError, UnitError
-from freefloat.ssp import Connector, ParameterValue, SspArchive, SystemSpec
+
+if TYPE_CHECKING:  # the earlier stages' types: this stage reads what they hand on
+    from freefloat.cosim.archive import OpenedVariant
+    from freefloat.cosim.ssp import Connector, ParameterValue, SystemSpec, UnitDef
 
 
 @dataclass
@@ -77,27 +78,11 @@ class BoundSystem:
     ignored: list[str]           # bound parameters that match no FMU variable (SSP: ignored)
 
 
-def needed_to_run(rel: str) -> bool:
-    """What an importer needs of an FMU (FMI 2.0 §2.3): its model description, the binaries of
-    this platform and its resources; not sources/, documentation/ or other platforms'
-    binaries (most of a FreeFloat FMU's entries are its sources)."""
-    return (rel == "modelDescription.xml" or rel.startswith(f"binaries/{fmpy.platform}/")
-            or rel.startswith("resources/"))
-
-
-def load_components(archive: SspArchive, spec: SystemSpec) -> dict[str, FmuComponent]:
-    """Extracts every component's FMU safely and reads its model description."""
+def load_components(opened: OpenedVariant, spec: SystemSpec) -> dict[str, FmuComponent]:
+    """Reads every component's model description from the FMU that stage 1 extracted."""
     comps = {}
-    for k, (name, c) in enumerate(spec.components.items()):
-        path = archive.file(c.source, f"{spec.ssd}: component '{name}'")
-        # A fresh directory per component, not one named after it: the name is the archive's
-        # text ('../..' would land outside) and the archive may hold a directory of that name.
-        unzip = Path(tempfile.mkdtemp(prefix=f"fmu{k}-", dir=archive.dir))
-        safe_extract(path, unzip, needed_to_run)
-        md_file = unzip / "modelDescription.xml"
-        if not md_file.is_file():
-            raise SspError(f"{c.source}: no modelDescription.xml (component '{name}')")
-        parse_xml(md_file, f"{c.source}/modelDescription.xml")  # rejects DTDs before fmpy
+    for name, c in spec.components.items():
+        unzip = opened.fmus[name].unzipdir
         md = read_model_description(str(unzip), validate=True)
         if md.fmiVersion != "2.0" or md.coSimulation is None:
             raise SspError(f"{c.source}: component '{name}' is not an FMI 2.0 co-simulation "
@@ -105,6 +90,11 @@ def load_components(archive: SspArchive, spec: SystemSpec) -> dict[str, FmuCompo
         comps[name] = FmuComponent(name, c.source, unzip, md,
                                    {v.name: v for v in md.modelVariables})
     return comps
+
+
+def unit(d: UnitDef) -> units.Unit:
+    """The unit of an SSD or .ssv definition (one known only by name compares by name)."""
+    return units.from_base(d.name, d.base)
 
 
 _KIND = {"input": {"input"}, "output": {"output"}, "parameter": {"parameter"},
@@ -124,23 +114,24 @@ def _check_connector(spec: SystemSpec, comp: FmuComponent, con: Connector) -> un
     fmu_unit = comp.unit(var)
     if con.unit is None or var.type != "Real":
         return fmu_unit
-    if not units.equivalent(con.unit, fmu_unit):
-        raise UnitError(f"unit mismatch: {where} has unit '{con.unit}' but variable "
+    con_unit = unit(con.unit)
+    if not units.equivalent(con_unit, fmu_unit):
+        raise UnitError(f"unit mismatch: {where} has unit '{con_unit}' but variable "
                         f"'{con.name}' of {Path(comp.fmu_file).name} has '{fmu_unit}'")
-    return con.unit
+    return con_unit
 
 
-def bind(archive: SspArchive, spec: SystemSpec,
+def bind(opened: OpenedVariant, spec: SystemSpec,
          overrides: Sequence[str] | Mapping[str, object] = ()) -> BoundSystem:
-    """Checks the system against its FMUs and resolves transfers and parameter values.
+    """Stage 3: checks the system against its FMUs and resolves transfers and parameter values.
 
     Parameters:
-        archive: the extracted archive.
-        spec: the system description read from one of its .ssd files.
+        opened: the variant as stage 1 opened it (its FMUs extracted).
+        spec: its system description (stage 2).
         overrides: "component.variable=value" strings (or a mapping "component.variable" ->
             value) applied after all parameter bindings.
     """
-    comps = load_components(archive, spec)
+    comps = load_components(opened, spec)
     con_units = {}
     for name, c in spec.components.items():
         for con in c.connectors.values():
@@ -211,11 +202,11 @@ def _typed_value(comp: FmuComponent, name: str, p: ParameterValue | None, where:
         raise ParameterError(f"{where}: '{text}' is not a valid {var.type} value for "
                              f"'{comp.name}.{name}'") from None
     if p is not None and p.unit is not None and var.type == "Real":
-        fu = comp.unit(var)
-        if not units.compatible(p.unit, fu):
+        fu, pu = comp.unit(var), unit(p.unit)
+        if not units.compatible(pu, fu):
             raise UnitError(f"unit mismatch: {where}: parameter '{name}' is given in "
-                            f"'{p.unit}' but '{comp.name}.{name}' is in '{fu}'")
-        f, o = units.conversion(p.unit, fu)
+                            f"'{pu}' but '{comp.name}.{name}' is in '{fu}'")
+        f, o = units.conversion(pu, fu)
         value = f * value + o
     return var, value, where
 

@@ -1,4 +1,4 @@
-"""Loading an SSP 1.0 archive: safe extraction, schema validation, the system description.
+"""Stage 2 of loading a run: the system description of one variant.
 
 The structure (components, connections, parameter bindings with their .ssv sets) is read by
 fmpy's SSD reader (`fmpy.ssp.ssd.handle_system`, the body of `read_ssd`), on documents that
@@ -15,22 +15,32 @@ not read is supplemented from the same documents:
 
 from __future__ import annotations
 
-import shutil
-import tempfile
 from dataclasses import dataclass, field
-from pathlib import Path
+from types import SimpleNamespace
+from typing import TYPE_CHECKING
 
 from fmpy.ssp import ssd as fssd
 from lxml import etree
 
-from freefloat import units
-from freefloat.archive import parse_xml, safe_extract, validate
 from freefloat.errors import SspError
 
+if TYPE_CHECKING:  # stage 1's types: this stage reads what it hands on, never calls it
+    from freefloat.cosim.archive import OpenedVariant, SspArchive
+
 NS = fssd.ns
-DEFAULT_SSD = "SystemStructure.ssd"
 FMU_TYPE = "application/x-fmu-sharedlibrary"
 SET_TYPE = "application/x-ssp-parameter-set"
+
+
+@dataclass(frozen=True)
+class UnitDef:
+    """A unit as the SSD or an .ssv defines it: its name and its ssc:BaseUnit attributes (the
+    base-unit exponents, factor and offset, as written), None where no definition is given."""
+    name: str
+    base: object | None
+
+    def __str__(self) -> str:
+        return self.name
 
 
 @dataclass
@@ -39,7 +49,7 @@ class Connector:
     name: str
     kind: str             # input, output, parameter, calculatedParameter, inout
     type: str | None      # Real, Integer, Boolean, String, Enumeration, Binary; None = untyped
-    unit: units.Unit | None
+    unit: UnitDef | None
 
     @property
     def path(self) -> str:
@@ -60,7 +70,7 @@ class ParameterValue:
     name: str               # variable name in the component
     type: str               # Real, Integer, Boolean, String, Enumeration
     value: str              # as written in the file
-    unit: units.Unit | None
+    unit: UnitDef | None
     origin: str             # where it came from, for error messages
 
 
@@ -82,76 +92,33 @@ class SystemSpec:
     stop_time: float | None
 
 
-class SspArchive:
-    """An SSP archive extracted safely into a private temporary directory.
+def parameter_values(archive: SspArchive, rel: str) -> list[tuple[str, str]]:
+    """(name, value text) of the parameters of an archive's .ssv, in file order: checked by
+    stage 1, read by fmpy's .ssv reader."""
+    archive.parameter_set(rel)
+    path = archive.file(rel, "parameter set")
+    return [(p.name, p.value) for p in fssd.read_ssv(str(path), validate=False).parameters]
 
-    Use as a context manager; the directory is removed on exit."""
 
-    def __init__(self, path: str | Path, workdir: str | Path | None = None) -> None:
-        self.path = Path(path)
-        if not self.path.is_file():
-            raise SspError(f"{self.path}: no such SSP file")
-        self.dir = Path(tempfile.mkdtemp(prefix="freefloat-ssp-", dir=workdir))
-        try:
-            safe_extract(self.path, self.dir)
-        except BaseException:
-            shutil.rmtree(self.dir, ignore_errors=True)
-            raise
-
-    def __enter__(self) -> "SspArchive":
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.close()
-
-    def close(self) -> None:
-        shutil.rmtree(self.dir, ignore_errors=True)
-
-    def variants(self) -> list[str]:
-        """Names (without .ssd) of the system structures at the archive root."""
-        return sorted(p.stem for p in self.dir.glob("*.ssd") if p.is_file())
-
-    def file(self, rel: str, what: str) -> Path:
-        """Path of an archive member named by a relative URI; raises naming `what`."""
-        p = (self.dir / rel).resolve()
-        if not p.is_relative_to(self.dir.resolve()) or not p.is_file():
-            raise SspError(f"{what}: '{rel}' is not in the archive {self.path.name}")
-        return p
-
-    def parameter_set(self, rel: str) -> list[tuple[str, str]]:
-        """(name, value text) of the parameters of an archive's .ssv, in file order; parsed
-        without DTDs, checked against the SSP schema, read by fmpy's .ssv reader."""
-        path = self.file(rel, "parameter set")
-        validate(parse_xml(path, rel), "SystemStructureParameterValues.xsd", rel)
-        return [(p.name, p.value) for p in fssd.read_ssv(str(path), validate=False).parameters]
-
-    def read_system(self, variant: str | None = None) -> SystemSpec:
-        """Reads one system structure (default SystemStructure.ssd) with its parameter sets."""
-        name = variant or DEFAULT_SSD
-        if not name.endswith(".ssd"):
-            name += ".ssd"
-        # Only the archive's root-level files: a name with a path could reach outside it.
-        if "/" in name or "\\" in name or not (self.dir / name).is_file():
-            raise SspError(f"{self.path.name}: no variant '{name}' (available: "
-                           f"{', '.join(self.variants()) or 'none'})")
-        tree = parse_xml(self.dir / name, name)
-        validate(tree, "SystemStructureDescription.xsd", name)
-        return _SsdReader(self, name, tree).read()
+def read_system(opened: OpenedVariant) -> SystemSpec:
+    """Stage 2: the system description of a variant opened by stage 1, with its parameter
+    sets, connectors, connections and unit definitions (converted by the next stage)."""
+    return _SsdReader(opened).read()
 
 
 class _SsdReader:
-    def __init__(self, archive: SspArchive, name: str, tree: etree._ElementTree) -> None:
-        self.archive, self.name, self.root = archive, name, tree.getroot()
+    def __init__(self, opened: OpenedVariant) -> None:
+        self.opened, self.name, self.root = opened, opened.ssd, opened.tree.getroot()
         self.units = _units(self.root, "ssd:Units/ssc:Unit")
-        self.ssv_units: dict[str, dict[str, units.Unit]] = {}
+        self.ssv_units = {src: _units(tree.getroot(), "ssv:Units/ssc:Unit")
+                          for src, tree in opened.sets.items()}
 
     def read(self) -> SystemSpec:
         sys_el = self.root.find("ssd:System", NS)
         self._reject_unsupported(sys_el)
-        self._check_parameter_sources(sys_el)
-        # fmpy reads the bound .ssv files straight from the archive; they were checked above.
+        # fmpy reads the bound .ssv files straight from the archive; stage 1 checked them.
         self._check_unique_names(sys_el)
-        system = fssd.handle_system(sys_el, filename=str(self.archive.path))
+        system = fssd.handle_system(sys_el, filename=str(self.opened.archive))
         comps = {c.name: self._component(c, el) for c, el in
                  zip(system.elements, sys_el.findall("ssd:Elements/ssd:Component", NS))}
         self._system_bindings(system, comps)
@@ -199,18 +166,6 @@ class _SsdReader:
                                    f"{seen[k.get('name')]})")
                 seen[k.get("name")] = k.sourceline
 
-    def _check_parameter_sources(self, sys_el: etree._Element) -> None:
-        for pb in sys_el.iter(f"{{{NS['ssd']}}}ParameterBinding"):
-            src = pb.get("source")
-            if src is None or src in self.ssv_units:
-                continue
-            owner = pb.getparent().getparent().get("name")
-            path = self.archive.file(src, f"{self.name}:{pb.sourceline}: parameter binding "
-                                          f"of '{owner}'")
-            tree = parse_xml(path, src)
-            validate(tree, "SystemStructureParameterValues.xsd", src)
-            self.ssv_units[src] = _units(tree.getroot(), "ssv:Units/ssc:Unit")
-
     def _component(self, comp: fssd.Component, el: etree._Element) -> ComponentSpec:
         spec = ComponentSpec(comp.name, comp.source)
         for c in el.findall("ssd:Connectors/ssd:Connector", NS):
@@ -233,7 +188,7 @@ class _SsdReader:
                     raise SspError(f"{origin}: parameter '{p.name}' has no value element")
                 unit = None
                 if p.unit is not None:
-                    unit = known.get(p.unit, units.Unit(p.unit, None))
+                    unit = known.get(p.unit, UnitDef(p.unit, None))
                 out.append(ParameterValue((pb.prefix or "") + p.name, p.type, p.value, unit,
                                           origin))
         return out
@@ -271,18 +226,18 @@ class _SsdReader:
         return conn
 
 
-def _units(root: etree._Element, xpath: str) -> dict[str, units.Unit]:
+def _units(root: etree._Element, xpath: str) -> dict[str, UnitDef]:
     out = {}
     for u in root.findall(xpath, NS):
         attrs = dict(u.attrib)
         base = u.find("ssc:BaseUnit", NS)
         attrs.update(base.attrib)
-        out[u.get("name")] = units.from_base(u.get("name"), fssd.Unit(**attrs))
+        out[u.get("name")] = UnitDef(u.get("name"), SimpleNamespace(**attrs))
     return out
 
 
-def _connector_type(c: etree._Element, known: dict[str, units.Unit], where: str
-                    ) -> tuple[str | None, units.Unit | None]:
+def _connector_type(c: etree._Element, known: dict[str, UnitDef], where: str
+                    ) -> tuple[str | None, UnitDef | None]:
     for typ in ("Real", "Integer", "Boolean", "String", "Enumeration", "Binary"):
         t = c.find(f"ssc:{typ}", NS)
         if t is None:

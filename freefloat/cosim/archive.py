@@ -1,19 +1,27 @@
-"""Safe handling of untrusted archives (.ssp, .fmu) and XML files.
+"""Stage 1 of loading a run: open the archive safely.
 
 An SSP or FMU comes from somewhere else: it is checked completely before a single byte is
-written, and XML is parsed without DTDs, entity expansion or network access.
+written, and XML is parsed without DTDs, entity expansion or network access. Everything of a
+run that touches the archive's bytes happens here (`open_variant`): the SSP extracted, the
+variant's .ssd and the .ssv sets it binds parsed and checked against the SSP 1.0 schemas, and
+each component's FMU extracted (only what running needs) with its modelDescription.xml
+checked. The next stage (ssp.py) reads the system description from what this one hands on.
 """
 
 from __future__ import annotations
 
 import os
 import posixpath
+import shutil
 import stat
+import tempfile
 import zipfile
 import zlib
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
 
+import fmpy
 from lxml import etree
 
 from freefloat.errors import ArchiveError, SspError
@@ -192,3 +200,133 @@ def validate(tree: etree._ElementTree, schema_file: str, what: str) -> None:
     if not schema.validate(tree):
         err = schema.error_log[0]
         raise SspError(f"{what}:{err.line}: not valid SSP 1.0 ({schema_file}): {err.message}")
+
+
+DEFAULT_SSD = "SystemStructure.ssd"
+FMU_TYPE = "application/x-fmu-sharedlibrary"
+_SSD_NS = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription"}
+
+
+class SspArchive:
+    """An SSP archive extracted safely into a private temporary directory.
+
+    Use as a context manager; the directory is removed on exit."""
+
+    def __init__(self, path: str | Path, workdir: str | Path | None = None) -> None:
+        self.path = Path(path)
+        if not self.path.is_file():
+            raise SspError(f"{self.path}: no such SSP file")
+        self.dir = Path(tempfile.mkdtemp(prefix="freefloat-ssp-", dir=workdir))
+        try:
+            safe_extract(self.path, self.dir)
+        except BaseException:
+            shutil.rmtree(self.dir, ignore_errors=True)
+            raise
+
+    def __enter__(self) -> "SspArchive":
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def close(self) -> None:
+        shutil.rmtree(self.dir, ignore_errors=True)
+
+    def variants(self) -> list[str]:
+        """Names (without .ssd) of the system structures at the archive root."""
+        return sorted(p.stem for p in self.dir.glob("*.ssd") if p.is_file())
+
+    def file(self, rel: str, what: str) -> Path:
+        """Path of an archive member named by a relative URI; raises naming `what`."""
+        p = (self.dir / rel).resolve()
+        if not p.is_relative_to(self.dir.resolve()) or not p.is_file():
+            raise SspError(f"{what}: '{rel}' is not in the archive {self.path.name}")
+        return p
+
+    def parameter_set(self, rel: str) -> etree._ElementTree:
+        """An archive's .ssv, parsed without DTDs and checked against the SSP schema."""
+        tree = parse_xml(self.file(rel, "parameter set"), rel)
+        validate(tree, "SystemStructureParameterValues.xsd", rel)
+        return tree
+
+
+@dataclass
+class OpenedFmu:
+    source: str                  # archive-relative, e.g. resources/plant.fmu
+    unzipdir: Path               # what running needs of it, extracted
+
+
+@dataclass
+class OpenedVariant:
+    """What stage 1 hands on: the checked documents of one variant and its extracted FMUs."""
+    archive: Path                # the .ssp file (fmpy's SSD reader names it)
+    ssd: str                     # the variant's file name inside the archive
+    tree: etree._ElementTree     # the .ssd, schema-valid
+    sets: dict[str, etree._ElementTree] = field(default_factory=dict)   # .ssv by source
+    set_lines: dict[str, str] = field(default_factory=dict)  # source -> where it is bound
+    fmus: dict[str, OpenedFmu] = field(default_factory=dict)  # by component name
+
+
+def needed_to_run(rel: str) -> bool:
+    """What an importer needs of an FMU (FMI 2.0 §2.3): its model description, the binaries of
+    this platform and its resources; not sources/, documentation/ or other platforms'
+    binaries (most of a FreeFloat FMU's entries are its sources)."""
+    return (rel == "modelDescription.xml" or rel.startswith(f"binaries/{fmpy.platform}/")
+            or rel.startswith("resources/"))
+
+
+def variant_file(archive: SspArchive, variant: str | None) -> str:
+    """The .ssd file name of a variant (default SystemStructure.ssd); raises listing them."""
+    name = variant or DEFAULT_SSD
+    if not name.endswith(".ssd"):
+        name += ".ssd"
+    # Only the archive's root-level files: a name with a path could reach outside it.
+    if "/" in name or "\\" in name or not (archive.dir / name).is_file():
+        raise SspError(f"{archive.path.name}: no variant '{name}' (available: "
+                       f"{', '.join(archive.variants()) or 'none'})")
+    return name
+
+
+def open_variant(archive: SspArchive, variant: str | None = None,
+                 fmus: bool = True) -> OpenedVariant:
+    """Stage 1: the checked .ssd of a variant, the .ssv sets it binds and (with fmus) each FMU
+    component's FMU extracted with its model description checked for DTDs.
+
+    Parameters:
+        archive: the extracted archive.
+        variant: the .ssd name, with or without the suffix (default SystemStructure).
+        fmus: also extract the components' FMUs (binding needs them; reading the system
+            description alone does not).
+    """
+    name = variant_file(archive, variant)
+    tree = parse_xml(archive.dir / name, name)
+    validate(tree, "SystemStructureDescription.xsd", name)
+    opened = OpenedVariant(archive.path, name, tree)
+    for pb in tree.getroot().iter(f"{{{_SSD_NS['ssd']}}}ParameterBinding"):
+        src = pb.get("source")
+        if src is None or src in opened.sets:
+            continue
+        owner = pb.getparent().getparent().get("name")
+        path = archive.file(src, f"{name}:{pb.sourceline}: parameter binding of '{owner}'")
+        opened.sets[src] = parse_xml(path, src)
+        validate(opened.sets[src], "SystemStructureParameterValues.xsd", src)
+    if fmus:
+        comps = tree.getroot().findall("ssd:System/ssd:Elements/ssd:Component", _SSD_NS)
+        for k, c in enumerate(comps):
+            if c.get("type", FMU_TYPE) == FMU_TYPE and c.get("name") not in opened.fmus:
+                opened.fmus[c.get("name")] = _open_fmu(archive, name, k, c)
+    return opened
+
+
+def _open_fmu(archive: SspArchive, ssd: str, k: int, comp: etree._Element) -> OpenedFmu:
+    name, source = comp.get("name"), comp.get("source")
+    path = archive.file(source, f"{ssd}: component '{name}'")
+    # A fresh directory per component, not one named after it: the name is the archive's text
+    # ('../..' would land outside) and the archive may hold a directory of that name.
+    unzip = Path(tempfile.mkdtemp(prefix=f"fmu{k}-", dir=archive.dir))
+    safe_extract(path, unzip, needed_to_run)
+    md_file = unzip / "modelDescription.xml"
+    if not md_file.is_file():
+        raise SspError(f"{source}: no modelDescription.xml (component '{name}')")
+    parse_xml(md_file, f"{source}/modelDescription.xml")  # rejects DTDs before fmpy reads it
+    return OpenedFmu(source, unzip)

@@ -1,4 +1,4 @@
-/* The master's stepping loop in C (freefloat/stepper.py builds the plan it runs).
+/* The master's stepping loop in C (freefloat/cosim/stepper.py builds the plan it runs).
  *
  * One macro step is what Master._advance does in Python: fmi2DoStep of every FMU from t_k to
  * t_k + h, then at t_{k+1} = t0 + (k+1) h the communication point's gets and sets in schedule
@@ -29,7 +29,7 @@ typedef int (*ff_get_real)(void*, const ff_vr*, size_t, double*);
 typedef int (*ff_set_real)(void*, const ff_vr*, size_t, const double*);
 typedef int (*ff_do_step)(void*, double, double, int);
 
-/* Mirrored by ctypes Structures in freefloat/stepper.py; layout() below lets it check. */
+/* Mirrored by ctypes Structures in freefloat/cosim/stepper.py; layout() below lets it check. */
 typedef struct {
   void* component;
   ff_get_real get_real;

@@ -20,27 +20,23 @@ from fmpy.fmi2 import (
     fmi2Warning,
 )
 
-from freefloat.binding import BoundSystem
+from freefloat.cosim.binding import BoundSystem
 from freefloat.errors import FmuCallError, SspError
 
 log = logging.getLogger("freefloat.fmu")
 _STATUS = ["OK", "Warning", "Discard", "Error", "Fatal", "Pending"]
 
 
-class Instances:
-    """All FMU instances of a system, in the system's component order."""
+class FmuLog:
+    """The FMUs' log callback: messages per instance (the last few and the first error), to
+    Python's logging, and the errors of failing calls with the FMU's own message."""
 
-    def __init__(self, system: BoundSystem) -> None:
-        self.system = system
-        self.slaves: dict[str, FMU2Slave] = {}
-        self.calls: dict[str, FmuCalls] = {}  # the stepping loop's calls, per instance
-        self.messages: dict[str, deque[str]] = {c: deque(maxlen=8) for c in system.components}
+    def __init__(self, names) -> None:
+        self.messages: dict[str, deque[str]] = {c: deque(maxlen=8) for c in names}
         # The first error each instance logged: after fmi2Error an FMU refuses what follows
         # ("illegal call sequence"), so the first one is the cause a user must see.
         self.first_error: dict[str, str] = {}
-        self._callbacks = self._make_callbacks()
-        self._initialized: set[str] = set()
-        self.t0 = system.spec.start_time  # the run's start time, for messages
+        self.callbacks = self._make_callbacks()
 
     def _make_callbacks(self) -> fmi2CallbackFunctions:
         cb = fmi2CallbackFunctions()
@@ -62,8 +58,11 @@ class Instances:
         level = logging.INFO if status == 0 else logging.WARNING if status == 1 else logging.ERROR
         log.log(level, "[%s] %s: %s", _STATUS[status] if 0 <= status < 6 else status, name, text)
 
-    def _error(self, e: FMICallException, call: str, comp: str, t: float,
-               variable: str | None = None) -> FmuCallError:
+    def last(self, comp: str) -> str:
+        return f": {self.messages[comp][-1]}" if self.messages[comp] else ""
+
+    def error(self, e: FMICallException, call: str, comp: str, t: float,
+              variable: str | None = None) -> FmuCallError:
         last = self.first_error.get(comp) or (self.messages[comp][-1] if self.messages[comp]
                                               else "")
         what = f" ({variable})" if variable else ""
@@ -71,6 +70,20 @@ class Instances:
                + (f": {last}" if last else ""))
         return FmuCallError(msg, call=call, instance=comp, time=t, variable=variable,
                             status=e.status)
+
+
+class Instances:
+    """All FMU instances of a system, in the system's component order."""
+
+    def __init__(self, system: BoundSystem) -> None:
+        self.system = system
+        self.slaves: dict[str, FMU2Slave] = {}
+        self.calls: dict[str, FmuCalls] = {}  # the stepping loop's calls, per instance
+        self.log = FmuLog(system.components)
+        self.messages, self.first_error = self.log.messages, self.log.first_error
+        self._error = self.log.error
+        self._initialized: set[str] = set()
+        self.t0 = system.spec.start_time  # the run's start time, for messages
 
     def instantiate(self, t0: float, t1: float) -> None:
         self.t0 = t0
@@ -82,18 +95,15 @@ class Instances:
             except Exception as e:  # fmpy: missing or unloadable binary for this platform
                 raise SspError(f"{c.fmu_file}: component '{name}': {e}") from None
             try:
-                slave.instantiate(callbacks=self._callbacks)
+                slave.instantiate(callbacks=self.log.callbacks)
             except Exception:
                 raise FmuCallError(f"fmi2Instantiate: component '{name}' failed to instantiate"
-                                   + self._last(name), call="fmi2Instantiate", instance=name,
+                                   + self.log.last(name), call="fmi2Instantiate", instance=name,
                                    time=t0) from None
             self.slaves[name] = slave
             self.calls[name] = FmuCalls.of(slave)
             self._call(name, "fmi2SetupExperiment", t0, slave.setupExperiment,
                        startTime=t0, stopTime=t1)
-
-    def _last(self, comp: str) -> str:
-        return f": {self.messages[comp][-1]}" if self.messages[comp] else ""
 
     def _call(self, comp: str, call: str, t: float, fn, *args, variable: str | None = None,
               **kwargs):

@@ -8,10 +8,10 @@ import sys
 import tempfile
 from pathlib import Path
 
-from freefloat.analysis import rms_position_error, true_pi
+from freefloat.cosim.master import simulate
 from freefloat.errors import FreeFloatError, OutputError
-from freefloat.master import simulate
-from freefloat.plots import (
+from freefloat.report.analysis import rms_position_error, true_pi
+from freefloat.report.plots import (
     plot_changes,
     plot_errors,
     plot_estimates,
@@ -19,7 +19,7 @@ from freefloat.plots import (
     plot_trajectory,
     write_csv,
 )
-from freefloat.scenarios.table4 import run_table4
+from freefloat.report.table4 import run_table4
 
 
 def _logging() -> None:
@@ -100,7 +100,7 @@ def table4(args: argparse.Namespace) -> int:
 
 
 def sweep(args: argparse.Namespace) -> int:
-    from freefloat.sweep import sweep as run_sweep  # Dask and pyarrow only for this command
+    from freefloat.study.sweep import sweep as run_sweep  # Dask and pyarrow only for this command
 
     _logging()
     try:

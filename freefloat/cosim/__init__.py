@@ -1,0 +1,12 @@
+"""The co-simulation engine: one run of an SSP variant on its FMUs (DESIGN §8).
+
+Owns the safe opening of archives and XML (``archive``), the system description (``ssp``),
+binding components, units and parameter values (``binding``, ``units``), the transfer
+schedule (``graph``), the FMU instances (``instances``), the stepping loops (``stepper`` and
+the C loop ``_stepper.c``), changes between steps (``modifiers``, ``scenario``) and the master
+that puts them together (``master``).
+
+May import: the standard library, numpy, lxml, fmpy and ``freefloat.errors``. It imports
+nothing from ``freefloat.study``, ``freefloat.report`` or ``freefloat.cli``
+(tests/py/test_layout.py walks every module's imports to keep it so).
+"""

@@ -1,0 +1,222 @@
+"""The co-simulation master of DESIGN §8, on fmpy's FMU2Slave.
+
+One run: the archive loaded as a pipeline of five stages (load.py: open safely, read the system
+description, bind components and units, schedule, allocate), then the FMUs instantiated,
+initialized and stepped (stepping.py), changes applied between steps (modifiers.py; a scenario,
+scenario.py, is a list of them at given times) and the result collected (result.py).
+
+The run can be driven step by step (initialize, step_until, get/set/bias/reset between steps,
+result); `run` and `simulate` are that with no change between the first and the last step.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Mapping, Sequence
+
+from freefloat.cosim.access import BetweenSteps
+from freefloat.cosim.limits import check_points
+from freefloat.cosim.load import load_run
+from freefloat.cosim.modifiers import Changes
+from freefloat.cosim.result import SimulationResult, collect
+from freefloat.cosim.scenario import Scenario, load_scenario
+from freefloat.cosim.stepping import Stepping
+from freefloat.errors import ScenarioError, SspError
+
+__all__ = ["Master", "SimulationResult", "simulate"]
+ScenarioLike = str | Path | Mapping | Scenario | None
+
+
+class Master(BetweenSteps):
+    """Loads an SSP variant and runs it, at once (`run`) or step by step. Parameters:
+
+    ssp: path of the .ssp archive.
+    variant: .ssd name inside the archive (default SystemStructure).
+    overrides: 'component.variable=value' strings applied after every .ssv binding.
+    record: outputs to record: 'component.variable' names, prefixes ('plant', 'plant.q' for
+        plant.q[1..7]) or patterns with '*' (default: every Real output of every FMU).
+    workdir: where the temporary extraction goes (default: the system's temp dir).
+
+    Step by step::
+
+        with Master("dist/freefloat.ssp", "Composite") as m:
+            m.initialize(stop=10.0)
+            m.step_until(2.0)
+            m.set("plant.base_wrench[1]", 50.0)   # from t = 2 s on
+            m.step_until(2.5)
+            m.reset("plant.base_wrench[1]")
+            m.step_until(10.0)
+            r = m.result()
+    """
+
+    def __init__(self, ssp: str | Path, variant: str | None = None,
+                 overrides: Sequence[str] | Mapping[str, object] = (),
+                 record: Sequence[str] | None = None, workdir: str | Path | None = None):
+        loaded = load_run(ssp, variant, overrides, record, workdir)
+        self.archive, self.spec, self.system = loaded.archive, loaded.spec, loaded.system
+        self.schedule, self.buffers = loaded.schedule, loaded.buffers
+        self.order = list(self.system.components)
+        self.changes = Changes(self.system, self.buffers, self._now)
+        self.run_: Stepping | None = None  # the run of the last initialize
+        self.loop = "python"  # the stepping loop of the last initialize: "c" or "python"
+
+    def close(self) -> None:
+        self.terminate()
+        self.archive.close()
+
+    def __enter__(self) -> "Master":
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    # ---- the state of the run ---------------------------------------------------------
+
+    @property
+    def inst(self):
+        """The FMU instances while the run is initialized, else None."""
+        return None if self.run_ is None else self.run_.inst
+
+    @property
+    def initialized(self) -> bool:
+        return self.inst is not None
+
+    @property
+    def time(self) -> float:
+        """The current communication point t0 + k·h."""
+        if self.inst is None:
+            raise ScenarioError("time: the run is not initialized (call initialize())")
+        return self.run_.time
+
+    k = property(lambda self: self.run_.k, doc="The current communication point's index.")
+    n = property(lambda self: self.run_.n, doc="The run's number of macro steps.")
+    h = property(lambda self: self.run_.h, doc="The communication step in s.")
+    t0 = property(lambda self: self.run_.t0, doc="The run's start time in s.")
+    _stepper = property(lambda self: None if self.run_ is None else self.run_.stepper)
+
+    def _now(self) -> tuple | None:
+        return None if self.inst is None else (self.inst, self.run_.k, self.run_.time)
+
+    def _check_running(self, what: str) -> None:
+        if self.inst is None:
+            raise ScenarioError(f"{what}: the run is not initialized (call initialize())")
+        if self.run_.failed is not None:
+            raise ScenarioError(f"{what}: the run ended with an error: {self.run_.failed}")
+
+    # ---- step by step -----------------------------------------------------------------
+
+    def initialize(self, start: float | None = None, stop: float | None = None,
+                   step: float | None = None, progress: bool | None = None,
+                   scenario: ScenarioLike = None) -> float:
+        """Instantiates the FMUs, applies start values (and changes made with set before),
+        initializes them and propagates the first communication point; returns t0.
+
+        Parameters:
+            start, stop: simulation interval in s (default: the SSD's DefaultExperiment;
+                a scenario's `end` is the stop time when stop is None).
+            step: communication step in s (default: the smallest FMU stepSize).
+            progress: progress bar on stderr (None: when stderr is a terminal, long runs).
+            scenario: an OSP scenario (file, dict or Scenario) whose events act at their
+                communication points; every event is checked before the FMUs are loaded.
+        """
+        if self.inst is not None:
+            raise ScenarioError("initialize: the run is already initialized (terminate() it "
+                                "first)")
+        sc = None if scenario is None else load_scenario(scenario)
+        if stop is None and sc is not None and sc.end is not None:
+            stop = (self.spec.start_time if start is None else float(start)) + sc.end
+        t0, h, n = run_times(self, start, stop, step)
+        self.changes.schedule(sc, t0, h, n)
+        self.run_ = Stepping(self.system, self.buffers, self.changes, t0, h, n, progress)
+        try:
+            self.run_.start()
+        except BaseException:
+            self.terminate()
+            raise
+        finally:
+            self.loop = "python" if self.run_.stepper is None else "c"
+        return t0
+
+    def step_until(self, t: float) -> float:
+        """Steps whole communication steps to the last point t0 + k·h not after t (to 1e-9
+        of a step); returns that time. Raises after the stop time or before now."""
+        self._check_running(f"step_until({t:g})")
+        run = self.run_
+        k_end = math.floor((float(t) - run.t0) / run.h + 1e-9)
+        if k_end < run.k or k_end > run.n:
+            raise ScenarioError(f"step_until({t:g}): t is outside the run from "
+                                f"t={run.time:g} s (now) to {run.t0 + run.n * run.h:g} s "
+                                "(stop)")
+        run.advance(k_end)
+        return run.time
+
+    def result(self) -> SimulationResult:
+        """The recorded rows from t0 to now (see result.collect)."""
+        if self.run_ is None:
+            raise ScenarioError("result: nothing was run (call initialize())")
+        return collect(self.run_, self.changes, self.spec.ssd, self.schedule.describe(),
+                       self.system.ignored)
+
+    def terminate(self) -> None:
+        """Terminates and frees the FMU instances; result() stays available. Never raises."""
+        if self.inst is not None:
+            self.run_.terminate()
+            self.changes.clear()
+
+    def run(self, start: float | None = None, stop: float | None = None,
+            step: float | None = None, progress: bool | None = None,
+            scenario: ScenarioLike = None) -> SimulationResult:
+        """Simulates from start to stop with communication step `step` (see initialize)."""
+        self.initialize(start, stop, step, progress, scenario)
+        try:
+            self.run_.advance(self.run_.n)
+            return self.result()
+        finally:
+            self.terminate()
+
+
+def run_times(m: Master, start: float | None, stop: float | None, step: float | None
+              ) -> tuple[float, float, int]:
+    """(t0, h, n) of a run: the SSD's DefaultExperiment and the FMUs' step where not given;
+    t0 + n·h must be the stop time."""
+    t0 = m.spec.start_time if start is None else float(start)
+    t1 = m.spec.stop_time if stop is None else float(stop)
+    h = m.system.default_step if step is None else float(step)
+    if t1 is None:
+        raise SspError(f"{m.spec.ssd}: no DefaultExperiment stopTime; give a stop time")
+    if h is None or not h > 0:
+        raise SspError(f"{m.spec.ssd}: no positive step size (the FMUs declare none); "
+                       "give one")
+    n = check_points(t0, t1, h, len(m.buffers.y) + len(m.buffers.u))
+    # t_k = t0 + k h must hit the stop time; 1e-9 relative leaves room for decimal steps.
+    if n < 1 or abs(t0 + n * h - t1) > 1e-9 * max(1.0, abs(t1)):
+        raise SspError(f"stop time {t1} is not start time {t0} plus a positive whole "
+                       f"number of steps {h}")
+    return t0, h, n
+
+
+def simulate(ssp: str | Path, variant: str | None = None, *, start: float | None = None,
+             stop: float | None = None, step: float | None = None,
+             overrides: Sequence[str] | Mapping[str, object] = (),
+             record: Sequence[str] | None = None, progress: bool | None = None,
+             workdir: str | Path | None = None,
+             scenario: ScenarioLike = None) -> SimulationResult:
+    """Loads and runs one variant of an SSP archive.
+
+    Parameters:
+        ssp: path of the .ssp archive.
+        variant: .ssd inside the archive, with or without the suffix (default SystemStructure).
+        start, stop: simulation interval in s (default: the SSD's DefaultExperiment, or the
+            scenario's end).
+        step: communication step in s (default: the smallest FMU DefaultExperiment stepSize).
+        overrides: 'component.variable=value' strings (or a mapping), after every .ssv binding.
+        record: outputs to record (see Master); default every Real output.
+        progress: progress bar on stderr; None: when stderr is a terminal and the run is long.
+        workdir: parent of the temporary extraction directory.
+        scenario: an OSP scenario file (.json, .yml, .yaml) or its content as a dict.
+
+    Returns a SimulationResult; raises a FreeFloatError subclass with a one-line message.
+    """
+    with Master(ssp, variant, overrides, record, workdir) as m:
+        return m.run(start, stop, step, progress, scenario)

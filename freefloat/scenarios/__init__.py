@@ -1,1 +1,0 @@
-"""Scripted scenarios built on the master (one module each)."""
