@@ -11,11 +11,9 @@ carries the robot's numbers.
 
 from __future__ import annotations
 
-import importlib
 import logging
 import math
 import shutil
-import sys
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
@@ -61,29 +59,12 @@ def _start(fmu: Path, prefix: str) -> np.ndarray:
     return np.array([float(v.start) for v in md.modelVariables if v.name.startswith(prefix)])
 
 
-def _sspgen():
-    """The SSP generator and packager: freefloat.sspgen, or ssp/ of a source checkout until the
-    package layout moves them there."""
-    try:
-        return (importlib.import_module("freefloat.sspgen.generate"),
-                importlib.import_module("freefloat.sspgen.package"))
-    except ImportError:
-        ssp = Path(__file__).resolve().parents[2] / "ssp"
-        if not (ssp / "generate.py").is_file():
-            raise FreeFloatError("the SSP generator (freefloat.sspgen) is not installed") from None
-        sys.path.insert(0, str(ssp))
-        try:
-            return importlib.import_module("generate"), importlib.import_module("package_ssp")
-        finally:
-            sys.path.remove(str(ssp))
-
-
 def _table() -> Path:
-    for where in (Path(__file__).resolve().parents[1] / "sspgen" / "system.toml",
-                  Path(__file__).resolve().parents[2] / "ssp" / "system.toml"):
-        if where.is_file():
-            return where
-    raise FreeFloatError("the SSP system table (system.toml) is not installed")
+    """ssp/system.toml of the checkout whose dist/ the FMUs come from."""
+    where = Path(__file__).resolve().parents[2] / "ssp" / "system.toml"
+    if not where.is_file():
+        raise FreeFloatError(f"the SSP system table {where} is missing")
+    return where
 
 
 def write_fmus(urdf: str | Path, ee: str, out: str | Path, dist: str | Path, *,
@@ -154,7 +135,7 @@ def _amplitude(stage: Path, robot: Robot, chapter: float) -> float:
     controller's pseudo-inverse is damped) and ends without an error. One 20 s run per
     candidate (under a second each): a workspace of a free-floating arm depends on how its
     base moves, which only the dynamics tells."""
-    from freefloat.master import simulate
+    from freefloat.cosim.master import simulate
     limit = _start(stage / "controller.fmu", "cond_max")[0]
     worst = {}
     fmu_log = logging.getLogger("freefloat.fmu")  # a trial's near-singular warnings are expected
@@ -194,18 +175,19 @@ def _check_physical_for_fmus(robot: Robot) -> None:
 
 
 def _write_ssp(stage: Path) -> None:
-    generate, package = _sspgen()
-    fmus = [str(stage / f"{name}.fmu") for name in FMUS]
+    """freefloat.ssp and variants/ of the staged FMUs, by the build's own SSP generator."""
+    from freefloat.sspgen import writer
+    from freefloat.sspgen.package import PackageError
+    from freefloat.sspgen.system import GenerateError
+    fmus = [stage / f"{name}.fmu" for name in FMUS]
     sources = stage / ".ssp-sources"
-    if generate.main(["--table", str(_table()), "--out", str(sources), *fmus]) != 0:
-        raise FreeFloatError("the SSP generator failed on the robot's FMUs")
-    if package.main(["--output", str(stage / "freefloat.ssp"), "--sources", str(sources),
-                     *fmus]) != 0:
-        raise FreeFloatError("packaging freefloat.ssp failed")
-    if package.main(["--variants-dir", str(stage / "variants"), "--sources", str(sources),
-                     *fmus]) != 0:
-        raise FreeFloatError("packaging variants/ failed")
-    shutil.rmtree(sources)
+    try:
+        writer.write_archives(_table(), fmus, sources, ssp=stage / "freefloat.ssp",
+                              variants_dir=stage / "variants")
+    except (GenerateError, PackageError) as e:  # the generator's own one-line messages
+        raise FreeFloatError(f"the SSP of the robot's FMUs: {e}") from None
+    finally:
+        shutil.rmtree(sources, ignore_errors=True)
 
 
 def degrees(q: np.ndarray) -> str:

@@ -180,8 +180,8 @@ def test_chapter_urdf_reproduces_dists_table4(tmp_path, table4_run):
     """The Table 4 runs of `freefloat fmus robots/chapter.urdf --ee ee` equal dist/'s."""
     from conftest import SharedRuns
 
-    from freefloat.analysis import rms_position_error
-    from freefloat.scenarios.table4 import VARIANTS
+    from freefloat.report.analysis import rms_position_error
+    from freefloat.report.table4 import VARIANTS
     path, ee, _ = SHIPPED["chapter"]
     r = clikit.run_cli(["fmus", str(path), "--ee", ee, "--out", str(tmp_path / "chapter")])
     assert r.returncode == 0, r.stderr
@@ -204,8 +204,8 @@ def test_panda_table4_ordering(panda_set, tmp_path):
     helps as in the chapter: none > gradient > composite (README "Your robot")."""
     from conftest import SharedRuns
 
-    from freefloat.analysis import rms_position_error
-    from freefloat.scenarios.table4 import VARIANTS
+    from freefloat.report.analysis import rms_position_error
+    from freefloat.report.table4 import VARIANTS
     out, _ = panda_set
     runs = SharedRuns(out / "freefloat.ssp", tmp_path)
     rms = {law: rms_position_error(runs(VARIANTS[law]).data)

@@ -143,7 +143,7 @@ def _fmus_parser(sub) -> None:
 
 
 def _dispatch(name: str) -> Callable[[argparse.Namespace], int]:
-    from freefloat import commands  # heavy imports (numpy, matplotlib) only when needed
+    from freefloat.cli import commands  # heavy imports (numpy, matplotlib) only when needed
     return getattr(commands, name)
 
 
