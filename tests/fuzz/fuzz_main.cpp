@@ -15,6 +15,8 @@
 //   - a valid fmi2Instantiate returns NULL or an invalid one returns an instance.
 // The failing sequence's calls are printed, and the process exits with 1. Built with the
 // sanitizers (FREEFLOAT_SANITIZE), a sanitizer report prints the sequence so far and aborts.
+#include <unistd.h>
+
 #include <algorithm>
 #include <cinttypes>
 #include <cmath>
@@ -295,12 +297,74 @@ void Sequence::step() {
   }
 }
 
+/// resources/parameters.txt of the FMU under test ("" if it has none) and a scratch folder
+/// where damaged copies of it are written: every truncation, single-bit flip, removal or
+/// huge count of a valid file must make fmi2Instantiate refuse (fmu/common parameter_file).
+std::string g_resource, g_scratch;
+
+void loadResource(const std::string& dir) {
+  std::FILE* f = std::fopen((dir + "/resources/parameters.txt").c_str(), "rb");
+  if (!f) return;
+  char buf[4096];
+  std::size_t got = 0;
+  while ((got = std::fread(buf, 1, sizeof buf, f)) > 0) g_resource.append(buf, got);
+  std::fclose(f);
+  char templ[] = "/tmp/fmi_fuzz_resources_XXXXXX";
+  if (!mkdtemp(templ)) throw std::runtime_error("mkdtemp failed");
+  g_scratch = templ;
+}
+
+void removeScratch() {
+  if (g_scratch.empty()) return;
+  std::remove((g_scratch + "/parameters.txt").c_str());
+  rmdir(g_scratch.c_str());
+}
+
+/// Writes a damaged copy of g_resource into g_scratch; returns what was done to it.
+std::string damageResource(std::mt19937_64& rng) {
+  std::string text = g_resource;
+  const std::size_t at = std::uniform_int_distribution<std::size_t>(0, text.size() - 1)(rng);
+  std::string what;
+  switch (std::uniform_int_distribution<int>(0, 3)(rng)) {
+    case 0:
+      text.resize(at);
+      what = "truncated to " + std::to_string(at) + " bytes";
+      break;
+    case 1: {
+      const int bit = std::uniform_int_distribution<int>(0, 7)(rng);
+      text[at] = static_cast<char>(text[at] ^ (1 << bit));
+      what = "bit " + std::to_string(bit) + " of byte " + std::to_string(at) + " flipped";
+      break;
+    }
+    case 2: {
+      const std::size_t c = text.find("\ncount ");
+      const std::size_t e = text.find('\n', c + 1);
+      text.replace(c + 7, e - c - 7, "4294967295");
+      what = "count 4294967295";
+      break;
+    }
+    default:
+      std::remove((g_scratch + "/parameters.txt").c_str());
+      return "removed";
+  }
+  std::FILE* f = std::fopen((g_scratch + "/parameters.txt").c_str(), "wb");
+  if (!f) throw std::runtime_error("cannot write " + g_scratch + "/parameters.txt");
+  std::fwrite(text.data(), 1, text.size(), f);
+  std::fclose(f);
+  return what;
+}
+
 void Sequence::instantiate() {
   const double r = uniform();
   std::string guid = md_.guid, name = "i" + std::to_string(serial_++);
+  std::string location = location_, damage;
   int type = 1;  // fmi2CoSimulation
   bool valid = true;
-  if (r < 0.04) {
+  if (r < 0.03 && !g_resource.empty()) {
+    damage = damageResource(rng_);
+    location = "file://" + g_scratch;
+    valid = false;
+  } else if (r < 0.04) {
     guid[1] = guid[1] == 'a' ? 'b' : 'a';
     valid = false;
   } else if (r < 0.06) {
@@ -311,10 +375,11 @@ void Sequence::instantiate() {
     valid = false;
   }
   lastLog_.clear();
-  fmi2Component c = api_.instantiate(name.c_str(), type, guid.c_str(), location_.c_str(),
+  fmi2Component c = api_.instantiate(name.c_str(), type, guid.c_str(), location.c_str(),
                                      &callbacks_, fmi2False, chance(0.3) ? fmi2True : fmi2False);
   const std::string what = "fmi2Instantiate(\"" + name + "\", type " + std::to_string(type) +
-                           (guid == md_.guid ? "" : ", wrong GUID") + ")";
+                           (guid == md_.guid ? "" : ", wrong GUID") +
+                           (damage.empty() ? "" : ", resource " + damage) + ")";
   note("- " + what + " -> " + (c ? "instance" : "NULL") +
        (lastLog_.empty() ? "" : "  [" + lastLog_ + "]"));
   ++st_.calls;
@@ -851,6 +916,10 @@ int run(int argc, char** argv) {
   FmiApi api(dir + "/binaries/linux64/" + md.modelIdentifier + ".so");
   if (cycles > 0) return lifeCycles(api, md, dir, cycles);
   if (lifeCycles(api, md, dir, 1) != 0) return 1;
+  loadResource(dir);
+  struct Cleanup {
+    ~Cleanup() { removeScratch(); }
+  } cleanup;
 #if defined(__SANITIZE_ADDRESS__)
   __sanitizer_set_death_callback(&onSanitizerReport);
 #endif

@@ -272,3 +272,19 @@ def test_panda_plant_torque_run_is_pinocchios_forward_dynamics(panda_set):
     # the one the chapter robot's torque test uses (test_plant_torque.py).
     assert err_q < 1e-6 and err_qd < 1e-6
     assert np.abs(ref[-1, 20:27] - ref[0, 20:27]).max() > 0.05  # the torques do act
+
+
+@pytest.mark.parametrize("name", ["plant", "controller"])
+def test_fuzzer_on_a_robot_fmu(panda_set, build_dir, tmp_path, name):
+    """fmi_fuzz on an FMU with resources/parameters.txt: its legal life cycle succeeds, and its
+    random sequences include instantiations with the file truncated, bit-flipped, removed or
+    claiming a huge count, each of which must be refused with one line."""
+    import subprocess
+    out, _ = panda_set
+    fuzz = build_dir / "tests" / "fuzz" / "fmi_fuzz"
+    assert fuzz.is_file(), f"{fuzz} missing: build first (make build)"
+    unzipped = fmikit.extract_fmu(out / f"{name}.fmu", tmp_path)
+    r = subprocess.run([str(fuzz), str(unzipped), "--sequences", "150"], capture_output=True,
+                       text=True, timeout=600)
+    assert r.returncode == 0, r.stderr[-3000:]
+    assert "legal life cycles, every call fmi2OK" in r.stdout and "0 wrong statuses" in r.stdout
