@@ -288,3 +288,24 @@ def test_fuzzer_on_a_robot_fmu(panda_set, build_dir, tmp_path, name):
                        text=True, timeout=600)
     assert r.returncode == 0, r.stderr[-3000:]
     assert "legal life cycles, every call fmi2OK" in r.stdout and "0 wrong statuses" in r.stdout
+
+
+@pytest.mark.parametrize("variant", ["SystemStructure", "NoAdaptation", "Composite",
+                                     "GeneralizedJacobian", "CompositeFiltered"])
+def test_panda_variants_run_in_libcosim(panda_set, variant):
+    """OSP libcosim loads the Panda's FMUs (their resources/parameters.txt found through the
+    resource location it passes) and runs every variant; its RMS is within 10 % of our
+    master's over 4 s (its Jacobi stepping holds the command one step longer, as for dist/:
+    tests/py/test_libcosim_interop.py)."""
+    from interop import run_libcosim
+
+    from freefloat.cosim.master import simulate
+    from freefloat.report.analysis import rms_position_error
+    out, _ = panda_set
+    stop, step = 4.0, 1e-3
+    ours = simulate(out / "freefloat.ssp", variant, stop=stop, step=step,
+                    record=["controller.e_p"], progress=False).data
+    theirs = run_libcosim(out / "freefloat.ssp", variant, stop, step,
+                          [f"controller.e_p[{k}]" for k in (1, 2, 3)]).data
+    a, b = rms_position_error(ours), rms_position_error(theirs)
+    assert a > 0 and abs(b - a) < 0.10 * a, f"{variant}: ours {a:.6g} m, libcosim {b:.6g} m"

@@ -1,0 +1,64 @@
+"""What a URDF robot costs: `freefloat fmus` itself, and the per-step cost of its FMUs.
+
+    .venv/bin/python bench/bench_robot.py [--runs 3]
+
+Prints the wall time of `freefloat fmus` for robots/chapter.urdf and the Panda (the amplitude
+search runs the motion without adaptation once per amplitude tried), then the stepping loop of
+our master (loading and initialization excluded, SimulationResult.wall_time) on the gradient
+variant over 20 s at 1 ms: dist/freefloat.ssp, the chapter's generated set (the same binaries:
+the figure should be the same within the machine's noise) and the Panda's. Best of --runs,
+interleaved (the machine may be shared).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from freefloat.cosim.master import simulate  # noqa: E402
+from freefloat.robot.arrange import CHAPTER_BASE  # noqa: E402
+from freefloat.robot.fmus import Satellite, write_fmus  # noqa: E402
+from freefloat.robot.spatial import Placement  # noqa: E402
+
+ROBOTS = {"chapter": (ROOT / "robots" / "chapter.urdf", "ee", {}),
+          "panda": (ROOT / "robots" / "panda" / "panda.urdf", "panda_hand_tcp",
+                    {"satellite": Satellite(CHAPTER_BASE,
+                                            Placement(np.eye(3), np.array([0.3, 0.0, 0.5]))),
+                     "q0_deg": [0, -45, 0, -135, 0, 90, 45]})}
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--runs", type=int, default=3)
+    args = parser.parse_args()
+    dist = ROOT / "dist"
+    with tempfile.TemporaryDirectory() as tmp:
+        ssps = {"dist": dist / "freefloat.ssp"}
+        for name, (urdf, ee, options) in ROBOTS.items():
+            t0 = time.perf_counter()
+            w = write_fmus(urdf, ee, Path(tmp) / name, dist, **options)
+            print(f"freefloat fmus {urdf.relative_to(ROOT)}: {time.perf_counter() - t0:.2f} s "
+                  f"(amplitude {w.amplitude:g} m)")
+            ssps[name] = Path(tmp) / name / "freefloat.ssp"
+        best = {name: float("inf") for name in ssps}
+        for _ in range(args.runs):
+            for name, ssp in ssps.items():
+                r = simulate(ssp, "SystemStructure", record=["controller.e_p"], progress=False)
+                best[name] = min(best[name], r.wall_time)
+        for name, wall in best.items():
+            print(f"{name:8s} gradient variant, 20 s at 1 ms: loop {wall:.3f} s "
+                  f"({wall / 20000 * 1e6:.1f} us a step), best of {args.runs}")
+        print(f"chapter / dist: {best['chapter'] / best['dist']:.3f}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
