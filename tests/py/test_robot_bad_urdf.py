@@ -145,3 +145,18 @@ def test_general_chain_reads_as_pinocchio_reads_it(tmp_path):
         m_pin = robotkit.mass_matrix(model, qp)
         m_ours = robotkit.mass_matrix(ours, robotkit.pin_configuration(ours, base, q))
         np.testing.assert_allclose(m_ours, m_pin, rtol=0, atol=1e-12 * np.abs(m_pin).max())
+
+
+def test_command_in_a_real_process(tmp_path):
+    """`python -m freefloat fmus` on a hostile URDF: exit 1, one line, nothing written."""
+    import subprocess
+    import sys
+    path = tmp_path / "robot.urdf"
+    path.write_text(CASES["XXE"][0])
+    out = tmp_path / "out"
+    r = subprocess.run([sys.executable, "-m", "freefloat", "fmus", str(path), "--ee", "tool",
+                        "--out", str(out)], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 1 and r.stdout == "", (r.stdout, r.stderr)
+    assert r.stderr == ("freefloat: error: robot.urdf: contains a DTD or entity declaration, "
+                        "which is not allowed\n")
+    assert not out.exists() or not any(out.iterdir())
