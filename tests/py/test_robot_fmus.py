@@ -309,3 +309,22 @@ def test_panda_variants_run_in_libcosim(panda_set, variant):
                           [f"controller.e_p[{k}]" for k in (1, 2, 3)]).data
     a, b = rms_position_error(ours), rms_position_error(theirs)
     assert a > 0 and abs(b - a) < 0.10 * a, f"{variant}: ours {a:.6g} m, libcosim {b:.6g} m"
+
+
+@pytest.mark.parametrize("name", FMUS)
+def test_panda_fmus_alone_log_nothing(panda_set, name):
+    """As dist/'s (tests/py/test_standalone.py): each FMU of the Panda's set run alone by
+    fmpy's simulate_fmu with its default inputs logs no warning or error, outputs finite. (The
+    controllers' default inputs are still the chapter's rest pose: a tracking error, no
+    warning; the binaries compute them from the compiled robot.)"""
+    from fmpy import simulate_fmu
+    out, _ = panda_set
+    messages = []
+
+    def logger(env, instance, status, category, message):
+        if status != 0:
+            messages.append((status, message.decode(errors="replace")))
+    result = simulate_fmu(str(out / f"{name}.fmu"), stop_time=0.2, output_interval=1e-3,
+                          logger=logger, debug_logging=True)
+    assert messages == [], messages[:3]
+    assert all(np.isfinite(result[n]).all() for n in result.dtype.names)
