@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from freefloat.study import target
 from freefloat.study.spec import StudyError, check_study, load_study
 from freefloat.study.target import TargetSpec, parse_target, principal_inertia, volume
 
@@ -115,24 +116,66 @@ def test_cases_depend_only_on_seed_and_index(tmp_path, ssp):
     assert other.case(0) != b.case(0)
 
 
-def test_generated_inertia_is_physical_for_every_sample(tmp_path, ssp):
+def principal_moments(shape: str, mass: float, d: np.ndarray) -> np.ndarray:
+    """The textbook principal moments about the CoM of a homogeneous solid, typed here
+    independently of freefloat.study.target: box of edges d; solid cylinder of radius d[0]/2
+    and length d[2] along z; ellipsoid of semi-axes d/2."""
+    if shape == "box":
+        a, b, c = d
+        return mass / 12 * np.array([b * b + c * c, a * a + c * c, a * a + b * b])
+    if shape == "cylinder":
+        r, length = d[0] / 2, d[2]
+        side = mass * (3 * r * r + length * length) / 12
+        return np.array([side, side, mass * r * r / 2])
+    a, b, c = d / 2
+    return mass / 5 * np.array([b * b + c * c, a * a + c * c, a * a + b * b])
+
+
+def test_generated_inertia_is_physical_for_every_sample(tmp_path, ssp, monkeypatch):
     """Every sample of a wide study: positive definite, triangle inequality, the moments of the
     drawn body (eigenvalues are rotation-invariant), and products of inertia from the
-    attitude. Checked here with numpy, independently of freefloat.study.target.check_inertia."""
+    attitude. Checked here with numpy, independently of freefloat.study.target.check_inertia.
+
+    The case holds only the rotated tensor, so the drawn shape and extents are taken where the
+    generator hands them to its closed forms (a spy around principal_inertia, which returns the
+    generator's own result); the moments they must give are principal_moments above."""
+    drawn = []
+    real = target.principal_inertia
+
+    def spy(shape, mass, d):
+        drawn.append((shape, mass, np.array(d, dtype=float)))
+        return real(shape, mass, d)
+
+    monkeypatch.setattr(target, "principal_inertia", spy)
     text = HEAD.replace("samples = 2", "samples = 600")
     st = load_study(_study(tmp_path, ssp, TARGET, text))
     check_study(st)  # every case passes the checks done before a sweep
-    off = []
+    off, shapes = [], set()
     for i in range(st.n_cases):
+        drawn.clear()
         c = st.case(i)
+        assert len(drawn) == 1, (i, drawn)  # one body per case
+        shape, mass, d = drawn[0]
+        shapes.add(shape)
+        assert mass == c["plant.target.mass"] and np.all((0.2 <= d) & (d <= 1.5)), (i, d)
+        assert shape != "cylinder" or d[0] == d[1], (i, d)  # one diameter
         xx, yy, zz, xy, yz, xz = (c[f"plant.target.inertia[{k}]"] for k in range(1, 7))
         ev = np.linalg.eigvalsh(np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]]))
         assert ev[0] > 0, (i, ev)
         # Triangle inequality up to round-off of the rotation (1e-12 of the largest moment).
         assert ev[2] <= ev[0] + ev[1] + 1e-12 * ev[2], (i, ev)
+        # The eigenvalues of R diag(I) R^T are the drawn body's moments, up to the rounding of
+        # R (scipy's quaternion to matrix, ~2 eps), the two 3x3 products (~3 eps each) and
+        # eigvalsh (backward stable, ~3 eps): ~16 eps of the largest moment; 64 eps leaves 4x
+        # (measured: 6.4 eps over these 600 cases). A wrong factor or a swapped extent in a
+        # closed form moves them by percent.
+        moments = np.sort(principal_moments(shape, mass, d))
+        tol = 64 * np.finfo(float).eps * moments[2]
+        assert np.abs(ev - moments).max() <= tol, (i, shape, d, ev, moments)
         assert 10.0 <= c["plant.target.mass"] <= 500.0
         assert 0.3 <= c["plant.target.com[3]"] <= 0.8
         off.append(max(abs(xy), abs(yz), abs(xz)) / ev[2])
+    assert shapes == {"box", "cylinder", "ellipsoid"}  # each closed form was checked
     assert np.median(off) > 0.01  # random attitudes: products of inertia occur
 
 
