@@ -179,29 +179,70 @@ def test_generated_inertia_is_physical_for_every_sample(tmp_path, ssp, monkeypat
     assert np.median(off) > 0.01  # random attitudes: products of inertia occur
 
 
+def chord_sums(shape: str, d: np.ndarray, m: int) -> tuple[np.ndarray, np.ndarray, float]:
+    """The body of extents d and unit density integrated along z exactly and over (x, y) on
+    m x m cells of the quadrant x, y >= 0 (times 4: the body is symmetric). At (x, y) the body
+    spans z in [-Z, Z], Z from its equation, so a column holds volume 2Z, and
+    int (y² + z²) dz = 2Z y² + 2Z³/3 (I_xx; I_yy with x², I_zz = 2Z (x² + y²)); the cells'
+    int x², int y² are exact (mean of x² over [x0, x0 + h] = (x0 + h/2)² + h²/12). Z falls as
+    |x|, |y| grow, so over a cell it lies between its values at the corners nearest to and
+    farthest from the axis: the sums with those two values bracket (V, I_xx, I_yy, I_zz).
+    Returns (lower, upper, the cell area)."""
+    a, b, c = d / 2
+    hx, hy = a / m, b / m
+    x0, y0 = hx * np.arange(m), hy * np.arange(m)  # the cells' inner edges
+    x2 = ((x0 + hx / 2) ** 2 + hx ** 2 / 12)[:, None]
+    y2 = ((y0 + hy / 2) ** 2 + hy ** 2 / 12)[None, :]
+
+    def chord(x, y):
+        r = (x[:, None] / a) ** 2 + (y[None, :] / b) ** 2
+        if shape == "box":
+            return np.full(r.shape, c)
+        if shape == "cylinder":
+            return np.where(r <= 1.0, c, 0.0)
+        return c * np.sqrt(np.clip(1.0 - r, 0.0, None))
+
+    sums = []
+    for z in (chord(x0 + hx, y0 + hy), chord(x0, y0)):  # far corners, then near ones
+        cap = (2 * z ** 3 / 3).sum()
+        sums.append(4 * hx * hy * np.array([2 * z.sum(), 2 * (z * y2).sum() + cap,
+                                            2 * (z * x2).sum() + cap,
+                                            2 * (z * (x2 + y2)).sum()]))
+    return sums[0], sums[1], hx * hy
+
+
 @pytest.mark.parametrize("shape", ["box", "cylinder", "ellipsoid"])
 def test_inertia_formulas_against_a_grid_integration(shape):
-    """The closed forms of freefloat.study.target against a midpoint-rule integration over the
-    body's bounding box; the body's boundary cuts cells, an error of about one cell in 80 per
-    extent, hence 3 %."""
+    """The closed forms of freefloat.study.target (volume, and the moments of a body of unit
+    density, mass = volume) between the two sums of chord_sums, which bracket the exact
+    integrals of the body over its own equation (|x| <= a, ..., x²/a² + y²/b² <= 1, ...)."""
     d = np.array([0.4, 0.7, 1.1]) if shape != "cylinder" else np.array([0.6, 0.6, 1.1])
-    n = 80
-    axes = [(np.arange(n) + 0.5) / n * di - di / 2 for di in d]
-    x, y, z = np.meshgrid(*axes, indexing="ij")
+    m = 1000  # cells per half extent
+    lower, upper, area = chord_sums(shape, d, m)
+    v = volume(shape, d)
+    closed = np.array([v, *principal_inertia(shape, v, d)])
+    # Round-off of the sums: m² = 1e6 terms of one sign, numpy's pairwise summation ~log2(m²)
+    # = 20 eps, a few eps per term; 1e-13 (450 eps) bounds it.
+    eps = 1e-13
+    assert np.all(lower * (1 - eps) <= closed) and np.all(closed <= upper * (1 + eps)), (
+        shape, lower, closed, upper)
     if shape == "box":
-        inside = np.ones_like(x, dtype=bool)
-    elif shape == "cylinder":
-        inside = x ** 2 + y ** 2 <= (d[0] / 2) ** 2
-    else:
-        inside = (x / (d[0] / 2)) ** 2 + (y / (d[1] / 2)) ** 2 + (z / (d[2] / 2)) ** 2 <= 1
-    cell = np.prod(d) / n ** 3
-    vol = inside.sum() * cell
-    np.testing.assert_allclose(volume(shape, d), vol, rtol=0.03)
-    rho = 1.0 / vol  # unit mass
-    grid = rho * cell * np.array([((y ** 2 + z ** 2) * inside).sum(),
-                                  ((x ** 2 + z ** 2) * inside).sum(),
-                                  ((x ** 2 + y ** 2) * inside).sum()])
-    np.testing.assert_allclose(principal_inertia(shape, 1.0, d), grid, rtol=0.03)
+        # Z = c in every column: the two sums coincide and the grid integrates the box exactly,
+        # so the closed forms are checked to round-off (3 % let a box formula off by 2 % pass).
+        np.testing.assert_array_equal(lower, upper)
+        return
+    # The bracket is the tolerance, and its width is the discretisation error of the curved
+    # boundary, bounded: along a diagonal of cells the near corner of one is the far corner of
+    # the next, so sum(g(Z_near) - g(Z_far)) over it telescopes to at most g(c) (g = 2Z or
+    # 2Z³/3, increasing), times the largest weight (1, y² <= b², x² <= a², x² + y²); 2m - 1
+    # diagonals, 4 quadrants: ~1/m. For the volume that is 16 (2m - 1) / (pi (2m)²) = 0.25 %
+    # (cylinder, reached: every diagonal leaves it) and 24 (2m - 1) / (pi (2m)²) = 0.38 %
+    # (ellipsoid); the moments' brackets measure 0.30 to 0.56 % wide (bounds 0.4 to 1.9 %).
+    a, b, c = d / 2
+    cap = 2 * c ** 3 / 3
+    bound = 4 * (2 * m - 1) * area * np.array([2 * c, 2 * c * b * b + cap, 2 * c * a * a + cap,
+                                               2 * c * (a * a + b * b)])
+    assert np.all(upper - lower <= bound * (1 + eps)), (upper - lower, bound)
 
 
 def test_aligned_attitude_gives_principal_axes():
