@@ -289,9 +289,23 @@ def test_composite_filtered_two_steps(adapt, h, seed):
 
 
 def test_composite_filtered_uses_no_acceleration(adapt):
+    """Law 3 with its defaults (ahat0 = 0, R = 0.5) and the inputs held: the filters start
+    settled at the inputs and stay there, so the law is the composite one with W(nu, 0) in place
+    of W(nu, a_e); and the measured acceleration, even 100 times larger and offset, changes no
+    bit of it."""
     u = random_inputs(3)
     adapt.start({"law": 3}, u)
     first = [adapt.step(1e-3) for _ in range(3)]
+    no_acc = exact_composite(np.zeros(10), GAMMA_INV, np.full(6, 0.5),
+                             {**u, "ee.acc": np.zeros(6)}, 3e-3)
+    # It adapts: the mass estimate leaves ahat0 = 0 by 0.17 kg in these 3 ms, where law 0 (or a
+    # law 3 that never updated) stays at 0 bit for bit; the largest change is 0.17, rounded at
+    # ~1e-15 of it in either exponential, so 1e-12 absolute leaves three decades.
+    assert np.abs(no_acc[0]) > 0.1
+    np.testing.assert_allclose(first[-1], no_acc, rtol=0, atol=1e-12)
+    # With the measured acceleration in W the composite law ends far elsewhere.
+    with_acc = exact_composite(np.zeros(10), GAMMA_INV, np.full(6, 0.5), u, 3e-3)
+    assert np.abs(with_acc - no_acc).max() > 1.0
     adapt.fmu.reset()
     adapt.t = 0.0
     adapt.start({"law": 3}, {**u, "ee.acc": 100 * u["ee.acc"] + 1.0})
