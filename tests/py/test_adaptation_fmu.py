@@ -1,5 +1,7 @@
 """dist/adaptation.fmu through fmpy: validation, no feedthrough, one step of each law against an
-independent numpy/scipy/Pinocchio solution, law 0 bit-exact, projection, bad input."""
+independent numpy/scipy/Pinocchio solution, law 0 bit-exact, projection, bad input. The
+reference's own checks (its M_t and W are Pinocchio's, its two routes to the composite step
+agree) are oracle checks: test_oracle_references.py."""
 
 import pathlib
 import xml.etree.ElementTree as ET
@@ -154,27 +156,6 @@ def test_ports_and_no_direct_feedthrough(unzipped):
     unknowns = root.findall("./ModelStructure/Outputs/Unknown")
     assert len(unknowns) == 10
     assert all(u.get("dependencies") == "" for u in unknowns)
-
-
-def test_pinocchio_agrees_with_the_numpy_spatial_inertia():
-    # The reference's M_t must be Pinocchio's for a physical body, else the oracle is wrong.
-    inertia = pin.Inertia.Random()
-    pi = inertia.toDynamicParameters()[PIN]
-    np.testing.assert_allclose(spatial_inertia(pi), inertia.matrix(), atol=1e-14)
-    # W pi = M_t a + nu x* M_t nu (DESIGN §3) with W from bodyRegressor in our order
-    rng = np.random.default_rng(3)
-    nu, a = rng.standard_normal((2, 6))
-    M = spatial_inertia(pi)
-    expected = M @ a + pin.Motion(nu).cross(pin.Force(M @ nu)).vector
-    np.testing.assert_allclose(regressor_w(nu, a) @ pi, expected, atol=1e-12)
-
-
-def test_composite_reference_routes_agree():
-    u = random_inputs(11)
-    x0 = 0.3 * PI_TRUE
-    R = np.full(6, 0.5)
-    np.testing.assert_allclose(exact_composite(x0, GAMMA_INV, R, u, 1e-2),
-                               expm_composite(x0, GAMMA_INV, R, u, 1e-2), rtol=0, atol=1e-11)
 
 
 @pytest.mark.parametrize("h", [1e-3, 1e-2])

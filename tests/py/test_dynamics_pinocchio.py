@@ -3,8 +3,8 @@
 For 60 random configurations and velocities of the DESIGN §2 model with its target: frame
 placements, ee body Jacobian and its time variation, mass matrix, Coriolis matrix, nonlinear
 effects, forward dynamics, ee acceleration, momentum and kinetic energy, and the inverted-chain
-T, dT, H', C'. Then the single-body quantities M_t, C_t, Y, W, and what the target adds to H'
-and C' (DESIGN §3's claim, checked against the Pinocchio factorization).
+T, dT, H', C'. Then the single-body quantities M_t, C_t, Y, W. What the target adds to H' and C'
+(DESIGN §3's claim) is a check of DESIGN against Pinocchio alone: test_oracle_dynamics.py.
 
 Tolerance: 1e-9 relative to the largest entry of the oracle's quantity (its scale). Both sides
 compute in double precision through O(10) products of matrices with entries of O(1..300), so
@@ -265,12 +265,6 @@ def inertia_matrix(pi):
     return pin.Inertia.FromDynamicParameters(pm.pi_to_pin(pi)).matrix()
 
 
-def test_target_parameters_of_design():
-    """The true target pi of DESIGN §3 from mass, CoM and inertia about the CoM (Pinocchio)."""
-    ref = pin.Inertia(pm.TARGET_MASS, np.array(pm.TARGET_COM), pm.TARGET_INERTIA)
-    assert relerr(pm.pin_to_pi(ref.toDynamicParameters()), pm.TARGET_PI) < 1e-15
-
-
 def test_inertia_parameters_spatial_inertia_and_its_coriolis_factor(core):
     rng = np.random.default_rng(200)
     pairs = []
@@ -305,62 +299,3 @@ def test_regressors_Y_and_W(core):
                   (w @ pi, mt @ a + cross_force(nu) @ mt @ nu)]
     err, msg = worst(pairs)
     assert err < RTOL, msg
-
-
-# ------------------------------------------------------------- what the target adds to H', C'
-def target_increments(pi, x, v):
-    """(dH', dC', nu): Pinocchio's H', C' with the payload pi minus those of the robot alone."""
-    with_t, robot = pm.build_model(True, pi), pm.build_model(False)
-    _, _, hp1, cp1 = pm.inverted_chain(with_t, with_t.createData(), pin_q(x), v)
-    _, _, hp0, cp0 = pm.inverted_chain(robot, robot.createData(), pin_q(x), v)
-    data = robot.createData()
-    pin.forwardKinematics(robot, data, pin_q(x), v)
-    pin.updateFramePlacements(robot, data)
-    nu = pin.getFrameVelocity(robot, data, FID, pin.LOCAL).vector
-    return hp1 - hp0, cp1 - cp0, nu
-
-
-def test_target_enters_only_H_e_and_c_e():
-    """DESIGN §3: the target adds M_t(pi) to H_e, and something to c_e only (Pinocchio oracle).
-
-    The increments are differences of O(300) quantities, so the absolute tolerance is
-    RTOL times that scale.
-    """
-    rng = np.random.default_rng(300)
-    for x, v in SAMPLES[:20]:
-        pi = random_pi(rng)
-        dh, dc, nu = target_increments(pi, x, v)
-        scale = 1e3
-        assert np.max(np.abs(dh[:6, :6] - inertia_matrix(pi))) < RTOL * scale
-        assert np.max(np.abs(dh[6:, :])) < RTOL * scale and np.max(np.abs(dh[:, 6:])) < RTOL * scale
-        assert np.max(np.abs(dc[6:, :])) < RTOL * scale and np.max(np.abs(dc[:, 6:])) < RTOL * scale
-        mt = inertia_matrix(pi)
-        # c' products: the target's Coriolis/centrifugal wrench is nu x* M_t nu in both forms
-        assert np.max(np.abs(dc[:6, :6] @ nu - cross_force(nu) @ mt @ nu)) < RTOL * scale
-
-
-def test_pinocchio_target_block_is_not_C_t_but_differs_by_N_with_N_nu_zero():
-    """Pinocchio's per-body factorization gives, in ee coordinates (where the target's Jacobian
-    is [1 0] and constant), C_pin = 1/2 C_t + 1/2 [M_t nu]x̄, with [f]x̄ m = m x* f; so
-    N = C_t - C_pin = 1/2 (C_t - [M_t nu]x̄) is not zero but N nu = 0, and both are skew.
-    The controller's c_e,robot + C_t(nu, ahat) is therefore an equally valid factorization."""
-    rng = np.random.default_rng(301)
-    smallest_n = np.inf
-    for x, v in SAMPLES[:20]:
-        pi = random_pi(rng)
-        _, dc, nu = target_increments(pi, x, v)
-        mt = inertia_matrix(pi)
-        c_t = cross_force(nu) @ mt + mt @ cross_motion(nu)
-        h = mt @ nu
-        bar = np.zeros((6, 6))  # [h]x̄ : m -> m x* h
-        bar[:3, 3:] = -pin.skew(h[:3])
-        bar[3:, :3] = -pin.skew(h[:3])
-        bar[3:, 3:] = -pin.skew(h[3:])
-        c_pin = dc[:6, :6]
-        assert np.max(np.abs(c_pin - 0.5 * (c_t + bar))) < RTOL * 1e3
-        n = c_t - c_pin
-        assert np.max(np.abs(n @ nu)) < RTOL * 1e3
-        assert np.max(np.abs(c_pin + c_pin.T)) < RTOL * 1e3
-        smallest_n = min(smallest_n, np.max(np.abs(n)) / np.max(np.abs(c_t)))
-    # N is of the order of C_t itself, far above rounding: the two factorizations differ.
-    assert smallest_n > 1e-3

@@ -1,5 +1,6 @@
 """Plant in acceleration mode (DESIGN §4 mode 1): momentum conservation, base pose against an
-independent Pinocchio integration, and independence of the communication step."""
+independent Pinocchio integration, and independence of the communication step. That the
+Pinocchio integration itself is converged is an oracle check: test_oracle_references.py."""
 
 from __future__ import annotations
 
@@ -88,17 +89,6 @@ def test_base_pose_matches_pinocchio_over_20_s(twenty_seconds):
     # Not vacuous: the base does move (reaction to the arm) by far more than the tolerance.
     assert np.abs(ref[:, 0:3]).max() > 1e-3
     assert max(rotation_angle(ref[0, 3:7], r) for r in ref[::100, 3:7]) > 1e-2
-
-
-def test_oracle_is_converged():
-    """RK4 with one step per 1 ms input sample against half steps, over 1 s: the oracle's own
-    error is far below the 1e-6 the plant is held to (RK4: error ~ h^4)."""
-    n = 1000
-    qdd = np.array([smooth_rates(k * H)[1] for k in range(n)])
-    oracle = Oracle()
-    a = rk4_zoh(oracle.rhs_acceleration, initial_state(), qdd, H)
-    b = rk4_zoh(oracle.rhs_acceleration, initial_state(), qdd, H, substeps=2)
-    assert np.abs(a - b).max() < 1e-10
 
 
 def test_halving_the_communication_step_changes_nothing(plant_fmu):
