@@ -1,20 +1,31 @@
-"""What fmpy's own `simulate_ssp` (0.3.32) ignores, shown on probe systems where the right
-answer is known, next to our master on the same archive (bench/interop.py, FMPY_GAPS)."""
+"""What our archive needs fmpy to read correctly, asserted on dist/freefloat.ssp and
+dist/variants/*.ssp: for our master (fmpy's model-description reader gives the binding its
+value references, causalities, start values, units and declared feedthrough) and for users of
+fmpy's own `simulate_ssp` (0.3.32), which reads only SystemStructure.ssd and leaves out
+ParameterBindings, LinearTransformations and units (bench/interop.py FMPY_GAPS, README "Using
+the FMUs in other tools"). Each property of the archive that such a user relies on is checked
+directly: the one-variant archives read by fmpy are their variants, every input connector has
+exactly one source, every connector is a Real variable of its FMU, no connection needs a
+transformation or a unit conversion, and the default structure binds only FMU defaults. Then
+the gradient case run by `simulate_ssp` itself (primed) tracks like ours. What fmpy gets wrong
+is documented there, not pinned here: a release that fixes it must not fail a test of ours.
+"""
 
 from __future__ import annotations
 
-import warnings
+import zipfile
 from pathlib import Path
 
-import numpy as np
 import pytest
-from fmpy.ssp.simulation import simulate_ssp
-from interop import FMPY_GAPS, reset_fmpy_logger
-from sspkit import Comp, ssd_text, write_ssp
+from fmpy import read_model_description
+from fmpy.ssp.ssd import read_ssd
+from interop import reset_fmpy_logger
+from lxml import etree
 
+from freefloat.cosim.archive import SspArchive
+from freefloat.cosim.load import read_variant
 from freefloat.cosim.master import simulate
-
-IO = [("u", "input", "m"), ("x", "output", "m"), ("y", "output", "m")]
+from freefloat.cosim.ssp import NS
 
 
 @pytest.fixture(autouse=True, scope="module")
@@ -25,93 +36,129 @@ def _fmpy_default_logger():
 
 
 @pytest.fixture(scope="module")
-def ssp(build_dir: Path, tmp_path_factory) -> Path:
-    """a.x -> b.u with a LinearTransformation; a bound to k = 5, u = 1, x0 = 1; stop 2 s."""
-    probe = build_dir / "fmus" / "fmi_probe.fmu"
-    assert probe.is_file(), f"{probe} missing: build the probe FMU (make build)"
-    # a.u has no connector: fmpy fails on input connectors without a connection (below).
-    comps = [Comp("a", "fmi_probe.fmu", IO[1:], {"k": 5.0, "u": 1.0, "x0": 1.0}),
-             Comp("b", "fmi_probe.fmu", IO)]
-    text = ssd_text(comps, [("a", "x", "b", "u",
-                             '<ssc:LinearTransformation factor="10" offset="3"/>')], stop=2.0)
-    return write_ssp(tmp_path_factory.mktemp("fmpy") / "lag.ssp", text,
-                     {"fmi_probe.fmu": probe})
+def variants(freefloat_ssp: Path, dist_dir: Path):
+    """variant -> (fmpy's System of dist/variants/<variant>.ssp, our master's reading of that
+    variant in dist/freefloat.ssp)."""
+    out = {}
+    with SspArchive(freefloat_ssp) as archive:
+        for name in archive.variants():
+            path = dist_dir / "variants" / f"{name}.ssp"
+            assert path.is_file(), f"{path} missing: run make build"
+            out[name] = (read_ssd(str(path)).system, read_variant(archive, name))
+    return out
 
 
 @pytest.fixture(scope="module")
-def runs(ssp: Path):
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        theirs = simulate_ssp(str(ssp), step_size=0.01)   # no stop time: see below
-    ours = simulate(ssp, step=0.01).data
-    return theirs, ours
+def fmus(ssp_fmus: dict[str, Path]):
+    """FMU name -> fmpy's ModelDescription of the archive's copy."""
+    return {name: read_model_description(str(path)) for name, path in ssp_fmus.items()}
 
 
-def test_parameter_bindings_are_ignored(runs):
-    theirs, ours = runs
-    # a.y - a.x = k * a.u: ours applies the bound k = 5 and u = 1; fmpy keeps the defaults
-    # (k = 2, u = 0), so its a.x never leaves the default x0 = 0 either.
-    np.testing.assert_allclose(ours["a.y"] - ours["a.x"], 5.0, rtol=1e-12)
-    assert np.all(theirs["a.x"] == 0.0) and np.all(theirs["a.y"] == 0.0)
+def test_fmpy_reads_each_variant_archive_as_that_variant(variants):
+    """simulate_ssp reads SystemStructure.ssd only: each one-variant archive must give fmpy the
+    components (name, FMU source) and connections that our master reads for the variant."""
+    assert "SystemStructure" in variants and len(variants) > 1
+    for name, (system, ours) in variants.items():
+        assert [(c.name, c.source) for c in system.elements] == [
+            (n, c.source) for n, c in ours.components.items()], name
+        assert [((c.startElement, c.startConnector), (c.endElement, c.endConnector))
+                for c in system.connections] == [(c.start, c.end) for c in ours.connections], name
 
 
-def test_linear_transformation_and_initial_values_are_ignored(ssp: Path, runs):
-    theirs, ours = runs
-    # b.y - b.x = k_b * b.u; ours: b.u = 10 a.x + 3 at the same point (a.x(0) = x0 = 1).
-    np.testing.assert_allclose(ours["b.y"] - ours["b.x"], 2.0 * (10.0 * ours["a.x"] + 3.0),
-                               rtol=1e-12)
-    assert ours["b.y"][0] == pytest.approx(26.0)
-    # fmpy passes a.x unchanged (no transformation), one step late: b.u = a.x = 0 throughout.
-    np.testing.assert_array_equal(theirs["b.y"] - theirs["b.x"], 0.0)
+def test_every_input_connector_has_exactly_one_source(variants):
+    """simulate_ssp looks up the source of every input connector (without one it fails or
+    reuses the previous connector's); a second connection to it would overwrite the first."""
+    for name, (system, _) in variants.items():
+        ends = [(c.endElement, c.endConnector) for c in system.connections]
+        inputs = [(comp.name, k.name) for comp in system.elements for k in comp.connectors
+                  if k.kind == "input"]
+        assert inputs, name
+        assert sorted(ends) == sorted(inputs), (name, set(ends) ^ set(inputs))
+        assert len(set(ends)) == len(ends), name
 
 
-def test_default_experiment_and_time_grid_are_its_own(runs):
-    theirs, ours = runs
-    # The SSD's DefaultExperiment says 2 s: ours runs 200 steps, fmpy its default 1 s. Its
-    # time column is summed (t += h) and holds the time *before* each step.
-    assert ours["time"][-1] == 2.0 and len(ours) == 201
-    assert theirs["time"][0] == 0.0 and theirs["time"][-1] == pytest.approx(0.99)
-    assert not np.array_equal(theirs["time"], np.arange(len(theirs)) * 0.01)
+def test_every_connector_is_a_real_variable_of_its_fmu(variants, fmus):
+    """fmpy maps a connector to the FMU variable of that name and moves it with getReal/setReal:
+    each one must be a Real variable of the component's FMU with the connector's causality."""
+    checked = 0
+    for name, (system, _) in variants.items():
+        for comp in system.elements:
+            md = fmus[Path(comp.source).stem]
+            by_name = {v.name: v for v in md.modelVariables}
+            for k in comp.connectors:
+                v = by_name.get(k.name)
+                assert v is not None, f"{name}: {comp.name}.{k.name} not in {comp.source}"
+                assert (v.type, v.causality) == ("Real", k.kind), (name, comp.name, k.name)
+                checked += 1
+    assert checked > 100 * len(variants)  # the plant alone has 59 output connectors
 
 
-def test_only_the_default_structure_is_read(ssp: Path, tmp_path: Path):
-    import zipfile
-    renamed = tmp_path / "variant.ssp"
-    with zipfile.ZipFile(ssp) as src, zipfile.ZipFile(renamed, "w") as dst:
-        for info in src.infolist():
-            name = "Variant.ssd" if info.filename == "SystemStructure.ssd" else info.filename
-            dst.writestr(name, src.read(info))
-    with pytest.raises(KeyError):
-        simulate_ssp(str(renamed), stop_time=0.1, step_size=0.01)
-    assert simulate(renamed, "Variant", stop=0.1, step=0.01).steps == 10
-    assert len(FMPY_GAPS) == 9 and any("SystemStructure.ssd only" in g for g in FMPY_GAPS)
+def test_no_connection_needs_a_transformation_or_a_unit_conversion(freefloat_ssp: Path):
+    """simulate_ssp applies no LinearTransformation and converts no unit: every connection of
+    every variant (read from the SSD itself, since fmpy drops both) joins connectors of the
+    same unit with nothing inside it."""
+    with zipfile.ZipFile(freefloat_ssp) as z:
+        ssds = {n: etree.fromstring(z.read(n)) for n in z.namelist()
+                if n.endswith(".ssd") and "/" not in n}
+    assert "SystemStructure.ssd" in ssds
+    for name, root in ssds.items():
+        unit = {(comp.get("name"), k.get("name")): k.find("ssc:Real", NS).get("unit")
+                for comp in root.iterfind(".//ssd:Component", NS)
+                for k in comp.iterfind("ssd:Connectors/ssd:Connector", NS)}
+        conns = root.findall(".//ssd:Connection", NS)
+        assert conns, name
+        for c in conns:
+            start = (c.get("startElement"), c.get("startConnector"))
+            end = (c.get("endElement"), c.get("endConnector"))
+            assert len(c) == 0, f"{name}: {start} -> {end} holds {c[0].tag}"
+            assert unit[start] is not None and unit[start] == unit[end], (name, start, end)
 
 
-def test_an_unconnected_input_connector_breaks_it(build_dir: Path, tmp_path: Path):
-    """fmpy looks up the source of every input connector; without a connection it reuses the
-    previous connector's (if any) or fails. Our SSDs therefore declare connected inputs only."""
-    comps = [Comp("a", "fmi_probe.fmu", IO)]
-    ssp = write_ssp(tmp_path / "open.ssp", ssd_text(comps, []),
-                    {"fmi_probe.fmu": build_dir / "fmus" / "fmi_probe.fmu"})
-    with pytest.raises(UnboundLocalError):
-        simulate_ssp(str(ssp), stop_time=0.1, step_size=0.01)
-    assert simulate(ssp, stop=0.1, step=0.01).steps == 10
+def test_the_default_structure_binds_only_fmu_defaults(freefloat_ssp: Path, fmus):
+    """simulate_ssp ignores ParameterBindings, so it runs what SystemStructure.ssd means only if
+    every value that structure binds is the FMU's own start value (the gradient case): read
+    with fmpy's SSD and .ssv reader, compared with fmpy's model descriptions."""
+    system = read_ssd(str(freefloat_ssp)).system
+    checked = 0
+    for comp in system.elements:
+        start = {v.name: v.start for v in fmus[Path(comp.source).stem].modelVariables}
+        for pb in comp.parameterBindings:
+            for pset in pb.parameterValues:
+                for p in pset.parameters:
+                    assert p.name in start, (comp.name, p.name)
+                    assert float(p.value) == float(start[p.name]), (
+                        f"{comp.name}.{p.name} = {p.value} from {pb.source}, FMU default "
+                        f"{start[p.name]}")
+                    checked += 1
+    assert checked > 100  # the robot set alone has 128
 
 
-@pytest.fixture(scope="module")
-def freefloat_ssp(dist_dir: Path) -> Path:
-    path = dist_dir / "freefloat.ssp"
-    assert path.is_file(), f"{path} missing: run make build"
-    return path
-
-
-def test_on_the_archive_zero_start_inputs_stop_it(freefloat_ssp: Path, tmp_path: Path,
-                                                  monkeypatch):
-    """Its first step feeds 0.0 to every input: the controller refuses ee.quat = 0."""
-    import tempfile
-    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))  # it leaves its extraction behind
-    with pytest.raises(Exception, match="fmi2GetReal failed with status 3"):
-        simulate_ssp(str(freefloat_ssp), stop_time=0.01, step_size=1e-3)
+def test_fmpy_reads_each_fmu_as_its_model_description_declares(ssp_fmus: dict[str, Path],
+                                                              fmus):
+    """Our master binds through fmpy's ModelDescription: each variable's value reference,
+    causality, variability, type, start and unit, and each output's declared dependencies (the
+    Gauss-Seidel order), must be what the FMU's modelDescription.xml says (read here with
+    lxml)."""
+    for name, path in ssp_fmus.items():
+        with zipfile.ZipFile(path) as z:
+            root = etree.fromstring(z.read("modelDescription.xml"))
+        svs = root.findall("ModelVariables/ScalarVariable")
+        md = fmus[name]
+        assert len(md.modelVariables) == len(svs), name
+        for v, sv in zip(md.modelVariables, svs):
+            typ = sv[0]
+            assert (v.name, v.valueReference, v.causality, v.variability, v.type) == (
+                sv.get("name"), int(sv.get("valueReference")), sv.get("causality", "local"),
+                sv.get("variability", "continuous"), etree.QName(typ).localname), (name, v.name)
+            assert (v.start, v.unit) == (typ.get("start"), typ.get("unit")), (name, v.name)
+        unknowns = root.findall("ModelStructure/Outputs/Unknown")
+        assert len(md.outputs) == len(unknowns) > 0, name
+        for out, u in zip(md.outputs, unknowns):
+            assert out.variable is md.modelVariables[int(u.get("index")) - 1], (name, u.attrib)
+            deps = u.get("dependencies")
+            want = None if deps is None else [md.modelVariables[int(i) - 1]
+                                              for i in deps.split()]
+            assert out.dependencies == want, (name, out.variable.name)
 
 
 def test_on_the_archive_primed_it_computes_the_gradient_case(freefloat_ssp: Path):
