@@ -130,7 +130,8 @@ def test_variants_differ_only_as_the_table_says(unpacked: Path, entries, ssp_sys
 
 
 def test_fmpy_read_ssd_reads_the_default_structure(unpacked: Path, entries, ssp_system):
-    """fmpy's own reader accepts the archive; it sees the structure but not the units."""
+    """fmpy's own reader accepts the archive and reads from it the structure the table means:
+    the components with their FMUs, and every connection end to end."""
     from fmpy.ssp.ssd import read_ssd
     path = unpacked.parent / "for_fmpy.ssp"
     with zipfile.ZipFile(path, "w") as zf:
@@ -138,10 +139,12 @@ def test_fmpy_read_ssd_reads_the_default_structure(unpacked: Path, entries, ssp_
             zf.writestr(name, data)
     ssd = read_ssd(str(path))
     comps = {c.name: c for c in ssd.system.elements}
+    table = ssp_system.variants["SystemStructure"]
     assert list(comps) == list(ssp_system.components)
-    assert len(ssd.system.connections) == len(ssp_system.variants["SystemStructure"].connections)
-    assert not hasattr(comps["plant"].connectors[0], "unit")
-    assert ssd.defaultExperiment is None  # fmpy does not read DefaultExperiment
+    assert {n: c.source for n, c in comps.items()} == {
+        n: f"resources/{table.fmus[n]}.fmu" for n in comps}
+    assert [((c.startElement, c.startConnector), (c.endElement, c.endConnector))
+            for c in ssd.system.connections] == [(c.start, c.end) for c in table.connections]
 
 
 @pytest.mark.parametrize("edit, message", [
