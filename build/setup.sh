@@ -18,14 +18,18 @@ as_root() {
 # MinGW-w64 (win32 thread model: nothing to import from winpthread) builds the win64 binaries,
 # Wine runs their tests (DESIGN §12); libtbb12: the ecospy wheel links it; python3-dev: the
 # headers the master's C stepping loop (setup.py) compiles against; ccache: the test that builds
-# every FMU from its sources/ compiles their shared files once (tests/py/test_fmu_sources.py).
+# every FMU from its sources/ compiles their shared files once (tests/py/test_fmu_sources.py);
+# chromium: the replay page's tests open it in Debian's headless Chromium (tests/py/browser.py).
 apt_pkgs=(build-essential cmake make libeigen3-dev libgtest-dev python3-venv binutils libtbb12
-  python3-dev ccache
+  python3-dev ccache chromium
   libexpat1-dev g++-mingw-w64-x86-64-win32 gcc-mingw-w64-x86-64-win32 wine64)
 missing=()
 for p in "${apt_pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
+# npm (with Node.js) bundles three.js for the replay page below; a Node.js already on the PATH
+# (with its npm) is used as it is.
+command -v npm >/dev/null || missing+=(nodejs npm)
 if [ ${#missing[@]} -gt 0 ]; then
   echo "setup: installing ${missing[*]}"
   as_root apt-get update -qq
@@ -155,5 +159,33 @@ if [ "$(cat "$stamp" 2>/dev/null)" != "$want" ]; then
   "$top/.venv/bin/python" -m pip install -q -r requirements.txt
   "$top/.venv/bin/python" -m pip install -q --no-deps -e . >"$top/.venv/install-editable.log" 2>&1 || { cat "$top/.venv/install-editable.log"; exit 1; }
   echo "$want" > "$stamp"
+fi
+# --- three.js for the replay page (DESIGN §14) -----------------------------------------------
+# freefloat/view/vendor/three.bundle.js: three.js and its OrbitControls addon (MIT licence,
+# copied beside it) as one IIFE script, bundled by esbuild from freefloat/view/js/three_entry.js;
+# the package inlines it into every replay.html, which therefore needs no network. Exact
+# versions; rebuilt only when the bundle's first line names other versions.
+three_ver=0.187.0
+esbuild_ver=0.28.2
+vendor="$top/freefloat/view/vendor"
+banner="/* three.js $three_ver with OrbitControls (MIT licence: three.LICENSE), bundled by esbuild $esbuild_ver */"
+if [ "$(head -n 1 "$vendor/three.bundle.js" 2>/dev/null)" != "$banner" ] || \
+   [ ! -f "$vendor/three.LICENSE" ]; then
+  echo "setup: bundling three.js $three_ver into freefloat/view/vendor"
+  npm_dir="$deps/npm-three-$three_ver"
+  if [ ! -x "$npm_dir/node_modules/.bin/esbuild" ] || \
+     [ ! -f "$npm_dir/node_modules/three/build/three.module.js" ]; then
+    mkdir -p "$npm_dir"
+    echo '{"private": true}' > "$npm_dir/package.json"
+    npm install --prefix "$npm_dir" --no-save --no-package-lock --no-audit --no-fund \
+      --loglevel=error "three@$three_ver" "esbuild@$esbuild_ver" >/dev/null
+  fi
+  mkdir -p "$vendor"
+  NODE_PATH="$npm_dir/node_modules" "$npm_dir/node_modules/.bin/esbuild" \
+    "$top/freefloat/view/js/three_entry.js" --bundle --minify --format=iife --global-name=THREE \
+    --target=es2020 --legal-comments=none --log-level=warning \
+    --banner:js="$banner" --outfile="$vendor/three.bundle.js.tmp"
+  cp "$npm_dir/node_modules/three/LICENSE" "$vendor/three.LICENSE"
+  mv "$vendor/three.bundle.js.tmp" "$vendor/three.bundle.js"
 fi
 echo "setup: done"

@@ -50,6 +50,14 @@ def _common(p: argparse.ArgumentParser, out: str) -> None:
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
+def _view_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--view", action="store_true",
+                   help="also write DIR/replay.html, a 3D replay that opens offline in a "
+                        "browser (records the base pose and joint angles it needs)")
+    p.add_argument("--view-rate", type=_positive, default=30.0, metavar="FPS",
+                   help="replay frames per simulated second (default 30)")
+
+
 def _build_parser() -> argparse.ArgumentParser:
     # The package's one-line summary: this module's docstring is for readers of the code.
     parser = _Parser(prog="freefloat",
@@ -70,6 +78,7 @@ def _build_parser() -> argparse.ArgumentParser:
     run.add_argument("--scenario", metavar="FILE",
                      help="an OSP scenario file (.json, .yml, .yaml): override, bias and reset "
                           "events at given times; its 'end' is the stop time unless --stop")
+    _view_options(run)
     t4 = sub.add_parser("table4", help="the chapter's Table 4: three adaptation laws",
                         description="Run the Table 4 scenario for the laws none, gradient and "
                                     "composite (and composite_filtered with --sensing "
@@ -81,6 +90,19 @@ def _build_parser() -> argparse.ArgumentParser:
                          "realistic: resources/sensing_realistic.ssv bound to the sensor, and "
                          "law 3 (composite_filtered) as a fourth row")
     _common(t4, "out/table4")
+    _view_options(t4)
+    vw = sub.add_parser("view", help="write the 3D replay of a result directory",
+                        description="Write DIR/replay.html: the runs of a result directory "
+                                    "(of run or table4) replayed in 3D, one self-contained "
+                                    "file that opens offline in a browser.")
+    vw.add_argument("dir", metavar="RESULT_DIR", help="the --out directory of run or table4")
+    vw.add_argument("--ssp", default=str(DIST_DIR / "freefloat.ssp"),
+                    help="the archive whose plant start values draw the robot when the "
+                         "directory has no parameters file (default: dist/freefloat.ssp)")
+    vw.add_argument("--rate", type=_positive, default=30.0, metavar="FPS",
+                    help="frames per simulated second (default 30)")
+    vw.add_argument("--out", metavar="FILE", help="the page to write (default "
+                                                  "RESULT_DIR/replay.html)")
     sw = sub.add_parser("sweep", help="a robustness study: many cases x variants on Dask",
                         description="Run every (case, variant) of a study file on a Dask "
                                     "cluster; write DIR/results.parquet, summary.json, "
@@ -103,7 +125,7 @@ def _dispatch(name: str) -> Callable[[argparse.Namespace], int]:
     return getattr(commands, name)
 
 
-COMMANDS: dict[str, str] = {"run": "run", "table4": "table4", "sweep": "sweep"}
+COMMANDS: dict[str, str] = {"run": "run", "table4": "table4", "sweep": "sweep", "view": "view"}
 
 
 def main(argv: Sequence[str] | None = None) -> int:

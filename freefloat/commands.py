@@ -67,15 +67,31 @@ def _figures(data, parameters: dict, out: Path) -> list[Path]:
     return files
 
 
+def _record(record: list[str] | None, view: bool) -> list[str] | None:
+    """--record, widened by what the replay draws with when --view asks for one."""
+    if record is None or not view:
+        return record
+    from freefloat.view import REPLAY_RECORD
+
+    return list(record) + [p for p in REPLAY_RECORD if p not in record]
+
+
 def run(args: argparse.Namespace) -> int:
+    from freefloat.view.results import view_results, write_parameters
+
     _logging()
     out = output_dir(args.out)
     r = simulate(args.ssp, args.variant, stop=args.stop, step=args.step, overrides=args.set,
-                 record=args.record, progress=_progress(args), scenario=args.scenario)
-    files = [write_csv(r.data, out / "result.csv")] + _figures(r.data, r.parameters, out)
+                 record=_record(args.record, args.view), progress=_progress(args),
+                 scenario=args.scenario)
+    files = [write_csv(r.data, out / "result.csv"), write_parameters(out, r)]
+    files += _figures(r.data, r.parameters, out)
     if r.changed:
         files.append(out / "scenario.png")
         plot_changes(r.data, r.changed, files[-1])
+    if args.view:
+        files.append(view_results(out, {"run": r}, rate=args.view_rate,
+                                  title=f"FreeFloat replay: {r.variant}", labels=[r.variant]))
     print(f"{r.variant}: {r.steps} steps of {r.step:g} s to t = {r.stop:g} s in "
           f"{r.wall_time:.2f} s ({r.steps / max(r.wall_time, 1e-9):.0f} steps/s)")
     if "controller.e_p[1]" in r.data.dtype.names:
@@ -91,11 +107,29 @@ def table4(args: argparse.Namespace) -> int:
     def starting(law: str, variant: str) -> None:
         print(f"law {law}: {variant}.ssd", file=sys.stderr, flush=True)
 
-    t = run_table4(args.ssp, output_dir(args.out), args.set, step=args.step, stop=args.stop,
-                   progress=_progress(args), on_start=starting, sensing=args.sensing)
+    from freefloat.view import REPLAY_RECORD
+    from freefloat.view.results import view_results, write_parameters
+
+    out = output_dir(args.out)
+    t = run_table4(args.ssp, out, args.set, step=args.step, stop=args.stop,
+                   progress=_progress(args), on_start=starting, sensing=args.sensing,
+                   record_extra=REPLAY_RECORD if args.view else ())
+    t.files += [write_parameters(out, r, law) for law, r in t.results.items()]
+    if args.view:
+        t.files.append(view_results(out, t.results, rate=args.view_rate,
+                                    title="FreeFloat replay: Table 4 (DESIGN §7)",
+                                    labels=[f"{law}" for law in t.results]))
     print("wrote " + ", ".join(str(f) for f in t.files))
     print()
     print(t.markdown, end="")  # the comparison is the last thing a user sees
+    return 0
+
+
+def view(args: argparse.Namespace) -> int:
+    from freefloat.view.results import view_directory
+
+    path = view_directory(args.dir, args.ssp, rate=args.rate, out=args.out)
+    print(f"wrote {path} ({path.stat().st_size / 1e6:.1f} MB)")
     return 0
 
 

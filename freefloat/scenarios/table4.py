@@ -91,7 +91,7 @@ def run_table4(ssp: str | Path, out: str | Path, overrides: Sequence[str] = (),
                step: float | None = None, stop: float | None = None,
                progress: bool | None = None,
                on_start: Callable[[str, str], None] | None = None,
-               sensing: str = "ideal") -> Table4:
+               sensing: str = "ideal", record_extra: Sequence[str] = ()) -> Table4:
     """Runs the laws and writes the table, the CSVs and the figures into `out`.
 
     Parameters:
@@ -103,6 +103,7 @@ def run_table4(ssp: str | Path, out: str | Path, overrides: Sequence[str] = (),
         on_start: called with (law, variant) before each run.
         sensing: "ideal" (the sensor's identity defaults; laws none, gradient, composite) or
             "realistic" (resources/sensing_realistic.ssv bound to the sensor; law 3 as well).
+        record_extra: outputs recorded beside RECORD (the replay's base pose and q).
     """
     overrides = sensing_overrides(ssp, sensing) + list(overrides)
     out = Path(out)
@@ -113,7 +114,8 @@ def run_table4(ssp: str | Path, out: str | Path, overrides: Sequence[str] = (),
         if on_start is not None:
             on_start(law, variant)
         results[law] = simulate(ssp, variant, stop=stop, step=step, overrides=overrides,
-                                record=RECORD, progress=progress)
+                                record=RECORD + [p for p in record_extra if p not in RECORD],
+                                progress=progress)
         files.append(write_csv(results[law].data, out / f"result_{law}.csv"))
     rms = {law: rms_position_error(r.data) for law, r in results.items()}
     first = results["none"]

@@ -91,8 +91,10 @@ def freefloat_ssp(dist_dir: pathlib.Path) -> pathlib.Path:
     return path
 
 
-#: What every shared run records: the Table 4 columns, plus what the closed-loop tests check.
-SHARED_RECORD = [*TABLE4_RECORD, "controller.cond", "controller.qdd_cmd", "plant.ft.wrench"]
+#: What every shared run records: the Table 4 columns, plus what the closed-loop tests check
+#: and what the replay draws with (base pose, joint angles: tests/py/test_view*.py).
+SHARED_RECORD = [*TABLE4_RECORD, "controller.cond", "controller.qdd_cmd", "plant.ft.wrench",
+                 "plant.base.r", "plant.base.quat", "plant.q"]
 
 
 class SharedRuns:

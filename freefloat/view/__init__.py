@@ -1,0 +1,19 @@
+"""The 3D replay of runs (DESIGN §14): one self-contained replay.html per result directory.
+
+What it owns: the robot model the scene is drawn from (robot.py: joint placements, axes, link
+CoMs and optional visuals, read from a run's parameters or the plant FMU's start values), the
+sampling of recorded rows to a playback rate (frames.py), the scene description and the page
+(page.py: three.js, shipped in vendor/ by build/setup.sh, inlined so the file needs no network),
+and reading a result directory back (results.py).
+
+What it may import: numpy, scipy, fmpy, the engine's results (freefloat.master, freefloat.ssp,
+freefloat.errors) and the report's helpers. Never the studies or the command line: `freefloat
+view` and `--view` call into this package, not the other way round.
+"""
+
+from freefloat.view.frames import REPLAY_RECORD, RunFrames, sample_run
+from freefloat.view.page import write_replay
+from freefloat.view.robot import RobotModel, TargetBody
+
+__all__ = ["REPLAY_RECORD", "RobotModel", "RunFrames", "TargetBody", "sample_run",
+           "write_replay"]

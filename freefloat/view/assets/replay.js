@@ -1,0 +1,298 @@
+// The replay viewer: draws the scene of <script id="scene"> (freefloat/view/page.py) with
+// three.js (the global THREE of the inlined bundle). Every frame places each body from the
+// recorded base pose and joint angles through the robot's placements (the plant's own
+// parameters): oM_0 = (base.r, base.quat), oM_i = oM_{i-1} · P_i · Rot(axis_i, q_i),
+// oM_ee = oM_n · P_ee. Nothing is integrated here. window.replay is the page's small API
+// (used by the tests, handy from the browser's console).
+"use strict";
+(function () {
+  const S = JSON.parse(document.getElementById("scene").textContent);
+  const R = S.robot;
+  const COLORS = [0x2f6fd0, 0xd0702f, 0x2f9a5a, 0x9b4fc4, 0xc43f5a, 0x3fa6b4];
+  const LINK_RADIUS = 0.04;
+  const WRENCH_SCALE = [0.02, 0.05]; // m per N, m per N·m: 20 N is a 0.4 m arrow
+
+  const M4 = (a) => new THREE.Matrix4().fromArray(a);
+  const V3 = (a, k = 0) => new THREE.Vector3(a[3 * k], a[3 * k + 1], a[3 * k + 2]);
+  const links = R.links.map((l) => ({
+    P: M4(l.placement), axis: V3(l.axis).normalize(), com: V3(l.com), to: V3(l.to),
+  }));
+  const EE = M4(R.ee);
+  const n = links.length;
+
+  // ---- kinematics ---------------------------------------------------------------------------
+  // oM of the base, joints 1..n and the end-effector at frame k of run (Matrix4, doubles).
+  function chain(run, k) {
+    const qu = run.base_quat;
+    const rot = new THREE.Quaternion(qu[4 * k + 1], qu[4 * k + 2], qu[4 * k + 3], qu[4 * k]);
+    let M = new THREE.Matrix4().compose(V3(run.base_r, k), rot.normalize(),
+                                        new THREE.Vector3(1, 1, 1));
+    const out = [M];
+    const J = new THREE.Matrix4();
+    for (let i = 0; i < n; i++) {
+      J.makeRotationAxis(links[i].axis, run.q[n * k + i]);
+      M = M.clone().multiply(links[i].P).multiply(J);
+      out.push(M);
+    }
+    out.push(M.clone().multiply(EE));
+    return out;
+  }
+
+  // ---- geometry -----------------------------------------------------------------------------
+  const UP = new THREE.Vector3(0, 1, 0); // the axis of three's capsules and cylinders
+  function along(mesh, a, b) {            // places a y-axis mesh from a to b
+    mesh.position.copy(a).add(b).multiplyScalar(0.5);
+    const d = new THREE.Vector3().subVectors(b, a);
+    if (d.length() > 0) mesh.quaternion.setFromUnitVectors(UP, d.normalize());
+    return mesh;
+  }
+  function segment(a, b, radius, mat) {
+    const len = a.distanceTo(b);
+    if (len < 1e-9) return new THREE.Mesh(new THREE.SphereGeometry(radius, 16, 12), mat);
+    return along(new THREE.Mesh(new THREE.CapsuleGeometry(radius, len, 6, 16), mat), a, b);
+  }
+  function box(spec, mat) {
+    const s = spec.sides;
+    const mesh = new THREE.Mesh(new THREE.BoxGeometry(s[0], s[1], s[2]), mat);
+    mesh.matrixAutoUpdate = false;
+    mesh.matrix.copy(M4(spec.placement));
+    return mesh;
+  }
+  function line(points, color, opacity) {
+    const g = new THREE.BufferGeometry();
+    g.setAttribute("position", new THREE.BufferAttribute(new Float32Array(points), 3));
+    const m = new THREE.LineBasicMaterial({ color, transparent: opacity < 1, opacity });
+    return new THREE.Line(g, m);
+  }
+  function placed(parent) {             // a body frame whose matrix the chain sets
+    const o = new THREE.Object3D();
+    o.matrixAutoUpdate = false;
+    parent.add(o);
+    return o;
+  }
+
+  // One run: its world frame (a group, offset when side by side) and every body in it.
+  function buildRun(run, index) {
+    const color = COLORS[index % COLORS.length];
+    // The base and the target are see-through: their equivalent boxes (about 1 m each for the
+    // chapter's robot) would hide the arm. userData.opacity: the material's own opacity.
+    const mat = (c, opacity) => Object.assign(new THREE.MeshPhongMaterial({ color: c }),
+                                              { userData: { opacity } });
+    const mats = { base: mat(0xb8bec9, 0.55), link: mat(color, 1), joint: mat(0x39404d, 1),
+                   target: mat(0xe0b040, 0.4) };
+    const world = new THREE.Group();
+    world.name = "run:" + run.name;
+    world.add(new THREE.AxesHelper(0.5));
+    const base = placed(world);
+    base.add(box(R.base.box, mats.base));
+    base.add(segment(V3(R.base.com), V3(R.base.mount), LINK_RADIUS, mats.link));
+    const bodies = links.map((l) => {
+      const o = placed(world);
+      o.add(segment(new THREE.Vector3(), l.to, LINK_RADIUS, mats.link));
+      const a = l.axis.clone().multiplyScalar(0.07);
+      o.add(along(new THREE.Mesh(new THREE.CylinderGeometry(0.055, 0.055, 0.14, 20), mats.joint),
+                  a.clone().negate(), a));
+      const c = new THREE.Mesh(new THREE.SphereGeometry(0.02, 10, 8), mats.joint);
+      c.position.copy(l.com);
+      o.add(c);
+      return o;
+    });
+    const ee = placed(world);
+    ee.name = "ee:" + run.name;
+    ee.add(new THREE.AxesHelper(0.15));
+    if (R.target) ee.add(box(R.target.box, mats.target));
+    const frames = run.t.length;
+    const trail = new Float32Array(3 * frames);
+    const oMee = [];
+    for (let k = 0; k < frames; k++) {
+      const p = new THREE.Vector3().setFromMatrixPosition(chain(run, k)[n + 1]);
+      oMee.push(p);
+      trail.set([p.x, p.y, p.z], 3 * k);
+    }
+    const trailLine = line(trail, color, 1);
+    world.add(trailLine);
+    if (run.ref_r) world.add(line(run.ref_r, 0x6b7280, 0.8));
+    const force = new THREE.ArrowHelper(UP, new THREE.Vector3(), 0.1, 0xf08c00, 0.08, 0.05);
+    const torque = new THREE.ArrowHelper(UP, new THREE.Vector3(), 0.1, 0x8b3fd9, 0.08, 0.05);
+    for (const a of [force, torque]) { a.position.copy(V3(R.base.com)); a.visible = false; }
+    base.add(force, torque);
+    return { run, color, world, base, bodies, ee, trailLine, oMee, force, torque,
+             mat: Object.values(mats), k: 0 };
+  }
+
+  function setArrow(arrow, w, k, o, scale) {
+    const v = new THREE.Vector3(w[6 * k + o], w[6 * k + o + 1], w[6 * k + o + 2]);
+    const len = v.length();
+    arrow.visible = len > 0; // only while the wrench acts
+    if (len > 0) {
+      arrow.setDirection(v.divideScalar(len));
+      arrow.setLength(Math.max(len * scale, 0.1), 0.08, 0.05);
+    }
+  }
+
+  function show(v, k) {               // places every body of run view v at its frame k
+    v.k = k;
+    const M = chain(v.run, k);
+    v.base.matrix.copy(M[0]);
+    v.bodies.forEach((b, i) => b.matrix.copy(M[i + 1]));
+    v.ee.matrix.copy(M[n + 1]);
+    v.trailLine.geometry.setDrawRange(0, k + 1);
+    if (v.run.wrench) {
+      setArrow(v.force, v.run.wrench, k, 0, WRENCH_SCALE[0]);
+      setArrow(v.torque, v.run.wrench, k, 3, WRENCH_SCALE[1]);
+    }
+  }
+
+  // ---- page ---------------------------------------------------------------------------------
+  const host = document.getElementById("view");
+  const renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+  renderer.setPixelRatio(window.devicePixelRatio || 1);
+  host.appendChild(renderer.domElement);
+  const scene = new THREE.Scene();
+  scene.background = new THREE.Color(0xf4f5f7);
+  scene.add(new THREE.HemisphereLight(0xffffff, 0x8090a0, 1.6));
+  const sun = new THREE.DirectionalLight(0xffffff, 1.8);
+  sun.position.set(3, -4, 6);
+  scene.add(sun);
+  const camera = new THREE.PerspectiveCamera(40, 1, 0.01, 500);
+  camera.up.set(0, 0, 1); // the world z is up on screen
+  const controls = new THREE.OrbitControls(camera, renderer.domElement);
+  controls.enableDamping = false;
+
+  const views = S.runs.map(buildRun);
+  views.forEach((v) => scene.add(v.world));
+  // The run with the most frames sets the slider's instants.
+  const timeline = views.reduce((a, v) => (v.run.t.length > a.length ? v.run.t : a), []);
+  const t0 = timeline[0], t1 = timeline[timeline.length - 1];
+
+  function nearest(t, ts) {           // index of the instant of ts nearest to t
+    let lo = 0, hi = ts.length - 1;
+    if (t <= ts[0]) return 0;
+    if (t >= ts[hi]) return hi;
+    while (hi - lo > 1) { const mid = (lo + hi) >> 1; if (ts[mid] <= t) lo = mid; else hi = mid; }
+    return t - ts[lo] <= ts[hi] - t ? lo : hi;
+  }
+
+  // Side by side: each run's world frame shifted along x by the widest run's motion.
+  function spacing() {
+    const b = new THREE.Box3();
+    for (const v of views) for (const p of v.oMee) b.expandByPoint(p);
+    const s = new THREE.Vector3(...R.base.box.sides).length();
+    return b.max.x - b.min.x + s + 0.6;
+  }
+  const gap = spacing();
+  function layout(mode) {
+    views.forEach((v, i) => {
+      v.world.position.set(mode === "side" ? (i - (views.length - 1) / 2) * gap : 0, 0, 0);
+      const ghost = mode === "ghost" && i > 0;
+      for (const m of v.mat) {
+        m.opacity = m.userData.opacity * (ghost ? 0.3 : 1);
+        m.transparent = m.opacity < 1;
+        m.depthWrite = !m.transparent;
+        m.needsUpdate = true;
+      }
+    });
+    fit();
+  }
+  function fit() {
+    scene.updateMatrixWorld(true);
+    const b = new THREE.Box3();
+    for (const v of views) {
+      b.expandByObject(v.world);
+      for (const p of v.oMee) b.expandByPoint(p.clone().add(v.world.position));
+    }
+    const c = b.getCenter(new THREE.Vector3());
+    const r = b.getSize(new THREE.Vector3()).length() / 2;
+    const d = r / Math.sin(THREE.MathUtils.degToRad(camera.fov / 2)) * 0.9;
+    camera.position.copy(c).add(new THREE.Vector3(0.35, -1, 0.45).normalize().multiplyScalar(d));
+    controls.target.copy(c);
+    controls.update();
+  }
+
+  const el = (id) => document.getElementById(id);
+  const slider = el("slider"), play = el("play"), speed = el("speed");
+  slider.max = String(timeline.length - 1);
+  el("title").textContent = S.title;
+  el("source").textContent = "robot: " + R.source + (R.target ? " · target " +
+    R.target.mass + " kg (box of its inertia)" : "") + " · " + S.rate + " frames per simulated s";
+  const rows = views.map((v) => {
+    const tr = document.createElement("tr");
+    const sw = `<span class="swatch" style="background:#${v.color.toString(16).padStart(6, "0")}"></span>`;
+    tr.innerHTML = `<td class="name">${sw}</td><td class="ep"></td><td class="mass"></td>`;
+    tr.querySelector(".name").append(v.run.label);
+    return tr;
+  });
+  el("runs").innerHTML = "<tr><th></th><th>|e_p| [mm]</th><th>m̂ [kg]</th></tr>";
+  rows.forEach((tr) => el("runs").appendChild(tr));
+
+  let time = t0, playing = false, last = null;
+  function resize() {
+    const w = host.clientWidth, h = host.clientHeight;
+    renderer.setSize(w, h, true);
+    camera.aspect = w / Math.max(h, 1);
+    camera.updateProjectionMatrix();
+  }
+  function update() {
+    views.forEach((v, i) => {
+      const k = nearest(time, v.run.t);
+      show(v, k);
+      rows[i].querySelector(".ep").textContent = v.run.e_p ? (v.run.e_p[k] * 1e3).toFixed(3) : "–";
+      rows[i].querySelector(".mass").textContent = v.run.mass ? v.run.mass[k].toFixed(2) : "–";
+    });
+    el("time").textContent = "t = " + time.toFixed(3) + " s";
+    slider.value = String(nearest(time, timeline));
+  }
+  function render() { renderer.render(scene, camera); }
+  function setTime(t) {
+    time = Math.min(Math.max(t, t0), t1);
+    time = timeline[nearest(time, timeline)];
+    update();
+    render();
+    return time;
+  }
+  function loop(now) {
+    if (playing && last !== null) {
+      let t = time + (now - last) / 1000 * Number(speed.value);
+      if (t >= t1) { t = t1; playing = false; play.textContent = "Play"; }
+      time = t;
+      update();
+    }
+    last = now;
+    render();
+    requestAnimationFrame(loop);
+  }
+  play.addEventListener("click", () => {
+    if (!playing && time >= t1) time = t0;
+    playing = !playing;
+    play.textContent = playing ? "Pause" : "Play";
+  });
+  slider.addEventListener("input", () => { playing = false; play.textContent = "Play";
+    setTime(timeline[Number(slider.value)]); });
+  el("layout").addEventListener("change", (e) => { layout(e.target.value); render(); });
+  el("fit").addEventListener("click", () => { fit(); render(); });
+  window.addEventListener("resize", () => { resize(); render(); });
+
+  resize();
+  layout(views.length > 1 ? "side" : "ghost");
+  el("layout").value = views.length > 1 ? "side" : "ghost";
+  setTime(t0);
+  requestAnimationFrame(loop);
+
+  window.replay = {
+    runs: views.map((v) => v.run.name),
+    times: timeline,
+    setTime,
+    time: () => time,
+    layout: (mode) => { layout(mode); el("layout").value = mode; render(); },
+    frame: (r) => views[r].k,
+    // The end-effector as drawn: its scene object's placement in its run's world frame.
+    eePosition(r) {
+      const v = views[r];
+      scene.updateMatrixWorld(true);
+      const M = new THREE.Matrix4().copy(v.world.matrixWorld).invert().multiply(v.ee.matrixWorld);
+      return new THREE.Vector3().setFromMatrixPosition(M).toArray();
+    },
+    readout: () => el("readout").innerText,
+    ready: true,
+  };
+})();

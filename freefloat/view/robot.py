@@ -1,0 +1,183 @@
+"""The robot a replay draws: its kinematic chain and bodies, from the plant's own parameters.
+
+DESIGN §2: every number of the robot is a plant FMU parameter (robot.joint[i].xyz, .rpy,
+robot.link[i].com, robot.base.*, robot.ee.*; target.* for the grasped body), so the replay
+reads them from a run's parameters (`from_parameters`) or, for a result without them, from
+the start values of the plant's modelDescription.xml (`from_model_description`): never from
+a copy typed here. A RobotModel is the input of the scene builder (page.py); a robot read
+from a URDF gives the same object with `visual` set where the URDF has visuals.
+"""
+
+from __future__ import annotations
+
+import tempfile
+import zipfile
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Mapping
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from freefloat.errors import FreeFloatError
+
+
+class ViewError(FreeFloatError):
+    """A replay cannot be made: what is missing, and where."""
+
+
+def placement(xyz, rpy) -> np.ndarray:
+    """4x4 homogeneous placement: translation xyz (m), rotation R = Rx(roll) Ry(pitch) Rz(yaw)
+    (DESIGN §2; intrinsic X-Y-Z, rad)."""
+    M = np.eye(4)
+    M[:3, :3] = Rotation.from_euler("XYZ", np.asarray(rpy, dtype=float)).as_matrix()
+    M[:3, 3] = np.asarray(xyz, dtype=float)
+    return M
+
+
+def inertia_tensor(six) -> np.ndarray:
+    """3x3 tensor of (I_xx, I_yy, I_zz, I_xy, I_yz, I_xz), the FMUs' order."""
+    xx, yy, zz, xy, yz, xz = (float(v) for v in six)
+    return np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
+
+
+def equivalent_box(mass: float, six) -> tuple[np.ndarray, np.ndarray]:
+    """(side lengths, rotation) of the uniform box of this mass and inertia about its CoM: the
+    box's axes are the principal axes (columns of the rotation) and a solid box of sides
+    (a, b, c) has I_1 = m (b^2 + c^2) / 12 etc., so a^2 = 6 (I_2 + I_3 - I_1) / m. Moments that
+    violate the triangle inequality (no box has them) give a thin side of 1 mm."""
+    if not mass > 0:
+        raise ViewError(f"equivalent box: mass {mass} kg is not positive")
+    moments, axes = np.linalg.eigh(inertia_tensor(six))
+    if np.linalg.det(axes) < 0:  # a proper rotation for the drawing
+        axes[:, 2] = -axes[:, 2]
+    total = moments.sum()
+    sides = np.sqrt(np.maximum(6.0 * (total - 2.0 * moments) / mass, 1e-6))
+    return sides, axes
+
+
+@dataclass(frozen=True)
+class Visual:
+    """A URDF visual in its link's frame: a mesh file or a primitive (box, cylinder, sphere)."""
+    kind: str                       # "mesh", "box", "cylinder" or "sphere"
+    origin: np.ndarray              # 4x4 in the link (joint) frame
+    size: tuple[float, ...] = ()    # box sides, (radius, length) or (radius,)
+    mesh: Path | None = None
+    color: tuple[float, float, float, float] | None = None
+
+
+@dataclass(frozen=True)
+class Link:
+    """Joint i and the link it moves."""
+    placement: np.ndarray           # 4x4: joint i's frame in its parent's (joint i-1, or base)
+    axis: np.ndarray                # unit joint axis in joint i's frame (z for the core's robots)
+    com: np.ndarray                 # link CoM in joint i's frame (m)
+    mass: float
+    visuals: tuple[Visual, ...] = ()
+
+
+@dataclass(frozen=True)
+class TargetBody:
+    """The grasped body, fixed to the end-effector frame (DESIGN §2)."""
+    mass: float
+    com: np.ndarray                 # in the end-effector frame (m)
+    inertia: np.ndarray             # (I_xx, I_yy, I_zz, I_xy, I_yz, I_xz) about the CoM
+
+    def box(self) -> tuple[np.ndarray, np.ndarray]:
+        """Sides and principal axes (end-effector axes) of its equivalent box."""
+        return equivalent_box(self.mass, self.inertia)
+
+
+@dataclass(frozen=True)
+class RobotModel:
+    """The chain from the base to the end-effector, as the FMUs model it (DESIGN §2, §13)."""
+    base_mass: float
+    base_com: np.ndarray            # in the base frame (m)
+    base_inertia: np.ndarray        # six values about the base CoM, base axes
+    links: tuple[Link, ...]
+    ee: np.ndarray                  # 4x4: end-effector frame in the last joint's frame
+    base_visuals: tuple[Visual, ...] = ()
+    target: TargetBody | None = None
+    source: str = ""                # where the numbers came from, for the page's caption
+    extra: dict = field(default_factory=dict)
+
+    @property
+    def joints(self) -> int:
+        return len(self.links)
+
+    def base_box(self) -> tuple[np.ndarray, np.ndarray]:
+        """Sides and principal axes (base axes) of the base's equivalent box."""
+        return equivalent_box(self.base_mass, self.base_inertia)
+
+    def forward(self, base_r, base_quat, q) -> list[np.ndarray]:
+        """oMi of the base, every joint and the end-effector (4x4 each, world) for one state:
+        base position (m), base quaternion (w, x, y, z; world <- base), joint angles (rad).
+        The page computes the same chain in JavaScript; this one serves the tests and checks."""
+        w, x, y, z = (float(v) for v in base_quat)
+        M = np.eye(4)
+        M[:3, :3] = Rotation.from_quat([x, y, z, w]).as_matrix()
+        M[:3, 3] = np.asarray(base_r, dtype=float)
+        out = [M]
+        for link, angle in zip(self.links, q):
+            J = np.eye(4)
+            J[:3, :3] = Rotation.from_rotvec(link.axis * float(angle)).as_matrix()
+            out.append(out[-1] @ link.placement @ J)
+        out.append(out[-1] @ self.ee)
+        return out
+
+    @classmethod
+    def from_parameters(cls, values: Mapping[str, float], component: str = "plant",
+                        where: str = "the run's parameters") -> "RobotModel":
+        """The robot from 'component.robot.…' and 'component.target.…' values (a run's
+        SimulationResult.parameters, or start values with component '')."""
+        pre = f"{component}." if component else ""
+
+        def get(name: str) -> float:
+            key = pre + name
+            if key not in values:
+                raise ViewError(f"robot model: {where} have no '{key}'")
+            return float(values[key])
+
+        def vec(name: str, n: int) -> np.ndarray:
+            return np.array([get(f"{name}[{k}]") for k in range(1, n + 1)])
+
+        links, i = [], 1
+        while f"{pre}robot.joint[{i}].xyz[1]" in values:
+            j, lk = f"robot.joint[{i}]", f"robot.link[{i}]"
+            links.append(Link(placement(vec(j + ".xyz", 3), vec(j + ".rpy", 3)),
+                              np.array([0.0, 0.0, 1.0]),  # DESIGN §2: every joint turns about z
+                              vec(lk + ".com", 3), get(lk + ".mass")))
+            i += 1
+        if not links:
+            raise ViewError(f"robot model: {where} have no '{pre}robot.joint[1].xyz[1]' "
+                            f"(is '{component}' the robot's component?)")
+        target = None
+        if pre + "target.mass" in values and get("target.mass") > 0:
+            target = TargetBody(get("target.mass"), vec("target.com", 3), vec("target.inertia", 6))
+        return cls(get("robot.base.mass"), vec("robot.base.com", 3), vec("robot.base.inertia", 6),
+                   tuple(links), placement(vec("robot.ee.xyz", 3), vec("robot.ee.rpy", 3)),
+                   target=target, source=where)
+
+    @classmethod
+    def from_model_description(cls, fmu: str | Path) -> "RobotModel":
+        """The robot of a plant FMU's start values (its modelDescription.xml)."""
+        from fmpy import read_model_description
+
+        md = read_model_description(str(fmu), validate=False)
+        values = {v.name: float(v.start) for v in md.modelVariables
+                  if v.start is not None and v.type == "Real"}
+        return cls.from_parameters(values, "", f"the start values of {Path(fmu).name}")
+
+    @classmethod
+    def from_archive(cls, ssp: str | Path, component: str = "plant") -> "RobotModel":
+        """The robot of the plant FMU inside an SSP archive (resources/<component>.fmu)."""
+        name = f"resources/{component}.fmu"
+        try:
+            with zipfile.ZipFile(ssp) as z, tempfile.TemporaryDirectory() as tmp:
+                if name not in z.namelist():
+                    raise ViewError(f"robot model: {ssp} has no {name}")
+                path = Path(z.extract(name, tmp))
+                model = cls.from_model_description(path)
+        except (OSError, zipfile.BadZipFile) as e:
+            raise ViewError(f"robot model: cannot read {ssp} ({e})") from None
+        return model

@@ -1,0 +1,95 @@
+"""The replay page in a real browser (Debian's headless Chromium, tests/py/browser.py): opened
+from disk it draws, moves, reads out the recorded values and places the end-effector where
+the plant recorded it. The screenshots stay in out/test-replay/ for a person to look at."""
+
+from __future__ import annotations
+
+import io
+from pathlib import Path
+
+import numpy as np
+import pytest
+from browser import Chromium
+from PIL import Image
+
+from freefloat.view import RobotModel, sample_run, write_replay
+
+LAWS = ("none", "gradient", "composite")
+
+
+@pytest.fixture(scope="module")
+def shots(repo_root: Path) -> Path:
+    folder = repo_root / "out" / "test-replay"
+    folder.mkdir(parents=True, exist_ok=True)
+    return folder
+
+
+@pytest.fixture(scope="module")
+def table4_page(table4_run, tmp_path_factory) -> tuple[Path, dict]:
+    runs = {law: table4_run(law) for law in LAWS}
+    robot = RobotModel.from_parameters(runs["none"].parameters)
+    page = tmp_path_factory.mktemp("replay") / "replay.html"
+    write_replay(page, robot, [sample_run(r.data, law) for law, r in runs.items()],
+                 "FreeFloat replay: Table 4")
+    return page, runs
+
+
+@pytest.fixture(scope="module")
+def browser(tmp_path_factory):
+    with Chromium(tmp_path_factory.mktemp("chromium")) as page:
+        yield page
+
+
+def _pixels(png: bytes) -> np.ndarray:
+    return np.asarray(Image.open(io.BytesIO(png)).convert("RGB"), dtype=np.int16)
+
+
+def _row(data: np.ndarray, t: float) -> int:
+    return int(np.argmin(np.abs(data["time"] - t)))
+
+
+def test_table4_replay_draws_moves_and_reads_out(browser, table4_page, shots):
+    page, runs = table4_page
+    browser.open(page)
+    assert browser.evaluate("window.replay && window.replay.ready") is True
+    assert browser.evaluate("window.replay.runs") == list(LAWS)
+    assert browser.evaluate("window.replay.setTime(0)") == 0
+    first = _pixels(browser.screenshot(shots / "table4_t00.png"))
+    assert browser.evaluate("window.replay.setTime(10)") == pytest.approx(10, abs=1e-12)
+    later = _pixels(browser.screenshot(shots / "table4_t10.png"))
+    browser.evaluate("window.replay.layout('ghost')")
+    browser.screenshot(shots / "table4_t10_ghosts.png")
+    browser.evaluate("window.replay.layout('side')")
+    # drawn: the 3D view (above the 52 px control bar) is far from one colour
+    view = first[:-52]
+    assert (np.abs(view - view[0, 0]).sum(axis=2) > 30).mean() > 0.05
+    # moved: the arm carried the target 0.3 m and back twice by 10 s; thousands of pixels change
+    changed = (np.abs(later - first).sum(axis=2) > 30).sum()
+    assert changed > 2000, changed
+    # the readout: t and, per law, the recorded |e_p| (mm, 3 decimals) and ahat[1] at 10 s
+    text = browser.evaluate("window.replay.readout()")
+    assert "t = 10.000 s" in text
+    lines = {ln.split("\t")[0].strip(): ln.split("\t")[1:] for ln in text.splitlines()}
+    for law, r in runs.items():
+        k = _row(r.data, 10.0)
+        e_p = np.linalg.norm([r.data[f"controller.e_p[{i}]"][k] for i in (1, 2, 3)]) * 1e3
+        shown = [float(v) for v in lines[law]]
+        assert abs(shown[0] - e_p) <= 0.5e-3, (law, shown, e_p)  # half the last printed digit
+        assert abs(shown[1] - r.data["adaptation.ahat[1]"][k]) <= 0.5e-2
+    assert browser.errors() == []
+    assert browser.requests_off_disk() == []
+    assert browser.requests() == [page.resolve().as_uri()]  # the file itself, nothing else
+
+
+def test_drawn_end_effector_is_the_recorded_one(browser, table4_page):
+    page, runs = table4_page
+    browser.open(page)
+    for t in (0.0, 3.3, 7.5, 12.0, 20.0):
+        assert browser.evaluate(f"window.replay.setTime({t})") == pytest.approx(t, abs=1e-9)
+        for i, (law, r) in enumerate(runs.items()):
+            k = _row(r.data, t)
+            recorded = [r.data[f"plant.ee.r[{j}]"][k] for j in (1, 2, 3)]
+            drawn = browser.evaluate(f"window.replay.eePosition({i})")
+            # the page's numbers have 10 significant digits: ~1e-9 m at the end-effector
+            np.testing.assert_allclose(drawn, recorded, rtol=0, atol=1e-6, err_msg=law)
+    assert browser.errors() == []
