@@ -60,6 +60,7 @@ class Chromium:
     def __enter__(self) -> "Chromium":
         profile = self.folder / "chromium-profile"
         profile.mkdir(parents=True, exist_ok=True)
+        (profile / "DevToolsActivePort").unlink(missing_ok=True)  # a former browser's port
         self.log = open(self.folder / "chromium.log", "wb")
         self.proc = subprocess.Popen(
             [chromium_binary(), *FLAGS, f"--user-data-dir={profile}",
@@ -121,9 +122,9 @@ class Chromium:
                 return reply.get("result", {})
             self.events.append(reply)
 
-    def _wait_event(self, name: str) -> dict:
+    def _wait_event(self, name: str, seen: int = 0) -> dict:
+        """The first event `name` from self.events[seen] on, waiting for it if need be."""
         deadline = time.monotonic() + self.timeout
-        seen = 0
         while time.monotonic() < deadline:
             for e in self.events[seen:]:
                 if e.get("method") == name:
@@ -134,8 +135,9 @@ class Chromium:
 
     def open(self, path: Path) -> None:
         """Navigates to a file and waits for its load event."""
+        seen = len(self.events)  # the load event of this navigation, not of a former one
         self.call("Page.navigate", session=True, url=Path(path).resolve().as_uri())
-        self._wait_event("Page.loadEventFired")
+        self._wait_event("Page.loadEventFired", seen)
 
     def evaluate(self, expression: str):
         """The value of a JavaScript expression in the page (promises awaited)."""

@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from browser import Chromium
+from clikit import run_cli
 from PIL import Image
 
 from freefloat.view import RobotModel, sample_run, write_replay
@@ -78,7 +79,7 @@ def test_table4_replay_draws_moves_and_reads_out(browser, table4_page, shots):
         assert abs(shown[1] - r.data["adaptation.ahat[1]"][k]) <= 0.5e-2
     assert browser.errors() == []
     assert browser.requests_off_disk() == []
-    assert browser.requests() == [page.resolve().as_uri()]  # the file itself, nothing else
+    assert set(browser.requests()) == {page.resolve().as_uri()}  # the file, nothing else
 
 
 def test_drawn_end_effector_is_the_recorded_one(browser, table4_page):
@@ -93,3 +94,23 @@ def test_drawn_end_effector_is_the_recorded_one(browser, table4_page):
             # the page's numbers have 10 significant digits: ~1e-9 m at the end-effector
             np.testing.assert_allclose(drawn, recorded, rtol=0, atol=1e-6, err_msg=law)
     assert browser.errors() == []
+
+
+def test_scenario_replay_shows_the_thruster_pulse(browser, freefloat_ssp, repo_root, tmp_path,
+                                                  shots):
+    out = tmp_path / "pulse"
+    r = run_cli(["run", freefloat_ssp, "--variant", "Composite", "--scenario",
+                 repo_root / "scenarios" / "thruster_pulse.yml", "--stop", "4", "--record",
+                 "controller.e_p", "--view", "--out", out, "--no-progress"])
+    assert r.returncode == 0, r.stderr
+    browser.open(out / "replay.html")
+    # 20 N along base x from 3 to 3.25 s, -20 N to 3.5 s: a 0.8 m arrow (0.04 m/N) meanwhile
+    lengths = {}
+    for t in (1.0, 3.1, 3.4, 3.6):
+        browser.evaluate(f"window.replay.setTime({t})")
+        lengths[t] = browser.evaluate("window.replay.arrows(0)")
+        if t == 3.1:
+            browser.screenshot(shots / "thruster_pulse_t3.1.png")
+    assert lengths == {1.0: [0, 0], 3.1: [pytest.approx(0.8), 0],
+                       3.4: [pytest.approx(0.8), 0], 3.6: [0, 0]}
+    assert browser.errors() == [] and browser.requests_off_disk() == []

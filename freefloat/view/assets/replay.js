@@ -10,7 +10,8 @@
   const R = S.robot;
   const COLORS = [0x2f6fd0, 0xd0702f, 0x2f9a5a, 0x9b4fc4, 0xc43f5a, 0x3fa6b4];
   const LINK_RADIUS = 0.04;
-  const WRENCH_SCALE = [0.02, 0.05]; // m per N, m per N·m: 20 N is a 0.4 m arrow
+  // m per N, m per N·m: 20 N is a 0.8 m arrow, out of the base box (half sides about 0.5 m)
+  const WRENCH_SCALE = [0.04, 0.1];
 
   const M4 = (a) => new THREE.Matrix4().fromArray(a);
   const V3 = (a, k = 0) => new THREE.Vector3(a[3 * k], a[3 * k + 1], a[3 * k + 2]);
@@ -58,11 +59,33 @@
     mesh.matrix.copy(M4(spec.placement));
     return mesh;
   }
+  // A URDF visual primitive in its link's frame (a mesh has no primitive: the capsule stays).
+  function visual(vis, linkMat) {
+    const z = vis.size;
+    let g;
+    if (vis.kind === "box") g = new THREE.BoxGeometry(z[0], z[1], z[2]);
+    else if (vis.kind === "sphere") g = new THREE.SphereGeometry(z[0], 20, 14);
+    else if (vis.kind === "cylinder") g = new THREE.CylinderGeometry(z[0], z[0], z[1], 24)
+      .rotateX(Math.PI / 2); // URDF cylinders lie along z, three's along y
+    else return null;
+    const mat = vis.color ? linkMat.clone() : linkMat;
+    if (vis.color) mat.color.setRGB(vis.color[0], vis.color[1], vis.color[2]);
+    const mesh = new THREE.Mesh(g, mat);
+    mesh.matrixAutoUpdate = false;
+    mesh.matrix.copy(M4(vis.origin));
+    return mesh;
+  }
   function line(points, color, opacity) {
     const g = new THREE.BufferGeometry();
     g.setAttribute("position", new THREE.BufferAttribute(new Float32Array(points), 3));
-    const m = new THREE.LineBasicMaterial({ color, transparent: opacity < 1, opacity });
-    return new THREE.Line(g, m);
+    // Drawn over the bodies: the paths run inside the see-through target box.
+    const m = new THREE.LineBasicMaterial({ color, transparent: true, opacity, depthTest: false });
+    const l = new THREE.Line(g, m);
+    l.renderOrder = 1;
+    return l;
+  }
+  function axes(size) {                // plain red, green, blue (three's fade to orange)
+    return new THREE.AxesHelper(size).setColors(0xe02020, 0x20a020, 0x2050e0);
   }
   function placed(parent) {             // a body frame whose matrix the chain sets
     const o = new THREE.Object3D();
@@ -82,13 +105,15 @@
                    target: mat(0xe0b040, 0.4) };
     const world = new THREE.Group();
     world.name = "run:" + run.name;
-    world.add(new THREE.AxesHelper(0.5));
+    world.add(axes(0.9)); // longer than the base box's half sides
     const base = placed(world);
     base.add(box(R.base.box, mats.base));
     base.add(segment(V3(R.base.com), V3(R.base.mount), LINK_RADIUS, mats.link));
-    const bodies = links.map((l) => {
+    const bodies = links.map((l, i) => {
       const o = placed(world);
-      o.add(segment(new THREE.Vector3(), l.to, LINK_RADIUS, mats.link));
+      const shapes = R.links[i].visuals.map((vis) => visual(vis, mats.link)).filter(Boolean);
+      if (shapes.length) o.add(...shapes);
+      else o.add(segment(new THREE.Vector3(), l.to, LINK_RADIUS, mats.link));
       const a = l.axis.clone().multiplyScalar(0.07);
       o.add(along(new THREE.Mesh(new THREE.CylinderGeometry(0.055, 0.055, 0.14, 20), mats.joint),
                   a.clone().negate(), a));
@@ -99,7 +124,7 @@
     });
     const ee = placed(world);
     ee.name = "ee:" + run.name;
-    ee.add(new THREE.AxesHelper(0.15));
+    ee.add(axes(0.15));
     if (R.target) ee.add(box(R.target.box, mats.target));
     const frames = run.t.length;
     const trail = new Float32Array(3 * frames);
@@ -114,7 +139,11 @@
     if (run.ref_r) world.add(line(run.ref_r, 0x6b7280, 0.8));
     const force = new THREE.ArrowHelper(UP, new THREE.Vector3(), 0.1, 0xf08c00, 0.08, 0.05);
     const torque = new THREE.ArrowHelper(UP, new THREE.Vector3(), 0.1, 0x8b3fd9, 0.08, 0.05);
-    for (const a of [force, torque]) { a.position.copy(V3(R.base.com)); a.visible = false; }
+    for (const a of [force, torque]) {
+      a.position.copy(V3(R.base.com));
+      a.visible = false;
+      for (const part of [a.line, a.cone]) { part.material.depthTest = false; part.renderOrder = 2; }
+    }
     base.add(force, torque);
     return { run, color, world, base, bodies, ee, trailLine, oMee, force, torque,
              mat: Object.values(mats), k: 0 };
@@ -203,7 +232,7 @@
     }
     const c = b.getCenter(new THREE.Vector3());
     const r = b.getSize(new THREE.Vector3()).length() / 2;
-    const d = r / Math.sin(THREE.MathUtils.degToRad(camera.fov / 2)) * 0.9;
+    const d = r / Math.sin(THREE.MathUtils.degToRad(camera.fov / 2)) * 0.8;
     camera.position.copy(c).add(new THREE.Vector3(0.35, -1, 0.45).normalize().multiplyScalar(d));
     controls.target.copy(c);
     controls.update();
@@ -273,6 +302,7 @@
   window.addEventListener("resize", () => { resize(); render(); });
 
   resize();
+  update(); // the bodies at t0 before the camera is fitted to them
   layout(views.length > 1 ? "side" : "ghost");
   el("layout").value = views.length > 1 ? "side" : "ghost";
   setTime(t0);
@@ -293,6 +323,9 @@
       return new THREE.Vector3().setFromMatrixPosition(M).toArray();
     },
     readout: () => el("readout").innerText,
+    // The base wrench arrows as drawn: [force, torque] lengths in m, 0 when hidden.
+    arrows: (r) => [views[r].force, views[r].torque].map((a) => (a.visible ? a.line.scale.y +
+                                                                   a.cone.scale.y : 0)),
     ready: true,
   };
 })();
