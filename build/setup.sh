@@ -164,11 +164,12 @@ fi
 # freefloat/view/vendor/three.bundle.js: three.js and its OrbitControls addon (MIT licence,
 # copied beside it) as one IIFE script, bundled by esbuild from freefloat/view/js/three_entry.js;
 # the package inlines it into every replay.html, which therefore needs no network. Exact
-# versions; rebuilt only when the bundle's first line names other versions.
+# versions; rebuilt only when the bundle's first line names other versions or another entry.
 three_ver=0.187.0
 esbuild_ver=0.28.2
 vendor="$top/freefloat/view/vendor"
-banner="/* three.js $three_ver with OrbitControls (MIT licence: three.LICENSE), bundled by esbuild $esbuild_ver */"
+entry_sha=$(sha256sum "$top/freefloat/view/js/three_entry.js" | cut -c1-12)
+banner="/* three.js $three_ver and addons (MIT licence: three.LICENSE), bundled by esbuild $esbuild_ver from three_entry.js $entry_sha */"
 if [ "$(head -n 1 "$vendor/three.bundle.js" 2>/dev/null)" != "$banner" ] || \
    [ ! -f "$vendor/three.LICENSE" ]; then
   echo "setup: bundling three.js $three_ver into freefloat/view/vendor"

@@ -79,7 +79,7 @@ def test_table4_page_is_small_and_inlines_everything(table4_run, tmp_path: Path)
     # nothing to fetch: no src/href to another file, and a policy that forbids any request
     assert not re.search(r"""(src|href)\s*=\s*["'](?!data:)""", text)
     assert "default-src 'none'" in text
-    assert text.count("three.js 0.187.0") == 1
+    assert text.count("three.js 0.187.0 and addons") == 1
     scene = json.loads(re.search(r'<script type="application/json" id="scene">(.*?)</script>',
                                  text, re.S).group(1))
     assert [r["name"] for r in scene["runs"]] == ["none", "gradient", "composite"]
@@ -109,9 +109,18 @@ def test_run_with_a_narrow_record_and_view(freefloat_ssp, tmp_path: Path):
              for s in (first, again)]
     assert len(scene[0]["runs"][0]["t"]) == 21
     np.testing.assert_allclose(scene[1]["runs"][0]["q"], scene[0]["runs"][0]["q"], atol=1e-11)
+    # a directory without the parameters file: the archive's plant start values, the same here
+    bare = tmp_path / "bare"
+    bare.mkdir()
+    (bare / "result.csv").write_bytes((out / "result.csv").read_bytes())
+    r = run_cli(["view", bare, "--ssp", freefloat_ssp, "--rate", "10"])
+    assert r.returncode == 0 and f"wrote {bare / 'replay.html'}" in r.stdout, r.stderr
+    scene.append(json.loads(re.search(r'id="scene">(.*?)</script>',
+                                      (bare / "replay.html").read_text(), re.S).group(1)))
     sources = [s["robot"].pop("source") for s in scene]
-    assert sources == ["the run's parameters", str(out / "parameters.json")]
-    assert scene[0]["robot"] == scene[1]["robot"]  # drawn with the run's own parameters
+    assert sources == ["the run's parameters", str(out / "parameters.json"),
+                       "the start values of plant.fmu"]
+    assert scene[0]["robot"] == scene[1]["robot"] == scene[2]["robot"]
 
 
 def test_view_of_a_directory_without_results(tmp_path: Path):

@@ -75,12 +75,14 @@
     mesh.matrix.copy(M4(vis.origin));
     return mesh;
   }
-  function line(points, color, opacity) {
-    const g = new THREE.BufferGeometry();
-    g.setAttribute("position", new THREE.BufferAttribute(new Float32Array(points), 3));
-    // Drawn over the bodies: the paths run inside the see-through target box.
-    const m = new THREE.LineBasicMaterial({ color, transparent: true, opacity, depthTest: false });
-    const l = new THREE.Line(g, m);
+  // A polyline `width` pixels wide (WebGL's own lines are one pixel), drawn over the bodies:
+  // the paths run inside the see-through target box.
+  function line(points, color, width) {
+    const g = new THREE.LineGeometry();
+    g.setPositions(points.length >= 6 ? points : [...points, ...points]);
+    const m = new THREE.LineMaterial({ color, linewidth: width, transparent: true,
+                                       depthTest: false });
+    const l = new THREE.Line2(g, m);
     l.renderOrder = 1;
     return l;
   }
@@ -134,9 +136,9 @@
       oMee.push(p);
       trail.set([p.x, p.y, p.z], 3 * k);
     }
-    const trailLine = line(trail, color, 1);
+    const trailLine = line(trail, color, 3);
     world.add(trailLine);
-    if (run.ref_r) world.add(line(run.ref_r, 0x6b7280, 0.8));
+    if (run.ref_r) world.add(line(run.ref_r, 0x6b7280, 1.5));
     const force = new THREE.ArrowHelper(UP, new THREE.Vector3(), 0.1, 0xf08c00, 0.08, 0.05);
     const torque = new THREE.ArrowHelper(UP, new THREE.Vector3(), 0.1, 0x8b3fd9, 0.08, 0.05);
     for (const a of [force, torque]) {
@@ -155,7 +157,7 @@
     arrow.visible = len > 0; // only while the wrench acts
     if (len > 0) {
       arrow.setDirection(v.divideScalar(len));
-      arrow.setLength(Math.max(len * scale, 0.1), 0.08, 0.05);
+      arrow.setLength(Math.max(len * scale, 0.15), 0.12, 0.07);
     }
   }
 
@@ -165,7 +167,8 @@
     v.base.matrix.copy(M[0]);
     v.bodies.forEach((b, i) => b.matrix.copy(M[i + 1]));
     v.ee.matrix.copy(M[n + 1]);
-    v.trailLine.geometry.setDrawRange(0, k + 1);
+    v.trailLine.geometry.instanceCount = k; // the segments up to frame k
+    v.trailLine.visible = k > 0;
     if (v.run.wrench) {
       setArrow(v.force, v.run.wrench, k, 0, WRENCH_SCALE[0]);
       setArrow(v.torque, v.run.wrench, k, 3, WRENCH_SCALE[1]);
@@ -202,17 +205,36 @@
     return t - ts[lo] <= ts[hi] - t ? lo : hi;
   }
 
-  // Side by side: each run's world frame shifted along x by the widest run's motion.
+  // The camera looks from a three-quarter view above, turned towards broadside to the first
+  // run's end-effector motion (start to farthest point) so that the motion shows; the runs
+  // stand side by side along the screen's horizontal, in their order from left to right.
+  function viewDirection() {
+    const e = views[0].oMee;
+    const far = e.reduce((a, p) => (p.distanceTo(e[0]) > a.distanceTo(e[0]) ? p : a), e[0]);
+    const d = new THREE.Vector3().subVectors(far, e[0]);
+    const f = new THREE.Vector3(0.2, -1, 0.5).normalize();
+    if (d.length() < 1e-6) return f;
+    d.normalize();
+    const turned = f.clone().addScaledVector(d, -0.7 * f.dot(d));
+    return turned.length() > 0.3 ? turned.normalize() : f;
+  }
+  const viewDir = viewDirection();
+  // screen right for a camera looking along -viewDir with z up: (-viewDir) x z
+  const sideAxis = new THREE.Vector3(-viewDir.y, viewDir.x, 0).normalize();
+  // Side by side: each run's world frame shifted along sideAxis by the widest run's motion.
   function spacing() {
-    const b = new THREE.Box3();
-    for (const v of views) for (const p of v.oMee) b.expandByPoint(p);
+    let lo = Infinity, hi = -Infinity;
+    for (const v of views) for (const p of v.oMee) {
+      lo = Math.min(lo, p.dot(sideAxis)); hi = Math.max(hi, p.dot(sideAxis));
+    }
     const s = new THREE.Vector3(...R.base.box.sides).length();
-    return b.max.x - b.min.x + s + 0.6;
+    return hi - lo + s + 0.6;
   }
   const gap = spacing();
   function layout(mode) {
     views.forEach((v, i) => {
-      v.world.position.set(mode === "side" ? (i - (views.length - 1) / 2) * gap : 0, 0, 0);
+      v.world.position.copy(sideAxis).multiplyScalar(mode === "side" ?
+        (i - (views.length - 1) / 2) * gap : 0);
       const ghost = mode === "ghost" && i > 0;
       for (const m of v.mat) {
         m.opacity = m.userData.opacity * (ghost ? 0.3 : 1);
@@ -230,10 +252,22 @@
       b.expandByObject(v.world);
       for (const p of v.oMee) b.expandByPoint(p.clone().add(v.world.position));
     }
+    // From a fixed direction, the camera backs off until all 8 corners of the box are inside
+    // the view: a corner at (x, y, z) in camera axes (z < 0 ahead) needs a distance
+    // |x| / tan(hfov / 2) and |y| / tan(vfov / 2) in front of it.
     const c = b.getCenter(new THREE.Vector3());
-    const r = b.getSize(new THREE.Vector3()).length() / 2;
-    const d = r / Math.sin(THREE.MathUtils.degToRad(camera.fov / 2)) * 0.8;
-    camera.position.copy(c).add(new THREE.Vector3(0.35, -1, 0.45).normalize().multiplyScalar(d));
+    camera.position.copy(c).add(viewDir);
+    camera.lookAt(c);
+    camera.updateMatrixWorld(true);
+    const tanV = Math.tan(THREE.MathUtils.degToRad(camera.fov / 2)), tanH = tanV * camera.aspect;
+    let back = 0;
+    for (let i = 0; i < 8; i++) {
+      const p = new THREE.Vector3(i & 1 ? b.max.x : b.min.x, i & 2 ? b.max.y : b.min.y,
+                                  i & 4 ? b.max.z : b.min.z).applyMatrix4(camera.matrixWorldInverse);
+      back = Math.max(back, Math.max(Math.abs(p.x) / tanH, Math.abs(p.y) / tanV) + p.z);
+    }
+    const dir = new THREE.Vector3().subVectors(camera.position, c).normalize();
+    camera.position.addScaledVector(dir, back * 1.04); // a margin of 4 %
     controls.target.copy(c);
     controls.update();
   }
@@ -243,7 +277,8 @@
   slider.max = String(timeline.length - 1);
   el("title").textContent = S.title;
   el("source").textContent = "robot: " + R.source + (R.target ? " · target " +
-    R.target.mass + " kg (box of its inertia)" : "") + " · " + S.rate + " frames per simulated s";
+    R.target.mass + " kg (box of its inertia)" : "") + " · " + timeline.length +
+    " frames of " + views[0].run.rows + " recorded rows";
   const rows = views.map((v) => {
     const tr = document.createElement("tr");
     const sw = `<span class="swatch" style="background:#${v.color.toString(16).padStart(6, "0")}"></span>`;
@@ -326,6 +361,7 @@
     // The base wrench arrows as drawn: [force, torque] lengths in m, 0 when hidden.
     arrows: (r) => [views[r].force, views[r].torque].map((a) => (a.visible ? a.line.scale.y +
                                                                    a.cone.scale.y : 0)),
+    three: { scene, camera, controls, renderer, views }, // for a look from the console
     ready: true,
   };
 })();
