@@ -89,6 +89,14 @@ def robot_of(parameters: Mapping[str, float] | None, ssp: str | Path | None,
     return RobotModel.from_archive(ssp, PLANT)
 
 
+def _check_same(first: RobotModel, robot: RobotModel, name: str) -> None:
+    """One page draws one robot: a run with another one (another --set of robot.* or
+    target.*) is refused rather than drawn wrong."""
+    if not first.same_chain(robot):
+        raise ViewError(f"run '{name}' has another robot or target than the first run "
+                        f"({robot.source} against {first.source}): replay them apart")
+
+
 def view_directory(folder: str | Path, ssp: str | Path | None = None,
                    rate: float = DEFAULT_RATE, out: str | Path | None = None) -> Path:
     """Writes folder/replay.html (or `out`) from the result files in `folder`: every run in it
@@ -110,6 +118,7 @@ def view_directory(folder: str | Path, ssp: str | Path | None = None,
                 raise ViewError(f"{params_path}: not a parameters file") from None
         run_robot = robot_of(params, ssp, str(params_path if params else path))
         robot = robot or run_robot
+        _check_same(robot, run_robot, name or "run")
         runs.append(sample_run(read_table(path), name or "run", rate=rate, where=str(path)))
     return write_replay(Path(out) if out else folder / "replay.html", robot, runs,
                         title=f"FreeFloat replay: {folder.name}", rate=rate)
@@ -122,6 +131,8 @@ def view_results(out: str | Path, results: Mapping[str, object], rate: float = D
     names = list(results)
     first = results[names[0]]
     robot = RobotModel.from_parameters(first.parameters, PLANT)
+    for name, r in results.items():
+        _check_same(robot, RobotModel.from_parameters(r.parameters, PLANT), name)
     runs = [sample_run(r.data, name, (labels or names)[i], rate=rate)
             for i, (name, r) in enumerate(results.items())]
     return write_replay(Path(out) / "replay.html", robot, runs, title=title, rate=rate)

@@ -125,6 +125,24 @@ class RobotModel:
         out.append(out[-1] @ self.ee)
         return out
 
+    def same_chain(self, other: "RobotModel") -> bool:
+        """Whether both draw alike: the same placements, axes, CoMs, end-effector, base and
+        target (to 1e-12, far below anything a drawing shows, far above rounding)."""
+        def close(a, b) -> bool:
+            return np.shape(a) == np.shape(b) and np.allclose(a, b, rtol=0, atol=1e-12)
+
+        mine = [self.base_com, self.base_inertia, [self.base_mass], self.ee]
+        theirs = [other.base_com, other.base_inertia, [other.base_mass], other.ee]
+        if self.joints != other.joints or (self.target is None) != (other.target is None):
+            return False
+        for a, b in zip(self.links, other.links):
+            mine += [a.placement, a.axis, a.com]
+            theirs += [b.placement, b.axis, b.com]
+        if self.target is not None:
+            mine += [self.target.com, self.target.inertia, [self.target.mass]]
+            theirs += [other.target.com, other.target.inertia, [other.target.mass]]
+        return all(close(a, b) for a, b in zip(mine, theirs))
+
     @classmethod
     def from_parameters(cls, values: Mapping[str, float], component: str = "plant",
                         where: str = "the run's parameters") -> "RobotModel":

@@ -128,3 +128,30 @@ def test_view_of_a_directory_without_results(tmp_path: Path):
     assert r.returncode == 1
     assert r.stderr.strip() == f"freefloat: error: {tmp_path}: no result.csv or " \
                                "result_<name>.csv to replay"
+
+
+def test_the_view_package_imports_no_study_and_no_command_line(repo_root: Path):
+    import ast
+
+    forbidden = ("freefloat.study", "freefloat.sweep", "freefloat.cli", "freefloat.commands")
+    files = sorted((repo_root / "freefloat" / "view").glob("*.py"))
+    assert len(files) >= 5
+    for path in files:
+        for node in ast.walk(ast.parse(path.read_text())):
+            names = [a.name for a in node.names] if isinstance(node, ast.Import) else \
+                [node.module or ""] if isinstance(node, ast.ImportFrom) else []
+            for name in names:
+                assert not name.startswith(forbidden), f"{path.name} imports {name}"
+
+
+def test_runs_of_different_robots_are_not_drawn_as_one(table4_run):
+    from freefloat.view.results import view_results
+
+    r = table4_run("none")
+    moved = dict(r.parameters)
+    moved["plant.robot.joint[3].xyz[2]"] = -0.45
+    other = type(r)(**{**r.__dict__, "parameters": moved})
+    assert RobotModel.from_parameters(r.parameters).same_chain(
+        RobotModel.from_parameters(dict(r.parameters)))
+    with pytest.raises(Exception, match="run 'b' has another robot or target than the first"):
+        view_results("/nonexistent", {"a": r, "b": other})
