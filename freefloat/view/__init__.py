@@ -6,9 +6,11 @@ sampling of recorded rows to a playback rate (frames.py), the scene description 
 (page.py: three.js, shipped in vendor/ by build/setup.sh, inlined so the file needs no network),
 and reading a result directory back (results.py).
 
-What it may import: numpy, scipy, fmpy, the engine's results (freefloat.master, freefloat.ssp,
-freefloat.errors) and the report's helpers. Never the studies or the command line: `freefloat
-view` and `--view` call into this package, not the other way round.
+What it may import: numpy, scipy, fmpy, pyarrow, `freefloat.errors`, the engine's results
+(`freefloat.cosim`) and the report's helpers (`freefloat.report`). Never the studies, the
+command line or the SSP generator (`freefloat.study`, `freefloat.cli`, `freefloat.sspgen`;
+tests/py/test_layout.py): `freefloat view` and `--view` call into this package, not the other
+way round.
 """
 
 from freefloat.view.frames import REPLAY_RECORD, RunFrames, sample_run
