@@ -114,3 +114,29 @@ def test_scenario_replay_shows_the_thruster_pulse(browser, freefloat_ssp, repo_r
     assert lengths == {1.0: [0, 0], 3.1: [pytest.approx(0.8), 0],
                        3.4: [pytest.approx(0.8), 0], 3.6: [0, 0]}
     assert browser.errors() == [] and browser.requests_off_disk() == []
+
+
+def test_link_visuals_replace_the_capsule(browser, table4_run, tmp_path):
+    """Where a robot has visuals (a URDF's), the link is drawn with them, in its frame."""
+    import dataclasses
+
+    from freefloat.view.robot import Visual
+
+    r = table4_run("none")
+    robot = RobotModel.from_parameters(r.parameters)
+    origin = np.eye(4)
+    origin[:3, 3] = [0, -0.2, 0]
+    box = Visual("box", origin, (0.08, 0.4, 0.08), color=(0.8, 0.2, 0.2, 1.0))
+    links = list(robot.links)
+    links[1] = dataclasses.replace(links[1], visuals=(box,))
+    page = write_replay(tmp_path / "visual.html", dataclasses.replace(robot, links=tuple(links)),
+                        [sample_run(r.data, "none", rate=2)])
+    browser.open(page)
+    kinds = browser.evaluate("window.replay.three.views[0].bodies.map("
+                             "(b) => b.children.map((c) => c.geometry.type))")
+    assert kinds[1][0] == "BoxGeometry" and "CapsuleGeometry" not in kinds[1]
+    assert kinds[0][0] == "CapsuleGeometry"  # the others keep their capsule
+    box_mesh = "window.replay.three.views[0].bodies[1].children[0]"
+    assert browser.evaluate(f"{box_mesh}.matrix.elements.slice(12, 15)") == [0, -0.2, 0]
+    assert browser.evaluate(f"{box_mesh}.material.color.getHex()") == 0xcc3333
+    assert browser.errors() == []

@@ -69,7 +69,10 @@
       .rotateX(Math.PI / 2); // URDF cylinders lie along z, three's along y
     else return null;
     const mat = vis.color ? linkMat.clone() : linkMat;
-    if (vis.color) mat.color.setRGB(vis.color[0], vis.color[1], vis.color[2]);
+    // URDF rgba as shown on screen (sRGB), as ROS viewers show it
+    if (vis.color) {
+      mat.color.setRGB(vis.color[0], vis.color[1], vis.color[2], THREE.SRGBColorSpace);
+    }
     const mesh = new THREE.Mesh(g, mat);
     mesh.matrixAutoUpdate = false;
     mesh.matrix.copy(M4(vis.origin));
