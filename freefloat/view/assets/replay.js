@@ -147,7 +147,10 @@
     for (const a of [force, torque]) {
       a.position.copy(V3(R.base.com));
       a.visible = false;
-      for (const part of [a.line, a.cone]) { part.material.depthTest = false; part.renderOrder = 2; }
+      for (const part of [a.line, a.cone]) {
+        part.material.depthTest = false;
+        part.renderOrder = 2;
+      }
     }
     base.add(force, torque);
     return { run, color, world, base, bodies, ee, trailLine, oMee, force, torque,
@@ -180,7 +183,13 @@
 
   // ---- page ---------------------------------------------------------------------------------
   const host = document.getElementById("view");
-  const renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+  let renderer;
+  try {
+    renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+  } catch (e) { // say so on the page too, not only in the console
+    host.textContent = "This replay needs WebGL, which this browser does not offer: " + e.message;
+    throw e;
+  }
   renderer.setPixelRatio(window.devicePixelRatio || 1);
   host.appendChild(renderer.domElement);
   const scene = new THREE.Scene();
@@ -223,7 +232,8 @@
   }
   const viewDir = viewDirection();
   // screen right for a camera looking along -viewDir with z up: (-viewDir) x z
-  const sideAxis = new THREE.Vector3(-viewDir.y, viewDir.x, 0).normalize();
+  const sideAxis = new THREE.Vector3(-viewDir.y, viewDir.x, 0);
+  if (sideAxis.length() < 1e-6) sideAxis.set(1, 0, 0); else sideAxis.normalize();
   // Side by side: each run's world frame shifted along sideAxis by the widest run's motion.
   function spacing() {
     let lo = Infinity, hi = -Infinity;
@@ -266,7 +276,8 @@
     let back = 0;
     for (let i = 0; i < 8; i++) {
       const p = new THREE.Vector3(i & 1 ? b.max.x : b.min.x, i & 2 ? b.max.y : b.min.y,
-                                  i & 4 ? b.max.z : b.min.z).applyMatrix4(camera.matrixWorldInverse);
+                                  i & 4 ? b.max.z : b.min.z);
+      p.applyMatrix4(camera.matrixWorldInverse);
       back = Math.max(back, Math.max(Math.abs(p.x) / tanH, Math.abs(p.y) / tanV) + p.z);
     }
     const dir = new THREE.Vector3().subVectors(camera.position, c).normalize();
@@ -284,7 +295,8 @@
     " frames of " + views[0].run.rows + " recorded rows";
   const rows = views.map((v) => {
     const tr = document.createElement("tr");
-    const sw = `<span class="swatch" style="background:#${v.color.toString(16).padStart(6, "0")}"></span>`;
+    const hex = v.color.toString(16).padStart(6, "0");
+    const sw = `<span class="swatch" style="background:#${hex}"></span>`;
     tr.innerHTML = `<td class="name">${sw}</td><td class="ep"></td><td class="mass"></td>`;
     tr.querySelector(".name").append(v.run.label);
     return tr;
@@ -303,7 +315,8 @@
     views.forEach((v, i) => {
       const k = nearest(time, v.run.t);
       show(v, k);
-      rows[i].querySelector(".ep").textContent = v.run.e_p ? (v.run.e_p[k] * 1e3).toFixed(3) : "–";
+      const ep = v.run.e_p ? (v.run.e_p[k] * 1e3).toFixed(3) : "–";
+      rows[i].querySelector(".ep").textContent = ep;
       rows[i].querySelector(".mass").textContent = v.run.mass ? v.run.mass[k].toFixed(2) : "–";
     });
     el("time").textContent = "t = " + time.toFixed(3) + " s";
