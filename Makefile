@@ -57,7 +57,7 @@ fuzz-run:
 	  ctest --output-on-failure -j $(JOBS) -L fuzz -V
 
 table4: dist
-	@$(PY) -m freefloat table4 --out out/table4
+	@$(PY) -m freefloat table4 --view --out out/table4
 
 bench: build
 	@for b in bench/*.py; do echo "== $$b"; $(PY) $$b || exit 1; done
