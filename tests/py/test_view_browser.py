@@ -4,6 +4,7 @@ the plant recorded it. The screenshots stay in out/test-replay/ for a person to 
 
 from __future__ import annotations
 
+import base64
 import io
 from pathlib import Path
 
@@ -45,6 +46,12 @@ def _pixels(png: bytes) -> np.ndarray:
     return np.asarray(Image.open(io.BytesIO(png)).convert("RGB"), dtype=np.int16)
 
 
+def _canvas(browser) -> np.ndarray:
+    """The 3D canvas's own pixels (no HTML overlay: readout, caption, controls)."""
+    url = browser.evaluate("window.replay.three.renderer.domElement.toDataURL('image/png')")
+    return _pixels(base64.b64decode(url.split(",", 1)[1]))
+
+
 def _row(data: np.ndarray, t: float) -> int:
     return int(np.argmin(np.abs(data["time"] - t)))
 
@@ -55,16 +62,19 @@ def test_table4_replay_draws_moves_and_reads_out(browser, table4_page, shots):
     assert browser.evaluate("window.replay && window.replay.ready") is True
     assert browser.evaluate("window.replay.runs") == list(LAWS)
     assert browser.evaluate("window.replay.setTime(0)") == 0
-    first = _pixels(browser.screenshot(shots / "table4_t00.png"))
+    browser.screenshot(shots / "table4_t00.png")  # the page, for a person to look at
+    first = _canvas(browser)                      # the 3D canvas alone, for the asserts
     assert browser.evaluate("window.replay.setTime(10)") == pytest.approx(10, abs=1e-12)
-    later = _pixels(browser.screenshot(shots / "table4_t10.png"))
+    browser.screenshot(shots / "table4_t10.png")
+    later = _canvas(browser)
     browser.evaluate("window.replay.layout('ghost')")
     browser.screenshot(shots / "table4_t10_ghosts.png")
     browser.evaluate("window.replay.layout('side')")
-    # drawn: the 3D view (above the 52 px control bar) is far from one colour
-    view = first[:-52]
-    assert (np.abs(view - view[0, 0]).sum(axis=2) > 30).mean() > 0.05
-    # moved: the arm carried the target 0.3 m and back twice by 10 s; thousands of pixels change
+    # drawn: three robots with their boxes cover far more than 5 % of the canvas (about 20 %)
+    assert first.shape[0] > 600 and first.shape[1] == 1280
+    assert (np.abs(first - first[0, 0]).sum(axis=2) > 30).mean() > 0.05
+    # moved: by 10 s the arms carried their targets 0.3 m out and back twice, the bases
+    # recoiled and turned, the trails grew: thousands of pixels differ
     changed = (np.abs(later - first).sum(axis=2) > 30).sum()
     assert changed > 2000, changed
     # the readout: t and, per law, the recorded |e_p| (mm, 3 decimals) and ahat[1] at 10 s
@@ -77,6 +87,10 @@ def test_table4_replay_draws_moves_and_reads_out(browser, table4_page, shots):
         shown = [float(v) for v in lines[law]]
         assert abs(shown[0] - e_p) <= 0.5e-3, (law, shown, e_p)  # half the last printed digit
         assert abs(shown[1] - r.data["adaptation.ahat[1]"][k]) <= 0.5e-2
+    # and the difference is the motion alone: back at 0 s (after two changes of layout, which
+    # refit the camera) the canvas is the first one, pixel for pixel
+    browser.evaluate("window.replay.setTime(0)")
+    assert (np.abs(_canvas(browser) - first).sum(axis=2) > 30).sum() == 0
     assert browser.errors() == []
     assert browser.requests_off_disk() == []
     assert set(browser.requests()) == {page.resolve().as_uri()}  # the file, nothing else

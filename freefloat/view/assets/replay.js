@@ -258,13 +258,22 @@
     });
     fit();
   }
+  // What the camera frames of each run, in its world frame: the bodies at the first frame,
+  // the end-effector's whole path and the base's, widened by the base box. Fixed at load, so
+  // that a fit gives the same view at any time.
+  function frameBox(v) {
+    v.world.updateMatrixWorld(true);
+    const b = new THREE.Box3().expandByObject(v.world);
+    b.translate(v.world.position.clone().negate());
+    for (const p of v.oMee) b.expandByPoint(p);
+    const half = new THREE.Vector3(...R.base.box.sides).length() / 2;
+    const base = new THREE.Box3();
+    for (let k = 0; k < v.run.t.length; k++) base.expandByPoint(V3(v.run.base_r, k));
+    return b.union(base.expandByScalar(half));
+  }
   function fit() {
-    scene.updateMatrixWorld(true);
     const b = new THREE.Box3();
-    for (const v of views) {
-      b.expandByObject(v.world);
-      for (const p of v.oMee) b.expandByPoint(p.clone().add(v.world.position));
-    }
+    for (const v of views) b.union(v.box.clone().translate(v.world.position));
     // From a fixed direction, the camera backs off until all 8 corners of the box are inside
     // the view: a corner at (x, y, z) in camera axes (z < 0 ahead) needs a distance
     // |x| / tan(hfov / 2) and |y| / tan(vfov / 2) in front of it.
@@ -354,6 +363,7 @@
 
   resize();
   update(); // the bodies at t0 before the camera is fitted to them
+  for (const v of views) v.box = frameBox(v);
   layout(views.length > 1 ? "side" : "ghost");
   el("layout").value = views.length > 1 ? "side" : "ghost";
   setTime(t0);
