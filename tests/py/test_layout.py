@@ -14,6 +14,7 @@ FORBIDDEN = {
     "report": {"study", "cli"},
     "study": {"cli"},
     "sspgen": {"cosim", "study", "report", "cli"},
+    "view": {"study", "cli", "sspgen"},
 }
 
 
