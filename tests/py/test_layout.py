@@ -15,6 +15,7 @@ FORBIDDEN = {
     "study": {"cli"},
     "sspgen": {"cosim", "study", "report", "cli"},
     "robot": {"study", "report", "cli"},
+    "view": {"study", "cli", "sspgen"},
 }
 
 
