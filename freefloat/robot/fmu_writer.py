@@ -1,8 +1,9 @@
 """An FMU of dist/ with other start values: a robot's numbers, for the shipped binaries.
 
 The FMUs read ``resources/parameters.txt`` at ``fmi2Instantiate`` (fmu/common,
-``parameter_file.hpp``): start values of Real parameters that replace those compiled in, checked
-against the binary's own variable table (its GUID), and folded into the FMU's GUID. This module
+``parameter_file.hpp``): start values of Real parameters (and inputs) that replace those
+compiled in, checked against the binary's own variable table (its GUID), and folded into the
+FMU's GUID. This module
 writes that file and the ``modelDescription.xml`` that goes with it: the binary's own
 description with those start values and the derived GUID, every other byte unchanged. Two
 functions here mirror the C++ on purpose (a deliberate second copy, tested against the binaries):
@@ -101,7 +102,8 @@ def _description(xml: bytes, values: dict[str, float], what: str) -> tuple[bytes
         return m.group(1) + format_real(float(values[name])) + m.group(4)
     text = _VARIABLE.sub(start, text)
     if left:
-        raise FreeFloatError(f"{what}: no Real parameter '{sorted(left)[0]}' with a start value "
+        raise FreeFloatError(f"{what}: no Real parameter or input '{sorted(left)[0]}' with a start "
+                             "value "
                              f"(of {len(left)} names not found)")
     text = _GUID.sub(lambda m: m.group(1) + effective_guid(guid.group(2), pfile) + m.group(3),
                      text, count=1)
@@ -115,7 +117,7 @@ def write_fmu(source: str | os.PathLike, target: str | os.PathLike,
     Parameters:
         source: an FMU of dist/ (its description is the binary's own: no parameters.txt yet).
         target: the FMU to write (replaced if it exists).
-        values: Real parameter name -> start value; every name must be a Real parameter of
+        values: Real parameter (or input) name -> start value; every name must be one of
             the FMU with a start value.
 
     Returns the new GUID. Raises FreeFloatError naming the FMU and the variable.

@@ -3,7 +3,8 @@
 The six FMUs are dist/'s (the same linux64 and win64 binaries and sources/), each that needs
 the robot with a ``resources/parameters.txt`` and its ``modelDescription.xml`` rewritten by
 :mod:`freefloat.robot.fmu_writer`: plant, controller and controller_gj get the robot (the
-plant also q0 and the URDF's joint limits), the trajectory the Table 4 motion's start pose,
+plant also q0 and the URDF's joint limits, the controllers the rest pose at q0 as their input
+start values), the trajectory the Table 4 motion's start pose,
 direction and amplitude; adaptation and sensor are copied as they are. ``freefloat.ssp`` and
 ``variants/`` are then generated from those FMUs by the SSP generator, so every parameter set
 carries the robot's numbers.
@@ -21,7 +22,12 @@ from pathlib import Path
 import numpy as np
 
 from freefloat.errors import FreeFloatError, UrdfError
-from freefloat.robot.arrange import initial_configuration, on_satellite, trajectory_parameters
+from freefloat.robot.arrange import (
+    initial_configuration,
+    on_satellite,
+    quaternion_wxyz,
+    trajectory_parameters,
+)
 from freefloat.robot.chain import Body, Robot, read_robot
 from freefloat.robot.fmu_writer import write_fmu
 from freefloat.robot.spatial import Placement
@@ -100,8 +106,9 @@ def write_fmus(urdf: str | Path, ee: str, out: str | Path, dist: str | Path, *,
     traj = trajectory_parameters(robot, q0, _start(dist / "plant.fmu", "target.com["))
     plant = {**params, **robot.limit_parameters(),
              **{f"q0[{k + 1}]": float(a) for k, a in enumerate(q0)}}
-    values = {"plant": plant,
-              "controller": params, "controller_gj": params, "trajectory": traj}
+    controller = {**params, **_rest_pose(robot, q0)}
+    values = {"plant": plant, "controller": controller, "controller_gj": controller,
+              "trajectory": traj}
     out.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(dir=out, prefix=".fmus-") as tmp:
         stage = Path(tmp)
@@ -156,6 +163,18 @@ def _amplitude(stage: Path, robot: Robot, chapter: float) -> float:
     raise UrdfError(f"{robot.source.name}: the Table 4 motion leaves the workspace at q0 for "
                     f"every amplitude (largest cond(H_em) without adaptation, limit {limit:g}: "
                     f"{shown}); give another --q0")
+
+
+def _rest_pose(robot: Robot, q0: np.ndarray) -> dict[str, float]:
+    """The controllers' input start values: the plant's initial state (q0 at rest, the
+    end-effector pose there) and the reference on it, as the binaries compute them for the
+    chapter's robot, so that a controller run alone starts with zero error."""
+    _, ee = robot.forward_kinematics(q0)
+    quat = quaternion_wxyz(ee.R)
+    out = {f"q[{k + 1}]": float(a) for k, a in enumerate(q0)}
+    for port, values in (("ee.r", ee.p), ("ee.quat", quat), ("ref.r", ee.p), ("ref.quat", quat)):
+        out.update({f"{port}[{k + 1}]": float(v) for k, v in enumerate(values)})
+    return out
 
 
 def _check_physical_for_fmus(robot: Robot) -> None:

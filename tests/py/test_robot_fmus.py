@@ -113,6 +113,17 @@ def test_panda_plant_puts_the_ee_where_pinocchio_does(panda_set, tmp_path):
     want = np.array([quat.w, quat.x, quat.y, quat.z]) * np.sign(quat.w * ee[3])
     np.testing.assert_allclose(ee[3:], want, rtol=0, atol=1e-12)
     np.testing.assert_array_equal(momentum, 0.0)  # at rest
+    # The controllers' default inputs are this initial state (C++ and numpy kinematics of the
+    # same numbers: rounding apart), so that one run alone starts with zero error.
+    for name in ("controller", "controller_gj"):
+        starts = {v.name: float(v.start) for v in
+                  fmikit.model_description(out / f"{name}.fmu").modelVariables
+                  if v.causality == "input"}
+        got = [starts[f"ee.r[{k}]"] for k in range(1, 4)] + [starts[f"ee.quat[{k}]"]
+                                                             for k in range(1, 5)]
+        np.testing.assert_allclose(got, ee, rtol=0, atol=1e-12)
+        np.testing.assert_array_equal([starts[f"q[{k}]"] for k in range(1, 8)], q)
+        assert [starts[f"ref.r[{k}]"] for k in range(1, 4)] == got[:3]
 
 
 @pytest.mark.parametrize("damage, expected", [

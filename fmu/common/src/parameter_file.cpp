@@ -63,10 +63,16 @@ class Lines {
   std::size_t pos_ = 0, number_ = 0;
 };
 
+/// What a file may set: a Real parameter's start value, or a Real input's (the value the FMU
+/// computes with until an importer sets the input: a controller's rest pose).
+bool settableStart(const Variable& v) {
+  return v.type == Type::Real && v.hasStart &&
+         (v.causality == Causality::Parameter || v.causality == Causality::Input);
+}
+
 std::size_t realParameters(const ModelDescription& md) {
   std::size_t n = 0;
-  for (const auto& v : md.variables)
-    n += v.type == Type::Real && v.causality == Causality::Parameter && v.hasStart;
+  for (const auto& v : md.variables) n += settableStart(v);
   return n;
 }
 
@@ -78,7 +84,7 @@ std::size_t parseCount(std::size_t line, const std::string& text, std::size_t li
     badLine(line, "count '" + shown(text) + "' is not a non-negative integer");
   if (n > limit)
     badLine(line, "count " + text + " exceeds the " + std::to_string(limit) +
-                      " Real parameters of model '" + model + "'");
+                      " Real parameters and inputs of model '" + model + "'");
   return n;
 }
 
@@ -93,8 +99,8 @@ std::pair<unsigned, double> parseOverride(std::size_t line, const std::string& t
   } catch (const std::out_of_range&) {
     badLine(line, "model '" + md.modelName + "' has no variable '" + shown(name) + "'");
   }
-  if (v->type != Type::Real || v->causality != Causality::Parameter || !v->hasStart)
-    badLine(line, "'" + name + "' is not a Real parameter with a start value");
+  if (!settableStart(*v))
+    badLine(line, "'" + name + "' is not a Real parameter or input with a start value");
   double x = 0;
   const auto [end, ec] =
       std::from_chars(number.data(), number.data() + number.size(), x, std::chars_format::general);

@@ -11,8 +11,8 @@
 //   robot.link[1].mass 3.3
 //   end 0123456789abcdef        <- FNV-1a 64 of every byte before this line, 16 hex digits
 //
-// Every named variable must be a Real parameter with a start value, named once. freefloat's
-// freefloat/robot/fmu_writer.py writes the file and mirrors effectiveGuid().
+// Every named variable must be a Real parameter or input with a start value, named once.
+// freefloat's freefloat/robot/fmu_writer.py writes the file and mirrors effectiveGuid().
 #pragma once
 
 #include <string>

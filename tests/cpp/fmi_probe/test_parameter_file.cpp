@@ -17,6 +17,7 @@ struct S {
   double p = 1.0;
   double q[2] = {0, 0};
   double u = 0;
+  double y = 0;
 };
 
 ModelDescription small() {
@@ -26,6 +27,7 @@ ModelDescription small() {
   d.real("p", &S::p).parameter().unit("rad").description("angle").start(0.25);
   d.real("q", &S::q).parameter().unit("m").description("lengths");
   d.real("u", &S::u).input().unit("N.m").description("torque");
+  d.real("y", &S::y).output().unit("N.m").description("out");
   return md;
 }
 
@@ -46,9 +48,10 @@ std::string message(const std::string& text, const ModelDescription& md) {
 
 TEST(ParameterFile, ValidFileGivesTheStartValues) {
   const ModelDescription md = small();
-  const std::string text = file("p 0.5\nq[2] -1e-05\n", 2, computeGuid(md));
+  const std::string text = file("p 0.5\nq[2] -1e-05\nu 7\n", 3, computeGuid(md));
   const ParameterFile f = parseParameterFile(text, md, computeGuid(md));
-  ASSERT_EQ(f.overrides.size(), 2u);
+  ASSERT_EQ(f.overrides.size(), 3u);
+  EXPECT_EQ(md.variables[f.overrides[2].first].name, "u");  // an input's start value
   EXPECT_EQ(md.variables[f.overrides[0].first].name, "p");
   EXPECT_EQ(f.overrides[0].second, 0.5);
   EXPECT_EQ(md.variables[f.overrides[1].first].name, "q[2]");
@@ -84,11 +87,12 @@ TEST(ParameterFile, EachWrongFileHasItsMessage) {
   const struct {
     std::string text, expected;
   } cases[] = {
-      {file("", 1000000000, g), "line 4: count 1000000000 exceeds the 3 Real parameters"},
+      {file("", 1000000000, g),
+       "line 4: count 1000000000 exceeds the 4 Real parameters and inputs"},
       {"FreeFloat parameters 1\nmodel small\ntable " + g + "\ncount -1\n",
        "line 4: count '-1' is not a non-negative integer"},
       {file("nope 1\n", 1, g), "line 5: model 'small' has no variable 'nope'"},
-      {file("u 1\n", 1, g), "line 5: 'u' is not a Real parameter with a start value"},
+      {file("y 1\n", 1, g), "line 5: 'y' is not a Real parameter or input with a start value"},
       {file("p 1\np 2\n", 2, g), "line 6: 'p' is given twice"},
       {file("p inf\n", 1, g), "line 5: value 'inf' of 'p' is not a finite number"},
       {file("p nan\n", 1, g), "line 5: value 'nan' of 'p' is not a finite number"},
