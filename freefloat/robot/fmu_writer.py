@@ -5,7 +5,8 @@ The FMUs read ``resources/parameters.txt`` at ``fmi2Instantiate`` (fmu/common,
 compiled in, checked against the binary's own variable table (its GUID), and folded into the
 FMU's GUID. This module
 writes that file and the ``modelDescription.xml`` that goes with it: the binary's own
-description with those start values and the derived GUID, every other byte unchanged. Two
+description with those start values and the derived GUID, every other byte unchanged (and its
+``documentation/index.html`` with the same start values and GUID). Two
 functions here mirror the C++ on purpose (a deliberate second copy, tested against the binaries):
 :func:`format_real` (``std::to_chars``, how the description prints a double) and
 :func:`effective_guid` (``effectiveGuid``).
@@ -13,6 +14,7 @@ functions here mirror the C++ on purpose (a deliberate second copy, tested again
 
 from __future__ import annotations
 
+import html
 import math
 import os
 import re
@@ -24,6 +26,7 @@ from freefloat.cosim.archive import parse_xml, safe_extract
 from freefloat.errors import FreeFloatError
 
 PARAMETER_FILE = "resources/parameters.txt"
+DOCUMENTATION = "documentation/index.html"
 _BASIS = 0xCBF29CE484222325
 _PRIME = 0x100000001B3
 _MASK = (1 << 64) - 1
@@ -110,6 +113,27 @@ def _description(xml: bytes, values: dict[str, float], what: str) -> tuple[bytes
     return text.encode("utf-8"), guid.group(2), pfile
 
 
+_ROW = re.compile(r"(<tr><td><code>)([^<]+)(</code></td>(?:<td>[^<]*</td>){4}<td>)([^<]*)(</td>)")
+_ARRAY_ROW = re.compile(r"(.*)\[(\d+)\.\.(\d+)\]")
+
+
+def _documentation(text: str, values: dict[str, float], guid: str) -> str:
+    """documentation/index.html with the same start values and GUID as the description: its
+    tables have one row per scalar or array run ("q0[1..7]", the starts comma-separated)."""
+    def row(m: re.Match) -> str:
+        name, starts = html.unescape(m.group(2)), m.group(4)
+        run = _ARRAY_ROW.fullmatch(name)
+        names = ([f"{run.group(1)}[{k}]" for k in range(int(run.group(2)), int(run.group(3)) + 1)]
+                 if run else [name])
+        parts = starts.split(", ")
+        if not starts or len(parts) != len(names) or not any(n in values for n in names):
+            return m.group(0)
+        parts = [format_real(float(values[n])) if n in values else p for n, p in zip(names, parts)]
+        return m.group(1) + m.group(2) + m.group(3) + ", ".join(parts) + m.group(5)
+    text = _ROW.sub(row, text)
+    return re.sub(r"GUID <code>\{[0-9a-f-]+\}</code>", f"GUID <code>{guid}</code>", text, count=1)
+
+
 def write_fmu(source: str | os.PathLike, target: str | os.PathLike,
               values: dict[str, float]) -> str:
     """Writes a copy of the FMU ``source`` to ``target`` with the start values ``values``.
@@ -128,11 +152,17 @@ def write_fmu(source: str | os.PathLike, target: str | os.PathLike,
         if PARAMETER_FILE in names:
             raise FreeFloatError(f"{source.name}: already has {PARAMETER_FILE}")
         xml, _, pfile = _description(zin.read("modelDescription.xml"), values, source.name)
+        guid = _GUID.search(xml.decode("utf-8")).group(2)
+        replaced = {"modelDescription.xml": xml}
+        if DOCUMENTATION in names:
+            replaced[DOCUMENTATION] = _documentation(
+                zin.read(DOCUMENTATION).decode("utf-8"), values, guid).encode("utf-8")
         tmp = target.with_name(target.name + ".tmp")
         with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as zout:
             for info in zin.infolist():
-                data = xml if info.filename == "modelDescription.xml" else zin.read(info)
-                zout.writestr(info, data, compress_type=zipfile.ZIP_DEFLATED)
+                data = replaced.get(info.filename)
+                zout.writestr(info, zin.read(info) if data is None else data,
+                              compress_type=zipfile.ZIP_DEFLATED)
             zout.writestr(zipfile.ZipInfo(PARAMETER_FILE, date_time=(2026, 1, 1, 0, 0, 0)),
                           pfile, compress_type=zipfile.ZIP_DEFLATED)
     os.replace(tmp, target)

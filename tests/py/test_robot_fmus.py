@@ -73,6 +73,15 @@ def test_written_set(panda_set):
               .modelVariables if v.name.startswith("limits.") and "[" in v.name}
     assert limits == written.robot.limit_parameters()
     assert limits["limits.effort[5]"] == 12.0 and limits["limits.upper[6]"] == 3.7525  # URDF
+    # The documentation page tells the same: GUID and start values of the description.
+    md = fmikit.model_description(out / "plant.fmu")
+    with zipfile.ZipFile(out / "plant.fmu") as z:
+        page = z.read("documentation/index.html").decode()
+    assert f"GUID <code>{md.guid}</code>" in page
+    mass = format_real(written.robot.base.mass)
+    assert mass != "140"  # the satellite and the Panda's root: not dist/'s default
+    assert re.search(r"<code>robot\.base\.mass</code></td>(?:<td>[^<]*</td>){4}<td>"
+                     + re.escape(mass) + "</td>", page), mass
 
 
 def _instantiate(unzipped, guid=None) -> tuple[FMU2Slave | None, list[str]]:
