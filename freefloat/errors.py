@@ -19,6 +19,16 @@ class UnitError(SspError):
     """Two connected ends, or a connector and its FMU variable, have incompatible units."""
 
 
+class ReplaceError(SspError):
+    """A user's FMU cannot take a component's place (--replace): the FMU itself (platform,
+    FMI version or kind) or its ports. `check` is the compatibility table, where one was made.
+    """
+
+    def __init__(self, message: str, check: object = None) -> None:
+        super().__init__(message)
+        self.check = check
+
+
 class AlgebraicLoopError(SspError):
     """The direct-feedthrough dependencies of the connected FMUs contain a cycle."""
 
@@ -55,3 +65,9 @@ class FmuCallError(FreeFloatError):
         self.time = time
         self.variable = variable
         self.status = status
+
+
+class IsolationError(FmuCallError):
+    """An FMU running in a process of its own (--isolate) crashed, or hung beyond the timeout;
+    its process is gone and the Python process lives on. `result` is the run up to the last
+    communication point, where the master could collect it."""

@@ -252,8 +252,10 @@ class SspArchive:
 
 @dataclass
 class OpenedFmu:
-    source: str                  # archive-relative, e.g. resources/plant.fmu
+    source: str                  # archive-relative, e.g. resources/plant.fmu (or a user's file)
     unzipdir: Path               # what running needs of it, extracted
+    platforms: tuple[str, ...] = ()   # binaries/<platform>/ folders of the zip (user FMUs)
+    replaced: bool = False       # a user's FMU in place of the archive's (--replace)
 
 
 @dataclass
@@ -330,3 +332,35 @@ def _open_fmu(archive: SspArchive, ssd: str, k: int, comp: etree._Element) -> Op
         raise SspError(f"{source}: no modelDescription.xml (component '{name}')")
     parse_xml(md_file, f"{source}/modelDescription.xml")  # rejects DTDs before fmpy reads it
     return OpenedFmu(source, unzip)
+
+
+def open_user_fmu(archive: SspArchive, component: str, path: str | Path) -> OpenedFmu:
+    """Stage 1 for a user's FMU that replaces `component` (--replace): the file checked and
+    extracted like the archive's own FMUs (every entry checked before a byte is written, only
+    what running needs, the model description without DTDs) into the run's extraction
+    directory, with the platforms its binaries are for.
+
+    Parameters:
+        archive: the run's extracted archive (the FMU goes below its directory).
+        component: the component it replaces, for messages.
+        path: the .fmu file.
+    """
+    path = Path(path)
+    what = f"--replace {component}={path}"
+    if not path.is_file():
+        raise SspError(f"{what}: no such file")
+    try:
+        with zipfile.ZipFile(path) as zf:
+            names = zf.namelist()
+    except (zipfile.BadZipFile, OSError) as e:
+        raise ArchiveError(f"{what}: not a readable FMU (zip) file ({e})") from None
+    platforms = tuple(sorted({n.split("/")[1] for n in names
+                              if n.startswith("binaries/") and n.count("/") >= 2
+                              and n.split("/")[1] and n.split("/")[2]}))
+    unzip = Path(tempfile.mkdtemp(prefix="user-fmu-", dir=archive.dir))
+    safe_extract(path, unzip, needed_to_run)
+    md_file = unzip / "modelDescription.xml"
+    if not md_file.is_file():
+        raise SspError(f"{what}: no modelDescription.xml in the FMU")
+    parse_xml(md_file, f"{path.name}/modelDescription.xml")
+    return OpenedFmu(str(path), unzip, platforms, replaced=True)

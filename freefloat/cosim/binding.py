@@ -41,6 +41,7 @@ class FmuComponent:
     variables: dict[str, ModelVariable]
     # (var, value, origin)
     start: list[tuple[ModelVariable, object, str]] = field(default_factory=list)
+    replaced: bool = False       # a user's FMU (--replace): an undeclared unit is the connector's
 
     def variable(self, name: str, where: str) -> ModelVariable:
         if name not in self.variables:
@@ -51,7 +52,7 @@ class FmuComponent:
         return self.variables[name]
 
     def unit(self, var: ModelVariable) -> units.Unit:
-        name = var.unit or (var.declaredType.unit if var.declaredType is not None else None)
+        name = declared_unit(var)
         if not name:
             return units.DIMENSIONLESS
         for u in self.md.unitDefinitions:
@@ -76,6 +77,7 @@ class BoundSystem:
     transfers: list[Transfer]
     default_step: float | None   # smallest DefaultExperiment stepSize of the FMUs
     ignored: list[str]           # bound parameters that match no FMU variable (SSP: ignored)
+    isolation: object = None     # isolate.Isolation: which FMUs run in a process of their own
 
 
 def load_components(opened: OpenedVariant, spec: SystemSpec) -> dict[str, FmuComponent]:
@@ -88,8 +90,14 @@ def load_components(opened: OpenedVariant, spec: SystemSpec) -> dict[str, FmuCom
             raise SspError(f"{c.source}: component '{name}' is not an FMI 2.0 co-simulation "
                            "FMU")
         comps[name] = FmuComponent(name, c.source, unzip, md,
-                                   {v.name: v for v in md.modelVariables})
+                                   {v.name: v for v in md.modelVariables},
+                                   replaced=opened.fmus[name].replaced)
     return comps
+
+
+def declared_unit(var: ModelVariable) -> str | None:
+    """The unit a variable declares, itself or through its declared type (None: none)."""
+    return var.unit or (var.declaredType.unit if var.declaredType is not None else None)
 
 
 def unit(d: UnitDef) -> units.Unit:
@@ -115,6 +123,8 @@ def _check_connector(spec: SystemSpec, comp: FmuComponent, con: Connector) -> un
     if con.unit is None or var.type != "Real":
         return fmu_unit
     con_unit = unit(con.unit)
+    if comp.replaced and not declared_unit(var):  # many exporters leave units out (replace.py)
+        return con_unit
     if not units.equivalent(con_unit, fmu_unit):
         raise UnitError(f"unit mismatch: {where} has unit '{con_unit}' but variable "
                         f"'{con.name}' of {Path(comp.fmu_file).name} has '{fmu_unit}'")

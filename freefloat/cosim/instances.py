@@ -1,5 +1,6 @@
 """The FMU instances of one run: fmpy FMU2Slave objects, their log, and failing calls turned
-into FmuCallError naming the FMI function, the instance, the variable and the time."""
+into FmuCallError naming the FMI function, the instance, the variable and the time. An
+isolated component (--isolate) is an isolate.RemoteSlave behind the same calls."""
 
 from __future__ import annotations
 
@@ -21,7 +22,8 @@ from fmpy.fmi2 import (
 )
 
 from freefloat.cosim.binding import BoundSystem
-from freefloat.errors import FmuCallError, SspError
+from freefloat.cosim.isolate import RemoteSlave
+from freefloat.errors import FmuCallError, IsolationError, SspError
 
 log = logging.getLogger("freefloat.fmu")
 _STATUS = ["OK", "Warning", "Discard", "Error", "Fatal", "Pending"]
@@ -51,6 +53,10 @@ class FmuLog:
     def _log(self, env, instance: bytes, status: int, category: bytes, message: bytes) -> None:
         name = instance.decode("utf-8", "replace") if instance else "?"
         text = message.decode("utf-8", "replace").replace("%%", "%") if message else ""
+        self.record(name, status, text)
+
+    def record(self, name: str, status: int, text: str) -> None:
+        """One message of instance `name` (also those an isolated FMU's server passes on)."""
         if name in self.messages:
             self.messages[name].append(text)
             if status >= 3:
@@ -84,19 +90,38 @@ class Instances:
         self._error = self.log.error
         self._initialized: set[str] = set()
         self.t0 = system.spec.start_time  # the run's start time, for messages
+        iso = system.isolation
+        self.isolated = iso.components if iso is not None else frozenset()
+        self.remote: dict[str, RemoteSlave] = {}  # the isolated ones among the slaves
+
+    def _slave(self, name: str, c) -> FMU2Slave | RemoteSlave:
+        args = dict(guid=c.md.guid, unzipDirectory=str(c.unzipdir),
+                    modelIdentifier=c.md.coSimulation.modelIdentifier, instanceName=name)
+        if name not in self.isolated:
+            return FMU2Slave(**args)
+        slave = RemoteSlave(name, c.unzipdir, c.md.guid, args["modelIdentifier"],
+                            self.system.isolation.timeout,
+                            lambda status, text: self.log.record(name, status, text),
+                            lambda call, status, t: self.status_error(call, name, status, t))
+        self.remote[name] = slave
+        return slave
 
     def instantiate(self, t0: float, t1: float) -> None:
         self.t0 = t0
         for name, c in self.system.components.items():
             try:
-                slave = FMU2Slave(guid=c.md.guid, unzipDirectory=str(c.unzipdir),
-                                  modelIdentifier=c.md.coSimulation.modelIdentifier,
-                                  instanceName=name)
+                slave = self._slave(name, c)
+            except IsolationError:
+                raise
             except Exception as e:  # fmpy: missing or unloadable binary for this platform
                 raise SspError(f"{c.fmu_file}: component '{name}': {e}") from None
             try:
                 slave.instantiate(callbacks=self.log.callbacks)
+            except IsolationError:
+                raise
             except Exception:
+                if name in self.remote:  # its server: nothing more to do there
+                    self.remote.pop(name).close()
                 raise FmuCallError(f"fmi2Instantiate: component '{name}' failed to instantiate"
                                    + self.log.last(name), call="fmi2Instantiate", instance=name,
                                    time=t0) from None
@@ -198,6 +223,8 @@ class Instances:
             status = c.do_step(c.component, t, h, fmi2True)
             if status > fmi2Warning:
                 raise self.status_error("fmi2DoStep", name, status, t)
+        for slave in self.remote.values():  # isolated FMUs stepped meanwhile: their replies
+            slave.settle()
 
     def free(self) -> None:
         """Terminates (when initialized) and frees every instance; never raises."""
@@ -212,6 +239,7 @@ class Instances:
             except Exception:
                 pass
         self.slaves.clear()
+        self.remote.clear()
 
 
 @dataclass
@@ -226,7 +254,9 @@ class FmuCalls:
     do_step: Callable
 
     @staticmethod
-    def of(slave: FMU2Slave) -> "FmuCalls":
+    def of(slave: FMU2Slave | RemoteSlave) -> "FmuCalls":
+        if isinstance(slave, RemoteSlave):  # the same signature, through its server
+            return FmuCalls(None, slave.get_real, slave.set_real, slave.do_step)
         f = slave._functions  # fmpy 0.3.32 (pinned): name -> ctypes function, types set
         return FmuCalls(slave.component, f["fmi2GetReal"], f["fmi2SetReal"], f["fmi2DoStep"])
 

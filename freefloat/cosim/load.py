@@ -3,6 +3,8 @@ stage's input.
 
     open the archive safely     archive.open_variant   -> OpenedVariant
     read the system description ssp.read_system        -> SystemSpec
+    (replace components         replace.replace_components -> SystemSpec, Check:
+                                 users' FMUs opened by archive.open_user_fmu, --replace)
     bind components and units   binding.bind           -> BoundSystem
     schedule                    graph.schedule_system  -> Schedule
     allocate                    buffers.allocate       -> Buffers
@@ -16,11 +18,17 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Mapping, Sequence
 
-from freefloat.cosim.archive import SspArchive, open_variant
+from freefloat.cosim.archive import SspArchive, open_user_fmu, open_variant
 from freefloat.cosim.binding import BoundSystem, bind
 from freefloat.cosim.buffers import Buffers, allocate
 from freefloat.cosim.graph import Schedule, schedule_system
+from freefloat.cosim.isolate import isolation
+from freefloat.cosim.replace import Check, check_variant, read_fmu, replace_components
 from freefloat.cosim.ssp import SystemSpec, read_system
+from freefloat.errors import ReplaceError
+
+#: --replace as given: component -> the user's FMU file
+Replacements = Mapping[str, "str | Path"]
 
 
 @dataclass
@@ -31,24 +39,82 @@ class LoadedRun:
     system: BoundSystem
     schedule: Schedule
     buffers: Buffers
+    check: Check | None = None  # the replacements' compatibility check, with replace
 
 
 def load_run(ssp: str | Path, variant: str | None = None,
              overrides: Sequence[str] | Mapping[str, object] = (),
              record: Sequence[str] | None = None,
-             workdir: str | Path | None = None) -> LoadedRun:
-    """The five stages for one variant of an archive (see Master for the parameters). On any
-    error the extraction is removed before the error propagates."""
+             workdir: str | Path | None = None, replace: Replacements | None = None,
+             isolate: object = None, timeout: float | None = None) -> LoadedRun:
+    """The five stages for one variant of an archive, with components replaced by users' FMUs
+    between the second and the third (see Master for the parameters). On any error the
+    extraction is removed before the error propagates."""
     archive = SspArchive(ssp, workdir)
     try:
         opened = open_variant(archive, variant)
         spec = read_system(opened)
+        check = None
+        if replace:
+            fmus, mds = open_replacements(archive, replace)
+            try:
+                spec, check = replace_components(opened, spec, fmus, mds)
+            except ReplaceError as e:
+                raise _with_variants(e, archive, fmus, mds) from None
         system = bind(opened, spec, overrides)
+        system.isolation = isolation(isolate, list(system.components),
+                                     list(replace or ()), timeout)
         schedule = schedule_system(system)
-        return LoadedRun(archive, spec, system, schedule, allocate(system, schedule, record))
+        return LoadedRun(archive, spec, system, schedule, allocate(system, schedule, record),
+                         check)
     except BaseException:
         archive.close()
         raise
+
+
+def open_replacements(archive: SspArchive, replace: Replacements) -> tuple[dict, dict]:
+    """Each user's FMU opened (stage 1) and its model description read and accepted."""
+    fmus = {c: open_user_fmu(archive, c, f) for c, f in replace.items()}
+    return fmus, {c: read_fmu(f, c) for c, f in fmus.items()}
+
+
+def _with_variants(e: ReplaceError, archive: SspArchive, fmus: dict, mds: dict
+                   ) -> ReplaceError:
+    """The error of a replacement that does not fit, with the variants where it would."""
+    if e.check is None:
+        return e
+    fit = runnable_variants(archive, fmus, mds)
+    where = (f"variants that can run with it: {', '.join(fit)}" if fit
+             else "no variant of the archive can run with it")
+    return ReplaceError(f"{e.check.variant}: {e} ({where}; `freefloat check` prints the "
+                        "table)", e.check)
+
+
+def runnable_variants(archive: SspArchive, fmus: dict, mds: dict) -> list[str]:
+    """The archive's variants in which the replacements pass the check."""
+    out = []
+    for v in archive.variants():
+        try:
+            if not check_variant(read_variant(archive, v), fmus, mds)[1].errors:
+                out.append(v)
+        except ReplaceError:  # a variant without the component
+            continue
+    return out
+
+
+def check_replacements(ssp: str | Path, variant: str | None, replace: Replacements,
+                       workdir: str | Path | None = None) -> tuple[Check, list[str]]:
+    """`freefloat check`: the compatibility table of the replacements in a variant, and the
+    variants where they pass; nothing is bound or run. Raises ReplaceError only for an FMU
+    the master cannot run at all (platform, FMI version, kind)."""
+    with SspArchive(ssp, workdir) as archive:
+        fmus, mds = open_replacements(archive, replace)
+        check = check_variant(read_variant(archive, variant), fmus, mds)[1]
+        if not check.errors:  # the binding's own checks (units of both ends) as well
+            opened = open_variant(archive, variant)
+            spec, _ = replace_components(opened, read_system(opened), fmus, mds)
+            bind(opened, spec)
+        return check, runnable_variants(archive, fmus, mds)
 
 
 def read_variant(archive: SspArchive, variant: str | None = None) -> SystemSpec:

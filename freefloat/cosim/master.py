@@ -22,7 +22,7 @@ from freefloat.cosim.modifiers import Changes
 from freefloat.cosim.result import SimulationResult, collect
 from freefloat.cosim.scenario import Scenario, load_scenario
 from freefloat.cosim.stepping import Stepping
-from freefloat.errors import ScenarioError, SspError
+from freefloat.errors import IsolationError, ScenarioError, SspError
 
 __all__ = ["Master", "SimulationResult", "simulate"]
 ScenarioLike = str | Path | Mapping | Scenario | None
@@ -37,6 +37,12 @@ class Master(BetweenSteps):
     record: outputs to record: 'component.variable' names, prefixes ('plant', 'plant.q' for
         plant.q[1..7]) or patterns with '*' (default: every Real output of every FMU).
     workdir: where the temporary extraction goes (default: the system's temp dir).
+    replace: component -> a user's FMI 2.0 co-simulation FMU taking its place and its
+        connections by variable name, after the compatibility check (replace.py; `check`).
+    isolate: FMUs that run in a process of their own (isolate.py): True (the replaced ones,
+        or all when none is), "all", "replaced" or component names. Their crash or hang is
+        an IsolationError carrying the rows up to that point (`result`).
+    timeout: seconds one FMI call of an isolated FMU may take (default 60).
 
     Step by step::
 
@@ -52,9 +58,12 @@ class Master(BetweenSteps):
 
     def __init__(self, ssp: str | Path, variant: str | None = None,
                  overrides: Sequence[str] | Mapping[str, object] = (),
-                 record: Sequence[str] | None = None, workdir: str | Path | None = None):
-        loaded = load_run(ssp, variant, overrides, record, workdir)
+                 record: Sequence[str] | None = None, workdir: str | Path | None = None,
+                 replace: Mapping[str, str | Path] | None = None, isolate: object = None,
+                 timeout: float | None = None):
+        loaded = load_run(ssp, variant, overrides, record, workdir, replace, isolate, timeout)
         self.archive, self.spec, self.system = loaded.archive, loaded.spec, loaded.system
+        self.check = loaded.check  # the replacements' compatibility table, or None
         self.schedule, self.buffers = loaded.schedule, loaded.buffers
         self.order = list(self.system.components)
         self.changes = Changes(self.system, self.buffers, self._now)
@@ -172,6 +181,9 @@ class Master(BetweenSteps):
         try:
             self.run_.advance(self.run_.n)
             return self.result()
+        except IsolationError as e:  # the Python process lives on: the run so far is kept
+            e.result = self.result()
+            raise
         finally:
             self.terminate()
 
@@ -201,7 +213,8 @@ def simulate(ssp: str | Path, variant: str | None = None, *, start: float | None
              overrides: Sequence[str] | Mapping[str, object] = (),
              record: Sequence[str] | None = None, progress: bool | None = None,
              workdir: str | Path | None = None,
-             scenario: ScenarioLike = None) -> SimulationResult:
+             scenario: ScenarioLike = None, replace: Mapping[str, str | Path] | None = None,
+             isolate: object = None, timeout: float | None = None) -> SimulationResult:
     """Loads and runs one variant of an SSP archive.
 
     Parameters:
@@ -215,8 +228,10 @@ def simulate(ssp: str | Path, variant: str | None = None, *, start: float | None
         progress: progress bar on stderr; None: when stderr is a terminal and the run is long.
         workdir: parent of the temporary extraction directory.
         scenario: an OSP scenario file (.json, .yml, .yaml) or its content as a dict.
+        replace, isolate, timeout: users' FMUs and isolation (see Master).
 
-    Returns a SimulationResult; raises a FreeFloatError subclass with a one-line message.
+    Returns a SimulationResult; raises a FreeFloatError subclass with a one-line message (an
+    IsolationError carries the result up to the failure as `result`).
     """
-    with Master(ssp, variant, overrides, record, workdir) as m:
+    with Master(ssp, variant, overrides, record, workdir, replace, isolate, timeout) as m:
         return m.run(start, stop, step, progress, scenario)

@@ -58,7 +58,7 @@ class Stepping:
         inst, b = self.inst, self.b
         with np.errstate(over="ignore", invalid="ignore"):
             inst.instantiate(self.t0, self.t0 + self.n * self.h)
-            if stepper_mod.available():
+            if stepper_mod.available() and not inst.remote:  # isolated: the Python loop
                 self.stepper = stepper_mod.Stepper(inst.calls, self.order, b.ops, b.y, b.u,
                                                    self.Y, self.U, self.t0, self.h)
             inst.apply_start_values()

@@ -1,0 +1,277 @@
+"""FMUs in processes of their own (--isolate, DESIGN §16): the master's side.
+
+An isolated FMU is loaded by a server process (fmu_server.py: fmpy's FMU2Slave, as in this
+process) and driven through `RemoteSlave`, which offers the FMU2Slave methods the instances
+use and the three calls of the stepping loop with the ctypes functions' signature, so that
+`instances.Instances` drives it as it drives an FMU in this process. A segfault, an abort or
+an exit of the FMU ends its server, not this process; a call that does not return within the
+timeout has its server killed. Either becomes an IsolationError naming the component, the FMI
+call and the time; the rows recorded so far stay.
+
+The design follows OSP's proxy-fmu (one process per FMU behind the same FMI calls) and FMPy's
+remoting (a server process per FMU, requests over a channel), written here for what a run of
+this master needs: requests and replies are length-prefixed pickles over the server's stdin
+and stdout. Calls that return no value (fmi2SetReal, fmi2DoStep) are sent without waiting;
+their replies are read at the next call that returns a value, and after every fmi2DoStep,
+so that isolated FMUs step while the others do and a failure is still reported at its step.
+
+The C stepping loop calls FMU functions through pointers and cannot reach another process: a
+run with an isolated FMU steps in the Python loop (stepping.py), which makes the same calls.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import math
+import os
+import pickle
+import select
+import signal
+import struct
+import subprocess
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable, Sequence
+
+from fmpy.fmi1 import FMICallException
+
+from freefloat.errors import IsolationError, ParameterError
+
+DEFAULT_TIMEOUT = 60.0   # s a call may take before its server is killed
+START_TIMEOUT = 60.0     # s for a server to start (an interpreter importing numpy and fmpy)
+_HEADER = struct.Struct("<Q")
+_OK, _WARNING = 0, 1
+
+
+@dataclass(frozen=True)
+class Isolation:
+    """Which components of a run are isolated, and how long one FMI call may take."""
+    components: frozenset[str]
+    timeout: float
+
+
+def isolation(isolate: object, components: Sequence[str], replaced: Sequence[str],
+              timeout: float | None) -> Isolation | None:
+    """The run's isolation from Master's `isolate` and `timeout`.
+
+    Parameters:
+        isolate: None or False (none), True (the replaced components, or all when none is),
+            "all", "replaced", a comma-separated string or a sequence of component names.
+        components: the run's components.
+        replaced: the components taken by users' FMUs.
+        timeout: seconds one FMI call of an isolated FMU may take (default DEFAULT_TIMEOUT).
+    """
+    if timeout is not None and not (math.isfinite(timeout) and timeout > 0):
+        raise ParameterError(f"--timeout {timeout}: not a positive number of seconds")
+    if isolate is None or isolate is False:
+        if timeout is not None:
+            raise ParameterError("--timeout applies to isolated FMUs: give --isolate too")
+        return None
+    if isolate is True:
+        names = list(replaced) or list(components)
+    elif isolate == "all":
+        names = list(components)
+    elif isolate == "replaced":
+        if not replaced:
+            raise ParameterError("--isolate replaced: no component is replaced (--replace)")
+        names = list(replaced)
+    else:
+        names = ([n.strip() for n in isolate.split(",") if n.strip()]
+                 if isinstance(isolate, str) else list(isolate))
+    unknown = [n for n in names if n not in components]
+    if unknown or not names:
+        raise ParameterError(f"--isolate {isolate}: no component '{unknown[0] if unknown else ''}'"
+                             f" (components: {', '.join(components)}; or all, replaced)")
+    return Isolation(frozenset(names), DEFAULT_TIMEOUT if timeout is None else float(timeout))
+
+
+def _describe_exit(code: int) -> str:
+    if code < 0:
+        try:
+            return f"killed by {signal.Signals(-code).name}"
+        except ValueError:
+            return f"killed by signal {-code}"
+    return f"exit code {code}"
+
+
+class RemoteSlave:
+    """An FMU2Slave in a server process. `log(status, text)` receives the FMU's log messages;
+    `error(call, status, t)` makes the error of a call that returned `status`, as the
+    instances make it for an FMU in this process."""
+
+    def __init__(self, name: str, unzipdir: str | Path, guid: str, model_identifier: str,
+                 timeout: float, log: Callable[[int, str], None],
+                 error: Callable[[str, int, float], Exception]) -> None:
+        self.name, self.timeout, self._log, self._error = name, timeout, log, error
+        self.t = 0.0                          # the current communication point
+        self.component = None                 # FmuCalls' handle: unused, the server has it
+        self._pending: list[tuple[str, float]] = []   # sent, reply not read: (call, t)
+        self._buffer = bytearray()
+        self._gone: IsolationError | None = None
+        env = dict(os.environ)
+        root = str(Path(__file__).resolve().parents[2])
+        env["PYTHONPATH"] = os.pathsep.join(p for p in (root, env.get("PYTHONPATH")) if p)
+        self.proc = subprocess.Popen([sys.executable, "-m", "freefloat.cosim.fmu_server"],
+                                     stdin=subprocess.PIPE, stdout=subprocess.PIPE, env=env)
+        self._out, self._in = self.proc.stdin.fileno(), self.proc.stdout.fileno()
+        status, text = self._call("load", "loading the binary", START_TIMEOUT,
+                                  str(unzipdir), guid, model_identifier, name)
+        if status == "exception":
+            self.close()
+            raise RuntimeError(text)
+
+    # ---- the channel -------------------------------------------------------------------
+
+    def _send(self, request: tuple) -> None:
+        data = pickle.dumps(request, protocol=pickle.HIGHEST_PROTOCOL)
+        try:
+            os.write(self._out, _HEADER.pack(len(data)) + data)
+        except (BrokenPipeError, OSError):
+            pass  # the server is gone: the reply that never comes says how
+
+    def _read(self, call: str, t: float, timeout: float) -> tuple:
+        """One reply, or IsolationError when the server dies or the call takes too long."""
+        deadline = time.monotonic() + timeout
+        while True:
+            if len(self._buffer) >= 8:
+                (n,) = _HEADER.unpack_from(self._buffer)
+                if len(self._buffer) >= 8 + n:
+                    reply = pickle.loads(self._buffer[8:8 + n])
+                    del self._buffer[:8 + n]
+                    for status, text in reply[2]:
+                        self._log(status, text)
+                    return reply
+            left = deadline - time.monotonic()
+            ready = select.select([self._in], [], [], max(left, 0.0))[0] if left > 0 else []
+            if not ready:
+                self._fail(call, t, f"did not return within {timeout:g} s (its process was "
+                           "killed; --timeout sets the limit)")
+            chunk = os.read(self._in, 1 << 16)
+            if not chunk:
+                self.proc.wait()
+                self._fail(call, t, f"crashed ({_describe_exit(self.proc.returncode)}) in its "
+                           "own process")
+            self._buffer += chunk
+
+    def _fail(self, call: str, t: float, what: str) -> None:
+        self.close()
+        self._gone = IsolationError(f"{call}: component '{self.name}' {what} at t={t:.6g} s",
+                                    call=call, instance=self.name, time=t)
+        raise self._gone
+
+    def _settle(self) -> None:
+        """Reads the replies of the calls sent without waiting; raises the first failure."""
+        while self._pending:
+            call, t = self._pending[0]
+            status = self._read(call, t, self.timeout)[0]
+            self._pending.pop(0)
+            if status not in (_OK, _WARNING):
+                self._pending.clear()
+                raise self._error(call, status, t)
+
+    def _call(self, op: str, call: str, timeout: float | None, *args) -> tuple:
+        """A call whose reply is awaited: (status or 'exception', value)."""
+        if self._gone is not None:
+            raise self._gone
+        self._settle()
+        self._send((op, *args))
+        reply = self._read(call, self.t, self.timeout if timeout is None else timeout)
+        return reply[0], reply[1]
+
+    def _post(self, op: str, call: str, t: float, *args) -> None:
+        """A call whose reply is read later (_settle)."""
+        if self._gone is not None:
+            raise self._gone
+        self._send((op, *args))
+        self._pending.append((call, t))
+
+    def _method(self, call: str, op: str, *args):
+        status, value = self._call(op, call, None, *args)
+        if status == "exception":
+            raise RuntimeError(value)
+        if status not in (_OK, _WARNING):
+            raise FMICallException(call, status)
+        return value
+
+    # ---- what instances.Instances calls ---------------------------------------------------
+
+    def instantiate(self, callbacks=None) -> None:
+        # Startup of some FMUs (an embedded interpreter: pythonfmu) takes seconds.
+        status, value = self._call("instantiate", "fmi2Instantiate",
+                                   max(self.timeout, START_TIMEOUT))
+        if status != _OK:
+            raise RuntimeError(value or "fmi2Instantiate returned NULL")
+
+    def setupExperiment(self, startTime: float = 0.0, stopTime: float | None = None,
+                        tolerance: float | None = None) -> None:
+        self.t = startTime
+        self._method("fmi2SetupExperiment", "call", "setupExperiment",
+                     (tolerance, startTime, stopTime))
+
+    def __getattr__(self, method: str):
+        """enterInitializationMode, exitInitializationMode and the typed get and set calls,
+        as FMU2Slave has them (values as lists)."""
+        if method not in _FORWARDED:
+            raise AttributeError(method)
+        return lambda *args: self._method(_FORWARDED[method], "call", method, args)
+
+    def terminate(self) -> None:
+        if self._gone is None:
+            self._method("fmi2Terminate", "call", "terminate", ())
+
+    def freeInstance(self) -> None:
+        """Frees the instance and ends the server (never raises)."""
+        try:
+            if self._gone is None:
+                self._call("call", "fmi2FreeInstance", None, "freeInstance", ())
+        except Exception:
+            pass
+        self.close()
+
+    def close(self) -> None:
+        """Ends the server process: stdin closed, then killed if it does not exit."""
+        if self.proc.poll() is None:
+            try:
+                self.proc.stdin.close()
+                self.proc.wait(timeout=2.0)
+            except (OSError, subprocess.TimeoutExpired):
+                self.proc.kill()
+                self.proc.wait()
+        for f in (self.proc.stdin, self.proc.stdout):
+            try:
+                f.close()
+            except OSError:
+                pass
+
+    # ---- the stepping loop's calls (FmuCalls): the ctypes functions' signature ----------
+
+    def get_real(self, _component, vr, n: int, ptr) -> int:
+        status, data = self._call("getReal", "fmi2GetReal", None, bytes(vr))
+        if status in (_OK, _WARNING):
+            ctypes.memmove(ptr, data, 8 * n)
+        return status
+
+    def set_real(self, _component, vr, n: int, ptr) -> int:
+        self._post("setReal", "fmi2SetReal", self.t, bytes(vr), ctypes.string_at(ptr, 8 * n))
+        return _OK
+
+    def do_step(self, _component, t: float, h: float, _flag) -> int:
+        self._post("doStep", "fmi2DoStep", t, t, h)
+        self.t = t + h
+        return _OK
+
+    def settle(self) -> None:
+        """Waits for the calls sent so far (the instances call it after every doStep)."""
+        if self._gone is not None:
+            raise self._gone
+        self._settle()
+
+
+_FORWARDED = {"enterInitializationMode": "fmi2EnterInitializationMode",
+              "exitInitializationMode": "fmi2ExitInitializationMode",
+              "setReal": "fmi2SetReal", "setInteger": "fmi2SetInteger",
+              "setBoolean": "fmi2SetBoolean", "setString": "fmi2SetString",
+              "getReal": "fmi2GetReal", "getInteger": "fmi2GetInteger",
+              "getBoolean": "fmi2GetBoolean"}
