@@ -55,11 +55,14 @@ set(_ff_parts fmu/dynamics fmu/common fmu/robot_fmi fmu/plant fmu/controller fmu
 if(FREEFLOAT_BINARIES_ONLY)
   list(APPEND _ff_parts tests/fmu_runner)
 else()
-  list(APPEND _ff_parts ssp bench tests/cpp tests/fuzz tests/fmu_runner)
+  list(APPEND _ff_parts ssp bench tests/cpp tests/fuzz tests/fmu_runner tests/c_fmus
+       examples/controller_c)
 endif()
 foreach(part IN LISTS _ff_parts)
-  if(FREEFLOAT_SANITIZE AND part STREQUAL "bench")
-    continue()  # benchmarks measure the normal build
+  if(FREEFLOAT_SANITIZE AND part MATCHES "^(bench|tests/c_fmus|examples/)")
+    # benchmarks measure the normal build; the plain C FMUs load into processes without the
+    # sanitizer runtime
+    continue()
   endif()
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt")
     add_subdirectory(${part})

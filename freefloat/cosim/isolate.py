@@ -146,19 +146,19 @@ class RemoteSlave:
             left = deadline - time.monotonic()
             ready = select.select([self._in], [], [], max(left, 0.0))[0] if left > 0 else []
             if not ready:
-                self._fail(call, t, f"did not return within {timeout:g} s (its process was "
-                           "killed; --timeout sets the limit)")
+                self._fail(call, t, f"did not return within {timeout:g} s",
+                           "its process was killed; --timeout sets the limit")
             chunk = os.read(self._in, 1 << 16)
             if not chunk:
                 self.proc.wait()
-                self._fail(call, t, f"crashed ({_describe_exit(self.proc.returncode)}) in its "
-                           "own process")
+                self._fail(call, t, "crashed",
+                           f"{_describe_exit(self.proc.returncode)}, in its own process")
             self._buffer += chunk
 
-    def _fail(self, call: str, t: float, what: str) -> None:
-        self.close()
-        self._gone = IsolationError(f"{call}: component '{self.name}' {what} at t={t:.6g} s",
-                                    call=call, instance=self.name, time=t)
+    def _fail(self, call: str, t: float, what: str, how: str) -> None:
+        self.close(kill=True)
+        self._gone = IsolationError(f"{call}: component '{self.name}' {what} at t={t:.6g} s "
+                                    f"({how})", call=call, instance=self.name, time=t)
         raise self._gone
 
     def _settle(self) -> None:
@@ -230,10 +230,13 @@ class RemoteSlave:
             pass
         self.close()
 
-    def close(self) -> None:
-        """Ends the server process: stdin closed, then killed if it does not exit."""
+    def close(self, kill: bool = False) -> None:
+        """Ends the server process: stdin closed, then killed if it does not exit at once
+        (at once with kill: a server that hangs reads nothing)."""
         if self.proc.poll() is None:
             try:
+                if kill:
+                    raise subprocess.TimeoutExpired("", 0)
                 self.proc.stdin.close()
                 self.proc.wait(timeout=2.0)
             except (OSError, subprocess.TimeoutExpired):
