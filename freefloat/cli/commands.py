@@ -8,9 +8,11 @@ import sys
 import tempfile
 from pathlib import Path
 
-from freefloat.cosim.master import simulate
-from freefloat.errors import FreeFloatError, OutputError
-from freefloat.report.analysis import rms_position_error, true_pi
+from freefloat.cosim.load import check_replacements
+from freefloat.cosim.master import Master
+from freefloat.cosim.replace import Check, group
+from freefloat.errors import FreeFloatError, IsolationError, OutputError, ParameterError
+from freefloat.report.analysis import ACTUAL, REFERENCE, has_columns, rms_position_error, true_pi
 from freefloat.report.plots import (
     plot_changes,
     plot_errors,
@@ -67,19 +69,51 @@ def _figures(data, parameters: dict, out: Path) -> list[Path]:
     return files
 
 
+def replacements(args: argparse.Namespace) -> dict[str, str]:
+    """--replace COMPONENT=FILE options as a mapping; a component given twice is refused."""
+    out: dict[str, str] = {}
+    for name, path in args.replace:
+        if name in out:
+            raise ParameterError(f"--replace {name}={path}: {name} is already replaced by "
+                                 f"{out[name]} (give each component once)")
+        out[name] = path
+    return out
+
+
+def notices(check: Check | None) -> None:
+    """What a user should know of a replacement that passed its check, on stderr."""
+    if check is None:
+        return
+    for r in group(check.rows, by_unit=False):
+        if r.status in ("assumed", "idle", "not given", "free"):
+            print(f"notice: {check.variant}: {r.component}.{r.port}: {r.status}: {r.detail}",
+                  file=sys.stderr)
+
+
 def run(args: argparse.Namespace) -> int:
     _logging()
     out = output_dir(args.out)
-    r = simulate(args.ssp, args.variant, stop=args.stop, step=args.step, overrides=args.set,
-                 record=args.record, progress=_progress(args), scenario=args.scenario)
+    with Master(args.ssp, args.variant, args.set, args.record, replace=replacements(args),
+                isolate=args.isolate, timeout=args.timeout) as m:
+        notices(m.check)
+        try:
+            r = m.run(stop=args.stop, step=args.step, progress=_progress(args),
+                      scenario=args.scenario)
+        except IsolationError as e:  # the run up to the crash or hang is kept
+            f = write_csv(e.result.data, out / "result.csv")
+            print(f"partial result to t = {e.result.stop:g} s: wrote {f}", file=sys.stderr)
+            raise
     files = [write_csv(r.data, out / "result.csv")] + _figures(r.data, r.parameters, out)
     if r.changed:
         files.append(out / "scenario.png")
         plot_changes(r.data, r.changed, files[-1])
     print(f"{r.variant}: {r.steps} steps of {r.step:g} s to t = {r.stop:g} s in "
           f"{r.wall_time:.2f} s ({r.steps / max(r.wall_time, 1e-9):.0f} steps/s)")
-    if "controller.e_p[1]" in r.data.dtype.names:
+    if has_columns(r.data, "controller.e_p", 3):
         print(f"position RMS error (eq. 28): {rms_position_error(r.data):.6f} m")
+    elif has_columns(r.data, REFERENCE, 3) and has_columns(r.data, ACTUAL, 3):
+        print(f"position RMS error (eq. 28, from {REFERENCE} - {ACTUAL}): "
+              f"{rms_position_error(r.data):.6f} m")
     for line in r.ignored:
         print(f"warning: parameter matches no FMU variable (ignored): {line}", file=sys.stderr)
     print("wrote " + ", ".join(str(f) for f in files))
@@ -92,7 +126,8 @@ def table4(args: argparse.Namespace) -> int:
         print(f"law {law}: {variant}.ssd", file=sys.stderr, flush=True)
 
     t = run_table4(args.ssp, output_dir(args.out), args.set, step=args.step, stop=args.stop,
-                   progress=_progress(args), on_start=starting, sensing=args.sensing)
+                   progress=_progress(args), on_start=starting, sensing=args.sensing,
+                   replace=replacements(args), isolate=args.isolate, timeout=args.timeout)
     print("wrote " + ", ".join(str(f) for f in t.files))
     print()
     print(t.markdown, end="")  # the comparison is the last thing a user sees
@@ -114,4 +149,17 @@ def sweep(args: argparse.Namespace) -> int:
     print("wrote " + ", ".join(str(f) for f in r.files[1:]))
     print()
     print(r.summary.markdown, end="")
+    return 0
+
+
+def check(args: argparse.Namespace) -> int:
+    """The compatibility table of the --replace FMUs in a variant; exit code 1 on errors."""
+    if not args.replace:
+        raise ParameterError("check: give the FMUs to check with --replace COMPONENT=FILE")
+    table, fit = check_replacements(args.ssp, args.variant, replacements(args))
+    print(table.table(), end="")
+    print("variants that can run with it: " + (", ".join(fit) or "none"))
+    if table.errors:
+        print(f"freefloat: error: {table.variant}: {table.summary()}", file=sys.stderr)
+        return 1
     return 0

@@ -31,6 +31,29 @@ def _count(text: str) -> int:
     return value
 
 
+def _replacement(text: str) -> tuple[str, str]:
+    name, sep, path = text.partition("=")
+    if not sep or not name.strip() or not path.strip():
+        raise argparse.ArgumentTypeError(f"'{text}' is not COMPONENT=FILE.fmu")
+    return name.strip(), path.strip()
+
+
+def _replace_option(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--replace", action="append", default=[], type=_replacement,
+                   metavar="COMPONENT=FILE",
+                   help="run a user's FMI 2.0 co-simulation FMU in place of a component, e.g. "
+                        "controller=my.fmu (repeatable; README 'Your own FMU')")
+
+
+def _isolate_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--isolate", nargs="?", const=True, default=None, metavar="WHICH",
+                   help="run FMUs in processes of their own, so that a crash or a hang is an "
+                        "error, not the end of the run's process: the replaced ones (default, "
+                        "or all without --replace), 'all', or component names (a,b)")
+    p.add_argument("--timeout", type=_positive, metavar="S",
+                   help="seconds an FMI call of an isolated FMU may take (default 60)")
+
+
 class _Parser(argparse.ArgumentParser):
     """argparse with its errors on one line (usage is what --help is for)."""
 
@@ -48,6 +71,8 @@ def _common(p: argparse.ArgumentParser, out: str) -> None:
                         "(repeatable)")
     p.add_argument("--out", default=out, metavar="DIR", help=f"output directory (default {out})")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    _replace_option(p)
+    _isolate_options(p)
 
 
 def _build_parser() -> argparse.ArgumentParser:
@@ -81,6 +106,14 @@ def _build_parser() -> argparse.ArgumentParser:
                          "realistic: resources/sensing_realistic.ssv bound to the sensor, and "
                          "law 3 (composite_filtered) as a fourth row")
     _common(t4, "out/table4")
+    ck = sub.add_parser("check", help="check users' FMUs against a variant, without running",
+                        description="Print the compatibility table of --replace FMUs in a "
+                                    "variant (every connection matched by name, causality, "
+                                    "type and unit) and the variants they can run in.")
+    ck.add_argument("ssp", help="the .ssp archive, e.g. dist/freefloat.ssp")
+    ck.add_argument("--variant", metavar="NAME",
+                    help="the .ssd inside the archive (default SystemStructure)")
+    _replace_option(ck)
     sw = sub.add_parser("sweep", help="a robustness study: many cases x variants on Dask",
                         description="Run every (case, variant) of a study file on a Dask "
                                     "cluster; write DIR/results.parquet, summary.json, "
@@ -103,7 +136,8 @@ def _dispatch(name: str) -> Callable[[argparse.Namespace], int]:
     return getattr(commands, name)
 
 
-COMMANDS: dict[str, str] = {"run": "run", "table4": "table4", "sweep": "sweep"}
+COMMANDS: dict[str, str] = {"run": "run", "table4": "table4", "sweep": "sweep",
+                            "check": "check"}
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -123,7 +123,15 @@ def read_variant(archive: SspArchive, variant: str | None = None) -> SystemSpec:
 
 
 def bind_variant(archive: SspArchive, variant: str | None = None,
-                 overrides: Sequence[str] | Mapping[str, object] = ()) -> BoundSystem:
-    """Stages 1 to 3 on an open archive: a variant bound to its FMUs."""
+                 overrides: Sequence[str] | Mapping[str, object] = (),
+                 replace: Replacements | None = None) -> BoundSystem:
+    """Stages 1 to 3 on an open archive: a variant bound to its FMUs (with replacements)."""
     opened = open_variant(archive, variant)
-    return bind(opened, read_system(opened), overrides)
+    spec = read_system(opened)
+    if replace:
+        fmus, mds = open_replacements(archive, replace)
+        try:
+            spec, _ = replace_components(opened, spec, fmus, mds)
+        except ReplaceError as e:
+            raise _with_variants(e, archive, fmus, mds) from None
+    return bind(opened, spec, overrides)

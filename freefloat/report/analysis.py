@@ -24,9 +24,29 @@ def columns(data: np.ndarray, array: str, n: int) -> np.ndarray:
     return np.column_stack([data[c] for c in names])
 
 
+#: Where the position error comes from when the controller does not give e_p (a user's FMU,
+#: README "Your own FMU"): the reference and the actual end-effector position, world frame.
+REFERENCE, ACTUAL = "trajectory.ref.r", "plant.ee.r"
+
+
+def has_columns(data: np.ndarray, array: str, n: int) -> bool:
+    return all(f"{array}[{i + 1}]" in data.dtype.names for i in range(n))
+
+
+def position_error(data: np.ndarray, e_p: str = "controller.e_p") -> np.ndarray:
+    """e_p = p_d − p (DESIGN §5, m, world) per recorded point as (rows, 3): the controller's
+    output where the result has it, else trajectory.ref.r − plant.ee.r at the same point (what
+    our controller computes e_p from: the two agree to rounding, tests/py/test_replace.py)."""
+    if has_columns(data, e_p, 3) or not (has_columns(data, REFERENCE, 3)
+                                         and has_columns(data, ACTUAL, 3)):
+        return columns(data, e_p, 3)  # raises naming e_p when neither is there
+    return columns(data, REFERENCE, 3) - columns(data, ACTUAL, 3)
+
+
 def rms_position_error(data: np.ndarray, e_p: str = "controller.e_p") -> float:
-    """Chapter eq. (28): sqrt( Σ_i e_p(i)ᵀ e_p(i) / m ) over all m recorded points."""
-    e = columns(data, e_p, 3)
+    """Chapter eq. (28): sqrt( Σ_i e_p(i)ᵀ e_p(i) / m ) over all m recorded points (e_p from
+    the reference and actual positions when the controller does not give it)."""
+    e = position_error(data, e_p)
     return float(np.sqrt(np.mean(np.sum(e * e, axis=1))))
 
 

@@ -15,7 +15,7 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, Sequence
+from typing import Callable, Mapping, Sequence
 
 from freefloat.cosim.archive import SspArchive
 from freefloat.cosim.master import SimulationResult, simulate
@@ -92,7 +92,8 @@ def run_table4(ssp: str | Path, out: str | Path, overrides: Sequence[str] = (),
                step: float | None = None, stop: float | None = None,
                progress: bool | None = None,
                on_start: Callable[[str, str], None] | None = None,
-               sensing: str = "ideal") -> Table4:
+               sensing: str = "ideal", replace: Mapping[str, str | Path] | None = None,
+               isolate: object = None, timeout: float | None = None) -> Table4:
     """Runs the laws and writes the table, the CSVs and the figures into `out`.
 
     Parameters:
@@ -104,6 +105,8 @@ def run_table4(ssp: str | Path, out: str | Path, overrides: Sequence[str] = (),
         on_start: called with (law, variant) before each run.
         sensing: "ideal" (the sensor's identity defaults; laws none, gradient, composite) or
             "realistic" (resources/sensing_realistic.ssv bound to the sensor; law 3 as well).
+        replace, isolate, timeout: users' FMUs and isolation in every law (see Master); a
+            replacement that does not fit a law's variant stops the table with its check.
     """
     overrides = sensing_overrides(ssp, sensing) + list(overrides)
     out = Path(out)
@@ -114,7 +117,8 @@ def run_table4(ssp: str | Path, out: str | Path, overrides: Sequence[str] = (),
         if on_start is not None:
             on_start(law, variant)
         results[law] = simulate(ssp, variant, stop=stop, step=step, overrides=overrides,
-                                record=RECORD, progress=progress)
+                                record=RECORD, progress=progress, replace=replace,
+                                isolate=isolate, timeout=timeout)
         files.append(write_csv(results[law].data, out / f"result_{law}.csv"))
     rms = {law: rms_position_error(r.data) for law, r in results.items()}
     first = results["none"]

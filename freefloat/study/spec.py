@@ -7,6 +7,14 @@
     samples = 64                           # N sampled cases
     seed = 2026
     timeout = 600                          # s per run (optional)
+    isolate = true                         # FMUs in processes of their own (optional: true,
+                                           # "all", "replaced" or names; see Master)
+    call_timeout = 60                      # s per FMI call of an isolated FMU (optional)
+
+    [replace]                              # users' FMUs (optional): every variant ...
+    controller = "my_controller.fmu"       # relative to the study file
+    [replace.NoAdaptation]                 # ... or one variant
+    controller = "other.fmu"
 
     [set]                                  # every case
     "trajectory.A" = 0.3
@@ -38,12 +46,13 @@ import numpy as np
 
 from freefloat.cosim.archive import SspArchive
 from freefloat.cosim.binding import resolve_override
+from freefloat.cosim.isolate import isolation
 from freefloat.cosim.load import bind_variant
 from freefloat.errors import FreeFloatError, ParameterError
 from freefloat.study.target import TargetSpec, check_inertia, parse_target
 
 KEYS = {"ssp", "variants", "stop", "step", "samples", "seed", "timeout", "set", "sample",
-        "target", "case"}
+        "target", "case", "replace", "isolate", "call_timeout"}
 DEFAULT_TIMEOUT = 3600.0  # s: generous; a 20 s run takes seconds
 
 
@@ -138,6 +147,14 @@ class Study:
     sampled: dict[str, Dist] = field(default_factory=dict)
     target: TargetSpec | None = None
     cases: list[dict[str, Any]] = field(default_factory=list)
+    replace: dict[str, dict[str, str]] = field(default_factory=dict)  # variant -> comp -> file
+    isolate: Any = None               # Master's isolate
+    call_timeout: float | None = None
+
+    def run_options(self, variant: str) -> dict[str, Any]:
+        """What a run of `variant` passes to Master besides the case: replace and isolate."""
+        return {"replace": self.replace.get(variant) or None, "isolate": self.isolate,
+                "timeout": self.call_timeout if self.isolate else None}
 
     @property
     def n_cases(self) -> int:
@@ -221,9 +238,48 @@ def load_study(path: str | Path) -> Study:
         raise StudyError(f"{name}: 'case' must be an array of tables ([[case]])")
     study.cases = [_scalars(f"{name}: [[case]] {k + 1}", c) for k, c in enumerate(cases)]
     _check_overlap(name, study)
+    study.replace = _replacements(name, path.parent, doc.get("replace", {}), study.variants)
+    study.isolate = _isolate(name, doc.get("isolate"))
+    if "call_timeout" in doc:
+        study.call_timeout = _number(name, doc, "call_timeout")
+        if not 0 < study.call_timeout < timeout:
+            raise StudyError(f"{name}: 'call_timeout' = {study.call_timeout:g} must be "
+                             f"positive and below 'timeout' ({timeout:g})")
     if study.n_cases == 0:
         raise StudyError(f"{name}: no case to run (samples = 0 and no [[case]])")
     return study
+
+
+def _replacements(name: str, folder: Path, table: Any, variants: list[str]
+                  ) -> dict[str, dict[str, str]]:
+    """[replace]: component = file for every variant, [replace.<variant>] for one; files
+    relative to the study file, checked against the FMUs in check_study."""
+    if not isinstance(table, dict):
+        raise StudyError(f"{name}: 'replace' must be a table (component = \"file.fmu\")")
+    common = {k: v for k, v in table.items() if not isinstance(v, dict)}
+    out = {v: dict(common) for v in variants}
+    for key, value in table.items():
+        if isinstance(value, dict):
+            if key not in variants:
+                raise StudyError(f"{name}: [replace.{key}]: '{key}' is not one of the "
+                                 f"variants ({', '.join(variants)})")
+            out[key].update(value)
+    for variant, comps in out.items():
+        for comp, file in comps.items():
+            if not isinstance(file, str) or not file:
+                raise StudyError(f"{name}: replace {comp} ({variant}): {file!r} is not a file "
+                                 "name")
+            comps[comp] = str((folder / file).resolve())
+    return {v: c for v, c in out.items() if c}
+
+
+def _isolate(name: str, value: Any) -> Any:
+    ok = (value is None or isinstance(value, (bool, str))
+          or (isinstance(value, list) and all(isinstance(x, str) for x in value)))
+    if not ok:
+        raise StudyError(f"{name}: 'isolate' = {value!r}: true, false, \"all\", \"replaced\" "
+                         "or a list of component names")
+    return value or None
 
 
 def _table(name: str, doc: dict, key: str) -> dict:
@@ -271,7 +327,10 @@ def check_study(study: Study) -> None:
     with SspArchive(study.ssp) as archive:
         for variant in study.variants:
             try:
-                comps = bind_variant(archive, variant).components
+                comps = bind_variant(archive, variant,
+                                     replace=study.replace.get(variant)).components
+                isolation(study.isolate, list(comps), list(study.replace.get(variant, ())),
+                          None)
             except FreeFloatError as e:
                 raise StudyError(f"{name}: variants: {e}") from None
             for key, value, where in checks:

@@ -85,7 +85,7 @@ def _client(workers: int | None, scheduler: str | None):
 
 def _request(study: Study, values: dict[str, Any], variant: str) -> dict[str, Any]:
     return {"variant": variant, "overrides": values, "stop": study.stop, "step": study.step,
-            "parameters": study.columns}
+            "parameters": study.columns, **study.run_options(variant)}
 
 
 def sweep(study: str | Path, out: str | Path, *, workers: int | None = None,

@@ -30,8 +30,10 @@ from typing import Any, BinaryIO
 
 import freefloat
 
-#: What a row needs from a run (chapter eq. 28 and the mass estimate).
-RECORD = ["controller.e_p", "controller.e_o", "adaptation.ahat[1]"]
+#: What a row needs from a run (chapter eq. 28 and the mass estimate; the reference and actual
+#: positions for a controller that gives no e_p, README "Your own FMU").
+RECORD = ["controller.e_p", "controller.e_o", "adaptation.ahat[1]", "plant.ee.r",
+          "trajectory.ref.r"]
 
 _lock = threading.Lock()
 _files: dict[str, Path] = {}      # archive digest -> its worker-local copy
@@ -55,10 +57,12 @@ def _simulate(ssp: str | Path, request: dict[str, Any], masters: dict | None):
 
     overrides = request["overrides"]
     times = {"stop": request["stop"], "step": request["step"], "progress": False}
+    opts = {k: request.get(k) for k in ("replace", "isolate", "timeout")}  # spec.run_options
     if masters is None or any(isinstance(v, str) for v in overrides.values()):
-        return simulate(ssp, request["variant"], overrides=overrides, record=RECORD, **times)
-    key = (str(ssp), request["variant"])
-    m = masters.pop(key, None) or Master(ssp, request["variant"], record=RECORD)
+        return simulate(ssp, request["variant"], overrides=overrides, record=RECORD, **times,
+                        **opts)
+    key = (str(ssp), request["variant"], repr(opts))
+    m = masters.pop(key, None) or Master(ssp, request["variant"], record=RECORD, **opts)
     try:
         for name, value in overrides.items():
             m.set(name, value)
@@ -78,19 +82,22 @@ def run_case(ssp: str | Path, request: dict[str, Any], masters: dict | None = No
     import numpy as np
 
     from freefloat.errors import FreeFloatError
-    from freefloat.report.analysis import columns, rms_position_error
+    from freefloat.report.analysis import columns, has_columns, position_error, rms_position_error
 
     begin = time.perf_counter()
     try:
         r = _simulate(ssp, request, masters)
-        e_p = columns(r.data, "controller.e_p", 3)
-        e_o = columns(r.data, "controller.e_o", 3)
+        e_p = position_error(r.data)
         names = r.data.dtype.names
         mass = float(r.data["adaptation.ahat[1]"][-1]) if "adaptation.ahat[1]" in names \
             else math.nan
+        max_e_o = math.nan  # a controller that gives no e_o (README "Your own FMU")
+        if has_columns(r.data, "controller.e_o", 3):
+            e_o = columns(r.data, "controller.e_o", 3)
+            max_e_o = float(np.sqrt((e_o * e_o).sum(axis=1)).max())
         row = {"status": "ok", "message": "", "rms": rms_position_error(r.data),
                "max_e_p": float(np.sqrt((e_p * e_p).sum(axis=1)).max()),
-               "max_e_o": float(np.sqrt((e_o * e_o).sum(axis=1)).max()),
+               "max_e_o": max_e_o,
                "mass_estimate": mass, "steps": r.steps,
                "parameters": {k: r.parameters[k] for k in request["parameters"]
                               if k in r.parameters}}
