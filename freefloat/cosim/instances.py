@@ -102,7 +102,10 @@ class Instances:
         slave = RemoteSlave(name, c.unzipdir, c.md.guid, args["modelIdentifier"],
                             self.system.isolation.timeout,
                             lambda status, text: self.log.record(name, status, text),
-                            lambda call, status, t: self.status_error(call, name, status, t))
+                            lambda call, status, t, var: self.status_error(call, name, status,
+                                                                           t, var),
+                            {v.valueReference: v.name for v in reversed(c.md.modelVariables)
+                             if v.type == "Real"})
         self.remote[name] = slave
         return slave
 

@@ -98,16 +98,19 @@ def _describe_exit(code: int) -> str:
 
 class RemoteSlave:
     """An FMU2Slave in a server process. `log(status, text)` receives the FMU's log messages;
-    `error(call, status, t)` makes the error of a call that returned `status`, as the
-    instances make it for an FMU in this process."""
+    `error(call, status, t, variable)` makes the error of a call that returned `status`, as the
+    instances make it for an FMU in this process; `names` are the Real variables by value
+    reference (the variable of a failed one-variable fmi2SetReal, as the instances name it)."""
 
     def __init__(self, name: str, unzipdir: str | Path, guid: str, model_identifier: str,
                  timeout: float, log: Callable[[int, str], None],
-                 error: Callable[[str, int, float], Exception]) -> None:
+                 error: Callable[[str, int, float, str | None], Exception],
+                 names: dict[int, str]) -> None:
         self.name, self.timeout, self._log, self._error = name, timeout, log, error
+        self._names = names
         self.t = 0.0                          # the current communication point
         self.component = None                 # FmuCalls' handle: unused, the server has it
-        self._pending: list[tuple[str, float]] = []   # sent, reply not read: (call, t)
+        self._pending: list[tuple[str, float, str | None]] = []  # sent, unread: call, t, var
         self._buffer = bytearray()
         self._gone: IsolationError | None = None
         env = dict(os.environ)
@@ -164,12 +167,12 @@ class RemoteSlave:
     def _settle(self) -> None:
         """Reads the replies of the calls sent without waiting; raises the first failure."""
         while self._pending:
-            call, t = self._pending[0]
+            call, t, variable = self._pending[0]
             status = self._read(call, t, self.timeout)[0]
             self._pending.pop(0)
             if status not in (_OK, _WARNING):
                 self._pending.clear()
-                raise self._error(call, status, t)
+                raise self._error(call, status, t, variable)
 
     def _call(self, op: str, call: str, timeout: float | None, *args) -> tuple:
         """A call whose reply is awaited: (status or 'exception', value)."""
@@ -180,12 +183,12 @@ class RemoteSlave:
         reply = self._read(call, self.t, self.timeout if timeout is None else timeout)
         return reply[0], reply[1]
 
-    def _post(self, op: str, call: str, t: float, *args) -> None:
+    def _post(self, op: str, call: str, t: float, variable: str | None, *args) -> None:
         """A call whose reply is read later (_settle)."""
         if self._gone is not None:
             raise self._gone
         self._send((op, *args))
-        self._pending.append((call, t))
+        self._pending.append((call, t, variable))
 
     def _method(self, call: str, op: str, *args):
         status, value = self._call(op, call, None, *args)
@@ -257,11 +260,13 @@ class RemoteSlave:
         return status
 
     def set_real(self, _component, vr, n: int, ptr) -> int:
-        self._post("setReal", "fmi2SetReal", self.t, bytes(vr), ctypes.string_at(ptr, 8 * n))
+        variable = self._names.get(vr[0]) if n == 1 else None
+        self._post("setReal", "fmi2SetReal", self.t, variable, bytes(vr),
+                   ctypes.string_at(ptr, 8 * n))
         return _OK
 
     def do_step(self, _component, t: float, h: float, _flag) -> int:
-        self._post("doStep", "fmi2DoStep", t, t, h)
+        self._post("doStep", "fmi2DoStep", t, None, t, h)
         self.t = t + h
         return _OK
 
