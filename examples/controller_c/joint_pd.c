@@ -23,8 +23,15 @@
 #define N_JOINTS 7
 #define GUID "{6a0d3c8e-3f5b-4b7e-9a51-0c7e5e1d2a01}"
 
-enum { IN_Q = 0, IN_QD = IN_Q + N_JOINTS, OUT_QDD = IN_QD + N_JOINTS, PAR_KP = OUT_QDD + N_JOINTS,
-       PAR_KD, PAR_OFFSET, N_VARS = PAR_OFFSET + N_JOINTS };
+enum {
+  IN_Q = 0,
+  IN_QD = IN_Q + N_JOINTS,
+  OUT_QDD = IN_QD + N_JOINTS,
+  PAR_KP = OUT_QDD + N_JOINTS,
+  PAR_KD,
+  PAR_OFFSET,
+  N_VARS = PAR_OFFSET + N_JOINTS
+};
 
 typedef struct {
   double v[N_VARS]; /* every variable, by value reference */
@@ -34,7 +41,7 @@ typedef struct {
 
 typedef struct {
   State s;
-  const fmi2CallbackFunctions *cb;
+  const fmi2CallbackFunctions* cb;
   char name[64];
 } Instance;
 
@@ -42,14 +49,14 @@ static const double START_KP = 25.0, START_KD = 10.0; /* 1/s2, 1/s: critically d
 
 /* The logger's message is a printf format (FMI 2.0 §2.1.5): the text goes with '%' doubled,
  * so that an importer that cannot pass arguments (Python's ctypes) reads it as it is. */
-static void logf_(Instance *inst, fmi2Status status, const char *fmt, ...) {
+static void logf_(Instance* inst, fmi2Status status, const char* fmt, ...) {
   char text[256], format[512];
   va_list ap;
   va_start(ap, fmt);
   vsnprintf(text, sizeof text, fmt, ap);
   va_end(ap);
   size_t k = 0;
-  for (const char *p = text; *p && k + 2 < sizeof format; ++p) {
+  for (const char* p = text; *p && k + 2 < sizeof format; ++p) {
     if (*p == '%') format[k++] = '%';
     format[k++] = *p;
   }
@@ -60,7 +67,7 @@ static void logf_(Instance *inst, fmi2Status status, const char *fmt, ...) {
 
 /* ---- the model ---------------------------------------------------------------------------- */
 
-static void step(State *s) {
+static void step(State* s) {
   if (!s->started) {
     for (int i = 0; i < N_JOINTS; ++i) s->q_goal[i] = s->v[IN_Q + i] + s->v[PAR_OFFSET + i];
     s->started = 1;
@@ -70,7 +77,7 @@ static void step(State *s) {
         -s->v[PAR_KP] * (s->v[IN_Q + i] - s->q_goal[i]) - s->v[PAR_KD] * s->v[IN_QD + i];
 }
 
-static void reset(State *s) {
+static void reset(State* s) {
   memset(s, 0, sizeof *s);
   s->v[PAR_KP] = START_KP;
   s->v[PAR_KD] = START_KD;
@@ -78,14 +85,14 @@ static void reset(State *s) {
 
 /* ---- FMI 2.0 ------------------------------------------------------------------------------- */
 
-const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
-const char *fmi2GetVersion(void) { return fmi2Version; }
+const char* fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
+const char* fmi2GetVersion(void) { return fmi2Version; }
 
-fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid,
-                              fmi2String resources, const fmi2CallbackFunctions *cb,
-                              fmi2Boolean visible, fmi2Boolean logging) {
+fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, fmi2String resources,
+                              const fmi2CallbackFunctions* cb, fmi2Boolean visible,
+                              fmi2Boolean logging) {
   (void)resources, (void)visible, (void)logging;
-  Instance *inst = calloc(1, sizeof *inst);
+  Instance* inst = calloc(1, sizeof *inst);
   if (!inst) return NULL;
   inst->cb = cb;
   snprintf(inst->name, sizeof inst->name, "%s", name ? name : "joint_pd");
@@ -116,12 +123,12 @@ fmi2Status fmi2ExitInitializationMode(fmi2Component c) { return c ? fmi2OK : fmi
 fmi2Status fmi2Terminate(fmi2Component c) { return c ? fmi2OK : fmi2Error; }
 
 fmi2Status fmi2Reset(fmi2Component c) {
-  reset(&((Instance *)c)->s);
+  reset(&((Instance*)c)->s);
   return fmi2OK;
 }
 
 fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Real v[]) {
-  Instance *inst = c;
+  Instance* inst = c;
   for (size_t i = 0; i < n; ++i) {
     if (vr[i] >= N_VARS) {
       logf_(inst, fmi2Error, "fmi2GetReal: no variable with value reference %u", vr[i]);
@@ -134,11 +141,10 @@ fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
 
 fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
                        const fmi2Real v[]) {
-  Instance *inst = c;
+  Instance* inst = c;
   for (size_t i = 0; i < n; ++i) {
     if (vr[i] >= N_VARS || (vr[i] >= OUT_QDD && vr[i] < PAR_KP)) {
-      logf_(inst, fmi2Error, "fmi2SetReal: value reference %u is not an input or parameter",
-            vr[i]);
+      logf_(inst, fmi2Error, "fmi2SetReal: value reference %u is not an input or parameter", vr[i]);
       return fmi2Error;
     }
     inst->s.v[vr[i]] = v[i];
@@ -148,38 +154,37 @@ fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
 
 fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean no_prior) {
   (void)t, (void)h, (void)no_prior;
-  step(&((Instance *)c)->s);
+  step(&((Instance*)c)->s);
   return fmi2OK;
 }
 
-fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *state) {
-  State *copy = *state ? *state : malloc(sizeof(State));
+fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate* state) {
+  State* copy = *state ? *state : malloc(sizeof(State));
   if (!copy) return fmi2Error;
-  *copy = ((Instance *)c)->s;
+  *copy = ((Instance*)c)->s;
   *state = copy;
   return fmi2OK;
 }
 
 fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate state) {
-  ((Instance *)c)->s = *(State *)state;
+  ((Instance*)c)->s = *(State*)state;
   return fmi2OK;
 }
 
-fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *state) {
+fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate* state) {
   (void)c;
   free(*state);
   *state = NULL;
   return fmi2OK;
 }
 
-fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate state, size_t *size) {
+fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate state, size_t* size) {
   (void)c, (void)state;
   *size = sizeof(State);
   return fmi2OK;
 }
 
-fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate state, fmi2Byte out[],
-                                 size_t size) {
+fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate state, fmi2Byte out[], size_t size) {
   (void)c;
   if (size < sizeof(State)) return fmi2Error;
   memcpy(out, state, sizeof(State));
@@ -187,7 +192,7 @@ fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate state, fmi2Byte o
 }
 
 fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte in[], size_t size,
-                                   fmi2FMUstate *state) {
+                                   fmi2FMUstate* state) {
   if (size != sizeof(State)) return fmi2Error;
   *state = NULL;
   fmi2Status status = fmi2GetFMUstate(c, state); /* allocates */
@@ -196,10 +201,10 @@ fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte in[], size_t 
 }
 
 /* What this FMU does not have: no Integer, Boolean or String variable, no derivatives. */
-#define NOT_SUPPORTED(call)                                                                   \
-  do {                                                                                        \
-    logf_((Instance *)c, fmi2Error, call ": not supported by this FMU");                      \
-    return fmi2Error;                                                                         \
+#define NOT_SUPPORTED(call)                                             \
+  do {                                                                  \
+    logf_((Instance*)c, fmi2Error, call ": not supported by this FMU"); \
+    return fmi2Error;                                                   \
   } while (0)
 
 fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t n,
@@ -214,8 +219,7 @@ fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t
   if (n == 0) return fmi2OK;
   NOT_SUPPORTED("fmi2GetBoolean");
 }
-fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t n,
-                         fmi2String v[]) {
+fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2String v[]) {
   (void)vr, (void)v;
   if (n == 0) return fmi2OK;
   NOT_SUPPORTED("fmi2GetString");
@@ -255,54 +259,57 @@ fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReferenc
   NOT_SUPPORTED("fmi2GetRealOutputDerivatives");
 }
 fmi2Status fmi2CancelStep(fmi2Component c) { NOT_SUPPORTED("fmi2CancelStep"); }
-fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind k, fmi2Status *v) {
+fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind k, fmi2Status* v) {
   (void)k, (void)v;
   NOT_SUPPORTED("fmi2GetStatus");
 }
-fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind k, fmi2Real *v) {
+fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind k, fmi2Real* v) {
   (void)k, (void)v;
   NOT_SUPPORTED("fmi2GetRealStatus");
 }
-fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind k, fmi2Integer *v) {
+fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind k, fmi2Integer* v) {
   (void)k, (void)v;
   NOT_SUPPORTED("fmi2GetIntegerStatus");
 }
-fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind k, fmi2Boolean *v) {
+fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind k, fmi2Boolean* v) {
   (void)k, (void)v;
   NOT_SUPPORTED("fmi2GetBooleanStatus");
 }
-fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind k, fmi2String *v) {
+fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind k, fmi2String* v) {
   (void)k, (void)v;
   NOT_SUPPORTED("fmi2GetStringStatus");
 }
 
 /* ---- modelDescription.xml, from the table above ------------------------------------------- */
 #ifdef FMU_WRITE_MODEL_DESCRIPTION
-static void var(FILE *f, const char *name, int i, unsigned vr, const char *attrs,
-                const char *real) {
+static void var(FILE* f, const char* name, int i, unsigned vr, const char* attrs,
+                const char* real) {
   char full[32];
   snprintf(full, sizeof full, i > 0 ? "%s[%d]" : "%s", name, i);
-  fprintf(f, "    <ScalarVariable name=\"%s\" valueReference=\"%u\" %s>\n      <Real %s/>\n"
-             "    </ScalarVariable>\n", full, vr, attrs, real);
+  fprintf(f,
+          "    <ScalarVariable name=\"%s\" valueReference=\"%u\" %s>\n      <Real %s/>\n"
+          "    </ScalarVariable>\n",
+          full, vr, attrs, real);
 }
 
-int main(int argc, char **argv) {
-  FILE *f = argc > 1 ? fopen(argv[1], "w") : stdout;
+int main(int argc, char** argv) {
+  FILE* f = argc > 1 ? fopen(argv[1], "w") : stdout;
   if (!f) return 1;
-  fprintf(f, "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
-             "<fmiModelDescription fmiVersion=\"2.0\" modelName=\"joint_pd\" guid=\"%s\"\n"
-             "  description=\"Joint PD to q(0) + q_offset: qdd_cmd = -Kp (q - q_goal) - Kd qd\"\n"
-             "  generationTool=\"examples/controller_c\" variableNamingConvention=\"structured\">\n"
-             "  <CoSimulation modelIdentifier=\"joint_pd\" canHandleVariableCommunicationStepSize"
-             "=\"true\"\n    canGetAndSetFMUstate=\"true\" canSerializeFMUstate=\"true\"/>\n"
-             "  <UnitDefinitions>\n"
-             "    <Unit name=\"rad\"><BaseUnit rad=\"1\"/></Unit>\n"
-             "    <Unit name=\"rad/s\"><BaseUnit rad=\"1\" s=\"-1\"/></Unit>\n"
-             "    <Unit name=\"rad/s2\"><BaseUnit rad=\"1\" s=\"-2\"/></Unit>\n"
-             "    <Unit name=\"1/s\"><BaseUnit s=\"-1\"/></Unit>\n"
-             "    <Unit name=\"1/s2\"><BaseUnit s=\"-2\"/></Unit>\n"
-             "  </UnitDefinitions>\n"
-             "  <DefaultExperiment stepSize=\"0.001\"/>\n  <ModelVariables>\n",
+  fprintf(f,
+          "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
+          "<fmiModelDescription fmiVersion=\"2.0\" modelName=\"joint_pd\" guid=\"%s\"\n"
+          "  description=\"Joint PD to q(0) + q_offset: qdd_cmd = -Kp (q - q_goal) - Kd qd\"\n"
+          "  generationTool=\"examples/controller_c\" variableNamingConvention=\"structured\">\n"
+          "  <CoSimulation modelIdentifier=\"joint_pd\" canHandleVariableCommunicationStepSize"
+          "=\"true\"\n    canGetAndSetFMUstate=\"true\" canSerializeFMUstate=\"true\"/>\n"
+          "  <UnitDefinitions>\n"
+          "    <Unit name=\"rad\"><BaseUnit rad=\"1\"/></Unit>\n"
+          "    <Unit name=\"rad/s\"><BaseUnit rad=\"1\" s=\"-1\"/></Unit>\n"
+          "    <Unit name=\"rad/s2\"><BaseUnit rad=\"1\" s=\"-2\"/></Unit>\n"
+          "    <Unit name=\"1/s\"><BaseUnit s=\"-1\"/></Unit>\n"
+          "    <Unit name=\"1/s2\"><BaseUnit s=\"-2\"/></Unit>\n"
+          "  </UnitDefinitions>\n"
+          "  <DefaultExperiment stepSize=\"0.001\"/>\n  <ModelVariables>\n",
           GUID);
   for (int i = 1; i <= N_JOINTS; ++i)
     var(f, "q", i, IN_Q + i - 1, "causality=\"input\"", "unit=\"rad\" start=\"0\"");

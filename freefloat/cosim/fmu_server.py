@@ -2,8 +2,10 @@
 ``python -m freefloat.cosim.fmu_server``, requests on stdin, replies on stdout, each a
 length-prefixed pickle.
 
-A request is (op, *args); the reply is (status, value, log) with the FMI status (or
+A request is (flush, op, *args); the reply is (status, value, log) with the FMI status (or
 "exception" and its text), the call's value, and the FMU's log messages since the last reply.
+Replies are written out when a request says flush (the master waits for that one), so that the
+calls the master does not wait for cost no write of their own.
 The FMU is fmpy's FMU2Slave, as in the master's own process; the stepping calls use fmpy's
 ctypes functions with arrays kept per value-reference set, as the master's loop does.
 """
@@ -117,7 +119,7 @@ def main() -> int:
     os.dup2(2, 1)  # what an FMU prints goes to stderr, never into the replies
     server = Server()
     while (request := _read(requests)) is not None:
-        op, *args = request
+        flush, op, *args = request
         try:
             status, value = getattr(server, op)(*args)
         except Exception as e:  # not an FMI status: a binary that does not load, a bad call
@@ -125,7 +127,8 @@ def main() -> int:
         data = pickle.dumps((status, value, server.log), protocol=pickle.HIGHEST_PROTOCOL)
         server.log = []
         replies.write(_HEADER.pack(len(data)) + data)
-        replies.flush()
+        if flush:
+            replies.flush()
     return 0
 
 

@@ -12,8 +12,9 @@ The design follows OSP's proxy-fmu (one process per FMU behind the same FMI call
 remoting (a server process per FMU, requests over a channel), written here for what a run of
 this master needs: requests and replies are length-prefixed pickles over the server's stdin
 and stdout. Calls that return no value (fmi2SetReal, fmi2DoStep) are sent without waiting;
-their replies are read at the next call that returns a value, and after every fmi2DoStep,
-so that isolated FMUs step while the others do and a failure is still reported at its step.
+they are written with the next call that waits and their replies come back with its reply
+(one round trip a macro step for an FMU whose outputs are read), so that isolated FMUs step
+while the others do and a failure is still reported as the call it was, at its time.
 
 The C stepping loop calls FMU functions through pointers and cannot reach another process: a
 run with an isolated FMU steps in the Python loop (stepping.py), which makes the same calls.
@@ -87,6 +88,12 @@ def isolation(isolate: object, components: Sequence[str], replaced: Sequence[str
     return Isolation(frozenset(names), DEFAULT_TIMEOUT if timeout is None else float(timeout))
 
 
+def _frame(request: tuple, flush: bool) -> bytes:
+    """One request on the wire: its length, then the pickle of (flush, op, *args)."""
+    data = pickle.dumps((flush, *request), protocol=pickle.HIGHEST_PROTOCOL)
+    return _HEADER.pack(len(data)) + data
+
+
 def _describe_exit(code: int) -> str:
     if code < 0:
         try:
@@ -110,9 +117,11 @@ class RemoteSlave:
         self._names = names
         self.t = 0.0                          # the current communication point
         self.component = None                 # FmuCalls' handle: unused, the server has it
-        self._pending: list[tuple[str, float, str | None]] = []  # sent, unread: call, t, var
+        self._pending: list[tuple[str, float, str | None]] = []  # posted, unread: call, t, var
+        self._outbox: list[tuple] = []        # posted requests not yet written
         self._buffer = bytearray()
         self._gone: IsolationError | None = None
+        self._reads = False                   # a get since the last doStep
         env = dict(os.environ)
         root = str(Path(__file__).resolve().parents[2])
         env["PYTHONPATH"] = os.pathsep.join(p for p in (root, env.get("PYTHONPATH")) if p)
@@ -127,10 +136,16 @@ class RemoteSlave:
 
     # ---- the channel -------------------------------------------------------------------
 
-    def _send(self, request: tuple) -> None:
-        data = pickle.dumps(request, protocol=pickle.HIGHEST_PROTOCOL)
+    def _send(self, request: tuple | None) -> None:
+        """Writes the posted requests and `request` in one write; the last one asks the server
+        to flush its replies (the posted ones are answered in the same write back)."""
+        batch = self._outbox + ([request] if request is not None else [])
+        self._outbox = []
+        if not batch:
+            return
+        data = b"".join(_frame(r, flush=(k == len(batch) - 1)) for k, r in enumerate(batch))
         try:
-            os.write(self._out, _HEADER.pack(len(data)) + data)
+            os.write(self._out, data)
         except (BrokenPipeError, OSError):
             pass  # the server is gone: the reply that never comes says how
 
@@ -166,6 +181,7 @@ class RemoteSlave:
 
     def _settle(self) -> None:
         """Reads the replies of the calls sent without waiting; raises the first failure."""
+        self._send(None)
         while self._pending:
             call, t, variable = self._pending[0]
             status = self._read(call, t, self.timeout)[0]
@@ -175,11 +191,12 @@ class RemoteSlave:
                 raise self._error(call, status, t, variable)
 
     def _call(self, op: str, call: str, timeout: float | None, *args) -> tuple:
-        """A call whose reply is awaited: (status or 'exception', value)."""
+        """A call whose reply is awaited: (status or 'exception', value). It is sent at once,
+        behind the calls not yet answered (one round trip for all of them)."""
         if self._gone is not None:
             raise self._gone
-        self._settle()
         self._send((op, *args))
+        self._settle()
         reply = self._read(call, self.t, self.timeout if timeout is None else timeout)
         return reply[0], reply[1]
 
@@ -187,7 +204,7 @@ class RemoteSlave:
         """A call whose reply is read later (_settle)."""
         if self._gone is not None:
             raise self._gone
-        self._send((op, *args))
+        self._outbox.append((op, *args))  # written with the next call that waits
         self._pending.append((call, t, variable))
 
     def _method(self, call: str, op: str, *args):
@@ -254,6 +271,7 @@ class RemoteSlave:
     # ---- the stepping loop's calls (FmuCalls): the ctypes functions' signature ----------
 
     def get_real(self, _component, vr, n: int, ptr) -> int:
+        self._reads = True
         status, data = self._call("getReal", "fmi2GetReal", None, bytes(vr))
         if status in (_OK, _WARNING):
             ctypes.memmove(ptr, data, 8 * n)
@@ -271,10 +289,16 @@ class RemoteSlave:
         return _OK
 
     def settle(self) -> None:
-        """Waits for the calls sent so far (the instances call it after every doStep)."""
+        """After every doStep (the instances call it): waits for the calls sent so far, unless
+        the FMU's outputs were read since the last doStep. Then the first get of the next
+        point waits for them (one round trip a step instead of two), and a failed doStep is
+        still reported as the call it was, at its time, before anything of the next point is
+        recorded."""
         if self._gone is not None:
             raise self._gone
-        self._settle()
+        if not self._reads:
+            self._settle()
+        self._reads = False
 
 
 _FORWARDED = {"enterInitializationMode": "fmi2EnterInitializationMode",

@@ -23,7 +23,7 @@ typedef struct {
 
 static void misbehave(void) {
 #if MISBEHAVE == 1
-  volatile int *volatile nowhere = NULL;
+  volatile int* volatile nowhere = NULL;
   *nowhere = 1; /* SIGSEGV */
 #elif MISBEHAVE == 2
   for (;;) pause(); /* only a signal ends it: the master's kill */
@@ -34,12 +34,12 @@ static void misbehave(void) {
 #endif
 }
 
-const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
-const char *fmi2GetVersion(void) { return fmi2Version; }
+const char* fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
+const char* fmi2GetVersion(void) { return fmi2Version; }
 
-fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid,
-                              fmi2String resources, const fmi2CallbackFunctions *cb,
-                              fmi2Boolean visible, fmi2Boolean logging) {
+fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, fmi2String resources,
+                              const fmi2CallbackFunctions* cb, fmi2Boolean visible,
+                              fmi2Boolean logging) {
   (void)name, (void)resources, (void)cb, (void)visible, (void)logging;
   if (type != fmi2CoSimulation || !guid || strcmp(guid, GUID) != 0) return NULL;
   return calloc(1, sizeof(Instance));
@@ -56,7 +56,7 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean no_pr
 fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Real v[]) {
   for (size_t i = 0; i < n; ++i) {
     if (vr[i] >= N_OUT) return fmi2Error;
-    v[i] = ((Instance *)c)->qdd[vr[i]];
+    v[i] = ((Instance*)c)->qdd[vr[i]];
   }
   return fmi2OK;
 }
@@ -104,8 +104,7 @@ fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t
   UNUSED(c), UNUSED(vr), UNUSED(v);
   return n == 0 ? fmi2OK : fmi2Error;
 }
-fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t n,
-                         fmi2String v[]) {
+fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2String v[]) {
   UNUSED(c), UNUSED(vr), UNUSED(v);
   return n == 0 ? fmi2OK : fmi2Error;
 }
@@ -124,7 +123,7 @@ fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t 
   UNUSED(c), UNUSED(vr), UNUSED(v);
   return n == 0 ? fmi2OK : fmi2Error;
 }
-fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *s) {
+fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate* s) {
   UNUSED(c), UNUSED(s);
   return fmi2Error;
 }
@@ -132,11 +131,11 @@ fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate s) {
   UNUSED(c), UNUSED(s);
   return fmi2Error;
 }
-fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *s) {
+fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate* s) {
   UNUSED(c), UNUSED(s);
   return fmi2Error;
 }
-fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate s, size_t *n) {
+fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate s, size_t* n) {
   UNUSED(c), UNUSED(s), UNUSED(n);
   return fmi2Error;
 }
@@ -144,8 +143,7 @@ fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate s, fmi2Byte b[], 
   UNUSED(c), UNUSED(s), UNUSED(b), UNUSED(n);
   return fmi2Error;
 }
-fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte b[], size_t n,
-                                   fmi2FMUstate *s) {
+fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte b[], size_t n, fmi2FMUstate* s) {
   UNUSED(c), UNUSED(b), UNUSED(n), UNUSED(s);
   return fmi2Error;
 }
@@ -169,44 +167,47 @@ fmi2Status fmi2CancelStep(fmi2Component c) {
   UNUSED(c);
   return fmi2Error;
 }
-fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind k, fmi2Status *v) {
+fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind k, fmi2Status* v) {
   UNUSED(c), UNUSED(k), UNUSED(v);
   return fmi2Error;
 }
-fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind k, fmi2Real *v) {
+fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind k, fmi2Real* v) {
   UNUSED(c), UNUSED(k), UNUSED(v);
   return fmi2Error;
 }
-fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind k, fmi2Integer *v) {
+fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind k, fmi2Integer* v) {
   UNUSED(c), UNUSED(k), UNUSED(v);
   return fmi2Error;
 }
-fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind k, fmi2Boolean *v) {
+fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind k, fmi2Boolean* v) {
   UNUSED(c), UNUSED(k), UNUSED(v);
   return fmi2Error;
 }
-fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind k, fmi2String *v) {
+fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind k, fmi2String* v) {
   UNUSED(c), UNUSED(k), UNUSED(v);
   return fmi2Error;
 }
 
 #ifdef FMU_WRITE_MODEL_DESCRIPTION
-int main(int argc, char **argv) {
-  FILE *f = argc > 1 ? fopen(argv[1], "w") : stdout;
+int main(int argc, char** argv) {
+  FILE* f = argc > 1 ? fopen(argv[1], "w") : stdout;
   if (!f) return 1;
-  fprintf(f, "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
-             "<fmiModelDescription fmiVersion=\"2.0\" modelName=\"%s\" guid=\"%s\"\n"
-             "  description=\"qdd_cmd = 0; misbehaves (mode %d) in fmi2DoStep from t = %g s\"\n"
-             "  variableNamingConvention=\"structured\">\n"
-             "  <CoSimulation modelIdentifier=\"%s\"/>\n"
-             "  <UnitDefinitions><Unit name=\"rad/s2\"><BaseUnit rad=\"1\" s=\"-2\"/></Unit>"
-             "</UnitDefinitions>\n"
-             "  <DefaultExperiment stepSize=\"0.001\"/>\n  <ModelVariables>\n",
+  fprintf(f,
+          "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
+          "<fmiModelDescription fmiVersion=\"2.0\" modelName=\"%s\" guid=\"%s\"\n"
+          "  description=\"qdd_cmd = 0; misbehaves (mode %d) in fmi2DoStep from t = %g s\"\n"
+          "  variableNamingConvention=\"structured\">\n"
+          "  <CoSimulation modelIdentifier=\"%s\"/>\n"
+          "  <UnitDefinitions><Unit name=\"rad/s2\"><BaseUnit rad=\"1\" s=\"-2\"/></Unit>"
+          "</UnitDefinitions>\n"
+          "  <DefaultExperiment stepSize=\"0.001\"/>\n  <ModelVariables>\n",
           STR(FMU_MODEL_IDENTIFIER), GUID, MISBEHAVE, FAIL_TIME, STR(FMU_MODEL_IDENTIFIER));
   for (int i = 0; i < N_OUT; ++i)
-    fprintf(f, "    <ScalarVariable name=\"qdd_cmd[%d]\" valueReference=\"%d\" "
-               "causality=\"output\" initial=\"exact\"><Real unit=\"rad/s2\" start=\"0\"/>"
-               "</ScalarVariable>\n", i + 1, i);
+    fprintf(f,
+            "    <ScalarVariable name=\"qdd_cmd[%d]\" valueReference=\"%d\" "
+            "causality=\"output\" initial=\"exact\"><Real unit=\"rad/s2\" start=\"0\"/>"
+            "</ScalarVariable>\n",
+            i + 1, i);
   fprintf(f, "  </ModelVariables>\n  <ModelStructure>\n    <Outputs>\n");
   for (int i = 0; i < N_OUT; ++i)
     fprintf(f, "      <Unknown index=\"%d\" dependencies=\"\"/>\n", i + 1);
