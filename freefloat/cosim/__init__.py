@@ -1,8 +1,10 @@
 """The co-simulation engine: one run of an SSP variant on its FMUs (DESIGN §8).
 
 Owns the safe opening of archives and XML (``archive``), the system description (``ssp``),
-binding components, units and parameter values (``binding``, ``units``), the transfer
-schedule (``graph``), the FMU instances (``instances``), the stepping loops (``stepper`` and
+binding components, units and parameter values (``binding``, ``units``), users' FMUs in place
+of components and their check (``replace``), the transfer schedule (``graph``), the FMU
+instances (``instances``; isolated ones behind a server process: ``isolate``,
+``fmu_server``), the stepping loops (``stepper`` and
 the C loop ``_stepper.c``), changes between steps (``modifiers``, ``scenario``) and the master
 that puts them together (``master``).
 
