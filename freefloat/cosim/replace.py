@@ -239,8 +239,9 @@ def _match(md: ModelDescription, var: ModelVariable, con: Connector, row: Row) -
     name = declared_unit(var)
     if var.type != "Real" or con.unit is None:
         return con
-    if name is None:
-        row.status, row.detail = "assumed", f"declares no unit: taken in '{con.unit.name}'"
+    if name is None:  # none declared: dimensionless in FMI, the connector's unit here
+        if not units.is_dimensionless(units.from_base(con.unit.name, con.unit.base)):
+            row.status, row.detail = "assumed", f"declares no unit: taken in '{con.unit.name}'"
         return con
     defined = next((u for u in md.unitDefinitions if u.name == name), None)
     fmu = UnitDef(name, defined.baseUnit if defined is not None else None)

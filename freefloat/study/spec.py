@@ -152,9 +152,12 @@ class Study:
     call_timeout: float | None = None
 
     def run_options(self, variant: str) -> dict[str, Any]:
-        """What a run of `variant` passes to Master besides the case: replace and isolate."""
-        return {"replace": self.replace.get(variant) or None, "isolate": self.isolate,
-                "timeout": self.call_timeout if self.isolate else None}
+        """What a run of `variant` passes to Master besides the case: replace and isolate
+        ("replaced" isolates nothing in a variant without replacements)."""
+        replace = self.replace.get(variant) or None
+        isolate = None if self.isolate == "replaced" and not replace else self.isolate
+        return {"replace": replace, "isolate": isolate,
+                "timeout": self.call_timeout if isolate else None}
 
     @property
     def n_cases(self) -> int:
@@ -329,8 +332,8 @@ def check_study(study: Study) -> None:
             try:
                 comps = bind_variant(archive, variant,
                                      replace=study.replace.get(variant)).components
-                isolation(study.isolate, list(comps), list(study.replace.get(variant, ())),
-                          None)
+                isolation(study.run_options(variant)["isolate"], list(comps),
+                          list(study.replace.get(variant, ())), None)
             except FreeFloatError as e:
                 raise StudyError(f"{name}: variants: {e}") from None
             for key, value, where in checks:

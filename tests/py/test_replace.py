@@ -212,3 +212,43 @@ def test_run_prints_the_rms_of_a_controller_without_e_p(freefloat_ssp, example_f
     assert "position RMS error (eq. 28, from trajectory.ref.r - plant.ee.r)" in r.stdout
     assert "notice: NoAdaptation: controller.eta[1..6]: idle" in r.stderr
     assert (tmp_path / "result.csv").is_file()
+
+
+def test_a_study_checks_its_replacements_before_anything_runs(freefloat_ssp, example_fmu,
+                                                              tmp_path):
+    from freefloat.study.spec import StudyError, check_study, load_study
+
+    def study(extra: str) -> Path:
+        path = tmp_path / "study.toml"
+        path.write_text(f'ssp = "{freefloat_ssp}"\nvariants = ["NoAdaptation", "Composite"]\n'
+                        f"stop = 0.01\nstep = 0.001\nsamples = 1\nseed = 1\n{extra}")
+        return path
+
+    with pytest.raises(StudyError, match=r"\[replace\.Bogus\]: 'Bogus' is not one of the "
+                                         "variants"):
+        load_study(study('[replace.Bogus]\ncontroller = "x.fmu"\n'))
+    st = load_study(study(f'isolate = true\n[replace]\ncontroller = "{example_fmu}"\n'))
+    assert st.run_options("Composite")["replace"] == {"controller": str(example_fmu)}
+    with pytest.raises(StudyError, match=r"variants: Composite: adaptation\.s\[1\.\.6\].*would "
+                                         r"have no producer.*can run with it: NoAdaptation"):
+        check_study(st)
+    ok = load_study(study(f'isolate = "replaced"\n[replace.NoAdaptation]\n'
+                          f'controller = "{example_fmu}"\n'))
+    check_study(ok)  # Composite keeps its own controller
+    assert ok.run_options("Composite")["replace"] is None
+
+
+def test_the_archives_own_controller_as_a_replacement_changes_nothing(freefloat_ssp, dist_fmu):
+    """Every port matches itself (all rows ok, the bound sets all apply) and the variants of
+    Table 4's laws give bit-identical records with it."""
+    from freefloat.report.table4 import RECORD as TABLE4_RECORD
+    from freefloat.report.table4 import VARIANTS as TABLE4_VARIANTS
+
+    own = dist_fmu("controller")
+    check, fit = check_replacements(freefloat_ssp, "Composite", {"controller": own})
+    assert {r.status for r in check.rows} == {"ok"} and len(fit) >= 4
+    assert re.search(r"(\d+) of \1 bound values apply", check.table())
+    for variant in TABLE4_VARIANTS.values():
+        kw = dict(stop=0.1, record=TABLE4_RECORD)
+        mine = simulate(freefloat_ssp, variant, replace={"controller": own}, **kw)
+        assert mine.data.tobytes() == simulate(freefloat_ssp, variant, **kw).data.tobytes()
