@@ -60,7 +60,7 @@ table4: dist
 	@$(PY) -m freefloat table4 --out out/table4
 
 bench: build
-	@for b in bench/*.py; do echo "== $$b"; $(PY) $$b || exit 1; done
+	@for b in bench/*.py; do echo "== $$b"; FREEFLOAT_BUILD_DIR=$(abspath $(BUILD_DIR)) $(PY) $$b || exit 1; done
 
 clean:
 	rm -rf $(BUILD_DIR) $(SAN_BUILD_DIR) dist
