@@ -90,11 +90,22 @@ def notices(check: Check | None) -> None:
                   file=sys.stderr)
 
 
+def _record(record: list[str] | None, view: bool) -> list[str] | None:
+    """--record, widened by what the replay draws with when --view asks for one."""
+    if record is None or not view:
+        return record
+    from freefloat.view import REPLAY_RECORD
+
+    return list(record) + [p for p in REPLAY_RECORD if p not in record]
+
+
 def run(args: argparse.Namespace) -> int:
+    from freefloat.view.results import view_results, write_parameters
+
     _logging()
     out = output_dir(args.out)
-    with Master(args.ssp, args.variant, args.set, args.record, replace=replacements(args),
-                isolate=args.isolate, timeout=args.timeout) as m:
+    with Master(args.ssp, args.variant, args.set, _record(args.record, args.view),
+                replace=replacements(args), isolate=args.isolate, timeout=args.timeout) as m:
         notices(m.check)
         try:
             r = m.run(stop=args.stop, step=args.step, progress=_progress(args),
@@ -103,10 +114,14 @@ def run(args: argparse.Namespace) -> int:
             f = write_csv(e.result.data, out / "result.csv")
             print(f"partial result to t = {e.result.stop:g} s: wrote {f}", file=sys.stderr)
             raise
-    files = [write_csv(r.data, out / "result.csv")] + _figures(r.data, r.parameters, out)
+    files = [write_csv(r.data, out / "result.csv"), write_parameters(out, r)]
+    files += _figures(r.data, r.parameters, out)
     if r.changed:
         files.append(out / "scenario.png")
         plot_changes(r.data, r.changed, files[-1])
+    if args.view:
+        files.append(view_results(out, {"run": r}, rate=args.view_rate,
+                                  title=f"FreeFloat replay: {r.variant}", labels=[r.variant]))
     print(f"{r.variant}: {r.steps} steps of {r.step:g} s to t = {r.stop:g} s in "
           f"{r.wall_time:.2f} s ({r.steps / max(r.wall_time, 1e-9):.0f} steps/s)")
     if has_columns(r.data, "controller.e_p", 3):
@@ -125,12 +140,30 @@ def table4(args: argparse.Namespace) -> int:
     def starting(law: str, variant: str) -> None:
         print(f"law {law}: {variant}.ssd", file=sys.stderr, flush=True)
 
-    t = run_table4(args.ssp, output_dir(args.out), args.set, step=args.step, stop=args.stop,
+    from freefloat.view import REPLAY_RECORD
+    from freefloat.view.results import view_results, write_parameters
+
+    out = output_dir(args.out)
+    t = run_table4(args.ssp, out, args.set, step=args.step, stop=args.stop,
                    progress=_progress(args), on_start=starting, sensing=args.sensing,
+                   record_extra=REPLAY_RECORD if args.view else (),
                    replace=replacements(args), isolate=args.isolate, timeout=args.timeout)
+    t.files += [write_parameters(out, r, law) for law, r in t.results.items()]
+    if args.view:
+        t.files.append(view_results(out, t.results, rate=args.view_rate,
+                                    title="FreeFloat replay: Table 4 (DESIGN §7)",
+                                    labels=[f"{law}" for law in t.results]))
     print("wrote " + ", ".join(str(f) for f in t.files))
     print()
     print(t.markdown, end="")  # the comparison is the last thing a user sees
+    return 0
+
+
+def view(args: argparse.Namespace) -> int:
+    from freefloat.view.results import view_directory
+
+    path = view_directory(args.dir, args.ssp, rate=args.rate, out=args.out)
+    print(f"wrote {path} ({path.stat().st_size / 1e6:.1f} MB)")
     return 0
 
 

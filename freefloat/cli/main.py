@@ -75,6 +75,14 @@ def _common(p: argparse.ArgumentParser, out: str) -> None:
     _isolate_options(p)
 
 
+def _view_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--view", action="store_true",
+                   help="also write DIR/replay.html, a 3D replay that opens offline in a "
+                        "browser (records the base pose and joint angles it needs)")
+    p.add_argument("--view-rate", type=_positive, default=30.0, metavar="FPS",
+                   help="replay frames per simulated second (default 30)")
+
+
 def _build_parser() -> argparse.ArgumentParser:
     # The package's one-line summary: this module's docstring is for readers of the code.
     parser = _Parser(prog="freefloat",
@@ -95,6 +103,7 @@ def _build_parser() -> argparse.ArgumentParser:
     run.add_argument("--scenario", metavar="FILE",
                      help="an OSP scenario file (.json, .yml, .yaml): override, bias and reset "
                           "events at given times; its 'end' is the stop time unless --stop")
+    _view_options(run)
     t4 = sub.add_parser("table4", help="the chapter's Table 4: three adaptation laws",
                         description="Run the Table 4 scenario for the laws none, gradient and "
                                     "composite (and composite_filtered with --sensing "
@@ -106,6 +115,7 @@ def _build_parser() -> argparse.ArgumentParser:
                          "realistic: resources/sensing_realistic.ssv bound to the sensor, and "
                          "law 3 (composite_filtered) as a fourth row")
     _common(t4, "out/table4")
+    _view_options(t4)
     ck = sub.add_parser("check", help="check users' FMUs against a variant, without running",
                         description="Print the compatibility table of --replace FMUs in a "
                                     "variant (every connection matched by name, causality, "
@@ -114,6 +124,18 @@ def _build_parser() -> argparse.ArgumentParser:
     ck.add_argument("--variant", metavar="NAME",
                     help="the .ssd inside the archive (default SystemStructure)")
     _replace_option(ck)
+    vw = sub.add_parser("view", help="write the 3D replay of a result directory",
+                        description="Write DIR/replay.html: the runs of a result directory "
+                                    "(of run or table4) replayed in 3D, one self-contained "
+                                    "file that opens offline in a browser.")
+    vw.add_argument("dir", metavar="RESULT_DIR", help="the --out directory of run or table4")
+    vw.add_argument("--ssp", default=str(DIST_DIR / "freefloat.ssp"),
+                    help="the archive whose plant start values draw the robot when the "
+                         "directory has no parameters file (default: dist/freefloat.ssp)")
+    vw.add_argument("--rate", type=_positive, default=30.0, metavar="FPS",
+                    help="frames per simulated second (default 30)")
+    vw.add_argument("--out", metavar="FILE", help="the page to write (default "
+                                                  "RESULT_DIR/replay.html)")
     sw = sub.add_parser("sweep", help="a robustness study: many cases x variants on Dask",
                         description="Run every (case, variant) of a study file on a Dask "
                                     "cluster; write DIR/results.parquet, summary.json, "
@@ -136,7 +158,7 @@ def _dispatch(name: str) -> Callable[[argparse.Namespace], int]:
     return getattr(commands, name)
 
 
-COMMANDS: dict[str, str] = {"run": "run", "table4": "table4", "sweep": "sweep",
+COMMANDS: dict[str, str] = {"run": "run", "table4": "table4", "sweep": "sweep", "view": "view",
                             "check": "check"}
 
 
