@@ -34,7 +34,8 @@ def inputs(tmp_path_factory, probe_fmu, dist_fmu) -> dict[str, Path]:
     (d / "a_file").write_text("not a directory")
     (d / "not_a_zip.ssp").write_text("hello")
     return {"ok": ok, "twice": twice, "bomb": bomb, "file": d / "a_file",
-            "not_zip": d / "not_a_zip.ssp", "freefloat": dist_fmu("plant").parent / "freefloat.ssp"}
+            "not_zip": d / "not_a_zip.ssp", "freefloat": dist_fmu("plant").parent / "freefloat.ssp",
+            "probe": probe_fmu}
 
 
 # (case id, arguments with {placeholders}, fragments the one line must contain)
@@ -67,6 +68,18 @@ CASES = [
     ("duplicate component", ["run", "{twice}"], ["component name 'a' is used twice"]),
     ("unknown option", ["run", "{ok}", "--frobnicate"], ["unrecognized arguments"]),
     ("table4 bad ssp", ["table4", "--ssp", "{not_zip}"], ["not a readable zip archive"]),
+    ("replace syntax", ["run", "{ok}", "--replace", "a"], ["'a' is not COMPONENT=FILE.fmu"]),
+    ("replace missing fmu", ["run", "{ok}", "--replace", "a={ok}.fmu"],
+     ["--replace a=", "no such file"]),
+    ("replace unknown component", ["run", "{ok}", "--replace", "b={probe}"],
+     ["has no component 'b'", "components: a"]),
+    ("replace not a zip", ["run", "{ok}", "--replace", "a={not_zip}"],
+     ["not a readable FMU (zip) file"]),
+    ("replace twice", ["run", "{ok}", "--replace", "a={probe}", "--replace", "a={probe}"],
+     ["a is already replaced by"]),
+    ("isolate unknown", ["run", "{ok}", "--isolate", "b"], ["--isolate b: no component 'b'"]),
+    ("timeout alone", ["run", "{ok}", "--timeout", "5"], ["--timeout applies to isolated"]),
+    ("check without fmu", ["check", "{ok}"], ["give the FMUs to check with --replace"]),
 ]
 
 
@@ -93,7 +106,7 @@ def _argv(tmp_path: Path, inputs, args) -> list[str]:
     argv = [a.format(**{k: str(v) for k, v in inputs.items()}) for a in args]
     if "--out" not in argv and argv[0] in ("run", "table4"):
         argv += ["--out", str(tmp_path / "out")]
-    return argv + ["--no-progress"]
+    return argv + (["--no-progress"] if argv[0] != "check" else [])  # check shows no progress
 
 
 @pytest.mark.parametrize("args, fragments", [c[1:] for c in CASES], ids=[c[0] for c in CASES])
