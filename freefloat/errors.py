@@ -70,4 +70,6 @@ class FmuCallError(FreeFloatError):
 class IsolationError(FmuCallError):
     """An FMU running in a process of its own (--isolate) crashed, or hung beyond the timeout;
     its process is gone and the Python process lives on. `result` is the run up to the last
-    communication point, where the master could collect it."""
+    communication point, where the master could collect it (None before the first)."""
+
+    result: object = None

@@ -111,8 +111,9 @@ def run(args: argparse.Namespace) -> int:
             r = m.run(stop=args.stop, step=args.step, progress=_progress(args),
                       scenario=args.scenario)
         except IsolationError as e:  # the run up to the crash or hang is kept
-            f = write_csv(e.result.data, out / "result.csv")
-            print(f"partial result to t = {e.result.stop:g} s: wrote {f}", file=sys.stderr)
+            if e.result is not None:
+                f = write_csv(e.result.data, out / "result.csv")
+                print(f"partial result to t = {e.result.stop:g} s: wrote {f}", file=sys.stderr)
             raise
     files = [write_csv(r.data, out / "result.csv"), write_parameters(out, r)]
     files += _figures(r.data, r.parameters, out)

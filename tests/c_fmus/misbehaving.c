@@ -1,6 +1,7 @@
 /* Test FMUs that misbehave as a foreign FMU may (tests/py/test_isolate.py): a controller that
  * gives qdd_cmd[1..7] = 0 and, in the fmi2DoStep from t = 1 s on, does what MISBEHAVE says:
- *   1 segfault (a write through a null pointer), 2 hang (sleeps for ever), 3 abort().
+ *   1 segfault (a write through a null pointer), 2 hang (sleeps for ever), 3 abort();
+ *   4 is 1 in fmi2ExitInitializationMode (before the run has a first point).
  * Built once per mode (CMakeLists.txt), FMU_MODEL_IDENTIFIER naming each. With
  * -DFMU_WRITE_MODEL_DESCRIPTION it is the program that writes its modelDescription.xml. */
 #include <signal.h>
@@ -22,7 +23,7 @@ typedef struct {
 } Instance;
 
 static void misbehave(void) {
-#if MISBEHAVE == 1
+#if MISBEHAVE == 1 || MISBEHAVE == 4
   volatile int* volatile nowhere = NULL;
   *nowhere = 1; /* SIGSEGV */
 #elif MISBEHAVE == 2
@@ -30,7 +31,7 @@ static void misbehave(void) {
 #elif MISBEHAVE == 3
   abort();
 #else
-#error "MISBEHAVE must be 1 (segfault), 2 (hang) or 3 (abort)"
+#error "MISBEHAVE must be 1 (segfault), 2 (hang), 3 (abort) or 4 (segfault at initialization)"
 #endif
 }
 
@@ -49,7 +50,7 @@ void fmi2FreeInstance(fmi2Component c) { free(c); }
 
 fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean no_prior) {
   (void)c, (void)h, (void)no_prior;
-  if (t >= FAIL_TIME - 1e-9) misbehave();
+  if (MISBEHAVE != 4 && t >= FAIL_TIME - 1e-9) misbehave();
   return fmi2OK;
 }
 
@@ -79,6 +80,7 @@ fmi2Status fmi2EnterInitializationMode(fmi2Component c) {
 }
 fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
   UNUSED(c);
+  if (MISBEHAVE == 4) misbehave();
   return fmi2OK;
 }
 fmi2Status fmi2Terminate(fmi2Component c) {

@@ -68,6 +68,16 @@ def test_a_crash_or_hang_is_an_error_with_the_run_so_far(freefloat_ssp, misbehav
     assert again.steps == 5 and not servers()
 
 
+def test_a_crash_before_the_first_point_is_an_error_without_a_result(freefloat_ssp,
+                                                                      misbehaving):
+    with pytest.raises(IsolationError, match=r"^fmi2ExitInitializationMode: component "
+                                             r"'controller' crashed at t=0 s \(killed by "
+                                             "SIGSEGV") as e:
+        simulate(freefloat_ssp, "NoAdaptation", stop=0.05, isolate=True,
+                 replace={"controller": misbehaving("segfault_at_init")})
+    assert e.value.result is None and not servers()
+
+
 def test_isolated_runs_give_the_same_numbers(freefloat_ssp, example_fmu):
     """The same calls with the same values through the servers (and the Python loop) as in
     this process (the C loop): every recorded value bit for bit."""

@@ -42,10 +42,12 @@ class QddOnly(Fmi2Slave):
                                             setter=lambda v, a=arr, i=i: a.__setitem__(i, v)))
         self.register_variable(Real("k_null", causality=Fmi2Causality.parameter,
                                     variability="tunable"))
+        self.bias = 0.25  # an input the archive has no connection for
+        self.register_variable(Real("bias", causality=Fmi2Causality.input))
 
     def do_step(self, t, dt):
         for i in range(7):
-            self.qdd[i] = -self.k_null * self.qd[i]
+            self.qdd[i] = -self.k_null * self.qd[i] + self.bias
         return True
 '''
 
@@ -126,7 +128,12 @@ def test_pythonfmu_controller_runs_in_noadaptation_refused_in_composite(freefloa
     with Master(freefloat_ssp, "NoAdaptation", replace={"controller": py_fmu}) as m:
         r = m.run(stop=0.05)
         assumed = [row.port for row in m.check.rows if row.status == "assumed"]
+        free = [(row.port, row.detail) for row in m.check.rows if row.status == "free"]
     assert "q[1]" in assumed and "qdd_cmd[7]" in assumed  # no units declared: the connectors'
+    assert free == [("bias", "unconnected, start 0.25")]
+    # Its law on the recorded values: the free input at its start, k_null the archive's 10.
+    qdd, qd = columns(r.data, "controller.qdd_cmd", 7), columns(r.data, "plant.qd", 7)
+    assert np.allclose(qdd[1:], -10.0 * qd[:-1] + 0.25, rtol=1e-12, atol=1e-12)
     assert r.parameters["controller.k_null"] == 10.0  # the archive's set, not the FMU's 0.5
     with pytest.raises(ReplaceError) as e:
         Master(freefloat_ssp, "Composite", replace={"controller": py_fmu})
