@@ -19,6 +19,7 @@ from clikit import run_cli
 from freefloat.cosim.archive import SspArchive
 from freefloat.cosim.load import bind_variant, check_replacements, read_variant
 from freefloat.cosim.master import Master, simulate
+from freefloat.cosim.replace import group
 from freefloat.errors import ReplaceError
 from freefloat.report.analysis import columns, rms_position_error
 
@@ -246,16 +247,20 @@ def test_a_study_checks_its_replacements_before_anything_runs(freefloat_ssp, exa
 
 
 def test_the_archives_own_controller_as_a_replacement_changes_nothing(freefloat_ssp, dist_fmu):
-    """Every port matches itself (all rows ok, the bound sets all apply) and the variants of
-    Table 4's laws give bit-identical records with it."""
+    """Every port matches itself (all rows ok, the bound sets all apply; the plant's inputs
+    that the archive leaves unconnected listed) and the variants of Table 4's laws give
+    bit-identical records with the archive's own controller and plant as replacements."""
     from freefloat.report.table4 import RECORD as TABLE4_RECORD
     from freefloat.report.table4 import VARIANTS as TABLE4_VARIANTS
 
-    own = dist_fmu("controller")
-    check, fit = check_replacements(freefloat_ssp, "Composite", {"controller": own})
-    assert {r.status for r in check.rows} == {"ok"} and len(fit) >= 4
-    assert re.search(r"(\d+) of \1 bound values apply", check.table())
+    own = {"controller": dist_fmu("controller"), "plant": dist_fmu("plant")}  # two at once
+    check, fit = check_replacements(freefloat_ssp, "Composite", own)
+    assert {r.status for r in check.rows if r.status != "free"} == {"ok"} and len(fit) >= 4
+    free = {f"{r.component}.{r.port}" for r in group(check.rows, by_unit=False)
+            if r.status == "free"}
+    assert free == {"plant.tau[1..7]", "plant.base_wrench[1..6]"}  # the archive leaves them
+    assert len(re.findall(r"(\d+) of \1 bound values apply", check.table())) == 2
     for variant in TABLE4_VARIANTS.values():
         kw = dict(stop=0.1, record=TABLE4_RECORD)
-        mine = simulate(freefloat_ssp, variant, replace={"controller": own}, **kw)
+        mine = simulate(freefloat_ssp, variant, replace=own, **kw)
         assert mine.data.tobytes() == simulate(freefloat_ssp, variant, **kw).data.tobytes()
