@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING, Mapping, Sequence
 
 import numpy as np
 
-from freefloat.report.analysis import PI_LABELS, PI_UNITS, columns
+from freefloat.report.analysis import PI_LABELS, PI_UNITS, columns, has_columns, position_error
 
 if TYPE_CHECKING:
     import matplotlib.pyplot as plt
@@ -111,19 +111,22 @@ def _along_path(ax: plt.Axes, t: np.ndarray, ref: np.ndarray, act: np.ndarray) -
 def plot_errors(results: Mapping[str, np.ndarray], filename: str | Path | None = None
                 ) -> plt.Figure:
     """Norm of the position error |e_p| and orientation error |e_o| over time, one line per
-    run."""
+    run (e_p from the reference and actual positions, and no e_o line, for a controller that
+    gives neither: README "Your own FMU")."""
     fig, (ax1, ax2) = _pyplot().subplots(2, 1, sharex=True, figsize=(9, 6))
     for label, data in results.items():
-        ep = np.linalg.norm(columns(data, "controller.e_p", 3), axis=1)
-        eo = np.linalg.norm(columns(data, "controller.e_o", 3), axis=1)
+        ep = np.linalg.norm(position_error(data), axis=1)
         ax1.plot(data["time"], 1e3 * ep, lw=1, label=label)
-        ax2.semilogy(data["time"], np.maximum(eo, 1e-12), lw=1, label=label)
+        if has_columns(data, "controller.e_o", 3):
+            eo = np.linalg.norm(columns(data, "controller.e_o", 3), axis=1)
+            ax2.semilogy(data["time"], np.maximum(eo, 1e-12), lw=1, label=label)
     ax1.set_ylabel("|e_p| [mm]")
     ax2.set_ylabel("|e_o| [-]")
     ax2.set_xlabel("time [s]")
     for ax in (ax1, ax2):
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=8)
     fig.suptitle("Tracking error")
     return _finish(fig, filename)
 

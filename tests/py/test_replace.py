@@ -220,6 +220,7 @@ def test_run_prints_the_rms_of_a_controller_without_e_p(freefloat_ssp, example_f
     assert "position RMS error (eq. 28, from trajectory.ref.r - plant.ee.r)" in r.stdout
     assert "notice: NoAdaptation: controller.eta[1..6]: idle" in r.stderr
     assert (tmp_path / "result.csv").is_file()
+    assert (tmp_path / "error.png").is_file()  # |e_p| from the positions, no e_o line
 
 
 def test_a_study_checks_its_replacements_before_anything_runs(freefloat_ssp, example_fmu,
