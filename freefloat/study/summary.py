@@ -95,6 +95,13 @@ def write_summary(table: pa.Table, study: Study, out: Path) -> Summary:
     return Summary(data, md, sum(s["errors"] for s in stats), files)
 
 
+def _log(values: np.ndarray) -> str:
+    """A log axis where the figure has positive points; a study whose runs all failed (a
+    user's FMU that crashes in every run) gets empty linear axes, not matplotlib's error."""
+    values = np.asarray(values, dtype=float)
+    return "log" if np.any(np.isfinite(values) & (values > 0)) else "linear"
+
+
 def _figures(rows: dict[str, np.ndarray], variants: list[str], out: Path) -> list[Path]:
     plt = _pyplot()
     ok = rows["status"] == "ok"
@@ -103,18 +110,21 @@ def _figures(rows: dict[str, np.ndarray], variants: list[str], out: Path) -> lis
         x = np.sort(rows["rms"][ok & (rows["variant"] == v)])
         if x.size:
             ax.step(x, np.arange(1, x.size + 1) / x.size, where="post", label=f"{v} ({x.size})")
-    ax.set(xscale="log", xlabel="position RMS error, eq. 28 [m]", ylabel="share of runs ≤ x",
-           title="Distribution of the RMS error per variant (ECDF)")
+    ax.set(xscale=_log(rows["rms"][ok]), xlabel="position RMS error, eq. 28 [m]",
+           ylabel="share of runs ≤ x", title="Distribution of the RMS error per variant (ECDF)")
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend()
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend()
     files = [out / "rms.png"]
     _finish(fig, files[-1])
     fig, ax = plt.subplots(figsize=(7, 4.5))
     for v in variants:
         sel = ok & (rows["variant"] == v) & np.isfinite(rows["mass"])
         ax.scatter(rows["mass"][sel], rows["rms"][sel], s=12, label=v)
-    ax.set(xscale="log", yscale="log", xlabel="target mass [kg]",
-           ylabel="position RMS error, eq. 28 [m]", title="RMS error against the target mass")
+    shown = ok & np.isfinite(rows["mass"])
+    ax.set(xscale=_log(rows["mass"][shown]), yscale=_log(rows["rms"][shown]),
+           xlabel="target mass [kg]", ylabel="position RMS error, eq. 28 [m]",
+           title="RMS error against the target mass")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend()
     files.append(out / "rms_vs_mass.png")
@@ -127,7 +137,8 @@ def _figures(rows: dict[str, np.ndarray], variants: list[str], out: Path) -> lis
             ax.scatter(rows["mass"][sel], rows["mass_estimate"][sel] - rows["mass"][sel], s=12,
                        label=v)
     ax.axhline(0.0, color="k", lw=0.8)
-    ax.set(xscale="log", xlabel="true target mass [kg]",
+    ax.set(xscale=_log(rows["mass"][ok & np.isfinite(rows["mass_estimate"])]),
+           xlabel="true target mass [kg]",
            ylabel="mass estimate − true mass at the end [kg]",
            title="Mass estimate error (adaptation.ahat[1] at the stop time)")
     ax.grid(True, which="both", alpha=0.3)

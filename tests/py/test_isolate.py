@@ -162,3 +162,22 @@ controller = {json.dumps(str(misbehaving("segfault")))}
                                              "t=1 s (killed by SIGSEGV"), row["message"]
         else:
             assert row["status"] == "ok" and math.isfinite(row["rms"]), row["message"]
+
+
+def test_a_study_whose_runs_all_failed_still_gets_its_summary(freefloat_ssp, tmp_path):
+    """A replaced FMU that crashes in every run leaves no RMS to draw: the summary's figures are
+    empty (linear axes) instead of matplotlib's log-scale error ending the sweep."""
+    import pyarrow as pa
+
+    from freefloat.study.spec import load_study
+    from freefloat.study.summary import write_summary
+
+    path = tmp_path / "study.toml"
+    path.write_text(f'ssp = "{freefloat_ssp}"\nvariants = ["NoAdaptation"]\nstop = 1.0\n'
+                    'step = 0.001\nsamples = 2\nseed = 1\n')
+    rows = pa.table({"case": [0, 1], "variant": ["NoAdaptation"] * 2, "status": ["error"] * 2,
+                     "rms": [math.nan] * 2, "mass_estimate": [math.nan] * 2,
+                     "plant.target.mass": [80.0, 90.0]})
+    summary = write_summary(rows, load_study(path), tmp_path)
+    assert summary.errors == 2
+    assert all(f.is_file() for f in summary.files)
