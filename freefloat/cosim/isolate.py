@@ -117,7 +117,9 @@ class RemoteSlave:
         self._names = names
         self.t = 0.0                          # the current communication point
         self.component = None                 # FmuCalls' handle: unused, the server has it
-        self._pending: list[tuple[str, float, str | None]] = []  # posted, unread: call, t, var
+        # Calls sent (or about to be) whose replies are unread: call, t, variable, timeout,
+        # and whether the caller waits for it (a posted one's failure is raised by _drain).
+        self._pending: list[tuple[str, float, str | None, float, bool]] = []
         self._outbox: list[tuple] = []        # posted requests not yet written
         self._buffer = bytearray()
         self._gone: IsolationError | None = None
@@ -128,7 +130,7 @@ class RemoteSlave:
         self.proc = subprocess.Popen([sys.executable, "-m", "freefloat.cosim.fmu_server"],
                                      stdin=subprocess.PIPE, stdout=subprocess.PIPE, env=env)
         self._out, self._in = self.proc.stdin.fileno(), self.proc.stdout.fileno()
-        status, text = self._call("load", "loading the binary", START_TIMEOUT,
+        status, text = self._call("load", "loading its binary", START_TIMEOUT,
                                   str(unzipdir), guid, model_identifier, name)
         if status == "exception":
             self.close()
@@ -136,11 +138,10 @@ class RemoteSlave:
 
     # ---- the channel -------------------------------------------------------------------
 
-    def _send(self, request: tuple | None) -> None:
-        """Writes the posted requests and `request` in one write; the last one asks the server
-        to flush its replies (the posted ones are answered in the same write back)."""
-        batch = self._outbox + ([request] if request is not None else [])
-        self._outbox = []
+    def _send(self) -> None:
+        """Writes the requests of the outbox in one write; the last one asks the server to
+        flush its replies (all of them come back in one write too)."""
+        batch, self._outbox = self._outbox, []
         if not batch:
             return
         data = b"".join(_frame(r, flush=(k == len(batch) - 1)) for k, r in enumerate(batch))
@@ -168,7 +169,11 @@ class RemoteSlave:
                            "its process was killed; --timeout sets the limit")
             chunk = os.read(self._in, 1 << 16)
             if not chunk:
-                self.proc.wait()
+                try:
+                    self.proc.wait(timeout=5.0)  # it closed its end: it is ending
+                except subprocess.TimeoutExpired:
+                    self.proc.kill()
+                    self.proc.wait()
                 self._fail(call, t, "crashed",
                            f"{_describe_exit(self.proc.returncode)}, in its own process")
             self._buffer += chunk
@@ -179,33 +184,38 @@ class RemoteSlave:
                                     f"({how})", call=call, instance=self.name, time=t)
         raise self._gone
 
-    def _settle(self) -> None:
-        """Reads the replies of the calls sent without waiting; raises the first failure."""
-        self._send(None)
+    def _drain(self) -> tuple:
+        """Writes what is posted and reads the reply of every call sent, in order (the server
+        answers each); then raises the first failure of a call that was not waited for, else
+        returns the last reply."""
+        self._send()
+        failed, reply = None, None
         while self._pending:
-            call, t, variable = self._pending[0]
-            status = self._read(call, t, self.timeout)[0]
-            self._pending.pop(0)
-            if status not in (_OK, _WARNING):
-                self._pending.clear()
-                raise self._error(call, status, t, variable)
+            call, t, variable, timeout, waited = self._pending.pop(0)
+            reply = self._read(call, t, timeout)
+            if not waited and reply[0] not in (_OK, _WARNING) and failed is None:
+                failed = self._error(call, reply[0], t, variable)
+        if failed is not None:
+            raise failed
+        return reply
 
     def _call(self, op: str, call: str, timeout: float | None, *args) -> tuple:
-        """A call whose reply is awaited: (status or 'exception', value). It is sent at once,
-        behind the calls not yet answered (one round trip for all of them)."""
+        """A call whose reply is awaited: (status or 'exception', value). It is written with
+        the calls posted before it (one round trip for all of them)."""
         if self._gone is not None:
             raise self._gone
-        self._send((op, *args))
-        self._settle()
-        reply = self._read(call, self.t, self.timeout if timeout is None else timeout)
+        self._outbox.append((op, *args))
+        self._pending.append((call, self.t, None,
+                              self.timeout if timeout is None else timeout, True))
+        reply = self._drain()
         return reply[0], reply[1]
 
     def _post(self, op: str, call: str, t: float, variable: str | None, *args) -> None:
-        """A call whose reply is read later (_settle)."""
+        """A call whose reply is read later (with the next call that waits, or settle)."""
         if self._gone is not None:
             raise self._gone
-        self._outbox.append((op, *args))  # written with the next call that waits
-        self._pending.append((call, t, variable))
+        self._outbox.append((op, *args))
+        self._pending.append((call, t, variable, self.timeout, False))
 
     def _method(self, call: str, op: str, *args):
         status, value = self._call(op, call, None, *args)
@@ -297,7 +307,7 @@ class RemoteSlave:
         if self._gone is not None:
             raise self._gone
         if not self._reads:
-            self._settle()
+            self._drain()
         self._reads = False
 
 

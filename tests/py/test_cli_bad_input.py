@@ -120,7 +120,8 @@ def test_bad_input_is_one_line_and_writes_nothing_outside(tmp_path, inputs, args
     _check(run_cli(argv, cwd=tmp_path / "cwd"), tmp_path, inputs, before, fragments)
 
 
-@pytest.mark.parametrize("case", ["zip bomb", "set unknown", "unknown option"])
+@pytest.mark.parametrize("case", ["zip bomb", "set unknown", "unknown option",
+                                  "check without fmu"])
 def test_bad_input_through_the_real_process(tmp_path, inputs, case):
     """The same in `python -m freefloat` with TMPDIR set: exit status and stderr as a shell
     sees them (a few cases: the table above runs in the test process)."""

@@ -73,7 +73,8 @@ def test_recorded_subset_keeps_the_figures_it_has_columns_for(dist_dir: Path, tm
     r = _cli("run", str(ssp), "--stop", "0.01", "--record", "plant.ee.r", "--record",
              "trajectory.ref.r", "--out", str(out), "--no-progress")
     assert r.returncode == 0, r.stderr
-    # the path figure has its columns, the error figure has not: the generic plot instead
-    assert sorted(p.name for p in out.iterdir()) == ["parameters.json", "result.csv",
-                                                     "result.png", "trajectory.png"]
-    assert f"{out / 'trajectory.png'}, {out / 'result.png'}" in r.stdout
+    # the path figure has its columns, the error figure too (|e_p| from the two positions, as
+    # for a controller without e_p), the estimates' figure has not: the generic plot instead
+    assert sorted(p.name for p in out.iterdir()) == ["error.png", "parameters.json",
+                                                     "result.csv", "result.png", "trajectory.png"]
+    assert f"{out / 'trajectory.png'}, {out / 'error.png'}, {out / 'result.png'}" in r.stdout

@@ -265,3 +265,16 @@ def test_the_archives_own_controller_as_a_replacement_changes_nothing(freefloat_
         kw = dict(stop=0.1, record=TABLE4_RECORD)
         mine = simulate(freefloat_ssp, variant, replace=own, **kw)
         assert mine.data.tobytes() == simulate(freefloat_ssp, variant, **kw).data.tobytes()
+
+
+def test_a_hostile_fmu_is_refused_before_anything_is_written(freefloat_ssp, tmp_path):
+    """A user's FMU goes through the archive's checks (archive.safe_extract)."""
+    from freefloat.errors import ArchiveError
+
+    evil = tmp_path / "evil.fmu"
+    with zipfile.ZipFile(evil, "w") as z:
+        z.writestr("modelDescription.xml", "<fmiModelDescription/>")
+        z.writestr("../outside.txt", "x")
+    with pytest.raises(ArchiveError, match=r"entry '\.\./outside\.txt' leaves the extraction"):
+        Master(freefloat_ssp, "NoAdaptation", replace={"controller": evil})
+    assert not (tmp_path.parent / "outside.txt").exists()
