@@ -1,5 +1,6 @@
 /* Test FMUs that misbehave as a foreign FMU may (tests/py/test_isolate.py): a controller that
- * gives qdd_cmd[1..7] = 0 and, in the fmi2DoStep from t = 1 s on, does what MISBEHAVE says:
+ * gives every output a variant consumes as 0 (qdd_cmd[1..7], s, eta, deta[1..6]: it fits every
+ * variant) and, in the fmi2DoStep from t = 1 s on, does what MISBEHAVE says:
  *   1 segfault (a write through a null pointer), 2 hang (sleeps for ever), 3 abort();
  *   4 is 1 in fmi2ExitInitializationMode (before the run has a first point).
  * Built once per mode (CMakeLists.txt), FMU_MODEL_IDENTIFIER naming each. With
@@ -14,7 +15,7 @@
 
 #define STR_(x) #x
 #define STR(x) STR_(x)
-#define N_OUT 7
+#define N_OUT (7 + 3 * 6)
 #define GUID "{0b6f1c2a-7d4e-4f38-9c21-5a3e8d7b6f10}"
 #define FAIL_TIME 1.0
 
@@ -197,19 +198,28 @@ int main(int argc, char** argv) {
   fprintf(f,
           "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
           "<fmiModelDescription fmiVersion=\"2.0\" modelName=\"%s\" guid=\"%s\"\n"
-          "  description=\"qdd_cmd = 0; misbehaves (mode %d) in fmi2DoStep from t = %g s\"\n"
+          "  description=\"outputs 0; misbehaves (mode %d) from t = %g s\"\n"
           "  variableNamingConvention=\"structured\">\n"
           "  <CoSimulation modelIdentifier=\"%s\"/>\n"
-          "  <UnitDefinitions><Unit name=\"rad/s2\"><BaseUnit rad=\"1\" s=\"-2\"/></Unit>"
-          "</UnitDefinitions>\n"
+          "  <UnitDefinitions>\n"
+          "    <Unit name=\"m/s\"><BaseUnit m=\"1\" s=\"-1\"/></Unit>\n"
+          "    <Unit name=\"m/s2\"><BaseUnit m=\"1\" s=\"-2\"/></Unit>\n"
+          "    <Unit name=\"rad/s\"><BaseUnit rad=\"1\" s=\"-1\"/></Unit>\n"
+          "    <Unit name=\"rad/s2\"><BaseUnit rad=\"1\" s=\"-2\"/></Unit>\n"
+          "  </UnitDefinitions>\n"
           "  <DefaultExperiment stepSize=\"0.001\"/>\n  <ModelVariables>\n",
           STR(FMU_MODEL_IDENTIFIER), GUID, MISBEHAVE, FAIL_TIME, STR(FMU_MODEL_IDENTIFIER));
-  for (int i = 0; i < N_OUT; ++i)
+  /* value references 0..24: qdd_cmd[1..7], then s, eta, deta[1..6] (linear, then angular) */
+  static const char* const arrays[] = {"s", "eta", "deta"};
+  static const char* const units[][2] = {{"m/s", "rad/s"}, {"m/s", "rad/s"}, {"m/s2", "rad/s2"}};
+  for (int vr = 0; vr < N_OUT; ++vr) {
+    const int a = vr < 7 ? -1 : (vr - 7) / 6, i = vr < 7 ? vr : (vr - 7) % 6;
     fprintf(f,
-            "    <ScalarVariable name=\"qdd_cmd[%d]\" valueReference=\"%d\" "
-            "causality=\"output\" initial=\"exact\"><Real unit=\"rad/s2\" start=\"0\"/>"
+            "    <ScalarVariable name=\"%s[%d]\" valueReference=\"%d\" "
+            "causality=\"output\" initial=\"exact\"><Real unit=\"%s\" start=\"0\"/>"
             "</ScalarVariable>\n",
-            i + 1, i);
+            a < 0 ? "qdd_cmd" : arrays[a], i + 1, vr, a < 0 ? "rad/s2" : units[a][i < 3 ? 0 : 1]);
+  }
   fprintf(f, "  </ModelVariables>\n  <ModelStructure>\n    <Outputs>\n");
   for (int i = 0; i < N_OUT; ++i)
     fprintf(f, "      <Unknown index=\"%d\" dependencies=\"\"/>\n", i + 1);

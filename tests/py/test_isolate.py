@@ -137,31 +137,35 @@ def test_timeout_without_isolate_is_refused(freefloat_ssp):
 
 def test_in_a_sweep_crashing_runs_are_error_rows_the_others_complete(freefloat_ssp,
                                                                      misbehaving, tmp_path):
-    """The study's own step (1 ms): the composite law's plant cannot integrate 10 ms steps."""
+    """A segfault under one variant, a hang under another, the third runs the archive's own
+    controller: two error rows, one finished row. The study's own step (1 ms): the composite
+    law's plant cannot integrate 10 ms steps."""
     study = tmp_path / "study.toml"
     study.write_text(f'''ssp = "{freefloat_ssp}"
-variants = ["NoAdaptation", "Composite"]
+variants = ["NoAdaptation", "SystemStructure", "Composite"]
 stop = 1.002
 step = 0.001
 samples = 0
 seed = 1
-isolate = true
-call_timeout = 5
+isolate = "replaced"
+call_timeout = 1
 [replace.NoAdaptation]
 controller = {json.dumps(str(misbehaving("segfault")))}
+[replace.SystemStructure]
+controller = {json.dumps(str(misbehaving("hang")))}
 [[case]]
 "plant.target.mass" = 80.0
 ''')
     r = sweep(study, tmp_path / "out", workers=1, progress=False)
-    rows = pq.read_table(tmp_path / "out" / "results.parquet").to_pylist()
-    assert r.rows == 2 and len(rows) == 2
-    for row in rows:
-        if row["variant"] == "NoAdaptation":
-            assert row["status"] == "error"
-            assert row["message"].startswith("fmi2DoStep: component 'controller' crashed at "
-                                             "t=1 s (killed by SIGSEGV"), row["message"]
-        else:
-            assert row["status"] == "ok" and math.isfinite(row["rms"]), row["message"]
+    rows = {row["variant"]: row for row in
+            pq.read_table(tmp_path / "out" / "results.parquet").to_pylist()}
+    assert r.rows == 3 and r.errors == 2
+    crash = "fmi2DoStep: component 'controller' crashed at t=1 s (killed by SIGSEGV"
+    hang = "fmi2DoStep: component 'controller' did not return within 1 s at t=1 s"
+    assert rows["NoAdaptation"]["message"].startswith(crash), rows["NoAdaptation"]
+    assert rows["SystemStructure"]["message"].startswith(hang), rows["SystemStructure"]
+    ok = rows["Composite"]
+    assert ok["status"] == "ok" and math.isfinite(ok["rms"]) and ok["steps"] == 1002, ok
 
 
 def test_a_study_whose_runs_all_failed_still_gets_its_summary(freefloat_ssp, tmp_path):
