@@ -15,7 +15,7 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, Sequence
+from typing import Callable, Mapping, Sequence
 
 from freefloat.cosim.archive import SspArchive
 from freefloat.cosim.master import SimulationResult, simulate
@@ -92,7 +92,9 @@ def run_table4(ssp: str | Path, out: str | Path, overrides: Sequence[str] = (),
                step: float | None = None, stop: float | None = None,
                progress: bool | None = None,
                on_start: Callable[[str, str], None] | None = None,
-               sensing: str = "ideal", record_extra: Sequence[str] = ()) -> Table4:
+               sensing: str = "ideal", record_extra: Sequence[str] = (),
+               replace: Mapping[str, str | Path] | None = None, isolate: object = None,
+               timeout: float | None = None) -> Table4:
     """Runs the laws and writes the table, the CSVs and the figures into `out`.
 
     Parameters:
@@ -105,6 +107,8 @@ def run_table4(ssp: str | Path, out: str | Path, overrides: Sequence[str] = (),
         sensing: "ideal" (the sensor's identity defaults; laws none, gradient, composite) or
             "realistic" (resources/sensing_realistic.ssv bound to the sensor; law 3 as well).
         record_extra: outputs recorded beside RECORD (the replay's base pose and q).
+        replace, isolate, timeout: users' FMUs and isolation in every law (see Master); a
+            replacement that does not fit a law's variant stops the table with its check.
     """
     overrides = sensing_overrides(ssp, sensing) + list(overrides)
     out = Path(out)
@@ -116,7 +120,8 @@ def run_table4(ssp: str | Path, out: str | Path, overrides: Sequence[str] = (),
             on_start(law, variant)
         results[law] = simulate(ssp, variant, stop=stop, step=step, overrides=overrides,
                                 record=RECORD + [p for p in record_extra if p not in RECORD],
-                                progress=progress)
+                                progress=progress, replace=replace, isolate=isolate,
+                                timeout=timeout)
         files.append(write_csv(results[law].data, out / f"result_{law}.csv"))
     rms = {law: rms_position_error(r.data) for law, r in results.items()}
     first = results["none"]
