@@ -59,10 +59,13 @@ def _joint_count(fmu: Path) -> int:
     return sum(1 for v in md.modelVariables if v.name.startswith("q0["))
 
 
-def _start(fmu: Path, prefix: str) -> np.ndarray:
+def _starts(fmu: Path, name: str) -> np.ndarray:
+    """Start values of the scalar `name` or of the array name[1..n] of an FMU."""
     import fmpy
     md = fmpy.read_model_description(str(fmu), validate=False)
-    return np.array([float(v.start) for v in md.modelVariables if v.name.startswith(prefix)])
+    return np.array([float(v.start) for v in md.modelVariables
+                     if v.name == name or (v.name.startswith(name + "[")
+                                           and v.name[len(name) + 1:-1].isdigit())])
 
 
 def _table() -> Path:
@@ -102,13 +105,7 @@ def write_fmus(urdf: str | Path, ee: str, out: str | Path, dist: str | Path, *,
                         "from their resources are not built yet)")
     q0 = initial_configuration(robot, q0_deg)
     _check_physical_for_fmus(robot)
-    params = robot.parameters()
-    traj = trajectory_parameters(robot, q0, _start(dist / "plant.fmu", "target.com["))
-    plant = {**params, **robot.limit_parameters(),
-             **{f"q0[{k + 1}]": float(a) for k, a in enumerate(q0)}}
-    controller = {**params, **_rest_pose(robot, q0)}
-    values = {"plant": plant, "controller": controller, "controller_gj": controller,
-              "trajectory": traj}
+    values = _start_values(robot, q0, dist)
     out.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(dir=out, prefix=".fmus-") as tmp:
         stage = Path(tmp)
@@ -118,9 +115,11 @@ def write_fmus(urdf: str | Path, ee: str, out: str | Path, dist: str | Path, *,
             else:
                 shutil.copyfile(dist / f"{name}.fmu", stage / f"{name}.fmu")
         _write_ssp(stage)
-        amplitude = _amplitude(stage, robot, _start(dist / "trajectory.fmu", "A")[0])
-        if amplitude != _start(dist / "trajectory.fmu", "A")[0]:
-            write_fmu(dist / "trajectory.fmu", stage / "trajectory.fmu", {**traj, "A": amplitude})
+        chapter = float(_starts(dist / "trajectory.fmu", "A")[0])
+        amplitude = _amplitude(stage, robot, chapter)
+        if amplitude != chapter:
+            write_fmu(dist / "trajectory.fmu", stage / "trajectory.fmu",
+                      {**values["trajectory"], "A": amplitude})
             _write_ssp(stage)
         files = []
         for path in sorted(stage.rglob("*")):
@@ -130,6 +129,17 @@ def write_fmus(urdf: str | Path, ee: str, out: str | Path, dist: str | Path, *,
                 path.replace(target)
                 files.append(target)
     return Written(robot, q0, amplitude, files, robot.notices)
+
+
+def _start_values(robot: Robot, q0: np.ndarray, dist: Path) -> dict[str, dict[str, float]]:
+    """What each robot FMU gets in its resources/parameters.txt, by FMU name."""
+    params = robot.parameters()
+    target_com = _starts(dist / "plant.fmu", "target.com")
+    plant = {**params, **robot.limit_parameters(),
+             **{f"q0[{k + 1}]": float(a) for k, a in enumerate(q0)}}
+    controller = {**params, **_rest_pose(robot, q0)}
+    return {"plant": plant, "controller": controller, "controller_gj": controller,
+            "trajectory": trajectory_parameters(robot, q0, target_com)}
 
 
 #: The Table 4 amplitudes tried, largest first (m); the chapter's is the first.
@@ -143,7 +153,7 @@ def _amplitude(stage: Path, robot: Robot, chapter: float) -> float:
     candidate (under a second each): a workspace of a free-floating arm depends on how its
     base moves, which only the dynamics tells."""
     from freefloat.cosim.master import simulate
-    limit = _start(stage / "controller.fmu", "cond_max")[0]
+    limit = float(_starts(stage / "controller.fmu", "cond_max")[0])
     worst = {}
     fmu_log = logging.getLogger("freefloat.fmu")  # a trial's near-singular warnings are expected
     for a in (chapter, *[x for x in AMPLITUDES if x < chapter]):
