@@ -103,6 +103,7 @@ Api load(const std::string& path) {
 
 struct Profile {
   std::string guid;
+  std::string resources = "file:///";  ///< fmuResourceLocation (a robot FMU's resources/)
   double step = 1e-3;
   std::vector<std::pair<unsigned, double>> reals;
   std::vector<std::pair<unsigned, int>> integers;
@@ -129,6 +130,8 @@ Profile readProfile(const std::string& path) {
     if (!(line >> key)) continue;
     if (key == "guid") {
       line >> p.guid;
+    } else if (key == "resources") {
+      line >> p.resources;
     } else if (key == "step") {
       line >> p.step;
     } else if (key == "real") {
@@ -177,8 +180,8 @@ using Lines = std::vector<std::vector<double>>;
 class Run {
  public:
   Run(const Api& api, const Profile& p, const char* name) : a_(api), p_(p) {
-    c_ = a_.instantiate(name, fmi2CoSimulation, p.guid.c_str(), "file:///", &callbacks, fmi2False,
-                        fmi2False);
+    c_ = a_.instantiate(name, fmi2CoSimulation, p.guid.c_str(), p.resources.c_str(), &callbacks,
+                        fmi2False, fmi2False);
     if (!c_) throw std::runtime_error(std::string("fmi2Instantiate of ") + name + " failed");
   }
   ~Run() { a_.freeInstance(c_); }

@@ -348,3 +348,35 @@ def test_panda_fmus_alone_log_nothing(panda_set, name):
                           logger=logger, debug_logging=True)
     assert messages == [], messages[:3]
     assert all(np.isfinite(result[n]).all() for n in result.dtype.names)
+
+
+def test_panda_plant_win64_under_wine_reads_its_resource(panda_set, build_dir, tmp_path):
+    """The win64 binary finds resources/parameters.txt from a Windows resource URI
+    (file:///Z:/...) and runs the Panda as the linux64 binary does (tests/fmu_runner, the
+    acceleration-mode profile; the tolerance of test_win64_wine.py's plant in that mode)."""
+    from fmurun import WINE, profiles, run, wine_env
+    from test_win64_wine import DEFAULT_TOLERANCE
+
+    out, _ = panda_set
+    unzipped = fmikit.extract_fmu(out / "plant.fmu", tmp_path / "fmu")
+    native = build_dir / "tests" / "fmu_runner" / "fmu_runner"
+    exe = build_dir / "win64" / "tests" / "fmu_runner" / "fmu_runner.exe"
+    assert native.is_file() and exe.is_file(), "build first (make build)"
+    p = profiles(out / "plant.fmu", out / "freefloat.ssp")[0]
+    assert p.name == "plant-acceleration", p.name
+    resources = (unzipped / "resources").resolve()
+    lin_profile = p.write(tmp_path / "linux.txt")
+    win_profile = p.write(tmp_path / "win.txt")
+    with open(lin_profile, "a") as f:
+        f.write(f"resources file://{resources}\n")
+    with open(win_profile, "a") as f:
+        f.write(f"resources file:///Z:{resources}\n")
+    so = unzipped / "binaries" / "linux64" / "plant.so"
+    dll = unzipped / "binaries" / "win64" / "plant.dll"
+    lin = run([str(native)], so, lin_profile, tmp_path / "out.linux64")
+    win = run([WINE, str(exe)], dll, win_profile, tmp_path / "out.win64", wine_env(build_dir),
+              wine=True)
+    for r in (lin, win):
+        assert r.stdout.strip().endswith("warnings 0"), r.stderr
+    scale = np.maximum(np.abs(lin.outputs).max(axis=0), 1e-300)
+    assert (np.abs(lin.outputs - win.outputs) / scale).max() <= DEFAULT_TOLERANCE
