@@ -380,3 +380,19 @@ def test_panda_plant_win64_under_wine_reads_its_resource(panda_set, build_dir, t
         assert r.stdout.strip().endswith("warnings 0"), r.stderr
     scale = np.maximum(np.abs(lin.outputs).max(axis=0), 1e-300)
     assert (np.abs(lin.outputs - win.outputs) / scale).max() <= DEFAULT_TOLERANCE
+
+
+def test_motion_leaving_the_workspace_everywhere_is_refused(tmp_path, dist_dir):
+    """The Panda with the chapter's q0 clipped to its joint stops (elbow nearly straight):
+    the Jacobian check passes (cond ~37), but H_em is near-singular along every amplitude's
+    run; the command refuses, naming each amplitude's cond(H_em), and writes nothing."""
+    path, ee, _ = SHIPPED["panda"]
+    q0 = [9, -80.8008, -63, -21.1994, 69, 46, 72]
+    out = tmp_path / "out"
+    with pytest.raises(UrdfError) as err:
+        write_fmus(path, ee, out, dist_dir, satellite=Satellite(CHAPTER_BASE, MOUNT), q0_deg=q0)
+    message = str(err.value)
+    assert message.startswith("panda.urdf: the Table 4 motion leaves the workspace at q0 for "
+                              "every amplitude") and "give another --q0" in message, message
+    assert all(f"{a:g} m: " in message for a in AMPLITUDES)
+    assert not any(p.is_file() for p in out.rglob("*"))
