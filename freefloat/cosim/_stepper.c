@@ -3,21 +3,24 @@
  * One macro step is what Master._advance does in Python: fmi2DoStep of every FMU from t_k to
  * t_k + h, then at t_{k+1} = t0 + (k+1) h the communication point's gets and sets in schedule
  * order (a set gathers its values from y, applies the connection's factor and offset when they
- * are not the identity), a check that every output read is finite, and the point's row of y
- * and u copied into the recording. The same calls with the same values in the same order, so
- * the results are bit-identical to the Python loop (no contraction of x * f + o into an FMA:
- * setup.py compiles with -ffp-contract=off, and t_k is t0 + k * h as in Python).
+ * are not the identity), a check that every output read is finite, the running sums of
+ * squares of the point (the RMS of eq. 28 over every point, however the record is sampled) and,
+ * at every `every`-th point, the recorded values of y and u gathered into the next row of the
+ * record buffer (freefloat/cosim/recorder.py, bounded: it is written out when full). The same
+ * calls with the same values in the same order, so the results are bit-identical to the Python
+ * loop (no contraction of x * f + o or s + v * v into an FMA: setup.py compiles with
+ * -ffp-contract=off, and t_k is t0 + k * h as in Python).
  *
- * The loop stops at the first call that returns more than fmi2Warning or at a non-finite
- * output and says which; the Python side turns that into the master's error message. The GIL
- * is released while it runs: the FMUs' logger callbacks (ctypes) take it back themselves.
+ * The loop stops at the first call that returns more than fmi2Warning, at a non-finite output
+ * or at a point to record when the buffer is full, and says which; the Python side turns that
+ * into the master's error message, or writes the buffer out and records the point. The GIL is
+ * released while it runs: the FMUs' logger callbacks (ctypes) take it back themselves.
  */
 #define PY_SSIZE_T_CLEAN
 #include <Python.h>
 #include <math.h>
 #include <stddef.h>
 #include <stdint.h>
-#include <string.h>
 #ifdef _WIN32
 #include <windows.h>
 #else
@@ -57,8 +60,24 @@ typedef struct {
   Py_ssize_t ny;
   const double* u;
   Py_ssize_t nu;
-  double* Y; /* recorded rows: row k of y at Y + k * ny */
-  double* U;
+  /* The record: rows of n_ry values of y then n_ru of u, at the points k with k % every == 0;
+   * fill of capacity rows are used (the Python side empties the buffer). */
+  const Py_ssize_t* rec_y;
+  Py_ssize_t n_ry;
+  const Py_ssize_t* rec_u;
+  Py_ssize_t n_ru;
+  double* rows;
+  Py_ssize_t capacity;
+  Py_ssize_t fill;
+  Py_ssize_t every;
+  /* Running sums of squares: group g sums y[sq_index[i]]^2 for i in [sq_end[g-1], sq_end[g]);
+   * sq_last[g] is the last completed point's term, added to sq_sum[g] when the next step
+   * starts (a change between steps may still propagate that point again). */
+  const Py_ssize_t* sq_index;
+  const Py_ssize_t* sq_end;
+  Py_ssize_t n_sq;
+  double* sq_sum;
+  double* sq_last;
   double* seconds; /* NULL, or per FMU the time inside fmi2GetReal, fmi2SetReal, fmi2DoStep */
 } ff_plan;
 
@@ -76,17 +95,42 @@ static double now(void) {
 #endif
 }
 
-enum { FF_OK = 0, FF_DO_STEP = 1, FF_GET = 2, FF_SET = 3, FF_NOT_FINITE = 4 };
+enum { FF_OK = 0, FF_DO_STEP = 1, FF_GET = 2, FF_SET = 3, FF_NOT_FINITE = 4, FF_FULL = 5 };
 enum { FMI2_WARNING = 1, FMI2_TRUE = 1 };
 
+/* The squares of the point just propagated, per group, left to right as the Python loop. */
+static void squares(const ff_plan* p) {
+  Py_ssize_t i = 0;
+  for (Py_ssize_t g = 0; g < p->n_sq; ++g) {
+    double s = 0.0;
+    for (; i < p->sq_end[g]; ++i) {
+      const double v = p->y[p->sq_index[i]];
+      s += v * v;
+    }
+    p->sq_last[g] = s;
+  }
+}
+
+/* One row of the record from y and u. */
+static void record(ff_plan* p) {
+  double* row = p->rows + p->fill * (p->n_ry + p->n_ru);
+  for (Py_ssize_t i = 0; i < p->n_ry; ++i) row[i] = p->y[p->rec_y[i]];
+  for (Py_ssize_t i = 0; i < p->n_ru; ++i) row[p->n_ry + i] = p->u[p->rec_u[i]];
+  ++p->fill;
+}
+
 /* Steps from point k0 to k1 (k0 < k1). Returns the code; *k_done is the last point completed
- * (recorded), *where the FMU (do step) or operation (get, set) that failed, *status its
- * status. */
-static int run(const ff_plan* p, Py_ssize_t k0, Py_ssize_t k1, double t0, double h,
+ * (FF_FULL: completed but not recorded), *where the FMU (do step) or operation (get, set)
+ * that failed, *status its status. */
+static int run(ff_plan* p, Py_ssize_t k0, Py_ssize_t k1, double t0, double h,
                Py_ssize_t* k_done, Py_ssize_t* where, int* status) {
   for (Py_ssize_t k = k0; k < k1; ++k) {
     *k_done = k;
     const double t = t0 + (double)k * h;
+    for (Py_ssize_t g = 0; g < p->n_sq; ++g) { /* point k is final now */
+      p->sq_sum[g] += p->sq_last[g];
+      p->sq_last[g] = 0.0;
+    }
     for (Py_ssize_t i = 0; i < p->n_fmus; ++i) {
       const ff_fmu* f = &p->fmus[i];
       const double c0 = p->seconds != NULL ? now() : 0.0;
@@ -131,8 +175,14 @@ static int run(const ff_plan* p, Py_ssize_t k0, Py_ssize_t k1, double t0, double
         return FF_NOT_FINITE;
       }
     }
-    memcpy(p->Y + (k + 1) * p->ny, p->y, (size_t)p->ny * sizeof(double));
-    memcpy(p->U + (k + 1) * p->nu, p->u, (size_t)p->nu * sizeof(double));
+    squares(p);
+    if ((k + 1) % p->every == 0) {
+      if (p->fill == p->capacity) {
+        *k_done = k + 1;
+        return FF_FULL;
+      }
+      record(p);
+    }
   }
   *k_done = k1;
   return FF_OK;
@@ -143,11 +193,13 @@ static PyObject* advance(PyObject* self, PyObject* args) {
   Py_ssize_t address, k0, k1;
   double t0, h;
   if (!PyArg_ParseTuple(args, "nnndd:advance", &address, &k0, &k1, &t0, &h)) return NULL;
-  if (address == 0 || k0 < 0 || k1 < k0) {
-    PyErr_SetString(PyExc_ValueError, "advance: no plan, or k1 < k0 or k0 < 0");
+  ff_plan* plan = (ff_plan*)address;
+  if (address == 0 || k0 < 0 || k1 < k0 || plan->every < 1 || plan->fill < 0 ||
+      plan->fill > plan->capacity) {
+    PyErr_SetString(PyExc_ValueError,
+                    "advance: no plan, k1 < k0, k0 < 0, or a record interval or fill out of range");
     return NULL;
   }
-  const ff_plan* plan = (const ff_plan*)address;
   Py_ssize_t k_done = k0, where = -1;
   int status = 0;
   PyThreadState* thread = PyEval_SaveThread();
@@ -173,7 +225,8 @@ static PyObject* layout(PyObject* self, PyObject* unused) {
       put(d, "plan", sizeof(ff_plan)) || put(d, "op.n", offsetof(ff_op, n)) ||
       put(d, "op.gather", offsetof(ff_op, gather)) ||
       put(d, "op.offset", offsetof(ff_op, offset)) || put(d, "plan.ops", offsetof(ff_plan, ops)) ||
-      put(d, "plan.nu", offsetof(ff_plan, nu)) || put(d, "plan.U", offsetof(ff_plan, U)) ||
+      put(d, "plan.nu", offsetof(ff_plan, nu)) || put(d, "plan.fill", offsetof(ff_plan, fill)) ||
+      put(d, "plan.sq_last", offsetof(ff_plan, sq_last)) ||
       put(d, "plan.seconds", offsetof(ff_plan, seconds))) {
     Py_DECREF(d);
     return NULL;

@@ -3,7 +3,9 @@
 One run: the archive loaded as a pipeline of five stages (load.py: open safely, read the system
 description, bind components and units, schedule, allocate), then the FMUs instantiated,
 initialized and stepped (stepping.py), changes applied between steps (modifiers.py; a scenario,
-scenario.py, is a list of them at given times) and the result collected (result.py).
+scenario.py, is a list of them at given times), the record kept in a bounded buffer and, for
+a streamed run, written to its files as it goes (recorder.py), and the result collected
+(result.py; resultfile.py reads a streamed run's files).
 
 The run can be driven step by step (initialize, step_until, get/set/bias/reset between steps,
 result); `run` and `simulate` are that with no change between the first and the last step.
@@ -15,16 +17,21 @@ import math
 from pathlib import Path
 from typing import Mapping, Sequence
 
+import freefloat
 from freefloat.cosim.access import BetweenSteps
-from freefloat.cosim.limits import check_points
+from freefloat.cosim.limits import check_points, count_points
 from freefloat.cosim.load import load_run
 from freefloat.cosim.modifiers import Changes
-from freefloat.cosim.result import SimulationResult, collect
+from freefloat.cosim.pacing import Pacer
+from freefloat.cosim.recorder import MemorySink, Recorder, Recording, Sums, file_sinks
+from freefloat.cosim.result import SimulationResult, collect, plan
+from freefloat.cosim.resultfile import StreamedResult, load_result
 from freefloat.cosim.scenario import Scenario, load_scenario
 from freefloat.cosim.stepping import Stepping
-from freefloat.errors import ScenarioError, SspError
+from freefloat.errors import OutputError, ScenarioError, SspError
 
-__all__ = ["Master", "SimulationResult", "simulate"]
+__all__ = ["Master", "Recording", "SimulationResult", "StreamedResult", "load_result",
+           "simulate"]
 ScenarioLike = str | Path | Mapping | Scenario | None
 
 
@@ -54,6 +61,7 @@ class Master(BetweenSteps):
                  overrides: Sequence[str] | Mapping[str, object] = (),
                  record: Sequence[str] | None = None, workdir: str | Path | None = None):
         loaded = load_run(ssp, variant, overrides, record, workdir)
+        self.ssp = Path(ssp)
         self.archive, self.spec, self.system = loaded.archive, loaded.spec, loaded.system
         self.schedule, self.buffers = loaded.schedule, loaded.buffers
         self.order = list(self.system.components)
@@ -108,7 +116,8 @@ class Master(BetweenSteps):
 
     def initialize(self, start: float | None = None, stop: float | None = None,
                    step: float | None = None, progress: bool | None = None,
-                   scenario: ScenarioLike = None) -> float:
+                   scenario: ScenarioLike = None, recording: Recording | None = None,
+                   real_time: float | None = None) -> float:
         """Instantiates the FMUs, applies start values (and changes made with set before),
         initializes them and propagates the first communication point; returns t0.
 
@@ -119,6 +128,10 @@ class Master(BetweenSteps):
             progress: progress bar on stderr (None: when stderr is a terminal, long runs).
             scenario: an OSP scenario (file, dict or Scenario) whose events act at their
                 communication points; every event is checked before the FMUs are loaded.
+            recording: where and how the run records (Recording; default every point in
+                memory); with `out`, the run streams to its files and result() reads them.
+            real_time: pace the loop so that simulated time follows the wall clock times
+                this factor (1: real time); None: as fast as it goes. Results are the same.
         """
         if self.inst is not None:
             raise ScenarioError("initialize: the run is already initialized (terminate() it "
@@ -127,8 +140,25 @@ class Master(BetweenSteps):
         if stop is None and sc is not None and sc.end is not None:
             stop = (self.spec.start_time if start is None else float(start)) + sc.end
         t0, h, n = run_times(self, start, stop, step)
+        rec = recording or Recording()
+        every = rec.every(h)
         self.changes.schedule(sc, t0, h, n)
-        self.run_ = Stepping(self.system, self.buffers, self.changes, t0, h, n, progress)
+        names, rec_y, rec_u, free = plan(self.buffers, self.changes)
+        if rec.out is not None:
+            make_dir(Path(rec.out))
+        check_points(t0, t0 + n * h, h, len(names) + 1, every, rec.out)
+        sums = Sums(self.buffers, rec.squares)
+        pacer = None if real_time is None else Pacer(real_time, h)
+        meta = self._meta(rec, names, rec_u, free, t0, h, n)
+        sinks = [MemorySink()] if rec.out is None else file_sinks(rec, names, meta)
+        recorder = Recorder(names, rec_y, rec_u, [] if rec.out is None else free, self.changes,
+                            every, t0, h, sinks, rec.chunk_bytes)
+        recorder.interval = rec.interval
+        self.recording = rec
+        self.run_ = Stepping(self.system, self.buffers, self.changes, t0, h, n, progress,
+                             recorder, sums, pacer)
+        self.run_.meta = meta
+        self.changes.admit = self.run_.admit
         try:
             self.run_.start()
         except BaseException:
@@ -137,6 +167,20 @@ class Master(BetweenSteps):
         finally:
             self.loop = "python" if self.run_.stepper is None else "c"
         return t0
+
+    def _meta(self, rec: Recording, names: list[str], rec_u: list[int],
+              free: list[tuple[str, float]], t0: float, h: float, n: int) -> dict:
+        """The result files' metadata when the run starts (status running)."""
+        b = self.buffers
+        changed = [(b.u_names[p], b.y_names[int(b.u_source[p])]) for p in rec_u] + \
+            [(name, None) for name, _ in free]
+        return {"freefloat": freefloat.__version__, "archive": str(self.ssp),
+                "variant": self.spec.ssd, "start": t0, "stop": t0 + n * h, "step": h,
+                "steps": 0, "record_interval": rec.interval, "columns": names,
+                "changed": changed, "schedule": self.schedule.describe(),
+                "ignored": list(self.system.ignored), "parameters": {}, "sums": {},
+                "points": 0, "wall_time": 0.0, "pacing": None, "status": "running",
+                "error": None, "metadata": dict(rec.metadata)}
 
     def step_until(self, t: float) -> float:
         """Steps whole communication steps to the last point t0 + k·h not after t (to 1e-9
@@ -151,29 +195,46 @@ class Master(BetweenSteps):
         run.advance(k_end)
         return run.time
 
-    def result(self) -> SimulationResult:
-        """The recorded rows from t0 to now (see result.collect)."""
+    def result(self) -> SimulationResult | StreamedResult:
+        """The recorded rows from t0 to now (see result.collect); of a streamed run, its
+        files (a StreamedResult; while the run goes, the chunks written so far)."""
         if self.run_ is None:
             raise ScenarioError("result: nothing was run (call initialize())")
+        if not self.run_.recorder.in_memory:
+            rec = self.recording
+            return load_result(Path(rec.out) / f"{rec.stem}.json")
         return collect(self.run_, self.changes, self.spec.ssd, self.schedule.describe(),
                        self.system.ignored)
 
     def terminate(self) -> None:
-        """Terminates and frees the FMU instances; result() stays available. Never raises."""
+        """Terminates and frees the FMU instances and closes the result files; result()
+        stays available. Raises only when a result file cannot be written."""
         if self.inst is not None:
-            self.run_.terminate()
-            self.changes.clear()
+            self.changes.admit = None
+            try:
+                self.run_.terminate()
+            finally:
+                self.changes.clear()
 
     def run(self, start: float | None = None, stop: float | None = None,
             step: float | None = None, progress: bool | None = None,
-            scenario: ScenarioLike = None) -> SimulationResult:
+            scenario: ScenarioLike = None, recording: Recording | None = None,
+            real_time: float | None = None) -> SimulationResult | StreamedResult:
         """Simulates from start to stop with communication step `step` (see initialize)."""
-        self.initialize(start, stop, step, progress, scenario)
+        self.initialize(start, stop, step, progress, scenario, recording, real_time)
         try:
             self.run_.advance(self.run_.n)
-            return self.result()
         finally:
             self.terminate()
+        return self.result()
+
+
+def make_dir(out: Path) -> None:
+    """The directory of a streamed run's files, created."""
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise OutputError(f"{out}: cannot write the result there ({e.strerror or e})") from None
 
 
 def run_times(m: Master, start: float | None, stop: float | None, step: float | None
@@ -188,7 +249,7 @@ def run_times(m: Master, start: float | None, stop: float | None, step: float | 
     if h is None or not h > 0:
         raise SspError(f"{m.spec.ssd}: no positive step size (the FMUs declare none); "
                        "give one")
-    n = check_points(t0, t1, h, len(m.buffers.y) + len(m.buffers.u))
+    n = count_points(t0, t1, h)  # the record's size is checked once its columns are known
     # t_k = t0 + k h must hit the stop time; 1e-9 relative leaves room for decimal steps.
     if n < 1 or abs(t0 + n * h - t1) > 1e-9 * max(1.0, abs(t1)):
         raise SspError(f"stop time {t1} is not start time {t0} plus a positive whole "
@@ -200,8 +261,9 @@ def simulate(ssp: str | Path, variant: str | None = None, *, start: float | None
              stop: float | None = None, step: float | None = None,
              overrides: Sequence[str] | Mapping[str, object] = (),
              record: Sequence[str] | None = None, progress: bool | None = None,
-             workdir: str | Path | None = None,
-             scenario: ScenarioLike = None) -> SimulationResult:
+             workdir: str | Path | None = None, scenario: ScenarioLike = None,
+             recording: Recording | None = None,
+             real_time: float | None = None) -> SimulationResult | StreamedResult:
     """Loads and runs one variant of an SSP archive.
 
     Parameters:
@@ -215,8 +277,12 @@ def simulate(ssp: str | Path, variant: str | None = None, *, start: float | None
         progress: progress bar on stderr; None: when stderr is a terminal and the run is long.
         workdir: parent of the temporary extraction directory.
         scenario: an OSP scenario file (.json, .yml, .yaml) or its content as a dict.
+        recording: where and how to record (Recording: out directory and formats, record
+            interval, running sums of squares); default every point in memory.
+        real_time: pace the run at this multiple of the wall clock (None: free running).
 
-    Returns a SimulationResult; raises a FreeFloatError subclass with a one-line message.
+    Returns a SimulationResult (in memory) or a StreamedResult (recording.out: the files,
+    read lazily); raises a FreeFloatError subclass with a one-line message.
     """
     with Master(ssp, variant, overrides, record, workdir) as m:
-        return m.run(start, stop, step, progress, scenario)
+        return m.run(start, stop, step, progress, scenario, recording, real_time)

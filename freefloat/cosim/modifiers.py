@@ -179,6 +179,9 @@ class Changes:
         self.shown_u: set[int] = set()            # consumer columns to show
         self.events: list[_Event] = []
         self.next_k = math.inf                    # point of the next event
+        # The running record's check of the columns a change between steps shows
+        # (Stepping.admit), None before initialization.
+        self.admit: Callable[[tuple[set[int], set[int], set[str]], str], None] | None = None
         consumers: dict[int, list[int]] = {}
         for p, src in enumerate(buffers.u_source):
             consumers.setdefault(int(src), []).append(p)
@@ -212,7 +215,18 @@ class Changes:
         target = self.target(name, where)
         now = self.now()
         v = checked(target, action, value, where, now is not None)
+        if now is not None and self.admit is not None:
+            self.admit(self.needs(target), where)
         self._apply(target, action, v, None if now is None else now[1])
+
+    def needs(self, target: Target) -> tuple[set[int], set[int], set[str]]:
+        """The result columns a change of target shows: y positions, u positions and free
+        variables."""
+        if target.kind == "output":
+            return {target.index}, set(self.consumers[target.index]), set()
+        if target.kind == "input":
+            return set(), {target.index}, set()
+        return set(), set(), {target.name}
 
     def _apply(self, target: Target, action: str, value, k: int | None) -> None:
         mod = None if action == "reset" else Modifier(action, value)

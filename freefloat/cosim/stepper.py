@@ -37,17 +37,25 @@ class _Op(ctypes.Structure):
                 ("offset", _dp)]
 
 
+_ip = ctypes.POINTER(ctypes.c_ssize_t)
+
+
 class _Plan(ctypes.Structure):
     _fields_ = [("n_fmus", ctypes.c_ssize_t), ("fmus", ctypes.POINTER(_Fmu)),
                 ("n_ops", ctypes.c_ssize_t), ("ops", ctypes.POINTER(_Op)),
                 ("y", _dp), ("ny", ctypes.c_ssize_t), ("u", _dp), ("nu", ctypes.c_ssize_t),
-                ("Y", _dp), ("U", _dp), ("seconds", _dp)]
+                ("rec_y", _ip), ("n_ry", ctypes.c_ssize_t), ("rec_u", _ip),
+                ("n_ru", ctypes.c_ssize_t), ("rows", _dp), ("capacity", ctypes.c_ssize_t),
+                ("fill", ctypes.c_ssize_t), ("every", ctypes.c_ssize_t),
+                ("sq_index", _ip), ("sq_end", _ip), ("n_sq", ctypes.c_ssize_t),
+                ("sq_sum", _dp), ("sq_last", _dp), ("seconds", _dp)]
 
 
 def _layout() -> dict[str, int]:
     return {"fmu": ctypes.sizeof(_Fmu), "op": ctypes.sizeof(_Op), "plan": ctypes.sizeof(_Plan),
             "op.n": _Op.n.offset, "op.gather": _Op.gather.offset, "op.offset": _Op.offset.offset,
-            "plan.ops": _Plan.ops.offset, "plan.nu": _Plan.nu.offset, "plan.U": _Plan.U.offset,
+            "plan.ops": _Plan.ops.offset, "plan.nu": _Plan.nu.offset,
+            "plan.fill": _Plan.fill.offset, "plan.sq_last": _Plan.sq_last.offset,
             "plan.seconds": _Plan.seconds.offset}
 
 
@@ -61,7 +69,7 @@ def available() -> bool:
     return True
 
 
-OK, DO_STEP, GET, SET, NOT_FINITE = range(5)
+OK, DO_STEP, GET, SET, NOT_FINITE, FULL = range(6)
 
 
 def _address(pointer) -> int:
@@ -69,15 +77,21 @@ def _address(pointer) -> int:
     return ctypes.cast(pointer, ctypes.c_void_p).value
 
 
+def _check(*arrays: np.ndarray, dtype=np.float64) -> None:
+    for a in arrays:
+        if a.dtype != dtype or not a.flags.c_contiguous:
+            raise ValueError(f"the master's buffers must be contiguous {np.dtype(dtype)} arrays")
+
+
 class Stepper:
     """The plan of one initialized run. `advance(k0, k1)` steps from point k0 to k1 and
-    returns (code, k_done, where, status) as _stepper.c defines them."""
+    returns (code, k_done, where, status) as _stepper.c defines them; the record buffer
+    (recorder.Recorder: `rows`, `rec_y`, `rec_u`, `fill`, `every`) and the running sums
+    (recorder.Sums: `index`, `end`, `total`, `last`) are the plan's."""
 
     def __init__(self, calls: dict, order: list[str], ops: list, y: np.ndarray, u: np.ndarray,
-                 Y: np.ndarray, U: np.ndarray, t0: float, h: float) -> None:
-        for a in (y, u, Y, U):
-            if a.dtype != np.float64 or not a.flags.c_contiguous:
-                raise ValueError("the master's buffers must be contiguous float64 arrays")
+                 record, sums, t0: float, h: float) -> None:
+        _check(y, u)
         index = {name: i for i, name in enumerate(order)}
         self._fmus = (_Fmu * len(order))()
         for name, i in index.items():
@@ -94,12 +108,33 @@ class Stepper:
                 if op.factor is not None:
                     s.factor = op.factor.ctypes.data_as(_dp)
                     s.offset = op.offset.ctypes.data_as(_dp)
-        self._keep = (Y, U, ops)  # the buffers the plan points into live as long as it does
         self._plan = _Plan(len(order), self._fmus, len(ops), self._ops,
-                           y.ctypes.data_as(_dp), y.size, u.ctypes.data_as(_dp), u.size,
-                           Y.ctypes.data_as(_dp), U.ctypes.data_as(_dp))
+                           y.ctypes.data_as(_dp), y.size, u.ctypes.data_as(_dp), u.size)
+        _check(sums.index, sums.end, dtype=np.intp)
+        _check(sums.total, sums.last)
+        p = self._plan
+        p.sq_index, p.sq_end = sums.index.ctypes.data_as(_ip), sums.end.ctypes.data_as(_ip)
+        p.n_sq = sums.end.size
+        p.sq_sum, p.sq_last = sums.total.ctypes.data_as(_dp), sums.last.ctypes.data_as(_dp)
+        self._keep = [ops, sums]  # what the plan points into lives as long as it does
+        self.record = record
+        self.attach(record)
         self._address = ctypes.addressof(self._plan)
         self.t0, self.h = t0, h
+
+    def attach(self, record) -> None:
+        """Points the plan at the record's buffer and columns (again after they change)."""
+        _check(record.rec_y, record.rec_u, dtype=np.intp)
+        _check(record.rows)
+        if record.rows.shape[1] != record.rec_y.size + record.rec_u.size or \
+                record.rows.shape[0] < 1:
+            raise ValueError("the record buffer's rows must hold its columns")
+        p = self._plan
+        p.rec_y, p.n_ry = record.rec_y.ctypes.data_as(_ip), record.rec_y.size
+        p.rec_u, p.n_ru = record.rec_u.ctypes.data_as(_ip), record.rec_u.size
+        p.rows, p.capacity = record.rows.ctypes.data_as(_dp), record.rows.shape[0]
+        p.every = record.every
+        self._keep[2:] = [record.rec_y, record.rec_u, record.rows]
 
     def time_calls(self) -> None:
         """From now on, add up the time spent inside each FMU's fmi2GetReal, fmi2SetReal and
@@ -113,4 +148,8 @@ class Stepper:
                 enumerate(order) for j, call in enumerate(("GetReal", "SetReal", "DoStep"))}
 
     def advance(self, k0: int, k1: int) -> tuple[int, int, int, int]:
-        return _stepper.advance(self._address, k0, k1, self.t0, self.h)
+        self._plan.fill = self.record.fill
+        try:
+            return _stepper.advance(self._address, k0, k1, self.t0, self.h)
+        finally:
+            self.record.fill = self._plan.fill

@@ -1,11 +1,12 @@
-"""Stepping one initialized run: the FMU instances, the communication point k, the recorded
-rows and the two loops that advance them (DESIGN §8).
+"""Stepping one initialized run: the FMU instances, the communication point k, its record
+and the two loops that advance them (DESIGN §8, §15).
 
 At each communication point t_k = t0 + k·h (never a sum of steps) the schedule's gets and sets
 propagate outputs to inputs in dependency order (Gauss–Seidel from the declared feedthrough),
-then one row of y and u is kept and every FMU steps from t_k to t_k + h. Stretches without an
-event or an active modifier run in the C loop (stepper.py, _stepper.c), which makes the same
-calls with the same values; the rest runs in Python here.
+the running sums of squares take the point, its recorded columns go into the bounded record
+buffer (recorder.py) when it is a point of the record, and every FMU steps from t_k to t_k + h.
+Stretches without an event or an active modifier run in the C loop (stepper.py, _stepper.c),
+which makes the same calls with the same values; the rest runs in Python here.
 """
 
 from __future__ import annotations
@@ -18,13 +19,15 @@ import numpy as np
 
 from freefloat.cosim import stepper as stepper_mod
 from freefloat.cosim.instances import Instances, single_variable
+from freefloat.cosim.pacing import Pacer
 from freefloat.cosim.progress import Progress
-from freefloat.errors import FmuCallError, FreeFloatError
+from freefloat.errors import FmuCallError, FreeFloatError, ScenarioError
 
 if TYPE_CHECKING:
     from freefloat.cosim.binding import BoundSystem
     from freefloat.cosim.buffers import Buffers, Op
     from freefloat.cosim.modifiers import Changes
+    from freefloat.cosim.recorder import Recorder, Sums
 
 #: Macro steps per call of the C loop (at 30 µs a step, 30 ms: the progress bar and Ctrl-C
 #: stay responsive; the call itself costs about a microsecond).
@@ -33,20 +36,22 @@ STRETCH = 1000
 
 class Stepping:
     """One run from t0 over n steps of h: its instances (`inst`, None once terminated), the
-    current point `k`, the rows `Y` (outputs) and `U` (inputs) of points 0..k."""
+    current point `k`, its `recorder` (the recorded rows) and running `sums`; `pacer` when it
+    follows the wall clock."""
 
     def __init__(self, system: BoundSystem, buffers: Buffers, changes: Changes, t0: float,
-                 h: float, n: int, progress: bool | None) -> None:
+                 h: float, n: int, progress: bool | None, recorder: Recorder, sums: Sums,
+                 pacer: Pacer | None = None) -> None:
         self.system, self.b, self.changes = system, buffers, changes
         self.order = list(system.components)
         self.t0, self.h, self.n, self.k = t0, h, n, 0
-        self.Y = np.empty((n + 1, len(buffers.y)))
-        self.U = np.empty((n + 1, len(buffers.u)))
-        self.wall, self.failed = 0.0, None
+        self.recorder, self.sums, self.pacer = recorder, sums, pacer
+        self.wall, self.failed, self.interrupted = 0.0, None, False
         self.bar = Progress(n, progress)
         self.inst: Instances | None = Instances(system)
         self.stepper: stepper_mod.Stepper | None = None
         self.parameters: dict[str, float] = {}
+        self.meta: dict = {}  # what the result files say of the run besides this (Master)
 
     @property
     def time(self) -> float:
@@ -55,12 +60,20 @@ class Stepping:
     def start(self) -> None:
         """Instantiates, applies start values, initializes with the first propagation and
         records point 0 (after its events)."""
+        try:
+            self._start()
+        except FreeFloatError as e:
+            self.failed = str(e)
+            raise
+
+    def _start(self) -> None:
         inst, b = self.inst, self.b
         with np.errstate(over="ignore", invalid="ignore"):
             inst.instantiate(self.t0, self.t0 + self.n * self.h)
             if stepper_mod.available():
                 self.stepper = stepper_mod.Stepper(inst.calls, self.order, b.ops, b.y, b.u,
-                                                   self.Y, self.U, self.t0, self.h)
+                                                   self.recorder, self.sums, self.t0, self.h)
+                self.recorder.stepper = self.stepper
             inst.apply_start_values()
             self.changes.apply_start(inst)
             inst.enter_initialization()
@@ -72,8 +85,11 @@ class Stepping:
 
     def advance(self, k_end: int) -> None:
         """Macro steps up to point k_end; an error is kept (`failed`) and raised."""
-        changes, bar, stepper = self.changes, self.bar, self.stepper
+        changes, bar, stepper, pacer = self.changes, self.bar, self.stepper, self.pacer
+        stretch = STRETCH if pacer is None else pacer.stretch
         begin = _time.perf_counter()
+        if pacer is not None:
+            pacer.begin(self.k)
         try:
             with np.errstate(over="ignore", invalid="ignore"):
                 while self.k < k_end:
@@ -81,12 +97,17 @@ class Stepping:
                     # The C loop up to the point before the next event, in stretches short
                     # enough for the progress bar and Ctrl-C; with a modifier active, Python.
                     if stepper is not None and k + 1 < changes.next_k and not changes.active:
-                        self._fast(min(k_end, changes.next_k - 1, k + STRETCH))
+                        self._fast(min(k_end, changes.next_k - 1, k + stretch))
                     else:
                         self._step()
+                    if pacer is not None:
+                        pacer.wait(k, self.k)
                     bar.update(self.k, self.time)
         except FreeFloatError as e:
             self.failed = str(e)
+            raise
+        except KeyboardInterrupt:
+            self.interrupted = True
             raise
         finally:
             self.wall += _time.perf_counter() - begin
@@ -97,21 +118,25 @@ class Stepping:
         """One macro step in Python: from t_k to t_{k+1} = t0 + (k+1) h, never accumulated
         (§8), the events of point k+1, its propagation and its row."""
         k = self.k
+        self.sums.commit()
         self.inst.do_step(self.t0 + k * self.h, self.h)
         k += 1
         t = self.t0 + k * self.h
         if k >= self.changes.next_k:
             self.changes.due(k, t)
         self.propagate(t)
-        self.Y[k] = self.b.y
-        self.U[k] = self.b.u
         self.k = k
+        self.sums.update(self.b.y)
+        self.recorder.push(k, self.b.y, self.b.u)
 
     def _fast(self, k_end: int) -> None:
         """Macro steps to point k_end in the C loop, which makes _step's calls; a failed call
         raises the same error as there."""
         code, k, where, status = self.stepper.advance(self.k, k_end)
         self.k = k
+        if code == stepper_mod.FULL:  # point k is done but the buffer had no room for it
+            self.recorder.push(k, self.b.y, self.b.u)  # writes the buffer out first
+            return
         if code == stepper_mod.OK:
             return
         inst, t = self.inst, self.t0 + (k + 1) * self.h
@@ -128,10 +153,10 @@ class Stepping:
                                 op.comp, status, t, single_variable(op))
 
     def point(self, k: int) -> None:
-        """Propagation and the recorded row of communication point k."""
+        """Propagation of communication point k, its terms of the sums and its row."""
         self.propagate(self.t0 + k * self.h)
-        self.Y[k] = self.b.y
-        self.U[k] = self.b.u
+        self.sums.update(self.b.y)
+        self.recorder.push(k, self.b.y, self.b.u)
 
     def propagate(self, t: float) -> None:
         """Gets and sets of one communication point, in schedule order."""
@@ -170,13 +195,55 @@ class Stepping:
                                variable=var, time=t)
 
     def terminate(self) -> None:
-        """Terminates and frees the instances; the rows stay. Never raises."""
+        """Terminates and frees the instances, then writes out the record and closes its
+        files with the run's status; the rows stay. Raises only when a file cannot be
+        written."""
         if self.inst is not None:
-            self.stepper = None
+            self.stepper = self.recorder.stepper = None
             self.inst.free()
             self.inst = None
             if self.k < self.n:  # stopped early: end the progress bar's line
                 self.bar.close()
+            self.recorder.close(self.final_meta())
+
+    def status(self) -> str:
+        """complete, error: <message>, interrupted, running (instances live) or stopped."""
+        if self.failed is not None:
+            return f"error: {self.failed}"
+        if self.interrupted:
+            return "interrupted"
+        if self.k == self.n:
+            return "complete"
+        return "running" if self.inst is not None else "stopped"
+
+    def summary(self) -> dict:
+        """What a result says of the run besides its rows and its description."""
+        return {"sums": self.sums.values(), "points": self.k + 1,
+                "record_interval": self.recorder.interval, "status": self.status(),
+                "pacing": None if self.pacer is None else self.pacer.summary()}
+
+    def final_meta(self) -> dict:
+        """The result files' metadata at the end of the run."""
+        return {**self.meta, **self.summary(), "parameters": self.parameters,
+                "stop": self.t0 + self.k * self.h, "steps": self.k, "wall_time": self.wall,
+                "error": self.failed}
+
+    def admit(self, needs: tuple[set[int], set[int], set[str]], where: str) -> None:
+        """Raises when a streamed run's files lack a column a change needs (their columns
+        are fixed when they are opened); in memory, the record takes the new columns."""
+        rec = self.recorder
+        y = sorted(needs[0] - set(rec.rec_y.tolist()))
+        u = sorted(needs[1] - set(rec.rec_u.tolist()))
+        if not rec.in_memory:
+            free = sorted(needs[2] - {name for name, _ in rec.free})
+            if y or u or free:
+                name = (self.b.y_names[y[0]] if y else self.b.u_names[u[0]] if u else free[0])
+                raise ScenarioError(
+                    f"{where}: the streamed result has no column '{name}' (its columns are "
+                    "fixed when the run starts): make the change a scenario event or before "
+                    "initialize(), or record in memory")
+        elif y or u:
+            rec.widen(y, u)
 
 
 def transform(op: Op) -> None:

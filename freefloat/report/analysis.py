@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from typing import Mapping
 
 import numpy as np
@@ -24,10 +25,33 @@ def columns(data: np.ndarray, array: str, n: int) -> np.ndarray:
     return np.column_stack([data[c] for c in names])
 
 
-def rms_position_error(data: np.ndarray, e_p: str = "controller.e_p") -> float:
-    """Chapter eq. (28): sqrt( Σ_i e_p(i)ᵀ e_p(i) / m ) over all m recorded points."""
+#: The running sum of eq. (28) that runs keep (cosim Recording.squares).
+E_P = "controller.e_p"
+
+
+def rms_position_error(data: np.ndarray, e_p: str = E_P) -> float:
+    """Chapter eq. (28): sqrt( Σ_i e_p(i)ᵀ e_p(i) / m ) over all m recorded points.
+
+    Summed as the master's running sum adds them (each point's e_1² + e_2² + e_3², then the
+    points in order: cumsum is sequential), so that over every point this is bit for bit the
+    RMS of `rms_of_run`."""
     e = columns(data, e_p, 3)
-    return float(np.sqrt(np.mean(np.sum(e * e, axis=1))))
+    terms = np.zeros(len(e))
+    for i in range(3):
+        terms += e[:, i] * e[:, i]
+    total = float(np.cumsum(terms)[-1]) if len(terms) else math.nan
+    return math.sqrt(total / len(terms)) if len(terms) else math.nan
+
+
+def rms_of_run(result, e_p: str = E_P) -> float:
+    """Chapter eq. (28) over every communication point of a run: from its running sum when
+    the run kept one (whatever its record interval), else from its recorded rows."""
+    if e_p in result.sums:
+        return math.sqrt(result.sums[e_p] / result.points)
+    if result.record_interval is not None:
+        raise FreeFloatError(f"the run kept no running sum of {e_p} and recorded only every "
+                             f"{result.record_interval:g} s: its RMS would miss points")
+    return rms_position_error(result.table([f"{e_p}[{i}]" for i in (1, 2, 3)]), e_p)
 
 
 def true_pi(parameters: Mapping[str, float], prefix: str = "plant.target") -> np.ndarray:

@@ -1,0 +1,368 @@
+"""Recording a run in bounded memory (DESIGN §15): a fixed-size buffer of the recorded columns,
+filled by the stepping loops (the C loop writes into it directly) at every `every`-th point
+t0 + k·every·h, and handed chunk by chunk to its writers: in memory (the rows become the
+SimulationResult), `result.parquet` and `result.csv`.
+
+The last recorded row stays in the buffer until the next point to record arrives, so that a
+change between steps, which propagates the current point again, can still rewrite it; a chunk
+is written only when the buffer is full and a new row needs its place, or when the run ends.
+
+While the run goes, Parquet chunks are separate files in `<stem>.parquet.parts/` (each written
+under a temporary name and renamed, so a killed process leaves only whole chunks, each a
+readable Parquet file); when the run ends, however it ends, they are merged into one
+`<stem>.parquet` whose metadata holds the status. `<stem>.json` holds the same metadata, with
+status "running" until then: a killed run leaves that (resultfile.load_result reads both).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import shutil
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING, Sequence
+
+import numpy as np
+
+from freefloat.cosim.buffers import matches
+from freefloat.errors import OutputError, SspError
+
+if TYPE_CHECKING:
+    from freefloat.cosim.buffers import Buffers
+
+FORMATS = ("csv", "parquet")
+#: Bytes of the record buffer (rows of the recorded columns): big enough that writing a chunk
+#: costs nothing against the steps that filled it, small against the process.
+CHUNK_BYTES = 4 << 20
+
+
+@dataclass
+class Recording:
+    """How a run records; the default keeps every point in memory.
+
+    out: directory of the result files (`<stem>.parquet`, `<stem>.csv`, `<stem>.json`);
+        None: in memory only.
+    formats: of "parquet" and "csv", the files to write (with out).
+    interval: seconds between recorded points, a whole multiple of the step (None: every
+        point); points t0 + k·interval exactly.
+    squares: outputs (names or prefixes, as record) whose sum of squares over every point the
+        run keeps (SimulationResult.sums): the RMS of eq. 28 for any record interval.
+    stem: the result files' name without suffix.
+    metadata: text added to the files' metadata (e.g. the command line).
+    chunk_bytes: size of the record buffer.
+    """
+    out: str | Path | None = None
+    formats: Sequence[str] = ("parquet",)
+    interval: float | None = None
+    squares: Sequence[str] = ()
+    stem: str = "result"
+    metadata: dict[str, str] = field(default_factory=dict)
+    chunk_bytes: int = CHUNK_BYTES
+
+    def every(self, h: float) -> int:
+        """The record interval in steps; raises unless it is a whole number of them."""
+        if self.interval is None:
+            return 1
+        ratio = float(self.interval) / h
+        every = round(ratio)
+        if not (every >= 1 and abs(ratio - every) <= 1e-9 * max(1.0, ratio)):
+            raise SspError(f"record interval {self.interval:g} s is not a whole number of "
+                           f"communication steps {h:g} s")
+        return every
+
+    def checked_formats(self) -> list[str]:
+        bad = [f for f in self.formats if f not in FORMATS]
+        if bad or not self.formats:
+            raise OutputError(f"result format {bad[0] if bad else 'none'!r} is not one of "
+                              f"{', '.join(FORMATS)}")
+        return [f for f in FORMATS if f in self.formats]
+
+
+class Sums:
+    """Running sums of squares of groups of outputs over every communication point: `total`
+    over the points before the last one, `last` the last completed point's term (added when
+    the next step starts: a change between steps may still propagate that point again).
+
+    Parameters:
+        b: the run's value vectors.
+        patterns: one group per pattern (see Recording.squares); a pattern matching no output
+            read makes no group (the figure does not apply to that system).
+    """
+
+    def __init__(self, b: Buffers, patterns: Sequence[str]) -> None:
+        self.names, groups = [], []
+        for p in patterns:
+            found = [i for i, n in enumerate(b.y_names) if matches(n, p)]
+            if found:
+                self.names.append(p)
+                groups.append(sorted(found, key=lambda i: _natural(b.y_names[i])))
+        self.index = np.array([i for g in groups for i in g], dtype=np.intp)
+        self.end = np.cumsum([len(g) for g in groups], dtype=np.intp)
+        self.total = np.zeros(len(groups))
+        self.last = np.zeros(len(groups))
+        self._groups = groups
+
+    def commit(self) -> None:
+        """The last point is final: its term joins the total (as the C loop does)."""
+        self.total += self.last
+        self.last[:] = 0.0
+
+    def update(self, y: np.ndarray) -> None:
+        """The terms of the point just propagated, left to right as the C loop adds them."""
+        for g, idx in enumerate(self._groups):
+            s = 0.0
+            for i in idx:
+                v = float(y[i])
+                s += v * v
+            self.last[g] = s
+
+    def values(self) -> dict[str, float]:
+        return {n: float(t + s) for n, t, s in zip(self.names, self.total, self.last)}
+
+
+def _natural(name: str) -> list:
+    """'a.e[10]' after 'a.e[9]'."""
+    return [int(p) if p.isdigit() else p for p in re.split(r"(\d+)", name)]
+
+
+class Recorder:
+    """The bounded buffer of one run and its writers.
+
+    Parameters:
+        names: the columns after time: those of rec_y, of rec_u, then of `free`.
+        rec_y, rec_u: positions in y and u of the buffered columns.
+        free: (name, start value) of changed free variables, whose columns the writers fill
+            from `changes.free` (their values are piecewise constant: a log, not a buffer).
+        changes: the run's modifiers.Changes.
+        every, t0, h: the record's points t0 + k·every·h.
+        sinks: the writers (MemorySink, ParquetSink, CsvSink).
+        chunk_bytes: the buffer's size.
+    """
+
+    def __init__(self, names: list[str], rec_y: list[int], rec_u: list[int],
+                 free: list[tuple[str, float]], changes, every: int, t0: float, h: float,
+                 sinks: list, chunk_bytes: int = CHUNK_BYTES) -> None:
+        self.names, self.free, self.changes = names, free, changes
+        self.rec_y = np.array(rec_y, dtype=np.intp)
+        self.rec_u = np.array(rec_u, dtype=np.intp)
+        self.every, self.t0, self.h, self.sinks = every, t0, h, sinks
+        width = max(len(rec_y) + len(rec_u), 1)
+        self.capacity = max(16, chunk_bytes // (8 * width))
+        self.rows = np.empty((self.capacity, len(rec_y) + len(rec_u)))
+        self.fill = 0      # rows in the buffer
+        self.written = 0   # rows handed to the writers before them
+        self.stepper = None  # the C plan pointing into the buffer (stepper.Stepper)
+        self.in_memory = any(isinstance(s, MemorySink) for s in sinks)
+        self.interval: float | None = None  # the Recording's, for the result
+
+    @property
+    def count(self) -> int:
+        """Rows recorded so far."""
+        return self.written + self.fill
+
+    def push(self, k: int, y: np.ndarray, u: np.ndarray) -> None:
+        """Records point k if it is a point of the record: a new row, or the last one again
+        when the point was propagated again."""
+        if k % self.every:
+            return
+        row = k // self.every
+        if row == self.count - 1 and self.fill:
+            r = self.fill - 1
+        elif row == self.count:
+            if self.fill == self.capacity:
+                self.flush()
+            r, self.fill = self.fill, self.fill + 1
+        else:
+            raise RuntimeError(f"record: point {k} after row {self.count - 1}")  # a bug
+        n = self.rec_y.size
+        self.rows[r, :n] = y[self.rec_y]
+        self.rows[r, n:] = u[self.rec_u]
+
+    def flush(self) -> None:
+        """Hands the buffered rows to the writers."""
+        if not self.fill:
+            return
+        ks = (self.written + np.arange(self.fill)) * self.every
+        time = self.t0 + ks * self.h  # t0 + k·h, as collect computes it
+        block = self.rows[:self.fill]
+        free = [self._free(name, base, ks) for name, base in self.free]
+        for sink in self.sinks:
+            sink.write(self, ks, time, block, free)
+        self.written += self.fill
+        self.fill = 0
+
+    def _free(self, name: str, base: float, ks: np.ndarray) -> np.ndarray:
+        state = self.changes.free.get(name)
+        col = np.full(ks.size, float(base if state is None else state.base))
+        if state is not None:
+            for k in sorted(state.log):
+                col[ks >= k] = float(state.log[k])
+        return col
+
+    def column(self, kind: str, index: int) -> np.ndarray:
+        """In memory: every recorded value of column ("y" or "u", position), a new array;
+        NaN where it was not buffered."""
+        head = self.sinks[0].column(kind, index, self.written)
+        where = np.flatnonzero((self.rec_y if kind == "y" else self.rec_u) == index)
+        if not where.size:
+            return np.concatenate([head, np.full(self.fill, np.nan)])
+        j = int(where[0]) + (0 if kind == "y" else self.rec_y.size)
+        return np.concatenate([head, self.rows[:self.fill, j]])
+
+    def widen(self, y_cols: list[int], u_cols: list[int]) -> None:
+        """More buffered columns from now on (in memory only: a file's columns are fixed when
+        it is opened); the buffered rows get NaN in them (collect fills in what it can)."""
+        old_y, old_u = self.rec_y.size, self.rec_u.size
+        self.rec_y = np.concatenate([self.rec_y, np.array(y_cols, dtype=np.intp)])
+        self.rec_u = np.concatenate([self.rec_u, np.array(u_cols, dtype=np.intp)])
+        rows = np.full((self.capacity, self.rec_y.size + self.rec_u.size), np.nan)
+        rows[:self.fill, :old_y] = self.rows[:self.fill, :old_y]
+        rows[:self.fill, self.rec_y.size:self.rec_y.size + old_u] = \
+            self.rows[:self.fill, old_y:old_y + old_u]
+        self.rows = rows
+        if self.stepper is not None:
+            self.stepper.attach(self)
+
+    def close(self, meta: dict) -> None:
+        """Writes what is buffered and closes every writer with the run's metadata."""
+        try:
+            self.flush()
+        finally:
+            for sink in self.sinks:
+                sink.close(meta)
+
+
+class MemorySink:
+    """The chunks of an in-memory run: per chunk its columns ((kind, position) of y and u)
+    and a copy of its rows."""
+
+    def __init__(self) -> None:
+        self.chunks: list[tuple[dict[tuple[str, int], int], np.ndarray]] = []
+
+    def write(self, rec: Recorder, ks, time, block: np.ndarray, free) -> None:
+        ny = rec.rec_y.size
+        where = {("y", int(i)): j for j, i in enumerate(rec.rec_y)}
+        where.update({("u", int(p)): ny + j for j, p in enumerate(rec.rec_u)})
+        self.chunks.append((where, block.copy()))
+
+    def column(self, kind: str, index: int, rows: int) -> np.ndarray:
+        """The first `rows` values of a buffered column; NaN where it was not buffered."""
+        parts = [block[:, where[(kind, index)]] if (kind, index) in where else
+                 np.full(block.shape[0], np.nan) for where, block in self.chunks]
+        out = np.concatenate(parts) if parts else np.empty(0)
+        return out[:rows]
+
+    def close(self, meta: dict) -> None:
+        pass
+
+
+def prepare_out(out: Path, stem: str, formats: list[str]) -> None:
+    """Removes an earlier run's result files of this name, so that what a killed run leaves
+    cannot be mistaken for older rows."""
+    for name in (f"{stem}.parquet", f"{stem}.csv", f"{stem}.json"):
+        (out / name).unlink(missing_ok=True)
+    shutil.rmtree(out / f"{stem}.parquet.parts", ignore_errors=True)
+
+
+def write_json(path: Path, meta: dict) -> None:
+    """The run's metadata beside its result files (replaced atomically)."""
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(json.dumps(meta, indent=1) + "\n")
+    os.replace(tmp, path)
+
+
+class ParquetSink:
+    """`<stem>.parquet`: float64 columns, time first, one row group a chunk; the metadata
+    (key b"freefloat", JSON) holds the archive, variant, step, status and the rest of the
+    run's description."""
+
+    def __init__(self, out: Path, stem: str, names: list[str], meta: dict) -> None:
+        import pyarrow as pa  # only for runs that write Parquet
+
+        self.pa = pa
+        self.final = out / f"{stem}.parquet"
+        self.parts = out / f"{stem}.parquet.parts"
+        self.parts.mkdir()
+        self.names = ["time", *names]
+        self.schema = pa.schema([pa.field(n, pa.float64()) for n in self.names])
+        self._meta(meta)
+        self.count = 0
+
+    def _meta(self, meta: dict) -> None:
+        self.schema = self.schema.with_metadata({"freefloat": json.dumps(meta)})
+
+    def write(self, rec: Recorder, ks, time, block: np.ndarray, free) -> None:
+        import pyarrow.parquet as pq
+
+        cols = [time, *block.T, *free]
+        table = self.pa.Table.from_arrays([self.pa.array(c) for c in cols], schema=self.schema)
+        name = self.parts / f"part-{self.count:06d}.parquet"
+        tmp = name.with_suffix(".tmp")
+        pq.write_table(table, tmp)
+        os.replace(tmp, name)  # a killed process leaves whole chunks only
+        self.count += 1
+
+    def close(self, meta: dict) -> None:
+        """Merges the chunks into one file (one chunk in memory at a time) with the final
+        metadata, then removes them."""
+        import pyarrow.parquet as pq
+
+        self._meta(meta)
+        tmp = self.final.with_name(self.final.name + ".tmp")
+        with pq.ParquetWriter(tmp, self.schema) as writer:
+            for i in range(self.count):
+                part = pq.read_table(self.parts / f"part-{i:06d}.parquet")
+                writer.write_table(part.replace_schema_metadata(self.schema.metadata))
+            if not self.count:
+                writer.write_table(self.schema.empty_table())
+        os.replace(tmp, self.final)
+        shutil.rmtree(self.parts)
+
+
+class CsvSink:
+    """`<stem>.csv` as write_csv writes it (a header of column names, 12 significant
+    digits), appended chunk by chunk and flushed: a killed run leaves whole chunks, and at
+    worst a last line cut short."""
+
+    def __init__(self, out: Path, stem: str, names: list[str], meta: dict) -> None:
+        self.file = open(out / f"{stem}.csv", "w")  # noqa: SIM115 (open for the whole run)
+        self.file.write(",".join(["time", *names]) + "\n")
+        self.file.flush()
+
+    def write(self, rec: Recorder, ks, time, block: np.ndarray, free) -> None:
+        np.savetxt(self.file, np.column_stack([time, block, *free]) if free else
+                   np.column_stack([time, block]), fmt="%.12g", delimiter=",")
+        self.file.flush()
+
+    def close(self, meta: dict) -> None:
+        self.file.close()
+
+
+class JsonSink:
+    """`<stem>.json`: the run's metadata, status "running" from the start (what a killed run
+    leaves), the final status when it ends."""
+
+    def __init__(self, out: Path, stem: str, names: list[str], meta: dict) -> None:
+        self.path = out / f"{stem}.json"
+        write_json(self.path, meta)
+
+    def write(self, rec: Recorder, ks, time, block, free) -> None:
+        pass
+
+    def close(self, meta: dict) -> None:
+        write_json(self.path, meta)
+
+
+def file_sinks(rec: Recording, names: list[str], meta: dict) -> list:
+    """The writers of a recording to files, their files of an earlier run removed."""
+    out = Path(rec.out)
+    formats = rec.checked_formats()
+    prepare_out(out, rec.stem, formats)
+    sinks: list = [JsonSink(out, rec.stem, names, meta)]
+    if "parquet" in formats:
+        sinks.append(ParquetSink(out, rec.stem, names, meta))
+    if "csv" in formats:
+        sinks.append(CsvSink(out, rec.stem, names, meta))
+    return sinks
