@@ -8,16 +8,15 @@ import sys
 import tempfile
 from pathlib import Path
 
-from freefloat.cosim.master import simulate
+from freefloat.cosim.master import Recording, load_result, simulate
 from freefloat.errors import FreeFloatError, OutputError
-from freefloat.report.analysis import rms_position_error, true_pi
+from freefloat.report.analysis import E_P, rms_of_run, true_pi
 from freefloat.report.plots import (
     plot_changes,
     plot_errors,
     plot_estimates,
     plot_result,
     plot_trajectory,
-    write_csv,
 )
 from freefloat.report.table4 import run_table4
 
@@ -51,6 +50,19 @@ def _progress(args: argparse.Namespace) -> bool | None:
     return False if args.no_progress else None
 
 
+#: Rows drawn in a figure: runs of any length are drawn from their files, sampled.
+FIGURE_POINTS = 20_000
+#: --format -> the files written
+FORMATS = {"csv": ("csv",), "parquet": ("parquet",), "both": ("parquet", "csv")}
+
+
+def recording(args: argparse.Namespace, out: Path, stem: str = "result") -> Recording:
+    """The run's recording as the options ask: streamed to out, the RMS of eq. 28 kept."""
+    return Recording(out=out, formats=FORMATS[args.format], interval=args.record_interval,
+                     squares=[E_P], stem=stem,
+                     metadata={"command": getattr(args, "command_line", "freefloat")})
+
+
 def _figures(data, parameters: dict, out: Path) -> list[Path]:
     """The Table 4 figures when the run has their columns, else a generic plot."""
     files = []
@@ -70,20 +82,50 @@ def _figures(data, parameters: dict, out: Path) -> list[Path]:
 def run(args: argparse.Namespace) -> int:
     _logging()
     out = output_dir(args.out)
-    r = simulate(args.ssp, args.variant, stop=args.stop, step=args.step, overrides=args.set,
-                 record=args.record, progress=_progress(args), scenario=args.scenario)
-    files = [write_csv(r.data, out / "result.csv")] + _figures(r.data, r.parameters, out)
+    try:
+        r = simulate(args.ssp, args.variant, stop=args.stop, step=args.step,
+                     overrides=args.set, record=args.record, progress=_progress(args),
+                     scenario=args.scenario, recording=recording(args, out),
+                     real_time=args.real_time)
+    except KeyboardInterrupt:
+        print(f"freefloat: interrupted{_kept(out)}", file=sys.stderr)
+        raise
+    except FreeFloatError as e:
+        kept = _kept(out)
+        if not kept:
+            raise
+        raise FreeFloatError(f"{e}{kept}") from e
+    data = r.table(max_points=FIGURE_POINTS)
+    files = [f for f in r.files if f.suffix != ".json"] + _figures(data, r.parameters, out)
     if r.changed:
         files.append(out / "scenario.png")
-        plot_changes(r.data, r.changed, files[-1])
+        plot_changes(data, r.changed, files[-1])
     print(f"{r.variant}: {r.steps} steps of {r.step:g} s to t = {r.stop:g} s in "
           f"{r.wall_time:.2f} s ({r.steps / max(r.wall_time, 1e-9):.0f} steps/s)")
-    if "controller.e_p[1]" in r.data.dtype.names:
-        print(f"position RMS error (eq. 28): {rms_position_error(r.data):.6f} m")
+    if r.pacing is not None:
+        p = r.pacing
+        print(f"real time x{p['factor']:g}: largest lag {1e3 * p['max_lag']:.2f} ms, "
+              f"{p['overrun_steps']} of {r.steps} steps overran")
+    if E_P in r.sums:
+        every = "" if r.record_interval is None else \
+            f", a running sum; recorded every {r.record_interval:g} s"
+        print(f"position RMS error (eq. 28, every point{every}): {rms_of_run(r):.6f} m")
     for line in r.ignored:
         print(f"warning: parameter matches no FMU variable (ignored): {line}", file=sys.stderr)
     print("wrote " + ", ".join(str(f) for f in files))
     return 0
+
+
+def _kept(out: Path) -> str:
+    """After a run that ended early: where its rows are, if any were written."""
+    try:
+        r = load_result(out)
+        if not len(r):
+            return ""
+        files = ", ".join(str(f) for f in r.files if f.suffix != ".json")
+        return f" (the rows up to t = {r.stop:g} s are in {files})"
+    except (FreeFloatError, OSError, KeyError, ValueError):
+        return ""  # nothing was written: the error says why
 
 
 def table4(args: argparse.Namespace) -> int:
@@ -91,8 +133,10 @@ def table4(args: argparse.Namespace) -> int:
     def starting(law: str, variant: str) -> None:
         print(f"law {law}: {variant}.ssd", file=sys.stderr, flush=True)
 
-    t = run_table4(args.ssp, output_dir(args.out), args.set, step=args.step, stop=args.stop,
-                   progress=_progress(args), on_start=starting, sensing=args.sensing)
+    out = output_dir(args.out)
+    t = run_table4(args.ssp, out, args.set, step=args.step, stop=args.stop,
+                   progress=_progress(args), on_start=starting, sensing=args.sensing,
+                   recording=lambda law: recording(args, out, f"result_{law}"))
     print("wrote " + ", ".join(str(f) for f in t.files))
     print()
     print(t.markdown, end="")  # the comparison is the last thing a user sees

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import shlex
 import sys
 from typing import Callable, Sequence
 
@@ -50,6 +51,14 @@ def _common(p: argparse.ArgumentParser, out: str) -> None:
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
+def _recording(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--record-interval", type=_positive, metavar="DT",
+                   help="record every DT s (a whole number of steps; default every point); "
+                        "the RMS of eq. 28 stays over every point")
+    p.add_argument("--format", choices=["csv", "parquet", "both"], default="both",
+                   help="result files: result.csv, result.parquet or both (default both)")
+
+
 def _build_parser() -> argparse.ArgumentParser:
     # The package's one-line summary: this module's docstring is for readers of the code.
     parser = _Parser(prog="freefloat",
@@ -70,6 +79,10 @@ def _build_parser() -> argparse.ArgumentParser:
     run.add_argument("--scenario", metavar="FILE",
                      help="an OSP scenario file (.json, .yml, .yaml): override, bias and reset "
                           "events at given times; its 'end' is the stop time unless --stop")
+    _recording(run)
+    run.add_argument("--real-time", type=_positive, nargs="?", const=1.0, metavar="FACTOR",
+                     help="pace the run: simulated time follows the wall clock times FACTOR "
+                          "(default 1); the numbers are those of the free run")
     t4 = sub.add_parser("table4", help="the chapter's Table 4: three adaptation laws",
                         description="Run the Table 4 scenario for the laws none, gradient and "
                                     "composite (and composite_filtered with --sensing "
@@ -81,6 +94,7 @@ def _build_parser() -> argparse.ArgumentParser:
                          "realistic: resources/sensing_realistic.ssv bound to the sensor, and "
                          "law 3 (composite_filtered) as a fourth row")
     _common(t4, "out/table4")
+    _recording(t4)
     sw = sub.add_parser("sweep", help="a robustness study: many cases x variants on Dask",
                         description="Run every (case, variant) of a study file on a Dask "
                                     "cluster; write DIR/results.parquet, summary.json, "
@@ -109,13 +123,17 @@ COMMANDS: dict[str, str] = {"run": "run", "table4": "table4", "sweep": "sweep"}
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``freefloat`` console script; returns the process exit code."""
     parser = _build_parser()
+    argv = list(sys.argv[1:] if argv is None else argv)
     args = parser.parse_args(argv)
+    args.command_line = shlex.join(["freefloat", *map(str, argv)])  # for the result's metadata
     from freefloat.errors import FreeFloatError
     try:
         return _dispatch(COMMANDS[args.command])(args)
     except FreeFloatError as e:
         print(f"freefloat: error: {e}", file=sys.stderr)
         return 1
+    except KeyboardInterrupt:  # Ctrl-C: the command said what it kept
+        return 130
     except OSError as e:  # a file that vanished or cannot be written, mid-run
         print(f"freefloat: error: {e.filename or ''}: {e.strerror or e}", file=sys.stderr)
         return 1

@@ -122,8 +122,8 @@ static void record(ff_plan* p) {
 /* Steps from point k0 to k1 (k0 < k1). Returns the code; *k_done is the last point completed
  * (FF_FULL: completed but not recorded), *where the FMU (do step) or operation (get, set)
  * that failed, *status its status. */
-static int run(ff_plan* p, Py_ssize_t k0, Py_ssize_t k1, double t0, double h,
-               Py_ssize_t* k_done, Py_ssize_t* where, int* status) {
+static int run(ff_plan* p, Py_ssize_t k0, Py_ssize_t k1, double t0, double h, Py_ssize_t* k_done,
+               Py_ssize_t* where, int* status) {
   for (Py_ssize_t k = k0; k < k1; ++k) {
     *k_done = k;
     const double t = t0 + (double)k * h;

@@ -152,7 +152,7 @@ class Master(BetweenSteps):
         meta = self._meta(rec, names, rec_u, free, t0, h, n)
         sinks = [MemorySink()] if rec.out is None else file_sinks(rec, names, meta)
         recorder = Recorder(names, rec_y, rec_u, [] if rec.out is None else free, self.changes,
-                            every, t0, h, sinks, rec.chunk_bytes)
+                            every, t0, h, sinks, rec.chunk_rows)
         recorder.interval = rec.interval
         self.recording = rec
         self.run_ = Stepping(self.system, self.buffers, self.changes, t0, h, n, progress,

@@ -34,8 +34,12 @@ if TYPE_CHECKING:
 
 FORMATS = ("csv", "parquet")
 #: Bytes of the record buffer (rows of the recorded columns): big enough that writing a chunk
-#: costs nothing against the steps that filled it, small against the process.
-CHUNK_BYTES = 4 << 20
+#: costs nothing against the steps that filled it, small against the process (Parquet's
+#: encoder takes a few times a chunk while it writes one).
+CHUNK_BYTES = 512 << 10
+#: Rows of the buffer at least: a wide record's row groups stay few (the Parquet footer, held
+#: in memory until the file closes, grows with row groups times columns).
+MIN_CHUNK_ROWS = 8192
 
 
 @dataclass
@@ -51,7 +55,8 @@ class Recording:
         run keeps (SimulationResult.sums): the RMS of eq. 28 for any record interval.
     stem: the result files' name without suffix.
     metadata: text added to the files' metadata (e.g. the command line).
-    chunk_bytes: size of the record buffer.
+    chunk_rows: rows of the record buffer, a chunk of the files (None: CHUNK_BYTES of them,
+        at least MIN_CHUNK_ROWS).
     """
     out: str | Path | None = None
     formats: Sequence[str] = ("parquet",)
@@ -59,7 +64,7 @@ class Recording:
     squares: Sequence[str] = ()
     stem: str = "result"
     metadata: dict[str, str] = field(default_factory=dict)
-    chunk_bytes: int = CHUNK_BYTES
+    chunk_rows: int | None = None
 
     def every(self, h: float) -> int:
         """The record interval in steps; raises unless it is a whole number of them."""
@@ -138,19 +143,22 @@ class Recorder:
         changes: the run's modifiers.Changes.
         every, t0, h: the record's points t0 + k·every·h.
         sinks: the writers (MemorySink, ParquetSink, CsvSink).
-        chunk_bytes: the buffer's size.
+        chunk_rows: the buffer's rows (see Recording).
     """
 
     def __init__(self, names: list[str], rec_y: list[int], rec_u: list[int],
                  free: list[tuple[str, float]], changes, every: int, t0: float, h: float,
-                 sinks: list, chunk_bytes: int = CHUNK_BYTES) -> None:
+                 sinks: list, chunk_rows: int | None = None) -> None:
         self.names, self.free, self.changes = names, free, changes
         self.rec_y = np.array(rec_y, dtype=np.intp)
         self.rec_u = np.array(rec_u, dtype=np.intp)
         self.every, self.t0, self.h, self.sinks = every, t0, h, sinks
         width = max(len(rec_y) + len(rec_u), 1)
-        self.capacity = max(16, chunk_bytes // (8 * width))
-        self.rows = np.empty((self.capacity, len(rec_y) + len(rec_u)))
+        self.capacity = max(1, chunk_rows) if chunk_rows is not None else \
+            max(MIN_CHUNK_ROWS, CHUNK_BYTES // (8 * width))
+        # Written now (NaN), so that the process's memory is what it will stay, not what a
+        # short run happened to touch.
+        self.rows = np.full((self.capacity, len(rec_y) + len(rec_u)), np.nan)
         self.fill = 0      # rows in the buffer
         self.written = 0   # rows handed to the writers before them
         self.stepper = None  # the C plan pointing into the buffer (stepper.Stepper)
@@ -286,12 +294,11 @@ class ParquetSink:
         self.parts = out / f"{stem}.parquet.parts"
         self.parts.mkdir()
         self.names = ["time", *names]
-        self.schema = pa.schema([pa.field(n, pa.float64()) for n in self.names])
-        self._meta(meta)
+        # The chunks say only that they are chunks (the run's description is in <stem>.json
+        # and, at the end, in the merged file: a copy in every chunk costs memory to merge).
+        self.schema = pa.schema([pa.field(n, pa.float64()) for n in self.names],
+                                metadata={"freefloat": json.dumps({"status": "running"})})
         self.count = 0
-
-    def _meta(self, meta: dict) -> None:
-        self.schema = self.schema.with_metadata({"freefloat": json.dumps(meta)})
 
     def write(self, rec: Recorder, ks, time, block: np.ndarray, free) -> None:
         import pyarrow.parquet as pq
@@ -300,7 +307,7 @@ class ParquetSink:
         table = self.pa.Table.from_arrays([self.pa.array(c) for c in cols], schema=self.schema)
         name = self.parts / f"part-{self.count:06d}.parquet"
         tmp = name.with_suffix(".tmp")
-        pq.write_table(table, tmp)
+        pq.write_table(table, tmp, use_dictionary=False)  # floats: a dictionary costs ~60 MB
         os.replace(tmp, name)  # a killed process leaves whole chunks only
         self.count += 1
 
@@ -309,14 +316,17 @@ class ParquetSink:
         metadata, then removes them."""
         import pyarrow.parquet as pq
 
-        self._meta(meta)
+        schema = self.schema.with_metadata({"freefloat": json.dumps(meta)})
         tmp = self.final.with_name(self.final.name + ".tmp")
-        with pq.ParquetWriter(tmp, self.schema) as writer:
+        with pq.ParquetWriter(tmp, schema, use_dictionary=False) as writer:
             for i in range(self.count):
-                part = pq.read_table(self.parts / f"part-{i:06d}.parquet")
-                writer.write_table(part.replace_schema_metadata(self.schema.metadata))
+                # Mapped, not read into buffers: the allocator would keep those (a few
+                # hundred kB a chunk) and the merge's memory grow with the run's length.
+                part = pq.ParquetFile(self.parts / f"part-{i:06d}.parquet", memory_map=True)
+                writer.write_table(part.read(use_threads=False).replace_schema_metadata(
+                    schema.metadata))
             if not self.count:
-                writer.write_table(self.schema.empty_table())
+                writer.write_table(schema.empty_table())
         os.replace(tmp, self.final)
         shutil.rmtree(self.parts)
 

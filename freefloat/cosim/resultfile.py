@@ -123,7 +123,7 @@ class StreamedResult:
             import pyarrow.parquet as pq
 
             for f in self._parquet:
-                for b in pq.ParquetFile(f).iter_batches(columns=cols):
+                for b in pq.ParquetFile(f, memory_map=True).iter_batches(columns=cols):
                     yield {c: b.column(c).to_numpy() for c in cols}
             return
         yield from _csv_batches(self._csv, cols)

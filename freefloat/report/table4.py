@@ -18,10 +18,10 @@ from pathlib import Path
 from typing import Callable, Sequence
 
 from freefloat.cosim.archive import SspArchive
-from freefloat.cosim.master import SimulationResult, simulate
+from freefloat.cosim.master import Recording, SimulationResult, StreamedResult, simulate
 from freefloat.cosim.ssp import parameter_values
 from freefloat.errors import ParameterError
-from freefloat.report.analysis import rms_position_error, true_pi
+from freefloat.report.analysis import E_P, rms_of_run, true_pi
 from freefloat.report.plots import plot_errors, plot_estimates, plot_trajectory, write_csv
 
 #: law -> variant (.ssd) of dist/freefloat.ssp
@@ -38,6 +38,8 @@ TITLES = {"none": "without adaptation (w/o AC)", "gradient": "gradient law, eq. 
           "composite": "composite law, eq. 25 (with CAC)",
           "composite_filtered": "composite law on filtered signals (law 3)"}
 
+#: Rows drawn in a figure (every stride-th row of longer runs).
+FIGURE_POINTS = 20_000
 #: What the figures and the table need; recording only this keeps the CSVs small.
 RECORD = ["controller.e_p", "controller.e_o", "plant.ee.r", "trajectory.ref.r",
           "adaptation.ahat", "plant.momentum"]
@@ -46,18 +48,20 @@ RECORD = ["controller.e_p", "controller.e_o", "plant.ee.r", "trajectory.ref.r",
 @dataclass
 class Table4:
     rms: dict[str, float]
-    results: dict[str, SimulationResult]
+    results: dict[str, SimulationResult | StreamedResult]
     markdown: str
     files: list[Path]
 
 
 def markdown_table(rms: dict[str, float], step: float, stop: float,
-                   sensing: str = "ideal") -> str:
+                   sensing: str = "ideal", record_interval: float | None = None) -> str:
     def ref(table: dict[str, float], law: str) -> str:
         return f"{table[law]:.4f}" if law in table else "–"
 
+    sampled = "" if record_interval is None else \
+        f"; a running sum in the loop, the files record every {record_interval:g} s"
     lines = [f"Position RMS error, chapter eq. (28), over every communication point "
-             f"(step {step * 1e3:g} ms, 0 to {stop:g} s, {sensing} sensing):", "",
+             f"(step {step * 1e3:g} ms, 0 to {stop:g} s, {sensing} sensing{sampled}):", "",
              "| law | FreeFloat [m] | chapter Table 4 [m] | prototype (DESIGN §7) [m] "
              "| FreeFloat / prototype |",
              "|---|---|---|---|---|"]
@@ -92,7 +96,8 @@ def run_table4(ssp: str | Path, out: str | Path, overrides: Sequence[str] = (),
                step: float | None = None, stop: float | None = None,
                progress: bool | None = None,
                on_start: Callable[[str, str], None] | None = None,
-               sensing: str = "ideal") -> Table4:
+               sensing: str = "ideal",
+               recording: Callable[[str], Recording] | None = None) -> Table4:
     """Runs the laws and writes the table, the CSVs and the figures into `out`.
 
     Parameters:
@@ -104,6 +109,8 @@ def run_table4(ssp: str | Path, out: str | Path, overrides: Sequence[str] = (),
         on_start: called with (law, variant) before each run.
         sensing: "ideal" (the sensor's identity defaults; laws none, gradient, composite) or
             "realistic" (resources/sensing_realistic.ssv bound to the sensor; law 3 as well).
+        recording: law -> how its run records (streamed to `result_<law>.*` in out, sampled
+            or not); None: in memory, written to result_<law>.csv after the run.
     """
     overrides = sensing_overrides(ssp, sensing) + list(overrides)
     out = Path(out)
@@ -113,21 +120,26 @@ def run_table4(ssp: str | Path, out: str | Path, overrides: Sequence[str] = (),
         variant = VARIANTS[law]
         if on_start is not None:
             on_start(law, variant)
-        results[law] = simulate(ssp, variant, stop=stop, step=step, overrides=overrides,
-                                record=RECORD, progress=progress)
-        files.append(write_csv(results[law].data, out / f"result_{law}.csv"))
-    rms = {law: rms_position_error(r.data) for law, r in results.items()}
+        rec = Recording(squares=[E_P]) if recording is None else recording(law)
+        results[law] = r = simulate(ssp, variant, stop=stop, step=step, overrides=overrides,
+                                    record=RECORD, progress=progress, recording=rec)
+        if recording is None:
+            files.append(write_csv(r.data, out / f"result_{law}.csv"))
+        else:
+            files += [f for f in r.files if f.suffix != ".json"]
+    rms = {law: rms_of_run(r) for law, r in results.items()}
     first = results["none"]
-    md = markdown_table(rms, first.step, first.stop, sensing)
+    md = markdown_table(rms, first.step, first.stop, sensing, first.record_interval)
     (out / "table4.json").write_text(json.dumps(rms, indent=2) + "\n")
     (out / "table4.md").write_text(md)
     files += [out / "table4.json", out / "table4.md"]
-    for law, r in results.items():
+    drawn = {law: r.table(max_points=FIGURE_POINTS) for law, r in results.items()}
+    for law, data in drawn.items():
         files.append(out / f"trajectory_{law}.png")
-        plot_trajectory(r.data, f"End-effector trajectory, {TITLES[law]}", files[-1])
+        plot_trajectory(data, f"End-effector trajectory, {TITLES[law]}", files[-1])
     files.append(out / "error.png")
-    plot_errors({law: r.data for law, r in results.items()}, files[-1])
+    plot_errors(drawn, files[-1])
     files.append(out / "estimates.png")
-    plot_estimates({law: r.data for law, r in results.items() if law != "none"},
+    plot_estimates({law: d for law, d in drawn.items() if law != "none"},
                    true_pi(results["gradient"].parameters), files[-1])
     return Table4(rms, results, md, files)

@@ -39,9 +39,9 @@ def inputs(tmp_path_factory, probe_fmu, dist_fmu) -> dict[str, Path]:
 
 # (case id, arguments with {placeholders}, fragments the one line must contain)
 CASES = [
-    ("tiny step", ["run", "{ok}", "--step", "1e-300"], ["step 1e-300 s", "limit 2 GiB"]),
-    ("900 GiB run", ["run", "{ok}", "--stop", "1", "--step", "1e-9"],
-     ["1e+09 communication points", "GiB"]),
+    ("tiny step", ["run", "{ok}", "--step", "1e-300"], ["step 1e-300 s", "their record needs"]),
+    ("224 GiB run", ["run", "{ok}", "--stop", "10", "--step", "1e-9"],
+     ["1e+10 communication points", "GiB"]),
     ("denormal step", ["run", "{ok}", "--step", "5e-324"], ["inf communication points"]),
     ("zero step", ["run", "{ok}", "--step", "0"], ["--step", "'0' is not a positive number"]),
     ("step not a number", ["run", "{ok}", "--step", "fast"], ["'fast' is not a number"]),

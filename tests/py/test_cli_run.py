@@ -74,6 +74,7 @@ def test_recorded_subset_keeps_the_figures_it_has_columns_for(dist_dir: Path, tm
              "trajectory.ref.r", "--out", str(out), "--no-progress")
     assert r.returncode == 0, r.stderr
     # the path figure has its columns, the error figure has not: the generic plot instead
-    assert sorted(p.name for p in out.iterdir()) == ["result.csv", "result.png",
+    assert sorted(p.name for p in out.iterdir()) == ["result.csv", "result.json",
+                                                     "result.parquet", "result.png",
                                                      "trajectory.png"]
     assert f"{out / 'trajectory.png'}, {out / 'result.png'}" in r.stdout

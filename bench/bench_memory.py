@@ -1,0 +1,85 @@
+"""Peak resident memory and speed of long runs (DESIGN §15): the Composite variant for 20 s,
+200 s and 2000 s at 1 ms, recording plant.ee.r to result.parquet (and the RMS of eq. 28 as a
+running sum), each run in a process of its own so that each peak is its own.
+
+    .venv/bin/python bench/bench_memory.py [--ssp dist/freefloat.ssp] [--stops 20 200 2000]
+        [--format parquet] [--record plant.ee.r]
+
+The peak is the child's ru_maxrss (getrusage: what the kernel saw, not an estimate), loading
+and the merge of the result's chunks included; steps/s is the stepping loop's (the chunks it
+writes as it goes included). The memory must not grow with the stop time: the 2000 s run
+within 1.2 times the 20 s run's peak, its steps/s within 10 % of the 20 s run's.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import resource
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from freefloat import DIST_DIR  # noqa: E402
+
+
+def child(ssp: str, stop: float, fmt: str, record: list[str]) -> None:
+    """One run in this process; prints its figures as JSON."""
+    from freefloat.cosim.master import Recording, simulate
+    from freefloat.report.analysis import rms_of_run
+
+    with tempfile.TemporaryDirectory() as out:
+        r = simulate(ssp, "Composite", stop=stop, record=record, progress=False,
+                     recording=Recording(out=out, formats=[fmt], squares=["controller.e_p"]))
+        size = sum(f.stat().st_size for f in r.files)
+        rows = len(r)
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024  # Linux: KiB
+    print(json.dumps({"stop": stop, "steps": r.steps, "wall": r.wall_time, "peak": peak,
+                      "rms": rms_of_run(r), "rows": rows, "bytes": size}))
+
+
+def main() -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--ssp", default=str(DIST_DIR / "freefloat.ssp"))
+    p.add_argument("--stops", type=float, nargs="+", default=[20.0, 200.0, 2000.0])
+    p.add_argument("--format", choices=["parquet", "csv"], default="parquet")
+    p.add_argument("--record", action="append", default=None)
+    p.add_argument("--child", type=float, help=argparse.SUPPRESS)
+    args = p.parse_args()
+    record = args.record or ["plant.ee.r"]
+    if args.child is not None:
+        child(args.ssp, args.child, args.format, record)
+        return 0
+    runs = []
+    for stop in args.stops:
+        cmd = [sys.executable, __file__, "--ssp", args.ssp, "--format", args.format,
+               "--child", str(stop)] + [a for r in record for a in ("--record", r)]
+        done = subprocess.run(cmd, capture_output=True, text=True, check=False)
+        if done.returncode != 0:
+            print(done.stderr, file=sys.stderr)
+            return 1
+        runs.append(json.loads(done.stdout.splitlines()[-1]))
+    print(f"Composite, record {', '.join(record)}, {args.format}, step 1 ms")
+    print(f"{'stop [s]':>9} {'steps':>9} {'peak RSS [MB]':>14} {'x first':>8} "
+          f"{'steps/s':>9} {'x first':>8} {'file [MB]':>10} {'RMS eq. 28 [m]':>15}")
+    base = runs[0]
+    for r in runs:
+        rate, rate0 = r["steps"] / r["wall"], base["steps"] / base["wall"]
+        print(f"{r['stop']:9g} {r['steps']:9d} {r['peak'] / 1e6:14.1f} "
+              f"{r['peak'] / base['peak']:8.2f} {rate:9.0f} {rate / rate0:8.2f} "
+              f"{r['bytes'] / 1e6:10.1f} {r['rms']:15.9f}")
+    last = runs[-1]
+    ok_mem = last["peak"] <= 1.2 * base["peak"]
+    ok_rate = abs(last["steps"] / last["wall"] / (base["steps"] / base["wall"]) - 1) <= 0.10
+    print(f"{last['stop']:g} s against {base['stop']:g} s: peak memory "
+          f"{'within' if ok_mem else 'NOT within'} 1.2x, steps/s "
+          f"{'within' if ok_rate else 'NOT within'} 10 %")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
