@@ -6,9 +6,11 @@ running sum), each run in a process of its own so that each peak is its own.
         [--format parquet] [--record plant.ee.r]
 
 The peak is the child's ru_maxrss (getrusage: what the kernel saw, not an estimate), loading
-and the merge of the result's chunks included; steps/s is the stepping loop's (the chunks it
-writes as it goes included). The memory must not grow with the stop time: the 2000 s run
-within 1.2 times the 20 s run's peak, its steps/s within 10 % of the 20 s run's.
+and the merge of the result's chunks at the end included. steps/s is the stepping loop's, the
+chunks it writes as it goes included: per second of the process's CPU time in the loop (on a
+machine shared with other work, the figure of the work; the wall-clock figure beside it). The
+memory must not grow with the stop time: the 2000 s run within 1.2 times the 20 s run's peak,
+its steps/s within 10 % of the 20 s run's.
 """
 
 from __future__ import annotations
@@ -19,6 +21,7 @@ import resource
 import subprocess
 import sys
 import tempfile
+import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -29,17 +32,22 @@ from freefloat import DIST_DIR  # noqa: E402
 
 def child(ssp: str, stop: float, fmt: str, record: list[str]) -> None:
     """One run in this process; prints its figures as JSON."""
-    from freefloat.cosim.master import Recording, simulate
+    from freefloat.cosim.master import Master, Recording
     from freefloat.report.analysis import rms_of_run
 
     with tempfile.TemporaryDirectory() as out:
-        r = simulate(ssp, "Composite", stop=stop, record=record, progress=False,
-                     recording=Recording(out=out, formats=[fmt], squares=["controller.e_p"]))
+        rec = Recording(out=out, formats=[fmt], squares=["controller.e_p"])
+        with Master(ssp, "Composite", record=record) as m:
+            m.initialize(stop=stop, progress=False, recording=rec)
+            c0 = time.process_time()
+            m.step_until(stop)
+            cpu = time.process_time() - c0
+            m.terminate()  # the chunks merged into one file
+            r = m.result()
+        peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024  # Linux: KiB
         size = sum(f.stat().st_size for f in r.files)
-        rows = len(r)
-    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024  # Linux: KiB
-    print(json.dumps({"stop": stop, "steps": r.steps, "wall": r.wall_time, "peak": peak,
-                      "rms": rms_of_run(r), "rows": rows, "bytes": size}))
+    print(json.dumps({"stop": stop, "steps": r.steps, "wall": r.wall_time, "cpu": cpu,
+                      "peak": peak, "rms": rms_of_run(r), "bytes": size}))
 
 
 def main() -> int:
@@ -65,16 +73,17 @@ def main() -> int:
         runs.append(json.loads(done.stdout.splitlines()[-1]))
     print(f"Composite, record {', '.join(record)}, {args.format}, step 1 ms")
     print(f"{'stop [s]':>9} {'steps':>9} {'peak RSS [MB]':>14} {'x first':>8} "
-          f"{'steps/s':>9} {'x first':>8} {'file [MB]':>10} {'RMS eq. 28 [m]':>15}")
+          f"{'steps/s cpu':>12} {'x first':>8} {'steps/s wall':>13} {'file [MB]':>10} "
+          f"{'RMS eq. 28 [m]':>15}")
     base = runs[0]
     for r in runs:
-        rate, rate0 = r["steps"] / r["wall"], base["steps"] / base["wall"]
+        rate, rate0 = r["steps"] / r["cpu"], base["steps"] / base["cpu"]
         print(f"{r['stop']:9g} {r['steps']:9d} {r['peak'] / 1e6:14.1f} "
-              f"{r['peak'] / base['peak']:8.2f} {rate:9.0f} {rate / rate0:8.2f} "
-              f"{r['bytes'] / 1e6:10.1f} {r['rms']:15.9f}")
+              f"{r['peak'] / base['peak']:8.2f} {rate:12.0f} {rate / rate0:8.2f} "
+              f"{r['steps'] / r['wall']:13.0f} {r['bytes'] / 1e6:10.1f} {r['rms']:15.9f}")
     last = runs[-1]
     ok_mem = last["peak"] <= 1.2 * base["peak"]
-    ok_rate = abs(last["steps"] / last["wall"] / (base["steps"] / base["wall"]) - 1) <= 0.10
+    ok_rate = abs(last["steps"] / last["cpu"] / (base["steps"] / base["cpu"]) - 1) <= 0.10
     print(f"{last['stop']:g} s against {base['stop']:g} s: peak memory "
           f"{'within' if ok_mem else 'NOT within'} 1.2x, steps/s "
           f"{'within' if ok_rate else 'NOT within'} 10 %")

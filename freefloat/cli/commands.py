@@ -18,7 +18,7 @@ from freefloat.report.plots import (
     plot_result,
     plot_trajectory,
 )
-from freefloat.report.table4 import run_table4
+from freefloat.report.table4 import FIGURE_POINTS, run_table4
 
 
 def _logging() -> None:
@@ -50,8 +50,6 @@ def _progress(args: argparse.Namespace) -> bool | None:
     return False if args.no_progress else None
 
 
-#: Rows drawn in a figure: runs of any length are drawn from their files, sampled.
-FIGURE_POINTS = 20_000
 #: --format -> the files written
 FORMATS = {"csv": ("csv",), "parquet": ("parquet",), "both": ("parquet", "csv")}
 

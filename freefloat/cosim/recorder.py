@@ -322,9 +322,11 @@ class ParquetSink:
             for i in range(self.count):
                 # Mapped, not read into buffers: the allocator would keep those (a few
                 # hundred kB a chunk) and the merge's memory grow with the run's length.
-                part = pq.ParquetFile(self.parts / f"part-{i:06d}.parquet", memory_map=True)
-                writer.write_table(part.read(use_threads=False).replace_schema_metadata(
-                    schema.metadata))
+                # Unmapped at once (closed), or the mapped chunks would add up to the file.
+                with pq.ParquetFile(self.parts / f"part-{i:06d}.parquet",
+                                    memory_map=True) as part:
+                    writer.write_table(part.read(use_threads=False).replace_schema_metadata(
+                        schema.metadata))
             if not self.count:
                 writer.write_table(schema.empty_table())
         os.replace(tmp, self.final)

@@ -123,8 +123,9 @@ class StreamedResult:
             import pyarrow.parquet as pq
 
             for f in self._parquet:
-                for b in pq.ParquetFile(f, memory_map=True).iter_batches(columns=cols):
-                    yield {c: b.column(c).to_numpy() for c in cols}
+                with pq.ParquetFile(f, memory_map=True) as pf:  # unmapped when done
+                    for b in pf.iter_batches(columns=cols, use_threads=False):
+                        yield {c: b.column(c).to_numpy() for c in cols}
             return
         yield from _csv_batches(self._csv, cols)
 
