@@ -6,6 +6,7 @@ import argparse
 import logging
 import sys
 import tempfile
+import time
 from pathlib import Path
 
 from freefloat.cosim.master import Recording, load_result, simulate
@@ -80,16 +81,17 @@ def _figures(data, parameters: dict, out: Path) -> list[Path]:
 def run(args: argparse.Namespace) -> int:
     _logging()
     out = output_dir(args.out)
+    began = time.time() - 0.02  # file times come from a coarser clock (a tick behind)
     try:
         r = simulate(args.ssp, args.variant, stop=args.stop, step=args.step,
                      overrides=args.set, record=args.record, progress=_progress(args),
                      scenario=args.scenario, recording=recording(args, out),
                      real_time=args.real_time)
     except KeyboardInterrupt:
-        print(f"freefloat: interrupted{_kept(out)}", file=sys.stderr)
+        print(f"freefloat: interrupted{_kept(out, began)}", file=sys.stderr)
         raise
     except FreeFloatError as e:
-        kept = _kept(out)
+        kept = _kept(out, began)
         if not kept:
             raise
         raise FreeFloatError(f"{e}{kept}") from e
@@ -114,9 +116,12 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _kept(out: Path) -> str:
-    """After a run that ended early: where its rows are, if any were written."""
+def _kept(out: Path, began: float) -> str:
+    """After a run that ended early: where its rows are, if it wrote any (files older than
+    the run are an earlier run's: this one failed before it opened its own)."""
     try:
+        if (out / "result.json").stat().st_mtime < began:
+            return ""
         r = load_result(out)
         if not len(r):
             return ""
