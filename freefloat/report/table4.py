@@ -96,7 +96,7 @@ def run_table4(ssp: str | Path, out: str | Path, overrides: Sequence[str] = (),
                step: float | None = None, stop: float | None = None,
                progress: bool | None = None,
                on_start: Callable[[str, str], None] | None = None,
-               sensing: str = "ideal",
+               sensing: str = "ideal", record_extra: Sequence[str] = (),
                recording: Callable[[str], Recording] | None = None) -> Table4:
     """Runs the laws and writes the table, the CSVs and the figures into `out`.
 
@@ -109,6 +109,7 @@ def run_table4(ssp: str | Path, out: str | Path, overrides: Sequence[str] = (),
         on_start: called with (law, variant) before each run.
         sensing: "ideal" (the sensor's identity defaults; laws none, gradient, composite) or
             "realistic" (resources/sensing_realistic.ssv bound to the sensor; law 3 as well).
+        record_extra: outputs recorded beside RECORD (the replay's base pose and q).
         recording: law -> how its run records (streamed to `result_<law>.*` in out, sampled
             or not); None: in memory, written to result_<law>.csv after the run.
     """
@@ -122,7 +123,8 @@ def run_table4(ssp: str | Path, out: str | Path, overrides: Sequence[str] = (),
             on_start(law, variant)
         rec = Recording(squares=[E_P]) if recording is None else recording(law)
         results[law] = r = simulate(ssp, variant, stop=stop, step=step, overrides=overrides,
-                                    record=RECORD, progress=progress, recording=rec)
+                                    record=RECORD + [p for p in record_extra if p not in RECORD],
+                                    progress=progress, recording=rec)
         if recording is None:
             files.append(write_csv(r.data, out / f"result_{law}.csv"))
         else:

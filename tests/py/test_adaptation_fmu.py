@@ -1,5 +1,7 @@
 """dist/adaptation.fmu through fmpy: validation, no feedthrough, one step of each law against an
-independent numpy/scipy/Pinocchio solution, law 0 bit-exact, projection, bad input."""
+independent numpy/scipy/Pinocchio solution, law 0 bit-exact, projection, bad input. The
+reference's own checks (its M_t and W are Pinocchio's, its two routes to the composite step
+agree) are oracle checks: test_oracle_references.py."""
 
 import pathlib
 import xml.etree.ElementTree as ET
@@ -156,27 +158,6 @@ def test_ports_and_no_direct_feedthrough(unzipped):
     assert all(u.get("dependencies") == "" for u in unknowns)
 
 
-def test_pinocchio_agrees_with_the_numpy_spatial_inertia():
-    # The reference's M_t must be Pinocchio's for a physical body, else the oracle is wrong.
-    inertia = pin.Inertia.Random()
-    pi = inertia.toDynamicParameters()[PIN]
-    np.testing.assert_allclose(spatial_inertia(pi), inertia.matrix(), atol=1e-14)
-    # W pi = M_t a + nu x* M_t nu (DESIGN §3) with W from bodyRegressor in our order
-    rng = np.random.default_rng(3)
-    nu, a = rng.standard_normal((2, 6))
-    M = spatial_inertia(pi)
-    expected = M @ a + pin.Motion(nu).cross(pin.Force(M @ nu)).vector
-    np.testing.assert_allclose(regressor_w(nu, a) @ pi, expected, atol=1e-12)
-
-
-def test_composite_reference_routes_agree():
-    u = random_inputs(11)
-    x0 = 0.3 * PI_TRUE
-    R = np.full(6, 0.5)
-    np.testing.assert_allclose(exact_composite(x0, GAMMA_INV, R, u, 1e-2),
-                               expm_composite(x0, GAMMA_INV, R, u, 1e-2), rtol=0, atol=1e-11)
-
-
 @pytest.mark.parametrize("h", [1e-3, 1e-2])
 @pytest.mark.parametrize("seed", [1, 2])
 def test_gradient_step_is_exact(adapt, h, seed):
@@ -289,9 +270,23 @@ def test_composite_filtered_two_steps(adapt, h, seed):
 
 
 def test_composite_filtered_uses_no_acceleration(adapt):
+    """Law 3 with its defaults (ahat0 = 0, R = 0.5) and the inputs held: the filters start
+    settled at the inputs and stay there, so the law is the composite one with W(nu, 0) in place
+    of W(nu, a_e); and the measured acceleration, even 100 times larger and offset, changes no
+    bit of it."""
     u = random_inputs(3)
     adapt.start({"law": 3}, u)
     first = [adapt.step(1e-3) for _ in range(3)]
+    no_acc = exact_composite(np.zeros(10), GAMMA_INV, np.full(6, 0.5),
+                             {**u, "ee.acc": np.zeros(6)}, 3e-3)
+    # It adapts: the mass estimate leaves ahat0 = 0 by 0.17 kg in these 3 ms, where law 0 (or a
+    # law 3 that never updated) stays at 0 bit for bit; the largest change is 0.17, rounded at
+    # ~1e-15 of it in either exponential, so 1e-12 absolute leaves three decades.
+    assert np.abs(no_acc[0]) > 0.1
+    np.testing.assert_allclose(first[-1], no_acc, rtol=0, atol=1e-12)
+    # With the measured acceleration in W the composite law ends far elsewhere.
+    with_acc = exact_composite(np.zeros(10), GAMMA_INV, np.full(6, 0.5), u, 3e-3)
+    assert np.abs(with_acc - no_acc).max() > 1.0
     adapt.fmu.reset()
     adapt.t = 0.0
     adapt.start({"law": 3}, {**u, "ee.acc": 100 * u["ee.acc"] + 1.0})
