@@ -15,6 +15,7 @@ import threading
 import time
 from pathlib import Path
 
+import numpy as np
 import pyarrow.parquet as pq
 import pytest
 
@@ -86,7 +87,8 @@ def _serial(study: Path) -> dict[tuple[int, str], tuple]:
                              record=RECORD, progress=False)
                 e = r.data["controller.e_p[1]"] ** 2 + r.data["controller.e_p[2]"] ** 2 \
                     + r.data["controller.e_p[3]"] ** 2
-                out[(i, v)] = (math.sqrt(e.mean()), r.steps,
+                # summed in order, as the master's running sum of eq. 28 adds the points
+                out[(i, v)] = (math.sqrt(np.cumsum(e)[-1] / len(e)), r.steps,
                                float(r.data["adaptation.ahat[1]"][-1]), "")
             except FreeFloatError as e:
                 out[(i, v)] = (None, 0, None, str(e))
