@@ -3,10 +3,12 @@
 Owns the safe opening of archives and XML (``archive``), the system description (``ssp``),
 binding components, units and parameter values (``binding``, ``units``), the transfer
 schedule (``graph``), the FMU instances (``instances``), the stepping loops (``stepper`` and
-the C loop ``_stepper.c``), changes between steps (``modifiers``, ``scenario``) and the master
-that puts them together (``master``).
+the C loop ``_stepper.c``; ``pacing`` for real time), changes between steps (``modifiers``,
+``scenario``), the record in bounded memory and its files (``recorder``, read back by
+``resultfile``; DESIGN §15) and the master that puts them together (``master``).
 
-May import: the standard library, numpy, lxml, fmpy and ``freefloat.errors``. It imports
+May import: the standard library, numpy, lxml, fmpy, pyarrow (only to write and read result
+files) and ``freefloat.errors``. It imports
 nothing from ``freefloat.study``, ``freefloat.report`` or ``freefloat.cli``
 (tests/py/test_layout.py walks every module's imports to keep it so).
 """

@@ -137,16 +137,15 @@ def _csv_batches(path: Path, cols: list[str]) -> Iterator[dict[str, np.ndarray]]
     import pyarrow.csv as pcsv
 
     with open(path, "rb") as f:
-        size = f.seek(0, io.SEEK_END)
-        end = size
-        while end > 0:  # back to the last newline
-            f.seek(max(0, end - 4096))
-            chunk = f.read(end - max(0, end - 4096))
-            i = chunk.rfind(b"\n")
+        end = f.seek(0, io.SEEK_END)
+        while end > 0:  # back to just after the last newline (the header has one)
+            start = max(0, end - 4096)
+            f.seek(start)
+            i = f.read(end - start).rfind(b"\n")
             if i >= 0:
-                end = max(0, end - 4096) + i + 1
+                end = start + i + 1
                 break
-            end = max(0, end - 4096)
+            end = start
         f.seek(0)
         reader = pcsv.open_csv(_Head(f, end), convert_options=pcsv.ConvertOptions(
             include_columns=cols, column_types={c: pa.float64() for c in cols}))

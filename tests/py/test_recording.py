@@ -202,3 +202,20 @@ def test_cli_options_record_interval_format_and_real_time(freefloat_ssp: Path,
     assert r.returncode == 0, r.stderr
     assert not (out / "result.parquet").exists() and (out / "result.csv").is_file()
     assert os.path.getsize(out / "result.json") > 0
+
+
+def test_a_csv_only_result_reads_to_its_last_whole_line(freefloat_ssp: Path, tmp_path: Path):
+    """Read back from the CSV (12 significant digits), sampled for a figure, and after a cut
+    mid-line (what a killed process may leave) up to the line before it."""
+    record = ["plant.ee.r"]
+    mem = simulate(freefloat_ssp, "Composite", stop=STOP, record=record, progress=False).data
+    r = simulate(freefloat_ssp, "Composite", stop=STOP, record=record, progress=False,
+                 recording=Recording(out=tmp_path, formats=["csv"], chunk_rows=CHUNK))
+    table = r.data.view(np.float64).reshape(301, -1)
+    np.testing.assert_allclose(table, mem.view(np.float64).reshape(301, -1), rtol=1e-11,
+                               atol=1e-300)
+    sampled = r.table(["plant.ee.r[1]"], max_points=100)  # every 4th row of 301
+    assert _bits(sampled) == _bits(repack_fields(r.data[["time", "plant.ee.r[1]"]][::4]))
+    text = (tmp_path / "result.csv").read_bytes()
+    (tmp_path / "result.csv").write_bytes(text[:text.rindex(b"\n", 0, -1) + 5])  # 4 bytes on
+    assert len(load_result(tmp_path)) == 300
