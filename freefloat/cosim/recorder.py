@@ -297,7 +297,7 @@ class ParquetSink:
         # The chunks say only that they are chunks (the run's description is in <stem>.json
         # and, at the end, in the merged file: a copy in every chunk costs memory to merge).
         self.schema = pa.schema([pa.field(n, pa.float64()) for n in self.names],
-                                metadata={"freefloat": json.dumps({"status": "running"})})
+                                metadata={"freefloat": json.dumps({"status": "incomplete"})})
         self.count = 0
 
     def write(self, rec: Recorder, ks, time, block: np.ndarray, free) -> None:

@@ -132,13 +132,22 @@ def test_a_run_stopped_mid_way_leaves_a_readable_partial_file(freefloat_ssp: Pat
     r = load_result(out)
     assert r.status == ("incomplete" if sig == signal.SIGKILL else "interrupted")
     assert (out / "result.parquet").is_file() == (sig == signal.SIGINT)
+    if sig == signal.SIGKILL:  # every chunk file says so too
+        chunk = sorted((out / "result.parquet.parts").glob("part-*.parquet"))[-1]
+        assert json.loads(pq.ParquetFile(chunk).schema_arrow.metadata[b"freefloat"]) == \
+            {"status": "incomplete"}
     n = len(r)
     assert 600 <= n < 20001
     full = shared_run("Composite").data[:n]
     names = ["time", "plant.ee.r[1]", "plant.ee.r[2]", "plant.ee.r[3]"]
     assert _bits(r.data) == _bits(repack_fields(full[names]))
-    csv = np.loadtxt(out / "result.csv", delimiter=",", skiprows=1, max_rows=n)
-    np.testing.assert_allclose(csv, r.data.view(np.float64).reshape(n, -1), rtol=1e-11)
+    # The CSV is written after the Parquet chunk: killed between, it has a chunk less (and
+    # perhaps a line cut short, which is not a row).
+    lines = (out / "result.csv").read_bytes().split(b"\n")[1:-1]
+    csv = np.array([[float(v) for v in line.split(b",")] for line in lines])
+    assert n - 200 <= len(csv) <= n
+    np.testing.assert_allclose(csv, r.data.view(np.float64).reshape(n, -1)[:len(csv)],
+                               rtol=1e-11)
 
 
 def test_an_fmu_error_mid_run_keeps_what_came_before_and_the_error(freefloat_ssp: Path,
