@@ -140,23 +140,12 @@ class Master(BetweenSteps):
         if stop is None and sc is not None and sc.end is not None:
             stop = (self.spec.start_time if start is None else float(start)) + sc.end
         t0, h, n = run_times(self, start, stop, step)
-        rec = recording or Recording()
-        every = rec.every(h)
-        self.changes.schedule(sc, t0, h, n)
-        names, rec_y, rec_u, free = plan(self.buffers, self.changes)
-        if rec.out is not None:
-            make_dir(Path(rec.out))
-        check_points(t0, t0 + n * h, h, len(names) + 1, every, rec.out)
-        sums = Sums(self.buffers, rec.squares)
         pacer = None if real_time is None else Pacer(real_time, h)
-        meta = self._meta(rec, names, rec_u, free, t0, h, n)
-        sinks = [MemorySink()] if rec.out is None else file_sinks(rec, names, meta)
-        recorder = Recorder(names, rec_y, rec_u, [] if rec.out is None else free, self.changes,
-                            every, t0, h, sinks, rec.chunk_rows)
-        recorder.interval = rec.interval
-        self.recording = rec
+        self.changes.schedule(sc, t0, h, n)
+        self.recording = rec = recording or Recording()
+        recorder, meta = self._recorder(rec, t0, h, n)
         self.run_ = Stepping(self.system, self.buffers, self.changes, t0, h, n, progress,
-                             recorder, sums, pacer)
+                             recorder, Sums(self.buffers, rec.squares), pacer)
         self.run_.meta = meta
         self.changes.admit = self.run_.admit
         try:
@@ -167,6 +156,22 @@ class Master(BetweenSteps):
         finally:
             self.loop = "python" if self.run_.stepper is None else "c"
         return t0
+
+    def _recorder(self, rec: Recording, t0: float, h: float, n: int) -> tuple[Recorder, dict]:
+        """The run's record: its columns (those known when it starts), checked for size,
+        in memory or with its files opened; and the files' metadata."""
+        every = rec.every(h)
+        names, rec_y, rec_u, free = plan(self.buffers, self.changes)
+        if rec.out is not None:
+            make_dir(Path(rec.out))
+        check_points(t0, t0 + n * h, h, len(names) + 1, every, rec.out)
+        meta = self._meta(rec, names, rec_u, free, t0, h, n)
+        sinks = [MemorySink()] if rec.out is None else file_sinks(rec, names, meta)
+        # In memory, the free variables' columns come from their change logs (collect).
+        recorder = Recorder(names, rec_y, rec_u, [] if rec.out is None else free, self.changes,
+                            every, t0, h, sinks, rec.chunk_rows)
+        recorder.interval = rec.interval
+        return recorder, meta
 
     def _meta(self, rec: Recording, names: list[str], rec_u: list[int],
               free: list[tuple[str, float]], t0: float, h: float, n: int) -> dict:

@@ -12,6 +12,8 @@ from __future__ import annotations
 import math
 import time
 
+from freefloat.errors import ScenarioError
+
 
 class Pacer:
     """Parameters:
@@ -24,7 +26,7 @@ class Pacer:
 
     def __init__(self, factor: float, h: float) -> None:
         if not (math.isfinite(factor) and factor > 0):
-            raise ValueError(f"real-time factor {factor!r} is not a positive number")
+            raise ScenarioError(f"real-time factor {factor!r} is not a positive number")
         self.factor, self.h = float(factor), h
         self.stretch = max(1, int(self.QUANTUM * self.factor / h))
         self.max_lag, self.overrun_steps = 0.0, 0
