@@ -8,9 +8,12 @@ running sum), each run in a process of its own so that each peak is its own.
 The peak is the child's ru_maxrss (getrusage: what the kernel saw, not an estimate), loading
 and the merge of the result's chunks at the end included. steps/s is the stepping loop's, the
 chunks it writes as it goes included: per second of the process's CPU time in the loop (on a
-machine shared with other work, the figure of the work; the wall-clock figure beside it). The
-memory must not grow with the stop time: the 2000 s run within 1.2 times the 20 s run's peak,
-its steps/s within 10 % of the 20 s run's.
+machine shared with other work, the figure of the work; the wall-clock figure beside it),
+over the whole run and over its first 20 s, which every run shares (the transient of the
+motion costs the plant's integrator more than the later seconds, so a whole 2000 s run is
+faster per step than a 20 s one whatever the record does). The memory must not grow with the
+stop time: the 2000 s run within 1.2 times the 20 s run's peak, its steps/s within 10 % of
+the 20 s run's.
 """
 
 from __future__ import annotations
@@ -29,6 +32,10 @@ sys.path.insert(0, str(ROOT))
 
 from freefloat import DIST_DIR  # noqa: E402
 
+#: The simulated seconds every run shares: the motion's transient, where the plant's
+#: integrator takes more internal steps than later (a rate over them compares like with like).
+FIRST = 20.0
+
 
 def child(ssp: str, stop: float, fmt: str, record: list[str]) -> None:
     """One run in this process; prints its figures as JSON."""
@@ -40,6 +47,8 @@ def child(ssp: str, stop: float, fmt: str, record: list[str]) -> None:
         with Master(ssp, "Composite", record=record) as m:
             m.initialize(stop=stop, progress=False, recording=rec)
             c0 = time.process_time()
+            m.step_until(min(stop, FIRST))
+            first = time.process_time() - c0
             m.step_until(stop)
             cpu = time.process_time() - c0
             m.terminate()  # the chunks merged into one file
@@ -47,6 +56,7 @@ def child(ssp: str, stop: float, fmt: str, record: list[str]) -> None:
         peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024  # Linux: KiB
         size = sum(f.stat().st_size for f in r.files)
     print(json.dumps({"stop": stop, "steps": r.steps, "wall": r.wall_time, "cpu": cpu,
+                      "first": first, "first_steps": round(min(stop, FIRST) / 1e-3),
                       "peak": peak, "rms": rms_of_run(r), "bytes": size}))
 
 
@@ -73,17 +83,22 @@ def main() -> int:
         runs.append(json.loads(done.stdout.splitlines()[-1]))
     print(f"Composite, record {', '.join(record)}, {args.format}, step 1 ms")
     print(f"{'stop [s]':>9} {'steps':>9} {'peak RSS [MB]':>14} {'x first':>8} "
-          f"{'steps/s cpu':>12} {'x first':>8} {'steps/s wall':>13} {'file [MB]':>10} "
-          f"{'RMS eq. 28 [m]':>15}")
+          f"{'steps/s cpu':>12} {'first 20 s':>11} {'x first':>8} {'steps/s wall':>13} "
+          f"{'file [MB]':>10} {'RMS eq. 28 [m]':>15}")
     base = runs[0]
+    rate0 = base["first_steps"] / base["first"]
     for r in runs:
-        rate, rate0 = r["steps"] / r["cpu"], base["steps"] / base["cpu"]
+        rate, first = r["steps"] / r["cpu"], r["first_steps"] / r["first"]
         print(f"{r['stop']:9g} {r['steps']:9d} {r['peak'] / 1e6:14.1f} "
-              f"{r['peak'] / base['peak']:8.2f} {rate:12.0f} {rate / rate0:8.2f} "
-              f"{r['steps'] / r['wall']:13.0f} {r['bytes'] / 1e6:10.1f} {r['rms']:15.9f}")
+              f"{r['peak'] / base['peak']:8.2f} {rate:12.0f} {first:11.0f} "
+              f"{first / rate0:8.2f} {r['steps'] / r['wall']:13.0f} {r['bytes'] / 1e6:10.1f} "
+              f"{r['rms']:15.9f}")
     last = runs[-1]
     ok_mem = last["peak"] <= 1.2 * base["peak"]
-    ok_rate = abs(last["steps"] / last["cpu"] / (base["steps"] / base["cpu"]) - 1) <= 0.10
+    # Over the same 20 s within 10 %, and over the whole run no slower than that less 10 %
+    # (later seconds are cheaper for the plant's integrator, not for the record).
+    ok_rate = abs(last["first_steps"] / last["first"] / rate0 - 1) <= 0.10 and \
+        last["steps"] / last["cpu"] >= 0.9 * rate0
     print(f"{last['stop']:g} s against {base['stop']:g} s: peak memory "
           f"{'within' if ok_mem else 'NOT within'} 1.2x, steps/s "
           f"{'within' if ok_rate else 'NOT within'} 10 %")
