@@ -9,9 +9,19 @@ import tempfile
 import time
 from pathlib import Path
 
-from freefloat.cosim.master import Recording, load_result, simulate
-from freefloat.errors import FreeFloatError, OutputError
-from freefloat.report.analysis import E_P, rms_of_run, true_pi
+from freefloat.cosim.load import check_replacements
+from freefloat.cosim.master import Master, Recording, load_result
+from freefloat.cosim.replace import Check, group
+from freefloat.errors import FreeFloatError, OutputError, ParameterError
+from freefloat.report.analysis import (
+    ACTUAL,
+    E_P,
+    REFERENCE,
+    error_columns,
+    rms_of_run,
+    rms_position_error,
+    true_pi,
+)
 from freefloat.report.plots import (
     plot_changes,
     plot_errors,
@@ -78,6 +88,27 @@ def _figures(data, parameters: dict, out: Path) -> list[Path]:
     return files
 
 
+def replacements(args: argparse.Namespace) -> dict[str, str]:
+    """--replace COMPONENT=FILE options as a mapping; a component given twice is refused."""
+    out: dict[str, str] = {}
+    for name, path in args.replace:
+        if name in out:
+            raise ParameterError(f"--replace {name}={path}: {name} is already replaced by "
+                                 f"{out[name]} (give each component once)")
+        out[name] = path
+    return out
+
+
+def notices(check: Check | None) -> None:
+    """What a user should know of a replacement that passed its check, on stderr."""
+    if check is None:
+        return
+    for r in group(check.rows, by_unit=False):
+        if r.status in ("assumed", "idle", "not given", "free"):
+            print(f"notice: {check.variant}: {r.component}.{r.port}: {r.status}: {r.detail}",
+                  file=sys.stderr)
+
+
 def _record(record: list[str] | None, view: bool) -> list[str] | None:
     """--record, widened by what the replay draws with when --view asks for one."""
     if record is None or not view:
@@ -94,18 +125,21 @@ def run(args: argparse.Namespace) -> int:
     out = output_dir(args.out)
     began = time.time() - 0.02  # file times come from a coarser clock (a tick behind)
     try:
-        r = simulate(args.ssp, args.variant, stop=args.stop, step=args.step,
-                     overrides=args.set, record=_record(args.record, args.view),
-                     progress=_progress(args), scenario=args.scenario,
-                     recording=recording(args, out), real_time=args.real_time)
+        with Master(args.ssp, args.variant, args.set, _record(args.record, args.view),
+                    replace=replacements(args), isolate=args.isolate,
+                    timeout=args.timeout) as m:
+            notices(m.check)
+            r = m.run(stop=args.stop, step=args.step, progress=_progress(args),
+                      scenario=args.scenario, recording=recording(args, out),
+                      real_time=args.real_time)
     except KeyboardInterrupt:
         print(f"freefloat: interrupted{_kept(out, began)}", file=sys.stderr)
         raise
-    except FreeFloatError as e:
+    except FreeFloatError as e:  # the rows before it are in the files (an FMU's crash too)
         kept = _kept(out, began)
-        if not kept:
-            raise
-        raise FreeFloatError(f"{e}{kept}") from e
+        if kept:
+            e.args = (f"{e}{kept}",)  # the same error, its one line saying where they are
+        raise
     data = r.table(max_points=FIGURE_POINTS)
     files = [f for f in r.files if f.suffix != ".json"] + [write_parameters(out, r)]
     files += _figures(data, r.parameters, out)
@@ -121,14 +155,27 @@ def run(args: argparse.Namespace) -> int:
         p = r.pacing
         print(f"real time x{p['factor']:g}: largest lag {1e3 * p['max_lag']:.2f} ms, "
               f"{p['overrun_steps']} of {r.steps} steps overran")
-    if E_P in r.sums:
-        every = "" if r.record_interval is None else \
-            f", a running sum; recorded every {r.record_interval:g} s"
-        print(f"position RMS error (eq. 28, every point{every}): {rms_of_run(r):.6f} m")
+    if line := _rms_line(r):
+        print(line)
     for line in r.ignored:
         print(f"warning: parameter matches no FMU variable (ignored): {line}", file=sys.stderr)
     print("wrote " + ", ".join(str(f) for f in files))
     return 0
+
+
+def _rms_line(r) -> str:
+    """The run's figure of eq. 28: over every point from the running sum, else (a controller
+    without e_p) over the recorded rows from the reference and actual positions."""
+    if E_P in r.sums:
+        every = "" if r.record_interval is None else \
+            f", a running sum; recorded every {r.record_interval:g} s"
+        return f"position RMS error (eq. 28, every point{every}): {rms_of_run(r):.6f} m"
+    cols = error_columns(r.names)
+    if cols is None or cols[0].startswith(E_P):
+        return ""
+    rms = rms_position_error(r.table(cols))
+    every = "" if r.record_interval is None else f", the points every {r.record_interval:g} s"
+    return f"position RMS error (eq. 28, from {REFERENCE} - {ACTUAL}{every}): {rms:.6f} m"
 
 
 def _kept(out: Path, began: float) -> str:
@@ -158,6 +205,7 @@ def table4(args: argparse.Namespace) -> int:
     t = run_table4(args.ssp, out, args.set, step=args.step, stop=args.stop,
                    progress=_progress(args), on_start=starting, sensing=args.sensing,
                    record_extra=REPLAY_RECORD if args.view else (),
+                   replace=replacements(args), isolate=args.isolate, timeout=args.timeout,
                    recording=lambda law: recording(args, out, f"result_{law}"))
     t.files += [write_parameters(out, r, law) for law, r in t.results.items()]
     if args.view:
@@ -193,4 +241,17 @@ def sweep(args: argparse.Namespace) -> int:
     print("wrote " + ", ".join(str(f) for f in r.files[1:]))
     print()
     print(r.summary.markdown, end="")
+    return 0
+
+
+def check(args: argparse.Namespace) -> int:
+    """The compatibility table of the --replace FMUs in a variant; exit code 1 on errors."""
+    if not args.replace:
+        raise ParameterError("check: give the FMUs to check with --replace COMPONENT=FILE")
+    table, fit = check_replacements(args.ssp, args.variant, replacements(args))
+    print(table.table(), end="")
+    print("variants that can run with it: " + (", ".join(fit) or "none"))
+    if table.errors:
+        print(f"freefloat: error: {table.variant}: {table.summary()}", file=sys.stderr)
+        return 1
     return 0

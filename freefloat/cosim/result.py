@@ -47,6 +47,11 @@ class SimulationResult:
     files: list = field(default_factory=list)  # the result files written (Paths)
     pacing: dict | None = None     # real-time pacing: factor, max_lag (s), overrun_steps
 
+    @property
+    def names(self) -> tuple[str, ...]:
+        """The column names, 'time' first."""
+        return self.data.dtype.names
+
     def column(self, name: str) -> np.ndarray:
         """One column's values (a view)."""
         return self.data[name]

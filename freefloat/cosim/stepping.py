@@ -70,7 +70,7 @@ class Stepping:
         inst, b = self.inst, self.b
         with np.errstate(over="ignore", invalid="ignore"):
             inst.instantiate(self.t0, self.t0 + self.n * self.h)
-            if stepper_mod.available():
+            if stepper_mod.available() and not inst.remote:  # isolated: the Python loop
                 self.stepper = stepper_mod.Stepper(inst.calls, self.order, b.ops, b.y, b.u,
                                                    self.recorder, self.sums, self.t0, self.h)
                 self.recorder.stepper = self.stepper

@@ -27,20 +27,48 @@ def columns(data: np.ndarray, array: str, n: int) -> np.ndarray:
 
 #: The running sum of eq. (28) that runs keep (cosim Recording.squares).
 E_P = "controller.e_p"
+#: Where the position error comes from when the controller does not give e_p (a user's FMU,
+#: README "Your own FMU"): the reference and the actual end-effector position, world frame.
+REFERENCE, ACTUAL = "trajectory.ref.r", "plant.ee.r"
+
+
+def has_columns(data: np.ndarray, array: str, n: int) -> bool:
+    return all(f"{array}[{i + 1}]" in data.dtype.names for i in range(n))
+
+
+def position_error(data: np.ndarray, e_p: str = E_P) -> np.ndarray:
+    """e_p = p_d − p (DESIGN §5, m, world) per recorded point as (rows, 3): the controller's
+    output where the result has it, else trajectory.ref.r − plant.ee.r at the same point (what
+    our controller computes e_p from: the two agree to rounding, tests/py/test_replace.py)."""
+    if has_columns(data, e_p, 3) or not (has_columns(data, REFERENCE, 3)
+                                         and has_columns(data, ACTUAL, 3)):
+        return columns(data, e_p, 3)  # raises naming e_p when neither is there
+    return columns(data, REFERENCE, 3) - columns(data, ACTUAL, 3)
 
 
 def rms_position_error(data: np.ndarray, e_p: str = E_P) -> float:
-    """Chapter eq. (28): sqrt( Σ_i e_p(i)ᵀ e_p(i) / m ) over all m recorded points.
+    """Chapter eq. (28): sqrt( Σ_i e_p(i)ᵀ e_p(i) / m ) over all m recorded points (e_p from
+    the reference and actual positions when the controller does not give it).
 
     Summed as the master's running sum adds them (each point's e_1² + e_2² + e_3², then the
     points in order: cumsum is sequential), so that over every point this is bit for bit the
     RMS of `rms_of_run`."""
-    e = columns(data, e_p, 3)
+    e = position_error(data, e_p)
     terms = np.zeros(len(e))
     for i in range(3):
         terms += e[:, i] * e[:, i]
     total = float(np.cumsum(terms)[-1]) if len(terms) else math.nan
     return math.sqrt(total / len(terms)) if len(terms) else math.nan
+
+
+def error_columns(names, e_p: str = E_P) -> list[str] | None:
+    """The columns eq. (28) is computed from among a result's names: e_p, else the reference
+    and actual positions; None when neither is there."""
+    for arrays in ([e_p], [REFERENCE, ACTUAL]):
+        cols = [f"{a}[{i}]" for a in arrays for i in (1, 2, 3)]
+        if all(c in names for c in cols):
+            return cols
+    return None
 
 
 def rms_of_run(result, e_p: str = E_P) -> float:
@@ -51,7 +79,11 @@ def rms_of_run(result, e_p: str = E_P) -> float:
     if result.record_interval is not None:
         raise FreeFloatError(f"the run kept no running sum of {e_p} and recorded only every "
                              f"{result.record_interval:g} s: its RMS would miss points")
-    return rms_position_error(result.table([f"{e_p}[{i}]" for i in (1, 2, 3)]), e_p)
+    cols = error_columns(result.names, e_p)
+    if cols is None:
+        raise FreeFloatError(f"the result has no column '{e_p}[1]' (nor {REFERENCE} and "
+                             f"{ACTUAL})")
+    return rms_position_error(result.table(cols), e_p)
 
 
 def true_pi(parameters: Mapping[str, float], prefix: str = "plant.target") -> np.ndarray:

@@ -15,7 +15,7 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, Sequence
+from typing import Callable, Mapping, Sequence
 
 from freefloat.cosim.archive import SspArchive
 from freefloat.cosim.master import Recording, SimulationResult, StreamedResult, simulate
@@ -97,6 +97,8 @@ def run_table4(ssp: str | Path, out: str | Path, overrides: Sequence[str] = (),
                progress: bool | None = None,
                on_start: Callable[[str, str], None] | None = None,
                sensing: str = "ideal", record_extra: Sequence[str] = (),
+               replace: Mapping[str, str | Path] | None = None, isolate: object = None,
+               timeout: float | None = None,
                recording: Callable[[str], Recording] | None = None) -> Table4:
     """Runs the laws and writes the table, the CSVs and the figures into `out`.
 
@@ -110,6 +112,8 @@ def run_table4(ssp: str | Path, out: str | Path, overrides: Sequence[str] = (),
         sensing: "ideal" (the sensor's identity defaults; laws none, gradient, composite) or
             "realistic" (resources/sensing_realistic.ssv bound to the sensor; law 3 as well).
         record_extra: outputs recorded beside RECORD (the replay's base pose and q).
+        replace, isolate, timeout: users' FMUs and isolation in every law (see Master); a
+            replacement that does not fit a law's variant stops the table with its check.
         recording: law -> how its run records (streamed to `result_<law>.*` in out, sampled
             or not); None: in memory, written to result_<law>.csv after the run.
     """
@@ -124,7 +128,8 @@ def run_table4(ssp: str | Path, out: str | Path, overrides: Sequence[str] = (),
         rec = Recording(squares=[E_P]) if recording is None else recording(law)
         results[law] = r = simulate(ssp, variant, stop=stop, step=step, overrides=overrides,
                                     record=RECORD + [p for p in record_extra if p not in RECORD],
-                                    progress=progress, recording=rec)
+                                    progress=progress, replace=replace, isolate=isolate,
+                                    timeout=timeout, recording=rec)
         if recording is None:
             files.append(write_csv(r.data, out / f"result_{law}.csv"))
         else:
