@@ -9,11 +9,10 @@ The peak is the child's ru_maxrss (getrusage: what the kernel saw, not an estima
 and the merge of the result's chunks at the end included. steps/s is the stepping loop's, the
 chunks it writes as it goes included: per second of the process's CPU time in the loop (on a
 machine shared with other work, the figure of the work; the wall-clock figure beside it),
-over the whole run and over its first 20 s, which every run shares (the transient of the
-motion costs the plant's integrator more than the later seconds, so a whole 2000 s run is
-faster per step than a 20 s one whatever the record does). The memory must not grow with the
-stop time: the 2000 s run within 1.2 times the 20 s run's peak, its steps/s within 10 % of
-the 20 s run's.
+over the whole run and over its first 20 s, which every run shares (the same work, so the
+record's cost is what differs; later seconds are other phases of the motion). The memory must
+not grow with the stop time: the 2000 s run within 1.2 times the 20 s run's peak, its steps/s
+within 10 % of the 20 s run's.
 """
 
 from __future__ import annotations
@@ -32,8 +31,7 @@ sys.path.insert(0, str(ROOT))
 
 from freefloat import DIST_DIR  # noqa: E402
 
-#: The simulated seconds every run shares: the motion's transient, where the plant's
-#: integrator takes more internal steps than later (a rate over them compares like with like).
+#: The simulated seconds every run shares: a rate over them compares like with like.
 FIRST = 20.0
 
 
@@ -96,7 +94,8 @@ def main() -> int:
     last = runs[-1]
     ok_mem = last["peak"] <= 1.2 * base["peak"]
     # Over the same 20 s within 10 %, and over the whole run no slower than that less 10 %
-    # (later seconds are cheaper for the plant's integrator, not for the record).
+    # (later seconds are other phases of the motion, whose cost is the plant's, not the
+    # record's).
     ok_rate = abs(last["first_steps"] / last["first"] / rate0 - 1) <= 0.10 and \
         last["steps"] / last["cpu"] >= 0.9 * rate0
     print(f"{last['stop']:g} s against {base['stop']:g} s: peak memory "
