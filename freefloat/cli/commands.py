@@ -6,22 +6,30 @@ import argparse
 import logging
 import sys
 import tempfile
+import time
 from pathlib import Path
 
 from freefloat.cosim.load import check_replacements
-from freefloat.cosim.master import Master
+from freefloat.cosim.master import Master, Recording, load_result
 from freefloat.cosim.replace import Check, group
-from freefloat.errors import FreeFloatError, IsolationError, OutputError, ParameterError
-from freefloat.report.analysis import ACTUAL, REFERENCE, has_columns, rms_position_error, true_pi
+from freefloat.errors import FreeFloatError, OutputError, ParameterError
+from freefloat.report.analysis import (
+    ACTUAL,
+    E_P,
+    REFERENCE,
+    error_columns,
+    rms_of_run,
+    rms_position_error,
+    true_pi,
+)
 from freefloat.report.plots import (
     plot_changes,
     plot_errors,
     plot_estimates,
     plot_result,
     plot_trajectory,
-    write_csv,
 )
-from freefloat.report.table4 import run_table4
+from freefloat.report.table4 import FIGURE_POINTS, run_table4
 
 
 def _logging() -> None:
@@ -51,6 +59,17 @@ def output_dir(text: str) -> Path:
 
 def _progress(args: argparse.Namespace) -> bool | None:
     return False if args.no_progress else None
+
+
+#: --format -> the files written
+FORMATS = {"csv": ("csv",), "parquet": ("parquet",), "both": ("parquet", "csv")}
+
+
+def recording(args: argparse.Namespace, out: Path, stem: str = "result") -> Recording:
+    """The run's recording as the options ask: streamed to out, the RMS of eq. 28 kept."""
+    return Recording(out=out, formats=FORMATS[args.format], interval=args.record_interval,
+                     squares=[E_P], stem=stem,
+                     metadata={"command": getattr(args, "command_line", "freefloat")})
 
 
 def _figures(data, parameters: dict, out: Path) -> list[Path]:
@@ -104,36 +123,74 @@ def run(args: argparse.Namespace) -> int:
 
     _logging()
     out = output_dir(args.out)
-    with Master(args.ssp, args.variant, args.set, _record(args.record, args.view),
-                replace=replacements(args), isolate=args.isolate, timeout=args.timeout) as m:
-        notices(m.check)
-        try:
+    began = time.time() - 0.02  # file times come from a coarser clock (a tick behind)
+    try:
+        with Master(args.ssp, args.variant, args.set, _record(args.record, args.view),
+                    replace=replacements(args), isolate=args.isolate,
+                    timeout=args.timeout) as m:
+            notices(m.check)
             r = m.run(stop=args.stop, step=args.step, progress=_progress(args),
-                      scenario=args.scenario)
-        except IsolationError as e:  # the run up to the crash or hang is kept
-            if e.result is not None:
-                f = write_csv(e.result.data, out / "result.csv")
-                print(f"partial result to t = {e.result.stop:g} s: wrote {f}", file=sys.stderr)
-            raise
-    files = [write_csv(r.data, out / "result.csv"), write_parameters(out, r)]
-    files += _figures(r.data, r.parameters, out)
+                      scenario=args.scenario, recording=recording(args, out),
+                      real_time=args.real_time)
+    except KeyboardInterrupt:
+        print(f"freefloat: interrupted{_kept(out, began)}", file=sys.stderr)
+        raise
+    except FreeFloatError as e:  # the rows before it are in the files (an FMU's crash too)
+        kept = _kept(out, began)
+        if kept:
+            e.args = (f"{e}{kept}",)  # the same error, its one line saying where they are
+        raise
+    data = r.table(max_points=FIGURE_POINTS)
+    files = [f for f in r.files if f.suffix != ".json"] + [write_parameters(out, r)]
+    files += _figures(data, r.parameters, out)
     if r.changed:
         files.append(out / "scenario.png")
-        plot_changes(r.data, r.changed, files[-1])
+        plot_changes(data, r.changed, files[-1])
     if args.view:
         files.append(view_results(out, {"run": r}, rate=args.view_rate,
                                   title=f"FreeFloat replay: {r.variant}", labels=[r.variant]))
     print(f"{r.variant}: {r.steps} steps of {r.step:g} s to t = {r.stop:g} s in "
           f"{r.wall_time:.2f} s ({r.steps / max(r.wall_time, 1e-9):.0f} steps/s)")
-    if has_columns(r.data, "controller.e_p", 3):
-        print(f"position RMS error (eq. 28): {rms_position_error(r.data):.6f} m")
-    elif has_columns(r.data, REFERENCE, 3) and has_columns(r.data, ACTUAL, 3):
-        print(f"position RMS error (eq. 28, from {REFERENCE} - {ACTUAL}): "
-              f"{rms_position_error(r.data):.6f} m")
+    if r.pacing is not None:
+        p = r.pacing
+        print(f"real time x{p['factor']:g}: largest lag {1e3 * p['max_lag']:.2f} ms, "
+              f"{p['overrun_steps']} of {r.steps} steps overran")
+    if line := _rms_line(r):
+        print(line)
     for line in r.ignored:
         print(f"warning: parameter matches no FMU variable (ignored): {line}", file=sys.stderr)
     print("wrote " + ", ".join(str(f) for f in files))
     return 0
+
+
+def _rms_line(r) -> str:
+    """The run's figure of eq. 28: over every point from the running sum, else (a controller
+    without e_p) over the recorded rows from the reference and actual positions."""
+    if E_P in r.sums:
+        every = "" if r.record_interval is None else \
+            f", a running sum; recorded every {r.record_interval:g} s"
+        return f"position RMS error (eq. 28, every point{every}): {rms_of_run(r):.6f} m"
+    cols = error_columns(r.names)
+    if cols is None or cols[0].startswith(E_P):
+        return ""
+    rms = rms_position_error(r.table(cols))
+    every = "" if r.record_interval is None else f", the points every {r.record_interval:g} s"
+    return f"position RMS error (eq. 28, from {REFERENCE} - {ACTUAL}{every}): {rms:.6f} m"
+
+
+def _kept(out: Path, began: float) -> str:
+    """After a run that ended early: where its rows are, if it wrote any (files older than
+    the run are an earlier run's: this one failed before it opened its own)."""
+    try:
+        if (out / "result.json").stat().st_mtime < began:
+            return ""
+        r = load_result(out)
+        if not len(r):
+            return ""
+        files = ", ".join(str(f) for f in r.files if f.suffix != ".json")
+        return f" (the rows up to t = {r.stop:g} s are in {files})"
+    except (FreeFloatError, OSError, KeyError, ValueError):
+        return ""  # nothing was written: the error says why
 
 
 def table4(args: argparse.Namespace) -> int:
@@ -148,7 +205,8 @@ def table4(args: argparse.Namespace) -> int:
     t = run_table4(args.ssp, out, args.set, step=args.step, stop=args.stop,
                    progress=_progress(args), on_start=starting, sensing=args.sensing,
                    record_extra=REPLAY_RECORD if args.view else (),
-                   replace=replacements(args), isolate=args.isolate, timeout=args.timeout)
+                   replace=replacements(args), isolate=args.isolate, timeout=args.timeout,
+                   recording=lambda law: recording(args, out, f"result_{law}"))
     t.files += [write_parameters(out, r, law) for law, r in t.results.items()]
     if args.view:
         t.files.append(view_results(out, t.results, rate=args.view_rate,

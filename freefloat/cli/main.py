@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import shlex
 import sys
 from typing import Callable, Sequence
 
@@ -75,6 +76,14 @@ def _common(p: argparse.ArgumentParser, out: str) -> None:
     _isolate_options(p)
 
 
+def _recording(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--record-interval", type=_positive, metavar="DT",
+                   help="record every DT s (a whole number of steps; default every point); "
+                        "the RMS of eq. 28 stays over every point")
+    p.add_argument("--format", choices=["csv", "parquet", "both"], default="both",
+                   help="result files: result.csv, result.parquet or both (default both)")
+
+
 def _view_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--view", action="store_true",
                    help="also write DIR/replay.html, a 3D replay that opens offline in a "
@@ -92,7 +101,7 @@ def _build_parser() -> argparse.ArgumentParser:
     sub.required = True
     run = sub.add_parser("run", help="run one variant of an SSP archive",
                          description="Run one system structure of an SSP archive and write "
-                                     "DIR/result.csv and plots.")
+                                     "DIR/result.parquet, result.csv and plots.")
     run.add_argument("ssp", help="the .ssp archive, e.g. dist/freefloat.ssp")
     run.add_argument("--variant", metavar="NAME",
                      help="the .ssd inside the archive (default SystemStructure)")
@@ -103,6 +112,10 @@ def _build_parser() -> argparse.ArgumentParser:
     run.add_argument("--scenario", metavar="FILE",
                      help="an OSP scenario file (.json, .yml, .yaml): override, bias and reset "
                           "events at given times; its 'end' is the stop time unless --stop")
+    _recording(run)
+    run.add_argument("--real-time", type=_positive, nargs="?", const=1.0, metavar="FACTOR",
+                     help="pace the run: simulated time follows the wall clock times FACTOR "
+                          "(default 1); the numbers are those of the free run")
     _view_options(run)
     t4 = sub.add_parser("table4", help="the chapter's Table 4: three adaptation laws",
                         description="Run the Table 4 scenario for the laws none, gradient and "
@@ -115,6 +128,7 @@ def _build_parser() -> argparse.ArgumentParser:
                          "realistic: resources/sensing_realistic.ssv bound to the sensor, and "
                          "law 3 (composite_filtered) as a fourth row")
     _common(t4, "out/table4")
+    _recording(t4)
     _view_options(t4)
     ck = sub.add_parser("check", help="check users' FMUs against a variant, without running",
                         description="Print the compatibility table of --replace FMUs in a "
@@ -209,13 +223,17 @@ COMMANDS: dict[str, str] = {"run": "run", "table4": "table4", "sweep": "sweep", 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``freefloat`` console script; returns the process exit code."""
     parser = _build_parser()
+    argv = list(sys.argv[1:] if argv is None else argv)
     args = parser.parse_args(argv)
+    args.command_line = shlex.join(["freefloat", *map(str, argv)])  # for the result's metadata
     from freefloat.errors import FreeFloatError
     try:
         return _dispatch(COMMANDS[args.command])(args)
     except FreeFloatError as e:
         print(f"freefloat: error: {e}", file=sys.stderr)
         return 1
+    except KeyboardInterrupt:  # Ctrl-C: the command said what it kept
+        return 130
     except OSError as e:  # a file that vanished or cannot be written, mid-run
         print(f"freefloat: error: {e.filename or ''}: {e.strerror or e}", file=sys.stderr)
         return 1
