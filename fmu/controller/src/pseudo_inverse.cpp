@@ -7,12 +7,15 @@
 
 namespace ff::ctrl {
 
-template <int N>
-void PseudoInverse<N>::compute(const WideRef& A, double condMax, double damping) {
-  if (A.cols() != N)
-    throw std::invalid_argument("PseudoInverse: expected 6 x " + std::to_string(N) + ", got " +
-                                std::to_string(A.rows()) + " x " + std::to_string(A.cols()));
-  A_ = A;
+template <int N, int MaxN>
+void PseudoInverse<N, MaxN>::compute(const WideRef& A, double condMax, double damping) {
+  const bool fits = N == Eigen::Dynamic ? A.cols() >= 6 && A.cols() <= kMaxN : A.cols() == N;
+  if (!fits)
+    throw std::invalid_argument(
+        "PseudoInverse: expected 6 x " +
+        (N == Eigen::Dynamic ? "n (6 <= n <= " + std::to_string(kMaxN) + ")" : std::to_string(N)) +
+        ", got " + std::to_string(A.rows()) + " x " + std::to_string(A.cols()));
+  A_ = A;  // sizes x_, pinv_ (below) and the projector by assignment, within their capacity
   gram_.noalias() = A_ * A_.transpose();
   eig_.compute(gram_, Eigen::EigenvaluesOnly);  // sigma^2, ascending
   const Vec6& s2 = eig_.eigenvalues();
@@ -40,14 +43,15 @@ void PseudoInverse<N>::compute(const WideRef& A, double condMax, double damping)
     solveGram();
     pinv_ = x_.transpose();
   }
-  null_.setIdentity();
+  null_.setIdentity(A_.cols(), A_.cols());
   null_.noalias() -= pinv_ * A_;
 }
 
-template <int N>
-void PseudoInverse<N>::solveGram() {
-  // x = L^-T L^-1 A by substitution on whole rows (fixed size N): what llt_.solve(A_) does,
-  // without the blocked kernel it dispatches to, which costs more than the arithmetic here.
+template <int N, int MaxN>
+void PseudoInverse<N, MaxN>::solveGram() {
+  // x = L^-T L^-1 A by substitution on whole rows (fixed size N, or n within a fixed capacity):
+  // what llt_.solve(A_) does, without the blocked kernel it dispatches to, which costs more than
+  // the arithmetic here.
   const Mat6& L = llt_.matrixLLT();  // lower triangle
   x_ = A_;
   for (int i = 0; i < 6; ++i) {
@@ -60,8 +64,8 @@ void PseudoInverse<N>::solveGram() {
   }
 }
 
-template <int N>
-void PseudoInverse<N>::fromEigenvectors() {
+template <int N, int MaxN>
+void PseudoInverse<N, MaxN>::fromEigenvectors() {
   gram_.noalias() = A_ * A_.transpose();
   eig_.compute(gram_);
   Vec6 gain;
@@ -76,11 +80,12 @@ void PseudoInverse<N>::fromEigenvectors() {
   pinv_.noalias() = atu * U.transpose();
 }
 
-template <int N>
-double PseudoInverse<N>::lambda() const {
+template <int N, int MaxN>
+double PseudoInverse<N, MaxN>::lambda() const {
   return std::sqrt(lambda2_);
 }
 
 template class PseudoInverse<7>;
+template class PseudoInverse<Eigen::Dynamic, 12>;  // the largest arm, ff::dyn::kMaxJoints
 
 }  // namespace ff::ctrl

@@ -14,11 +14,11 @@ namespace {
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
 
-// A 6 x 7 matrix with the given singular values (random orthogonal factors, fixed seed).
-MatrixXd withSingularValues(const VectorXd& sigma) {
+// A 6 x n matrix with the given singular values (random orthogonal factors, fixed seed).
+MatrixXd withSingularValues(const VectorXd& sigma, int n = 7) {
   std::srand(7);
   const MatrixXd U = Eigen::HouseholderQR<MatrixXd>(MatrixXd::Random(6, 6)).householderQ();
-  const MatrixXd V = Eigen::HouseholderQR<MatrixXd>(MatrixXd::Random(7, 7)).householderQ();
+  const MatrixXd V = Eigen::HouseholderQR<MatrixXd>(MatrixXd::Random(n, n)).householderQ();
   return U * sigma.asDiagonal() * V.leftCols(6).transpose();
 }
 
@@ -27,6 +27,8 @@ VectorXd spread(double cond) {  // singular values from 100 down to 100 / cond
   for (int i = 0; i < 6; ++i) s(i) = 100.0 * std::pow(cond, -i / 5.0);
   return s;
 }
+
+constexpr int kMax = 12;  // the capacity the controllers use (ff::dyn::kMaxJoints)
 
 // Round-off of an SVD-based inverse is ~ cond * eps relative; cond <= 100 here gives ~2e-14.
 constexpr double kTol = 1e-11;
@@ -103,6 +105,48 @@ TEST(PseudoInverse, RejectsWrongSizes) {
   PseudoInverse<7> p;
   EXPECT_THROW(p.compute(MatrixXd::Ones(6, 8), 500.0, 1e-3), std::invalid_argument);
   EXPECT_THROW(p.compute(MatrixXd::Ones(6, 6), 500.0, 1e-3), std::invalid_argument);
+}
+
+// Any joint count: the run-time sized instance, 6 x n for every n it takes, is the Moore-Penrose
+// inverse below the threshold (for n = 6, the inverse: no null space) and the damped one above.
+TEST(PseudoInverse, AnyWidthWithinTheCapacity) {
+  PseudoInverse<Eigen::Dynamic, kMax> p;
+  for (int n = 6; n <= kMax; ++n) {
+    const MatrixXd A = withSingularValues(spread(50.0), n);
+    p.compute(A, 500.0, 1e-3);
+    EXPECT_FALSE(p.damped()) << n;
+    ASSERT_EQ(p.pinv().rows(), n);
+    ASSERT_EQ(p.nullProjector().rows(), n);
+    const MatrixXd mp = A.completeOrthogonalDecomposition().pseudoInverse();
+    EXPECT_LT((p.pinv() - mp).norm() / mp.norm(), kTol) << n;
+    EXPECT_LT((A * p.nullProjector()).norm() / A.norm(), kTol) << n;
+    // rank 6: the null space has n - 6 dimensions, the trace of its projector
+    EXPECT_NEAR(p.nullProjector().trace(), n - 6.0, kTol) << n;
+  }
+  EXPECT_THROW(p.compute(MatrixXd::Ones(6, 5), 500.0, 1e-3), std::invalid_argument);
+  EXPECT_THROW(p.compute(MatrixXd::Ones(6, kMax + 1), 500.0, 1e-3), std::invalid_argument);
+}
+
+// The run-time sized instance does the compile-time one's arithmetic: at n = 7 the same numbers
+// up to the order in which different kernels sum. A reordered sum changes the Gram matrix by
+// ~eps sigma_max^2, so the smallest sigma^2 and cond by ~eps cond^2 relative (10 eps cond^2
+// allowed), and A^+ by ~eps cond(A A^T + lambda^2) <= eps 1e4 ~ 2e-12 here (1e-10 allowed).
+TEST(PseudoInverse, RunTimeSizeAgreesWithFixedSize) {
+  constexpr double kEps = 2.220446049250313e-16;
+  for (const double cond : {50.0, 1e4}) {
+    const MatrixXd A = withSingularValues(spread(cond));
+    PseudoInverse<7> fixed;
+    PseudoInverse<Eigen::Dynamic, kMax> sized;
+    fixed.compute(A, 100.0, 1e-2);
+    sized.compute(A, 100.0, 1e-2);
+    EXPECT_EQ(fixed.damped(), sized.damped());
+    EXPECT_EQ(fixed.damped(), cond > 100.0);  // both regimes covered
+    EXPECT_NEAR(fixed.cond(), sized.cond(), 10 * kEps * cond * cond * cond);
+    const MatrixXd diff = fixed.pinv() - MatrixXd(sized.pinv());
+    EXPECT_LT(diff.norm() / fixed.pinv().norm(), 1e-10);
+    const MatrixXd dn = fixed.nullProjector() - MatrixXd(sized.nullProjector());
+    EXPECT_LT(dn.norm(), 1e-10);
+  }
 }
 
 }  // namespace

@@ -7,7 +7,7 @@
 namespace ff::dyn {
 
 Data::Data(const Model& model) {
-  if (model.nj < 0 || model.nv != model.nj + 6 ||
+  if (model.nj < 0 || model.nj > kMaxJoints || model.nv != model.nj + 6 ||
       static_cast<int>(model.jointPlacement.size()) != model.nj ||
       static_cast<int>(model.linkPi.size()) != model.nj)
     throw std::invalid_argument(

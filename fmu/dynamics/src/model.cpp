@@ -141,6 +141,9 @@ Model buildChainModel(const Vec10& basePi, const std::vector<SE3>& jointPlacemen
   if (jointPlacement.size() != linkPi.size())
     bad("buildChainModel", "jointPlacement has " + std::to_string(jointPlacement.size()) +
                                " entries, linkPi has " + std::to_string(linkPi.size()));
+  if (linkPi.size() > static_cast<std::size_t>(kMaxJoints))  // the capacity of VecX and MatX
+    bad("buildChainModel", std::to_string(linkPi.size()) + " joints, at most " +
+                               std::to_string(kMaxJoints) + " are supported");
   const auto finite = [](const auto& x) { return x.allFinite(); };
   if (!finite(basePi)) bad("buildChainModel: basePi", "not finite");
   if (!finite(payloadPi)) bad("buildChainModel: payloadPi", "not finite");

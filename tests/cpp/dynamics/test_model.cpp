@@ -133,6 +133,16 @@ TEST(Model, ChainOfAnyLengthAndItsChecks) {
   Model broken = m;
   broken.linkPi.pop_back();
   expectInvalid([&] { Data d(broken); }, {"inconsistent Model"});
+  // the largest chain the fixed-capacity vectors hold, and one more joint refused
+  const int most = ff::dyn::kMaxJoints;
+  const Model longest =
+      buildChainModel(pi, std::vector<SE3>(most), std::vector<Vec10>(most, pi), SE3());
+  EXPECT_NO_THROW(Data d(longest));
+  expectInvalid(
+      [&] {
+        buildChainModel(pi, std::vector<SE3>(most + 1), std::vector<Vec10>(most + 1, pi), SE3());
+      },
+      {"13 joints", "at most 12"});
 }
 
 TEST(Model, SizesAndFinitenessCheckedOnEntry) {

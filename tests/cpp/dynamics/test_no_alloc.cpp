@@ -10,17 +10,20 @@ using namespace ff::dyn::test;
 
 TEST(NoAlloc, CountersSeeOperatorNewAndEigen) {
   const long news = g_news, mallocs = g_mallocs;
-  auto* x = new VecX(100);  // the object by operator new, its 100 doubles by Eigen's malloc
+  auto* x = new Eigen::VectorXd(100);  // the object by operator new, its doubles by malloc
   delete x;
   EXPECT_GE(g_news - news, 1);
   EXPECT_GE(g_mallocs - mallocs, 2);
-  // and inside the library: building a Data allocates its Eigen matrices
+  // and inside the library: building a Data allocates its seven per-body std::vectors, while its
+  // Eigen matrices have a fixed capacity (kMaxJoints) inside it and take no heap at all
   const Model m = defaultModel(true);
-  const long before = g_mallocs;
+  const long beforeNew = g_news, before = g_mallocs;
   {
     const Data d(m);
   }
-  EXPECT_GE(g_mallocs - before, 10);
+  // operator new counts one new and the malloc under it; Eigen's storage would be a malloc alone
+  EXPECT_GE(g_news - beforeNew, 7);
+  EXPECT_LE(g_mallocs - before, g_news - beforeNew);
 }
 
 TEST(NoAlloc, HotPathDoesNotAllocate) {

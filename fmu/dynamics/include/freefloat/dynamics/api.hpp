@@ -34,9 +34,15 @@ using Vec6 = Eigen::Matrix<double, 6, 1>;
 using Mat6 = Eigen::Matrix<double, 6, 6>;
 using Vec10 = Eigen::Matrix<double, 10, 1>;
 using Mat6x10 = Eigen::Matrix<double, 6, 10>;
-using VecX = Eigen::VectorXd;
-using MatX = Eigen::MatrixXd;
-using Mat6X = Eigen::Matrix<double, 6, Eigen::Dynamic>;
+/// The largest arm an FMU takes, and its generalized-velocity size (base twist + joints). The
+/// n-sized vectors and matrices below have this fixed capacity and a size set at run time: they
+/// live inside their owner (no heap), so sizing a Data for any n up to kMaxJoints allocates
+/// nothing per step, and copying one is a plain copy.
+constexpr int kMaxJoints = 12;
+constexpr int kMaxDofs = 6 + kMaxJoints;
+using VecX = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxDofs, 1>;
+using MatX = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxDofs, kMaxDofs>;
+using Mat6X = Eigen::Matrix<double, 6, Eigen::Dynamic, 0, 6, kMaxDofs>;
 using Quat = Eigen::Quaterniond;
 
 // ---------------------------------------------------------------- spatial algebra (spatial.cpp)
