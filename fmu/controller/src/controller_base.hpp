@@ -35,6 +35,9 @@ class ControllerBase : public ff::fmi::ModelT<ControllerState> {
   void onStateRestored(ff::fmi::Context&) override { prepare(); }
 
  protected:
+  /// Any width 6 <= n <= kMaxJoints in fixed storage: one law for every arm, no heap per step.
+  using TaskInverse = PseudoInverse<Eigen::Dynamic, ff::dyn::kMaxJoints>;
+
   /// The control law: reads the inputs of s, writes every output of s.
   virtual void compute(ff::fmi::Context& ctx) = 0;
 
@@ -58,8 +61,8 @@ class ControllerBase : public ff::fmi::ModelT<ControllerState> {
   void robotAtInputs(const Vec6& nu) {
     const ff::dyn::Model& m = *model_;
     ff::dyn::Data& d = *data_;
-    q_ = Eigen::Map<const ff::dyn::VecX>(s.q, kJoints);
-    qd_ = Eigen::Map<const ff::dyn::VecX>(s.qd, kJoints);
+    q_ = Eigen::Map<const Eigen::VectorXd>(s.q, kJoints);
+    qd_ = Eigen::Map<const Eigen::VectorXd>(s.qd, kJoints);
     ff::dyn::forwardKinematics(m, d, ff::dyn::Vec3::Zero(), ff::dyn::Quat::Identity(), q_);
     ff::dyn::computeJacobian(m, d);
     v_.head<6>() = ff::dyn::baseTwistFromEe(m, d, nu, qd_);
@@ -69,21 +72,21 @@ class ControllerBase : public ff::fmi::ModelT<ControllerState> {
 
   /// qdd_cmd = A^+ rhs + (1 - A^+ A)(-k_null qd): the task command plus null-space damping of
   /// the joint rates; logs the conditioning of A (named matrixName) and stores cond.
-  void commandThrough(ff::fmi::Context& ctx, const PseudoInverse<kJoints>::WideRef& A,
-                      const Vec6& rhs, const char* matrixName) {
+  void commandThrough(ff::fmi::Context& ctx, const TaskInverse::WideRef& A, const Vec6& rhs,
+                      const char* matrixName) {
     pinv_.compute(A, s.condMax, s.pinvDamping);
     qdd_.noalias() = pinv_.pinv() * rhs;
     qdd_.noalias() -= s.kNull * pinv_.nullProjector() * qd_;  // null-space damping (no temporary)
-    Eigen::Map<ff::dyn::VecX>(s.qddCmd, kJoints) = qdd_;
+    Eigen::Map<Eigen::VectorXd>(s.qddCmd, kJoints) = qdd_;
     reportConditioning(s, ctx, matrixName, pinv_.cond(), pinv_.damped(), pinv_.lambda());
   }
 
   std::optional<ff::dyn::Model> model_;  ///< robot only; derived from s.robot
   std::optional<ff::dyn::Data> data_;
   ff::dyn::VecX q_ = ff::dyn::VecX(kJoints), qd_ = ff::dyn::VecX(kJoints);
-  Eigen::Matrix<double, kJoints, 1> qdd_;
+  ff::dyn::VecX qdd_ = ff::dyn::VecX(kJoints);
   ff::dyn::VecX v_ = ff::dyn::VecX(6 + kJoints);  ///< (base twist, qd)
-  PseudoInverse<kJoints> pinv_;
+  TaskInverse pinv_;
 
  private:
   void prepare() {

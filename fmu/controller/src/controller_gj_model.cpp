@@ -35,7 +35,7 @@ class GeneralizedJacobianController : public ControllerBase {
   void compute(ff::fmi::Context& ctx) override;
 
  private:
-  Eigen::Matrix<double, 6, kJoints> Jstar_;
+  dyn::Mat6X Jstar_;  ///< 6 x nj, in storage of fixed capacity
 };
 
 void GeneralizedJacobianController::compute(ff::fmi::Context& ctx) {
@@ -57,9 +57,9 @@ void GeneralizedJacobianController::compute(ff::fmi::Context& ctx) {
         "input ahat: the estimated target makes the base inertia H_bb of the model not "
         "positive definite, so the generalized Jacobian does not exist");
   const auto Jb = d.J.leftCols<6>();
-  // Fixed-size operands: solve() of a dynamic block would return a heap temporary.
-  const Eigen::Matrix<double, 6, kJoints> Hbm = d.M.topRightCorner<6, kJoints>();
-  Jstar_ = d.J.rightCols<kJoints>();
+  // Operands of fixed capacity: solve() of a heap-sized block would return a heap temporary.
+  const dyn::Mat6X Hbm = d.M.topRightCorner(6, m.nj);
+  Jstar_ = d.J.rightCols(m.nj);
   Jstar_.noalias() -= Jb * Hbb.solve(Hbm);
   const Vec6 b = d.dJ * v_ - Jb * Hbb.solve(d.nle.head<6>());
   const Vec6 aDes =

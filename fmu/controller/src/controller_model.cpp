@@ -42,10 +42,11 @@ void PassivityController::compute(ff::fmi::Context& ctx) {
   const dyn::Vec10 ahat = Eigen::Map<const dyn::Vec10>(s.ahat);
   const dyn::Mat6 He = d.Hp.topLeftCorner<6, 6>() + dyn::spatialInertia(ahat);
   const dyn::Mat6 ce = d.Cp.topLeftCorner<6, 6>() + dyn::inertiaCoriolis(task.in.nu, ahat);
-  // Fixed-size blocks: a product of dynamic ones would be evaluated into a heap temporary.
-  const Vec6 u = He * task.ref.deta + ce * task.ref.eta + d.Cp.topRightCorner<6, kJoints>() * qd_ +
+  // Blocks of the model's size: their products go to temporaries of fixed capacity (no heap).
+  const int nj = m.nj;
+  const Vec6 u = He * task.ref.deta + ce * task.ref.eta + d.Cp.topRightCorner(6, nj) * qd_ +
                  Lambda.cwiseProduct(task.ref.s);  // eq. (14)
-  commandThrough(ctx, d.Hp.topRightCorner<6, kJoints>(), -u, "H_em");
+  commandThrough(ctx, d.Hp.topRightCorner(6, nj), -u, "H_em");
 }
 
 }  // namespace
