@@ -10,6 +10,18 @@ N ?= 2000
 SAN_ENV := ASAN_OPTIONS=detect_leaks=1:halt_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1 \
   UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 
+# Compiler cache (ccache, installed by build/setup.sh): a new build directory (a fresh clone, the
+# sanitizer build, the win64 cross build inside the build) reuses the objects of any earlier
+# build of the same sources and flags on this machine. Paths below the checkout are hashed as
+# relative ones, so another clone of the same commit hits the cache too. Applies to build
+# directories configured from now on (CMake reads the launcher variables on the first configure).
+ifneq ($(shell command -v ccache),)
+export CMAKE_C_COMPILER_LAUNCHER := ccache
+export CMAKE_CXX_COMPILER_LAUNCHER := ccache
+export CCACHE_BASEDIR := $(CURDIR)
+export CCACHE_NOHASHDIR := 1
+endif
+
 .PHONY: setup configure dist build lint test sanitize fuzz fuzz-run san-build table4 bench clean
 
 setup:
