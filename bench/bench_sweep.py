@@ -8,12 +8,21 @@ overhead is that steady time per run on one worker against the mean time of seri
 simulate() calls of the same cases in this process; the runs themselves (the rows' wall_s)
 are shown too: a worker builds each variant's master once, where simulate() extracts the
 archive at every call, so the overhead can be negative.
-Usage: .venv/bin/python bench/bench_sweep.py [N] [STOP]
+
+Then the scale of a study (issue 23): 20 000 and 2 000 NoAdaptation cases of one 1 ms step on 2
+local workers, each sweep in a process of its own, which reports its peak resident memory
+(getrusage's ru_maxrss: the client, the scheduler of its LocalCluster and the store; the
+workers are processes of their own) and its runs per second, whole and steady (after the
+first task's rows). With bounded submission the two peaks and rates should be alike.
+Usage: .venv/bin/python bench/bench_sweep.py [N] [STOP] [--scale-only] [--scale LARGE,SMALL]
 """
 
 from __future__ import annotations
 
+import json
+import resource
 import statistics
+import subprocess
 import sys
 import tempfile
 import time
@@ -58,9 +67,75 @@ def _timed_sweep(study: Path, out: Path, workers: int) -> tuple[float, float, fl
     return whole, steady, statistics.mean(walls)
 
 
+SCALE = """ssp = "{ssp}"
+variants = ["NoAdaptation"]
+stop = 0.001
+step = 0.001
+samples = {samples}
+seed = 23
+[target]
+size = [0.3, 1.0]
+mass = {{ dist = "loguniform", low = 10.0, high = 500.0 }}
+com = [[-0.1, 0.1], [-0.1, 0.1], [0.3, 0.7]]
+"""
+
+
+def _one_study(study: str, out: str) -> int:
+    """The child of `_scale`: one sweep on 2 local workers; its figures as JSON on stdout."""
+    arrivals: list[float] = []
+    begin = time.perf_counter()
+    r = sweep(study, out, workers=2, progress=False,
+              on_row=lambda row: arrivals.append(time.perf_counter()))
+    whole = time.perf_counter() - begin
+    # The first task's rows arrive together, after the cluster's start-up: the steady rate
+    # counts the rows after them over the time after them.
+    later = [t for t in arrivals if t > arrivals[0] + 1e-3]
+    steady = len(later) / (arrivals[-1] - arrivals[0]) if later else float("nan")
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024  # KiB on Linux
+    print(json.dumps({"rows": r.rows, "ran": r.ran, "errors": r.errors, "whole_s": whole,
+                      "runs_per_s": r.ran / whole, "steady_per_s": steady, "peak_mb": peak}))
+    return 0
+
+
+def _scale(sizes: list[int], tmp: Path) -> None:
+    res = {}
+    for n in sizes:
+        study = tmp / f"scale{n}.toml"
+        study.write_text(SCALE.format(ssp=DIST_DIR / "freefloat.ssp", samples=n))
+        p = subprocess.run([sys.executable, __file__, "--one-study", str(study),
+                            str(tmp / f"scale{n}")], capture_output=True, text=True, check=True)
+        res[n] = json.loads(p.stdout.strip().splitlines()[-1])
+        f = res[n]
+        print(f"{n} cases of one 1 ms step (NoAdaptation), 2 workers: {f['ran']} runs, "
+              f"{f['errors']} errors, {f['whole_s']:.1f} s = {f['runs_per_s']:.1f} runs/s whole, "
+              f"{f['steady_per_s']:.1f} runs/s steady; client peak RSS {f['peak_mb']:.0f} MB",
+              flush=True)
+    big, small = res[max(sizes)], res[min(sizes)]
+    print(f"large/small: peak RSS {big['peak_mb'] / small['peak_mb']:.2f}x (acceptance: within "
+          f"1.5x), runs/s whole {big['runs_per_s'] / small['runs_per_s']:.2f}x, steady "
+          f"{big['steady_per_s'] / small['steady_per_s']:.2f}x (acceptance: within 20 %)")
+
+
 def main() -> int:
-    n = int(sys.argv[1]) if len(sys.argv) > 1 else 12
-    stop = float(sys.argv[2]) if len(sys.argv) > 2 else 2.0
+    args = sys.argv[1:]
+    if args[:1] == ["--one-study"]:
+        return _one_study(args[1], args[2])
+    sizes = [20_000, 2_000]
+    if "--scale" in args:
+        k = args.index("--scale")
+        sizes = [int(x) for x in args[k + 1].split(",")]
+        del args[k:k + 2]
+    only_scale = "--scale-only" in args
+    args = [a for a in args if a != "--scale-only"]
+    if not only_scale:
+        _throughput(int(args[0]) if args else 12, float(args[1]) if len(args) > 1 else 2.0)
+    with tempfile.TemporaryDirectory() as tmp:
+        _scale(sizes, Path(tmp))
+    print("(a shared machine: other work changes these figures from run to run)")
+    return 0
+
+
+def _throughput(n: int, stop: float) -> None:
     with tempfile.TemporaryDirectory() as tmp:
         study = Path(tmp) / "bench.toml"
         study.write_text(STUDY.format(ssp=DIST_DIR / "freefloat.ssp", samples=n, stop=stop))
@@ -81,9 +156,7 @@ def main() -> int:
           f"{res[1][1] / res[2][1]:.2f}x steady")
     print(f"per-run overhead of the sweep (1 worker, steady) over plain simulate(): "
           f"{100 * (res[1][1] / plain - 1):+.1f} %; over the run itself: "
-          f"{100 * (res[1][1] / res[1][2] - 1):+.1f} %")
-    print("(a shared machine: other work changes these figures from run to run)")
-    return 0
+          f"{100 * (res[1][1] / res[1][2] - 1):+.1f} %", flush=True)
 
 
 if __name__ == "__main__":

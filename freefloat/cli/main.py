@@ -94,6 +94,9 @@ def _build_parser() -> argparse.ArgumentParser:
                        help="a running Dask scheduler, e.g. tcp://10.0.0.5:8786")
     sw.add_argument("--resume", action="store_true",
                     help="continue the sweep in DIR: run only the pairs it lacks")
+    sw.add_argument("--batch", type=_count, metavar="K",
+                    help="runs per Dask task (default: the study's batch, else about a second "
+                         "of runs a task, from the run times measured)")
     sw.add_argument("--no-progress", action="store_true", help="no progress bar")
     return parser
 

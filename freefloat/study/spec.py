@@ -7,6 +7,7 @@
     samples = 64                           # N sampled cases
     seed = 2026
     timeout = 600                          # s per run (optional)
+    batch = 50                             # runs per Dask task (optional; default: ~1 s)
 
     [set]                                  # every case
     "trajectory.A" = 0.3
@@ -42,8 +43,8 @@ from freefloat.cosim.load import bind_variant
 from freefloat.errors import FreeFloatError, ParameterError
 from freefloat.study.target import TargetSpec, check_inertia, parse_target
 
-KEYS = {"ssp", "variants", "stop", "step", "samples", "seed", "timeout", "set", "sample",
-        "target", "case"}
+KEYS = {"ssp", "variants", "stop", "step", "samples", "seed", "timeout", "batch", "set",
+        "sample", "target", "case"}
 DEFAULT_TIMEOUT = 3600.0  # s: generous; a 20 s run takes seconds
 
 
@@ -134,6 +135,7 @@ class Study:
     samples: int
     seed: int
     timeout: float
+    batch: int | None = None          # (case, variant) pairs per Dask task; None: the sweep's
     fixed: dict[str, Any] = field(default_factory=dict)
     sampled: dict[str, Dist] = field(default_factory=dict)
     target: TargetSpec | None = None
@@ -209,8 +211,12 @@ def load_study(path: str | Path) -> Study:
         raise StudyError(f"{name}: 'samples' = {samples!r} must be an integer >= 0")
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         raise StudyError(f"{name}: 'seed' = {seed!r} must be an integer >= 0")
+    batch = doc.get("batch")
+    if batch is not None and (isinstance(batch, bool) or not isinstance(batch, int)
+                              or batch < 1):
+        raise StudyError(f"{name}: 'batch' = {batch!r} must be an integer >= 1")
     study = Study(path, hashlib.sha256(raw).hexdigest(), ssp, list(variants), stop, step,
-                  samples, seed, timeout)
+                  samples, seed, timeout, batch)
     study.fixed = _table(name, doc, "set")
     sample = _table(name, doc, "sample")
     study.sampled = {k: parse_dist(f'{name}: [sample."{k}"]', v) for k, v in sample.items()}

@@ -1,13 +1,15 @@
-"""The worker side of a sweep: one task is one (case, variant) run of the master.
+"""The worker side of a sweep: one task is a batch of (case, variant) runs of the master.
 
-On a Dask worker, `run_task` receives the archive as bytes (scattered once to every worker)
+On a Dask worker, `run_batch` receives the archive as bytes (scattered once to every worker)
 and writes it to a worker-local file the first time it sees it, so workers need no shared file
 system. The run itself happens in a runner process that the worker starts once per thread and
 reuses (``python -m freefloat.study.worker``, requests and rows as pickles on its stdin and
 stdout). The runner keeps one Master per variant, so the archive and its FMUs are extracted
 once, and runs each case on it with the case's values set before initialization. A run that
 hangs past the study's timeout, or crashes its process, is killed and becomes an error row,
-and the next run gets a fresh runner; the Dask worker lives on.
+and the next run gets a fresh runner; the Dask worker lives on. A batch runs its pairs one by
+one on the thread's runner, so each pair keeps its own timeout and a failing pair is its own
+error row: the other rows of the batch are kept.
 """
 
 from __future__ import annotations
@@ -167,14 +169,34 @@ def _archive_file(blob: bytes, digest: str) -> Path:
         return _files[digest]
 
 
-def run_task(blob: bytes, digest: str, request: dict[str, Any], timeout: float
-             ) -> dict[str, Any]:
-    """The Dask task: one (case, variant) run in this thread's runner process."""
-    path = _archive_file(blob, digest)
+def _runner() -> Runner:
+    """This thread's runner, started again after a run killed or crashed it."""
     runner = getattr(_local, "runner", None)
     if runner is None or not runner.alive():
         runner = _local.runner = Runner()
-    return runner.run(path, request, timeout)
+    return runner
+
+
+def run_task(blob: bytes, digest: str, request: dict[str, Any], timeout: float
+             ) -> dict[str, Any]:
+    """One (case, variant) run in this thread's runner process."""
+    return _runner().run(_archive_file(blob, digest), request, timeout)
+
+
+def run_batch(blob: bytes, digest: str, requests: list[dict[str, Any]], timeout: float
+              ) -> list[dict[str, Any]]:
+    """The Dask task: the rows of `requests`, in order, each run as by `run_task` (each with
+    `timeout` of its own). A pair that fails, in its run or in starting its runner, is its
+    error row; the next pair gets a fresh runner and the batch goes on."""
+    path = _archive_file(blob, digest)
+    rows = []
+    for request in requests:
+        begin = time.perf_counter()
+        try:
+            rows.append(_runner().run(path, request, timeout))
+        except Exception as e:  # a runner that cannot start: this pair's row, not the batch's
+            rows.append(error_row(f"{type(e).__name__}: {e}", time.perf_counter() - begin))
+    return rows
 
 
 def _exit_with_parent(parent: int) -> None:
