@@ -3,7 +3,8 @@ plain simulate() call, measured side by side in one run.
 
 The study: the Composite variant, STOP s of 1 ms steps, N sampled targets. Each sweep is timed
 whole (cluster start-up included) and in its steady state: the time between the first and the
-last row's arrival (sweep's on_row) over the runs in between, free of the start-up. The
+last row's arrival (sweep's on_row) over the rows after the first task's, free of the
+start-up (a task is a batch of runs whose rows arrive together). The
 overhead is that steady time per run on one worker against the mean time of serial
 simulate() calls of the same cases in this process; the runs themselves (the rows' wall_s)
 are shown too: a worker builds each variant's master once, where simulate() extracts the
@@ -11,9 +12,11 @@ archive at every call, so the overhead can be negative.
 
 Then the scale of a study (issue 23): 20 000 and 2 000 NoAdaptation cases of one 1 ms step on 2
 local workers, each sweep in a process of its own, which reports its peak resident memory
-(getrusage's ru_maxrss: the client, the scheduler of its LocalCluster and the store; the
-workers are processes of their own) and its runs per second, whole and steady (after the
-first task's rows). With bounded submission the two peaks and rates should be alike.
+(VmHWM of /proc/self/status: the client, the scheduler of its LocalCluster and the store; the
+workers are processes of their own), its runs per second, whole and steady (after the first
+task's rows), and the share of the workers' time spent in runs (which a loaded machine
+changes less than the rates). With bounded submission the two peaks and rates should be
+alike.
 Usage: .venv/bin/python bench/bench_sweep.py [N] [STOP] [--scale-only] [--scale LARGE,SMALL]
 """
 
@@ -47,6 +50,12 @@ com = [[-0.1, 0.1], [-0.1, 0.1], [0.3, 0.7]]
 """
 
 
+def _after_first(arrivals: list[float]) -> list[float]:
+    """The arrivals after the first task's rows (which arrive together, within 1 ms, after
+    the cluster's start-up): their work was done between the first arrival and the last."""
+    return [t for t in arrivals if t > arrivals[0] + 1e-3]
+
+
 def _timed_sweep(study: Path, out: Path, workers: int) -> tuple[float, float, float]:
     """(whole wall time, steady time per run, mean wall_s of the runs)."""
     arrivals: list[float] = []
@@ -61,9 +70,7 @@ def _timed_sweep(study: Path, out: Path, workers: int) -> tuple[float, float, fl
     whole = time.perf_counter() - begin
     if r.errors:
         raise SystemExit(f"bench: {r.errors} runs failed in {out}")
-    # With w workers the first w rows arrive together after the start-up; the rest one by one.
-    first = min(workers, len(arrivals)) - 1
-    steady = (arrivals[-1] - arrivals[first]) / (len(arrivals) - 1 - first)
+    steady = (arrivals[-1] - arrivals[0]) / len(_after_first(arrivals))
     return whole, steady, statistics.mean(walls)
 
 
@@ -83,18 +90,41 @@ com = [[-0.1, 0.1], [-0.1, 0.1], [0.3, 0.7]]
 def _one_study(study: str, out: str) -> int:
     """The child of `_scale`: one sweep on 2 local workers; its figures as JSON on stdout."""
     arrivals: list[float] = []
+    walls: list[float] = []
+
+    def arrived(row: dict) -> None:
+        arrivals.append(time.perf_counter())
+        walls.append(row["wall_s"])
+
     begin = time.perf_counter()
-    r = sweep(study, out, workers=2, progress=False,
-              on_row=lambda row: arrivals.append(time.perf_counter()))
+    r = sweep(study, out, workers=2, progress=False, on_row=arrived)
     whole = time.perf_counter() - begin
-    # The first task's rows arrive together, after the cluster's start-up: the steady rate
-    # counts the rows after them over the time after them.
-    later = [t for t in arrivals if t > arrivals[0] + 1e-3]
-    steady = len(later) / (arrivals[-1] - arrivals[0]) if later else float("nan")
-    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024  # KiB on Linux
+    later = _after_first(arrivals)
+    span = arrivals[-1] - arrivals[0]
+    use = resource.getrusage(resource.RUSAGE_SELF)
     print(json.dumps({"rows": r.rows, "ran": r.ran, "errors": r.errors, "whole_s": whole,
-                      "runs_per_s": r.ran / whole, "steady_per_s": steady, "peak_mb": peak}))
+                      "runs_per_s": r.ran / whole, "steady_per_s": len(later) / span,
+                      # the share of the 2 workers' time spent in runs (the rows' wall_s),
+                      # between the first and the last arrival: what the sweep costs on top,
+                      # whatever the load of the machine
+                      "busy": sum(walls[len(walls) - len(later):]) / (2 * span),
+                      "run_ms": 1e3 * statistics.median(walls),
+                      "client_cpu_ms": 1e3 * (use.ru_utime + use.ru_stime) / r.ran,
+                      "peak_mb": _peak_mb(use)}))
     return 0
+
+
+def _peak_mb(use: resource.struct_rusage) -> float:
+    """This process's peak resident memory: VmHWM, the high-water mark of its own memory
+    map. (ru_maxrss would do on its own but for Linux keeping it across fork and exec: a
+    child of a parent that grew reports the parent's peak.)"""
+    try:
+        for line in Path("/proc/self/status").read_text().splitlines():
+            if line.startswith("VmHWM:"):
+                return int(line.split()[1]) / 1024  # kB
+    except OSError:
+        pass
+    return use.ru_maxrss / 1024  # KiB on Linux
 
 
 def _scale(sizes: list[int], tmp: Path) -> None:
@@ -108,12 +138,15 @@ def _scale(sizes: list[int], tmp: Path) -> None:
         f = res[n]
         print(f"{n} cases of one 1 ms step (NoAdaptation), 2 workers: {f['ran']} runs, "
               f"{f['errors']} errors, {f['whole_s']:.1f} s = {f['runs_per_s']:.1f} runs/s whole, "
-              f"{f['steady_per_s']:.1f} runs/s steady; client peak RSS {f['peak_mb']:.0f} MB",
+              f"{f['steady_per_s']:.1f} runs/s steady (a run {f['run_ms']:.1f} ms median; the "
+              f"workers {100 * f['busy']:.0f} % busy in runs); client peak RSS "
+              f"{f['peak_mb']:.0f} MB, client CPU {f['client_cpu_ms']:.2f} ms a run",
               flush=True)
     big, small = res[max(sizes)], res[min(sizes)]
     print(f"large/small: peak RSS {big['peak_mb'] / small['peak_mb']:.2f}x (acceptance: within "
           f"1.5x), runs/s whole {big['runs_per_s'] / small['runs_per_s']:.2f}x, steady "
-          f"{big['steady_per_s'] / small['steady_per_s']:.2f}x (acceptance: within 20 %)")
+          f"{big['steady_per_s'] / small['steady_per_s']:.2f}x (acceptance: within 20 %), "
+          f"busy {big['busy'] / small['busy']:.2f}x")
 
 
 def main() -> int:

@@ -6,12 +6,13 @@ swamped by Dask's per-task cost. So the pairs are drawn lazily, K at a time, int
 `worker.run_batch`; at most PER_THREAD tasks per worker thread of the cluster are in flight
 (re-counted every WINDOW_POLL_S, so the window grows as workers join); a task's rows go to the
 store when it finishes and the next task is submitted then. The client holds the window's
-(case, variant) pairs and nothing else that grows with the study: a case's values are drawn
-again from (seed, index) when its row is written.
+pairs and their values (about 3 s of the cluster's runs) and nothing that grows with the
+study but the store's bitmap of done pairs (one byte a pair).
 
 K (`batch`) is given, or chosen so that a task holds about TARGET_S of work: 1 until rows
 arrive, then TARGET_S over the median run time of the latest rows (the first rows of a
-worker include building its masters, so the median, not the first row, decides).
+worker include building its masters, so the median, not the first row, decides), and at most
+the pairs left over the window, so that the last tasks still spread over every thread.
 
 A task lost with its worker is run again whole by Dask on another worker (the scheduler's
 rule, as for single runs); it finishes once, and the store drops a pair it already has. A task
@@ -64,13 +65,14 @@ class BatchSize:
         self.walls.extend(r["wall_s"] for r in rows
                           if r["status"] == "ok" and math.isfinite(r["wall_s"]))
 
-    def __call__(self) -> int:
+    def __call__(self, left: int, window: int) -> int:
+        """K for the next task, with `left` pairs still to submit into `window` tasks."""
         if self.fixed:
             return self.fixed
         if not self.walls:
             return 1
-        return max(1, min(MAX_BATCH, round(TARGET_S / max(statistics.median(self.walls),
-                                                          1e-6))))
+        k = round(TARGET_S / max(statistics.median(self.walls), 1e-6))
+        return max(1, min(MAX_BATCH, k, math.ceil(left / window)))
 
 
 class Window:
@@ -117,32 +119,34 @@ class Submitter:
         self.client, self.study, self.store, self.on_row = client, study, store, on_row
         self.size, self.window = BatchSize(batch), Window(client)
         self.arrived: queue.Queue[str] = queue.Queue()
-        self.pending: dict[str, tuple[Any, list[Pair]]] = {}
+        self.pending: dict[str, tuple[Any, list[Pair], list[dict[str, Any]]]] = {}
         self._keys = (f"runs-{study.digest[:8]}-{uuid.uuid4().hex[:8]}-{k}"
                       for k in itertools.count())
         self.done = self.errors = 0
+        self.left = 0  # pairs not yet submitted
 
     def _submit(self, pairs: Iterator[Pair], shared, digest: str) -> None:
         while len(self.pending) < self.window():
-            chunk = list(itertools.islice(pairs, self.size()))
+            chunk = list(itertools.islice(pairs, self.size(self.left, self.window())))
             if not chunk:
                 return
-            requests = [_request(self.study, self.study.case(i), v) for i, v in chunk]
+            self.left -= len(chunk)
+            values = [self.study.case(i) for i, _ in chunk]  # drawn once, for run and row
+            requests = [_request(self.study, c, v) for c, (_, v) in zip(values, chunk)]
             key = next(self._keys)
             f = self.client.submit(run_batch, shared, digest, requests, self.study.timeout,
                                    key=key, pure=False, retries=0)
-            self.pending[key] = (f, chunk)
+            self.pending[key] = (f, chunk, values)
             f.add_done_callback(lambda fut: self.arrived.put(fut.key))
 
     def _finish(self, key: str) -> None:
         if key not in self.pending:  # a callback of a task already written
             return
-        f, chunk = self.pending.pop(key)
+        f, chunk, values = self.pending.pop(key)
         results = _task_rows(f, len(chunk))
         f.release()
         self.size.observe(results)
-        rows = [self.store.row(i, v, self.study.case(i), r)
-                for (i, v), r in zip(chunk, results)]
+        rows = [self.store.row(i, v, c, r) for (i, v), c, r in zip(chunk, values, results)]
         for row in self.store.add(rows):
             self.done += 1
             self.errors += row["status"] == "error"
@@ -155,6 +159,7 @@ class Submitter:
         digest = hashlib.sha256(blob).hexdigest()
         shared = self.client.scatter(blob, broadcast=True)
         begin = time.monotonic()
+        self.left = total
         self._submit(pairs, shared, digest)
         while self.pending:
             try:

@@ -119,6 +119,8 @@ def test_submission_is_bounded_lazy_and_batched(tmp_path, ssp):
     assert sub.run(pairs, 4000, _Bar()) == 4000
     assert client.most == 2 * PER_THREAD
     assert client.sizes[0] == 1 and max(client.sizes) == round(1.0 / 0.004) == 250
+    # The last tasks shrink to the pairs left over the window: every thread gets some.
+    assert client.sizes[-2 * PER_THREAD:] == [1] * 2 * PER_THREAD
     assert sum(client.sizes) == len(drawn) == 4000 and len(set(drawn)) == 4000
     store.compact()
     rows = store.read()
