@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from freefloat.study import target
 from freefloat.study.spec import StudyError, check_study, load_study
 from freefloat.study.target import TargetSpec, parse_target, principal_inertia, volume
 
@@ -115,50 +116,133 @@ def test_cases_depend_only_on_seed_and_index(tmp_path, ssp):
     assert other.case(0) != b.case(0)
 
 
-def test_generated_inertia_is_physical_for_every_sample(tmp_path, ssp):
+def principal_moments(shape: str, mass: float, d: np.ndarray) -> np.ndarray:
+    """The textbook principal moments about the CoM of a homogeneous solid, typed here
+    independently of freefloat.study.target: box of edges d; solid cylinder of radius d[0]/2
+    and length d[2] along z; ellipsoid of semi-axes d/2."""
+    if shape == "box":
+        a, b, c = d
+        return mass / 12 * np.array([b * b + c * c, a * a + c * c, a * a + b * b])
+    if shape == "cylinder":
+        r, length = d[0] / 2, d[2]
+        side = mass * (3 * r * r + length * length) / 12
+        return np.array([side, side, mass * r * r / 2])
+    a, b, c = d / 2
+    return mass / 5 * np.array([b * b + c * c, a * a + c * c, a * a + b * b])
+
+
+def test_generated_inertia_is_physical_for_every_sample(tmp_path, ssp, monkeypatch):
     """Every sample of a wide study: positive definite, triangle inequality, the moments of the
     drawn body (eigenvalues are rotation-invariant), and products of inertia from the
-    attitude. Checked here with numpy, independently of freefloat.study.target.check_inertia."""
+    attitude. Checked here with numpy, independently of freefloat.study.target.check_inertia.
+
+    The case holds only the rotated tensor, so the drawn shape and extents are taken where the
+    generator hands them to its closed forms (a spy around principal_inertia, which returns the
+    generator's own result); the moments they must give are principal_moments above."""
+    drawn = []
+    real = target.principal_inertia
+
+    def spy(shape, mass, d):
+        drawn.append((shape, mass, np.array(d, dtype=float)))
+        return real(shape, mass, d)
+
+    monkeypatch.setattr(target, "principal_inertia", spy)
     text = HEAD.replace("samples = 2", "samples = 600")
     st = load_study(_study(tmp_path, ssp, TARGET, text))
     check_study(st)  # every case passes the checks done before a sweep
-    off = []
+    off, shapes = [], set()
     for i in range(st.n_cases):
+        drawn.clear()
         c = st.case(i)
+        assert len(drawn) == 1, (i, drawn)  # one body per case
+        shape, mass, d = drawn[0]
+        shapes.add(shape)
+        assert mass == c["plant.target.mass"] and np.all((0.2 <= d) & (d <= 1.5)), (i, d)
+        assert shape != "cylinder" or d[0] == d[1], (i, d)  # one diameter
         xx, yy, zz, xy, yz, xz = (c[f"plant.target.inertia[{k}]"] for k in range(1, 7))
         ev = np.linalg.eigvalsh(np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]]))
         assert ev[0] > 0, (i, ev)
         # Triangle inequality up to round-off of the rotation (1e-12 of the largest moment).
         assert ev[2] <= ev[0] + ev[1] + 1e-12 * ev[2], (i, ev)
+        # The eigenvalues of R diag(I) R^T are the drawn body's moments, up to the rounding of
+        # R (scipy's quaternion to matrix, ~2 eps), the two 3x3 products (~3 eps each) and
+        # eigvalsh (backward stable, ~3 eps): ~16 eps of the largest moment; 64 eps leaves 4x
+        # (measured: 6.4 eps over these 600 cases). A wrong factor or a swapped extent in a
+        # closed form moves them by percent.
+        moments = np.sort(principal_moments(shape, mass, d))
+        tol = 64 * np.finfo(float).eps * moments[2]
+        assert np.abs(ev - moments).max() <= tol, (i, shape, d, ev, moments)
         assert 10.0 <= c["plant.target.mass"] <= 500.0
         assert 0.3 <= c["plant.target.com[3]"] <= 0.8
         off.append(max(abs(xy), abs(yz), abs(xz)) / ev[2])
+    assert shapes == {"box", "cylinder", "ellipsoid"}  # each closed form was checked
     assert np.median(off) > 0.01  # random attitudes: products of inertia occur
+
+
+def chord_sums(shape: str, d: np.ndarray, m: int) -> tuple[np.ndarray, np.ndarray, float]:
+    """The body of extents d and unit density integrated along z exactly and over (x, y) on
+    m x m cells of the quadrant x, y >= 0 (times 4: the body is symmetric). At (x, y) the body
+    spans z in [-Z, Z], Z from its equation, so a column holds volume 2Z, and
+    int (y² + z²) dz = 2Z y² + 2Z³/3 (I_xx; I_yy with x², I_zz = 2Z (x² + y²)); the cells'
+    int x², int y² are exact (mean of x² over [x0, x0 + h] = (x0 + h/2)² + h²/12). Z falls as
+    |x|, |y| grow, so over a cell it lies between its values at the corners nearest to and
+    farthest from the axis: the sums with those two values bracket (V, I_xx, I_yy, I_zz).
+    Returns (lower, upper, the cell area)."""
+    a, b, c = d / 2
+    hx, hy = a / m, b / m
+    x0, y0 = hx * np.arange(m), hy * np.arange(m)  # the cells' inner edges
+    x2 = ((x0 + hx / 2) ** 2 + hx ** 2 / 12)[:, None]
+    y2 = ((y0 + hy / 2) ** 2 + hy ** 2 / 12)[None, :]
+
+    def chord(x, y):
+        r = (x[:, None] / a) ** 2 + (y[None, :] / b) ** 2
+        if shape == "box":
+            return np.full(r.shape, c)
+        if shape == "cylinder":
+            return np.where(r <= 1.0, c, 0.0)
+        return c * np.sqrt(np.clip(1.0 - r, 0.0, None))
+
+    sums = []
+    for z in (chord(x0 + hx, y0 + hy), chord(x0, y0)):  # far corners, then near ones
+        cap = (2 * z ** 3 / 3).sum()
+        sums.append(4 * hx * hy * np.array([2 * z.sum(), 2 * (z * y2).sum() + cap,
+                                            2 * (z * x2).sum() + cap,
+                                            2 * (z * (x2 + y2)).sum()]))
+    return sums[0], sums[1], hx * hy
 
 
 @pytest.mark.parametrize("shape", ["box", "cylinder", "ellipsoid"])
 def test_inertia_formulas_against_a_grid_integration(shape):
-    """The closed forms of freefloat.study.target against a midpoint-rule integration over the
-    body's bounding box; the body's boundary cuts cells, an error of about one cell in 80 per
-    extent, hence 3 %."""
+    """The closed forms of freefloat.study.target (volume, and the moments of a body of unit
+    density, mass = volume) between the two sums of chord_sums, which bracket the exact
+    integrals of the body over its own equation (|x| <= a, ..., x²/a² + y²/b² <= 1, ...)."""
     d = np.array([0.4, 0.7, 1.1]) if shape != "cylinder" else np.array([0.6, 0.6, 1.1])
-    n = 80
-    axes = [(np.arange(n) + 0.5) / n * di - di / 2 for di in d]
-    x, y, z = np.meshgrid(*axes, indexing="ij")
+    m = 1000  # cells per half extent
+    lower, upper, area = chord_sums(shape, d, m)
+    v = volume(shape, d)
+    closed = np.array([v, *principal_inertia(shape, v, d)])
+    # Round-off of the sums: m² = 1e6 terms of one sign, numpy's pairwise summation ~log2(m²)
+    # = 20 eps, a few eps per term; 1e-13 (450 eps) bounds it.
+    eps = 1e-13
+    assert np.all(lower * (1 - eps) <= closed) and np.all(closed <= upper * (1 + eps)), (
+        shape, lower, closed, upper)
     if shape == "box":
-        inside = np.ones_like(x, dtype=bool)
-    elif shape == "cylinder":
-        inside = x ** 2 + y ** 2 <= (d[0] / 2) ** 2
-    else:
-        inside = (x / (d[0] / 2)) ** 2 + (y / (d[1] / 2)) ** 2 + (z / (d[2] / 2)) ** 2 <= 1
-    cell = np.prod(d) / n ** 3
-    vol = inside.sum() * cell
-    np.testing.assert_allclose(volume(shape, d), vol, rtol=0.03)
-    rho = 1.0 / vol  # unit mass
-    grid = rho * cell * np.array([((y ** 2 + z ** 2) * inside).sum(),
-                                  ((x ** 2 + z ** 2) * inside).sum(),
-                                  ((x ** 2 + y ** 2) * inside).sum()])
-    np.testing.assert_allclose(principal_inertia(shape, 1.0, d), grid, rtol=0.03)
+        # Z = c in every column: the two sums coincide and the grid integrates the box exactly,
+        # so the closed forms are checked to round-off (3 % let a box formula off by 2 % pass).
+        np.testing.assert_array_equal(lower, upper)
+        return
+    # The bracket is the tolerance, and its width is the discretisation error of the curved
+    # boundary, bounded: along a diagonal of cells the near corner of one is the far corner of
+    # the next, so sum(g(Z_near) - g(Z_far)) over it telescopes to at most g(c) (g = 2Z or
+    # 2Z³/3, increasing), times the largest weight (1, y² <= b², x² <= a², x² + y²); 2m - 1
+    # diagonals, 4 quadrants: ~1/m. For the volume that is 16 (2m - 1) / (pi (2m)²) = 0.25 %
+    # (cylinder, reached: every diagonal leaves it) and 24 (2m - 1) / (pi (2m)²) = 0.38 %
+    # (ellipsoid); the moments' brackets measure 0.30 to 0.56 % wide (bounds 0.4 to 1.9 %).
+    a, b, c = d / 2
+    cap = 2 * c ** 3 / 3
+    bound = 4 * (2 * m - 1) * area * np.array([2 * c, 2 * c * b * b + cap, 2 * c * a * a + cap,
+                                               2 * c * (a * a + b * b)])
+    assert np.all(upper - lower <= bound * (1 + eps)), (upper - lower, bound)
 
 
 def test_aligned_attitude_gives_principal_axes():
