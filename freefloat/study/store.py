@@ -20,6 +20,7 @@ from typing import Any, Sequence
 
 import numpy as np
 import pyarrow as pa
+import pyarrow.compute as pc
 import pyarrow.parquet as pq
 
 from freefloat.study.spec import Study
@@ -148,19 +149,22 @@ class ResultStore:
         self.flush(force=True)
 
     def compact(self) -> None:
-        """results.parquet := every row once, sorted; the parts are removed."""
+        """results.parquet := every row once, sorted; the parts are removed. Sorted and
+        deduplicated in numpy on the (case, variant) columns: a few bytes a row besides the
+        table itself, where Python tuples would take hundreds."""
         self.flush(force=True)
-        tables = [pq.read_table(f) for f in self._files()]
         parts = sorted(self.parts.glob("*.parquet"))
         if not parts and self.file.is_file():
             return
+        tables = [pq.read_table(f) for f in self._files()]
         table = pa.concat_tables(tables) if tables else self.schema.empty_table()
-        order = {v: k for k, v in enumerate(self.variants)}
-        keys = list(zip(table.column("case").to_pylist(), table.column("variant").to_pylist()))
-        first: dict[tuple[int, str], int] = {}
-        for k, key in enumerate(keys):
-            first.setdefault(key, k)  # a pair written twice (a resumed part): keep one
-        index = sorted(first.values(), key=lambda k: (keys[k][0], order.get(keys[k][1], 0)))
+        del tables
+        variant = pc.index_in(table.column("variant"), value_set=pa.array(self.variants))
+        key = (table.column("case").to_numpy().astype(np.int64) * len(self.variants)
+               + variant.fill_null(0).to_numpy(zero_copy_only=False))
+        # np.unique: the first row of each pair (a pair written twice, e.g. in a resumed
+        # part, is kept once), in the order of the keys: case, then the study's variants.
+        _, index = np.unique(key, return_index=True)
         tmp = self.file.with_suffix(".tmp")
         pq.write_table(table.take(index), tmp)
         os.replace(tmp, self.file)

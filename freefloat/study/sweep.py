@@ -26,6 +26,9 @@ from freefloat.study.store import ResultStore, schema_for
 from freefloat.study.submit import Submitter, pending_pairs
 from freefloat.study.summary import Summary, write_summary
 
+#: Messages a Dask comm keeps for debugging (the client's; a local scheduler's too).
+LOG_LENGTH = 20
+
 
 @dataclass
 class SweepResult:
@@ -65,6 +68,10 @@ def _client(workers: int | None, scheduler: str | None):
     import dask
     from distributed import Client, LocalCluster
 
+    # Every Dask comm keeps its last low-level-log-length messages (1000 by default) for
+    # debugging: a task's message holds its K requests, so the client and a local scheduler
+    # would hold 1000 tasks' worth per worker (measured: ~3 KB a run of a 20 000-run study).
+    dask.config.set({"distributed.admin.low-level-log-length": LOG_LENGTH})
     if scheduler:
         try:
             return Client(scheduler, timeout="60s"), None

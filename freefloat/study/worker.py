@@ -177,17 +177,11 @@ def _runner() -> Runner:
     return runner
 
 
-def run_task(blob: bytes, digest: str, request: dict[str, Any], timeout: float
-             ) -> dict[str, Any]:
-    """One (case, variant) run in this thread's runner process."""
-    return _runner().run(_archive_file(blob, digest), request, timeout)
-
-
 def run_batch(blob: bytes, digest: str, requests: list[dict[str, Any]], timeout: float
               ) -> list[dict[str, Any]]:
-    """The Dask task: the rows of `requests`, in order, each run as by `run_task` (each with
-    `timeout` of its own). A pair that fails, in its run or in starting its runner, is its
-    error row; the next pair gets a fresh runner and the batch goes on."""
+    """The Dask task: the rows of `requests`, in order, each run in this thread's runner
+    process (each with `timeout` of its own). A pair that fails, in its run or in starting
+    its runner, is its error row; the next pair gets a fresh runner and the batch goes on."""
     path = _archive_file(blob, digest)
     rows = []
     for request in requests:

@@ -12,6 +12,7 @@ import sys
 import time
 from pathlib import Path
 
+import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
 from test_sweep import _check_against_serial, _dask, _free_port, _rows, _same, _wait_for, _write
@@ -149,7 +150,7 @@ def test_window_grows_as_workers_join(tmp_path, ssp, monkeypatch):
 def test_store_writes_a_pair_once(tmp_path, ssp):
     st = load_study(_ok_study(tmp_path, ssp, 3))
     store = ResultStore(tmp_path / "out", schema_for(st), st.variants, st.n_cases)
-    ok = dict(worker.error_row(""), status="ok", message="", wall_s=0.1)
+    ok = dict(worker.error_row(""), status="ok", message="", wall_s=0.1, rms=0.5)
     rows = [store.row(i, v, st.case(i), ok) for i, v in [(0, "Composite"), (2, "NoAdaptation")]]
     assert store.add(rows) == rows
     assert store.add(rows[:1]) == [] and store.add([dict(rows[0], case=9)]) == []
@@ -158,6 +159,17 @@ def test_store_writes_a_pair_once(tmp_path, ssp):
     assert len(again.done) == 2 and (2, "NoAdaptation") in again.done
     assert list(pending_pairs(st, again.done)) == [(0, "NoAdaptation"), (1, "NoAdaptation"),
                                                    (1, "Composite"), (2, "Composite")]
+    # A part holding a pair results.parquet has (as a killed sweep may leave one): compact
+    # keeps the first row of each pair and sorts by case, then the study's variant order.
+    extra = [dict(rows[0], rms=7.0), store.row(1, "Composite", st.case(1), ok),
+             store.row(1, "NoAdaptation", st.case(1), ok)]
+    pq.write_table(pa.Table.from_pylist(extra, schema=again.schema),
+                   tmp_path / "out" / ".parts" / "00000009.parquet")
+    again.compact()
+    table = again.read()
+    assert [(r["case"], r["variant"], r["rms"]) for r in table.to_pylist()] == [
+        (0, "Composite", 0.5), (1, "NoAdaptation", 0.5), (1, "Composite", 0.5),
+        (2, "NoAdaptation", 0.5)]
 
 
 def test_batch_key_of_a_study_file(tmp_path, ssp):
