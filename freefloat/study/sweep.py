@@ -89,6 +89,15 @@ def _client(workers: int | None, scheduler: str | None):
     return Client(cluster), cluster
 
 
+def _dashboard(client) -> str:
+    """The scheduler's dashboard address, where Dask users look first (its pages are served
+    where bokeh is installed)."""
+    try:
+        return client.dashboard_link or "none (the scheduler runs none)"
+    except KeyError:  # a scheduler started with --no-dashboard
+        return "none (the scheduler runs none)"
+
+
 def sweep(study: str | Path, out: str | Path, *, workers: int | None = None,
           scheduler: str | None = None, resume: bool = False, batch: int | None = None,
           progress: bool | None = None,
@@ -133,8 +142,7 @@ def _run(st: Study, store: ResultStore, workers: int | None, scheduler: str | No
     total = st.n_cases * len(st.variants) - len(store.done)
     client, cluster = _client(workers, scheduler)
     try:
-        # Where Dask users look first; it serves pages where bokeh is installed.
-        print(f"sweep: dashboard {client.dashboard_link}", file=sys.stderr, flush=True)
+        print(f"sweep: dashboard {_dashboard(client)}", file=sys.stderr, flush=True)
         bar = Progress(total, progress if progress is not None else sys.stderr.isatty())
         return Submitter(client, st, store, batch, on_row).run(pending_pairs(st, store.done),
                                                                 total, bar)

@@ -25,7 +25,7 @@ from freefloat.study.sweep import sweep
 from freefloat.study.worker import RECORD, Runner, run_case
 
 # Two sampled targets, the chapter's target and a singular start pose (q2 = q4 = 0: the arm
-# stretched out; CVODE gives up at t = 3 ms and the plant returns fmi2Error).
+# stretched out; the plant's integrator gives up at t = 15 ms and it returns fmi2Error).
 STUDY = """ssp = "{ssp}"
 variants = {variants}
 stop = {stop}
@@ -182,6 +182,7 @@ def test_sweep_on_a_running_scheduler_and_two_workers(tmp_path, ssp):
                            capture_output=True, text=True, timeout=300)
         assert p.returncode == 0, p.stderr
         assert "4 rows (4 run now, 2 errors)" in p.stdout
+        assert "sweep: dashboard http://127.0.0.1:" in p.stderr  # the scheduler's, port :0
         _check_against_serial(_rows(tmp_path / "out"), study)
     finally:
         for proc in reversed(procs):
