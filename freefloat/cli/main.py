@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import shlex
 import sys
 from typing import Callable, Sequence
 
@@ -31,6 +32,29 @@ def _count(text: str) -> int:
     return value
 
 
+def _replacement(text: str) -> tuple[str, str]:
+    name, sep, path = text.partition("=")
+    if not sep or not name.strip() or not path.strip():
+        raise argparse.ArgumentTypeError(f"'{text}' is not COMPONENT=FILE.fmu")
+    return name.strip(), path.strip()
+
+
+def _replace_option(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--replace", action="append", default=[], type=_replacement,
+                   metavar="COMPONENT=FILE",
+                   help="run a user's FMI 2.0 co-simulation FMU in place of a component, e.g. "
+                        "controller=my.fmu (repeatable; README 'Your own FMU')")
+
+
+def _isolate_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--isolate", nargs="?", const=True, default=None, metavar="WHICH",
+                   help="run FMUs in processes of their own, so that a crash or a hang is an "
+                        "error, not the end of the run's process: the replaced ones (default, "
+                        "or all without --replace), 'all', or component names (a,b)")
+    p.add_argument("--timeout", type=_positive, metavar="S",
+                   help="seconds an FMI call of an isolated FMU may take (default 60)")
+
+
 class _Parser(argparse.ArgumentParser):
     """argparse with its errors on one line (usage is what --help is for)."""
 
@@ -48,6 +72,16 @@ def _common(p: argparse.ArgumentParser, out: str) -> None:
                         "(repeatable)")
     p.add_argument("--out", default=out, metavar="DIR", help=f"output directory (default {out})")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    _replace_option(p)
+    _isolate_options(p)
+
+
+def _recording(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--record-interval", type=_positive, metavar="DT",
+                   help="record every DT s (a whole number of steps; default every point); "
+                        "the RMS of eq. 28 stays over every point")
+    p.add_argument("--format", choices=["csv", "parquet", "both"], default="both",
+                   help="result files: result.csv, result.parquet or both (default both)")
 
 
 def _view_options(p: argparse.ArgumentParser) -> None:
@@ -67,7 +101,7 @@ def _build_parser() -> argparse.ArgumentParser:
     sub.required = True
     run = sub.add_parser("run", help="run one variant of an SSP archive",
                          description="Run one system structure of an SSP archive and write "
-                                     "DIR/result.csv and plots.")
+                                     "DIR/result.parquet, result.csv and plots.")
     run.add_argument("ssp", help="the .ssp archive, e.g. dist/freefloat.ssp")
     run.add_argument("--variant", metavar="NAME",
                      help="the .ssd inside the archive (default SystemStructure)")
@@ -78,6 +112,10 @@ def _build_parser() -> argparse.ArgumentParser:
     run.add_argument("--scenario", metavar="FILE",
                      help="an OSP scenario file (.json, .yml, .yaml): override, bias and reset "
                           "events at given times; its 'end' is the stop time unless --stop")
+    _recording(run)
+    run.add_argument("--real-time", type=_positive, nargs="?", const=1.0, metavar="FACTOR",
+                     help="pace the run: simulated time follows the wall clock times FACTOR "
+                          "(default 1); the numbers are those of the free run")
     _view_options(run)
     t4 = sub.add_parser("table4", help="the chapter's Table 4: three adaptation laws",
                         description="Run the Table 4 scenario for the laws none, gradient and "
@@ -90,7 +128,16 @@ def _build_parser() -> argparse.ArgumentParser:
                          "realistic: resources/sensing_realistic.ssv bound to the sensor, and "
                          "law 3 (composite_filtered) as a fourth row")
     _common(t4, "out/table4")
+    _recording(t4)
     _view_options(t4)
+    ck = sub.add_parser("check", help="check users' FMUs against a variant, without running",
+                        description="Print the compatibility table of --replace FMUs in a "
+                                    "variant (every connection matched by name, causality, "
+                                    "type and unit) and the variants they can run in.")
+    ck.add_argument("ssp", help="the .ssp archive, e.g. dist/freefloat.ssp")
+    ck.add_argument("--variant", metavar="NAME",
+                    help="the .ssd inside the archive (default SystemStructure)")
+    _replace_option(ck)
     vw = sub.add_parser("view", help="write the 3D replay of a result directory",
                         description="Write DIR/replay.html: the runs of a result directory "
                                     "(of run or table4) replayed in 3D, one self-contained "
@@ -128,19 +175,24 @@ def _dispatch(name: str) -> Callable[[argparse.Namespace], int]:
     return getattr(commands, name)
 
 
-COMMANDS: dict[str, str] = {"run": "run", "table4": "table4", "sweep": "sweep", "view": "view"}
+COMMANDS: dict[str, str] = {"run": "run", "table4": "table4", "sweep": "sweep", "view": "view",
+                            "check": "check"}
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``freefloat`` console script; returns the process exit code."""
     parser = _build_parser()
+    argv = list(sys.argv[1:] if argv is None else argv)
     args = parser.parse_args(argv)
+    args.command_line = shlex.join(["freefloat", *map(str, argv)])  # for the result's metadata
     from freefloat.errors import FreeFloatError
     try:
         return _dispatch(COMMANDS[args.command])(args)
     except FreeFloatError as e:
         print(f"freefloat: error: {e}", file=sys.stderr)
         return 1
+    except KeyboardInterrupt:  # Ctrl-C: the command said what it kept
+        return 130
     except OSError as e:  # a file that vanished or cannot be written, mid-run
         print(f"freefloat: error: {e.filename or ''}: {e.strerror or e}", file=sys.stderr)
         return 1

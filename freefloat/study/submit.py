@@ -96,7 +96,7 @@ class Window:
 
 def _request(study: Study, values: dict[str, Any], variant: str) -> dict[str, Any]:
     return {"variant": variant, "overrides": values, "stop": study.stop, "step": study.step,
-            "parameters": study.columns}
+            "parameters": study.columns, **study.run_options(variant)}
 
 
 def _task_rows(future, n: int) -> list[dict[str, Any]]:
