@@ -67,6 +67,12 @@ class FmuCallError(FreeFloatError):
         self.status = status
 
 
+class UrdfError(FreeFloatError):
+    """A URDF file cannot be read as a free-floating robot: not URDF, a malformed or
+    non-physical element, or a chain FreeFloat does not model (the message names the joint or
+    link)."""
+
+
 class IsolationError(FmuCallError):
     """An FMU running in a process of its own (--isolate) crashed, or hung beyond the timeout;
     its process is gone and the Python process lives on. `result` is the run up to the last

@@ -15,8 +15,11 @@
 //   - a valid fmi2Instantiate returns NULL or an invalid one returns an instance.
 // The failing sequence's calls are printed, and the process exits with 1. Built with the
 // sanitizers (FREEFLOAT_SANITIZE), a sanitizer report prints the sequence so far and aborts.
+#include <unistd.h>
+
 #include <algorithm>
 #include <cinttypes>
+#include <cmath>
 #include <cstdarg>
 #include <cstdio>
 #include <cstdlib>
@@ -60,7 +63,12 @@ class Sequence {
  public:
   Sequence(FmiApi& api, const ModelDescription& md, const std::string& dir, std::uint64_t seed,
            int calls, Stats& stats)
-      : api_(api), md_(md), location_("file://" + dir), rng_(seed), calls_(calls), st_(stats) {
+      : api_(api),
+        md_(md),
+        location_("file://" + dir + "/resources"),
+        rng_(seed),
+        calls_(calls),
+        st_(stats) {
     callbacks_.logger = &Sequence::logger;
     callbacks_.allocateMemory = std::calloc;
     callbacks_.freeMemory = std::free;
@@ -289,12 +297,74 @@ void Sequence::step() {
   }
 }
 
+/// resources/parameters.txt of the FMU under test ("" if it has none) and a scratch folder
+/// where damaged copies of it are written: every truncation, single-bit flip, removal or
+/// huge count of a valid file must make fmi2Instantiate refuse (fmu/common parameter_file).
+std::string g_resource, g_scratch;
+
+void loadResource(const std::string& dir) {
+  std::FILE* f = std::fopen((dir + "/resources/parameters.txt").c_str(), "rb");
+  if (!f) return;
+  char buf[4096];
+  std::size_t got = 0;
+  while ((got = std::fread(buf, 1, sizeof buf, f)) > 0) g_resource.append(buf, got);
+  std::fclose(f);
+  char templ[] = "/tmp/fmi_fuzz_resources_XXXXXX";
+  if (!mkdtemp(templ)) throw std::runtime_error("mkdtemp failed");
+  g_scratch = templ;
+}
+
+void removeScratch() {
+  if (g_scratch.empty()) return;
+  std::remove((g_scratch + "/parameters.txt").c_str());
+  rmdir(g_scratch.c_str());
+}
+
+/// Writes a damaged copy of g_resource into g_scratch; returns what was done to it.
+std::string damageResource(std::mt19937_64& rng) {
+  std::string text = g_resource;
+  const std::size_t at = std::uniform_int_distribution<std::size_t>(0, text.size() - 1)(rng);
+  std::string what;
+  switch (std::uniform_int_distribution<int>(0, 3)(rng)) {
+    case 0:
+      text.resize(at);
+      what = "truncated to " + std::to_string(at) + " bytes";
+      break;
+    case 1: {
+      const int bit = std::uniform_int_distribution<int>(0, 7)(rng);
+      text[at] = static_cast<char>(text[at] ^ (1 << bit));
+      what = "bit " + std::to_string(bit) + " of byte " + std::to_string(at) + " flipped";
+      break;
+    }
+    case 2: {
+      const std::size_t c = text.find("\ncount ");
+      const std::size_t e = text.find('\n', c + 1);
+      text.replace(c + 7, e - c - 7, "4294967295");
+      what = "count 4294967295";
+      break;
+    }
+    default:
+      std::remove((g_scratch + "/parameters.txt").c_str());
+      return "removed";
+  }
+  std::FILE* f = std::fopen((g_scratch + "/parameters.txt").c_str(), "wb");
+  if (!f) throw std::runtime_error("cannot write " + g_scratch + "/parameters.txt");
+  std::fwrite(text.data(), 1, text.size(), f);
+  std::fclose(f);
+  return what;
+}
+
 void Sequence::instantiate() {
   const double r = uniform();
   std::string guid = md_.guid, name = "i" + std::to_string(serial_++);
+  std::string location = location_, damage;
   int type = 1;  // fmi2CoSimulation
   bool valid = true;
-  if (r < 0.04) {
+  if (r < 0.03 && !g_resource.empty()) {
+    damage = damageResource(rng_);
+    location = "file://" + g_scratch;
+    valid = false;
+  } else if (r < 0.04) {
     guid[1] = guid[1] == 'a' ? 'b' : 'a';
     valid = false;
   } else if (r < 0.06) {
@@ -305,10 +375,11 @@ void Sequence::instantiate() {
     valid = false;
   }
   lastLog_.clear();
-  fmi2Component c = api_.instantiate(name.c_str(), type, guid.c_str(), location_.c_str(),
+  fmi2Component c = api_.instantiate(name.c_str(), type, guid.c_str(), location.c_str(),
                                      &callbacks_, fmi2False, chance(0.3) ? fmi2True : fmi2False);
   const std::string what = "fmi2Instantiate(\"" + name + "\", type " + std::to_string(type) +
-                           (guid == md_.guid ? "" : ", wrong GUID") + ")";
+                           (guid == md_.guid ? "" : ", wrong GUID") +
+                           (damage.empty() ? "" : ", resource " + damage) + ")";
   note("- " + what + " -> " + (c ? "instance" : "NULL") +
        (lastLog_.empty() ? "" : "  [" + lastLog_ + "]"));
   ++st_.calls;
@@ -739,47 +810,74 @@ std::uint64_t g_seed = 0;
   printTrace(Sequence::current->trace());
 }
 
-void quietLogger(void*, fmi2String, int, fmi2String, fmi2String, ...) {}
+std::string g_lastMessage;  ///< the last message of the life cycles' logger
+void recordingLogger(void*, fmi2String, int, fmi2String, fmi2String message, ...) {
+  g_lastMessage = message ? message : "";
+}
 
-/// --cycles N: N plain life cycles (instantiate, initialize, 3 steps, get every Real, FMU state
-/// get/serialize/deserialize/free, terminate, free), for a memory checker such as valgrind.
+/// N plain life cycles of legal calls only (instantiate, initialize, 3 steps, get every Real, FMU
+/// state get/serialize/deserialize/set/free, reset, initialize and step again, terminate, free):
+/// every call must return fmi2OK and every value read be finite. Run before the random sequences
+/// (an FMU that refused every legal call with a tidy fmi2Error would pass those), and alone with
+/// --cycles N for a memory checker such as valgrind. Returns 0, or 1 naming the first failure.
 int lifeCycles(FmiApi& api, const ModelDescription& md, const std::string& dir, long n) {
   CallbackFunctions cb{};
-  cb.logger = &quietLogger;
+  cb.logger = &recordingLogger;
   cb.allocateMemory = std::calloc;
   cb.freeMemory = std::free;
-  const std::string location = "file://" + dir;
+  const std::string location = "file://" + dir + "/resources";
   std::vector<VR> reals;
   for (const auto& v : md.variables)
     if (v.type == VarType::Real) reals.push_back(v.vr);
   std::vector<double> values(reals.size());
-  int worst = kOK;
-  auto ok = [&worst](int s) { worst = std::max(worst, s); };
-  for (long k = 0; k < n; ++k) {
+  std::string failure;
+  auto ok = [&failure](const char* call, int s) {
+    if (s != kOK && failure.empty())
+      failure = std::string(call) + " returned " + statusName(s) + " (" + g_lastMessage + ")";
+  };
+  auto initializeAndStep = [&](fmi2Component c) {
+    ok("fmi2SetupExperiment", api.setupExperiment(c, fmi2False, 0.0, 0.0, fmi2False, 0.0));
+    ok("fmi2EnterInitializationMode", api.enterInitializationMode(c));
+    ok("fmi2ExitInitializationMode", api.exitInitializationMode(c));
+    for (int i = 0; i < 3; ++i) ok("fmi2DoStep", api.doStep(c, i * 1e-3, 1e-3, fmi2True));
+    ok("fmi2GetReal", api.getReal(c, reals.data(), reals.size(), values.data()));
+    for (std::size_t k = 0; k < values.size() && failure.empty(); ++k)
+      if (!std::isfinite(values[k]))
+        failure =
+            "fmi2GetReal: value reference " + std::to_string(reals[k]) + " is " + num(values[k]);
+  };
+  for (long k = 0; k < n && failure.empty(); ++k) {
+    g_lastMessage.clear();
     fmi2Component c =
         api.instantiate("cycle", 1, md.guid.c_str(), location.c_str(), &cb, fmi2False, fmi2False);
-    if (!c) return std::fprintf(stderr, "fmi_fuzz: fmi2Instantiate returned NULL\n"), 1;
-    ok(api.setupExperiment(c, fmi2False, 0.0, 0.0, fmi2False, 0.0));
-    ok(api.enterInitializationMode(c));
-    ok(api.exitInitializationMode(c));
-    for (int i = 0; i < 3; ++i) ok(api.doStep(c, i * 1e-3, 1e-3, fmi2True));
-    ok(api.getReal(c, reals.data(), reals.size(), values.data()));
+    if (!c) {
+      failure = "fmi2Instantiate returned NULL (" + g_lastMessage + ")";
+      break;
+    }
+    initializeAndStep(c);
     fmi2FMUstate s = nullptr, t = nullptr;
     std::size_t size = 0;
-    ok(api.getFMUstate(c, &s));
-    ok(api.serializedFMUstateSize(c, s, &size));
+    ok("fmi2GetFMUstate", api.getFMUstate(c, &s));
+    ok("fmi2SerializedFMUstateSize", api.serializedFMUstateSize(c, s, &size));
     std::vector<char> bytes(size);
-    ok(api.serializeFMUstate(c, s, bytes.data(), size));
-    ok(api.deSerializeFMUstate(c, bytes.data(), size, &t));
-    ok(api.setFMUstate(c, t));
-    ok(api.freeFMUstate(c, &s));
-    ok(api.freeFMUstate(c, &t));
-    ok(api.terminate(c));
+    ok("fmi2SerializeFMUstate", api.serializeFMUstate(c, s, bytes.data(), size));
+    ok("fmi2DeSerializeFMUstate", api.deSerializeFMUstate(c, bytes.data(), size, &t));
+    ok("fmi2SetFMUstate", api.setFMUstate(c, t));
+    ok("fmi2FreeFMUstate", api.freeFMUstate(c, &s));
+    ok("fmi2FreeFMUstate", api.freeFMUstate(c, &t));
+    ok("fmi2Reset", api.reset(c));
+    initializeAndStep(c);
+    ok("fmi2Terminate", api.terminate(c));
     api.freeInstance(c);
   }
-  std::printf("fmi_fuzz %s: %ld life cycles, worst status %s\n", md.modelIdentifier.c_str(), n,
-              statusName(worst));
-  return worst <= kWarning ? 0 : 1;
+  if (!failure.empty()) {
+    std::fprintf(stderr, "fmi_fuzz %s: FAILED: a legal life cycle: %s\n",
+                 md.modelIdentifier.c_str(), failure.c_str());
+    return 1;
+  }
+  std::printf("fmi_fuzz %s: %ld legal life cycles, every call fmi2OK\n", md.modelIdentifier.c_str(),
+              n);
+  return 0;
 }
 
 int run(int argc, char** argv) {
@@ -817,6 +915,11 @@ int run(int argc, char** argv) {
   const ModelDescription md = readModelDescription(dir);
   FmiApi api(dir + "/binaries/linux64/" + md.modelIdentifier + ".so");
   if (cycles > 0) return lifeCycles(api, md, dir, cycles);
+  if (lifeCycles(api, md, dir, 1) != 0) return 1;
+  loadResource(dir);
+  struct Cleanup {
+    ~Cleanup() { removeScratch(); }
+  } cleanup;
 #if defined(__SANITIZE_ADDRESS__)
   __sanitizer_set_death_callback(&onSanitizerReport);
 #endif
@@ -843,6 +946,13 @@ int run(int argc, char** argv) {
                    calls);
       return 1;
     }
+  }
+  // The sequences step as often as a master would: a random but legal doStep succeeds unless
+  // a random value set before it makes it fail (refusing all of them is a broken FMU).
+  if (sequences >= 20 && stats.okSteps == 0) {
+    std::fprintf(stderr, "fmi_fuzz %s: FAILED: no fmi2DoStep succeeded in %ld sequences\n",
+                 md.modelIdentifier.c_str(), sequences);
+    return 1;
   }
   std::printf("fmi_fuzz %s: %ld sequences (seeds %" PRIu64 "..%" PRIu64
               "), %ld calls, "
