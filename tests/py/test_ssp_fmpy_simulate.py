@@ -78,19 +78,27 @@ def test_every_input_connector_has_exactly_one_source(variants):
 
 
 def test_every_connector_is_a_real_variable_of_its_fmu(variants, fmus):
-    """fmpy maps a connector to the FMU variable of that name and moves it with getReal/setReal:
-    each one must be a Real variable of the component's FMU with the connector's causality."""
-    checked = 0
+    """fmpy maps a connector to the FMU variable of that name: each one must be a variable of
+    the component's FMU with the connector's causality, and every connected one, which fmpy
+    moves with getReal/setReal, a Real one (an unconnected counter such as the plant's
+    limits.clipped_steps may be an Integer)."""
+    checked = connected = 0
     for name, (system, _) in variants.items():
+        ends = {e for c in system.connections
+                for e in ((c.startElement, c.startConnector), (c.endElement, c.endConnector))}
         for comp in system.elements:
             md = fmus[Path(comp.source).stem]
             by_name = {v.name: v for v in md.modelVariables}
             for k in comp.connectors:
                 v = by_name.get(k.name)
                 assert v is not None, f"{name}: {comp.name}.{k.name} not in {comp.source}"
-                assert (v.type, v.causality) == ("Real", k.kind), (name, comp.name, k.name)
+                assert v.causality == k.kind, (name, comp.name, k.name)
+                if (comp.name, k.name) in ends:
+                    assert v.type == "Real", (name, comp.name, k.name)
+                    connected += 1
                 checked += 1
     assert checked > 100 * len(variants)  # the plant alone has 59 output connectors
+    assert connected > 50 * len(variants)  # both ends of each connection: over 100 a variant
 
 
 def test_no_connection_needs_a_transformation_or_a_unit_conversion(freefloat_ssp: Path):
@@ -102,16 +110,19 @@ def test_no_connection_needs_a_transformation_or_a_unit_conversion(freefloat_ssp
                 if n.endswith(".ssd") and "/" not in n}
     assert "SystemStructure.ssd" in ssds
     for name, root in ssds.items():
+        # Real connectors by their unit (other types have none and are never connected)
         unit = {(comp.get("name"), k.get("name")): k.find("ssc:Real", NS).get("unit")
                 for comp in root.iterfind(".//ssd:Component", NS)
-                for k in comp.iterfind("ssd:Connectors/ssd:Connector", NS)}
+                for k in comp.iterfind("ssd:Connectors/ssd:Connector", NS)
+                if k.find("ssc:Real", NS) is not None}
         conns = root.findall(".//ssd:Connection", NS)
         assert conns, name
         for c in conns:
             start = (c.get("startElement"), c.get("startConnector"))
             end = (c.get("endElement"), c.get("endConnector"))
             assert len(c) == 0, f"{name}: {start} -> {end} holds {c[0].tag}"
-            assert unit[start] is not None and unit[start] == unit[end], (name, start, end)
+            assert unit.get(start) is not None and unit[start] == unit.get(end), (name, start,
+                                                                                end)
 
 
 def test_the_default_structure_binds_only_fmu_defaults(freefloat_ssp: Path, fmus):

@@ -64,12 +64,18 @@ def test_every_connector_has_its_fmu_variables_unit(unpacked: Path, ssp_system, 
         expected = 0
         for comp in root.findall(".//ssd:Component", NS):
             md = read_model_description(str(ssp_fmus[Path(comp.get("source")).stem]))
-            units = {v.name: v.unit or "1" for v in md.modelVariables}
+            by_name = {v.name: v for v in md.modelVariables}
             expected += sum(v.causality == "output" or (v.causality == "input" and (
                 comp.get("name"), v.name) in wired) for v in md.modelVariables)
             for c in comp.findall("ssd:Connectors/ssd:Connector", NS):
-                unit = c.find("ssc:Real", NS).get("unit")
-                assert unit == units[c.get("name")] and unit in defined, (name, c.get("name"))
+                var = by_name[c.get("name")]
+                typed = c.find(f"ssc:{var.type}", NS)  # the connector has its variable's type
+                assert typed is not None and len(c) == 1, (name, c.get("name"), var.type)
+                if var.type == "Real":  # a unit only where SSP gives one: Real connectors
+                    unit = typed.get("unit")
+                    assert unit == (var.unit or "1") and unit in defined, (name, c.get("name"))
+                else:
+                    assert typed.get("unit") is None, (name, c.get("name"))
         # every output, and the inputs that a connection of the table feeds
         assert len(root.findall(".//ssd:Connector", NS)) == expected, name
         de = root.find("ssd:DefaultExperiment", NS)
