@@ -23,10 +23,11 @@ from freefloat.cosim.limits import check_points, count_points
 from freefloat.cosim.load import load_run
 from freefloat.cosim.modifiers import Changes
 from freefloat.cosim.pacing import Pacer
-from freefloat.cosim.recorder import MemorySink, Recorder, Recording, Sums, file_sinks
+from freefloat.cosim.recorder import MemorySink, Recorder, Recording, Sums
 from freefloat.cosim.result import SimulationResult, collect, plan
 from freefloat.cosim.resultfile import StreamedResult, load_result
 from freefloat.cosim.scenario import Scenario, load_scenario
+from freefloat.cosim.sinks import file_sinks
 from freefloat.cosim.stepping import Stepping
 from freefloat.errors import IsolationError, OutputError, ScenarioError, SspError
 
