@@ -53,14 +53,7 @@ def load_run(ssp: str | Path, variant: str | None = None,
     archive = SspArchive(ssp, workdir)
     try:
         opened = open_variant(archive, variant)
-        spec = read_system(opened)
-        check = None
-        if replace:
-            fmus, mds = open_replacements(archive, replace)
-            try:
-                spec, check = replace_components(opened, spec, fmus, mds)
-            except ReplaceError as e:
-                raise _with_variants(e, archive, fmus, mds) from None
+        spec, check = _replaced(archive, opened, read_system(opened), replace)
         system = bind(opened, spec, overrides)
         system.isolation = isolation(isolate, list(system.components),
                                      list(replace or ()), timeout)
@@ -70,6 +63,20 @@ def load_run(ssp: str | Path, variant: str | None = None,
     except BaseException:
         archive.close()
         raise
+
+
+def _replaced(archive: SspArchive, opened, spec: SystemSpec, replace: Replacements | None
+              ) -> tuple[SystemSpec, Check | None]:
+    """The system description with the users' FMUs in place of their components (none: as it
+    is) and the compatibility check; a replacement that does not fit raises naming the
+    variants where it would."""
+    if not replace:
+        return spec, None
+    fmus, mds = open_replacements(archive, replace)
+    try:
+        return replace_components(opened, spec, fmus, mds)
+    except ReplaceError as e:
+        raise _with_variants(e, archive, fmus, mds) from None
 
 
 def open_replacements(archive: SspArchive, replace: Replacements) -> tuple[dict, dict]:
@@ -127,11 +134,5 @@ def bind_variant(archive: SspArchive, variant: str | None = None,
                  replace: Replacements | None = None) -> BoundSystem:
     """Stages 1 to 3 on an open archive: a variant bound to its FMUs (with replacements)."""
     opened = open_variant(archive, variant)
-    spec = read_system(opened)
-    if replace:
-        fmus, mds = open_replacements(archive, replace)
-        try:
-            spec, _ = replace_components(opened, spec, fmus, mds)
-        except ReplaceError as e:
-            raise _with_variants(e, archive, fmus, mds) from None
+    spec, _ = _replaced(archive, opened, read_system(opened), replace)
     return bind(opened, spec, overrides)
