@@ -56,8 +56,9 @@ def _after_first(arrivals: list[float]) -> list[float]:
     return [t for t in arrivals if t > arrivals[0] + 1e-3]
 
 
-def _timed_sweep(study: Path, out: Path, workers: int) -> tuple[float, float, float]:
-    """(whole wall time, steady time per run, mean wall_s of the runs)."""
+def _recorded_sweep(study, out, workers: int):
+    """One sweep with the arrival time and the wall_s of every row: (result, whole wall time,
+    arrivals, walls)."""
     arrivals: list[float] = []
     walls: list[float] = []
 
@@ -67,7 +68,12 @@ def _timed_sweep(study: Path, out: Path, workers: int) -> tuple[float, float, fl
 
     begin = time.perf_counter()
     r = sweep(study, out, workers=workers, progress=False, on_row=arrived)
-    whole = time.perf_counter() - begin
+    return r, time.perf_counter() - begin, arrivals, walls
+
+
+def _timed_sweep(study: Path, out: Path, workers: int) -> tuple[float, float, float]:
+    """(whole wall time, steady time per run, mean wall_s of the runs)."""
+    r, whole, arrivals, walls = _recorded_sweep(study, out, workers)
     if r.errors:
         raise SystemExit(f"bench: {r.errors} runs failed in {out}")
     steady = (arrivals[-1] - arrivals[0]) / len(_after_first(arrivals))
@@ -89,16 +95,7 @@ com = [[-0.1, 0.1], [-0.1, 0.1], [0.3, 0.7]]
 
 def _one_study(study: str, out: str) -> int:
     """The child of `_scale`: one sweep on 2 local workers; its figures as JSON on stdout."""
-    arrivals: list[float] = []
-    walls: list[float] = []
-
-    def arrived(row: dict) -> None:
-        arrivals.append(time.perf_counter())
-        walls.append(row["wall_s"])
-
-    begin = time.perf_counter()
-    r = sweep(study, out, workers=2, progress=False, on_row=arrived)
-    whole = time.perf_counter() - begin
+    r, whole, arrivals, walls = _recorded_sweep(study, out, 2)
     later = _after_first(arrivals)
     span = arrivals[-1] - arrivals[0]
     use = resource.getrusage(resource.RUSAGE_SELF)
