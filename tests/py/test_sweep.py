@@ -164,13 +164,19 @@ def _wait_for(port: int, proc: subprocess.Popen) -> None:
     pytest.fail(f"dask scheduler not listening on port {port} after 180 s")
 
 
+def _scheduler(cwd: Path) -> tuple[int, str, subprocess.Popen]:
+    """A `dask scheduler` on a free loopback port: (port, address, process)."""
+    port = _free_port()
+    return port, f"tcp://127.0.0.1:{port}", _dask(
+        "scheduler", "--host", "127.0.0.1", "--port", str(port), "--dashboard-address", ":0",
+        cwd=cwd)
+
+
 def test_sweep_on_a_running_scheduler_and_two_workers(tmp_path, ssp):
     """`dask scheduler` and two `dask worker` processes on 127.0.0.1, in directories of
     their own (the archive reaches them as bytes), driven through --scheduler."""
-    port = _free_port()
-    address = f"tcp://127.0.0.1:{port}"
-    procs = [_dask("scheduler", "--host", "127.0.0.1", "--port", str(port),
-                   "--dashboard-address", ":0", cwd=tmp_path)]
+    port, address, scheduler = _scheduler(tmp_path)
+    procs = [scheduler]
     try:
         for k in range(2):
             wd = tmp_path / f"w{k}"

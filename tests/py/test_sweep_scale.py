@@ -15,7 +15,7 @@ from pathlib import Path
 import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
-from test_sweep import _check_against_serial, _dask, _free_port, _rows, _same, _wait_for, _write
+from test_sweep import _check_against_serial, _rows, _same, _scheduler, _wait_for, _write
 
 import freefloat.study.worker as worker
 from freefloat.study.spec import StudyError, load_study
@@ -214,10 +214,8 @@ def test_a_worker_killed_mid_study_loses_no_row_and_writes_none_twice(tmp_path, 
     is written once, and the rows equal those of an undisturbed sweep on both workers."""
     from distributed import Client
 
-    port = _free_port()
-    address = f"tcp://127.0.0.1:{port}"
-    procs = [_dask("scheduler", "--host", "127.0.0.1", "--port", str(port),
-                   "--dashboard-address", ":0", cwd=tmp_path)]
+    port, address, scheduler = _scheduler(tmp_path)
+    procs = [scheduler]
     try:
         for k in range(2):
             wd = tmp_path / f"w{k}"
