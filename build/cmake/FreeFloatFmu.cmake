@@ -1,5 +1,5 @@
 # freefloat_add_fmu(NAME <modelIdentifier> SOURCES <src...> [LIBS <lib...>] [DOCS <file...>]
-#                   [DIST ON|OFF])
+#                   [DIST ON|OFF] [JOINTS <n...>])
 #
 # Builds one FMI 2.0 co-simulation FMU from model sources that define FF_FMI_REGISTER_MODEL:
 #   - <NAME>.so (no lib prefix): model objects + the layer's runtime, hidden visibility, only
@@ -9,6 +9,10 @@
 #   - the zip <NAME>.fmu in FREEFLOAT_DIST_DIR (DIST ON, the default) or in
 #     <build>/fmus (DIST OFF, for test FMUs), written atomically by build/package_fmu.py.
 #     DOCS files go to documentation/ inside the FMU.
+#   - JOINTS (a robot model, FF_FMI_REGISTER_ROBOT_MODEL): FREEFLOAT_DIST_DIR/descriptions/
+#     <NAME>/<n>/modelDescription.xml and documentation/index.html for an arm of each count n,
+#     which `freefloat fmus` puts into the FMU it writes for a robot of n joints (the binary is
+#     the same; its resources/parameters.txt says n).
 # Targets: fmu_<NAME>_model (OBJECT), fmu_<NAME> (the .so), fmu_<NAME>_mdgen, fmu_<NAME>_package
 # (part of `all`), and `fmus`, which depends on every FMU. <build>/fmus/manifest.txt lists them.
 include_guard(GLOBAL)
@@ -28,7 +32,7 @@ set(FREEFLOAT_FMU_MANIFEST "${PROJECT_BINARY_DIR}/fmus/manifest.txt" CACHE INTER
 file(WRITE "${FREEFLOAT_FMU_MANIFEST}" "")
 
 function(freefloat_add_fmu)
-  cmake_parse_arguments(PARSE_ARGV 0 FMU "" "NAME;DIST" "SOURCES;LIBS;DOCS")
+  cmake_parse_arguments(PARSE_ARGV 0 FMU "" "NAME;DIST" "SOURCES;LIBS;DOCS;JOINTS")
   if(NOT FMU_NAME OR NOT FMU_SOURCES)
     message(FATAL_ERROR "freefloat_add_fmu: NAME and SOURCES are required")
   endif()
@@ -97,6 +101,16 @@ function(freefloat_add_fmu)
     COMMAND fmu_${name}_mdgen "${stage}" ${source_list}
     DEPENDS fmu_${name}_mdgen ${source_list}
     COMMENT "Generating modelDescription.xml of ${name}" VERBATIM)
+  set(joint_descriptions)
+  foreach(n IN LISTS FMU_JOINTS)
+    set(dir "${FREEFLOAT_DIST_DIR}/descriptions/${name}/${n}")
+    add_custom_command(
+      OUTPUT "${dir}/modelDescription.xml" "${dir}/documentation/index.html"
+      COMMAND fmu_${name}_mdgen "${dir}" ${source_list} --joints ${n}
+      DEPENDS fmu_${name}_mdgen ${source_list}
+      COMMENT "Generating modelDescription.xml of ${name} for ${n} joints" VERBATIM)
+    list(APPEND joint_descriptions "${dir}/modelDescription.xml")
+  endforeach()
 
   set(entries
     "binaries/linux64/${name}.so=$<TARGET_FILE:fmu_${name}>"
@@ -125,7 +139,7 @@ function(freefloat_add_fmu)
     DEPENDS fmu_${name} "${stage}/modelDescription.xml" "${stage}/documentation/index.html"
             "${FREEFLOAT_PACKAGE_FMU}" ${doc_deps}
     COMMENT "Packaging ${fmu_file}" VERBATIM)
-  add_custom_target(fmu_${name}_package ALL DEPENDS "${fmu_file}")
+  add_custom_target(fmu_${name}_package ALL DEPENDS "${fmu_file}" ${joint_descriptions})
   add_dependencies(fmus fmu_${name}_package)
   if(FMU_DIST)
     # Every shipped FMU of the build, with the folder of its unzipped layout (tests/fuzz).

@@ -12,11 +12,13 @@ set_target_properties(freefloat_controller_law PROPERTIES
 freefloat_add_fmu(NAME controller
   SOURCES src/controller_model.cpp src/controller_state.cpp
   LIBS freefloat_controller_law FreeFloat::robot_fmi
-  DOCS README.md)
+  DOCS README.md
+  JOINTS 6 7 8 9 10 11 12)
 freefloat_add_fmu(NAME controller_gj
   SOURCES src/controller_gj_model.cpp src/controller_state.cpp
   LIBS freefloat_controller_law FreeFloat::robot_fmi
-  DOCS README.md)
+  DOCS README.md
+  JOINTS 6 7 8 9 10 11 12)
 
 if(NOT FREEFLOAT_BINARIES_ONLY)  # no tests in the win64 cross build
   include(GoogleTest)

@@ -15,4 +15,5 @@ target_link_libraries(freefloat_plant_core PUBLIC freefloat_dynamics FreeFloat::
 freefloat_add_fmu(NAME plant
   SOURCES src/plant_model.cpp src/plant_description.cpp
   LIBS freefloat_plant_core FreeFloat::robot_fmi
-  DOCS README.md)
+  DOCS README.md
+  JOINTS 6 7 8 9 10 11 12)

@@ -11,6 +11,7 @@
 #include "fmi2Functions.h"
 
 #include <cstring>
+#include <vector>
 #include <memory>
 #include <string>
 
@@ -93,6 +94,37 @@ fmi2StatusKind statusKind(const fmi2StatusKind& kind) {
   return static_cast<fmi2StatusKind>(k);
 }
 
+/// A variable table with what instantiation needs of it.
+struct Table {
+  const ModelDescription* md;
+  std::string problem;  ///< why the table breaks an FMI 2.0 rule, "" if it does not
+  std::string guid;     ///< computeGuid(md)
+};
+
+/// The table for a joint count (0: the build's), checked once for every count the model takes:
+/// a function-local static, thread-safe without a mutex (the win64 build has none).
+const Table& tableFor(int joints) {
+  static const std::vector<Table> tables = [] {
+    const JointCounts range = jointCounts();
+    std::vector<Table> all;
+    for (int n = range.min; n <= range.max; ++n) {
+      const ModelDescription& md = modelDescription(n);
+      std::string problem;
+      try {
+        validateDescription(md);
+      } catch (const std::exception& e) {
+        problem = e.what();
+      }
+      all.push_back({&md, problem, problem.empty() ? computeGuid(md) : ""});
+    }
+    return all;
+  }();
+  const JointCounts range = jointCounts();
+  const int n = joints == 0 ? range.build : joints;
+  modelDescription(n);  // throws, naming the range, for a count the model does not take
+  return tables[static_cast<std::size_t>(n - range.min)];
+}
+
 fmi2Component instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2String fmuGUID,
                           fmi2String resourceLocation, const fmi2CallbackFunctions* functions,
                           fmi2Boolean loggingOn) {
@@ -103,30 +135,32 @@ fmi2Component instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2String 
     return nullptr;
   };
   try {
-    const ModelDescription& md = modelDescription();
-    static const std::string tableProblem = [&md]() -> std::string {
-      try {
-        validateDescription(md);
-        return "";
-      } catch (const std::exception& e) {
-        return e.what();
-      }
-    }();
-    if (!tableProblem.empty()) return reject("invalid variable table: " + tableProblem);
     if (!instanceName || !*instanceName) return reject("instanceName must be a non-empty string");
+    // Start values written for this FMU (a robot of `freefloat fmus`) replace the table's and
+    // enter the GUID: the modelDescription.xml beside them is the only one accepted. Their
+    // 'joints' line picks the table (the arm's joint count) before anything else is read.
+    std::string text;
+    const std::string path = parameterFilePath(resourceLocation);
+    const bool hasFile = !path.empty() && readParameterText(path, text);
+    const int joints = hasFile ? parameterFileJoints(text) : 0;
+    if (const JointCounts range = jointCounts();
+        joints != 0 && (joints < range.min || joints > range.max))
+      return reject(std::string(parameterFileName()) + ": line 3: joints " +
+                    std::to_string(joints) + ": model '" + modelDescription().modelName +
+                    (range.max == 0 ? std::string("' has no robot")
+                                    : "' takes " + std::to_string(range.min) + " to " +
+                                          std::to_string(range.max) + " joints"));
+    const Table& table = tableFor(joints);
+    const ModelDescription& md = *table.md;
+    if (!table.problem.empty()) return reject("invalid variable table: " + table.problem);
     if (fmuType != fmi2CoSimulation)
       return reject("model '" + md.modelName + "' supports co-simulation only (fmi2CoSimulation)");
-    static const std::string tableGuid = computeGuid(md);
-    // Start values written for this FMU (a robot of `freefloat fmus`) replace the table's and
-    // enter the GUID: the modelDescription.xml beside them is the only one accepted.
     ModelDescription effective = md;
-    std::string guid = tableGuid;
-    ParameterFile file;
-    const std::string path = parameterFilePath(resourceLocation);
-    const bool hasFile = !path.empty() && readParameterFile(path, md, tableGuid, file);
+    std::string guid = table.guid;
     if (hasFile) {
+      const ParameterFile file = parseParameterFile(text, md, table.guid);
       for (const auto& [vr, start] : file.overrides) effective.variables[vr].start = start;
-      guid = effectiveGuid(tableGuid, file.text);
+      guid = effectiveGuid(table.guid, file.text);
     }
     if (!fmuGUID || guid != fmuGUID)
       return reject("GUID '" + std::string(fmuGUID ? fmuGUID : "(null)") +

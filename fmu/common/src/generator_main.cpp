@@ -1,7 +1,10 @@
-// The generator executable of one FMU: `<name>_mdgen <dir> [SOURCE_LIST]` writes
-// <dir>/modelDescription.xml and <dir>/documentation/index.html from the model's variable table;
-// SOURCE_LIST (one path a line, relative to the FMU's sources/) becomes <SourceFiles>. Exit
-// status 1 with a message naming the problem if the table breaks an FMI 2.0 rule.
+// The generator executable of one FMU: `<name>_mdgen <dir> [SOURCE_LIST] [--joints N]` writes
+// <dir>/modelDescription.xml and <dir>/documentation/index.html from the model's variable table
+// (the build's, or a robot model's for an arm of N joints); SOURCE_LIST (one path a line,
+// relative to the FMU's sources/) becomes <SourceFiles>. `<name>_mdgen --joint-counts` prints
+// "min max build" (0 0 0 for a model without a robot). Exit status 1 with a message naming the
+// problem if the table breaks an FMI 2.0 rule or the model takes no such count.
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -36,15 +39,31 @@ std::vector<std::string> readLines(const std::filesystem::path& path) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc != 2 && argc != 3) {
-    std::cerr << "usage: " << argv[0] << " OUTPUT_DIR [SOURCE_LIST]\n";
+  std::vector<std::string> args(argv + 1, argv + argc);
+  if (args.size() == 1 && args[0] == "--joint-counts") {
+    const ff::fmi::JointCounts c = ff::fmi::jointCounts();
+    std::cout << c.min << ' ' << c.max << ' ' << c.build << '\n';
+    return 0;
+  }
+  int joints = 0;
+  if (args.size() >= 2 && args[args.size() - 2] == "--joints") {
+    joints = std::atoi(args.back().c_str());
+    if (joints <= 0) {
+      std::cerr << argv[0] << ": error: --joints " << args.back() << " is not a joint count\n";
+      return 2;
+    }
+    args.resize(args.size() - 2);
+  }
+  if (args.size() != 1 && args.size() != 2) {
+    std::cerr << "usage: " << argv[0] << " OUTPUT_DIR [SOURCE_LIST] [--joints N]\n"
+              << "       " << argv[0] << " --joint-counts\n";
     return 2;
   }
   try {
-    const ff::fmi::ModelDescription& md = ff::fmi::modelDescription();
-    const std::filesystem::path dir = argv[1];
+    const ff::fmi::ModelDescription& md = ff::fmi::modelDescription(joints);
+    const std::filesystem::path dir = args[0];
     const std::vector<std::string> sources =
-        argc == 3 ? readLines(argv[2]) : std::vector<std::string>{};
+        args.size() == 2 ? readLines(args[1]) : std::vector<std::string>{};
     writeFile(dir / "modelDescription.xml", ff::fmi::modelDescriptionXml(md, sources));
     writeFile(dir / "documentation" / "index.html", ff::fmi::documentationHtml(md));
   } catch (const std::exception& e) {

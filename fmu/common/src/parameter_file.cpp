@@ -57,6 +57,10 @@ class Lines {
     return line.substr(key.size() + 1);
   }
   bool atEnd() const { return pos_ == text_.size(); }
+  /// True if the next line starts with `prefix` (nothing is consumed).
+  bool nextStartsWith(const std::string& prefix) const {
+    return text_.compare(pos_, prefix.size(), prefix) == 0;
+  }
 
  private:
   const std::string& text_;
@@ -85,6 +89,19 @@ std::size_t parseCount(std::size_t line, const std::string& text, std::size_t li
   if (n > limit)
     badLine(line, "count " + text + " exceeds the " + std::to_string(limit) +
                       " Real parameters and inputs of model '" + model + "'");
+  return n;
+}
+
+/// The value of a 'joints n' line: a count from 1 to kMaxJointsLine (larger is refused before
+/// anything else is read: a file claiming a huge arm).
+int parseJoints(std::size_t line, const std::string& text) {
+  constexpr int kMaxJointsLine = 64;
+  int n = 0;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), n);
+  if (ec != std::errc() || end != text.data() + text.size() || text.empty() || text[0] == '+' ||
+      n < 1 || n > kMaxJointsLine)
+    badLine(line, "joints '" + shown(text) + "' is not a joint count from 1 to " +
+                      std::to_string(kMaxJointsLine));
   return n;
 }
 
@@ -149,6 +166,15 @@ std::string parameterFilePath(const char* location) {
   return path + "parameters.txt";
 }
 
+int parameterFileJoints(const std::string& text) {
+  Lines lines(text);
+  if (const std::string head = lines.next("the header"); head != "FreeFloat parameters 1")
+    badLine(1, "not a FreeFloat parameter file (first line '" + shown(head) + "')");
+  lines.field("model");
+  if (!lines.nextStartsWith("joints ")) return 0;
+  return parseJoints(3, lines.field("joints"));
+}
+
 ParameterFile parseParameterFile(const std::string& text, const ModelDescription& md,
                                  const std::string& tableGuid) {
   Lines lines(text);
@@ -156,10 +182,21 @@ ParameterFile parseParameterFile(const std::string& text, const ModelDescription
     badLine(1, "not a FreeFloat parameter file (first line '" + shown(head) + "')");
   if (const std::string model = lines.field("model"); model != md.modelName)
     badLine(2, "written for model '" + shown(model) + "', this is '" + md.modelName + "'");
+  if (lines.nextStartsWith("joints ")) {
+    const int joints = parseJoints(3, lines.field("joints"));
+    if (md.joints == 0)
+      badLine(3, "joints " + std::to_string(joints) + " for model '" + md.modelName +
+                     "', which has no robot");
+    if (joints != md.joints)
+      badLine(3, "joints " + std::to_string(joints) + ", the table has " +
+                     std::to_string(md.joints));
+  }  // without the line: the build's own table (the table GUID below tells them apart)
+  const std::size_t at = lines.number() + 1;
   if (const std::string table = lines.field("table"); table != tableGuid)
-    badLine(3, "written for another build of '" + md.modelName + "' (table " + shown(table) +
-                   ", this binary's " + tableGuid + ")");
-  const std::size_t n = parseCount(4, lines.field("count"), realParameters(md), md.modelName);
+    badLine(at, "written for another build of '" + md.modelName + "' (table " + shown(table) +
+                    ", this binary's " + tableGuid + ")");
+  const std::size_t n =
+      parseCount(at + 1, lines.field("count"), realParameters(md), md.modelName);
   ParameterFile out;
   out.text = text;
   std::set<unsigned> seen;
@@ -179,11 +216,10 @@ ParameterFile parseParameterFile(const std::string& text, const ModelDescription
   return out;
 }
 
-bool readParameterFile(const std::string& path, const ModelDescription& md,
-                       const std::string& tableGuid, ParameterFile& out) {
+bool readParameterText(const std::string& path, std::string& text) {
   std::FILE* f = std::fopen(path.c_str(), "rb");
   if (!f) return false;
-  std::string text;
+  text.clear();
   char buf[4096];
   std::size_t got = 0;
   while ((got = std::fread(buf, 1, sizeof buf, f)) > 0) {
@@ -196,7 +232,6 @@ bool readParameterFile(const std::string& path, const ModelDescription& md,
   const bool failed = std::ferror(f) != 0;
   std::fclose(f);
   if (failed) bad("cannot be read");
-  out = parseParameterFile(text, md, tableGuid);
   return true;
 }
 

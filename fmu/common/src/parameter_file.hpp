@@ -5,7 +5,8 @@
 //
 //   FreeFloat parameters 1
 //   model plant
-//   table {GUID of the binary's own table, computeGuid}
+//   joints 6                    <- optional: the robot's joint count (absent: the build's 7)
+//   table {GUID of the binary's table for that joint count, computeGuid}
 //   count 2
 //   robot.base.mass 140
 //   robot.link[1].mass 3.3
@@ -37,12 +38,16 @@ struct ParameterFile {
 /// percent-decoded), or "" when the location is absent or not a file: URI.
 std::string parameterFilePath(const char* resourceLocation);
 
-/// Reads and checks the file against md (whose GUID is tableGuid). Returns false if the file does
-/// not exist; throws Error("resources/parameters.txt: line N: ...") if it is unusable.
-bool readParameterFile(const std::string& path, const ModelDescription& md,
-                       const std::string& tableGuid, ParameterFile& out);
+/// Reads the file's text. Returns false if the file does not exist; throws
+/// Error("resources/parameters.txt: ...") if it cannot be read or is too large.
+bool readParameterText(const std::string& path, std::string& text);
 
-/// The checks of readParameterFile on a file's text (also what the tests and the fuzzer drive).
+/// The joint count of the file's 'joints' line, 0 if it has none (only lines 1 to 3 are read;
+/// throws Error naming the line if they are not a parameter file's or the count is not one).
+int parameterFileJoints(const std::string& text);
+
+/// Checks the file's text against md (the table for the file's joint count, whose GUID is
+/// tableGuid) and returns its start values; throws Error("resources/parameters.txt: line N: ...").
 ParameterFile parseParameterFile(const std::string& text, const ModelDescription& md,
                                  const std::string& tableGuid);
 

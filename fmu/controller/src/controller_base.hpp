@@ -61,12 +61,14 @@ class ControllerBase : public ff::fmi::ModelT<ControllerState> {
   void robotAtInputs(const Vec6& nu) {
     const ff::dyn::Model& m = *model_;
     ff::dyn::Data& d = *data_;
-    q_ = Eigen::Map<const Eigen::VectorXd>(s.q, kJoints);
-    qd_ = Eigen::Map<const Eigen::VectorXd>(s.qd, kJoints);
+    const int n = m.nj;
+    q_ = Eigen::Map<const Eigen::VectorXd>(s.q, n);
+    qd_ = Eigen::Map<const Eigen::VectorXd>(s.qd, n);
     ff::dyn::forwardKinematics(m, d, ff::dyn::Vec3::Zero(), ff::dyn::Quat::Identity(), q_);
     ff::dyn::computeJacobian(m, d);
     v_.head<6>() = ff::dyn::baseTwistFromEe(m, d, nu, qd_);
-    v_.tail(kJoints) = qd_;
+    v_.resize(6 + n);
+    v_.tail(n) = qd_;
     ff::dyn::crbaTopRows(m, d);  // both laws read the base rows of M only
   }
 
@@ -77,15 +79,15 @@ class ControllerBase : public ff::fmi::ModelT<ControllerState> {
     pinv_.compute(A, s.condMax, s.pinvDamping);
     qdd_.noalias() = pinv_.pinv() * rhs;
     qdd_.noalias() -= s.kNull * pinv_.nullProjector() * qd_;  // null-space damping (no temporary)
-    Eigen::Map<Eigen::VectorXd>(s.qddCmd, kJoints) = qdd_;
+    Eigen::Map<Eigen::VectorXd>(s.qddCmd, qdd_.size()) = qdd_;
     reportConditioning(s, ctx, matrixName, pinv_.cond(), pinv_.damped(), pinv_.lambda());
   }
 
   std::optional<ff::dyn::Model> model_;  ///< robot only; derived from s.robot
   std::optional<ff::dyn::Data> data_;
-  ff::dyn::VecX q_ = ff::dyn::VecX(kJoints), qd_ = ff::dyn::VecX(kJoints);
-  ff::dyn::VecX qdd_ = ff::dyn::VecX(kJoints);
-  ff::dyn::VecX v_ = ff::dyn::VecX(6 + kJoints);  ///< (base twist, qd)
+  // Sized to the model's joint count by robotAtInputs (storage of fixed capacity: no allocation).
+  ff::dyn::VecX q_, qd_, qdd_;
+  ff::dyn::VecX v_;  ///< (base twist, qd)
   TaskInverse pinv_;
 
  private:

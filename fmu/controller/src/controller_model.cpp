@@ -12,12 +12,13 @@ namespace {
 
 namespace dyn = ff::dyn;
 
-ff::fmi::ModelDescription describe() {
+ff::fmi::ModelDescription describe(int joints) {
   return describeController(
+      joints,
       "controller",
       "FreeFloat operational-space controller of the chapter, eq. (14): inverted-chain model "
       "of the robot plus the estimated target ahat",
-      "H_em, the coupling inertia (6 x 7) that is pseudo-inverted", {"q"});
+      "H_em, the coupling inertia (6 x " + std::to_string(joints) + ") that is pseudo-inverted", {"q"});
 }
 
 class PassivityController : public ControllerBase {
@@ -52,4 +53,6 @@ void PassivityController::compute(ff::fmi::Context& ctx) {
 }  // namespace
 }  // namespace ff::ctrl
 
-FF_FMI_REGISTER_MODEL(ff::ctrl::PassivityController, ff::ctrl::describe)
+// Arms of 6 (a 6 x n task matrix of full rank needs n >= 6) to 12 joints; the build: 7.
+FF_FMI_REGISTER_ROBOT_MODEL(ff::ctrl::PassivityController, ff::ctrl::describe, 6, ff::ctrl::kMaxJoints,
+                            ff::dyn::RobotParams::kChapterJoints)

@@ -14,7 +14,7 @@ using ff::fmi::linearAngular;
 using ff::fmi::Variability;
 using S = ControllerState;
 
-void declareParameters(ff::fmi::Declarer<S>& d) {
+void declareParameters(ff::fmi::Declarer<S>& d, int n) {
   const auto P = Causality::Parameter;
   const auto F = Variability::Fixed;
   // The gains are tuned during a run (a gain schedule, a scripted change): tunable, read at every
@@ -36,25 +36,28 @@ void declareParameters(ff::fmi::Declarer<S>& d) {
          "Largest damping of the pseudo-inverse, relative to the largest singular value", 1e-3);
   d.real("cond_max", &S::condMax, P, F, "",
          "Condition number above which the pseudo-inverse is damped (warning logged)", 500.0);
-  ff::fmi::declareRobotParameters(d, &S::robot);
+  ff::fmi::declareRobotParameters(d, &S::robot, n);
 }
 
-// The plant's initial state with the default robot (DESIGN §2): q0 at rest, the base at the
-// origin with identity attitude, and the end-effector pose there.
+// The plant's initial state with the default robot (DESIGN §2; of n joints: its first n, or
+// padded as RobotParams pads): q0 at rest, the base at the origin with identity attitude, and
+// the end-effector pose there.
 struct RestPose {
-  std::array<double, 7> q;
+  std::array<double, kMaxJoints> q;
   std::array<double, 3> r;
   std::array<double, 4> quat;  // (w, x, y, z), w >= 0 as the plant writes it
 };
 
-RestPose restPose() {
+RestPose restPose(int n) {
   using namespace ff::dyn;
-  const Model model = buildModel(RobotParams{});
+  RobotParams robot;
+  robot.nj = n;
+  const Model model = buildModel(robot);
   Data data(model);
   RestPose pose;
   pose.q = defaultQ0();
   forwardKinematics(model, data, Vec3::Zero(), Quat::Identity(),
-                    Eigen::Map<const VecX>(pose.q.data(), 7));
+                    Eigen::Map<const VecX>(pose.q.data(), n));
   Quat Q(data.oMee.R);
   if (Q.w() < 0) Q.coeffs() = -Q.coeffs();
   pose.r = {data.oMee.p[0], data.oMee.p[1], data.oMee.p[2]};
@@ -65,13 +68,12 @@ RestPose restPose() {
 // Start values of the inputs: the plant's initial state, and the reference on it, so that the
 // FMU run alone with its defaults (as fmusim-style tools do) starts at a regular pose with zero
 // error, not at the singular stretched-out q = 0.
-void declareInputs(ff::fmi::Declarer<S>& d) {
+void declareInputs(ff::fmi::Declarer<S>& d, int n) {
   const auto I = Causality::Input;
   const auto C = Variability::Continuous;
-  const std::array<double, 7> z7{};
-  const RestPose rest = restPose();
-  d.real("q", &S::q, I, C, "rad", "Joint angles", rest.q);
-  d.real("qd", &S::qd, I, C, "rad/s", "Joint rates", z7);
+  const RestPose rest = restPose(n);
+  d.real("q", &S::q, n).input().unit("rad").description("Joint angles").starts(rest.q.data());
+  d.real("qd", &S::qd, n).input().unit("rad/s").description("Joint rates");
   d.real("ee.r", &S::eeR, I, C, "m", "End-effector position, world", rest.r);
   d.real("ee.quat", &S::eeQuat, I, C, "", "End-effector attitude (w, x, y, z), world <- ee",
          rest.quat);
@@ -94,11 +96,11 @@ void declareInputs(ff::fmi::Declarer<S>& d) {
       .description("Estimated target inertia parameters pi (DESIGN §3 order)");
 }
 
-void declareOutputs(ff::fmi::Declarer<S>& d, const std::string& condOf) {
+void declareOutputs(ff::fmi::Declarer<S>& d, int n, const std::string& condOf) {
   const auto O = Causality::Output;
   const auto C = Variability::Continuous;
-  d.real("qdd_cmd", &S::qddCmd, O, C, "rad/s2", "Joint acceleration command",
-         std::array<double, 7>{});
+  d.real("qdd_cmd", &S::qddCmd, n).output().unit("rad/s2").description(
+      "Joint acceleration command");
   const auto twist = linearAngular("m/s", "rad/s");
   d.real("s", &S::s).output().units(twist).description("Reference error s = eta - nu, body");
   d.real("eta", &S::eta).output().units(twist).description("Reference velocity eta, body");
@@ -113,7 +115,7 @@ void declareOutputs(ff::fmi::Declarer<S>& d, const std::string& condOf) {
 
 }  // namespace
 
-ff::fmi::ModelDescription describeController(const std::string& modelName,
+ff::fmi::ModelDescription describeController(int joints, const std::string& modelName,
                                              const std::string& description,
                                              const std::string& condOf,
                                              const std::vector<std::string>& condInputs) {
@@ -122,9 +124,9 @@ ff::fmi::ModelDescription describeController(const std::string& modelName,
   md.description = description;
   md.defaultExperiment = {0.0, 20.0, 1e-3, 0.0};
   ff::fmi::Declarer<S> d(md);
-  declareParameters(d);
-  declareInputs(d);
-  declareOutputs(d, condOf);
+  declareParameters(d, joints);
+  declareInputs(d, joints);
+  declareOutputs(d, joints, condOf);
   // Direct feedthrough, exactly as the law reads its inputs (DESIGN §6).
   const std::vector<std::string> pose{"ee.r", "ee.quat", "ref.r", "ref.quat"};
   std::vector<std::string> etaIn = pose;
@@ -234,7 +236,7 @@ void checkOutputsFinite(const ControllerState& s, double t) {
     const double* v;
     int n;
   };
-  const Out outs[] = {{"qdd_cmd", s.qddCmd, kJoints},
+  const Out outs[] = {{"qdd_cmd", s.qddCmd, s.robot.nj},
                       {"s", s.s, 6},
                       {"eta", s.eta, 6},
                       {"deta", s.deta, 6},

@@ -14,7 +14,8 @@
 
 namespace ff::ctrl {
 
-constexpr int kJoints = ff::dyn::RobotParams::kJoints;
+/// Capacity of the joint arrays; the instance's count is robot.nj (its table's robot.joints).
+constexpr int kMaxJoints = ff::dyn::kMaxJoints;
 
 struct ControllerState {
   // ---- parameters (DESIGN §6 defaults: the chapter's gains)
@@ -25,8 +26,8 @@ struct ControllerState {
   double condMax = 0.0;
   ff::dyn::RobotParams robot;
   // ---- inputs
-  double q[kJoints];
-  double qd[kJoints];
+  double q[kMaxJoints];
+  double qd[kMaxJoints];
   double eeR[3];
   double eeQuat[4];
   double eeTwist[6];
@@ -36,7 +37,7 @@ struct ControllerState {
   double refAcc[6];
   double ahat[10];
   // ---- outputs
-  double qddCmd[kJoints];
+  double qddCmd[kMaxJoints];
   double s[6];
   double eta[6];
   double deta[6];
@@ -49,9 +50,10 @@ struct ControllerState {
   int refQuatOffUnit = 0;  ///< the last ref.quat input was not unit
 };
 
-/// The common variable table. `law` is a sentence for the description of qdd_cmd and cond.
-/// `condInputs` are the inputs cond depends on (q for H_em; q and ahat for J*).
-ff::fmi::ModelDescription describeController(const std::string& modelName,
+/// The common variable table for an arm of `joints` joints. `condOf` names the matrix whose
+/// condition number is output `cond`; `condInputs` are the inputs cond depends on (q for H_em;
+/// q and ahat for J*).
+ff::fmi::ModelDescription describeController(int joints, const std::string& modelName,
                                              const std::string& description,
                                              const std::string& condOf,
                                              const std::vector<std::string>& condInputs);

@@ -81,6 +81,7 @@ SE3 placement(const std::array<double, 3>& xyz, const std::array<double, 3>& rpy
 
 RobotParams::RobotParams() {
   // DESIGN §2 table (rpy in degrees there).
+  constexpr int kJoints = kChapterJoints;
   const double rollDeg[kJoints] = {0, -90, 90, -90, 90, -90, 90};
   const std::array<std::array<double, 3>, kJoints> xyz{{{0.3, 0, 0.5},
                                                         {0, 0, 0.3},
@@ -103,21 +104,31 @@ RobotParams::RobotParams() {
     jointXyz[i] = xyz[i];
     jointRpy[i] = {rollDeg[i] * kDeg, 0, 0};
   }
+  for (int i = kJoints; i < kMaxJoints; ++i) {
+    linkMass[i] = linkMass[kJoints - 1];
+    linkCom[i] = linkCom[kJoints - 1];
+    linkInertia[i] = linkInertia[kJoints - 1];
+    jointXyz[i] = {0, 0, 0};
+    jointRpy[i] = {0, 0, 0};
+  }
 }
 
 Vec10 TargetParams::pi() const { return bodyPi(mass, com, inertia); }
 
-std::array<double, 7> defaultQ0() {
+std::array<double, kMaxJoints> defaultQ0() {
   const double deg[7] = {9, -122, -63, 81, 69, 46, 72};
-  std::array<double, 7> q{};
+  std::array<double, kMaxJoints> q{};
   for (int i = 0; i < 7; ++i) q[i] = deg[i] * kDeg;
   return q;
 }
 
 void validate(const RobotParams& r) {
+  if (r.nj < 1 || r.nj > kMaxJoints)
+    bad("RobotParams.nj", std::to_string(r.nj) + " joints, expected 1 to " +
+                              std::to_string(kMaxJoints));
   checkBody({"RobotParams.baseMass", "RobotParams.baseCom", "RobotParams.baseInertia"}, r.baseMass,
             r.baseCom, r.baseInertia, false);
-  for (int i = 0; i < RobotParams::kJoints; ++i) {
+  for (int i = 0; i < r.nj; ++i) {
     // e.g. "RobotParams.linkMass[2] (link 3): must be > 0 and finite, got -1"
     const std::string link = " (link " + std::to_string(i + 1) + ")";
     checkBody({indexed("RobotParams.linkMass", i) + link, indexed("RobotParams.linkCom", i) + link,
@@ -169,7 +180,7 @@ Model buildModel(const RobotParams& r) {
   validate(r);
   std::vector<SE3> placements;
   std::vector<Vec10> links;
-  for (int i = 0; i < RobotParams::kJoints; ++i) {
+  for (int i = 0; i < r.nj; ++i) {
     placements.push_back(placement(r.jointXyz[i], r.jointRpy[i]));
     links.push_back(bodyPi(r.linkMass[i], r.linkCom[i], r.linkInertia[i]));
   }

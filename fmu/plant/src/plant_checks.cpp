@@ -87,7 +87,7 @@ void validateParameters(const PlantState& s) {
     bad("limits.mode", "must be 1 (ignore) or 2 (saturate), got " + std::to_string(s.limitsMode));
   checkFinite("limits.lower", s.lower);
   checkFinite("limits.upper", s.upper);
-  for (int i = 0; i < kJoints; ++i) {
+  for (int i = 0; i < s.robot.nj; ++i) {
     const std::string k = "[" + std::to_string(i + 1) + "]";
     checkPositive("limits.effort" + k, s.effort[i], false);
     if (!(s.lower[i] <= s.upper[i]))

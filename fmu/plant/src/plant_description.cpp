@@ -11,19 +11,21 @@ using ff::fmi::Causality;
 using ff::fmi::linearAngular;
 using ff::fmi::Variability;
 using S = PlantState;
-using A7 = std::array<double, kJoints>;
 using A4 = std::array<double, 4>;
 using A3 = std::array<double, 3>;
 
-void declareInputs(ff::fmi::Declarer<S>& d) {
-  const auto in = Causality::Input;
-  const auto c = Variability::Continuous;
-  d.real("qdd_cmd", &S::qddCmd, in, c, "rad/s2",
-         "Joint acceleration command (acceleration mode: imposed; servo mode: integrated to "
-         "the velocity reference)",
-         A7{});
-  d.real("tau", &S::tau, in, c, "N.m",
-         "Joint torques (torque mode; feed-forward added to the servo torque in servo mode)", A7{});
+void declareInputs(ff::fmi::Declarer<S>& d, int n) {
+  d.real("qdd_cmd", &S::qddCmd, n)
+      .input()
+      .unit("rad/s2")
+      .description(
+          "Joint acceleration command (acceleration mode: imposed; servo mode: integrated to "
+          "the velocity reference)");
+  d.real("tau", &S::tau, n)
+      .input()
+      .unit("N.m")
+      .description(
+          "Joint torques (torque mode; feed-forward added to the servo torque in servo mode)");
   d.real("base_wrench", &S::baseWrench)
       .input()
       .units(linearAngular("N", "N.m"))
@@ -31,12 +33,12 @@ void declareInputs(ff::fmi::Declarer<S>& d) {
           "External wrench on the base (force, torque), base frame, about the base origin");
 }
 
-void declareOutputs(ff::fmi::Declarer<S>& d) {
+void declareOutputs(ff::fmi::Declarer<S>& d, int n) {
   const auto out = Causality::Output;
   const auto c = Variability::Continuous;
-  d.real("q", &S::q, out, c, "rad", "Joint angles", A7{});
+  d.real("q", &S::q, n).output().unit("rad").description("Joint angles");
   d.displayUnit("q", "deg");
-  d.real("qd", &S::qd, out, c, "rad/s", "Joint rates", A7{});
+  d.real("qd", &S::qd, n).output().unit("rad/s").description("Joint rates");
   d.real("ee.r", &S::eeR, out, c, "m", "End-effector position, world", A3{});
   d.real("ee.quat", &S::eeQuat, out, c, "",
          "End-effector attitude quaternion (w, x, y, z), world <- end-effector; sign kept "
@@ -71,13 +73,14 @@ void declareOutputs(ff::fmi::Declarer<S>& d) {
   d.real("kinetic_energy", &S::kineticEnergy, out, c, "J", "Total kinetic energy", 0.0);
 }
 
-void declareInitialState(ff::fmi::Declarer<S>& d) {
+void declareInitialState(ff::fmi::Declarer<S>& d, int n) {
   const auto p = Causality::Parameter;
   const auto f = Variability::Fixed;
   const auto q0 = ff::dyn::defaultQ0();
-  d.real("q0", &S::q0, p, f, "rad", "Initial joint angles", A7(q0));
+  d.real("q0", &S::q0, n).parameter().unit("rad").description("Initial joint angles").starts(
+      q0.data());
   d.displayUnit("q0", "deg");
-  d.real("qd0", &S::qd0, p, f, "rad/s", "Initial joint rates", A7{});
+  d.real("qd0", &S::qd0, n).parameter().unit("rad/s").description("Initial joint rates");
   d.real("base.twist0", &S::baseTwist0)
       .parameter()
       .units(linearAngular("m/s", "rad/s"))
@@ -119,7 +122,7 @@ void declareSettings(ff::fmi::Declarer<S>& d) {
 constexpr double kEffortDefault = 200.0;
 constexpr double kPositionDefault = 6.283185307179586;  // 2 pi
 
-void declareLimits(ff::fmi::Declarer<S>& d) {
+void declareLimits(ff::fmi::Declarer<S>& d, int n) {
   const auto p = Causality::Parameter;
   const auto f = Variability::Fixed;
   d.enumType({"LimitsMode",
@@ -131,15 +134,22 @@ void declareLimits(ff::fmi::Declarer<S>& d) {
             "Joint torque limits as an Integer (same setting as limits.mode): 1 = ignore, "
             "2 = saturate",
             kIgnore);
-  A7 effort, lower, upper;
-  effort.fill(kEffortDefault);
-  lower.fill(-kPositionDefault);
-  upper.fill(kPositionDefault);
-  d.real("limits.effort", &S::effort, p, f, "N.m", "Joint torque limits (URDF effort), > 0",
-         effort);
-  d.real("limits.lower", &S::lower, p, f, "rad", "Lower joint position limits (URDF lower)", lower);
+  d.real("limits.effort", &S::effort, n)
+      .parameter()
+      .unit("N.m")
+      .description("Joint torque limits (URDF effort), > 0")
+      .start(kEffortDefault);
+  d.real("limits.lower", &S::lower, n)
+      .parameter()
+      .unit("rad")
+      .description("Lower joint position limits (URDF lower)")
+      .start(-kPositionDefault);
   d.displayUnit("limits.lower", "deg");
-  d.real("limits.upper", &S::upper, p, f, "rad", "Upper joint position limits (URDF upper)", upper);
+  d.real("limits.upper", &S::upper, n)
+      .parameter()
+      .unit("rad")
+      .description("Upper joint position limits (URDF upper)")
+      .start(kPositionDefault);
   d.displayUnit("limits.upper", "deg");
   d.integer("limits.clipped_steps", &S::clippedSteps)
       .output()
@@ -155,20 +165,20 @@ void declareLimits(ff::fmi::Declarer<S>& d) {
 
 }  // namespace
 
-ff::fmi::ModelDescription describePlant() {
+ff::fmi::ModelDescription describePlant(int joints) {
   ff::fmi::ModelDescription md;
   md.modelName = "plant";
-  md.description =
-      "Free-floating space robot (base, 7-DOF arm, grasped target) integrated by CVODE";
+  md.description = "Free-floating space robot (base, " + std::to_string(joints) +
+                   "-DOF arm, grasped target) integrated by CVODE";
   md.defaultExperiment = {0.0, 20.0, 1e-3, 0.0};
   ff::fmi::Declarer<S> d(md);
-  declareInputs(d);
-  declareOutputs(d);
-  ff::fmi::declareRobotParameters(d, &S::robot);
+  declareInputs(d, joints);
+  declareOutputs(d, joints);
+  ff::fmi::declareRobotParameters(d, &S::robot, joints);
   ff::fmi::declareTargetParameters(d, &S::target);
-  declareInitialState(d);
+  declareInitialState(d, joints);
   declareSettings(d);
-  declareLimits(d);
+  declareLimits(d, joints);
   // ee.acc and F/T depend on the inputs held over the step: qdd_cmd (acceleration mode), the
   // base wrench (all modes) and the joint torques (torque and servo modes).
   d.feedthrough("ee.acc", {"qdd_cmd", "tau", "base_wrench"});

@@ -15,8 +15,8 @@ namespace ff::plant {
 struct PlantInputs {
   int actuation = kAcceleration;
   double servoGain = 0.0;
-  const double* qddCmd = nullptr;      ///< 7
-  const double* tau = nullptr;         ///< 7
+  const double* qddCmd = nullptr;      ///< nj
+  const double* tau = nullptr;         ///< nj
   const double* baseWrench = nullptr;  ///< 6, base frame
   const double* effort = nullptr;      ///< 7, joint torque limits
   bool saturate = false;               ///< clip the joint torques at +-effort
@@ -31,7 +31,7 @@ class PlantDynamics {
   PlantDynamics& operator=(const PlantDynamics&) = delete;
 
   /// Number of continuous states for an actuation mode.
-  static int stateSize(int actuation);
+  int stateSize(int actuation) const;
 
   /// The initial state vector from the parameters: base pose, joint angles, the momentum of the
   /// initial velocities (base.twist0, qd0) and, in servo mode, qd_ref = qd0. x has stateSize().
@@ -77,6 +77,7 @@ class PlantDynamics {
   void accelerations(const double* x, const PlantInputs& in);
 
   ff::dyn::Model model_;
+  int nj_;  ///< joints of the model
   ff::dyn::Data data_;
   ff::dyn::VecX q_, v_, vdot_, tauFull_, qdd_;
   Eigen::LLT<ff::dyn::Mat6> llt_;     ///< of M_bb at the last configure()
@@ -85,7 +86,7 @@ class PlantDynamics {
   ff::dyn::Vec6 momentum_ = ff::dyn::Vec6::Zero();
   double kineticEnergy_ = 0.0;
   // What data_ holds: configure() of configuredX_ and, if evaluated_, evaluateState() too.
-  double configuredX_[ix::kSizeServo] = {};
+  double configuredX_[ix::kMaxSize] = {};
   bool configured_ = false;
   bool evaluated_ = false;
   bool exceeded_ = false;

@@ -48,9 +48,10 @@ long stepBudget(double h) {
 /// Table 4 motion turns ~1e-3 rad per 1 ms). Exact joint travel of the closed form, bounded.
 long explicitSteps(const PlantState& s, double h) {
   double travel = 0.0;
-  for (int i = 0; i < kJoints; ++i)
+  const int nj = s.robot.nj;
+  for (int i = 0; i < nj; ++i)
     travel = std::max(travel,
-                      std::abs(s.x[ix::kJointVel + i]) * h + 0.5 * std::abs(s.qddCmd[i]) * h * h);
+                      std::abs(s.x[ix::jointVel(nj) + i]) * h + 0.5 * std::abs(s.qddCmd[i]) * h * h);
   const double perStep = std::pow(120.0 * s.rtol, 0.2);
   const double n = std::ceil(travel / perStep);
   return n >= 1e15 || !(n == n) ? 1000000000000000L : std::max(1L, static_cast<long>(n));
@@ -65,8 +66,8 @@ std::string largestInput(const PlantState& s) {
     int n;
     bool used;
   };
-  const Port ports[] = {{"qdd_cmd", s.qddCmd, kJoints, s.actuation != kTorque},
-                        {"tau", s.tau, kJoints, s.actuation != kAcceleration},
+  const Port ports[] = {{"qdd_cmd", s.qddCmd, s.robot.nj, s.actuation != kTorque},
+                        {"tau", s.tau, s.robot.nj, s.actuation != kAcceleration},
                         {"base_wrench", s.baseWrench, 6, true}};
   std::string name = "none";
   double largest = -1.0, value = 0.0;
@@ -115,8 +116,9 @@ std::unique_ptr<Integrator> PlantModel::defaultIntegrator(const PlantState& s) {
   // of order 4 per communication step is exact to ~1e-13 there (README, method study); a faster
   // motion takes more (explicitSteps).
   if (s.actuation == kAcceleration)
-    return std::make_unique<ErkIntegrator>(integratedSize(s.actuation), kErkTable, 1);
-  return std::make_unique<CvodeIntegrator>(integratedSize(s.actuation), methodFor(s.actuation),
+    return std::make_unique<ErkIntegrator>(integratedSize(s.actuation, s.robot.nj), kErkTable, 1);
+  return std::make_unique<CvodeIntegrator>(integratedSize(s.actuation, s.robot.nj),
+                                           methodFor(s.actuation),
                                            s.rtol, s.atol, stepBudget(1.0));
 }
 
@@ -125,7 +127,7 @@ void PlantModel::buildSolver() { solver_ = factory_ ? factory_(s) : defaultInteg
 void PlantModel::exitInitialization(ff::fmi::Context&) {
   s.nx = 0;
   prepare();
-  s.nx = PlantDynamics::stateSize(s.actuation);
+  s.nx = dynamics_->stateSize(s.actuation);
   buildSolver();
 }
 
@@ -140,9 +142,9 @@ void PlantModel::onStateRestored(ff::fmi::Context&) {
 }
 
 void PlantModel::rhs(double t, const double* z, double* zdot) {
-  unpackState(s.actuation, z, xStart_, stepInputs_.qddCmd, t - tStart_, x_);
+  unpackState(s.actuation, s.robot.nj, z, xStart_, stepInputs_.qddCmd, t - tStart_, x_);
   dynamics_->rhs(x_, stepInputs_, xdot_);
-  packState(s.actuation, xdot_, zdot);
+  packState(s.actuation, s.robot.nj, xdot_, zdot);
 }
 
 void PlantModel::jacobian(double, const double* z, double* dfdx) {
@@ -154,10 +156,11 @@ void PlantModel::doStep(ff::fmi::Context& ctx, double t, double h) {
   if (!initialized()) throw ff::fmi::Error("plant: doStep before exitInitializationMode");
   validateTunables(s);
   stepInputs_ = inputsOf(s);
-  std::copy(s.x, s.x + ix::kSizeServo, xStart_);
+  const int n = s.robot.nj;
+  std::copy(s.x, s.x + ix::kMaxSize, xStart_);
   tStart_ = t;
-  double z[ix::kSizeServo];
-  packState(s.actuation, s.x, z);
+  double z[ix::kMaxSize];
+  packState(s.actuation, n, s.x, z);
   Integrator::Stats stats;
   try {
     solver_->setMaxSteps(stepBudget(h));
@@ -170,7 +173,7 @@ void PlantModel::doStep(ff::fmi::Context& ctx, double t, double h) {
                          " s step, at most " + std::to_string(stepBudget(h)) +
                          " internal steps): " + e.what());
   }
-  unpackState(s.actuation, z, xStart_, stepInputs_.qddCmd, h, s.x);
+  unpackState(s.actuation, n, z, xStart_, stepInputs_.qddCmd, h, s.x);
   if (!stats.warning.empty()) ctx.warning(stats.warning);
   // The quaternion ODE keeps the norm only to O(rtol): project back at each communication point.
   double norm = 0.0;
@@ -180,7 +183,7 @@ void PlantModel::doStep(ff::fmi::Context& ctx, double t, double h) {
   s.rhsEvals += static_cast<int>(stats.rhsEvals);
   s.solverSteps += static_cast<int>(stats.steps);
   if (dynamics_->exceeded()) ++s.clippedSteps;
-  for (int i = 0; i < kJoints; ++i) {
+  for (int i = 0; i < n; ++i) {
     const double q = s.x[ix::kJointPos + i];
     if (q < s.lower[i] || q > s.upper[i]) {
       ++s.positionSteps;
@@ -199,9 +202,10 @@ void PlantModel::writeOutputs() {
   PlantDynamics& dyn = *dynamics_;
   dyn.evaluate(s.x, inputsOf(s));
   const Data& data = dyn.data();
-  for (int i = 0; i < kJoints; ++i) {
+  const int n = s.robot.nj;
+  for (int i = 0; i < n; ++i) {
     s.q[i] = s.x[ix::kJointPos + i];
-    s.qd[i] = s.x[ix::kJointVel + i];
+    s.qd[i] = s.x[ix::jointVel(n) + i];
   }
   for (int i = 0; i < 3; ++i) {
     s.eeR[i] = data.oMee.p[i];
@@ -231,8 +235,8 @@ void PlantModel::checkOutputsFinite() const {
     const char* name;
     const double* values;
     int n;
-  } outputs[] = {{"q", s.q, kJoints},
-                 {"qd", s.qd, kJoints},
+  } outputs[] = {{"q", s.q, s.robot.nj},
+                 {"qd", s.qd, s.robot.nj},
                  {"ee.r", s.eeR, 3},
                  {"ee.quat", s.eeQuat, 4},
                  {"ee.twist", s.eeTwist, 6},
@@ -252,4 +256,6 @@ void PlantModel::checkOutputsFinite() const {
 
 }  // namespace ff::plant
 
-FF_FMI_REGISTER_MODEL(ff::plant::PlantModel, ff::plant::describePlant)
+// Arms of 6 to 12 joints (the URDF reader's range); the build's own table is the chapter's 7.
+FF_FMI_REGISTER_ROBOT_MODEL(ff::plant::PlantModel, ff::plant::describePlant, 6,
+                            ff::plant::kMaxJoints, ff::dyn::RobotParams::kChapterJoints)

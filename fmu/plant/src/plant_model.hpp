@@ -12,7 +12,8 @@
 
 namespace ff::plant {
 
-ff::fmi::ModelDescription describePlant();
+/// The plant's variable table for an arm of `joints` joints.
+ff::fmi::ModelDescription describePlant(int joints);
 
 /// Derived data (dynamics workspace, CVODE memory) is rebuilt from the State whenever the
 /// State changes wholesale, so that a restored state continues bit-identically.
@@ -53,8 +54,8 @@ class PlantModel : public ff::fmi::ModelT<PlantState>, private OdeSystem {
   IntegratorFactory factory_;
   PlantInputs stepInputs_;  // the inputs frozen for the step being integrated
   double tStart_ = 0.0;     // the step's start time and full state (closed-form joints)
-  double xStart_[ix::kSizeServo] = {};
-  double x_[ix::kSizeServo] = {}, xdot_[ix::kSizeServo] = {};  // scratch of rhs()
+  double xStart_[ix::kMaxSize] = {};
+  double x_[ix::kMaxSize] = {}, xdot_[ix::kMaxSize] = {};  // scratch of rhs()
 };
 
 }  // namespace ff::plant

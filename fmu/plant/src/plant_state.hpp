@@ -5,31 +5,33 @@
 
 namespace ff::plant {
 
-constexpr int kJoints = ff::dyn::RobotParams::kJoints;
+/// Capacity of the joint arrays; the instance's count is robot.nj (its table's robot.joints).
+constexpr int kMaxJoints = ff::dyn::kMaxJoints;
 
 /// Values of the `actuation` enumeration parameter (DESIGN §4).
 enum Actuation : int { kAcceleration = 1, kTorque = 2, kServo = 3 };
 /// Values of the `limits.mode` enumeration parameter: what the joint torque limits do.
 enum LimitsMode : int { kIgnore = 1, kSaturate = 2 };
 
-/// Layout of the continuous state vector x (see README, "State").
+/// Layout of the continuous state vector x of an arm of n joints (see README, "State").
 namespace ix {
-constexpr int kBasePos = 0;    ///< base position p_b, world (3)
-constexpr int kBaseQuat = 3;   ///< base attitude Q_b (w, x, y, z), world <- base (4)
-constexpr int kJointPos = 7;   ///< joint angles q (7)
-constexpr int kJointVel = 14;  ///< joint rates qd (7)
-constexpr int kMomentum = 21;  ///< total spatial momentum h, world axes, about the origin (6)
-constexpr int kServoRef = 27;  ///< servo velocity reference qd_ref (7, servo mode only)
-constexpr int kSizeNoServo = 27;
-constexpr int kSizeServo = 34;
+constexpr int kBasePos = 0;                                  ///< base position p_b, world (3)
+constexpr int kBaseQuat = 3;                                 ///< base attitude Q_b (w, x, y, z) (4)
+constexpr int kJointPos = 7;                                 ///< joint angles q (n)
+constexpr int jointVel(int n) { return 7 + n; }              ///< joint rates qd (n)
+constexpr int momentum(int n) { return 7 + 2 * n; }          ///< total spatial momentum h (6)
+constexpr int servoRef(int n) { return 13 + 2 * n; }         ///< qd_ref (n, servo mode only)
+constexpr int sizeNoServo(int n) { return 13 + 2 * n; }
+constexpr int sizeServo(int n) { return 13 + 3 * n; }
+constexpr int kMaxSize = sizeServo(kMaxJoints);              ///< capacity of x
 }  // namespace ix
 
 struct PlantState {
   // ---- parameters
   ff::dyn::RobotParams robot;
   ff::dyn::TargetParams target;
-  double q0[kJoints];
-  double qd0[kJoints];
+  double q0[kMaxJoints];
+  double qd0[kMaxJoints];
   double baseTwist0[6];
   double baseR0[3];
   double baseQuat0[4];
@@ -39,21 +41,21 @@ struct PlantState {
   double atol = 0.0;
   // ---- joint limits (URDF <limit>): torque saturation, counts of steps beyond the limits
   int limitsMode = kIgnore;
-  double effort[kJoints];
-  double lower[kJoints];
-  double upper[kJoints];
+  double effort[kMaxJoints];
+  double lower[kMaxJoints];
+  double upper[kMaxJoints];
   // ---- inputs
-  double qddCmd[kJoints];
-  double tau[kJoints];
+  double qddCmd[kMaxJoints];
+  double tau[kMaxJoints];
   double baseWrench[6];
   // ---- continuous state (ix layout) and solver bookkeeping
-  double x[ix::kSizeServo];
+  double x[ix::kMaxSize];
   int nx = 0;           ///< 0 before exitInitialization
   int rhsEvals = 0;     ///< cumulative right-hand-side evaluations (incl. Jacobian ones)
   int solverSteps = 0;  ///< cumulative CVODE internal steps
   // ---- outputs
-  double q[kJoints];
-  double qd[kJoints];
+  double q[kMaxJoints];
+  double qd[kMaxJoints];
   double eeR[3];
   double eeQuat[4];
   double eeTwist[6];

@@ -10,6 +10,9 @@ using namespace ff::plant;
 
 namespace {
 
+// The chapter's arm (the build's table; other counts: tests/py/test_robot_any_joints.py).
+constexpr int kJoints = ff::dyn::RobotParams::kChapterJoints;
+
 PlantState validState() {
   PlantState s{};
   s.baseQuat0[0] = 1.0;

@@ -13,6 +13,9 @@ using ff::dyn::VecX;
 
 namespace {
 
+// The chapter's arm (the build's table; other counts: tests/py/test_robot_any_joints.py).
+constexpr int kJoints = ff::dyn::RobotParams::kChapterJoints;
+
 PlantState movingState(int actuation) {
   PlantState s{};
   const auto q0 = ff::dyn::defaultQ0();
@@ -35,7 +38,7 @@ PlantState movingState(int actuation) {
 
 /// Central difference of the base twist along the flow: d/dt v_b(x(t)) at x.
 Vec6 baseTwistRate(PlantDynamics& dyn, const double* x, const PlantInputs& in, int n) {
-  double xdot[ix::kSizeServo], xp[ix::kSizeServo], xm[ix::kSizeServo];
+  double xdot[ix::sizeServo(kJoints)], xp[ix::sizeServo(kJoints)], xm[ix::sizeServo(kJoints)];
   dyn.rhs(x, in, xdot);
   // eps = 1e-5 s: truncation ~eps^2 |v_b'''| ~ 1e-11, rounding ~1e-16 |v_b| / eps ~ 1e-12.
   const double eps = 1e-5;
@@ -57,12 +60,12 @@ class PlantDynamicsTest : public ::testing::TestWithParam<int> {};
 TEST(PlantDynamics, InitialMomentumGivesBackTheInitialBaseTwist) {
   PlantState s = movingState(kTorque);
   PlantDynamics dyn(ff::dyn::buildModel(s.robot, s.target));
-  double x[ix::kSizeServo];
+  double x[ix::sizeServo(kJoints)];
   dyn.initialState(s, x);
   dyn.evaluate(x, inputsOf(s));
   // v_b = M_bb^-1 (X* h - M_bm qd) with cond(M_bb) ~ 1e2 and |v| ~ 0.1: rounding ~1e-14.
   for (int i = 0; i < 6; ++i) EXPECT_NEAR(dyn.v()[i], s.baseTwist0[i], 1e-12) << i;
-  for (int i = 0; i < 6; ++i) EXPECT_NEAR(dyn.momentum()[i], x[ix::kMomentum + i], 1e-11) << i;
+  for (int i = 0; i < 6; ++i) EXPECT_NEAR(dyn.momentum()[i], x[ix::momentum(kJoints) + i], 1e-11) << i;
 }
 
 TEST_P(PlantDynamicsTest, BaseTwistRateAlongTheFlowEqualsTheDirectBaseAcceleration) {
@@ -73,11 +76,11 @@ TEST_P(PlantDynamicsTest, BaseTwistRateAlongTheFlowEqualsTheDirectBaseAccelerati
   const double wb[6] = {3.0, -2.0, 1.0, 0.5, 0.8, -0.4};
   for (int i = 0; i < 6; ++i) s.baseWrench[i] = wb[i];
   PlantDynamics dyn(ff::dyn::buildModel(s.robot, s.target));
-  const int n = PlantDynamics::stateSize(actuation);
-  double x[ix::kSizeServo];
+  const int n = (actuation == kServo ? ix::sizeServo(kJoints) : ix::sizeNoServo(kJoints));
+  double x[ix::sizeServo(kJoints)];
   dyn.initialState(s, x);
   if (actuation == kServo)
-    for (int i = 0; i < kJoints; ++i) x[ix::kServoRef + i] += 0.01 * (i + 1);
+    for (int i = 0; i < kJoints; ++i) x[ix::servoRef(kJoints) + i] += 0.01 * (i + 1);
   const PlantInputs in = inputsOf(s);
   const Vec6 fd = baseTwistRate(dyn, x, in, n);
   dyn.evaluate(x, in);
@@ -94,37 +97,37 @@ INSTANTIATE_TEST_SUITE_P(AllModes, PlantDynamicsTest,
 TEST(PlantDynamics, ServoIsTorqueModeWithTheServoTorque) {
   PlantState servo = movingState(kServo);
   PlantDynamics dyn(ff::dyn::buildModel(servo.robot, servo.target));
-  double x[ix::kSizeServo], xdotServo[ix::kSizeServo], xdotTorque[ix::kSizeServo];
+  double x[ix::sizeServo(kJoints)], xdotServo[ix::sizeServo(kJoints)], xdotTorque[ix::sizeServo(kJoints)];
   dyn.initialState(servo, x);
-  for (int i = 0; i < kJoints; ++i) x[ix::kServoRef + i] += 0.02 * (i - 3);
+  for (int i = 0; i < kJoints; ++i) x[ix::servoRef(kJoints) + i] += 0.02 * (i - 3);
   dyn.rhs(x, inputsOf(servo), xdotServo);
   PlantState torque = servo;
   torque.actuation = kTorque;
   for (int i = 0; i < kJoints; ++i) torque.tau[i] = servo.tau[i] + servo.servoGain * 0.02 * (i - 3);
   dyn.rhs(x, inputsOf(torque), xdotTorque);
-  for (int i = 0; i < ix::kSizeNoServo; ++i)
+  for (int i = 0; i < ix::sizeNoServo(kJoints); ++i)
     EXPECT_NEAR(xdotServo[i], xdotTorque[i], 1e-12 * (1 + std::abs(xdotTorque[i]))) << i;
-  for (int i = 0; i < kJoints; ++i) EXPECT_EQ(xdotServo[ix::kServoRef + i], servo.qddCmd[i]);
+  for (int i = 0; i < kJoints; ++i) EXPECT_EQ(xdotServo[ix::servoRef(kJoints) + i], servo.qddCmd[i]);
 }
 
 TEST(PlantDynamics, AccelerationModeImposesTheCommandAndKeepsMomentumWithoutWrench) {
   PlantState s = movingState(kAcceleration);
   PlantDynamics dyn(ff::dyn::buildModel(s.robot, s.target));
-  double x[ix::kSizeServo], xdot[ix::kSizeServo];
+  double x[ix::sizeServo(kJoints)], xdot[ix::sizeServo(kJoints)];
   dyn.initialState(s, x);
   dyn.rhs(x, inputsOf(s), xdot);
   for (int i = 0; i < kJoints; ++i) {
-    EXPECT_EQ(xdot[ix::kJointVel + i], s.qddCmd[i]);
+    EXPECT_EQ(xdot[ix::jointVel(kJoints) + i], s.qddCmd[i]);
     EXPECT_EQ(xdot[ix::kJointPos + i], s.qd0[i]);
   }
-  for (int i = 0; i < 6; ++i) EXPECT_EQ(xdot[ix::kMomentum + i], 0.0);
+  for (int i = 0; i < 6; ++i) EXPECT_EQ(xdot[ix::momentum(kJoints) + i], 0.0);
 }
 
 TEST(PlantDynamics, NonFiniteInputIsAnExceptionNotANaN) {
   PlantState s = movingState(kTorque);
   s.tau[3] = std::nan("");
   PlantDynamics dyn(ff::dyn::buildModel(s.robot, s.target));
-  double x[ix::kSizeServo], xdot[ix::kSizeServo];
+  double x[ix::sizeServo(kJoints)], xdot[ix::sizeServo(kJoints)];
   dyn.initialState(s, x);
   EXPECT_ANY_THROW(dyn.rhs(x, inputsOf(s), xdot));
 }

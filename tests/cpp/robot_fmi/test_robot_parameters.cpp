@@ -19,12 +19,12 @@ struct RobotState {
   ff::dyn::TargetParams target;
 };
 
-ModelDescription describe() {
+ModelDescription describe(int joints = 7) {
   ModelDescription md;
   md.modelName = "robot_probe";
   Declarer<RobotState> d(md);
   d.real("before", &RobotState::before, Causality::Parameter, Variability::Fixed, "m", "", 0.0);
-  declareRobotParameters(d, &RobotState::robot);
+  declareRobotParameters(d, &RobotState::robot, joints);
   declareTargetParameters(d, &RobotState::target);
   return md;
 }
@@ -37,16 +37,24 @@ double readAt(const RobotState& s, const Variable& v) {
 
 TEST(RobotParameters, NamesCountsAndValidity) {
   const ModelDescription md = describe();
-  // base 1+3+6, links 7*(1+3+6), joints 7*(3+3), ee 3+3, target 1+3+6, plus "before"
-  EXPECT_EQ(md.variables.size(), 1u + 10 + 70 + 42 + 6 + 10);
+  // robot.joints, base 1+3+6, links 7*(1+3+6), joints 7*(3+3), ee 3+3, target 1+3+6, "before"
+  EXPECT_EQ(md.variables.size(), 1u + 1 + 10 + 70 + 42 + 6 + 10);
   EXPECT_NO_THROW(validateDescription(md));
-  EXPECT_EQ(md.variables[1].name, "robot.base.mass");
+  EXPECT_EQ(md.joints, 7);
+  const Variable& joints = md.find("robot.joints");
+  EXPECT_EQ(joints.valueReference, 1u);
+  EXPECT_EQ(joints.type, Type::Integer);
+  EXPECT_EQ(joints.causality, Causality::Local);
+  EXPECT_EQ(joints.variability, Variability::Constant);
+  EXPECT_EQ(joints.start, 7.0);
+  EXPECT_EQ(md.variables[2].name, "robot.base.mass");
   EXPECT_EQ(md.find("robot.link[7].inertia[6]").unit, "kg.m2");
   EXPECT_EQ(md.find("robot.joint[3].rpy[1]").displayUnit, "deg");
   EXPECT_EQ(md.find("robot.joint[3].xyz[1]").displayUnit, "");
   EXPECT_EQ(md.find("robot.ee.rpy[3]").displayUnit, "deg");
   EXPECT_EQ(md.find("target.com[3]").unit, "m");
   for (const auto& v : md.variables) {
+    if (v.name == "robot.joints") continue;
     EXPECT_EQ(v.causality, Causality::Parameter) << v.name;
     EXPECT_EQ(v.variability, Variability::Fixed) << v.name;
   }
@@ -79,6 +87,34 @@ TEST(RobotParameters, StartsAreTheDefaultsAndOffsetsAddressTheFields) {
   EXPECT_EQ(md.find("robot.ee.xyz[3]").start, 0.15);
   EXPECT_EQ(md.find("target.com[3]").start, 0.5);
   EXPECT_EQ(md.find("target.mass").start, 87.5);
+}
+
+// An arm of n joints: n links and joints, robot.joints = n (its offset addresses nj), the
+// ee placement named after the last joint; a count outside 1..kMaxJoints is refused.
+TEST(RobotParameters, AnyJointCount) {
+  for (int n : {1, 6, 7, 12}) {
+    const ModelDescription md = describe(n);
+    SCOPED_TRACE(n);
+    EXPECT_EQ(md.variables.size(), 1u + 1 + 10 + 10u * n + 6u * n + 6 + 10);
+    EXPECT_NO_THROW(validateDescription(md));
+    EXPECT_EQ(md.joints, n);
+    EXPECT_EQ(md.find("robot.joints").start, n);
+    const std::string last = std::to_string(n);
+    EXPECT_NO_THROW(md.find("robot.link[" + last + "].inertia[6]"));
+    EXPECT_THROW(md.find("robot.link[" + std::to_string(n + 1) + "].mass"), std::out_of_range);
+    EXPECT_NE(md.find("robot.ee.xyz[1]").description.find("joint " + last + "'s frame"),
+              std::string::npos);
+    RobotState s;
+    s.robot.nj = -5;
+    int read = 0;
+    std::memcpy(&read, reinterpret_cast<const char*>(&s) + md.find("robot.joints").offset,
+                sizeof read);
+    EXPECT_EQ(read, -5);
+    s.robot.jointXyz[n - 1][0] = 9;
+    EXPECT_EQ(readAt(s, md.find("robot.joint[" + last + "].xyz[1]")), 9);
+  }
+  EXPECT_THROW(describe(0), std::logic_error);
+  EXPECT_THROW(describe(ff::dyn::kMaxJoints + 1), std::logic_error);
 }
 
 }  // namespace

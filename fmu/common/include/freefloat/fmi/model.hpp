@@ -84,6 +84,9 @@ struct ModelDescription {
   std::vector<Feedthrough> feedthrough;
   DefaultExperiment defaultExperiment;
   std::size_t stateSize = 0;  ///< sizeof(State)
+  /// The robot's joint count the table was built for (q[1..joints], ...); 0 for a model whose
+  /// table does not depend on a robot (see FF_FMI_REGISTER_ROBOT_MODEL).
+  int joints = 0;
 
   /// Index of a variable by exact scalar name; throws std::out_of_range naming it.
   const Variable& find(const std::string& name) const;
@@ -158,6 +161,12 @@ class Declared {
     return *this;
   }
 
+  /// One start value per element from x[0 .. elements - 1].
+  Declared& starts(const double* x) {
+    for (std::size_t i = 0; i < count_; ++i) var(i).start = x[i];
+    return *this;
+  }
+
   /// Value reference of the variable (of name[1] for an array; the others follow).
   unsigned valueReference() const { return md_.variables[first_].valueReference; }
 
@@ -206,6 +215,15 @@ class Declarer {
   Declared real(const std::string& name, double (State::*member)[N]) {
     return array(name, Type::Real, offsetOf(member), N, "");
   }
+  /// Real array name[1..n] held in the first n elements of a C array member of capacity N (an
+  /// array as long as the robot's joint count).
+  template <std::size_t N>
+  Declared real(const std::string& name, double (State::*member)[N], std::size_t n) {
+    if (n > N)
+      throw std::logic_error(name + ": " + std::to_string(n) + " elements, the State holds " +
+                             std::to_string(N));
+    return array(name, Type::Real, offsetOf(member), n, "");
+  }
   /// Real array name[1..N] held in a std::array member.
   template <std::size_t N>
   Declared real(const std::string& name, std::array<double, N> State::* member) {
@@ -219,6 +237,10 @@ class Declarer {
   }
   Declared integer(const std::string& name, int State::* member) {
     return scalar(name, Type::Integer, offsetOf(member), "");
+  }
+  /// Scalar Integer at a byte offset inside State (a member of a nested struct).
+  Declared integerAt(const std::string& name, std::size_t offset) {
+    return scalar(name, Type::Integer, offset, "");
   }
   /// Boolean stored as int 0/1.
   Declared boolean(const std::string& name, int State::* member) {
@@ -401,22 +423,54 @@ class ModelT : public ModelBase {
   S s{};
 };
 
-/// Each FMU defines these two (FF_FMI_REGISTER_MODEL does it).
+/// The joint counts a model's table can be built for (all 0: its table has no robot).
+struct JointCounts {
+  int min = 0, max = 0;
+  int build = 0;  ///< the count of the build's own table (modelDescription()), the chapter's 7
+};
+
+/// Each FMU defines these four (FF_FMI_REGISTER_MODEL or FF_FMI_REGISTER_ROBOT_MODEL does it).
+/// The table of the build: its modelDescription.xml in dist/.
 const ModelDescription& modelDescription();
+/// The table for an arm of `joints` joints, built once per count (thread-safe; the reference
+/// stays valid for the process). Throws Error naming the range for a count the model does not
+/// take (any count but 0 for a model without a robot; 0 gives modelDescription()).
+const ModelDescription& modelDescription(int joints);
+JointCounts jointCounts();
 std::unique_ptr<ModelBase> createModel();
+
+namespace detail {
+/// The tables of every joint count of a robot model, built together once (a function-local
+/// static of FF_FMI_REGISTER_ROBOT_MODEL: thread-safe without a mutex, which the win64 build's
+/// threads lack; a few milliseconds at the first instantiation). fmu/common/src/table.cpp.
+class RobotTables {
+ public:
+  RobotTables(const JointCounts& range, ModelDescription (*describe)(int));
+  /// Throws Error naming the range for a count outside it.
+  const ModelDescription& at(int joints) const;
+
+ private:
+  JointCounts range_;
+  std::vector<ModelDescription> tables_;
+};
+}  // namespace detail
 
 }  // namespace ff::fmi
 
 /// In exactly one source file of an FMU:
-///   FF_FMI_REGISTER_MODEL(PlantModel, describePlant)
-/// where `ff::fmi::ModelDescription describePlant()` builds the table and PlantModel derives
-/// from ModelT<PlantState> and is default-constructible.
+///   FF_FMI_REGISTER_MODEL(SensorModel, describeSensor)
+/// where `ff::fmi::ModelDescription describeSensor()` builds the table and SensorModel derives
+/// from ModelT<SensorState> and is default-constructible. A model of the robot arm whose table
+/// depends on its joint count instead registers
+///   FF_FMI_REGISTER_ROBOT_MODEL(PlantModel, describePlant, 6, 12, 7)
+/// with `ModelDescription describePlant(int joints)` and the range and build count; its State
+/// keeps storage for the largest count, and the instance's joint count comes from its table.
 /// (Trailing return types: `std::unique_ptr<...> ::ff::fmi::createModel()` would parse as a
 /// member of unique_ptr.)
 ///
 /// A program that links the models of several FMUs into one process without the FMI layer
-/// (bench/monolithic.cpp) compiles each FMU's sources with FF_FMI_REGISTER_AS=<name>: the two
-/// functions are then ff::fmi::registry::<name>::description() and create().
+/// (bench/monolithic.cpp) compiles each FMU's sources with FF_FMI_REGISTER_AS=<name>: the
+/// functions are then ff::fmi::registry::<name>::description() (the build's table) and create().
 #ifdef FF_FMI_REGISTER_AS
 #define FF_FMI_REGISTER_MODEL(ModelClass, describeFunction)           \
   namespace ff::fmi::registry::FF_FMI_REGISTER_AS {                   \
@@ -428,13 +482,43 @@ std::unique_ptr<ModelBase> createModel();
     return std::make_unique<ModelClass>();                            \
   }                                                                   \
   }
+#define FF_FMI_REGISTER_ROBOT_MODEL(ModelClass, describeFunction, minJ, maxJ, buildJ) \
+  namespace ff::fmi::registry::FF_FMI_REGISTER_AS {                                 \
+  auto description() -> const ::ff::fmi::ModelDescription& {                        \
+    static const ::ff::fmi::ModelDescription md = describeFunction(buildJ);         \
+    return md;                                                                      \
+  }                                                                                 \
+  auto create() -> std::unique_ptr<::ff::fmi::ModelBase> {                          \
+    return std::make_unique<ModelClass>();                                          \
+  }                                                                                 \
+  }
 #else
-#define FF_FMI_REGISTER_MODEL(ModelClass, describeFunction)                \
-  auto ::ff::fmi::modelDescription()->const ::ff::fmi::ModelDescription& { \
-    static const ::ff::fmi::ModelDescription md = describeFunction();      \
-    return md;                                                             \
-  }                                                                        \
-  auto ::ff::fmi::createModel()->std::unique_ptr<::ff::fmi::ModelBase> {   \
-    return std::make_unique<ModelClass>();                                 \
+#define FF_FMI_REGISTER_MODEL(ModelClass, describeFunction)                         \
+  auto ::ff::fmi::modelDescription()->const ::ff::fmi::ModelDescription& {          \
+    static const ::ff::fmi::ModelDescription md = describeFunction();               \
+    return md;                                                                      \
+  }                                                                                 \
+  auto ::ff::fmi::modelDescription(int joints)->const ::ff::fmi::ModelDescription& { \
+    if (joints != 0)                                                                \
+      throw ::ff::fmi::Error("model '" + modelDescription().modelName +             \
+                             "' has no robot: it takes no joint count (given " +    \
+                             std::to_string(joints) + ")");                         \
+    return modelDescription();                                                      \
+  }                                                                                 \
+  auto ::ff::fmi::jointCounts()->::ff::fmi::JointCounts { return {}; }              \
+  auto ::ff::fmi::createModel()->std::unique_ptr<::ff::fmi::ModelBase> {            \
+    return std::make_unique<ModelClass>();                                          \
+  }
+#define FF_FMI_REGISTER_ROBOT_MODEL(ModelClass, describeFunction, minJ, maxJ, buildJ)  \
+  auto ::ff::fmi::jointCounts()->::ff::fmi::JointCounts { return {minJ, maxJ, buildJ}; } \
+  auto ::ff::fmi::modelDescription(int joints)->const ::ff::fmi::ModelDescription& {    \
+    static const ::ff::fmi::detail::RobotTables tables(jointCounts(), &describeFunction); \
+    return tables.at(joints == 0 ? (buildJ) : joints);                                 \
+  }                                                                                    \
+  auto ::ff::fmi::modelDescription()->const ::ff::fmi::ModelDescription& {             \
+    return modelDescription(buildJ);                                                   \
+  }                                                                                    \
+  auto ::ff::fmi::createModel()->std::unique_ptr<::ff::fmi::ModelBase> {               \
+    return std::make_unique<ModelClass>();                                             \
   }
 #endif

@@ -142,18 +142,23 @@ Mat6x10 regressorW(const Vec6& nu, const Vec6& a);
 /// Every number of DESIGN §2 as plain data; defaults are the DESIGN §2 values (angles in rad).
 /// Inertia arrays are (I_xx, I_yy, I_zz, I_xy, I_yz, I_xz) about the body's CoM, body axes.
 struct RobotParams {
-  static constexpr int kJoints = 7;
+  static constexpr int kChapterJoints = 7;  ///< the chapter's arm
+  /// Joints in use (1 .. kMaxJoints); the arrays below hold kMaxJoints, entries from nj on
+  /// are not used. A robot FMU sets it from its table (the constant `robot.joints`).
+  int nj = kChapterJoints;
   double baseMass = 140.0;
   std::array<double, 3> baseCom{0, 0, 0};
   std::array<double, 6> baseInertia{18, 20, 22, 0, 0, 0};
-  std::array<double, kJoints> linkMass;                    ///< 3.3 each
-  std::array<std::array<double, 3>, kJoints> linkCom;      ///< in joint i's frame
-  std::array<std::array<double, 6>, kJoints> linkInertia;  ///< 0.0056 diagonal
-  std::array<std::array<double, 3>, kJoints> jointXyz;     ///< in parent joint frame
-  std::array<std::array<double, 3>, kJoints> jointRpy;     ///< rad
-  std::array<double, 3> eeXyz{0, 0, 0.15};                 ///< in joint 7's frame
+  std::array<double, kMaxJoints> linkMass;                    ///< 3.3 each
+  std::array<std::array<double, 3>, kMaxJoints> linkCom;      ///< in joint i's frame
+  std::array<std::array<double, 6>, kMaxJoints> linkInertia;  ///< 0.0056 diagonal
+  std::array<std::array<double, 3>, kMaxJoints> jointXyz;     ///< in parent joint frame
+  std::array<std::array<double, 3>, kMaxJoints> jointRpy;     ///< rad
+  std::array<double, 3> eeXyz{0, 0, 0.15};                    ///< in the last joint's frame
   std::array<double, 3> eeRpy{0, 0, 0};
-  RobotParams();  ///< fills the DESIGN §2 defaults
+  /// The DESIGN §2 defaults for joints 1..7; joints 8..kMaxJoints (used by an arm of more
+  /// joints) default to link 7's body and an identity placement, so every entry is physical.
+  RobotParams();
 };
 /// True target of DESIGN §2 (plant default): mass 87.5, CoM (0,0,0.5) in ee frame, inertia
 /// about its CoM diag(11.25, 12.5, 12.5).
@@ -163,8 +168,8 @@ struct TargetParams {
   std::array<double, 6> inertia{11.25, 12.5, 12.5, 0, 0, 0};
   Vec10 pi() const;  ///< (87.5, 0, 0, 43.75, 33.125, 34.375, 12.5, 0, 0, 0) for the default
 };
-/// Default initial joint angles q0 (rad) of DESIGN §2.
-std::array<double, 7> defaultQ0();
+/// Default initial joint angles q0 (rad) of DESIGN §2 (joints 8..kMaxJoints: 0).
+std::array<double, kMaxJoints> defaultQ0();
 
 /// Constant model of a serial chain of n revolute (z) joints on a free-floating base, with an
 /// optional payload rigidly fixed to the end-effector (the grasped target).

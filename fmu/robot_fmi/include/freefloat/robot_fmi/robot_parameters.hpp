@@ -12,8 +12,8 @@
 // default of RobotParams / TargetParams (angles in rad, shown in deg). Inertias are
 // (I_xx, I_yy, I_zz, I_xy, I_yz, I_xz) about the body's CoM in body axes.
 //
-// Names (i = 1..7):
-//   robot.base.mass, robot.base.com[1..3], robot.base.inertia[1..6],
+// Names (i = 1..n, n the table's joint count: 7 for the chapter's arm, 6 .. 12 for a URDF's):
+//   robot.joints (constant local Integer n), robot.base.mass, robot.base.com[1..3], robot.base.inertia[1..6],
 //   robot.link[i].mass, robot.link[i].com[1..3], robot.link[i].inertia[1..6],
 //   robot.joint[i].xyz[1..3], robot.joint[i].rpy[1..3], robot.ee.xyz[1..3], robot.ee.rpy[1..3];
 //   target.mass, target.com[1..3] (end-effector frame), target.inertia[1..6].
@@ -22,6 +22,7 @@
 
 #include <array>
 #include <cstddef>
+#include <stdexcept>
 #include <string>
 
 #include "freefloat/dynamics/api.hpp"
@@ -69,18 +70,29 @@ inline const char* inertiaDescription() {
 
 }  // namespace detail
 
-/// Declares the robot parameter block (names above) for the RobotParams member of State.
+/// Declares the robot parameter block (names above) of an arm of `joints` joints for the
+/// RobotParams member of State, and records the count in the table (ModelDescription::joints).
 template <class State>
-void declareRobotParameters(Declarer<State>& d, ff::dyn::RobotParams State::* member) {
+void declareRobotParameters(Declarer<State>& d, ff::dyn::RobotParams State::* member,
+                            int joints) {
   using detail::declareFixedArray;
   using detail::declareFixedScalar;
+  if (joints < 1 || joints > ff::dyn::kMaxJoints)
+    throw std::logic_error("declareRobotParameters: " + std::to_string(joints) +
+                           " joints, expected 1 to " + std::to_string(ff::dyn::kMaxJoints));
   const ff::dyn::RobotParams def{};  // the defaults, and the object the offsets are taken in
   const std::size_t base = Declarer<State>::offsetOf(member);
+  d.description().joints = joints;
+  d.integerAt("robot.joints", base + detail::fieldOffset(def, def.nj))
+      .causality(Causality::Local)
+      .variability(Variability::Constant)
+      .description("Number of joints of the arm (the length of q, qd, tau, ...)")
+      .start(joints);
   declareFixedScalar(d, base, def, def.baseMass, "robot.base.mass", "kg", "Base mass");
   declareFixedArray(d, base, def, def.baseCom, "robot.base.com", "m", "Base CoM in the base frame");
   declareFixedArray(d, base, def, def.baseInertia, "robot.base.inertia", "kg.m2",
                     std::string("Base inertia ") + detail::inertiaDescription());
-  for (int i = 0; i < ff::dyn::RobotParams::kJoints; ++i) {
+  for (int i = 0; i < joints; ++i) {
     const std::string link = "robot.link[" + std::to_string(i + 1) + "]";
     const std::string n = std::to_string(i + 1);
     declareFixedScalar(d, base, def, def.linkMass[i], link + ".mass", "kg", "Mass of link " + n);
@@ -89,7 +101,7 @@ void declareRobotParameters(Declarer<State>& d, ff::dyn::RobotParams State::* me
     declareFixedArray(d, base, def, def.linkInertia[i], link + ".inertia", "kg.m2",
                       "Inertia of link " + n + " " + detail::inertiaDescription());
   }
-  for (int i = 0; i < ff::dyn::RobotParams::kJoints; ++i) {
+  for (int i = 0; i < joints; ++i) {
     const std::string joint = "robot.joint[" + std::to_string(i + 1) + "]";
     const std::string n = std::to_string(i + 1);
     const std::string parent =
@@ -101,10 +113,11 @@ void declareRobotParameters(Declarer<State>& d, ff::dyn::RobotParams State::* me
         "Roll, pitch, yaw of joint " + n + "'s frame in " + parent + " (R = Rx Ry Rz)");
     d.displayUnit(joint + ".rpy", "deg");
   }
+  const std::string last = "joint " + std::to_string(joints) + "'s frame";
   declareFixedArray(d, base, def, def.eeXyz, "robot.ee.xyz", "m",
-                    "Position of the end-effector frame in joint 7's frame");
+                    "Position of the end-effector frame in " + last);
   declareFixedArray(d, base, def, def.eeRpy, "robot.ee.rpy", "rad",
-                    "Roll, pitch, yaw of the end-effector frame in joint 7's frame (R = Rx Ry Rz)");
+                    "Roll, pitch, yaw of the end-effector frame in " + last + " (R = Rx Ry Rz)");
   d.displayUnit("robot.ee.rpy", "deg");
 }
 
