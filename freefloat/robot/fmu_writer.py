@@ -6,7 +6,10 @@ compiled in, checked against the binary's own variable table (its GUID), and fol
 FMU's GUID. This module
 writes that file and the ``modelDescription.xml`` that goes with it: the binary's own
 description with those start values and the derived GUID, every other byte unchanged (and its
-``documentation/index.html`` with the same start values and GUID). Two
+``documentation/index.html`` with the same start values and GUID). For a robot of n joints the
+description is the one the build wrote for n (``dist/descriptions/<fmu>/<n>/``, by the same
+generator from the same variable table as the FMU's own), and the file's ``joints n`` line makes
+the binary build that table at instantiation. Two
 functions here mirror the C++ on purpose (a deliberate second copy, tested against the binaries):
 :func:`format_real` (``std::to_chars``, how the description prints a double) and
 :func:`effective_guid` (``effectiveGuid``).
@@ -73,10 +76,13 @@ def format_real(x: float) -> str:
     return ("-" if sign else "") + (fixed if len(fixed) <= len(sci) else sci)
 
 
-def parameter_file(model: str, table_guid: str, values: dict[str, float]) -> bytes:
+def parameter_file(model: str, table_guid: str, values: dict[str, float],
+                   joints: int | None = None) -> bytes:
     """The text of resources/parameters.txt (format: fmu/common/src/parameter_file.hpp)."""
-    lines = ["FreeFloat parameters 1", f"model {model}", f"table {table_guid}",
-             f"count {len(values)}"]
+    lines = ["FreeFloat parameters 1", f"model {model}"]
+    if joints is not None:
+        lines.append(f"joints {joints}")
+    lines += [f"table {table_guid}", f"count {len(values)}"]
     lines += [f"{name} {format_real(float(v))}" for name, v in values.items()]
     body = ("\n".join(lines) + "\n").encode()
     return body + f"end {fnv1a(body):016x}\n".encode()
@@ -87,14 +93,15 @@ _VARIABLE = re.compile(r'(<ScalarVariable\s+name="([^"]*)"[^>]*>\s*<Real\b[^>]*?
 _GUID = re.compile(r'(\sguid=")(\{[0-9a-f-]+\})(")')
 
 
-def _description(xml: bytes, values: dict[str, float], what: str) -> tuple[bytes, str, bytes]:
+def _description(xml: bytes, values: dict[str, float], what: str,
+                 joints: int | None) -> tuple[bytes, str, bytes]:
     """(new modelDescription.xml, table GUID, parameter file) for an FMU's description."""
     text = xml.decode("utf-8")
     guid = _GUID.search(text)
     model = re.search(r'<CoSimulation\s+modelIdentifier="([^"]+)"', text)
     if guid is None or model is None:
         raise FreeFloatError(f"{what}: modelDescription.xml has no guid or modelIdentifier")
-    pfile = parameter_file(model.group(1), guid.group(2), values)
+    pfile = parameter_file(model.group(1), guid.group(2), values, joints)
     left = set(values)
 
     def start(m: re.Match) -> str:
@@ -135,7 +142,8 @@ def _documentation(text: str, values: dict[str, float], guid: str) -> str:
 
 
 def write_fmu(source: str | os.PathLike, target: str | os.PathLike,
-              values: dict[str, float]) -> str:
+              values: dict[str, float], joints: int | None = None,
+              descriptions: str | os.PathLike | None = None) -> str:
     """Writes a copy of the FMU ``source`` to ``target`` with the start values ``values``.
 
     Parameters:
@@ -143,6 +151,9 @@ def write_fmu(source: str | os.PathLike, target: str | os.PathLike,
         target: the FMU to write (replaced if it exists).
         values: Real parameter (or input) name -> start value; every name must be one of
             the FMU with a start value.
+        joints: for a robot FMU, the arm's joint count: its description is then
+            ``descriptions/<fmu>/<joints>/`` (modelDescription.xml and
+            documentation/index.html), the table the binary builds for that count.
 
     Returns the new GUID. Raises FreeFloatError naming the FMU and the variable.
     """
@@ -151,12 +162,16 @@ def write_fmu(source: str | os.PathLike, target: str | os.PathLike,
         names = zin.namelist()
         if PARAMETER_FILE in names:
             raise FreeFloatError(f"{source.name}: already has {PARAMETER_FILE}")
-        xml, _, pfile = _description(zin.read("modelDescription.xml"), values, source.name)
+        xml = zin.read("modelDescription.xml")
+        doc = zin.read(DOCUMENTATION) if DOCUMENTATION in names else None
+        if joints is not None:
+            xml, doc = _described(source, joints, descriptions)
+        xml, _, pfile = _description(xml, values, source.name, joints)
         guid = _GUID.search(xml.decode("utf-8")).group(2)
         replaced = {"modelDescription.xml": xml}
-        if DOCUMENTATION in names:
-            replaced[DOCUMENTATION] = _documentation(
-                zin.read(DOCUMENTATION).decode("utf-8"), values, guid).encode("utf-8")
+        if doc is not None:
+            replaced[DOCUMENTATION] = _documentation(doc.decode("utf-8"), values,
+                                                     guid).encode("utf-8")
         tmp = target.with_name(target.name + ".tmp")
         with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as zout:
             for info in zin.infolist():
@@ -168,6 +183,20 @@ def write_fmu(source: str | os.PathLike, target: str | os.PathLike,
     os.replace(tmp, target)
     _check(target)
     return parse_xml_guid(target)
+
+
+def _described(source: Path, joints: int, descriptions: str | os.PathLike | None
+               ) -> tuple[bytes, bytes]:
+    """modelDescription.xml and documentation/index.html the build wrote for ``joints``."""
+    if descriptions is None:
+        raise FreeFloatError(f"{source.name}: a joint count needs the build's descriptions/")
+    folder = Path(descriptions) / source.stem / str(joints)
+    try:
+        return ((folder / "modelDescription.xml").read_bytes(),
+                (folder / DOCUMENTATION).read_bytes())
+    except FileNotFoundError:
+        raise FreeFloatError(f"{folder}: no description of {source.stem} for {joints} joints "
+                             "(the build writes 6 to 12: make build)") from None
 
 
 def parse_xml_guid(fmu: Path) -> str:

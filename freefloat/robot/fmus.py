@@ -2,7 +2,9 @@
 
 The six FMUs are dist/'s (the same linux64 and win64 binaries and sources/), each that needs
 the robot with a ``resources/parameters.txt`` and its ``modelDescription.xml`` rewritten by
-:mod:`freefloat.robot.fmu_writer`: plant, controller and controller_gj get the robot (the
+:mod:`freefloat.robot.fmu_writer`: plant, controller and controller_gj get the robot, of any
+joint count from 6 to 12 (their description is the build's for that count, and the file's
+``joints`` line makes the binary build the same table at instantiation; the
 plant also q0 and the URDF's joint limits, the controllers the rest pose at q0 as their input
 start values), the trajectory the Table 4 motion's start pose,
 direction and amplitude; adaptation and sensor are copied as they are. ``freefloat.ssp`` and
@@ -53,12 +55,6 @@ class Written:
     notices: tuple[str, ...]
 
 
-def _joint_count(fmu: Path) -> int:
-    import fmpy
-    md = fmpy.read_model_description(str(fmu), validate=False)
-    return sum(1 for v in md.modelVariables if v.name.startswith("q0["))
-
-
 def _starts(fmu: Path, name: str) -> np.ndarray:
     """Start values of the scalar `name` or of the array name[1..n] of an FMU."""
     import fmpy
@@ -98,11 +94,10 @@ def write_fmus(urdf: str | Path, ee: str, out: str | Path, dist: str | Path, *,
     missing = [name for name in FMUS if not (dist / f"{name}.fmu").is_file()]
     if missing:
         raise FreeFloatError(f"{dist}: no {missing[0]}.fmu (build dist/ first: make build)")
-    n_fmu = _joint_count(dist / "plant.fmu")
-    if robot.n != n_fmu:
-        raise UrdfError(f"{robot.source.name}: {robot.n} joints from '{robot.base_link}' to "
-                        f"'{ee}': the shipped FMUs have {n_fmu} (FMUs that read any joint count "
-                        "from their resources are not built yet)")
+    for name in ROBOT_FMUS:
+        if not (dist / "descriptions" / name / str(robot.n) / "modelDescription.xml").is_file():
+            raise FreeFloatError(f"{dist}: no description of {name}.fmu for {robot.n} joints "
+                                 "(build dist/ first: make build)")
     q0 = initial_configuration(robot, q0_deg)
     _check_physical_for_fmus(robot)
     values = _start_values(robot, q0, dist)
@@ -110,7 +105,10 @@ def write_fmus(urdf: str | Path, ee: str, out: str | Path, dist: str | Path, *,
     with tempfile.TemporaryDirectory(dir=out, prefix=".fmus-") as tmp:
         stage = Path(tmp)
         for name in FMUS:
-            if name in values:
+            if name in ROBOT_FMUS:
+                write_fmu(dist / f"{name}.fmu", stage / f"{name}.fmu", values[name],
+                          joints=robot.n, descriptions=dist / "descriptions")
+            elif name in values:
                 write_fmu(dist / f"{name}.fmu", stage / f"{name}.fmu", values[name])
             else:
                 shutil.copyfile(dist / f"{name}.fmu", stage / f"{name}.fmu")

@@ -55,7 +55,8 @@ def rotation_angle(qa: np.ndarray, qb: np.ndarray) -> float:
 
 
 class Oracle:
-    """The DESIGN §2 model in Pinocchio on the state y = (p_b, quat_b (w,x,y,z), q, v_b, qd).
+    """The DESIGN §2 model (or any arm of n revolute joints on a free flyer) in Pinocchio on
+    the state y = (p_b, quat_b (w,x,y,z), q, v_b, qd): 13 + 2 n numbers, v = y[7 + n:].
 
     The right-hand sides are written for speed (they run ~1e5 times per test): few numpy calls,
     Pinocchio for everything dynamic.
@@ -66,32 +67,33 @@ class Oracle:
         self.data = self.model.createData()
         self.fid = pm.ee_frame_id(self.model)
         self._a = np.zeros(self.model.nv)
+        self.n = self.model.nv - 6
+        assert self.model.nq == 7 + self.n, "revolute joints only (one angle each)"
 
-    @staticmethod
-    def pin_q(y: np.ndarray) -> np.ndarray:
+    def pin_q(self, y: np.ndarray) -> np.ndarray:
         """Pinocchio configuration (p, quat x, y, z, w normalized, q) of y."""
-        qp = np.empty(14)
+        qp = np.empty(7 + self.n)
         qp[0:3] = y[0:3]
         n = math.sqrt(y[3] * y[3] + y[4] * y[4] + y[5] * y[5] + y[6] * y[6])
         qp[3], qp[4], qp[5], qp[6] = y[4] / n, y[5] / n, y[6] / n, y[3] / n
-        qp[7:] = y[7:14]
+        qp[7:] = y[7:7 + self.n]
         return qp
 
-    @staticmethod
-    def derivative(y: np.ndarray, qp: np.ndarray, vdot: np.ndarray) -> np.ndarray:
+    def derivative(self, y: np.ndarray, qp: np.ndarray, vdot: np.ndarray) -> np.ndarray:
         """dy/dt: p' = R v_lin, quat' = 1/2 quat (x) (0, w), q' = qd, (v_b, qd)' = vdot."""
-        v = y[14:27]
+        j = 7 + self.n  # where v starts
+        v = y[j:]
         rot = pin.Quaternion(qp[6], qp[3], qp[4], qp[5]).toRotationMatrix()
         w0, w1, w2 = v[3], v[4], v[5]
         qw, qx, qy, qz = y[3], y[4], y[5], y[6]
-        out = np.empty(27)
+        out = np.empty(len(y))
         out[0:3] = rot @ v[0:3]
         out[3] = -0.5 * (qx * w0 + qy * w1 + qz * w2)
         out[4] = 0.5 * (qw * w0 + qy * w2 - qz * w1)
         out[5] = 0.5 * (qw * w1 + qz * w0 - qx * w2)
         out[6] = 0.5 * (qw * w2 + qx * w1 - qy * w0)
-        out[7:14] = v[6:]
-        out[14:27] = vdot
+        out[7:j] = v[6:]
+        out[j:] = vdot
         return out
 
     def base_acceleration(self, qp: np.ndarray, v: np.ndarray, qdd: np.ndarray) -> np.ndarray:
@@ -108,23 +110,24 @@ class Oracle:
 
     def rhs_acceleration(self, y: np.ndarray, qdd: np.ndarray) -> np.ndarray:
         qp = self.pin_q(y)
-        vdot = np.concatenate([self.base_acceleration(qp, y[14:27], qdd), qdd])
+        vdot = np.concatenate([self.base_acceleration(qp, y[7 + self.n:], qdd), qdd])
         return self.derivative(y, qp, vdot)
 
     def rhs_torque(self, y: np.ndarray, tau: np.ndarray) -> np.ndarray:
         """Forward dynamics (ABA) with tau = (base wrench in base frame, joint torques)."""
         qp = self.pin_q(y)
-        return self.derivative(y, qp, pin.aba(self.model, self.data, qp, y[14:27], tau).copy())
+        return self.derivative(y, qp,
+                               pin.aba(self.model, self.data, qp, y[7 + self.n:], tau).copy())
 
     def ee_motion(self, y: np.ndarray, vdot: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """End-effector body twist nu and a_e (LOCAL frame velocity and acceleration)."""
-        pin.forwardKinematics(self.model, self.data, self.pin_q(y), y[14:27], vdot)
+        pin.forwardKinematics(self.model, self.data, self.pin_q(y), y[7 + self.n:], vdot)
         nu = pin.getFrameVelocity(self.model, self.data, self.fid, pin.LOCAL).vector.copy()
         acc = pin.getFrameAcceleration(self.model, self.data, self.fid, pin.LOCAL).vector.copy()
         return nu, acc
 
     def momentum(self, y: np.ndarray) -> np.ndarray:
-        return pm.total_momentum(self.model, self.data, self.pin_q(y), y[14:27].copy())
+        return pm.total_momentum(self.model, self.data, self.pin_q(y), y[7 + self.n:].copy())
 
 
 def initial_state(q0: np.ndarray | None = None, qd0: np.ndarray | None = None,

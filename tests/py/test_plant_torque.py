@@ -51,8 +51,8 @@ def kinetic(oracle: Oracle, y: np.ndarray) -> float:
     return float(pin.computeKineticEnergy(oracle.model, oracle.data, oracle.pin_q(y), y[14:27]))
 
 
-def torque_profile(t: float) -> np.ndarray:
-    i = np.arange(7)
+def torque_profile(t: float, joints: int = 7) -> np.ndarray:
+    i = np.arange(joints)
     return 0.3 * np.sin(0.8 * (1.0 + 0.2 * i) * t + i)
 
 

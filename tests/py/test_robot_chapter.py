@@ -43,8 +43,12 @@ def test_numbers_are_the_design_table(chapter):
 def test_parameters_are_the_plant_fmus_defaults(chapter, plant_fmu):
     """Every robot parameter of the chapter URDF equals the plant FMU's start value (the C++
     defaults, printed by the description generator to 17 significant digits)."""
-    starts = {v.name: float(v.start) for v in fmikit.model_description(plant_fmu).modelVariables
-              if v.name.startswith("robot.")}
+    variables = fmikit.model_description(plant_fmu).modelVariables
+    starts = {v.name: float(v.start) for v in variables
+              if v.name.startswith("robot.") and v.causality == "parameter"}
+    # The table's joint count, a constant (the length of q): the URDF's.
+    assert [(v.type, v.variability, int(v.start)) for v in variables
+            if v.name == "robot.joints"] == [("Integer", "constant", chapter.n)]
     ours = chapter.parameters()
     assert sorted(ours) == sorted(starts)
     for name, value in ours.items():

@@ -24,7 +24,7 @@ import pytest
 from fmpy.fmi2 import FMU2Slave
 from robotkit import SHIPPED
 
-from freefloat.errors import UrdfError
+from freefloat.errors import FreeFloatError, UrdfError
 from freefloat.robot.arrange import CHAPTER_BASE
 from freefloat.robot.fmu_writer import format_real
 from freefloat.robot.fmus import AMPLITUDES, FMUS, Satellite, write_fmus
@@ -33,14 +33,34 @@ from freefloat.robot.spatial import Placement
 MOUNT = Placement(np.eye(3), np.array([0.3, 0.0, 0.5]))  # the chapter's shoulder position
 
 
+#: The shipped third-party arms on the chapter's base, as the README's rows write them: the
+#: Panda in Franka's "ready" posture (its amplitude search takes three runs), the UR5 (6
+#: joints: FMUs of another joint count than the build's 7) at its default q0.
+ARMS = {"panda": [0, -45, 0, -135, 0, 90, 45], "ur5": None}
+
+
+def _write_arm(tmp_path_factory, dist_dir, name):
+    path, ee, _ = SHIPPED[name]
+    out = tmp_path_factory.mktemp(name)
+    written = write_fmus(path, ee, out, dist_dir, satellite=Satellite(CHAPTER_BASE, MOUNT),
+                         q0_deg=ARMS[name])
+    return out, written
+
+
 @pytest.fixture(scope="module")
 def panda_set(tmp_path_factory, dist_dir):
-    path, ee, _ = SHIPPED["panda"]
-    out = tmp_path_factory.mktemp("panda")
-    # Franka's "ready" posture (the README's row; its amplitude search takes three runs).
-    written = write_fmus(path, ee, out, dist_dir, satellite=Satellite(CHAPTER_BASE, MOUNT),
-                         q0_deg=[0, -45, 0, -135, 0, 90, 45])
-    return out, written
+    return _write_arm(tmp_path_factory, dist_dir, "panda")
+
+
+@pytest.fixture(scope="module")
+def ur5_set(tmp_path_factory, dist_dir):
+    return _write_arm(tmp_path_factory, dist_dir, "ur5")
+
+
+@pytest.fixture(params=sorted(ARMS))
+def arm_set(request):
+    """(name, out, written) of each shipped third-party arm."""
+    return (request.param, *request.getfixturevalue(f"{request.param}_set"))
 
 
 def test_number_format_is_the_generators(dist_fmu):
@@ -98,22 +118,23 @@ def _instantiate(unzipped, guid=None) -> tuple[FMU2Slave | None, list[str]]:
     return slave, log.messages()
 
 
-def test_panda_plant_puts_the_ee_where_pinocchio_does(panda_set, tmp_path):
-    out, written = panda_set
+def test_arm_plant_puts_the_ee_where_pinocchio_does(arm_set, tmp_path, dist_fmu):
+    name, out, written = arm_set
+    n = written.robot.n
     unzipped = fmikit.extract_fmu(out / "plant.fmu", tmp_path)
     probe = fmikit.Probe(unzipped, name="plant")
     probe.start(stop_time=1.0)
     ee = probe.reals([f"ee.r[{k}]" for k in range(1, 4)] + [f"ee.quat[{k}]" for k in range(1, 5)])
-    q = probe.reals([f"q[{k}]" for k in range(1, 8)])
+    q = probe.reals([f"q[{k}]" for k in range(1, n + 1)])
     momentum = probe.reals([f"momentum[{k}]" for k in range(1, 7)])
     probe.free()
     np.testing.assert_array_equal(q, written.q0)
-    path, link, _ = SHIPPED["panda"]
-    model = pin.buildModelFromUrdf(str(path), pin.JointModelFreeFlyer())
+    path, link, _ = SHIPPED[name]
+    from robotkit import oracle, pin_configuration
+    model = oracle(path, written.robot)  # the URDF's, the joints off the chain locked at 0
     data = model.createData()
-    qp = pin.neutral(model)
-    qp[:7] = pin.SE3ToXYZQUAT(pin.SE3(MOUNT.R, MOUNT.p))  # the root at its mount, t = 0
-    qp[7:14] = written.q0
+    # The root at its mount, t = 0.
+    qp = pin_configuration(model, pin.SE3(MOUNT.R, MOUNT.p), written.q0)
     pin.framesForwardKinematics(model, data, qp)
     oMe = data.oMf[model.getFrameId(link)]
     # A product of ~12 placements of entries <= 1 m: rounding is a few 1e-16.
@@ -131,7 +152,8 @@ def test_panda_plant_puts_the_ee_where_pinocchio_does(panda_set, tmp_path):
         got = [starts[f"ee.r[{k}]"] for k in range(1, 4)] + [starts[f"ee.quat[{k}]"]
                                                              for k in range(1, 5)]
         np.testing.assert_allclose(got, ee, rtol=0, atol=1e-12)
-        np.testing.assert_array_equal([starts[f"q[{k}]"] for k in range(1, 8)], q)
+        np.testing.assert_array_equal([starts[f"q[{k}]"] for k in range(1, n + 1)], q)
+        assert f"q[{n + 1}]" not in starts
         assert [starts[f"ref.r[{k}]"] for k in range(1, 4)] == got[:3]
 
 
@@ -174,12 +196,20 @@ def test_unchanged_resource_instantiates_and_dist_fmu_still_does(panda_set, tmp_
         slave.freeInstance()
 
 
-def test_six_joint_robot_is_refused_by_this_build(tmp_path, dist_dir):
+def test_a_joint_count_without_descriptions_is_refused_before_writing(tmp_path, dist_dir):
+    """A dist/ without the build's descriptions for the robot's count: one line, nothing
+    written (the build writes 6 to 12: the URDF reader's range)."""
+    dist = tmp_path / "dist"
+    dist.mkdir()
+    for name in FMUS:
+        shutil.copyfile(dist_dir / f"{name}.fmu", dist / f"{name}.fmu")
+    shutil.copytree(dist_dir / "descriptions", dist / "descriptions")
+    shutil.rmtree(dist / "descriptions" / "controller_gj" / "6")
     path, ee, _ = SHIPPED["ur5"]
-    with pytest.raises(UrdfError, match=r"ur5_robot.urdf: 6 joints from 'world' to 'ee_link': "
-                                        r"the shipped FMUs have 7"):
-        write_fmus(path, ee, tmp_path, dist_dir)
-    assert not list(tmp_path.iterdir())
+    with pytest.raises(FreeFloatError, match=r"no description of controller_gj.fmu for 6 "
+                                             r"joints \(build dist/ first: make build\)"):
+        write_fmus(path, ee, tmp_path / "out", dist)
+    assert not (tmp_path / "out").exists()
 
 
 @pytest.mark.parametrize("args, expected", [
@@ -219,22 +249,23 @@ def test_chapter_urdf_reproduces_dists_table4(tmp_path, table4_run):
     shutil.rmtree(tmp_path / "chapter")
 
 
-def test_panda_table4_ordering(panda_set, tmp_path):
-    """The Panda on the chapter's base runs every Table 4 law in our master, and adaptation
-    helps as in the chapter: none > gradient > composite (README "Your robot")."""
+def test_arm_table4_ordering(arm_set, tmp_path):
+    """Each arm on the chapter's base runs every Table 4 law in our master, and adaptation
+    helps as in the chapter: none > gradient > composite (README "Your robot"). For the UR5 (6
+    joints) the null-space term has nothing to act on: the pseudo-inverse is the inverse."""
     from conftest import SharedRuns
 
     from freefloat.report.analysis import rms_position_error
     from freefloat.report.table4 import VARIANTS
-    out, _ = panda_set
+    _, out, _ = arm_set
     runs = SharedRuns(out / "freefloat.ssp", tmp_path)
     rms = {law: rms_position_error(runs(VARIANTS[law]).data)
            for law in ("none", "gradient", "composite")}
     assert rms["none"] > rms["gradient"] > rms["composite"], rms
 
 
-def test_panda_plant_torque_run_is_pinocchios_forward_dynamics(panda_set):
-    """An open-loop run of the Panda's plant FMU (torque mode, the default target grasped)
+def test_arm_plant_torque_run_is_pinocchios_forward_dynamics(arm_set):
+    """An open-loop run of each arm's plant FMU (torque mode, the default target grasped)
     under a torque profile against scipy's DOP853 integration of Pinocchio's ABA on the URDF
     (fingers locked, the satellite lumped into the root body): the same joint motion.
 
@@ -249,8 +280,9 @@ def test_panda_plant_torque_run_is_pinocchios_forward_dynamics(panda_set):
     from freefloat.robot import read_robot
     from freefloat.robot.spatial import Inertia
 
-    out, written = panda_set
-    path, link, _ = SHIPPED["panda"]
+    name, out, written = arm_set
+    n = written.robot.n
+    path, link, _ = SHIPPED[name]
     model = oracle(path, read_robot(path, link))
     rMs = Placement(MOUNT.R.T, -(MOUNT.R.T @ MOUNT.p))  # the satellite in the root's frame
     sat = Inertia(CHAPTER_BASE.mass, CHAPTER_BASE.com, np.diag(CHAPTER_BASE.inertia[:3]))
@@ -261,11 +293,11 @@ def test_panda_plant_torque_run_is_pinocchios_forward_dynamics(panda_set):
                          pinmodel.TARGET_INERTIA)
     model.appendBodyToJoint(model.frames[fid].parentJoint, target, model.frames[fid].placement)
     model.gravity = pin.Motion.Zero()
-    qd0 = 0.2 * np.sin(1.0 + np.arange(7))
+    qd0 = 0.2 * np.sin(1.0 + np.arange(n))
     seg, n_seg, h = 10, 50, 1e-3
-    taus = np.array([np.concatenate([np.zeros(6), 3.0 * torque_profile(j * seg * h)])
+    taus = np.array([np.concatenate([np.zeros(6), 3.0 * torque_profile(j * seg * h, n)])
                      for j in range(n_seg)])
-    inst = open_plant(out / "plant.fmu", {"actuation": 2, "qd0": qd0}, name="panda")
+    inst = open_plant(out / "plant.fmu", {"actuation": 2, "qd0": qd0}, name=name)
     try:
         u_tau, y = inst.port(["tau"]), inst.port(STATE_OUTPUTS)
         momentum = inst.port(["momentum"])
@@ -282,25 +314,26 @@ def test_panda_plant_torque_run_is_pinocchios_forward_dynamics(panda_set):
     # as a state whose derivative is the external wrench: exactly constant).
     assert np.abs(h0).max() > 1e-3
     np.testing.assert_allclose(h1, h0, rtol=0, atol=1e-12 * np.abs(h0).max())
-    rows = np.array(rows)  # base.r 3, base.quat 4, base.twist 6, q 7, qd 7
+    rows = np.array(rows)  # base.r 3, base.quat 4, base.twist 6, q n, qd n
+    assert rows.shape[1] == 13 + 2 * n
     y0 = np.concatenate([MOUNT.p, [1.0, 0, 0, 0], written.q0, np.zeros(6), qd0])
-    ref = ivp_zoh(Oracle(model).rhs_torque, y0, taus, seg * h)
-    err_q = np.abs(rows[:, 13:20] - ref[:, 7:14]).max()
-    err_qd = np.abs(rows[:, 20:27] - ref[:, 20:27]).max()
+    ref = ivp_zoh(Oracle(model).rhs_torque, y0, taus, seg * h)  # pose 7, q n, twist 6, qd n
+    err_q = np.abs(rows[:, 13:13 + n] - ref[:, 7:7 + n]).max()
+    err_qd = np.abs(rows[:, 13 + n:] - ref[:, 13 + n:]).max()
     print(f"max error: joints {err_q:.2e} rad, rates {err_qd:.2e} rad/s")
     # CVODE (rtol 1e-13 per restarted step) and DOP853 (1e-12) agree far below this bound,
     # the one the chapter robot's torque test uses (test_plant_torque.py).
     assert err_q < 1e-6 and err_qd < 1e-6
-    assert np.abs(ref[-1, 20:27] - ref[0, 20:27]).max() > 0.05  # the torques do act
+    assert np.abs(ref[-1, 13 + n:] - ref[0, 13 + n:]).max() > 0.05  # the torques do act
 
 
 @pytest.mark.parametrize("name", ["plant", "controller"])
-def test_fuzzer_on_a_robot_fmu(panda_set, build_dir, tmp_path, name):
+def test_fuzzer_on_a_robot_fmu(arm_set, build_dir, tmp_path, name):
     """fmi_fuzz on an FMU with resources/parameters.txt: its legal life cycle succeeds, and its
     random sequences include instantiations with the file truncated, bit-flipped, removed or
     claiming a huge count, each of which must be refused with one line."""
     import subprocess
-    out, _ = panda_set
+    _, out, _ = arm_set
     fuzz = build_dir / "tests" / "fuzz" / "fmi_fuzz"
     assert fuzz.is_file(), f"{fuzz} missing: build first (make build)"
     unzipped = fmikit.extract_fmu(out / f"{name}.fmu", tmp_path)
@@ -312,8 +345,8 @@ def test_fuzzer_on_a_robot_fmu(panda_set, build_dir, tmp_path, name):
 
 @pytest.mark.parametrize("variant", ["SystemStructure", "NoAdaptation", "Composite",
                                      "GeneralizedJacobian", "CompositeFiltered"])
-def test_panda_variants_run_in_libcosim(panda_set, variant):
-    """OSP libcosim loads the Panda's FMUs (their resources/parameters.txt found through the
+def test_arm_variants_run_in_libcosim(arm_set, variant):
+    """OSP libcosim loads each arm's FMUs (their resources/parameters.txt found through the
     resource location it passes) and runs every variant; its RMS is within 10 % of our
     master's over 4 s (its Jacobi stepping holds the command one step longer, as for dist/:
     tests/py/test_libcosim_interop.py)."""
@@ -321,7 +354,7 @@ def test_panda_variants_run_in_libcosim(panda_set, variant):
 
     from freefloat.cosim.master import simulate
     from freefloat.report.analysis import rms_position_error
-    out, _ = panda_set
+    _, out, _ = arm_set
     stop, step = 4.0, 1e-3
     ours = simulate(out / "freefloat.ssp", variant, stop=stop, step=step,
                     record=["controller.e_p"], progress=False).data
