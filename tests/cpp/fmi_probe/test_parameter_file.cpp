@@ -31,9 +31,19 @@ ModelDescription small() {
   return md;
 }
 
-std::string file(const std::string& body, std::size_t count, const std::string& guid) {
-  const std::string text = "FreeFloat parameters 1\nmodel small\ntable " + guid + "\ncount " +
-                           std::to_string(count) + "\n" + body;
+/// The table of a robot model for an arm of `joints` joints (what declareRobotParameters
+/// records; the variables do not matter to the file's checks).
+ModelDescription jointed(int joints) {
+  ModelDescription md = small();
+  md.joints = joints;
+  return md;
+}
+
+std::string file(const std::string& body, std::size_t count, const std::string& guid,
+                 const std::string& joints = "") {
+  const std::string text = "FreeFloat parameters 1\nmodel small\n" +
+                           (joints.empty() ? "" : "joints " + joints + "\n") + "table " + guid +
+                           "\ncount " + std::to_string(count) + "\n" + body;
   return text + "end " + fnv1aHex(text) + "\n";
 }
 
@@ -63,22 +73,64 @@ TEST(ParameterFile, ValidFileGivesTheStartValues) {
 }
 
 TEST(ParameterFile, EveryTruncationAndEveryBitFlipIsRefused) {
-  const ModelDescription md = small();
-  const std::string text = file("p 0.5\nq[2] 3\n", 2, computeGuid(md));
-  for (std::size_t n = 0; n < text.size(); ++n) {
-    const std::string m = message(text.substr(0, n), md);
-    EXPECT_EQ(m.rfind("resources/parameters.txt: line ", 0), 0u) << n << ": " << m;
-  }
-  for (std::size_t i = 0; i < text.size(); ++i) {
-    for (int bit = 0; bit < 8; ++bit) {
-      std::string flipped = text;
-      flipped[i] = static_cast<char>(flipped[i] ^ (1 << bit));
-      const std::string m = message(flipped, md);
-      EXPECT_EQ(m.rfind("resources/parameters.txt: line ", 0), 0u)
-          << "byte " << i << " bit " << bit << ": " << m;
-      EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+  const ModelDescription plain = small(), robot = jointed(6);
+  for (const ModelDescription* table : {&plain, &robot}) {
+    const ModelDescription& md = *table;
+    const std::string text =
+        file("p 0.5\nq[2] 3\n", 2, computeGuid(md), md.joints ? std::to_string(md.joints) : "");
+    SCOPED_TRACE(text);
+    EXPECT_EQ(message(text, md), "");
+    for (std::size_t n = 0; n < text.size(); ++n) {
+      const std::string m = message(text.substr(0, n), md);
+      EXPECT_EQ(m.rfind("resources/parameters.txt: line ", 0), 0u) << n << ": " << m;
+    }
+    for (std::size_t i = 0; i < text.size(); ++i) {
+      for (int bit = 0; bit < 8; ++bit) {
+        std::string flipped = text;
+        flipped[i] = static_cast<char>(flipped[i] ^ (1 << bit));
+        const std::string m = message(flipped, md);
+        EXPECT_EQ(m.rfind("resources/parameters.txt: line ", 0), 0u)
+            << "byte " << i << " bit " << bit << ": " << m;
+        EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+      }
     }
   }
+}
+
+// The 'joints' line: it picks the table (parameterFileJoints reads it first), and the table it
+// is checked against must be the one for that count.
+TEST(ParameterFile, JointsLine) {
+  const ModelDescription six = jointed(6), plain = small();
+  const std::string g = computeGuid(six);
+  EXPECT_EQ(parameterFileJoints(file("", 0, g)), 0);
+  EXPECT_EQ(parameterFileJoints(file("", 0, g, "6")), 6);
+  EXPECT_EQ(parseParameterFile(file("p 2\n", 1, g, "6"), six, g).overrides.size(), 1u);
+  const struct {
+    std::string text, expected;
+  } cases[] = {
+      {file("", 0, g, "1000000"), "line 3: joints '1000000' is not a joint count from 1 to 64"},
+      {file("", 0, g, "0"), "line 3: joints '0' is not a joint count"},
+      {file("", 0, g, "-6"), "line 3: joints '-6' is not a joint count"},
+      {file("", 0, g, "+6"), "line 3: joints '+6' is not a joint count"},
+      {file("", 0, g, "6x"), "line 3: joints '6x' is not a joint count"},
+      {file("", 0, g, "7"), "line 3: joints 7, the table has 6"},
+      {file("", 0, "{other}", "6"), "line 4: written for another build of 'small'"},
+      {file("nope 1\n", 1, g, "6"), "line 6: model 'small' has no variable 'nope'"},
+  };
+  for (const auto& c : cases) {
+    std::string m;
+    try {
+      parameterFileJoints(c.text);
+      parseParameterFile(c.text, six, g);
+    } catch (const Error& e) {
+      m = e.what();
+    }
+    EXPECT_NE(m.find(c.expected), std::string::npos) << "got: " << m;
+    EXPECT_EQ(m.rfind("resources/parameters.txt: ", 0), 0u) << m;
+  }
+  EXPECT_NE(message(file("", 0, computeGuid(plain), "6"), plain)
+                .find("line 3: joints 6 for model 'small', which has no robot"),
+            std::string::npos);
 }
 
 TEST(ParameterFile, EachWrongFileHasItsMessage) {

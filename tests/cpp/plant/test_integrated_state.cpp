@@ -21,7 +21,8 @@ TEST(IntegratedState, AccelerationModeIntegratesBasePoseAndMomentumOnly) {
   packState(kAcceleration, kJoints, x, z);
   const double qdd[kJoints] = {1, -2, 3, -4, 5, -6, 7};
   unpackState(kAcceleration, kJoints, z, x, qdd, 0.0, back);
-  for (int i = 0; i < ix::sizeNoServo(kJoints); ++i) EXPECT_EQ(back[i], x[i]) << i;  // s = 0: identity
+  for (int i = 0; i < ix::sizeNoServo(kJoints); ++i)
+    EXPECT_EQ(back[i], x[i]) << i;  // s = 0: identity
   const double s = 0.25;
   unpackState(kAcceleration, kJoints, z, x, qdd, s, back);
   for (int i = 0; i < kJoints; ++i) {
@@ -30,7 +31,8 @@ TEST(IntegratedState, AccelerationModeIntegratesBasePoseAndMomentumOnly) {
     EXPECT_DOUBLE_EQ(back[ix::jointVel(kJoints) + i], qd + qdd[i] * s);
   }
   for (int i = 0; i < 7; ++i) EXPECT_EQ(back[i], x[i]);
-  for (int i = 0; i < 6; ++i) EXPECT_EQ(back[ix::momentum(kJoints) + i], x[ix::momentum(kJoints) + i]);
+  for (int i = 0; i < 6; ++i)
+    EXPECT_EQ(back[ix::momentum(kJoints) + i], x[ix::momentum(kJoints) + i]);
 }
 
 TEST(IntegratedState, OtherModesIntegrateEverything) {
@@ -63,7 +65,8 @@ TEST(ServoJacobian, EqualsTheFiniteDifferenceJacobianAtRest) {
   const double eps = 1e-6;
   double maxAbs = 0.0;
   for (int col = ix::jointVel(kJoints); col < n; ++col) {
-    if (col >= ix::jointVel(kJoints) + kJoints && col < ix::servoRef(kJoints)) continue;  // momentum columns
+    if (col >= ix::jointVel(kJoints) + kJoints && col < ix::servoRef(kJoints))
+      continue;  // momentum columns
     double xp[n], xm[n];
     for (int i = 0; i < n; ++i) xp[i] = xm[i] = x[i];
     xp[col] += eps;

@@ -65,7 +65,8 @@ TEST(PlantDynamics, InitialMomentumGivesBackTheInitialBaseTwist) {
   dyn.evaluate(x, inputsOf(s));
   // v_b = M_bb^-1 (X* h - M_bm qd) with cond(M_bb) ~ 1e2 and |v| ~ 0.1: rounding ~1e-14.
   for (int i = 0; i < 6; ++i) EXPECT_NEAR(dyn.v()[i], s.baseTwist0[i], 1e-12) << i;
-  for (int i = 0; i < 6; ++i) EXPECT_NEAR(dyn.momentum()[i], x[ix::momentum(kJoints) + i], 1e-11) << i;
+  for (int i = 0; i < 6; ++i)
+    EXPECT_NEAR(dyn.momentum()[i], x[ix::momentum(kJoints) + i], 1e-11) << i;
 }
 
 TEST_P(PlantDynamicsTest, BaseTwistRateAlongTheFlowEqualsTheDirectBaseAcceleration) {
@@ -97,7 +98,8 @@ INSTANTIATE_TEST_SUITE_P(AllModes, PlantDynamicsTest,
 TEST(PlantDynamics, ServoIsTorqueModeWithTheServoTorque) {
   PlantState servo = movingState(kServo);
   PlantDynamics dyn(ff::dyn::buildModel(servo.robot, servo.target));
-  double x[ix::sizeServo(kJoints)], xdotServo[ix::sizeServo(kJoints)], xdotTorque[ix::sizeServo(kJoints)];
+  double x[ix::sizeServo(kJoints)], xdotServo[ix::sizeServo(kJoints)],
+      xdotTorque[ix::sizeServo(kJoints)];
   dyn.initialState(servo, x);
   for (int i = 0; i < kJoints; ++i) x[ix::servoRef(kJoints) + i] += 0.02 * (i - 3);
   dyn.rhs(x, inputsOf(servo), xdotServo);
@@ -107,7 +109,8 @@ TEST(PlantDynamics, ServoIsTorqueModeWithTheServoTorque) {
   dyn.rhs(x, inputsOf(torque), xdotTorque);
   for (int i = 0; i < ix::sizeNoServo(kJoints); ++i)
     EXPECT_NEAR(xdotServo[i], xdotTorque[i], 1e-12 * (1 + std::abs(xdotTorque[i]))) << i;
-  for (int i = 0; i < kJoints; ++i) EXPECT_EQ(xdotServo[ix::servoRef(kJoints) + i], servo.qddCmd[i]);
+  for (int i = 0; i < kJoints; ++i)
+    EXPECT_EQ(xdotServo[ix::servoRef(kJoints) + i], servo.qddCmd[i]);
 }
 
 TEST(PlantDynamics, AccelerationModeImposesTheCommandAndKeepsMomentumWithoutWrench) {

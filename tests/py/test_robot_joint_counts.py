@@ -1,0 +1,150 @@
+"""Robot FMUs of any joint count (6 to 12) on the one binary of dist/.
+
+- dist/descriptions/<fmu>/<n>/ is what the binary's table for n gives: for the build's own 7 it
+  is the FMU's modelDescription.xml and documentation byte for byte (one generator, one table);
+  every n is a valid FMI 2.0 description (fmpy's validation) with arrays of n and its own GUID;
+- the binary builds the table its resources/parameters.txt names (`joints n`) and accepts only
+  the description of that table: an FMU of 6 joints with the 7-joint description, or without
+  its file, fails to instantiate with one line;
+- an FMU state of a 6-joint instance is refused by a 7-joint one (the snapshot's GUID tag).
+"""
+
+from __future__ import annotations
+
+import re
+import shutil
+import zipfile
+
+import fmikit
+import numpy as np
+import pytest
+from fmpy import read_model_description
+from fmpy.fmi2 import FMU2Slave
+from robotkit import SHIPPED
+
+from freefloat.robot.arrange import CHAPTER_BASE
+from freefloat.robot.fmus import ROBOT_FMUS, Satellite, write_fmus
+from freefloat.robot.spatial import Placement
+
+COUNTS = range(6, 13)
+#: The arrays of the joint count, by FMU (other arrays, e.g. Kv[1..6], are fixed).
+JOINT_ARRAYS = {"plant": ("q", "qd", "qdd_cmd", "tau", "q0", "qd0", "limits.effort"),
+                "controller": ("q", "qd", "qdd_cmd"), "controller_gj": ("q", "qd", "qdd_cmd")}
+
+
+@pytest.fixture(scope="module")
+def ur5_set(tmp_path_factory, dist_dir):
+    path, ee, _ = SHIPPED["ur5"]
+    out = tmp_path_factory.mktemp("ur5")
+    mount = Placement(np.eye(3), np.array([0.3, 0.0, 0.5]))  # the README's row
+    return out, write_fmus(path, ee, out, dist_dir, satellite=Satellite(CHAPTER_BASE, mount))
+
+
+@pytest.mark.parametrize("name", ROBOT_FMUS)
+def test_the_builds_count_is_the_fmus_own_description(dist_dir, dist_fmu, name):
+    folder = dist_dir / "descriptions" / name / "7"
+    with zipfile.ZipFile(dist_fmu(name)) as z:
+        assert (folder / "modelDescription.xml").read_bytes() == z.read("modelDescription.xml")
+        assert (folder / "documentation" / "index.html").read_bytes() == z.read(
+            "documentation/index.html")
+
+
+@pytest.mark.parametrize("name", ROBOT_FMUS)
+def test_every_count_is_a_valid_description_of_its_own(dist_dir, name, tmp_path):
+    from fmpy.validation import validate_fmu
+    guids = set()
+    for n in COUNTS:
+        xml = dist_dir / "descriptions" / name / str(n) / "modelDescription.xml"
+        # fmpy validates an FMU archive: the description alone in one (no binary needed).
+        fmu = tmp_path / f"{name}{n}.fmu"
+        with zipfile.ZipFile(fmu, "w") as z:
+            z.write(xml, "modelDescription.xml")
+        assert validate_fmu(str(fmu)) == [], (name, n)
+        md = read_model_description(str(fmu))
+        guids.add(md.guid)
+        names = [v.name for v in md.modelVariables]
+        assert [v.valueReference for v in md.modelVariables] == list(range(len(names)))
+        joints = [v for v in md.modelVariables if v.name == "robot.joints"]
+        assert [(v.type, v.causality, v.variability, int(v.start)) for v in joints] == [
+            ("Integer", "local", "constant", n)]
+        for array in JOINT_ARRAYS[name]:
+            got = [x for x in names if re.fullmatch(re.escape(array) + r"\[\d+\]", x)]
+            assert got == [f"{array}[{k}]" for k in range(1, n + 1)], (name, n, array)
+        links = {int(m) for m in re.findall(r"robot\.link\[(\d+)\]\.mass", " ".join(names))}
+        assert links == set(range(1, n + 1))
+        assert f"{n}-DOF" in md.description or name != "plant"
+    assert len(guids) == len(COUNTS)  # a table per count, a GUID per table
+
+
+def _instantiate(unzipped) -> tuple[FMU2Slave | None, list[str]]:
+    md = fmikit.read_model_description(str(unzipped))
+    log = fmikit.Log()
+    callbacks = fmikit.callbacks_for(log)
+    slave = FMU2Slave(guid=md.guid, unzipDirectory=str(unzipped),
+                      modelIdentifier=md.coSimulation.modelIdentifier, instanceName="robot")
+    try:
+        slave.instantiate(callbacks=callbacks)
+    except Exception:
+        return None, log.messages()
+    slave.callbacks = callbacks
+    return slave, log.messages()
+
+
+def test_the_description_must_be_the_resources_count(ur5_set, dist_dir, tmp_path):
+    out, written = ur5_set
+    assert written.robot.n == 6
+    good = fmikit.extract_fmu(out / "plant.fmu", tmp_path / "good")
+    slave, messages = _instantiate(good)
+    assert slave is not None, messages
+    slave.freeInstance()
+    # The 7-joint description beside the 6-joint resource: another table, another GUID.
+    seven = fmikit.extract_fmu(out / "plant.fmu", tmp_path / "seven")
+    shutil.copyfile(dist_dir / "descriptions" / "plant" / "7" / "modelDescription.xml",
+                    seven / "modelDescription.xml")
+    slave, messages = _instantiate(seven)
+    assert slave is None and len(messages) == 1, messages
+    assert "does not match this binary of model 'plant'" in messages[0]
+    assert "with its resources/parameters.txt" in messages[0]
+    # The 6-joint description without the resource: the binary builds its own 7-joint table.
+    bare = fmikit.extract_fmu(out / "plant.fmu", tmp_path / "bare")
+    (bare / "resources" / "parameters.txt").unlink()
+    slave, messages = _instantiate(bare)
+    assert slave is None and len(messages) == 1, messages
+    assert "no resources/parameters.txt" in messages[0]
+    # A count the binary does not take: one line naming the file and the range.
+    text = (good / "resources" / "parameters.txt").read_text()
+    assert "\njoints 6\n" in text
+    (good / "resources" / "parameters.txt").write_text(text.replace("\njoints 6\n", "\njoints 5\n"))
+    slave, messages = _instantiate(good)
+    assert slave is None and messages == [
+        "fmi2Instantiate: resources/parameters.txt: line 3: joints 5: model 'plant' takes 6 "
+        "to 12 joints"], messages
+
+
+def test_a_state_of_another_joint_count_is_refused(ur5_set, dist_fmu, tmp_path):
+    out, _ = ur5_set
+    six = fmikit.Probe(fmikit.extract_fmu(out / "plant.fmu", tmp_path / "six"), name="six")
+    seven = fmikit.Probe(fmikit.extract_fmu(dist_fmu("plant"), tmp_path / "seven"), name="seven",
+                         logging_on=True)
+    try:
+        for p in (six, seven):
+            p.start(stop_time=1.0)
+            p.slave.doStep(0.0, 1e-3)
+        q6 = six.reals([f"q[{k}]" for k in range(1, 7)])
+        blob = six.slave.serializeFMUstate(six.slave.getFMUstate())
+        assert len(blob) == len(seven.slave.serializeFMUstate(seven.slave.getFMUstate()))
+        from fmpy.fmi1 import FMICallException
+        with pytest.raises(FMICallException) as failed:
+            seven.slave.deSerializeFMUstate(blob)
+        assert failed.value.status == 3  # fmi2Error
+        message = seven.log.messages()[-1]
+        assert "serialized state belongs to model 'plant' (GUID " in message, message
+        # (fmi2Error: the 7-joint instance may now only be reset or freed.) The state goes back
+        # into a 6-joint instance.
+        state = six.slave.deSerializeFMUstate(blob)
+        six.slave.doStep(1e-3, 1e-3)
+        six.slave.setFMUstate(state)
+        np.testing.assert_array_equal(six.reals([f"q[{k}]" for k in range(1, 7)]), q6)
+    finally:
+        six.free()
+        seven.free()
