@@ -2,12 +2,13 @@
 
     .venv/bin/python bench/bench_robot.py [--runs 3]
 
-Prints the wall time of `freefloat fmus` for robots/chapter.urdf and the Panda (the amplitude
-search runs the motion without adaptation once per amplitude tried), then the stepping loop of
-our master (loading and initialization excluded, SimulationResult.wall_time) on the gradient
-variant over 20 s at 1 ms: dist/freefloat.ssp, the chapter's generated set (the same binaries:
-the figure should be the same within the machine's noise) and the Panda's. Best of --runs,
-interleaved (the machine may be shared).
+Prints the wall time of `freefloat fmus` for robots/chapter.urdf, the Panda and the UR5 (the
+amplitude search runs the motion without adaptation once per amplitude tried), then the
+stepping loop of our master (loading and initialization excluded, SimulationResult.wall_time)
+on the gradient variant over 20 s at 1 ms: dist/freefloat.ssp, the chapter's generated set (the
+same binaries: the figure should be the same within the machine's noise), the Panda's (7
+joints) and the UR5's (6 joints, the same binaries with a table of 6: it should cost no more
+than the 7-joint sets). Best of --runs, interleaved (the machine may be shared).
 """
 
 from __future__ import annotations
@@ -32,7 +33,10 @@ ROBOTS = {"chapter": (ROOT / "robots" / "chapter.urdf", "ee", {}),
           "panda": (ROOT / "robots" / "panda" / "panda.urdf", "panda_hand_tcp",
                     {"satellite": Satellite(CHAPTER_BASE,
                                             Placement(np.eye(3), np.array([0.3, 0.0, 0.5]))),
-                     "q0_deg": [0, -45, 0, -135, 0, 90, 45]})}
+                     "q0_deg": [0, -45, 0, -135, 0, 90, 45]}),
+          "ur5": (ROOT / "robots" / "ur5" / "ur5_robot.urdf", "ee_link",
+                  {"satellite": Satellite(CHAPTER_BASE,
+                                          Placement(np.eye(3), np.array([0.3, 0.0, 0.5])))})}
 
 
 def main() -> int:
@@ -57,6 +61,8 @@ def main() -> int:
             print(f"{name:8s} gradient variant, 20 s at 1 ms: loop {wall:.3f} s "
                   f"({wall / 20000 * 1e6:.1f} us a step), best of {args.runs}")
         print(f"chapter / dist: {best['chapter'] / best['dist']:.3f}")
+        print(f"ur5 (6 joints) / chapter (7): {best['ur5'] / best['chapter']:.3f}, "
+              f"ur5 / panda (7): {best['ur5'] / best['panda']:.3f}")
     return 0
 
 

@@ -148,3 +148,24 @@ def test_a_state_of_another_joint_count_is_refused(ur5_set, dist_fmu, tmp_path):
     finally:
         six.free()
         seven.free()
+
+
+def test_the_replay_draws_the_six_joint_arm_where_the_plant_puts_it(ur5_set):
+    """The replay's kinematics (freefloat.view, from the run's parameters) of a 6-joint run:
+    six joints, and the end-effector where the plant FMU recorded it."""
+    from freefloat.cosim.master import simulate
+    from freefloat.view import RobotModel
+    out, _ = ur5_set
+    r = simulate(out / "freefloat.ssp", "SystemStructure", stop=2.0, progress=False,
+                 record=["plant.base", "plant.q", "plant.ee.r"])
+    robot = RobotModel.from_parameters(r.parameters)
+    assert robot.joints == 6 and RobotModel.from_archive(out / "freefloat.ssp").joints == 6
+    d = r.data
+    assert "plant.q[6]" in d.dtype.names and "plant.q[7]" not in d.dtype.names
+    for k in (0, 1000, 2000):
+        ee = robot.forward([d[f"plant.base.r[{i}]"][k] for i in (1, 2, 3)],
+                           [d[f"plant.base.quat[{i}]"][k] for i in (1, 2, 3, 4)],
+                           [d[f"plant.q[{i}]"][k] for i in range(1, 7)])[-1][:3, 3]
+        # the plant's placement chain in doubles: rounding only (~1e-15 m)
+        np.testing.assert_allclose(ee, [d[f"plant.ee.r[{i}]"][k] for i in (1, 2, 3)], rtol=0,
+                                   atol=1e-12)

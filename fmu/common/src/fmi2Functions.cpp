@@ -11,9 +11,9 @@
 #include "fmi2Functions.h"
 
 #include <cstring>
-#include <vector>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "instance.hpp"
 #include "parameter_file.hpp"

@@ -188,15 +188,14 @@ ParameterFile parseParameterFile(const std::string& text, const ModelDescription
       badLine(3, "joints " + std::to_string(joints) + " for model '" + md.modelName +
                      "', which has no robot");
     if (joints != md.joints)
-      badLine(3, "joints " + std::to_string(joints) + ", the table has " +
-                     std::to_string(md.joints));
+      badLine(3,
+              "joints " + std::to_string(joints) + ", the table has " + std::to_string(md.joints));
   }  // without the line: the build's own table (the table GUID below tells them apart)
   const std::size_t at = lines.number() + 1;
   if (const std::string table = lines.field("table"); table != tableGuid)
     badLine(at, "written for another build of '" + md.modelName + "' (table " + shown(table) +
                     ", this binary's " + tableGuid + ")");
-  const std::size_t n =
-      parseCount(at + 1, lines.field("count"), realParameters(md), md.modelName);
+  const std::size_t n = parseCount(at + 1, lines.field("count"), realParameters(md), md.modelName);
   ParameterFile out;
   out.text = text;
   std::set<unsigned> seen;

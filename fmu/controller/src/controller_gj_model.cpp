@@ -24,11 +24,11 @@ namespace dyn = ff::dyn;
 
 ff::fmi::ModelDescription describe(int joints) {
   return describeController(
-      joints,
-      "controller_gj",
+      joints, "controller_gj",
       "FreeFloat resolved-acceleration controller through the generalized Jacobian of the "
       "robot with the estimated target ahat (baseline with the ports of controller.fmu)",
-      "J*, the generalized Jacobian (6 x " + std::to_string(joints) + ") that is pseudo-inverted", {"q", "ahat"});
+      "J*, the generalized Jacobian (6 x " + std::to_string(joints) + ") that is pseudo-inverted",
+      {"q", "ahat"});
 }
 
 class GeneralizedJacobianController : public ControllerBase {
@@ -72,5 +72,5 @@ void GeneralizedJacobianController::compute(ff::fmi::Context& ctx) {
 }  // namespace ff::ctrl
 
 // Arms of 6 (a 6 x n task matrix of full rank needs n >= 6) to 12 joints; the build: 7.
-FF_FMI_REGISTER_ROBOT_MODEL(ff::ctrl::GeneralizedJacobianController, ff::ctrl::describe, 6, ff::ctrl::kMaxJoints,
-                            ff::dyn::RobotParams::kChapterJoints)
+FF_FMI_REGISTER_ROBOT_MODEL(ff::ctrl::GeneralizedJacobianController, ff::ctrl::describe, 6,
+                            ff::ctrl::kMaxJoints, ff::dyn::RobotParams::kChapterJoints)

@@ -14,11 +14,11 @@ namespace dyn = ff::dyn;
 
 ff::fmi::ModelDescription describe(int joints) {
   return describeController(
-      joints,
-      "controller",
+      joints, "controller",
       "FreeFloat operational-space controller of the chapter, eq. (14): inverted-chain model "
       "of the robot plus the estimated target ahat",
-      "H_em, the coupling inertia (6 x " + std::to_string(joints) + ") that is pseudo-inverted", {"q"});
+      "H_em, the coupling inertia (6 x " + std::to_string(joints) + ") that is pseudo-inverted",
+      {"q"});
 }
 
 class PassivityController : public ControllerBase {
@@ -54,5 +54,5 @@ void PassivityController::compute(ff::fmi::Context& ctx) {
 }  // namespace ff::ctrl
 
 // Arms of 6 (a 6 x n task matrix of full rank needs n >= 6) to 12 joints; the build: 7.
-FF_FMI_REGISTER_ROBOT_MODEL(ff::ctrl::PassivityController, ff::ctrl::describe, 6, ff::ctrl::kMaxJoints,
-                            ff::dyn::RobotParams::kChapterJoints)
+FF_FMI_REGISTER_ROBOT_MODEL(ff::ctrl::PassivityController, ff::ctrl::describe, 6,
+                            ff::ctrl::kMaxJoints, ff::dyn::RobotParams::kChapterJoints)

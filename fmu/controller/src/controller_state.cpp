@@ -99,8 +99,10 @@ void declareInputs(ff::fmi::Declarer<S>& d, int n) {
 void declareOutputs(ff::fmi::Declarer<S>& d, int n, const std::string& condOf) {
   const auto O = Causality::Output;
   const auto C = Variability::Continuous;
-  d.real("qdd_cmd", &S::qddCmd, n).output().unit("rad/s2").description(
-      "Joint acceleration command");
+  d.real("qdd_cmd", &S::qddCmd, n)
+      .output()
+      .unit("rad/s2")
+      .description("Joint acceleration command");
   const auto twist = linearAngular("m/s", "rad/s");
   d.real("s", &S::s).output().units(twist).description("Reference error s = eta - nu, body");
   d.real("eta", &S::eta).output().units(twist).description("Reference velocity eta, body");

@@ -124,8 +124,8 @@ std::array<double, kMaxJoints> defaultQ0() {
 
 void validate(const RobotParams& r) {
   if (r.nj < 1 || r.nj > kMaxJoints)
-    bad("RobotParams.nj", std::to_string(r.nj) + " joints, expected 1 to " +
-                              std::to_string(kMaxJoints));
+    bad("RobotParams.nj",
+        std::to_string(r.nj) + " joints, expected 1 to " + std::to_string(kMaxJoints));
   checkBody({"RobotParams.baseMass", "RobotParams.baseCom", "RobotParams.baseInertia"}, r.baseMass,
             r.baseCom, r.baseInertia, false);
   for (int i = 0; i < r.nj; ++i) {

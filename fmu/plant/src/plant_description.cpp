@@ -77,8 +77,11 @@ void declareInitialState(ff::fmi::Declarer<S>& d, int n) {
   const auto p = Causality::Parameter;
   const auto f = Variability::Fixed;
   const auto q0 = ff::dyn::defaultQ0();
-  d.real("q0", &S::q0, n).parameter().unit("rad").description("Initial joint angles").starts(
-      q0.data());
+  d.real("q0", &S::q0, n)
+      .parameter()
+      .unit("rad")
+      .description("Initial joint angles")
+      .starts(q0.data());
   d.displayUnit("q0", "deg");
   d.real("qd0", &S::qd0, n).parameter().unit("rad/s").description("Initial joint rates");
   d.real("base.twist0", &S::baseTwist0)

@@ -98,7 +98,8 @@ void PlantDynamics::assembleTorques(const double* x, const PlantInputs& in) {
     double tau = in.tau[i];
     // DESIGN §4 mode 3: the joint velocity servo tau = K (qd_ref - qd); the tau input adds
     // a feed-forward torque on top.
-    if (in.actuation == kServo) tau += in.servoGain * (x[ix::servoRef(nj_) + i] - x[ix::jointVel(nj_) + i]);
+    if (in.actuation == kServo)
+      tau += in.servoGain * (x[ix::servoRef(nj_) + i] - x[ix::jointVel(nj_) + i]);
     // The joint delivers at most its effort limit (URDF <limit effort>), in saturate mode.
     if (in.effort && std::fabs(tau) > in.effort[i]) {
       exceeded_ = true;
@@ -115,8 +116,7 @@ void PlantDynamics::accelerations(const double* x, const PlantInputs& in) {
     // c_b = (C v)_b of evaluateState().
     for (int i = 0; i < nj_; ++i) qdd_[i] = in.qddCmd[i];
     const Vec6 wb(in.baseWrench);
-    vdot_.head<6>() =
-        llt_.solve(wb - data_.M.topRightCorner(6, nj_) * qdd_ - data_.nle.head<6>());
+    vdot_.head<6>() = llt_.solve(wb - data_.M.topRightCorner(6, nj_) * qdd_ - data_.nle.head<6>());
     vdot_.tail(nj_) = qdd_;
     return;
   }

@@ -50,8 +50,8 @@ long explicitSteps(const PlantState& s, double h) {
   double travel = 0.0;
   const int nj = s.robot.nj;
   for (int i = 0; i < nj; ++i)
-    travel = std::max(travel,
-                      std::abs(s.x[ix::jointVel(nj) + i]) * h + 0.5 * std::abs(s.qddCmd[i]) * h * h);
+    travel = std::max(
+        travel, std::abs(s.x[ix::jointVel(nj) + i]) * h + 0.5 * std::abs(s.qddCmd[i]) * h * h);
   const double perStep = std::pow(120.0 * s.rtol, 0.2);
   const double n = std::ceil(travel / perStep);
   return n >= 1e15 || !(n == n) ? 1000000000000000L : std::max(1L, static_cast<long>(n));
@@ -118,8 +118,7 @@ std::unique_ptr<Integrator> PlantModel::defaultIntegrator(const PlantState& s) {
   if (s.actuation == kAcceleration)
     return std::make_unique<ErkIntegrator>(integratedSize(s.actuation, s.robot.nj), kErkTable, 1);
   return std::make_unique<CvodeIntegrator>(integratedSize(s.actuation, s.robot.nj),
-                                           methodFor(s.actuation),
-                                           s.rtol, s.atol, stepBudget(1.0));
+                                           methodFor(s.actuation), s.rtol, s.atol, stepBudget(1.0));
 }
 
 void PlantModel::buildSolver() { solver_ = factory_ ? factory_(s) : defaultIntegrator(s); }

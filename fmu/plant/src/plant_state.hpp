@@ -15,15 +15,15 @@ enum LimitsMode : int { kIgnore = 1, kSaturate = 2 };
 
 /// Layout of the continuous state vector x of an arm of n joints (see README, "State").
 namespace ix {
-constexpr int kBasePos = 0;                                  ///< base position p_b, world (3)
-constexpr int kBaseQuat = 3;                                 ///< base attitude Q_b (w, x, y, z) (4)
-constexpr int kJointPos = 7;                                 ///< joint angles q (n)
-constexpr int jointVel(int n) { return 7 + n; }              ///< joint rates qd (n)
-constexpr int momentum(int n) { return 7 + 2 * n; }          ///< total spatial momentum h (6)
-constexpr int servoRef(int n) { return 13 + 2 * n; }         ///< qd_ref (n, servo mode only)
+constexpr int kBasePos = 0;                           ///< base position p_b, world (3)
+constexpr int kBaseQuat = 3;                          ///< base attitude Q_b (w, x, y, z) (4)
+constexpr int kJointPos = 7;                          ///< joint angles q (n)
+constexpr int jointVel(int n) { return 7 + n; }       ///< joint rates qd (n)
+constexpr int momentum(int n) { return 7 + 2 * n; }   ///< total spatial momentum h (6)
+constexpr int servoRef(int n) { return 13 + 2 * n; }  ///< qd_ref (n, servo mode only)
 constexpr int sizeNoServo(int n) { return 13 + 2 * n; }
 constexpr int sizeServo(int n) { return 13 + 3 * n; }
-constexpr int kMaxSize = sizeServo(kMaxJoints);              ///< capacity of x
+constexpr int kMaxSize = sizeServo(kMaxJoints);  ///< capacity of x
 }  // namespace ix
 
 struct PlantState {

@@ -483,42 +483,42 @@ class RobotTables {
   }                                                                   \
   }
 #define FF_FMI_REGISTER_ROBOT_MODEL(ModelClass, describeFunction, minJ, maxJ, buildJ) \
-  namespace ff::fmi::registry::FF_FMI_REGISTER_AS {                                 \
-  auto description() -> const ::ff::fmi::ModelDescription& {                        \
-    static const ::ff::fmi::ModelDescription md = describeFunction(buildJ);         \
-    return md;                                                                      \
-  }                                                                                 \
-  auto create() -> std::unique_ptr<::ff::fmi::ModelBase> {                          \
-    return std::make_unique<ModelClass>();                                          \
-  }                                                                                 \
+  namespace ff::fmi::registry::FF_FMI_REGISTER_AS {                                   \
+  auto description() -> const ::ff::fmi::ModelDescription& {                          \
+    static const ::ff::fmi::ModelDescription md = describeFunction(buildJ);           \
+    return md;                                                                        \
+  }                                                                                   \
+  auto create() -> std::unique_ptr<::ff::fmi::ModelBase> {                            \
+    return std::make_unique<ModelClass>();                                            \
+  }                                                                                   \
   }
 #else
-#define FF_FMI_REGISTER_MODEL(ModelClass, describeFunction)                         \
-  auto ::ff::fmi::modelDescription()->const ::ff::fmi::ModelDescription& {          \
-    static const ::ff::fmi::ModelDescription md = describeFunction();               \
-    return md;                                                                      \
-  }                                                                                 \
+#define FF_FMI_REGISTER_MODEL(ModelClass, describeFunction)                          \
+  auto ::ff::fmi::modelDescription()->const ::ff::fmi::ModelDescription& {           \
+    static const ::ff::fmi::ModelDescription md = describeFunction();                \
+    return md;                                                                       \
+  }                                                                                  \
   auto ::ff::fmi::modelDescription(int joints)->const ::ff::fmi::ModelDescription& { \
-    if (joints != 0)                                                                \
-      throw ::ff::fmi::Error("model '" + modelDescription().modelName +             \
-                             "' has no robot: it takes no joint count (given " +    \
-                             std::to_string(joints) + ")");                         \
-    return modelDescription();                                                      \
-  }                                                                                 \
-  auto ::ff::fmi::jointCounts()->::ff::fmi::JointCounts { return {}; }              \
-  auto ::ff::fmi::createModel()->std::unique_ptr<::ff::fmi::ModelBase> {            \
-    return std::make_unique<ModelClass>();                                          \
+    if (joints != 0)                                                                 \
+      throw ::ff::fmi::Error("model '" + modelDescription().modelName +              \
+                             "' has no robot: it takes no joint count (given " +     \
+                             std::to_string(joints) + ")");                          \
+    return modelDescription();                                                       \
+  }                                                                                  \
+  auto ::ff::fmi::jointCounts()->::ff::fmi::JointCounts { return {}; }               \
+  auto ::ff::fmi::createModel()->std::unique_ptr<::ff::fmi::ModelBase> {             \
+    return std::make_unique<ModelClass>();                                           \
   }
-#define FF_FMI_REGISTER_ROBOT_MODEL(ModelClass, describeFunction, minJ, maxJ, buildJ)  \
-  auto ::ff::fmi::jointCounts()->::ff::fmi::JointCounts { return {minJ, maxJ, buildJ}; } \
-  auto ::ff::fmi::modelDescription(int joints)->const ::ff::fmi::ModelDescription& {    \
+#define FF_FMI_REGISTER_ROBOT_MODEL(ModelClass, describeFunction, minJ, maxJ, buildJ)     \
+  auto ::ff::fmi::jointCounts()->::ff::fmi::JointCounts { return {minJ, maxJ, buildJ}; }  \
+  auto ::ff::fmi::modelDescription(int joints)->const ::ff::fmi::ModelDescription& {      \
     static const ::ff::fmi::detail::RobotTables tables(jointCounts(), &describeFunction); \
-    return tables.at(joints == 0 ? (buildJ) : joints);                                 \
-  }                                                                                    \
-  auto ::ff::fmi::modelDescription()->const ::ff::fmi::ModelDescription& {             \
-    return modelDescription(buildJ);                                                   \
-  }                                                                                    \
-  auto ::ff::fmi::createModel()->std::unique_ptr<::ff::fmi::ModelBase> {               \
-    return std::make_unique<ModelClass>();                                             \
+    return tables.at(joints == 0 ? (buildJ) : joints);                                    \
+  }                                                                                       \
+  auto ::ff::fmi::modelDescription()->const ::ff::fmi::ModelDescription& {                \
+    return modelDescription(buildJ);                                                      \
+  }                                                                                       \
+  auto ::ff::fmi::createModel()->std::unique_ptr<::ff::fmi::ModelBase> {                  \
+    return std::make_unique<ModelClass>();                                                \
   }
 #endif

@@ -13,10 +13,11 @@
 // (I_xx, I_yy, I_zz, I_xy, I_yz, I_xz) about the body's CoM in body axes.
 //
 // Names (i = 1..n, n the table's joint count: 7 for the chapter's arm, 6 .. 12 for a URDF's):
-//   robot.joints (constant local Integer n), robot.base.mass, robot.base.com[1..3], robot.base.inertia[1..6],
-//   robot.link[i].mass, robot.link[i].com[1..3], robot.link[i].inertia[1..6],
-//   robot.joint[i].xyz[1..3], robot.joint[i].rpy[1..3], robot.ee.xyz[1..3], robot.ee.rpy[1..3];
-//   target.mass, target.com[1..3] (end-effector frame), target.inertia[1..6].
+//   robot.joints (constant local Integer n), robot.base.mass, robot.base.com[1..3],
+//   robot.base.inertia[1..6], robot.link[i].mass, robot.link[i].com[1..3],
+//   robot.link[i].inertia[1..6], robot.joint[i].xyz[1..3], robot.joint[i].rpy[1..3],
+//   robot.ee.xyz[1..3], robot.ee.rpy[1..3]; target.mass, target.com[1..3] (end-effector frame),
+//   target.inertia[1..6].
 // Header-only; the FMU links the dynamics library for the RobotParams constructor.
 #pragma once
 
@@ -73,8 +74,7 @@ inline const char* inertiaDescription() {
 /// Declares the robot parameter block (names above) of an arm of `joints` joints for the
 /// RobotParams member of State, and records the count in the table (ModelDescription::joints).
 template <class State>
-void declareRobotParameters(Declarer<State>& d, ff::dyn::RobotParams State::* member,
-                            int joints) {
+void declareRobotParameters(Declarer<State>& d, ff::dyn::RobotParams State::* member, int joints) {
   using detail::declareFixedArray;
   using detail::declareFixedScalar;
   if (joints < 1 || joints > ff::dyn::kMaxJoints)
