@@ -298,8 +298,9 @@ void Sequence::step() {
 }
 
 /// resources/parameters.txt of the FMU under test ("" if it has none) and a scratch folder
-/// where damaged copies of it are written: every truncation, single-bit flip, removal or
-/// huge count of a valid file must make fmi2Instantiate refuse (fmu/common parameter_file).
+/// where damaged copies of it are written: every truncation, single-bit flip, removal, huge
+/// count or other joint count (huge, or another the binary takes: its table is another) of a
+/// valid file must make fmi2Instantiate refuse (fmu/common parameter_file).
 std::string g_resource, g_scratch;
 
 void loadResource(const std::string& dir) {
@@ -325,7 +326,10 @@ std::string damageResource(std::mt19937_64& rng) {
   std::string text = g_resource;
   const std::size_t at = std::uniform_int_distribution<std::size_t>(0, text.size() - 1)(rng);
   std::string what;
-  switch (std::uniform_int_distribution<int>(0, 3)(rng)) {
+  const std::size_t joints = text.find("\njoints ");
+  int kind = std::uniform_int_distribution<int>(0, 4)(rng);
+  if (kind == 3 && joints == std::string::npos) kind = 4;  // no joints line: removed instead
+  switch (kind) {
     case 0:
       text.resize(at);
       what = "truncated to " + std::to_string(at) + " bytes";
@@ -341,6 +345,16 @@ std::string damageResource(std::mt19937_64& rng) {
       const std::size_t e = text.find('\n', c + 1);
       text.replace(c + 7, e - c - 7, "4294967295");
       what = "count 4294967295";
+      break;
+    }
+    case 3: {
+      const std::size_t e = text.find('\n', joints + 1);
+      const int n = std::atoi(text.c_str() + joints + 8);
+      const char* counts[] = {"4294967295", "-1", "0"};
+      const int pick = std::uniform_int_distribution<int>(0, 4)(rng);
+      const std::string value = pick < 3 ? counts[pick] : std::to_string(pick == 3 ? n + 1 : n - 1);
+      text.replace(joints + 8, e - joints - 8, value);
+      what = "joints " + value;
       break;
     }
     default:
