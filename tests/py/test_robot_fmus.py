@@ -162,6 +162,9 @@ def test_arm_plant_puts_the_ee_where_pinocchio_does(arm_set, tmp_path, dist_fmu)
     ("truncated", "resources/parameters.txt: line "),
     ("bit flipped", "does not match the file's"),
     ("huge count", "exceeds the"),
+    ("huge joint count", "line 3: joints '4000000000' is not a joint count from 1 to 64"),
+    ("other joint count", "line 3: joints 13: model 'plant' takes 6 to 12 joints"),
+    ("another table's joint count", "line 4: written for another build of 'plant'"),
     ("wrong model", "written for model 'controller', this is 'plant'"),
 ])
 def test_damaged_resource_fails_to_instantiate(panda_set, tmp_path, damage, expected):
@@ -178,8 +181,15 @@ def test_damaged_resource_fails_to_instantiate(panda_set, tmp_path, damage, expe
         resource.write_bytes(text[:at] + bytes([text[at] ^ 0x01]) + text[at + 1:])
     elif damage == "huge count":
         resource.write_bytes(re.sub(rb"count \d+", b"count 4000000000", text))
+    elif damage == "huge joint count":
+        resource.write_bytes(text.replace(b"\njoints 7\n", b"\njoints 4000000000\n"))
+    elif damage == "other joint count":
+        resource.write_bytes(text.replace(b"\njoints 7\n", b"\njoints 13\n"))
+    elif damage == "another table's joint count":  # a count the binary takes: its table is 8's
+        resource.write_bytes(text.replace(b"\njoints 7\n", b"\njoints 8\n"))
     elif damage == "wrong model":
         resource.write_bytes(text.replace(b"model plant", b"model controller"))
+    assert damage == "removed" or resource.read_bytes() != text
     slave, messages = _instantiate(unzipped)
     assert slave is None
     assert len(messages) == 1 and "\n" not in messages[0], messages
