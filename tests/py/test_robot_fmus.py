@@ -441,13 +441,13 @@ def test_motion_leaving_the_workspace_everywhere_is_refused(tmp_path, dist_dir):
     assert not any(p.is_file() for p in out.rglob("*"))
 
 
-def test_freefloat_run_on_the_written_set(panda_set, tmp_path):
+def test_freefloat_run_on_the_written_set(arm_set, tmp_path):
     """`freefloat run DIR/freefloat.ssp` (with a scenario file and a --set of a robot
     parameter, as on dist/) works on a written set unchanged."""
     import csv
 
     from robotkit import ROOT
-    out, _ = panda_set
+    _, out, _ = arm_set
     r = clikit.run_cli(["run", str(out / "freefloat.ssp"), "--stop", "10", "--no-progress",
                         "--scenario", str(ROOT / "scenarios" / "ft_bias_step.json"),
                         "--set", "plant.target.mass=60", "--out", str(tmp_path / "run")])
