@@ -393,14 +393,15 @@ def test_panda_fmus_alone_log_nothing(panda_set, name):
     assert all(np.isfinite(result[n]).all() for n in result.dtype.names)
 
 
-def test_panda_plant_win64_under_wine_reads_its_resource(panda_set, build_dir, tmp_path):
+def test_arm_plant_win64_under_wine_reads_its_resource(arm_set, build_dir, tmp_path):
     """The win64 binary finds resources/parameters.txt from a Windows resource URI
-    (file:///Z:/...) and runs the Panda as the linux64 binary does (tests/fmu_runner, the
+    (file:///Z:/...), builds the table of its joint count, and runs each arm as the linux64
+    binary does (tests/fmu_runner, the
     acceleration-mode profile; the tolerance of test_win64_wine.py's plant in that mode)."""
     from fmurun import WINE, profiles, run, wine_env
     from test_win64_wine import DEFAULT_TOLERANCE
 
-    out, _ = panda_set
+    _, out, _ = arm_set
     unzipped = fmikit.extract_fmu(out / "plant.fmu", tmp_path / "fmu")
     native = build_dir / "tests" / "fmu_runner" / "fmu_runner"
     exe = build_dir / "win64" / "tests" / "fmu_runner" / "fmu_runner.exe"
