@@ -6,7 +6,9 @@
 - the binary builds the table its resources/parameters.txt names (`joints n`) and accepts only
   the description of that table: an FMU of 6 joints with the 7-joint description, or without
   its file, fails to instantiate with one line;
-- an FMU state of a 6-joint instance is refused by a 7-joint one (the snapshot's GUID tag).
+- an FMU state of a 6-joint instance is refused by a 7-joint one (the snapshot's GUID tag);
+- the UR5's replay and a generated 12-joint arm (the largest count) run where Pinocchio puts
+  them.
 """
 
 from __future__ import annotations
@@ -30,6 +32,42 @@ COUNTS = range(6, 13)
 #: The arrays of the joint count, by FMU (other arrays, e.g. Kv[1..6], are fixed).
 JOINT_ARRAYS = {"plant": ("q", "qd", "qdd_cmd", "tau", "q0", "qd0", "limits.effort"),
                 "controller": ("q", "qd", "qdd_cmd"), "controller_gj": ("q", "qd", "qdd_cmd")}
+
+
+def _arm_urdf(n: int) -> str:
+    """A serial arm of n revolute joints, axes alternating z, y, x, 0.18 m links."""
+    axes = ["0 0 1", "0 1 0", "1 0 0"]
+    parts = ['<?xml version="1.0"?>', f'<robot name="arm{n}">',
+             '<link name="root"><inertial><mass value="5"/><origin xyz="0 0 0"/>'
+             '<inertia ixx="0.05" iyy="0.05" izz="0.05" ixy="0" ixz="0" iyz="0"/>'
+             '</inertial></link>']
+    parent = "root"
+    for i in range(1, n + 1):
+        parts.append(f'<link name="l{i}"><inertial><mass value="{2.0 - 0.1 * i:.2f}"/>'
+                     '<origin xyz="0 0 0.09"/><inertia ixx="0.006" iyy="0.006" izz="0.002" '
+                     'ixy="0" ixz="0" iyz="0"/></inertial></link>')
+        z = 0.1 if i == 1 else 0.18
+        parts.append(f'<joint name="j{i}" type="revolute"><parent link="{parent}"/>'
+                     f'<child link="l{i}"/><origin xyz="0 0 {z}" rpy="0 0 0"/>'
+                     f'<axis xyz="{axes[(i - 1) % 3]}"/>'
+                     '<limit effort="100" velocity="2" lower="-3" upper="3"/></joint>')
+        parent = f"l{i}"
+    parts.append('<link name="tool"/>')
+    parts.append(f'<joint name="tool_fixed" type="fixed"><parent link="{parent}"/>'
+                 '<child link="tool"/><origin xyz="0 0 0.1"/></joint>')
+    parts.append("</robot>")
+    return "\n".join(parts) + "\n"
+
+
+@pytest.fixture(scope="module")
+def arm12_set(tmp_path_factory, dist_dir):
+    """The largest arm the binaries take: 12 joints, axes alternating z, y, x."""
+    where = tmp_path_factory.mktemp("arm12")
+    (where / "arm12.urdf").write_text(_arm_urdf(12))
+    mount = Placement(np.eye(3), np.array([0.3, 0.0, 0.5]))
+    written = write_fmus(where / "arm12.urdf", "tool", where / "out", dist_dir,
+                         satellite=Satellite(CHAPTER_BASE, mount))
+    return where / "out", written, where / "arm12.urdf", mount
 
 
 @pytest.fixture(scope="module")
@@ -169,3 +207,33 @@ def test_the_replay_draws_the_six_joint_arm_where_the_plant_puts_it(ur5_set):
         # the plant's placement chain in doubles: rounding only (~1e-15 m)
         np.testing.assert_allclose(ee, [d[f"plant.ee.r[{i}]"][k] for i in (1, 2, 3)], rtol=0,
                                    atol=1e-12)
+
+
+def test_a_twelve_joint_arm_runs_where_pinocchio_puts_it(arm12_set, tmp_path):
+    """12 joints: the plant FMU's end-effector at q0 is Pinocchio's reading of the URDF
+    (1e-12 m: a product of ~14 placements, rounding a few 1e-16), and the Table 4 laws track
+    its motion in our master with the ordering none > gradient > composite."""
+    import pinocchio as pin
+    from conftest import SharedRuns
+    from robotkit import oracle, pin_configuration
+
+    from freefloat.report.analysis import rms_position_error
+    from freefloat.report.table4 import VARIANTS
+    out, written, urdf, mount = arm12_set
+    assert written.robot.n == 12
+    probe = fmikit.Probe(fmikit.extract_fmu(out / "plant.fmu", tmp_path / "plant"), name="arm12")
+    probe.start(stop_time=1.0)
+    ee = probe.reals([f"ee.r[{k}]" for k in (1, 2, 3)])
+    q = probe.reals([f"q[{k}]" for k in range(1, 13)])
+    probe.free()
+    np.testing.assert_array_equal(q, written.q0)
+    model = oracle(urdf, written.robot)
+    data = model.createData()
+    pin.framesForwardKinematics(model, data,
+                                pin_configuration(model, pin.SE3(mount.R, mount.p), written.q0))
+    np.testing.assert_allclose(ee, data.oMf[model.getFrameId("tool")].translation, rtol=0,
+                               atol=1e-12)
+    runs = SharedRuns(out / "freefloat.ssp", tmp_path)
+    rms = {law: rms_position_error(runs(VARIANTS[law]).data)
+           for law in ("none", "gradient", "composite")}
+    assert rms["none"] > rms["gradient"] > rms["composite"], rms
