@@ -66,8 +66,8 @@ class ControllerBase : public ff::fmi::ModelT<ControllerState> {
     qd_ = Eigen::Map<const Eigen::VectorXd>(s.qd, n);
     ff::dyn::forwardKinematics(m, d, ff::dyn::Vec3::Zero(), ff::dyn::Quat::Identity(), q_);
     ff::dyn::computeJacobian(m, d);
+    v_.resize(6 + n);  // fixed capacity: no allocation
     v_.head<6>() = ff::dyn::baseTwistFromEe(m, d, nu, qd_);
-    v_.resize(6 + n);
     v_.tail(n) = qd_;
     ff::dyn::crbaTopRows(m, d);  // both laws read the base rows of M only
   }
