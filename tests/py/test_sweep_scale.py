@@ -237,8 +237,14 @@ def test_a_worker_killed_mid_study_loses_no_row_and_writes_none_twice(tmp_path, 
         def arrived(row: dict) -> None:
             seen.append(row)
             if len(seen) == 1:
+                # The row may be w0's own last batch, its next one not assigned yet at this
+                # instant (a loaded machine): wait, briefly, until it holds one, then kill it.
                 w0 = _named(monitor, "w0")
-                lost.extend(monitor.processing(workers=[w0])[w0])
+                deadline = time.monotonic() + 30
+                while not (held := monitor.processing(workers=[w0])[w0]) and \
+                        time.monotonic() < deadline:
+                    time.sleep(0.005)
+                lost.extend(held)
                 os.killpg(procs[1].pid, signal.SIGKILL)
 
         r = sweep(study, tmp_path / "killed", scheduler=address, batch=3, progress=False,
