@@ -207,8 +207,13 @@ class Recorder:
         self.fill = max(self.fill, r + 1)
 
     def flush(self) -> None:
-        """Hands the buffered rows to the writers, with Ctrl-C held back until every writer
-        has them (an interrupt between two writers would give the first one the rows twice)."""
+        """Hands the buffered rows to the writers, with Ctrl-C held back while they write.
+
+        A Ctrl-C that came before the mask (during the C loop that calls this) still raises
+        KeyboardInterrupt in the middle of the writes; the chunk then stays buffered and the
+        flush of close() writes it again. Each writer's write is keyed by the chunk's first
+        row (``rec.written`` during the call) and replaces what an interrupted write of that
+        chunk left, so a chunk is never written twice."""
         if not self.fill:
             return
         with _sigint_held():
@@ -221,8 +226,8 @@ class Recorder:
         free = [self._free(name, base, ks) for name, base in self.free]
         for sink in self.sinks:
             sink.write(self, ks, time, block, free)
-        self.written += self.fill
-        self.fill = 0
+        # One statement (no interrupt between the two stores): the chunk is written.
+        self.written, self.fill = self.written + self.fill, 0
 
     def _free(self, name: str, base: float, ks: np.ndarray) -> np.ndarray:
         state = self.changes.free.get(name)
@@ -266,22 +271,23 @@ class Recorder:
 
 
 class MemorySink:
-    """The chunks of an in-memory run: per chunk its columns ((kind, position) of y and u)
-    and a copy of its rows."""
+    """The chunks of an in-memory run, by first row: per chunk its columns ((kind, position)
+    of y and u) and a copy of its rows. One store per chunk, keyed by its first row: the
+    write of an interrupted flush, done again, replaces it."""
 
     def __init__(self) -> None:
-        self.chunks: list[tuple[dict[tuple[str, int], int], np.ndarray]] = []
+        self.chunks: dict[int, tuple[dict[tuple[str, int], int], np.ndarray]] = {}
 
     def write(self, rec: Recorder, ks, time, block: np.ndarray, free) -> None:
         ny = rec.rec_y.size
         where = {("y", int(i)): j for j, i in enumerate(rec.rec_y)}
         where.update({("u", int(p)): ny + j for j, p in enumerate(rec.rec_u)})
-        self.chunks.append((where, block.copy()))
+        self.chunks[rec.written] = (where, block.copy())
 
     def column(self, kind: str, index: int, rows: int) -> np.ndarray:
         """The first `rows` values of a buffered column; NaN where it was not buffered."""
         parts = [block[:, where[(kind, index)]] if (kind, index) in where else
-                 np.full(block.shape[0], np.nan) for where, block in self.chunks]
+                 np.full(block.shape[0], np.nan) for where, block in self.chunks.values()]
         out = np.concatenate(parts) if parts else np.empty(0)
         return out[:rows]
 

@@ -51,17 +51,21 @@ class ParquetSink:
         self.schema = pa.schema([pa.field(n, pa.float64()) for n in self.names],
                                 metadata={"freefloat": json.dumps({"status": "incomplete"})})
         self.count = 0
+        self.start = -1  # first row of the last chunk written
 
     def write(self, rec: Recorder, ks, time, block: np.ndarray, free) -> None:
         import pyarrow.parquet as pq
 
         cols = [time, *block.T, *free]
         table = self.pa.Table.from_arrays([self.pa.array(c) for c in cols], schema=self.schema)
-        name = self.parts / f"part-{self.count:06d}.parquet"
+        again = rec.written == self.start  # the chunk of an interrupted flush: replace it
+        index = self.count - 1 if again else self.count
+        name = self.parts / f"part-{index:06d}.parquet"
         tmp = name.with_suffix(".tmp")
         pq.write_table(table, tmp, use_dictionary=False)  # floats: a dictionary costs ~60 MB
         os.replace(tmp, name)  # a killed process leaves whole chunks only
-        self.count += 1
+        if not again:
+            self.count, self.start = self.count + 1, rec.written
 
     def close(self, meta: dict) -> None:
         """Merges the chunks into one file (one chunk in memory at a time) with the final
@@ -94,8 +98,14 @@ class CsvSink:
         self.file = open(out / f"{stem}.csv", "w")  # noqa: SIM115 (open for the whole run)
         self.file.write(",".join(["time", *names]) + "\n")
         self.file.flush()
+        self.start, self.offset = -1, self.file.tell()  # the last chunk: first row, where
 
     def write(self, rec: Recorder, ks, time, block: np.ndarray, free) -> None:
+        if rec.written == self.start:  # the chunk of an interrupted flush: what it left goes
+            self.file.seek(self.offset)
+            self.file.truncate()
+        else:
+            self.start, self.offset = rec.written, self.file.tell()
         np.savetxt(self.file, np.column_stack([time, block, *free]) if free else
                    np.column_stack([time, block]), fmt="%.12g", delimiter=",")
         self.file.flush()

@@ -140,7 +140,11 @@ def test_a_run_stopped_mid_way_leaves_a_readable_partial_file(freefloat_ssp: Pat
     assert 600 <= n < 20001
     full = shared_run("Composite").data[:n]
     names = ["time", "plant.ee.r[1]", "plant.ee.r[2]", "plant.ee.r[3]"]
-    assert _bits(r.data) == _bits(repack_fields(full[names]))
+    got, want = r.data, repack_fields(full[names])
+    differ = [k for k in range(n) if got[k].tobytes() != want[k].tobytes()]
+    assert differ == [], (f"{len(differ)} of {n} rows differ, first {differ[:3]}: "
+                          f"{got[differ[0]]} vs {want[differ[0]]}" if differ else "")
+    assert _bits(got) == _bits(want)
     # The CSV is written after the Parquet chunk: killed between, it has a chunk less (and
     # perhaps a line cut short, which is not a row).
     lines = (out / "result.csv").read_bytes().split(b"\n")[1:-1]
@@ -228,3 +232,48 @@ def test_a_csv_only_result_reads_to_its_last_whole_line(freefloat_ssp: Path, tmp
     text = (tmp_path / "result.csv").read_bytes()
     (tmp_path / "result.csv").write_bytes(text[:text.rindex(b"\n", 0, -1) + 5])  # 4 bytes on
     assert len(load_result(tmp_path)) == 300
+
+
+def test_a_flush_interrupted_mid_write_writes_each_chunk_once(tmp_path: Path, monkeypatch):
+    """A Ctrl-C that arrived before the flush masked SIGINT raises KeyboardInterrupt in the
+    middle of its writes (here: the CSV writer, after half its lines, on the second chunk,
+    the Parquet and memory writers having written it); the flush of close() writes that chunk
+    again, and every writer has each row once (it was the second chunk twice, now and then,
+    in test_a_run_stopped_mid_way_leaves_a_readable_partial_file)."""
+    import types
+
+    from freefloat.cosim.recorder import MemorySink, Recorder
+    from freefloat.cosim.sinks import CsvSink, ParquetSink
+
+    names = ["a", "b"]
+    memory = MemorySink()
+    sinks = [memory, ParquetSink(tmp_path, "result", names, {}),
+             CsvSink(tmp_path, "result", names, {})]
+    rec = Recorder(names, [0, 1], [], [], types.SimpleNamespace(free={}), 1, 0.0, 1e-3, sinks,
+                   chunk_rows=4)
+    calls = []
+    real = np.savetxt
+
+    def interrupted(file, rows, **kw):  # the CSV writer's savetxt
+        calls.append(float(rows[0, 0]))
+        if len(calls) == 2:  # half the chunk's lines, a line cut short, then the interrupt
+            real(file, rows[:2], **kw)
+            file.write("0.00")
+            raise KeyboardInterrupt
+        real(file, rows, **kw)
+
+    monkeypatch.setattr(np, "savetxt", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        for k in range(10):
+            rec.push(k, np.array([k, -k], dtype=float), np.empty(0))
+    assert k == 8 and calls == [0, 4e-3]  # the second chunk's flush, from the push of row 8
+    rec.close({"status": "interrupted"})
+    assert calls == [0, 4e-3, 4e-3]
+    want = np.column_stack([np.arange(8) * 1e-3, np.arange(8), -np.arange(8)])
+    table = pq.read_table(tmp_path / "result.parquet")
+    np.testing.assert_array_equal(np.column_stack([table[c].to_numpy() for c in
+                                                   ["time", *names]]), want)
+    np.testing.assert_allclose(np.loadtxt(tmp_path / "result.csv", delimiter=",", skiprows=1),
+                               want, rtol=1e-11, atol=0)
+    assert list(memory.chunks) == [0, 4]
+    np.testing.assert_array_equal(memory.column("y", 0, 8), np.arange(8))
