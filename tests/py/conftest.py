@@ -176,3 +176,17 @@ def ssp_system(ssp_generator, ssp_fmus):
     """ssp/system.toml resolved against the archive's FMUs (generate.System): what the archive's
     structure must be, derived from the hand-written table and the FMUs' variables."""
     return ssp_generator.load(ROOT / "ssp" / "system.toml", list(ssp_fmus.values()))
+
+
+@pytest.fixture(scope="session")
+def panda_set(tmp_path_factory, dist_dir):
+    """The Panda's FMU set as README's row writes it (robotkit.write_arm): (out, Written)."""
+    from robotkit import write_arm
+    return write_arm(tmp_path_factory.mktemp("panda"), dist_dir, "panda")
+
+
+@pytest.fixture(scope="session")
+def ur5_set(tmp_path_factory, dist_dir):
+    """The UR5's FMU set (6 joints) as README's row writes it: (out, Written)."""
+    from robotkit import write_arm
+    return write_arm(tmp_path_factory.mktemp("ur5"), dist_dir, "ur5")

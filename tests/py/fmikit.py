@@ -187,6 +187,22 @@ def extract_fmu(fmu: pathlib.Path, where: pathlib.Path) -> pathlib.Path:
     return pathlib.Path(extract(str(fmu), unzipdir=str(where)))
 
 
+def try_instantiate(unzipped: pathlib.Path) -> tuple[FMU2Slave | None, list[str]]:
+    """fmi2Instantiate of an extracted FMU with its own GUID: (the instance, or None if it was
+    refused) and what it logged. The callbacks live as long as the instance."""
+    md = read_model_description(str(unzipped))
+    log = Log()
+    callbacks = callbacks_for(log)
+    slave = FMU2Slave(guid=md.guid, unzipDirectory=str(unzipped),
+                      modelIdentifier=md.coSimulation.modelIdentifier, instanceName="robot")
+    try:
+        slave.instantiate(callbacks=callbacks)
+    except Exception:
+        return None, log.messages()
+    slave.callbacks = callbacks
+    return slave, log.messages()
+
+
 class LoggedSlave:
     """One instance of an extracted FMU, logging on, through fmpy's FMU2Slave (self.fmu).
     Messages go to self.log as (status, message), formatted by fmpy's logger proxy; self.vr and

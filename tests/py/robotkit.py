@@ -14,7 +14,7 @@ import numpy as np
 import pinocchio as pin
 
 from freefloat.robot import Robot
-from freefloat.robot.spatial import rpy_matrix
+from freefloat.robot.spatial import Placement, rpy_matrix
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 ROBOTS = ROOT / "robots"
@@ -22,6 +22,25 @@ ROBOTS = ROOT / "robots"
 SHIPPED = {"chapter": (ROBOTS / "chapter.urdf", "ee", 7),
            "panda": (ROBOTS / "panda" / "panda.urdf", "panda_hand_tcp", 7),
            "ur5": (ROBOTS / "ur5" / "ur5_robot.urdf", "ee_link", 6)}
+
+
+#: Where the README's rows mount a third-party arm's root on the chapter's base (the chapter's
+#: shoulder position).
+MOUNT = Placement(np.eye(3), np.array([0.3, 0.0, 0.5]))
+#: The shipped third-party arms on the chapter's base, as the README's rows write them: the
+#: Panda in Franka's "ready" posture (its amplitude search takes three runs), the UR5 (6
+#: joints: FMUs of another joint count than the build's 7) at its default q0 (deg).
+ARMS = {"panda": [0, -45, 0, -135, 0, 90, 45], "ur5": None}
+
+
+def write_arm(out: pathlib.Path, dist: pathlib.Path, name: str):
+    """`freefloat fmus` of a shipped arm as its README row: (out, the Written)."""
+    from freefloat.robot.arrange import CHAPTER_BASE
+    from freefloat.robot.fmus import Satellite, write_fmus
+    path, ee, _ = SHIPPED[name]
+    written = write_fmus(path, ee, out, dist, satellite=Satellite(CHAPTER_BASE, MOUNT),
+                         q0_deg=ARMS[name])
+    return out, written
 
 
 def oracle(path: pathlib.Path, robot: Robot) -> pin.Model:

@@ -21,40 +21,13 @@ import fmikit
 import numpy as np
 import pinocchio as pin
 import pytest
-from fmpy.fmi2 import FMU2Slave
-from robotkit import SHIPPED
+from robotkit import ARMS, MOUNT, SHIPPED
 
 from freefloat.errors import FreeFloatError, UrdfError
 from freefloat.robot.arrange import CHAPTER_BASE
 from freefloat.robot.fmu_writer import format_real
 from freefloat.robot.fmus import AMPLITUDES, FMUS, Satellite, write_fmus
 from freefloat.robot.spatial import Placement
-
-MOUNT = Placement(np.eye(3), np.array([0.3, 0.0, 0.5]))  # the chapter's shoulder position
-
-
-#: The shipped third-party arms on the chapter's base, as the README's rows write them: the
-#: Panda in Franka's "ready" posture (its amplitude search takes three runs), the UR5 (6
-#: joints: FMUs of another joint count than the build's 7) at its default q0.
-ARMS = {"panda": [0, -45, 0, -135, 0, 90, 45], "ur5": None}
-
-
-def _write_arm(tmp_path_factory, dist_dir, name):
-    path, ee, _ = SHIPPED[name]
-    out = tmp_path_factory.mktemp(name)
-    written = write_fmus(path, ee, out, dist_dir, satellite=Satellite(CHAPTER_BASE, MOUNT),
-                         q0_deg=ARMS[name])
-    return out, written
-
-
-@pytest.fixture(scope="module")
-def panda_set(tmp_path_factory, dist_dir):
-    return _write_arm(tmp_path_factory, dist_dir, "panda")
-
-
-@pytest.fixture(scope="module")
-def ur5_set(tmp_path_factory, dist_dir):
-    return _write_arm(tmp_path_factory, dist_dir, "ur5")
 
 
 @pytest.fixture(params=sorted(ARMS))
@@ -102,20 +75,6 @@ def test_written_set(panda_set):
     assert mass != "140"  # the satellite and the Panda's root: not dist/'s default
     assert re.search(r"<code>robot\.base\.mass</code></td>(?:<td>[^<]*</td>){4}<td>"
                      + re.escape(mass) + "</td>", page), mass
-
-
-def _instantiate(unzipped, guid=None) -> tuple[FMU2Slave | None, list[str]]:
-    md = fmikit.read_model_description(str(unzipped))
-    log = fmikit.Log()
-    callbacks = fmikit.callbacks_for(log)
-    slave = FMU2Slave(guid=guid or md.guid, unzipDirectory=str(unzipped),
-                      modelIdentifier=md.coSimulation.modelIdentifier, instanceName="robot")
-    try:
-        slave.instantiate(callbacks=callbacks)
-    except Exception:
-        return None, log.messages()
-    slave.callbacks = callbacks  # alive as long as the instance
-    return slave, log.messages()
 
 
 def test_arm_plant_puts_the_ee_where_pinocchio_does(arm_set, tmp_path, dist_fmu):
@@ -190,7 +149,7 @@ def test_damaged_resource_fails_to_instantiate(panda_set, tmp_path, damage, expe
     elif damage == "wrong model":
         resource.write_bytes(text.replace(b"model plant", b"model controller"))
     assert damage == "removed" or resource.read_bytes() != text
-    slave, messages = _instantiate(unzipped)
+    slave, messages = fmikit.try_instantiate(unzipped)
     assert slave is None
     assert len(messages) == 1 and "\n" not in messages[0], messages
     assert messages[0].startswith("fmi2Instantiate: ") and expected in messages[0], messages
@@ -201,7 +160,7 @@ def test_unchanged_resource_instantiates_and_dist_fmu_still_does(panda_set, tmp_
     out, _ = panda_set
     for fmu, where in ((out / "plant.fmu", tmp_path / "ours"), (dist_fmu("plant"), tmp_path / "d")):
         where.mkdir()
-        slave, messages = _instantiate(fmikit.extract_fmu(fmu, where))
+        slave, messages = fmikit.try_instantiate(fmikit.extract_fmu(fmu, where))
         assert slave is not None, messages
         slave.freeInstance()
 

@@ -21,8 +21,6 @@ import fmikit
 import numpy as np
 import pytest
 from fmpy import read_model_description
-from fmpy.fmi2 import FMU2Slave
-from robotkit import SHIPPED
 
 from freefloat.robot.arrange import CHAPTER_BASE
 from freefloat.robot.fmus import ROBOT_FMUS, Satellite, write_fmus
@@ -70,14 +68,6 @@ def arm12_set(tmp_path_factory, dist_dir):
     return where / "out", written, where / "arm12.urdf", mount
 
 
-@pytest.fixture(scope="module")
-def ur5_set(tmp_path_factory, dist_dir):
-    path, ee, _ = SHIPPED["ur5"]
-    out = tmp_path_factory.mktemp("ur5")
-    mount = Placement(np.eye(3), np.array([0.3, 0.0, 0.5]))  # the README's row
-    return out, write_fmus(path, ee, out, dist_dir, satellite=Satellite(CHAPTER_BASE, mount))
-
-
 @pytest.mark.parametrize("name", ROBOT_FMUS)
 def test_the_builds_count_is_the_fmus_own_description(dist_dir, dist_fmu, name):
     folder = dist_dir / "descriptions" / name / "7"
@@ -114,46 +104,32 @@ def test_every_count_is_a_valid_description_of_its_own(dist_dir, name, tmp_path)
     assert len(guids) == len(COUNTS)  # a table per count, a GUID per table
 
 
-def _instantiate(unzipped) -> tuple[FMU2Slave | None, list[str]]:
-    md = fmikit.read_model_description(str(unzipped))
-    log = fmikit.Log()
-    callbacks = fmikit.callbacks_for(log)
-    slave = FMU2Slave(guid=md.guid, unzipDirectory=str(unzipped),
-                      modelIdentifier=md.coSimulation.modelIdentifier, instanceName="robot")
-    try:
-        slave.instantiate(callbacks=callbacks)
-    except Exception:
-        return None, log.messages()
-    slave.callbacks = callbacks
-    return slave, log.messages()
-
-
 def test_the_description_must_be_the_resources_count(ur5_set, dist_dir, tmp_path):
     out, written = ur5_set
     assert written.robot.n == 6
     good = fmikit.extract_fmu(out / "plant.fmu", tmp_path / "good")
-    slave, messages = _instantiate(good)
+    slave, messages = fmikit.try_instantiate(good)
     assert slave is not None, messages
     slave.freeInstance()
     # The 7-joint description beside the 6-joint resource: another table, another GUID.
     seven = fmikit.extract_fmu(out / "plant.fmu", tmp_path / "seven")
     shutil.copyfile(dist_dir / "descriptions" / "plant" / "7" / "modelDescription.xml",
                     seven / "modelDescription.xml")
-    slave, messages = _instantiate(seven)
+    slave, messages = fmikit.try_instantiate(seven)
     assert slave is None and len(messages) == 1, messages
     assert "does not match this binary of model 'plant'" in messages[0]
     assert "with its resources/parameters.txt" in messages[0]
     # The 6-joint description without the resource: the binary builds its own 7-joint table.
     bare = fmikit.extract_fmu(out / "plant.fmu", tmp_path / "bare")
     (bare / "resources" / "parameters.txt").unlink()
-    slave, messages = _instantiate(bare)
+    slave, messages = fmikit.try_instantiate(bare)
     assert slave is None and len(messages) == 1, messages
     assert "no resources/parameters.txt" in messages[0]
     # A count the binary does not take: one line naming the file and the range.
     text = (good / "resources" / "parameters.txt").read_text()
     assert "\njoints 6\n" in text
     (good / "resources" / "parameters.txt").write_text(text.replace("\njoints 6\n", "\njoints 5\n"))
-    slave, messages = _instantiate(good)
+    slave, messages = fmikit.try_instantiate(good)
     assert slave is None and messages == [
         "fmi2Instantiate: resources/parameters.txt: line 3: joints 5: model 'plant' takes 6 "
         "to 12 joints"], messages
