@@ -101,8 +101,9 @@ struct Table {
   std::string guid;     ///< computeGuid(md)
 };
 
-/// The table for a joint count (0: the build's), checked once for every count the model takes:
-/// a function-local static, thread-safe without a mutex (the win64 build has none).
+/// The table for a joint count (0: the build's; instantiate has refused a count outside the
+/// model's range), checked once for every count the model takes: a function-local static,
+/// thread-safe without a mutex (the win64 build has none).
 const Table& tableFor(int joints) {
   static const std::vector<Table> tables = [] {
     const JointCounts range = jointCounts();
@@ -120,9 +121,7 @@ const Table& tableFor(int joints) {
     return all;
   }();
   const JointCounts range = jointCounts();
-  const int n = joints == 0 ? range.build : joints;
-  modelDescription(n);  // throws, naming the range, for a count the model does not take
-  return tables[static_cast<std::size_t>(n - range.min)];
+  return tables.at(static_cast<std::size_t>((joints == 0 ? range.build : joints) - range.min));
 }
 
 fmi2Component instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2String fmuGUID,
