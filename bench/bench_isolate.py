@@ -1,5 +1,5 @@
 """Benchmark of --isolate (not a test): what a run's macro step costs when FMUs run in
-processes of their own (freefloat/cosim/isolate.py), against the same run in this process.
+processes of their own (freefloat/cosim/isolation/client.py), against the same run in this process.
 
     .venv/bin/python bench/bench_isolate.py [--steps N] [--runs R] [--build DIR]
 

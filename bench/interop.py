@@ -25,7 +25,7 @@ from typing import Iterator, Sequence
 
 import numpy as np
 
-from freefloat.cosim.archive import SspArchive
+from freefloat.cosim.loading.archive import SspArchive
 from freefloat.errors import FreeFloatError
 
 FMPY_GAPS = [

@@ -149,7 +149,7 @@ fi
 # --- Python environment ----------------------------------------------------------------------
 py=python3
 stamp="$top/.venv/.requirements.sha"
-want=$(cat requirements.txt pyproject.toml setup.py freefloat/cosim/_stepper.c | sha256sum | cut -d' ' -f1)
+want=$(cat requirements.txt pyproject.toml setup.py freefloat/cosim/stepping/_stepper.c | sha256sum | cut -d' ' -f1)
 if [ ! -x "$top/.venv/bin/python" ]; then
   "$py" -m venv "$top/.venv"
 fi

@@ -9,9 +9,9 @@ import tempfile
 import time
 from pathlib import Path
 
-from freefloat.cosim.load import check_replacements
+from freefloat.cosim.loading.pipeline import check_replacements
+from freefloat.cosim.loading.replace import Check, group
 from freefloat.cosim.master import Master, Recording, load_result
-from freefloat.cosim.replace import Check, group
 from freefloat.errors import FreeFloatError, OutputError, ParameterError
 from freefloat.report.analysis import (
     ACTUAL,

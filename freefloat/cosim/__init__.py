@@ -1,16 +1,26 @@
 """The co-simulation engine: one run of an SSP variant on its FMUs (DESIGN §8).
 
-Owns the safe opening of archives and XML (``archive``), the system description (``ssp``),
-binding components, units and parameter values (``binding``, ``units``), users' FMUs in place
-of components and their check (``replace``), the transfer schedule (``graph``), the FMU
-instances (``instances``; isolated ones behind a server process: ``isolate``,
-``fmu_server``), the stepping loops (``stepper`` and
-the C loop ``_stepper.c``; ``pacing`` for real time), changes between steps (``modifiers``,
-``scenario``), the record in bounded memory and its files (``recorder``, read back by
-``resultfile``; DESIGN §15) and the master that puts them together (``master``).
+A run takes the path of the folders, each a topic of its own:
+
+    loading/     the archive opened safely, the system description read, users' FMUs put in
+                 place of components and checked, components bound to their FMUs (variables,
+                 units, parameter values), the transfer schedule and the buffers it moves
+                 values through: a pipeline of stages, each entered once (loading/pipeline.py)
+    isolation/   FMUs in processes of their own (--isolate, DESIGN §16): the master's side,
+                 the server process and the framing both speak
+    changes/     what a scripted change acts on (libcosim's manipulator actions) and OSP
+                 scenario files
+    recording/   the record in bounded memory, its writers (memory, Parquet, CSV, JSON), the
+                 result of a run and its files read back (DESIGN §15)
+    stepping/    the FMU instances, the communication point, the Python and C loops, pacing
+                 and progress
+
+and ``master.py`` puts them together (``access.py``: reading and changing a run between its
+steps).
 
 May import: the standard library, numpy, lxml, fmpy, pyarrow (only to write and read result
-files) and ``freefloat.errors``. It imports
-nothing from ``freefloat.study``, ``freefloat.report`` or ``freefloat.cli``
-(tests/py/test_layout.py walks every module's imports to keep it so).
+files) and ``freefloat.errors``. It imports nothing from ``freefloat.study``,
+``freefloat.report`` or ``freefloat.cli``. Inside, a folder imports only the folders before it
+in the list below (tests/py/test_layout.py walks every module's imports to keep it so):
+isolation, loading, changes, recording, stepping; ``master`` and ``access`` import any.
 """

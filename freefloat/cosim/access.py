@@ -8,10 +8,10 @@ from typing import TYPE_CHECKING
 from freefloat.errors import FreeFloatError
 
 if TYPE_CHECKING:
-    from freefloat.cosim.buffers import Buffers
-    from freefloat.cosim.instances import Instances
-    from freefloat.cosim.modifiers import Changes
-    from freefloat.cosim.stepping import Stepping
+    from freefloat.cosim.changes.modifiers import Changes
+    from freefloat.cosim.loading.buffers import Buffers
+    from freefloat.cosim.stepping.instances import Instances
+    from freefloat.cosim.stepping.loop import Stepping
 
 
 class BetweenSteps:

@@ -1,11 +1,12 @@
 """The co-simulation master of DESIGN §8, on fmpy's FMU2Slave.
 
-One run: the archive loaded as a pipeline of five stages (load.py: open safely, read the system
-description, bind components and units, schedule, allocate), then the FMUs instantiated,
-initialized and stepped (stepping.py), changes applied between steps (modifiers.py; a scenario,
-scenario.py, is a list of them at given times), the record kept in a bounded buffer and, for
-a streamed run, written to its files as it goes (recorder.py), and the result collected
-(result.py; resultfile.py reads a streamed run's files).
+One run: the archive loaded as a pipeline of five stages (loading/pipeline.py: open safely,
+read the system description, bind components and units, schedule, allocate), then the FMUs
+instantiated, initialized and stepped (stepping/loop.py), changes applied between steps
+(changes/modifiers.py; a scenario, changes/scenario.py, is a list of them at given times), the
+record kept in a bounded buffer and, for a streamed run, written to its files as it goes
+(recording/recorder.py), and the result collected (recording/result.py; recording/resultfile.py
+reads a streamed run's files).
 
 The run can be driven step by step (initialize, step_until, get/set/bias/reset between steps,
 result); `run` and `simulate` are that with no change between the first and the last step.
@@ -19,16 +20,16 @@ from typing import Mapping, Sequence
 
 import freefloat
 from freefloat.cosim.access import BetweenSteps
-from freefloat.cosim.limits import check_points, count_points
-from freefloat.cosim.load import load_run
-from freefloat.cosim.modifiers import Changes
-from freefloat.cosim.pacing import Pacer
-from freefloat.cosim.recorder import MemorySink, Recorder, Recording, Sums
-from freefloat.cosim.result import SimulationResult, collect, plan
-from freefloat.cosim.resultfile import StreamedResult, load_result
-from freefloat.cosim.scenario import Scenario, load_scenario
-from freefloat.cosim.sinks import file_sinks
-from freefloat.cosim.stepping import Stepping
+from freefloat.cosim.changes.modifiers import Changes
+from freefloat.cosim.changes.scenario import Scenario, load_scenario
+from freefloat.cosim.loading.limits import check_points, count_points
+from freefloat.cosim.loading.pipeline import load_run
+from freefloat.cosim.recording.recorder import MemorySink, Recorder, Recording, Sums
+from freefloat.cosim.recording.result import SimulationResult, collect, plan
+from freefloat.cosim.recording.resultfile import StreamedResult, load_result
+from freefloat.cosim.recording.sinks import file_sinks
+from freefloat.cosim.stepping.loop import Stepping
+from freefloat.cosim.stepping.pacing import Pacer
 from freefloat.errors import IsolationError, OutputError, ScenarioError, SspError
 
 __all__ = ["Master", "Recording", "SimulationResult", "StreamedResult", "load_result",
@@ -47,7 +48,7 @@ class Master(BetweenSteps):
     workdir: where the temporary extraction goes (default: the system's temp dir).
     replace: component -> a user's FMI 2.0 co-simulation FMU taking its place and its
         connections by variable name, after the compatibility check (replace.py; `check`).
-    isolate: FMUs that run in a process of their own (isolate.py): True (the replaced ones,
+    isolate: FMUs that run in a process of their own (isolation/client.py): True (the replaced ones,
         or all when none is), "all", "replaced" or component names. Their crash or hang is
         an IsolationError carrying the rows up to that point (`result`).
     timeout: seconds one FMI call of an isolated FMU may take (default 60).

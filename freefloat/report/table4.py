@@ -17,9 +17,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Mapping, Sequence
 
-from freefloat.cosim.archive import SspArchive
+from freefloat.cosim.loading.archive import SspArchive
+from freefloat.cosim.loading.ssp import parameter_values
 from freefloat.cosim.master import Recording, SimulationResult, StreamedResult, simulate
-from freefloat.cosim.ssp import parameter_values
 from freefloat.errors import ParameterError
 from freefloat.report.analysis import E_P, rms_of_run, true_pi
 from freefloat.report.plots import plot_errors, plot_estimates, plot_trajectory, write_csv

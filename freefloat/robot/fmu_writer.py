@@ -25,7 +25,7 @@ import zipfile
 from decimal import Decimal
 from pathlib import Path
 
-from freefloat.cosim.archive import parse_xml, safe_extract
+from freefloat.cosim.loading.archive import parse_xml, safe_extract
 from freefloat.errors import FreeFloatError
 
 PARAMETER_FILE = "resources/parameters.txt"

@@ -4,8 +4,9 @@ What a URDF reader needs is little (yourdfpy and urdf-parser-py show it): the ``
 elements with their ``<inertial>``, the ``<joint>`` elements with type, parent, child,
 ``<origin>``, ``<axis>``, ``<limit>`` and ``<mimic>``. Everything else (visuals, collisions,
 transmissions, gazebo tags) is ignored. The XML is parsed as every XML file of FreeFloat
-(:func:`freefloat.cosim.archive.parse_xml`: no DTD, no entity expansion, no network), and every
-problem is a :class:`~freefloat.errors.UrdfError` of one line naming the file and the element.
+(:func:`freefloat.cosim.loading.archive.parse_xml`: no DTD, no entity expansion, no network),
+and every problem is a :class:`~freefloat.errors.UrdfError` of one line naming the file and
+the element.
 """
 
 from __future__ import annotations
@@ -17,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from freefloat.cosim.archive import parse_xml
+from freefloat.cosim.loading.archive import parse_xml
 from freefloat.errors import FreeFloatError, UrdfError
 from freefloat.robot.spatial import Inertia, Placement, urdf_rpy_matrix
 

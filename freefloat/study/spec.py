@@ -45,10 +45,10 @@ from typing import Any
 
 import numpy as np
 
-from freefloat.cosim.archive import SspArchive
-from freefloat.cosim.binding import resolve_override
-from freefloat.cosim.isolate import isolation
-from freefloat.cosim.load import bind_variant
+from freefloat.cosim.isolation.client import isolation
+from freefloat.cosim.loading.archive import SspArchive
+from freefloat.cosim.loading.binding import resolve_override
+from freefloat.cosim.loading.pipeline import bind_variant
 from freefloat.errors import FreeFloatError, ParameterError
 from freefloat.study.target import TargetSpec, check_inertia, parse_target
 

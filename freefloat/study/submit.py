@@ -32,7 +32,7 @@ import uuid
 from collections import deque
 from typing import Any, Callable, Iterator
 
-from freefloat.cosim.progress import Progress
+from freefloat.cosim.stepping.progress import Progress
 from freefloat.study.spec import Study
 from freefloat.study.store import ResultStore
 from freefloat.study.worker import error_row, run_batch

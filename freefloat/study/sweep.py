@@ -20,7 +20,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable
 
-from freefloat.cosim.progress import Progress
+from freefloat.cosim.stepping.progress import Progress
 from freefloat.study.spec import Study, StudyError, check_study, load_study
 from freefloat.study.store import ResultStore, schema_for
 from freefloat.study.submit import Submitter, pending_pairs

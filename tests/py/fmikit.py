@@ -33,7 +33,7 @@ from fmpy.fmi2 import (
 )
 from fmpy.logging import addLoggerProxy
 
-from freefloat.cosim.archive import needed_to_run, safe_extract
+from freefloat.cosim.loading.archive import needed_to_run, safe_extract
 
 OK, WARNING, DISCARD, ERROR, FATAL = 0, 1, 2, 3, 4
 ENVIRONMENT = 0x5EED  # a componentEnvironment the logger must get back unchanged

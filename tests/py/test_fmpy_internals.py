@@ -1,8 +1,8 @@
-"""What freefloat/cosim/ssp.py takes from fmpy beyond its public API, checked so that an fmpy
-release that changes it fails here, loudly and by name, rather than as a wrong binding
+"""What freefloat/cosim/loading/ssp.py takes from fmpy beyond its public API, checked so that an
+fmpy release that changes it fails here, loudly and by name, rather than as a wrong binding
 somewhere else.
 
-freefloat/cosim/ssp.py calls fmpy.ssp.ssd.handle_system(system_element, filename=...) on an
+freefloat/cosim/loading/ssp.py calls fmpy.ssp.ssd.handle_system(system_element, filename=...) on an
 element it parsed itself, pairs the returned components, connections and parameter bindings
 with its own lxml elements by position (document order), reads Parameter.name/type/value/unit
 and builds fmpy.ssp.ssd.Unit(**attributes). pyproject.toml allows fmpy's minor version only."""
@@ -20,7 +20,7 @@ from fmpy.ssp import ssd as fssd
 from lxml import etree
 from packaging.requirements import Requirement
 
-from freefloat.cosim.ssp import NS
+from freefloat.cosim.loading.ssp import NS
 
 ROOT = Path(__file__).resolve().parents[2]
 

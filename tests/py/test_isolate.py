@@ -41,7 +41,7 @@ def example_fmu(build_dir: Path) -> Path:
 def servers() -> list[psutil.Process]:
     """This process's FMU servers still running."""
     return [p for p in psutil.Process().children(recursive=True)
-            if "freefloat.cosim.fmu_server" in " ".join(p.cmdline())]
+            if "freefloat.cosim.isolation.server" in " ".join(p.cmdline())]
 
 
 @pytest.mark.parametrize("mode, what", [

@@ -34,9 +34,26 @@ def imported_modules(path: pathlib.Path) -> list[tuple[int, str]]:
 
 
 def modules(part: str) -> list[pathlib.Path]:
-    found = sorted((PACKAGE / part).glob("*.py"))
+    """Every module of a sub-package, those of its folders included."""
+    found = sorted((PACKAGE / part).rglob("*.py"))
     assert found, f"freefloat/{part} has no module"
     return found
+
+
+def module_name(path: pathlib.Path) -> str:
+    parts = path.relative_to(PACKAGE.parent).with_suffix("").parts
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+# The engine's folders in the order of a run (freefloat/cosim/__init__.py): each may import the
+# folders named here, nothing else of the engine; master.py and access.py, beside them, any.
+COSIM_FOLDERS = {
+    "isolation": set(),
+    "loading": {"isolation"},
+    "changes": {"loading"},
+    "recording": {"loading", "changes"},
+    "stepping": {"isolation", "loading", "changes", "recording"},
+}
 
 
 @pytest.mark.parametrize("part", sorted(FORBIDDEN))
@@ -74,7 +91,9 @@ def test_no_module_is_over_400_lines():
 
 
 def test_every_sub_package_says_what_it_owns_and_may_import():
-    for init in PACKAGE.glob("*/__init__.py"):
+    inits = list(PACKAGE.glob("*/__init__.py")) + list(PACKAGE.glob("*/*/__init__.py"))
+    assert len(inits) > len(FORBIDDEN), inits
+    for init in inits:
         doc = ast.get_docstring(ast.parse(init.read_text())) or ""
         assert "import" in doc and len(doc.split()) > 20, f"{init}: no docstring of its rules"
 
@@ -86,3 +105,77 @@ def test_the_names_the_readme_shows_still_work():
     from freefloat.study.sweep import sweep as study_sweep
     from freefloat.sweep import sweep
     assert (Master, simulate, sweep) == (EngineMaster, engine_simulate, study_sweep)
+
+
+def test_the_engine_is_folders_and_each_folder_imports_only_those_before_it():
+    cosim = PACKAGE / "cosim"
+    folders = {p.name for p in cosim.iterdir() if (p / "__init__.py").exists()}
+    assert folders == set(COSIM_FOLDERS), folders
+    flat = sorted(p.name for p in cosim.glob("*.py") if p.name != "__init__.py")
+    assert flat == ["access.py", "master.py"], f"freefloat/cosim has loose modules: {flat}"
+    bad = []
+    for folder, allowed in COSIM_FOLDERS.items():
+        for path in modules(f"cosim/{folder}"):
+            for line, name in imported_modules(path):
+                head = name.split(".")
+                if head[:2] == ["freefloat", "cosim"] and len(head) > 2 and head[2] != folder \
+                        and head[2] not in allowed:
+                    bad.append(f"{path.relative_to(PACKAGE.parent)}:{line}: imports {name}")
+    assert not bad, "\n".join(bad)
+
+
+def import_graph() -> dict[str, set[str]]:
+    """Module -> the package's modules it imports (lazy and TYPE_CHECKING ones included)."""
+    paths = {module_name(p): p for p in PACKAGE.rglob("*.py")}
+    graph = {}
+    for name, path in paths.items():
+        deps = set()
+        for _, imported in imported_modules(path):
+            while imported and imported not in paths:  # 'pkg.mod.Name' -> 'pkg.mod'
+                imported = imported.rpartition(".")[0]
+            if imported and imported != name and not name.startswith(imported + "."):
+                deps.add(imported)
+        graph[name] = deps
+    return graph
+
+
+def circles(graph: dict[str, set[str]]) -> list[list[str]]:
+    """The strongly connected components of more than one module (Tarjan)."""
+    index, low, stack, on, out, counter = {}, {}, [], set(), [], [0]
+
+    def visit(v):
+        index[v] = low[v] = counter[0]
+        counter[0] += 1
+        stack.append(v)
+        on.add(v)
+        for w in graph.get(v, ()):
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            comp = []
+            while True:
+                w = stack.pop()
+                on.discard(w)
+                comp.append(w)
+                if w == v:
+                    break
+            if len(comp) > 1:
+                out.append(sorted(comp))
+
+    for v in sorted(graph):
+        if v not in index:
+            visit(v)
+    return out
+
+
+def test_no_module_imports_itself_through_others():
+    """No import circle between modules, counting imports inside functions and for typing (a
+    package's __init__ re-exporting its modules is not a circle: it is skipped above)."""
+    assert circles(import_graph()) == []
+
+
+def test_the_circle_check_can_fail():
+    assert circles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [["a", "b", "c"]]

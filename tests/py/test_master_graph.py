@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-from freefloat.cosim.graph import Link, build_schedule
-from freefloat.cosim.units import DIMENSIONLESS, Unit, compatible, conversion, equivalent
+from freefloat.cosim.loading.graph import Link, build_schedule
+from freefloat.cosim.loading.units import DIMENSIONLESS, Unit, compatible, conversion, equivalent
 from freefloat.errors import AlgebraicLoopError
 
 COMPS = ["plant", "controller", "adaptation", "trajectory"]

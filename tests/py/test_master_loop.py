@@ -9,8 +9,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from freefloat.cosim import stepper
 from freefloat.cosim.master import Master, simulate
+from freefloat.cosim.stepping import cloop as stepper
 
 STOP = 0.3  # s: 300 macro steps; any difference in a call or a value shows within a few
 
@@ -66,10 +66,10 @@ def test_step_by_step_with_the_c_loop_stops_where_asked(freefloat_ssp: Path, mon
 
 
 def test_stale_extension_is_refused(monkeypatch):
-    """A build of _stepper.c whose structures differ from stepper.py's ctypes mirror would
+    """A build of _stepper.c whose structures differ from stepping/cloop.py's ctypes mirror would
     read garbage: available() refuses it by name."""
     if stepper._stepper is None:
-        pytest.fail("freefloat.cosim._stepper is not built: pip install -e . (setup.py)")
+        pytest.fail("freefloat.cosim.stepping._stepper is not built: pip install -e . (setup.py)")
     real = stepper._stepper.layout()
     monkeypatch.setattr(stepper._stepper, "layout", lambda: {**real, "op": real["op"] + 8},
                         raising=False)

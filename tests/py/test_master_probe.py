@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 from sspkit import Comp, ssd_text, write_ssp
 
-from freefloat.cosim.instances import FmuCalls
 from freefloat.cosim.master import Master, simulate
-from freefloat.cosim.progress import Progress
+from freefloat.cosim.stepping.instances import FmuCalls
+from freefloat.cosim.stepping.progress import Progress
 from freefloat.report.plots import write_csv
 
 IO = [("u", "input", "m"), ("x", "output", "m"), ("y", "output", "m")]

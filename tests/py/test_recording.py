@@ -242,8 +242,8 @@ def test_a_flush_interrupted_mid_write_writes_each_chunk_once(tmp_path: Path, mo
     in test_a_run_stopped_mid_way_leaves_a_readable_partial_file)."""
     import types
 
-    from freefloat.cosim.recorder import MemorySink, Recorder
-    from freefloat.cosim.sinks import CsvSink, ParquetSink
+    from freefloat.cosim.recording.recorder import MemorySink, Recorder
+    from freefloat.cosim.recording.sinks import CsvSink, ParquetSink
 
     names = ["a", "b"]
     memory = MemorySink()

@@ -16,10 +16,10 @@ import numpy as np
 import pytest
 from clikit import run_cli
 
-from freefloat.cosim.archive import SspArchive
-from freefloat.cosim.load import bind_variant, check_replacements, read_variant
+from freefloat.cosim.loading.archive import SspArchive
+from freefloat.cosim.loading.pipeline import bind_variant, check_replacements, read_variant
+from freefloat.cosim.loading.replace import group
 from freefloat.cosim.master import Master, simulate
-from freefloat.cosim.replace import group
 from freefloat.errors import ReplaceError
 from freefloat.report.analysis import columns, rms_position_error
 

@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 from clikit import run_cli
 
+from freefloat.cosim.changes.scenario import load_scenario
 from freefloat.cosim.master import Master
-from freefloat.cosim.scenario import load_scenario
 from freefloat.errors import ScenarioError
 
 ROOT = Path(__file__).resolve().parents[2]

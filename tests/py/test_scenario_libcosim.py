@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 from interop import run_libcosim
 
+from freefloat.cosim.changes.scenario import load_scenario
 from freefloat.cosim.master import simulate
-from freefloat.cosim.scenario import load_scenario
 from freefloat.report.analysis import rms_position_error
 
 ROOT = Path(__file__).resolve().parents[2]

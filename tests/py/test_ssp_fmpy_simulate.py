@@ -22,10 +22,10 @@ from fmpy.ssp.ssd import read_ssd
 from interop import reset_fmpy_logger
 from lxml import etree
 
-from freefloat.cosim.archive import SspArchive
-from freefloat.cosim.load import read_variant
+from freefloat.cosim.loading.archive import SspArchive
+from freefloat.cosim.loading.pipeline import read_variant
+from freefloat.cosim.loading.ssp import NS
 from freefloat.cosim.master import simulate
-from freefloat.cosim.ssp import NS
 
 
 @pytest.fixture(autouse=True, scope="module")

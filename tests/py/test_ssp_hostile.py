@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 from sspkit import SSC_NS, SSD_NS, Comp, files_under, ssd_text
 
-from freefloat.cosim.archive import SspArchive, safe_extract
+from freefloat.cosim.loading.archive import SspArchive, safe_extract
 from freefloat.cosim.master import Master
 from freefloat.errors import ArchiveError, SspError
 
@@ -112,7 +112,7 @@ def test_size_lie_is_stopped(tmp_path: Path, work: Path):
 
 def safe_extract_with(zf: zipfile.ZipFile, infos, dest: Path) -> None:
     # Same code path as safe_extract, with headers we altered in memory.
-    from freefloat.cosim.archive import _write_entry
+    from freefloat.cosim.loading.archive import _write_entry
     for info in infos:
         _write_entry(zf, Path("h.ssp"), dest.resolve(), info, info.filename)
 

@@ -11,9 +11,9 @@ import pytest
 from fmpy import read_model_description
 from lxml import etree
 
-from freefloat.cosim.archive import SspArchive, parse_xml, validate
-from freefloat.cosim.load import read_variant
-from freefloat.cosim.ssp import NS
+from freefloat.cosim.loading.archive import SspArchive, parse_xml, validate
+from freefloat.cosim.loading.pipeline import read_variant
+from freefloat.cosim.loading.ssp import NS
 
 ROOT = Path(__file__).resolve().parents[2]
 STANDARD = {"http://ssp-standard.org/SSP1/SystemStructureDescription",

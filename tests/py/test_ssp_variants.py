@@ -22,8 +22,8 @@ import numpy as np
 import pytest
 from interop import ecos_scratch, run_libcosim
 
-from freefloat.cosim.archive import SspArchive
-from freefloat.cosim.load import read_variant
+from freefloat.cosim.loading.archive import SspArchive
+from freefloat.cosim.loading.pipeline import read_variant
 from freefloat.cosim.master import simulate
 from freefloat.report.analysis import rms_position_error
 

@@ -18,7 +18,7 @@ import os
 import numpy as np
 
 try:
-    from freefloat.cosim import _stepper
+    from freefloat.cosim.stepping import _stepper
 except ImportError:  # no C compiler when the package was installed
     _stepper = None
 
@@ -64,7 +64,7 @@ def available() -> bool:
     if _stepper is None or os.environ.get("FREEFLOAT_STEPPER", "c") == "python":
         return False
     if _stepper.layout() != _layout():  # a stale build of the extension: never guess
-        raise ImportError(f"freefloat.cosim._stepper was built for other structures "
+        raise ImportError(f"freefloat.cosim.stepping._stepper was built for other structures "
                           f"({_stepper.layout()} != {_layout()}): reinstall the package")
     return True
 

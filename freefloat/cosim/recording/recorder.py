@@ -26,11 +26,11 @@ from typing import TYPE_CHECKING, Sequence
 
 import numpy as np
 
-from freefloat.cosim.buffers import matches
+from freefloat.cosim.loading.buffers import matches
 from freefloat.errors import OutputError, SspError
 
 if TYPE_CHECKING:
-    from freefloat.cosim.buffers import Buffers
+    from freefloat.cosim.loading.buffers import Buffers
 
 FORMATS = ("csv", "parquet")
 #: Bytes of the record buffer (rows of the recorded columns): big enough that writing a chunk

@@ -21,8 +21,8 @@ from fmpy.fmi2 import (
     fmi2Warning,
 )
 
-from freefloat.cosim.binding import BoundSystem
-from freefloat.cosim.isolate import RemoteSlave
+from freefloat.cosim.isolation.client import RemoteSlave
+from freefloat.cosim.loading.binding import BoundSystem
 from freefloat.errors import FmuCallError, IsolationError, SspError
 
 log = logging.getLogger("freefloat.fmu")

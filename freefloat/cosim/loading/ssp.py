@@ -25,7 +25,7 @@ from lxml import etree
 from freefloat.errors import SspError
 
 if TYPE_CHECKING:  # stage 1's types: this stage reads what it hands on, never calls it
-    from freefloat.cosim.archive import OpenedVariant, SspArchive
+    from freefloat.cosim.loading.archive import OpenedVariant, SspArchive
 
 NS = fssd.ns
 FMU_TYPE = "application/x-fmu-sharedlibrary"

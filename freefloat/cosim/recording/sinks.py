@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 if TYPE_CHECKING:
-    from freefloat.cosim.recorder import Recorder, Recording
+    from freefloat.cosim.recording.recorder import Recorder, Recording
 
 
 def prepare_out(out: Path, stem: str, formats: list[str]) -> None:

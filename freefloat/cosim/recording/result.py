@@ -11,16 +11,30 @@ through the connection's transformation until a modifier acts on it.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Sequence
+from typing import TYPE_CHECKING, Protocol, Sequence
 
 import numpy as np
 
-from freefloat.cosim.binding import start_value
+from freefloat.cosim.loading.binding import start_value
 
 if TYPE_CHECKING:
-    from freefloat.cosim.buffers import Buffers
-    from freefloat.cosim.modifiers import Changes
-    from freefloat.cosim.stepping import Stepping
+    from freefloat.cosim.changes.modifiers import Changes
+    from freefloat.cosim.loading.buffers import Buffers
+    from freefloat.cosim.recording.recorder import Recorder
+
+
+class Stepping(Protocol):
+    """What collecting reads of a stepped run (freefloat.cosim.stepping.loop.Stepping is one;
+    the recording folder does not import the stepping one)."""
+    b: Buffers
+    recorder: Recorder
+    parameters: dict[str, float]
+    t0: float
+    h: float
+    k: int
+    wall: float
+
+    def summary(self) -> dict: ...
 
 
 @dataclass

@@ -22,7 +22,7 @@ from typing import TYPE_CHECKING
 from freefloat.errors import AlgebraicLoopError, SspError
 
 if TYPE_CHECKING:  # stage 3's type: this stage reads what it hands on
-    from freefloat.cosim.binding import BoundSystem
+    from freefloat.cosim.loading.binding import BoundSystem
 
 INF = float("inf")
 

@@ -18,8 +18,8 @@ import numpy as np
 from freefloat.errors import SspError
 
 if TYPE_CHECKING:  # the earlier stages' types: this stage reads what they hand on
-    from freefloat.cosim.binding import BoundSystem
-    from freefloat.cosim.graph import Schedule
+    from freefloat.cosim.loading.binding import BoundSystem
+    from freefloat.cosim.loading.graph import Schedule
 
 
 class Op:

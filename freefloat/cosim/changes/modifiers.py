@@ -23,7 +23,7 @@ from typing import Callable
 
 from fmpy.model_description import ModelVariable
 
-from freefloat.cosim.binding import component_of, start_value
+from freefloat.cosim.loading.binding import component_of, start_value
 from freefloat.errors import ScenarioError
 
 ACTIONS = ("override", "bias", "reset")

@@ -5,7 +5,7 @@ At each communication point t_k = t0 + k·h (never a sum of steps) the schedule'
 propagate outputs to inputs in dependency order (Gauss–Seidel from the declared feedthrough),
 the running sums of squares take the point, its recorded columns go into the bounded record
 buffer (recorder.py) when it is a point of the record, and every FMU steps from t_k to t_k + h.
-Stretches without an event or an active modifier run in the C loop (stepper.py, _stepper.c),
+Stretches without an event or an active modifier run in the C loop (stepping/cloop.py, _stepper.c),
 which makes the same calls with the same values; the rest runs in Python here.
 """
 
@@ -17,17 +17,17 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from freefloat.cosim import stepper as stepper_mod
-from freefloat.cosim.instances import Instances, single_variable
-from freefloat.cosim.pacing import Pacer
-from freefloat.cosim.progress import Progress
+from freefloat.cosim.stepping import cloop as stepper_mod
+from freefloat.cosim.stepping.instances import Instances, single_variable
+from freefloat.cosim.stepping.pacing import Pacer
+from freefloat.cosim.stepping.progress import Progress
 from freefloat.errors import FmuCallError, FreeFloatError, ScenarioError
 
 if TYPE_CHECKING:
-    from freefloat.cosim.binding import BoundSystem
-    from freefloat.cosim.buffers import Buffers, Op
-    from freefloat.cosim.modifiers import Changes
-    from freefloat.cosim.recorder import Recorder, Sums
+    from freefloat.cosim.changes.modifiers import Changes
+    from freefloat.cosim.loading.binding import BoundSystem
+    from freefloat.cosim.loading.buffers import Buffers, Op
+    from freefloat.cosim.recording.recorder import Recorder, Sums
 
 #: Macro steps per call of the C loop (at 30 µs a step, 30 ms: the progress bar and Ctrl-C
 #: stay responsive; the call itself costs about a microsecond).

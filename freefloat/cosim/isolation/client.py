@@ -1,6 +1,6 @@
 """FMUs in processes of their own (--isolate, DESIGN §16): the master's side.
 
-An isolated FMU is loaded by a server process (fmu_server.py: fmpy's FMU2Slave, as in this
+An isolated FMU is loaded by a server process (isolation/server.py: fmpy's FMU2Slave, as in this
 process) and driven through `RemoteSlave`, which offers the FMU2Slave methods the instances
 use and the three calls of the stepping loop with the ctypes functions' signature, so that
 `instances.Instances` drives it as it drives an FMU in this process. A segfault, an abort or
@@ -17,7 +17,7 @@ they are written with the next call that waits and their replies come back with 
 while the others do and a failure is still reported as the call it was, at its time.
 
 The C stepping loop calls FMU functions through pointers and cannot reach another process: a
-run with an isolated FMU steps in the Python loop (stepping.py), which makes the same calls.
+run with an isolated FMU steps in the Python loop (stepping/loop.py), which makes the same calls.
 """
 
 from __future__ import annotations
@@ -127,7 +127,7 @@ class RemoteSlave:
         env = dict(os.environ)
         root = str(Path(__file__).resolve().parents[2])
         env["PYTHONPATH"] = os.pathsep.join(p for p in (root, env.get("PYTHONPATH")) if p)
-        self.proc = subprocess.Popen([sys.executable, "-m", "freefloat.cosim.fmu_server"],
+        self.proc = subprocess.Popen([sys.executable, "-m", "freefloat.cosim.isolation.server"],
                                      stdin=subprocess.PIPE, stdout=subprocess.PIPE, env=env)
         self._out, self._in = self.proc.stdin.fileno(), self.proc.stdout.fileno()
         status, text = self._call("load", "loading its binary", START_TIMEOUT,

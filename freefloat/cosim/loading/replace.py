@@ -30,14 +30,14 @@ import fmpy
 from fmpy import read_model_description
 from fmpy.model_description import ModelDescription, ModelVariable
 
-from freefloat.cosim import units
-from freefloat.cosim.binding import declared_unit
-from freefloat.cosim.ssp import Connector, UnitDef
+from freefloat.cosim.loading import units
+from freefloat.cosim.loading.binding import declared_unit
+from freefloat.cosim.loading.ssp import Connector, UnitDef
 from freefloat.errors import ReplaceError
 
 if TYPE_CHECKING:
-    from freefloat.cosim.archive import OpenedFmu, OpenedVariant
-    from freefloat.cosim.ssp import ComponentSpec, SystemSpec
+    from freefloat.cosim.loading.archive import OpenedFmu, OpenedVariant
+    from freefloat.cosim.loading.ssp import ComponentSpec, SystemSpec
 
 #: Consumers that read none of their inputs under a parameter value: component ->
 #: (parameter, value as bound, why). An input of theirs left without a producer keeps its

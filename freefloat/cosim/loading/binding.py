@@ -16,12 +16,12 @@ from typing import TYPE_CHECKING, Mapping, Sequence
 from fmpy import read_model_description
 from fmpy.model_description import ModelDescription, ModelVariable
 
-from freefloat.cosim import units
+from freefloat.cosim.loading import units
 from freefloat.errors import ParameterError, SspError, UnitError
 
 if TYPE_CHECKING:  # the earlier stages' types: this stage reads what they hand on
-    from freefloat.cosim.archive import OpenedVariant
-    from freefloat.cosim.ssp import Connector, ParameterValue, SystemSpec, UnitDef
+    from freefloat.cosim.loading.archive import OpenedVariant
+    from freefloat.cosim.loading.ssp import Connector, ParameterValue, SystemSpec, UnitDef
 
 
 @dataclass

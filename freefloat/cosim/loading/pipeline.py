@@ -18,13 +18,13 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Mapping, Sequence
 
-from freefloat.cosim.archive import SspArchive, open_user_fmu, open_variant
-from freefloat.cosim.binding import BoundSystem, bind
-from freefloat.cosim.buffers import Buffers, allocate
-from freefloat.cosim.graph import Schedule, schedule_system
-from freefloat.cosim.isolate import isolation
-from freefloat.cosim.replace import Check, check_variant, read_fmu, replace_components
-from freefloat.cosim.ssp import SystemSpec, read_system
+from freefloat.cosim.isolation.client import isolation
+from freefloat.cosim.loading.archive import SspArchive, open_user_fmu, open_variant
+from freefloat.cosim.loading.binding import BoundSystem, bind
+from freefloat.cosim.loading.buffers import Buffers, allocate
+from freefloat.cosim.loading.graph import Schedule, schedule_system
+from freefloat.cosim.loading.replace import Check, check_variant, read_fmu, replace_components
+from freefloat.cosim.loading.ssp import SystemSpec, read_system
 from freefloat.errors import ReplaceError
 
 #: --replace as given: component -> the user's FMU file

@@ -1,5 +1,5 @@
-"""The server process of one isolated FMU (isolate.py is the master's side):
-``python -m freefloat.cosim.fmu_server``, requests on stdin, replies on stdout, each a
+"""The server process of one isolated FMU (isolation/client.py is the master's side):
+``python -m freefloat.cosim.isolation.server``, requests on stdin, replies on stdout, each a
 length-prefixed pickle.
 
 A request is (flush, op, *args); the reply is (status, value, log) with the FMI status (or
