@@ -32,8 +32,7 @@ typedef int (*ff_get_real)(void*, const ff_vr*, size_t, double*);
 typedef int (*ff_set_real)(void*, const ff_vr*, size_t, const double*);
 typedef int (*ff_do_step)(void*, double, double, int);
 
-/* Mirrored by ctypes Structures in freefloat/cosim/stepping/cloop.py; layout() below lets it check.
- */
+/* Mirrored by ctypes Structures in freefloat/cosim/stepping/cloop.py (layout() lets it check). */
 typedef struct {
   void* component;
   ff_get_real get_real;
