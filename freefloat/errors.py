@@ -1,4 +1,7 @@
-"""Exceptions of the package. Every message is one line that names the place of the problem."""
+"""Exceptions of the package. Every message is one line that names the place of the problem.
+
+Imports nothing: the SSP generator (freefloat.sspgen), which the build runs with the system's
+Python before .venv exists, raises its errors from here too."""
 
 from __future__ import annotations
 
@@ -79,3 +82,13 @@ class IsolationError(FmuCallError):
     communication point, where the master could collect it (None before the first)."""
 
     result: object = None
+
+
+class GenerateError(FreeFloatError):
+    """The SSP generator (freefloat.sspgen.system, writer): a table or FMU that cannot make a
+    consistent system; the message names the place."""
+
+
+class PackageError(FreeFloatError):
+    """The SSP packager (freefloat.sspgen.package): sources and FMUs that do not make a
+    consistent archive; the message names the file."""

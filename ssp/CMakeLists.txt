@@ -36,6 +36,7 @@ add_custom_command(
   # Target-level dependencies order the FMU packaging first; the files retrigger on change.
   DEPENDS ${fmu_targets} ${fmu_files} "${ssp_table}"
           "${sspgen}/system.py" "${sspgen}/writer.py" "${sspgen}/package.py"
+          "${PROJECT_SOURCE_DIR}/freefloat/errors.py"
   COMMENT "Generating the SSP sources, packaging ${ssp_file} and dist/variants" VERBATIM)
 add_custom_target(freefloat_ssp ALL DEPENDS "${ssp_file}")
 

@@ -8,5 +8,6 @@ per variant (``package``). The build runs ``python3 -m freefloat.sspgen.writer``
 same code at run time.
 
 May import: the standard library only (the build runs it with the system's Python, before
-``.venv`` exists); nothing else of ``freefloat``.
+``.venv`` exists) and ``freefloat.errors`` (its GenerateError and PackageError; that module
+imports nothing); nothing else of ``freefloat``.
 """

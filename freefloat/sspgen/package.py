@@ -25,12 +25,10 @@ import tempfile
 import xml.etree.ElementTree as ET
 import zipfile
 
+from freefloat.errors import PackageError
+
 FIXED_TIME = (1980, 1, 1, 0, 0, 0)
 SSD = "{http://ssp-standard.org/SSP1/SystemStructureDescription}"
-
-
-class PackageError(Exception):
-    """Sources and FMUs that do not make a consistent archive; the message names the file."""
 
 
 def entries(sources: str, fmus: list[str]) -> dict[str, str]:

@@ -16,6 +16,8 @@ import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from freefloat.errors import GenerateError
+
 SSD = "http://ssp-standard.org/SSP1/SystemStructureDescription"
 SSC = "http://ssp-standard.org/SSP1/SystemStructureCommon"
 SSV = "http://ssp-standard.org/SSP1/SystemStructureParameterValues"
@@ -26,10 +28,6 @@ SET_TYPE = "application/x-ssp-parameter-set"
 DIMENSIONLESS = "1"  # the unit of connectors whose FMU variable has none
 BASE_UNIT_ATTRIBUTES = ("kg", "m", "s", "A", "K", "mol", "cd", "rad", "factor", "offset")
 SSV_TYPES = ("Real", "Integer", "Boolean", "Enumeration")  # parameter types the sets may hold
-
-
-class GenerateError(Exception):
-    """A table or FMU that cannot make a consistent system; the message names the place."""
 
 
 @dataclass

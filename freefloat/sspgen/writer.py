@@ -16,6 +16,7 @@ import xml.etree.ElementTree as ET
 import zipfile
 from pathlib import Path
 
+from freefloat.errors import GenerateError
 from freefloat.sspgen import package
 from freefloat.sspgen.system import (
     DIMENSIONLESS,
@@ -24,7 +25,6 @@ from freefloat.sspgen.system import (
     SSC,
     SSD,
     SSV,
-    GenerateError,
     System,
     load,
 )
@@ -149,7 +149,7 @@ def write_archives(table: str | Path, fmus: list[str | Path], sources: str | Pat
         sources: a folder for the generated .ssd and resources/*.ssv.
         ssp: the archive of every variant to write (None: none).
         variants_dir: the folder for <Variant>.ssp archives (None: none).
-    Raises GenerateError or package.PackageError naming what is wrong.
+    Raises GenerateError or PackageError (freefloat.errors) naming what is wrong.
     """
     write_sources(sources_of(table, fmus), Path(sources))
     files = package.entries(str(sources), [str(f) for f in fmus])
