@@ -7,7 +7,7 @@ archive's SystemStructure.ssd (run by fmpy), fmpy's simulate_ssp (primed) and be
 
 Wall time is the stepping loop only (loading and initialization excluded) for every master
 but simulate_ssp, which offers no hook (the whole call; primed start values, see
-bench/interop.py: unprimed it fails at the first step). Each master runs --runs times,
+tests/py/interop.py: unprimed it fails at the first step). Each master runs --runs times,
 interleaved, and the best run counts (the machine may be shared). cpu is the process CPU time of
 that loop where it runs in this process, of the whole call for ours, libcosim and simulate_ssp
 (loading included), of the child for monolithic: on a shared machine the figure of the work.
@@ -36,6 +36,8 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+# tests/py/interop.py: the other masters, run as the tests run them
+sys.path.insert(0, str(ROOT / "tests" / "py"))
 
 from interop import (  # noqa: E402
     ecos_scratch,

@@ -16,13 +16,17 @@ import ctypes
 import math
 import shutil
 import statistics
+import sys
 import time
 from pathlib import Path
 
-from fmpy import extract
-from interop import started_slave
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "tests" / "py"))  # interop.py's started_slave
 
-DEFAULT = Path(__file__).resolve().parent.parent / "dist" / "controller.fmu"
+from fmpy import extract  # noqa: E402
+from interop import started_slave  # noqa: E402
+
+DEFAULT = ROOT / "dist" / "controller.fmu"
 
 
 def _loop(set_real, get_real, c, vin, bi, vout, bo, n: int, k0: int, with_get: bool) -> float:

@@ -17,7 +17,6 @@ import hashlib
 import os
 import pathlib
 import pickle
-import sys
 import types
 import zipfile
 from collections.abc import Callable, Sequence
@@ -29,9 +28,6 @@ from freefloat.report.table4 import RECORD as TABLE4_RECORD
 from freefloat.report.table4 import VARIANTS as TABLE4_VARIANTS
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
-# bench/interop.py (running the archive in other masters) serves the benchmarks and the tests;
-# it is not part of the runtime package.
-sys.path.insert(0, str(ROOT / "bench"))
 
 
 @pytest.fixture(scope="session")
@@ -91,40 +87,56 @@ def freefloat_ssp(dist_dir: pathlib.Path) -> pathlib.Path:
     return path
 
 
+@pytest.fixture(scope="session")
+def ssp(freefloat_ssp: pathlib.Path) -> pathlib.Path:
+    """dist/freefloat.ssp, under the short name the closed-loop and study tests use."""
+    return freefloat_ssp
+
+
+@pytest.fixture(scope="session")
+def probe_dir(probe_fmu: pathlib.Path) -> pathlib.Path:
+    """The probe FMU extracted once per process (fmikit.unzipped; read-only)."""
+    from fmikit import unzipped
+    return pathlib.Path(unzipped(probe_fmu))
+
+
+@pytest.fixture(scope="session")
+def example_fmu(build_dir: pathlib.Path) -> pathlib.Path:
+    """README's example controller FMU (examples/controller_c), built into the build dir."""
+    path = build_dir / "examples" / "joint_pd.fmu"
+    assert path.is_file(), f"{path} missing: run `make build`"
+    return path
+
+
 #: What every shared run records: the Table 4 columns, plus what the closed-loop tests check
 #: and what the replay draws with (base pose, joint angles: tests/py/test_view*.py).
 SHARED_RECORD = [*TABLE4_RECORD, "controller.cond", "controller.qdd_cmd", "plant.ft.wrench",
                  "plant.base.r", "plant.base.quat", "plant.q"]
 
 
-class SharedRuns:
-    """run(variant, stop=..., step=..., overrides=...) -> the SimulationResult of simulate() on
-    dist/freefloat.ssp, recording SHARED_RECORD. stop and step None: the archive's
-    DefaultExperiment (0 to 20 s) and step (1 ms). Equal arguments give the same run, computed
-    once for all workers of this pytest invocation."""
+class Shared:
+    """get(kind, args, compute) -> compute(), once for all workers of this pytest invocation
+    for equal (kind, args): the first process to ask computes it and leaves a pickle in the
+    invocation's common temporary directory (under a file lock); the others load it."""
 
-    def __init__(self, ssp: pathlib.Path, folder: pathlib.Path):
-        self.ssp, self.folder = ssp, folder
-        self._memo: dict[str, SimulationResult] = {}
+    def __init__(self, folder: pathlib.Path):
+        self.folder = folder
+        self._memo: dict[str, object] = {}
 
-    def __call__(self, variant: str, *, stop: float | None = None, step: float | None = None,
-                 overrides: Sequence[str] = ()) -> SimulationResult:
-        args = (variant, stop, step, tuple(overrides))
-        key = hashlib.sha256(repr(args).encode()).hexdigest()[:16]
+    def get(self, kind: str, args: tuple, compute: Callable[[], object]):
+        key = f"{kind}-" + hashlib.sha256(repr(args).encode()).hexdigest()[:16]
         if key not in self._memo:
-            self._memo[key] = self._load_or_run(key, args)
+            self._memo[key] = self._load_or_compute(key, compute)
         return self._memo[key]
 
-    def _load_or_run(self, key: str, args: tuple) -> SimulationResult:
-        path = self.folder / f"run-{key}.pickle"
-        with open(self.folder / f"run-{key}.lock", "w") as lock:
+    def _load_or_compute(self, key: str, compute: Callable[[], object]):
+        path = self.folder / f"{key}.pickle"
+        with open(self.folder / f"{key}.lock", "w") as lock:
             fcntl.flock(lock, fcntl.LOCK_EX)  # released when the file closes
             if path.is_file():
                 with open(path, "rb") as f:
                     return pickle.load(f)
-            variant, stop, step, overrides = args
-            result = simulate(self.ssp, variant, stop=stop, step=step, overrides=overrides,
-                              record=SHARED_RECORD, progress=False)
+            result = compute()
             tmp = path.with_suffix(".tmp")
             with open(tmp, "wb") as f:
                 pickle.dump(result, f)
@@ -133,12 +145,53 @@ class SharedRuns:
 
 
 @pytest.fixture(scope="session")
-def shared_run(freefloat_ssp: pathlib.Path, tmp_path_factory) -> SharedRuns:
-    """Closed-loop runs of dist/freefloat.ssp shared by every test and worker (SharedRuns)."""
+def shared(tmp_path_factory) -> Shared:
+    """What several tests and workers compute alike, computed once (Shared)."""
     base = tmp_path_factory.getbasetemp()
     # Under pytest-xdist each worker has its own basetemp below the invocation's common one.
-    folder = base.parent if os.environ.get("PYTEST_XDIST_WORKER") else base
-    return SharedRuns(freefloat_ssp, folder)
+    return Shared(base.parent if os.environ.get("PYTEST_XDIST_WORKER") else base)
+
+
+class SharedRuns:
+    """run(variant, stop=..., step=..., overrides=...) -> the SimulationResult of simulate() on
+    dist/freefloat.ssp, recording SHARED_RECORD. stop and step None: the archive's
+    DefaultExperiment (0 to 20 s) and step (1 ms). Equal arguments give the same run, computed
+    once for all workers of this pytest invocation."""
+
+    def __init__(self, ssp: pathlib.Path, shared: Shared):
+        self.ssp, self.shared = ssp, shared
+
+    def __call__(self, variant: str, *, stop: float | None = None, step: float | None = None,
+                 overrides: Sequence[str] = ()) -> SimulationResult:
+        overrides = tuple(overrides)
+        return self.shared.get("run", (variant, stop, step, overrides), lambda: simulate(
+            self.ssp, variant, stop=stop, step=step, overrides=overrides,
+            record=SHARED_RECORD, progress=False))
+
+
+@pytest.fixture(scope="session")
+def shared_run(freefloat_ssp: pathlib.Path, shared: Shared) -> SharedRuns:
+    """Closed-loop runs of dist/freefloat.ssp shared by every test and worker (SharedRuns)."""
+    return SharedRuns(freefloat_ssp, shared)
+
+
+#: How long the shared libcosim runs last: the 4 s of tests/py/test_libcosim_interop.py; the
+#: one-variant archives' test compares their first second.
+LIBCOSIM_STOP, LIBCOSIM_RECORD = 4.0, ["controller.e_p[1]", "controller.e_p[2]",
+                                       "controller.e_p[3]"]
+
+
+@pytest.fixture(scope="session")
+def shared_libcosim(freefloat_ssp: pathlib.Path, shared: Shared) -> Callable[[str], object]:
+    """shared_libcosim(variant) -> interop.run_libcosim of that variant of dist/freefloat.ssp,
+    LIBCOSIM_STOP s at 1 ms recording LIBCOSIM_RECORD, once for the whole invocation
+    (libcosim steps a fixed step: a shorter run is this run's first rows)."""
+    from interop import run_libcosim
+
+    def run(variant: str):
+        return shared.get("libcosim", (variant, LIBCOSIM_STOP), lambda: run_libcosim(
+            freefloat_ssp, variant, LIBCOSIM_STOP, 1e-3, LIBCOSIM_RECORD))
+    return run
 
 
 @pytest.fixture(scope="session")
@@ -155,8 +208,9 @@ def table4_run(shared_run: SharedRuns) -> Callable[[str], SimulationResult]:
 @pytest.fixture(scope="session")
 def ssp_generator():
     """The SSP generator of the package: its table reader and its writer under one name."""
+    from freefloat.errors import GenerateError
     from freefloat.sspgen import system, writer
-    return types.SimpleNamespace(GenerateError=system.GenerateError, System=system.System,
+    return types.SimpleNamespace(GenerateError=GenerateError, System=system.System,
                                  load=system.load, read_fmu=system.read_fmu,
                                  sources=writer.sources)
 

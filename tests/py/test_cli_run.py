@@ -18,18 +18,17 @@ def _cli(*args: str) -> subprocess.CompletedProcess:
 
 
 @pytest.fixture(scope="module")
-def ssp(build_dir: Path, tmp_path_factory) -> Path:
-    probe = build_dir / "fmus" / "fmi_probe.fmu"
-    assert probe.is_file(), f"{probe} missing: build the probe FMU (make build)"
+def lag_ssp(probe_fmu: Path, tmp_path_factory) -> Path:
+    """Two probes, a feeding b (variant Lag): a run of a second, for every option."""
     comps = [Comp("a", "fmi_probe.fmu", IO, {"u": 1.0}), Comp("b", "fmi_probe.fmu", IO)]
     text = ssd_text(comps, [("a", "x", "b", "u", "")], stop=1.0)
     return write_ssp(tmp_path_factory.mktemp("cli") / "probe.ssp", text,
-                     {"fmi_probe.fmu": probe}, ssd_name="Lag.ssd")
+                     {"fmi_probe.fmu": probe_fmu}, ssd_name="Lag.ssd")
 
 
-def test_run_with_every_option(ssp: Path, tmp_path: Path):
+def test_run_with_every_option(lag_ssp: Path, tmp_path: Path):
     out = tmp_path / "out"
-    r = _cli("run", str(ssp), "--variant", "Lag", "--stop", "0.5", "--step", "0.05",
+    r = _cli("run", str(lag_ssp), "--variant", "Lag", "--stop", "0.5", "--step", "0.05",
              "--set", "a.k=3", "--set", "b.tau=0.25", "--record", "a.x", "--record", "b",
              "--out", str(out), "--no-progress")
     assert r.returncode == 0, r.stderr
@@ -53,8 +52,8 @@ def test_run_with_every_option(ssp: Path, tmp_path: Path):
                                "(available: Lag)"),
     (["--step", "-1"], 2, "argument --step: '-1' is not a positive number"),
 ])
-def test_bad_input_is_one_line_on_stderr(ssp: Path, tmp_path: Path, args, code, message):
-    r = _cli("run", str(ssp), "--variant", "Lag", "--out", str(tmp_path), *args)
+def test_bad_input_is_one_line_on_stderr(lag_ssp: Path, tmp_path: Path, args, code, message):
+    r = _cli("run", str(lag_ssp), "--variant", "Lag", "--out", str(tmp_path), *args)
     assert r.returncode == code
     assert message in r.stderr
     if code == 1:
@@ -66,9 +65,7 @@ def test_missing_archive(tmp_path: Path):
     assert r.returncode == 1 and r.stderr.strip().endswith("none.ssp: no such SSP file")
 
 
-def test_recorded_subset_keeps_the_figures_it_has_columns_for(dist_dir: Path, tmp_path: Path):
-    ssp = dist_dir / "freefloat.ssp"
-    assert ssp.is_file(), f"{ssp} missing: run make build"
+def test_recorded_subset_keeps_the_figures_it_has_columns_for(ssp: Path, tmp_path: Path):
     out = tmp_path / "sub"
     r = _cli("run", str(ssp), "--stop", "0.01", "--record", "plant.ee.r", "--record",
              "trajectory.ref.r", "--out", str(out), "--no-progress")

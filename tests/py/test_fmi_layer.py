@@ -5,27 +5,21 @@ from __future__ import annotations
 
 import ctypes
 import math
-import pathlib
 import subprocess
 import sys
 
 import numpy
 import pytest
-from fmikit import DISCARD, ENVIRONMENT, ERROR, FATAL, OK, WARNING, Probe, extract_fmu
+from fmikit import DISCARD, ENVIRONMENT, ERROR, FATAL, OK, WARNING, Probe
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import fmi2CallbackFunctions, fmi2LastSuccessfulTime
 
 TAU, K = 0.5, 2.0  # the probe's default time constant and gain
 
 
-@pytest.fixture(scope="session")
-def unzipped(probe_fmu, tmp_path_factory) -> pathlib.Path:
-    return extract_fmu(probe_fmu, tmp_path_factory.mktemp("fmi_probe"))
-
-
 @pytest.fixture
-def probe(unzipped):
-    p = Probe(unzipped)
+def probe(probe_dir):
+    p = Probe(probe_dir)
     yield p
     p.free()
 
@@ -193,8 +187,8 @@ def test_unknown_exception_is_fatal_and_sticky(probe):
     assert probe.call("Reset") == FATAL
 
 
-def test_model_warning_escalates_the_status(unzipped):
-    p = Probe(unzipped, logging_on=True)
+def test_model_warning_escalates_the_status(probe_dir):
+    p = Probe(probe_dir, logging_on=True)
     try:
         p.start(method=2)  # euler
         assert p.step_status(0.0, 1.0) == WARNING  # sub-step 1 s > tau
@@ -224,10 +218,10 @@ def test_log_categories_follow_set_debug_logging(probe):
                  "unknown log category 'logNope'")
 
 
-def test_wrong_guid_and_model_exchange_give_null_and_a_message(unzipped):
+def test_wrong_guid_and_model_exchange_give_null_and_a_message(probe_dir):
     with pytest.raises(Exception, match="Failed to instantiate"):
-        Probe(unzipped, guid="{00000000-0000-0000-0000-000000000000}")
-    p = Probe(unzipped)
+        Probe(probe_dir, guid="{00000000-0000-0000-0000-000000000000}")
+    p = Probe(probe_dir)
     try:
         log_before = len(p.log.records)
         c = p.slave.fmi2Instantiate(b"me", 0, p.md.guid.encode(), b"", ctypes.byref(p.callbacks),

@@ -6,23 +6,17 @@ from __future__ import annotations
 
 import ctypes
 import math
-import pathlib
 import struct
 
 import pytest
-from fmikit import ERROR, OK, Probe, extract_fmu
+from fmikit import ERROR, OK, Probe
 
 H = 0.05
 
 
-@pytest.fixture(scope="session")
-def unzipped(build_dir: pathlib.Path, tmp_path_factory) -> pathlib.Path:
-    return extract_fmu(build_dir / "fmus" / "fmi_probe.fmu", tmp_path_factory.mktemp("probe"))
-
-
 @pytest.fixture
-def pair(unzipped):
-    a, b = Probe(unzipped, "a"), Probe(unzipped, "b")
+def pair(probe_dir):
+    a, b = Probe(probe_dir, "a"), Probe(probe_dir, "b")
     yield a, b
     a.free()
     b.free()

@@ -31,13 +31,6 @@ def misbehaving(build_dir: Path):
     return find
 
 
-@pytest.fixture(scope="module")
-def example_fmu(build_dir: Path) -> Path:
-    path = build_dir / "examples" / "joint_pd.fmu"
-    assert path.is_file(), f"{path} missing: run `make build`"
-    return path
-
-
 def servers() -> list[psutil.Process]:
     """This process's FMU servers still running."""
     return [p for p in psutil.Process().children(recursive=True)

@@ -12,11 +12,6 @@ from freefloat.cosim.master import Master
 from freefloat.errors import ParameterError, SspError, UnitError
 
 
-@pytest.fixture(scope="module")
-def ssp(freefloat_ssp: Path) -> Path:
-    return freefloat_ssp
-
-
 def _copy(ssp: Path, dest: Path, edit: dict[str, bytes | None]) -> Path:
     """The archive with some entries replaced (bytes) or dropped (None)."""
     with zipfile.ZipFile(ssp) as src, zipfile.ZipFile(dest, "w") as out:

@@ -16,13 +16,6 @@ from freefloat.errors import FmuCallError, ScenarioError
 STOP = 0.5  # s: 500 steps of 1 ms, long enough for every change to show in the outputs
 
 
-@pytest.fixture(scope="module")
-def ssp(dist_dir: Path) -> Path:
-    path = dist_dir / "freefloat.ssp"
-    assert path.is_file(), f"{path} missing: run make build"
-    return path
-
-
 def _table(r) -> np.ndarray:
     return r.data.view(np.float64).reshape(len(r.data), -1)
 

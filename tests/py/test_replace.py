@@ -54,13 +54,6 @@ class QddOnly(Fmi2Slave):
 
 
 @pytest.fixture(scope="module")
-def example_fmu(build_dir: Path) -> Path:
-    path = build_dir / "examples" / "joint_pd.fmu"
-    assert path.is_file(), f"{path} missing: run `make build`"
-    return path
-
-
-@pytest.fixture(scope="module")
 def py_fmu(tmp_path_factory) -> Path:
     folder = tmp_path_factory.mktemp("pythonfmu")
     (folder / "QddOnly.py").write_text(PY_CONTROLLER)

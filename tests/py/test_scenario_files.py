@@ -21,10 +21,8 @@ PULSE = {"time": 0.5, "model": "plant", "variable": "base_wrench[1]", "action": 
 
 
 @pytest.fixture(scope="module")
-def master(dist_dir: Path):
-    path = dist_dir / "freefloat.ssp"
-    assert path.is_file(), f"{path} missing: run make build"
-    with Master(path, "Composite") as m:
+def master(ssp: Path):
+    with Master(ssp, "Composite") as m:
         yield m
 
 

@@ -20,13 +20,6 @@ SIGNALS = ["ft.wrench", "ee.twist", "ee.acc"]
 
 
 @pytest.fixture(scope="module")
-def ssp(dist_dir: Path) -> Path:
-    path = dist_dir / "freefloat.ssp"
-    assert path.is_file(), f"{path} missing: run make build"
-    return path
-
-
-@pytest.fixture(scope="module")
 def realistic(ssp: Path) -> list[str]:
     return sensing_overrides(ssp, "realistic")
 

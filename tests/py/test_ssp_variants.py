@@ -6,9 +6,11 @@ Ecos (pip ecospy) runs each for 20 s at 1 ms. Ecos reads the SSD's components an
 but not its ParameterBindings, so the test applies the .ssv sets of each component (read by
 our SSP reader, in binding order) as Ecos start values before its initialization. Ecos steps
 Jacobi, as libcosim does: the plant integrates each step with the command computed from the
-previous point's state, one step (1 ms) late; the RMS error stays within 5 % of our
-Gauss-Seidel master's (measured: see README "Using the FMUs in other tools"). libcosim runs
-each one-variant archive too, with the same results as the variant in the full archive.
+previous point's state, one step (1 ms) late; the RMS error differs from our Gauss-Seidel
+master's by what that lag makes of each law (measured: +0.06 % without adaptation, -3.59 %
+gradient and generalized Jacobian, +1.55 % composite, +1.63 % composite filtered; README "Using
+the FMUs in other tools"). libcosim runs each one-variant archive too, with the same results
+as the variant in the full archive.
 """
 
 from __future__ import annotations
@@ -24,7 +26,6 @@ from interop import ecos_scratch, run_libcosim
 
 from freefloat.cosim.loading.archive import SspArchive
 from freefloat.cosim.loading.pipeline import read_variant
-from freefloat.cosim.master import simulate
 from freefloat.report.analysis import rms_position_error
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
@@ -40,6 +41,12 @@ def built_variants() -> list[str]:
 
 VARIANTS = built_variants()
 STOP, STEP = 20.0, 1e-3
+# |Ecos / ours - 1| bounds: the lag is a fixed difference of the same models stepped alike (no
+# noise), so each bound is about twice the measured one (module docstring): 0.06 % -> 0.15 %,
+# 1.55 % and 1.63 % -> 3.5 %. The gradient laws' 3.59 % keeps the former 5 % (1.4 times), as
+# twice it would be wider than that.
+ECOS_BOUND = {"NoAdaptation": 0.0015, "Composite": 0.035, "CompositeFiltered": 0.035,
+              "SystemStructure": 0.05, "GeneralizedJacobian": 0.05}
 E_P = ["controller.e_p[1]", "controller.e_p[2]", "controller.e_p[3]"]
 
 
@@ -95,22 +102,27 @@ def ecos_rms(path: pathlib.Path) -> float:
 
 
 @pytest.mark.parametrize("variant", VARIANTS)
-def test_ecos_runs_the_variant_within_5_percent(variant, dist_dir):
-    ours = rms_position_error(simulate(dist_dir / "freefloat.ssp", variant, stop=STOP,
-                                       step=STEP, record=["controller.e_p"]).data)
+def test_ecos_runs_the_variant_to_the_lag_it_makes(variant, dist_dir, shared_run):
+    ours = shared_run(variant)  # the archive's experiment, the session's shared run
+    assert (ours.start, ours.stop, ours.step) == (0.0, STOP, STEP)
+    ours = rms_position_error(ours.data)
     left = set(pathlib.Path(tempfile.gettempdir()).glob("ecos_ssp_*"))
     theirs = ecos_rms(variant_archive(dist_dir, variant))
     # Ecos unpacked the archive into ecos_scratch, which is gone: nothing new in the temporary
     # directory (every Ecos run of the suite goes through ecos_scratch)
     assert set(pathlib.Path(tempfile.gettempdir()).glob("ecos_ssp_*")) <= left
     print(f"{variant}: ours {ours:.6g} m, Ecos {theirs:.6g} m ({theirs / ours - 1:+.2%})")
-    assert abs(theirs - ours) < 0.05 * ours, f"{variant}: ours {ours:.6g}, Ecos {theirs:.6g}"
+    assert abs(theirs - ours) < ECOS_BOUND[variant] * ours, \
+        f"{variant}: ours {ours:.6g}, Ecos {theirs:.6g}"
 
 
 @pytest.mark.parametrize("variant", VARIANTS)
-def test_libcosim_runs_the_variant_archive(variant, dist_dir):
+def test_libcosim_runs_the_variant_archive(variant, dist_dir, shared_libcosim):
     one = run_libcosim(variant_archive(dist_dir, variant), "SystemStructure", 1.0, STEP, E_P).data
-    full = run_libcosim(dist_dir / "freefloat.ssp", variant, 1.0, STEP, E_P).data
+    # the first second of the session's libcosim run of the full archive (fixed steps: the
+    # same points a 1 s run has)
+    full = shared_libcosim(variant).data[:len(one)]
+    assert len(one) == round(1.0 / STEP) + 1
     for c in E_P:
         np.testing.assert_array_equal(one[c], full[c], err_msg=f"{variant} {c}")
     assert np.abs(np.asarray(one[E_P[0]])).max() > 0, "no motion: nothing was compared"

@@ -23,13 +23,6 @@ def _study(tmp_path: Path, ssp: Path, body: str, head: str = HEAD) -> Path:
     return path
 
 
-@pytest.fixture(scope="module")
-def ssp(dist_dir: Path) -> Path:
-    path = dist_dir / "freefloat.ssp"
-    assert path.is_file(), f"{path} missing: run `make build`"
-    return path
-
-
 BAD = [
     ('[set]\n"plantt.target.mass" = 50.0\n',
      r"\[set\] \"plantt.target.mass\" \(Composite\): no component 'plantt' \(did you mean "

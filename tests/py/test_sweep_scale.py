@@ -7,15 +7,21 @@ import hashlib
 import math
 import os
 import signal
-import subprocess
-import sys
 import time
 from pathlib import Path
 
 import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
-from test_sweep import _check_against_serial, _rows, _same, _scheduler, _wait_for, _write
+from sweepkit import (
+    check_against_serial,
+    dask_cluster,
+    kill_when_rows_are_written,
+    read_rows,
+    same,
+    sweep_command,
+    write_study,
+)
 
 import freefloat.study.worker as worker
 from freefloat.study.spec import StudyError, load_study
@@ -36,13 +42,6 @@ size = [0.3, 1.0]
 mass = {{ dist = "loguniform", low = 10.0, high = 300.0 }}
 com = [[-0.1, 0.1], [-0.1, 0.1], [0.4, 0.6]]
 """
-
-
-@pytest.fixture(scope="module")
-def ssp(dist_dir: Path) -> Path:
-    path = dist_dir / "freefloat.ssp"
-    assert path.is_file(), f"{path} missing: run `make build`"
-    return path
 
 
 def _ok_study(tmp_path: Path, ssp: Path, samples: int, stop: float = 0.02) -> Path:
@@ -184,7 +183,7 @@ def test_batch_key_of_a_study_file(tmp_path, ssp):
 def test_a_batch_with_a_failing_pair_keeps_the_other_rows(tmp_path, ssp):
     """Case 1 of test_sweep's study is a singular pose (fmi2Error at 15 ms): in a batch of
     four, its row is that error and the three others are ok, equal to serial runs."""
-    study = _write(tmp_path, ssp, samples=2, variants=("NoAdaptation",), stop=0.02)
+    study = write_study(tmp_path, ssp, samples=2, variants=("NoAdaptation",), stop=0.02)
     st = load_study(study)
     blob = ssp.read_bytes()
     requests = [{"variant": "NoAdaptation", "overrides": st.case(i), "stop": st.stop,
@@ -199,7 +198,7 @@ def test_a_batch_with_a_failing_pair_keeps_the_other_rows(tmp_path, ssp):
     study.write_text(study.read_text().replace("seed = 11", "seed = 11\nbatch = 4"))
     r = sweep(study, tmp_path / "out", workers=1, progress=False)
     assert r.rows == 4 and r.errors == 1
-    _check_against_serial(_rows(tmp_path / "out"), study)
+    check_against_serial(read_rows(tmp_path / "out"), study)
 
 
 def _named(client, name: str) -> str:
@@ -214,18 +213,7 @@ def test_a_worker_killed_mid_study_loses_no_row_and_writes_none_twice(tmp_path, 
     is written once, and the rows equal those of an undisturbed sweep on both workers."""
     from distributed import Client
 
-    port, address, scheduler = _scheduler(tmp_path)
-    procs = [scheduler]
-    try:
-        for k in range(2):
-            wd = tmp_path / f"w{k}"
-            wd.mkdir()
-            procs.append(subprocess.Popen(
-                [str(Path(sys.executable).parent / "dask"), "worker", address, "--name",
-                 f"w{k}", "--nworkers", "1", "--nthreads", "1", "--host", "127.0.0.1",
-                 "--no-dashboard"], cwd=wd, stdout=subprocess.DEVNULL,
-                stderr=subprocess.DEVNULL, start_new_session=True))
-        _wait_for(port, procs[0])
+    with dask_cluster(tmp_path) as (address, procs):
         monitor = Client(address, timeout="60s", set_as_default=False)
         monitor.wait_for_workers(2, timeout=180)
         study = _ok_study(tmp_path, ssp, samples=10)
@@ -254,18 +242,10 @@ def test_a_worker_killed_mid_study_loses_no_row_and_writes_none_twice(tmp_path, 
         pairs = [(x["case"], x["variant"]) for x in seen]
         assert len(pairs) == len(set(pairs)) == 20  # each written once, as it arrived
         assert all(x["status"] == "ok" for x in seen)
-        a, b = _rows(tmp_path / "whole"), _rows(tmp_path / "killed")
+        a, b = read_rows(tmp_path / "whole"), read_rows(tmp_path / "killed")
         assert r.rows == 20 and r.ran == 20 and len(a) == len(b) == 20
-        assert all(_same(x, y) for x, y in zip(a, b))
+        assert all(same(x, y) for x, y in zip(a, b))
         monitor.close()
-    finally:
-        for proc in reversed(procs):
-            if proc.poll() is None and proc is procs[0]:
-                proc.terminate()
-            elif proc.poll() is None:
-                os.killpg(proc.pid, signal.SIGTERM)  # the nanny, its worker and runner
-        for proc in procs:
-            proc.wait(timeout=60)
 
 
 def test_resume_after_a_kill_runs_only_what_is_missing_in_batches(tmp_path, ssp):
@@ -273,16 +253,8 @@ def test_resume_after_a_kill_runs_only_what_is_missing_in_batches(tmp_path, ssp)
     resumed sweep, in batches of 2, runs exactly the pairs that were missing."""
     study = _ok_study(tmp_path, ssp, samples=6, stop=1.0)
     part = tmp_path / "part"
-    cmd = [sys.executable, "-m", "freefloat", "sweep", str(study), "--out", str(part),
-           "--workers", "2", "--batch", "2", "--no-progress"]
-    p = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                         start_new_session=True)
-    deadline = time.monotonic() + 240
-    while not list((part / ".parts").glob("*.parquet")) and time.monotonic() < deadline:
-        assert p.poll() is None, "the sweep ended before it was interrupted"
-        time.sleep(0.05)
-    os.killpg(p.pid, signal.SIGKILL)
-    p.wait()
+    kill_when_rows_are_written(sweep_command(study, part, "--workers", "2", "--batch", "2"),
+                               part)
     written = {(r["case"], r["variant"]) for f in (part / ".parts").glob("*.parquet")
                for r in pq.read_table(f).to_pylist()}
     assert 0 < len(written) < 12 and len(written) % 2 == 0, written  # whole batches of 2
@@ -293,7 +265,7 @@ def test_resume_after_a_kill_runs_only_what_is_missing_in_batches(tmp_path, ssp)
     missing = {(i, v) for i in range(st.n_cases) for v in st.variants} - written
     assert sorted((x["case"], x["variant"]) for x in seen) == sorted(missing)
     assert r.ran == len(missing) and r.rows == 12 and r.errors == 0
-    rows = _rows(part)
+    rows = read_rows(part)
     assert [(x["case"], x["variant"]) for x in rows] == [
         (i, v) for i in range(st.n_cases) for v in st.variants]
     assert all(math.isfinite(x["rms"]) for x in rows)

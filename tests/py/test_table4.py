@@ -21,11 +21,6 @@ IDEAL = SENSING["ideal"][1]  # the laws of the README's Table 4 (ideal sensing)
 PNG = b"\x89PNG\r\n\x1a\n"
 
 
-@pytest.fixture(scope="module")
-def ssp(freefloat_ssp: Path) -> Path:
-    return freefloat_ssp
-
-
 def test_readme_table4_numbers_to_their_printed_digits(table4_run, repo_root: Path):
     """README.md shows what `freefloat table4` prints: each row of its table, digit for digit,
     and the ordering line."""

@@ -1,8 +1,9 @@
 """Running the same archive in other masters, for comparison: OSP libcosim and fmpy's own
-`simulate_ssp`. A helper of the benchmarks (bench/) and the tests, not of the runtime package
-(it uses libcosimpy's internal C bindings). Both step Jacobi: every FMU steps with the inputs
-of the previous communication point, so each direct-feedthrough path (controller -> plant
-command) is one step late compared with our Gauss–Seidel master.
+`simulate_ssp`. A helper of the tests and of the benchmarks (bench/ puts tests/py on its
+path), not of the runtime package (it uses libcosimpy's internal C bindings). Both step
+Jacobi: every FMU steps with the inputs of the previous communication point, so each
+direct-feedthrough path (controller -> plant command) is one step late compared with our
+Gauss–Seidel master.
 
 What fmpy 0.3.32's `simulate_ssp` does not do (FMPY_GAPS), and how `run_simulate_ssp` makes
 it run at all: it starts every connector at 0.0 and feeds that to the inputs of the first
