@@ -1,0 +1,116 @@
+"""DESIGN.md is the contract the code cites as "DESIGN §n": every such citation in a tracked file
+must name a section the document has, and the document numbers its sections 1..N in order, so
+that a section renumbered or removed shows up here with every file:line that still cites it."""
+
+import pathlib
+import re
+import subprocess
+
+import pytest
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+SECTION = "\u00a7"  # written as an escape so that the made-up citations below cite nothing
+
+# Between two parts of a citation: spaces and line breaks, and the comment markers a wrapped
+# comment repeats at the start of its next line (# Python, CMake, TOML; // and * C and C++).
+_GAP = r"(?:\s|#|//|\*)*"
+# A number after the sign: "§8"; more of them: "§8, §15", "§2 and §7"; a range: "§2–§3",
+# "§5-6" (the sign optional after the dash only: after a comma a bare number is prose).
+_MORE = rf"{_GAP}(?:(?:,|\band\b){_GAP}{SECTION}|[-\u2013]{_GAP}{SECTION}?)\s*\d+"
+CITATION = re.compile(
+    rf"(?<![A-Za-z_])DESIGN(?:\.md)?{_GAP}{SECTION}\s*\d+(?:{_MORE})*")
+_NUMBER = re.compile(rf"([-\u2013]?){_GAP}{SECTION}?\s*(\d+)")
+HEADING = re.compile(r"^## (?:(\d+)\. )?(.*)$", re.MULTILINE)
+
+
+def cited_sections(citation: str) -> list[int]:
+    """The section numbers of one citation, a range expanded ("§2–§4" is 2, 3, 4)."""
+    out: list[int] = []
+    for dash, number in _NUMBER.findall(citation[citation.index(SECTION):]):
+        n = int(number)
+        out += range(out[-1] + 1, n + 1) if dash and out and n > out[-1] else [n]
+    return out
+
+
+def citations(text: str) -> list[tuple[int, str, list[int]]]:
+    """(line, the citation as written, its section numbers) for every DESIGN citation of a text;
+    the line is the one where the citation starts."""
+    return [(text.count("\n", 0, m.start()) + 1, " ".join(m.group().split()),
+             cited_sections(m.group())) for m in CITATION.finditer(text)]
+
+
+def unresolved(files: dict[str, str], sections: set[int]) -> list[str]:
+    """'file:line: citation (no §n)' for every citation naming a section outside `sections`."""
+    return [f"{name}:{line}: {cited} (no {', '.join(f'{SECTION}{n}' for n in missing)})"
+            for name, text in sorted(files.items())
+            for line, cited, numbers in citations(text)
+            if (missing := [n for n in numbers if n not in sections])]
+
+
+def tracked_texts() -> dict[str, str]:
+    """Every tracked file of the checkout that is UTF-8 text, by its path in the repository."""
+    listed = subprocess.run(["git", "ls-files", "-z"], cwd=ROOT, capture_output=True, text=True)
+    assert listed.returncode == 0, f"git ls-files failed (not a checkout?): {listed.stderr}"
+    out = {}
+    for name in filter(None, listed.stdout.split("\0")):
+        path = ROOT / name
+        if not path.is_file():
+            continue  # deleted in the work tree, not yet committed
+        try:
+            out[name] = path.read_text(encoding="utf-8")
+        except UnicodeDecodeError:
+            continue  # a binary file (images, archives) holds no citation
+    return out
+
+
+def design_headings() -> list[tuple[int | None, str]]:
+    """(number or None, title) of every '## ' heading of DESIGN.md, in order."""
+    text = (ROOT / "DESIGN.md").read_text(encoding="utf-8")
+    return [(int(n) if n else None, title) for n, title in HEADING.findall(text)]
+
+
+def test_design_numbers_its_sections_1_to_n_in_order():
+    headings = design_headings()
+    unnumbered = [title for n, title in headings if n is None]
+    assert not unnumbered, f"DESIGN.md: '## ' headings without a number: {unnumbered}"
+    numbers = [n for n, _ in headings]
+    assert numbers == list(range(1, len(numbers) + 1)), f"DESIGN.md sections: {numbers}"
+    assert len(numbers) >= 16, "DESIGN.md has fewer sections than the code has long cited"
+
+
+def test_every_design_citation_resolves_to_a_section():
+    sections = {n for n, _ in design_headings()}
+    files = tracked_texts()
+    found = sum(len(citations(text)) for text in files.values())
+    # The repository cites DESIGN some 230 times; finding far fewer means the pattern broke
+    # (a scan that matches nothing would pass every check below).
+    assert found > 100, f"only {found} DESIGN citations found in {len(files)} tracked files"
+    bad = unresolved(files, sections)
+    assert not bad, "citations of sections DESIGN.md does not have:\n" + "\n".join(bad)
+
+
+@pytest.mark.parametrize("text, numbers", [
+    ("(DESIGN §4)", [4]),
+    ("DESIGN §8, §15).", [8, 15]),
+    ("DESIGN §1, §5, §7", [1, 5, 7]),
+    ("DESIGN §2 and §7", [2, 7]),
+    ("DESIGN §2–§4", [2, 3, 4]),
+    ("DESIGN §5-6): dist/controller.fmu", [5, 6]),
+    ("DESIGN.md §13", [13]),
+    ("the core's convention, DESIGN\n  §13); fixed", [13]),
+    ("# wired (DESIGN §5,\n# §11): more", [5, 11]),
+    ("DESIGN §7, 20 s at 1 ms", [7]),
+    ("DESIGN §5, m, world", [5]),
+])
+def test_the_parser_reads_each_form_of_citation(text, numbers):
+    assert [n for _, _, n in citations(text)] == [numbers]
+
+
+def test_the_parser_reports_a_citation_of_a_missing_section():
+    """A made-up file citing a section that does not exist is reported with its file:line, and
+    prose that merely names DESIGN is no citation."""
+    files = {"fmu/x/src/x.cpp": f"// fine (DESIGN {SECTION}3)\n// gone (DESIGN {SECTION}5, "
+                                f"{SECTION}42)\n",
+             "README.md": f"where each DESIGN section lives\nREDESIGN {SECTION}99\n"}
+    assert unresolved(files, set(range(1, 17))) == [
+        f"fmu/x/src/x.cpp:2: DESIGN {SECTION}5, {SECTION}42 (no {SECTION}42)"]
