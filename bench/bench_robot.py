@@ -25,9 +25,9 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from freefloat.cosim.master import simulate  # noqa: E402
-from freefloat.robot.arrange import CHAPTER_BASE  # noqa: E402
-from freefloat.robot.fmus import Satellite, write_fmus  # noqa: E402
-from freefloat.robot.spatial import Placement  # noqa: E402
+from freefloat.robot.geometry import Placement  # noqa: E402
+from freefloat.robot.mount import CHAPTER_BASE  # noqa: E402
+from freefloat.robot.pipeline import Satellite, write_fmus  # noqa: E402
 
 ROBOTS = {"chapter": (ROOT / "robots" / "chapter.urdf", "ee", {}),
           "panda": (ROOT / "robots" / "panda" / "panda.urdf", "panda_hand_tcp",

@@ -73,6 +73,10 @@ class UrdfError(FreeFloatError):
     link)."""
 
 
+class ViewError(FreeFloatError):
+    """A replay cannot be made: what is missing, and where."""
+
+
 class IsolationError(FmuCallError):
     """An FMU running in a process of its own (--isolate) crashed, or hung beyond the timeout;
     its process is gone and the Python process lives on. `result` is the run up to the last

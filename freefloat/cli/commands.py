@@ -258,21 +258,21 @@ def check(args: argparse.Namespace) -> int:
 
 
 def fmus(args: argparse.Namespace) -> int:
-    """The FMU set and SSP of a URDF robot (freefloat.robot.fmus)."""
+    """The FMU set and SSP of a URDF robot (freefloat.robot.pipeline)."""
     import numpy as np
 
     from freefloat import DIST_DIR
-    from freefloat.robot.arrange import CHAPTER_BASE
-    from freefloat.robot.chain import Body
-    from freefloat.robot.fmus import Satellite, degrees, write_fmus
-    from freefloat.robot.spatial import Placement, urdf_rpy_matrix
+    from freefloat.robot.geometry import Placement
+    from freefloat.robot.model import Body
+    from freefloat.robot.mount import CHAPTER_BASE, Satellite
+    from freefloat.robot.pipeline import degrees, write_fmus
 
     def placement(xyz, rpy_deg) -> Placement | None:
+        """--*-xyz (m) and --*-rpy (deg, URDF's convention, as an <origin> reads)."""
         if xyz is None and rpy_deg is None:
             return None
-        rpy = np.radians(rpy_deg) if rpy_deg is not None else np.zeros(3)
-        return Placement(urdf_rpy_matrix(rpy), np.array(xyz if xyz is not None else [0, 0, 0],
-                                                         dtype=float))
+        return Placement.of_urdf_rpy(xyz if xyz is not None else [0, 0, 0],
+                                     np.radians(rpy_deg) if rpy_deg is not None else np.zeros(3))
 
     satellite = None
     options = (args.base_mass, args.base_com, args.base_inertia, args.mount_xyz, args.mount_rpy)

@@ -1,15 +1,23 @@
-"""Robots as data: a URDF file read as Pinocchio reads it, into the chain the FMUs model.
+"""Robots as data: a URDF file read as Pinocchio reads it, into the chain the FMUs model, and
+the FMU set of that robot on the shipped binaries.
 
-This sub-package owns the robot description: reading a URDF (:mod:`freefloat.robot.urdf`), the
-chain from the root link (the base) to the end-effector link with fixed joints merged and
-off-chain links frozen and lumped (:mod:`freefloat.robot.chain`), and the spatial helpers they
-share (:mod:`freefloat.robot.spatial`); and the FMU set of a robot on the shipped binaries
-(:mod:`freefloat.robot.fmu_writer`, :mod:`freefloat.robot.arrange`, :mod:`freefloat.robot.fmus`).
+A URDF's way is a pipeline (:mod:`freefloat.robot.pipeline`, :func:`write_fmus`), each stage
+one module entered once: read (:mod:`~freefloat.robot.read`, the file's links and joints) →
+tree (:mod:`~freefloat.robot.tree`, the chain from the root link to the end-effector link,
+fixed joints merged, off-chain links frozen and lumped) → mount
+(:mod:`~freefloat.robot.mount`, the arm on its satellite) → arrange
+(:mod:`~freefloat.robot.arrange`, q0 and every FMU's start values) → write
+(:mod:`~freefloat.robot.write`, the FMUs and the SSP). What the stages share: the robot's types
+(:mod:`~freefloat.robot.model`), the one geometry of the package (:mod:`~freefloat.robot.geometry`:
+rotations, placements, quaternions, inertias, forward kinematics; the replay and the command
+line compute with it too) and the FMU file format (:mod:`~freefloat.robot.fmu_writer`).
 It may import the co-simulation engine (``freefloat.cosim``), the SSP generator
 (``freefloat.sspgen``) and ``freefloat.errors``; it never imports the studies, the reports or
 the command line (``freefloat.study``, ``freefloat.report``, ``freefloat.cli``).
 """
 
-from freefloat.robot.chain import Body, Joint, Robot, read_robot
+from freefloat.robot.model import Body, Joint, Robot
+from freefloat.robot.mount import Satellite
+from freefloat.robot.pipeline import read_robot, write_fmus
 
-__all__ = ["Body", "Joint", "Robot", "read_robot"]
+__all__ = ["Body", "Joint", "Robot", "Satellite", "read_robot", "write_fmus"]

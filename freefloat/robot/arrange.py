@@ -1,27 +1,25 @@
-"""From a URDF robot to the numbers of a Table 4 run: satellite and mount, q0, trajectory.
+"""Stage 4 of a URDF's way (:mod:`freefloat.robot.pipeline`), arrange: the numbers of a Table 4
+run for the mounted robot, as each robot FMU's start values.
 
-- :func:`on_satellite` puts an arm whose URDF root is a small flange on a satellite base (the
-  chapter's 140 kg base unless told otherwise): the root's inertia is lumped into the base, the
-  first joint's frame moves by the mount placement.
 - :func:`initial_configuration` gives q0: the user's, or the chapter's q0 clipped into the joint
   limits; either is refused where the end-effector Jacobian is (nearly) singular.
 - :func:`trajectory_parameters` gives the Table 4 motion's start pose and direction (DESIGN §7)
   for the robot at q0.
+- :func:`arrange` gathers them with the robot's parameters, its joint limits and the
+  controllers' rest pose at q0: what each FMU's ``resources/parameters.txt`` gets.
 """
 
 from __future__ import annotations
 
-import dataclasses
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
 from freefloat.errors import UrdfError
-from freefloat.robot.chain import Body, Robot
-from freefloat.robot.spatial import Inertia, Placement, matrix_to_rpy
+from freefloat.robot.geometry import quaternion_wxyz
+from freefloat.robot.model import Robot
 
-#: The chapter's base (DESIGN §2): mass, CoM, inertia about the CoM.
-CHAPTER_BASE = Body(140.0, np.zeros(3), np.array([18.0, 20.0, 22.0, 0.0, 0.0, 0.0]))
 #: The chapter's q0 (DESIGN §2), deg.
 CHAPTER_Q0_DEG = (9.0, -122.0, -63.0, 81.0, 69.0, 46.0, 72.0)
 #: Largest condition number of the end-effector Jacobian accepted at q0. The chapter's q0 has
@@ -31,28 +29,6 @@ MAX_JACOBIAN_COND = 1e3
 #: The Table 4 motion's parameters are written to 6 decimals, as DESIGN §2 and §7 give them
 #: (the chapter's values then come out exactly as the FMUs' defaults).
 DECIMALS = 6
-
-
-def _tensor(six: np.ndarray) -> np.ndarray:
-    xx, yy, zz, xy, yz, xz = six
-    return np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
-
-
-def on_satellite(robot: Robot, base: Body = CHAPTER_BASE,
-                 mount: Placement | None = None) -> Robot:
-    """The arm of ``robot`` with its root link fixed to a satellite ``base`` at ``mount``.
-
-    base: the satellite's mass, CoM and inertia about its CoM, in its own frame (the new world
-        frame at t = 0); mount: the root link's frame in the satellite frame (identity if None).
-    """
-    mount = mount or Placement.identity()
-    root = Inertia(robot.base.mass, robot.base.com, _tensor(robot.base.inertia)).moved(mount)
-    lumped = Inertia(base.mass, np.asarray(base.com, float), _tensor(base.inertia)) + root
-    first = robot.joints[0]
-    placed = mount * first.placement()
-    joints = (dataclasses.replace(first, xyz=placed.p, rpy=matrix_to_rpy(placed.R)),
-              *robot.joints[1:])
-    return dataclasses.replace(robot, base=Body.of(lumped), joints=joints)
 
 
 def ee_jacobian(robot: Robot, q: np.ndarray) -> np.ndarray:
@@ -108,26 +84,6 @@ def initial_configuration(robot: Robot, q0_deg: list[float] | None = None) -> np
     return q
 
 
-def quaternion_wxyz(r: np.ndarray) -> np.ndarray:
-    """Unit quaternion (w, x, y, z), w >= 0, of a rotation matrix (Shepperd's method)."""
-    t = np.trace(r)
-    cands = [t, r[0, 0], r[1, 1], r[2, 2]]
-    k = int(np.argmax(cands))
-    if k == 0:
-        w = math.sqrt(1 + t) / 2
-        q = np.array([w, (r[2, 1] - r[1, 2]) / (4 * w), (r[0, 2] - r[2, 0]) / (4 * w),
-                      (r[1, 0] - r[0, 1]) / (4 * w)])
-    else:
-        i, j, m = k - 1, k % 3, (k + 1) % 3
-        v = np.zeros(3)
-        v[i] = math.sqrt(1 + 2 * r[i, i] - t) / 2
-        v[j] = (r[j, i] + r[i, j]) / (4 * v[i])
-        v[m] = (r[m, i] + r[i, m]) / (4 * v[i])
-        w = (r[m, j] - r[j, m]) / (4 * v[i])
-        q = np.array([w, *v])
-    return q if q[0] >= 0 else -q
-
-
 def trajectory_parameters(robot: Robot, q0: np.ndarray,
                           target_com: np.ndarray) -> dict[str, float]:
     """p0 and quat0 (the end-effector pose at q0) and u (the unit vector from the base CoM to
@@ -140,4 +96,38 @@ def trajectory_parameters(robot: Robot, q0: np.ndarray,
     for name, values in (("p0", ee.p), ("quat0", quaternion_wxyz(ee.R)), ("u", u)):
         for k, v in enumerate(values, start=1):
             out[f"{name}[{k}]"] = round(float(v), DECIMALS) + 0.0
+    return out
+
+
+
+@dataclass(frozen=True)
+class Arranged:
+    """q0 (rad) and, by FMU name, the start values of its resources/parameters.txt."""
+
+    q0: np.ndarray
+    values: dict[str, dict[str, float]]
+
+
+def arrange(robot: Robot, q0_deg: list[float] | None, target_com: np.ndarray) -> Arranged:
+    """q0 and what each robot FMU gets: the plant the robot, its limits and q0; the
+    controllers the robot and the rest pose at q0; the trajectory the Table 4 motion's start
+    pose and direction (``target_com``: the grasped body's CoM in the ee frame, the plant's)."""
+    q0 = initial_configuration(robot, q0_deg)
+    params = robot.parameters()
+    plant = {**params, **robot.limit_parameters(),
+             **{f"q0[{k + 1}]": float(a) for k, a in enumerate(q0)}}
+    controller = {**params, **_rest_pose(robot, q0)}
+    return Arranged(q0, {"plant": plant, "controller": controller, "controller_gj": controller,
+                         "trajectory": trajectory_parameters(robot, q0, target_com)})
+
+
+def _rest_pose(robot: Robot, q0: np.ndarray) -> dict[str, float]:
+    """The controllers' input start values: the plant's initial state (q0 at rest, the
+    end-effector pose there) and the reference on it, as the binaries compute them for the
+    chapter's robot, so that a controller run alone starts with zero error."""
+    _, ee = robot.forward_kinematics(q0)
+    quat = quaternion_wxyz(ee.R)
+    out = {f"q[{k + 1}]": float(a) for k, a in enumerate(q0)}
+    for port, values in (("ee.r", ee.p), ("ee.quat", quat), ("ref.r", ee.p), ("ref.quat", quat)):
+        out.update({f"{port}[{k + 1}]": float(v) for k, v in enumerate(values)})
     return out

@@ -199,6 +199,17 @@ def _described(source: Path, joints: int, descriptions: str | os.PathLike | None
                              "(the build writes 6 to 12: make build)") from None
 
 
+def start_values(fmu: str | os.PathLike, name: str):
+    """Start values (a numpy array) of the scalar ``name`` or of the array name[1..n] of an
+    FMU, from its modelDescription.xml."""
+    import fmpy
+    import numpy as np
+    md = fmpy.read_model_description(str(fmu), validate=False)
+    return np.array([float(v.start) for v in md.modelVariables
+                     if v.name == name or (v.name.startswith(name + "[")
+                                           and v.name[len(name) + 1:-1].isdigit())])
+
+
 def parse_xml_guid(fmu: Path) -> str:
     with zipfile.ZipFile(fmu) as z:
         text = z.read("modelDescription.xml").decode()

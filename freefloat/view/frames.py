@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from freefloat.view.robot import ViewError
+from freefloat.errors import ViewError
 
 PLANT = "plant"
 #: What `--view` adds to a narrowed --record: the kinematics and the readout's signals.

@@ -17,8 +17,10 @@ from typing import Sequence
 
 import numpy as np
 
+from freefloat.errors import ViewError
+from freefloat.robot.geometry import Placement
 from freefloat.view.frames import RunFrames
-from freefloat.view.robot import RobotModel, ViewError
+from freefloat.view.robot import RobotModel
 
 HERE = Path(__file__).resolve().parent
 VENDOR = HERE / "vendor"
@@ -57,10 +59,8 @@ def _matrix(M: np.ndarray) -> _Numbers:
 
 
 def _box(sides: np.ndarray, axes: np.ndarray, centre) -> dict:
-    M = np.eye(4)
-    M[:3, :3] = axes
-    M[:3, 3] = np.asarray(centre, dtype=float)
-    return {"sides": _Numbers(sides), "placement": _matrix(M)}
+    return {"sides": _Numbers(sides),
+            "placement": _matrix(Placement(axes, np.asarray(centre, dtype=float)).matrix())}
 
 
 def robot_scene(robot: RobotModel) -> dict:

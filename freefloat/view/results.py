@@ -15,9 +15,10 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
+from freefloat.errors import ViewError
 from freefloat.view.frames import DEFAULT_RATE, PLANT, sample_run
 from freefloat.view.page import write_replay
-from freefloat.view.robot import RobotModel, ViewError
+from freefloat.view.robot import RobotModel
 
 _RESULT = re.compile(r"^result(?:_(?P<name>.+))?\.(?P<ext>csv|parquet)$")
 

@@ -17,28 +17,20 @@ from pathlib import Path
 from typing import Mapping
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
-from freefloat.errors import FreeFloatError
-
-
-class ViewError(FreeFloatError):
-    """A replay cannot be made: what is missing, and where."""
+from freefloat.errors import ViewError
+from freefloat.robot.geometry import (
+    Placement,
+    forward_kinematics,
+    inertia_tensor,
+    quaternion_matrix,
+)
 
 
 def placement(xyz, rpy) -> np.ndarray:
     """4x4 homogeneous placement: translation xyz (m), rotation R = Rx(roll) Ry(pitch) Rz(yaw)
-    (DESIGN §2; intrinsic X-Y-Z, rad)."""
-    M = np.eye(4)
-    M[:3, :3] = Rotation.from_euler("XYZ", np.asarray(rpy, dtype=float)).as_matrix()
-    M[:3, 3] = np.asarray(xyz, dtype=float)
-    return M
-
-
-def inertia_tensor(six) -> np.ndarray:
-    """3x3 tensor of (I_xx, I_yy, I_zz, I_xy, I_yz, I_xz), the FMUs' order."""
-    xx, yy, zz, xy, yz, xz = (float(v) for v in six)
-    return np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
+    (DESIGN §2, rad): the plant's joint and end-effector frames as the page draws them."""
+    return Placement.of_rpy(xyz, rpy).matrix()
 
 
 def equivalent_box(mass: float, six) -> tuple[np.ndarray, np.ndarray]:
@@ -113,17 +105,11 @@ class RobotModel:
         """oMi of the base, every joint and the end-effector (4x4 each, world) for one state:
         base position (m), base quaternion (w, x, y, z; world <- base), joint angles (rad).
         The page computes the same chain in JavaScript; this one serves the tests and checks."""
-        w, x, y, z = (float(v) for v in base_quat)
-        M = np.eye(4)
-        M[:3, :3] = Rotation.from_quat([x, y, z, w]).as_matrix()
-        M[:3, 3] = np.asarray(base_r, dtype=float)
-        out = [M]
-        for link, angle in zip(self.links, q):
-            J = np.eye(4)
-            J[:3, :3] = Rotation.from_rotvec(link.axis * float(angle)).as_matrix()
-            out.append(out[-1] @ link.placement @ J)
-        out.append(out[-1] @ self.ee)
-        return out
+        base = Placement(quaternion_matrix(base_quat), np.array(base_r, dtype=float))
+        frames, ee = forward_kinematics([Placement.of_matrix(k.placement) for k in self.links],
+                                        q, Placement.of_matrix(self.ee), base,
+                                        [k.axis for k in self.links])
+        return [m.matrix() for m in (base, *frames, ee)]
 
     def same_chain(self, other: "RobotModel") -> bool:
         """Whether both draw alike: the same placements, axes, CoMs, end-effector, base and

@@ -14,7 +14,7 @@ import numpy as np
 import pinocchio as pin
 
 from freefloat.robot import Robot
-from freefloat.robot.spatial import Placement, rpy_matrix
+from freefloat.robot.geometry import Placement, rpy_matrix
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 ROBOTS = ROOT / "robots"
@@ -35,8 +35,8 @@ ARMS = {"panda": [0, -45, 0, -135, 0, 90, 45], "ur5": None}
 
 def write_arm(out: pathlib.Path, dist: pathlib.Path, name: str):
     """`freefloat fmus` of a shipped arm as its README row: (out, the Written)."""
-    from freefloat.robot.arrange import CHAPTER_BASE
-    from freefloat.robot.fmus import Satellite, write_fmus
+    from freefloat.robot import Satellite, write_fmus
+    from freefloat.robot.mount import CHAPTER_BASE
     path, ee, _ = SHIPPED[name]
     written = write_fmus(path, ee, out, dist, satellite=Satellite(CHAPTER_BASE, MOUNT),
                          q0_deg=ARMS[name])

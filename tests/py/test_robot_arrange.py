@@ -16,15 +16,10 @@ from robotkit import SHIPPED
 
 from freefloat.errors import UrdfError
 from freefloat.robot import read_robot
-from freefloat.robot.arrange import (
-    CHAPTER_BASE,
-    initial_configuration,
-    on_satellite,
-    quaternion_wxyz,
-    trajectory_parameters,
-)
-from freefloat.robot.chain import Body
-from freefloat.robot.spatial import Placement, urdf_rpy_matrix
+from freefloat.robot.arrange import initial_configuration, trajectory_parameters
+from freefloat.robot.geometry import Placement, quaternion_wxyz, urdf_rpy_matrix
+from freefloat.robot.model import Body
+from freefloat.robot.mount import CHAPTER_BASE, on_satellite
 
 
 def test_ee_offset_is_the_fixed_joint_it_replaces():

@@ -13,7 +13,7 @@ import robotkit
 
 from freefloat.errors import UrdfError
 from freefloat.robot import read_robot
-from freefloat.robot.spatial import Placement
+from freefloat.robot.geometry import Placement
 
 INERTIAL = ('<inertial><origin xyz="0.01 0.02 0.1" rpy="0.1 -0.2 0.3"/><mass value="2"/>'
             '<inertia ixx="0.03" ixy="0.001" ixz="0" iyy="0.04" iyz="0.002" izz="0.02"/>'

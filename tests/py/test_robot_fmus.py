@@ -24,10 +24,11 @@ import pytest
 from robotkit import ARMS, MOUNT, SHIPPED
 
 from freefloat.errors import FreeFloatError, UrdfError
-from freefloat.robot.arrange import CHAPTER_BASE
 from freefloat.robot.fmu_writer import format_real
-from freefloat.robot.fmus import AMPLITUDES, FMUS, Satellite, write_fmus
-from freefloat.robot.spatial import Placement
+from freefloat.robot.geometry import Placement
+from freefloat.robot.mount import CHAPTER_BASE, Satellite
+from freefloat.robot.pipeline import write_fmus
+from freefloat.robot.write import AMPLITUDES, FMUS
 
 
 @pytest.fixture(params=sorted(ARMS))
@@ -247,7 +248,7 @@ def test_arm_plant_torque_run_is_pinocchios_forward_dynamics(arm_set):
     from test_plant_torque import torque_profile
 
     from freefloat.robot import read_robot
-    from freefloat.robot.spatial import Inertia
+    from freefloat.robot.geometry import Inertia
 
     name, out, written = arm_set
     n = written.robot.n

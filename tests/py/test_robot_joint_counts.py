@@ -22,9 +22,10 @@ import numpy as np
 import pytest
 from fmpy import read_model_description
 
-from freefloat.robot.arrange import CHAPTER_BASE
-from freefloat.robot.fmus import ROBOT_FMUS, Satellite, write_fmus
-from freefloat.robot.spatial import Placement
+from freefloat.robot.geometry import Placement
+from freefloat.robot.mount import CHAPTER_BASE, Satellite
+from freefloat.robot.pipeline import write_fmus
+from freefloat.robot.write import ROBOT_FMUS
 
 COUNTS = range(6, 13)
 #: The arrays of the joint count, by FMU (other arrays, e.g. Kv[1..6], are fixed).

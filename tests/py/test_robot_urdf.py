@@ -20,7 +20,7 @@ import robotkit
 from robotkit import SHIPPED
 
 from freefloat.robot import read_robot
-from freefloat.robot.spatial import Placement
+from freefloat.robot.geometry import Placement
 
 RNG_SEED = 20
 

@@ -12,10 +12,11 @@ import numpy as np
 import pytest
 from clikit import run_cli
 
+from freefloat.robot.geometry import inertia_tensor
 from freefloat.view import RobotModel, sample_run, write_replay
 from freefloat.view.frames import frame_rows
 from freefloat.view.results import read_table, view_directory
-from freefloat.view.robot import equivalent_box, inertia_tensor
+from freefloat.view.robot import equivalent_box
 from freefloat.view.robot import placement as rpy_placement
 
 # DESIGN §2: end-effector position at q0, computed with Pinocchio (an independent copy of the

@@ -1,4 +1,5 @@
-"""A URDF file's links and joints, read and checked element by element.
+"""Stage 1 of a URDF's way (:mod:`freefloat.robot.pipeline`), read: a URDF file's links and
+joints, read and checked element by element.
 
 What a URDF reader needs is little (yourdfpy and urdf-parser-py show it): the ``<link>``
 elements with their ``<inertial>``, the ``<joint>`` elements with type, parent, child,
@@ -20,19 +21,10 @@ import numpy as np
 
 from freefloat.cosim.loading.archive import parse_xml
 from freefloat.errors import FreeFloatError, UrdfError
-from freefloat.robot.spatial import Inertia, Placement, urdf_rpy_matrix
+from freefloat.robot.geometry import Inertia, Placement, inertia_tensor
+from freefloat.robot.model import Limit
 
 JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed", "floating", "planar")
-
-
-@dataclass(frozen=True)
-class Limit:
-    """``<limit>`` of a joint; absent bounds are infinite (a continuous joint has none)."""
-
-    effort: float = math.inf
-    velocity: float = math.inf
-    lower: float = -math.inf
-    upper: float = math.inf
 
 
 @dataclass(frozen=True)
@@ -90,7 +82,7 @@ class _Reader:
         xyz = self.numbers(el, "xyz", 3, where, [0, 0, 0])
         rpy = self.numbers(el, "rpy", 3, where, [0, 0, 0])
         # An all-zero rpy gives the identity exactly (cos 0 = 1, sin 0 = 0 in any libm).
-        return Placement(urdf_rpy_matrix(rpy), xyz)
+        return Placement.of_urdf_rpy(xyz, rpy)
 
 
 def _inertia(r: _Reader, link) -> Inertia:
@@ -104,8 +96,7 @@ def _inertia(r: _Reader, link) -> Inertia:
     if i is None:
         raise r.error(where, "<inertial> has no <inertia>")
     v = {k: r.number(i, k, where) for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")}
-    tensor = np.array([[v["ixx"], v["ixy"], v["ixz"]], [v["ixy"], v["iyy"], v["iyz"]],
-                       [v["ixz"], v["iyz"], v["izz"]]])
+    tensor = inertia_tensor([v[k] for k in ("ixx", "iyy", "izz", "ixy", "iyz", "ixz")])
     _check_physical(r, where, mass, tensor)
     frame = r.origin(el, where)  # the inertial frame in the link frame
     return Inertia(mass, frame.p, frame.R @ tensor @ frame.R.T)

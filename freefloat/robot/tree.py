@@ -1,4 +1,5 @@
-"""The chain from a URDF's root link to the end-effector link, as the FMUs model it.
+"""Stage 2 of a URDF's way (:mod:`freefloat.robot.pipeline`), tree: the URDF's tree of links
+reduced to the chain from its root link to the end-effector link, as the FMUs model it.
 
 Read as Pinocchio's ``buildModelFromUrdf(path, JointModelFreeFlyer())`` reads the file, then
 reduced as its ``buildReducedModel`` would reduce it with every joint off the chain locked at
@@ -17,123 +18,18 @@ CoM in its joint's frame, the end-effector frame in the last joint's frame.
 
 from __future__ import annotations
 
-import math
-import os
-from dataclasses import dataclass
-from pathlib import Path
-
 import numpy as np
 
 from freefloat.errors import UrdfError
-from freefloat.robot.spatial import Inertia, Placement, axis_to_z, matrix_to_rpy, rpy_matrix
-from freefloat.robot.urdf import Limit, UrdfJoint, UrdfModel, read_urdf
+from freefloat.robot.geometry import Inertia, Placement, axis_to_z, matrix_to_rpy
+from freefloat.robot.model import Body, Joint, Robot
+from freefloat.robot.read import UrdfJoint, UrdfModel
 
 #: Fewer joints cannot move the end-effector in 6 degrees of freedom.
 MIN_JOINTS = 6
 #: The largest arm the FMUs are built for (their compile-time maximum size).
 MAX_JOINTS = 12
 _MOVING = ("revolute", "continuous")
-
-
-@dataclass(frozen=True)
-class Body:
-    """Mass (kg), CoM (m) and inertia about the CoM (I_xx, I_yy, I_zz, I_xy, I_yz, I_xz; kg m2),
-    both in the axes of the body's frame."""
-
-    mass: float
-    com: np.ndarray
-    inertia: np.ndarray
-
-    @staticmethod
-    def of(i: Inertia) -> Body:
-        return Body(float(i.mass), i.com.copy(), i.six())
-
-
-@dataclass(frozen=True)
-class Joint:
-    """One joint of the chain: its frame in the previous joint's frame (the base frame for the
-    first), its link (lumped), and its URDF limits (infinite where absent)."""
-
-    name: str
-    xyz: np.ndarray  # m
-    rpy: np.ndarray  # rad, R = Rx Ry Rz
-    link: Body
-    limit: Limit
-
-    def placement(self) -> Placement:
-        return Placement(rpy_matrix(self.rpy), self.xyz.copy())
-
-
-@dataclass(frozen=True)
-class Robot:
-    """A free-floating robot: base, n revolute-z joints, end-effector frame."""
-
-    name: str
-    source: Path
-    base_link: str
-    ee_link: str
-    base: Body
-    joints: tuple[Joint, ...]
-    ee_xyz: np.ndarray
-    ee_rpy: np.ndarray
-    notices: tuple[str, ...]
-
-    @property
-    def n(self) -> int:
-        return len(self.joints)
-
-    def ee_placement(self) -> Placement:
-        return Placement(rpy_matrix(self.ee_rpy), self.ee_xyz.copy())
-
-    def forward_kinematics(self, q: np.ndarray,
-                           base: Placement | None = None) -> tuple[list[Placement], Placement]:
-        """World placements of the n joint frames (after their rotation q) and of the ee.
-
-        q: joint angles (rad, n); base: world M base (default: the identity, t = 0).
-        """
-        o = base or Placement.identity()
-        frames = []
-        for joint, angle in zip(self.joints, np.asarray(q, dtype=float), strict=True):
-            c, s = math.cos(angle), math.sin(angle)
-            o = o * joint.placement() * Placement(np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]]),
-                                                  np.zeros(3))
-            frames.append(o)
-        return frames, o * self.ee_placement()
-
-    def parameters(self) -> dict[str, float]:
-        """The robot as the FMUs' parameters (DESIGN §2 names, SI units, angles in rad)."""
-        out: dict[str, float] = {}
-
-        def put(name: str, values) -> None:
-            values = np.atleast_1d(values)
-            if values.size == 1 and not name.endswith(("com", "inertia", "xyz", "rpy")):
-                out[name] = float(values[0])
-                return
-            for k, v in enumerate(values):
-                out[f"{name}[{k + 1}]"] = float(v)
-        put("robot.base.mass", self.base.mass)
-        put("robot.base.com", self.base.com)
-        put("robot.base.inertia", self.base.inertia)
-        for i, j in enumerate(self.joints, start=1):
-            put(f"robot.link[{i}].mass", j.link.mass)
-            put(f"robot.link[{i}].com", j.link.com)
-            put(f"robot.link[{i}].inertia", j.link.inertia)
-        for i, j in enumerate(self.joints, start=1):
-            put(f"robot.joint[{i}].xyz", j.xyz)
-            put(f"robot.joint[{i}].rpy", j.rpy)
-        put("robot.ee.xyz", self.ee_xyz)
-        put("robot.ee.rpy", self.ee_rpy)
-        return out
-
-    def limit_parameters(self) -> dict[str, float]:
-        """The joints' URDF limits as the plant's limits.effort, limits.lower, limits.upper
-        (an absent bound as the largest double, as Pinocchio keeps it)."""
-        big = float(np.finfo(float).max)
-        out: dict[str, float] = {}
-        for field in ("effort", "lower", "upper"):
-            for i, j in enumerate(self.joints, start=1):
-                out[f"limits.{field}[{i}]"] = float(np.clip(getattr(j.limit, field), -big, big))
-        return out
 
 
 def _tree(model: UrdfModel) -> tuple[str, dict[str, UrdfJoint], dict[str, list[UrdfJoint]]]:
@@ -193,20 +89,18 @@ def _chain(model: UrdfModel, root: str, ee: str, up: dict[str, UrdfJoint]) -> li
     return path
 
 
-def read_robot(path: str | os.PathLike, ee: str,
-               ee_offset: Placement | None = None) -> Robot:
-    """Reads the free-floating robot of a URDF file, from its root link to the link ``ee``.
+def reduce_tree(model: UrdfModel, ee: str, ee_offset: Placement | None = None) -> Robot:
+    """The free-floating robot of a URDF model, from its root link to the link ``ee``.
 
     Parameters:
-        path: the URDF file.
+        model: the URDF's links and joints (stage read).
         ee: name of the end-effector link; its frame is the end-effector frame.
         ee_offset: optional placement of the end-effector frame in the ee link's frame.
 
-    Raises UrdfError (one line, naming the joint or link) for a file that is not URDF, a link
-    with two parents, a missing ee link, a prismatic, floating, planar or mimic joint on the
-    chain, fewer than 6 (or more than 12) joints, a non-physical inertia.
+    Raises UrdfError (one line, naming the joint or link) for a link with two parents, a
+    missing ee link, a prismatic, floating, planar or mimic joint on the chain, fewer than 6
+    (or more than 12) joints.
     """
-    model = read_urdf(path)
     root, up, down = _tree(model)
     chain = _chain(model, root, ee, up)
     moving = [j for j in chain if j.type in _MOVING]

@@ -1,0 +1,71 @@
+"""Stage 3 of a URDF's way (:mod:`freefloat.robot.pipeline`), mount: the arm on its satellite.
+
+An arm whose URDF root is a small flange goes on a satellite base (``--base-*``, ``--mount-*``;
+the chapter's 140 kg base unless told otherwise): the root's inertia is lumped into the base,
+the first joint's frame moves by the mount placement. Without a satellite the robot is its
+URDF's. Either way every body is then checked as the FMUs need it (positive mass and inertia),
+before anything is written.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+import numpy as np
+
+from freefloat.errors import UrdfError
+from freefloat.robot.geometry import Inertia, Placement, inertia_tensor, matrix_to_rpy
+from freefloat.robot.model import Body, Robot
+
+#: The chapter's base (DESIGN §2): mass, CoM, inertia about the CoM.
+CHAPTER_BASE = Body(140.0, np.zeros(3), np.array([18.0, 20.0, 22.0, 0.0, 0.0, 0.0]))
+
+
+@dataclass(frozen=True)
+class Satellite:
+    """The base an arm is mounted on (``--base-*``, ``--mount-*``)."""
+
+    base: Body
+    mount: Placement
+
+
+def mount(robot: Robot, satellite: Satellite | None) -> Robot:
+    """The robot on ``satellite`` (as it is without one), its bodies checked for the FMUs."""
+    if satellite is not None:
+        robot = on_satellite(robot, satellite.base, satellite.mount)
+    _check_physical_for_fmus(robot)
+    return robot
+
+
+def on_satellite(robot: Robot, base: Body = CHAPTER_BASE,
+                 mount: Placement | None = None) -> Robot:
+    """The arm of ``robot`` with its root link fixed to a satellite ``base`` at ``mount``.
+
+    base: the satellite's mass, CoM and inertia about its CoM, in its own frame (the new world
+        frame at t = 0); mount: the root link's frame in the satellite frame (identity if None).
+    """
+    mount = mount or Placement.identity()
+    root = Inertia(robot.base.mass, robot.base.com,
+                   inertia_tensor(robot.base.inertia)).moved(mount)
+    lumped = Inertia(base.mass, np.asarray(base.com, float), inertia_tensor(base.inertia)) + root
+    first = robot.joints[0]
+    placed = mount * first.placement()
+    joints = (dataclasses.replace(first, xyz=placed.p, rpy=matrix_to_rpy(placed.R)),
+              *robot.joints[1:])
+    return dataclasses.replace(robot, base=Body.of(lumped), joints=joints)
+
+
+def _check_physical_for_fmus(robot: Robot) -> None:
+    """The FMUs model every body as a rigid body of positive mass and inertia (they refuse
+    anything else at initialization): checked here, before anything is written."""
+    what = robot.source.name
+    bodies = [(robot.base, f"the base '{robot.base_link}'",
+               " (give --base-mass and --base-inertia)")]
+    bodies += [(j.link, f"joint '{j.name}''s link", "") for j in robot.joints]
+    for body, name, hint in bodies:
+        smallest = np.linalg.eigvalsh(inertia_tensor(body.inertia))[0]
+        if not (body.mass > 0 and smallest > 0):
+            raise UrdfError(f"{what}: {name} has mass {body.mass:g} kg and smallest principal "
+                            f"moment {smallest:g} kg m2 after lumping: the FMUs need both > 0"
+                            + hint)

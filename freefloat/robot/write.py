@@ -1,0 +1,118 @@
+"""Stage 5 of a URDF's way (:mod:`freefloat.robot.pipeline`), write: the FMU set and its SSP.
+
+The six FMUs are dist/'s (the same linux64 and win64 binaries and sources/), each that needs
+the robot with a ``resources/parameters.txt`` and its ``modelDescription.xml`` rewritten by
+:mod:`freefloat.robot.fmu_writer`: plant, controller and controller_gj get the robot, of any
+joint count from 6 to 12 (their description is the build's for that count, and the file's
+``joints`` line makes the binary build the same table at instantiation), the trajectory the
+Table 4 motion; adaptation and sensor are copied as they are. ``freefloat.ssp`` and
+``variants/`` are then generated from those FMUs by the SSP generator, so every parameter set
+carries the robot's numbers. The Table 4 amplitude is the largest that keeps the staged set's
+run in the workspace, which only a run tells: the trajectory FMU is written again with it.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import shutil
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from freefloat.errors import FreeFloatError, UrdfError
+from freefloat.robot.arrange import Arranged
+from freefloat.robot.fmu_writer import start_values, write_fmu
+from freefloat.robot.model import Robot
+
+FMUS = ("plant", "controller", "controller_gj", "adaptation", "trajectory", "sensor")
+ROBOT_FMUS = ("plant", "controller", "controller_gj")
+#: The Table 4 amplitudes tried, largest first (m); the chapter's is the first.
+AMPLITUDES = (0.3, 0.2, 0.15, 0.1, 0.05)
+
+
+def write(robot: Robot, arranged: Arranged, dist: Path, out: Path) -> tuple[list[Path], float]:
+    """Writes the six FMUs, freefloat.ssp and variants/ into ``out`` (staged in a hidden folder
+    of it, then moved: the files it already has of these names are replaced); returns the
+    files written and the Table 4 amplitude (m)."""
+    values = arranged.values
+    out.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(dir=out, prefix=".fmus-") as tmp:
+        stage = Path(tmp)
+        for name in FMUS:
+            if name in ROBOT_FMUS:
+                write_fmu(dist / f"{name}.fmu", stage / f"{name}.fmu", values[name],
+                          joints=robot.n, descriptions=dist / "descriptions")
+            elif name in values:
+                write_fmu(dist / f"{name}.fmu", stage / f"{name}.fmu", values[name])
+            else:
+                shutil.copyfile(dist / f"{name}.fmu", stage / f"{name}.fmu")
+        _write_ssp(stage)
+        chapter = float(start_values(dist / "trajectory.fmu", "A")[0])
+        amplitude = _amplitude(stage, robot, chapter)
+        if amplitude != chapter:
+            write_fmu(dist / "trajectory.fmu", stage / "trajectory.fmu",
+                      {**values["trajectory"], "A": amplitude})
+            _write_ssp(stage)
+        files = []
+        for path in sorted(stage.rglob("*")):
+            if path.is_file():
+                target = out / path.relative_to(stage)
+                target.parent.mkdir(parents=True, exist_ok=True)
+                path.replace(target)
+                files.append(target)
+    return files, amplitude
+
+
+def _table() -> Path:
+    """ssp/system.toml of the checkout whose dist/ the FMUs come from."""
+    where = Path(__file__).resolve().parents[2] / "ssp" / "system.toml"
+    if not where.is_file():
+        raise FreeFloatError(f"the SSP system table {where} is missing")
+    return where
+
+
+def _amplitude(stage: Path, robot: Robot, chapter: float) -> float:
+    """The largest amplitude of the Table 4 motion that stays in the workspace: its run without
+    adaptation keeps cond(H_em) below the controller's cond_max (the limit past which the
+    controller's pseudo-inverse is damped) and ends without an error. One 20 s run per
+    candidate (under a second each): a workspace of a free-floating arm depends on how its
+    base moves, which only the dynamics tells."""
+    from freefloat.cosim.master import simulate
+    limit = float(start_values(stage / "controller.fmu", "cond_max")[0])
+    worst = {}
+    fmu_log = logging.getLogger("freefloat.fmu")  # a trial's near-singular warnings are expected
+    for a in (chapter, *[x for x in AMPLITUDES if x < chapter]):
+        disabled, fmu_log.disabled = fmu_log.disabled, True
+        try:
+            r = simulate(stage / "freefloat.ssp", "NoAdaptation", overrides=[f"trajectory.A={a}"],
+                         record=["controller.cond"], progress=False)
+        except FreeFloatError:
+            worst[a] = math.inf
+            continue
+        finally:
+            fmu_log.disabled = disabled
+        worst[a] = float(np.max(r.data["controller.cond"]))
+        if worst[a] < limit:
+            return a
+    shown = ", ".join(f"{a:g} m: {c:.3g}" for a, c in worst.items())
+    raise UrdfError(f"{robot.source.name}: the Table 4 motion leaves the workspace at q0 for "
+                    f"every amplitude (largest cond(H_em) without adaptation, limit {limit:g}: "
+                    f"{shown}); give another --q0")
+
+
+def _write_ssp(stage: Path) -> None:
+    """freefloat.ssp and variants/ of the staged FMUs, by the build's own SSP generator."""
+    from freefloat.sspgen import writer
+    from freefloat.sspgen.package import PackageError
+    from freefloat.sspgen.system import GenerateError
+    fmus = [stage / f"{name}.fmu" for name in FMUS]
+    sources = stage / ".ssp-sources"
+    try:
+        writer.write_archives(_table(), fmus, sources, ssp=stage / "freefloat.ssp",
+                              variants_dir=stage / "variants")
+    except (GenerateError, PackageError) as e:  # the generator's own one-line messages
+        raise FreeFloatError(f"the SSP of the robot's FMUs: {e}") from None
+    finally:
+        shutil.rmtree(sources, ignore_errors=True)
