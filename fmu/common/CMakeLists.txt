@@ -1,6 +1,7 @@
 # The FMI 2.0 co-simulation layer shared by every FMU, and the freefloat_add_fmu() function.
-#   FreeFloat::fmi          headers (model.hpp, checks.hpp) + the table code
-#                           (validation, GUID, units); what model sources link.
+#   FreeFloat::fmi          headers (model.hpp, declarer.hpp, registration.hpp, checks.hpp) +
+#                           the table code (validation, GUID, units, the table cache); what
+#                           model sources link.
 #   freefloat_fmi_runtime   OBJECT library: the extern "C" fmi2* functions and the instance;
 #                           freefloat_add_fmu links its objects into every FMU binary.
 #   freefloat_fmi_generator modelDescription.xml / index.html writers; each FMU's generator
@@ -8,7 +9,8 @@
 set(_ff_fmi_src ${CMAKE_CURRENT_SOURCE_DIR}/src)
 
 add_library(freefloat_fmi STATIC ${_ff_fmi_src}/table.cpp ${_ff_fmi_src}/units.cpp
-                          ${_ff_fmi_src}/checks.cpp ${_ff_fmi_src}/parameter_file.cpp)
+                          ${_ff_fmi_src}/checks.cpp ${_ff_fmi_src}/parameter_file.cpp
+                          ${_ff_fmi_src}/registration.cpp)
 add_library(FreeFloat::fmi ALIAS freefloat_fmi)
 target_include_directories(freefloat_fmi PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                          PRIVATE ${_ff_fmi_src})

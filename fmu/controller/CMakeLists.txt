@@ -2,7 +2,7 @@
 # (generalized-Jacobian baseline). Both share the task error, the pseudo-inverse and the port
 # table, so their port sets are identical by construction.
 
-# Law pieces without FMI: unit-tested directly.
+# Law pieces without FMI: unit-tested directly (tests/cpp/controller).
 add_library(freefloat_controller_law STATIC src/task_error.cpp src/pseudo_inverse.cpp)
 target_include_directories(freefloat_controller_law PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(freefloat_controller_law PUBLIC Eigen3::Eigen)
@@ -10,19 +10,14 @@ set_target_properties(freefloat_controller_law PROPERTIES
   POSITION_INDEPENDENT_CODE ON CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
 
 freefloat_add_fmu(NAME controller
-  SOURCES src/controller_model.cpp src/controller_state.cpp
+  SOURCES src/controller_model.cpp src/controller_description.cpp src/controller_checks.cpp
+          src/controller_state.cpp
   LIBS freefloat_controller_law FreeFloat::robot_fmi
   DOCS README.md
   JOINTS 6 7 8 9 10 11 12)
 freefloat_add_fmu(NAME controller_gj
-  SOURCES src/controller_gj_model.cpp src/controller_state.cpp
+  SOURCES src/controller_gj_model.cpp src/controller_gj_description.cpp
+          src/controller_description.cpp src/controller_checks.cpp src/controller_state.cpp
   LIBS freefloat_controller_law FreeFloat::robot_fmi
   DOCS README.md
   JOINTS 6 7 8 9 10 11 12)
-
-if(NOT FREEFLOAT_BINARIES_ONLY)  # no tests in the win64 cross build
-  include(GoogleTest)
-  add_executable(test_controller_law test/test_task_error.cpp test/test_pseudo_inverse.cpp)
-  target_link_libraries(test_controller_law PRIVATE freefloat_controller_law GTest::gtest_main)
-  gtest_discover_tests(test_controller_law)
-endif()

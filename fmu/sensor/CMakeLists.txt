@@ -8,6 +8,6 @@ target_include_directories(freefloat_sensor_core PUBLIC ${CMAKE_CURRENT_SOURCE_D
 target_link_libraries(freefloat_sensor_core PUBLIC Eigen3::Eigen)
 
 freefloat_add_fmu(NAME sensor
-  SOURCES src/sensor_model.cpp src/sensor_description.cpp
+  SOURCES src/sensor_model.cpp src/sensor_description.cpp src/sensor_checks.cpp
   LIBS freefloat_sensor_core FreeFloat::robot_fmi
   DOCS README.md)

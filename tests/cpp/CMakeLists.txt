@@ -1,3 +1,4 @@
+add_subdirectory(controller)
 add_subdirectory(dynamics)
 add_subdirectory(plant)
 add_subdirectory(models)

@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "freefloat/fmi/registration.hpp"
 #include "instance.hpp"
 #include "parameter_file.hpp"
 #include "table.hpp"
@@ -94,36 +95,6 @@ fmi2StatusKind statusKind(const fmi2StatusKind& kind) {
   return static_cast<fmi2StatusKind>(k);
 }
 
-/// A variable table with what instantiation needs of it.
-struct Table {
-  const ModelDescription* md;
-  std::string problem;  ///< why the table breaks an FMI 2.0 rule, "" if it does not
-  std::string guid;     ///< computeGuid(md)
-};
-
-/// The table for a joint count (0: the build's; instantiate has refused a count outside the
-/// model's range), checked once for every count the model takes: a function-local static,
-/// thread-safe without a mutex (the win64 build has none).
-const Table& tableFor(int joints) {
-  static const std::vector<Table> tables = [] {
-    const JointCounts range = jointCounts();
-    std::vector<Table> all;
-    for (int n = range.min; n <= range.max; ++n) {
-      const ModelDescription& md = modelDescription(n);
-      std::string problem;
-      try {
-        validateDescription(md);
-      } catch (const std::exception& e) {
-        problem = e.what();
-      }
-      all.push_back({&md, problem, problem.empty() ? computeGuid(md) : ""});
-    }
-    return all;
-  }();
-  const JointCounts range = jointCounts();
-  return tables.at(static_cast<std::size_t>((joints == 0 ? range.build : joints) - range.min));
-}
-
 fmi2Component instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2String fmuGUID,
                           fmi2String resourceLocation, const fmi2CallbackFunctions* functions,
                           fmi2Boolean loggingOn) {
@@ -142,15 +113,14 @@ fmi2Component instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2String 
     const std::string path = parameterFilePath(resourceLocation);
     const bool hasFile = !path.empty() && readParameterText(path, text);
     const int joints = hasFile ? parameterFileJoints(text) : 0;
-    if (const JointCounts range = jointCounts();
-        joints != 0 && (joints < range.min || joints > range.max))
+    // The one range check of the count (detail::Tables::find), with the file's line in front.
+    const detail::Tables& tables = detail::tables();
+    const detail::CheckedTable* found = tables.find(joints);
+    if (!found)
       return reject(std::string(parameterFileName()) + ": line 3: joints " +
-                    std::to_string(joints) + ": model '" + modelDescription().modelName +
-                    (range.max == 0 ? std::string("' has no robot")
-                                    : "' takes " + std::to_string(range.min) + " to " +
-                                          std::to_string(range.max) + " joints"));
-    const Table& table = tableFor(joints);
-    const ModelDescription& md = *table.md;
+                    std::to_string(joints) + ": " + tables.rangeText());
+    const detail::CheckedTable& table = *found;
+    const ModelDescription& md = table.md;
     if (!table.problem.empty()) return reject("invalid variable table: " + table.problem);
     if (fmuType != fmi2CoSimulation)
       return reject("model '" + md.modelName + "' supports co-simulation only (fmi2CoSimulation)");

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "freefloat/fmi/registration.hpp"
 #include "generator.hpp"
 
 namespace {

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "freefloat/fmi/checks.hpp"
+#include "freefloat/fmi/registration.hpp"
 #include "table.hpp"
 
 namespace ff::fmi {

@@ -374,25 +374,4 @@ std::string guidOfText(const std::string& text) {
   return buf;
 }
 
-namespace detail {
-
-RobotTables::RobotTables(const JointCounts& range, ModelDescription (*describe)(int))
-    : range_(range) {
-  for (int n = range.min; n <= range.max; ++n) {
-    tables_.push_back(describe(n));
-    if (tables_.back().joints != n)
-      throw std::logic_error("model '" + tables_.back().modelName + "': the table built for " +
-                             std::to_string(n) + " joints says " +
-                             std::to_string(tables_.back().joints));
-  }
-}
-
-const ModelDescription& RobotTables::at(int joints) const {
-  if (joints < range_.min || joints > range_.max)
-    throw Error("a robot of " + std::to_string(joints) + " joints: this binary takes " +
-                std::to_string(range_.min) + " to " + std::to_string(range_.max));
-  return tables_[static_cast<std::size_t>(joints - range_.min)];
-}
-
-}  // namespace detail
 }  // namespace ff::fmi

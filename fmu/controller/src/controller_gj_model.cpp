@@ -13,7 +13,7 @@
 //   qdd_cmd = J*^+ (a_des - b) + (1 - J*^+ J*)(-k_null qd)
 #include <Eigen/Cholesky>
 #include <freefloat/dynamics/api.hpp>
-#include <freefloat/fmi/model.hpp>
+#include <freefloat/fmi/registration.hpp>
 
 #include "controller_base.hpp"
 
@@ -21,15 +21,6 @@ namespace ff::ctrl {
 namespace {
 
 namespace dyn = ff::dyn;
-
-ff::fmi::ModelDescription describe(int joints) {
-  return describeController(
-      joints, "controller_gj",
-      "FreeFloat resolved-acceleration controller through the generalized Jacobian of the "
-      "robot with the estimated target ahat (baseline with the ports of controller.fmu)",
-      "J*, the generalized Jacobian (6 x " + std::to_string(joints) + ") that is pseudo-inverted",
-      {"q", "ahat"});
-}
 
 class GeneralizedJacobianController : public ControllerBase {
  protected:
@@ -72,5 +63,6 @@ void GeneralizedJacobianController::compute(ff::fmi::Context& ctx) {
 }  // namespace ff::ctrl
 
 // Arms of 6 (a 6 x n task matrix of full rank needs n >= 6) to 12 joints; the build: 7.
-FF_FMI_REGISTER_ROBOT_MODEL(ff::ctrl::GeneralizedJacobianController, ff::ctrl::describe, 6,
+FF_FMI_REGISTER_ROBOT_MODEL(ff::ctrl::GeneralizedJacobianController,
+                            ff::ctrl::describeGeneralizedJacobianController, 6,
                             ff::ctrl::kMaxJoints, ff::dyn::RobotParams::kChapterJoints)

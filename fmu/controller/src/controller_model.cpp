@@ -3,7 +3,7 @@
 //   u       = (H_e,robot + M_t(ahat)) deta + (c_e,robot + C_t(nu, ahat)) eta + c_em qd + Lambda s
 //   qdd_cmd = -H_em^+ u + (1 - H_em^+ H_em)(-k_null qd)
 #include <freefloat/dynamics/api.hpp>
-#include <freefloat/fmi/model.hpp>
+#include <freefloat/fmi/registration.hpp>
 
 #include "controller_base.hpp"
 
@@ -11,15 +11,6 @@ namespace ff::ctrl {
 namespace {
 
 namespace dyn = ff::dyn;
-
-ff::fmi::ModelDescription describe(int joints) {
-  return describeController(
-      joints, "controller",
-      "FreeFloat operational-space controller of the chapter, eq. (14): inverted-chain model "
-      "of the robot plus the estimated target ahat",
-      "H_em, the coupling inertia (6 x " + std::to_string(joints) + ") that is pseudo-inverted",
-      {"q"});
-}
 
 class PassivityController : public ControllerBase {
  protected:
@@ -54,5 +45,5 @@ void PassivityController::compute(ff::fmi::Context& ctx) {
 }  // namespace ff::ctrl
 
 // Arms of 6 (a 6 x n task matrix of full rank needs n >= 6) to 12 joints; the build: 7.
-FF_FMI_REGISTER_ROBOT_MODEL(ff::ctrl::PassivityController, ff::ctrl::describe, 6,
+FF_FMI_REGISTER_ROBOT_MODEL(ff::ctrl::PassivityController, ff::ctrl::describePassivityController, 6,
                             ff::ctrl::kMaxJoints, ff::dyn::RobotParams::kChapterJoints)

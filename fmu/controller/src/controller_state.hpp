@@ -50,15 +50,20 @@ struct ControllerState {
   int refQuatOffUnit = 0;  ///< the last ref.quat input was not unit
 };
 
-/// The common variable table for an arm of `joints` joints. `condOf` names the matrix whose
-/// condition number is output `cond`; `condInputs` are the inputs cond depends on (q for H_em;
-/// q and ahat for J*).
+/// The common variable table for an arm of `joints` joints (controller_description.cpp).
+/// `condOf` names the matrix whose condition number is output `cond`; `condInputs` are the
+/// inputs cond depends on (q for H_em; q and ahat for J*).
 ff::fmi::ModelDescription describeController(int joints, const std::string& modelName,
                                              const std::string& description,
                                              const std::string& condOf,
                                              const std::vector<std::string>& condInputs);
+/// The tables of controller.fmu (controller_description.cpp) and controller_gj.fmu
+/// (controller_gj_description.cpp).
+ff::fmi::ModelDescription describePassivityController(int joints);
+ff::fmi::ModelDescription describeGeneralizedJacobianController(int joints);
 
-/// Checks the parameters at initialization; throws ff::fmi::Error naming the parameter.
+/// Checks the parameters at initialization (controller_checks.cpp, as the two below); throws
+/// ff::fmi::Error naming the parameter.
 void validateParameters(const ControllerState& s);
 
 /// Checks the tunable gains Kv and Lambda (at every evaluation: they may change between steps).

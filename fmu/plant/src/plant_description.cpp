@@ -34,16 +34,15 @@ void declareInputs(ff::fmi::Declarer<S>& d, int n) {
 }
 
 void declareOutputs(ff::fmi::Declarer<S>& d, int n) {
-  const auto out = Causality::Output;
-  const auto c = Variability::Continuous;
   d.real("q", &S::q, n).output().unit("rad").description("Joint angles");
   d.displayUnit("q", "deg");
   d.real("qd", &S::qd, n).output().unit("rad/s").description("Joint rates");
-  d.real("ee.r", &S::eeR, out, c, "m", "End-effector position, world", A3{});
-  d.real("ee.quat", &S::eeQuat, out, c, "",
-         "End-effector attitude quaternion (w, x, y, z), world <- end-effector; sign kept "
-         "continuous in time",
-         A4{});
+  d.real("ee.r", &S::eeR).output().unit("m").description("End-effector position, world");
+  d.real("ee.quat", &S::eeQuat)
+      .output()
+      .description(
+          "End-effector attitude quaternion (w, x, y, z), world <- end-effector; sign kept "
+          "continuous in time");
   const auto twist = linearAngular("m/s", "rad/s");
   d.real("ee.twist", &S::eeTwist)
       .output()
@@ -53,9 +52,13 @@ void declareOutputs(ff::fmi::Declarer<S>& d, int n) {
       .output()
       .units(linearAngular("m/s2", "rad/s2"))
       .description("Time derivative of the end-effector body twist components");
-  d.real("base.r", &S::baseR, out, c, "m", "Base position (CoM frame origin), world", A3{});
-  d.real("base.quat", &S::baseQuat, out, c, "",
-         "Base attitude quaternion (w, x, y, z), world <- base", A4{});
+  d.real("base.r", &S::baseR)
+      .output()
+      .unit("m")
+      .description("Base position (CoM frame origin), world");
+  d.real("base.quat", &S::baseQuat)
+      .output()
+      .description("Base attitude quaternion (w, x, y, z), world <- base");
   d.real("base.twist", &S::baseTwist)
       .output()
       .units(twist)
@@ -70,12 +73,13 @@ void declareOutputs(ff::fmi::Declarer<S>& d, int n) {
       .output()
       .units(linearAngular("kg.m/s", "kg.m2/s"))
       .description("Total spatial momentum (linear, angular about the world origin), world axes");
-  d.real("kinetic_energy", &S::kineticEnergy, out, c, "J", "Total kinetic energy", 0.0);
+  d.real("kinetic_energy", &S::kineticEnergy)
+      .output()
+      .unit("J")
+      .description("Total kinetic energy");
 }
 
 void declareInitialState(ff::fmi::Declarer<S>& d, int n) {
-  const auto p = Causality::Parameter;
-  const auto f = Variability::Fixed;
   const auto q0 = ff::dyn::defaultQ0();
   d.real("q0", &S::q0, n)
       .parameter()
@@ -88,36 +92,54 @@ void declareInitialState(ff::fmi::Declarer<S>& d, int n) {
       .parameter()
       .units(linearAngular("m/s", "rad/s"))
       .description("Initial base twist, base frame");
-  d.real("base.r0", &S::baseR0, p, f, "m", "Initial base position, world", A3{});
-  d.real("base.quat0", &S::baseQuat0, p, f, "",
-         "Initial base attitude (w, x, y, z), world <- base; normalized, must be nonzero",
-         A4{1, 0, 0, 0});
+  d.real("base.r0", &S::baseR0)
+      .parameter()
+      .unit("m")
+      .description("Initial base position, world")
+      .start(A3{});
+  d.real("base.quat0", &S::baseQuat0)
+      .parameter()
+      .description("Initial base attitude (w, x, y, z), world <- base; normalized, must be nonzero")
+      .start(A4{1, 0, 0, 0});
 }
 
 void declareSettings(ff::fmi::Declarer<S>& d) {
-  const auto p = Causality::Parameter;
   d.enumType({"Actuation",
               "How the joints are driven",
               {{"acceleration", "joint accelerations imposed (chapter Remark 1)"},
                {"torque", "joint torques and base wrench, full forward dynamics"},
                {"servo", "joint velocity servo on the integrated acceleration command"}}});
-  d.enumeration("actuation", &S::actuation, "Actuation", p, Variability::Fixed, "Actuation mode",
-                kAcceleration);
+  d.enumeration("actuation", &S::actuation, "Actuation")
+      .parameter()
+      .description("Actuation mode")
+      .start(kAcceleration);
   // The same setting as an Integer, for importers that skip Enumeration variables (libcosim):
   // both variables are the one State field, so either sets it.
-  d.integer("actuation_code", &S::actuation, p, Variability::Fixed,
-            "Actuation mode as an Integer (same setting as actuation): 1 = acceleration, "
-            "2 = torque, 3 = servo",
-            kAcceleration);
-  d.real("servo.gain", &S::servoGain, p, Variability::Tunable, "N.m.s/rad",
-         "Velocity servo gain K: tau = K (qd_ref - qd)", 1000.0);
-  d.real("rtol", &S::rtol, p, Variability::Fixed, "", "CVODE relative tolerance", 1e-13);
-  d.real("atol", &S::atol, p, Variability::Fixed, "", "CVODE absolute tolerance (all states)",
-         1e-13);
-  d.integer("solver.rhs_evals", &S::rhsEvals, Causality::Local, Variability::Discrete,
-            "Cumulative right-hand-side evaluations of CVODE (incl. Jacobian ones)", 0);
-  d.integer("solver.steps", &S::solverSteps, Causality::Local, Variability::Discrete,
-            "Cumulative internal CVODE steps", 0);
+  d.integer("actuation_code", &S::actuation)
+      .parameter()
+      .description(
+          "Actuation mode as an Integer (same setting as actuation): 1 = acceleration, "
+          "2 = torque, 3 = servo")
+      .start(kAcceleration);
+  d.real("servo.gain", &S::servoGain)
+      .parameter()
+      .variability(Variability::Tunable)
+      .unit("N.m.s/rad")
+      .description("Velocity servo gain K: tau = K (qd_ref - qd)")
+      .start(1000.0);
+  d.real("rtol", &S::rtol).parameter().description("CVODE relative tolerance").start(1e-13);
+  d.real("atol", &S::atol)
+      .parameter()
+      .description("CVODE absolute tolerance (all states)")
+      .start(1e-13);
+  d.integer("solver.rhs_evals", &S::rhsEvals)
+      .causality(Causality::Local)
+      .variability(Variability::Discrete)
+      .description("Cumulative right-hand-side evaluations of CVODE (incl. Jacobian ones)");
+  d.integer("solver.steps", &S::solverSteps)
+      .causality(Causality::Local)
+      .variability(Variability::Discrete)
+      .description("Cumulative internal CVODE steps");
 }
 
 // The chapter gives no joint limits: these defaults are those of robots/chapter.urdf (ours,
@@ -126,17 +148,20 @@ constexpr double kEffortDefault = 200.0;
 constexpr double kPositionDefault = 6.283185307179586;  // 2 pi
 
 void declareLimits(ff::fmi::Declarer<S>& d, int n) {
-  const auto p = Causality::Parameter;
-  const auto f = Variability::Fixed;
   d.enumType({"LimitsMode",
               "What the joint torque limits do in the torque and servo modes",
               {{"ignore", "torques as commanded; limits.clipped_steps counts the steps beyond"},
                {"saturate", "each joint torque clipped at +-limits.effort"}}});
-  d.enumeration("limits.mode", &S::limitsMode, "LimitsMode", p, f, "Joint torque limits", kIgnore);
-  d.integer("limits.mode_code", &S::limitsMode, p, f,
-            "Joint torque limits as an Integer (same setting as limits.mode): 1 = ignore, "
-            "2 = saturate",
-            kIgnore);
+  d.enumeration("limits.mode", &S::limitsMode, "LimitsMode")
+      .parameter()
+      .description("Joint torque limits")
+      .start(kIgnore);
+  d.integer("limits.mode_code", &S::limitsMode)
+      .parameter()
+      .description(
+          "Joint torque limits as an Integer (same setting as limits.mode): 1 = ignore, "
+          "2 = saturate")
+      .start(kIgnore);
   d.real("limits.effort", &S::effort, n)
       .parameter()
       .unit("N.m")

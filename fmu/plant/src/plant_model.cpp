@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <freefloat/fmi/checks.hpp>
+#include <freefloat/fmi/registration.hpp>
 #include <stdexcept>
 #include <string>
 

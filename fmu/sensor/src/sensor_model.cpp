@@ -5,8 +5,9 @@
 // no arithmetic touches a value whose effect is off.
 #include <cmath>
 #include <cstdint>
-#include <freefloat/fmi/model.hpp>
+#include <freefloat/fmi/registration.hpp>
 
+#include "sensor_checks.hpp"
 #include "sensor_description.hpp"
 
 namespace ff::sensor {

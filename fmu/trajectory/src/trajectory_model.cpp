@@ -1,112 +1,22 @@
 // Trajectory FMU: the desired end-effector pose, twist and acceleration (DESIGN §5, §7).
 // No inputs; the outputs are the reference at the instance time (t0 after initialization,
 // t + h after doStep(t, h)).
-#include <array>
-#include <cmath>
-#include <freefloat/fmi/model.hpp>
-#include <freefloat/robot_fmi/vector_units.hpp>
+#include <freefloat/fmi/registration.hpp>
 #include <string>
 
-#include "checks.hpp"
 #include "shapes.hpp"
+#include "trajectory_checks.hpp"
+#include "trajectory_description.hpp"
 
 namespace {
 
-using ff::fmi::Causality;
-using ff::fmi::linearAngular;
-using ff::fmi::Variability;
+using ff::traj::kCircle;
+using ff::traj::kMinJerk;
+using ff::traj::kTable4;
 using ff::traj::Quat;
+using ff::traj::TrajectoryState;
+using ff::traj::trajectoryTable;
 using ff::traj::Vec3;
-
-enum Shape { kTable4 = 1, kMinJerk = 2, kCircle = 3 };
-
-struct TrajectoryState {
-  // parameters
-  int shape = kTable4;
-  double t_start = 0.0;
-  double A = 0.0, n = 0.0, T = 1.0;
-  double u[3] = {}, p0[3] = {}, quat0[4] = {};
-  double goal_r[3] = {}, goal_quat[4] = {}, duration = 1.0;
-  double circle_radius = 0.0, circle_normal[3] = {}, circle_dir[3] = {};
-  double circle_turns = 1.0, circle_duration = 1.0;
-  // outputs
-  double ref_r[3] = {}, ref_quat[4] = {}, ref_twist[6] = {}, ref_acc[6] = {};
-  // derived at initialization (kept here so that a restored FMU state is complete)
-  double time = 0.0;
-  double q0n[4] = {}, q1n[4] = {}, un[3] = {}, e1[3] = {}, e3[3] = {};
-};
-using S = TrajectoryState;
-
-constexpr std::array<double, 3> kP0{-0.507806, -0.536343, 0.624681};
-constexpr std::array<double, 4> kQuat0{0.192773, -0.116381, -0.232860, 0.946082};
-// DESIGN §7: the unit vector from the initial base CoM to the initial target CoM
-constexpr std::array<double, 3> kBaseToTarget{-0.457873, -0.507206, 0.730133};
-
-void declareParameters(ff::fmi::Declarer<S>& d) {
-  const auto P = Causality::Parameter;
-  const auto F = Variability::Fixed;
-  d.enumType({"Shape",
-              "Trajectory shape",
-              {{"table4", "Table 4 out-and-back line of DESIGN §7"},
-               {"minjerk", "minimum-jerk point-to-point move to the goal pose"},
-               {"circle", "circle through p0 on a quintic time law"}}});
-  d.enumeration("shape", &S::shape, "Shape", P, F, "Trajectory shape", kTable4);
-  // The same setting as an Integer, for importers that skip Enumeration variables (libcosim):
-  // both variables are the one State field, so either sets it.
-  d.integer("shape_code", &S::shape, P, F,
-            "Trajectory shape as an Integer (same setting as shape): 1 = table4, 2 = minjerk, "
-            "3 = circle",
-            kTable4);
-  d.real("t_start", &S::t_start, P, F, "s", "Time at which the motion starts", 0.0);
-  d.real("p0", &S::p0, P, F, "m", "Start position, world (all shapes)", kP0);
-  d.real("quat0", &S::quat0, P, F, "", "Start attitude (w, x, y, z), world <- ee (all shapes)",
-         kQuat0);
-  d.real("A", &S::A, P, F, "m", "Table 4: amplitude", 0.3);
-  d.real("n", &S::n, P, F, "", "Table 4: number of out-and-back cycles", 4.0);
-  d.real("T", &S::T, P, F, "s", "Table 4: duration", 20.0);
-  d.real("u", &S::u, P, F, "", "Table 4: direction (normalized)", kBaseToTarget);
-  d.real("goal.r", &S::goal_r, P, F, "m", "minjerk: goal position, world",
-         std::array<double, 3>{-0.45, -0.45, 0.70});
-  d.real("goal.quat", &S::goal_quat, P, F, "", "minjerk: goal attitude (w, x, y, z)", kQuat0);
-  d.real("duration", &S::duration, P, F, "s", "minjerk: duration of the move", 10.0);
-  d.real("circle.radius", &S::circle_radius, P, F, "m", "circle: radius", 0.05);
-  d.real("circle.normal", &S::circle_normal, P, F, "", "circle: plane normal (normalized)",
-         kBaseToTarget);
-  d.real("circle.dir", &S::circle_dir, P, F, "",
-         "circle: direction from p0 to the centre (made orthogonal to the normal)",
-         std::array<double, 3>{0.0, 0.0, 1.0});
-  d.real("circle.turns", &S::circle_turns, P, F, "", "circle: number of turns", 1.0);
-  d.real("circle.duration", &S::circle_duration, P, F, "s", "circle: duration", 20.0);
-}
-
-ff::fmi::ModelDescription describeTrajectory() {
-  ff::fmi::ModelDescription md;
-  md.modelName = "trajectory";
-  md.description = "FreeFloat desired end-effector trajectory (Table 4, minimum jerk, circle)";
-  md.defaultExperiment = {0.0, 20.0, 1e-3, 0.0};
-  ff::fmi::Declarer<S> d(md);
-  declareParameters(d);
-  const auto O = Causality::Output;
-  const auto C = Variability::Continuous;
-  d.real("ref.r", &S::ref_r, O, C, "m", "Desired ee position, world", std::array<double, 3>{});
-  d.real("ref.quat", &S::ref_quat, O, C, "", "Desired ee attitude (w, x, y, z), world <- ee",
-         std::array<double, 4>{});
-  d.real("ref.twist", &S::ref_twist)
-      .output()
-      .units(linearAngular("m/s", "rad/s"))
-      .description("Desired (pdot, omega), world");
-  d.real("ref.acc", &S::ref_acc)
-      .output()
-      .units(linearAngular("m/s2", "rad/s2"))
-      .description("Desired (pddot, omegadot), world");
-  return md;  // no inputs, so no feedthrough to declare
-}
-
-/// The table, built once (also where the FMI layer is not linked: bench/monolithic.cpp).
-const ff::fmi::ModelDescription& trajectoryTable() {
-  static const ff::fmi::ModelDescription md = describeTrajectory();
-  return md;
-}
 
 class TrajectoryModel : public ff::fmi::ModelT<TrajectoryState> {
  public:

@@ -8,7 +8,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "freefloat/fmi/model.hpp"
+#include "freefloat/fmi/declarer.hpp"
+#include "freefloat/fmi/registration.hpp"
 
 namespace {
 
@@ -64,26 +65,34 @@ ModelDescription describeProbe() {
   md.description = "Test FMU of the FreeFloat FMI layer: a first-order lag";
   md.defaultExperiment = {0.0, 10.0, 0.01, 0.0};
   using S = ProbeState;
-  using C = Causality;
   using V = Variability;
   Declarer<S> d(md);
   d.enumType({"Method",
               "Integration method",
               {{"exact", "exact for constant input"}, {"euler", "explicit Euler"}}});
-  d.real("tau", &S::tau, C::Parameter, V::Fixed, "s", "Time constant", 0.5);
-  d.real("k", &S::k, C::Parameter, V::Tunable, "", "Gain", 2.0);
-  d.real("x0", &S::x0, C::Parameter, V::Fixed, "m", "Initial state", 0.0);
-  d.real("discard_after", &S::discardAfter, C::Parameter, V::Fixed, "s",
-         "A step ending after this time is discarded (0: never)", 0.0);
-  d.real("fatal_after", &S::fatalAfter, C::Parameter, V::Fixed, "s",
-         "A step ending after this time throws a non-standard exception (0: never)", 0.0);
-  d.enumeration("method", &S::method, "Method", C::Parameter, V::Fixed, "Integration method", 1);
-  d.integer("substeps", &S::substeps, C::Parameter, V::Fixed, "Sub-steps per step", 1);
-  d.boolean("clip", &S::clip, C::Parameter, V::Fixed, "Clip x to [-1, 1]", false);
-  d.real("u", &S::u, C::Input, V::Continuous, "m", "Input", 0.0);
-  d.real("x", &S::x, C::Output, V::Continuous, "m", "State", 0.0);
-  d.real("y", &S::y, C::Output, V::Continuous, "m", "x + k u", 0.0);
-  d.integer("steps", &S::steps, C::Output, V::Discrete, "Completed steps", 0);
+  d.real("tau", &S::tau).parameter().unit("s").description("Time constant").start(0.5);
+  d.real("k", &S::k).parameter().variability(V::Tunable).description("Gain").start(2.0);
+  d.real("x0", &S::x0).parameter().unit("m").description("Initial state").start(0.0);
+  d.real("discard_after", &S::discardAfter)
+      .parameter()
+      .unit("s")
+      .description("A step ending after this time is discarded (0: never)")
+      .start(0.0);
+  d.real("fatal_after", &S::fatalAfter)
+      .parameter()
+      .unit("s")
+      .description("A step ending after this time throws a non-standard exception (0: never)")
+      .start(0.0);
+  d.enumeration("method", &S::method, "Method")
+      .parameter()
+      .description("Integration method")
+      .start(1);
+  d.integer("substeps", &S::substeps).parameter().description("Sub-steps per step").start(1);
+  d.boolean("clip", &S::clip).parameter().description("Clip x to [-1, 1]").start(0.0);
+  d.real("u", &S::u).input().unit("m").description("Input").start(0.0);
+  d.real("x", &S::x).output().unit("m").description("State");
+  d.real("y", &S::y).output().unit("m").description("x + k u");
+  d.integer("steps", &S::steps).output().variability(V::Discrete).description("Completed steps");
   d.feedthrough("y", {"u"});
   return md;
 }

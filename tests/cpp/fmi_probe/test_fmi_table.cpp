@@ -5,6 +5,7 @@
 #include <cmath>
 #include <string>
 
+#include "freefloat/fmi/declarer.hpp"
 #include "generator.hpp"
 #include "table.hpp"
 #include "units.hpp"
@@ -24,20 +25,6 @@ ModelDescription small() {
   ModelDescription md;
   md.modelName = "small";
   Declarer<S> d(md);
-  d.real("p", &S::p, Causality::Parameter, Variability::Fixed, "rad", "angle", 0.25);
-  d.displayUnit("p", "deg");
-  d.real("u", &S::u, Causality::Input, Variability::Continuous, "N.m", "torque",
-         std::array<double, 2>{0, 0});
-  d.real("y", &S::y, Causality::Output, Variability::Continuous, "kg.m2/s", "out", 0);
-  d.integer("n", &S::n, Causality::Output, Variability::Discrete, "count", 0);
-  d.feedthrough("y", {"u"});
-  return md;
-}
-
-ModelDescription smallByBuilder() {
-  ModelDescription md;
-  md.modelName = "small";
-  Declarer<S> d(md);
   d.real("p", &S::p).parameter().unit("rad").description("angle").start(0.25);
   d.displayUnit("p", "deg");
   d.real("u", &S::u).input().unit("N.m").description("torque");
@@ -47,10 +34,29 @@ ModelDescription smallByBuilder() {
   return md;
 }
 
-TEST(Declarer, BuilderAndPositionalFormsGiveTheSameTable) {
-  const std::string a = modelDescriptionXml(small());
-  EXPECT_EQ(modelDescriptionXml(smallByBuilder()), a);
-  EXPECT_NE(a.find("unit=\"kg.m2/s\""), std::string::npos);
+TEST(Declarer, ChainedSettersSetTheNamedAttributes) {
+  const ModelDescription md = small();
+  ASSERT_EQ(md.variables.size(), 5u);  // p, u[1], u[2], y, n
+  const Variable& p = md.find("p");
+  EXPECT_EQ(p.causality, Causality::Parameter);
+  EXPECT_EQ(p.variability, Variability::Fixed);
+  EXPECT_EQ(p.unit, "rad");
+  EXPECT_EQ(p.displayUnit, "deg");
+  EXPECT_EQ(p.description, "angle");
+  EXPECT_TRUE(p.hasStart);
+  EXPECT_EQ(p.start, 0.25);
+  const Variable& u2 = md.find("u[2]");
+  EXPECT_EQ(u2.causality, Causality::Input);
+  EXPECT_EQ(u2.variability, Variability::Continuous);
+  EXPECT_EQ(u2.unit, "N.m");
+  EXPECT_TRUE(u2.hasStart);  // an input has a start (0 until set)
+  EXPECT_EQ(u2.offset, Declarer<S>::offsetOf(&S::u) + sizeof(double));
+  const Variable& n = md.find("n");
+  EXPECT_EQ(n.type, Type::Integer);
+  EXPECT_EQ(n.causality, Causality::Output);
+  EXPECT_EQ(n.variability, Variability::Discrete);
+  EXPECT_FALSE(n.hasStart);  // a calculated output has none
+  EXPECT_NE(modelDescriptionXml(md).find("unit=\"kg.m2/s\""), std::string::npos);
 }
 
 TEST(Declarer, PerElementUnitsAndStartsAtDeclaration) {

@@ -6,6 +6,7 @@
 
 #include <string>
 
+#include "freefloat/fmi/declarer.hpp"
 #include "parameter_file.hpp"
 #include "table.hpp"
 

@@ -23,7 +23,7 @@ ModelDescription describe(int joints = 7) {
   ModelDescription md;
   md.modelName = "robot_probe";
   Declarer<RobotState> d(md);
-  d.real("before", &RobotState::before, Causality::Parameter, Variability::Fixed, "m", "", 0.0);
+  d.real("before", &RobotState::before).parameter().unit("m").start(0.0);
   declareRobotParameters(d, &RobotState::robot, joints);
   declareTargetParameters(d, &RobotState::target);
   return md;

@@ -12,7 +12,7 @@
 
 #include "freefloat/fmi/model.hpp"
 
-/// Declares the two functions of a model built with FF_FMI_REGISTER_AS=name (model.hpp).
+/// Declares the two functions of a model built with FF_FMI_REGISTER_AS=name (registration.hpp).
 #define FF_FMI_HOSTED(name)                         \
   namespace ff::fmi::registry::name {               \
   const ::ff::fmi::ModelDescription& description(); \

@@ -27,7 +27,7 @@
 #include <string>
 
 #include "freefloat/dynamics/api.hpp"
-#include "freefloat/fmi/model.hpp"
+#include "freefloat/fmi/declarer.hpp"
 
 namespace ff::fmi {
 namespace detail {

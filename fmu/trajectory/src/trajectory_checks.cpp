@@ -1,4 +1,4 @@
-#include "checks.hpp"
+#include "trajectory_checks.hpp"
 
 #include <Eigen/Core>
 #include <cmath>
