@@ -67,6 +67,10 @@ class FmuCallError(FreeFloatError):
         self.status = status
 
 
+class StudyError(FreeFloatError):
+    """A study file is malformed or names what the archive does not have."""
+
+
 class UrdfError(FreeFloatError):
     """A URDF file cannot be read as a free-floating robot: not URDF, a malformed or
     non-physical element, or a chain FreeFloat does not model (the message names the joint or

@@ -24,16 +24,17 @@ from freefloat.cosim.changes.modifiers import Changes
 from freefloat.cosim.changes.scenario import Scenario, load_scenario
 from freefloat.cosim.loading.limits import check_points, count_points
 from freefloat.cosim.loading.pipeline import load_run
-from freefloat.cosim.recording.recorder import MemorySink, Recorder, Recording, Sums
+from freefloat.cosim.recording.record import RunRecord
+from freefloat.cosim.recording.recorder import Recorder, Recording, Sums
 from freefloat.cosim.recording.result import SimulationResult, collect, plan
 from freefloat.cosim.recording.resultfile import StreamedResult, load_result
-from freefloat.cosim.recording.sinks import file_sinks
+from freefloat.cosim.recording.sinks import writers
 from freefloat.cosim.stepping.loop import Stepping
 from freefloat.cosim.stepping.pacing import Pacer
 from freefloat.errors import IsolationError, OutputError, ScenarioError, SspError
 
-__all__ = ["Master", "Recording", "SimulationResult", "StreamedResult", "load_result",
-           "simulate"]
+__all__ = ["Master", "Recording", "RunRecord", "SimulationResult", "StreamedResult",
+           "load_result", "simulate"]
 ScenarioLike = str | Path | Mapping | Scenario | None
 
 
@@ -114,8 +115,9 @@ class Master(BetweenSteps):
     t0 = property(lambda self: self.run_.t0, doc="The run's start time in s.")
     _stepper = property(lambda self: None if self.run_ is None else self.run_.stepper)
 
-    def _now(self) -> tuple | None:
-        return None if self.inst is None else (self.inst, self.run_.k, self.run_.time)
+    def _now(self) -> Stepping | None:
+        """The running run, for the changes (None before initialization and once ended)."""
+        return None if self.inst is None else self.run_
 
     def _check_running(self, what: str) -> None:
         if self.inst is None:
@@ -154,11 +156,9 @@ class Master(BetweenSteps):
         pacer = None if real_time is None else Pacer(real_time, h)
         self.changes.schedule(sc, t0, h, n)
         self.recording = rec = recording or Recording()
-        recorder, meta = self._recorder(rec, t0, h, n)
+        record, recorder = self._recorder(rec, t0, h, n)
         self.run_ = Stepping(self.system, self.buffers, self.changes, t0, h, n, progress,
-                             recorder, Sums(self.buffers, rec.squares), pacer)
-        self.run_.meta = meta
-        self.changes.admit = self.run_.admit
+                             recorder, Sums(self.buffers, rec.squares), record, pacer)
         try:
             self.run_.start()
         except BaseException:
@@ -168,35 +168,27 @@ class Master(BetweenSteps):
             self.loop = "python" if self.run_.stepper is None else "c"
         return t0
 
-    def _recorder(self, rec: Recording, t0: float, h: float, n: int) -> tuple[Recorder, dict]:
-        """The run's record: its columns (those known when it starts), checked for size,
-        in memory or with its files opened; and the files' metadata."""
+    def _recorder(self, rec: Recording, t0: float, h: float, n: int
+                  ) -> tuple[RunRecord, Recorder]:
+        """The run's record as it starts (status running) and its recorder: the columns
+        known when it starts, checked for size, kept in memory or with its files opened."""
         every = rec.every(h)
         names, rec_y, rec_u, free = plan(self.buffers, self.changes)
         if rec.out is not None:
             make_dir(Path(rec.out))
         check_points(t0, t0 + n * h, h, len(names) + 1, every, rec.out)
-        meta = self._meta(rec, names, rec_u, free, t0, h, n)
-        sinks = [MemorySink()] if rec.out is None else file_sinks(rec, names, meta)
-        # In memory, the free variables' columns come from their change logs (collect).
-        recorder = Recorder(names, rec_y, rec_u, [] if rec.out is None else free, self.changes,
-                            every, t0, h, sinks, rec.chunk_rows)
-        recorder.interval = rec.interval
-        return recorder, meta
-
-    def _meta(self, rec: Recording, names: list[str], rec_u: list[int],
-              free: list[tuple[str, float]], t0: float, h: float, n: int) -> dict:
-        """The result files' metadata when the run starts (status running)."""
         b = self.buffers
         changed = [(b.u_names[p], b.y_names[int(b.u_source[p])]) for p in rec_u] + \
             [(name, None) for name, _ in free]
-        return {"freefloat": freefloat.__version__, "archive": str(self.ssp),
-                "variant": self.spec.ssd, "start": t0, "stop": t0 + n * h, "step": h,
-                "steps": 0, "record_interval": rec.interval, "columns": names,
-                "changed": changed, "schedule": self.schedule.describe(),
-                "ignored": list(self.system.ignored), "parameters": {}, "sums": {},
-                "points": 0, "wall_time": 0.0, "pacing": None, "status": "running",
-                "error": None, "metadata": dict(rec.metadata)}
+        record = RunRecord(freefloat=freefloat.__version__, archive=str(self.ssp),
+                           variant=self.spec.ssd, start=t0, stop=t0 + n * h, step=h,
+                           record_interval=rec.interval, columns=names, changed=changed,
+                           schedule=self.schedule.describe(),
+                           ignored=list(self.system.ignored), metadata=dict(rec.metadata))
+        # In memory, the free variables' columns come from their change logs (collect).
+        recorder = Recorder(names, rec_y, rec_u, [] if rec.out is None else free, self.changes,
+                            every, t0, h, writers(rec, record), rec.chunk_rows)
+        return record, recorder
 
     def step_until(self, t: float) -> float:
         """Steps whole communication steps to the last point t0 + k·h not after t (to 1e-9
@@ -219,14 +211,12 @@ class Master(BetweenSteps):
         if not self.run_.recorder.in_memory:
             rec = self.recording
             return load_result(Path(rec.out) / f"{rec.stem}.json")
-        return collect(self.run_, self.changes, self.spec.ssd, self.schedule.describe(),
-                       self.system.ignored)
+        return collect(self.run_.record_now(), self.run_.recorder, self.buffers, self.changes)
 
     def terminate(self) -> None:
         """Terminates and frees the FMU instances and closes the result files; result()
         stays available. Raises only when a result file cannot be written."""
         if self.inst is not None:
-            self.changes.admit = None
             try:
                 self.run_.terminate()
             finally:

@@ -49,16 +49,12 @@ from freefloat.cosim.isolation.client import isolation
 from freefloat.cosim.loading.archive import SspArchive
 from freefloat.cosim.loading.binding import resolve_override
 from freefloat.cosim.loading.pipeline import bind_variant
-from freefloat.errors import FreeFloatError, ParameterError
+from freefloat.errors import FreeFloatError, ParameterError, StudyError
 from freefloat.study.target import TargetSpec, check_inertia, parse_target
 
 KEYS = {"ssp", "variants", "stop", "step", "samples", "seed", "timeout", "batch", "set",
         "sample", "target", "case", "replace", "isolate", "call_timeout"}
 DEFAULT_TIMEOUT = 3600.0  # s: generous; a 20 s run takes seconds
-
-
-class StudyError(FreeFloatError):
-    """A study file is malformed or names what the archive does not have."""
 
 
 @dataclass(frozen=True)

@@ -21,7 +21,8 @@ from pathlib import Path
 from typing import Any, Callable
 
 from freefloat.cosim.stepping.progress import Progress
-from freefloat.study.spec import Study, StudyError, check_study, load_study
+from freefloat.errors import StudyError
+from freefloat.study.spec import Study, check_study, load_study
 from freefloat.study.store import ResultStore, schema_for
 from freefloat.study.submit import Submitter, pending_pairs
 from freefloat.study.summary import Summary, write_summary

@@ -18,19 +18,18 @@ import atexit
 import hashlib
 import math
 import os
-import pickle
 import select
 import shutil
-import struct
 import subprocess
 import sys
 import tempfile
 import threading
 import time
 from pathlib import Path
-from typing import Any, BinaryIO
+from typing import Any
 
 import freefloat
+from freefloat.cosim.isolation.protocol import describe_exit, exit_with_parent, receive, send
 
 #: What a row needs from a run (chapter eq. 28 and the mass estimate; the reference and actual
 #: positions for a controller that gives no e_p, README "Your own FMU").
@@ -111,23 +110,6 @@ def run_case(ssp: str | Path, request: dict[str, Any], masters: dict | None = No
     return row
 
 
-def _send(stream: BinaryIO, obj: object) -> None:
-    data = pickle.dumps(obj, protocol=pickle.HIGHEST_PROTOCOL)
-    stream.write(struct.pack("<Q", len(data)) + data)
-    stream.flush()
-
-
-def _receive(stream: BinaryIO) -> Any:
-    head = stream.read(8)
-    if len(head) < 8:
-        raise EOFError
-    (n,) = struct.unpack("<Q", head)
-    data = stream.read(n)
-    if len(data) < n:
-        raise EOFError
-    return pickle.loads(data)
-
-
 class Runner:
     """A persistent runner process; `run` returns a row, or an error row when the process
     exceeds the time limit (it is killed) or dies."""
@@ -145,16 +127,15 @@ class Runner:
     def run(self, ssp: Path, request: dict[str, Any], timeout: float) -> dict[str, Any]:
         begin = time.perf_counter()
         try:
-            _send(self.proc.stdin, (str(ssp), request))
+            send(self.proc.stdin, (str(ssp), request))
             ready, _, _ = select.select([self.proc.stdout], [], [], timeout)
             if not ready:
                 self.kill()
                 return error_row(f"timeout: no result after {timeout:g} s (run killed)",
                                  time.perf_counter() - begin)
-            return _receive(self.proc.stdout)
+            return receive(self.proc.stdout)
         except (EOFError, BrokenPipeError, OSError):
-            code = self.proc.wait()
-            how = f"signal {-code}" if code < 0 else f"exit code {code}"
+            how = describe_exit(self.proc.wait())
             return error_row(f"the run's process died ({how})", time.perf_counter() - begin)
 
     def kill(self) -> None:
@@ -200,30 +181,22 @@ def run_batch(blob: bytes, digest: str, requests: list[dict[str, Any]], timeout:
     return rows
 
 
-def _exit_with_parent(parent: int) -> None:
-    """A runner outlives no worker: a worker that is closed or killed mid-run leaves no
-    process computing a row nobody will read."""
-    while os.getppid() == parent:
-        time.sleep(1.0)
-    os._exit(1)
-
-
 def main() -> int:
     """Runner process: requests on stdin, rows on stdout, until stdin closes."""
     import logging
     # A failing run is a row with its message: its log lines would only repeat it.
     logging.basicConfig(level=logging.CRITICAL, format="%(name)s: %(message)s")
-    threading.Thread(target=_exit_with_parent, args=(os.getppid(),), daemon=True).start()
+    threading.Thread(target=exit_with_parent, args=(os.getppid(),), daemon=True).start()
     requests = os.fdopen(os.dup(0), "rb")
     rows = os.fdopen(os.dup(1), "wb")
     os.dup2(2, 1)  # what an FMU prints goes to stderr, never into the row stream
     masters: dict = {}
     while True:
         try:
-            ssp, request = _receive(requests)
+            ssp, request = receive(requests)
         except EOFError:
             return 0
-        _send(rows, run_case(ssp, request, masters))
+        send(rows, run_case(ssp, request, masters))
 
 
 if __name__ == "__main__":

@@ -99,12 +99,49 @@ def test_every_sub_package_says_what_it_owns_and_may_import():
 
 
 def test_the_names_the_readme_shows_still_work():
+    import freefloat
+    from freefloat import Master as TopMaster
+    from freefloat import simulate as top_simulate
     from freefloat.cosim.master import Master as EngineMaster
     from freefloat.cosim.master import simulate as engine_simulate
     from freefloat.master import Master, simulate
     from freefloat.study.sweep import sweep as study_sweep
     from freefloat.sweep import sweep
     assert (Master, simulate, sweep) == (EngineMaster, engine_simulate, study_sweep)
+    assert (TopMaster, top_simulate) == (EngineMaster, engine_simulate)
+    # Once freefloat.sweep (the module) is imported, it is the package's attribute of that
+    # name: it runs the sweep when called (the function itself: see the fresh process below).
+    from freefloat import sweep as top_sweep
+    assert top_sweep is freefloat.sweep and callable(top_sweep)
+    with pytest.raises(AttributeError, match="no attribute 'Nothing'"):
+        freefloat.Nothing  # noqa: B018 (the lookup is the test)
+
+
+def _fresh(code: str) -> str:
+    """What a fresh interpreter prints running code (this checkout first on its path)."""
+    import subprocess
+    import sys
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          cwd=PACKAGE.parent, check=True)
+    return done.stdout.strip()
+
+
+def test_the_package_gives_simulate_master_and_sweep_when_asked():
+    code = ("from freefloat import Master, simulate, sweep\n"
+            "from freefloat.cosim.master import Master as M, simulate as s\n"
+            "from freefloat.study.sweep import sweep as w\n"
+            "print((Master, simulate, sweep) == (M, s, w))")
+    assert _fresh(code) == "True"
+
+
+@pytest.mark.parametrize("module", ["freefloat", "freefloat.errors", "freefloat.sspgen.writer"])
+def test_the_build_time_modules_import_no_engine(module):
+    """The build runs freefloat.sspgen.writer with the system's Python, before numpy or fmpy
+    exist: importing it (or the package, or its errors) must not import the engine."""
+    code = (f"import sys, {module}\n"
+            "print(sorted(m for m in sys.modules if m.split('.')[0] in "
+            "('numpy', 'fmpy', 'lxml') or m.startswith(('freefloat.cosim', 'freefloat.study'))))")
+    assert _fresh(code) == "[]"
 
 
 def test_the_engine_is_folders_and_each_folder_imports_only_those_before_it():

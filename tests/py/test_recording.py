@@ -242,13 +242,13 @@ def test_a_flush_interrupted_mid_write_writes_each_chunk_once(tmp_path: Path, mo
     in test_a_run_stopped_mid_way_leaves_a_readable_partial_file)."""
     import types
 
-    from freefloat.cosim.recording.recorder import MemorySink, Recorder
-    from freefloat.cosim.recording.sinks import CsvSink, ParquetSink
+    from freefloat.cosim.recording.record import RunRecord
+    from freefloat.cosim.recording.recorder import Recorder
+    from freefloat.cosim.recording.sinks import CsvSink, MemorySink, ParquetSink
 
     names = ["a", "b"]
     memory = MemorySink()
-    sinks = [memory, ParquetSink(tmp_path, "result", names, {}),
-             CsvSink(tmp_path, "result", names, {})]
+    sinks = [memory, ParquetSink(tmp_path, "result", names), CsvSink(tmp_path, "result", names)]
     rec = Recorder(names, [0, 1], [], [], types.SimpleNamespace(free={}), 1, 0.0, 1e-3, sinks,
                    chunk_rows=4)
     calls = []
@@ -267,7 +267,8 @@ def test_a_flush_interrupted_mid_write_writes_each_chunk_once(tmp_path: Path, mo
         for k in range(10):
             rec.push(k, np.array([k, -k], dtype=float), np.empty(0))
     assert k == 8 and calls == [0, 4e-3]  # the second chunk's flush, from the push of row 8
-    rec.close({"status": "interrupted"})
+    rec.close(RunRecord(variant="v", start=0.0, stop=8e-3, step=1e-3, steps=8,
+                        status="interrupted"))
     assert calls == [0, 4e-3, 4e-3]
     want = np.column_stack([np.arange(8) * 1e-3, np.arange(8), -np.arange(8)])
     table = pq.read_table(tmp_path / "result.parquet")

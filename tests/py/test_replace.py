@@ -225,7 +225,8 @@ def test_run_prints_the_rms_of_a_controller_without_e_p(freefloat_ssp, example_f
 
 def test_a_study_checks_its_replacements_before_anything_runs(freefloat_ssp, example_fmu,
                                                               tmp_path):
-    from freefloat.study.spec import StudyError, check_study, load_study
+    from freefloat.errors import StudyError
+    from freefloat.study.spec import check_study, load_study
 
     def study(extra: str) -> Path:
         path = tmp_path / "study.toml"

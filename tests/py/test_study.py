@@ -10,8 +10,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from freefloat.errors import StudyError
 from freefloat.study import target
-from freefloat.study.spec import StudyError, check_study, load_study
+from freefloat.study.spec import check_study, load_study
 from freefloat.study.target import TargetSpec, parse_target, principal_inertia, volume
 
 HEAD = 'ssp = "{ssp}"\nvariants = ["Composite"]\nstop = 0.5\nstep = 0.001\nsamples = 2\nseed = 1\n'

@@ -20,8 +20,8 @@ import pyarrow.parquet as pq
 import pytest
 
 from freefloat.cosim.master import simulate
-from freefloat.errors import FreeFloatError
-from freefloat.study.spec import StudyError, load_study
+from freefloat.errors import FreeFloatError, StudyError
+from freefloat.study.spec import load_study
 from freefloat.study.sweep import sweep
 from freefloat.study.worker import RECORD, Runner, run_case
 
@@ -247,7 +247,7 @@ def test_runner_turns_a_timeout_and_a_dying_process_into_rows(ssp):
     # of that: mid-run on a slow machine and on a fast one.
     threading.Timer(5 * warm["wall_s"], runner.proc.kill).start()
     row = runner.run(ssp, dict(request, stop=20.0), timeout=600)
-    assert row == dict(row, status="error", message="the run's process died (signal 9)")
+    assert row == dict(row, status="error", message="the run's process died (killed by SIGKILL)")
     runner = Runner()
     row = runner.run(ssp, request, timeout=600)
     assert row["status"] == "ok" and row["parameters"] == {"plant.target.mass": 87.5}

@@ -18,7 +18,8 @@ import pytest
 from test_sweep import _check_against_serial, _rows, _same, _scheduler, _wait_for, _write
 
 import freefloat.study.worker as worker
-from freefloat.study.spec import StudyError, load_study
+from freefloat.errors import StudyError
+from freefloat.study.spec import load_study
 from freefloat.study.store import ResultStore, schema_for
 from freefloat.study.submit import MAX_BATCH, PER_THREAD, Submitter, pending_pairs
 from freefloat.study.sweep import sweep

@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Callable
+from typing import Any, Callable, Protocol
 
 from fmpy.model_description import ModelVariable
 
@@ -160,17 +160,28 @@ class _Event:
     where: str
 
 
+class Running(Protocol):
+    """What a change reads of the running run (stepping.loop.Stepping is one): its instances,
+    its communication point and time, and `admit`, the record's check of the columns a change
+    between steps shows (needs: y positions, u positions, free variables)."""
+    inst: Any
+    k: int
+    time: float
+
+    def admit(self, needs: tuple[set[int], set[int], set[str]], where: str) -> None: ...
+
+
 class Changes:
     """The modifiers and free-variable changes of one master, and the scenario's events.
 
     Parameters:
         system: the bound system (binding.BoundSystem).
         buffers: its value vectors and operations (buffers.Buffers).
-        now: () -> (instances, point k, time t) of the running run, or None before
-            initialization (changes then become start values).
+        now: () -> the running run, or None before initialization (changes then become start
+            values).
     """
 
-    def __init__(self, system, buffers, now: Callable[[], tuple | None]) -> None:
+    def __init__(self, system, buffers, now: Callable[[], Running | None]) -> None:
         self.system, self.b, self.now = system, buffers, now
         self.out_mods: dict[int, Modifier] = {}   # y position -> modifier
         self.in_mods: dict[int, Modifier] = {}    # u position -> modifier
@@ -179,9 +190,6 @@ class Changes:
         self.shown_u: set[int] = set()            # consumer columns to show
         self.events: list[_Event] = []
         self.next_k = math.inf                    # point of the next event
-        # The running record's check of the columns a change between steps shows
-        # (Stepping.admit), None before initialization.
-        self.admit: Callable[[tuple[set[int], set[int], set[str]], str], None] | None = None
         consumers: dict[int, list[int]] = {}
         for p, src in enumerate(buffers.u_source):
             consumers.setdefault(int(src), []).append(p)
@@ -207,7 +215,7 @@ class Changes:
         now = self.now()
         if now is None:
             return f"{action} {name} (before initialization)"
-        return f"{action} {name} at t={now[2]:g} s"
+        return f"{action} {name} at t={now.time:g} s"
 
     def act(self, name: str, action: str, value: object) -> None:
         """One action now (at the current point, or as a start before initialization)."""
@@ -215,9 +223,9 @@ class Changes:
         target = self.target(name, where)
         now = self.now()
         v = checked(target, action, value, where, now is not None)
-        if now is not None and self.admit is not None:
-            self.admit(self.needs(target), where)
-        self._apply(target, action, v, None if now is None else now[1])
+        if now is not None:
+            now.admit(self.needs(target), where)
+        self._apply(target, action, v, None if now is None else now.k)
 
     def needs(self, target: Target) -> tuple[set[int], set[int], set[str]]:
         """The result columns a change of target shows: y positions, u positions and free
@@ -254,8 +262,8 @@ class Changes:
             state.pending = None if mod is None else value
             return
         state.log.setdefault(0, state.base)
-        inst, _, t = self.now()
-        inst.set_value(target.component, target.variable, value, t)
+        now = self.now()
+        now.inst.set_value(target.component, target.variable, value, now.time)
         state.log[k] = value
 
     def refresh(self, positions: list[int]) -> None:

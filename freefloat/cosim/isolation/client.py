@@ -25,10 +25,7 @@ from __future__ import annotations
 import ctypes
 import math
 import os
-import pickle
 import select
-import signal
-import struct
 import subprocess
 import sys
 import time
@@ -38,11 +35,11 @@ from typing import Callable, Sequence
 
 from fmpy.fmi1 import FMICallException
 
+from freefloat.cosim.isolation.protocol import describe_exit, frame, take
 from freefloat.errors import IsolationError, ParameterError
 
 DEFAULT_TIMEOUT = 60.0   # s a call may take before its server is killed
 START_TIMEOUT = 60.0     # s for a server to start (an interpreter importing numpy and fmpy)
-_HEADER = struct.Struct("<Q")
 _OK, _WARNING = 0, 1
 
 
@@ -88,21 +85,6 @@ def isolation(isolate: object, components: Sequence[str], replaced: Sequence[str
     return Isolation(frozenset(names), DEFAULT_TIMEOUT if timeout is None else float(timeout))
 
 
-def _frame(request: tuple, flush: bool) -> bytes:
-    """One request on the wire: its length, then the pickle of (flush, op, *args)."""
-    data = pickle.dumps((flush, *request), protocol=pickle.HIGHEST_PROTOCOL)
-    return _HEADER.pack(len(data)) + data
-
-
-def _describe_exit(code: int) -> str:
-    if code < 0:
-        try:
-            return f"killed by {signal.Signals(-code).name}"
-        except ValueError:
-            return f"killed by signal {-code}"
-    return f"exit code {code}"
-
-
 class RemoteSlave:
     """An FMU2Slave in a server process. `log(status, text)` receives the FMU's log messages;
     `error(call, status, t, variable)` makes the error of a call that returned `status`, as the
@@ -144,7 +126,8 @@ class RemoteSlave:
         batch, self._outbox = self._outbox, []
         if not batch:
             return
-        data = b"".join(_frame(r, flush=(k == len(batch) - 1)) for k, r in enumerate(batch))
+        # A request is (flush, op, *args).
+        data = b"".join(frame((k == len(batch) - 1, *r)) for k, r in enumerate(batch))
         try:
             os.write(self._out, data)
         except (BrokenPipeError, OSError):
@@ -154,14 +137,11 @@ class RemoteSlave:
         """One reply, or IsolationError when the server dies or the call takes too long."""
         deadline = time.monotonic() + timeout
         while True:
-            if len(self._buffer) >= 8:
-                (n,) = _HEADER.unpack_from(self._buffer)
-                if len(self._buffer) >= 8 + n:
-                    reply = pickle.loads(self._buffer[8:8 + n])
-                    del self._buffer[:8 + n]
-                    for status, text in reply[2]:
-                        self._log(status, text)
-                    return reply
+            whole, reply = take(self._buffer)
+            if whole:
+                for status, text in reply[2]:
+                    self._log(status, text)
+                return reply
             left = deadline - time.monotonic()
             ready = select.select([self._in], [], [], max(left, 0.0))[0] if left > 0 else []
             if not ready:
@@ -175,7 +155,7 @@ class RemoteSlave:
                     self.proc.kill()
                     self.proc.wait()
                 self._fail(call, t, "crashed",
-                           f"{_describe_exit(self.proc.returncode)}, in its own process")
+                           f"{describe_exit(self.proc.returncode)}, in its own process")
             self._buffer += chunk
 
     def _fail(self, call: str, t: float, what: str, how: str) -> None:

@@ -14,21 +14,11 @@ from __future__ import annotations
 
 import ctypes
 import os
-import pickle
-import struct
 import sys
 import threading
-import time
 from array import array
 
-_HEADER = struct.Struct("<Q")
-
-
-def _exit_with_parent(parent: int) -> None:
-    """No server outlives its master (a master killed mid-run leaves no FMU running)."""
-    while os.getppid() == parent:
-        time.sleep(0.5)
-    os._exit(1)
+from freefloat.cosim.isolation.protocol import exit_with_parent, frame, receive
 
 
 class Server:
@@ -104,16 +94,15 @@ class Server:
 
 
 def _read(stream) -> tuple | None:
-    head = stream.read(8)
-    if len(head) < 8:
+    """The next request, None once the master closed its end (or died)."""
+    try:
+        return receive(stream)
+    except EOFError:
         return None
-    (n,) = _HEADER.unpack(head)
-    data = stream.read(n)
-    return pickle.loads(data) if len(data) == n else None
 
 
 def main() -> int:
-    threading.Thread(target=_exit_with_parent, args=(os.getppid(),), daemon=True).start()
+    threading.Thread(target=exit_with_parent, args=(os.getppid(),), daemon=True).start()
     requests = os.fdopen(os.dup(0), "rb")
     replies = os.fdopen(os.dup(1), "wb")
     os.dup2(2, 1)  # what an FMU prints goes to stderr, never into the replies
@@ -124,9 +113,8 @@ def main() -> int:
             status, value = getattr(server, op)(*args)
         except Exception as e:  # not an FMI status: a binary that does not load, a bad call
             status, value = "exception", f"{type(e).__name__}: {e}"
-        data = pickle.dumps((status, value, server.log), protocol=pickle.HIGHEST_PROTOCOL)
+        replies.write(frame((status, value, server.log)))
         server.log = []
-        replies.write(_HEADER.pack(len(data)) + data)
         if flush:
             replies.flush()
     return 0

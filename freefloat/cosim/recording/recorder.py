@@ -1,7 +1,7 @@
 """Recording a run in bounded memory (DESIGN §15): a fixed-size buffer of the recorded columns,
 filled by the stepping loops (the C loop writes into it directly) at every `every`-th point
-t0 + k·every·h, and handed chunk by chunk to its writers: in memory (the rows become the
-SimulationResult), `result.parquet` and `result.csv`.
+t0 + k·every·h, and handed chunk by chunk to its writers (writer.Writer): in memory (the rows
+become the SimulationResult), `result.parquet` and `result.csv`.
 
 The last recorded row stays in the buffer until the next point to record arrives, so that a
 change between steps, which propagates the current point again, can still rewrite it; a chunk
@@ -27,10 +27,13 @@ from typing import TYPE_CHECKING, Sequence
 import numpy as np
 
 from freefloat.cosim.loading.buffers import matches
+from freefloat.cosim.recording.writer import Chunk
 from freefloat.errors import OutputError, SspError
 
 if TYPE_CHECKING:
     from freefloat.cosim.loading.buffers import Buffers
+    from freefloat.cosim.recording.record import RunRecord
+    from freefloat.cosim.recording.writer import Writer
 
 FORMATS = ("csv", "parquet")
 #: Bytes of the record buffer (rows of the recorded columns): big enough that writing a chunk
@@ -157,13 +160,13 @@ class Recorder:
             from `changes.free` (their values are piecewise constant: a log, not a buffer).
         changes: the run's modifiers.Changes.
         every, t0, h: the record's points t0 + k·every·h.
-        sinks: the writers (MemorySink, ParquetSink, CsvSink).
+        sinks: the writers (sinks.writers): in memory or to files.
         chunk_rows: the buffer's rows (see Recording).
     """
 
     def __init__(self, names: list[str], rec_y: list[int], rec_u: list[int],
                  free: list[tuple[str, float]], changes, every: int, t0: float, h: float,
-                 sinks: list, chunk_rows: int | None = None) -> None:
+                 sinks: list[Writer], chunk_rows: int | None = None) -> None:
         self.names, self.free, self.changes = names, free, changes
         self.rec_y = np.array(rec_y, dtype=np.intp)
         self.rec_u = np.array(rec_u, dtype=np.intp)
@@ -176,9 +179,13 @@ class Recorder:
         self.rows = np.full((self.capacity, len(rec_y) + len(rec_u)), np.nan)
         self.fill = 0      # rows in the buffer
         self.written = 0   # rows handed to the writers before them
-        self.stepper = None  # the C plan pointing into the buffer (stepper.Stepper)
-        self.in_memory = any(isinstance(s, MemorySink) for s in sinks)
-        self.interval: float | None = None  # the Recording's, for the result
+        # The writer whose rows the in-memory result is collected from; None: files only.
+        self.keeper = next((s for s in sinks if s.keeps_rows), None)
+
+    @property
+    def in_memory(self) -> bool:
+        """The rows are kept in memory (the result is collected), not only in files."""
+        return self.keeper is not None
 
     @property
     def count(self) -> int:
@@ -212,7 +219,7 @@ class Recorder:
         A Ctrl-C that came before the mask (during the C loop that calls this) still raises
         KeyboardInterrupt in the middle of the writes; the chunk then stays buffered and the
         flush of close() writes it again. Each writer's write is keyed by the chunk's first
-        row (``rec.written`` during the call) and replaces what an interrupted write of that
+        row (``Chunk.first``) and replaces what an interrupted write of that
         chunk left, so a chunk is never written twice."""
         if not self.fill:
             return
@@ -221,11 +228,12 @@ class Recorder:
 
     def _flush(self) -> None:
         ks = (self.written + np.arange(self.fill)) * self.every
-        time = self.t0 + ks * self.h  # t0 + k·h, as collect computes it
-        block = self.rows[:self.fill]
-        free = [self._free(name, base, ks) for name, base in self.free]
+        chunk = Chunk(first=self.written, time=self.t0 + ks * self.h,  # t0 + k·h, as collect
+                      block=self.rows[:self.fill],
+                      free=[self._free(name, base, ks) for name, base in self.free],
+                      y=self.rec_y, u=self.rec_u)
         for sink in self.sinks:
-            sink.write(self, ks, time, block, free)
+            sink.write(chunk)
         # One statement (no interrupt between the two stores): the chunk is written.
         self.written, self.fill = self.written + self.fill, 0
 
@@ -240,7 +248,7 @@ class Recorder:
     def column(self, kind: str, index: int) -> np.ndarray:
         """In memory: every recorded value of column ("y" or "u", position), a new array;
         NaN where it was not buffered."""
-        head = self.sinks[0].column(kind, index, self.written)
+        head = self.keeper.column(kind, index, self.written)
         where = np.flatnonzero((self.rec_y if kind == "y" else self.rec_u) == index)
         if not where.size:
             return np.concatenate([head, np.full(self.fill, np.nan)])
@@ -249,7 +257,8 @@ class Recorder:
 
     def widen(self, y_cols: list[int], u_cols: list[int]) -> None:
         """More buffered columns from now on (in memory only: a file's columns are fixed when
-        it is opened); the buffered rows get NaN in them (collect fills in what it can)."""
+        it is opened); the buffered rows get NaN in them (collect fills in what it can). A C
+        plan pointing into the buffer must be attached to it again (stepping.loop does)."""
         old_y, old_u = self.rec_y.size, self.rec_u.size
         self.rec_y = np.concatenate([self.rec_y, np.array(y_cols, dtype=np.intp)])
         self.rec_u = np.concatenate([self.rec_u, np.array(u_cols, dtype=np.intp)])
@@ -258,38 +267,11 @@ class Recorder:
         rows[:self.fill, self.rec_y.size:self.rec_y.size + old_u] = \
             self.rows[:self.fill, old_y:old_y + old_u]
         self.rows = rows
-        if self.stepper is not None:
-            self.stepper.attach(self)
 
-    def close(self, meta: dict) -> None:
-        """Writes what is buffered and closes every writer with the run's metadata."""
+    def close(self, record: RunRecord) -> None:
+        """Writes what is buffered and closes every writer with the run's record."""
         try:
             self.flush()
         finally:
             for sink in self.sinks:
-                sink.close(meta)
-
-
-class MemorySink:
-    """The chunks of an in-memory run, by first row: per chunk its columns ((kind, position)
-    of y and u) and a copy of its rows. One store per chunk, keyed by its first row: the
-    write of an interrupted flush, done again, replaces it."""
-
-    def __init__(self) -> None:
-        self.chunks: dict[int, tuple[dict[tuple[str, int], int], np.ndarray]] = {}
-
-    def write(self, rec: Recorder, ks, time, block: np.ndarray, free) -> None:
-        ny = rec.rec_y.size
-        where = {("y", int(i)): j for j, i in enumerate(rec.rec_y)}
-        where.update({("u", int(p)): ny + j for j, p in enumerate(rec.rec_u)})
-        self.chunks[rec.written] = (where, block.copy())
-
-    def column(self, kind: str, index: int, rows: int) -> np.ndarray:
-        """The first `rows` values of a buffered column; NaN where it was not buffered."""
-        parts = [block[:, where[(kind, index)]] if (kind, index) in where else
-                 np.full(block.shape[0], np.nan) for where, block in self.chunks.values()]
-        out = np.concatenate(parts) if parts else np.empty(0)
-        return out[:rows]
-
-    def close(self, meta: dict) -> None:
-        pass
+                sink.close(record)

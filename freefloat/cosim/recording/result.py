@@ -10,12 +10,13 @@ through the connection's transformation until a modifier acts on it.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Protocol, Sequence
+from dataclasses import dataclass, field, replace
+from typing import TYPE_CHECKING, Sequence
 
 import numpy as np
 
 from freefloat.cosim.loading.binding import start_value
+from freefloat.cosim.recording.record import RunRecord, ShowsRecord
 
 if TYPE_CHECKING:
     from freefloat.cosim.changes.modifiers import Changes
@@ -23,43 +24,13 @@ if TYPE_CHECKING:
     from freefloat.cosim.recording.recorder import Recorder
 
 
-class Stepping(Protocol):
-    """What collecting reads of a stepped run (freefloat.cosim.stepping.loop.Stepping is one;
-    the recording folder does not import the stepping one)."""
-    b: Buffers
-    recorder: Recorder
-    parameters: dict[str, float]
-    t0: float
-    h: float
-    k: int
-    wall: float
-
-    def summary(self) -> dict: ...
-
-
 @dataclass
-class SimulationResult:
-    """What a run returns."""
+class SimulationResult(ShowsRecord):
+    """What a run in memory returns: its rows and its record, whose fields are attributes
+    (r.variant, r.start, r.stop, r.step, r.steps, r.wall_time, r.sums, r.status, ...)."""
     data: np.ndarray               # structured: 'time', then 'component.variable' columns
-    parameters: dict[str, float]   # 'component.variable' -> value after initialization
-    variant: str                   # the .ssd that was run
-    start: float
-    stop: float
-    step: float
-    steps: int                     # macro steps taken
-    wall_time: float               # seconds spent in the simulation loop
-    schedule: str                  # the transfer order, for the record
-    ignored: list[str]             # bound parameters matching no FMU variable
-    changed: list[tuple[str, str | None]] = field(default_factory=list)
-    # columns a modifier or a set acted on: (consumer input or free variable, producer output
-    # feeding it, None for a free variable)
-    sums: dict[str, float] = field(default_factory=dict)
-    # Recording.squares: the sum of squares of each group over every communication point
-    points: int = 0                # communication points the sums cover (steps + 1)
-    record_interval: float | None = None  # s between recorded points; None: every point
-    status: str = "complete"       # "complete", "interrupted", "error: <message>", "running"
+    record: RunRecord
     files: list = field(default_factory=list)  # the result files written (Paths)
-    pacing: dict | None = None     # real-time pacing: factor, max_lag (s), overrun_steps
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -103,20 +74,19 @@ def plan(b: Buffers, changes: Changes) -> tuple[list[str], list[int], list[int],
     return names, rec + extra_y, u_cols, list(bases.items())
 
 
-def collect(run: Stepping, changes: Changes, variant: str, schedule: str,
-            ignored: list[str]) -> SimulationResult:
-    """The recorded rows of points 0..k of an in-memory run: 'time', the recorded outputs,
-    then where a modifier acted the producer's output and what each consumer got, and the
-    values of changed free variables."""
-    rows = run.recorder.count
-    names, block = columns(run, changes, rows)
+def collect(record: RunRecord, rec: Recorder, b: Buffers, changes: Changes
+            ) -> SimulationResult:
+    """The recorded rows of points 0..k of an in-memory run (`record`, the stepping's record
+    of it so far): 'time', the recorded outputs, then where a modifier acted the producer's
+    output and what each consumer got, and the values of changed free variables."""
+    rows = rec.count
+    names, block = columns(rec, b, changes, rows)
     dtype = np.dtype([("time", np.float64)] + [(c, np.float64) for c in names])
     data = np.empty((rows, len(names) + 1))
-    data[:, 0] = run.t0 + np.arange(rows) * run.recorder.every * run.h
+    data[:, 0] = record.start + np.arange(rows) * rec.every * record.step
     data[:, 1:] = block
-    return SimulationResult(data.view(dtype).reshape(-1), dict(run.parameters), variant,
-                            run.t0, run.t0 + run.k * run.h, run.h, run.k, run.wall, schedule,
-                            ignored, changed(run.b, changes), **run.summary())
+    return SimulationResult(data.view(dtype).reshape(-1),
+                            replace(record, columns=names, changed=changed(b, changes)))
 
 
 def changed(b: Buffers, changes: Changes) -> list[tuple[str, str | None]]:
@@ -125,9 +95,9 @@ def changed(b: Buffers, changes: Changes) -> list[tuple[str, str | None]]:
         + [(name, None) for name in changes.free]
 
 
-def columns(run: Stepping, changes: Changes, rows: int) -> tuple[list[str], np.ndarray]:
+def columns(rec: Recorder, b: Buffers, changes: Changes, rows: int
+            ) -> tuple[list[str], np.ndarray]:
     """Names and values of the result's columns after 'time'."""
-    b, rec = run.b, run.recorder
     y_cols = [int(i) for i in b.record_index]
     y_cols += [i for i in sorted(changes.shown_y) if i not in set(y_cols)]
     u_cols = sorted(changes.shown_u)
@@ -137,7 +107,7 @@ def columns(run: Stepping, changes: Changes, rows: int) -> tuple[list[str], np.n
     for j, i in enumerate(y_cols):
         block[:, j] = rec.column("y", i)
     for j, p in enumerate(u_cols):
-        block[:, len(y_cols) + j] = _u_column(run, changes, p)
+        block[:, len(y_cols) + j] = _u_column(rec, b, changes, p)
     ks = np.arange(rows) * rec.every
     for j, state in enumerate(changes.free.values()):
         col = block[:, len(y_cols) + len(u_cols) + j]
@@ -147,15 +117,15 @@ def columns(run: Stepping, changes: Changes, rows: int) -> tuple[list[str], np.n
     return names, block
 
 
-def _u_column(run: Stepping, changes: Changes, p: int) -> np.ndarray:
+def _u_column(rec: Recorder, b: Buffers, changes: Changes, p: int) -> np.ndarray:
     """A consumer's input; before it was buffered (no modifier acted on it yet), its
     producer's recorded output through the connection's transformation, as the loop computes
     it (NaN where the producer was not recorded either)."""
-    col = run.recorder.column("u", p)
+    col = rec.column("u", p)
     missing = np.isnan(col)
     if missing.any():
         op = changes.u_op[p]
-        v = run.recorder.column("y", int(run.b.u_source[p]))[missing]
+        v = rec.column("y", int(b.u_source[p]))[missing]
         if op.factor is not None:
             v = v * op.factor[p - op.first]
             v += op.offset[p - op.first]

@@ -16,6 +16,7 @@ from typing import Iterator, Sequence
 
 import numpy as np
 
+from freefloat.cosim.recording.record import RunRecord, ShowsRecord
 from freefloat.errors import OutputError
 
 INCOMPLETE = "incomplete"  # the status of files whose run did not end (a killed process)
@@ -47,12 +48,14 @@ def load_result(path: str | Path) -> StreamedResult:
     return StreamedResult(out, stem, meta)
 
 
-class StreamedResult:
-    """What a streamed run returns, with the attributes of SimulationResult; the data stay in
-    the files until a column is asked for (`column`, `table`; `data` reads them all)."""
+class StreamedResult(ShowsRecord):
+    """What a streamed run returns: its record (read from its metadata, whose fields are
+    attributes as those of a SimulationResult) and its files; the data stay in the files
+    until a column is asked for (`column`, `table`; `data` reads them all)."""
 
     def __init__(self, out: Path, stem: str, meta: dict) -> None:
-        self.meta = meta
+        self.meta = meta  # as the files hold it
+        self.record = RunRecord.from_json(meta)
         final = out / f"{stem}.parquet"
         parts = out / f"{stem}.parquet.parts"
         self._parquet = [final] if final.is_file() else sorted(parts.glob("part-*.parquet"))
@@ -60,13 +63,11 @@ class StreamedResult:
         if not self._parquet and not self._csv.is_file():
             raise OutputError(f"{out}: no {stem}.parquet, its parts or {stem}.csv")
         self.files = [f for f in (final, self._csv, out / f"{stem}.json") if f.is_file()]
-        self.status = INCOMPLETE if meta["status"] == "running" else meta["status"]
-        for key in ("parameters", "variant", "start", "step", "wall_time", "schedule",
-                    "ignored", "sums", "points", "record_interval", "pacing"):
-            setattr(self, key, meta[key])
-        self.changed = [tuple(c) for c in meta["changed"]]
-        self.names = ["time", *meta["columns"]]
-        self._stop = None if self.status == INCOMPLETE else (meta["stop"], meta["steps"])
+        r = self.record
+        # Status running in the files: the process that wrote them was killed.
+        self.status = INCOMPLETE if r.status == "running" else r.status
+        self.names = ["time", *r.columns]
+        self._stop = None if self.status == INCOMPLETE else (r.stop, r.steps)
 
     @property
     def stop(self) -> float:

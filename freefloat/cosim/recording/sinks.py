@@ -1,7 +1,8 @@
-"""The file writers of a streamed recording (DESIGN §15): `<stem>.parquet` (chunk files in
-`<stem>.parquet.parts/` while the run goes, merged into one file when it ends, however it
-ends), `<stem>.csv` and `<stem>.json` (the run's metadata, status "running" until the end). The
-bounded buffer that feeds them is recorder.Recorder.
+"""The writers of a recording (DESIGN §15; the interface is writer.Writer), which the bounded
+buffer (recorder.Recorder) hands its rows to chunk by chunk: in memory (`MemorySink`, whose
+rows become the SimulationResult), `<stem>.parquet` (chunk files in `<stem>.parquet.parts/`
+while the run goes, merged into one file when it ends, however it ends), `<stem>.csv` and
+`<stem>.json` (the run's record, status "running" until the end).
 """
 
 from __future__ import annotations
@@ -14,8 +15,36 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from freefloat.cosim.recording.record import RunRecord
+from freefloat.cosim.recording.writer import Chunk, Writer
+
 if TYPE_CHECKING:
-    from freefloat.cosim.recording.recorder import Recorder, Recording
+    from freefloat.cosim.recording.recorder import Recording
+
+
+class MemorySink(Writer):
+    """The chunks of an in-memory run, by first row: per chunk its columns ((kind, position)
+    of y and u) and a copy of its rows. One store per chunk, keyed by its first row: the
+    write of an interrupted flush, done again, replaces it."""
+    keeps_rows = True
+
+    def __init__(self) -> None:
+        self.chunks: dict[int, tuple[dict[tuple[str, int], int], np.ndarray]] = {}
+
+    def write(self, chunk: Chunk) -> None:
+        ny = chunk.y.size
+        where = {("y", int(i)): j for j, i in enumerate(chunk.y)}
+        where.update({("u", int(p)): ny + j for j, p in enumerate(chunk.u)})
+        self.chunks[chunk.first] = (where, chunk.block.copy())
+
+    def column(self, kind: str, index: int, rows: int) -> np.ndarray:
+        parts = [block[:, where[(kind, index)]] if (kind, index) in where else
+                 np.full(block.shape[0], np.nan) for where, block in self.chunks.values()]
+        out = np.concatenate(parts) if parts else np.empty(0)
+        return out[:rows]
+
+    def close(self, record: RunRecord) -> None:
+        pass
 
 
 def prepare_out(out: Path, stem: str, formats: list[str]) -> None:
@@ -26,19 +55,19 @@ def prepare_out(out: Path, stem: str, formats: list[str]) -> None:
     shutil.rmtree(out / f"{stem}.parquet.parts", ignore_errors=True)
 
 
-def write_json(path: Path, meta: dict) -> None:
-    """The run's metadata beside its result files (replaced atomically)."""
+def write_json(path: Path, record: RunRecord) -> None:
+    """The run's record beside its result files (replaced atomically)."""
     tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(json.dumps(meta, indent=1) + "\n")
+    tmp.write_text(json.dumps(record.to_json(), indent=1) + "\n")
     os.replace(tmp, path)
 
 
-class ParquetSink:
+class ParquetSink(Writer):
     """`<stem>.parquet`: float64 columns, time first, one row group a chunk; the metadata
     (key b"freefloat", JSON) holds the archive, variant, step, status and the rest of the
     run's description."""
 
-    def __init__(self, out: Path, stem: str, names: list[str], meta: dict) -> None:
+    def __init__(self, out: Path, stem: str, names: list[str]) -> None:
         import pyarrow as pa  # only for runs that write Parquet
 
         self.pa = pa
@@ -53,26 +82,26 @@ class ParquetSink:
         self.count = 0
         self.start = -1  # first row of the last chunk written
 
-    def write(self, rec: Recorder, ks, time, block: np.ndarray, free) -> None:
+    def write(self, chunk: Chunk) -> None:
         import pyarrow.parquet as pq
 
-        cols = [time, *block.T, *free]
+        cols = [chunk.time, *chunk.block.T, *chunk.free]
         table = self.pa.Table.from_arrays([self.pa.array(c) for c in cols], schema=self.schema)
-        again = rec.written == self.start  # the chunk of an interrupted flush: replace it
+        again = chunk.first == self.start  # the chunk of an interrupted flush: replace it
         index = self.count - 1 if again else self.count
         name = self.parts / f"part-{index:06d}.parquet"
         tmp = name.with_suffix(".tmp")
         pq.write_table(table, tmp, use_dictionary=False)  # floats: a dictionary costs ~60 MB
         os.replace(tmp, name)  # a killed process leaves whole chunks only
         if not again:
-            self.count, self.start = self.count + 1, rec.written
+            self.count, self.start = self.count + 1, chunk.first
 
-    def close(self, meta: dict) -> None:
+    def close(self, record: RunRecord) -> None:
         """Merges the chunks into one file (one chunk in memory at a time) with the final
-        metadata, then removes them."""
+        record as its metadata, then removes them."""
         import pyarrow.parquet as pq
 
-        schema = self.schema.with_metadata({"freefloat": json.dumps(meta)})
+        schema = self.schema.with_metadata({"freefloat": json.dumps(record.to_json())})
         tmp = self.final.with_name(self.final.name + ".tmp")
         with pq.ParquetWriter(tmp, schema, use_dictionary=False) as writer:
             for i in range(self.count):
@@ -89,54 +118,58 @@ class ParquetSink:
         shutil.rmtree(self.parts)
 
 
-class CsvSink:
+class CsvSink(Writer):
     """`<stem>.csv` as write_csv writes it (a header of column names, 12 significant
     digits), appended chunk by chunk and flushed: a killed run leaves whole chunks, and at
     worst a last line cut short."""
 
-    def __init__(self, out: Path, stem: str, names: list[str], meta: dict) -> None:
+    def __init__(self, out: Path, stem: str, names: list[str]) -> None:
         self.file = open(out / f"{stem}.csv", "w")  # noqa: SIM115 (open for the whole run)
         self.file.write(",".join(["time", *names]) + "\n")
         self.file.flush()
         self.start, self.offset = -1, self.file.tell()  # the last chunk: first row, where
 
-    def write(self, rec: Recorder, ks, time, block: np.ndarray, free) -> None:
-        if rec.written == self.start:  # the chunk of an interrupted flush: what it left goes
+    def write(self, chunk: Chunk) -> None:
+        if chunk.first == self.start:  # the chunk of an interrupted flush: what it left goes
             self.file.seek(self.offset)
             self.file.truncate()
         else:
-            self.start, self.offset = rec.written, self.file.tell()
+            self.start, self.offset = chunk.first, self.file.tell()
+        time, block, free = chunk.time, chunk.block, chunk.free
         np.savetxt(self.file, np.column_stack([time, block, *free]) if free else
                    np.column_stack([time, block]), fmt="%.12g", delimiter=",")
         self.file.flush()
 
-    def close(self, meta: dict) -> None:
+    def close(self, record: RunRecord) -> None:
         self.file.close()
 
 
-class JsonSink:
-    """`<stem>.json`: the run's metadata, status "running" from the start (what a killed run
+class JsonSink(Writer):
+    """`<stem>.json`: the run's record, status "running" from the start (what a killed run
     leaves), the final status when it ends."""
 
-    def __init__(self, out: Path, stem: str, names: list[str], meta: dict) -> None:
+    def __init__(self, out: Path, stem: str, record: RunRecord) -> None:
         self.path = out / f"{stem}.json"
-        write_json(self.path, meta)
+        write_json(self.path, record)
 
-    def write(self, rec: Recorder, ks, time, block, free) -> None:
-        pass
+    def write(self, chunk: Chunk) -> None:
+        pass  # the record's file holds no rows
 
-    def close(self, meta: dict) -> None:
-        write_json(self.path, meta)
+    def close(self, record: RunRecord) -> None:
+        write_json(self.path, record)
 
 
-def file_sinks(rec: Recording, names: list[str], meta: dict) -> list:
-    """The writers of a recording to files, their files of an earlier run removed."""
+def writers(rec: Recording, record: RunRecord) -> list[Writer]:
+    """The writers of a recording: in memory, or to its files (those of an earlier run
+    removed) with the record's columns."""
+    if rec.out is None:
+        return [MemorySink()]
     out = Path(rec.out)
     formats = rec.checked_formats()
     prepare_out(out, rec.stem, formats)
-    sinks: list = [JsonSink(out, rec.stem, names, meta)]
+    sinks: list[Writer] = [JsonSink(out, rec.stem, record)]
     if "parquet" in formats:
-        sinks.append(ParquetSink(out, rec.stem, names, meta))
+        sinks.append(ParquetSink(out, rec.stem, record.columns))
     if "csv" in formats:
-        sinks.append(CsvSink(out, rec.stem, names, meta))
+        sinks.append(CsvSink(out, rec.stem, record.columns))
     return sinks

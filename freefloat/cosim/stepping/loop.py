@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 import time as _time
+from dataclasses import replace
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -27,6 +28,7 @@ if TYPE_CHECKING:
     from freefloat.cosim.changes.modifiers import Changes
     from freefloat.cosim.loading.binding import BoundSystem
     from freefloat.cosim.loading.buffers import Buffers, Op
+    from freefloat.cosim.recording.record import RunRecord
     from freefloat.cosim.recording.recorder import Recorder, Sums
 
 #: Macro steps per call of the C loop (at 30 µs a step, 30 ms: the progress bar and Ctrl-C
@@ -37,21 +39,21 @@ STRETCH = 1000
 class Stepping:
     """One run from t0 over n steps of h: its instances (`inst`, None once terminated), the
     current point `k`, its `recorder` (the recorded rows) and running `sums`; `pacer` when it
-    follows the wall clock."""
+    follows the wall clock. `record` is the run's record as the master made it when the run
+    started; `record_now` completes it with what the run did so far."""
 
     def __init__(self, system: BoundSystem, buffers: Buffers, changes: Changes, t0: float,
                  h: float, n: int, progress: bool | None, recorder: Recorder, sums: Sums,
-                 pacer: Pacer | None = None) -> None:
+                 record: RunRecord, pacer: Pacer | None = None) -> None:
         self.system, self.b, self.changes = system, buffers, changes
         self.order = list(system.components)
         self.t0, self.h, self.n, self.k = t0, h, n, 0
-        self.recorder, self.sums, self.pacer = recorder, sums, pacer
+        self.recorder, self.sums, self.record, self.pacer = recorder, sums, record, pacer
         self.wall, self.failed, self.interrupted = 0.0, None, False
         self.bar = Progress(n, progress)
         self.inst: Instances | None = Instances(system)
         self.stepper: stepper_mod.Stepper | None = None
         self.parameters: dict[str, float] = {}
-        self.meta: dict = {}  # what the result files say of the run besides this (Master)
 
     @property
     def time(self) -> float:
@@ -73,7 +75,6 @@ class Stepping:
             if stepper_mod.available() and not inst.remote:  # isolated: the Python loop
                 self.stepper = stepper_mod.Stepper(inst.calls, self.order, b.ops, b.y, b.u,
                                                    self.recorder, self.sums, self.t0, self.h)
-                self.recorder.stepper = self.stepper
             inst.apply_start_values()
             self.changes.apply_start(inst)
             inst.enter_initialization()
@@ -199,12 +200,12 @@ class Stepping:
         files with the run's status; the rows stay. Raises only when a file cannot be
         written."""
         if self.inst is not None:
-            self.stepper = self.recorder.stepper = None
+            self.stepper = None
             self.inst.free()
             self.inst = None
             if self.k < self.n:  # stopped early: end the progress bar's line
                 self.bar.close()
-            self.recorder.close(self.final_meta())
+            self.recorder.close(self.record_now())
 
     def status(self) -> str:
         """complete, error: <message>, interrupted, running (instances live) or stopped."""
@@ -216,17 +217,13 @@ class Stepping:
             return "complete"
         return "running" if self.inst is not None else "stopped"
 
-    def summary(self) -> dict:
-        """What a result says of the run besides its rows and its description."""
-        return {"sums": self.sums.values(), "points": self.k + 1,
-                "record_interval": self.recorder.interval, "status": self.status(),
-                "pacing": None if self.pacer is None else self.pacer.summary()}
-
-    def final_meta(self) -> dict:
-        """The result files' metadata at the end of the run."""
-        return {**self.meta, **self.summary(), "parameters": self.parameters,
-                "stop": self.t0 + self.k * self.h, "steps": self.k, "wall_time": self.wall,
-                "error": self.failed}
+    def record_now(self) -> RunRecord:
+        """The run's record completed with the run so far (a new one: the run goes on)."""
+        return replace(self.record, stop=self.t0 + self.k * self.h, steps=self.k,
+                       parameters=dict(self.parameters), sums=self.sums.values(),
+                       points=self.k + 1, wall_time=self.wall,
+                       pacing=None if self.pacer is None else self.pacer.summary(),
+                       status=self.status(), error=self.failed)
 
     def admit(self, needs: tuple[set[int], set[int], set[str]], where: str) -> None:
         """Raises when a streamed run's files lack a column a change needs (their columns
@@ -244,6 +241,8 @@ class Stepping:
                     "initialize(), or record in memory")
         elif y or u:
             rec.widen(y, u)
+            if self.stepper is not None:  # the C plan points into the buffer it replaced
+                self.stepper.attach(rec)
 
 
 def transform(op: Op) -> None:
