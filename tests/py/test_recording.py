@@ -13,6 +13,7 @@ import subprocess
 import sys
 import textwrap
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -22,6 +23,7 @@ from clikit import run_cli
 from numpy.lib.recfunctions import repack_fields
 
 from freefloat.cosim.master import Master, Recording, load_result, simulate
+from freefloat.cosim.recording.record import FIELDS
 from freefloat.errors import FmuCallError, ScenarioError, SspError
 from freefloat.report.analysis import E_P, rms_of_run, rms_position_error
 from freefloat.report.plots import write_csv
@@ -66,6 +68,12 @@ def test_streamed_result_equals_the_in_memory_one_bit_for_bit(freefloat_ssp: Pat
         ("Composite.ssd", 1e-3, "a test", "complete")
     assert meta["archive"] == str(freefloat_ssp)
     assert not (tmp_path / "result.parquet.parts").exists()
+    # One run record: the JSON file and the Parquet metadata hold it key for key, and read
+    # back it is the in-memory run's record (but for the loop's wall time and the metadata).
+    assert meta == json.loads((tmp_path / "result.json").read_text())
+    assert list(meta) == list(FIELDS)
+    assert replace(streamed.record, wall_time=0.0) == \
+        replace(mem.record, wall_time=0.0, metadata={"command": "a test"})
 
 
 def test_sampled_recording_keeps_exactly_the_points_t0_plus_k_dt(freefloat_ssp: Path,

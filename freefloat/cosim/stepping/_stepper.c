@@ -6,9 +6,9 @@
  * are not the identity), a check that every output read is finite, the running sums of
  * squares of the point (the RMS of eq. 28 over every point, however the record is sampled) and,
  * at every `every`-th point, the recorded values of y and u gathered into the next row of the
- * record buffer (freefloat/cosim/recording/recorder.py, bounded: it is written out when full). The same
- * calls with the same values in the same order, so the results are bit-identical to the Python
- * loop (no contraction of x * f + o or s + v * v into an FMA: setup.py compiles with
+ * record buffer (freefloat/cosim/recording/recorder.py, bounded: it is written out when
+ * full). The same calls with the same values in the same order, so the results are bit-identical
+ * to the Python loop (no contraction of x * f + o or s + v * v into an FMA: setup.py compiles with
  * -ffp-contract=off, and t_k is t0 + k * h as in Python).
  *
  * The loop stops at the first call that returns more than fmi2Warning, at a non-finite output
@@ -32,7 +32,8 @@ typedef int (*ff_get_real)(void*, const ff_vr*, size_t, double*);
 typedef int (*ff_set_real)(void*, const ff_vr*, size_t, const double*);
 typedef int (*ff_do_step)(void*, double, double, int);
 
-/* Mirrored by ctypes Structures in freefloat/cosim/stepping/cloop.py; layout() below lets it check. */
+/* Mirrored by ctypes Structures in freefloat/cosim/stepping/cloop.py; layout() below lets it
+ * check. */
 typedef struct {
   void* component;
   ff_get_real get_real;
