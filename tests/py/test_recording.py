@@ -13,6 +13,7 @@ import subprocess
 import sys
 import textwrap
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -22,6 +23,7 @@ from clikit import run_cli
 from numpy.lib.recfunctions import repack_fields
 
 from freefloat.cosim.master import Master, Recording, load_result, simulate
+from freefloat.cosim.recording.record import FIELDS
 from freefloat.errors import FmuCallError, ScenarioError, SspError
 from freefloat.report.analysis import E_P, rms_of_run, rms_position_error
 from freefloat.report.plots import write_csv
@@ -66,6 +68,12 @@ def test_streamed_result_equals_the_in_memory_one_bit_for_bit(freefloat_ssp: Pat
         ("Composite.ssd", 1e-3, "a test", "complete")
     assert meta["archive"] == str(freefloat_ssp)
     assert not (tmp_path / "result.parquet.parts").exists()
+    # One run record: the JSON file and the Parquet metadata hold it key for key, and read
+    # back it is the in-memory run's record (but for the loop's wall time and the metadata).
+    assert meta == json.loads((tmp_path / "result.json").read_text())
+    assert list(meta) == list(FIELDS)
+    assert replace(streamed.record, wall_time=0.0) == \
+        replace(mem.record, wall_time=0.0, metadata={"command": "a test"})
 
 
 def test_sampled_recording_keeps_exactly_the_points_t0_plus_k_dt(freefloat_ssp: Path,
@@ -242,13 +250,13 @@ def test_a_flush_interrupted_mid_write_writes_each_chunk_once(tmp_path: Path, mo
     in test_a_run_stopped_mid_way_leaves_a_readable_partial_file)."""
     import types
 
-    from freefloat.cosim.recording.recorder import MemorySink, Recorder
-    from freefloat.cosim.recording.sinks import CsvSink, ParquetSink
+    from freefloat.cosim.recording.record import RunRecord
+    from freefloat.cosim.recording.recorder import Recorder
+    from freefloat.cosim.recording.sinks import CsvSink, MemorySink, ParquetSink
 
     names = ["a", "b"]
     memory = MemorySink()
-    sinks = [memory, ParquetSink(tmp_path, "result", names, {}),
-             CsvSink(tmp_path, "result", names, {})]
+    sinks = [memory, ParquetSink(tmp_path, "result", names), CsvSink(tmp_path, "result", names)]
     rec = Recorder(names, [0, 1], [], [], types.SimpleNamespace(free={}), 1, 0.0, 1e-3, sinks,
                    chunk_rows=4)
     calls = []
@@ -267,7 +275,8 @@ def test_a_flush_interrupted_mid_write_writes_each_chunk_once(tmp_path: Path, mo
         for k in range(10):
             rec.push(k, np.array([k, -k], dtype=float), np.empty(0))
     assert k == 8 and calls == [0, 4e-3]  # the second chunk's flush, from the push of row 8
-    rec.close({"status": "interrupted"})
+    rec.close(RunRecord(variant="v", start=0.0, stop=8e-3, step=1e-3, steps=8,
+                        status="interrupted"))
     assert calls == [0, 4e-3, 4e-3]
     want = np.column_stack([np.arange(8) * 1e-3, np.arange(8), -np.arange(8)])
     table = pq.read_table(tmp_path / "result.parquet")
