@@ -3,6 +3,7 @@ which sub-package may import which, module sizes, and the public names the READM
 
 import ast
 import pathlib
+import subprocess
 
 import pytest
 
@@ -216,3 +217,33 @@ def test_no_module_imports_itself_through_others():
 
 def test_the_circle_check_can_fail():
     assert circles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [["a", "b", "c"]]
+
+
+def folders_to_name() -> list[str]:
+    """The folders a reader looks for in ARCHITECTURE.md: the repository's top-level ones, each
+    FMU's, each part of the package and of the engine, each kind of test."""
+    root = PACKAGE.parent
+    tracked = {pathlib.Path(p).parent for p in subprocess.run(
+        ["git", "ls-files"], cwd=root, capture_output=True, text=True, check=True).stdout.split()}
+    tops = {p.parts[0] for p in tracked if p.parts and p.parts[0] != "."}
+    found = set(tops)
+    for parent in ("fmu", "freefloat", "freefloat/cosim", "tests"):
+        found |= {str(p.relative_to(root)) for p in (root / parent).iterdir()
+                  if p.is_dir() and p.name != "__pycache__" and any(
+                      q == p.relative_to(root) or p.relative_to(root) in q.parents
+                      for q in tracked)}
+    return sorted(found)
+
+
+def test_architecture_names_every_folder():
+    text = (PACKAGE.parent / "ARCHITECTURE.md").read_text()
+    missing = []
+    for folder in folders_to_name():
+        parts = folder.split("/")
+        forms = {folder, "/".join(parts[-2:])}
+        if parts[0] == "freefloat":
+            forms.add(".".join(parts))
+        if not any(f"`{f}" in text for f in forms):
+            missing.append(folder)
+    assert not missing, f"ARCHITECTURE.md does not name: {missing}"
+    assert "freefloat/cosim/loading" in folders_to_name()  # the walk reaches the engine's folders
