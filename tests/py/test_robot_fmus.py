@@ -198,7 +198,7 @@ def test_command_refuses(tmp_path, args, expected):
 
 def test_chapter_urdf_reproduces_dists_table4(tmp_path, table4_run):
     """The Table 4 runs of `freefloat fmus robots/chapter.urdf --ee ee` equal dist/'s."""
-    from conftest import SharedRuns
+    from conftest import Shared, SharedRuns
 
     from freefloat.report.analysis import rms_position_error
     from freefloat.report.table4 import VARIANTS
@@ -206,7 +206,7 @@ def test_chapter_urdf_reproduces_dists_table4(tmp_path, table4_run):
     r = clikit.run_cli(["fmus", str(path), "--ee", ee, "--out", str(tmp_path / "chapter")])
     assert r.returncode == 0, r.stderr
     assert r.stderr == ""  # nothing off the chain, nothing to notice
-    ours = SharedRuns(tmp_path / "chapter" / "freefloat.ssp", tmp_path)
+    ours = SharedRuns(tmp_path / "chapter" / "freefloat.ssp", Shared(tmp_path))
     for law in ("none", "gradient", "composite"):
         a, b = ours(VARIANTS[law]).data, table4_run(law).data
         assert a.dtype.names == b.dtype.names
@@ -223,12 +223,12 @@ def test_arm_table4_ordering(arm_set, tmp_path):
     """Each arm on the chapter's base runs every Table 4 law in our master, and adaptation
     helps as in the chapter: none > gradient > composite (README "Your robot"). For the UR5 (6
     joints) the null-space term has nothing to act on: the pseudo-inverse is the inverse."""
-    from conftest import SharedRuns
+    from conftest import Shared, SharedRuns
 
     from freefloat.report.analysis import rms_position_error
     from freefloat.report.table4 import VARIANTS
     _, out, _ = arm_set
-    runs = SharedRuns(out / "freefloat.ssp", tmp_path)
+    runs = SharedRuns(out / "freefloat.ssp", Shared(tmp_path))
     rms = {law: rms_position_error(runs(VARIANTS[law]).data)
            for law in ("none", "gradient", "composite")}
     assert rms["none"] > rms["gradient"] > rms["composite"], rms
@@ -317,7 +317,7 @@ def test_fuzzer_on_a_robot_fmu(arm_set, build_dir, tmp_path, name):
                                      "GeneralizedJacobian", "CompositeFiltered"])
 def test_arm_variants_run_in_libcosim(arm_set, variant):
     """OSP libcosim loads each arm's FMUs (their resources/parameters.txt found through the
-    resource location it passes) and runs every variant; its RMS is within 10 % of our
+    resource location it passes) and runs every variant; its RMS is a little above our
     master's over 4 s (its Jacobi stepping holds the command one step longer, as for dist/:
     tests/py/test_libcosim_interop.py)."""
     from interop import run_libcosim
@@ -331,7 +331,11 @@ def test_arm_variants_run_in_libcosim(arm_set, variant):
     theirs = run_libcosim(out / "freefloat.ssp", variant, stop, step,
                           [f"controller.e_p[{k}]" for k in (1, 2, 3)]).data
     a, b = rms_position_error(ours), rms_position_error(theirs)
-    assert a > 0 and abs(b - a) < 0.10 * a, f"{variant}: ours {a:.6g} m, libcosim {b:.6g} m"
+    # Measured (b - a) / a: +0.17 to +0.21 % without adaptation, with the gradient law and the
+    # generalized Jacobian, +0.55 to +0.93 % with the composite laws (Panda and UR5): the lag
+    # of one step always adds error. The bounds are about 3x the largest of each group.
+    bound = 0.025 if variant.startswith("Composite") else 0.006
+    assert a > 0 and 0 < (b - a) / a < bound, f"{variant}: ours {a:.6g} m, libcosim {b:.6g} m"
 
 
 @pytest.mark.parametrize("name", FMUS)

@@ -191,7 +191,7 @@ def test_a_twelve_joint_arm_runs_where_pinocchio_puts_it(arm12_set, tmp_path):
     (1e-12 m: a product of ~14 placements, rounding a few 1e-16), and the Table 4 laws track
     its motion in our master with the ordering none > gradient > composite."""
     import pinocchio as pin
-    from conftest import SharedRuns
+    from conftest import Shared, SharedRuns
     from robotkit import oracle, pin_configuration
 
     from freefloat.report.analysis import rms_position_error
@@ -210,7 +210,7 @@ def test_a_twelve_joint_arm_runs_where_pinocchio_puts_it(arm12_set, tmp_path):
                                 pin_configuration(model, pin.SE3(mount.R, mount.p), written.q0))
     np.testing.assert_allclose(ee, data.oMf[model.getFrameId("tool")].translation, rtol=0,
                                atol=1e-12)
-    runs = SharedRuns(out / "freefloat.ssp", tmp_path)
+    runs = SharedRuns(out / "freefloat.ssp", Shared(tmp_path))
     rms = {law: rms_position_error(runs(VARIANTS[law]).data)
            for law in ("none", "gradient", "composite")}
     assert rms["none"] > rms["gradient"] > rms["composite"], rms

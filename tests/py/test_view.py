@@ -4,6 +4,7 @@ a real browser: tests/py/test_view_browser.py."""
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import re
 from pathlib import Path
@@ -137,7 +138,7 @@ def test_runs_of_different_robots_are_not_drawn_as_one(table4_run):
     r = table4_run("none")
     moved = dict(r.parameters)
     moved["plant.robot.joint[3].xyz[2]"] = -0.45
-    other = type(r)(**{**r.__dict__, "parameters": moved})
+    other = dataclasses.replace(r, record=dataclasses.replace(r.record, parameters=moved))
     assert RobotModel.from_parameters(r.parameters).same_chain(
         RobotModel.from_parameters(dict(r.parameters)))
     with pytest.raises(Exception, match="run 'b' has another robot or target than the first"):
