@@ -247,3 +247,27 @@ def test_architecture_names_every_folder():
             missing.append(folder)
     assert not missing, f"ARCHITECTURE.md does not name: {missing}"
     assert "freefloat/cosim/loading" in folders_to_name()  # the walk reaches the engine's folders
+
+
+def exception_classes_outside_errors(package: pathlib.Path = PACKAGE) -> list[str]:
+    """Classes deriving from an exception type (a base named *Error or Exception) defined
+    anywhere in the package but its errors.py."""
+    found = []
+    for path in package.rglob("*.py"):
+        if path == package / "errors.py":
+            continue
+        for node in ast.walk(ast.parse(path.read_text(), str(path))):
+            if isinstance(node, ast.ClassDef) and any(
+                    (isinstance(b, ast.Name) and (b.id.endswith("Error") or b.id == "Exception"))
+                    or (isinstance(b, ast.Attribute) and b.attr.endswith("Error"))
+                    for b in node.bases):
+                found.append(f"{path.relative_to(package.parent)}:{node.lineno}: {node.name}")
+    return found
+
+
+def test_every_exception_type_is_in_errors_py(tmp_path):
+    assert exception_classes_outside_errors() == []
+    (tmp_path / "pkg").mkdir()
+    (tmp_path / "pkg" / "errors.py").write_text("class AError(Exception):\n    pass\n")
+    (tmp_path / "pkg" / "m.py").write_text("import errors\nclass B(errors.AError):\n    pass\n")
+    assert exception_classes_outside_errors(tmp_path / "pkg") == ["pkg/m.py:2: B"]
