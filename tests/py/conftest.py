@@ -232,15 +232,37 @@ def ssp_system(ssp_generator, ssp_fmus):
     return ssp_generator.load(ROOT / "ssp" / "system.toml", list(ssp_fmus.values()))
 
 
+def _arm_set(shared: Shared, dist_dir: pathlib.Path, name: str):
+    """robotkit.write_arm of `name` into the invocation's common temporary directory, once for
+    all workers (Shared): writing a set checks its motion along every amplitude, seconds that
+    each pytest-xdist worker running a test of the arm would otherwise spend again. The tests
+    read the set's files and never change them (a test that damages one works on a copy)."""
+    from robotkit import write_arm
+    return shared.get("arm", (name, str(dist_dir)),
+                      lambda: write_arm(shared.folder / f"{name}_set", dist_dir, name))
+
+
 @pytest.fixture(scope="session")
-def panda_set(tmp_path_factory, dist_dir):
+def panda_set(shared, dist_dir):
     """The Panda's FMU set as README's row writes it (robotkit.write_arm): (out, Written)."""
-    from robotkit import write_arm
-    return write_arm(tmp_path_factory.mktemp("panda"), dist_dir, "panda")
+    return _arm_set(shared, dist_dir, "panda")
 
 
 @pytest.fixture(scope="session")
-def ur5_set(tmp_path_factory, dist_dir):
+def ur5_set(shared, dist_dir):
     """The UR5's FMU set (6 joints) as README's row writes it: (out, Written)."""
-    from robotkit import write_arm
-    return write_arm(tmp_path_factory.mktemp("ur5"), dist_dir, "ur5")
+    return _arm_set(shared, dist_dir, "ur5")
+
+
+@pytest.fixture(scope="session")
+def dask_scheduler(tmp_path_factory):
+    """The address of a `dask scheduler` with two `dask worker` processes (sweepkit.dask_cluster),
+    started once per pytest process and shared by the sweep tests that need a cluster and no
+    particular one: starting a scheduler and its workers, and each worker's runner process and
+    masters, costs more than those tests' runs. A test that kills a worker, or whose sweep is
+    killed, has a cluster of its own (this one must stay whole for the next test). The workers
+    keep their runners and built masters from one test to the next, as they do from one batch
+    to the next within a sweep: the rows compared with serial runs are those of warm runners."""
+    from sweepkit import dask_cluster
+    with dask_cluster(tmp_path_factory.mktemp("dask")) as (address, _):
+        yield address

@@ -71,30 +71,38 @@ def same(a: dict, b: dict) -> bool:
                                           and math.isnan(b[k])) for k in a)
 
 
-@functools.lru_cache(maxsize=None)
-def _serial(study: Path) -> dict[tuple[int, str], tuple]:
-    """(case, variant) -> (rms, steps, mass estimate, error) of plain simulate() calls."""
+def _serial_run(ssp: Path, variant: str, stop: float, step: float, overrides: dict) -> tuple:
+    """(rms, steps, mass estimate, error) of a plain simulate() call."""
+    try:
+        r = simulate(ssp, variant, stop=stop, step=step, overrides=overrides, record=RECORD,
+                     progress=False)
+    except FreeFloatError as e:
+        return (None, 0, None, str(e))
+    e = r.data["controller.e_p[1]"] ** 2 + r.data["controller.e_p[2]"] ** 2 \
+        + r.data["controller.e_p[3]"] ** 2
+    # summed in order, as the master's running sum of eq. 28 adds the points
+    return (math.sqrt(np.cumsum(e)[-1] / len(e)), r.steps,
+            float(r.data["adaptation.ahat[1]"][-1]), "")
+
+
+def _serial(study: Path, shared) -> dict[tuple[int, str], tuple]:
+    """(case, variant) -> _serial_run of the study's pair. Each run is computed once per pytest
+    invocation (conftest.Shared): the studies of test_sweep.py share their explicit cases."""
     st = load_study(study)
     out = {}
     for i in range(st.n_cases):
         for v in st.variants:
-            try:
-                r = simulate(st.ssp, v, stop=st.stop, step=st.step, overrides=st.case(i),
-                             record=RECORD, progress=False)
-                e = r.data["controller.e_p[1]"] ** 2 + r.data["controller.e_p[2]"] ** 2 \
-                    + r.data["controller.e_p[3]"] ** 2
-                # summed in order, as the master's running sum of eq. 28 adds the points
-                out[(i, v)] = (math.sqrt(np.cumsum(e)[-1] / len(e)), r.steps,
-                               float(r.data["adaptation.ahat[1]"][-1]), "")
-            except FreeFloatError as e:
-                out[(i, v)] = (None, 0, None, str(e))
+            args = (str(st.ssp), v, st.stop, st.step, sorted(st.case(i).items()))
+            out[(i, v)] = shared.get("serial", args, functools.partial(
+                _serial_run, st.ssp, v, st.stop, st.step, st.case(i)))
     return out
 
 
-def check_against_serial(got: list[dict], study: Path) -> None:
+def check_against_serial(got: list[dict], study: Path, shared) -> None:
     """The sweep's rows are those of serial simulate() runs of the study, in case then variant
-    order: a failing run's row holds its message, an ok row its figures bit for bit."""
-    serial, variants = _serial(study), load_study(study).variants
+    order: a failing run's row holds its message, an ok row its figures bit for bit. shared:
+    conftest's `shared` fixture, where the serial runs are kept."""
+    serial, variants = _serial(study, shared), load_study(study).variants
     assert [(r["case"], r["variant"]) for r in got] == sorted(
         serial, key=lambda k: (k[0], variants.index(k[1])))
     for r in got:

@@ -39,14 +39,26 @@ def build_env() -> dict[str, str]:
 
 @dataclass
 class CompilerCache:
-    """ccache for the six builds, with a cache of this test session only: every FMU's sources/
-    holds the same FMI runtime and dynamics files, which it then compiles once instead of six
-    times (a hit needs the same preprocessed text and compiler options, so an object is reused
-    only where the compiler would have made the same one). Paths under the session's temporary
-    root are taken relative to each build directory, which all have the same layout. The builds
-    take turns (a lock shared by the xdist workers): two builds at once would both miss on the
-    files they share, and each build already runs on every core. Without ccache the builds
-    simply compile everything."""
+    """ccache for the builds, in the cache `make build` uses: the user's CCACHE_DIR when set,
+    else ccache's own default directory, with the user's ccache configuration. Every FMU's
+    sources/ holds the same FMI runtime and dynamics files, so a session compiles them once
+    instead of six times, and a later session (the FMUs' sources unchanged) compiles nothing:
+    the six builds drop from minutes to the seconds of CMake, the links and the runs.
+
+    That weakens nothing: a hit needs the same preprocessed text (every header included, so a
+    changed file under sources/ misses), the same compiler (its size and modification time)
+    and the same options, so ccache hands back the object the compiler would make; the build
+    still configures, compiles what misses and links the binary from sources/ alone, and the
+    binary is still compared with the shipped one bit for bit on the profiles. The settings
+    that would let a hit be looser (sloppiness, the compiler check) are set here to ccache's
+    strict defaults whatever the user's configuration says.
+
+    The builds' paths differ from session to session (each in its own temporary directory):
+    paths below the session's temporary root are hashed relative to the build directory (the
+    same layout in every session, CCACHE_BASEDIR), so the hits of a later session are real.
+    The builds take turns (a lock shared by the xdist workers): two builds at once would both
+    miss on the files they share, and each build already runs on every core. Without ccache
+    the builds simply compile everything."""
     cmake_args: list[str]
     env: dict[str, str]
     lock: pathlib.Path
@@ -66,8 +78,8 @@ def compiler_cache(tmp_path_factory) -> CompilerCache:
         return CompilerCache([], {}, lock)
     return CompilerCache(
         ["-DCMAKE_C_COMPILER_LAUNCHER=ccache", "-DCMAKE_CXX_COMPILER_LAUNCHER=ccache"],
-        {"CCACHE_DIR": str(root / "ccache"), "CCACHE_BASEDIR": str(root),
-         "CCACHE_NOHASHDIR": "1", "CCACHE_MAXSIZE": "2G", "CCACHE_CONFIGPATH": os.devnull},
+        {"CCACHE_BASEDIR": str(root), "CCACHE_NOHASHDIR": "1", "CCACHE_SLOPPINESS": "",
+         "CCACHE_COMPILERCHECK": "mtime"},
         lock)
 
 

@@ -197,7 +197,7 @@ def test_command_refuses(tmp_path, args, expected):
 
 def test_chapter_urdf_reproduces_dists_table4(tmp_path, table4_run):
     """The Table 4 runs of `freefloat fmus robots/chapter.urdf --ee ee` equal dist/'s."""
-    from conftest import SharedRuns
+    from conftest import Shared, SharedRuns
 
     from freefloat.report.analysis import rms_position_error
     from freefloat.report.table4 import VARIANTS
@@ -205,7 +205,7 @@ def test_chapter_urdf_reproduces_dists_table4(tmp_path, table4_run):
     r = clikit.run_cli(["fmus", str(path), "--ee", ee, "--out", str(tmp_path / "chapter")])
     assert r.returncode == 0, r.stderr
     assert r.stderr == ""  # nothing off the chain, nothing to notice
-    ours = SharedRuns(tmp_path / "chapter" / "freefloat.ssp", tmp_path)
+    ours = SharedRuns(tmp_path / "chapter" / "freefloat.ssp", Shared(tmp_path))
     for law in ("none", "gradient", "composite"):
         a, b = ours(VARIANTS[law]).data, table4_run(law).data
         assert a.dtype.names == b.dtype.names
@@ -222,12 +222,12 @@ def test_arm_table4_ordering(arm_set, tmp_path):
     """Each arm on the chapter's base runs every Table 4 law in our master, and adaptation
     helps as in the chapter: none > gradient > composite (README "Your robot"). For the UR5 (6
     joints) the null-space term has nothing to act on: the pseudo-inverse is the inverse."""
-    from conftest import SharedRuns
+    from conftest import Shared, SharedRuns
 
     from freefloat.report.analysis import rms_position_error
     from freefloat.report.table4 import VARIANTS
     _, out, _ = arm_set
-    runs = SharedRuns(out / "freefloat.ssp", tmp_path)
+    runs = SharedRuns(out / "freefloat.ssp", Shared(tmp_path))
     rms = {law: rms_position_error(runs(VARIANTS[law]).data)
            for law in ("none", "gradient", "composite")}
     assert rms["none"] > rms["gradient"] > rms["composite"], rms

@@ -18,6 +18,7 @@ import shutil
 import zipfile
 
 import fmikit
+import lark
 import numpy as np
 import pytest
 from fmpy import read_model_description
@@ -77,9 +78,43 @@ def test_the_builds_count_is_the_fmus_own_description(dist_dir, dist_fmu, name):
             "documentation/index.html")
 
 
+_LARK = lark.Lark  # the real one, kept before any test replaces it
+
+
+class _NameParser:
+    """lark.Lark for fmpy's validation of structured variable names, each distinct name parsed
+    once per process. fmpy builds an Earley parser of the FMI grammar and parses every name
+    with it, for every description: ~300 names a count, seven counts, three FMUs, most names
+    (q[1], robot.link[1].mass, ...) the same in all of them: 20 to 25 s an FMU. A name's parse
+    depends only on the grammar and the name, so its outcome (a tree, or the exception it
+    raised, raised again) is the one the Earley parser gives: every name is still checked."""
+
+    _parsers: dict[tuple[str, str, str], lark.Lark] = {}  # (grammar, start, options)
+    _outcomes: dict[tuple[str, str, str, str], tuple[bool, object]] = {}  # and the name
+
+    def __init__(self, grammar: str, start: str = "start", **options) -> None:
+        self.key = (grammar, start, repr(sorted(options.items())))
+        if self.key not in self._parsers:
+            self._parsers[self.key] = _LARK(grammar, start=start, **options)
+        self.real = self._parsers[self.key]
+
+    def parse(self, text: str):
+        key = (*self.key, text)
+        if key not in self._outcomes:
+            try:
+                self._outcomes[key] = (True, self.real.parse(text))
+            except Exception as e:  # what fmpy catches: the name's problem
+                self._outcomes[key] = (False, e)
+        ok, outcome = self._outcomes[key]
+        if not ok:
+            raise outcome
+        return outcome
+
+
 @pytest.mark.parametrize("name", ROBOT_FMUS)
-def test_every_count_is_a_valid_description_of_its_own(dist_dir, name, tmp_path):
+def test_every_count_is_a_valid_description_of_its_own(dist_dir, name, tmp_path, monkeypatch):
     from fmpy.validation import validate_fmu
+    monkeypatch.setattr("lark.Lark", _NameParser)  # fmpy imports it when it validates names
     guids = set()
     for n in COUNTS:
         xml = dist_dir / "descriptions" / name / str(n) / "modelDescription.xml"
@@ -88,7 +123,7 @@ def test_every_count_is_a_valid_description_of_its_own(dist_dir, name, tmp_path)
         with zipfile.ZipFile(fmu, "w") as z:
             z.write(xml, "modelDescription.xml")
         assert validate_fmu(str(fmu)) == [], (name, n)
-        md = read_model_description(str(fmu))
+        md = read_model_description(str(fmu), validate=False)  # just validated, schema too
         guids.add(md.guid)
         names = [v.name for v in md.modelVariables]
         assert [v.valueReference for v in md.modelVariables] == list(range(len(names)))
@@ -190,7 +225,7 @@ def test_a_twelve_joint_arm_runs_where_pinocchio_puts_it(arm12_set, tmp_path):
     (1e-12 m: a product of ~14 placements, rounding a few 1e-16), and the Table 4 laws track
     its motion in our master with the ordering none > gradient > composite."""
     import pinocchio as pin
-    from conftest import SharedRuns
+    from conftest import Shared, SharedRuns
     from robotkit import oracle, pin_configuration
 
     from freefloat.report.analysis import rms_position_error
@@ -209,7 +244,7 @@ def test_a_twelve_joint_arm_runs_where_pinocchio_puts_it(arm12_set, tmp_path):
                                 pin_configuration(model, pin.SE3(mount.R, mount.p), written.q0))
     np.testing.assert_allclose(ee, data.oMf[model.getFrameId("tool")].translation, rtol=0,
                                atol=1e-12)
-    runs = SharedRuns(out / "freefloat.ssp", tmp_path)
+    runs = SharedRuns(out / "freefloat.ssp", Shared(tmp_path))
     rms = {law: rms_position_error(runs(VARIANTS[law]).data)
            for law in ("none", "gradient", "composite")}
     assert rms["none"] > rms["gradient"] > rms["composite"], rms

@@ -11,7 +11,6 @@ import pyarrow.parquet as pq
 import pytest
 from sweepkit import (
     check_against_serial,
-    dask_cluster,
     kill_when_rows_are_written,
     read_rows,
     same,
@@ -24,12 +23,12 @@ from freefloat.study.sweep import sweep
 from freefloat.study.worker import Runner, run_case
 
 
-def test_local_cluster_equals_serial_runs_and_records_the_failing_case(tmp_path, ssp):
+def test_local_cluster_equals_serial_runs_and_records_the_failing_case(tmp_path, ssp, shared):
     study = write_study(tmp_path, ssp)
     seen: list[dict] = []
     r = sweep(study, tmp_path / "out", workers=2, progress=False, on_row=seen.append)
     rows = read_rows(tmp_path / "out")
-    check_against_serial(rows, study)
+    check_against_serial(rows, study, shared)
     seen.sort(key=lambda x: (x["case"], ["NoAdaptation", "Composite"].index(x["variant"])))
     assert len(seen) == len(rows) and all(same(a, b) for a, b in zip(seen, rows))
     failed = [x for x in rows if x["status"] == "error"]
@@ -55,34 +54,38 @@ def test_local_cluster_equals_serial_runs_and_records_the_failing_case(tmp_path,
         sweep(study, tmp_path / "out", resume=True, progress=False)
 
 
-def test_sweep_on_a_running_scheduler_and_two_workers(tmp_path, ssp):
+def test_sweep_on_a_running_scheduler_and_two_workers(tmp_path, ssp, shared, dask_scheduler):
     """`dask scheduler` and two `dask worker` processes on 127.0.0.1, in directories of
     their own (the archive reaches them as bytes), driven through --scheduler."""
-    with dask_cluster(tmp_path) as (address, _):
-        study = write_study(tmp_path, ssp, samples=0)
-        p = subprocess.run(sweep_command(study, tmp_path / "out", "--scheduler", address),
-                           capture_output=True, text=True, timeout=300)
-        assert p.returncode == 0, p.stderr
-        assert "4 rows (4 run now, 2 errors)" in p.stdout
-        assert "sweep: dashboard http://127.0.0.1:" in p.stderr  # the scheduler's, port :0
-        check_against_serial(read_rows(tmp_path / "out"), study)
+    study = write_study(tmp_path, ssp, samples=0)
+    p = subprocess.run(sweep_command(study, tmp_path / "out", "--scheduler", dask_scheduler),
+                       capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr
+    assert "4 rows (4 run now, 2 errors)" in p.stdout
+    assert "sweep: dashboard http://127.0.0.1:" in p.stderr  # the scheduler's, port :0
+    check_against_serial(read_rows(tmp_path / "out"), study, shared)
 
 
-def test_interrupted_and_resumed_equals_uninterrupted(tmp_path, ssp):
+def test_interrupted_and_resumed_equals_uninterrupted(tmp_path, ssp, dask_scheduler):
     """The sweep's process group is killed (SIGKILL: no clean-up) once some rows are on disk;
-    --resume runs the rest; the rows equal those of one uninterrupted sweep."""
+    --resume runs the rest; the rows equal those of one uninterrupted sweep.
+
+    The killed sweep is `freefloat sweep --workers 1`, its own LocalCluster (killed with it):
+    one worker suffices to have rows done and rows missing, and leaves them further apart. The
+    uninterrupted sweep and the resume run on the shared cluster (conftest.dask_scheduler):
+    neither claim depends on where the rows are computed, and every column is compared."""
     # 5 s a case (about 0.15 s of CPU): the rows still missing when the first is on disk take
     # far longer than the 50 ms the interruption may lag behind it.
     study = write_study(tmp_path, ssp, samples=4, variants=("Composite",), stop=5.0)
     whole = tmp_path / "whole"
-    sweep(study, whole, workers=2, progress=False)
+    sweep(study, whole, scheduler=dask_scheduler, progress=False)
     part = tmp_path / "part"
-    cmd = sweep_command(study, part, "--workers", "2")
-    kill_when_rows_are_written(cmd, part)
+    kill_when_rows_are_written(sweep_command(study, part, "--workers", "1"), part)
     written = sum(pq.read_table(f).num_rows for f in (part / ".parts").glob("*.parquet"))
     assert 0 < written < 6, written  # interrupted with rows done and rows missing
     assert not (part / "results.parquet").exists()
-    r = subprocess.run([*cmd, "--resume"], capture_output=True, text=True, timeout=300)
+    r = subprocess.run(sweep_command(study, part, "--scheduler", dask_scheduler, "--resume"),
+                       capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr
     assert f"6 rows ({6 - written} run now" in r.stdout
     a, b = read_rows(whole), read_rows(part)

@@ -180,7 +180,8 @@ def test_batch_key_of_a_study_file(tmp_path, ssp):
     assert load_study(path).batch == 4
 
 
-def test_a_batch_with_a_failing_pair_keeps_the_other_rows(tmp_path, ssp):
+def test_a_batch_with_a_failing_pair_keeps_the_other_rows(tmp_path, ssp, shared,
+                                                          dask_scheduler):
     """Case 1 of test_sweep's study is a singular pose (fmi2Error at 15 ms): in a batch of
     four, its row is that error and the three others are ok, equal to serial runs."""
     study = write_study(tmp_path, ssp, samples=2, variants=("NoAdaptation",), stop=0.02)
@@ -194,11 +195,12 @@ def test_a_batch_with_a_failing_pair_keeps_the_other_rows(tmp_path, ssp):
         worker._local.runner.kill()
     assert [r["status"] for r in rows] == ["ok", "error", "ok", "ok"]
     assert "fmi2DoStep: component 'plant' returned Error" in rows[1]["message"]
-    # The same through a sweep whose study asks for batches of 4 (one task).
+    # The same through a sweep whose study asks for batches of 4 (one task, on one of the
+    # shared cluster's workers).
     study.write_text(study.read_text().replace("seed = 11", "seed = 11\nbatch = 4"))
-    r = sweep(study, tmp_path / "out", workers=1, progress=False)
+    r = sweep(study, tmp_path / "out", scheduler=dask_scheduler, progress=False)
     assert r.rows == 4 and r.errors == 1
-    check_against_serial(read_rows(tmp_path / "out"), study)
+    check_against_serial(read_rows(tmp_path / "out"), study, shared)
 
 
 def _named(client, name: str) -> str:
@@ -248,18 +250,23 @@ def test_a_worker_killed_mid_study_loses_no_row_and_writes_none_twice(tmp_path, 
         monitor.close()
 
 
-def test_resume_after_a_kill_runs_only_what_is_missing_in_batches(tmp_path, ssp):
+def test_resume_after_a_kill_runs_only_what_is_missing_in_batches(tmp_path, ssp,
+                                                                  dask_scheduler):
     """The sweep's process group is killed (SIGKILL) once a batch's rows are on disk; the
-    resumed sweep, in batches of 2, runs exactly the pairs that were missing."""
+    resumed sweep, in batches of 2, runs exactly the pairs that were missing.
+
+    The killed sweep has its own LocalCluster of one worker (killed with it; one suffices to
+    leave batches done and batches missing); the resume runs on the shared cluster
+    (conftest.dask_scheduler), where what it runs does not depend on the cluster."""
     study = _ok_study(tmp_path, ssp, samples=6, stop=1.0)
     part = tmp_path / "part"
-    kill_when_rows_are_written(sweep_command(study, part, "--workers", "2", "--batch", "2"),
+    kill_when_rows_are_written(sweep_command(study, part, "--workers", "1", "--batch", "2"),
                                part)
     written = {(r["case"], r["variant"]) for f in (part / ".parts").glob("*.parquet")
                for r in pq.read_table(f).to_pylist()}
     assert 0 < len(written) < 12 and len(written) % 2 == 0, written  # whole batches of 2
     seen: list[dict] = []
-    r = sweep(study, part, resume=True, workers=2, batch=2, progress=False,
+    r = sweep(study, part, resume=True, scheduler=dask_scheduler, batch=2, progress=False,
               on_row=seen.append)
     st = load_study(study)
     missing = {(i, v) for i in range(st.n_cases) for v in st.variants} - written
