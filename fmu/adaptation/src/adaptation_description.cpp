@@ -38,7 +38,7 @@ ff::fmi::ModelDescription describeAdaptation() {
   md.description =
       "FreeFloat target-parameter adaptation: none, gradient (eq. 23), composite "
       "(eq. 25), composite on filtered signals";
-  md.defaultExperiment = {0.0, 20.0, 1e-3, 0.0};
+  md.defaultExperiment = ff::fmi::kTable4Experiment;
   ff::fmi::Declarer<S> d(md);
   d.integer("law", &S::law)
       .parameter()

@@ -141,7 +141,7 @@ ff::fmi::ModelDescription describeController(int joints, const std::string& mode
   ff::fmi::ModelDescription md;
   md.modelName = modelName;
   md.description = description;
-  md.defaultExperiment = {0.0, 20.0, 1e-3, 0.0};
+  md.defaultExperiment = ff::fmi::kTable4Experiment;
   ff::fmi::Declarer<S> d(md);
   declareParameters(d, joints);
   declareInputs(d, joints);

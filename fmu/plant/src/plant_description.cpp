@@ -198,7 +198,7 @@ ff::fmi::ModelDescription describePlant(int joints) {
   md.modelName = "plant";
   md.description = "Free-floating space robot (base, " + std::to_string(joints) +
                    "-DOF arm, grasped target) integrated by CVODE";
-  md.defaultExperiment = {0.0, 20.0, 1e-3, 0.0};
+  md.defaultExperiment = ff::fmi::kTable4Experiment;
   ff::fmi::Declarer<S> d(md);
   declareInputs(d, joints);
   declareOutputs(d, joints);

@@ -139,7 +139,7 @@ ff::fmi::ModelDescription describeSensor() {
   md.description =
       "FreeFloat sensing: measured F/T wrench, twist and acceleration from the true ones "
       "(identity by default)";
-  md.defaultExperiment = {0.0, 20.0, 1e-3, 0.0};
+  md.defaultExperiment = ff::fmi::kTable4Experiment;
   ff::fmi::Declarer<S> d(md);
   declareFt(d);
   declareTwistAndAcc(d);

@@ -98,7 +98,7 @@ ff::fmi::ModelDescription describeTrajectory() {
   ff::fmi::ModelDescription md;
   md.modelName = "trajectory";
   md.description = "FreeFloat desired end-effector trajectory (Table 4, minimum jerk, circle)";
-  md.defaultExperiment = {0.0, 20.0, 1e-3, 0.0};
+  md.defaultExperiment = ff::fmi::kTable4Experiment;
   ff::fmi::Declarer<S> d(md);
   declareParameters(d);
   d.real("ref.r", &S::ref_r).output().unit("m").description("Desired ee position, world");

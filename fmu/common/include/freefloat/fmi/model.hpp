@@ -75,6 +75,11 @@ struct DefaultExperiment {
   double tolerance = 0.0;  ///< 0: not written
 };
 
+/// The experiment of the Table 4 scenario (DESIGN §7): 0 to 20 s, 1 ms communication step.
+/// Every FMU of the closed loop carries it, so that each runs that scenario alone as it does
+/// in the SSP.
+inline constexpr DefaultExperiment kTable4Experiment{0.0, 20.0, 1e-3, 0.0};
+
 struct ModelDescription {
   std::string modelName;  ///< also the modelIdentifier and the binary's name
   std::string description;
