@@ -271,3 +271,13 @@ def test_every_exception_type_is_in_errors_py(tmp_path):
     (tmp_path / "pkg" / "errors.py").write_text("class AError(Exception):\n    pass\n")
     (tmp_path / "pkg" / "m.py").write_text("import errors\nclass B(errors.AError):\n    pass\n")
     assert exception_classes_outside_errors(tmp_path / "pkg") == ["pkg/m.py:2: B"]
+
+
+def test_every_package_folder_is_installed():
+    """pyproject.toml lists the packages by name: a folder of the package missing there would
+    be left out of a wheel (pip install .), though an editable install still finds it."""
+    import tomllib
+    listed = set(tomllib.loads((PACKAGE.parent / "pyproject.toml").read_text())
+                 ["tool"]["setuptools"]["packages"])
+    folders = {module_name(init) for init in PACKAGE.rglob("__init__.py")}
+    assert folders == listed, {"not listed": folders - listed, "no folder": listed - folders}
