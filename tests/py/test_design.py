@@ -114,3 +114,39 @@ def test_the_parser_reports_a_citation_of_a_missing_section():
              "README.md": f"where each DESIGN section lives\nREDESIGN {SECTION}99\n"}
     assert unresolved(files, set(range(1, 17))) == [
         f"fmu/x/src/x.cpp:2: DESIGN {SECTION}5, {SECTION}42 (no {SECTION}42)"]
+
+
+# A repository path written in backquotes in a document: `fmu/plant/README.md`, `freefloat/cosim/`.
+PATH = re.compile(r"`([A-Za-z0-9_.\-]+(?:/[A-Za-z0-9_.\-]+)+/?)`")
+
+
+def cited_paths(text: str, tops: set[str]) -> list[tuple[int, str]]:
+    """(line, path) of every backquoted path of a text that starts at a top-level folder of the
+    repository (others, such as `include/...` in a folder's README, are relative to it)."""
+    return [(text.count("\n", 0, m.start()) + 1, m.group(1).rstrip("/"))
+            for m in PATH.finditer(text) if m.group(1).split("/")[0] in tops]
+
+
+def test_the_documents_name_only_paths_that_exist(build_dir):
+    """DESIGN.md, ARCHITECTURE.md and the READMEs name files and folders a reader will look for:
+    each is in the repository, or is made by the set-up (git-ignored: freefloat/view/vendor)
+    or by the build (a program in the build directory, such as tests/fuzz/fmi_fuzz)."""
+    tracked = subprocess.run(["git", "ls-files"], cwd=ROOT, capture_output=True, text=True,
+                             check=True).stdout.split()
+    known = set(tracked) | {str(d) for p in tracked for d in pathlib.PurePath(p).parents}
+    tops = {p.split("/")[0] for p in tracked if "/" in p}
+    docs = ["DESIGN.md", "ARCHITECTURE.md"] + [p for p in tracked if p.endswith("README.md")]
+    missing = []
+    for doc in docs:
+        for line, path in cited_paths((ROOT / doc).read_text(), tops):
+            if path in known or (build_dir / path).exists():
+                continue
+            ignored = subprocess.run(["git", "check-ignore", "-q", path], cwd=ROOT).returncode
+            if ignored != 0:
+                missing.append(f"{doc}:{line}: {path}")
+    assert not missing, "\n".join(missing)
+
+
+def test_a_path_that_is_not_there_is_reported():
+    text = "see `fmu/plant/README.md` and\n`fmu/nowhere/x.cpp`, `include/a.hpp`"
+    assert cited_paths(text, {"fmu"}) == [(1, "fmu/plant/README.md"), (2, "fmu/nowhere/x.cpp")]
