@@ -26,7 +26,7 @@ from freefloat.cosim.loading.limits import check_points, count_points
 from freefloat.cosim.loading.pipeline import load_run
 from freefloat.cosim.recording.record import RunRecord
 from freefloat.cosim.recording.recorder import Recorder, Recording, Sums
-from freefloat.cosim.recording.result import SimulationResult, collect, plan
+from freefloat.cosim.recording.result import SimulationResult, changed, collect, plan
 from freefloat.cosim.recording.resultfile import StreamedResult, load_result
 from freefloat.cosim.recording.sinks import writers
 from freefloat.cosim.stepping.loop import Stepping
@@ -177,12 +177,10 @@ class Master(BetweenSteps):
         if rec.out is not None:
             make_dir(Path(rec.out))
         check_points(t0, t0 + n * h, h, len(names) + 1, every, rec.out)
-        b = self.buffers
-        changed = [(b.u_names[p], b.y_names[int(b.u_source[p])]) for p in rec_u] + \
-            [(name, None) for name, _ in free]
+        changed_columns = changed(self.buffers, rec_u, [name for name, _ in free])
         record = RunRecord(freefloat=freefloat.__version__, archive=str(self.ssp),
                            variant=self.spec.ssd, start=t0, stop=t0 + n * h, step=h,
-                           record_interval=rec.interval, columns=names, changed=changed,
+                           record_interval=rec.interval, columns=names, changed=changed_columns,
                            schedule=self.schedule.describe(),
                            ignored=list(self.system.ignored), metadata=dict(rec.metadata))
         # In memory, the free variables' columns come from their change logs (collect).

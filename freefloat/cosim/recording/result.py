@@ -85,14 +85,16 @@ def collect(record: RunRecord, rec: Recorder, b: Buffers, changes: Changes
     data = np.empty((rows, len(names) + 1))
     data[:, 0] = record.start + np.arange(rows) * rec.every * record.step
     data[:, 1:] = block
-    return SimulationResult(data.view(dtype).reshape(-1),
-                            replace(record, columns=names, changed=changed(b, changes)))
+    return SimulationResult(data.view(dtype).reshape(-1), replace(
+        record, columns=names, changed=changed(b, sorted(changes.shown_u), changes.free)))
 
 
-def changed(b: Buffers, changes: Changes) -> list[tuple[str, str | None]]:
-    """(changed column, producer column or None) for each column a change showed in."""
-    return [(b.u_names[p], b.y_names[int(b.u_source[p])]) for p in sorted(changes.shown_u)] \
-        + [(name, None) for name in changes.free]
+def changed(b: Buffers, u_positions: Sequence[int], free: Sequence[str]
+            ) -> list[tuple[str, str | None]]:
+    """The record's `changed`: (consumer input, the producer output feeding it) for each input
+    a change shows, then (free variable, None) for each changed free variable."""
+    return [(b.u_names[p], b.y_names[int(b.u_source[p])]) for p in u_positions] \
+        + [(name, None) for name in free]
 
 
 def columns(rec: Recorder, b: Buffers, changes: Changes, rows: int
