@@ -135,7 +135,8 @@ def test_the_documents_name_only_paths_that_exist(build_dir):
                              check=True).stdout.split()
     known = set(tracked) | {str(d) for p in tracked for d in pathlib.PurePath(p).parents}
     tops = {p.split("/")[0] for p in tracked if "/" in p}
-    docs = ["DESIGN.md", "ARCHITECTURE.md"] + [p for p in tracked if p.endswith("README.md")]
+    docs = sorted({"DESIGN.md", "ARCHITECTURE.md", *guide_pages()}
+                  | {p for p in tracked if p.endswith("README.md")})
     missing = []
     for doc in docs:
         for line, path in cited_paths((ROOT / doc).read_text(), tops):
@@ -145,6 +146,68 @@ def test_the_documents_name_only_paths_that_exist(build_dir):
             if ignored != 0:
                 missing.append(f"{doc}:{line}: {path}")
     assert not missing, "\n".join(missing)
+
+
+def guide_pages() -> list[str]:
+    """The user's guide: README.md and the pages of docs/ (on disk, committed or not)."""
+    return ["README.md", *sorted(f"docs/{p.name}" for p in (ROOT / "docs").glob("*.md"))]
+
+
+# A Markdown link or image: [text](target) or ![alt](target); the target up to a space or ")".
+LINK = re.compile(r"!?\[[^\]]*\]\(([^)\s]+)(?:\s+\"[^\"]*\")?\)")
+
+
+def slug(heading: str) -> str:
+    """The anchor GitHub gives a heading: lower case, punctuation dropped, spaces to '-'."""
+    text = re.sub(r"[`*_]", "", heading.strip().lower())
+    return re.sub(r"[^\w\- ]", "", text).replace(" ", "-")
+
+
+def anchors(text: str) -> set[str]:
+    """The anchors of a Markdown text's headings (outside code blocks)."""
+    text = re.sub(r"^```.*?^```", "", text, flags=re.MULTILINE | re.DOTALL)
+    return {slug(h) for h in re.findall(r"^#{1,6} (.+)$", text, re.MULTILINE)}
+
+
+def broken_links(doc: str, text: str) -> list[str]:
+    """'doc:line: target' for every relative link of a document whose file (relative to the
+    document) or heading anchor does not exist; links with a scheme (https:, mailto:) are not
+    followed."""
+    bad = []
+    for m in LINK.finditer(text):
+        target = m.group(1)
+        if re.match(r"[a-z][a-z0-9+.-]*:", target):
+            continue
+        path, _, fragment = target.partition("#")
+        file = (ROOT / doc).parent / path if path else ROOT / doc
+        ok = file.exists()
+        if ok and fragment and file.suffix == ".md":
+            ok = fragment in anchors(file.read_text(encoding="utf-8"))
+        if not ok:
+            bad.append(f"{doc}:{text.count(chr(10), 0, m.start()) + 1}: {target}")
+    return bad
+
+
+def test_every_relative_link_of_the_guide_resolves():
+    """README.md, docs/*.md and bench/README.md link each other: every relative link names a
+    file that exists, and a '#anchor' one of that page's headings."""
+    docs = [*guide_pages(), "bench/README.md"]
+    assert len(docs) >= 10, docs
+    texts = {doc: (ROOT / doc).read_text(encoding="utf-8") for doc in docs}
+    assert sum(len(LINK.findall(t)) for t in texts.values()) > 30, "the link pattern broke"
+    bad = [b for doc, text in texts.items() for b in broken_links(doc, text)]
+    assert not bad, "links to nothing:\n" + "\n".join(bad)
+
+
+def test_a_broken_link_is_reported():
+    text = ("[ok](scenarios.md#scripted-scenarios) ![pic](replay_table4.png) [here](#table-4)\n"
+            "[gone](nowhere.md) [bad anchor](scenarios.md#no-such-heading) "
+            "[web](https://example.org/x.md) [not here](#no-such-heading)")
+    assert broken_links("docs/scenarios.md", text) == [
+        "docs/scenarios.md:2: nowhere.md", "docs/scenarios.md:2: scenarios.md#no-such-heading",
+        "docs/scenarios.md:2: #no-such-heading"]
+    assert slug("Isolating an FMU from its crashes (`--isolate`)") == \
+        "isolating-an-fmu-from-its-crashes---isolate"
 
 
 def test_a_path_that_is_not_there_is_reported():

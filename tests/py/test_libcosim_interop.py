@@ -6,7 +6,7 @@ libcosim steps Jacobi: after all FMUs stepped to t_k it moves outputs to inputs,
 plant integrates [t_k, t_k+1] with the command the controller computed from the state at
 t_k-1, one step (1 ms) late. Measured here at 4 s (RMS, libcosim against ours): +0.17 % (none),
 +0.18 % (gradient, generalized Jacobian), +1.45 % (composite), +1.49 % (composite filtered);
-at 20 s see README. No FMU needs our Gauss–Seidel order to stay stable."""
+at 20 s see docs/other-tools.md. No FMU needs our Gauss–Seidel order to stay stable."""
 
 from __future__ import annotations
 

@@ -59,9 +59,10 @@ def _check_schedule(m: Master, spec) -> None:
                     assert put[(c, dep.name)] < got[(c, out.variable.name)], (c, dep.name)
 
 
-def test_readme_shows_the_default_schedule(ssp: Path, repo_root: Path):
+def test_the_guide_shows_the_default_schedule(ssp: Path, repo_root: Path):
+    page = repo_root / "docs" / "master.md"  # "How the master runs a system"
     with Master(ssp) as m:
-        assert m.schedule.describe() in " ".join((repo_root / "README.md").read_text().split())
+        assert m.schedule.describe() in " ".join(page.read_text().split())
 
 
 def test_unit_mismatch_names_both_ends(ssp: Path, tmp_path: Path):

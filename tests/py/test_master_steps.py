@@ -248,9 +248,9 @@ def test_modifiers_around_a_linear_transformation(tmp_path: Path, probe_fmu: Pat
     assert list(r.data["a.substeps"]) == [3.0] * 11
 
 
-def test_readme_example_runs(ssp: Path, capsys):
-    text = (Path(__file__).resolve().parents[2] / "README.md").read_text()
-    section = text[text.index("### Scripted scenarios"):]
+def test_the_guides_scripted_scenario_example_runs(ssp: Path, capsys):
+    text = (Path(__file__).resolve().parents[2] / "docs" / "scenarios.md").read_text()
+    section = text[text.index("## Scripted scenarios"):]
     code = section[section.index("```python\n") + 10:section.index("```\n", 10)]
     assert len(code.strip().splitlines()) <= 12
     scope: dict = {}

@@ -1,4 +1,4 @@
-"""A user's FMU in place of a component (--replace, DESIGN §16, README "Your own FMU"): the
+"""A user's FMU in place of a component (--replace, DESIGN §16, docs/own-fmu.md): the
 example C controller and a pythonfmu controller run where the variant needs only what they
 give and are refused, before any binary is loaded, where it needs more or a port does not fit;
 the check's table; the RMS of a controller without e_p."""

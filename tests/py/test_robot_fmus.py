@@ -221,7 +221,7 @@ def test_chapter_urdf_reproduces_dists_table4(tmp_path, table4_run):
 
 def test_arm_table4_ordering(arm_set, tmp_path):
     """Each arm on the chapter's base runs every Table 4 law in our master, and adaptation
-    helps as in the chapter: none > gradient > composite (README "Your robot"). For the UR5 (6
+    helps as in the chapter: none > gradient > composite (docs/robots.md). For the UR5 (6
     joints) the null-space term has nothing to act on: the pseudo-inverse is the inverse."""
     from conftest import Shared, SharedRuns
 

@@ -78,7 +78,7 @@ def test_law3_with_ideal_sensors_tracks_like_the_composite_law(table):
 def test_what_realistic_sensing_costs(table):
     """The composite law fed the differentiated acceleration of the measured twist loses
     against the ideal acceleration; law 3 stays below the gradient law. Law 3 does not beat
-    the composite law here (README "Sensing": the twist noise in its filtered regressor)."""
+    the composite law here (docs/sensing.md: the twist noise in its filtered regressor)."""
     gradient = table("SystemStructure", "ideal")
     assert table("Composite", "realistic") > 1.5 * table("Composite", "ideal")
     assert table("CompositeFiltered", "realistic") < 0.7 * gradient
@@ -86,7 +86,7 @@ def test_what_realistic_sensing_costs(table):
 
 
 def test_the_twist_noise_is_what_costs_law3(table):
-    """README "Sensing": with the twist noise off and the rest realistic, law 3 is back at the
+    """docs/sensing.md: with the twist noise off and the rest realistic, law 3 is back at the
     composite law's level (its regressor passes the twist noise with the gain lambda)."""
     law3 = table("CompositeFiltered", "realistic, no twist noise")
     composite = table("Composite", "realistic, no twist noise")

@@ -2,8 +2,8 @@
 dist/variants/*.ssp: for our master (fmpy's model-description reader gives the binding its
 value references, causalities, start values, units and declared feedthrough) and for users of
 fmpy's own `simulate_ssp` (0.3.32), which reads only SystemStructure.ssd and leaves out
-ParameterBindings, LinearTransformations and units (tests/py/interop.py FMPY_GAPS, README "Using
-the FMUs in other tools"). Each property of the archive that such a user relies on is checked
+ParameterBindings, LinearTransformations and units (tests/py/interop.py FMPY_GAPS,
+docs/other-tools.md). Each property of the archive that such a user relies on is checked
 directly: the one-variant archives read by fmpy are their variants, every input connector has
 exactly one source, every connector is a Real variable of its FMU, no connection needs a
 transformation or a unit conversion, and the default structure binds only FMU defaults. Then

@@ -8,8 +8,8 @@ our SSP reader, in binding order) as Ecos start values before its initialization
 Jacobi, as libcosim does: the plant integrates each step with the command computed from the
 previous point's state, one step (1 ms) late; the RMS error differs from our Gauss-Seidel
 master's by what that lag makes of each law (measured: +0.06 % without adaptation, -3.59 %
-gradient and generalized Jacobian, +1.55 % composite, +1.63 % composite filtered; README "Using
-the FMUs in other tools"). libcosim runs each one-variant archive too, with the same results
+gradient and generalized Jacobian, +1.55 % composite, +1.63 % composite filtered;
+docs/other-tools.md). libcosim runs each one-variant archive too, with the same results
 as the variant in the full archive.
 """
 

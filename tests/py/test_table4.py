@@ -1,6 +1,6 @@
-"""The Table 4 scenario on dist/freefloat.ssp: the README's table to its printed digits (the
-session's shared 20 s runs, conftest table4_run), step independence, the CLI outputs, and --set
-applied to every law."""
+"""The Table 4 scenario on dist/freefloat.ssp: the guide's table (docs/scenarios.md) to its
+printed digits (the session's shared 20 s runs, conftest table4_run), step independence, the CLI
+outputs, and --set applied to every law."""
 
 from __future__ import annotations
 
@@ -16,24 +16,24 @@ from freefloat.report import table4
 from freefloat.report.analysis import columns, rms_position_error, true_pi
 from freefloat.report.table4 import SENSING, VARIANTS, markdown_table, run_table4
 
-IDEAL = SENSING["ideal"][1]  # the laws of the README's Table 4 (ideal sensing)
+IDEAL = SENSING["ideal"][1]  # the laws of the guide's Table 4 (ideal sensing)
 
 PNG = b"\x89PNG\r\n\x1a\n"
 
 
 def test_readme_table4_numbers_to_their_printed_digits(table4_run, repo_root: Path):
-    """README.md shows what `freefloat table4` prints: each row of its table, digit for digit,
-    and the ordering line."""
+    """docs/scenarios.md shows what `freefloat table4` prints: each row of its table, digit for
+    digit, and the ordering line."""
     runs = {law: table4_run(law) for law in IDEAL}
     first = runs["none"]
     assert (first.start, first.stop, first.step) == (0.0, 20.0, 1e-3)  # DESIGN §7
     rms = {law: rms_position_error(r.data) for law, r in runs.items()}
     printed = markdown_table(rms, first.step, first.stop).splitlines()
-    readme = (repo_root / "README.md").read_text().splitlines()
+    guide = (repo_root / "docs" / "scenarios.md").read_text().splitlines()
     for law in IDEAL:
         row = next(line for line in printed if line.startswith(f"| {law} |"))
-        assert row in readme, f"README.md lacks the printed row {row!r}"
-    # the chapter's ordering, which the README states
+        assert row in guide, f"docs/scenarios.md lacks the printed row {row!r}"
+    # the chapter's ordering, which the guide states
     assert rms["none"] > rms["gradient"] > rms["composite"] > 0
     assert "Ordering: none > gradient > composite (chapter: none > gradient > composite)." \
         in printed
