@@ -7,6 +7,7 @@ it prints and writes."""
 from __future__ import annotations
 
 import math
+import os
 import re
 import shlex
 import subprocess
@@ -93,8 +94,10 @@ def test_the_make_targets_named_exist_and_do_what_the_text_says():
         assert re.search(rf"^{target}:", makefile, re.MULTILINE), f"no rule for `make {target}`"
 
     def dry(target: str) -> str:
+        # the make running these tests passes its flags down: the dry run is a user's own
+        env = {k: v for k, v in os.environ.items() if k not in ("MAKEFLAGS", "MFLAGS", "MAKELEVEL")}
         p = subprocess.run(["make", "-n", "-C", str(ROOT), target], capture_output=True,
-                           text=True)
+                           text=True, env=env)
         assert p.returncode == 0, p.stderr
         return p.stdout
     table4 = dry("table4")
