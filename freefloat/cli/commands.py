@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import logging
+import shlex
 import sys
 import tempfile
 import time
@@ -257,6 +258,32 @@ def check(args: argparse.Namespace) -> int:
     return 0
 
 
+def _short(values) -> str:
+    """Numbers as the shortest text that reads back to the same doubles."""
+    values = values if hasattr(values, "__len__") else [values]
+    return ",".join(repr(float(v)).removesuffix(".0") for v in values)
+
+
+def _fmus_replay(args: argparse.Namespace, w) -> str:
+    """The `freefloat fmus` command line with every choice written out (the defaults taken and
+    the q0, amplitude and direction found): it writes the same set again. Numbers as
+    --option=VALUE, so that a negative first number is not read as an option."""
+    argv = ["freefloat", "fmus", args.urdf, "--ee", args.ee, "--out", args.out]
+    numbers = [("--ee-xyz", args.ee_xyz), ("--ee-rpy", args.ee_rpy)]
+    numbers = [(flag, value) for flag, value in numbers if value is not None]
+    if w.satellite is None:
+        argv.append("--base-as-is")
+    else:
+        b = w.satellite.base
+        numbers += [("--base-mass", b.mass), ("--base-com", b.com), ("--base-inertia", b.inertia),
+                    ("--mount-xyz", args.mount_xyz or [0, 0, 0]),
+                    ("--mount-rpy", args.mount_rpy or [0, 0, 0])]
+    numbers += [("--q0", w.q0_deg), ("--amplitude", w.amplitude), ("--direction", w.direction)]
+    argv += [f"--lock={name}={_short(value)}" for name, value in args.lock]
+    argv += [f"--freeze={link}" for link in args.freeze]
+    return shlex.join(argv + [f"{flag}={_short(value)}" for flag, value in numbers])
+
+
 def fmus(args: argparse.Namespace) -> int:
     """The FMU set and SSP of a URDF robot (freefloat.robot.pipeline)."""
     import numpy as np
@@ -277,6 +304,9 @@ def fmus(args: argparse.Namespace) -> int:
     satellite = None
     options = (args.base_mass, args.base_com, args.base_inertia, args.mount_xyz, args.mount_rpy)
     if any(o is not None for o in options):
+        if args.base_as_is:
+            raise ParameterError("fmus: --base-as-is takes the URDF's root as the spacecraft: "
+                                 "give no --base-* or --mount-* option with it")
         inertia = list(args.base_inertia or CHAPTER_BASE.inertia)
         inertia += [0.0] * (6 - len(inertia))
         base = Body(args.base_mass or CHAPTER_BASE.mass,
@@ -286,12 +316,14 @@ def fmus(args: argparse.Namespace) -> int:
     out = output_dir(args.out)
     w = write_fmus(args.urdf, args.ee, out, DIST_DIR,
                    ee_offset=placement(args.ee_xyz, args.ee_rpy), satellite=satellite,
-                   q0_deg=args.q0)
+                   base_as_is=args.base_as_is, q0_deg=args.q0, amplitude=args.amplitude,
+                   direction=args.direction, locks=dict(args.lock), freeze=args.freeze)
     for line in w.notices:
         print(f"notice: {line}", file=sys.stderr)
     r = w.robot
     print(f"{r.name}: {r.n} joints from '{r.base_link}' to '{r.ee_link}', base "
           f"{r.base.mass:g} kg, q0 = ({degrees(w.q0)}) deg, Table 4 amplitude {w.amplitude:g} m")
+    print(f"{w.q0_how}; every choice, to run again: {_fmus_replay(args, w)}")
     print(f"wrote {len(w.files)} files to {out}: " + ", ".join(
         str(f.relative_to(out)) for f in w.files if f.parent == out))
     return 0

@@ -3,7 +3,8 @@
 Each law is one variant of the archive; `--set` overrides apply to all three. Writes
 table4.json ({"none": rms, "gradient": rms, "composite": rms}, metres, chapter eq. 28 over
 every communication point), table4.md (beside the chapter's Table 4 and the prototype of
-DESIGN §7), one CSV per law and the figures of the chapter's Figs. 6–8.
+DESIGN §7 for the chapter's robot; for another robot, as ``freefloat fmus`` writes it, its own
+three laws and their ordering only), one CSV per law and the figures of the chapter's Figs. 6–8.
 
 With sensing "realistic" (DESIGN §11) the archive's resources/sensing_realistic.ssv is bound
 to the sensor component of every run (before `--set`), and law 3 (composite_filtered) is a
@@ -54,12 +55,18 @@ class Table4:
 
 
 def markdown_table(rms: dict[str, float], step: float, stop: float,
-                   sensing: str = "ideal", record_interval: float | None = None) -> str:
+                   sensing: str = "ideal", record_interval: float | None = None,
+                   chapter_robot: bool = True) -> str:
+    """The table of the laws' RMS; beside the chapter's and the prototype's numbers for the
+    chapter's robot only (``chapter_robot``: :func:`is_chapter_robot`), which mean nothing for
+    another robot: its own laws and their ordering then."""
     def ref(table: dict[str, float], law: str) -> str:
         return f"{table[law]:.4f}" if law in table else "–"
 
     sampled = "" if record_interval is None else \
         f"; a running sum in the loop, the files record every {record_interval:g} s"
+    if not chapter_robot:
+        return _own_table(rms, step, stop, sensing, sampled)
     lines = [f"Position RMS error, chapter eq. (28), over every communication point "
              f"(step {step * 1e3:g} ms, 0 to {stop:g} s, {sensing} sensing{sampled}):", "",
              "| law | FreeFloat [m] | chapter Table 4 [m] | prototype (DESIGN §7) [m] "
@@ -79,6 +86,47 @@ def markdown_table(rms: dict[str, float], step: float, stop: float,
         lines.append(f"Sensor: {SENSING[sensing][0]}; the chapter's and the prototype's "
                      "values are for the ideal signals.")
     return "\n".join(lines) + "\n"
+
+
+def _own_table(rms: dict[str, float], step: float, stop: float, sensing: str,
+               sampled: str) -> str:
+    lines = [f"Position RMS error, chapter eq. (28), over every communication point "
+             f"(step {step * 1e3:g} ms, 0 to {stop:g} s, {sensing} sensing{sampled}), for this "
+             "robot (not the chapter's: its numbers are not compared with the chapter's or "
+             "the prototype's):", "", "| law | FreeFloat [m] |", "|---|---|"]
+    lines += [f"| {law} | {value:.3g} |" for law, value in rms.items()]
+    ranked = sorted(rms, key=rms.get, reverse=True)
+    order = " > ".join(ranked)
+    chapter = [law for law in SENSING["ideal"][1] if law in rms]
+    holds = "the chapter's" if [law for law in ranked if law in chapter] == chapter else \
+        f"not the chapter's, {' > '.join(chapter)}"
+    lines += ["", f"Ordering: {order} ({holds})."]
+    return "\n".join(lines) + "\n"
+
+
+#: The robot.* and q0 parameters of a run equal the plant's compiled defaults (DESIGN §2) to
+#: this relative difference: the chapter's URDF through `freefloat fmus` gives them to ~1e-16.
+CHAPTER_RTOL = 1e-9
+
+
+def is_chapter_robot(parameters: Mapping[str, float], plant_fmu: str | Path) -> bool:
+    """Whether a run's plant is the chapter's robot: every ``plant.robot.*`` and ``plant.q0``
+    parameter the compiled defaults of ``plant_fmu`` (dist/plant.fmu) give, to CHAPTER_RTOL,
+    and no other of these names."""
+    import math
+
+    import fmpy
+    if not Path(plant_fmu).is_file():
+        return True  # no defaults to compare with: the archive's own table stays as it was
+    md = fmpy.read_model_description(str(plant_fmu), validate=False)
+    defaults = {f"plant.{v.name}": float(v.start) for v in md.modelVariables
+                if v.causality == "parameter" and v.start is not None and v.type == "Real"
+                and v.name.startswith(("robot.", "q0["))}
+    ours = {k: v for k, v in parameters.items()
+            if k.startswith(("plant.robot.", "plant.q0[")) and not k.endswith("joints")}
+    return set(ours) == set(defaults) and all(
+        math.isclose(ours[k], defaults[k], rel_tol=CHAPTER_RTOL, abs_tol=1e-12)
+        for k in defaults)
 
 
 def sensing_overrides(ssp: str | Path, sensing: str) -> list[str]:
@@ -136,7 +184,9 @@ def run_table4(ssp: str | Path, out: str | Path, overrides: Sequence[str] = (),
             files += [f for f in r.files if f.suffix != ".json"]
     rms = {law: rms_of_run(r) for law, r in results.items()}
     first = results["none"]
-    md = markdown_table(rms, first.step, first.stop, sensing, first.record_interval)
+    from freefloat import DIST_DIR
+    md = markdown_table(rms, first.step, first.stop, sensing, first.record_interval,
+                        is_chapter_robot(first.parameters, DIST_DIR / "plant.fmu"))
     (out / "table4.json").write_text(json.dumps(rms, indent=2) + "\n")
     (out / "table4.md").write_text(md)
     files += [out / "table4.json", out / "table4.md"]

@@ -1,10 +1,12 @@
 """Stage 3 of a URDF's way (:mod:`freefloat.robot.pipeline`), mount: the arm on its satellite.
 
-An arm whose URDF root is a small flange goes on a satellite base (``--base-*``, ``--mount-*``;
-the chapter's 140 kg base unless told otherwise): the root's inertia is lumped into the base,
-the first joint's frame moves by the mount placement. Without a satellite the robot is its
-URDF's. Either way every body is then checked as the FMUs need it (positive mass and inertia),
-before anything is written.
+An arm whose URDF root is a small flange goes on a satellite base: by default the chapter's
+(:data:`DEFAULT_SATELLITE`: 140 kg, CoM at its origin, diag(18, 20, 22) kg m2, the URDF's root
+at its origin), else the one of ``--base-*`` and ``--mount-*`` (each number not given the
+chapter's). The root's inertia is lumped into the base, the first joint's frame moves by the
+mount placement. With ``--base-as-is`` (no satellite) the robot is its URDF's: the root link
+is the spacecraft. Either way every body is then checked as the FMUs need it (positive mass
+and inertia), before anything is written.
 """
 
 from __future__ import annotations
@@ -28,6 +30,10 @@ class Satellite:
 
     base: Body
     mount: Placement
+
+
+#: What ``freefloat fmus`` mounts a URDF's root on unless told otherwise (DESIGN §13).
+DEFAULT_SATELLITE = Satellite(CHAPTER_BASE, Placement.identity())
 
 
 def mount(robot: Robot, satellite: Satellite | None) -> Robot:

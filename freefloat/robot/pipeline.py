@@ -21,16 +21,17 @@ import math
 import os
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Sequence
 
 import numpy as np
 
 from freefloat.errors import FreeFloatError
-from freefloat.robot.arrange import arrange
+from freefloat.robot.arrange import CHAPTER_AMPLITUDE, Arranged, arrange
 from freefloat.robot.fmu_writer import start_values
 from freefloat.robot.geometry import Placement
 from freefloat.robot.model import Robot
-from freefloat.robot.mount import Satellite, mount
-from freefloat.robot.read import read_urdf
+from freefloat.robot.mount import DEFAULT_SATELLITE, Satellite, mount
+from freefloat.robot.read import UrdfModel, read_urdf
 from freefloat.robot.tree import reduce_tree
 from freefloat.robot.write import FMUS, ROBOT_FMUS, write
 
@@ -42,6 +43,10 @@ class Written:
     amplitude: float  # m, of the Table 4 motion
     files: list[Path]
     notices: tuple[str, ...]
+    q0_deg: np.ndarray = None  # the q0 as given or found (deg)
+    q0_how: str = ""           # how q0 was chosen, with its condition numbers
+    direction: np.ndarray = None  # u, the motion's unit direction (6 decimals)
+    satellite: Satellite | None = None  # None: --base-as-is
 
 
 def read_robot(path: str | os.PathLike, ee: str,
@@ -61,9 +66,42 @@ def read_robot(path: str | os.PathLike, ee: str,
     return reduce_tree(read_urdf(path), ee, ee_offset)
 
 
+@dataclass(frozen=True)
+class Planned:
+    """The mounted robot and its arranged run, before anything is written."""
+
+    robot: Robot
+    arranged: Arranged
+    satellite: Satellite | None
+
+
+def plan(urdf: str | Path, ee: str, dist: str | Path, *, ee_offset: Placement | None = None,
+         satellite: Satellite | None = None, base_as_is: bool = False,
+         q0_deg: list[float] | None = None, amplitude: float | None = None,
+         direction: list[float] | None = None, locks: dict[str, float] | None = None,
+         freeze: Sequence[str] = ()) -> Planned:
+    """The stages read, tree, mount and arrange of :func:`write_fmus` (same parameters)."""
+    dist = Path(dist)
+    if base_as_is and satellite is not None:
+        raise FreeFloatError("a satellite and base_as_is exclude each other: --base-as-is takes "
+                             "the URDF's root as the spacecraft, --base-*/--mount-* mount it")
+    if not base_as_is:
+        satellite = satellite or DEFAULT_SATELLITE
+    model = read_urdf(urdf)
+    robot = mount(reduce_tree(model, ee, ee_offset, lock_values(model, locks), freeze),
+                  satellite)
+    _check_dist(dist, robot.n)
+    arranged = arrange(robot, q0_deg, start_values(dist / "plant.fmu", "target.com"),
+                       amplitude=amplitude or CHAPTER_AMPLITUDE,
+                       direction=None if direction is None else np.asarray(direction, float))
+    return Planned(robot, arranged, satellite)
+
+
 def write_fmus(urdf: str | Path, ee: str, out: str | Path, dist: str | Path, *,
                ee_offset: Placement | None = None, satellite: Satellite | None = None,
-               q0_deg: list[float] | None = None) -> Written:
+               base_as_is: bool = False, q0_deg: list[float] | None = None,
+               amplitude: float | None = None, direction: list[float] | None = None,
+               locks: dict[str, float] | None = None, freeze: Sequence[str] = ()) -> Written:
     """Writes the six FMUs, freefloat.ssp and variants/ for the robot of a URDF file.
 
     Parameters:
@@ -71,18 +109,33 @@ def write_fmus(urdf: str | Path, ee: str, out: str | Path, dist: str | Path, *,
             files it already has of these names are replaced); dist: the folder with the
             shipped FMUs (dist/).
         ee_offset: the end-effector frame in the ee link's frame; satellite: put the URDF's
-            root on this base; q0_deg: initial joint angles (deg; default: see
-            :func:`~freefloat.robot.arrange.initial_configuration`).
+            root on this base (default: :data:`~freefloat.robot.mount.DEFAULT_SATELLITE`, the
+            chapter's satellite with the root at its origin); base_as_is: put it on nothing,
+            the root link is the spacecraft (not with ``satellite``); q0_deg: initial joint
+            angles (deg; default: found, :mod:`~freefloat.robot.search`); amplitude: of the
+            Table 4 motion (m; default the largest of write.AMPLITUDES that stays in the
+            workspace); direction: of the motion (default: base CoM to target CoM);
+            locks: joint -> value (deg; m for a prismatic joint) it is locked at (``--lock``);
+            freeze: links whose branch is frozen at zero (``--freeze``; today every branch off
+            the chain is).
 
     Everything is checked before anything is written (UrdfError or FreeFloatError, one line).
     """
-    dist, out = Path(dist), Path(out)
-    model = read_urdf(urdf)
-    robot = mount(reduce_tree(model, ee, ee_offset), satellite)
-    _check_dist(dist, robot.n)
-    arranged = arrange(robot, q0_deg, start_values(dist / "plant.fmu", "target.com"))
-    files, amplitude = write(robot, arranged, dist, out)
-    return Written(robot, arranged.q0, amplitude, files, robot.notices)
+    p = plan(urdf, ee, dist, ee_offset=ee_offset, satellite=satellite, base_as_is=base_as_is,
+             q0_deg=q0_deg, amplitude=amplitude, direction=direction, locks=locks,
+             freeze=freeze)
+    files, amplitude = write(p.robot, p.arranged, Path(dist), Path(out), amplitude)
+    t = p.arranged.values["trajectory"]
+    c = p.arranged.configuration
+    return Written(p.robot, p.arranged.q0, amplitude, files, p.robot.notices, c.q0_deg, c.how,
+                   np.array([t[f"u[{k}]"] for k in (1, 2, 3)]), p.satellite)
+
+
+def lock_values(model: UrdfModel, locks: dict[str, float] | None) -> dict[str, float]:
+    """``--lock`` values in the tree stage's units: deg to rad but for prismatic joints (m)."""
+    kinds = {j.name: j.type for j in model.joints}
+    return {name: value if kinds.get(name) == "prismatic" else math.radians(value)
+            for name, value in (locks or {}).items()}
 
 
 def _check_dist(dist: Path, n: int) -> None:

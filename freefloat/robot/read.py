@@ -47,6 +47,7 @@ class UrdfModel:
     path: Path
     links: dict[str, Inertia]
     joints: list[UrdfJoint]
+    notices: tuple[str, ...] = ()  # the tiny links whose tensor was made consistent
 
 
 class _Reader:
@@ -85,38 +86,63 @@ class _Reader:
         return Placement.of_urdf_rpy(xyz, rpy)
 
 
-def _inertia(r: _Reader, link) -> Inertia:
+#: A link lighter than this fraction of the robot's mass (all its links') is far from any
+#: physical limit: a non-physical tensor on it (placeholder links, round-off in a generated
+#: file) is replaced by a point mass at its CoM, named in a notice. A 1e-6 kg link of a 50 kg
+#: robot is 2e-8 of it; the lightest real parts of the robots tried (sensors, 1e-4 kg of 140 kg
+#: and more) keep their tensors, being physical.
+TINY_MASS = 1e-6
+
+
+def _inertia(r: _Reader, link) -> tuple[Inertia, str | None]:
+    """The link's inertia in its frame, and why it is not a rigid body's (None if it is)."""
     name = link.get("name")
     where = f"link '{name}'"
     el = link.find("inertial")
     if el is None:
-        return Inertia.zero()  # a frame without mass, as Pinocchio reads it
+        return Inertia.zero(), None  # a frame without mass, as Pinocchio reads it
     mass = r.number(el.find("mass"), "value", where)
     i = el.find("inertia")
     if i is None:
         raise r.error(where, "<inertial> has no <inertia>")
     v = {k: r.number(i, k, where) for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")}
     tensor = inertia_tensor([v[k] for k in ("ixx", "iyy", "izz", "ixy", "iyz", "ixz")])
-    _check_physical(r, where, mass, tensor)
-    frame = r.origin(el, where)  # the inertial frame in the link frame
-    return Inertia(mass, frame.p, frame.R @ tensor @ frame.R.T)
-
-
-def _check_physical(r: _Reader, where: str, mass: float, tensor: np.ndarray) -> None:
-    """A rigid body: mass >= 0, principal moments >= 0 satisfying the triangle inequality.
-    The tolerance (1e-9 of the largest moment) admits URDF values printed to ~9 digits."""
     if mass < 0:
         raise r.error(where, f"non-physical inertia: mass {mass:g} < 0")
+    frame = r.origin(el, where)  # the inertial frame in the link frame
+    return Inertia(mass, frame.p, frame.R @ tensor @ frame.R.T), _unphysical(mass, tensor)
+
+
+def _unphysical(mass: float, tensor: np.ndarray) -> str | None:
+    """Why a tensor is not a rigid body's (principal moments >= 0 satisfying the triangle
+    inequality), or None. The tolerance (1e-9 of the largest moment) admits URDF values
+    printed to ~9 digits."""
     moments = np.linalg.eigvalsh(tensor)  # ascending
+    shown = f"principal moments {moments[0]:.6g}, {moments[1]:.6g}, {moments[2]:.6g}"
     tol = 1e-9 * max(float(np.max(np.abs(moments))), 1e-300)
     if moments[0] < -tol:
-        raise r.error(where, "non-physical inertia: not positive semi-definite (principal "
-                             f"moments {moments[0]:.6g}, {moments[1]:.6g}, {moments[2]:.6g})")
+        return f"non-physical inertia: not positive semi-definite ({shown})"
     if moments[0] + moments[1] < moments[2] - tol:
-        raise r.error(where, "non-physical inertia: violates the triangle inequality (principal "
-                             f"moments {moments[0]:.6g}, {moments[1]:.6g}, {moments[2]:.6g})")
+        return f"non-physical inertia: violates the triangle inequality ({shown})"
     if mass == 0 and moments[2] > tol:
-        raise r.error(where, "non-physical inertia: zero mass with a nonzero inertia tensor")
+        return "non-physical inertia: zero mass with a nonzero inertia tensor"
+    return None
+
+
+def _consistent(r: _Reader, links: dict[str, Inertia],
+                problems: dict[str, str]) -> list[str]:
+    """The tiny links of ``problems`` made point masses in ``links`` (their notices); the first
+    link that matters with a non-physical tensor refused."""
+    total = sum(i.mass for i in links.values())
+    notices = []
+    for name, why in problems.items():
+        i = links[name]
+        if not i.mass < TINY_MASS * total:
+            raise r.error(f"link '{name}'", why)
+        links[name] = Inertia(i.mass, i.com, np.zeros((3, 3)))
+        notices.append(f"{r.what}: link '{name}' ({i.mass:g} kg, below {TINY_MASS:g} of the "
+                       f"robot's {total:g} kg): {why}; taken as a point mass at its CoM")
+    return notices
 
 
 def _joint(r: _Reader, el) -> UrdfJoint:
@@ -172,13 +198,16 @@ def read_urdf(path: str | os.PathLike) -> UrdfModel:
     if root.tag != "robot":
         raise UrdfError(f"{path.name}: not a URDF file (root element <{root.tag}>, not <robot>)")
     links: dict[str, Inertia] = {}
+    problems: dict[str, str] = {}
     for el in root.findall("link"):
         name = el.get("name")
         if not name:
             raise r.error("<link>", "has no name")
         if name in links:
             raise r.error(f"link '{name}'", "defined twice")
-        links[name] = _inertia(r, el)
+        links[name], why = _inertia(r, el)
+        if why is not None:
+            problems[name] = why
     joints, names = [], set()
     for el in root.findall("joint"):
         if not el.get("name"):
@@ -193,4 +222,5 @@ def read_urdf(path: str | os.PathLike) -> UrdfModel:
         joints.append(j)
     if not links:
         raise UrdfError(f"{path.name}: not a URDF robot (no <link>)")
-    return UrdfModel(root.get("name") or path.stem, path, links, joints)
+    notices = _consistent(r, links, problems)
+    return UrdfModel(root.get("name") or path.stem, path, links, joints, tuple(notices))

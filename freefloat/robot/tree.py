@@ -10,7 +10,12 @@ zero:
   DESIGN §13) and its link's inertia is given in that frame;
 - fixed joints are merged: their child link's inertia is lumped into the parent's body;
 - links off the chain (gripper fingers, other branches, mimic joints) are frozen at zero and
-  lumped into the body they hang from, each reported in one notice line.
+  lumped into the body they hang from, each reported in one notice line (``--freeze LINK``
+  names such a branch; today every branch off the chain is frozen, named or not);
+- a joint of ``--lock JOINT=VALUE`` (revolute, continuous or prismatic, on the chain or off it)
+  is a fixed joint at that value: what it carries is lumped into the body it hangs from;
+- the end-effector may be any link but the root (a wrist with fingers and cameras hanging off
+  it too: those are off the chain).
 The numbers come out in the FMUs' terms (DESIGN §2): each joint's frame as xyz and
 rpy (R = Rx Ry Rz) in the previous joint's frame, each link's mass, CoM and inertia about the
 CoM in its joint's frame, the end-effector frame in the last joint's frame.
@@ -18,10 +23,14 @@ CoM in its joint's frame, the end-effector frame in the last joint's frame.
 
 from __future__ import annotations
 
+import difflib
+import math
+from typing import Sequence
+
 import numpy as np
 
 from freefloat.errors import UrdfError
-from freefloat.robot.geometry import Inertia, Placement, axis_to_z, matrix_to_rpy
+from freefloat.robot.geometry import Inertia, Placement, axis_angle_matrix, axis_to_z, matrix_to_rpy
 from freefloat.robot.model import Body, Joint, Robot
 from freefloat.robot.read import UrdfJoint, UrdfModel
 
@@ -30,6 +39,8 @@ MIN_JOINTS = 6
 #: The largest arm the FMUs are built for (their compile-time maximum size).
 MAX_JOINTS = 12
 _MOVING = ("revolute", "continuous")
+#: What ``--lock`` can fix: the one-degree-of-freedom joints.
+_LOCKABLE = _MOVING + ("prismatic",)
 
 
 def _tree(model: UrdfModel) -> tuple[str, dict[str, UrdfJoint], dict[str, list[UrdfJoint]]]:
@@ -60,59 +71,123 @@ def _tree(model: UrdfModel) -> tuple[str, dict[str, UrdfJoint], dict[str, list[U
     return roots[0], up, down
 
 
-def _chain(model: UrdfModel, root: str, ee: str, up: dict[str, UrdfJoint]) -> list[UrdfJoint]:
-    """The joints from the root link to the ee link, root first, checked."""
+def listed(names, limit: int = 12) -> str:
+    """Names quoted, comma-separated: all of them, or the first ``limit`` and "… and N more"."""
+    names = list(names)
+    shown = ", ".join(f"'{n}'" for n in names[:limit])
+    return shown + (f" … and {len(names) - limit} more" if len(names) > limit else "")
+
+
+def unknown(kind: str, name: str, names, what: str, role: str) -> str:
+    """The one line for a name that is not there: did-you-mean and the names there are."""
+    names = list(names)
+    close = difflib.get_close_matches(name, names, n=3, cutoff=0.6)
+    hint = f"did you mean {' or '.join(repr(c) for c in close)}? " if close else ""
+    return f"{what}: no {kind} '{name}' {role} ({hint}{kind}s: {listed(names)})"
+
+
+def _motion(j: UrdfJoint, value: float) -> Placement:
+    """A one-degree-of-freedom joint's motion at ``value`` (rad, or m for a prismatic one)."""
+    if j.type == "prismatic":
+        return Placement(np.eye(3), j.axis * value)
+    return Placement(axis_angle_matrix(j.axis, value), np.zeros(3))
+
+
+def _check_locks(model: UrdfModel, locks: dict[str, float], freeze: Sequence[str]) -> None:
+    what = model.path.name
+    joints = {j.name: j for j in model.joints}
+    for name, value in locks.items():
+        if name not in joints:
+            raise UrdfError(unknown("joint", name, [j.name for j in model.joints
+                                                    if j.type in _LOCKABLE], what, "to --lock"))
+        j = joints[name]
+        if j.type not in _LOCKABLE:
+            raise UrdfError(f"{what}: --lock {name}: a {j.type} joint cannot be locked (revolute, "
+                            "continuous and prismatic ones can)")
+        if not j.limit.lower <= value <= j.limit.upper:
+            unit, scale = ("m", 1.0) if j.type == "prismatic" else ("deg", 180 / math.pi)
+            raise UrdfError(f"{what}: --lock {name}={value * scale:g} {unit} is outside its "
+                            f"limits [{j.limit.lower * scale:g}, {j.limit.upper * scale:g}] {unit}")
+    for link in freeze:
+        if link not in model.links:
+            raise UrdfError(unknown("link", link, model.links, what, "to --freeze"))
+
+
+def _chain(model: UrdfModel, root: str, ee: str, up: dict[str, UrdfJoint],
+           locks: dict[str, float], freeze: Sequence[str]) -> list[UrdfJoint]:
+    """The joints from the root link to the ee link, root first, checked (a locked one is a
+    fixed one)."""
     what = model.path.name
     if ee not in model.links:
-        leaves = [n for n in model.links if all(j.parent != n for j in model.joints)]
-        raise UrdfError(f"{what}: no link '{ee}' for the end-effector (links without children: "
-                        f"{', '.join(leaves[:8])})")
+        raise UrdfError(unknown("link", ee, [n for n in model.links if n != root], what,
+                                "for the end-effector (any link but the root)"))
     path, link = [], ee
     while link != root:
         path.append(up[link])
         link = up[link].parent
     path.reverse()
+    on_chain = {root} | {j.child for j in path}
+    for link in freeze:
+        if link in on_chain:
+            raise UrdfError(f"{what}: --freeze {link}: the link is on the chain from '{root}' to "
+                            f"'{ee}' (give --lock JOINT=VALUE to fix a joint of the chain)")
     for j in path:
+        if j.name in locks:
+            continue
         if j.type not in _MOVING + ("fixed",):
+            hint = " (give --lock {}=VALUE to fix it)".format(j.name) \
+                if j.type in _LOCKABLE else ""
             raise UrdfError(f"{what}: joint '{j.name}' on the chain from '{root}' to '{ee}' is "
-                            f"{j.type}: only revolute, continuous and fixed joints are modelled")
+                            f"{j.type}: only revolute, continuous and fixed joints are modelled"
+                            + hint)
         if j.mimic is not None and j.type in _MOVING:
             raise UrdfError(f"{what}: joint '{j.name}' on the chain from '{root}' to '{ee}' "
-                            f"mimics joint '{j.mimic}': the chain's joints must be independent")
-    n = sum(j.type in _MOVING for j in path)
+                            f"mimics joint '{j.mimic}': the chain's joints must be independent "
+                            f"(give --lock {j.name}=VALUE to fix it)")
+    n = sum(j.type in _MOVING and j.name not in locks for j in path)
     if n < MIN_JOINTS:
         raise UrdfError(f"{what}: {n} revolute joints from '{root}' to '{ee}': at least "
                         f"{MIN_JOINTS} are needed to move the end-effector in 6 degrees of freedom")
     if n > MAX_JOINTS:
         raise UrdfError(f"{what}: {n} revolute joints from '{root}' to '{ee}': at most "
-                        f"{MAX_JOINTS} are supported")
+                        f"{MAX_JOINTS} are supported (give --lock JOINT=VALUE to fix some)")
     return path
 
 
-def reduce_tree(model: UrdfModel, ee: str, ee_offset: Placement | None = None) -> Robot:
+def reduce_tree(model: UrdfModel, ee: str, ee_offset: Placement | None = None,
+                locks: dict[str, float] | None = None, freeze: Sequence[str] = ()) -> Robot:
     """The free-floating robot of a URDF model, from its root link to the link ``ee``.
 
     Parameters:
         model: the URDF's links and joints (stage read).
-        ee: name of the end-effector link; its frame is the end-effector frame.
+        ee: name of the end-effector link (any link but the root); its frame is the
+            end-effector frame.
         ee_offset: optional placement of the end-effector frame in the ee link's frame.
+        locks: joint name -> the value (rad; m for a prismatic joint) it is locked at
+            (``--lock``): a locked joint is a fixed joint of that placement, on the chain or
+            off it.
+        freeze: links whose branch (from the joint above them down) is frozen at zero
+            (``--freeze``): today every branch off the chain is, named or not.
 
     Raises UrdfError (one line, naming the joint or link) for a link with two parents, a
-    missing ee link, a prismatic, floating, planar or mimic joint on the chain, fewer than 6
-    (or more than 12) joints.
+    missing ee link, an unlocked prismatic, floating, planar or mimic joint on the chain, fewer
+    than 6 (or more than 12) joints, a lock or a freeze that does not fit.
     """
+    locks = dict(locks or {})
+    _check_locks(model, locks, freeze)
     root, up, down = _tree(model)
-    chain = _chain(model, root, ee, up)
-    moving = [j for j in chain if j.type in _MOVING]
+    chain = _chain(model, root, ee, up, locks, freeze)
+    moving = [j for j in chain if j.type in _MOVING and j.name not in locks]
     index = {j.name: k + 1 for k, j in enumerate(moving)}  # body of each chain joint; base 0
     on_chain = {j.name for j in chain}
+    frozen = _frozen(model, down, freeze)
     body_names = ["the base"] + [f"joint '{j.name}''s link" for j in moving]
     # Each link: (its body, link frame in the body frame). The body frame of joint k is its URDF
     # joint frame turned by axis_to_z, so the link frame is R_a^T in it.
     where: dict[str, tuple[int, Placement]] = {root: (0, Placement.identity())}
     frames: dict[int, Placement] = {}  # joint k's frame in body k-1's frame
     inertia = [Inertia.zero() for _ in range(len(moving) + 1)]
-    notices: list[str] = []
+    notices: list[str] = list(model.notices)
     todo = [root]
     while todo:
         link = todo.pop(0)
@@ -123,12 +198,16 @@ def reduce_tree(model: UrdfModel, ee: str, ee_offset: Placement | None = None) -
                 ra = axis_to_z(j.axis)
                 frames[index[j.name]] = oMl * j.origin * Placement(ra, np.zeros(3))
                 where[j.child] = (index[j.name], Placement(ra.T, np.zeros(3)))
+            elif j.name in locks:
+                where[j.child] = (body, oMl * j.origin * _motion(j, locks[j.name]))
+                notices.append(_notice(model, j, ee, body_names[body], locks[j.name]))
             else:
                 # A fixed joint merges; any other joint off the chain is frozen at zero, where
                 # its motion is the identity: either way the child rides on this body.
                 where[j.child] = (body, oMl * j.origin)
                 if j.name not in on_chain:
-                    notices.append(_notice(model, j, ee, body_names[body]))
+                    notices.append(_notice(model, j, ee, body_names[body],
+                                           frozen=frozen.get(j.name)))
             todo.append(j.child)
     ee_body, oMe = where[ee]
     if ee_offset is not None:
@@ -140,8 +219,31 @@ def reduce_tree(model: UrdfModel, ee: str, ee_offset: Placement | None = None) -
                  matrix_to_rpy(oMe.R), tuple(notices))
 
 
-def _notice(model: UrdfModel, j: UrdfJoint, ee: str, body: str) -> str:
+def _frozen(model: UrdfModel, down: dict[str, list[UrdfJoint]],
+            freeze: Sequence[str]) -> dict[str, str]:
+    """Joint name -> the --freeze link whose branch it is in."""
+    up = {j.child: j for j in model.joints}
+    out: dict[str, str] = {}
+    for link in freeze:
+        todo = [up[link]] if link in up else []
+        while todo:
+            j = todo.pop()
+            out.setdefault(j.name, link)
+            todo.extend(down[j.child])
+    return out
+
+
+def _notice(model: UrdfModel, j: UrdfJoint, ee: str, body: str, locked: float | None = None,
+            frozen: str | None = None) -> str:
     mass = model.links[j.child].mass
-    how = "merged (fixed joint" if j.type == "fixed" else f"frozen at zero ({j.type} joint"
-    return (f"{model.path.name}: link '{j.child}' is off the chain to '{ee}': {how} "
-            f"'{j.name}'), its {mass:g} kg lumped into {body}")
+    if locked is not None:
+        value = f"{locked:g} m" if j.type == "prismatic" else f"{math.degrees(locked):g} deg"
+        return (f"{model.path.name}: link '{j.child}' rides on {j.type} joint '{j.name}' locked "
+                f"at {value} (--lock): its {mass:g} kg lumped into {body}")
+    if j.type == "fixed":
+        how = f"merged (fixed joint '{j.name}')"
+    else:
+        why = f"--freeze {frozen}" if frozen else "as every branch off the chain"
+        how = f"frozen at zero ({j.type} joint '{j.name}', {why})"
+    return (f"{model.path.name}: link '{j.child}' is off the chain to '{ee}': {how}, its "
+            f"{mass:g} kg lumped into {body}")

@@ -32,10 +32,13 @@ ROBOT_FMUS = ("plant", "controller", "controller_gj")
 AMPLITUDES = (0.3, 0.2, 0.15, 0.1, 0.05)
 
 
-def write(robot: Robot, arranged: Arranged, dist: Path, out: Path) -> tuple[list[Path], float]:
+def write(robot: Robot, arranged: Arranged, dist: Path, out: Path,
+          amplitude: float | None = None) -> tuple[list[Path], float]:
     """Writes the six FMUs, freefloat.ssp and variants/ into ``out`` (staged in a hidden folder
     of it, then moved: the files it already has of these names are replaced); returns the
-    files written and the Table 4 amplitude (m)."""
+    files written and the Table 4 amplitude (m): ``amplitude`` if given (``--amplitude``, its
+    run checked as each trial's), else the largest of AMPLITUDES that stays in the
+    workspace."""
     values = arranged.values
     out.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(dir=out, prefix=".fmus-") as tmp:
@@ -50,7 +53,9 @@ def write(robot: Robot, arranged: Arranged, dist: Path, out: Path) -> tuple[list
                 shutil.copyfile(dist / f"{name}.fmu", stage / f"{name}.fmu")
         _write_ssp(stage)
         chapter = float(start_values(dist / "trajectory.fmu", "A")[0])
-        amplitude = _amplitude(stage, robot, chapter)
+        tried = (chapter, *[x for x in AMPLITUDES if x < chapter]) if amplitude is None \
+            else (amplitude,)
+        amplitude = _amplitude(stage, robot, tried)
         if amplitude != chapter:
             write_fmu(dist / "trajectory.fmu", stage / "trajectory.fmu",
                       {**values["trajectory"], "A": amplitude})
@@ -73,7 +78,7 @@ def _table() -> Path:
     return where
 
 
-def _amplitude(stage: Path, robot: Robot, chapter: float) -> float:
+def _amplitude(stage: Path, robot: Robot, tried: tuple[float, ...]) -> float:
     """The largest amplitude of the Table 4 motion that stays in the workspace: its run without
     adaptation keeps cond(H_em) below the controller's cond_max (the limit past which the
     controller's pseudo-inverse is damped) and ends without an error. One 20 s run per
@@ -83,7 +88,7 @@ def _amplitude(stage: Path, robot: Robot, chapter: float) -> float:
     limit = float(start_values(stage / "controller.fmu", "cond_max")[0])
     worst = {}
     fmu_log = logging.getLogger("freefloat.fmu")  # a trial's near-singular warnings are expected
-    for a in (chapter, *[x for x in AMPLITUDES if x < chapter]):
+    for a in tried:
         disabled, fmu_log.disabled = fmu_log.disabled, True
         try:
             r = simulate(stage / "freefloat.ssp", "NoAdaptation", overrides=[f"trajectory.A={a}"],
@@ -97,9 +102,10 @@ def _amplitude(stage: Path, robot: Robot, chapter: float) -> float:
         if worst[a] < limit:
             return a
     shown = ", ".join(f"{a:g} m: {c:.3g}" for a, c in worst.items())
+    every = "every amplitude" if len(tried) > 1 else "--amplitude"
     raise UrdfError(f"{robot.source.name}: the Table 4 motion leaves the workspace at q0 for "
-                    f"every amplitude (largest cond(H_em) without adaptation, limit {limit:g}: "
-                    f"{shown}); give another --q0")
+                    f"{every} (largest cond(H_em) without adaptation, limit {limit:g}: "
+                    f"{shown}); give another --q0, --amplitude or --direction")
 
 
 def _write_ssp(stage: Path) -> None:

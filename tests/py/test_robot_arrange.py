@@ -79,7 +79,7 @@ def test_chapter_motion_is_the_trajectory_fmus_defaults(dist_fmu):
     defaults (DESIGN §2 and §7): bit for bit, so the chapter's generated set runs as dist/."""
     path, ee, _ = SHIPPED["chapter"]
     robot = read_robot(path, ee)
-    ours = trajectory_parameters(robot, initial_configuration(robot), np.array([0, 0, 0.5]))
+    ours = trajectory_parameters(robot, initial_configuration(robot).q0, np.array([0, 0, 0.5]))
     starts = {v.name: float(v.start) for v in
               fmikit.model_description(dist_fmu("trajectory")).modelVariables
               if v.start is not None}
@@ -100,12 +100,19 @@ def test_bad_q0(q0, message):
 
 def test_default_q0_of_an_arm_whose_limits_exclude_the_chapters():
     """The Panda's joint 4 must stay below -4 deg: the chapter's 81 deg does not fit, so the
-    default is the middle of each range (well-conditioned there, as the check requires)."""
+    search goes on (the middle of each range, then its points): the q0 found is inside each
+    range less its margin, on the 0.1 deg grid, and well conditioned at q0."""
+    from freefloat.robot.search import GOOD_COND, MARGIN, condition, ee_jacobian
     path, ee, _ = SHIPPED["panda"]
     robot = on_satellite(read_robot(path, ee), CHAPTER_BASE)
-    q = initial_configuration(robot)
-    mid = [(j.limit.lower + j.limit.upper) / 2 for j in robot.joints]
-    np.testing.assert_allclose(q, mid, rtol=0, atol=1e-15)
+    c = initial_configuration(robot)
+    assert "chapter" not in c.how, c.how
+    np.testing.assert_array_equal(c.q0, c.q0_deg * (np.pi / 180))
+    np.testing.assert_array_equal(c.q0_deg, np.round(c.q0_deg, 1))
+    for j, q in zip(robot.joints, c.q0):
+        margin = MARGIN * (j.limit.upper - j.limit.lower) - 1e-9  # the 0.1 deg rounding inside
+        assert j.limit.lower + margin <= q <= j.limit.upper - margin, (j.name, q)
+    assert condition(ee_jacobian(robot, c.q0)) <= GOOD_COND
 
 
 @pytest.mark.parametrize("args", [["--ee-xyz", "1,2"], ["--base-inertia", "1,2,3,4"],

@@ -126,8 +126,9 @@ def test_general_chain_reads_as_pinocchio_reads_it(tmp_path):
     path.write_text(text)
     robot = read_robot(path, "tool")
     assert robot.n == 7 and len(robot.notices) == 1
-    assert "link 'side'" in robot.notices[0] and "frozen at zero (revolute joint 'branch')" in \
-        robot.notices[0] and "joint 'j5''s link" in robot.notices[0]
+    assert "link 'side'" in robot.notices[0] and "joint 'j5''s link" in robot.notices[0]
+    assert "frozen at zero (revolute joint 'branch', as every branch off the chain)" in \
+        robot.notices[0]
     model = robotkit.oracle(path, robot)
     ours = robotkit.from_robot(robot)
     data = model.createData()

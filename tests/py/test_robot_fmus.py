@@ -197,13 +197,15 @@ def test_command_refuses(tmp_path, args, expected):
 
 
 def test_chapter_urdf_reproduces_dists_table4(tmp_path, table4_run):
-    """The Table 4 runs of `freefloat fmus robots/chapter.urdf --ee ee` equal dist/'s."""
+    """The Table 4 runs of `freefloat fmus robots/chapter.urdf --ee ee --base-as-is` equal
+    dist/'s (its root link is the chapter's satellite already)."""
     from conftest import Shared, SharedRuns
 
     from freefloat.report.analysis import rms_position_error
     from freefloat.report.table4 import VARIANTS
     path, ee, _ = SHIPPED["chapter"]
-    r = clikit.run_cli(["fmus", str(path), "--ee", ee, "--out", str(tmp_path / "chapter")])
+    r = clikit.run_cli(["fmus", str(path), "--ee", ee, "--base-as-is",
+                        "--out", str(tmp_path / "chapter")])
     assert r.returncode == 0, r.stderr
     assert r.stderr == ""  # nothing off the chain, nothing to notice
     ours = SharedRuns(tmp_path / "chapter" / "freefloat.ssp", Shared(tmp_path))
