@@ -143,7 +143,8 @@ def _documentation(text: str, values: dict[str, float], guid: str) -> str:
 
 def write_fmu(source: str | os.PathLike, target: str | os.PathLike,
               values: dict[str, float], joints: int | None = None,
-              descriptions: str | os.PathLike | None = None) -> str:
+              descriptions: str | os.PathLike | None = None,
+              extra: dict[str, bytes] | None = None) -> str:
     """Writes a copy of the FMU ``source`` to ``target`` with the start values ``values``.
 
     Parameters:
@@ -154,6 +155,8 @@ def write_fmu(source: str | os.PathLike, target: str | os.PathLike,
         joints: for a robot FMU, the arm's joint count: its description is then
             ``descriptions/<fmu>/<joints>/`` (modelDescription.xml and
             documentation/index.html), the table the binary builds for that count.
+        extra: more files of the archive (name -> bytes) that the binary does not read, e.g.
+            the plant's resources/drawing.json for the replay.
 
     Returns the new GUID. Raises FreeFloatError naming the FMU and the variable.
     """
@@ -180,6 +183,9 @@ def write_fmu(source: str | os.PathLike, target: str | os.PathLike,
                               compress_type=zipfile.ZIP_DEFLATED)
             zout.writestr(zipfile.ZipInfo(PARAMETER_FILE, date_time=(2026, 1, 1, 0, 0, 0)),
                           pfile, compress_type=zipfile.ZIP_DEFLATED)
+            for name, data in (extra or {}).items():
+                zout.writestr(zipfile.ZipInfo(name, date_time=(2026, 1, 1, 0, 0, 0)), data,
+                              compress_type=zipfile.ZIP_DEFLATED)
     os.replace(tmp, target)
     _check(target)
     return parse_xml_guid(target)

@@ -70,6 +70,7 @@ class Robot:
     ee_xyz: np.ndarray
     ee_rpy: np.ndarray
     notices: tuple[str, ...]
+    drawing: tuple = ()  # shapes.DrawnLink of every URDF link, for the replay
 
     @property
     def n(self) -> int:

@@ -59,7 +59,9 @@ def on_satellite(robot: Robot, base: Body = CHAPTER_BASE,
     placed = mount * first.placement()
     joints = (dataclasses.replace(first, xyz=placed.p, rpy=matrix_to_rpy(placed.R)),
               *robot.joints[1:])
-    return dataclasses.replace(robot, base=Body.of(lumped), joints=joints)
+    drawing = tuple(dataclasses.replace(d, placement=mount * d.placement) if d.body == 0 else d
+                    for d in robot.drawing)
+    return dataclasses.replace(robot, base=Body.of(lumped), joints=joints, drawing=drawing)
 
 
 def _check_physical_for_fmus(robot: Robot) -> None:

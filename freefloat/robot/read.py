@@ -3,7 +3,8 @@ joints, read and checked element by element.
 
 What a URDF reader needs is little (yourdfpy and urdf-parser-py show it): the ``<link>``
 elements with their ``<inertial>``, the ``<joint>`` elements with type, parent, child,
-``<origin>``, ``<axis>``, ``<limit>`` and ``<mimic>``. Everything else (visuals, collisions,
+``<origin>``, ``<axis>``, ``<limit>`` and ``<mimic>``; for the replay only, the simple shapes
+of the visuals and collisions (:mod:`~freefloat.robot.shapes`). Everything else (meshes,
 transmissions, gazebo tags) is ignored. The XML is parsed as every XML file of FreeFloat
 (:func:`freefloat.cosim.loading.archive.parse_xml`: no DTD, no entity expansion, no network),
 and every problem is a :class:`~freefloat.errors.UrdfError` of one line naming the file and
@@ -14,7 +15,7 @@ from __future__ import annotations
 
 import math
 import os
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -23,6 +24,7 @@ from freefloat.cosim.loading.archive import parse_xml
 from freefloat.errors import FreeFloatError, UrdfError
 from freefloat.robot.geometry import Inertia, Placement, inertia_tensor
 from freefloat.robot.model import Limit
+from freefloat.robot.shapes import Shape, link_shapes, materials
 
 JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed", "floating", "planar")
 
@@ -48,6 +50,7 @@ class UrdfModel:
     links: dict[str, Inertia]
     joints: list[UrdfJoint]
     notices: tuple[str, ...] = ()  # the tiny links whose tensor was made consistent
+    shapes: dict[str, tuple[Shape, ...]] = field(default_factory=dict)  # for the replay
 
 
 class _Reader:
@@ -199,6 +202,7 @@ def read_urdf(path: str | os.PathLike) -> UrdfModel:
         raise UrdfError(f"{path.name}: not a URDF file (root element <{root.tag}>, not <robot>)")
     links: dict[str, Inertia] = {}
     problems: dict[str, str] = {}
+    shapes, colors = {}, materials(root)
     for el in root.findall("link"):
         name = el.get("name")
         if not name:
@@ -206,6 +210,7 @@ def read_urdf(path: str | os.PathLike) -> UrdfModel:
         if name in links:
             raise r.error(f"link '{name}'", "defined twice")
         links[name], why = _inertia(r, el)
+        shapes[name] = link_shapes(el, colors)
         if why is not None:
             problems[name] = why
     joints, names = [], set()
@@ -223,4 +228,4 @@ def read_urdf(path: str | os.PathLike) -> UrdfModel:
     if not links:
         raise UrdfError(f"{path.name}: not a URDF robot (no <link>)")
     notices = _consistent(r, links, problems)
-    return UrdfModel(root.get("name") or path.stem, path, links, joints, tuple(notices))
+    return UrdfModel(root.get("name") or path.stem, path, links, joints, tuple(notices), shapes)

@@ -33,6 +33,7 @@ from freefloat.errors import UrdfError
 from freefloat.robot.geometry import Inertia, Placement, axis_angle_matrix, axis_to_z, matrix_to_rpy
 from freefloat.robot.model import Body, Joint, Robot
 from freefloat.robot.read import UrdfJoint, UrdfModel
+from freefloat.robot.shapes import DrawnLink
 
 #: Fewer joints cannot move the end-effector in 6 degrees of freedom.
 MIN_JOINTS = 6
@@ -215,8 +216,10 @@ def reduce_tree(model: UrdfModel, ee: str, ee_offset: Placement | None = None,
     assert ee_body == len(moving)
     joints = tuple(Joint(j.name, frames[k + 1].p, matrix_to_rpy(frames[k + 1].R),
                          Body.of(inertia[k + 1]), j.limit) for k, j in enumerate(moving))
+    drawing = tuple(DrawnLink(name, *where[name], model.shapes.get(name, ()), model.links[name])
+                    for name in model.links)
     return Robot(model.name, model.path, root, ee, Body.of(inertia[0]), joints, oMe.p,
-                 matrix_to_rpy(oMe.R), tuple(notices))
+                 matrix_to_rpy(oMe.R), tuple(notices), drawing)
 
 
 def _frozen(model: UrdfModel, down: dict[str, list[UrdfJoint]],

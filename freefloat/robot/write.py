@@ -5,9 +5,10 @@ the robot with a ``resources/parameters.txt`` and its ``modelDescription.xml`` r
 :mod:`freefloat.robot.fmu_writer`: plant, controller and controller_gj get the robot, of any
 joint count from 6 to 12 (their description is the build's for that count, and the file's
 ``joints`` line makes the binary build the same table at instantiation), the trajectory the
-Table 4 motion; adaptation and sensor are copied as they are. ``freefloat.ssp`` and
-``variants/`` are then generated from those FMUs by the SSP generator, so every parameter set
-carries the robot's numbers. The Table 4 amplitude is the largest that keeps the staged set's
+Table 4 motion; adaptation and sensor are copied as they are. The plant also carries
+``resources/drawing.json``, every URDF link where the replay draws it (DESIGN §14).
+``freefloat.ssp`` and ``variants/`` are then generated from those FMUs by the SSP generator, so
+every parameter set carries the robot's numbers. The Table 4 amplitude is the largest that keeps the staged set's
 run in the workspace, which only a run tells: the trajectory FMU is written again with it.
 """
 
@@ -25,9 +26,12 @@ from freefloat.errors import FreeFloatError, UrdfError
 from freefloat.robot.arrange import Arranged
 from freefloat.robot.fmu_writer import start_values, write_fmu
 from freefloat.robot.model import Robot
+from freefloat.robot.shapes import drawing_json
 
 FMUS = ("plant", "controller", "controller_gj", "adaptation", "trajectory", "sensor")
 ROBOT_FMUS = ("plant", "controller", "controller_gj")
+#: The whole robot as the replay draws it, in the plant FMU (freefloat/robot/shapes.py).
+DRAWING = "resources/drawing.json"
 #: The Table 4 amplitudes tried, largest first (m); the chapter's is the first.
 AMPLITUDES = (0.3, 0.2, 0.15, 0.1, 0.05)
 
@@ -43,10 +47,12 @@ def write(robot: Robot, arranged: Arranged, dist: Path, out: Path,
     out.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(dir=out, prefix=".fmus-") as tmp:
         stage = Path(tmp)
+        drawing = {DRAWING: drawing_json(robot.name, robot.drawing)}
         for name in FMUS:
             if name in ROBOT_FMUS:
                 write_fmu(dist / f"{name}.fmu", stage / f"{name}.fmu", values[name],
-                          joints=robot.n, descriptions=dist / "descriptions")
+                          joints=robot.n, descriptions=dist / "descriptions",
+                          extra=drawing if name == "plant" else None)
             elif name in values:
                 write_fmu(dist / f"{name}.fmu", stage / f"{name}.fmu", values[name])
             else:

@@ -81,6 +81,11 @@ def robot_scene(robot: RobotModel) -> dict:
     if robot.target is not None:
         scene["target"] = {"box": _box(*robot.target.box(), robot.target.com),
                            "mass": robot.target.mass}
+    scene["name"] = robot.name
+    scene["attached"] = [{"name": a.name, "body": a.body, "placement": _matrix(a.placement),
+                          "visuals": [_visual(v) for v in a.visuals],
+                          "box": None if a.box is None else _box(*a.box)}
+                         for a in robot.attached]
     return scene
 
 

@@ -118,11 +118,11 @@ def view_directory(folder: str | Path, ssp: str | Path | None = None,
             except (ValueError, KeyError, TypeError):
                 raise ViewError(f"{params_path}: not a parameters file") from None
         run_robot = robot_of(params, ssp, str(params_path if params else path))
-        robot = robot or run_robot
+        robot = robot or run_robot.with_drawing(ssp, PLANT)
         _check_same(robot, run_robot, name or "run")
         runs.append(sample_run(read_table(path), name or "run", rate=rate, where=str(path)))
     return write_replay(Path(out) if out else folder / "replay.html", robot, runs,
-                        title=f"FreeFloat replay: {folder.name}", rate=rate)
+                        title=named(f"FreeFloat replay: {folder.name}", robot), rate=rate)
 
 
 def view_results(out: str | Path, results: Mapping[str, object], rate: float = DEFAULT_RATE,
@@ -134,6 +134,13 @@ def view_results(out: str | Path, results: Mapping[str, object], rate: float = D
     robot = RobotModel.from_parameters(first.parameters, PLANT)
     for name, r in results.items():
         _check_same(robot, RobotModel.from_parameters(r.parameters, PLANT), name)
+    robot = robot.with_drawing(getattr(first, "archive", None), PLANT)
     runs = [sample_run(r.data, name, (labels or names)[i], rate=rate)
             for i, (name, r) in enumerate(results.items())]
-    return write_replay(Path(out) / "replay.html", robot, runs, title=title, rate=rate)
+    return write_replay(Path(out) / "replay.html", robot, runs, title=named(title, robot),
+                        rate=rate)
+
+
+def named(title: str, robot: RobotModel) -> str:
+    """The page's title with the robot's name, where the archive gave one."""
+    return f"{title}, {robot.name}" if robot.name and robot.name not in title else title

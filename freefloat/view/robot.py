@@ -10,6 +10,7 @@ from a URDF gives the same object with `visual` set where the URDF has visuals.
 
 from __future__ import annotations
 
+import json
 import tempfile
 import zipfile
 from dataclasses import dataclass, field
@@ -22,6 +23,7 @@ from freefloat.errors import ViewError
 from freefloat.robot.geometry import (
     Placement,
     forward_kinematics,
+    inertia_six,
     inertia_tensor,
     quaternion_matrix,
 )
@@ -81,6 +83,60 @@ class TargetBody:
 
 
 @dataclass(frozen=True)
+class Attached:
+    """A URDF link off the chain's capsules (a frozen branch, a locked joint's load, the base's
+    links): drawn on body ``body`` (0 the base, i joint i's link) at ``placement`` (4x4, link
+    frame in that body's frame), with its primitives, else the box of its inertia."""
+    name: str
+    body: int
+    placement: np.ndarray
+    visuals: tuple[Visual, ...] = ()
+    box: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None  # sides, axes, centre (link)
+
+
+def attached_of_drawing(text: bytes | str, joints: int) -> tuple[str, tuple[Attached, ...]]:
+    """The robot's name and every link of a plant's resources/drawing.json
+    (freefloat/robot/shapes.py), checked against the chain's joint count."""
+    try:
+        d = json.loads(text)
+        name, links = str(d["robot"]), d["links"]
+        out = []
+        for link in links:
+            body = int(link["body"])
+            if not 0 <= body <= joints:
+                raise ViewError(f"drawing.json: link '{link['name']}' is on body {body}, the "
+                                f"robot has {joints} joints")
+            visuals = tuple(Visual(v["kind"], np.array(v["origin"], float).reshape(4, 4),
+                                   tuple(v["size"]), color=tuple(v["color"]) if v["color"]
+                                   else None) for v in link["shapes"])
+            box = None
+            tensor = np.array(link["tensor"], float).reshape(3, 3)
+            if not visuals and link["mass"] > 0 and np.linalg.eigvalsh(tensor)[0] > 0:
+                sides, axes = equivalent_box(link["mass"], inertia_six(tensor))
+                box = (sides, axes, np.array(link["com"], float))
+            out.append(Attached(str(link["name"]), body,
+                                np.array(link["placement"], float).reshape(4, 4), visuals, box))
+    except (ValueError, KeyError, TypeError) as e:
+        raise ViewError(f"drawing.json: not a robot drawing ({e})") from None
+    return name, tuple(out)
+
+
+def _drawing(ssp: str | Path, component: str) -> bytes | None:
+    """resources/drawing.json of the component's FMU in an SSP archive, if it has one."""
+    try:
+        with zipfile.ZipFile(ssp) as z:
+            name = f"resources/{component}.fmu"
+            if name not in z.namelist():
+                return None
+            with z.open(name) as f, zipfile.ZipFile(f) as fmu:
+                if "resources/drawing.json" not in fmu.namelist():
+                    return None
+                return fmu.read("resources/drawing.json")
+    except (OSError, zipfile.BadZipFile):
+        return None
+
+
+@dataclass(frozen=True)
 class RobotModel:
     """The chain from the base to the end-effector, as the FMUs model it (DESIGN §2, §13)."""
     base_mass: float
@@ -92,6 +148,18 @@ class RobotModel:
     target: TargetBody | None = None
     source: str = ""                # where the numbers came from, for the page's caption
     extra: dict = field(default_factory=dict)
+    name: str = ""                  # the robot's (its URDF's), for the page's title
+    attached: tuple[Attached, ...] = ()  # the whole robot beyond the chain (drawing.json)
+
+    def with_drawing(self, ssp: str | Path | None, component: str = "plant") -> "RobotModel":
+        """This robot with the name and the links of the archive's plant drawing.json (as it
+        is if the archive has none: dist/'s plant, a user's)."""
+        import dataclasses
+        text = _drawing(ssp, component) if ssp and Path(ssp).is_file() else None
+        if text is None:
+            return self
+        name, attached = attached_of_drawing(text, self.joints)
+        return dataclasses.replace(self, name=name, attached=attached)
 
     @property
     def joints(self) -> int:
@@ -184,4 +252,4 @@ class RobotModel:
                 model = cls.from_model_description(path)
         except (OSError, zipfile.BadZipFile) as e:
             raise ViewError(f"robot model: cannot read {ssp} ({e})") from None
-        return model
+        return model.with_drawing(ssp, component)

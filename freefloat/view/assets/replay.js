@@ -107,7 +107,7 @@
     const mat = (c, opacity) => Object.assign(new THREE.MeshPhongMaterial({ color: c }),
                                               { userData: { opacity } });
     const mats = { base: mat(0xb8bec9, 0.55), link: mat(color, 1), joint: mat(0x39404d, 1),
-                   target: mat(0xe0b040, 0.4) };
+                   target: mat(0xe0b040, 0.4), frozen: mat(0x7d8799, 1) };
     const world = new THREE.Group();
     world.name = "run:" + run.name;
     world.add(axes(0.9)); // longer than the base box's half sides
@@ -127,6 +127,21 @@
       o.add(c);
       return o;
     });
+    // The whole robot (drawing.json): each URDF link on the body it rides on (frozen branches,
+    // locked joints' loads, the base's links), its primitives or its inertia's box; in the
+    // run's colour on a moving link, in grey on the base.
+    const attached = (R.attached || []).map((a) => {
+      const o = new THREE.Object3D();
+      o.matrixAutoUpdate = false;
+      o.matrix.copy(M4(a.placement));
+      o.name = "attached:" + a.name;
+      const m = a.body === 0 ? mats.frozen : mats.link;
+      const shapes = a.visuals.map((vis) => visual(vis, m)).filter(Boolean);
+      if (shapes.length) o.add(...shapes);
+      else if (a.box) o.add(box(a.box, m));
+      (a.body === 0 ? base : bodies[a.body - 1]).add(o);
+      return o;
+    }).filter((o) => o.children.length);
     const ee = placed(world);
     ee.name = "ee:" + run.name;
     ee.add(axes(0.15));
@@ -153,7 +168,7 @@
       }
     }
     base.add(force, torque);
-    return { run, color, world, base, bodies, ee, trailLine, oMee, force, torque,
+    return { run, color, world, base, bodies, attached, ee, trailLine, oMee, force, torque,
              mat: Object.values(mats), k: 0 };
   }
 
@@ -384,6 +399,21 @@
       return new THREE.Vector3().setFromMatrixPosition(M).toArray();
     },
     readout: () => el("readout").innerText,
+    // The links drawn beyond the chain, their visibility, and where one is on the canvas
+    // (pixels from its top left, the centre of its first shape).
+    attached: (r) => views[r].attached.map((o) => o.name.slice("attached:".length)),
+    showAttached(r, visible) {
+      views[r].attached.forEach((o) => { o.visible = visible; });
+      render();
+    },
+    pixelOf(r, name) {
+      scene.updateMatrixWorld(true);
+      const o = views[r].attached.find((a) => a.name === "attached:" + name);
+      const p = new THREE.Vector3().setFromMatrixPosition(o.children[0].matrixWorld)
+        .project(camera);
+      const c = renderer.domElement;
+      return [(p.x + 1) / 2 * c.width, (1 - p.y) / 2 * c.height];
+    },
     // The base wrench arrows as drawn: [force, torque] lengths in m, 0 when hidden.
     arrows: (r) => [views[r].force, views[r].torque].map((a) => (a.visible ? a.line.scale.y +
                                                                    a.cone.scale.y : 0)),
