@@ -8,8 +8,9 @@ joint count from 6 to 12 (their description is the build's for that count, and t
 Table 4 motion; adaptation and sensor are copied as they are. The plant also carries
 ``resources/drawing.json``, every URDF link where the replay draws it (DESIGN §14).
 ``freefloat.ssp`` and ``variants/`` are then generated from those FMUs by the SSP generator, so
-every parameter set carries the robot's numbers. The Table 4 amplitude is the largest that keeps the staged set's
-run in the workspace, which only a run tells: the trajectory FMU is written again with it.
+every parameter set carries the robot's numbers. The Table 4 amplitude is the largest that
+keeps the staged set's run in the workspace, which only a run tells: the trajectory FMU is
+written again with it.
 """
 
 from __future__ import annotations
