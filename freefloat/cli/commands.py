@@ -203,6 +203,8 @@ def table4(args: argparse.Namespace) -> int:
     from freefloat.view.results import view_results, write_parameters
 
     out = output_dir(args.out)
+    if Path(args.ssp).is_dir():  # the --out folder of `freefloat fmus`
+        args.ssp = str(Path(args.ssp) / "freefloat.ssp")
     t = run_table4(args.ssp, out, args.set, step=args.step, stop=args.stop,
                    progress=_progress(args), on_start=starting, sensing=args.sensing,
                    record_extra=REPLAY_RECORD if args.view else (),

@@ -122,7 +122,8 @@ def _build_parser() -> argparse.ArgumentParser:
                                     "composite (and composite_filtered with --sensing "
                                     "realistic); write table4.json, table4.md, CSVs and PNGs.")
     t4.add_argument("--ssp", default=str(DIST_DIR / "freefloat.ssp"),
-                    help="the archive (default: dist/freefloat.ssp of this checkout)")
+                    help="the archive, or the --out folder of `freefloat fmus` (its "
+                         "freefloat.ssp; default: dist/freefloat.ssp of this checkout)")
     t4.add_argument("--sensing", choices=["ideal", "realistic"], default="ideal",
                     help="ideal: the plant's signals (the sensor's identity defaults); "
                          "realistic: resources/sensing_realistic.ssv bound to the sensor, and "

@@ -43,10 +43,10 @@ class Written:
     amplitude: float  # m, of the Table 4 motion
     files: list[Path]
     notices: tuple[str, ...]
-    q0_deg: np.ndarray = None  # the q0 as given or found (deg)
-    q0_how: str = ""           # how q0 was chosen, with its condition numbers
-    direction: np.ndarray = None  # u, the motion's unit direction (6 decimals)
-    satellite: Satellite | None = None  # None: --base-as-is
+    q0_deg: np.ndarray | None = None    # the q0 as given or found (deg)
+    q0_how: str = ""                     # how q0 was chosen, with its condition numbers
+    direction: np.ndarray | None = None  # u, the motion's unit direction (6 decimals)
+    satellite: Satellite | None = None   # None: --base-as-is
 
 
 def read_robot(path: str | os.PathLike, ee: str,

@@ -45,7 +45,7 @@ def _tried(name: str, folder):
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         fmus = clikit.run_cli(["fmus", robotkit.share() / rel, "--ee", ee, "--out", out])
-        t4 = clikit.run_cli(["table4", "--ssp", out / "freefloat.ssp", "--out", out / "table4",
+        t4 = clikit.run_cli(["table4", "--ssp", out, "--out", out / "table4",
                              "--no-progress"]) if fmus.returncode == 0 else None
     runtime = [str(w.message) for w in caught if issubclass(w.category, RuntimeWarning)]
     return {"out": out, "fmus": fmus, "table4": t4, "runtime_warnings": runtime}
