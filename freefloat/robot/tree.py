@@ -57,9 +57,8 @@ def _tree(model: UrdfModel) -> tuple[str, dict[str, UrdfJoint], dict[str, list[U
         down[j.parent].append(j)
     roots = [name for name in model.links if name not in up]
     if len(roots) != 1:
-        listed = ", ".join(f"'{r}'" for r in roots[:5])
-        raise UrdfError(f"{what}: {len(roots)} root links ({listed}): a URDF robot is one tree "
-                        "with one root link")
+        raise UrdfError(f"{what}: {len(roots)} root links ({listed(roots)}): a URDF robot is "
+                        "one tree with one root link")
     seen, todo = set(), [roots[0]]
     while todo:
         link = todo.pop()
