@@ -33,7 +33,8 @@ def write_parameters(out: str | Path, result, name: str | None = None) -> Path:
     result file, for the replay (and for whoever wants to know what was run)."""
     path = parameters_file(Path(out), name)
     text = json.dumps({"variant": result.variant, "start": result.start, "stop": result.stop,
-                       "step": result.step, "parameters": result.parameters}, indent=1)
+                       "step": result.step, "archive": getattr(result, "archive", ""),
+                       "parameters": result.parameters}, indent=1)
     path.write_text(text + "\n", encoding="utf-8")
     return path
 
@@ -111,14 +112,17 @@ def view_directory(folder: str | Path, ssp: str | Path | None = None,
     robot, runs = None, []
     for name, path in results.items():
         params_path = parameters_file(folder, name)
-        params = None
+        params, archive = None, ssp
         if params_path.is_file():
             try:
-                params = json.loads(params_path.read_text(encoding="utf-8"))["parameters"]
+                saved = json.loads(params_path.read_text(encoding="utf-8"))
+                params = saved["parameters"]
             except (ValueError, KeyError, TypeError):
                 raise ViewError(f"{params_path}: not a parameters file") from None
+            if isinstance(saved.get("archive"), str) and Path(saved["archive"]).is_file():
+                archive = saved["archive"]  # the run's own archive draws the whole robot
         run_robot = robot_of(params, ssp, str(params_path if params else path))
-        robot = robot or run_robot.with_drawing(ssp, PLANT)
+        robot = robot or run_robot.with_drawing(archive, PLANT)
         _check_same(robot, run_robot, name or "run")
         runs.append(sample_run(read_table(path), name or "run", rate=rate, where=str(path)))
     return write_replay(Path(out) if out else folder / "replay.html", robot, runs,

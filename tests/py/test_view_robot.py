@@ -106,3 +106,13 @@ def test_the_page_shows_the_other_arm_and_names_the_robot(baxter, tmp_path, repo
             change = np.abs(shown[patch] - hidden[patch]).sum(axis=2)
             assert np.median(change) > 30, (link, shown[i, j], hidden[i, j])
         assert page.errors() == [] and page.requests_off_disk() == []
+
+
+def test_freefloat_view_of_the_run_finds_its_archives_drawing(baxter, tmp_path):
+    """`freefloat view DIR` with no --ssp: parameters.json names the run's archive, whose plant
+    carries the drawing (the default --ssp, dist/'s, has none)."""
+    r = clikit.run_cli(["view", baxter / "run", "--out", tmp_path / "again.html"])
+    assert r.returncode == 0, r.stderr
+    text = (tmp_path / "again.html").read_text()
+    assert "<title>FreeFloat replay: run, baxter</title>" in text
+    assert '"name":"right_wrist"' in text.replace(" ", ""), "the right arm is not in the scene"
