@@ -124,3 +124,28 @@ def test_lock_option_parses_and_replays(tmp_path):
     r = clikit.run_cli(["fmus", SHIPPED["chapter"][0], "--ee", "ee", "--out", tmp_path,
                         "--lock", "joint1"])
     assert r.returncode == 2 and "'joint1' is not JOINT=VALUE" in r.stderr, r.stderr
+
+
+def test_the_printed_line_carries_the_locks_and_freezes():
+    """The one line of choices (freefloat.cli.commands._fmus_replay) with --lock and --freeze
+    as given, parsed back by the command's own parser to the same values."""
+    import shlex
+    import types
+
+    from freefloat.cli import commands
+    from freefloat.cli.main import _build_parser
+    rel, ee = TIAGO
+    path = str(robotkit.share() / rel)
+    argv = ["fmus", path, "--ee", ee, "--out", "out", "--lock", "torso_lift_joint=0.15",
+            "--lock", "head_1_joint=-30", "--freeze", "wheel_left_link"]
+    args = _build_parser().parse_args(argv)
+    p = plan(path, ee, DIST_DIR, locks=dict(args.lock), freeze=args.freeze)
+    t = p.arranged.values["trajectory"]
+    written = types.SimpleNamespace(satellite=p.satellite, q0_deg=p.arranged.configuration.q0_deg,
+                                    amplitude=0.2, direction=[t[f"u[{k}]"] for k in (1, 2, 3)])
+    line = commands._fmus_replay(args, written)
+    again = _build_parser().parse_args(shlex.split(line)[1:])
+    assert again.lock == [("torso_lift_joint", 0.15), ("head_1_joint", -30.0)]
+    assert again.freeze == ["wheel_left_link"] and again.amplitude == 0.2
+    assert again.q0 == list(p.arranged.configuration.q0_deg)
+    assert again.base_mass == 140 and again.base_inertia == [18, 20, 22, 0, 0, 0]
