@@ -218,6 +218,10 @@ def test_chapter_urdf_reproduces_dists_table4(tmp_path, table4_run):
             for c in cols:
                 np.testing.assert_allclose(a[c], b[c], rtol=0, atol=1e-12, err_msg=c)
         assert rms_position_error(a) == pytest.approx(rms_position_error(b), rel=0, abs=1e-12)
+    # ... so `table4` on it keeps the chapter's and the prototype's columns.
+    from freefloat import DIST_DIR
+    from freefloat.report.table4 import is_chapter_robot
+    assert is_chapter_robot(ours(VARIANTS["none"]).parameters, DIST_DIR / "plant.fmu")
     shutil.rmtree(tmp_path / "chapter")
 
 
