@@ -8,9 +8,15 @@ archive's SystemStructure.ssd (run by fmpy), fmpy's simulate_ssp (primed) and be
 Wall time is the stepping loop only (loading and initialization excluded) for every master
 but simulate_ssp, which offers no hook (the whole call; primed start values, see
 tests/py/interop.py: unprimed it fails at the first step). Each master runs --runs times,
-interleaved, and the best run counts (the machine may be shared). cpu is the process CPU time of
-that loop where it runs in this process, of the whole call for ours, libcosim and simulate_ssp
-(loading included), of the child for monolithic: on a shared machine the figure of the work.
+interleaved, and the best run counts (the machine may be shared). cpu is the process CPU time
+(every thread) of that loop where it runs in this process (ours, Ecos, the container), of the
+whole call for libcosim and simulate_ssp (loading included), of the child for monolithic (its
+short set-up included): on a shared machine the figure of the work. Ours is also given for the
+whole call (import excluded, loading included) to show what the loop's figure leaves out.
+
+Then the command a user types: `freefloat run` of the same case (its default outputs) as a
+process, its wall time against the stepping loop's it reports, and ours' loop CPU against the
+monolithic loop's.
 The RMS column (chapter eq. 28) shows that all compute the same case; the Jacobi masters
 (libcosim, Ecos, the container, simulate_ssp) hold the controller's command one step longer,
 so theirs differs slightly. The container does not apply the .ssv bindings, which only restate
@@ -61,6 +67,7 @@ class Run:
     cpu: float | None
     steps: int
     rms: float
+    call_cpu: float | None = None  # ours: the whole call's CPU, loading included
 
 
 def rms_of(e: np.ndarray) -> float:
@@ -69,9 +76,36 @@ def rms_of(e: np.ndarray) -> float:
 
 
 def ours(ssp: Path, stop: float, step: float) -> Run:
-    c0 = time.process_time()  # cpu: the whole call, loading included (a small share)
-    r = simulate(ssp, stop=stop, step=step, record=["controller.e_p"], progress=False)
-    return Run(r.wall_time, time.process_time() - c0, r.steps, rms_position_error(r.data))
+    c0 = time.process_time()
+    with Master(ssp, record=["controller.e_p"]) as m:
+        m.initialize(stop=stop, step=step, progress=False)
+        c1, w1 = time.process_time(), time.perf_counter()
+        m.step_until(stop)
+        wall, cpu = time.perf_counter() - w1, time.process_time() - c1
+        r = m.result()
+    return Run(wall, cpu, r.steps, rms_position_error(r.data), time.process_time() - c0)
+
+
+def cli_run(ssp: Path, runs: int) -> tuple[float, float, float]:
+    """`freefloat run SSP` as a user runs it, best of runs: (process wall, the stepping loop's
+    wall it prints, process CPU). Byte-compiled modules kept (in a temporary prefix) as a
+    user's installation keeps them, whatever this environment says."""
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+    best = (math.inf, math.inf, math.inf)
+    with tempfile.TemporaryDirectory(prefix="ff-bench-run-") as tmp:
+        env["PYTHONPYCACHEPREFIX"] = str(Path(tmp) / "pycache")
+        cmd = [sys.executable, "-m", "freefloat", "run", str(ssp), "--out", str(Path(tmp) / "o"),
+               "--no-progress"]
+        for k in range(runs + 1):  # the first run byte-compiles the package: not counted
+            c0, w0 = os.times(), time.perf_counter()
+            out = subprocess.run(cmd, check=True, capture_output=True, text=True, env=env,
+                                 cwd=ROOT).stdout
+            wall, c1 = time.perf_counter() - w0, os.times()
+            loop = float(out.split(" in ", 1)[1].split(" s", 1)[0])
+            cpu = c1.children_user - c0.children_user + c1.children_system - c0.children_system
+            if k and wall < best[0]:
+                best = (wall, loop, cpu)
+    return best
 
 
 def libcosim(ssp: Path, stop: float, step: float) -> Run:
@@ -223,6 +257,7 @@ def main(argv: list[str] | None = None) -> int:
                 if name not in best or r.wall < best[name].wall:
                     best[name] = r
         rows = breakdown(ssp, args.stop, args.step)
+        cli = cli_run(ssp, args.runs)
         t4 = table4_walls(ssp, args.stop, args.step, args.runs)
     finally:
         shutil.rmtree(work, ignore_errors=True)
@@ -237,6 +272,13 @@ def main(argv: list[str] | None = None) -> int:
         cpu = f"{r.cpu:8.2f}" if r.cpu is not None else f"{'-':>8s}"
         print(f"{name:28s} {r.steps:7d} {r.wall:9.3f} {cpu} {rate:9.0f} "
               f"{rate / (base.steps / base.wall):7.2f}x {r.rms:12.9f}")
+    mono = best["monolithic C++ (no FMI)"]
+    print(f"\nours, CPU: the loop {base.cpu:.3f} s = {base.cpu / mono.cpu:.2f}x the monolithic "
+          f"loop's {mono.cpu:.3f} s (the whole call, loading included: {base.call_cpu:.3f} s)")
+    wall, loop, cpu = cli
+    print(f"`freefloat run` (default outputs), best of {args.runs}: {wall:.3f} s of process "
+          f"wall time = {wall / loop:.2f}x the stepping loop's {loop:.2f} s it reports "
+          f"(process CPU {cpu:.3f} s)")
     print("\nours, µs per macro step (one run with timed FMU calls):")
     for key, us in rows:
         print(f"  {key:28s} {us:8.2f}")

@@ -22,13 +22,6 @@ from freefloat.report.analysis import (
     rms_position_error,
     true_pi,
 )
-from freefloat.report.plots import (
-    plot_changes,
-    plot_errors,
-    plot_estimates,
-    plot_result,
-    plot_trajectory,
-)
 from freefloat.report.table4 import FIGURE_POINTS, run_table4
 
 
@@ -74,6 +67,8 @@ def recording(args: argparse.Namespace, out: Path, stem: str = "result") -> Reco
 
 def _figures(data, parameters: dict, out: Path) -> list[Path]:
     """The Table 4 figures when the run has their columns, else a generic plot."""
+    from freefloat.report.plots import plot_errors, plot_estimates, plot_result, plot_trajectory
+
     files = []
     try:
         files.append(out / "trajectory.png")
@@ -99,8 +94,11 @@ def replacements(args: argparse.Namespace) -> dict[str, str]:
     return out
 
 
-def notices(check: Check | None) -> None:
-    """What a user should know of a replacement that passed its check, on stderr."""
+def notices(check: Check | None, system=None) -> None:
+    """What a user should know of a replacement that passed its check, and of inputs that a
+    parameter leaves unread or reads unconnected (the bound system's notices), on stderr."""
+    for line in getattr(system, "notices", ()):
+        print(f"notice: {line}", file=sys.stderr)
     if check is None:
         return
     for r in group(check.rows, by_unit=False):
@@ -128,7 +126,7 @@ def run(args: argparse.Namespace) -> int:
         with Master(args.ssp, args.variant, args.set, _record(args.record, args.view),
                     replace=replacements(args), isolate=args.isolate,
                     timeout=args.timeout) as m:
-            notices(m.check)
+            notices(m.check, m.system)
             r = m.run(stop=args.stop, step=args.step, progress=_progress(args),
                       scenario=args.scenario, recording=recording(args, out),
                       real_time=args.real_time)
@@ -140,12 +138,9 @@ def run(args: argparse.Namespace) -> int:
         if kept:
             e.args = (f"{e}{kept}",)  # the same error, its one line saying where they are
         raise
-    data = r.table(max_points=FIGURE_POINTS)
     files = [f for f in r.files if f.suffix != ".json"] + [write_parameters(out, r)]
-    files += _figures(data, r.parameters, out)
-    if r.changed:
-        files.append(out / "scenario.png")
-        plot_changes(data, r.changed, files[-1])
+    if args.plots:  # figures when asked: drawing them takes longer than the run's loop
+        files += _plots(r, out)
     if args.view:
         files.append(view_results(out, {"run": r}, rate=args.view_rate,
                                   title=f"FreeFloat replay: {r.variant}", labels=[r.variant]))
@@ -161,6 +156,18 @@ def run(args: argparse.Namespace) -> int:
         print(f"warning: parameter matches no FMU variable (ignored): {line}", file=sys.stderr)
     print("wrote " + ", ".join(str(f) for f in files))
     return 0
+
+
+def _plots(r, out: Path) -> list[Path]:
+    """run --plots: the figures from the result's rows, sampled."""
+    data = r.table(max_points=FIGURE_POINTS)
+    files = _figures(data, r.parameters, out)
+    if r.changed:
+        from freefloat.report.plots import plot_changes
+
+        files.append(out / "scenario.png")
+        plot_changes(data, r.changed, files[-1])
+    return files
 
 
 def _rms_line(r) -> str:
@@ -219,8 +226,13 @@ def table4(args: argparse.Namespace) -> int:
 
 
 def view(args: argparse.Namespace) -> int:
+    from freefloat.errors import ViewError
     from freefloat.view.results import view_directory
 
+    if not Path(args.dir).is_dir():
+        raise ViewError(f"{args.dir}: no such directory" if not Path(args.dir).exists() else
+                        f"{args.dir}: not a directory (give the --out directory of run or "
+                        "table4)")
     path = view_directory(args.dir, args.ssp, rate=args.rate, out=args.out)
     print(f"wrote {path} ({path.stat().st_size / 1e6:.1f} MB)")
     return 0
@@ -292,6 +304,17 @@ def fmus(args: argparse.Namespace) -> int:
     r = w.robot
     print(f"{r.name}: {r.n} joints from '{r.base_link}' to '{r.ee_link}', base "
           f"{r.base.mass:g} kg, q0 = ({degrees(w.q0)}) deg, Table 4 amplitude {w.amplitude:g} m")
-    print(f"wrote {len(w.files)} files to {out}: " + ", ".join(
-        str(f.relative_to(out)) for f in w.files if f.parent == out))
+    print(f"wrote {len(w.files)} files to {out}: " + _listing(out, w.files))
     return 0
+
+
+def _listing(out: Path, files: list[Path]) -> str:
+    """The files at the top of out by name, those in its folders counted per folder (so that
+    the count said and the names listed agree)."""
+    top = [str(f.relative_to(out)) for f in files if f.parent == out]
+    below: dict[str, int] = {}
+    for f in files:
+        if f.parent != out:
+            folder = f.relative_to(out).parts[0]
+            below[folder] = below.get(folder, 0) + 1
+    return ", ".join(top + [f"{d}/ ({n} file{'s' if n != 1 else ''})" for d, n in below.items()])

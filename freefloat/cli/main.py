@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import difflib
 import math
 import shlex
 import sys
@@ -30,6 +31,20 @@ def _count(text: str) -> int:
     if value < 1:
         raise argparse.ArgumentTypeError(f"'{text}' is not a positive integer")
     return value
+
+
+def _cases(text: str) -> int | list[int]:
+    """--cases: N (the first N cases) or a selection 'i,j,k-l' (case numbers from 0)."""
+    if text.strip().isdigit():
+        return _count(text)
+    picked: list[int] = []
+    for part in text.split(","):
+        a, sep, b = part.strip().partition("-")
+        if not a.isdigit() or (sep and not b.isdigit()) or (sep and int(b) < int(a)):
+            raise argparse.ArgumentTypeError(f"'{text}' is not N or a list of case numbers "
+                                             "and ranges such as 0,3,10-12")
+        picked += range(int(a), int(b or a) + 1)
+    return list(dict.fromkeys(picked))
 
 
 def _replacement(text: str) -> tuple[str, str]:
@@ -76,12 +91,27 @@ def _common(p: argparse.ArgumentParser, out: str) -> None:
     _isolate_options(p)
 
 
-def _recording(p: argparse.ArgumentParser) -> None:
+def _recording(p: argparse.ArgumentParser, default: str = "both") -> None:
     p.add_argument("--record-interval", type=_positive, metavar="DT",
                    help="record every DT s (a whole number of steps; default every point); "
                         "the RMS of eq. 28 stays over every point")
-    p.add_argument("--format", choices=["csv", "parquet", "both"], default="both",
-                   help="result files: result.csv, result.parquet or both (default both)")
+    p.add_argument("--format", choices=["csv", "parquet", "both"], default=default,
+                   help=f"result files: result.csv, result.parquet or both (default {default})")
+
+
+#: What `--variant` takes beside the .ssd names (freefloat.cosim.loading.archive.ALIASES).
+VARIANT_HELP = ("the variant: a law (none, gradient, composite, composite_filtered) or gj, or "
+                "the .ssd name inside the archive (default SystemStructure, the gradient law)")
+SSP = str(DIST_DIR / "freefloat.ssp")
+
+EPILOG = """\
+where to start:
+  freefloat run                      the gradient law's 20 s case (dist/freefloat.ssp)
+  freefloat run --variant composite --plots --format both
+                                     another law, with its figures and result.csv
+  freefloat table4                   the chapter's Table 4: the three laws side by side
+  freefloat COMMAND --help           the options of a command
+The README's first screen shows these and where to go next."""
 
 
 def _view_options(p: argparse.ArgumentParser) -> None:
@@ -94,17 +124,18 @@ def _view_options(p: argparse.ArgumentParser) -> None:
 
 def _build_parser() -> argparse.ArgumentParser:
     # The package's one-line summary: this module's docstring is for readers of the code.
-    parser = _Parser(prog="freefloat",
-                     description=freefloat.__doc__.splitlines()[0])
+    parser = _Parser(prog="freefloat", description=freefloat.__doc__.splitlines()[0],
+                     epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--version", action="version", version=f"freefloat {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
     run = sub.add_parser("run", help="run one variant of an SSP archive",
                          description="Run one system structure of an SSP archive and write "
-                                     "DIR/result.parquet, result.csv and plots.")
-    run.add_argument("ssp", help="the .ssp archive, e.g. dist/freefloat.ssp")
-    run.add_argument("--variant", metavar="NAME",
-                     help="the .ssd inside the archive (default SystemStructure)")
+                                     "DIR/result.parquet and result.json (result.csv with "
+                                     "--format csv or both, figures with --plots).")
+    run.add_argument("ssp", nargs="?", default=SSP,
+                     help="the .ssp archive (default: dist/freefloat.ssp of this checkout)")
+    run.add_argument("--variant", metavar="NAME", help=VARIANT_HELP)
     _common(run, "out/run")
     run.add_argument("--record", action="append", metavar="NAME",
                      help="record only these outputs (component.variable, array names or "
@@ -112,7 +143,10 @@ def _build_parser() -> argparse.ArgumentParser:
     run.add_argument("--scenario", metavar="FILE",
                      help="an OSP scenario file (.json, .yml, .yaml): override, bias and reset "
                           "events at given times; its 'end' is the stop time unless --stop")
-    _recording(run)
+    _recording(run, default="parquet")
+    run.add_argument("--plots", action="store_true",
+                     help="also draw the figures: trajectory.png, error.png, estimates.png "
+                          "(result.png for another system) and scenario.png")
     run.add_argument("--real-time", type=_positive, nargs="?", const=1.0, metavar="FACTOR",
                      help="pace the run: simulated time follows the wall clock times FACTOR "
                           "(default 1); the numbers are those of the free run")
@@ -121,7 +155,7 @@ def _build_parser() -> argparse.ArgumentParser:
                         description="Run the Table 4 scenario for the laws none, gradient and "
                                     "composite (and composite_filtered with --sensing "
                                     "realistic); write table4.json, table4.md, CSVs and PNGs.")
-    t4.add_argument("--ssp", default=str(DIST_DIR / "freefloat.ssp"),
+    t4.add_argument("--ssp", default=SSP,
                     help="the archive (default: dist/freefloat.ssp of this checkout)")
     t4.add_argument("--sensing", choices=["ideal", "realistic"], default="ideal",
                     help="ideal: the plant's signals (the sensor's identity defaults); "
@@ -134,16 +168,16 @@ def _build_parser() -> argparse.ArgumentParser:
                         description="Print the compatibility table of --replace FMUs in a "
                                     "variant (every connection matched by name, causality, "
                                     "type and unit) and the variants they can run in.")
-    ck.add_argument("ssp", help="the .ssp archive, e.g. dist/freefloat.ssp")
-    ck.add_argument("--variant", metavar="NAME",
-                    help="the .ssd inside the archive (default SystemStructure)")
+    ck.add_argument("ssp", nargs="?", default=SSP,
+                    help="the .ssp archive (default: dist/freefloat.ssp of this checkout)")
+    ck.add_argument("--variant", metavar="NAME", help=VARIANT_HELP)
     _replace_option(ck)
     vw = sub.add_parser("view", help="write the 3D replay of a result directory",
                         description="Write DIR/replay.html: the runs of a result directory "
                                     "(of run or table4) replayed in 3D, one self-contained "
                                     "file that opens offline in a browser.")
     vw.add_argument("dir", metavar="RESULT_DIR", help="the --out directory of run or table4")
-    vw.add_argument("--ssp", default=str(DIST_DIR / "freefloat.ssp"),
+    vw.add_argument("--ssp", default=SSP,
                     help="the archive whose plant start values draw the robot when the "
                          "directory has no parameters file (default: dist/freefloat.ssp)")
     vw.add_argument("--rate", type=_positive, default=30.0, metavar="FPS",
@@ -166,6 +200,9 @@ def _build_parser() -> argparse.ArgumentParser:
     sw.add_argument("--batch", type=_count, metavar="K",
                     help="runs per Dask task (default: the study's batch, else about a second "
                          "of runs a task, from the run times measured)")
+    sw.add_argument("--cases", type=_cases, metavar="N|LIST",
+                    help="run only some cases: the first N, or a list of case numbers and "
+                         "ranges from 0 (e.g. 0,3,10-12)")
     sw.add_argument("--no-progress", action="store_true", help="no progress bar")
     _fmus_parser(sub)
     return parser
@@ -223,11 +260,32 @@ COMMANDS: dict[str, str] = {"run": "run", "table4": "table4", "sweep": "sweep", 
                             "check": "check", "fmus": "fmus"}
 
 
+def _subparser(parser: argparse.ArgumentParser, command: str) -> argparse.ArgumentParser:
+    action = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    return action.choices[command]
+
+
+def _unknown(parser: argparse.ArgumentParser, command: str, extra: list[str]) -> None:
+    """Exits naming the arguments the command does not take, each option with the closest
+    one it has ("did you mean --variant?")."""
+    sub = _subparser(parser, command)
+    options = [o for a in sub._actions for o in a.option_strings if o.startswith("--")]
+    said = []
+    for arg in extra:
+        name = arg.split("=", 1)[0]
+        close = difflib.get_close_matches(name, options, n=1, cutoff=0.6) \
+            if name.startswith("-") else []
+        said.append(f"{arg} (did you mean {close[0]}?)" if close else arg)
+    sub.error(f"unrecognized arguments: {' '.join(said)}")
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``freefloat`` console script; returns the process exit code."""
     parser = _build_parser()
     argv = list(sys.argv[1:] if argv is None else argv)
-    args = parser.parse_args(argv)
+    args, extra = parser.parse_known_args(argv)
+    if extra:
+        _unknown(parser, args.command, extra)
     args.command_line = shlex.join(["freefloat", *map(str, argv)])  # for the result's metadata
     from freefloat.errors import FreeFloatError
     try:
@@ -237,8 +295,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 1
     except KeyboardInterrupt:  # Ctrl-C: the command said what it kept
         return 130
+    except BrokenPipeError:  # `freefloat run | head`: the reader has what it wanted
+        sys.stderr.close()
+        return 141
     except OSError as e:  # a file that vanished or cannot be written, mid-run
-        print(f"freefloat: error: {e.filename or ''}: {e.strerror or e}", file=sys.stderr)
+        where = f"{e.filename}: " if e.filename else ""
+        print(f"freefloat: error: {where}{e.strerror or e}", file=sys.stderr)
         return 1
 
 

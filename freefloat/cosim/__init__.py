@@ -24,3 +24,12 @@ files) and ``freefloat.errors``. It imports nothing from ``freefloat.study``,
 in the list below (tests/py/test_layout.py walks every module's imports to keep it so):
 isolation, loading, changes, recording, stepping; ``master`` and ``access`` import any.
 """
+
+import os as _os
+
+# One BLAS thread (unless the user chose otherwise, before numpy is loaded): the engine's
+# numpy work is on vectors of a few hundred values, where OpenBLAS's pool only spins, burning
+# a second core through the import and the loading (bench/bench_master.py prints CPU beside
+# wall time); a study runs one process per core and would pay it in every one.
+for _name in ("OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    _os.environ.setdefault(_name, "1")

@@ -17,16 +17,16 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Mapping, Sequence
 
-from freefloat.cosim.loading.archive import SspArchive
+from freefloat.cosim.loading.archive import ALIASES, SspArchive
+from freefloat.cosim.loading.pipeline import check_replacements
 from freefloat.cosim.loading.ssp import parameter_values
 from freefloat.cosim.master import Recording, SimulationResult, StreamedResult, simulate
-from freefloat.errors import ParameterError
+from freefloat.errors import ParameterError, ReplaceError
 from freefloat.report.analysis import E_P, rms_of_run, true_pi
 from freefloat.report.plots import plot_errors, plot_estimates, plot_trajectory, write_csv
 
 #: law -> variant (.ssd) of dist/freefloat.ssp
-VARIANTS = {"none": "NoAdaptation", "gradient": "SystemStructure", "composite": "Composite",
-            "composite_filtered": "CompositeFiltered"}
+VARIANTS = {law: ALIASES[law] for law in ("none", "gradient", "composite", "composite_filtered")}
 #: sensing -> (parameter set bound to the sensor component, or None: its identity defaults;
 #: the laws of the table)
 SENSING = {"ideal": (None, ("none", "gradient", "composite")),
@@ -92,6 +92,17 @@ def sensing_overrides(ssp: str | Path, sensing: str) -> list[str]:
         return [f"{SENSOR}.{name}={value}" for name, value in parameter_values(archive, rel)]
 
 
+def check_every_law(ssp: str | Path, laws: Sequence[str],
+                    replace: Mapping[str, str | Path]) -> None:
+    """The replacements checked in every law's variant before the first run: a table that
+    would stop at its second law leaves nothing behind (ReplaceError with that check)."""
+    for law in laws:
+        check, _ = check_replacements(ssp, VARIANTS[law], replace)
+        if check.errors:
+            raise ReplaceError(f"{check.variant}: {check.summary()} (law {law}; nothing was "
+                               "run: --replace is checked in every law's variant first)", check)
+
+
 def run_table4(ssp: str | Path, out: str | Path, overrides: Sequence[str] = (),
                step: float | None = None, stop: float | None = None,
                progress: bool | None = None,
@@ -118,6 +129,8 @@ def run_table4(ssp: str | Path, out: str | Path, overrides: Sequence[str] = (),
             or not); None: in memory, written to result_<law>.csv after the run.
     """
     overrides = sensing_overrides(ssp, sensing) + list(overrides)
+    if replace:
+        check_every_law(ssp, SENSING[sensing][1], replace)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     results, files = {}, []

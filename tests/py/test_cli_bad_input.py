@@ -59,7 +59,19 @@ CASES = [
     ("set not settable", ["run", "{ok}", "--set", "a.y=1"], ["'a.y'", "cannot be set"]),
     ("bad enumeration value", ["run", "{freefloat}", "--stop", "0.002", "--set",
                                "plant.actuation=7"],
-     ["actuation = 7 from --set plant.actuation=7", "not an item of enumeration"]),
+     ["--set plant.actuation=7: '7' is not an item of 'plant.actuation'",
+      "(Actuation: acceleration = 1, torque = 2, servo = 3)"]),
+    ("enumeration item's case", ["run", "{freefloat}", "--stop", "0.002", "--set",
+                                 "plant.actuation=Torque"],
+     ["'Torque' is not an item of 'plant.actuation' (did you mean 'torque'? Actuation: "]),
+    ("twins set both", ["run", "{freefloat}", "--stop", "0.002", "--set",
+                        "plant.actuation_code=2", "--set", "plant.actuation=torque"],
+     ["--set plant.actuation=torque: plant.actuation_code is set too", "give one of them"]),
+    ("option typo", ["run", "{ok}", "--varient", "Lag"],
+     ["unrecognized arguments: --varient (did you mean --variant?)"]),
+    ("an FMU as the archive", ["run", "{probe}"],
+     ["fmi_probe.fmu: this is an FMU, not an SSP archive", "--replace COMPONENT="]),
+    ("view of no directory", ["view", "{ok}.gone"], ["ok.ssp.gone: no such directory"]),
     ("record nothing", ["run", "{ok}", "--record", "nothing"], ["match no output"]),
     ("unknown variant", ["run", "{ok}", "--variant", "Gone"], ["no variant 'Gone.ssd'"]),
     ("missing archive", ["run", "{ok}.gone"], ["no such SSP file"]),
@@ -106,7 +118,8 @@ def _argv(tmp_path: Path, inputs, args) -> list[str]:
     argv = [a.format(**{k: str(v) for k, v in inputs.items()}) for a in args]
     if "--out" not in argv and argv[0] in ("run", "table4"):
         argv += ["--out", str(tmp_path / "out")]
-    return argv + (["--no-progress"] if argv[0] != "check" else [])  # check shows no progress
+    # check and view show no progress
+    return argv + (["--no-progress"] if argv[0] not in ("check", "view") else [])
 
 
 @pytest.mark.parametrize("args, fragments", [c[1:] for c in CASES], ids=[c[0] for c in CASES])
@@ -121,7 +134,7 @@ def test_bad_input_is_one_line_and_writes_nothing_outside(tmp_path, inputs, args
 
 
 @pytest.mark.parametrize("case", ["zip bomb", "set unknown", "unknown option",
-                                  "check without fmu"])
+                                  "check without fmu", "option typo", "an FMU as the archive"])
 def test_bad_input_through_the_real_process(tmp_path, inputs, case):
     """The same in `python -m freefloat` with TMPDIR set: exit status and stderr as a shell
     sees them (a few cases: the table above runs in the test process)."""

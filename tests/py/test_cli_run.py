@@ -30,7 +30,7 @@ def test_run_with_every_option(lag_ssp: Path, tmp_path: Path):
     out = tmp_path / "out"
     r = _cli("run", str(lag_ssp), "--variant", "Lag", "--stop", "0.5", "--step", "0.05",
              "--set", "a.k=3", "--set", "b.tau=0.25", "--record", "a.x", "--record", "b",
-             "--out", str(out), "--no-progress")
+             "--format", "both", "--plots", "--out", str(out), "--no-progress")
     assert r.returncode == 0, r.stderr
     assert "Lag.ssd: 10 steps of 0.05 s to t = 0.5 s" in r.stdout
     lines = (out / "result.csv").read_text().splitlines()
@@ -68,7 +68,8 @@ def test_missing_archive(tmp_path: Path):
 def test_recorded_subset_keeps_the_figures_it_has_columns_for(ssp: Path, tmp_path: Path):
     out = tmp_path / "sub"
     r = _cli("run", str(ssp), "--stop", "0.01", "--record", "plant.ee.r", "--record",
-             "trajectory.ref.r", "--out", str(out), "--no-progress")
+             "trajectory.ref.r", "--format", "both", "--plots", "--out", str(out),
+             "--no-progress")
     assert r.returncode == 0, r.stderr
     # the path figure has its columns, the error figure too (|e_p| from the two positions, as
     # for a controller without e_p), the estimates' figure has not: the generic plot instead

@@ -113,7 +113,7 @@ def test_an_isolated_fmu_error_reads_as_in_this_process(tmp_path, probe_fmu, cas
 def test_run_command_keeps_the_partial_result(freefloat_ssp, misbehaving, tmp_path):
     r = run_cli(["run", freefloat_ssp, "--variant", "NoAdaptation", "--stop", "1.2", "--step",
                  str(STEP), "--replace", f"controller={misbehaving('segfault')}", "--isolate",
-                 "--out", tmp_path, "--no-progress"])
+                 "--format", "csv", "--out", tmp_path, "--no-progress"])
     assert r.returncode == 1
     last = r.stderr.strip().splitlines()[-1]
     assert last.startswith("freefloat: error: fmi2DoStep: component 'controller' crashed at "

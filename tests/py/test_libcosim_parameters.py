@@ -73,3 +73,15 @@ def test_trajectory_shape_code_from_libcosim(dist_fmu):
     _, line = libcosim_run(dist_fmu("trajectory"), {}, {}, refs, stop=2.0)
     _, circle = libcosim_run(dist_fmu("trajectory"), {"shape_code": 3}, {}, refs, stop=2.0)
     assert np.linalg.norm(line - circle) > 1e-3, (line, circle)
+
+
+def test_plant_limits_mode_code_from_libcosim(dist_fmu):
+    # limits.mode is the fourth Enumeration: its twin limits.mode_code set from libcosim
+    # saturates the joint torque at limits.effort (10 N.m against the 50 N.m pushed), so the
+    # joint speeds up about 5 times less than with the limits ignored (mode 1, the default);
+    # a factor above 3 leaves room for the coupling of the other joints and the base.
+    push = {"tau[1]": 50.0, "limits.effort[1]": 10.0}
+    _, ignored = libcosim_run(dist_fmu("plant"), {"actuation_code": 2}, push, ["qd[1]"])
+    _, clipped = libcosim_run(dist_fmu("plant"), {"actuation_code": 2, "limits.mode_code": 2},
+                              push, ["qd[1]"])
+    assert abs(clipped[0]) > 1e-4 and abs(ignored[0]) > 3 * abs(clipped[0]), (ignored, clipped)

@@ -208,7 +208,8 @@ def test_rms_from_reference_and_position_equals_that_of_e_p(table4_run):
 
 def test_run_prints_the_rms_of_a_controller_without_e_p(freefloat_ssp, example_fmu, tmp_path):
     r = run_cli(["run", freefloat_ssp, "--variant", "NoAdaptation", "--stop", "0.05",
-                 "--replace", f"controller={example_fmu}", "--out", tmp_path, "--no-progress"])
+                 "--replace", f"controller={example_fmu}", "--format", "csv", "--plots",
+                 "--out", tmp_path, "--no-progress"])
     assert r.returncode == 0, r.stderr
     assert "position RMS error (eq. 28, from trajectory.ref.r - plant.ee.r)" in r.stdout
     assert "notice: NoAdaptation: controller.eta[1..6]: idle" in r.stderr

@@ -415,7 +415,8 @@ def test_freefloat_run_on_the_written_set(arm_set, tmp_path):
     _, out, _ = arm_set
     r = clikit.run_cli(["run", str(out / "freefloat.ssp"), "--stop", "10", "--no-progress",
                         "--scenario", str(ROOT / "scenarios" / "ft_bias_step.json"),
-                        "--set", "plant.target.mass=60", "--out", str(tmp_path / "run")])
+                        "--set", "plant.target.mass=60", "--format", "csv",
+                        "--out", str(tmp_path / "run")])
     assert r.returncode == 0, r.stderr
     with open(tmp_path / "run" / "result.csv") as f:
         rows = list(csv.reader(f))

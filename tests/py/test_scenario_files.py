@@ -166,7 +166,7 @@ def test_cli_run_with_a_scenario(dist_dir: Path, tmp_path: Path):
     out = tmp_path / "out"
     cmd = ["run", str(dist_dir / "freefloat.ssp"),
            "--scenario", str(tmp_path / "pulse.yml"), "--record", "plant.momentum",
-           "--out", str(out), "--no-progress"]
+           "--format", "csv", "--plots", "--out", str(out), "--no-progress"]
     p = run_cli(cmd, cwd=ROOT)
     assert p.returncode == 0, p.stderr
     assert "50 steps of 0.001 s to t = 0.05 s" in p.stdout  # end: the stop time

@@ -98,7 +98,8 @@ def test_view_needs_the_base_pose(tmp_path: Path):
 def test_run_with_a_narrow_record_and_view(freefloat_ssp, tmp_path: Path):
     out = tmp_path / "run"
     r = run_cli(["run", freefloat_ssp, "--variant", "Composite", "--stop", "2", "--record",
-                 "controller.e_p", "--view", "--view-rate", "10", "--out", out, "--no-progress"])
+                 "controller.e_p", "--view", "--view-rate", "10", "--format", "both", "--out", out,
+                 "--no-progress"])
     assert r.returncode == 0, r.stderr
     names = read_table(out / "result.csv").dtype.names
     for col in ("plant.base.r[3]", "plant.base.quat[4]", "plant.q[7]", "controller.e_p[1]"):

@@ -17,6 +17,7 @@ import stat
 import tempfile
 import zipfile
 import zlib
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
@@ -277,15 +278,33 @@ def needed_to_run(rel: str) -> bool:
             or rel.startswith("resources/"))
 
 
+#: The variants of FreeFloat's archive by the law (or controller) they run: `--variant
+#: gradient` is SystemStructure.ssd. An archive's own .ssd of that name comes first; an archive
+#: of one variant (dist/variants/*.ssp: that variant as its SystemStructure.ssd) has none.
+ALIASES = {"none": "NoAdaptation", "gradient": "SystemStructure", "composite": "Composite",
+           "composite_filtered": "CompositeFiltered", "gj": "GeneralizedJacobian"}
+
+
 def variant_file(archive: SspArchive, variant: str | None) -> str:
-    """The .ssd file name of a variant (default SystemStructure.ssd); raises listing them."""
+    """The .ssd file name of a variant (default SystemStructure.ssd), an alias of ALIASES
+    resolved; raises listing them (or saying that the file is an FMU, not an archive)."""
     name = variant or DEFAULT_SSD
     if not name.endswith(".ssd"):
         name += ".ssd"
+    there = archive.variants()
+    aliases = {a: v for a, v in ALIASES.items() if v in there} if len(there) > 1 else {}
+    if not (archive.dir / name).is_file() and variant in aliases:
+        name = aliases[variant] + ".ssd"
     # Only the archive's root-level files: a name with a path could reach outside it.
     if "/" in name or "\\" in name or not (archive.dir / name).is_file():
+        if not there and (archive.dir / "modelDescription.xml").is_file():
+            raise SspError(f"{archive.path.name}: this is an FMU, not an SSP archive (run an "
+                           "archive such as dist/freefloat.ssp, or this FMU in one with "
+                           f"--replace COMPONENT={archive.path})")
+        laws = ", ".join(f"{a} ({v})" for a, v in aliases.items())
         raise SspError(f"{archive.path.name}: no variant '{name}' (available: "
-                       f"{', '.join(archive.variants()) or 'none'})")
+                       f"{', '.join(there) or 'none'}" + (f"; by law: {laws}" if laws else "")
+                       + ")")
     return name
 
 
@@ -314,9 +333,15 @@ def open_variant(archive: SspArchive, variant: str | None = None,
         validate(opened.sets[src], "SystemStructureParameterValues.xsd", src)
     if fmus:
         comps = tree.getroot().findall("ssd:System/ssd:Elements/ssd:Component", _SSD_NS)
-        for k, c in enumerate(comps):
-            if c.get("type", FMU_TYPE) == FMU_TYPE and c.get("name") not in opened.fmus:
-                opened.fmus[c.get("name")] = _open_fmu(archive, name, k, c)
+        todo = [(k, c) for k, c in enumerate(comps)
+                if c.get("type", FMU_TYPE) == FMU_TYPE and c.get("name") not in opened.fmus]
+        # In threads: inflating the binaries (zlib) releases the GIL, and it is most of the
+        # time a run takes to load. Each FMU gets a directory of its own; the first error
+        # (in the SSD's order) is raised.
+        with ThreadPoolExecutor(max_workers=min(4, len(todo) or 1)) as pool:
+            done = [pool.submit(_open_fmu, archive, name, k, c) for k, c in todo]
+        for (_, c), f in zip(todo, done):
+            opened.fmus[c.get("name")] = f.result()
     return opened
 
 

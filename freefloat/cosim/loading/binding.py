@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING, Mapping, Sequence
 from fmpy import read_model_description
 from fmpy.model_description import ModelDescription, ModelVariable
 
-from freefloat.cosim.loading import units
+from freefloat.cosim.loading import modes, units
 from freefloat.errors import ParameterError, SspError, UnitError
 
 if TYPE_CHECKING:  # the earlier stages' types: this stage reads what they hand on
@@ -78,6 +78,7 @@ class BoundSystem:
     default_step: float | None   # smallest DefaultExperiment stepSize of the FMUs
     ignored: list[str]           # bound parameters that match no FMU variable (SSP: ignored)
     isolation: object = None     # isolate.Isolation: which FMUs run in a process of their own
+    notices: list[str] = field(default_factory=list)  # modes.notices: inputs read or not
 
 
 def load_components(opened: OpenedVariant, spec: SystemSpec) -> dict[str, FmuComponent]:
@@ -165,7 +166,7 @@ def bind(opened: OpenedVariant, spec: SystemSpec,
     steps = [c.md.defaultExperiment.stepSize for c in comps.values()
              if c.md.defaultExperiment is not None and c.md.defaultExperiment.stepSize]
     return BoundSystem(spec, comps, transfers, min(map(float, steps)) if steps else None,
-                       ignored)
+                       ignored, notices=modes.notices(comps, transfers))
 
 
 def _transfer(spec: SystemSpec, conn, con_units) -> Transfer:
@@ -209,6 +210,8 @@ def _typed_value(comp: FmuComponent, name: str, p: ParameterValue | None, where:
     try:
         value = _convert(var, text)
     except ValueError:
+        if var.type == "Enumeration" and var.declaredType is not None:
+            raise ParameterError(_not_an_item(comp, var, text, where)) from None
         raise ParameterError(f"{where}: '{text}' is not a valid {var.type} value for "
                              f"'{comp.name}.{name}'") from None
     if p is not None and p.unit is not None and var.type == "Real":
@@ -219,6 +222,22 @@ def _typed_value(comp: FmuComponent, name: str, p: ParameterValue | None, where:
         f, o = units.conversion(pu, fu)
         value = f * value + o
     return var, value, where
+
+
+def _items(var: ModelVariable) -> list[tuple[str, int]]:
+    return [(i.name, int(i.value) if i.value is not None else k + 1)
+            for k, i in enumerate(var.declaredType.items)]
+
+
+def _not_an_item(comp: FmuComponent, var: ModelVariable, text: object, where: str) -> str:
+    """The error of a value that names no item of an Enumeration: its items listed, and the
+    one meant when only the case differs."""
+    items = _items(var)
+    close = [n for n, _ in items if n.lower() == str(text).strip().lower()] or \
+        difflib.get_close_matches(str(text), [n for n, _ in items], n=1)
+    hint = f"did you mean '{close[0]}'? " if close else ""
+    return (f"{where}: '{text}' is not an item of '{comp.name}.{var.name}' ({hint}"
+            f"{var.declaredType.name}: " + ", ".join(f"{n} = {v}" for n, v in items) + ")")
 
 
 def _convert(var: ModelVariable, text: object) -> object:
@@ -234,6 +253,9 @@ def _convert(var: ModelVariable, text: object) -> object:
                     return int(item.value) if item.value is not None else k + 1
         f = float(text)
         if f != int(f):
+            raise ValueError
+        if var.type == "Enumeration" and var.declaredType and \
+                int(f) not in [v for _, v in _items(var)]:
             raise ValueError
         return int(f)
     if var.type == "Boolean":
@@ -300,6 +322,15 @@ def _apply_overrides(comps: dict[str, FmuComponent],
             raise ParameterError(f"--set {key}={value}: {key} is already set by --set "
                                  f"{key}={given[key]} (give each parameter once)")
         given[key] = value
+    done: set[str] = set()
     for key, value in items:
         comp, entry = resolve_override(comps, key, value)
+        other = modes.twin(comps[comp], entry[0].name)
+        done.add(f"{comp}.{entry[0].name}")
+        if other is not None and f"{comp}.{other}" in done:
+            raise ParameterError(f"--set {key}={value}: {comp}.{other} is set too, by --set "
+                                 f"{comp}.{other}={given[f'{comp}.{other}']}, and the two are "
+                                 f"one setting (the Integer {entry[0].name.removesuffix('_code')}"
+                                 "_code is the twin of the Enumeration, for importers without "
+                                 "Enumerations): give one of them")
         comps[comp].start.append(entry)

@@ -67,6 +67,8 @@ class Check:
     variant: str
     files: dict[str, str]                      # component -> the user's FMU file
     rows: list[Row] = field(default_factory=list)
+    #: arrays of another length in the FMU: (component, array, the FMU's, the variant's)
+    sizes: list[tuple[str, str, int, int]] = field(default_factory=list)
 
     @property
     def errors(self) -> list[Row]:
@@ -77,15 +79,27 @@ class Check:
         first, then each port that does not fit."""
         lost = [r for r in group(self.errors, by_unit=False)
                 if r.detail.startswith(NO_PRODUCER)]
-        parts = []
+        parts = [self.lengths(comp) for comp in dict.fromkeys(c for c, *_ in self.sizes)]
         for comp in dict.fromkeys(r.component for r in lost):
             rows = [r for r in lost if r.component == comp]
-            ports = list(dict.fromkeys(re.sub(r"\[.*\]$", "", r.port) for r in rows))
+            ports = list(dict.fromkeys(r.port for r in rows))
             parts.append(f"{', '.join(r.peer for r in rows)} would have no producer "
                          f"({Path(self.files[comp]).name} gives no {', '.join(ports)})")
         parts += [f"{r.component}.{r.port}: {r.detail}" for r in group(self.errors)
                   if not r.detail.startswith(NO_PRODUCER)]
         return "; ".join(parts)
+
+    def lengths(self, comp: str) -> str:
+        """The arrays a component's FMU has with another length than the variant's, and the
+        joint counts they mean when q is one of them."""
+        arrays = [(a, got, need) for c, a, got, need in self.sizes if c == comp]
+        text = f"{Path(self.files[comp]).name} has " + ", ".join(
+            f"{a}[1..{got}]" for a, got, _ in arrays) + " where the variant has " + \
+            ", ".join(f"{a}[1..{need}]" for a, _, need in arrays)
+        joints = next(((got, need) for a, got, need in arrays if a == "q"), None)
+        if joints is not None:
+            text += f" (an FMU for {joints[0]} joints in a system of {joints[1]})"
+        return text
 
     def table(self) -> str:
         """The check as an aligned text table, array elements grouped."""
@@ -97,7 +111,9 @@ class Check:
                                                for c, f in self.files.items())]
         for x in [head, *lines]:
             out.append("  ".join(s.ljust(w) for s, w in zip(x, width)) + "  " + x[5])
-        n = len(self.errors)
+        n = len([r for r in group(self.rows) if r.status == "error"])  # as the table shows
+        if self.sizes:
+            out += [self.lengths(c) for c in dict.fromkeys(c for c, *_ in self.sizes)]
         out.append(f"{n} error{'s' if n != 1 else ''}" if n else "compatible")
         return "\n".join(out) + "\n"
 
@@ -155,6 +171,7 @@ def check_variant(spec: SystemSpec, fmus: Mapping[str, OpenedFmu],
     dropped: set[tuple[str, str]] = set()
     for name, md in mds.items():
         comps[name] = _component(spec, comps[name], fmus[name], md, check, dropped)
+        check.sizes += _lengths(name, spec.components[name].connectors, md)
     conns = [c for c in spec.connections if c.start not in dropped and c.end not in dropped]
     for name, md in mds.items():
         fed = {c.end[1] for c in conns if c.end[0] == name} | \
@@ -164,6 +181,19 @@ def check_variant(spec: SystemSpec, fmus: Mapping[str, OpenedFmu],
                 check.rows.append(Row(name, v.name, "", "", declared_unit(v) or "", "free",
                                       f"unconnected, start {v.start if v.start else 0}"))
     return replace(spec, components=comps, connections=conns), check
+
+
+def _lengths(comp: str, connectors: Mapping[str, Connector], md: ModelDescription
+             ) -> list[tuple[str, str, int, int]]:
+    """The arrays (name[i] connectors) the FMU has with another number of elements."""
+    def sizes(names) -> dict[str, int]:
+        out: dict[str, int] = {}
+        for n in names:
+            if m := _ELEMENT.match(n):
+                out[m.group(1)] = max(out.get(m.group(1), 0), int(m.group(2)))
+        return out
+    need, got = sizes(connectors), sizes(v.name for v in md.modelVariables)
+    return [(comp, a, got[a], n) for a, n in need.items() if got.get(a, n) != n]
 
 
 def _peers(spec: SystemSpec, end: tuple[str, str]) -> list[tuple[str, str]]:

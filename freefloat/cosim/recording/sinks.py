@@ -85,7 +85,10 @@ class ParquetSink(Writer):
     def write(self, chunk: Chunk) -> None:
         import pyarrow.parquet as pq
 
-        cols = [chunk.time, *chunk.block.T, *chunk.free]
+        # One transposing copy, then every column a contiguous row that arrow takes as it is
+        # (a strided column of the block would be copied element by element).
+        block = np.ascontiguousarray(chunk.block.T)
+        cols = [chunk.time, *block, *chunk.free]
         table = self.pa.Table.from_arrays([self.pa.array(c) for c in cols], schema=self.schema)
         again = chunk.first == self.start  # the chunk of an interrupted flush: replace it
         index = self.count - 1 if again else self.count
