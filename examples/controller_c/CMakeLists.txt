@@ -1,6 +1,6 @@
 # The example controller FMU (README "Your own FMU"): joint_pd.fmu from joint_pd.c and the FMI
-# 2.0 headers in fmi2/ (the standard's own files, as fmi-standard.org ships them). Nothing
-# outside this folder is needed: copy it anywhere and
+# 2.0 headers in third_party/fmi2/ (the standard's own files, as fmi-standard.org ships them).
+# Nothing outside this folder is needed: copy it anywhere and
 #   cmake -S controller_c -B build && cmake --build build      (then build/joint_pd.fmu)
 # Part of FreeFloat's `make build` too (into <build>/examples/joint_pd.fmu).
 cmake_minimum_required(VERSION 3.20)
@@ -12,7 +12,7 @@ else()
   set(out "${PROJECT_BINARY_DIR}/examples")
 endif()
 
-set(FMI2_INCLUDE_DIR "${CMAKE_CURRENT_SOURCE_DIR}/fmi2" CACHE PATH
+set(FMI2_INCLUDE_DIR "${CMAKE_CURRENT_SOURCE_DIR}/third_party/fmi2" CACHE PATH
     "The FMI 2.0 headers (fmi2Functions.h)")
 find_path(FMI2_HEADERS fmi2Functions.h PATHS "${FMI2_INCLUDE_DIR}" NO_DEFAULT_PATH REQUIRED)
 

@@ -244,7 +244,8 @@ def sweep(args: argparse.Namespace) -> int:
     _logging()
     try:
         r = run_sweep(args.study, args.out, workers=args.workers, scheduler=args.scheduler,
-                      resume=args.resume, batch=args.batch, progress=_progress(args))
+                      resume=args.resume, batch=args.batch, progress=_progress(args),
+                      cases=args.cases)
     except KeyboardInterrupt:
         print(f"freefloat: interrupted; the finished runs are in {args.out}/results.parquet "
               "(--resume continues)", file=sys.stderr)

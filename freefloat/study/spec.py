@@ -36,21 +36,23 @@ the master's own binding code (binding.resolve_override).
 
 from __future__ import annotations
 
+import difflib
 import hashlib
 import math
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from freefloat import DIST_DIR
 from freefloat.cosim.isolation.client import isolation
 from freefloat.cosim.loading.archive import SspArchive
 from freefloat.cosim.loading.binding import resolve_override
 from freefloat.cosim.loading.pipeline import bind_variant
 from freefloat.errors import FreeFloatError, ParameterError, StudyError
 from freefloat.study.target import TargetSpec, check_inertia, parse_target
+from freefloat.study.tomlfile import load_toml
 
 KEYS = {"ssp", "variants", "stop", "step", "samples", "seed", "timeout", "batch", "set",
         "sample", "target", "case", "replace", "isolate", "call_timeout"}
@@ -195,19 +197,20 @@ def load_study(path: str | Path) -> Study:
         raw = path.read_bytes()
     except OSError as e:
         raise StudyError(f"{path}: cannot read the study file ({e.strerror})") from None
-    try:
-        doc = tomllib.loads(raw.decode("utf-8"))
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as e:
-        raise StudyError(f"{path}: not a TOML file: {e}") from None
+    doc = load_toml(path, raw, KEYS)
     name = path.name
     unknown = set(doc) - KEYS
     if unknown:
-        raise StudyError(f"{name}: unknown key '{sorted(unknown)[0]}' (known: "
+        key = sorted(unknown)[0]
+        close = difflib.get_close_matches(key, sorted(KEYS), n=1)
+        hint = f"did you mean '{close[0]}'? " if close else ""
+        raise StudyError(f"{name}: unknown key '{key}' ({hint}known: "
                          f"{', '.join(sorted(KEYS))})")
-    for key in ("ssp", "variants", "stop", "step", "samples", "seed"):
+    for key in ("variants", "stop", "step", "samples", "seed"):
         if key not in doc:
             raise StudyError(f"{name}: missing '{key}'")
-    ssp = path.parent / str(doc["ssp"])
+    # relative to the study file; without it the archive of this checkout, as `freefloat run`
+    ssp = path.parent / str(doc["ssp"]) if "ssp" in doc else DIST_DIR / "freefloat.ssp"
     variants = doc["variants"]
     if (not isinstance(variants, list) or not variants
             or not all(isinstance(v, str) and v for v in variants)):
@@ -320,7 +323,9 @@ def check_study(study: Study) -> None:
     target is a physical body, before anything runs."""
     name = study.path.name
     if not study.ssp.is_file():
-        raise StudyError(f"{name}: ssp '{study.ssp}' is not a file")
+        raise StudyError(f"{name}: ssp '{study.ssp}' is not a file (a relative ssp is taken "
+                         "from the study file's folder; without ssp the study runs "
+                         f"{DIST_DIR / 'freefloat.ssp'})")
     checks: list[tuple[str, Any, str]] = []
     checks += [(k, v, f'{name}: [set] "{k}"') for k, v in study.fixed.items()]
     for k, d in study.sampled.items():

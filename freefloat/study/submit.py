@@ -30,7 +30,7 @@ import statistics
 import time
 import uuid
 from collections import deque
-from typing import Any, Callable, Iterator
+from typing import Any, Callable, Iterator, Sequence
 
 from freefloat.cosim.stepping.progress import Progress
 from freefloat.study.spec import Study
@@ -46,9 +46,10 @@ MEDIAN_OF = 256        # latest run times the default K is chosen from
 Pair = tuple[int, str]
 
 
-def pending_pairs(study: Study, done) -> Iterator[Pair]:
-    """The study's (case, variant) pairs not in `done`, case-major, drawn one at a time."""
-    for i in range(study.n_cases):
+def pending_pairs(study: Study, done, cases: Sequence[int] | None = None) -> Iterator[Pair]:
+    """The study's (case, variant) pairs not in `done`, case-major, drawn one at a time (of
+    the given case numbers only, with `cases`)."""
+    for i in range(study.n_cases) if cases is None else cases:
         for v in study.variants:
             if (i, v) not in done:
                 yield i, v

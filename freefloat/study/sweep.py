@@ -18,7 +18,7 @@ import shutil
 import sys
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any, Callable, Sequence
 
 from freefloat.cosim.stepping.progress import Progress
 from freefloat.errors import StudyError
@@ -102,7 +102,8 @@ def _dashboard(client) -> str:
 def sweep(study: str | Path, out: str | Path, *, workers: int | None = None,
           scheduler: str | None = None, resume: bool = False, batch: int | None = None,
           progress: bool | None = None,
-          on_row: Callable[[dict[str, Any]], None] | None = None) -> SweepResult:
+          on_row: Callable[[dict[str, Any]], None] | None = None,
+          cases: int | Sequence[int] | None = None) -> SweepResult:
     """Runs a study: every (case, variant) pair, on Dask.
 
     Parameters:
@@ -116,19 +117,24 @@ def sweep(study: str | Path, out: str | Path, *, workers: int | None = None,
             holds about a second of runs, see submit.py).
         progress: progress bar on stderr (None: when stderr is a terminal).
         on_row: called with each row as it is written (e.g. a display of one's own).
+        cases: run only some cases: the first N (an int) or these case numbers (from 0, the
+            explicit cases first); the others stay to run (--resume without it runs them).
 
     Every check of the study runs before any task: a bad file raises StudyError (one line).
     """
     st = load_study(study)
+    picked = selection(st, cases)
     check_study(st)
     out = Path(out)
     _prepare(st, out, resume)
     store = ResultStore(out, schema_for(st), st.variants, st.n_cases)
     ran = 0
     try:
-        if len(store.done) < st.n_cases * len(st.variants):
+        todo = [(i, v) for i in (range(st.n_cases) if picked is None else picked)
+                for v in st.variants if (i, v) not in store.done]
+        if todo:
             ran = _run(st, store, workers, scheduler, batch if batch is not None else st.batch,
-                       progress, on_row)
+                       progress, on_row, picked, len(todo))
     finally:
         store.compact()  # also after an interruption: what finished is in results.parquet
     rows = store.read()
@@ -137,16 +143,29 @@ def sweep(study: str | Path, out: str | Path, *, workers: int | None = None,
     return SweepResult(out, len(rows), ran, summary.errors, summary, files)
 
 
+def selection(st: Study, cases: int | Sequence[int] | None) -> list[int] | None:
+    """--cases: the case numbers to run (None: all), checked against the study's cases."""
+    if cases is None:
+        return None
+    if isinstance(cases, int):
+        return list(range(min(cases, st.n_cases)))
+    beyond = [i for i in cases if not 0 <= i < st.n_cases]
+    if beyond:
+        raise StudyError(f"--cases: {st.path.name} has cases 0 to {st.n_cases - 1}, no case "
+                         f"{beyond[0]}")
+    return list(cases)
+
+
 def _run(st: Study, store: ResultStore, workers: int | None, scheduler: str | None,
          batch: int | None, progress: bool | None,
-         on_row: Callable[[dict[str, Any]], None] | None) -> int:
-    total = st.n_cases * len(st.variants) - len(store.done)
+         on_row: Callable[[dict[str, Any]], None] | None, picked: list[int] | None,
+         total: int) -> int:
     client, cluster = _client(workers, scheduler)
     try:
         print(f"sweep: dashboard {_dashboard(client)}", file=sys.stderr, flush=True)
         bar = Progress(total, progress if progress is not None else sys.stderr.isatty())
-        return Submitter(client, st, store, batch, on_row).run(pending_pairs(st, store.done),
-                                                                total, bar)
+        pairs = pending_pairs(st, store.done, picked)
+        return Submitter(client, st, store, batch, on_row).run(pairs, total, bar)
     finally:
         client.close()
         if cluster is not None:

@@ -18,11 +18,12 @@ def test_the_example_names_nothing_outside_its_folder():
     text = (EXAMPLE / "CMakeLists.txt").read_text()
     assert "../" not in text and "build/cmake" not in text
     assert (EXAMPLE / "README.md").is_file()
-    # fmi2/ is a deliberate copy of the headers the FMUs build with: the same files
+    # third_party/fmi2/ is a deliberate copy of the headers the FMUs build with: the same files
     ours = EXAMPLE.parents[1] / "fmu" / "common" / "third_party" / "fmi2"
-    names = sorted(p.name for p in (EXAMPLE / "fmi2").iterdir())
+    names = sorted(p.name for p in (EXAMPLE / "third_party" / "fmi2").iterdir())
     assert names == sorted(p.name for p in ours.iterdir())
-    assert all(filecmp.cmp(EXAMPLE / "fmi2" / n, ours / n, shallow=False) for n in names)
+    copy = EXAMPLE / "third_party" / "fmi2"
+    assert all(filecmp.cmp(copy / n, ours / n, shallow=False) for n in names)
 
 
 def test_a_copy_outside_the_tree_builds_and_runs(tmp_path: Path, example_fmu: Path,
