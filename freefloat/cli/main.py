@@ -279,14 +279,34 @@ def _unknown(parser: argparse.ArgumentParser, command: str, extra: list[str]) ->
     sub.error(f"unrecognized arguments: {' '.join(said)}")
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point of the ``freefloat`` console script; returns the process exit code."""
+#: The commands that run FMUs in their own process: watched by a parent (supervise.py).
+WATCHED = ("run", "table4")
+
+
+def main(argv: Sequence[str] | None = None, supervise: bool | None = None) -> int:
+    """Entry point of the ``freefloat`` console script; returns the process exit code.
+
+    Parameters:
+        argv: the arguments (default sys.argv[1:]).
+        supervise: run `run` and `table4` in a child process that a crashing FMU may take
+            down (cli/supervise.py); default: when called as the console script (no argv).
+    """
     parser = _build_parser()
+    watch = argv is None if supervise is None else supervise
     argv = list(sys.argv[1:] if argv is None else argv)
     args, extra = parser.parse_known_args(argv)
     if extra:
         _unknown(parser, args.command, extra)
     args.command_line = shlex.join(["freefloat", *map(str, argv)])  # for the result's metadata
+    if watch and args.command in WATCHED:
+        from freefloat.cli.supervise import supervised
+
+        return supervised(lambda: _execute(args), args.out)
+    return _execute(args)
+
+
+def _execute(args: argparse.Namespace) -> int:
+    """The command, its errors as one line on stderr and an exit code."""
     from freefloat.errors import FreeFloatError
     try:
         return _dispatch(COMMANDS[args.command])(args)

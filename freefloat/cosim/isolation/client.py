@@ -24,10 +24,12 @@ from __future__ import annotations
 
 import ctypes
 import math
+import mmap
 import os
 import select
 import subprocess
 import sys
+import tempfile
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -100,8 +102,17 @@ class RemoteSlave:
         self.t = 0.0                          # the current communication point
         self.component = None                 # FmuCalls' handle: unused, the server has it
         # Calls sent (or about to be) whose replies are unread: call, t, variable, timeout,
-        # and whether the caller waits for it (a posted one's failure is raised by _drain).
-        self._pending: list[tuple[str, float, str | None, float, bool]] = []
+        # whether the caller waits for it (a posted one's failure is raised by _drain), and
+        # its number among the requests (1, 2, ...).
+        self._pending: list[tuple[str, float, str | None, float, bool, int]] = []
+        self._issued = 0
+        # The server counts there the requests it has begun, in memory shared with this
+        # process: after a crash or a hang it says which call was running (the replies of
+        # the calls before it may be lost with the server's unflushed buffer).
+        with tempfile.TemporaryFile() as f:
+            f.truncate(8)
+            self._begun = mmap.mmap(f.fileno(), 8)
+            counter = os.dup(f.fileno())
         self._outbox: list[tuple] = []        # posted requests not yet written
         self._buffer = bytearray()
         self._gone: IsolationError | None = None
@@ -109,8 +120,12 @@ class RemoteSlave:
         env = dict(os.environ)
         root = str(Path(__file__).resolve().parents[2])
         env["PYTHONPATH"] = os.pathsep.join(p for p in (root, env.get("PYTHONPATH")) if p)
-        self.proc = subprocess.Popen([sys.executable, "-m", "freefloat.cosim.isolation.server"],
-                                     stdin=subprocess.PIPE, stdout=subprocess.PIPE, env=env)
+        try:
+            self.proc = subprocess.Popen(
+                [sys.executable, "-m", "freefloat.cosim.isolation.server", str(counter)],
+                stdin=subprocess.PIPE, stdout=subprocess.PIPE, env=env, pass_fds=(counter,))
+        finally:
+            os.close(counter)
         self._out, self._in = self.proc.stdin.fileno(), self.proc.stdout.fileno()
         status, text = self._call("load", "loading its binary", START_TIMEOUT,
                                   str(unzipdir), guid, model_identifier, name)
@@ -133,7 +148,17 @@ class RemoteSlave:
         except (BrokenPipeError, OSError):
             pass  # the server is gone: the reply that never comes says how
 
-    def _read(self, call: str, t: float, timeout: float) -> tuple:
+    def _running(self, call: str, t: float, number: int) -> tuple[str, float]:
+        """The call the server was in when it died or hung: the one its count of begun
+        requests names (those before it had finished), else the awaited one."""
+        begun = int.from_bytes(self._begun[:8], sys.byteorder)
+        if begun > number:
+            later = next((p for p in self._pending if p[5] == begun), None)
+            if later is not None:
+                return later[0], later[1]
+        return call, t
+
+    def _read(self, call: str, t: float, timeout: float, number: int = 0) -> tuple:
         """One reply, or IsolationError when the server dies or the call takes too long."""
         deadline = time.monotonic() + timeout
         while True:
@@ -145,8 +170,8 @@ class RemoteSlave:
             left = deadline - time.monotonic()
             ready = select.select([self._in], [], [], max(left, 0.0))[0] if left > 0 else []
             if not ready:
-                self._fail(call, t, f"did not return within {timeout:g} s",
-                           "its process was killed; --timeout sets the limit")
+                self._fail(*self._running(call, t, number), f"did not return within "
+                           f"{timeout:g} s", "its process was killed; --timeout sets the limit")
             chunk = os.read(self._in, 1 << 16)
             if not chunk:
                 try:
@@ -154,7 +179,7 @@ class RemoteSlave:
                 except subprocess.TimeoutExpired:
                     self.proc.kill()
                     self.proc.wait()
-                self._fail(call, t, "crashed",
+                self._fail(*self._running(call, t, number), "crashed",
                            f"{describe_exit(self.proc.returncode)}, in its own process")
             self._buffer += chunk
 
@@ -171,8 +196,8 @@ class RemoteSlave:
         self._send()
         failed, reply = None, None
         while self._pending:
-            call, t, variable, timeout, waited = self._pending.pop(0)
-            reply = self._read(call, t, timeout)
+            call, t, variable, timeout, waited, number = self._pending.pop(0)
+            reply = self._read(call, t, timeout, number)
             if not waited and reply[0] not in (_OK, _WARNING) and failed is None:
                 failed = self._error(call, reply[0], t, variable)
         if failed is not None:
@@ -185,8 +210,9 @@ class RemoteSlave:
         if self._gone is not None:
             raise self._gone
         self._outbox.append((op, *args))
+        self._issued += 1
         self._pending.append((call, self.t, None,
-                              self.timeout if timeout is None else timeout, True))
+                              self.timeout if timeout is None else timeout, True, self._issued))
         reply = self._drain()
         return reply[0], reply[1]
 
@@ -195,7 +221,8 @@ class RemoteSlave:
         if self._gone is not None:
             raise self._gone
         self._outbox.append((op, *args))
-        self._pending.append((call, t, variable, self.timeout, False))
+        self._issued += 1
+        self._pending.append((call, t, variable, self.timeout, False, self._issued))
 
     def _method(self, call: str, op: str, *args):
         status, value = self._call(op, call, None, *args)

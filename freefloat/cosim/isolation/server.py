@@ -5,7 +5,9 @@ length-prefixed pickle.
 A request is (flush, op, *args); the reply is (status, value, log) with the FMI status (or
 "exception" and its text), the call's value, and the FMU's log messages since the last reply.
 Replies are written out when a request says flush (the master waits for that one), so that the
-calls the master does not wait for cost no write of their own.
+calls the master does not wait for cost no write of their own. The requests begun are counted
+in 8 bytes of memory shared with the master (the file descriptor given as the argument): when
+the FMU crashes or hangs, the master reads there which call it was in.
 The FMU is fmpy's FMU2Slave, as in the master's own process; the stepping calls use fmpy's
 ctypes functions with arrays kept per value-reference set, as the master's loop does.
 """
@@ -13,6 +15,7 @@ ctypes functions with arrays kept per value-reference set, as the master's loop 
 from __future__ import annotations
 
 import ctypes
+import mmap
 import os
 import sys
 import threading
@@ -107,8 +110,14 @@ def main() -> int:
     replies = os.fdopen(os.dup(1), "wb")
     os.dup2(2, 1)  # what an FMU prints goes to stderr, never into the replies
     server = Server()
+    begun = None
+    if len(sys.argv) > 1:  # the master's counter (client.RemoteSlave)
+        shared = mmap.mmap(int(sys.argv[1]), 8)
+        begun = ctypes.c_uint64.from_buffer(shared)
     while (request := _read(requests)) is not None:
         flush, op, *args = request
+        if begun is not None:
+            begun.value += 1  # before the call: a crash in it leaves it counted
         try:
             status, value = getattr(server, op)(*args)
         except Exception as e:  # not an FMI status: a binary that does not load, a bad call

@@ -100,25 +100,31 @@ class ParquetSink(Writer):
             self.count, self.start = self.count + 1, chunk.first
 
     def close(self, record: RunRecord) -> None:
-        """Merges the chunks into one file (one chunk in memory at a time) with the final
-        record as its metadata, then removes them."""
-        import pyarrow.parquet as pq
+        """Merges the chunks into one file with the final record as its metadata."""
+        merge_parts(self.parts, self.final, self.schema, record)
 
-        schema = self.schema.with_metadata({"freefloat": json.dumps(record.to_json())})
-        tmp = self.final.with_name(self.final.name + ".tmp")
-        with pq.ParquetWriter(tmp, schema, use_dictionary=False) as writer:
-            for i in range(self.count):
-                # Mapped, not read into buffers: the allocator would keep those (a few
-                # hundred kB a chunk) and the merge's memory grow with the run's length.
-                # Unmapped at once (closed), or the mapped chunks would add up to the file.
-                with pq.ParquetFile(self.parts / f"part-{i:06d}.parquet",
-                                    memory_map=True) as part:
-                    writer.write_table(part.read(use_threads=False).replace_schema_metadata(
-                        schema.metadata))
-            if not self.count:
-                writer.write_table(schema.empty_table())
-        os.replace(tmp, self.final)
-        shutil.rmtree(self.parts)
+
+def merge_parts(parts: Path, final: Path, schema, record: RunRecord) -> None:
+    """The chunk files of `parts` (part-000000.parquet, ...) merged into `final`, one chunk in
+    memory at a time, with the record as its metadata; then the chunks are removed. Also for
+    the files of a process that died (salvage.py)."""
+    import pyarrow.parquet as pq
+
+    schema = schema.with_metadata({"freefloat": json.dumps(record.to_json())})
+    tmp = final.with_name(final.name + ".tmp")
+    chunks = sorted(parts.glob("part-*.parquet"))
+    with pq.ParquetWriter(tmp, schema, use_dictionary=False) as writer:
+        for chunk in chunks:
+            # Mapped, not read into buffers: the allocator would keep those (a few hundred kB
+            # a chunk) and the merge's memory grow with the run's length. Unmapped at once
+            # (closed), or the mapped chunks would add up to the file.
+            with pq.ParquetFile(chunk, memory_map=True) as part:
+                writer.write_table(part.read(use_threads=False).replace_schema_metadata(
+                    schema.metadata))
+        if not chunks:
+            writer.write_table(schema.empty_table())
+    os.replace(tmp, final)
+    shutil.rmtree(parts)
 
 
 class CsvSink(Writer):
