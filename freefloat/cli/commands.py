@@ -119,11 +119,16 @@ def _record(record: list[str] | None, view: bool) -> list[str] | None:
 def run(args: argparse.Namespace) -> int:
     from freefloat.view.results import view_results, write_parameters
 
+    from freefloat.cli.start import followed_start
+
     _logging()
     out = output_dir(args.out)
+    overrides, moved = followed_start(args.ssp, args.variant, args.set, replacements(args))
+    if moved:
+        print(f"notice: {moved}", file=sys.stderr)
     began = time.time() - 0.02  # file times come from a coarser clock (a tick behind)
     try:
-        with Master(args.ssp, args.variant, args.set, _record(args.record, args.view),
+        with Master(args.ssp, args.variant, overrides, _record(args.record, args.view),
                     replace=replacements(args), isolate=args.isolate,
                     timeout=args.timeout) as m:
             notices(m.check, m.system)
@@ -205,11 +210,15 @@ def table4(args: argparse.Namespace) -> int:
     def starting(law: str, variant: str) -> None:
         print(f"law {law}: {variant}.ssd", file=sys.stderr, flush=True)
 
+    from freefloat.cli.start import followed_start
     from freefloat.view import REPLAY_RECORD
     from freefloat.view.results import view_results, write_parameters
 
     out = output_dir(args.out)
-    t = run_table4(args.ssp, out, args.set, step=args.step, stop=args.stop,
+    overrides, moved = followed_start(args.ssp, None, args.set, replacements(args))
+    if moved:
+        print(f"notice: {moved}", file=sys.stderr)
+    t = run_table4(args.ssp, out, overrides, step=args.step, stop=args.stop,
                    progress=_progress(args), on_start=starting, sensing=args.sensing,
                    record_extra=REPLAY_RECORD if args.view else (),
                    replace=replacements(args), isolate=args.isolate, timeout=args.timeout,

@@ -116,3 +116,27 @@ def test_help_says_where_to_start():
     start = out[out.index("where to start:"):]
     for command in ("freefloat run ", "freefloat table4 ", "freefloat COMMAND --help"):
         assert command in start
+
+
+def test_a_moved_start_is_followed_by_the_trajectory(tmp_path: Path, freefloat_ssp: Path):
+    # 0.013 rad more on the first joint: 10 mm at the end effector. Not followed, the
+    # controller's first command is 1e9 rad/s2 and the plant fails at t = 5 ms.
+    r = run_cli(["run", freefloat_ssp, "--set", "plant.q0[1]=0.17", "--stop", "0.5", "--out",
+                 tmp_path, "--no-progress"])
+    assert r.returncode == 0, r.stderr
+    assert r.stderr.startswith("notice: --set plant.q0[1] moves the end effector at t = 0 by "
+                               "10.4 mm from the trajectory's start: the trajectory starts "
+                               "there instead (trajectory.p0 = ("), r.stderr
+    from freefloat.cosim.master import load_result
+    res = load_result(tmp_path)
+    # the run starts on its trajectory: e_p(0) = 0 to the FMUs' rounding
+    e0 = [res.column(f"controller.e_p[{i}]")[0] for i in (1, 2, 3)]
+    assert max(map(abs, e0)) < 1e-9, e0
+    # a start of one's own is kept, and the plant parameters that do not move it say nothing
+    r = run_cli(["run", freefloat_ssp, "--set", "plant.target.mass=60", "--stop", "0.01",
+                 "--out", tmp_path, "--no-progress"])
+    assert r.returncode == 0 and "notice" not in r.stderr, r.stderr
+    r = run_cli(["run", freefloat_ssp, "--set", "plant.q0[1]=0.17", "--set",
+                 "trajectory.p0[1]=-0.5", "--stop", "0.002", "--out", tmp_path,
+                 "--no-progress"])
+    assert "moves the end effector" not in r.stderr
