@@ -117,9 +117,8 @@ def _record(record: list[str] | None, view: bool) -> list[str] | None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from freefloat.view.results import view_results, write_parameters
-
     from freefloat.cli.start import followed_start
+    from freefloat.view.results import view_results, write_parameters
 
     _logging()
     out = output_dir(args.out)
