@@ -65,7 +65,14 @@ def write_json(path: Path, record: RunRecord) -> None:
 class ParquetSink(Writer):
     """`<stem>.parquet`: float64 columns, time first, one row group a chunk; the metadata
     (key b"freefloat", JSON) holds the archive, variant, step, status and the rest of the
-    run's description."""
+    run's description.
+
+    Each chunk goes to its chunk file (what a killed process leaves) and, as the run goes, to
+    the final file's writer, so that the end only writes its footer with the record (the
+    Arrow schema is not stored in the file: the record, added last, is then its schema's
+    metadata; every column is a float64, which Parquet's own schema says). A chunk written
+    again after an interrupted flush that may have reached the writer makes the end merge
+    the chunk files instead, as it did before there was a writer."""
 
     def __init__(self, out: Path, stem: str, names: list[str]) -> None:
         import pyarrow as pa  # only for runs that write Parquet
@@ -81,6 +88,13 @@ class ParquetSink(Writer):
                                 metadata={"freefloat": json.dumps({"status": "incomplete"})})
         self.count = 0
         self.start = -1  # first row of the last chunk written
+        import pyarrow.parquet as pq
+
+        self.tmp = self.final.with_name(self.final.name + ".tmp")
+        self.writer = pq.ParquetWriter(self.tmp, self.schema.remove_metadata(),
+                                       use_dictionary=False, store_schema=False)
+        self.streaming = self.streamed = -1  # first row of the chunk begun, of the one done
+        self.whole = True  # the writer holds each chunk once, in order
 
     def write(self, chunk: Chunk) -> None:
         import pyarrow.parquet as pq
@@ -98,10 +112,25 @@ class ParquetSink(Writer):
         os.replace(tmp, name)  # a killed process leaves whole chunks only
         if not again:
             self.count, self.start = self.count + 1, chunk.first
+        if again and self.streaming == chunk.first:  # begun: done or not, it may be there
+            self.whole = self.whole and self.streamed == chunk.first
+        elif self.whole:
+            self.streaming = chunk.first
+            self.writer.write_table(table.replace_schema_metadata(None))
+            self.streamed = chunk.first
 
     def close(self, record: RunRecord) -> None:
-        """Merges the chunks into one file with the final record as its metadata."""
-        merge_parts(self.parts, self.final, self.schema, record)
+        """The final file: the writer's, with the record as its metadata, or the chunk files
+        merged (see the class); the chunk files removed."""
+        if self.whole:
+            self.writer.add_key_value_metadata({"freefloat": json.dumps(record.to_json())})
+        self.writer.close()
+        if not self.whole:
+            self.tmp.unlink()
+            merge_parts(self.parts, self.final, self.schema, record)
+            return
+        os.replace(self.tmp, self.final)
+        shutil.rmtree(self.parts)
 
 
 def merge_parts(parts: Path, final: Path, schema, record: RunRecord) -> None:
