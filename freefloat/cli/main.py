@@ -294,6 +294,11 @@ def main(argv: Sequence[str] | None = None, supervise: bool | None = None) -> in
     parser = _build_parser()
     watch = argv is None if supervise is None else supervise
     argv = list(sys.argv[1:] if argv is None else argv)
+    if argv and argv[0].startswith("-") and argv[0] not in ("-h", "--help", "--version"):
+        # an option before the command: the command's, or a typo of --help or --version
+        close = difflib.get_close_matches(argv[0].split("=")[0], ["--help", "--version"], n=1)
+        parser.error(f"unrecognized arguments: {argv[0]}" + (f" (did you mean {close[0]}?)"
+                     if close else " (options go after the command: freefloat COMMAND ...)"))
     args, extra = parser.parse_known_args(argv)
     if extra:
         _unknown(parser, args.command, extra)

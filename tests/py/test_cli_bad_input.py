@@ -69,6 +69,8 @@ CASES = [
      ["--set plant.actuation=torque: plant.actuation_code is set too", "give one of them"]),
     ("option typo", ["run", "{ok}", "--varient", "Lag"],
      ["unrecognized arguments: --varient (did you mean --variant?)"]),
+    ("top-level option typo", ["--verison"],
+     ["unrecognized arguments: --verison (did you mean --version?)"]),
     ("an FMU as the archive", ["run", "{probe}"],
      ["fmi_probe.fmu: this is an FMU, not an SSP archive", "--replace COMPONENT="]),
     ("view of no directory", ["view", "{ok}.gone"], ["ok.ssp.gone: no such directory"]),
