@@ -122,7 +122,8 @@ def run(args: argparse.Namespace) -> int:
 
     _logging()
     out = output_dir(args.out)
-    overrides, moved = followed_start(args.ssp, args.variant, args.set, replacements(args))
+    overrides, moved = followed_start(args.ssp, args.variant, args.set, replacements(args),
+                                      args.isolate, args.timeout)
     if moved:
         print(f"notice: {moved}", file=sys.stderr)
     began = time.time() - 0.02  # file times come from a coarser clock (a tick behind)
@@ -214,7 +215,8 @@ def table4(args: argparse.Namespace) -> int:
     from freefloat.view.results import view_results, write_parameters
 
     out = output_dir(args.out)
-    overrides, moved = followed_start(args.ssp, None, args.set, replacements(args))
+    overrides, moved = followed_start(args.ssp, None, args.set, replacements(args),
+                                      args.isolate, args.timeout)
     if moved:
         print(f"notice: {moved}", file=sys.stderr)
     t = run_table4(args.ssp, out, overrides, step=args.step, stop=args.stop,

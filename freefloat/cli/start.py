@@ -28,9 +28,11 @@ def _keys(overrides: Sequence[str]) -> list[str]:
 
 
 def followed_start(ssp: str | Path, variant: str | None, overrides: Sequence[str],
-                   replace: Mapping[str, str] | None = None) -> tuple[list[str], str | None]:
+                   replace: Mapping[str, str] | None = None, isolate: object = None,
+                   timeout: float | None = None) -> tuple[list[str], str | None]:
     """The --set values with the trajectory's start following the plant's pose at t = 0, and
-    the notice that says so (None: nothing to follow)."""
+    the notice that says so (None: nothing to follow). replace, isolate, timeout: as the run
+    has them (Master), so that the pose is read as the run will start."""
     keys = _keys(overrides)
     if not any(k.startswith("plant.") for k in keys) or \
             any(k.startswith(("trajectory.p0", "trajectory.quat0")) for k in keys):
@@ -39,7 +41,8 @@ def followed_start(ssp: str | Path, variant: str | None, overrides: Sequence[str
     from freefloat.errors import FreeFloatError
 
     try:
-        with Master(ssp, variant, overrides, record=[POSE[0][0]], replace=replace) as m:
+        with Master(ssp, variant, overrides, record=[POSE[0][0]], replace=replace,
+                    isolate=isolate, timeout=timeout) as m:
             if not {"plant", "trajectory"} <= set(m.system.components):
                 return list(overrides), None
             m.initialize(progress=False)
