@@ -277,8 +277,9 @@ def main(argv: list[str] | None = None) -> int:
           f"loop's {mono.cpu:.3f} s (the whole call, loading included: {base.call_cpu:.3f} s)")
     wall, loop, cpu = cli
     print(f"`freefloat run` (default outputs), best of {args.runs}: {wall:.3f} s of process "
-          f"wall time = {wall / loop:.2f}x the stepping loop's {loop:.2f} s it reports "
-          f"(process CPU {cpu:.3f} s)")
+          f"wall time = {wall / loop:.2f}x the stepping loop's {loop:.2f} s it reports; process "
+          f"CPU {cpu:.3f} s = {cpu / loop:.2f}x (on a busy machine the wall time also holds "
+          "the waits for a core)")
     print("\nours, µs per macro step (one run with timed FMU calls):")
     for key, us in rows:
         print(f"  {key:28s} {us:8.2f}")

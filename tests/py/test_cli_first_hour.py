@@ -140,3 +140,12 @@ def test_a_moved_start_is_followed_by_the_trajectory(tmp_path: Path, freefloat_s
                  "trajectory.p0[1]=-0.5", "--stop", "0.002", "--out", tmp_path,
                  "--no-progress"])
     assert "moves the end effector" not in r.stderr
+
+
+def test_sweep_cases_option_takes_n_or_a_selection(tmp_path: Path):
+    from freefloat.cli.main import _cases
+    assert _cases("5") == 5 and _cases("0,3,10-12,3") == [0, 3, 10, 11, 12]
+    r = run_cli(["sweep", tmp_path / "s.toml", "--out", tmp_path, "--cases", "4-2"])
+    assert r.returncode == 2
+    assert "argument --cases: '4-2' is not N or a list of case numbers and ranges such as " \
+           "0,3,10-12" in r.stderr
