@@ -5,9 +5,11 @@ the hint, not in exit code 139 and nothing, and the run's files are made whole
 
 The parent forks before anything heavy is imported (it has parsed the arguments only) and does
 nothing but wait; the child runs the command as it would run alone, its output going where
-the parent's goes. Ctrl-C reaches both (one process group): the child says what it kept, the
-parent ignores it. A SIGTERM or SIGHUP of the parent is passed on to the child, and the child
-ends with its parent (a kill -9 of the parent leaves nothing running). The child's temporary
+the parent's goes. A Ctrl-C from the terminal reaches both (one process group): the child says
+what it kept, the parent lets it. A SIGINT, SIGTERM or SIGHUP sent to the parent alone (kill,
+a job runner) is passed on to the child (the parent waits for signals with sigtimedwait and
+reads who sent each), and the child ends with its parent (a kill -9 of the parent leaves
+nothing running). The child's temporary
 files (the extracted archive, its FMUs) go into a directory the parent removes, however the
 child ends. Where there is no fork (Windows) the command runs unwatched.
 """
@@ -30,7 +32,7 @@ HINT = ("an FMU's code crashed the run's process; --isolate runs FMUs in process
 #: The signals of a crash (the process's own fault), which the hint is for.
 CRASHES = {getattr(signal, n) for n in ("SIGSEGV", "SIGBUS", "SIGILL", "SIGFPE", "SIGABRT",
                                         "SIGSYS", "SIGTRAP") if hasattr(signal, n)}
-PASSED_ON = [getattr(signal, n) for n in ("SIGTERM", "SIGHUP") if hasattr(signal, n)]
+PASSED_ON = {getattr(signal, n) for n in ("SIGINT", "SIGTERM", "SIGHUP") if hasattr(signal, n)}
 PR_SET_PDEATHSIG = 1  # Linux prctl: a signal for this process when its parent ends
 
 
@@ -56,10 +58,15 @@ def supervised(command: Callable[[], int], out: str | Path) -> int:
     began = time.time() - 0.02  # file times come from a coarser clock (a tick behind)
     parent = os.getpid()
     work = tempfile.mkdtemp(prefix="freefloat-run-")
+    waits = hasattr(signal, "sigtimedwait")
+    mask = signal.pthread_sigmask(signal.SIG_BLOCK, PASSED_ON | {signal.SIGCHLD}) \
+        if waits else None
     pid = os.fork()
     if pid == 0:  # the child: the command, then out without the parent's clean-up
         code = 1
         try:
+            if waits:
+                signal.pthread_sigmask(signal.SIG_SETMASK, mask)
             _end_with(parent)
             tempfile.tempdir = os.environ["TMPDIR"] = work  # its FMU servers' too
             code = command()
@@ -71,17 +78,38 @@ def supervised(command: Callable[[], int], out: str | Path) -> int:
             sys.stdout.flush()
             sys.stderr.flush()
             os._exit(code)
-    previous = {s: signal.signal(s, lambda n, _: os.kill(pid, n)) for s in PASSED_ON}
-    previous[signal.SIGINT] = signal.signal(signal.SIGINT, signal.SIG_IGN)
     try:
-        _, status = os.waitpid(pid, 0)
+        status = _wait(pid) if waits else _wait_ignoring_ctrl_c(pid)
     finally:
-        for s, handler in previous.items():
-            signal.signal(s, handler)
+        if waits:
+            signal.pthread_sigmask(signal.SIG_SETMASK, mask)
         shutil.rmtree(work, ignore_errors=True)
     if os.WIFEXITED(status):
         return os.WEXITSTATUS(status)
     return _died(os.WTERMSIG(status), Path(out), began)
+
+
+def _wait(pid: int) -> int:
+    """The child's wait status; a signal sent to this process alone (si_code <= 0: kill,
+    sigqueue) passed on to it, one from the terminal (the kernel's) not: the child has it."""
+    while True:
+        done, status = os.waitpid(pid, os.WNOHANG)
+        if done:
+            return status
+        info = signal.sigtimedwait(PASSED_ON | {signal.SIGCHLD}, 1.0)
+        if info is not None and info.si_signo in PASSED_ON and info.si_code <= 0:
+            os.kill(pid, info.si_signo)
+
+
+def _wait_ignoring_ctrl_c(pid: int) -> int:
+    """Where signals cannot be waited for: Ctrl-C left to the child, SIGTERM passed on."""
+    previous = {s: signal.signal(s, lambda n, _: os.kill(pid, n)) for s in PASSED_ON}
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        return os.waitpid(pid, 0)[1]
+    finally:
+        for s, handler in previous.items():
+            signal.signal(s, handler)
 
 
 def _died(sig: int, out: Path, began: float) -> int:

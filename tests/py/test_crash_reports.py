@@ -141,3 +141,22 @@ def test_a_kill_from_outside_reaches_the_run_and_is_said_without_the_hint(
     assert len(child) == 1 and not child[0].is_running() or child[0].status() == "zombie"
     assert load_result(out).status == "error: the run's process was killed by SIGTERM"
     assert not (out / "result.parquet.parts").exists()
+
+
+def test_a_sigint_sent_to_the_command_interrupts_its_run(freefloat_ssp: Path, tmp_path: Path):
+    """kill -INT of the command (a job runner's stop): the run in the child process gets it,
+    says what it kept and ends as after a Ctrl-C."""
+    import signal
+    import time
+    out = tmp_path / "out"
+    p = subprocess.Popen([sys.executable, "-m", "freefloat", "run", freefloat_ssp, "--stop",
+                          "60", "--out", out, "--no-progress"], cwd=tmp_path,
+                         stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 120
+    while not list((out / "result.parquet.parts").glob("part-*.parquet")):  # rows written
+        assert p.poll() is None and time.monotonic() < deadline, p.stderr.read()
+        time.sleep(0.01)
+    p.send_signal(signal.SIGINT)
+    assert p.wait(60) == 130
+    assert "freefloat: interrupted" in p.stderr.read()
+    assert load_result(out).status == "interrupted"
