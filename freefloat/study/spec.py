@@ -48,7 +48,8 @@ import numpy as np
 from freefloat import DIST_DIR
 from freefloat.cosim.isolation.client import isolation
 from freefloat.cosim.loading.archive import SspArchive
-from freefloat.cosim.loading.binding import resolve_override
+from freefloat.cosim.loading.binding import component_of, resolve_override
+from freefloat.cosim.loading.modes import twin
 from freefloat.cosim.loading.pipeline import bind_variant
 from freefloat.errors import FreeFloatError, ParameterError, StudyError
 from freefloat.study.target import TargetSpec, check_inertia, parse_target
@@ -306,6 +307,20 @@ def _scalars(where: str, table: dict) -> dict:
     return dict(table)
 
 
+def _check_twins(study: Study, comps: dict) -> None:
+    """No case sets both an Enumeration and its Integer twin (modes.py): one setting twice."""
+    common = [*study.fixed, *study.sampled, *(study.target.keys() if study.target else [])]
+    for n, keys in enumerate([common] + [common + list(c) for c in study.cases]):
+        for key in keys:
+            comp = component_of(comps, key)
+            other = twin(comps[comp], key[len(comp) + 1:]) if comp else None
+            if other is not None and f"{comp}.{other}" in keys and key.endswith("_code"):
+                where = "the study" if n == 0 else f"[[case]] {n}"
+                raise StudyError(f"{study.path.name}: {where} sets both '{key}' and "
+                                 f"'{comp}.{other}', one setting (the Integer twin of the "
+                                 "Enumeration): give one of them")
+
+
 def _check_overlap(name: str, study: Study) -> None:
     """A variable is either set, sampled or generated: two sources would silently disagree."""
     sources = [("set", list(study.fixed)), ("sample", list(study.sampled)),
@@ -348,6 +363,7 @@ def check_study(study: Study) -> None:
                     resolve_override(comps, key, value, f"{where} ({variant})")
                 except ParameterError as e:
                     raise StudyError(str(e)) from None
+            _check_twins(study, comps)
     for i in range(study.n_cases):
         _check_physical(study, i)
 

@@ -71,3 +71,13 @@ def test_sweep_runs_the_cases_asked_for_and_resume_the_rest(tmp_path: Path, ssp:
     assert r.ran == 1 and r.rows == 2
     r = sweep(study, out, scheduler=dask_scheduler, resume=True, progress=False)
     assert r.ran == 2 and sorted(x["case"] for x in read_rows(out)) == [0, 1, 2, 3]
+
+
+def test_a_study_setting_an_enumeration_and_its_twin_is_refused(tmp_path: Path):
+    path = tmp_path / "s.toml"
+    path.write_text(HEAD + '[set]\n"plant.actuation" = "torque"\n[[case]]\n'
+                           '"plant.actuation_code" = 3\n')
+    with pytest.raises(StudyError, match=r"s.toml: \[\[case\]\] 1 sets both "
+                                         r"'plant.actuation_code' and 'plant.actuation', one "
+                                         r"setting \(the Integer twin of the Enumeration\)"):
+        check_study(load_study(path))
