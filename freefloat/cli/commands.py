@@ -23,13 +23,6 @@ from freefloat.report.analysis import (
     rms_position_error,
     true_pi,
 )
-from freefloat.report.plots import (
-    plot_changes,
-    plot_errors,
-    plot_estimates,
-    plot_result,
-    plot_trajectory,
-)
 from freefloat.report.table4 import FIGURE_POINTS, run_table4
 
 
@@ -75,6 +68,8 @@ def recording(args: argparse.Namespace, out: Path, stem: str = "result") -> Reco
 
 def _figures(data, parameters: dict, out: Path) -> list[Path]:
     """The Table 4 figures when the run has their columns, else a generic plot."""
+    from freefloat.report.plots import plot_errors, plot_estimates, plot_result, plot_trajectory
+
     files = []
     try:
         files.append(out / "trajectory.png")
@@ -100,8 +95,11 @@ def replacements(args: argparse.Namespace) -> dict[str, str]:
     return out
 
 
-def notices(check: Check | None) -> None:
-    """What a user should know of a replacement that passed its check, on stderr."""
+def notices(check: Check | None, system=None) -> None:
+    """What a user should know of a replacement that passed its check, and of inputs that a
+    parameter leaves unread or reads unconnected (the bound system's notices), on stderr."""
+    for line in getattr(system, "notices", ()):
+        print(f"notice: {line}", file=sys.stderr)
     if check is None:
         return
     for r in group(check.rows, by_unit=False):
@@ -120,16 +118,21 @@ def _record(record: list[str] | None, view: bool) -> list[str] | None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from freefloat.cli.start import followed_start
     from freefloat.view.results import view_results, write_parameters
 
     _logging()
     out = output_dir(args.out)
+    overrides, moved = followed_start(args.ssp, args.variant, args.set, replacements(args),
+                                      args.isolate, args.timeout)
+    if moved:
+        print(f"notice: {moved}", file=sys.stderr)
     began = time.time() - 0.02  # file times come from a coarser clock (a tick behind)
     try:
-        with Master(args.ssp, args.variant, args.set, _record(args.record, args.view),
+        with Master(args.ssp, args.variant, overrides, _record(args.record, args.view),
                     replace=replacements(args), isolate=args.isolate,
                     timeout=args.timeout) as m:
-            notices(m.check)
+            notices(m.check, m.system)
             r = m.run(stop=args.stop, step=args.step, progress=_progress(args),
                       scenario=args.scenario, recording=recording(args, out),
                       real_time=args.real_time)
@@ -141,12 +144,9 @@ def run(args: argparse.Namespace) -> int:
         if kept:
             e.args = (f"{e}{kept}",)  # the same error, its one line saying where they are
         raise
-    data = r.table(max_points=FIGURE_POINTS)
     files = [f for f in r.files if f.suffix != ".json"] + [write_parameters(out, r)]
-    files += _figures(data, r.parameters, out)
-    if r.changed:
-        files.append(out / "scenario.png")
-        plot_changes(data, r.changed, files[-1])
+    if args.plots:  # figures when asked: drawing them takes longer than the run's loop
+        files += _plots(r, out)
     if args.view:
         files.append(view_results(out, {"run": r}, rate=args.view_rate,
                                   title=f"FreeFloat replay: {r.variant}", labels=[r.variant]))
@@ -162,6 +162,18 @@ def run(args: argparse.Namespace) -> int:
         print(f"warning: parameter matches no FMU variable (ignored): {line}", file=sys.stderr)
     print("wrote " + ", ".join(str(f) for f in files))
     return 0
+
+
+def _plots(r, out: Path) -> list[Path]:
+    """run --plots: the figures from the result's rows, sampled."""
+    data = r.table(max_points=FIGURE_POINTS)
+    files = _figures(data, r.parameters, out)
+    if r.changed:
+        from freefloat.report.plots import plot_changes
+
+        files.append(out / "scenario.png")
+        plot_changes(data, r.changed, files[-1])
+    return files
 
 
 def _rms_line(r) -> str:
@@ -199,13 +211,18 @@ def table4(args: argparse.Namespace) -> int:
     def starting(law: str, variant: str) -> None:
         print(f"law {law}: {variant}.ssd", file=sys.stderr, flush=True)
 
+    from freefloat.cli.start import followed_start
     from freefloat.view import REPLAY_RECORD
     from freefloat.view.results import view_results, write_parameters
 
     out = output_dir(args.out)
     if Path(args.ssp).is_dir():  # the --out folder of `freefloat fmus`
         args.ssp = str(Path(args.ssp) / "freefloat.ssp")
-    t = run_table4(args.ssp, out, args.set, step=args.step, stop=args.stop,
+    overrides, moved = followed_start(args.ssp, None, args.set, replacements(args),
+                                      args.isolate, args.timeout)
+    if moved:
+        print(f"notice: {moved}", file=sys.stderr)
+    t = run_table4(args.ssp, out, overrides, step=args.step, stop=args.stop,
                    progress=_progress(args), on_start=starting, sensing=args.sensing,
                    record_extra=REPLAY_RECORD if args.view else (),
                    replace=replacements(args), isolate=args.isolate, timeout=args.timeout,
@@ -222,8 +239,13 @@ def table4(args: argparse.Namespace) -> int:
 
 
 def view(args: argparse.Namespace) -> int:
+    from freefloat.errors import ViewError
     from freefloat.view.results import view_directory
 
+    if not Path(args.dir).is_dir():
+        raise ViewError(f"{args.dir}: no such directory" if not Path(args.dir).exists() else
+                        f"{args.dir}: not a directory (give the --out directory of run or "
+                        "table4)")
     path = view_directory(args.dir, args.ssp, rate=args.rate, out=args.out)
     print(f"wrote {path} ({path.stat().st_size / 1e6:.1f} MB)")
     return 0
@@ -235,7 +257,8 @@ def sweep(args: argparse.Namespace) -> int:
     _logging()
     try:
         r = run_sweep(args.study, args.out, workers=args.workers, scheduler=args.scheduler,
-                      resume=args.resume, batch=args.batch, progress=_progress(args))
+                      resume=args.resume, batch=args.batch, progress=_progress(args),
+                      cases=args.cases)
     except KeyboardInterrupt:
         print(f"freefloat: interrupted; the finished runs are in {args.out}/results.parquet "
               "(--resume continues)", file=sys.stderr)
@@ -326,6 +349,17 @@ def fmus(args: argparse.Namespace) -> int:
     print(f"{r.name}: {r.n} joints from '{r.base_link}' to '{r.ee_link}', base "
           f"{r.base.mass:g} kg, q0 = ({degrees(w.q0)}) deg, Table 4 amplitude {w.amplitude:g} m")
     print(f"{w.q0_how}; every choice, to run again: {_fmus_replay(args, w)}")
-    print(f"wrote {len(w.files)} files to {out}: " + ", ".join(
-        str(f.relative_to(out)) for f in w.files if f.parent == out))
+    print(f"wrote {len(w.files)} files to {out}: " + _listing(out, w.files))
     return 0
+
+
+def _listing(out: Path, files: list[Path]) -> str:
+    """The files at the top of out by name, those in its folders counted per folder (so that
+    the count said and the names listed agree)."""
+    top = [str(f.relative_to(out)) for f in files if f.parent == out]
+    below: dict[str, int] = {}
+    for f in files:
+        if f.parent != out:
+            folder = f.relative_to(out).parts[0]
+            below[folder] = below.get(folder, 0) + 1
+    return ", ".join(top + [f"{d}/ ({n} file{'s' if n != 1 else ''})" for d, n in below.items()])

@@ -36,21 +36,24 @@ the master's own binding code (binding.resolve_override).
 
 from __future__ import annotations
 
+import difflib
 import hashlib
 import math
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from freefloat import DIST_DIR
 from freefloat.cosim.isolation.client import isolation
 from freefloat.cosim.loading.archive import SspArchive
-from freefloat.cosim.loading.binding import resolve_override
+from freefloat.cosim.loading.binding import component_of, resolve_override
+from freefloat.cosim.loading.modes import twin
 from freefloat.cosim.loading.pipeline import bind_variant
 from freefloat.errors import FreeFloatError, ParameterError, StudyError
 from freefloat.study.target import TargetSpec, check_inertia, parse_target
+from freefloat.study.tomlfile import load_toml
 
 KEYS = {"ssp", "variants", "stop", "step", "samples", "seed", "timeout", "batch", "set",
         "sample", "target", "case", "replace", "isolate", "call_timeout"}
@@ -195,19 +198,20 @@ def load_study(path: str | Path) -> Study:
         raw = path.read_bytes()
     except OSError as e:
         raise StudyError(f"{path}: cannot read the study file ({e.strerror})") from None
-    try:
-        doc = tomllib.loads(raw.decode("utf-8"))
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as e:
-        raise StudyError(f"{path}: not a TOML file: {e}") from None
+    doc = load_toml(path, raw, KEYS)
     name = path.name
     unknown = set(doc) - KEYS
     if unknown:
-        raise StudyError(f"{name}: unknown key '{sorted(unknown)[0]}' (known: "
+        key = sorted(unknown)[0]
+        close = difflib.get_close_matches(key, sorted(KEYS), n=1)
+        hint = f"did you mean '{close[0]}'? " if close else ""
+        raise StudyError(f"{name}: unknown key '{key}' ({hint}known: "
                          f"{', '.join(sorted(KEYS))})")
-    for key in ("ssp", "variants", "stop", "step", "samples", "seed"):
+    for key in ("variants", "stop", "step", "samples", "seed"):
         if key not in doc:
             raise StudyError(f"{name}: missing '{key}'")
-    ssp = path.parent / str(doc["ssp"])
+    # relative to the study file; without it the archive of this checkout, as `freefloat run`
+    ssp = path.parent / str(doc["ssp"]) if "ssp" in doc else DIST_DIR / "freefloat.ssp"
     variants = doc["variants"]
     if (not isinstance(variants, list) or not variants
             or not all(isinstance(v, str) and v for v in variants)):
@@ -303,6 +307,20 @@ def _scalars(where: str, table: dict) -> dict:
     return dict(table)
 
 
+def _check_twins(study: Study, comps: dict) -> None:
+    """No case sets both an Enumeration and its Integer twin (modes.py): one setting twice."""
+    common = [*study.fixed, *study.sampled, *(study.target.keys() if study.target else [])]
+    for n, keys in enumerate([common] + [common + list(c) for c in study.cases]):
+        for key in keys:
+            comp = component_of(comps, key)
+            other = twin(comps[comp], key[len(comp) + 1:]) if comp else None
+            if other is not None and f"{comp}.{other}" in keys and key.endswith("_code"):
+                where = "the study" if n == 0 else f"[[case]] {n}"
+                raise StudyError(f"{study.path.name}: {where} sets both '{key}' and "
+                                 f"'{comp}.{other}', one setting (the Integer twin of the "
+                                 "Enumeration): give one of them")
+
+
 def _check_overlap(name: str, study: Study) -> None:
     """A variable is either set, sampled or generated: two sources would silently disagree."""
     sources = [("set", list(study.fixed)), ("sample", list(study.sampled)),
@@ -320,7 +338,9 @@ def check_study(study: Study) -> None:
     target is a physical body, before anything runs."""
     name = study.path.name
     if not study.ssp.is_file():
-        raise StudyError(f"{name}: ssp '{study.ssp}' is not a file")
+        raise StudyError(f"{name}: ssp '{study.ssp}' is not a file (a relative ssp is taken "
+                         "from the study file's folder; without ssp the study runs "
+                         f"{DIST_DIR / 'freefloat.ssp'})")
     checks: list[tuple[str, Any, str]] = []
     checks += [(k, v, f'{name}: [set] "{k}"') for k, v in study.fixed.items()]
     for k, d in study.sampled.items():
@@ -343,6 +363,7 @@ def check_study(study: Study) -> None:
                     resolve_override(comps, key, value, f"{where} ({variant})")
                 except ParameterError as e:
                     raise StudyError(str(e)) from None
+            _check_twins(study, comps)
     for i in range(study.n_cases):
         _check_physical(study, i)
 

@@ -127,6 +127,10 @@ def test_the_variants_listed_are_the_archives(freefloat_ssp: Path):
         ssds = {Path(n).stem for n in z.namelist() if n.endswith(".ssd") and "/" not in n}
     assert sorted(listed) == sorted(ssds)
     assert "| `SystemStructure` (default) |" in first_screen()
+    from freefloat.cosim.loading.archive import ALIASES
+    by_law = dict(re.findall(r"^\| `(\w+)`(?: \(default\))? \| `(\w+)` \|", first_screen(),
+                             re.MULTILINE))
+    assert by_law == {v: a for a, v in ALIASES.items()}, "the law column is the master's aliases"
 
 
 def run_line(user_dir: Path) -> subprocess.CompletedProcess:

@@ -65,7 +65,14 @@ def write_json(path: Path, record: RunRecord) -> None:
 class ParquetSink(Writer):
     """`<stem>.parquet`: float64 columns, time first, one row group a chunk; the metadata
     (key b"freefloat", JSON) holds the archive, variant, step, status and the rest of the
-    run's description."""
+    run's description.
+
+    Each chunk goes to its chunk file (what a killed process leaves) and, as the run goes, to
+    the final file's writer, so that the end only writes its footer with the record (the
+    Arrow schema is not stored in the file: the record, added last, is then its schema's
+    metadata; every column is a float64, which Parquet's own schema says). A chunk written
+    again after an interrupted flush that may have reached the writer makes the end merge
+    the chunk files instead, as it did before there was a writer."""
 
     def __init__(self, out: Path, stem: str, names: list[str]) -> None:
         import pyarrow as pa  # only for runs that write Parquet
@@ -81,11 +88,21 @@ class ParquetSink(Writer):
                                 metadata={"freefloat": json.dumps({"status": "incomplete"})})
         self.count = 0
         self.start = -1  # first row of the last chunk written
+        import pyarrow.parquet as pq
+
+        self.tmp = self.final.with_name(self.final.name + ".tmp")
+        self.writer = pq.ParquetWriter(self.tmp, self.schema.remove_metadata(),
+                                       use_dictionary=False, store_schema=False)
+        self.streaming = self.streamed = -1  # first row of the chunk begun, of the one done
+        self.whole = True  # the writer holds each chunk once, in order
 
     def write(self, chunk: Chunk) -> None:
         import pyarrow.parquet as pq
 
-        cols = [chunk.time, *chunk.block.T, *chunk.free]
+        # One transposing copy, then every column a contiguous row that arrow takes as it is
+        # (a strided column of the block would be copied element by element).
+        block = np.ascontiguousarray(chunk.block.T)
+        cols = [chunk.time, *block, *chunk.free]
         table = self.pa.Table.from_arrays([self.pa.array(c) for c in cols], schema=self.schema)
         again = chunk.first == self.start  # the chunk of an interrupted flush: replace it
         index = self.count - 1 if again else self.count
@@ -95,27 +112,48 @@ class ParquetSink(Writer):
         os.replace(tmp, name)  # a killed process leaves whole chunks only
         if not again:
             self.count, self.start = self.count + 1, chunk.first
+        if again and self.streaming == chunk.first:  # begun: done or not, it may be there
+            self.whole = self.whole and self.streamed == chunk.first
+        elif self.whole:
+            self.streaming = chunk.first
+            self.writer.write_table(table.replace_schema_metadata(None))
+            self.streamed = chunk.first
 
     def close(self, record: RunRecord) -> None:
-        """Merges the chunks into one file (one chunk in memory at a time) with the final
-        record as its metadata, then removes them."""
-        import pyarrow.parquet as pq
-
-        schema = self.schema.with_metadata({"freefloat": json.dumps(record.to_json())})
-        tmp = self.final.with_name(self.final.name + ".tmp")
-        with pq.ParquetWriter(tmp, schema, use_dictionary=False) as writer:
-            for i in range(self.count):
-                # Mapped, not read into buffers: the allocator would keep those (a few
-                # hundred kB a chunk) and the merge's memory grow with the run's length.
-                # Unmapped at once (closed), or the mapped chunks would add up to the file.
-                with pq.ParquetFile(self.parts / f"part-{i:06d}.parquet",
-                                    memory_map=True) as part:
-                    writer.write_table(part.read(use_threads=False).replace_schema_metadata(
-                        schema.metadata))
-            if not self.count:
-                writer.write_table(schema.empty_table())
-        os.replace(tmp, self.final)
+        """The final file: the writer's, with the record as its metadata, or the chunk files
+        merged (see the class); the chunk files removed."""
+        if self.whole:
+            self.writer.add_key_value_metadata({"freefloat": json.dumps(record.to_json())})
+        self.writer.close()
+        if not self.whole:
+            self.tmp.unlink()
+            merge_parts(self.parts, self.final, self.schema, record)
+            return
+        os.replace(self.tmp, self.final)
         shutil.rmtree(self.parts)
+
+
+def merge_parts(parts: Path, final: Path, schema, record: RunRecord) -> None:
+    """The chunk files of `parts` (part-000000.parquet, ...) merged into `final`, one chunk in
+    memory at a time, with the record as its metadata; then the chunks are removed. Also for
+    the files of a process that died (salvage.py)."""
+    import pyarrow.parquet as pq
+
+    schema = schema.with_metadata({"freefloat": json.dumps(record.to_json())})
+    tmp = final.with_name(final.name + ".tmp")
+    chunks = sorted(parts.glob("part-*.parquet"))
+    with pq.ParquetWriter(tmp, schema, use_dictionary=False) as writer:
+        for chunk in chunks:
+            # Mapped, not read into buffers: the allocator would keep those (a few hundred kB
+            # a chunk) and the merge's memory grow with the run's length. Unmapped at once
+            # (closed), or the mapped chunks would add up to the file.
+            with pq.ParquetFile(chunk, memory_map=True) as part:
+                writer.write_table(part.read(use_threads=False).replace_schema_metadata(
+                    schema.metadata))
+        if not chunks:
+            writer.write_table(schema.empty_table())
+    os.replace(tmp, final)
+    shutil.rmtree(parts)
 
 
 class CsvSink(Writer):
