@@ -55,8 +55,10 @@ def check_identifier(entries, identifier):
     if found != identifier:
         sys.exit(f"package_fmu: modelDescription.xml has modelIdentifier {found!r}, "
                  f"expected {identifier!r}")
-    if f"binaries/linux64/{identifier}.so" not in entries:
-        sys.exit(f"package_fmu: no binaries/linux64/{identifier}.so entry")
+    # FMI 2.0 names the platform linux64, FMI 3.0 x86_64-linux (DESIGN §19).
+    if not any(f"binaries/{p}/{identifier}.so" in entries for p in ("linux64", "x86_64-linux")):
+        sys.exit(f"package_fmu: no binaries/linux64/{identifier}.so "
+                 f"(FMI 3.0: binaries/x86_64-linux/) entry")
 
 
 def write_zip(output, entries):

@@ -1,7 +1,8 @@
 # freefloat_add_fmu(NAME <modelIdentifier> SOURCES <src...> [LIBS <lib...>] [DOCS <file...>]
 #                   [DIST ON|OFF] [JOINTS <n...>])
 #
-# Builds one FMI 2.0 co-simulation FMU from model sources that define FF_FMI_REGISTER_MODEL:
+# Builds one FMI 2.0 co-simulation FMU from model sources that define FF_FMI_REGISTER_MODEL
+# (and, with DIST ON, its FMI 3.0 form dist/fmi3/<NAME>.fmu, FreeFloatFmu3.cmake):
 #   - <NAME>.so (no lib prefix): model objects + the layer's runtime, hidden visibility, only
 #     fmi2* exported (version script), libstdc++/libgcc linked statically, no undefined symbols;
 #   - fmu_<NAME>_mdgen: the same model objects + the generator, run at build time to write
@@ -17,6 +18,7 @@
 # (part of `all`), and `fmus`, which depends on every FMU. <build>/fmus/manifest.txt lists them.
 include_guard(GLOBAL)
 include(FreeFloatFmuSources)
+include(FreeFloatFmu3)
 
 find_package(Python3 COMPONENTS Interpreter REQUIRED)
 # Cached: find_package results are directory-scoped, and the FMU folders are siblings.
@@ -74,6 +76,9 @@ function(freefloat_add_fmu)
     set_target_properties(fmu_${name} PROPERTIES PREFIX "" OUTPUT_NAME ${name}
                           RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/binaries")
     target_link_options(fmu_${name} PRIVATE -s -Wl,--no-undefined -Wl,--exclude-libs,ALL)
+    if(FMU_DIST)
+      _ff_fmi3_binary(${name} "" ${FMU_LIBS})
+    endif()
     return()
   endif()
   set_target_properties(fmu_${name} PROPERTIES PREFIX "" OUTPUT_NAME ${name} SUFFIX ".so"
@@ -146,6 +151,10 @@ function(freefloat_add_fmu)
     # Test FMUs (DIST OFF) are left out: the probe returns fmi2Fatal on request.
     set_property(GLOBAL APPEND PROPERTY FREEFLOAT_FMUS "${name}=${stage}")
     file(APPEND "${FREEFLOAT_FMU_MANIFEST}" "${name} dist ${fmu_file}\n")
+    # The FMI 3.0 form of the same FMU (DESIGN §19, FreeFloatFmu3.cmake).
+    set(stage3 "${CMAKE_CURRENT_BINARY_DIR}/${name}.fmi3.d")
+    _ff_fmi3_binary(${name} "${stage3}" ${FMU_LIBS})
+    _ff_fmi3_fmu(${name} "${stage3}" LIBS ${FMU_LIBS} DOCS ${FMU_DOCS})
   else()
     file(APPEND "${FREEFLOAT_FMU_MANIFEST}" "${name} test ${fmu_file}\n")
   endif()

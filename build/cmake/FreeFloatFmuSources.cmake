@@ -59,10 +59,25 @@ function(_ff_walk tgt)
 endfunction()
 
 function(freefloat_fmu_sources name stage model)
+  _ff_fmu_sources(${name} "${stage}" 2 ${model} ${ARGN})
+endfunction()
+
+# The same for the FMI 3.0 FMU of <name> (DESIGN §19): the fmi3 runtime's units, the fmi3*
+# exports, sources/buildDescription.xml.
+function(freefloat_fmu_sources_fmi3 name stage model)
+  _ff_fmu_sources(${name} "${stage}" 3 ${model} ${ARGN})
+endfunction()
+
+function(_ff_fmu_sources name stage fmi model)
   foreach(p seen thirds units includes)
     set_property(GLOBAL PROPERTY _ff_walk_${p} "")
   endforeach()
-  foreach(tgt ${model} freefloat_fmi_runtime ${ARGN})
+  if(fmi EQUAL 3)
+    set(runtime freefloat_fmi3_runtime)
+  else()
+    set(runtime freefloat_fmi_runtime)
+  endif()
+  foreach(tgt ${model} ${runtime} ${ARGN})
     _ff_walk(${tgt})
   endforeach()
   get_property(units GLOBAL PROPERTY _ff_walk_units)
@@ -74,6 +89,9 @@ function(freefloat_fmu_sources name stage model)
   set(args --name ${name} --out "${stage}/sources" --list "${stage}/source_files.txt"
            --stamp "${stage}/sources.stamp" --depfile "${stage}/sources.d"
            --root "${PROJECT_SOURCE_DIR}")
+  if(fmi EQUAL 3)
+    list(APPEND args --fmi 3)
+  endif()
   foreach(u IN LISTS units)
     list(APPEND args --unit "${u}")
   endforeach()

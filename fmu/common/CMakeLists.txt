@@ -1,9 +1,11 @@
-# The FMI 2.0 co-simulation layer shared by every FMU, and the freefloat_add_fmu() function.
+# The FMI 2.0 and FMI 3.0 co-simulation layer shared by every FMU, and freefloat_add_fmu().
 #   FreeFloat::fmi          headers (model.hpp, declarer.hpp, registration.hpp, checks.hpp) +
 #                           the table code (validation, GUID, units, the table cache); what
 #                           model sources link.
 #   freefloat_fmi_runtime   OBJECT library: the extern "C" fmi2* functions and the instance;
 #                           freefloat_add_fmu links its objects into every FMU binary.
+#   freefloat_fmi3_runtime  OBJECT library: the extern "C" fmi3* functions (DESIGN §19) over the
+#                           same instance; in every FMU's FMI 3.0 binary (dist/fmi3/).
 #   freefloat_fmi_generator modelDescription.xml / index.html writers; each FMU's generator
 #                           is its model objects + src/generator_main.cpp + this library.
 set(_ff_fmi_src ${CMAKE_CURRENT_SOURCE_DIR}/src)
@@ -27,7 +29,22 @@ target_link_libraries(freefloat_fmi_runtime PUBLIC freefloat_fmi)
 set_target_properties(freefloat_fmi_runtime PROPERTIES CXX_VISIBILITY_PRESET hidden
                                                         VISIBILITY_INLINES_HIDDEN ON)
 
+add_library(freefloat_fmi3_runtime OBJECT ${_ff_fmi_src}/fmi3Functions.cpp
+                                          ${_ff_fmi_src}/fmi3_instance.cpp
+                                          ${_ff_fmi_src}/fmi3_view.cpp
+                                          ${_ff_fmi_src}/instance.cpp ${_ff_fmi_src}/fmu_state.cpp)
+target_include_directories(freefloat_fmi3_runtime PRIVATE ${_ff_fmi_src})
+# instance.hpp speaks the FMI 2.0 types (fmi3_instance.hpp converts), so both headers' folders.
+target_include_directories(freefloat_fmi3_runtime SYSTEM PRIVATE
+                           ${CMAKE_CURRENT_SOURCE_DIR}/third_party/fmi3
+                           ${CMAKE_CURRENT_SOURCE_DIR}/third_party/fmi2)
+target_link_libraries(freefloat_fmi3_runtime PUBLIC freefloat_fmi)
+set_target_properties(freefloat_fmi3_runtime PROPERTIES CXX_VISIBILITY_PRESET hidden
+                                                         VISIBILITY_INLINES_HIDDEN ON)
+
 add_library(freefloat_fmi_generator STATIC ${_ff_fmi_src}/xml_writer.cpp
+                                           ${_ff_fmi_src}/xml3_writer.cpp
+                                           ${_ff_fmi_src}/fmi3_view.cpp
                                            ${_ff_fmi_src}/html_writer.cpp)
 target_include_directories(freefloat_fmi_generator PUBLIC ${_ff_fmi_src})
 set(FREEFLOAT_GENERATOR_MAIN ${_ff_fmi_src}/generator_main.cpp CACHE INTERNAL "")

@@ -74,7 +74,12 @@ def test_design_numbers_its_sections_1_to_n_in_order():
     unnumbered = [title for n, title in headings if n is None]
     assert not unnumbered, f"DESIGN.md: '## ' headings without a number: {unnumbered}"
     numbers = [n for n, _ in headings]
-    assert numbers == list(range(1, len(numbers) + 1)), f"DESIGN.md sections: {numbers}"
+    # §17-19 (the capture, trees, FMI 3.0) are the shared contract's numbers and are written as
+    # each lands, so one may come before another: past §16, increasing with no other number.
+    core = [n for n in numbers if n <= 16]
+    later = [n for n in numbers if n > 16]
+    assert core == list(range(1, 17)) and numbers == core + later, f"DESIGN.md: {numbers}"
+    assert later == sorted(set(later)) and set(later) <= {17, 18, 19}, f"DESIGN.md: {numbers}"
     assert len(numbers) >= 16, "DESIGN.md has fewer sections than the code has long cited"
 
 

@@ -95,6 +95,21 @@ fmi2StatusKind statusKind(const fmi2StatusKind& kind) {
   return static_cast<fmi2StatusKind>(k);
 }
 
+// The importer's fmi2CallbackLogger, which reads the message as a printf format.
+class Fmi2Log final : public LogSink {
+ public:
+  explicit Fmi2Log(const fmi2CallbackFunctions& callbacks) : callbacks_(callbacks) {}
+  void write(const std::string& instance, fmi2Status status, const char* category,
+             const std::string& message) const override {
+    if (!callbacks_.logger) return;
+    callbacks_.logger(callbacks_.componentEnvironment, instance.c_str(), status, category,
+                      escapeFormat(message).c_str());
+  }
+
+ private:
+  fmi2CallbackFunctions callbacks_;
+};
+
 fmi2Component instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2String fmuGUID,
                           fmi2String resourceLocation, const fmi2CallbackFunctions* functions,
                           fmi2Boolean loggingOn) {
@@ -137,7 +152,8 @@ fmi2Component instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2String 
                     (hasFile ? std::string(" with its ") + parameterFileName()
                              : std::string(", no ") + parameterFileName()) +
                     "): the modelDescription.xml belongs to another build or robot");
-    return new Instance(name, *functions, loggingOn != fmi2False, std::move(effective), guid);
+    return new Instance(name, std::make_unique<Fmi2Log>(*functions), loggingOn != fmi2False,
+                        std::move(effective), guid);
   } catch (const std::exception& e) {
     return reject(e.what());
   } catch (...) {

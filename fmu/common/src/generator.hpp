@@ -2,6 +2,7 @@
 // model's variable table (the same table, and the same GUID code, that the binary uses).
 #pragma once
 
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -14,6 +15,17 @@ namespace ff::fmi {
 /// as <SourceFiles> of <CoSimulation>; none: no sources/.
 std::string modelDescriptionXml(const ModelDescription& md,
                                 const std::vector<std::string>& sourceFiles = {});
+
+/// modelDescription.xml of FMI 3.0, co-simulation (DESIGN §19): the same table through its FMI 3.0
+/// view (fmi3_view.hpp), arrays whole. Validates the table first (throws Error). Its sources are
+/// listed in sources/buildDescription.xml (build/fmu_sources.py --fmi 3), not here.
+std::string modelDescriptionXml3(const ModelDescription& md);
+
+/// <UnitDefinitions> of every unit the table uses, with their display units (both versions).
+void writeUnits(std::ostream& o, const ModelDescription& md);
+
+/// ` name="value"`, the value escaped.
+std::string xmlAttribute(const char* name, const std::string& value);
 
 /// documentation/index.html: the model's description and its port tables.
 std::string documentationHtml(const ModelDescription& md);

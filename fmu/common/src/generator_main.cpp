@@ -4,6 +4,9 @@
 // relative to the FMU's sources/) becomes <SourceFiles>. `<name>_mdgen --joint-counts` prints
 // "min max build" (0 0 0 for a model without a robot). Exit status 1 with a message naming the
 // problem if the table breaks an FMI 2.0 rule or the model takes no such count.
+// `<name>_mdgen --fmi3 <dir> [--joints N]` writes the FMI 3.0 modelDescription.xml of the same
+// table (DESIGN §19; its sources are listed in sources/buildDescription.xml) and the same
+// documentation/index.html.
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -46,6 +49,11 @@ int main(int argc, char** argv) {
     std::cout << c.min << ' ' << c.max << ' ' << c.build << '\n';
     return 0;
   }
+  bool fmi3 = false;
+  if (!args.empty() && args[0] == "--fmi3") {
+    fmi3 = true;
+    args.erase(args.begin());
+  }
   int joints = 0;
   if (args.size() >= 2 && args[args.size() - 2] == "--joints") {
     joints = std::atoi(args.back().c_str());
@@ -55,8 +63,9 @@ int main(int argc, char** argv) {
     }
     args.resize(args.size() - 2);
   }
-  if (args.size() != 1 && args.size() != 2) {
+  if (args.size() != 1 && (args.size() != 2 || fmi3)) {
     std::cerr << "usage: " << argv[0] << " OUTPUT_DIR [SOURCE_LIST] [--joints N]\n"
+              << "       " << argv[0] << " --fmi3 OUTPUT_DIR [--joints N]\n"
               << "       " << argv[0] << " --joint-counts\n";
     return 2;
   }
@@ -65,7 +74,8 @@ int main(int argc, char** argv) {
     const std::filesystem::path dir = args[0];
     const std::vector<std::string> sources =
         args.size() == 2 ? readLines(args[1]) : std::vector<std::string>{};
-    writeFile(dir / "modelDescription.xml", ff::fmi::modelDescriptionXml(md, sources));
+    writeFile(dir / "modelDescription.xml",
+              fmi3 ? ff::fmi::modelDescriptionXml3(md) : ff::fmi::modelDescriptionXml(md, sources));
     writeFile(dir / "documentation" / "index.html", ff::fmi::documentationHtml(md));
   } catch (const std::exception& e) {
     std::cerr << argv[0] << ": error: " << e.what() << "\n";

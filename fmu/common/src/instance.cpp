@@ -34,12 +34,12 @@ const char* stateName(unsigned s) {
   return "unknown";
 }
 
-Instance::Instance(std::string name, const fmi2CallbackFunctions& callbacks, bool loggingOn,
+Instance::Instance(std::string name, std::unique_ptr<LogSink> sink, bool loggingOn,
                    ModelDescription md, std::string guid)
     : md_(std::move(md)),
       guid_(std::move(guid)),
       name_(std::move(name)),
-      callbacks_(callbacks),
+      sink_(std::move(sink)),
       function_("fmi2Instantiate") {
   // Errors are status reports, not debug output: on unless switched off explicitly.
   enabled_.fill(loggingOn);
@@ -59,9 +59,8 @@ std::string escapeFormat(const std::string& message) {
 }
 
 void Instance::log(fmi2Status status, Category category, const std::string& message) const {
-  if (!callbacks_.logger || !enabled_[static_cast<int>(category)]) return;
-  callbacks_.logger(callbacks_.componentEnvironment, name_.c_str(), status, categoryName(category),
-                    escapeFormat(message).c_str());
+  if (!sink_ || !enabled_[static_cast<int>(category)]) return;
+  sink_->write(name_, status, categoryName(category), message);
 }
 
 void Instance::warning(const std::string& message) {
@@ -178,7 +177,7 @@ void Instance::doStep(double t, double h) {
   bk.dirty = 1;
 }
 
-const Variable& Instance::variable(fmi2ValueReference vr, Type expected, const char* what) const {
+const Variable& Instance::variable(fmi2ValueReference vr, Type expected) const {
   if (vr >= md_.variables.size())
     throw Error("value reference " + std::to_string(vr) + " does not exist (model '" +
                 md_.modelName + "' has " + std::to_string(md_.variables.size()) + " variables)");
@@ -186,7 +185,7 @@ const Variable& Instance::variable(fmi2ValueReference vr, Type expected, const c
   const bool ok = v.type == expected || (expected == Type::Integer && v.type == Type::Enumeration);
   if (!ok)
     throw Error("variable '" + v.name + "' (vr " + std::to_string(vr) + ") is a " +
-                toString(v.type) + ", not accessible with " + what);
+                toString(v.type) + ", not accessible with " + function_);
   return v;
 }
 
@@ -210,7 +209,7 @@ int Instance::readInt(const Variable& v) const {
 }
 
 void Instance::getReal(const fmi2ValueReference vr[], std::size_t n, fmi2Real value[]) {
-  for (std::size_t i = 0; i < n; ++i) variable(vr[i], Type::Real, "fmi2GetReal");
+  for (std::size_t i = 0; i < n; ++i) variable(vr[i], Type::Real);
   refreshOutputs();
   for (std::size_t i = 0; i < n; ++i) {
     const Variable& v = md_.variables[vr[i]];
@@ -233,13 +232,13 @@ void Instance::getReal(const fmi2ValueReference vr[], std::size_t n, fmi2Real va
 }
 
 void Instance::getInteger(const fmi2ValueReference vr[], std::size_t n, fmi2Integer value[]) {
-  for (std::size_t i = 0; i < n; ++i) variable(vr[i], Type::Integer, "fmi2GetInteger");
+  for (std::size_t i = 0; i < n; ++i) variable(vr[i], Type::Integer);
   refreshOutputs();
   for (std::size_t i = 0; i < n; ++i) value[i] = readInt(md_.variables[vr[i]]);
 }
 
 void Instance::getBoolean(const fmi2ValueReference vr[], std::size_t n, fmi2Boolean value[]) {
-  for (std::size_t i = 0; i < n; ++i) variable(vr[i], Type::Boolean, "fmi2GetBoolean");
+  for (std::size_t i = 0; i < n; ++i) variable(vr[i], Type::Boolean);
   refreshOutputs();
   for (std::size_t i = 0; i < n; ++i)
     value[i] = readInt(md_.variables[vr[i]]) ? fmi2True : fmi2False;
@@ -273,7 +272,7 @@ void Instance::checkSettable(const Variable& v) const {
 void Instance::setReal(const fmi2ValueReference vr[], std::size_t n, const fmi2Real value[]) {
   // Check everything first, so that a rejected call changes nothing.
   for (std::size_t i = 0; i < n; ++i) {
-    const Variable& v = variable(vr[i], Type::Real, "fmi2SetReal");
+    const Variable& v = variable(vr[i], Type::Real);
     checkSettable(v);
     if (!std::isfinite(value[i]))
       throw Error("value " + formatNumber(value[i]) + " for variable '" + v.name +
@@ -286,7 +285,7 @@ void Instance::setReal(const fmi2ValueReference vr[], std::size_t n, const fmi2R
 
 void Instance::setInteger(const fmi2ValueReference vr[], std::size_t n, const fmi2Integer value[]) {
   for (std::size_t i = 0; i < n; ++i) {
-    const Variable& v = variable(vr[i], Type::Integer, "fmi2SetInteger");
+    const Variable& v = variable(vr[i], Type::Integer);
     checkSettable(v);
     if (v.type != Type::Enumeration) continue;
     const EnumType* type = nullptr;
@@ -302,8 +301,7 @@ void Instance::setInteger(const fmi2ValueReference vr[], std::size_t n, const fm
 }
 
 void Instance::setBoolean(const fmi2ValueReference vr[], std::size_t n, const fmi2Boolean value[]) {
-  for (std::size_t i = 0; i < n; ++i)
-    checkSettable(variable(vr[i], Type::Boolean, "fmi2SetBoolean"));
+  for (std::size_t i = 0; i < n; ++i) checkSettable(variable(vr[i], Type::Boolean));
   for (std::size_t i = 0; i < n; ++i) writeInt(md_.variables[vr[i]], value[i] ? 1 : 0);
   if (n > 0) bk.dirty = 1;
 }

@@ -1,6 +1,7 @@
-// One FMU instance: the FMI 2.0 co-simulation state machine's data, logging, value access by
-// value reference, stepping and FMU-state snapshots. fmi2Functions.cpp checks the allowed
-// states and translates exceptions; everything here throws ff::fmi::Error on bad input.
+// One FMU instance: the co-simulation state machine's data, logging, value access by (scalar)
+// value reference, stepping and FMU-state snapshots, for both FMI versions. fmi2Functions.cpp
+// and fmi3Functions.cpp check the allowed states and translate exceptions; everything here
+// throws ff::fmi::Error on bad input. Types are those of FMI 2.0 (fmi3Functions.cpp converts).
 #pragma once
 
 #include <array>
@@ -33,6 +34,16 @@ const char* stateName(unsigned s);
 
 /// The logger treats its message as a printf format (FMI 2.0 section 2.1.5): doubles each '%'.
 std::string escapeFormat(const std::string& message);
+
+/// Where an instance's messages go: the importer's logger of the FMI version that made it
+/// (fmi2CallbackLogger, which treats the message as a printf format; fmi3LogMessageCallback,
+/// which does not). `status` is an fmi2Status; fmi3Status has the same values.
+class LogSink {
+ public:
+  virtual ~LogSink() = default;
+  virtual void write(const std::string& instance, fmi2Status status, const char* category,
+                     const std::string& message) const = 0;
+};
 
 /// The layer's own plain bookkeeping; it is part of every FMU state snapshot.
 struct Bookkeeping {
@@ -67,15 +78,15 @@ class Instance final : public Context {
 
   /// md: the binary's table with the start values of resources/parameters.txt, if any; guid:
   /// its GUID (computeGuid of the table, or effectiveGuid with the file).
-  Instance(std::string name, const fmi2CallbackFunctions& callbacks, bool loggingOn,
-           ModelDescription md, std::string guid);
+  Instance(std::string name, std::unique_ptr<LogSink> sink, bool loggingOn, ModelDescription md,
+           std::string guid);
 
   // Context (model callbacks)
   const std::string& instanceName() const override { return name_; }
   void warning(const std::string& message) override;
   void info(const std::string& message) override;
 
-  /// Logs to the importer if the category is enabled; message is escaped for printf.
+  /// Logs to the importer if the category is enabled.
   void log(fmi2Status status, Category category, const std::string& message) const;
   void setDebugLogging(bool on, std::size_t n, const fmi2String categories[]);
 
@@ -113,9 +124,10 @@ class Instance final : public Context {
   std::uint64_t magic = kMagic;
   Bookkeeping bk;
   const std::string& guid() const { return guid_; }
+  const ModelDescription& description() const { return md_; }
 
  private:
-  const Variable& variable(fmi2ValueReference vr, Type expected, const char* what) const;
+  const Variable& variable(fmi2ValueReference vr, Type expected) const;
   void checkSettable(const Variable& v) const;
   void refreshOutputs();
   unsigned char* stateBytes() { return static_cast<unsigned char*>(model_->state()); }
@@ -128,7 +140,7 @@ class Instance final : public Context {
   const ModelDescription md_;
   std::string guid_;
   std::string name_;
-  fmi2CallbackFunctions callbacks_;
+  std::unique_ptr<LogSink> sink_;
   std::array<bool, static_cast<std::size_t>(Category::Count)> enabled_{};
   std::unique_ptr<ModelBase> model_;
   fmi2Status callStatus_ = fmi2OK;

@@ -166,6 +166,13 @@ std::string parameterFilePath(const char* location) {
   return path + "parameters.txt";
 }
 
+std::string parameterFilePathInFolder(const char* resourcePath) {
+  if (!resourcePath || !*resourcePath) return "";
+  std::string path = resourcePath;
+  if (path.back() != '/' && path.back() != '\\') path += '/';
+  return path + "parameters.txt";
+}
+
 int parameterFileJoints(const std::string& text) {
   Lines lines(text);
   if (const std::string head = lines.next("the header"); head != "FreeFloat parameters 1")

@@ -37,6 +37,8 @@ struct ParameterFile {
 /// Path of resources/parameters.txt from fmi2Instantiate's fmuResourceLocation (a file: URI,
 /// percent-decoded), or "" when the location is absent or not a file: URI.
 std::string parameterFilePath(const char* resourceLocation);
+/// The same from fmi3Instantiate*'s resourcePath (a folder path, FMI 3.0), "" when absent.
+std::string parameterFilePathInFolder(const char* resourcePath);
 
 /// Reads the file's text. Returns false if the file does not exist; throws
 /// Error("resources/parameters.txt: ...") if it cannot be read or is too large.

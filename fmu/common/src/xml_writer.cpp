@@ -48,6 +48,10 @@ std::string formatReal(double x) {
   return std::string(buf, r.ptr);
 }
 
+std::string xmlAttribute(const char* name, const std::string& value) {
+  return std::string(" ") + name + "=\"" + xmlEscape(value) + "\"";
+}
+
 namespace {
 
 std::string attr(const char* name, const std::string& value) {
@@ -73,29 +77,6 @@ void writeCoSimulation(std::ostream& o, const ModelDescription& md,
   o << ">\n    <SourceFiles>\n";
   for (const auto& f : sourceFiles) o << "      <File" << attr("name", f) << "/>\n";
   o << "    </SourceFiles>\n  </CoSimulation>\n";
-}
-
-void writeUnits(std::ostream& o, const ModelDescription& md) {
-  std::map<std::string, std::set<std::string>> units;  // unit -> display units used with it
-  for (const auto& v : md.variables) {
-    if (v.unit.empty()) continue;
-    units[v.unit];
-    if (!v.displayUnit.empty()) units[v.unit].insert(v.displayUnit);
-  }
-  if (units.empty()) return;
-  o << "  <UnitDefinitions>\n";
-  for (const auto& [unit, displays] : units) {
-    const BaseUnitExponents e = parseUnit(unit);
-    o << "    <Unit" << attr("name", unit) << ">\n      <BaseUnit";
-    for (std::size_t b = 0; b < e.e.size(); ++b)
-      if (e.e[b] != 0) o << attr(baseUnitNames()[b], std::to_string(e.e[b]));
-    o << "/>\n";
-    for (const auto& d : knownDisplayUnits(unit))
-      o << "      <DisplayUnit" << attr("name", d.name) << attr("factor", formatReal(d.factor))
-        << attr("offset", formatReal(d.offset)) << "/>\n";
-    o << "    </Unit>\n";
-  }
-  o << "  </UnitDefinitions>\n";
 }
 
 void writeTypes(std::ostream& o, const ModelDescription& md) {
@@ -197,6 +178,30 @@ void writeStructure(std::ostream& o, const ModelDescription& md) {
 }
 
 }  // namespace
+
+void writeUnits(std::ostream& o, const ModelDescription& md) {
+  std::map<std::string, std::set<std::string>> units;  // unit -> display units used with it
+  for (const auto& v : md.variables) {
+    if (v.unit.empty()) continue;
+    units[v.unit];
+    if (!v.displayUnit.empty()) units[v.unit].insert(v.displayUnit);
+  }
+  if (units.empty()) return;
+  o << "  <UnitDefinitions>\n";
+  for (const auto& [unit, displays] : units) {
+    const BaseUnitExponents e = parseUnit(unit);
+    o << "    <Unit" << xmlAttribute("name", unit) << ">\n      <BaseUnit";
+    for (std::size_t b = 0; b < e.e.size(); ++b)
+      if (e.e[b] != 0) o << xmlAttribute(baseUnitNames()[b], std::to_string(e.e[b]));
+    o << "/>\n";
+    for (const auto& d : knownDisplayUnits(unit))
+      o << "      <DisplayUnit" << xmlAttribute("name", d.name)
+        << xmlAttribute("factor", formatReal(d.factor))
+        << xmlAttribute("offset", formatReal(d.offset)) << "/>\n";
+    o << "    </Unit>\n";
+  }
+  o << "  </UnitDefinitions>\n";
+}
 
 std::string modelDescriptionXml(const ModelDescription& md,
                                 const std::vector<std::string>& sourceFiles) {

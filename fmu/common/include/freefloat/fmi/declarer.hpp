@@ -148,7 +148,10 @@ class Declarer {
     if (n > N)
       throw std::logic_error(name + ": " + std::to_string(n) + " elements, the State holds " +
                              std::to_string(N));
-    return array(name, Type::Real, offsetOf(member), n, "");
+    Declared d = array(name, Type::Real, offsetOf(member), n, "");
+    for (std::size_t i = md_.variables.size() - n; i < md_.variables.size(); ++i)
+      md_.variables[i].jointSized = true;
+    return d;
   }
   /// Real array name[1..N] held in a std::array member.
   template <std::size_t N>

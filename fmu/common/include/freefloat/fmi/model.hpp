@@ -44,7 +44,8 @@ struct EnumType {
   std::vector<EnumItem> items;
 };
 
-/// One scalar variable. Arrays are declared as scalars named name[1] ... name[N].
+/// One scalar variable. Arrays are declared as scalars named name[1] ... name[N] (FMI 2.0);
+/// FMI 3.0 gives them as one array variable where their elements share one unit (fmi3_view.hpp).
 struct Variable {
   std::string name;
   unsigned valueReference = 0;
@@ -59,6 +60,9 @@ struct Variable {
   bool hasStart = true;    ///< false for outputs/locals whose initial is calculated
   std::string enumType;    ///< name of the EnumType for Type::Enumeration
   std::size_t offset = 0;  ///< byte offset of the value inside State
+  /// An element of an array as long as the robot's joint count (Declarer's real(name, member,
+  /// n)): in FMI 3.0 its dimension is the joint count variable (DESIGN §19). Not in the GUID.
+  bool jointSized = false;
 };
 
 /// Declared direct feedthrough: `output` (a scalar or array name) depends directly on `inputs`

@@ -1,0 +1,496 @@
+// The extern "C" code of the FMI 3.0 co-simulation FMUs (DESIGN §19), beside fmi2Functions.cpp
+// over the same Instance, in its style: each function runs its body through guarded(), which
+// checks the instance, the states the function is allowed in (masks as in the FMI 3.0 state
+// machine of co-simulation without event mode: Instantiated, InitializationMode, StepMode,
+// Terminated; StepMode after a discarded step is kStepFailed) and translates exceptions to a
+// status in one place:
+//   ff::fmi::Discard in fmi3DoStep -> fmi3Discard (lastSuccessfulTime set);
+//   ff::fmi::Error, std::exception -> message logged, fmi3Error, state Error;
+//   anything else                  -> fmi3Fatal, state Fatal (every later call: fmi3Fatal).
+// What the FMUs do not have (event mode, clocks, configuration mode, Model Exchange,
+// derivatives) returns fmi3Error with "not supported: ..." logged.
+#include "fmi3Functions.h"
+
+#include <cstring>
+#include <memory>
+#include <string>
+
+#include "fmi3_instance.hpp"
+#include "freefloat/fmi/registration.hpp"
+#include "parameter_file.hpp"
+#include "table.hpp"
+
+using namespace ff::fmi;
+
+namespace {
+
+constexpr unsigned kAll =
+    kInstantiated | kInitializationMode | kStepComplete | kStepFailed | kTerminated | kError;
+constexpr unsigned kGet = kInitializationMode | kStepComplete | kStepFailed | kTerminated | kError;
+constexpr unsigned kSet = kInstantiated | kInitializationMode | kStepComplete;
+constexpr unsigned kStep = kStepComplete | kStepFailed;
+
+Instance3* toInstance(fmi3Instance c) {
+  auto* inst = static_cast<Instance3*>(c);
+  return inst && inst->magic == Instance3::kMagic ? inst : nullptr;
+}
+
+fmi3Status fail(Instance& inst, const std::string& message) {
+  inst.log(fmi2Error, Category::Error, inst.where() + ": " + message);
+  inst.bk.fmiState = kError;
+  return fmi3Error;
+}
+
+template <class Body>
+fmi3Status guarded(fmi3Instance c, const char* function, unsigned allowed, Body&& body) {
+  Instance3* inst3 = toInstance(c);
+  if (!inst3) return fmi3Error;  // no instance, so no logger to tell
+  Instance& inst = inst3->core;
+  if (inst.bk.fmiState == kFatal) return fmi3Fatal;
+  inst.beginCall(function);
+  if (!(inst.bk.fmiState & allowed))
+    return fail(inst, std::string("illegal call sequence: not allowed in state ") +
+                          stateName(inst.bk.fmiState));
+  try {
+    const fmi3Status s = body(*inst3);
+    const auto call = static_cast<fmi3Status>(inst.callStatus());
+    return s > call ? s : call;
+  } catch (const Discard& e) {
+    if (std::strcmp(function, "fmi3DoStep") != 0) return fail(inst, e.what());
+    inst.log(fmi2Discard, Category::Discard,
+             inst.where() + ": " + e.what() + " (last successful time " +
+                 std::to_string(e.lastSuccessfulTime) + ")");
+    return fmi3Discard;
+  } catch (const std::exception& e) {
+    return fail(inst, e.what());
+  } catch (...) {
+    inst.log(fmi2Fatal, Category::Fatal, inst.where() + ": unknown exception");
+    inst.bk.fmiState = kFatal;
+    return fmi3Fatal;
+  }
+}
+
+void requireArgument(const void* p, const char* name) {
+  if (!p) throw Error(std::string(name) + " is NULL");
+}
+
+void requireArray(const void* p, std::size_t n, const char* name) {
+  if (n > 0 && !p)
+    throw Error(std::string(name) + " is NULL but its length is " + std::to_string(n));
+}
+
+fmi3Status notSupported(const std::string& what) { throw Error("not supported: " + what); }
+
+fmi3Instance instantiate(fmi3String instanceName, fmi3String token, fmi3String resourcePath,
+                         fmi3Boolean loggingOn, fmi3InstanceEnvironment env,
+                         fmi3LogMessageCallback logMessage) {
+  auto reject = [&](const std::string& message) -> fmi3Instance {
+    if (logMessage)
+      logMessage(env, fmi3Error, "logStatusError",
+                 ("fmi3InstantiateCoSimulation: " + message).c_str());
+    return nullptr;
+  };
+  try {
+    if (!instanceName || !*instanceName) return reject("instanceName must be a non-empty string");
+    // As fmi2Instantiate: the start values of resources/parameters.txt (a robot of `freefloat
+    // fmus`) pick the table and enter the instantiation token.
+    std::string text;
+    const std::string path = parameterFilePathInFolder(resourcePath);
+    const bool hasFile = !path.empty() && readParameterText(path, text);
+    const int joints = hasFile ? parameterFileJoints(text) : 0;
+    const detail::Tables& tables = detail::tables();
+    const detail::CheckedTable* found = tables.find(joints);
+    if (!found)
+      return reject(std::string(parameterFileName()) + ": line 3: joints " +
+                    std::to_string(joints) + ": " + tables.rangeText());
+    const ModelDescription& md = found->md;
+    if (!found->problem.empty()) return reject("invalid variable table: " + found->problem);
+    ModelDescription effective = md;
+    std::string guid = found->guid;
+    if (hasFile) {
+      const ParameterFile file = parseParameterFile(text, md, found->guid);
+      for (const auto& [vr, start] : file.overrides) effective.variables[vr].start = start;
+      guid = effectiveGuid(found->guid, file.text);
+    }
+    if (!token || guid != token)
+      return reject("instantiationToken '" + std::string(token ? token : "(null)") +
+                    "' does not match this binary of model '" + md.modelName + "' (" + guid +
+                    (hasFile ? std::string(" with its ") + parameterFileName()
+                             : std::string(", no ") + parameterFileName()) +
+                    "): the modelDescription.xml belongs to another build or robot");
+    auto inst = std::make_unique<Instance3>(instanceName, env, logMessage, loggingOn,
+                                            std::move(effective), guid);
+    return inst.release();
+  } catch (const std::exception& e) {
+    return reject(e.what());
+  } catch (...) {
+    return reject("unknown exception");
+  }
+}
+
+}  // namespace
+
+extern "C" {
+
+const char* fmi3GetVersion(void) { return fmi3Version; }
+
+fmi3Status fmi3SetDebugLogging(fmi3Instance c, fmi3Boolean loggingOn, size_t nCategories,
+                               const fmi3String categories[]) {
+  return guarded(c, "fmi3SetDebugLogging", kAll, [&](Instance3& i) {
+    i.core.setDebugLogging(loggingOn, nCategories, categories);
+    return fmi3OK;
+  });
+}
+
+fmi3Instance fmi3InstantiateModelExchange(fmi3String, fmi3String, fmi3String, fmi3Boolean,
+                                          fmi3Boolean, fmi3InstanceEnvironment env,
+                                          fmi3LogMessageCallback logMessage) {
+  if (logMessage)
+    logMessage(env, fmi3Error, "logStatusError",
+               "fmi3InstantiateModelExchange: this FMU is co-simulation only");
+  return nullptr;
+}
+
+fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String instantiationToken,
+                                         fmi3String resourcePath, fmi3Boolean /*visible*/,
+                                         fmi3Boolean loggingOn, fmi3Boolean /*eventModeUsed*/,
+                                         fmi3Boolean /*earlyReturnAllowed*/,
+                                         const fmi3ValueReference[], size_t,
+                                         fmi3InstanceEnvironment env,
+                                         fmi3LogMessageCallback logMessage,
+                                         fmi3IntermediateUpdateCallback) {
+  // eventModeUsed, early return and intermediate variables: hasEventMode, mightReturnEarly and
+  // providesIntermediateUpdate are false, so the FMU never uses them.
+  return instantiate(instanceName, instantiationToken, resourcePath, loggingOn, env, logMessage);
+}
+
+fmi3Instance fmi3InstantiateScheduledExecution(fmi3String, fmi3String, fmi3String, fmi3Boolean,
+                                               fmi3Boolean, fmi3InstanceEnvironment env,
+                                               fmi3LogMessageCallback logMessage,
+                                               fmi3ClockUpdateCallback, fmi3LockPreemptionCallback,
+                                               fmi3UnlockPreemptionCallback) {
+  if (logMessage)
+    logMessage(env, fmi3Error, "logStatusError",
+               "fmi3InstantiateScheduledExecution: this FMU is co-simulation only");
+  return nullptr;
+}
+
+void fmi3FreeInstance(fmi3Instance c) {
+  Instance3* inst = toInstance(c);
+  if (!inst) return;
+  inst->magic = 0;
+  delete inst;
+}
+
+fmi3Status fmi3EnterInitializationMode(fmi3Instance c, fmi3Boolean toleranceDefined,
+                                       fmi3Float64 tolerance, fmi3Float64 startTime,
+                                       fmi3Boolean stopTimeDefined, fmi3Float64 stopTime) {
+  return guarded(c, "fmi3EnterInitializationMode", kInstantiated, [&](Instance3& i) {
+    i.core.setupExperiment(toleranceDefined, tolerance, startTime, stopTimeDefined, stopTime);
+    i.core.enterInitialization();
+    return fmi3OK;
+  });
+}
+
+fmi3Status fmi3ExitInitializationMode(fmi3Instance c) {
+  return guarded(c, "fmi3ExitInitializationMode", kInitializationMode, [](Instance3& i) {
+    i.core.exitInitialization();
+    return fmi3OK;
+  });
+}
+
+fmi3Status fmi3EnterEventMode(fmi3Instance c) {
+  return guarded(c, "fmi3EnterEventMode", kAll,
+                 [](Instance3&) { return notSupported("event mode (hasEventMode = false)"); });
+}
+
+fmi3Status fmi3Terminate(fmi3Instance c) {
+  return guarded(c, "fmi3Terminate", kStep, [](Instance3& i) {
+    i.core.bk.fmiState = kTerminated;
+    return fmi3OK;
+  });
+}
+
+fmi3Status fmi3Reset(fmi3Instance c) {
+  return guarded(c, "fmi3Reset", kAll, [](Instance3& i) {
+    i.core.reset();
+    return fmi3OK;
+  });
+}
+
+// ------------------------------------------------------------------------- getters and setters
+#define FF_GET3(Fn, Type, Method)                                                         \
+  fmi3Status Fn(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, Type values[], \
+                size_t nValues) {                                                         \
+    return guarded(c, #Fn, kGet, [&](Instance3& i) {                                      \
+      requireArray(vr, nvr, "valueReferences[]");                                         \
+      requireArray(values, nValues, "values[]");                                          \
+      i.Method(vr, nvr, values, nValues);                                                 \
+      return fmi3OK;                                                                      \
+    });                                                                                   \
+  }
+#define FF_SET3(Fn, Type, Method)                                                               \
+  fmi3Status Fn(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, const Type values[], \
+                size_t nValues) {                                                               \
+    return guarded(c, #Fn, kSet, [&](Instance3& i) {                                            \
+      requireArray(vr, nvr, "valueReferences[]");                                               \
+      requireArray(values, nValues, "values[]");                                                \
+      i.Method(vr, nvr, values, nValues);                                                       \
+      return fmi3OK;                                                                            \
+    });                                                                                         \
+  }
+FF_GET3(fmi3GetFloat64, fmi3Float64, getFloat64)
+FF_GET3(fmi3GetInt32, fmi3Int32, getInt32)
+FF_GET3(fmi3GetInt64, fmi3Int64, getInt64)
+FF_GET3(fmi3GetUInt64, fmi3UInt64, getUInt64)
+FF_GET3(fmi3GetBoolean, fmi3Boolean, getBoolean)
+FF_SET3(fmi3SetFloat64, fmi3Float64, setFloat64)
+FF_SET3(fmi3SetInt32, fmi3Int32, setInt32)
+FF_SET3(fmi3SetInt64, fmi3Int64, setInt64)
+FF_SET3(fmi3SetUInt64, fmi3UInt64, setUInt64)
+FF_SET3(fmi3SetBoolean, fmi3Boolean, setBoolean)
+#undef FF_GET3
+#undef FF_SET3
+
+// The types no FreeFloat FMU has a variable of.
+#define FF_NONE3(Fn, Mask, Type, Name)                                                     \
+  fmi3Status Fn(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, Type, size_t) { \
+    return guarded(c, #Fn, Mask, [&](Instance3& i) {                                       \
+      requireArray(vr, nvr, "valueReferences[]");                                          \
+      i.noVariables(vr, nvr, Name);                                                        \
+      return fmi3OK;                                                                       \
+    });                                                                                    \
+  }
+FF_NONE3(fmi3GetFloat32, kGet, fmi3Float32*, "Float32")
+FF_NONE3(fmi3GetInt8, kGet, fmi3Int8*, "Int8")
+FF_NONE3(fmi3GetUInt8, kGet, fmi3UInt8*, "UInt8")
+FF_NONE3(fmi3GetInt16, kGet, fmi3Int16*, "Int16")
+FF_NONE3(fmi3GetUInt16, kGet, fmi3UInt16*, "UInt16")
+FF_NONE3(fmi3GetUInt32, kGet, fmi3UInt32*, "UInt32")
+FF_NONE3(fmi3GetString, kGet, fmi3String*, "String")
+FF_NONE3(fmi3SetFloat32, kSet, const fmi3Float32*, "Float32")
+FF_NONE3(fmi3SetInt8, kSet, const fmi3Int8*, "Int8")
+FF_NONE3(fmi3SetUInt8, kSet, const fmi3UInt8*, "UInt8")
+FF_NONE3(fmi3SetInt16, kSet, const fmi3Int16*, "Int16")
+FF_NONE3(fmi3SetUInt16, kSet, const fmi3UInt16*, "UInt16")
+FF_NONE3(fmi3SetUInt32, kSet, const fmi3UInt32*, "UInt32")
+FF_NONE3(fmi3SetString, kSet, const fmi3String*, "String")
+#undef FF_NONE3
+
+fmi3Status fmi3GetBinary(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, size_t[],
+                         fmi3Binary[], size_t) {
+  return guarded(c, "fmi3GetBinary", kGet, [&](Instance3& i) {
+    requireArray(vr, nvr, "valueReferences[]");
+    i.noVariables(vr, nvr, "Binary");
+    return fmi3OK;
+  });
+}
+
+fmi3Status fmi3SetBinary(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, const size_t[],
+                         const fmi3Binary[], size_t) {
+  return guarded(c, "fmi3SetBinary", kSet, [&](Instance3& i) {
+    requireArray(vr, nvr, "valueReferences[]");
+    i.noVariables(vr, nvr, "Binary");
+    return fmi3OK;
+  });
+}
+
+fmi3Status fmi3GetClock(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, fmi3Clock[]) {
+  return guarded(c, "fmi3GetClock", kGet, [&](Instance3& i) {
+    requireArray(vr, nvr, "valueReferences[]");
+    i.noVariables(vr, nvr, "Clock");
+    return fmi3OK;
+  });
+}
+
+fmi3Status fmi3SetClock(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr,
+                        const fmi3Clock[]) {
+  return guarded(c, "fmi3SetClock", kSet, [&](Instance3& i) {
+    requireArray(vr, nvr, "valueReferences[]");
+    i.noVariables(vr, nvr, "Clock");
+    return fmi3OK;
+  });
+}
+
+// ------------------------------------------------------------------------- FMU state
+fmi3Status fmi3GetFMUState(fmi3Instance c, fmi3FMUState* FMUState) {
+  return guarded(c, "fmi3GetFMUState", kAll, [&](Instance3& i) {
+    requireArgument(FMUState, "FMUState");
+    if (*FMUState) {  // a non-NULL *FMUState is overwritten
+      i.core.saveState(i.core.snapshot(*FMUState));
+    } else {
+      auto snap = std::make_unique<Snapshot>();
+      i.core.saveState(*snap);
+      *FMUState = snap.release();
+    }
+    return fmi3OK;
+  });
+}
+
+fmi3Status fmi3SetFMUState(fmi3Instance c, fmi3FMUState FMUState) {
+  return guarded(c, "fmi3SetFMUState", kAll, [&](Instance3& i) {
+    i.core.restoreState(i.core.snapshot(FMUState));
+    return fmi3OK;
+  });
+}
+
+fmi3Status fmi3FreeFMUState(fmi3Instance c, fmi3FMUState* FMUState) {
+  return guarded(c, "fmi3FreeFMUState", kAll, [&](Instance3& i) {
+    if (!FMUState || !*FMUState) return fmi3OK;
+    Snapshot* snap = &i.core.snapshot(*FMUState);
+    snap->magic = 0;
+    delete snap;
+    *FMUState = nullptr;
+    return fmi3OK;
+  });
+}
+
+fmi3Status fmi3SerializedFMUStateSize(fmi3Instance c, fmi3FMUState FMUState, size_t* size) {
+  return guarded(c, "fmi3SerializedFMUStateSize", kAll, [&](Instance3& i) {
+    i.core.snapshot(FMUState);
+    requireArgument(size, "size");
+    *size = i.core.serializedSize();
+    return fmi3OK;
+  });
+}
+
+fmi3Status fmi3SerializeFMUState(fmi3Instance c, fmi3FMUState FMUState, fmi3Byte serialized[],
+                                 size_t size) {
+  return guarded(c, "fmi3SerializeFMUState", kAll, [&](Instance3& i) {
+    requireArgument(serialized, "serializedState");
+    i.core.serialize(i.core.snapshot(FMUState), reinterpret_cast<char*>(serialized), size);
+    return fmi3OK;
+  });
+}
+
+fmi3Status fmi3DeserializeFMUState(fmi3Instance c, const fmi3Byte serialized[], size_t size,
+                                   fmi3FMUState* FMUState) {
+  return guarded(c, "fmi3DeserializeFMUState", kAll, [&](Instance3& i) {
+    requireArgument(serialized, "serializedState");
+    requireArgument(FMUState, "FMUState");
+    const auto* bytes = reinterpret_cast<const char*>(serialized);
+    if (*FMUState) {
+      i.core.deserialize(bytes, size, i.core.snapshot(*FMUState));
+    } else {
+      auto snap = std::make_unique<Snapshot>();
+      i.core.deserialize(bytes, size, *snap);
+      *FMUState = snap.release();
+    }
+    return fmi3OK;
+  });
+}
+
+// ------------------------------------------------------------------------- stepping
+fmi3Status fmi3DoStep(fmi3Instance c, fmi3Float64 currentCommunicationPoint,
+                      fmi3Float64 communicationStepSize,
+                      fmi3Boolean /*noSetFMUStatePriorToCurrentPoint*/,
+                      fmi3Boolean* eventHandlingNeeded, fmi3Boolean* terminateSimulation,
+                      fmi3Boolean* earlyReturn, fmi3Float64* lastSuccessfulTime) {
+  return guarded(c, "fmi3DoStep", kStepComplete, [&](Instance3& i) {
+    requireArgument(eventHandlingNeeded, "eventHandlingNeeded");
+    requireArgument(terminateSimulation, "terminateSimulation");
+    requireArgument(earlyReturn, "earlyReturn");
+    requireArgument(lastSuccessfulTime, "lastSuccessfulTime");
+    *eventHandlingNeeded = fmi3False;
+    *terminateSimulation = fmi3False;  // the model never asks to end the simulation
+    *earlyReturn = fmi3False;
+    try {
+      i.core.doStep(currentCommunicationPoint, communicationStepSize);
+    } catch (const Discard&) {
+      *lastSuccessfulTime = i.core.bk.lastSuccessfulTime;
+      throw;
+    }
+    *lastSuccessfulTime = i.core.bk.lastSuccessfulTime;
+    return fmi3OK;
+  });
+}
+
+// ------------------------------------------------------------------------- not supported
+#define FF_UNSUPPORTED3(Fn, Params, What)                                        \
+  fmi3Status Fn Params {                                                         \
+    return guarded(c, #Fn, kAll, [](Instance3&) { return notSupported(What); }); \
+  }
+FF_UNSUPPORTED3(fmi3GetNumberOfVariableDependencies, (fmi3Instance c, fmi3ValueReference, size_t*),
+                "variable dependencies (providesPerElementDependencies = false)")
+FF_UNSUPPORTED3(fmi3GetVariableDependencies,
+                (fmi3Instance c, fmi3ValueReference, size_t[], fmi3ValueReference[], size_t[],
+                 fmi3DependencyKind[], size_t),
+                "variable dependencies (providesPerElementDependencies = false)")
+FF_UNSUPPORTED3(fmi3GetDirectionalDerivative,
+                (fmi3Instance c, const fmi3ValueReference[], size_t, const fmi3ValueReference[],
+                 size_t, const fmi3Float64[], size_t, fmi3Float64[], size_t),
+                "directional derivatives (providesDirectionalDerivatives = false)")
+FF_UNSUPPORTED3(fmi3GetAdjointDerivative,
+                (fmi3Instance c, const fmi3ValueReference[], size_t, const fmi3ValueReference[],
+                 size_t, const fmi3Float64[], size_t, fmi3Float64[], size_t),
+                "adjoint derivatives (providesAdjointDerivatives = false)")
+FF_UNSUPPORTED3(fmi3EnterConfigurationMode, (fmi3Instance c),
+                "configuration mode (no structural parameter: the joint count is a constant)")
+FF_UNSUPPORTED3(fmi3ExitConfigurationMode, (fmi3Instance c),
+                "configuration mode (no structural parameter: the joint count is a constant)")
+FF_UNSUPPORTED3(fmi3GetIntervalDecimal,
+                (fmi3Instance c, const fmi3ValueReference[], size_t, fmi3Float64[],
+                 fmi3IntervalQualifier[]),
+                "clocks (the FMU has none)")
+FF_UNSUPPORTED3(fmi3GetIntervalFraction,
+                (fmi3Instance c, const fmi3ValueReference[], size_t, fmi3UInt64[], fmi3UInt64[],
+                 fmi3IntervalQualifier[]),
+                "clocks (the FMU has none)")
+FF_UNSUPPORTED3(fmi3GetShiftDecimal,
+                (fmi3Instance c, const fmi3ValueReference[], size_t, fmi3Float64[]),
+                "clocks (the FMU has none)")
+FF_UNSUPPORTED3(fmi3GetShiftFraction,
+                (fmi3Instance c, const fmi3ValueReference[], size_t, fmi3UInt64[], fmi3UInt64[]),
+                "clocks (the FMU has none)")
+FF_UNSUPPORTED3(fmi3SetIntervalDecimal,
+                (fmi3Instance c, const fmi3ValueReference[], size_t, const fmi3Float64[]),
+                "clocks (the FMU has none)")
+FF_UNSUPPORTED3(fmi3SetIntervalFraction,
+                (fmi3Instance c, const fmi3ValueReference[], size_t, const fmi3UInt64[],
+                 const fmi3UInt64[]),
+                "clocks (the FMU has none)")
+FF_UNSUPPORTED3(fmi3SetShiftDecimal,
+                (fmi3Instance c, const fmi3ValueReference[], size_t, const fmi3Float64[]),
+                "clocks (the FMU has none)")
+FF_UNSUPPORTED3(fmi3SetShiftFraction,
+                (fmi3Instance c, const fmi3ValueReference[], size_t, const fmi3UInt64[],
+                 const fmi3UInt64[]),
+                "clocks (the FMU has none)")
+FF_UNSUPPORTED3(fmi3EvaluateDiscreteStates, (fmi3Instance c), "event mode (hasEventMode = false)")
+FF_UNSUPPORTED3(fmi3UpdateDiscreteStates,
+                (fmi3Instance c, fmi3Boolean*, fmi3Boolean*, fmi3Boolean*, fmi3Boolean*,
+                 fmi3Boolean*, fmi3Float64*),
+                "event mode (hasEventMode = false)")
+FF_UNSUPPORTED3(fmi3EnterStepMode, (fmi3Instance c),
+                "event mode (hasEventMode = false): the instance is in step mode after "
+                "fmi3ExitInitializationMode")
+FF_UNSUPPORTED3(fmi3GetOutputDerivatives,
+                (fmi3Instance c, const fmi3ValueReference[], size_t, const fmi3Int32[],
+                 fmi3Float64[], size_t),
+                "output derivatives (maxOutputDerivativeOrder = 0)")
+FF_UNSUPPORTED3(fmi3ActivateModelPartition, (fmi3Instance c, fmi3ValueReference, fmi3Float64),
+                "scheduled execution (co-simulation only)")
+// Model Exchange functions: these FMUs are co-simulation only.
+FF_UNSUPPORTED3(fmi3EnterContinuousTimeMode, (fmi3Instance c),
+                "Model Exchange (co-simulation only)")
+FF_UNSUPPORTED3(fmi3CompletedIntegratorStep,
+                (fmi3Instance c, fmi3Boolean, fmi3Boolean*, fmi3Boolean*),
+                "Model Exchange (co-simulation only)")
+FF_UNSUPPORTED3(fmi3SetTime, (fmi3Instance c, fmi3Float64), "Model Exchange (co-simulation only)")
+FF_UNSUPPORTED3(fmi3SetContinuousStates, (fmi3Instance c, const fmi3Float64[], size_t),
+                "Model Exchange (co-simulation only)")
+FF_UNSUPPORTED3(fmi3GetContinuousStateDerivatives, (fmi3Instance c, fmi3Float64[], size_t),
+                "Model Exchange (co-simulation only)")
+FF_UNSUPPORTED3(fmi3GetEventIndicators, (fmi3Instance c, fmi3Float64[], size_t),
+                "Model Exchange (co-simulation only)")
+FF_UNSUPPORTED3(fmi3GetContinuousStates, (fmi3Instance c, fmi3Float64[], size_t),
+                "Model Exchange (co-simulation only)")
+FF_UNSUPPORTED3(fmi3GetNominalsOfContinuousStates, (fmi3Instance c, fmi3Float64[], size_t),
+                "Model Exchange (co-simulation only)")
+FF_UNSUPPORTED3(fmi3GetNumberOfEventIndicators, (fmi3Instance c, size_t*),
+                "Model Exchange (co-simulation only)")
+FF_UNSUPPORTED3(fmi3GetNumberOfContinuousStates, (fmi3Instance c, size_t*),
+                "Model Exchange (co-simulation only)")
+#undef FF_UNSUPPORTED3
+
+}  // extern "C"
