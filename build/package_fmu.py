@@ -50,7 +50,9 @@ def check_identifier(entries, identifier):
     md = entries.get("modelDescription.xml")
     if md is None:
         sys.exit("package_fmu: no modelDescription.xml entry")
-    cs = ET.parse(md).getroot().find("CoSimulation")
+    root = ET.parse(md).getroot()  # the plant's Model Exchange form has no CoSimulation
+    cs = root.find("CoSimulation") if root.find("CoSimulation") is not None else \
+        root.find("ModelExchange")
     found = None if cs is None else cs.get("modelIdentifier")
     if found != identifier:
         sys.exit(f"package_fmu: modelDescription.xml has modelIdentifier {found!r}, "

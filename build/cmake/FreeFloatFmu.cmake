@@ -19,6 +19,7 @@
 include_guard(GLOBAL)
 include(FreeFloatFmuSources)
 include(FreeFloatFmu3)
+include(FreeFloatFmuMe)
 
 find_package(Python3 COMPONENTS Interpreter REQUIRED)
 # Cached: find_package results are directory-scoped, and the FMU folders are siblings.

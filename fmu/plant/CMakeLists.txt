@@ -13,7 +13,9 @@ target_include_directories(freefloat_plant_core
 target_link_libraries(freefloat_plant_core PUBLIC freefloat_dynamics FreeFloat::fmi FreeFloat::cvode)
 
 freefloat_add_fmu(NAME plant
-  SOURCES src/plant_model.cpp src/plant_description.cpp
+  SOURCES src/plant_model.cpp src/plant_description.cpp src/plant_me.cpp
   LIBS freefloat_plant_core FreeFloat::robot_fmi
   DOCS README.md
   JOINTS 6 7 8 9 10 11 12)
+# dist/me/plant.fmu: the same model as FMI 2.0 Model Exchange (DESIGN §19, src/plant_me.cpp).
+freefloat_add_me_fmu(NAME plant LIBS freefloat_plant_core FreeFloat::robot_fmi DOCS README.md)

@@ -18,7 +18,8 @@ def test_the_layer_includes_only_itself_the_fmi_headers_and_the_standard_library
     own = {p.name for p in (COMMON / "src").iterdir()} | {
         p.relative_to(COMMON / "include").as_posix()
         for p in (COMMON / "include").rglob("*.hpp")}
-    fmi = {p.name for p in (COMMON / "third_party" / "fmi2").iterdir()}
+    fmi = {p.name for version in ("fmi2", "fmi3")
+           for p in (COMMON / "third_party" / version).iterdir()}
     checked = 0
     for src in [*COMMON.glob("src/*.[ch]pp"), *COMMON.glob("include/**/*.hpp")]:
         for inc in INCLUDE.findall(src.read_text()):

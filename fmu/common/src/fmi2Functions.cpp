@@ -17,6 +17,7 @@
 
 #include "freefloat/fmi/registration.hpp"
 #include "instance.hpp"
+#include "me_table.hpp"
 #include "parameter_file.hpp"
 #include "table.hpp"
 
@@ -24,12 +25,21 @@ using namespace ff::fmi;
 
 namespace {
 
+// The Model Exchange plant (DESIGN §19) is this file compiled with FF_FMI2_MODEL_EXCHANGE, plus
+// fmi2ModelExchange.cpp: its instances are of the table withContinuousStates() makes and leave
+// initialization for Event Mode. The states of either kind never occur in the other.
+#ifdef FF_FMI2_MODEL_EXCHANGE
+constexpr bool kModelExchange = true;
+#else
+constexpr bool kModelExchange = false;
+#endif
+constexpr unsigned kMe = kEventMode | kContinuousTimeMode;
 constexpr unsigned kAll = kInstantiated | kInitializationMode | kStepComplete | kStepInProgress |
-                          kStepFailed | kStepCanceled | kTerminated | kError;
+                          kStepFailed | kStepCanceled | kTerminated | kError | kMe;
 constexpr unsigned kFree = kAll & ~kStepInProgress;
 constexpr unsigned kGet =
-    kInitializationMode | kStepComplete | kStepFailed | kStepCanceled | kTerminated | kError;
-constexpr unsigned kSetReal = kInstantiated | kInitializationMode | kStepComplete;
+    kInitializationMode | kStepComplete | kStepFailed | kStepCanceled | kTerminated | kError | kMe;
+constexpr unsigned kSetReal = kInstantiated | kInitializationMode | kStepComplete | kMe;
 constexpr unsigned kStatus = kStepComplete | kStepInProgress | kStepFailed | kTerminated;
 
 Instance* toInstance(fmi2Component c) {
@@ -137,14 +147,17 @@ fmi2Component instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2String 
     const detail::CheckedTable& table = *found;
     const ModelDescription& md = table.md;
     if (!table.problem.empty()) return reject("invalid variable table: " + table.problem);
-    if (fmuType != fmi2CoSimulation)
+    if (!kModelExchange && fmuType != fmi2CoSimulation)
       return reject("model '" + md.modelName + "' supports co-simulation only (fmi2CoSimulation)");
-    ModelDescription effective = md;
-    std::string guid = table.guid;
+    if (kModelExchange && fmuType != fmi2ModelExchange)
+      return reject("this FMU of model '" + md.modelName +
+                    "' is its Model Exchange form (fmi2ModelExchange)");
+    ModelDescription effective = kModelExchange ? withContinuousStates(md) : md;
+    std::string guid = kModelExchange ? computeGuid(effective) : table.guid;
     if (hasFile) {
       const ParameterFile file = parseParameterFile(text, md, table.guid);
       for (const auto& [vr, start] : file.overrides) effective.variables[vr].start = start;
-      guid = effectiveGuid(table.guid, file.text);
+      guid = effectiveGuid(guid, file.text);
     }
     if (!fmuGUID || guid != fmuGUID)
       return reject("GUID '" + std::string(fmuGUID ? fmuGUID : "(null)") +
@@ -209,12 +222,13 @@ fmi2Status fmi2EnterInitializationMode(fmi2Component c) {
 fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
   return guarded(c, "fmi2ExitInitializationMode", kInitializationMode, [](Instance& i) {
     i.exitInitialization();
+    if (kModelExchange) i.bk.fmiState = kEventMode;
     return fmi2OK;
   });
 }
 
 fmi2Status fmi2Terminate(fmi2Component c) {
-  return guarded(c, "fmi2Terminate", kStepComplete | kStepFailed, [](Instance& i) {
+  return guarded(c, "fmi2Terminate", kStepComplete | kStepFailed | kMe, [](Instance& i) {
     i.bk.fmiState = kTerminated;
     return fmi2OK;
   });
@@ -421,5 +435,99 @@ fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2Stri
     return fmi2Discard;
   });
 }
+
+#ifdef FF_FMI2_MODEL_EXCHANGE
+// ------------------------------------------------------------------------- Model Exchange
+// FMI 2.0 section 3.2: no events (numberOfEventIndicators = 0, no time events), so Event Mode
+// only passes between initialization and continuous time; fmi2CompletedIntegratorStep lets
+// the model project its states (the plant: the base quaternion to unit norm).
+fmi2Status fmi2EnterEventMode(fmi2Component c) {
+  return guarded(c, "fmi2EnterEventMode", kEventMode | kContinuousTimeMode, [](Instance& i) {
+    i.bk.fmiState = kEventMode;
+    return fmi2OK;
+  });
+}
+
+fmi2Status fmi2NewDiscreteStates(fmi2Component c, fmi2EventInfo* info) {
+  return guarded(c, "fmi2NewDiscreteStates", kEventMode, [&](Instance&) {
+    requireArgument(info, "fmi2eventInfo");
+    info->newDiscreteStatesNeeded = fmi2False;
+    info->terminateSimulation = fmi2False;
+    info->nominalsOfContinuousStatesChanged = fmi2False;
+    info->valuesOfContinuousStatesChanged = fmi2False;
+    info->nextEventTimeDefined = fmi2False;
+    info->nextEventTime = 0.0;
+    return fmi2OK;
+  });
+}
+
+fmi2Status fmi2EnterContinuousTimeMode(fmi2Component c) {
+  return guarded(c, "fmi2EnterContinuousTimeMode", kEventMode, [](Instance& i) {
+    i.bk.fmiState = kContinuousTimeMode;
+    return fmi2OK;
+  });
+}
+
+fmi2Status fmi2CompletedIntegratorStep(fmi2Component c, fmi2Boolean /*noSetFMUStatePrior*/,
+                                       fmi2Boolean* enterEventMode,
+                                       fmi2Boolean* terminateSimulation) {
+  return guarded(c, "fmi2CompletedIntegratorStep", kContinuousTimeMode, [&](Instance& i) {
+    requireArgument(enterEventMode, "enterEventMode");
+    requireArgument(terminateSimulation, "terminateSimulation");
+    i.completedIntegratorStep();
+    *enterEventMode = fmi2False;
+    *terminateSimulation = fmi2False;
+    return fmi2OK;
+  });
+}
+
+fmi2Status fmi2SetTime(fmi2Component c, fmi2Real time) {
+  return guarded(c, "fmi2SetTime", kEventMode | kContinuousTimeMode, [&](Instance& i) {
+    i.setTime(time);
+    return fmi2OK;
+  });
+}
+
+fmi2Status fmi2SetContinuousStates(fmi2Component c, const fmi2Real x[], size_t nx) {
+  return guarded(c, "fmi2SetContinuousStates", kContinuousTimeMode, [&](Instance& i) {
+    requireArray(x, nx, "x[]");
+    i.setContinuousStates(x, nx);
+    return fmi2OK;
+  });
+}
+
+constexpr unsigned kMeGet = kInitializationMode | kMe | kTerminated | kError;
+
+fmi2Status fmi2GetDerivatives(fmi2Component c, fmi2Real derivatives[], size_t nx) {
+  return guarded(c, "fmi2GetDerivatives", kMeGet, [&](Instance& i) {
+    requireArray(derivatives, nx, "derivatives[]");
+    i.getDerivatives(derivatives, nx);
+    return fmi2OK;
+  });
+}
+
+fmi2Status fmi2GetEventIndicators(fmi2Component c, fmi2Real[], size_t ni) {
+  return guarded(c, "fmi2GetEventIndicators", kMeGet, [&](Instance&) {
+    if (ni != 0) throw Error("ni is " + std::to_string(ni) + ", the model has no event indicators");
+    return fmi2OK;
+  });
+}
+
+fmi2Status fmi2GetContinuousStates(fmi2Component c, fmi2Real x[], size_t nx) {
+  return guarded(c, "fmi2GetContinuousStates", kMeGet, [&](Instance& i) {
+    requireArray(x, nx, "x[]");
+    i.getContinuousStates(x, nx);
+    return fmi2OK;
+  });
+}
+
+fmi2Status fmi2GetNominalsOfContinuousStates(fmi2Component c, fmi2Real x_nominal[], size_t nx) {
+  return guarded(c, "fmi2GetNominalsOfContinuousStates", kFree, [&](Instance& i) {
+    requireArray(x_nominal, nx, "x_nominal[]");
+    i.getNominals(x_nominal, nx);
+    return fmi2OK;
+  });
+}
+#endif  // FF_FMI2_MODEL_EXCHANGE
 
 }  // extern "C"

@@ -30,7 +30,8 @@ constexpr std::size_t kChecksum = 8;
 
 bool knownState(unsigned s) {
   return s == kInstantiated || s == kInitializationMode || s == kStepComplete || s == kStepFailed ||
-         s == kStepCanceled || s == kTerminated || s == kError;
+         s == kStepCanceled || s == kTerminated || s == kError || s == kEventMode ||
+         s == kContinuousTimeMode;
 }
 
 std::uint64_t fnv1a(const char* p, std::size_t n) {

@@ -6,7 +6,8 @@
 // problem if the table breaks an FMI 2.0 rule or the model takes no such count.
 // `<name>_mdgen --fmi3 <dir> [--joints N]` writes the FMI 3.0 modelDescription.xml of the same
 // table (DESIGN §19; its sources are listed in sources/buildDescription.xml) and the same
-// documentation/index.html.
+// documentation/index.html; `--me` instead the FMI 2.0 Model Exchange one of a model with
+// continuous states (the plant).
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -16,6 +17,7 @@
 
 #include "freefloat/fmi/registration.hpp"
 #include "generator.hpp"
+#include "me_table.hpp"
 
 namespace {
 
@@ -49,9 +51,9 @@ int main(int argc, char** argv) {
     std::cout << c.min << ' ' << c.max << ' ' << c.build << '\n';
     return 0;
   }
-  bool fmi3 = false;
-  if (!args.empty() && args[0] == "--fmi3") {
-    fmi3 = true;
+  bool fmi3 = false, me = false;
+  if (!args.empty() && (args[0] == "--fmi3" || args[0] == "--me")) {
+    (args[0] == "--me" ? me : fmi3) = true;
     args.erase(args.begin());
   }
   int joints = 0;
@@ -63,9 +65,9 @@ int main(int argc, char** argv) {
     }
     args.resize(args.size() - 2);
   }
-  if (args.size() != 1 && (args.size() != 2 || fmi3)) {
+  if (args.size() != 1 && (args.size() != 2 || fmi3 || me)) {
     std::cerr << "usage: " << argv[0] << " OUTPUT_DIR [SOURCE_LIST] [--joints N]\n"
-              << "       " << argv[0] << " --fmi3 OUTPUT_DIR [--joints N]\n"
+              << "       " << argv[0] << " --fmi3|--me OUTPUT_DIR [--joints N]\n"
               << "       " << argv[0] << " --joint-counts\n";
     return 2;
   }
@@ -74,8 +76,9 @@ int main(int argc, char** argv) {
     const std::filesystem::path dir = args[0];
     const std::vector<std::string> sources =
         args.size() == 2 ? readLines(args[1]) : std::vector<std::string>{};
-    writeFile(dir / "modelDescription.xml",
-              fmi3 ? ff::fmi::modelDescriptionXml3(md) : ff::fmi::modelDescriptionXml(md, sources));
+    const ff::fmi::ModelDescription& table = me ? ff::fmi::withContinuousStates(md) : md;
+    writeFile(dir / "modelDescription.xml", fmi3 ? ff::fmi::modelDescriptionXml3(md)
+                                                 : ff::fmi::modelDescriptionXml(table, sources));
     writeFile(dir / "documentation" / "index.html", ff::fmi::documentationHtml(md));
   } catch (const std::exception& e) {
     std::cerr << argv[0] << ": error: " << e.what() << "\n";

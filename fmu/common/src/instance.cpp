@@ -6,6 +6,7 @@
 
 #include "freefloat/fmi/checks.hpp"
 #include "freefloat/fmi/registration.hpp"
+#include "me_table.hpp"
 #include "table.hpp"
 
 namespace ff::fmi {
@@ -30,6 +31,10 @@ const char* stateName(unsigned s) {
       return "Error";
     case kFatal:
       return "Fatal";
+    case kEventMode:
+      return "EventMode";
+    case kContinuousTimeMode:
+      return "ContinuousTimeMode";
   }
   return "unknown";
 }
@@ -37,6 +42,9 @@ const char* stateName(unsigned s) {
 Instance::Instance(std::string name, std::unique_ptr<LogSink> sink, bool loggingOn,
                    ModelDescription md, std::string guid)
     : md_(std::move(md)),
+      firstState_(firstStateReference(md_)),
+      meX_(md_.modelExchange ? md_.continuousStates.size() : 0),
+      meDx_(meX_.size()),
       guid_(std::move(guid)),
       name_(std::move(name)),
       sink_(std::move(sink)),
@@ -215,6 +223,8 @@ void Instance::getReal(const fmi2ValueReference vr[], std::size_t n, fmi2Real va
     const Variable& v = md_.variables[vr[i]];
     if (v.causality == Causality::Independent)
       value[i] = bk.time;
+    else if (vr[i] >= firstState_)
+      value[i] = continuousValue(vr[i]);
     else
       std::memcpy(&value[i], stateBytes() + v.offset, sizeof(double));
   }
@@ -257,10 +267,13 @@ void Instance::checkSettable(const Variable& v) const {
   } else if (bk.fmiState == kInitializationMode) {
     if (input || effectiveInitial(v) == Initial::Exact) return;
     refusal = " has initial approx: set it before fmi2EnterInitializationMode";
-  } else if (bk.fmiState == kStepComplete) {
+  } else if (bk.fmiState == kStepComplete || bk.fmiState == kEventMode) {
     if (input || (v.causality == Causality::Parameter && v.variability == Variability::Tunable))
       return;
     refusal = " can only be set before fmi2ExitInitializationMode";
+  } else if (bk.fmiState == kContinuousTimeMode) {
+    if (input) return;
+    refusal = " can only be set in event mode";
   } else {
     refusal = " cannot be set in this state";
   }
@@ -304,6 +317,67 @@ void Instance::setBoolean(const fmi2ValueReference vr[], std::size_t n, const fm
   for (std::size_t i = 0; i < n; ++i) checkSettable(variable(vr[i], Type::Boolean));
   for (std::size_t i = 0; i < n; ++i) writeInt(md_.variables[vr[i]], value[i] ? 1 : 0);
   if (n > 0) bk.dirty = 1;
+}
+
+// ------------------------------------------------------------------------- Model Exchange
+void Instance::checkStateCount(std::size_t n, const char* what) const {
+  if (!md_.modelExchange) throw Error("not supported: Model Exchange (co-simulation only)");
+  if (n != md_.continuousStates.size())
+    throw Error(std::string(what) + ": nx is " + std::to_string(n) + ", model '" + md_.modelName +
+                "' has " + std::to_string(md_.continuousStates.size()) + " continuous states");
+}
+
+void Instance::getContinuousStates(fmi2Real x[], std::size_t n) {
+  checkStateCount(n, "states");
+  refreshOutputs();  // in Initialization Mode: the initial state of the current parameters
+  model_->getContinuousStates(x);
+}
+
+void Instance::setContinuousStates(const fmi2Real x[], std::size_t n) {
+  checkStateCount(n, "states");
+  for (std::size_t i = 0; i < n; ++i)
+    if (!std::isfinite(x[i]))
+      throw Error("state " + md_.continuousStates[i].name + " = " + formatNumber(x[i]) +
+                  " is not a finite number");
+  model_->setContinuousStates(*this, x);
+  bk.dirty = 1;
+}
+
+void Instance::getDerivatives(fmi2Real dx[], std::size_t n) {
+  checkStateCount(n, "derivatives");
+  refreshOutputs();  // in Initialization Mode: the initial state of the current parameters
+  model_->derivatives(*this, bk.time, dx);
+  for (std::size_t i = 0; i < n; ++i)
+    if (!std::isfinite(dx[i]))
+      throw Error("derivative of " + md_.continuousStates[i].name + " is not finite");
+}
+
+void Instance::getNominals(fmi2Real x[], std::size_t n) const {
+  checkStateCount(n, "nominals");
+  for (std::size_t i = 0; i < n; ++i) x[i] = md_.continuousStates[i].nominal;
+}
+
+void Instance::setTime(double t) {
+  if (!std::isfinite(t)) throw Error("time " + formatNumber(t) + " is not finite");
+  if (!md_.modelExchange) throw Error("not supported: Model Exchange (co-simulation only)");
+  bk.time = t;
+  bk.dirty = 1;
+}
+
+void Instance::completedIntegratorStep() {
+  model_->completedIntegratorStep(*this);
+  bk.lastSuccessfulTime = bk.time;
+  bk.dirty = 1;
+}
+
+double Instance::continuousValue(fmi2ValueReference vr) {
+  const std::size_t m = meX_.size(), k = vr - firstState_;
+  if (k < m) {
+    model_->getContinuousStates(meX_.data());
+    return meX_[k];
+  }
+  model_->derivatives(*this, bk.time, meDx_.data());
+  return meDx_[k - m];
 }
 
 }  // namespace ff::fmi

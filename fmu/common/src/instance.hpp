@@ -29,6 +29,9 @@ enum FmiState : unsigned {
   kTerminated = 1u << 6,
   kError = 1u << 7,
   kFatal = 1u << 8,
+  // Model Exchange (FMI 2.0 section 3.2.3; DESIGN §19); never entered by a co-simulation FMU.
+  kEventMode = 1u << 9,
+  kContinuousTimeMode = 1u << 10,
 };
 const char* stateName(unsigned s);
 
@@ -102,6 +105,16 @@ class Instance final : public Context {
   void exitInitialization();
   void doStep(double t, double h);
 
+  // Model Exchange (a table made by withContinuousStates): the continuous states, their
+  // derivatives and nominals (n must be their number), time, completed steps.
+  std::size_t continuousStateCount() const { return md_.continuousStates.size(); }
+  void getContinuousStates(fmi2Real x[], std::size_t n);
+  void setContinuousStates(const fmi2Real x[], std::size_t n);
+  void getDerivatives(fmi2Real dx[], std::size_t n);
+  void getNominals(fmi2Real x[], std::size_t n) const;
+  void setTime(double t);
+  void completedIntegratorStep();
+
   void getReal(const fmi2ValueReference vr[], std::size_t n, fmi2Real value[]);
   void getInteger(const fmi2ValueReference vr[], std::size_t n, fmi2Integer value[]);
   void getBoolean(const fmi2ValueReference vr[], std::size_t n, fmi2Boolean value[]);
@@ -137,7 +150,13 @@ class Instance final : public Context {
   void writeInt(const Variable& v, int x);
   int readInt(const Variable& v) const;
 
+  void checkStateCount(std::size_t n, const char* what) const;
+  /// The value of a state or derivative variable of a Model Exchange table (vr >= firstState_).
+  double continuousValue(fmi2ValueReference vr);
+
   const ModelDescription md_;
+  std::size_t firstState_;          ///< value reference of the first state variable
+  std::vector<double> meX_, meDx_;  ///< scratch of the Model Exchange calls
   std::string guid_;
   std::string name_;
   std::unique_ptr<LogSink> sink_;

@@ -142,6 +142,9 @@ std::vector<Initial> allowedInitials(Causality c, Variability v) {
 // Structured names (FMI 2.0 section 2.2.9): identifiers joined by '.', each optionally
 // followed by [n] subscripts with n >= 1.
 bool validStructuredName(const std::string& s) {
+  // FMI 2.0 section 2.2.9: der(name) names the derivative of a state (Model Exchange).
+  if (s.size() > 5 && s.compare(0, 4, "der(") == 0 && s.back() == ')')
+    return validStructuredName(s.substr(4, s.size() - 5));
   std::size_t k = 0;
   while (true) {
     if (k >= s.size() || !(std::isalpha(static_cast<unsigned char>(s[k])) || s[k] == '_'))

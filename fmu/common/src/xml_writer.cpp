@@ -1,5 +1,6 @@
-// modelDescription.xml of FMI 2.0 (co-simulation only), element order of the schema
-// fmi2ModelDescription.xsd: CoSimulation, UnitDefinitions, TypeDefinitions, LogCategories,
+// modelDescription.xml of FMI 2.0 (co-simulation; the plant's Model Exchange form for a table
+// of withContinuousStates, DESIGN §19), element order of the schema fmi2ModelDescription.xsd:
+// CoSimulation or ModelExchange, UnitDefinitions, TypeDefinitions, LogCategories,
 // DefaultExperiment, ModelVariables, ModelStructure.
 #include <algorithm>
 #include <charconv>
@@ -58,11 +59,33 @@ std::string attr(const char* name, const std::string& value) {
   return std::string(" ") + name + "=\"" + xmlEscape(value) + "\"";
 }
 
+// The Model Exchange form (DESIGN §19): the same capabilities; the importer integrates, and
+// fmi2CompletedIntegratorStep is needed (the model projects its states there).
+void writeModelExchange(std::ostream& o, const ModelDescription& md,
+                        const std::vector<std::string>& sourceFiles) {
+  o << "  <ModelExchange" << attr("modelIdentifier", md.modelName)
+    << "\n    needsExecutionTool=\"false\"\n    completedIntegratorStepNotNeeded=\"false\""
+       "\n    canBeInstantiatedOnlyOncePerProcess=\"false\""
+       "\n    canNotUseMemoryManagementFunctions=\"true\"\n    canGetAndSetFMUstate=\"true\""
+       "\n    canSerializeFMUstate=\"true\"\n    providesDirectionalDerivative=\"false\"";
+  if (sourceFiles.empty()) {
+    o << "/>\n";
+    return;
+  }
+  o << ">\n    <SourceFiles>\n";
+  for (const auto& f : sourceFiles) o << "      <File" << attr("name", f) << "/>\n";
+  o << "    </SourceFiles>\n  </ModelExchange>\n";
+}
+
 void writeCoSimulation(std::ostream& o, const ModelDescription& md,
                        const std::vector<std::string>& sourceFiles) {
   // Capabilities, honestly: any step size, FMU state get/set/serialize, no input
   // interpolation, no output or directional derivatives, synchronous steps only, no use of
   // the importer's memory callbacks (the layer uses new/delete).
+  if (md.modelExchange) {
+    writeModelExchange(o, md, sourceFiles);
+    return;
+  }
   o << "  <CoSimulation" << attr("modelIdentifier", md.modelName)
     << "\n    needsExecutionTool=\"false\"\n    canHandleVariableCommunicationStepSize=\"true\""
        "\n    canInterpolateInputs=\"false\"\n    maxOutputDerivativeOrder=\"0\""
@@ -118,6 +141,7 @@ void writeVariable(std::ostream& o, const Variable& v) {
   if (v.initial != Initial::Default) o << attr("initial", toString(v.initial));
   o << ">\n      <" << (v.type == Type::Enumeration ? "Enumeration" : toString(v.type));
   if (v.type == Type::Enumeration) o << attr("declaredType", v.enumType);
+  if (v.derivativeOf) o << attr("derivative", std::to_string(v.derivativeOf));
   if (!v.unit.empty()) o << attr("unit", v.unit);
   if (!v.displayUnit.empty()) o << attr("displayUnit", v.displayUnit);
   if (v.hasStart) {
@@ -159,14 +183,27 @@ void writeStructure(std::ostream& o, const ModelDescription& md) {
   }
   if (any) o << "    </Outputs>\n";
   any = false;
+  for (const auto& v : md.variables) {  // Model Exchange: depends on every state and input
+    if (!v.derivativeOf) continue;
+    if (!any) o << "    <Derivatives>\n";
+    any = true;
+    o << "      <Unknown" << attr("index", std::to_string(v.valueReference + 1)) << "/>\n";
+  }
+  if (any) o << "    </Derivatives>\n";
+  any = false;
   for (const auto& v : md.variables) {
     const Initial i = effectiveInitial(v);
     const bool unknown =
         (v.causality == Causality::Output && (i == Initial::Calculated || i == Initial::Approx)) ||
         v.causality == Causality::CalculatedParameter;
-    if (!unknown) continue;
+    const bool continuous = v.continuousState || v.derivativeOf;
+    if (!unknown && !continuous) continue;
     if (!any) o << "    <InitialUnknowns>\n";
     any = true;
+    if (continuous) {  // from every parameter and input
+      o << "      <Unknown" << attr("index", std::to_string(v.valueReference + 1)) << "/>\n";
+      continue;
+    }
     std::vector<unsigned> d = deps[v.valueReference];
     d.insert(d.end(), exactKnowns.begin(), exactKnowns.end());
     std::sort(d.begin(), d.end());

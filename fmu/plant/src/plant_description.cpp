@@ -211,6 +211,7 @@ ff::fmi::ModelDescription describePlant(int joints) {
   // base wrench (all modes) and the joint torques (torque and servo modes).
   d.feedthrough("ee.acc", {"qdd_cmd", "tau", "base_wrench"});
   d.feedthrough("ft.wrench", {"qdd_cmd", "tau", "base_wrench"});
+  declareContinuousStates(md, joints);  // its Model Exchange form (DESIGN §19)
   return md;
 }
 

@@ -14,6 +14,8 @@ namespace ff::plant {
 
 /// The plant's variable table for an arm of `joints` joints.
 ff::fmi::ModelDescription describePlant(int joints);
+/// The continuous states of its Model Exchange form (plant_me.cpp), into md.
+void declareContinuousStates(ff::fmi::ModelDescription& md, int joints);
 
 /// Derived data (dynamics workspace, CVODE memory) is rebuilt from the State whenever the
 /// State changes wholesale, so that a restored state continues bit-identically.
@@ -24,6 +26,11 @@ class PlantModel : public ff::fmi::ModelT<PlantState>, private OdeSystem {
   void doStep(ff::fmi::Context&, double t, double h) override;
   void updateOutputs(ff::fmi::Context&) override;
   void onStateRestored(ff::fmi::Context&) override;
+  // Model Exchange (plant_me.cpp, DESIGN §19).
+  void getContinuousStates(double* x) const override;
+  void setContinuousStates(ff::fmi::Context&, const double* x) override;
+  void derivatives(ff::fmi::Context&, double t, double* dx) override;
+  void completedIntegratorStep(ff::fmi::Context&) override;
 
   /// The CVODE method of the torque and servo modes (see README, "Integration").
   static CvodeIntegrator::Method methodFor(int actuation);

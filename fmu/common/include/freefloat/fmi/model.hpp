@@ -63,6 +63,20 @@ struct Variable {
   /// An element of an array as long as the robot's joint count (Declarer's real(name, member,
   /// n)): in FMI 3.0 its dimension is the joint count variable (DESIGN §19). Not in the GUID.
   bool jointSized = false;
+  /// Model Exchange (me_table.cpp): the 1-based index of the state this variable is the
+  /// derivative of (0: none), and whether it is a continuous state. Both false in a
+  /// co-simulation table.
+  unsigned derivativeOf = 0;
+  bool continuousState = false;
+};
+
+/// One continuous state of a model that can be integrated by the importer (Model Exchange,
+/// DESIGN §19): its variable name, unit, description and nominal (the scale of its error).
+struct ContinuousState {
+  std::string name;
+  std::string unit;
+  std::string description;
+  double nominal = 1.0;
 };
 
 /// Declared direct feedthrough: `output` (a scalar or array name) depends directly on `inputs`
@@ -96,6 +110,12 @@ struct ModelDescription {
   /// The robot's joint count the table was built for (q[1..joints], ...); 0 for a model whose
   /// table does not depend on a robot (see FF_FMI_REGISTER_ROBOT_MODEL).
   int joints = 0;
+  /// The continuous states of a model that also has a Model Exchange form (the plant); not
+  /// part of the co-simulation table (nor of its GUID): withContinuousStates() (me_table.hpp)
+  /// makes the Model Exchange table of them.
+  std::vector<ContinuousState> continuousStates;
+  /// True in the Model Exchange table: modelDescription.xml has <ModelExchange>.
+  bool modelExchange = false;
 
   /// Index of a variable by exact scalar name; throws std::out_of_range naming it.
   const Variable& find(const std::string& name) const;
@@ -149,6 +169,16 @@ class ModelBase {
   /// After the layer copied a State in (fmi2SetFMUstate / deserialize): rebuild any derived,
   /// non-State data (caches, solver memory) from it.
   virtual void onStateRestored(Context&) {}
+
+  // Model Exchange (DESIGN §19), for a model whose table has continuousStates (m of them):
+  /// x <- the continuous states (m values, ModelDescription::continuousStates order).
+  virtual void getContinuousStates(double* /*x*/) const {}
+  /// The importer's integrator moved the states: State <- x (m values, all finite).
+  virtual void setContinuousStates(Context&, const double* /*x*/) {}
+  /// dx <- dx/dt at the State's states and inputs, time t (m values).
+  virtual void derivatives(Context&, double /*t*/, double* /*dx*/) {}
+  /// fmi2CompletedIntegratorStep: the importer accepted a step (projections, counters).
+  virtual void completedIntegratorStep(Context&) {}
 };
 
 /// Convenience base holding the State.
