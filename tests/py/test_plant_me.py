@@ -33,6 +33,14 @@ def me_fmu(dist_dir):
 
 
 @pytest.fixture(scope="module")
+def me3_fmu(dist_dir):
+    """dist/fmi3/plant.fmu: the FMI 3.0 plant, with both interfaces."""
+    path = dist_dir / "fmi3" / "plant.fmu"
+    assert path.is_file(), f"{path} is missing: make build"
+    return path
+
+
+@pytest.fixture(scope="module")
 def me_dir(me_fmu, tmp_path_factory):
     return extract_fmu(me_fmu, tmp_path_factory.mktemp("me"))
 
@@ -51,24 +59,46 @@ def test_fmpy_validates_the_model_exchange_plant(me_fmu):
     assert md.derivatives[0].variable.unit == "m/s"
 
 
-def recorded_profile(table4_run) -> np.ndarray:
+def test_fmpy_validates_the_fmi3_plant_with_both_interfaces(me3_fmu):
+    assert validate_fmu(str(me3_fmu)) == []
+    md = read_model_description(str(me3_fmu))
+    assert md.modelExchange is not None and md.coSimulation is not None
+    assert md.modelExchange.needsCompletedIntegratorStep
+    assert len(md.derivatives) == NX
+    assert md.derivatives[0].variable.derivative.name == "x.base.r[1]"
+
+
+def recorded_profile(table4_run, whole: bool = False) -> np.ndarray:
     """controller.qdd_cmd of the gradient law's Table 4 run, the first T seconds, as fmpy input
-    rows: each 1 ms value held over its step (a time repeated at each change)."""
+    rows: each 1 ms value held over its step (a time repeated at each change); whole: as the
+    one array input qdd_cmd of the FMI 3.0 plant."""
     r = table4_run("gradient").data
     k = int(round(T / H))
     assert np.allclose(r["time"][: k + 1], np.arange(k + 1) * H)
     u = columns(r, "controller.qdd_cmd", N)[:k]
     times = np.repeat(np.arange(k + 1) * H, 2)[1:-1]
+    assert np.max(np.abs(u)) > 1e-3  # the arm is commanded to move
+    if whole:
+        rows = np.zeros(len(times), dtype=[("time", float), ("qdd_cmd", float, (N,))])
+        rows["time"], rows["qdd_cmd"] = times, np.repeat(u, 2, axis=0)
+        return rows
     rows = np.zeros(len(times), dtype=[("time", float)] + [(f"qdd_cmd[{i}]", float)
                                                             for i in range(1, N + 1)])
     rows["time"] = times
     for i in range(N):
         rows[f"qdd_cmd[{i + 1}]"] = np.repeat(u[:, i], 2)
-    assert np.max(np.abs(u)) > 1e-3  # the arm is commanded to move
     return rows
 
 
-def test_cvode_matches_the_cosimulation_plant(me_fmu, dist_fmu, table4_run):
+def output(result: np.ndarray, name: str, n: int) -> np.ndarray:
+    """An output as rows x n: FMI 3.0 results hold an array whole, FMI 2.0 ones its scalars."""
+    if name in result.dtype.names:
+        return result[name].reshape(len(result), n)
+    return columns(result, name, n)
+
+
+@pytest.mark.parametrize("version", ["fmi2", "fmi3"])
+def test_cvode_matches_the_cosimulation_plant(version, me_fmu, me3_fmu, dist_fmu, table4_run):
     """Tolerance: the input changes every 1 ms, so fmpy restarts CVode at each of the N = 2000
     steps; each interval's local error is held by CVode's error test to rtol |x| + atol, where
     fmpy takes atol = rtol * nominal (1 for positions and angles). These errors add over the
@@ -78,14 +108,16 @@ def test_cvode_matches_the_cosimulation_plant(me_fmu, dist_fmu, table4_run):
     ~4e-6 rad for the joints (measured: 2e-7)."""
     rows = recorded_profile(table4_run)
     rtol = 1e-10
-    me = simulate_fmu(str(me_fmu), stop_time=T, output_interval=0.01, input=rows,
+    fmu, me_rows = (me_fmu, rows) if version == "fmi2" else (
+        me3_fmu, recorded_profile(table4_run, whole=True))
+    me = simulate_fmu(str(fmu), stop_time=T, output_interval=0.01, input=me_rows,
                       solver="CVode", relative_tolerance=rtol, fmi_type="ModelExchange",
                       record_events=False)
     cs = simulate_fmu(str(dist_fmu("plant")), stop_time=T, output_interval=H, input=rows)[::10]
     np.testing.assert_allclose(me["time"], cs["time"], rtol=0, atol=1e-12)
     intervals = int(round(T / H))
     for name, n in (("q", N), ("qd", N), ("base.r", 3), ("base.quat", 4), ("ee.r", 3)):
-        a, b = columns(me, name, n), columns(cs, name, n)
+        a, b = output(me, name, n), columns(cs, name, n)
         bound = 10 * intervals * rtol * (np.max(np.abs(b)) + 1.0)
         assert np.max(np.abs(a - b)) < bound, f"{name}: {np.max(np.abs(a - b))} > {bound}"
     # it moved: the comparison is not of two resting plants

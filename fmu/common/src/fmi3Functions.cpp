@@ -7,8 +7,9 @@
 //   ff::fmi::Discard in fmi3DoStep -> fmi3Discard (lastSuccessfulTime set);
 //   ff::fmi::Error, std::exception -> message logged, fmi3Error, state Error;
 //   anything else                  -> fmi3Fatal, state Fatal (every later call: fmi3Fatal).
-// What the FMUs do not have (event mode, clocks, configuration mode, Model Exchange,
-// derivatives) returns fmi3Error with "not supported: ..." logged.
+// What the FMUs do not have (event mode in co-simulation, clocks, configuration mode,
+// derivatives; Model Exchange but for the plant) returns fmi3Error with "not supported: ..."
+// logged. The plant's FMU has both interfaces (its Model Exchange table: fmi3_view.hpp).
 #include "fmi3Functions.h"
 
 #include <cstring>
@@ -17,6 +18,7 @@
 
 #include "fmi3_instance.hpp"
 #include "freefloat/fmi/registration.hpp"
+#include "me_table.hpp"
 #include "parameter_file.hpp"
 #include "table.hpp"
 
@@ -24,10 +26,14 @@ using namespace ff::fmi;
 
 namespace {
 
+// Model Exchange (the plant): Event Mode between initialization and continuous time only.
+constexpr unsigned kMe = kEventMode | kContinuousTimeMode;
 constexpr unsigned kAll =
-    kInstantiated | kInitializationMode | kStepComplete | kStepFailed | kTerminated | kError;
-constexpr unsigned kGet = kInitializationMode | kStepComplete | kStepFailed | kTerminated | kError;
-constexpr unsigned kSet = kInstantiated | kInitializationMode | kStepComplete;
+    kInstantiated | kInitializationMode | kStepComplete | kStepFailed | kTerminated | kError | kMe;
+constexpr unsigned kGet =
+    kInitializationMode | kStepComplete | kStepFailed | kTerminated | kError | kMe;
+constexpr unsigned kSet = kInstantiated | kInitializationMode | kStepComplete | kMe;
+constexpr unsigned kMeGet = kInitializationMode | kMe | kTerminated | kError;
 constexpr unsigned kStep = kStepComplete | kStepFailed;
 
 Instance3* toInstance(fmi3Instance c) {
@@ -81,13 +87,14 @@ void requireArray(const void* p, std::size_t n, const char* name) {
 
 fmi3Status notSupported(const std::string& what) { throw Error("not supported: " + what); }
 
-fmi3Instance instantiate(fmi3String instanceName, fmi3String token, fmi3String resourcePath,
-                         fmi3Boolean loggingOn, fmi3InstanceEnvironment env,
-                         fmi3LogMessageCallback logMessage) {
+fmi3Instance instantiate(bool modelExchange, fmi3String instanceName, fmi3String token,
+                         fmi3String resourcePath, fmi3Boolean loggingOn,
+                         fmi3InstanceEnvironment env, fmi3LogMessageCallback logMessage) {
+  const char* function =
+      modelExchange ? "fmi3InstantiateModelExchange" : "fmi3InstantiateCoSimulation";
   auto reject = [&](const std::string& message) -> fmi3Instance {
     if (logMessage)
-      logMessage(env, fmi3Error, "logStatusError",
-                 ("fmi3InstantiateCoSimulation: " + message).c_str());
+      logMessage(env, fmi3Error, "logStatusError", (function + (": " + message)).c_str());
     return nullptr;
   };
   try {
@@ -105,12 +112,15 @@ fmi3Instance instantiate(fmi3String instanceName, fmi3String token, fmi3String r
                     std::to_string(joints) + ": " + tables.rangeText());
     const ModelDescription& md = found->md;
     if (!found->problem.empty()) return reject("invalid variable table: " + found->problem);
-    ModelDescription effective = md;
-    std::string guid = found->guid;
+    if (modelExchange && md.continuousStates.empty())
+      return reject("model '" + md.modelName + "' is co-simulation only");
+    // The table of the modelDescription.xml (with the states of a Model Exchange model).
+    ModelDescription effective = table3(md);
+    std::string guid = md.continuousStates.empty() ? found->guid : computeGuid(effective);
     if (hasFile) {
       const ParameterFile file = parseParameterFile(text, md, found->guid);
       for (const auto& [vr, start] : file.overrides) effective.variables[vr].start = start;
-      guid = effectiveGuid(found->guid, file.text);
+      guid = effectiveGuid(guid, file.text);
     }
     if (!token || guid != token)
       return reject("instantiationToken '" + std::string(token ? token : "(null)") +
@@ -120,6 +130,7 @@ fmi3Instance instantiate(fmi3String instanceName, fmi3String token, fmi3String r
                     "): the modelDescription.xml belongs to another build or robot");
     auto inst = std::make_unique<Instance3>(instanceName, env, logMessage, loggingOn,
                                             std::move(effective), guid);
+    inst->modelExchange = modelExchange;
     return inst.release();
   } catch (const std::exception& e) {
     return reject(e.what());
@@ -142,13 +153,12 @@ fmi3Status fmi3SetDebugLogging(fmi3Instance c, fmi3Boolean loggingOn, size_t nCa
   });
 }
 
-fmi3Instance fmi3InstantiateModelExchange(fmi3String, fmi3String, fmi3String, fmi3Boolean,
-                                          fmi3Boolean, fmi3InstanceEnvironment env,
+fmi3Instance fmi3InstantiateModelExchange(fmi3String instanceName, fmi3String instantiationToken,
+                                          fmi3String resourcePath, fmi3Boolean /*visible*/,
+                                          fmi3Boolean loggingOn, fmi3InstanceEnvironment env,
                                           fmi3LogMessageCallback logMessage) {
-  if (logMessage)
-    logMessage(env, fmi3Error, "logStatusError",
-               "fmi3InstantiateModelExchange: this FMU is co-simulation only");
-  return nullptr;
+  return instantiate(true, instanceName, instantiationToken, resourcePath, loggingOn, env,
+                     logMessage);
 }
 
 fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String instantiationToken,
@@ -161,7 +171,8 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String ins
                                          fmi3IntermediateUpdateCallback) {
   // eventModeUsed, early return and intermediate variables: hasEventMode, mightReturnEarly and
   // providesIntermediateUpdate are false, so the FMU never uses them.
-  return instantiate(instanceName, instantiationToken, resourcePath, loggingOn, env, logMessage);
+  return instantiate(false, instanceName, instantiationToken, resourcePath, loggingOn, env,
+                     logMessage);
 }
 
 fmi3Instance fmi3InstantiateScheduledExecution(fmi3String, fmi3String, fmi3String, fmi3Boolean,
@@ -195,17 +206,24 @@ fmi3Status fmi3EnterInitializationMode(fmi3Instance c, fmi3Boolean toleranceDefi
 fmi3Status fmi3ExitInitializationMode(fmi3Instance c) {
   return guarded(c, "fmi3ExitInitializationMode", kInitializationMode, [](Instance3& i) {
     i.core.exitInitialization();
+    if (i.modelExchange) i.core.bk.fmiState = kEventMode;  // no event: leave it at once
     return fmi3OK;
   });
 }
 
 fmi3Status fmi3EnterEventMode(fmi3Instance c) {
-  return guarded(c, "fmi3EnterEventMode", kAll,
-                 [](Instance3&) { return notSupported("event mode (hasEventMode = false)"); });
+  return guarded(c, "fmi3EnterEventMode", kAll, [](Instance3& i) {
+    if (!i.modelExchange || !(i.core.bk.fmiState & (kEventMode | kContinuousTimeMode)))
+      return notSupported(
+          "event mode (hasEventMode = false; Model Exchange: from continuous "
+          "time mode)");
+    i.core.bk.fmiState = kEventMode;
+    return fmi3OK;
+  });
 }
 
 fmi3Status fmi3Terminate(fmi3Instance c) {
-  return guarded(c, "fmi3Terminate", kStep, [](Instance3& i) {
+  return guarded(c, "fmi3Terminate", kStep | kMe, [](Instance3& i) {
     i.core.bk.fmiState = kTerminated;
     return fmi3OK;
   });
@@ -456,11 +474,8 @@ FF_UNSUPPORTED3(fmi3SetShiftFraction,
                 (fmi3Instance c, const fmi3ValueReference[], size_t, const fmi3UInt64[],
                  const fmi3UInt64[]),
                 "clocks (the FMU has none)")
-FF_UNSUPPORTED3(fmi3EvaluateDiscreteStates, (fmi3Instance c), "event mode (hasEventMode = false)")
-FF_UNSUPPORTED3(fmi3UpdateDiscreteStates,
-                (fmi3Instance c, fmi3Boolean*, fmi3Boolean*, fmi3Boolean*, fmi3Boolean*,
-                 fmi3Boolean*, fmi3Float64*),
-                "event mode (hasEventMode = false)")
+FF_UNSUPPORTED3(fmi3EvaluateDiscreteStates, (fmi3Instance c),
+                "discrete states (providesEvaluateDiscreteStates = false)")
 FF_UNSUPPORTED3(fmi3EnterStepMode, (fmi3Instance c),
                 "event mode (hasEventMode = false): the instance is in step mode after "
                 "fmi3ExitInitializationMode")
@@ -470,27 +485,108 @@ FF_UNSUPPORTED3(fmi3GetOutputDerivatives,
                 "output derivatives (maxOutputDerivativeOrder = 0)")
 FF_UNSUPPORTED3(fmi3ActivateModelPartition, (fmi3Instance c, fmi3ValueReference, fmi3Float64),
                 "scheduled execution (co-simulation only)")
-// Model Exchange functions: these FMUs are co-simulation only.
-FF_UNSUPPORTED3(fmi3EnterContinuousTimeMode, (fmi3Instance c),
-                "Model Exchange (co-simulation only)")
-FF_UNSUPPORTED3(fmi3CompletedIntegratorStep,
-                (fmi3Instance c, fmi3Boolean, fmi3Boolean*, fmi3Boolean*),
-                "Model Exchange (co-simulation only)")
-FF_UNSUPPORTED3(fmi3SetTime, (fmi3Instance c, fmi3Float64), "Model Exchange (co-simulation only)")
-FF_UNSUPPORTED3(fmi3SetContinuousStates, (fmi3Instance c, const fmi3Float64[], size_t),
-                "Model Exchange (co-simulation only)")
-FF_UNSUPPORTED3(fmi3GetContinuousStateDerivatives, (fmi3Instance c, fmi3Float64[], size_t),
-                "Model Exchange (co-simulation only)")
-FF_UNSUPPORTED3(fmi3GetEventIndicators, (fmi3Instance c, fmi3Float64[], size_t),
-                "Model Exchange (co-simulation only)")
-FF_UNSUPPORTED3(fmi3GetContinuousStates, (fmi3Instance c, fmi3Float64[], size_t),
-                "Model Exchange (co-simulation only)")
-FF_UNSUPPORTED3(fmi3GetNominalsOfContinuousStates, (fmi3Instance c, fmi3Float64[], size_t),
-                "Model Exchange (co-simulation only)")
-FF_UNSUPPORTED3(fmi3GetNumberOfEventIndicators, (fmi3Instance c, size_t*),
-                "Model Exchange (co-simulation only)")
-FF_UNSUPPORTED3(fmi3GetNumberOfContinuousStates, (fmi3Instance c, size_t*),
-                "Model Exchange (co-simulation only)")
 #undef FF_UNSUPPORTED3
+
+// ------------------------------------------------------------------------- Model Exchange
+// The plant (DESIGN §19), as fmi2's: no events, the states projected at completed steps.
+fmi3Status fmi3UpdateDiscreteStates(fmi3Instance c, fmi3Boolean* discreteStatesNeedUpdate,
+                                    fmi3Boolean* terminateSimulation,
+                                    fmi3Boolean* nominalsOfContinuousStatesChanged,
+                                    fmi3Boolean* valuesOfContinuousStatesChanged,
+                                    fmi3Boolean* nextEventTimeDefined, fmi3Float64* nextEventTime) {
+  return guarded(c, "fmi3UpdateDiscreteStates", kEventMode, [&](Instance3&) {
+    for (fmi3Boolean* flag :
+         {discreteStatesNeedUpdate, terminateSimulation, nominalsOfContinuousStatesChanged,
+          valuesOfContinuousStatesChanged, nextEventTimeDefined}) {
+      requireArgument(flag, "a flag of fmi3UpdateDiscreteStates");
+      *flag = fmi3False;
+    }
+    requireArgument(nextEventTime, "nextEventTime");
+    *nextEventTime = 0.0;
+    return fmi3OK;
+  });
+}
+
+fmi3Status fmi3EnterContinuousTimeMode(fmi3Instance c) {
+  return guarded(c, "fmi3EnterContinuousTimeMode", kEventMode, [](Instance3& i) {
+    i.core.bk.fmiState = kContinuousTimeMode;
+    return fmi3OK;
+  });
+}
+
+fmi3Status fmi3CompletedIntegratorStep(fmi3Instance c, fmi3Boolean /*noSetFMUStatePrior*/,
+                                       fmi3Boolean* enterEventMode,
+                                       fmi3Boolean* terminateSimulation) {
+  return guarded(c, "fmi3CompletedIntegratorStep", kContinuousTimeMode, [&](Instance3& i) {
+    requireArgument(enterEventMode, "enterEventMode");
+    requireArgument(terminateSimulation, "terminateSimulation");
+    i.core.completedIntegratorStep();
+    *enterEventMode = fmi3False;
+    *terminateSimulation = fmi3False;
+    return fmi3OK;
+  });
+}
+
+fmi3Status fmi3SetTime(fmi3Instance c, fmi3Float64 time) {
+  return guarded(c, "fmi3SetTime", kMe, [&](Instance3& i) {
+    i.core.setTime(time);
+    return fmi3OK;
+  });
+}
+
+fmi3Status fmi3SetContinuousStates(fmi3Instance c, const fmi3Float64 x[], size_t nx) {
+  return guarded(c, "fmi3SetContinuousStates", kContinuousTimeMode, [&](Instance3& i) {
+    requireArray(x, nx, "continuousStates[]");
+    i.core.setContinuousStates(x, nx);
+    return fmi3OK;
+  });
+}
+
+fmi3Status fmi3GetContinuousStateDerivatives(fmi3Instance c, fmi3Float64 dx[], size_t nx) {
+  return guarded(c, "fmi3GetContinuousStateDerivatives", kMeGet, [&](Instance3& i) {
+    requireArray(dx, nx, "derivatives[]");
+    i.core.getDerivatives(dx, nx);
+    return fmi3OK;
+  });
+}
+
+fmi3Status fmi3GetEventIndicators(fmi3Instance c, fmi3Float64[], size_t n) {
+  return guarded(c, "fmi3GetEventIndicators", kMeGet, [&](Instance3&) {
+    if (n != 0) throw Error("nEventIndicators is " + std::to_string(n) + ", the model has none");
+    return fmi3OK;
+  });
+}
+
+fmi3Status fmi3GetContinuousStates(fmi3Instance c, fmi3Float64 x[], size_t nx) {
+  return guarded(c, "fmi3GetContinuousStates", kMeGet, [&](Instance3& i) {
+    requireArray(x, nx, "continuousStates[]");
+    i.core.getContinuousStates(x, nx);
+    return fmi3OK;
+  });
+}
+
+fmi3Status fmi3GetNominalsOfContinuousStates(fmi3Instance c, fmi3Float64 x[], size_t nx) {
+  return guarded(c, "fmi3GetNominalsOfContinuousStates", kAll, [&](Instance3& i) {
+    requireArray(x, nx, "nominals[]");
+    i.core.getNominals(x, nx);
+    return fmi3OK;
+  });
+}
+
+fmi3Status fmi3GetNumberOfEventIndicators(fmi3Instance c, size_t* n) {
+  return guarded(c, "fmi3GetNumberOfEventIndicators", kAll, [&](Instance3&) {
+    requireArgument(n, "nEventIndicators");
+    *n = 0;
+    return fmi3OK;
+  });
+}
+
+fmi3Status fmi3GetNumberOfContinuousStates(fmi3Instance c, size_t* n) {
+  return guarded(c, "fmi3GetNumberOfContinuousStates", kAll, [&](Instance3& i) {
+    requireArgument(n, "nContinuousStates");
+    *n = i.core.description().modelExchange ? i.core.continuousStateCount() : 0;
+    return fmi3OK;
+  });
+}
 
 }  // extern "C"

@@ -56,6 +56,7 @@ class Instance3 {
 
   std::uint64_t magic = kMagic;
   Instance core;
+  bool modelExchange = false;  ///< made by fmi3InstantiateModelExchange
 
  private:
   /// The table's value references of the elements of vr[0..nvr) (time left out), checking each

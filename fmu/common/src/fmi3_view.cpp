@@ -64,6 +64,8 @@ Type3 type3(const ModelDescription& md, const Variable& v) {
 
 /// Elements i .. of the array that starts at scalar i (1 for a scalar).
 std::size_t elements(const ModelDescription& md, std::size_t i) {
+  // A continuous state and its derivative stay scalars: each derivative names its one state.
+  if (md.variables[i].continuousState || md.variables[i].derivativeOf) return 1;
   const std::string base = firstElementBase(md.variables[i].name);
   if (base.empty()) return 1;
   std::size_t n = 1;

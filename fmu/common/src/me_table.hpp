@@ -13,6 +13,12 @@ namespace ff::fmi {
 /// Error if md has no continuous states.
 ModelDescription withContinuousStates(const ModelDescription& md);
 
+/// The table of the FMI 3.0 form: the Model Exchange table for a model with continuous states
+/// (its FMU gives both interfaces), else md.
+inline ModelDescription table3(const ModelDescription& md) {
+  return md.continuousStates.empty() ? md : withContinuousStates(md);
+}
+
 /// Value reference of the first state variable of a Model Exchange table (the derivatives
 /// follow the m states); the variable count for a co-simulation table.
 std::size_t firstStateReference(const ModelDescription& md);

@@ -8,6 +8,7 @@
 
 #include "fmi3_view.hpp"
 #include "generator.hpp"
+#include "me_table.hpp"
 #include "table.hpp"
 
 namespace ff::fmi {
@@ -26,6 +27,16 @@ void writeCoSimulation(std::ostream& o, const ModelDescription& md) {
        "\n    canHandleVariableCommunicationStepSize=\"true\"\n    maxOutputDerivativeOrder=\"0\""
        "\n    providesIntermediateUpdate=\"false\"\n    mightReturnEarlyFromDoStep=\"false\""
        "\n    canReturnEarlyAfterIntermediateUpdate=\"false\"\n    hasEventMode=\"false\""
+       "\n    providesEvaluateDiscreteStates=\"false\"/>\n";
+}
+
+// The plant's Model Exchange interface (DESIGN §19), in the same FMU as its co-simulation one.
+void writeModelExchange(std::ostream& o, const ModelDescription& md) {
+  o << "  <ModelExchange" << attr("modelIdentifier", md.modelName)
+    << "\n    needsExecutionTool=\"false\"\n    canBeInstantiatedOnlyOncePerProcess=\"false\""
+       "\n    canGetAndSetFMUState=\"true\"\n    canSerializeFMUState=\"true\""
+       "\n    providesDirectionalDerivatives=\"false\"\n    providesAdjointDerivatives=\"false\""
+       "\n    providesPerElementDependencies=\"false\"\n    needsCompletedIntegratorStep=\"true\""
        "\n    providesEvaluateDiscreteStates=\"false\"/>\n";
 }
 
@@ -92,6 +103,7 @@ void writeVariable(std::ostream& o, const ModelDescription& md, const View3& vie
   o << attr("causality", toString(e.causality)) << attr("variability", toString(e.variability));
   if (e.initial != Initial::Default) o << attr("initial", toString(e.initial));
   if (v.type == Type3::Enumeration) o << attr("declaredType", e.enumType);
+  if (e.derivativeOf) o << attr("derivative", std::to_string(e.derivativeOf - 1));
   if (!e.unit.empty()) o << attr("unit", e.unit);
   if (!e.displayUnit.empty()) o << attr("displayUnit", e.displayUnit);
   if (e.hasStart) o << attr("start", startText(md, v));
@@ -137,6 +149,10 @@ void writeStructure(std::ostream& o, const ModelDescription& md, const View3& vi
     if (!v.independent && md.variables[v.first].causality == Causality::Output)
       o << "    <Output" << attr("valueReference", std::to_string(v.valueReference))
         << attr("dependencies", referenceList(depsOf(v))) << "/>\n";
+  for (const auto& v : view.variables)
+    if (!v.independent && md.variables[v.first].derivativeOf)
+      o << "    <ContinuousStateDerivative"
+        << attr("valueReference", std::to_string(v.valueReference)) << "/>\n";
   for (const auto& v : view.variables) {
     if (v.independent) continue;
     const Variable& e = md.variables[v.first];
@@ -144,6 +160,11 @@ void writeStructure(std::ostream& o, const ModelDescription& md, const View3& vi
     const bool unknown =
         (e.causality == Causality::Output && (i == Initial::Calculated || i == Initial::Approx)) ||
         e.causality == Causality::CalculatedParameter;
+    if (e.continuousState || e.derivativeOf) {  // from every parameter and input
+      o << "    <InitialUnknown" << attr("valueReference", std::to_string(v.valueReference))
+        << "/>\n";
+      continue;
+    }
     if (!unknown) continue;
     std::set<unsigned> d = depsOf(v);
     d.insert(exactKnowns.begin(), exactKnowns.end());
@@ -155,7 +176,10 @@ void writeStructure(std::ostream& o, const ModelDescription& md, const View3& vi
 
 }  // namespace
 
-std::string modelDescriptionXml3(const ModelDescription& md) {
+std::string modelDescriptionXml3(const ModelDescription& table) {
+  // A model with continuous states (the plant) gives both interfaces, of its Model Exchange
+  // table (fmi3Functions.cpp instantiates both kinds from it).
+  const ModelDescription md = table3(table);
   validateDescription(md);
   const View3 view = makeView3(md);
   std::ostringstream o;
@@ -166,6 +190,7 @@ std::string modelDescriptionXml3(const ModelDescription& md) {
   if (!md.description.empty()) o << "\n " << attr("description", md.description);
   o << "\n " << attr("version", md.version)
     << "\n  generationTool=\"FreeFloat\"\n  variableNamingConvention=\"structured\">\n";
+  if (md.modelExchange) writeModelExchange(o, md);
   writeCoSimulation(o, md);
   writeUnits(o, md);
   writeTypes(o, md);
