@@ -213,7 +213,7 @@ fmi3Status fmi3ExitInitializationMode(fmi3Instance c) {
 
 fmi3Status fmi3EnterEventMode(fmi3Instance c) {
   return guarded(c, "fmi3EnterEventMode", kAll, [](Instance3& i) {
-    if (!i.modelExchange || !(i.core.bk.fmiState & (kEventMode | kContinuousTimeMode)))
+    if (!i.modelExchange || i.core.bk.fmiState != kContinuousTimeMode)
       return notSupported(
           "event mode (hasEventMode = false; Model Exchange: from continuous "
           "time mode)");
@@ -347,7 +347,15 @@ fmi3Status fmi3GetFMUState(fmi3Instance c, fmi3FMUState* FMUState) {
 
 fmi3Status fmi3SetFMUState(fmi3Instance c, fmi3FMUState FMUState) {
   return guarded(c, "fmi3SetFMUState", kAll, [&](Instance3& i) {
-    i.core.restoreState(i.core.snapshot(FMUState));
+    // The plant's two interfaces share a GUID: a state of one kind of instance is refused by
+    // the other (Step Mode is co-simulation's, Event and Continuous Time Mode Model Exchange's).
+    const Snapshot& snap = i.core.snapshot(FMUState);
+    const bool cs = snap.bk.fmiState & (kStepComplete | kStepFailed), me = snap.bk.fmiState & kMe;
+    if ((i.modelExchange && cs) || (!i.modelExchange && me))
+      throw Error(std::string("FMUState was made by a ") +
+                  (cs ? "co-simulation" : "Model Exchange") + " instance, this one is " +
+                  (i.modelExchange ? "Model Exchange" : "co-simulation"));
+    i.core.restoreState(snap);
     return fmi3OK;
   });
 }

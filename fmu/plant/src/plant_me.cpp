@@ -59,6 +59,8 @@ void PlantModel::setContinuousStates(ff::fmi::Context&, const double* x) {
 }
 
 void PlantModel::derivatives(ff::fmi::Context&, double, double* dx) {
+  // No dynamics before the first initialization (an instance in Error read right away).
+  if (!dynamics_) throw ff::fmi::Error("plant: no derivatives before initialization");
   const int m = ix::sizeServo(s.robot.nj);
   std::fill(dx, dx + m, 0.0);
   try {
@@ -69,6 +71,7 @@ void PlantModel::derivatives(ff::fmi::Context&, double, double* dx) {
 }
 
 void PlantModel::completedIntegratorStep(ff::fmi::Context&) {
+  if (!dynamics_) throw ff::fmi::Error("plant: no integrator step before initialization");
   double norm = 0.0;
   for (int i = 0; i < 4; ++i) norm += s.x[ix::kBaseQuat + i] * s.x[ix::kBaseQuat + i];
   norm = std::sqrt(norm);
