@@ -5,7 +5,7 @@
 // algebraic in h (an output, base.twist). 13 + 3n states in every mode: qd_ref has derivative
 // 0 outside servo mode. No events. At each completed integrator step the base quaternion is
 // projected back to unit norm (the co-simulation form does so at each communication point)
-// and the limit counters count that step (README, "Model Exchange").
+// and the limit counters count that step (docs/fmi3.md).
 #include <algorithm>
 #include <cmath>
 #include <freefloat/fmi/registration.hpp>
