@@ -34,29 +34,74 @@ namespace {
 
 struct Api {
   void* handle = nullptr;
-#define FF_FN(name) name##TYPE* name = nullptr;
-#define FF_FUNCTIONS(X)                                                                           \
-  X(fmi3InstantiateCoSimulation)                                                                  \
-  X(fmi3InstantiateModelExchange)                                                                 \
-  X(fmi3FreeInstance)                                                                             \
-  X(fmi3EnterInitializationMode) X(fmi3ExitInitializationMode) X(fmi3Terminate) X(fmi3Reset)      \
-      X(fmi3GetFloat64) X(fmi3SetFloat64) X(fmi3GetInt32) X(fmi3SetInt32) X(fmi3GetBoolean)       \
-          X(fmi3SetBoolean) X(fmi3DoStep) X(fmi3GetFMUState) X(fmi3SetFMUState)                   \
-              X(fmi3FreeFMUState) X(fmi3SerializedFMUStateSize) X(fmi3SerializeFMUState)          \
-                  X(fmi3DeserializeFMUState) X(fmi3EnterEventMode) X(fmi3EnterContinuousTimeMode) \
-                      X(fmi3UpdateDiscreteStates) X(fmi3CompletedIntegratorStep) X(fmi3SetTime)   \
-                          X(fmi3SetContinuousStates) X(fmi3GetContinuousStateDerivatives)         \
-                              X(fmi3GetContinuousStates) X(fmi3EnterConfigurationMode)
-  FF_FUNCTIONS(FF_FN)
-#undef FF_FN
+  fmi3InstantiateCoSimulationTYPE* fmi3InstantiateCoSimulation = nullptr;
+  fmi3InstantiateModelExchangeTYPE* fmi3InstantiateModelExchange = nullptr;
+  fmi3FreeInstanceTYPE* fmi3FreeInstance = nullptr;
+  fmi3EnterInitializationModeTYPE* fmi3EnterInitializationMode = nullptr;
+  fmi3ExitInitializationModeTYPE* fmi3ExitInitializationMode = nullptr;
+  fmi3TerminateTYPE* fmi3Terminate = nullptr;
+  fmi3ResetTYPE* fmi3Reset = nullptr;
+  fmi3GetFloat64TYPE* fmi3GetFloat64 = nullptr;
+  fmi3SetFloat64TYPE* fmi3SetFloat64 = nullptr;
+  fmi3GetInt32TYPE* fmi3GetInt32 = nullptr;
+  fmi3SetInt32TYPE* fmi3SetInt32 = nullptr;
+  fmi3GetBooleanTYPE* fmi3GetBoolean = nullptr;
+  fmi3SetBooleanTYPE* fmi3SetBoolean = nullptr;
+  fmi3DoStepTYPE* fmi3DoStep = nullptr;
+  fmi3GetFMUStateTYPE* fmi3GetFMUState = nullptr;
+  fmi3SetFMUStateTYPE* fmi3SetFMUState = nullptr;
+  fmi3FreeFMUStateTYPE* fmi3FreeFMUState = nullptr;
+  fmi3SerializedFMUStateSizeTYPE* fmi3SerializedFMUStateSize = nullptr;
+  fmi3SerializeFMUStateTYPE* fmi3SerializeFMUState = nullptr;
+  fmi3DeserializeFMUStateTYPE* fmi3DeserializeFMUState = nullptr;
+  fmi3EnterEventModeTYPE* fmi3EnterEventMode = nullptr;
+  fmi3EnterContinuousTimeModeTYPE* fmi3EnterContinuousTimeMode = nullptr;
+  fmi3UpdateDiscreteStatesTYPE* fmi3UpdateDiscreteStates = nullptr;
+  fmi3CompletedIntegratorStepTYPE* fmi3CompletedIntegratorStep = nullptr;
+  fmi3SetTimeTYPE* fmi3SetTime = nullptr;
+  fmi3SetContinuousStatesTYPE* fmi3SetContinuousStates = nullptr;
+  fmi3GetContinuousStateDerivativesTYPE* fmi3GetContinuousStateDerivatives = nullptr;
+  fmi3GetContinuousStatesTYPE* fmi3GetContinuousStates = nullptr;
+  fmi3EnterConfigurationModeTYPE* fmi3EnterConfigurationMode = nullptr;
   explicit Api(const std::string& library) {
     handle = dlopen(library.c_str(), RTLD_NOW | RTLD_LOCAL);
     if (!handle) throw std::runtime_error("dlopen " + library + ": " + dlerror());
-#define FF_LOAD(name)                                         \
-  name = reinterpret_cast<name##TYPE*>(dlsym(handle, #name)); \
-  if (!name) throw std::runtime_error(library + " does not export " #name);
-    FF_FUNCTIONS(FF_LOAD)
-#undef FF_LOAD
+    bind(fmi3InstantiateCoSimulation, "fmi3InstantiateCoSimulation");
+    bind(fmi3InstantiateModelExchange, "fmi3InstantiateModelExchange");
+    bind(fmi3FreeInstance, "fmi3FreeInstance");
+    bind(fmi3EnterInitializationMode, "fmi3EnterInitializationMode");
+    bind(fmi3ExitInitializationMode, "fmi3ExitInitializationMode");
+    bind(fmi3Terminate, "fmi3Terminate");
+    bind(fmi3Reset, "fmi3Reset");
+    bind(fmi3GetFloat64, "fmi3GetFloat64");
+    bind(fmi3SetFloat64, "fmi3SetFloat64");
+    bind(fmi3GetInt32, "fmi3GetInt32");
+    bind(fmi3SetInt32, "fmi3SetInt32");
+    bind(fmi3GetBoolean, "fmi3GetBoolean");
+    bind(fmi3SetBoolean, "fmi3SetBoolean");
+    bind(fmi3DoStep, "fmi3DoStep");
+    bind(fmi3GetFMUState, "fmi3GetFMUState");
+    bind(fmi3SetFMUState, "fmi3SetFMUState");
+    bind(fmi3FreeFMUState, "fmi3FreeFMUState");
+    bind(fmi3SerializedFMUStateSize, "fmi3SerializedFMUStateSize");
+    bind(fmi3SerializeFMUState, "fmi3SerializeFMUState");
+    bind(fmi3DeserializeFMUState, "fmi3DeserializeFMUState");
+    bind(fmi3EnterEventMode, "fmi3EnterEventMode");
+    bind(fmi3EnterContinuousTimeMode, "fmi3EnterContinuousTimeMode");
+    bind(fmi3UpdateDiscreteStates, "fmi3UpdateDiscreteStates");
+    bind(fmi3CompletedIntegratorStep, "fmi3CompletedIntegratorStep");
+    bind(fmi3SetTime, "fmi3SetTime");
+    bind(fmi3SetContinuousStates, "fmi3SetContinuousStates");
+    bind(fmi3GetContinuousStateDerivatives, "fmi3GetContinuousStateDerivatives");
+    bind(fmi3GetContinuousStates, "fmi3GetContinuousStates");
+    bind(fmi3EnterConfigurationMode, "fmi3EnterConfigurationMode");
+  }
+
+ private:
+  template <class F>
+  void bind(F*& f, const char* name) {
+    f = reinterpret_cast<F*>(dlsym(handle, name));
+    if (!f) throw std::runtime_error(std::string("the FMU binary does not export ") + name);
   }
 };
 

@@ -59,12 +59,24 @@ class Instance3 {
   bool modelExchange = false;  ///< made by fmi3InstantiateModelExchange
 
  private:
-  /// The table's value references of the elements of vr[0..nvr) (time left out), checking each
-  /// is of `type` and that they hold n values; into scalars_.
-  void expand(const fmi3ValueReference vr[], std::size_t nvr, Type3 type, std::size_t n);
+  /// What one list of FMI 3.0 value references stands for: the table's value references of
+  /// their elements (time left out) and, per reference, its element count (-1: time).
+  struct Plan {
+    std::vector<fmi3ValueReference> vrs;
+    Type3 type = Type3::Float64;
+    std::size_t values = 0;
+    std::vector<fmi2ValueReference> scalars;
+    std::vector<int> counts;
+    bool hasTime = false;
+  };
+  /// The plan of vr[0..nvr) accessed as `type` with n values, checked (each reference exists,
+  /// is of `type`, and they hold n values). A master passes the same list at every step: the
+  /// last plan of a direction (get or set) is kept and reused when the list is the same.
+  const Plan& plan(bool get, const fmi3ValueReference vr[], std::size_t nvr, Type3 type,
+                   std::size_t n);
 
   View3 view_;
-  std::vector<fmi2ValueReference> scalars_;  ///< reused: no allocation once grown
+  Plan getPlan_, setPlan_;  ///< reused: no allocation once grown
   std::vector<double> reals_;
   std::vector<int> ints_;
 };

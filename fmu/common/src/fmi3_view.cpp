@@ -20,12 +20,9 @@ const char* toString(Type3 t) {
   return "?";
 }
 
-const Variable3& View3::at(unsigned vr, const ModelDescription& md) const {
-  const int k = vr < byReference.size() ? byReference[vr] : -1;
-  if (k < 0)
-    throw Error("value reference " + std::to_string(vr) + " does not exist (model '" +
-                md.modelName + "' has " + std::to_string(variables.size()) + " FMI 3.0 variables)");
-  return variables[static_cast<std::size_t>(k)];
+void View3::unknown(unsigned vr, const ModelDescription& md) const {
+  throw Error("value reference " + std::to_string(vr) + " does not exist (model '" + md.modelName +
+              "' has " + std::to_string(variables.size()) + " FMI 3.0 variables)");
 }
 
 namespace {

@@ -38,7 +38,12 @@ struct View3 {
   int jointsIndex = -1;  ///< index of the joint count variable, -1 for a model without a robot
 
   /// The variable of an FMI 3.0 value reference; throws Error naming it if there is none.
-  const Variable3& at(unsigned vr, const ModelDescription& md) const;
+  const Variable3& at(unsigned vr, const ModelDescription& md) const {
+    const int k = vr < byReference.size() ? byReference[vr] : -1;
+    if (k < 0) unknown(vr, md);
+    return variables[static_cast<std::size_t>(k)];
+  }
+  [[noreturn]] void unknown(unsigned vr, const ModelDescription& md) const;
 };
 
 /// The name of the joint count variable of a robot model (its Integer constant in the table).
