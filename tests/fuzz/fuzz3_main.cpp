@@ -231,6 +231,10 @@ void Sequence::step() {
   }
   if (insts_.size() > 1 || chance(0.1)) {
     const std::size_t k = static_cast<std::size_t>(&i - insts_.data());
+    if (insts_.size() == 1) {  // the FMU states go with the last instance that can free them
+      for (auto& saved : saved_) api_.fmi3FreeFMUState(i.c, &saved.s);
+      saved_.clear();
+    }
     api_.fmi3FreeInstance(i.c);
     lines_.push_back("fmi3FreeInstance");
     insts_.erase(insts_.begin() + static_cast<long>(k));
