@@ -27,7 +27,7 @@ struct Parser {
     const std::string e = el;
     if (e == "fmiModelDescription") {
       if (const char* g = attr(atts, "guid")) md.guid = g;
-    } else if (e == "CoSimulation") {
+    } else if (e == "CoSimulation" || e == "ModelExchange") {  // ModelExchange: the ME plant
       if (const char* m = attr(atts, "modelIdentifier")) md.modelIdentifier = m;
     } else if (e == "SimpleType") {
       simpleType = attr(atts, "name") ? attr(atts, "name") : "";
@@ -106,7 +106,7 @@ ModelDescription readModelDescription(const std::string& dir) {
   XML_ParserFree(x);
   if (!ok) throw std::runtime_error(path + ":" + std::to_string(line) + ": " + err);
   if (p.md.guid.empty() || p.md.modelIdentifier.empty())
-    throw std::runtime_error(path + ": no guid or no CoSimulation modelIdentifier");
+    throw std::runtime_error(path + ": no guid or no modelIdentifier");
   p.finish();
   return p.md;
 }
