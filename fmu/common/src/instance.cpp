@@ -6,6 +6,7 @@
 
 #include "freefloat/fmi/checks.hpp"
 #include "freefloat/fmi/registration.hpp"
+#include "me_table.hpp"
 #include "table.hpp"
 
 namespace ff::fmi {
@@ -30,16 +31,23 @@ const char* stateName(unsigned s) {
       return "Error";
     case kFatal:
       return "Fatal";
+    case kEventMode:
+      return "EventMode";
+    case kContinuousTimeMode:
+      return "ContinuousTimeMode";
   }
   return "unknown";
 }
 
-Instance::Instance(std::string name, const fmi2CallbackFunctions& callbacks, bool loggingOn,
+Instance::Instance(std::string name, std::unique_ptr<LogSink> sink, bool loggingOn,
                    ModelDescription md, std::string guid)
     : md_(std::move(md)),
+      firstState_(firstStateReference(md_)),
+      meX_(md_.modelExchange ? md_.continuousStates.size() : 0),
+      meDx_(meX_.size()),
       guid_(std::move(guid)),
       name_(std::move(name)),
-      callbacks_(callbacks),
+      sink_(std::move(sink)),
       function_("fmi2Instantiate") {
   // Errors are status reports, not debug output: on unless switched off explicitly.
   enabled_.fill(loggingOn);
@@ -59,9 +67,8 @@ std::string escapeFormat(const std::string& message) {
 }
 
 void Instance::log(fmi2Status status, Category category, const std::string& message) const {
-  if (!callbacks_.logger || !enabled_[static_cast<int>(category)]) return;
-  callbacks_.logger(callbacks_.componentEnvironment, name_.c_str(), status, categoryName(category),
-                    escapeFormat(message).c_str());
+  if (!sink_ || !enabled_[static_cast<int>(category)]) return;
+  sink_->write(name_, status, categoryName(category), message);
 }
 
 void Instance::warning(const std::string& message) {
@@ -178,7 +185,7 @@ void Instance::doStep(double t, double h) {
   bk.dirty = 1;
 }
 
-const Variable& Instance::variable(fmi2ValueReference vr, Type expected, const char* what) const {
+const Variable& Instance::variable(fmi2ValueReference vr, Type expected) const {
   if (vr >= md_.variables.size())
     throw Error("value reference " + std::to_string(vr) + " does not exist (model '" +
                 md_.modelName + "' has " + std::to_string(md_.variables.size()) + " variables)");
@@ -186,7 +193,7 @@ const Variable& Instance::variable(fmi2ValueReference vr, Type expected, const c
   const bool ok = v.type == expected || (expected == Type::Integer && v.type == Type::Enumeration);
   if (!ok)
     throw Error("variable '" + v.name + "' (vr " + std::to_string(vr) + ") is a " +
-                toString(v.type) + ", not accessible with " + what);
+                toString(v.type) + ", not accessible with " + function_);
   return v;
 }
 
@@ -210,12 +217,14 @@ int Instance::readInt(const Variable& v) const {
 }
 
 void Instance::getReal(const fmi2ValueReference vr[], std::size_t n, fmi2Real value[]) {
-  for (std::size_t i = 0; i < n; ++i) variable(vr[i], Type::Real, "fmi2GetReal");
+  for (std::size_t i = 0; i < n; ++i) variable(vr[i], Type::Real);
   refreshOutputs();
   for (std::size_t i = 0; i < n; ++i) {
     const Variable& v = md_.variables[vr[i]];
     if (v.causality == Causality::Independent)
       value[i] = bk.time;
+    else if (vr[i] >= firstState_)
+      value[i] = continuousValue(vr[i]);
     else
       std::memcpy(&value[i], stateBytes() + v.offset, sizeof(double));
   }
@@ -233,13 +242,13 @@ void Instance::getReal(const fmi2ValueReference vr[], std::size_t n, fmi2Real va
 }
 
 void Instance::getInteger(const fmi2ValueReference vr[], std::size_t n, fmi2Integer value[]) {
-  for (std::size_t i = 0; i < n; ++i) variable(vr[i], Type::Integer, "fmi2GetInteger");
+  for (std::size_t i = 0; i < n; ++i) variable(vr[i], Type::Integer);
   refreshOutputs();
   for (std::size_t i = 0; i < n; ++i) value[i] = readInt(md_.variables[vr[i]]);
 }
 
 void Instance::getBoolean(const fmi2ValueReference vr[], std::size_t n, fmi2Boolean value[]) {
-  for (std::size_t i = 0; i < n; ++i) variable(vr[i], Type::Boolean, "fmi2GetBoolean");
+  for (std::size_t i = 0; i < n; ++i) variable(vr[i], Type::Boolean);
   refreshOutputs();
   for (std::size_t i = 0; i < n; ++i)
     value[i] = readInt(md_.variables[vr[i]]) ? fmi2True : fmi2False;
@@ -258,10 +267,13 @@ void Instance::checkSettable(const Variable& v) const {
   } else if (bk.fmiState == kInitializationMode) {
     if (input || effectiveInitial(v) == Initial::Exact) return;
     refusal = " has initial approx: set it before fmi2EnterInitializationMode";
-  } else if (bk.fmiState == kStepComplete) {
+  } else if (bk.fmiState == kStepComplete || bk.fmiState == kEventMode) {
     if (input || (v.causality == Causality::Parameter && v.variability == Variability::Tunable))
       return;
     refusal = " can only be set before fmi2ExitInitializationMode";
+  } else if (bk.fmiState == kContinuousTimeMode) {
+    if (input) return;
+    refusal = " can only be set in event mode";
   } else {
     refusal = " cannot be set in this state";
   }
@@ -273,7 +285,7 @@ void Instance::checkSettable(const Variable& v) const {
 void Instance::setReal(const fmi2ValueReference vr[], std::size_t n, const fmi2Real value[]) {
   // Check everything first, so that a rejected call changes nothing.
   for (std::size_t i = 0; i < n; ++i) {
-    const Variable& v = variable(vr[i], Type::Real, "fmi2SetReal");
+    const Variable& v = variable(vr[i], Type::Real);
     checkSettable(v);
     if (!std::isfinite(value[i]))
       throw Error("value " + formatNumber(value[i]) + " for variable '" + v.name +
@@ -286,7 +298,7 @@ void Instance::setReal(const fmi2ValueReference vr[], std::size_t n, const fmi2R
 
 void Instance::setInteger(const fmi2ValueReference vr[], std::size_t n, const fmi2Integer value[]) {
   for (std::size_t i = 0; i < n; ++i) {
-    const Variable& v = variable(vr[i], Type::Integer, "fmi2SetInteger");
+    const Variable& v = variable(vr[i], Type::Integer);
     checkSettable(v);
     if (v.type != Type::Enumeration) continue;
     const EnumType* type = nullptr;
@@ -302,10 +314,70 @@ void Instance::setInteger(const fmi2ValueReference vr[], std::size_t n, const fm
 }
 
 void Instance::setBoolean(const fmi2ValueReference vr[], std::size_t n, const fmi2Boolean value[]) {
-  for (std::size_t i = 0; i < n; ++i)
-    checkSettable(variable(vr[i], Type::Boolean, "fmi2SetBoolean"));
+  for (std::size_t i = 0; i < n; ++i) checkSettable(variable(vr[i], Type::Boolean));
   for (std::size_t i = 0; i < n; ++i) writeInt(md_.variables[vr[i]], value[i] ? 1 : 0);
   if (n > 0) bk.dirty = 1;
+}
+
+// ------------------------------------------------------------------------- Model Exchange
+void Instance::checkStateCount(std::size_t n, const char* what) const {
+  if (!md_.modelExchange) throw Error("not supported: Model Exchange (co-simulation only)");
+  if (n != md_.continuousStates.size())
+    throw Error(std::string(what) + ": nx is " + std::to_string(n) + ", model '" + md_.modelName +
+                "' has " + std::to_string(md_.continuousStates.size()) + " continuous states");
+}
+
+void Instance::getContinuousStates(fmi2Real x[], std::size_t n) {
+  checkStateCount(n, "states");
+  refreshOutputs();  // in Initialization Mode: the initial state of the current parameters
+  model_->getContinuousStates(x);
+}
+
+void Instance::setContinuousStates(const fmi2Real x[], std::size_t n) {
+  checkStateCount(n, "states");
+  for (std::size_t i = 0; i < n; ++i)
+    if (!std::isfinite(x[i]))
+      throw Error("state " + md_.continuousStates[i].name + " = " + formatNumber(x[i]) +
+                  " is not a finite number");
+  model_->setContinuousStates(*this, x);
+  bk.dirty = 1;
+}
+
+void Instance::getDerivatives(fmi2Real dx[], std::size_t n) {
+  checkStateCount(n, "derivatives");
+  refreshOutputs();  // in Initialization Mode: the initial state of the current parameters
+  model_->derivatives(*this, bk.time, dx);
+  for (std::size_t i = 0; i < n; ++i)
+    if (!std::isfinite(dx[i]))
+      throw Error("derivative of " + md_.continuousStates[i].name + " is not finite");
+}
+
+void Instance::getNominals(fmi2Real x[], std::size_t n) const {
+  checkStateCount(n, "nominals");
+  for (std::size_t i = 0; i < n; ++i) x[i] = md_.continuousStates[i].nominal;
+}
+
+void Instance::setTime(double t) {
+  if (!std::isfinite(t)) throw Error("time " + formatNumber(t) + " is not finite");
+  if (!md_.modelExchange) throw Error("not supported: Model Exchange (co-simulation only)");
+  bk.time = t;
+  bk.dirty = 1;
+}
+
+void Instance::completedIntegratorStep() {
+  model_->completedIntegratorStep(*this);
+  bk.lastSuccessfulTime = bk.time;
+  bk.dirty = 1;
+}
+
+double Instance::continuousValue(fmi2ValueReference vr) {
+  const std::size_t m = meX_.size(), k = vr - firstState_;
+  if (k < m) {
+    model_->getContinuousStates(meX_.data());
+    return meX_[k];
+  }
+  model_->derivatives(*this, bk.time, meDx_.data());
+  return meDx_[k - m];
 }
 
 }  // namespace ff::fmi

@@ -1,6 +1,7 @@
-// One FMU instance: the FMI 2.0 co-simulation state machine's data, logging, value access by
-// value reference, stepping and FMU-state snapshots. fmi2Functions.cpp checks the allowed
-// states and translates exceptions; everything here throws ff::fmi::Error on bad input.
+// One FMU instance: the co-simulation state machine's data, logging, value access by (scalar)
+// value reference, stepping and FMU-state snapshots, for both FMI versions. fmi2Functions.cpp
+// and fmi3Functions.cpp check the allowed states and translate exceptions; everything here
+// throws ff::fmi::Error on bad input. Types are those of FMI 2.0 (fmi3Functions.cpp converts).
 #pragma once
 
 #include <array>
@@ -28,11 +29,24 @@ enum FmiState : unsigned {
   kTerminated = 1u << 6,
   kError = 1u << 7,
   kFatal = 1u << 8,
+  // Model Exchange (FMI 2.0 section 3.2.3; DESIGN §19); never entered by a co-simulation FMU.
+  kEventMode = 1u << 9,
+  kContinuousTimeMode = 1u << 10,
 };
 const char* stateName(unsigned s);
 
 /// The logger treats its message as a printf format (FMI 2.0 section 2.1.5): doubles each '%'.
 std::string escapeFormat(const std::string& message);
+
+/// Where an instance's messages go: the importer's logger of the FMI version that made it
+/// (fmi2CallbackLogger, which treats the message as a printf format; fmi3LogMessageCallback,
+/// which does not). `status` is an fmi2Status; fmi3Status has the same values.
+class LogSink {
+ public:
+  virtual ~LogSink() = default;
+  virtual void write(const std::string& instance, fmi2Status status, const char* category,
+                     const std::string& message) const = 0;
+};
 
 /// The layer's own plain bookkeeping; it is part of every FMU state snapshot.
 struct Bookkeeping {
@@ -67,15 +81,15 @@ class Instance final : public Context {
 
   /// md: the binary's table with the start values of resources/parameters.txt, if any; guid:
   /// its GUID (computeGuid of the table, or effectiveGuid with the file).
-  Instance(std::string name, const fmi2CallbackFunctions& callbacks, bool loggingOn,
-           ModelDescription md, std::string guid);
+  Instance(std::string name, std::unique_ptr<LogSink> sink, bool loggingOn, ModelDescription md,
+           std::string guid);
 
   // Context (model callbacks)
   const std::string& instanceName() const override { return name_; }
   void warning(const std::string& message) override;
   void info(const std::string& message) override;
 
-  /// Logs to the importer if the category is enabled; message is escaped for printf.
+  /// Logs to the importer if the category is enabled.
   void log(fmi2Status status, Category category, const std::string& message) const;
   void setDebugLogging(bool on, std::size_t n, const fmi2String categories[]);
 
@@ -90,6 +104,16 @@ class Instance final : public Context {
   void enterInitialization();
   void exitInitialization();
   void doStep(double t, double h);
+
+  // Model Exchange (a table made by withContinuousStates): the continuous states, their
+  // derivatives and nominals (n must be their number), time, completed steps.
+  std::size_t continuousStateCount() const { return md_.continuousStates.size(); }
+  void getContinuousStates(fmi2Real x[], std::size_t n);
+  void setContinuousStates(const fmi2Real x[], std::size_t n);
+  void getDerivatives(fmi2Real dx[], std::size_t n);
+  void getNominals(fmi2Real x[], std::size_t n) const;
+  void setTime(double t);
+  void completedIntegratorStep();
 
   void getReal(const fmi2ValueReference vr[], std::size_t n, fmi2Real value[]);
   void getInteger(const fmi2ValueReference vr[], std::size_t n, fmi2Integer value[]);
@@ -113,9 +137,10 @@ class Instance final : public Context {
   std::uint64_t magic = kMagic;
   Bookkeeping bk;
   const std::string& guid() const { return guid_; }
+  const ModelDescription& description() const { return md_; }
 
  private:
-  const Variable& variable(fmi2ValueReference vr, Type expected, const char* what) const;
+  const Variable& variable(fmi2ValueReference vr, Type expected) const;
   void checkSettable(const Variable& v) const;
   void refreshOutputs();
   unsigned char* stateBytes() { return static_cast<unsigned char*>(model_->state()); }
@@ -125,10 +150,16 @@ class Instance final : public Context {
   void writeInt(const Variable& v, int x);
   int readInt(const Variable& v) const;
 
+  void checkStateCount(std::size_t n, const char* what) const;
+  /// The value of a state or derivative variable of a Model Exchange table (vr >= firstState_).
+  double continuousValue(fmi2ValueReference vr);
+
   const ModelDescription md_;
+  std::size_t firstState_;          ///< value reference of the first state variable
+  std::vector<double> meX_, meDx_;  ///< scratch of the Model Exchange calls
   std::string guid_;
   std::string name_;
-  fmi2CallbackFunctions callbacks_;
+  std::unique_ptr<LogSink> sink_;
   std::array<bool, static_cast<std::size_t>(Category::Count)> enabled_{};
   std::unique_ptr<ModelBase> model_;
   fmi2Status callStatus_ = fmi2OK;

@@ -1,5 +1,6 @@
-// modelDescription.xml of FMI 2.0 (co-simulation only), element order of the schema
-// fmi2ModelDescription.xsd: CoSimulation, UnitDefinitions, TypeDefinitions, LogCategories,
+// modelDescription.xml of FMI 2.0 (co-simulation; the plant's Model Exchange form for a table
+// of withContinuousStates, DESIGN §19), element order of the schema fmi2ModelDescription.xsd:
+// CoSimulation or ModelExchange, UnitDefinitions, TypeDefinitions, LogCategories,
 // DefaultExperiment, ModelVariables, ModelStructure.
 #include <algorithm>
 #include <charconv>
@@ -48,10 +49,32 @@ std::string formatReal(double x) {
   return std::string(buf, r.ptr);
 }
 
+std::string xmlAttribute(const char* name, const std::string& value) {
+  return std::string(" ") + name + "=\"" + xmlEscape(value) + "\"";
+}
+
 namespace {
 
 std::string attr(const char* name, const std::string& value) {
   return std::string(" ") + name + "=\"" + xmlEscape(value) + "\"";
+}
+
+// The Model Exchange form (DESIGN §19): the same capabilities; the importer integrates, and
+// fmi2CompletedIntegratorStep is needed (the model projects its states there).
+void writeModelExchange(std::ostream& o, const ModelDescription& md,
+                        const std::vector<std::string>& sourceFiles) {
+  o << "  <ModelExchange" << attr("modelIdentifier", md.modelName)
+    << "\n    needsExecutionTool=\"false\"\n    completedIntegratorStepNotNeeded=\"false\""
+       "\n    canBeInstantiatedOnlyOncePerProcess=\"false\""
+       "\n    canNotUseMemoryManagementFunctions=\"true\"\n    canGetAndSetFMUstate=\"true\""
+       "\n    canSerializeFMUstate=\"true\"\n    providesDirectionalDerivative=\"false\"";
+  if (sourceFiles.empty()) {
+    o << "/>\n";
+    return;
+  }
+  o << ">\n    <SourceFiles>\n";
+  for (const auto& f : sourceFiles) o << "      <File" << attr("name", f) << "/>\n";
+  o << "    </SourceFiles>\n  </ModelExchange>\n";
 }
 
 void writeCoSimulation(std::ostream& o, const ModelDescription& md,
@@ -59,6 +82,10 @@ void writeCoSimulation(std::ostream& o, const ModelDescription& md,
   // Capabilities, honestly: any step size, FMU state get/set/serialize, no input
   // interpolation, no output or directional derivatives, synchronous steps only, no use of
   // the importer's memory callbacks (the layer uses new/delete).
+  if (md.modelExchange) {
+    writeModelExchange(o, md, sourceFiles);
+    return;
+  }
   o << "  <CoSimulation" << attr("modelIdentifier", md.modelName)
     << "\n    needsExecutionTool=\"false\"\n    canHandleVariableCommunicationStepSize=\"true\""
        "\n    canInterpolateInputs=\"false\"\n    maxOutputDerivativeOrder=\"0\""
@@ -73,29 +100,6 @@ void writeCoSimulation(std::ostream& o, const ModelDescription& md,
   o << ">\n    <SourceFiles>\n";
   for (const auto& f : sourceFiles) o << "      <File" << attr("name", f) << "/>\n";
   o << "    </SourceFiles>\n  </CoSimulation>\n";
-}
-
-void writeUnits(std::ostream& o, const ModelDescription& md) {
-  std::map<std::string, std::set<std::string>> units;  // unit -> display units used with it
-  for (const auto& v : md.variables) {
-    if (v.unit.empty()) continue;
-    units[v.unit];
-    if (!v.displayUnit.empty()) units[v.unit].insert(v.displayUnit);
-  }
-  if (units.empty()) return;
-  o << "  <UnitDefinitions>\n";
-  for (const auto& [unit, displays] : units) {
-    const BaseUnitExponents e = parseUnit(unit);
-    o << "    <Unit" << attr("name", unit) << ">\n      <BaseUnit";
-    for (std::size_t b = 0; b < e.e.size(); ++b)
-      if (e.e[b] != 0) o << attr(baseUnitNames()[b], std::to_string(e.e[b]));
-    o << "/>\n";
-    for (const auto& d : knownDisplayUnits(unit))
-      o << "      <DisplayUnit" << attr("name", d.name) << attr("factor", formatReal(d.factor))
-        << attr("offset", formatReal(d.offset)) << "/>\n";
-    o << "    </Unit>\n";
-  }
-  o << "  </UnitDefinitions>\n";
 }
 
 void writeTypes(std::ostream& o, const ModelDescription& md) {
@@ -137,6 +141,7 @@ void writeVariable(std::ostream& o, const Variable& v) {
   if (v.initial != Initial::Default) o << attr("initial", toString(v.initial));
   o << ">\n      <" << (v.type == Type::Enumeration ? "Enumeration" : toString(v.type));
   if (v.type == Type::Enumeration) o << attr("declaredType", v.enumType);
+  if (v.derivativeOf) o << attr("derivative", std::to_string(v.derivativeOf));
   if (!v.unit.empty()) o << attr("unit", v.unit);
   if (!v.displayUnit.empty()) o << attr("displayUnit", v.displayUnit);
   if (v.hasStart) {
@@ -178,14 +183,27 @@ void writeStructure(std::ostream& o, const ModelDescription& md) {
   }
   if (any) o << "    </Outputs>\n";
   any = false;
+  for (const auto& v : md.variables) {  // Model Exchange: depends on every state and input
+    if (!v.derivativeOf) continue;
+    if (!any) o << "    <Derivatives>\n";
+    any = true;
+    o << "      <Unknown" << attr("index", std::to_string(v.valueReference + 1)) << "/>\n";
+  }
+  if (any) o << "    </Derivatives>\n";
+  any = false;
   for (const auto& v : md.variables) {
     const Initial i = effectiveInitial(v);
     const bool unknown =
         (v.causality == Causality::Output && (i == Initial::Calculated || i == Initial::Approx)) ||
         v.causality == Causality::CalculatedParameter;
-    if (!unknown) continue;
+    const bool continuous = v.continuousState || v.derivativeOf;
+    if (!unknown && !continuous) continue;
     if (!any) o << "    <InitialUnknowns>\n";
     any = true;
+    if (continuous) {  // from every parameter and input
+      o << "      <Unknown" << attr("index", std::to_string(v.valueReference + 1)) << "/>\n";
+      continue;
+    }
     std::vector<unsigned> d = deps[v.valueReference];
     d.insert(d.end(), exactKnowns.begin(), exactKnowns.end());
     std::sort(d.begin(), d.end());
@@ -197,6 +215,30 @@ void writeStructure(std::ostream& o, const ModelDescription& md) {
 }
 
 }  // namespace
+
+void writeUnits(std::ostream& o, const ModelDescription& md) {
+  std::map<std::string, std::set<std::string>> units;  // unit -> display units used with it
+  for (const auto& v : md.variables) {
+    if (v.unit.empty()) continue;
+    units[v.unit];
+    if (!v.displayUnit.empty()) units[v.unit].insert(v.displayUnit);
+  }
+  if (units.empty()) return;
+  o << "  <UnitDefinitions>\n";
+  for (const auto& [unit, displays] : units) {
+    const BaseUnitExponents e = parseUnit(unit);
+    o << "    <Unit" << xmlAttribute("name", unit) << ">\n      <BaseUnit";
+    for (std::size_t b = 0; b < e.e.size(); ++b)
+      if (e.e[b] != 0) o << xmlAttribute(baseUnitNames()[b], std::to_string(e.e[b]));
+    o << "/>\n";
+    for (const auto& d : knownDisplayUnits(unit))
+      o << "      <DisplayUnit" << xmlAttribute("name", d.name)
+        << xmlAttribute("factor", formatReal(d.factor))
+        << xmlAttribute("offset", formatReal(d.offset)) << "/>\n";
+    o << "    </Unit>\n";
+  }
+  o << "  </UnitDefinitions>\n";
+}
 
 std::string modelDescriptionXml(const ModelDescription& md,
                                 const std::vector<std::string>& sourceFiles) {
