@@ -71,5 +71,5 @@ endforeach()
 # `make dist` (and `make table4`): what users load, nothing else: every FMU of dist/ and the
 # SSP archives (ssp/CMakeLists.txt's freefloat_ssp depends on every FMU's packaging).
 if(NOT FREEFLOAT_BINARIES_ONLY)
-  add_custom_target(freefloat_dist DEPENDS freefloat_ssp)
+  add_custom_target(freefloat_dist DEPENDS freefloat_ssp freefloat_ssp2)
 endif()

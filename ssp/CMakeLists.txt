@@ -40,3 +40,24 @@ add_custom_command(
   COMMENT "Generating the SSP sources, packaging ${ssp_file} and dist/variants" VERBATIM)
 add_custom_target(freefloat_ssp ALL DEPENDS "${ssp_file}")
 
+
+# dist/freefloat-ssp2.ssp: the SSP 2.0 archive of the FMI 3.0 FMUs of dist/fmi3 (DESIGN §19),
+# from the same table, written whole by freefloat/sspgen/ssp2.py (arrays connected whole).
+get_property(ssp2_fmus GLOBAL PROPERTY FREEFLOAT_FMI3_FMUS)
+list(TRANSFORM ssp2_fmus REPLACE "=.*$" "")
+set(fmu3_files)
+set(fmu3_targets)
+foreach(f IN LISTS ssp2_fmus)
+  list(APPEND fmu3_files "${FREEFLOAT_DIST_DIR}/fmi3/${f}.fmu")
+  list(APPEND fmu3_targets fmu3_${f}_package)
+endforeach()
+set(ssp2_file "${FREEFLOAT_DIST_DIR}/freefloat-ssp2.ssp")
+add_custom_command(
+  OUTPUT "${ssp2_file}"
+  COMMAND ${py} freefloat.sspgen.ssp2 --table "${ssp_table}" --output "${ssp2_file}"
+          ${fmu3_files}
+  DEPENDS ${fmu3_targets} ${fmu3_files} "${ssp_table}" "${sspgen}/system.py"
+          "${sspgen}/writer.py" "${sspgen}/package.py" "${sspgen}/fmi3.py" "${sspgen}/ssp2.py"
+          "${PROJECT_SOURCE_DIR}/freefloat/errors.py"
+  COMMENT "Generating and packaging ${ssp2_file}" VERBATIM)
+add_custom_target(freefloat_ssp2 ALL DEPENDS "${ssp2_file}")

@@ -187,20 +187,25 @@ def parse_xml(path: str | os.PathLike, what: str | None = None) -> etree._Elemen
     return tree
 
 
-_SCHEMAS: dict[str, etree.XMLSchema] = {}
+_SCHEMAS: dict[tuple[str, str], etree.XMLSchema] = {}
 
 
 def validate(tree: etree._ElementTree, schema_file: str, what: str) -> None:
     """Validates against one of the SSP 1.0 schemas that fmpy ships (e.g.
-    'SystemStructureDescription.xsd'); raises SspError naming the file, line and problem."""
-    if schema_file not in _SCHEMAS:
+    'SystemStructureDescription.xsd'), or those of SSP 2.0 (ssp2_schema/, the standard's) for
+    a document of version 2.0; raises SspError naming the file, line and problem."""
+    version = "2.0" if tree.getroot().get("version") == "2.0" else "1.0"
+    if (version, schema_file) not in _SCHEMAS:
         import fmpy.ssp.ssd as fssd
-        schema_dir = Path(fssd.__file__).parent / "schema"
-        _SCHEMAS[schema_file] = etree.XMLSchema(etree.parse(str(schema_dir / schema_file)))
-    schema = _SCHEMAS[schema_file]
+        schema_dir = (Path(__file__).parent / "ssp2_schema" if version == "2.0"
+                      else Path(fssd.__file__).parent / "schema")
+        _SCHEMAS[version, schema_file] = etree.XMLSchema(etree.parse(str(schema_dir /
+                                                                         schema_file)))
+    schema = _SCHEMAS[version, schema_file]
     if not schema.validate(tree):
         err = schema.error_log[0]
-        raise SspError(f"{what}:{err.line}: not valid SSP 1.0 ({schema_file}): {err.message}")
+        raise SspError(f"{what}:{err.line}: not valid SSP {version} ({schema_file}): "
+                       f"{err.message}")
 
 
 DEFAULT_SSD = "SystemStructure.ssd"
@@ -273,8 +278,10 @@ class OpenedVariant:
 def needed_to_run(rel: str) -> bool:
     """What an importer needs of an FMU (FMI 2.0 §2.3): its model description, the binaries of
     this platform and its resources; not sources/, documentation/ or other platforms'
-    binaries (most of a FreeFloat FMU's entries are its sources)."""
+    binaries (most of a FreeFloat FMU's entries are its sources). An FMI 3.0 FMU's binaries
+    are named by the platform tuple (x86_64-linux)."""
     return (rel == "modelDescription.xml" or rel.startswith(f"binaries/{fmpy.platform}/")
+            or rel.startswith(f"binaries/{fmpy.platform_tuple}/")
             or rel.startswith("resources/"))
 
 

@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING, Mapping, Sequence
 from fmpy import read_model_description
 from fmpy.model_description import ModelDescription, ModelVariable
 
-from freefloat.cosim.loading import modes, units
+from freefloat.cosim.loading import fmi3, modes, units
 from freefloat.errors import ParameterError, SspError, UnitError
 
 if TYPE_CHECKING:  # the earlier stages' types: this stage reads what they hand on
@@ -42,6 +42,7 @@ class FmuComponent:
     # (var, value, origin)
     start: list[tuple[ModelVariable, object, str]] = field(default_factory=list)
     replaced: bool = False       # a user's FMU (--replace): an undeclared unit is the connector's
+    elements: fmi3.Elements | None = None  # FMI 3.0: its arrays behind the element view
 
     def variable(self, name: str, where: str) -> ModelVariable:
         if name not in self.variables:
@@ -87,12 +88,15 @@ def load_components(opened: OpenedVariant, spec: SystemSpec) -> dict[str, FmuCom
     for name, c in spec.components.items():
         unzip = opened.fmus[name].unzipdir
         md = read_model_description(str(unzip), validate=True)
-        if md.fmiVersion != "2.0" or md.coSimulation is None:
-            raise SspError(f"{c.source}: component '{name}' is not an FMI 2.0 co-simulation "
-                           "FMU")
+        if md.fmiVersion not in ("2.0", "3.0") or md.coSimulation is None:
+            raise SspError(f"{c.source}: component '{name}' is not an FMI 2.0 or 3.0 "
+                           "co-simulation FMU")
+        elements = None
+        if md.fmiVersion == "3.0":  # seen element by element, as its FMI 2.0 form (fmi3.py)
+            md, elements = fmi3.element_view(md, f"{c.source} (component '{name}')")
         comps[name] = FmuComponent(name, c.source, unzip, md,
                                    {v.name: v for v in md.modelVariables},
-                                   replaced=opened.fmus[name].replaced)
+                                   replaced=opened.fmus[name].replaced, elements=elements)
     return comps
 
 

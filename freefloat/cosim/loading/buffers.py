@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING, Sequence
 
 import numpy as np
 
+from freefloat.cosim.loading import fmi3
 from freefloat.errors import SspError
 
 if TYPE_CHECKING:  # the earlier stages' types: this stage reads what they hand on
@@ -37,6 +38,9 @@ class Op:
         self.factor: np.ndarray | None = None
         self.offset: np.ndarray | None = None
         self.mods: list | None = None  # active modifiers (modifiers.Changes.refresh)
+        # An FMI 3.0 FMU's op: its variables' vrs (an array once) for nvr, n the values
+        self.vr3: ctypes.Array | None = None
+        self.nvr = self.n
 
 
 @dataclass
@@ -73,6 +77,10 @@ def allocate(system: BoundSystem, schedule: Schedule,
         vrs = [comps[op.component].variables[v].valueReference for v in op.variables]
         vec, p = (y if op.kind == "get" else u), pos[op.kind]
         ops.append(Op(op.kind, op.component, op.variables, vrs, vec[p:p + len(vrs)], p))
+        elements = comps[op.component].elements
+        if elements is not None:  # FMI 3.0: whole arrays by their own value references
+            vr3 = elements.compress(vrs, f"{system.spec.ssd}: component '{op.component}'")
+            ops[-1].vr3, ops[-1].nvr = fmi3.vr_array(vr3), len(vr3)
         index[op.kind].update({(op.component, v): p + k for k, v in enumerate(op.variables)})
         pos[op.kind] += len(vrs)
     y_index, u_index = index["get"], index["set"]

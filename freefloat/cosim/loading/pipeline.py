@@ -3,6 +3,7 @@ stage's input.
 
     open the archive safely     archive.open_variant   -> OpenedVariant
     read the system description ssp.read_system        -> SystemSpec
+                                 (ssp2.read_system for SSP 2.0)
     (replace components         replace.replace_components -> SystemSpec, Check:
                                  users' FMUs opened by archive.open_user_fmu, --replace)
     bind components and units   binding.bind           -> BoundSystem
@@ -19,16 +20,23 @@ from pathlib import Path
 from typing import Mapping, Sequence
 
 from freefloat.cosim.isolation.client import isolation
+from freefloat.cosim.loading import ssp2
 from freefloat.cosim.loading.archive import SspArchive, open_user_fmu, open_variant
 from freefloat.cosim.loading.binding import BoundSystem, bind
 from freefloat.cosim.loading.buffers import Buffers, allocate
 from freefloat.cosim.loading.graph import Schedule, schedule_system
 from freefloat.cosim.loading.replace import Check, check_variant, read_fmu, replace_components
-from freefloat.cosim.loading.ssp import SystemSpec, read_system
+from freefloat.cosim.loading.ssp import SystemSpec
+from freefloat.cosim.loading.ssp import read_system as _read_ssp1
 from freefloat.errors import ReplaceError
 
 #: --replace as given: component -> the user's FMU file
 Replacements = Mapping[str, "str | Path"]
+
+
+def read_system(opened) -> SystemSpec:
+    """Stage 2: ssp.read_system, or ssp2.read_system for an SSP 2.0 variant."""
+    return (ssp2.read_system if ssp2.is_ssp2(opened) else _read_ssp1)(opened)
 
 
 @dataclass

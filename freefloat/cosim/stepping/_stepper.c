@@ -31,13 +31,19 @@ typedef unsigned int ff_vr; /* fmi2ValueReference */
 typedef int (*ff_get_real)(void*, const ff_vr*, size_t, double*);
 typedef int (*ff_set_real)(void*, const ff_vr*, size_t, const double*);
 typedef int (*ff_do_step)(void*, double, double, int);
+/* FMI 3.0: fmi3GetFloat64/fmi3SetFloat64 take the variables' vrs (an array once) and the
+ * element count; fmi3DoStep returns its flags through pointers (fmi3Boolean is bool). */
+typedef int (*ff_get_float64)(void*, const ff_vr*, size_t, double*, size_t);
+typedef int (*ff_set_float64)(void*, const ff_vr*, size_t, const double*, size_t);
+typedef int (*ff_do_step3)(void*, double, double, _Bool, _Bool*, _Bool*, _Bool*, double*);
 
 /* Mirrored by ctypes Structures in freefloat/cosim/stepping/cloop.py (layout() lets it check). */
 typedef struct {
   void* component;
-  ff_get_real get_real;
-  ff_set_real set_real;
-  ff_do_step do_step;
+  void* get_real; /* ff_get_real, or ff_get_float64 when fmi3 */
+  void* set_real; /* ff_set_real, or ff_set_float64 */
+  void* do_step;  /* ff_do_step, or ff_do_step3 */
+  int32_t fmi3;   /* 1: an FMI 3.0 instance */
 } ff_fmu;
 
 typedef struct {
@@ -45,6 +51,7 @@ typedef struct {
   int32_t fmu;  /* index into plan.fmus */
   size_t n;
   const ff_vr* vr;
+  size_t n_vr;              /* vr's length: n, or for FMI 3.0 the variables holding the n values */
   double* values;           /* n values inside y (get) or u (set) */
   const Py_ssize_t* gather; /* set: the y position of each value */
   const double* factor;     /* set: NULL for the identity */
@@ -134,7 +141,14 @@ static int run(ff_plan* p, Py_ssize_t k0, Py_ssize_t k1, double t0, double h, Py
     for (Py_ssize_t i = 0; i < p->n_fmus; ++i) {
       const ff_fmu* f = &p->fmus[i];
       const double c0 = p->seconds != NULL ? now() : 0.0;
-      const int s = f->do_step(f->component, t, h, FMI2_TRUE);
+      int s;
+      if (f->fmi3) {
+        _Bool event = 0, terminate = 0, early = 0;
+        double last = 0.0;
+        s = ((ff_do_step3)f->do_step)(f->component, t, h, 1, &event, &terminate, &early, &last);
+      } else {
+        s = ((ff_do_step)f->do_step)(f->component, t, h, FMI2_TRUE);
+      }
       if (p->seconds != NULL) p->seconds[3 * i + 2] += now() - c0;
       if (s > FMI2_WARNING) {
         *where = i;
@@ -149,7 +163,9 @@ static int run(ff_plan* p, Py_ssize_t k0, Py_ssize_t k1, double t0, double h, Py
       double c0 = 0.0;
       if (op->kind == 0) {
         if (p->seconds != NULL) c0 = now();
-        s = f->get_real(f->component, op->vr, op->n, op->values);
+        s = f->fmi3
+                ? ((ff_get_float64)f->get_real)(f->component, op->vr, op->n_vr, op->values, op->n)
+                : ((ff_get_real)f->get_real)(f->component, op->vr, op->n, op->values);
       } else {
         for (size_t i = 0; i < op->n; ++i) op->values[i] = p->y[op->gather[i]];
         if (op->factor != NULL) {
@@ -159,7 +175,9 @@ static int run(ff_plan* p, Py_ssize_t k0, Py_ssize_t k1, double t0, double h, Py
           }
         }
         if (p->seconds != NULL) c0 = now();
-        s = f->set_real(f->component, op->vr, op->n, op->values);
+        s = f->fmi3
+                ? ((ff_set_float64)f->set_real)(f->component, op->vr, op->n_vr, op->values, op->n)
+                : ((ff_set_real)f->set_real)(f->component, op->vr, op->n, op->values);
       }
       if (p->seconds != NULL) p->seconds[3 * op->fmu + op->kind] += now() - c0;
       if (s > FMI2_WARNING) {
@@ -223,6 +241,7 @@ static PyObject* layout(PyObject* self, PyObject* unused) {
   if (d == NULL) return NULL;
   if (put(d, "fmu", sizeof(ff_fmu)) || put(d, "op", sizeof(ff_op)) ||
       put(d, "plan", sizeof(ff_plan)) || put(d, "op.n", offsetof(ff_op, n)) ||
+      put(d, "op.n_vr", offsetof(ff_op, n_vr)) || put(d, "fmu.fmi3", offsetof(ff_fmu, fmi3)) ||
       put(d, "op.gather", offsetof(ff_op, gather)) ||
       put(d, "op.offset", offsetof(ff_op, offset)) || put(d, "plan.ops", offsetof(ff_plan, ops)) ||
       put(d, "plan.nu", offsetof(ff_plan, nu)) || put(d, "plan.fill", offsetof(ff_plan, fill)) ||

@@ -27,12 +27,13 @@ _dp = ctypes.POINTER(ctypes.c_double)
 
 class _Fmu(ctypes.Structure):
     _fields_ = [("component", ctypes.c_void_p), ("get_real", ctypes.c_void_p),
-                ("set_real", ctypes.c_void_p), ("do_step", ctypes.c_void_p)]
+                ("set_real", ctypes.c_void_p), ("do_step", ctypes.c_void_p),
+                ("fmi3", ctypes.c_int32)]
 
 
 class _Op(ctypes.Structure):
     _fields_ = [("kind", ctypes.c_int32), ("fmu", ctypes.c_int32), ("n", ctypes.c_size_t),
-                ("vr", ctypes.POINTER(ctypes.c_uint)), ("values", _dp),
+                ("vr", ctypes.POINTER(ctypes.c_uint)), ("n_vr", ctypes.c_size_t), ("values", _dp),
                 ("gather", ctypes.POINTER(ctypes.c_ssize_t)), ("factor", _dp),
                 ("offset", _dp)]
 
@@ -53,7 +54,8 @@ class _Plan(ctypes.Structure):
 
 def _layout() -> dict[str, int]:
     return {"fmu": ctypes.sizeof(_Fmu), "op": ctypes.sizeof(_Op), "plan": ctypes.sizeof(_Plan),
-            "op.n": _Op.n.offset, "op.gather": _Op.gather.offset, "op.offset": _Op.offset.offset,
+            "op.n": _Op.n.offset, "op.n_vr": _Op.n_vr.offset, "fmu.fmi3": _Fmu.fmi3.offset,
+            "op.gather": _Op.gather.offset, "op.offset": _Op.offset.offset,
             "plan.ops": _Plan.ops.offset, "plan.nu": _Plan.nu.offset,
             "plan.fill": _Plan.fill.offset, "plan.sq_last": _Plan.sq_last.offset,
             "plan.seconds": _Plan.seconds.offset}
@@ -97,12 +99,15 @@ class Stepper:
         for name, i in index.items():
             c = calls[name]
             self._fmus[i] = _Fmu(_address(c.component), _address(c.get_real),
-                                 _address(c.set_real), _address(c.do_step))
+                                 _address(c.set_real), _address(c.do_step), int(c.fmi3))
         self._ops = (_Op * len(ops))()
         for j, op in enumerate(ops):
             s = self._ops[j]
             s.kind, s.fmu, s.n, s.vr, s.values = (0 if op.kind == "get" else 1), \
                 index[op.comp], op.n, op.vr, op.ptr
+            s.n_vr = op.n  # FMI 3.0: the variables' vrs, an array once, for its n values
+            if op.vr3 is not None:
+                s.vr, s.n_vr = op.vr3, op.nvr
             if op.kind == "set":
                 s.gather = op.gather.ctypes.data_as(ctypes.POINTER(ctypes.c_ssize_t))
                 if op.factor is not None:

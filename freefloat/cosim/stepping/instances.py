@@ -23,6 +23,8 @@ from fmpy.fmi2 import (
 
 from freefloat.cosim.isolation.client import RemoteSlave
 from freefloat.cosim.loading.binding import BoundSystem
+from freefloat.cosim.stepping.fmi3 import Slave3
+from freefloat.cosim.stepping.fmi3 import do_step as fmi3_do_step
 from freefloat.errors import FmuCallError, IsolationError, SspError
 
 log = logging.getLogger("freefloat.fmu")
@@ -94,9 +96,15 @@ class Instances:
         self.isolated = iso.components if iso is not None else frozenset()
         self.remote: dict[str, RemoteSlave] = {}  # the isolated ones among the slaves
 
-    def _slave(self, name: str, c) -> FMU2Slave | RemoteSlave:
+    def _slave(self, name: str, c) -> FMU2Slave | RemoteSlave | Slave3:
         args = dict(guid=c.md.guid, unzipDirectory=str(c.unzipdir),
                     modelIdentifier=c.md.coSimulation.modelIdentifier, instanceName=name)
+        if c.elements is not None:  # FMI 3.0 (fmi3.py)
+            if name in self.isolated:
+                raise SspError(f"{c.fmu_file}: component '{name}' is an FMI 3.0 FMU, which "
+                               "--isolate does not run")
+            return Slave3(c.elements, lambda status, text: self.log.record(name, status, text),
+                          **args)
         if name not in self.isolated:
             return FMU2Slave(**args)
         slave = RemoteSlave(name, c.unzipdir, c.md.guid, args["modelIdentifier"],
@@ -211,21 +219,30 @@ class Instances:
 
     def get_real(self, op, t: float) -> None:
         c = self.calls[op.comp]
-        status = c.get_real(c.component, op.vr, op.n, op.ptr)
+        if c.fmi3:
+            status = c.get_real(c.component, op.vr3, op.nvr, op.ptr, op.n)
+        else:
+            status = c.get_real(c.component, op.vr, op.n, op.ptr)
         if status > fmi2Warning:
-            raise self.status_error("fmi2GetReal", op.comp, status, t, single_variable(op))
+            raise self.status_error(c.name("GetReal"), op.comp, status, t, single_variable(op))
 
     def set_real(self, op, t: float) -> None:
         c = self.calls[op.comp]
-        status = c.set_real(c.component, op.vr, op.n, op.ptr)
+        if c.fmi3:
+            status = c.set_real(c.component, op.vr3, op.nvr, op.ptr, op.n)
+        else:
+            status = c.set_real(c.component, op.vr, op.n, op.ptr)
         if status > fmi2Warning:
-            raise self.status_error("fmi2SetReal", op.comp, status, t, single_variable(op))
+            raise self.status_error(c.name("SetReal"), op.comp, status, t, single_variable(op))
 
     def do_step(self, t: float, h: float) -> None:
         for name, c in self.calls.items():
-            status = c.do_step(c.component, t, h, fmi2True)
+            if c.fmi3:
+                status = fmi3_do_step(c.do_step, c.component, t, h)
+            else:
+                status = c.do_step(c.component, t, h, fmi2True)
             if status > fmi2Warning:
-                raise self.status_error("fmi2DoStep", name, status, t)
+                raise self.status_error(c.name("DoStep"), name, status, t)
         for slave in self.remote.values():  # isolated FMUs stepped meanwhile: their replies
             slave.settle()
 
@@ -255,9 +272,16 @@ class FmuCalls:
     get_real: Callable
     set_real: Callable
     do_step: Callable
+    fmi3: bool = False  # fmi3GetFloat64, fmi3SetFloat64, fmi3DoStep (their signatures)
+
+    def name(self, call: str) -> str:
+        """The FMI function of a loop call: fmi2GetReal, or fmi3GetFloat64 for FMI 3.0."""
+        return (f"fmi3{call.replace('Real', 'Float64')}" if self.fmi3 else f"fmi2{call}")
 
     @staticmethod
-    def of(slave: FMU2Slave | RemoteSlave) -> "FmuCalls":
+    def of(slave: FMU2Slave | RemoteSlave | Slave3) -> "FmuCalls":
+        if isinstance(slave, Slave3):
+            return FmuCalls(*slave.calls(), fmi3=True)
         if isinstance(slave, RemoteSlave):  # the same signature, through its server
             return FmuCalls(None, slave.get_real, slave.set_real, slave.do_step)
         f = slave._functions  # fmpy 0.3.32 (pinned): name -> ctypes function, types set
