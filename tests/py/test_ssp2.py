@@ -198,3 +198,21 @@ def test_a_set_of_part_of_an_array_is_refused_by_the_generator(repo_root, dist_d
     with pytest.raises(GenerateError, match="part of the array 'Kv'"):
         gen.write_archive(tmp_path / "system.toml", fmus, tmp_path / "x.ssp")
     assert not (tmp_path / "x.ssp").exists()
+
+
+def test_an_isolated_fmi3_component_is_refused_by_name(ssp2):
+    with pytest.raises(SspError, match="component 'sensor': an FMI 3.0 FMU, which --isolate "
+                                       "does not run"):
+        simulate(ssp2, stop=0.01, isolate="sensor", progress=False)
+
+
+def test_an_fmi2_fmu_replaces_a_component_of_the_ssp2_archive(ssp2, dist_fmu):
+    """A user's FMI 2.0 FMU beside FMI 3.0 ones: both kinds in one loop, the same values."""
+    a = simulate(ssp2, "Composite", stop=0.3, record=RECORD, progress=False)
+    b = simulate(ssp2, "Composite", stop=0.3, record=RECORD, progress=False,
+                 replace={"sensor": dist_fmu("sensor")})
+    for name in a.names:
+        assert np.array_equal(a.column(name), b.column(name)), name
+    with pytest.raises(Exception, match="--replace takes FMI 2.0 FMUs"):
+        simulate(ssp2, stop=0.01, replace={"sensor": dist_fmu("sensor").parent / "fmi3" /
+                                           "sensor.fmu"}, progress=False)

@@ -128,7 +128,7 @@ def read_fmu(opened: OpenedFmu, component: str) -> ModelDescription:
         raise ReplaceError(f"{what}: not a valid model description: "
                            + " ".join(str(e).split())) from None
     if md.fmiVersion != "2.0":
-        raise ReplaceError(f"{what}: an FMI {md.fmiVersion} FMU; the master runs FMI 2.0")
+        raise ReplaceError(f"{what}: an FMI {md.fmiVersion} FMU; --replace takes FMI 2.0 FMUs")
     if md.coSimulation is None:
         kind = "a Model Exchange FMU only" if md.modelExchange is not None else "no FMU type"
         raise ReplaceError(f"{what}: {kind}; the master runs Co-Simulation FMUs (export it "

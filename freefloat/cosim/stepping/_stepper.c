@@ -11,6 +11,9 @@
  * loop (no contraction of x * f + o or s + v * v into an FMA: setup.py compiles with
  * -ffp-contract=off, and t_k is t0 + k * h as in Python).
  *
+ * An FMI 3.0 FMU (fmu.fmi3) is called through fmi3DoStep, fmi3GetFloat64 and fmi3SetFloat64:
+ * an op's vr then names each array once (n_vr of them) and n is its element count (nValues).
+ *
  * The loop stops at the first call that returns more than fmi2Warning, at a non-finite output
  * or at a point to record when the buffer is full, and says which; the Python side turns that
  * into the master's error message, or writes the buffer out and records the point. The GIL is

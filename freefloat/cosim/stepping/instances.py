@@ -101,8 +101,8 @@ class Instances:
                     modelIdentifier=c.md.coSimulation.modelIdentifier, instanceName=name)
         if c.elements is not None:  # FMI 3.0 (fmi3.py)
             if name in self.isolated:
-                raise SspError(f"{c.fmu_file}: component '{name}' is an FMI 3.0 FMU, which "
-                               "--isolate does not run")
+                raise SspError("an FMI 3.0 FMU, which --isolate does not run (run it in "
+                               "the master's process)")
             return Slave3(c.elements, lambda status, text: self.log.record(name, status, text),
                           **args)
         if name not in self.isolated:
