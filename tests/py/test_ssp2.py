@@ -15,7 +15,7 @@ import pytest
 from lxml import etree
 
 from freefloat.cosim.master import simulate
-from freefloat.errors import GenerateError, SspError
+from freefloat.errors import FmuCallError, GenerateError, SspError
 from freefloat.report.analysis import rms_of_run
 from freefloat.report.table4 import VARIANTS
 
@@ -216,3 +216,18 @@ def test_an_fmi2_fmu_replaces_a_component_of_the_ssp2_archive(ssp2, dist_fmu):
     with pytest.raises(Exception, match="--replace takes FMI 2.0 FMUs"):
         simulate(ssp2, stop=0.01, replace={"sensor": dist_fmu("sensor").parent / "fmi3" /
                                            "sensor.fmu"}, progress=False)
+
+
+@pytest.mark.parametrize("stepper", ["c", "python"])
+def test_a_failing_fmi3_step_is_named_by_its_fmi3_function(ssp2, freefloat_ssp, monkeypatch,
+                                                            stepper):
+    """A gain that drives the plant beyond what it integrates: fmi3DoStep fails at the first
+    step, in either loop, with the message the FMI 2.0 archive gives for fmi2DoStep."""
+    monkeypatch.setenv("FREEFLOAT_STEPPER", stepper)
+    over = ["controller.Kv[1]=1e9"]
+    with pytest.raises(FmuCallError) as two:
+        simulate(freefloat_ssp, stop=0.1, overrides=over, progress=False)
+    with pytest.raises(FmuCallError) as three:
+        simulate(ssp2, stop=0.1, overrides=over, progress=False)
+    assert three.value.call == "fmi3DoStep" and three.value.instance == "plant"
+    assert str(three.value) == str(two.value).replace("fmi2DoStep", "fmi3DoStep")

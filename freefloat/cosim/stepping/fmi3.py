@@ -113,3 +113,15 @@ def do_step(fn: Callable, component, t: float, h: float) -> int:
     return fn(component, t, h, fmi3Boolean(True), ctypes.byref(event),
               ctypes.byref(terminate), ctypes.byref(early), ctypes.byref(last))
 
+
+
+#: The FMI 3.0 function of each FMI 2.0 call instances.py names in its errors.
+_CALLS = {"fmi2Instantiate": "fmi3InstantiateCoSimulation", "fmi2GetReal": "fmi3GetFloat64",
+          "fmi2SetReal": "fmi3SetFloat64", "fmi2GetInteger": "fmi3GetInt32",
+          "fmi2SetInteger": "fmi3SetInt32", "fmi2GetEnumeration": "fmi3GetInt64",
+          "fmi2SetEnumeration": "fmi3SetInt64"}
+
+
+def fmi3_call(call: str) -> str:
+    """fmi2DoStep -> fmi3DoStep, fmi2GetReal -> fmi3GetFloat64, ..."""
+    return _CALLS.get(call, call.replace("fmi2", "fmi3", 1))

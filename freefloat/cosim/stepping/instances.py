@@ -23,7 +23,7 @@ from fmpy.fmi2 import (
 
 from freefloat.cosim.isolation.client import RemoteSlave
 from freefloat.cosim.loading.binding import BoundSystem
-from freefloat.cosim.stepping.fmi3 import Slave3
+from freefloat.cosim.stepping.fmi3 import Slave3, fmi3_call
 from freefloat.cosim.stepping.fmi3 import do_step as fmi3_do_step
 from freefloat.errors import FmuCallError, IsolationError, SspError
 
@@ -89,12 +89,18 @@ class Instances:
         self.calls: dict[str, FmuCalls] = {}  # the stepping loop's calls, per instance
         self.log = FmuLog(system.components)
         self.messages, self.first_error = self.log.messages, self.log.first_error
-        self._error = self.log.error
         self._initialized: set[str] = set()
         self.t0 = system.spec.start_time  # the run's start time, for messages
         iso = system.isolation
         self.isolated = iso.components if iso is not None else frozenset()
         self.remote: dict[str, RemoteSlave] = {}  # the isolated ones among the slaves
+
+    def _error(self, e: FMICallException, call: str, comp: str, t: float,
+               variable: str | None = None) -> FmuCallError:
+        """The error of a failed call, named by the FMI 3.0 function for an FMI 3.0 FMU."""
+        if self.system.components[comp].elements is not None:
+            call = fmi3_call(call)
+        return self.log.error(e, call, comp, t, variable)
 
     def _slave(self, name: str, c) -> FMU2Slave | RemoteSlave | Slave3:
         args = dict(guid=c.md.guid, unzipDirectory=str(c.unzipdir),
@@ -133,8 +139,9 @@ class Instances:
             except Exception:
                 if name in self.remote:  # its server: nothing more to do there
                     self.remote.pop(name).close()
-                raise FmuCallError(f"fmi2Instantiate: component '{name}' failed to instantiate"
-                                   + self.log.last(name), call="fmi2Instantiate", instance=name,
+                call = fmi3_call("fmi2Instantiate") if c.elements else "fmi2Instantiate"
+                raise FmuCallError(f"{call}: component '{name}' failed to instantiate"
+                                   + self.log.last(name), call=call, instance=name,
                                    time=t0) from None
             self.slaves[name] = slave
             self.calls[name] = FmuCalls.of(slave)
@@ -224,7 +231,7 @@ class Instances:
         else:
             status = c.get_real(c.component, op.vr, op.n, op.ptr)
         if status > fmi2Warning:
-            raise self.status_error(c.name("GetReal"), op.comp, status, t, single_variable(op))
+            raise self.status_error("fmi2GetReal", op.comp, status, t, single_variable(op))
 
     def set_real(self, op, t: float) -> None:
         c = self.calls[op.comp]
@@ -233,7 +240,7 @@ class Instances:
         else:
             status = c.set_real(c.component, op.vr, op.n, op.ptr)
         if status > fmi2Warning:
-            raise self.status_error(c.name("SetReal"), op.comp, status, t, single_variable(op))
+            raise self.status_error("fmi2SetReal", op.comp, status, t, single_variable(op))
 
     def do_step(self, t: float, h: float) -> None:
         for name, c in self.calls.items():
@@ -242,7 +249,7 @@ class Instances:
             else:
                 status = c.do_step(c.component, t, h, fmi2True)
             if status > fmi2Warning:
-                raise self.status_error(c.name("DoStep"), name, status, t)
+                raise self.status_error("fmi2DoStep", name, status, t)
         for slave in self.remote.values():  # isolated FMUs stepped meanwhile: their replies
             slave.settle()
 
@@ -273,10 +280,6 @@ class FmuCalls:
     set_real: Callable
     do_step: Callable
     fmi3: bool = False  # fmi3GetFloat64, fmi3SetFloat64, fmi3DoStep (their signatures)
-
-    def name(self, call: str) -> str:
-        """The FMI function of a loop call: fmi2GetReal, or fmi3GetFloat64 for FMI 3.0."""
-        return (f"fmi3{call.replace('Real', 'Float64')}" if self.fmi3 else f"fmi2{call}")
 
     @staticmethod
     def of(slave: FMU2Slave | RemoteSlave | Slave3) -> "FmuCalls":
