@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from clikit import run_cli
 from lxml import etree
 
 from freefloat.cosim.master import simulate
@@ -231,3 +232,11 @@ def test_a_failing_fmi3_step_is_named_by_its_fmi3_function(ssp2, freefloat_ssp, 
         simulate(ssp2, stop=0.1, overrides=over, progress=False)
     assert three.value.call == "fmi3DoStep" and three.value.instance == "plant"
     assert str(three.value) == str(two.value).replace("fmi2DoStep", "fmi3DoStep")
+
+
+def test_freefloat_run_takes_the_ssp2_archive_by_law(ssp2, tmp_path):
+    r = run_cli(["run", str(ssp2), "--variant", "composite", "--stop", "0.2", "--out",
+                 tmp_path / "out", "--no-progress"], cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.startswith("Composite.ssd: 200 steps of 0.001 s")
+    assert (tmp_path / "out" / "result.parquet").is_file()
