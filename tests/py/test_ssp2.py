@@ -240,3 +240,21 @@ def test_freefloat_run_takes_the_ssp2_archive_by_law(ssp2, tmp_path):
     assert r.returncode == 0, r.stderr
     assert r.stdout.startswith("Composite.ssd: 200 steps of 0.001 s")
     assert (tmp_path / "out" / "result.parquet").is_file()
+
+
+def test_a_set_of_value_elements_is_refused_naming_the_parameter(ssp2, tmp_path):
+    """SSP 2.0 lets an Enumeration or String parameter give its values as Value elements;
+    the master takes the value attribute only, and says so."""
+    out = tmp_path / "values.ssp"
+    with zipfile.ZipFile(ssp2) as src, zipfile.ZipFile(out, "w") as dst:
+        for info in src.infolist():
+            data = src.read(info.filename)
+            if info.filename == "resources/target.ssv":
+                data = data.replace(b"<ssv:Parameters>", b'<ssv:Parameters><ssv:Parameter '
+                                    b'name="actuation"><ssv:Enumeration><ssv:Value value='
+                                    b'"acceleration" /></ssv:Enumeration></ssv:Parameter>', 1)
+                assert b"<ssv:Value " in data
+            dst.writestr(info, data)
+    with pytest.raises(SspError, match=r"target.ssv:\d+: parameter 'actuation': no value "
+                                       "attribute"):
+        simulate(out, stop=0.01, progress=False)

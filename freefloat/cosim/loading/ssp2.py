@@ -51,6 +51,8 @@ def _type(el: etree._Element, where: str) -> tuple[str | None, str | None, int]:
     """(type, unit name, element count) of a connector or parameter."""
     typ, unit = None, None
     for t in el:
+        if not isinstance(t.tag, str):  # a comment or processing instruction
+            continue
         tag = etree.QName(t).localname
         if tag in TYPES:
             typ, unit = tag, t.get("unit")
@@ -131,6 +133,9 @@ class Ssd2Reader:
             if typ is None:
                 raise SspError(f"{where} has no value element")
             value_el = p.find(f"ssv:{typ}", NS)
+            if value_el.get("value") is None:
+                raise SspError(f"{where}: no value attribute (Value elements are not "
+                               "supported)")
             values = (value_el.get("value") or "").split() if count else [value_el.get("value")]
             if typ == "String" or len(values) != max(count, 1):
                 raise SspError(f"{where}: {len(values)} values for {max(count, 1)} elements"
