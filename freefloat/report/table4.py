@@ -19,8 +19,7 @@ from pathlib import Path
 from typing import Callable, Mapping, Sequence
 
 from freefloat.cosim.loading.archive import ALIASES, SspArchive
-from freefloat.cosim.loading.pipeline import check_replacements
-from freefloat.cosim.loading.ssp import parameter_values
+from freefloat.cosim.loading.pipeline import check_replacements, parameter_values
 from freefloat.cosim.master import Recording, SimulationResult, StreamedResult, simulate
 from freefloat.errors import ParameterError, ReplaceError
 from freefloat.report.analysis import E_P, rms_of_run, true_pi

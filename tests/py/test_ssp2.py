@@ -258,3 +258,19 @@ def test_a_set_of_value_elements_is_refused_naming_the_parameter(ssp2, tmp_path)
     with pytest.raises(SspError, match=r"target.ssv:\d+: parameter 'actuation': no value "
                                        "attribute"):
         simulate(out, stop=0.01, progress=False)
+
+
+def test_realistic_sensing_binds_the_same_values_from_either_archive(ssp2, freefloat_ssp):
+    """`table4 --sensing realistic` reads resources/sensing_realistic.ssv of the archive it
+    runs: the SSP 2.0 set (arrays whole) gives the values of the SSP 1.0 one, and the run
+    with them the same numbers."""
+    from freefloat.report.table4 import sensing_overrides
+    over = sensing_overrides(ssp2, "realistic")
+    assert sorted(over) == sorted(sensing_overrides(freefloat_ssp, "realistic"))
+    assert "sensor.ft.bias[2]=-0.15" in over
+    a = simulate(freefloat_ssp, "CompositeFiltered", stop=0.3, overrides=over, record=RECORD,
+                 progress=False)
+    b = simulate(ssp2, "CompositeFiltered", stop=0.3, overrides=over, record=RECORD,
+                 progress=False)
+    for name in a.names:
+        assert np.array_equal(a.column(name), b.column(name)), name

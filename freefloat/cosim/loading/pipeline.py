@@ -27,6 +27,7 @@ from freefloat.cosim.loading.buffers import Buffers, allocate
 from freefloat.cosim.loading.graph import Schedule, schedule_system
 from freefloat.cosim.loading.replace import Check, check_variant, read_fmu, replace_components
 from freefloat.cosim.loading.ssp import SystemSpec
+from freefloat.cosim.loading.ssp import parameter_values as _ssp1_values
 from freefloat.cosim.loading.ssp import read_system as _read_ssp1
 from freefloat.errors import ReplaceError
 
@@ -37,6 +38,15 @@ Replacements = Mapping[str, "str | Path"]
 def read_system(opened) -> SystemSpec:
     """Stage 2: ssp.read_system, or ssp2.read_system for an SSP 2.0 variant."""
     return (ssp2.read_system if ssp2.is_ssp2(opened) else _read_ssp1)(opened)
+
+
+def parameter_values(archive: SspArchive, rel: str) -> list[tuple[str, str]]:
+    """(name, value text) of an archive's .ssv: ssp.parameter_values, or for an SSP 2.0 set
+    its values element by element (ssp2.set_parameters)."""
+    tree = archive.parameter_set(rel)
+    if tree.getroot().get("version") != "2.0":
+        return _ssp1_values(archive, rel)
+    return [(p.name, p.value) for p in ssp2.set_parameters(tree, rel)]
 
 
 @dataclass

@@ -124,29 +124,7 @@ class Ssd2Reader:
                 or pb.find("ssd:ParameterMapping", NS) is not None:
             raise SspError(f"{self.name}:{pb.sourceline}: only a parameter binding to an .ssv "
                            "file (source, no mapping) is supported in an SSP 2.0 archive")
-        tree = self.opened.sets[src]
-        known = _units(tree.getroot(), "ssv:Units/ssc:Unit")
-        out = []
-        for p in tree.getroot().findall("ssv:Parameters/ssv:Parameter", NS):
-            where = f"{src}:{p.sourceline}: parameter '{p.get('name')}'"
-            typ, unit_name, count = _type(p, where)
-            if typ is None:
-                raise SspError(f"{where} has no value element")
-            value_el = p.find(f"ssv:{typ}", NS)
-            if value_el.get("value") is None:
-                raise SspError(f"{where}: no value attribute (Value elements are not "
-                               "supported)")
-            values = (value_el.get("value") or "").split() if count else [value_el.get("value")]
-            if typ == "String" or len(values) != max(count, 1):
-                raise SspError(f"{where}: {len(values)} values for {max(count, 1)} elements"
-                               if typ != "String" else f"{where}: String parameters are not "
-                               "supported")
-            unit = None if unit_name is None else known.get(unit_name,
-                                                            UnitDef(unit_name, None))
-            for n, v in zip(_names(p.get("name"), count), values):
-                out.append(ParameterValue((pb.get("prefix") or "") + n, TYPES[typ], v, unit,
-                                          src))
-        return out
+        return set_parameters(self.opened.sets[src], src, pb.get("prefix") or "")
 
     def _connections(self, el: etree._Element, comps: dict[str, ComponentSpec]
                      ) -> list[Connection]:
@@ -174,6 +152,32 @@ class Ssd2Reader:
         suppress = el.get("suppressUnitConversion") in ("true", "1")
         return [Connection((ends[0][0], s), (ends[1][0], e), factor, offset, suppress)
                 for s, e in zip(_names(ends[0][1], na), _names(ends[1][1], nb))]
+
+
+def set_parameters(tree: etree._ElementTree, src: str, prefix: str = "") -> list[ParameterValue]:
+    """The parameters of an SSP 2.0 .ssv (stage 1 validated it), element by element: an array
+    parameter `robot.base.com` of 3 values is `robot.base.com[1]` .. `[3]`."""
+    known = _units(tree.getroot(), "ssv:Units/ssc:Unit")
+    out = []
+    for p in tree.getroot().findall("ssv:Parameters/ssv:Parameter", NS):
+        where = f"{src}:{p.sourceline}: parameter '{p.get('name')}'"
+        typ, unit_name, count = _type(p, where)
+        if typ is None:
+            raise SspError(f"{where} has no value element")
+        value_el = p.find(f"ssv:{typ}", NS)
+        if value_el.get("value") is None:
+            raise SspError(f"{where}: no value attribute (Value elements are not "
+                           "supported)")
+        values = (value_el.get("value") or "").split() if count else [value_el.get("value")]
+        if typ == "String" or len(values) != max(count, 1):
+            raise SspError(f"{where}: {len(values)} values for {max(count, 1)} elements"
+                           if typ != "String" else f"{where}: String parameters are not "
+                           "supported")
+        unit = None if unit_name is None else known.get(unit_name,
+                                                        UnitDef(unit_name, None))
+        for n, v in zip(_names(p.get("name"), count), values):
+            out.append(ParameterValue(prefix + n, TYPES[typ], v, unit, src))
+    return out
 
 
 def read_system(opened: OpenedVariant) -> SystemSpec:
