@@ -19,6 +19,7 @@ from __future__ import annotations
 import argparse
 import sys
 import tempfile
+import tomllib
 import xml.etree.ElementTree as ET
 import zipfile
 from pathlib import Path
@@ -145,8 +146,6 @@ def ssv(sys_: System, name: str) -> ET.ElementTree:
 
 def load(table: str | Path, fmus: list[str | Path]) -> System:
     """The table resolved against FMI 3.0 FMU files (named resources/<stem>.fmu)."""
-    import tomllib
-
     table = Path(table)
     try:
         spec = tomllib.loads(table.read_text())
