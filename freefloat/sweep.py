@@ -1,4 +1,5 @@
-"""Where the README shows it: ``from freefloat.sweep import sweep``. Studies live in
+"""The name earlier versions of the guide imported (``from freefloat.sweep import sweep``).
+Studies live in
 ``freefloat.study``; this module re-exports the sweep.
 
 Once imported, this module is also the package's attribute ``freefloat.sweep`` (the import

@@ -1,4 +1,4 @@
-# The example controller FMU (README "Your own FMU"): joint_pd.fmu from joint_pd.c and the FMI
+# The example controller FMU (docs/own-fmu.md): joint_pd.fmu from joint_pd.c and the FMI
 # 2.0 headers in third_party/fmi2/ (the standard's own files, as fmi-standard.org ships them).
 # Nothing outside this folder is needed: copy it anywhere and
 #   cmake -S controller_c -B build && cmake --build build      (then build/joint_pd.fmu)

@@ -1,4 +1,4 @@
-/* A minimal controller FMU for FreeFloat (README "Your own FMU"): FMI 2.0 co-simulation, one
+/* A minimal controller FMU for FreeFloat (docs/own-fmu.md): FMI 2.0 co-simulation, one
  * C file, no dependency beyond the FMI 2.0 headers.
  *
  * It moves the arm to a posture given relative to the one it starts in, a joint-space PD law

@@ -58,7 +58,7 @@ def _replace_option(p: argparse.ArgumentParser) -> None:
     p.add_argument("--replace", action="append", default=[], type=_replacement,
                    metavar="COMPONENT=FILE",
                    help="run a user's FMI 2.0 co-simulation FMU in place of a component, e.g. "
-                        "controller=my.fmu (repeatable; README 'Your own FMU')")
+                        "controller=my.fmu (repeatable; docs/own-fmu.md)")
 
 
 def _isolate_options(p: argparse.ArgumentParser) -> None:

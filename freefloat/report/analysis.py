@@ -28,7 +28,7 @@ def columns(data: np.ndarray, array: str, n: int) -> np.ndarray:
 #: The running sum of eq. (28) that runs keep (cosim Recording.squares).
 E_P = "controller.e_p"
 #: Where the position error comes from when the controller does not give e_p (a user's FMU,
-#: README "Your own FMU"): the reference and the actual end-effector position, world frame.
+#: docs/own-fmu.md): the reference and the actual end-effector position, world frame.
 REFERENCE, ACTUAL = "trajectory.ref.r", "plant.ee.r"
 
 

@@ -112,7 +112,7 @@ def plot_errors(results: Mapping[str, np.ndarray], filename: str | Path | None =
                 ) -> plt.Figure:
     """Norm of the position error |e_p| and orientation error |e_o| over time, one line per
     run (e_p from the reference and actual positions, and no e_o line, for a controller that
-    gives neither: README "Your own FMU")."""
+    gives neither: docs/own-fmu.md)."""
     fig, (ax1, ax2) = _pyplot().subplots(2, 1, sharex=True, figsize=(9, 6))
     for label, data in results.items():
         ep = np.linalg.norm(position_error(data), axis=1)

@@ -32,7 +32,7 @@ import freefloat
 from freefloat.cosim.isolation.protocol import describe_exit, exit_with_parent, receive, send
 
 #: What a row needs from a run (chapter eq. 28 and the mass estimate; the reference and actual
-#: positions for a controller that gives no e_p, README "Your own FMU").
+#: positions for a controller that gives no e_p, docs/own-fmu.md).
 RECORD = ["controller.e_p", "controller.e_o", "adaptation.ahat[1]", "plant.ee.r",
           "trajectory.ref.r"]
 
@@ -92,7 +92,7 @@ def run_case(ssp: str | Path, request: dict[str, Any], masters: dict | None = No
         names = r.data.dtype.names
         mass = float(r.data["adaptation.ahat[1]"][-1]) if "adaptation.ahat[1]" in names \
             else math.nan
-        max_e_o = math.nan  # a controller that gives no e_o (README "Your own FMU")
+        max_e_o = math.nan  # a controller that gives no e_o (docs/own-fmu.md)
         if has_columns(r.data, "controller.e_o", 3):
             e_o = columns(r.data, "controller.e_o", 3)
             max_e_o = float(np.sqrt((e_o * e_o).sum(axis=1)).max())

@@ -102,7 +102,7 @@ def probe_dir(probe_fmu: pathlib.Path) -> pathlib.Path:
 
 @pytest.fixture(scope="session")
 def example_fmu(build_dir: pathlib.Path) -> pathlib.Path:
-    """README's example controller FMU (examples/controller_c), built into the build dir."""
+    """The example controller FMU of docs/own-fmu.md, built into the build dir."""
     path = build_dir / "examples" / "joint_pd.fmu"
     assert path.is_file(), f"{path} missing: run `make build`"
     return path
@@ -244,13 +244,13 @@ def _arm_set(shared: Shared, dist_dir: pathlib.Path, name: str):
 
 @pytest.fixture(scope="session")
 def panda_set(shared, dist_dir):
-    """The Panda's FMU set as README's row writes it (robotkit.write_arm): (out, Written)."""
+    """The Panda's FMU set as its row in docs/robots.md (robotkit.write_arm): (out, Written)."""
     return _arm_set(shared, dist_dir, "panda")
 
 
 @pytest.fixture(scope="session")
 def ur5_set(shared, dist_dir):
-    """The UR5's FMU set (6 joints) as README's row writes it: (out, Written)."""
+    """The UR5's FMU set (6 joints) as docs/robots.md's row writes it: (out, Written)."""
     return _arm_set(shared, dist_dir, "ur5")
 
 

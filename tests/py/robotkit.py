@@ -24,17 +24,17 @@ SHIPPED = {"chapter": (ROBOTS / "chapter.urdf", "ee", 7),
            "ur5": (ROBOTS / "ur5" / "ur5_robot.urdf", "ee_link", 6)}
 
 
-#: Where the README's rows mount a third-party arm's root on the chapter's base (the chapter's
+#: Where docs/robots.md's rows mount a third-party arm's root on the chapter's base (the chapter's
 #: shoulder position).
 MOUNT = Placement(np.eye(3), np.array([0.3, 0.0, 0.5]))
-#: The shipped third-party arms on the chapter's base, as the README's rows write them: the
+#: The shipped third-party arms on the chapter's base, as docs/robots.md's rows write them: the
 #: Panda in Franka's "ready" posture (its amplitude search takes three runs), the UR5 (6
 #: joints: FMUs of another joint count than the build's 7) at its default q0 (deg).
 ARMS = {"panda": [0, -45, 0, -135, 0, 90, 45], "ur5": None}
 
 
 def write_arm(out: pathlib.Path, dist: pathlib.Path, name: str):
-    """`freefloat fmus` of a shipped arm as its README row: (out, the Written)."""
+    """`freefloat fmus` of a shipped arm as its row in docs/robots.md: (out, the Written)."""
     from freefloat.robot import Satellite, write_fmus
     from freefloat.robot.mount import CHAPTER_BASE
     path, ee, _ = SHIPPED[name]
