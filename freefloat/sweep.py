@@ -1,6 +1,5 @@
 """The name earlier versions of the guide imported (``from freefloat.sweep import sweep``).
-Studies live in
-``freefloat.study``; this module re-exports the sweep.
+Studies live in ``freefloat.study``; this module re-exports the sweep.
 
 Once imported, this module is also the package's attribute ``freefloat.sweep`` (the import
 system sets it, in place of the function that ``freefloat.__getattr__`` would give), so the
