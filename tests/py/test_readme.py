@@ -62,7 +62,7 @@ def user_dir(tmp_path: Path, dist_dir: Path, freefloat_ssp: Path) -> Path:
 def test_the_first_screen_holds_what_a_new_user_needs():
     text = first_screen()
     assert text.startswith("# FreeFloat\n")
-    assert "FMI 2.0 co-simulation FMUs" in text and "SSP" in text
+    assert "FMI 2.0 and 3.0 co-simulation" in text and "SSP" in text
     assert "](docs/replay_table4.png)" in text, "the first screen shows the replay's picture"
     commands = shell_commands(text)
     assert ["make", "table4"] in commands and ["make", "test"] in commands
