@@ -51,7 +51,7 @@ endif()
 
 # Parts, in dependency order. Each folder owns its CMakeLists.txt.
 set(_ff_parts fmu/dynamics fmu/common fmu/robot_fmi fmu/plant fmu/controller fmu/adaptation
-    fmu/trajectory fmu/sensor)
+    fmu/trajectory fmu/sensor fmu/target)
 if(FREEFLOAT_BINARIES_ONLY)
   list(APPEND _ff_parts tests/fmu_runner)
 else()

@@ -89,11 +89,13 @@ def test_ports_are_the_contract(md):
 
 def test_feedthrough_is_declared_for_ee_acc_and_ft_wrench_only(md):
     inputs = {v.name for v in md.modelVariables if v.causality == "input"}
-    assert len(inputs) == 20
+    # The capture's inputs (grasp, handle.*: DESIGN §17) act only at a step's start.
+    capture = {n for n in inputs if n == "grasp" or n.startswith("handle.")}
+    assert len(inputs) == 20 + 14 and len(capture) == 14
     for out in md.outputs:
         deps = {d.name for d in out.dependencies}
         if out.variable.name.startswith(("ee.acc[", "ft.wrench[")):
-            assert deps == inputs, out.variable.name
+            assert deps == inputs - capture, out.variable.name
         else:
             assert deps == set(), out.variable.name
 

@@ -34,6 +34,7 @@ AT_REST = {
     "controller": [*ports("qdd_cmd", n=7), *ports("s", "eta", "deta"), *ports("e_p", "e_o", n=3)],
     "adaptation": ports("ahat", n=10),
     "sensor": ports("ft.wrench", "ee.twist", "ee.acc"),
+    "target": [*ports("target.twist", "handle.twist", "momentum"), "kinetic_energy"],
 }
 AT_REST["controller_gj"] = AT_REST["controller"]
 #: The trajectory's outputs that move (position, linear velocity and acceleration).

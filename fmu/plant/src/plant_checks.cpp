@@ -102,6 +102,9 @@ void validateParameters(const PlantState& s) {
   validateTunables(s);
   checkPositive("rtol", s.rtol, false);
   checkPositive("atol", s.atol, false);
+  checkPositive("capture.tol_r", s.captureTolR, true);
+  checkPositive("capture.tol_angle", s.captureTolAngle, true);
+  checkPositive("capture.tol_v", s.captureTolV, true);
 }
 
 }  // namespace ff::plant

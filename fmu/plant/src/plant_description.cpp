@@ -191,6 +191,76 @@ void declareLimits(ff::fmi::Declarer<S>& d, int n) {
       .description("Communication steps that ended with a joint beyond its position limits");
 }
 
+// DESIGN §17. The tolerances of the capture test: what a gripper closing on a handle takes in
+// (ours; the chapter has no capture).
+void declareCapture(ff::fmi::Declarer<S>& d) {
+  d.boolean("capture", &S::capture)
+      .parameter()
+      .description("Capture mode: start with an empty hand, weld the target's handle on grasp")
+      .start(0.0);
+  d.real("capture.tol_r", &S::captureTolR)
+      .parameter()
+      .unit("m")
+      .description("Capture: largest distance of the handle from the end-effector")
+      .start(0.02);
+  d.real("capture.tol_angle", &S::captureTolAngle)
+      .parameter()
+      .unit("rad")
+      .displayUnit("deg")
+      .description("Capture: largest angle between the handle and end-effector axes")
+      .start(5.0 * M_PI / 180.0);
+  d.real("capture.tol_v", &S::captureTolV)
+      .parameter()
+      .description(
+          "Capture: largest difference of the velocities (m/s) and angular velocities (rad/s)")
+      .start(0.05);
+  d.boolean("grasp", &S::grasp)
+      .input()
+      .variability(Variability::Discrete)
+      .description("Capture: grasp command, tested at each communication point while true")
+      .start(0.0);
+  d.real("handle.r", &S::handleR)
+      .input()
+      .unit("m")
+      .description("Capture: the target's handle position, world")
+      .start(0.0);
+  d.real("handle.quat", &S::handleQuat)
+      .input()
+      .description("Capture: the handle's attitude (w, x, y, z), world <- handle")
+      .start(A4{1, 0, 0, 0});
+  d.real("handle.twist", &S::handleTwist)
+      .input()
+      .units(linearAngular("m/s", "rad/s"))
+      .description("Capture: the handle's twist (origin velocity, angular velocity), world")
+      .start(0.0);
+  d.boolean("captured", &S::captured)
+      .output()
+      .variability(Variability::Discrete)
+      .description("Capture: the target is held");
+  d.real("capture.time", &S::captureTime)
+      .output()
+      .variability(Variability::Discrete)
+      .unit("s")
+      .description("Capture: time of the capture (0 before)");
+  d.real("capture.impulse", &S::captureImpulse)
+      .output()
+      .variability(Variability::Discrete)
+      .units(linearAngular("N.s", "N.m.s"))
+      .description("Capture: impulse the end-effector gave the target, end-effector axes");
+  d.integer("capture.misses", &S::captureMisses)
+      .output()
+      .variability(Variability::Discrete)
+      .description("Capture: grasp commands refused, out of tolerance");
+  d.real("held.r", &S::heldR).output().unit("m").description("The held handle's position, world");
+  d.real("held.quat", &S::heldQuat)
+      .output()
+      .description("The held handle's attitude (w, x, y, z), world <- handle");
+  d.real("held.twist", &S::heldTwist)
+      .output()
+      .units(linearAngular("m/s", "rad/s"))
+      .description("The held handle's twist (origin velocity, angular velocity), world");
+}
+
 }  // namespace
 
 ff::fmi::ModelDescription describePlant(int joints) {
@@ -207,6 +277,7 @@ ff::fmi::ModelDescription describePlant(int joints) {
   declareInitialState(d, joints);
   declareSettings(d);
   declareLimits(d, joints);
+  declareCapture(d);
   // ee.acc and F/T depend on the inputs held over the step: qdd_cmd (acceleration mode), the
   // base wrench (all modes) and the joint torques (torque and servo modes).
   d.feedthrough("ee.acc", {"qdd_cmd", "tau", "base_wrench"});

@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "capture.hpp"
 #include "integrated_state.hpp"
 #include "plant_checks.hpp"
 
@@ -98,7 +99,7 @@ void PlantModel::onReset(ff::fmi::Context&) {
 void PlantModel::prepare() {
   validateParameters(s);
   try {
-    dynamics_ = std::make_unique<PlantDynamics>(ff::dyn::buildModel(s.robot, s.target));
+    dynamics_ = std::make_unique<PlantDynamics>(buildPlantModel());
   } catch (const std::invalid_argument& e) {
     throw ff::fmi::Error(toParameterName(e.what()));
   }
@@ -108,6 +109,7 @@ void PlantModel::prepare() {
   s.solverSteps = 0;
   s.clippedSteps = 0;
   s.positionSteps = 0;
+  resetCapture(s);
   for (double& c : s.eeQuat) c = 0.0;  // no previous attitude: start with w >= 0
 }
 
@@ -155,6 +157,7 @@ void PlantModel::jacobian(double, const double* z, double* dfdx) {
 void PlantModel::doStep(ff::fmi::Context& ctx, double t, double h) {
   if (!initialized()) throw ff::fmi::Error("plant: doStep before exitInitializationMode");
   validateTunables(s);
+  if (s.capture && !s.captured) tryCapture(ctx, t);
   stepInputs_ = inputsOf(s);
   const int n = s.robot.nj;
   std::copy(s.x, s.x + ix::kMaxSize, xStart_);
@@ -226,6 +229,7 @@ void PlantModel::writeOutputs() {
     s.momentum[i] = dyn.momentum()[i];
   }
   s.kineticEnergy = dyn.kineticEnergy();
+  writeHeld();
   checkOutputsFinite();
 }
 

@@ -45,6 +45,13 @@ class PlantModel : public ff::fmi::ModelT<PlantState>, private OdeSystem {
   void prepare();
   void buildSolver();
   void writeOutputs();
+  /// DESIGN §17, at the start of a step: the grasp test and, inside tolerance, the weld
+  /// (plant_capture.cpp).
+  void tryCapture(ff::fmi::Context& ctx, double t);
+  void writeHeld();
+  /// The model of the parameters: in capture mode the hand is empty until the capture, then
+  /// holds payloadPi.
+  ff::dyn::Model buildPlantModel() const;
   void checkOutputsFinite() const;
 
   bool initialized() const { return s.nx > 0; }

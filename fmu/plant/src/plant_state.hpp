@@ -44,6 +44,22 @@ struct PlantState {
   double effort[kMaxJoints];
   double lower[kMaxJoints];
   double upper[kMaxJoints];
+  // ---- capture (DESIGN §17): parameters, inputs and what a capture leaves
+  int capture = 0;  ///< Boolean: start with an empty hand, grasp the target on command
+  double captureTolR = 0.0, captureTolAngle = 0.0, captureTolV = 0.0;
+  int grasp = 0;  ///< Boolean input
+  double handleR[3];
+  double handleQuat[4];
+  double handleTwist[6];
+  int captured = 0;     ///< Boolean output
+  int graspBefore = 0;  ///< grasp at the last step: a refused command is counted once
+  int captureMisses = 0;
+  double captureTime = 0.0;
+  double captureImpulse[6];
+  double eeMhR[9];  ///< handle in the end-effector frame at the capture (column-major R)
+  double eeMhP[3];
+  double payloadPi[10];  ///< the target about the ee origin, ee axes, after the capture
+  double heldR[3], heldQuat[4], heldTwist[6];  ///< outputs: the held handle, world
   // ---- inputs
   double qddCmd[kMaxJoints];
   double tau[kMaxJoints];
