@@ -102,7 +102,7 @@ def test_weld_against_pinocchio(plant_fmu, case_no):
         inst.fmu.doStep(0.0, H)
         out = inst.port(["base.twist", "qd", "held.twist", "capture.impulse", "momentum",
                          "kinetic_energy"]).get().copy()
-        captured = inst.fmu.getBoolean([inst.variables["captured"].valueReference])[0]
+        captured = inst.fmu.getReal([inst.variables["captured"].valueReference])[0] == 1.0
     finally:
         inst.close()
     assert captured

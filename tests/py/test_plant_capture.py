@@ -26,11 +26,11 @@ def at_hand(inst, offset=(0.0, 0.0, 0.0)):
 
 
 def grasp(inst, value):
-    inst.fmu.setBoolean([vref(inst, "grasp")], [value])
+    inst.fmu.setReal([vref(inst, "grasp")], [float(value)])
 
 
 def capture_outputs(inst):
-    captured = inst.fmu.getBoolean([vref(inst, "captured")])[0]
+    captured = inst.fmu.getReal([vref(inst, "captured")])[0] == 1.0
     misses = inst.fmu.getInteger([vref(inst, "capture.misses")])[0]
     return captured, misses, inst.port(["capture.time", "capture.impulse"]).get().copy()
 

@@ -37,8 +37,6 @@ class Target(LoggedSlave):
         if isinstance(value, (list, tuple, np.ndarray)):
             self.fmu.setReal([self.vr[f"{name}[{i}]"] for i in range(1, len(value) + 1)],
                              [float(x) for x in value])
-        elif self.types[name] == "Boolean":
-            self.fmu.setBoolean([self.vr[name]], [bool(value)])
         else:
             self.fmu.setReal([self.vr[name]], [float(value)])
 

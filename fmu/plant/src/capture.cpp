@@ -52,7 +52,7 @@ Vec10 payloadAtEe(const TargetParams& t, const SE3& eeMh) {
 }
 
 void resetCapture(PlantState& s) {
-  s.captured = 0;
+  s.captured = 0.0;
   s.graspBefore = 0;
   s.captureMisses = 0;
   s.captureTime = 0.0;

@@ -52,14 +52,15 @@ std::string excess(const GraspError& e, const PlantState& s) {
 
 Model PlantModel::buildPlantModel() const {
   Model m = buildModel(s.robot, s.target);  // validates the target's numbers in either mode
-  if (s.capture) m.payloadPi = s.captured ? Vec10(s.payloadPi) : Vec10::Zero();
+  if (s.capture) m.payloadPi = s.captured != 0.0 ? Vec10(s.payloadPi) : Vec10::Zero();
   return m;
 }
 
 void PlantModel::tryCapture(ff::fmi::Context& ctx, double t) {
-  const bool command = s.grasp && !s.graspBefore;
-  s.graspBefore = s.grasp;
-  if (!s.grasp) return;
+  const bool grasp = s.grasp > 0.5;
+  const bool command = grasp && !s.graspBefore;
+  s.graspBefore = grasp;
+  if (!grasp) return;
   const Quat qh(s.handleQuat[0], s.handleQuat[1], s.handleQuat[2], s.handleQuat[3]);
   ff::fmi::checkNorm(ctx, "input handle.quat", "quaternion", qh.norm(), kHandleQuat, 17);
   SE3 oMh;
@@ -99,7 +100,7 @@ void PlantModel::tryCapture(ff::fmi::Context& ctx, double t) {
   for (int i = 0; i < 3; ++i) s.eeMhP[i] = eeMh.p[i];
   const Vec10 pi = payloadAtEe(s.target, eeMh);
   for (int i = 0; i < 10; ++i) s.payloadPi[i] = pi[i];
-  s.captured = 1;
+  s.captured = 1.0;
   s.captureTime = t;
   ctx.info("plant: captured at t = " + ff::fmi::formatNumber(t, 6) +
            " s, impulse |f| = " + num(w.impulse.head<3>().norm()) +

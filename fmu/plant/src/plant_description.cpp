@@ -214,10 +214,14 @@ void declareCapture(ff::fmi::Declarer<S>& d) {
       .description(
           "Capture: largest difference of the velocities (m/s) and angular velocities (rad/s)")
       .start(0.05);
-  d.boolean("grasp", &S::grasp)
+  // grasp and captured are Boolean in meaning, Real in type (DESIGN §17: the masters that
+  // transfer Real values only connect them).
+  d.real("grasp", &S::grasp)
       .input()
       .variability(Variability::Discrete)
-      .description("Capture: grasp command, tested at each communication point while true")
+      .description(
+          "Capture: grasp command (1 = close, 0 = open; > 0.5 counts as 1), tested at each "
+          "communication point while 1")
       .start(0.0);
   d.real("handle.r", &S::handleR)
       .input()
@@ -233,10 +237,10 @@ void declareCapture(ff::fmi::Declarer<S>& d) {
       .units(linearAngular("m/s", "rad/s"))
       .description("Capture: the handle's twist (origin velocity, angular velocity), world")
       .start(0.0);
-  d.boolean("captured", &S::captured)
+  d.real("captured", &S::captured)
       .output()
       .variability(Variability::Discrete)
-      .description("Capture: the target is held");
+      .description("Capture: 1 once the target is held, 0 before");
   d.real("capture.time", &S::captureTime)
       .output()
       .variability(Variability::Discrete)

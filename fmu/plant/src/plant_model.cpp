@@ -157,7 +157,7 @@ void PlantModel::jacobian(double, const double* z, double* dfdx) {
 void PlantModel::doStep(ff::fmi::Context& ctx, double t, double h) {
   if (!initialized()) throw ff::fmi::Error("plant: doStep before exitInitializationMode");
   validateTunables(s);
-  if (s.capture && !s.captured) tryCapture(ctx, t);
+  if (s.capture && s.captured == 0.0) tryCapture(ctx, t);
   stepInputs_ = inputsOf(s);
   const int n = s.robot.nj;
   std::copy(s.x, s.x + ix::kMaxSize, xStart_);

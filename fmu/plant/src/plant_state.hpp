@@ -47,11 +47,13 @@ struct PlantState {
   // ---- capture (DESIGN §17): parameters, inputs and what a capture leaves
   int capture = 0;  ///< Boolean: start with an empty hand, grasp the target on command
   double captureTolR = 0.0, captureTolAngle = 0.0, captureTolV = 0.0;
-  int grasp = 0;  ///< Boolean input
+  /// Boolean in meaning (> 0.5: true), Real in type: masters that transfer only Real values
+  /// (ours, DESIGN §8) connect them. Likewise `captured` (0 or 1).
+  double grasp = 0.0;
   double handleR[3];
   double handleQuat[4];
   double handleTwist[6];
-  int captured = 0;     ///< Boolean output
+  double captured = 0.0;
   int graspBefore = 0;  ///< grasp at the last step: a refused command is counted once
   int captureMisses = 0;
   double captureTime = 0.0;

@@ -68,10 +68,11 @@ void declareParameters(ff::fmi::Declarer<S>& d) {
 }
 
 void declareInputs(ff::fmi::Declarer<S>& d) {
-  d.boolean("attached", &S::attached)
+  // Boolean in meaning, Real in type, as the plant's `captured` that feeds it (DESIGN §17).
+  d.real("attached", &S::attached)
       .input()
       .variability(ff::fmi::Variability::Discrete)
-      .description("Held by the plant: the target follows held.* (the plant's captured)")
+      .description("Held by the plant (its captured; > 0.5): the target follows held.*")
       .start(0.0);
   d.real("held.r", &S::heldR).input().unit("m").description("Held handle position, world");
   d.real("held.quat", &S::heldQuat)

@@ -68,7 +68,7 @@ void TargetModel::exitInitialization(ff::fmi::Context& ctx) {
 }
 
 Motion TargetModel::current(ff::fmi::Context& ctx) {
-  if (s.attached) return fromHandleFrame(body_, heldHandle(ctx, s, &s.heldQuatOffUnit));
+  if (s.attached > 0.5) return fromHandleFrame(body_, heldHandle(ctx, s, &s.heldQuatOffUnit));
   return stored();
 }
 

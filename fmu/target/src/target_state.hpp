@@ -13,7 +13,7 @@ struct TargetState {
   double r0[3] = {}, quat0[4] = {}, v0[3] = {}, w0[3] = {};
   double rtol = 0.0;
   // ---- inputs (from the plant)
-  int attached = 0;
+  double attached = 0.0;  ///< > 0.5: attached (Real in type, as the plant's captured)
   double heldR[3] = {}, heldQuat[4] = {}, heldTwist[6] = {};
   // ---- state: CoM position and velocity, attitude (world <- body), angular momentum about
   // the CoM (world axes). Torque-free: vc and L are constant while the target flies free.
