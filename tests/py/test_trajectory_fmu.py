@@ -100,8 +100,11 @@ def test_fmpy_validate_finds_no_problems(fmu_path):
 def test_ports_are_the_contract(unzipped):
     md = read_model_description(unzipped)
     outputs = [v.name for v in md.modelVariables if v.causality == "output"]
-    assert outputs == OUTPUTS
-    assert not [v for v in md.modelVariables if v.causality == "input"]
+    assert outputs == OUTPUTS + ["grasp"]  # grasp: the approach's (DESIGN §17)
+    inputs = [v.name for v in md.modelVariables if v.causality == "input"]
+    assert inputs == ([f"handle.r[{i}]" for i in range(1, 4)]
+                      + [f"handle.quat[{i}]" for i in range(1, 5)]
+                      + [f"handle.twist[{i}]" for i in range(1, 7)] + ["captured"])
     units = {v.name: v.unit for v in md.modelVariables}
     assert [units[f"ref.twist[{i}]"] for i in (1, 4)] == ["m/s", "rad/s"]
     assert [units[f"ref.acc[{i}]"] for i in (1, 4)] == ["m/s2", "rad/s2"]

@@ -22,7 +22,8 @@ void declareParameters(ff::fmi::Declarer<S>& d) {
               "Trajectory shape",
               {{"table4", "Table 4 out-and-back line of DESIGN §7"},
                {"minjerk", "minimum-jerk point-to-point move to the goal pose"},
-               {"circle", "circle through p0 on a quintic time law"}}});
+               {"circle", "circle through p0 on a quintic time law"},
+               {"approach", "rendezvous with the target's handle, then `after` (DESIGN §17)"}}});
   d.enumeration("shape", &S::shape, "Shape")
       .parameter()
       .description("Trajectory shape")
@@ -33,7 +34,7 @@ void declareParameters(ff::fmi::Declarer<S>& d) {
       .parameter()
       .description(
           "Trajectory shape as an Integer (same setting as shape): 1 = table4, 2 = minjerk, "
-          "3 = circle")
+          "3 = circle, 4 = approach")
       .start(kTable4);
   d.real("t_start", &S::t_start)
       .parameter()
@@ -94,6 +95,75 @@ void declareParameters(ff::fmi::Declarer<S>& d) {
       .start(20.0);
 }
 
+// DESIGN §17. The closing speeds are the chapter's scale of motion (Table 4 moves at up to
+// 0.06 m/s); the tolerances lie inside the plant's capture tolerances (2 cm, 5 deg), so that
+// a reference on the handle leaves the controller's tracking error as the margin.
+void declareApproach(ff::fmi::Declarer<S>& d) {
+  d.real("approach.gain", &S::approach_gain)
+      .parameter()
+      .unit("1/s")
+      .description("approach: rate lambda at which the closing errors decay")
+      .start(0.5);
+  d.real("approach.v_max", &S::approach_v_max)
+      .parameter()
+      .unit("m/s")
+      .description("approach: largest closing speed relative to the handle")
+      .start(0.05);
+  d.real("approach.w_max", &S::approach_w_max)
+      .parameter()
+      .unit("rad/s")
+      .displayUnit("deg/s")
+      .description("approach: largest closing angular speed relative to the handle")
+      .start(0.05);
+  d.real("approach.ramp", &S::approach_ramp)
+      .parameter()
+      .unit("s")
+      .description("approach: time to come up to speed (quintic)")
+      .start(2.0);
+  d.real("approach.tol_r", &S::approach_tol_r)
+      .parameter()
+      .unit("m")
+      .description("approach: grasp raised when the reference is this close to the handle")
+      .start(0.002);
+  d.real("approach.tol_angle", &S::approach_tol_angle)
+      .parameter()
+      .unit("rad")
+      .displayUnit("deg")
+      .description("approach: ... and its axes this close to the handle's")
+      .start(0.5 * 3.14159265358979323846 / 180.0);
+  d.enumType({"After",
+              "What the approach does after the capture",
+              {{"hold", "hold the pose of the capture"},
+               {"table4", "the Table 4 motion (A, n, T, u) from the pose of the capture"}}});
+  d.enumeration("after", &S::after, "After")
+      .parameter()
+      .description("approach: after the capture")
+      .start(kHold);
+  d.integer("after_code", &S::after)
+      .parameter()
+      .description(
+          "approach: after the capture, as an Integer (same as after): 1 = hold, "
+          "2 = table4")
+      .start(kHold);
+  d.real("handle.r", &S::handle_r)
+      .input()
+      .unit("m")
+      .description("approach: the target's handle position, world");
+  d.real("handle.quat", &S::handle_quat)
+      .input()
+      .description("approach: the handle's attitude (w, x, y, z), world <- handle")
+      .start(std::array<double, 4>{1, 0, 0, 0});
+  d.real("handle.twist", &S::handle_twist)
+      .input()
+      .units(linearAngular("m/s", "rad/s"))
+      .description("approach: the handle's twist (origin velocity, angular velocity), world");
+  d.real("captured", &S::captured)
+      .input()
+      .variability(ff::fmi::Variability::Discrete)
+      .description("approach: the plant's captured (1: held, then `after`)")
+      .start(0.0);
+}
+
 ff::fmi::ModelDescription describeTrajectory() {
   ff::fmi::ModelDescription md;
   md.modelName = "trajectory";
@@ -101,6 +171,7 @@ ff::fmi::ModelDescription describeTrajectory() {
   md.defaultExperiment = ff::fmi::kTable4Experiment;
   ff::fmi::Declarer<S> d(md);
   declareParameters(d);
+  declareApproach(d);
   d.real("ref.r", &S::ref_r).output().unit("m").description("Desired ee position, world");
   d.real("ref.quat", &S::ref_quat)
       .output()
@@ -113,7 +184,15 @@ ff::fmi::ModelDescription describeTrajectory() {
       .output()
       .units(linearAngular("m/s2", "rad/s2"))
       .description("Desired (pddot, omegadot), world");
-  return md;  // no inputs, so no feedthrough to declare
+  d.real("grasp", &S::grasp)
+      .output()
+      .variability(ff::fmi::Variability::Discrete)
+      .description("approach: grasp command for the plant (1 = close; 0 or 1, Real)");
+  // The approach's reference twist and acceleration follow the handle at the same instant (its
+  // pose is the state reached); the other shapes have no input (declared on the union).
+  for (const char* out : {"ref.twist", "ref.acc", "grasp"})
+    d.feedthrough(out, {"handle.r", "handle.quat", "handle.twist", "captured"});
+  return md;
 }
 
 }  // namespace

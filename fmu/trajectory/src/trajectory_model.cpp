@@ -4,12 +4,14 @@
 #include <freefloat/fmi/registration.hpp>
 #include <string>
 
+#include "approach.hpp"
 #include "shapes.hpp"
 #include "trajectory_checks.hpp"
 #include "trajectory_description.hpp"
 
 namespace {
 
+using ff::traj::kApproach;
 using ff::traj::kCircle;
 using ff::traj::kMinJerk;
 using ff::traj::kTable4;
@@ -20,23 +22,48 @@ using ff::traj::Vec3;
 
 class TrajectoryModel : public ff::fmi::ModelT<TrajectoryState> {
  public:
-  void enterInitialization(ff::fmi::Context&, double startTime) override { s.time = startTime; }
+  void enterInitialization(ff::fmi::Context&, double startTime) override {
+    s.time = s.lastTime = startTime;
+  }
   void exitInitialization(ff::fmi::Context& ctx) override;
-  void doStep(ff::fmi::Context&, double t, double h) override { s.time = t + h; }
+  void doStep(ff::fmi::Context&, double t, double h) override;
   void updateOutputs(ff::fmi::Context&) override;
 
  private:
   ff::traj::Sample evaluate() const;
+  /// approach (DESIGN §17): the handle of the inputs, the reference at the instance time (the
+  /// approach's, or after the capture `after`'s), whether the grasp is (to be) raised.
+  ff::traj::Handle handle(double h) const;
+  ff::traj::Sample approachSample(bool& inside) const;
 };
 
 void TrajectoryModel::exitInitialization(ff::fmi::Context& ctx) {
   using namespace ff::traj;
   requireFiniteParameters(trajectoryTable(), &s);
-  if (s.shape < kTable4 || s.shape > kCircle)
+  if (s.shape < kTable4 || s.shape > kApproach)
     throw ff::fmi::Error("parameter 'shape' = " + std::to_string(s.shape) +
-                         " is not one of table4 (1), minjerk (2), circle (3)");
+                         " is not one of table4 (1), minjerk (2), circle (3), approach (4)");
   normalizedQuaternion(ctx, "quat0", s.quat0, s.q0n);
-  if (s.shape == kTable4) {
+  if (s.shape == kApproach) {
+    requirePositive("approach.gain", s.approach_gain);
+    requirePositive("approach.v_max", s.approach_v_max);
+    requirePositive("approach.w_max", s.approach_w_max);
+    requirePositive("approach.ramp", s.approach_ramp);
+    requirePositive("approach.tol_r", s.approach_tol_r);
+    requirePositive("approach.tol_angle", s.approach_tol_angle);
+    if (s.after != ff::traj::kHold && s.after != ff::traj::kAfterTable4)
+      throw ff::fmi::Error("parameter 'after' = " + std::to_string(s.after) +
+                           " is not one of hold (1), table4 (2)");
+    if (s.after == ff::traj::kAfterTable4) {
+      requirePositive("T", s.T);
+      normalizedDirection(ctx, "u", s.u, s.un);
+    }
+    // The reference starts at the start pose, nothing raised or latched.
+    for (int i = 0; i < 3; ++i) s.pd[i] = s.p0[i];
+    for (int i = 0; i < 4; ++i) s.qd[i] = s.q0n[i];
+    s.haveLastTwist = s.raised = s.latched = 0;
+    s.grasp = 0.0;
+  } else if (s.shape == kTable4) {
     requirePositive("T", s.T);
     normalizedDirection(ctx, "u", s.u, s.un);
   } else if (s.shape == kMinJerk) {
@@ -49,9 +76,85 @@ void TrajectoryModel::exitInitialization(ff::fmi::Context& ctx) {
   }
 }
 
+namespace {
+Vec3 vec(const double* x) { return Vec3(x[0], x[1], x[2]); }
+Quat quat(const double* x) { return Quat(x[0], x[1], x[2], x[3]); }
+}  // namespace
+
+ff::traj::Handle TrajectoryModel::handle(double h) const {
+  ff::traj::Handle hd;
+  hd.p = vec(s.handle_r);
+  const Quat q = quat(s.handle_quat);
+  if (!(q.norm() > 1e-9))
+    throw ff::fmi::Error("input handle.quat is not a rotation (norm " + std::to_string(q.norm()) +
+                         ")");
+  hd.q = q.normalized();
+  hd.v = vec(s.handle_twist);
+  hd.w = vec(s.handle_twist + 3);
+  if (s.haveLastTwist && h > 0.0) {  // the handle's rates: backward difference over the step
+    hd.a = (hd.v - vec(s.lastTwist)) / h;
+    hd.dw = (hd.w - vec(s.lastTwist + 3)) / h;
+  }
+  return hd;
+}
+
+ff::traj::Sample TrajectoryModel::approachSample(bool& inside) const {
+  inside = false;
+  if (s.latched || s.captured > 0.5) {
+    // After the capture: `after` from the pose of the capture (the reference's, at the step
+    // where captured rose).
+    const Vec3 pc = s.latched ? vec(s.pc) : vec(s.pd);
+    const Quat qc = s.latched ? quat(s.qc) : quat(s.qd);
+    const double tc = s.latched ? s.tCapture : s.time;
+    if (s.after == ff::traj::kAfterTable4)
+      return ff::traj::table4({pc, qc, vec(s.un), s.A, s.n, s.T}, s.time - tc);
+    ff::traj::Sample hold;
+    hold.p = pc;
+    hold.q = qc;
+    return hold;
+  }
+  const ff::traj::Handle hd = handle(s.time - s.lastTime);
+  const ff::traj::Approach c{s.approach_gain, s.approach_v_max, s.approach_w_max, s.approach_ramp};
+  const double t = s.time - s.t_start;
+  const ff::traj::PoseError e = ff::traj::poseError(hd, vec(s.pd), quat(s.qd));
+  inside = t >= s.approach_ramp && e.r <= s.approach_tol_r && e.angle <= s.approach_tol_angle;
+  return ff::traj::approach(c, hd, vec(s.pd), quat(s.qd), t);
+}
+
+void TrajectoryModel::doStep(ff::fmi::Context&, double t, double h) {
+  if (s.shape == kApproach) {
+    if (!s.latched && s.captured > 0.5) {
+      bool inside = false;
+      const ff::traj::Sample now = approachSample(inside);
+      for (int i = 0; i < 3; ++i) s.pc[i] = now.p[i];
+      s.qc[0] = now.q.w();
+      s.qc[1] = now.q.x();
+      s.qc[2] = now.q.y();
+      s.qc[3] = now.q.z();
+      s.tCapture = t;
+      s.latched = 1;
+    }
+    if (!s.latched) {
+      bool inside = false;
+      const ff::traj::Sample now = approachSample(inside);
+      if (inside) s.raised = 1;
+      Vec3 pd = vec(s.pd);
+      Quat qd = quat(s.qd);
+      ff::traj::advance(now, h, pd, qd);
+      for (int i = 0; i < 3; ++i) s.pd[i] = pd[i];
+      s.qd[0] = qd.w();
+      s.qd[1] = qd.x();
+      s.qd[2] = qd.y();
+      s.qd[3] = qd.z();
+      for (int i = 0; i < 6; ++i) s.lastTwist[i] = s.handle_twist[i];
+      s.haveLastTwist = 1;
+    }
+  }
+  s.lastTime = t;
+  s.time = t + h;
+}
+
 ff::traj::Sample TrajectoryModel::evaluate() const {
-  const auto vec = [](const double* x) { return Vec3(x[0], x[1], x[2]); };
-  const auto quat = [](const double* x) { return Quat(x[0], x[1], x[2], x[3]); };
   const double t = s.time - s.t_start;
   if (s.shape == kMinJerk)
     return ff::traj::minJerk({vec(s.p0), vec(s.goal_r), quat(s.q0n), quat(s.q1n), s.duration}, t);
@@ -63,7 +166,9 @@ ff::traj::Sample TrajectoryModel::evaluate() const {
 }
 
 void TrajectoryModel::updateOutputs(ff::fmi::Context&) {
-  const ff::traj::Sample r = evaluate();
+  bool inside = false;
+  const ff::traj::Sample r = s.shape == kApproach ? approachSample(inside) : evaluate();
+  s.grasp = (s.shape == kApproach && (s.raised || inside || s.latched)) ? 1.0 : 0.0;
   for (int i = 0; i < 3; ++i) {
     s.ref_r[i] = r.p[i];
     s.ref_twist[i] = r.v[i];
