@@ -168,6 +168,7 @@ def _build_parser() -> argparse.ArgumentParser:
                          "of runs a task, from the run times measured)")
     sw.add_argument("--no-progress", action="store_true", help="no progress bar")
     _fmus_parser(sub)
+    _capture_parser(sub)
     return parser
 
 
@@ -214,13 +215,38 @@ def _fmus_parser(sub) -> None:
                    help="the URDF root's rotation in the satellite frame (deg, URDF's order)")
 
 
+def _capture_parser(sub) -> None:
+    p = sub.add_parser("capture", help="the capture: approach, grasp and adaptation (DESIGN §17)",
+                       description="Run the capture scenario (scenarios/capture.json) with the "
+                                   "composite law (variant Capture) and without adaptation "
+                                   "(CaptureNoAdaptation); print per law the capture time, the "
+                                   "impulse, the base's peak angular rate and the position RMS "
+                                   "error after the grasp; write capture.json, capture.md, CSVs "
+                                   "and PNGs.")
+    p.add_argument("--ssp", default=str(DIST_DIR / "freefloat.ssp"),
+                   help="the archive (default: dist/freefloat.ssp of this checkout)")
+    p.add_argument("--stop", type=_positive, metavar="T",
+                   help="stop time in s (default: the scenario's end)")
+    p.add_argument("--step", type=_positive, metavar="H",
+                   help="communication step in s (default: the FMUs' DefaultExperiment)")
+    p.add_argument("--set", action="append", default=[], metavar="COMPONENT.VARIABLE=VALUE",
+                   help="override a parameter of a component in both runs (repeatable)")
+    p.add_argument("--out", default="out/capture", metavar="DIR",
+                   help="output directory (default out/capture)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    _view_options(p)
+
+
 def _dispatch(name: str) -> Callable[[argparse.Namespace], int]:
+    if name == "capture":  # a module of its own (freefloat/cli/capture.py)
+        from freefloat.cli.capture import capture
+        return capture
     from freefloat.cli import commands  # heavy imports (numpy, matplotlib) only when needed
     return getattr(commands, name)
 
 
 COMMANDS: dict[str, str] = {"run": "run", "table4": "table4", "sweep": "sweep", "view": "view",
-                            "check": "check", "fmus": "fmus"}
+                            "check": "check", "fmus": "fmus", "capture": "capture"}
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -136,6 +136,7 @@ class Variant:
     fmus: dict[str, str]                       # component -> FMU name
     bindings: dict[str, list[str]]             # component -> parameter sets
     connections: list[Connection] = field(default_factory=list)
+    components: list[str] = field(default_factory=list)  # in the order of the .ssd
 
 
 class System:
@@ -160,27 +161,34 @@ class System:
         return self.fmus[name]
 
     def _variant(self, name: str, spec: dict) -> Variant:
+        # A variant may add components of its own (`components`) and the connections that wire
+        # them (`connections`, as the system's), after the system's.
+        added = spec.get("components", {})
+        clash = set(added) & set(self.components)
+        if clash:
+            raise GenerateError(f"{self.where}: variant {name}: components {sorted(clash)} "
+                                "are the system's already")
+        components = {**self.components, **added}
         for key in ("fmus", "bindings"):
-            unknown = set(spec.get(key, {})) - set(self.components)
+            unknown = set(spec.get(key, {})) - set(components)
             if unknown:
                 raise GenerateError(f"{self.where}: variant {name}: {key} of no component "
                                     f"{sorted(unknown)}")
-        fmus = {c: spec.get("fmus", {}).get(c, comp["fmu"])
-                for c, comp in self.components.items()}
+        fmus = {c: spec.get("fmus", {}).get(c, comp["fmu"]) for c, comp in components.items()}
         bindings = {c: spec.get("bindings", {}).get(c, comp.get("bindings", []))
-                    for c, comp in self.components.items()}
-        v = Variant(name, spec["description"], fmus, bindings)
-        for c in self.components:
+                    for c, comp in components.items()}
+        v = Variant(name, spec["description"], fmus, bindings, components=list(components))
+        for c in components:
             fmu = self.fmu(fmus[c], f"variant {name}, component {c}")
             for s in bindings[c]:
                 if s not in self.sets:
                     raise GenerateError(f"{self.where}: variant {name}: component {c} binds "
                                         f"no parameter set '{s}'")
                 self._check_binding(s, c, fmu)
-        for conn in self.table.get("connections", []):
+        for conn in [*self.table.get("connections", []), *spec.get("connections", [])]:
             src, dst = conn["from"], conn["to"]
             for comp in (src, dst):
-                if comp not in self.components:
+                if comp not in components:
                     raise GenerateError(f"{self.where}: connection {src} -> {dst}: no "
                                         f"component '{comp}'")
             a, b = self.fmus[fmus[src]], self.fmus[fmus[dst]]

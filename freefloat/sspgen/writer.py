@@ -51,7 +51,7 @@ def ssd(system: System, variant: str) -> ET.ElementTree:
     elements_el = ET.SubElement(sys_el, _q(SSD, "Elements"))
     used: set[str] = set()
     wired = {c.end for c in v.connections}
-    for comp in system.components:
+    for comp in v.components:
         fmu = system.fmus[v.fmus[comp]]
         el = ET.SubElement(elements_el, _q(SSD, "Component"), name=comp,
                            source=f"resources/{fmu.name}.fmu", description=fmu.description,

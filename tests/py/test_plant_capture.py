@@ -31,7 +31,7 @@ def grasp(inst, value):
 
 def capture_outputs(inst):
     captured = inst.fmu.getReal([vref(inst, "captured")])[0] == 1.0
-    misses = inst.fmu.getInteger([vref(inst, "capture.misses")])[0]
+    misses = inst.fmu.getReal([vref(inst, "capture.misses")])[0]
     return captured, misses, inst.port(["capture.time", "capture.impulse"]).get().copy()
 
 

@@ -111,7 +111,7 @@ def test_example_runs_in_every_variant_that_needs_only_what_it_gives(freefloat_s
     with SspArchive(freefloat_ssp) as archive:
         idle = [v for v in archive.variants() if _law(read_variant(archive, v)) == "0"]
     check, fit = check_replacements(freefloat_ssp, "NoAdaptation", {"controller": example_fmu})
-    assert fit == idle == ["NoAdaptation"]
+    assert fit == idle == ["CaptureNoAdaptation", "NoAdaptation"]
     assert not check.errors
     for variant in fit:
         r = simulate(freefloat_ssp, variant, stop=0.05, replace={"controller": example_fmu})
@@ -134,7 +134,7 @@ def test_pythonfmu_controller_runs_in_noadaptation_refused_in_composite(freefloa
     msg = str(e.value)
     assert "\n" not in msg
     assert re.search(r"adaptation\.eta\[1\.\.6\].*would have no producer", msg), msg
-    assert "variants that can run with it: NoAdaptation" in msg
+    assert "variants that can run with it: CaptureNoAdaptation, NoAdaptation" in msg
 
 
 @pytest.mark.parametrize("edit, problem", [
@@ -191,7 +191,7 @@ def test_check_prints_the_table(freefloat_ssp, example_fmu):
                      r"\s+error", bad.stdout, re.M), bad.stdout
     assert re.search(r"^controller\s+q\[1\.\.7\]\s+plant\.q\[1\.\.7\]\s+input\s+rad\s+ok$",
                      bad.stdout, re.M)
-    assert "variants that can run with it: NoAdaptation" in bad.stdout
+    assert "variants that can run with it: CaptureNoAdaptation, NoAdaptation" in bad.stdout
     assert bad.stderr.count("\n") == 1 and "eta" in bad.stderr
     good = run_cli(["check", freefloat_ssp, "--variant", "NoAdaptation",
                     "--replace", f"controller={example_fmu}"])
@@ -233,7 +233,8 @@ def test_a_study_checks_its_replacements_before_anything_runs(freefloat_ssp, exa
     st = load_study(study(f'isolate = true\n[replace]\ncontroller = "{example_fmu}"\n'))
     assert st.run_options("Composite")["replace"] == {"controller": str(example_fmu)}
     with pytest.raises(StudyError, match=r"variants: Composite: adaptation\.s\[1\.\.6\].*would "
-                                         r"have no producer.*can run with it: NoAdaptation"):
+                                         r"have no producer.*can run with it: "
+                                         r"CaptureNoAdaptation, NoAdaptation"):
         check_study(st)
     ok = load_study(study(f'isolate = "replaced"\n[replace.NoAdaptation]\n'
                           f'controller = "{example_fmu}"\n'))
@@ -253,7 +254,10 @@ def test_the_archives_own_controller_as_a_replacement_changes_nothing(freefloat_
     assert {r.status for r in check.rows if r.status != "free"} == {"ok"} and len(fit) >= 4
     free = {f"{r.component}.{r.port}" for r in group(check.rows, by_unit=False)
             if r.status == "free"}
-    assert free == {"plant.tau[1..7]", "plant.base_wrench[1..6]"}  # the archive leaves them
+    # the archive leaves them; the capture's inputs are wired in the Capture variants only
+    assert free == {"plant.tau[1..7]", "plant.base_wrench[1..6]", "plant.grasp",
+                    "plant.handle.r[1..3]", "plant.handle.quat[1]", "plant.handle.quat[2..4]",
+                    "plant.handle.twist[1..6]"}
     assert len(re.findall(r"(\d+) of \1 bound values apply", check.table())) == 2
     for variant in TABLE4_VARIANTS.values():
         kw = dict(stop=0.1, record=TABLE4_RECORD)

@@ -118,7 +118,7 @@ def test_variants_differ_only_as_the_table_says(unpacked: Path, entries, ssp_sys
         systems = {v: read_variant(a, v) for v in ssp_system.variants}
     for name, s in systems.items():
         v = ssp_system.variants[name]
-        assert list(s.components) == list(ssp_system.components)
+        assert list(s.components) == v.components  # the system's, then the variant's own
         for comp, spec in s.components.items():
             assert spec.source == f"resources/{v.fmus[comp]}.fmu"
             assert sorted({Path(p.origin).stem for p in spec.parameters}) == sorted(

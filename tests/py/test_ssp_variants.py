@@ -46,7 +46,11 @@ STOP, STEP = 20.0, 1e-3
 # 1.55 % and 1.63 % -> 3.5 %. The gradient laws' 3.59 % keeps the former 5 % (1.4 times), as
 # twice it would be wider than that.
 ECOS_BOUND = {"NoAdaptation": 0.0015, "Composite": 0.035, "CompositeFiltered": 0.035,
-              "SystemStructure": 0.05, "GeneralizedJacobian": 0.05}
+              "SystemStructure": 0.05, "GeneralizedJacobian": 0.05,
+              # the capture (DESIGN §17): without adaptation measured 0.03 %; with the
+              # composite law 12.7 %, the estimate's first step at the capture point differing
+              # by the lag (tests/py/test_capture_scenario.py)
+              "Capture": 0.25, "CaptureNoAdaptation": 0.001}
 E_P = ["controller.e_p[1]", "controller.e_p[2]", "controller.e_p[3]"]
 
 

@@ -54,7 +54,7 @@ Vec10 payloadAtEe(const TargetParams& t, const SE3& eeMh) {
 void resetCapture(PlantState& s) {
   s.captured = 0.0;
   s.graspBefore = 0;
-  s.captureMisses = 0;
+  s.captureMisses = 0.0;
   s.captureTime = 0.0;
   for (double& x : s.captureImpulse) x = 0.0;
   for (int i = 0; i < 9; ++i) s.eeMhR[i] = i % 4 == 0 ? 1.0 : 0.0;

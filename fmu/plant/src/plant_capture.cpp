@@ -75,7 +75,7 @@ void PlantModel::tryCapture(ff::fmi::Context& ctx, double t) {
   if (e.r > s.captureTolR || e.angle > s.captureTolAngle || e.v > s.captureTolV ||
       e.w > s.captureTolV) {
     if (command) {
-      ++s.captureMisses;
+      s.captureMisses += 1.0;
       ctx.info("plant: grasp at t = " + ff::fmi::formatNumber(t, 6) + " s refused, out of " +
                "tolerance by: " + excess(e, s));
     }

@@ -251,10 +251,10 @@ void declareCapture(ff::fmi::Declarer<S>& d) {
       .variability(Variability::Discrete)
       .units(linearAngular("N.s", "N.m.s"))
       .description("Capture: impulse the end-effector gave the target, end-effector axes");
-  d.integer("capture.misses", &S::captureMisses)
+  d.real("capture.misses", &S::captureMisses)
       .output()
       .variability(Variability::Discrete)
-      .description("Capture: grasp commands refused, out of tolerance");
+      .description("Capture: grasp commands refused, out of tolerance (a count)");
   d.real("held.r", &S::heldR).output().unit("m").description("The held handle's position, world");
   d.real("held.quat", &S::heldQuat)
       .output()

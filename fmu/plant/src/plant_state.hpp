@@ -54,8 +54,8 @@ struct PlantState {
   double handleQuat[4];
   double handleTwist[6];
   double captured = 0.0;
-  int graspBefore = 0;  ///< grasp at the last step: a refused command is counted once
-  int captureMisses = 0;
+  int graspBefore = 0;         ///< grasp at the last step: a refused command is counted once
+  double captureMisses = 0.0;  ///< a count, Real so that the masters record it
   double captureTime = 0.0;
   double captureImpulse[6];
   double eeMhR[9];  ///< handle in the end-effector frame at the capture (column-major R)
