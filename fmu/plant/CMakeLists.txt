@@ -1,25 +1,17 @@
 # dist/plant.fmu: the free-floating robot with its grasped target, integrated by CVODE
 # (DESIGN §2, §4, §5). The equations and the solver wrapper are a static library of their own
 # so that the C++ tests exercise them without the FMI layer.
-# ARKODE's fixed-step explicit Runge-Kutta wrapper is a library of its own: the target FMU
-# (fmu/target) integrates its attitude with it too.
-add_library(freefloat_erk STATIC src/erk_integrator.cpp)
-set_target_properties(freefloat_erk PROPERTIES
-  POSITION_INDEPENDENT_CODE ON CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
-target_include_directories(freefloat_erk PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(freefloat_erk PUBLIC FreeFloat::cvode)
-
 add_library(freefloat_plant_core STATIC
   src/plant_dynamics.cpp
   src/cvode_integrator.cpp
+  src/erk_integrator.cpp
   src/plant_checks.cpp
   src/capture.cpp)
 set_target_properties(freefloat_plant_core PROPERTIES
   POSITION_INDEPENDENT_CODE ON CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
 target_include_directories(freefloat_plant_core
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(freefloat_plant_core PUBLIC freefloat_dynamics FreeFloat::fmi freefloat_erk
-                      FreeFloat::cvode)
+target_link_libraries(freefloat_plant_core PUBLIC freefloat_dynamics FreeFloat::fmi FreeFloat::cvode)
 
 freefloat_add_fmu(NAME plant
   SOURCES src/plant_model.cpp src/plant_description.cpp src/plant_capture.cpp

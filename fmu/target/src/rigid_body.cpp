@@ -1,5 +1,7 @@
 #include "rigid_body.hpp"
 
+#include <arkode/arkode_butcher_erk.h>
+
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
@@ -8,9 +10,15 @@
 
 namespace ff::target {
 
+void Body::setInertia(const Mat3& I) {
+  Ic = I;
+  IcInv = I.inverse();
+  IcMin = Eigen::SelfAdjointEigenSolver<Mat3>(I).eigenvalues()[0];  // ascending
+}
+
 Vec3 angularVelocity(const Body& b, const Motion& m) {
   const Mat3 R = m.Q.toRotationMatrix();
-  return R * b.Ic.ldlt().solve(R.transpose() * m.L);
+  return R * (b.IcInv * (R.transpose() * m.L));
 }
 
 FrameMotion bodyFrame(const Body& b, const Motion& m) {
@@ -67,37 +75,59 @@ Motion fromHandleFrame(const Body& b, const FrameMotion& f) {
   return fromBodyFrame(b, o);
 }
 
-void TorqueFree::rhs(double, const double* x, double* xdot) {
-  const Quat Q = Quat(x[0], x[1], x[2], x[3]).normalized();
-  const Vec3 w = IcInv_ * (Q.toRotationMatrix().transpose() * L_);
-  const Vec3 qv(x[1], x[2], x[3]);
-  const Vec3 qvdot = 0.5 * (x[0] * w + qv.cross(w));
-  xdot[0] = -0.5 * qv.dot(w);
-  for (int i = 0; i < 3; ++i) xdot[1 + i] = qvdot[i];
+Eigen::Vector4d attitudeRate(const Mat3& IcInv, const Vec3& L, const Eigen::Vector4d& Q) {
+  const Eigen::Vector4d u = Q.normalized();
+  const Quat q(u[0], u[1], u[2], u[3]);
+  const Vec3 w = IcInv * (q.toRotationMatrix().transpose() * L);
+  const Vec3 qv(Q[1], Q[2], Q[3]);
+  const Vec3 qvdot = 0.5 * (Q[0] * w + qv.cross(w));
+  return Eigen::Vector4d(-0.5 * qv.dot(w), qvdot[0], qvdot[1], qvdot[2]);
+}
+
+ExplicitRk::ExplicitRk(const char* table) {
+  ARKodeButcherTable bt = ARKodeButcherTable_LoadERKByName(table);
+  if (!bt) throw std::invalid_argument(std::string("no ARKODE ERK table ") + table);
+  stages_ = bt->stages;
+  order_ = bt->q;
+  a_.resize(static_cast<std::size_t>(stages_ * stages_));
+  b_.resize(static_cast<std::size_t>(stages_));
+  for (int i = 0; i < stages_; ++i) {
+    b_[i] = bt->b[i];
+    for (int j = 0; j < stages_; ++j) a_[i * stages_ + j] = bt->A[i][j];
+  }
+  ARKodeButcherTable_Free(bt);
+}
+
+Eigen::Vector4d ExplicitRk::step(const Mat3& IcInv, const Vec3& L, const Eigen::Vector4d& Q,
+                                 double dt) const {
+  // The ODE is autonomous: the nodes c are not needed.
+  Eigen::Vector4d k[16];
+  Eigen::Vector4d out = Q;
+  for (int i = 0; i < stages_; ++i) {
+    Eigen::Vector4d x = Q;
+    for (int j = 0; j < i; ++j) x += dt * a_[i * stages_ + j] * k[j];
+    k[i] = attitudeRate(IcInv, L, x);
+    out += dt * b_[i] * k[i];
+  }
+  return out;
 }
 
 long stepsFor(const Body& b, const Motion& m, double h, double rtol) {
-  const double smallest = Eigen::SelfAdjointEigenSolver<Mat3>(b.Ic).eigenvalues()[0];
-  const double turn = m.L.norm() / smallest * h;
+  const double turn = m.L.norm() / b.IcMin * h;
   const double perStep = std::pow(rtol, 1.0 / 7.0);
   const double n = std::ceil(turn / perStep);
   return !(n < 1e15) ? 1000000000000000L : std::max(1L, static_cast<long>(n));
 }
 
-long advance(const Body& b, Motion& m, double h, double rtol, ff::plant::Integrator& erk) {
+long advance(const Body& b, Motion& m, double h, double rtol, const ExplicitRk& rk) {
   const long steps = stepsFor(b, m, h, rtol);
   if (steps > kMaxSteps)
     throw std::runtime_error("the tumble needs " + std::to_string(steps) +
                              " explicit steps over the step of " + std::to_string(h) +
                              " s, more than " + std::to_string(kMaxSteps));
-  double x[4] = {m.Q.w(), m.Q.x(), m.Q.y(), m.Q.z()};
-  TorqueFree f(b.Ic, m.L);
-  // One explicit step per advance(), from t_k = k h / steps: several steps inside one ARKODE
-  // evolve to a stop time ended with an interpolated value and drifted in the energy (3e-10
-  // over 100 s at four steps a call, where one step a call kept it to rounding).
-  erk.setMinSteps(1);
+  Eigen::Vector4d x(m.Q.w(), m.Q.x(), m.Q.y(), m.Q.z());
   const double dt = h / static_cast<double>(steps);
-  for (long k = 0; k < steps; ++k) erk.advance(f, k * dt, (k + 1) * dt, x);
+  for (long k = 0; k < steps; ++k) x = rk.step(b.IcInv, m.L, x, dt);
   // The quaternion ODE keeps the norm to O(rtol): project back at each communication point.
   m.Q = Quat(x[0], x[1], x[2], x[3]).normalized();
   m.c += h * m.vc;

@@ -6,8 +6,8 @@
 // so L is conserved to rounding and the energy 1/2 w.L to the integrator's tolerance.
 #pragma once
 
-#include <erk_integrator.hpp>
 #include <freefloat/dynamics/api.hpp>
+#include <vector>
 
 namespace ff::target {
 
@@ -20,9 +20,12 @@ using ff::dyn::Vec6;
 /// The body's constant data.
 struct Body {
   double mass = 0.0;
-  Vec3 com = Vec3::Zero();     ///< CoM in the body frame
-  Mat3 Ic = Mat3::Identity();  ///< inertia about the CoM, body axes
-  SE3 bMh;                     ///< handle frame in the body frame
+  Vec3 com = Vec3::Zero();        ///< CoM in the body frame
+  Mat3 Ic = Mat3::Identity();     ///< inertia about the CoM, body axes
+  Mat3 IcInv = Mat3::Identity();  ///< its inverse (set with setInertia)
+  double IcMin = 1.0;             ///< its smallest principal moment (set with setInertia)
+  SE3 bMh;                        ///< handle frame in the body frame
+  void setInertia(const Mat3& I);
 };
 
 /// The motion state: CoM position and velocity (world), attitude (world <- body), angular
@@ -54,15 +57,23 @@ Motion fromBodyFrame(const Body& b, const FrameMotion& f);
 /// The motion whose handle frame has this pose and twist (what the plant holds).
 Motion fromHandleFrame(const Body& b, const FrameMotion& f);
 
-/// The attitude ODE above on x = Q (4 components, normalized inside), for ARKODE.
-class TorqueFree : public ff::plant::OdeSystem {
+/// The attitude ODE above: Q' for the attitude Q (normalized inside), IcInv the inverse of
+/// the inertia about the CoM (body axes).
+Eigen::Vector4d attitudeRate(const Mat3& IcInv, const Vec3& L, const Eigen::Vector4d& Q);
+
+/// An explicit Runge-Kutta method from one of ARKODE's Butcher tables (copied once), stepped
+/// here: one step of a 4-component ODE is 8 stages of a few dozen flops, where resetting and
+/// evolving ARKODE's ERKStep for it cost as much again as the rest of the target's step.
+class ExplicitRk {
  public:
-  TorqueFree(const Mat3& Ic, const Vec3& L) : IcInv_(Ic.inverse()), L_(L) {}
-  void rhs(double t, const double* x, double* xdot) override;
+  explicit ExplicitRk(const char* table);  ///< e.g. "ARKODE_VERNER_8_5_6"
+  int order() const { return order_; }
+  /// One step of dt of attitudeRate from Q.
+  Eigen::Vector4d step(const Mat3& IcInv, const Vec3& L, const Eigen::Vector4d& Q, double dt) const;
 
  private:
-  Mat3 IcInv_;
-  Vec3 L_;
+  int stages_ = 0, order_ = 0;
+  std::vector<double> a_, b_;  ///< A row-major (stages x stages), b
 };
 
 /// Equal explicit steps over h that keep the turn per step below rtol^(1/7): an order-6 step
@@ -71,7 +82,7 @@ class TorqueFree : public ff::plant::OdeSystem {
 /// by |L| / (smallest principal moment), its largest value on the motion.
 long stepsFor(const Body& b, const Motion& m, double h, double rtol);
 
-/// The integrator: ARKODE's Verner 8(5)6 (8 stages, order 6), fixed steps.
+/// The method: ARKODE's Verner 8(5)6 (8 stages, order 6), fixed steps.
 inline constexpr const char* kErkTable = "ARKODE_VERNER_8_5_6";
 
 /// The most explicit steps one advance() may take: 1e5 is 1 s of a 100 rad/s spin, or a 20 s
@@ -79,9 +90,9 @@ inline constexpr const char* kErkTable = "ARKODE_VERNER_8_5_6";
 /// but finite input must fail in milliseconds, not run for hours).
 inline constexpr long kMaxSteps = 100000;
 
-/// Advances m over h: the CoM exactly, the attitude by `steps` equal steps of kErkTable.
-/// Returns the steps taken. Throws std::runtime_error naming ARKODE's failure, or the steps
-/// needed if more than kMaxSteps.
-long advance(const Body& b, Motion& m, double h, double rtol, ff::plant::Integrator& erk);
+/// Advances m over h: the CoM exactly, the attitude by stepsFor() equal steps of rk.
+/// Returns the steps taken. Throws std::runtime_error naming the steps needed if more than
+/// kMaxSteps.
+long advance(const Body& b, Motion& m, double h, double rtol, const ExplicitRk& rk);
 
 }  // namespace ff::target

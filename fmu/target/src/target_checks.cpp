@@ -41,7 +41,9 @@ Body bodyOf(const TargetState& s) {
   Body b;
   b.mass = s.mass;
   b.com = Vec3(s.com[0], s.com[1], s.com[2]);
-  b.Ic << I[0], I[3], I[5], I[3], I[1], I[4], I[5], I[4], I[2];
+  Mat3 Ic;
+  Ic << I[0], I[3], I[5], I[3], I[1], I[4], I[5], I[4], I[2];
+  b.setInertia(Ic);
   const Vec3 l = Eigen::SelfAdjointEigenSolver<Mat3>(b.Ic).eigenvalues();  // ascending
   if (!(l[0] > 0.0))
     throw ff::fmi::Error(

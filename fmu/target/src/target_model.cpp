@@ -1,7 +1,7 @@
 // Target FMU (DESIGN §17): the target spacecraft as one torque-free rigid body with a handle.
 // Free, it integrates its own motion over each step (rigid_body.hpp); attached, its outputs
-// are those of the handle pose and twist the plant holds (inputs held.*), and a step starts
-// from that motion, so that a target let go would fly on from where it was held.
+// are those of the handle pose and twist the plant holds (inputs held.*), and a step stores
+// that motion, so that a target let go would fly on from where it was last held.
 #include <freefloat/fmi/checks.hpp>
 #include <freefloat/fmi/registration.hpp>
 #include <memory>
@@ -30,12 +30,12 @@ class TargetModel : public ff::fmi::ModelT<TargetState> {
   Motion current(ff::fmi::Context& ctx);
 
   Body body_;
-  std::unique_ptr<ff::plant::ErkIntegrator> erk_;
+  std::unique_ptr<ExplicitRk> rk_;
 };
 
 void TargetModel::prepare() {
   body_ = bodyOf(s);
-  if (!erk_) erk_ = std::make_unique<ff::plant::ErkIntegrator>(4, kErkTable, 1);
+  if (!rk_) rk_ = std::make_unique<ExplicitRk>(kErkTable);
 }
 
 Motion TargetModel::stored() const {
@@ -75,8 +75,12 @@ Motion TargetModel::current(ff::fmi::Context& ctx) {
 void TargetModel::doStep(ff::fmi::Context& ctx, double t, double h) {
   if (!s.initialized) throw ff::fmi::Error("target: doStep before exitInitializationMode");
   Motion m = current(ctx);
+  if (s.attached > 0.5) {  // held: the plant's motion, nothing to integrate
+    store(m);
+    return;
+  }
   try {
-    s.steps += static_cast<int>(advance(body_, m, h, s.rtol, *erk_));
+    s.steps += static_cast<int>(advance(body_, m, h, s.rtol, *rk_));
   } catch (const std::runtime_error& e) {
     throw ff::fmi::Error("target: the step from t = " + ff::fmi::formatNumber(t, 6) +
                          " could not be integrated (|L| = " + ff::fmi::formatNumber(m.L.norm(), 6) +

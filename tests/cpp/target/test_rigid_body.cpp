@@ -4,7 +4,6 @@
 
 #include <cmath>
 
-#include "erk_integrator.hpp"
 #include "rigid_body.hpp"
 
 namespace {
@@ -15,7 +14,9 @@ Body asymmetric() {
   Body b;
   b.mass = 87.5;
   b.com = Vec3(0.02, -0.01, 0.03);
-  b.Ic << 11.25, 0.3, 0.1, 0.3, 12.5, -0.2, 0.1, -0.2, 14.0;
+  Mat3 I;
+  I << 11.25, 0.3, 0.1, 0.3, 12.5, -0.2, 0.1, -0.2, 14.0;
+  b.setInertia(I);
   b.bMh.R = ff::dyn::rpyToRotation(Vec3(0.1, -0.2, 0.3));
   b.bMh.p = Vec3(0.0, 0.0, -0.5);
   return b;
@@ -45,13 +46,13 @@ TEST(RigidBody, SymmetricBodyPrecessesAtTheClosedFormRate) {
   // (C - A)/A wz (Euler's equations in closed form).
   Body b;
   b.mass = 10.0;
-  b.Ic = Vec3(2.0, 2.0, 3.0).asDiagonal();
+  b.setInertia(Vec3(2.0, 2.0, 3.0).asDiagonal());
   FrameMotion f;
   f.w = Vec3(0.1, 0.0, 0.5);
   Motion m = fromBodyFrame(b, f);
-  ff::plant::ErkIntegrator erk(4, kErkTable, 1);
+  const ExplicitRk rk(kErkTable);
   const double h = 0.01, T = 10.0;
-  for (int k = 0; k < 1000; ++k) advance(b, m, h, 1e-13, erk);
+  for (int k = 0; k < 1000; ++k) advance(b, m, h, 1e-13, rk);
   const Vec3 wb = m.Q.toRotationMatrix().transpose() * angularVelocity(b, m);
   const double rate = (3.0 - 2.0) / 2.0 * 0.5;
   // 1000 steps of local error ~1e-13: 1e-10 leaves margin.
@@ -65,13 +66,19 @@ TEST(RigidBody, TumbleKeepsMomentumAndEnergy) {
   Motion m = fromHandleFrame(b, someFrame());
   const Vec6 h0 = momentum(b, m);
   const double e0 = kineticEnergy(b, m);
-  ff::plant::ErkIntegrator erk(4, kErkTable, 1);
+  const ExplicitRk rk(kErkTable);
   // 100 s in steps of 0.5 s (4 explicit steps each): a local error of ~1e-13 per step in the
-  // attitude, 800 steps; the energy to 1e-11, measured at rounding (with one step of 0.045 rad
-  // per call, the turn bound (7! rtol)^(1/7), it drifted by 1.6e-9).
-  for (int k = 0; k < 200; ++k) advance(b, m, 0.5, 1e-13, erk);
+  // attitude, 800 steps; the energy to 1e-11, measured at rounding (with one step of 0.045 rad,
+  // the turn bound (7! rtol)^(1/7), it drifted by 1.6e-9).
+  for (int k = 0; k < 200; ++k) advance(b, m, 0.5, 1e-13, rk);
   EXPECT_LT((momentum(b, m) - h0).norm() / h0.norm(), 1e-12);
   EXPECT_LT(std::abs(kineticEnergy(b, m) - e0) / e0, 1e-11);
+}
+
+TEST(RigidBody, TheTableIsVernersOrderSix) {
+  const ExplicitRk rk(kErkTable);
+  EXPECT_EQ(rk.order(), 6);
+  EXPECT_THROW(ExplicitRk("ARKODE_NO_SUCH_TABLE"), std::invalid_argument);
 }
 
 TEST(RigidBody, StepsGrowWithTheRate) {
