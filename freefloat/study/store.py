@@ -26,7 +26,8 @@ import pyarrow.parquet as pq
 from freefloat.study.spec import Study
 
 METRICS = [("rms", pa.float64()), ("max_e_p", pa.float64()), ("max_e_o", pa.float64()),
-           ("mass_estimate", pa.float64()), ("status", pa.string()), ("message", pa.string()),
+           ("mass_estimate", pa.float64()), ("captured", pa.float64()),
+           ("capture_time", pa.float64()), ("status", pa.string()), ("message", pa.string()),
            ("wall_s", pa.float64()), ("steps", pa.int64())]
 ROWS_PER_PART = 10_000   # rows buffered at most before a part is written
 FLUSH_S = 5.0            # s between parts at most while rows arrive

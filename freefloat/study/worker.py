@@ -32,9 +32,10 @@ import freefloat
 from freefloat.cosim.isolation.protocol import describe_exit, exit_with_parent, receive, send
 
 #: What a row needs from a run (chapter eq. 28 and the mass estimate; the reference and actual
-#: positions for a controller that gives no e_p, README "Your own FMU").
+#: positions for a controller that gives no e_p, README "Your own FMU"; whether and when the
+#: plant captured, DESIGN §17).
 RECORD = ["controller.e_p", "controller.e_o", "adaptation.ahat[1]", "plant.ee.r",
-          "trajectory.ref.r"]
+          "trajectory.ref.r", "plant.captured", "plant.capture.time"]
 
 _lock = threading.Lock()
 _files: dict[str, Path] = {}      # archive digest -> its worker-local copy
@@ -45,7 +46,18 @@ def error_row(message: str, wall: float = math.nan) -> dict[str, Any]:
     """A failed run: status error with its message on one line."""
     return {"status": "error", "message": " ".join(str(message).split()) or "error",
             "rms": math.nan, "max_e_p": math.nan, "max_e_o": math.nan,
-            "mass_estimate": math.nan, "steps": 0, "wall_s": wall, "parameters": {}}
+            "mass_estimate": math.nan, "captured": None, "capture_time": None,
+            "steps": 0, "wall_s": wall, "parameters": {}}
+
+
+def capture_of(data) -> tuple[float | None, float | None]:
+    """(captured 1 or 0, its time) of a run (DESIGN §17); None (null in the Parquet rows) for
+    what is not known: the time of a capture that did not happen, both for a plant that has
+    no capture outputs (a user's). None, not NaN: rows compare equal to themselves."""
+    if "plant.captured" not in data.dtype.names:
+        return None, None
+    held = float(data["plant.captured"][-1] > 0.5)
+    return held, float(data["plant.capture.time"][-1]) if held else None
 
 
 def _simulate(ssp: str | Path, request: dict[str, Any], masters: dict | None):
@@ -96,10 +108,12 @@ def run_case(ssp: str | Path, request: dict[str, Any], masters: dict | None = No
         if has_columns(r.data, "controller.e_o", 3):
             e_o = columns(r.data, "controller.e_o", 3)
             max_e_o = float(np.sqrt((e_o * e_o).sum(axis=1)).max())
+        captured, capture_time = capture_of(r.data)
         row = {"status": "ok", "message": "", "rms": rms_position_error(r.data),
                "max_e_p": float(np.sqrt((e_p * e_p).sum(axis=1)).max()),
                "max_e_o": max_e_o,
-               "mass_estimate": mass, "steps": r.steps,
+               "mass_estimate": mass, "captured": captured, "capture_time": capture_time,
+               "steps": r.steps,
                "parameters": {k: r.parameters[k] for k in request["parameters"]
                               if k in r.parameters}}
     except FreeFloatError as e:
