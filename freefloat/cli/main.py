@@ -190,9 +190,9 @@ def _numbers(*counts: int) -> Callable[[str], list[float]]:
 def _fmus_parser(sub) -> None:
     p = sub.add_parser("fmus", help="the FMU set and SSP for a robot of a URDF file",
                        description="Write plant.fmu, controller.fmu, controller_gj.fmu, "
-                                   "adaptation.fmu, trajectory.fmu, sensor.fmu, freefloat.ssp "
-                                   "and variants/ for the robot of a URDF file (the shipped "
-                                   "binaries; no compiler).")
+                                   "adaptation.fmu, trajectory.fmu, sensor.fmu, target.fmu, "
+                                   "freefloat.ssp and variants/ for the robot of a URDF file "
+                                   "(the shipped binaries; no compiler).")
     p.add_argument("urdf", help="the URDF file, e.g. robots/chapter.urdf")
     p.add_argument("--ee", required=True, metavar="LINK", help="the end-effector link")
     p.add_argument("--out", required=True, metavar="DIR", help="output directory")

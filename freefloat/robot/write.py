@@ -1,11 +1,12 @@
 """Stage 5 of a URDF's way (:mod:`freefloat.robot.pipeline`), write: the FMU set and its SSP.
 
-The six FMUs are dist/'s (the same linux64 and win64 binaries and sources/), each that needs
+The FMUs are dist/'s (the same linux64 and win64 binaries and sources/), each that needs
 the robot with a ``resources/parameters.txt`` and its ``modelDescription.xml`` rewritten by
 :mod:`freefloat.robot.fmu_writer`: plant, controller and controller_gj get the robot, of any
 joint count from 6 to 12 (their description is the build's for that count, and the file's
 ``joints`` line makes the binary build the same table at instantiation), the trajectory the
-Table 4 motion; adaptation and sensor are copied as they are. ``freefloat.ssp`` and
+Table 4 motion, the target (DESIGN §17) its start pose at this robot's hand; adaptation and
+sensor are copied as they are. ``freefloat.ssp`` and
 ``variants/`` are then generated from those FMUs by the SSP generator, so every parameter set
 carries the robot's numbers. The Table 4 amplitude is the largest that keeps the staged set's
 run in the workspace, which only a run tells: the trajectory FMU is written again with it.
@@ -26,14 +27,14 @@ from freefloat.robot.arrange import Arranged
 from freefloat.robot.fmu_writer import start_values, write_fmu
 from freefloat.robot.model import Robot
 
-FMUS = ("plant", "controller", "controller_gj", "adaptation", "trajectory", "sensor")
+FMUS = ("plant", "controller", "controller_gj", "adaptation", "trajectory", "sensor", "target")
 ROBOT_FMUS = ("plant", "controller", "controller_gj")
 #: The Table 4 amplitudes tried, largest first (m); the chapter's is the first.
 AMPLITUDES = (0.3, 0.2, 0.15, 0.1, 0.05)
 
 
 def write(robot: Robot, arranged: Arranged, dist: Path, out: Path) -> tuple[list[Path], float]:
-    """Writes the six FMUs, freefloat.ssp and variants/ into ``out`` (staged in a hidden folder
+    """Writes the seven FMUs, freefloat.ssp and variants/ into ``out`` (staged in a hidden folder
     of it, then moved: the files it already has of these names are replaced); returns the
     files written and the Table 4 amplitude (m)."""
     values = arranged.values
@@ -44,6 +45,9 @@ def write(robot: Robot, arranged: Arranged, dist: Path, out: Path) -> tuple[list
             if name in ROBOT_FMUS:
                 write_fmu(dist / f"{name}.fmu", stage / f"{name}.fmu", values[name],
                           joints=robot.n, descriptions=dist / "descriptions")
+            elif name == "target":  # the capture's target (DESIGN §17), at this robot's hand
+                write_fmu(dist / "target.fmu", stage / "target.fmu",
+                          _target_start(dist, values["trajectory"]))
             elif name in values:
                 write_fmu(dist / f"{name}.fmu", stage / f"{name}.fmu", values[name])
             else:
@@ -63,6 +67,25 @@ def write(robot: Robot, arranged: Arranged, dist: Path, out: Path) -> tuple[list
                 path.replace(target)
                 files.append(target)
     return files, amplitude
+
+
+def _target_start(dist: Path, trajectory: dict[str, float]) -> dict[str, float]:
+    """r0 and quat0 of the target (DESIGN §17): dist/'s target start pose relative to dist/'s
+    end-effector at q0 (its trajectory's p0, quat0), composed onto this robot's (``trajectory``:
+    its p0[k], quat0[k])."""
+    from freefloat.robot.geometry import quaternion_matrix, quaternion_wxyz
+
+    def pose(fmu: Path, p: str, q: str) -> tuple[np.ndarray, np.ndarray]:
+        return start_values(fmu, p), quaternion_matrix(start_values(fmu, q))
+
+    p_ee, r_ee = pose(dist / "trajectory.fmu", "p0", "quat0")
+    p_t, r_t = pose(dist / "target.fmu", "r0", "quat0")
+    p_new = np.array([trajectory[f"p0[{k}]"] for k in (1, 2, 3)])
+    r_new = quaternion_matrix([trajectory[f"quat0[{k}]"] for k in (1, 2, 3, 4)])
+    r0 = p_new + r_new @ r_ee.T @ (p_t - p_ee)  # the pose relative to the hand, kept
+    quat0 = quaternion_wxyz(r_new @ r_ee.T @ r_t)
+    return {**{f"r0[{k}]": float(r0[k - 1]) for k in (1, 2, 3)},
+            **{f"quat0[{k}]": float(quat0[k - 1]) for k in (1, 2, 3, 4)}}
 
 
 def _table() -> Path:

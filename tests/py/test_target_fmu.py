@@ -159,10 +159,11 @@ def test_the_step_size_does_not_change_the_motion(target, unzipped):
         np.testing.assert_allclose(last[name], coarse[name], rtol=0, atol=1e-11, err_msg=name)
 
 
-def test_handle_frame_of_the_defaults_is_the_end_effector_at_q0(target):
+def test_handle_frame_of_the_defaults_is_below_the_end_effector_at_q0(target):
     y = target.start({})
-    # DESIGN §2: p0 and the ee attitude at q0 (six decimals there).
-    np.testing.assert_allclose(y["handle.r"], [-0.507806, -0.536343, 0.624681], atol=2e-6)
+    # DESIGN §2: p0 and the ee attitude at q0 (six decimals there); the capture scenario's
+    # start (DESIGN §17) 0.2 m below it.
+    np.testing.assert_allclose(y["handle.r"], [-0.507806, -0.536343, 0.624681 - 0.2], atol=2e-6)
     np.testing.assert_allclose(y["handle.quat"], [0.192773, -0.116381, -0.232860, 0.946082],
                                atol=2e-6)
     assert not np.any(y["momentum"]) and y["kinetic_energy"] == 0.0

@@ -13,9 +13,11 @@ using S = TargetState;
 
 // The chapter's target (DESIGN §2) with its body frame at its CoM, in the axes of the
 // end-effector at q0: its handle 0.5 m below the CoM along z, so that in the handle frame the
-// CoM is at (0, 0, 0.5) and the inertia is the plant's target.inertia. The initial pose puts
-// the handle on the end-effector at q0 (DESIGN §2 reference values), at rest.
-constexpr std::array<double, 3> kCom0{-0.662800, -0.734212, 1.056913};
+// CoM is at (0, 0, 0.5) and the inertia is the plant's target.inertia. The initial pose is the
+// capture scenario's start (DESIGN §17): the handle 0.2 m below (world z) the end-effector at
+// q0 (DESIGN §2 reference values), at rest; `freefloat fmus` places it the same way relative
+// to another robot's end-effector.
+constexpr std::array<double, 3> kCom0{-0.662800, -0.734212, 0.856913};
 constexpr std::array<double, 4> kQuat0{0.192773, -0.116381, -0.232860, 0.946082};
 
 void declareParameters(ff::fmi::Declarer<S>& d) {
