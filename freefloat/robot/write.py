@@ -1,16 +1,16 @@
 """Stage 5 of a URDF's way (:mod:`freefloat.robot.pipeline`), write: the FMU set and its SSP.
 
-The six FMUs are dist/'s (the same linux64 and win64 binaries and sources/), each that needs
+The FMUs are dist/'s (the same linux64 and win64 binaries and sources/), each that needs
 the robot with a ``resources/parameters.txt`` and its ``modelDescription.xml`` rewritten by
 :mod:`freefloat.robot.fmu_writer`: plant, controller and controller_gj get the robot, of any
 joint count from 6 to 12 (their description is the build's for that count, and the file's
 ``joints`` line makes the binary build the same table at instantiation), the trajectory the
-Table 4 motion; adaptation and sensor are copied as they are. The plant also carries
-``resources/drawing.json``, every URDF link where the replay draws it (DESIGN §14).
-``freefloat.ssp`` and ``variants/`` are then generated from those FMUs by the SSP generator, so
-every parameter set carries the robot's numbers. The Table 4 amplitude is the largest that
-keeps the staged set's run in the workspace, which only a run tells: the trajectory FMU is
-written again with it.
+Table 4 motion, the target (DESIGN §17) its start pose at this robot's hand; adaptation and
+sensor are copied as they are. The plant also carries ``resources/drawing.json``, every URDF
+link where the replay draws it (DESIGN §14). ``freefloat.ssp`` and ``variants/`` are then
+generated from those FMUs by the SSP generator, so every parameter set carries the robot's
+numbers. The Table 4 amplitude is the largest that keeps the staged set's run in the
+workspace, which only a run tells: the trajectory FMU is written again with it.
 """
 
 from __future__ import annotations
@@ -29,7 +29,7 @@ from freefloat.robot.fmu_writer import start_values, write_fmu
 from freefloat.robot.model import Robot
 from freefloat.robot.shapes import drawing_json
 
-FMUS = ("plant", "controller", "controller_gj", "adaptation", "trajectory", "sensor")
+FMUS = ("plant", "controller", "controller_gj", "adaptation", "trajectory", "sensor", "target")
 ROBOT_FMUS = ("plant", "controller", "controller_gj")
 #: The whole robot as the replay draws it, in the plant FMU (freefloat/robot/shapes.py).
 DRAWING = "resources/drawing.json"
@@ -39,7 +39,7 @@ AMPLITUDES = (0.3, 0.2, 0.15, 0.1, 0.05)
 
 def write(robot: Robot, arranged: Arranged, dist: Path, out: Path,
           amplitude: float | None = None) -> tuple[list[Path], float]:
-    """Writes the six FMUs, freefloat.ssp and variants/ into ``out`` (staged in a hidden folder
+    """Writes the seven FMUs, freefloat.ssp and variants/ into ``out`` (staged in a hidden folder
     of it, then moved: the files it already has of these names are replaced); returns the
     files written and the Table 4 amplitude (m): ``amplitude`` if given (``--amplitude``, its
     run checked as each trial's), else the largest of AMPLITUDES that stays in the
@@ -54,6 +54,9 @@ def write(robot: Robot, arranged: Arranged, dist: Path, out: Path,
                 write_fmu(dist / f"{name}.fmu", stage / f"{name}.fmu", values[name],
                           joints=robot.n, descriptions=dist / "descriptions",
                           extra=drawing if name == "plant" else None)
+            elif name == "target":  # the capture's target (DESIGN §17), at this robot's hand
+                write_fmu(dist / "target.fmu", stage / "target.fmu",
+                          _target_start(dist, values["trajectory"]))
             elif name in values:
                 write_fmu(dist / f"{name}.fmu", stage / f"{name}.fmu", values[name])
             else:
@@ -75,6 +78,25 @@ def write(robot: Robot, arranged: Arranged, dist: Path, out: Path,
                 path.replace(target)
                 files.append(target)
     return files, amplitude
+
+
+def _target_start(dist: Path, trajectory: dict[str, float]) -> dict[str, float]:
+    """r0 and quat0 of the target (DESIGN §17): dist/'s target start pose relative to dist/'s
+    end-effector at q0 (its trajectory's p0, quat0), composed onto this robot's (``trajectory``:
+    its p0[k], quat0[k])."""
+    from freefloat.robot.geometry import quaternion_matrix, quaternion_wxyz
+
+    def pose(fmu: Path, p: str, q: str) -> tuple[np.ndarray, np.ndarray]:
+        return start_values(fmu, p), quaternion_matrix(start_values(fmu, q))
+
+    p_ee, r_ee = pose(dist / "trajectory.fmu", "p0", "quat0")
+    p_t, r_t = pose(dist / "target.fmu", "r0", "quat0")
+    p_new = np.array([trajectory[f"p0[{k}]"] for k in (1, 2, 3)])
+    r_new = quaternion_matrix([trajectory[f"quat0[{k}]"] for k in (1, 2, 3, 4)])
+    r0 = p_new + r_new @ r_ee.T @ (p_t - p_ee)  # the pose relative to the hand, kept
+    quat0 = quaternion_wxyz(r_new @ r_ee.T @ r_t)
+    return {**{f"r0[{k}]": float(r0[k - 1]) for k in (1, 2, 3)},
+            **{f"quat0[{k}]": float(quat0[k - 1]) for k in (1, 2, 3, 4)}}
 
 
 def _table() -> Path:
