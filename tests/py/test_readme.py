@@ -122,7 +122,8 @@ def test_the_table4_figures_quoted_are_those_of_the_scenarios_page():
 
 
 def test_the_variants_listed_are_the_archives(freefloat_ssp: Path):
-    listed = re.findall(r"^\| `(\w+)`(?: \(default\))? \|", first_screen(), re.MULTILINE)
+    rows = re.findall(r"^\| (`\w+`(?:, `\w+`)*)(?: \(default\))? \|", first_screen(), re.MULTILINE)
+    listed = [name for row in rows for name in re.findall(r"`(\w+)`", row)]
     with zipfile.ZipFile(freefloat_ssp) as z:
         ssds = {Path(n).stem for n in z.namelist() if n.endswith(".ssd") and "/" not in n}
     assert sorted(listed) == sorted(ssds)
