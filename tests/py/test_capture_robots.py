@@ -27,7 +27,7 @@ def relative_pose(fmu_dir):
 def chapter_set(tmp_path_factory, dist_dir):
     out = tmp_path_factory.mktemp("chapter_capture")
     path, ee, _ = SHIPPED["chapter"]
-    write_fmus(path, ee, out, dist_dir)
+    write_fmus(path, ee, out, dist_dir, base_as_is=True)  # its root is the satellite
     return out
 
 
