@@ -3,7 +3,7 @@
 # that target (.deps/sundials-win64). It runs as part of every build (BUILD_ALWAYS: its own
 # make decides what is out of date) and leaves <build>/win64/binaries/<id>.dll, which
 # freefloat_add_fmu packs as binaries/win64/<id>.dll, and the Wine test harness
-# <build>/win64/tests/fmu_runner/fmu_runner.exe.
+# <build>/win64/tests/fmu_runner/fmu_runner.exe (and fmu_runner3.exe, for FMI 3.0).
 #   FREEFLOAT_WIN64=OFF builds linux64 FMUs only (say so to package without win64 binaries).
 include_guard(GLOBAL)
 include(ExternalProject)
@@ -40,6 +40,6 @@ ExternalProject_Add(freefloat_win64
 # the binaries, the dist/ target that `make table4` builds does not (the cross build's own ALL
 # leaves it out, tests/fmu_runner/CMakeLists.txt).
 add_custom_target(freefloat_win64_runner ALL
-  COMMAND ${CMAKE_COMMAND} --build "${FREEFLOAT_WIN64_BUILD}" --target fmu_runner
+  COMMAND ${CMAKE_COMMAND} --build "${FREEFLOAT_WIN64_BUILD}" --target fmu_runner fmu_runner3
   COMMENT "Building the win64 test harness (tests/fmu_runner) for the Wine tests" VERBATIM)
 add_dependencies(freefloat_win64_runner freefloat_win64)
