@@ -13,7 +13,8 @@
 #   - JOINTS (a robot model, FF_FMI_REGISTER_ROBOT_MODEL): FREEFLOAT_DIST_DIR/descriptions/
 #     <NAME>/<n>/modelDescription.xml and documentation/index.html for an arm of each count n,
 #     which `freefloat fmus` puts into the FMU it writes for a robot of n joints (the binary is
-#     the same; its resources/parameters.txt says n).
+#     the same; its resources/parameters.txt says n); their FMI 3.0 forms in
+#     FREEFLOAT_DIST_DIR/fmi3/descriptions/<NAME>/<n>/ (`freefloat fmus --fmi 3`).
 # Targets: fmu_<NAME>_model (OBJECT), fmu_<NAME> (the .so), fmu_<NAME>_mdgen, fmu_<NAME>_package
 # (part of `all`), and `fmus`, which depends on every FMU. <build>/fmus/manifest.txt lists them.
 include_guard(GLOBAL)
@@ -155,7 +156,7 @@ function(freefloat_add_fmu)
     # The FMI 3.0 form of the same FMU (DESIGN §19, FreeFloatFmu3.cmake).
     set(stage3 "${CMAKE_CURRENT_BINARY_DIR}/${name}.fmi3.d")
     _ff_fmi3_binary(${name} "${stage3}" ${FMU_LIBS})
-    _ff_fmi3_fmu(${name} "${stage3}" LIBS ${FMU_LIBS} DOCS ${FMU_DOCS})
+    _ff_fmi3_fmu(${name} "${stage3}" LIBS ${FMU_LIBS} DOCS ${FMU_DOCS} JOINTS ${FMU_JOINTS})
   else()
     file(APPEND "${FREEFLOAT_FMU_MANIFEST}" "${name} test ${fmu_file}\n")
   endif()

@@ -31,15 +31,28 @@ function(_ff_fmi3_binary name stage)
                       "-Wl,--version-script=${FREEFLOAT_FMI3_EXPORTS}")
 endfunction()
 
-# The FMU: description, sources/, the zip. DOCS as freefloat_add_fmu's.
+# The FMU: description, sources/, the zip. DOCS and JOINTS as freefloat_add_fmu's: for each
+# joint count n of a robot model, FREEFLOAT_DIST_DIR/fmi3/descriptions/<name>/<n>/ (the FMI 3.0
+# modelDescription.xml and documentation/index.html of an arm of n joints, its arrays of
+# dimension n), which `freefloat fmus --fmi 3` puts into the FMU it writes for such a robot.
 function(_ff_fmi3_fmu name stage)
-  cmake_parse_arguments(PARSE_ARGV 2 F3 "" "" "LIBS;DOCS")
+  cmake_parse_arguments(PARSE_ARGV 2 F3 "" "" "LIBS;DOCS;JOINTS")
   set(fmu_file "${FREEFLOAT_DIST_DIR}/fmi3/${name}.fmu")
   add_custom_command(
     OUTPUT "${stage}/modelDescription.xml" "${stage}/documentation/index.html"
     COMMAND fmu_${name}_mdgen --fmi3 "${stage}"
     DEPENDS fmu_${name}_mdgen
     COMMENT "Generating the FMI 3.0 modelDescription.xml of ${name}" VERBATIM)
+  set(joint_descriptions)
+  foreach(n IN LISTS F3_JOINTS)
+    set(dir "${FREEFLOAT_DIST_DIR}/fmi3/descriptions/${name}/${n}")
+    add_custom_command(
+      OUTPUT "${dir}/modelDescription.xml" "${dir}/documentation/index.html"
+      COMMAND fmu_${name}_mdgen --fmi3 "${dir}" --joints ${n}
+      DEPENDS fmu_${name}_mdgen
+      COMMENT "Generating the FMI 3.0 modelDescription.xml of ${name} for ${n} joints" VERBATIM)
+    list(APPEND joint_descriptions "${dir}/modelDescription.xml")
+  endforeach()
   freefloat_fmu_sources_fmi3(${name} "${stage}" fmu_${name}_model ${F3_LIBS})
   set(entries
     "binaries/x86_64-linux/${name}.so=$<TARGET_FILE:fmu3_${name}>"
@@ -65,7 +78,7 @@ function(_ff_fmi3_fmu name stage)
     DEPENDS fmu3_${name} "${stage}/modelDescription.xml" "${stage}/documentation/index.html"
             "${FREEFLOAT_PACKAGE_FMU}" ${deps}
     COMMENT "Packaging ${fmu_file}" VERBATIM)
-  add_custom_target(fmu3_${name}_package ALL DEPENDS "${fmu_file}")
+  add_custom_target(fmu3_${name}_package ALL DEPENDS "${fmu_file}" ${joint_descriptions})
   add_dependencies(fmus fmu3_${name}_package)
   # Every FMI 3.0 FMU of the build with the folder of its unzipped layout (tests/fuzz).
   set_property(GLOBAL APPEND PROPERTY FREEFLOAT_FMI3_FMUS "${name}=${stage}")

@@ -294,6 +294,7 @@ def _fmus_replay(args: argparse.Namespace, w) -> str:
     the q0, amplitude and direction found): it writes the same set again. Numbers as
     --option=VALUE, so that a negative first number is not read as an option."""
     argv = ["freefloat", "fmus", args.urdf, "--ee", args.ee, "--out", args.out]
+    argv += ["--fmi", "3"] if args.fmi == 3 else []
     numbers = [("--ee-xyz", args.ee_xyz), ("--ee-rpy", args.ee_rpy)]
     numbers = [(flag, value) for flag, value in numbers if value is not None]
     if w.satellite is None:
@@ -342,7 +343,8 @@ def fmus(args: argparse.Namespace) -> int:
     w = write_fmus(args.urdf, args.ee, out, DIST_DIR,
                    ee_offset=placement(args.ee_xyz, args.ee_rpy), satellite=satellite,
                    base_as_is=args.base_as_is, q0_deg=args.q0, amplitude=args.amplitude,
-                   direction=args.direction, locks=dict(args.lock), freeze=args.freeze)
+                   direction=args.direction, locks=dict(args.lock), freeze=args.freeze,
+                   fmi=args.fmi)
     for line in w.notices:
         print(f"notice: {line}", file=sys.stderr)
     r = w.robot
@@ -350,6 +352,11 @@ def fmus(args: argparse.Namespace) -> int:
           f"{r.base.mass:g} kg, q0 = ({degrees(w.q0)}) deg, Table 4 amplitude {w.amplitude:g} m")
     print(f"{w.q0_how}; every choice, to run again: {_fmus_replay(args, w)}")
     print(f"wrote {len(w.files)} files to {out}: " + _listing(out, w.files))
+    if args.fmi == 3:
+        print("FMI 3.0 FMUs, no SSP: freefloat.ssp (SSP 1.0) wires FMI 2.0 FMUs only; for it "
+              "(and `freefloat run`), write the set again without --fmi 3"
+              + (f" (the {out / 'freefloat.ssp'} there is of an earlier FMI 2.0 set)"
+                 if (out / "freefloat.ssp").exists() else ""))
     return 0
 
 

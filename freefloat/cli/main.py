@@ -246,6 +246,10 @@ def _fmus_parser(sub) -> None:
                    help="the end-effector link: any link but the root (what hangs off it is "
                         "lumped into it)")
     p.add_argument("--out", required=True, metavar="DIR", help="output directory")
+    p.add_argument("--fmi", type=int, choices=(2, 3), default=2,
+                   help="the FMI version of the FMUs (default 2); 3: their FMI 3.0 forms, "
+                        "arrays of the joint count, and no freefloat.ssp or variants/ (SSP 1.0 "
+                        "wires FMI 2.0 FMUs only)")
     p.add_argument("--ee-xyz", type=_numbers(3), metavar="X,Y,Z",
                    help="end-effector frame origin in the LINK frame (m)")
     p.add_argument("--ee-rpy", type=_numbers(3), metavar="R,P,Y",

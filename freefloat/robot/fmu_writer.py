@@ -9,7 +9,12 @@ description with those start values and the derived GUID, every other byte uncha
 ``documentation/index.html`` with the same start values and GUID). For a robot of n joints the
 description is the one the build wrote for n (``dist/descriptions/<fmu>/<n>/``, by the same
 generator from the same variable table as the FMU's own), and the file's ``joints n`` line makes
-the binary build that table at instantiation. Two
+the binary build that table at instantiation. An FMI 3.0 FMU (dist/fmi3/) is written the same
+way (DESIGN §19): the same parameter file, naming the table of its FMI 2.0 form (the binary
+checks it against that table), its description the build's for n
+(``dist/fmi3/descriptions/<fmu>/<n>/``, the arrays of dimension n), each array's start values
+replaced element by element, and its instantiationToken derived from the description's as the
+GUID is. Two
 functions here mirror the C++ on purpose (a deliberate second copy, tested against the binaries):
 :func:`format_real` (``std::to_chars``, how the description prints a double) and
 :func:`effective_guid` (``effectiveGuid``).
@@ -90,18 +95,26 @@ def parameter_file(model: str, table_guid: str, values: dict[str, float],
 
 _VARIABLE = re.compile(r'(<ScalarVariable\s+name="([^"]*)"[^>]*>\s*<Real\b[^>]*?\sstart=")'
                        r'([^"]*)(")')
-_GUID = re.compile(r'(\sguid=")(\{[0-9a-f-]+\})(")')
+# FMI 3.0: a Float64 variable's start, of a scalar (the tag ends "/>") or of an array (">",
+# then its <Dimension>: the start is the elements' values, space separated).
+_VARIABLE3 = re.compile(r'(<Float64\s+name="([^"]*)"[^>]*?\sstart=")([^"]*)("[^>]*?(/?)>)')
+# The GUID (FMI 2.0) or the instantiationToken (FMI 3.0).
+_GUID = re.compile(r'(\s(?:guid|instantiationToken)=")(\{[0-9a-f-]+\})(")')
 
 
-def _description(xml: bytes, values: dict[str, float], what: str,
-                 joints: int | None) -> tuple[bytes, str, bytes]:
-    """(new modelDescription.xml, table GUID, parameter file) for an FMU's description."""
+def _description(xml: bytes, values: dict[str, float], what: str, joints: int | None,
+                 table_guid: str | None = None) -> tuple[bytes, str, bytes]:
+    """(new modelDescription.xml, table GUID, parameter file) for an FMU's description; for an
+    FMI 3.0 one, ``table_guid`` is its FMI 2.0 form's (which the parameter file names)."""
     text = xml.decode("utf-8")
     guid = _GUID.search(text)
     model = re.search(r'<CoSimulation\s+modelIdentifier="([^"]+)"', text)
     if guid is None or model is None:
         raise FreeFloatError(f"{what}: modelDescription.xml has no guid or modelIdentifier")
-    pfile = parameter_file(model.group(1), guid.group(2), values, joints)
+    fmi3 = 'fmiVersion="3.0"' in text
+    if fmi3 and table_guid is None:
+        raise FreeFloatError(f"{what}: an FMI 3.0 FMU needs the GUID of its FMI 2.0 table")
+    pfile = parameter_file(model.group(1), table_guid if fmi3 else guid.group(2), values, joints)
     left = set(values)
 
     def start(m: re.Match) -> str:
@@ -110,14 +123,23 @@ def _description(xml: bytes, values: dict[str, float], what: str,
             return m.group(0)
         left.discard(name)
         return m.group(1) + format_real(float(values[name])) + m.group(4)
-    text = _VARIABLE.sub(start, text)
+
+    def start3(m: re.Match) -> str:
+        name, parts = m.group(2), m.group(3).split(" ")
+        names = [name] if m.group(5) else [f"{name}[{k}]" for k in range(1, len(parts) + 1)]
+        if not left.intersection(names):
+            return m.group(0)
+        left.difference_update(names)
+        parts = [format_real(float(values[n])) if n in values else p for n, p in zip(names, parts)]
+        return m.group(1) + " ".join(parts) + m.group(4)
+    text = _VARIABLE3.sub(start3, text) if fmi3 else _VARIABLE.sub(start, text)
     if left:
         raise FreeFloatError(f"{what}: no Real parameter or input '{sorted(left)[0]}' with a start "
                              "value "
                              f"(of {len(left)} names not found)")
     text = _GUID.sub(lambda m: m.group(1) + effective_guid(guid.group(2), pfile) + m.group(3),
                      text, count=1)
-    return text.encode("utf-8"), guid.group(2), pfile
+    return text.encode("utf-8"), table_guid if fmi3 else guid.group(2), pfile
 
 
 _ROW = re.compile(r"(<tr><td><code>)([^<]+)(</code></td>(?:<td>[^<]*</td>){4}<td>)([^<]*)(</td>)")
@@ -144,7 +166,7 @@ def _documentation(text: str, values: dict[str, float], guid: str) -> str:
 def write_fmu(source: str | os.PathLike, target: str | os.PathLike,
               values: dict[str, float], joints: int | None = None,
               descriptions: str | os.PathLike | None = None,
-              extra: dict[str, bytes] | None = None) -> str:
+              extra: dict[str, bytes] | None = None, table_guid: str | None = None) -> str:
     """Writes a copy of the FMU ``source`` to ``target`` with the start values ``values``.
 
     Parameters:
@@ -157,8 +179,12 @@ def write_fmu(source: str | os.PathLike, target: str | os.PathLike,
             documentation/index.html), the table the binary builds for that count.
         extra: more files of the archive (name -> bytes) that the binary does not read, e.g.
             the plant's resources/drawing.json for the replay.
+        table_guid: for an FMI 3.0 FMU (of dist/fmi3/), the GUID of its FMI 2.0 form's table
+            for the same joint count (:func:`fmi2_guid`): the parameter file names that table,
+            and the documentation shows the FMI 2.0 form's GUID, as the build's does.
 
-    Returns the new GUID. Raises FreeFloatError naming the FMU and the variable.
+    Returns the new GUID (FMI 3.0: instantiationToken). Raises FreeFloatError naming the FMU
+    and the variable.
     """
     source, target = Path(source), Path(target)
     with zipfile.ZipFile(source) as zin:
@@ -169,8 +195,10 @@ def write_fmu(source: str | os.PathLike, target: str | os.PathLike,
         doc = zin.read(DOCUMENTATION) if DOCUMENTATION in names else None
         if joints is not None:
             xml, doc = _described(source, joints, descriptions)
-        xml, _, pfile = _description(xml, values, source.name, joints)
+        xml, table, pfile = _description(xml, values, source.name, joints, table_guid)
         guid = _GUID.search(xml.decode("utf-8")).group(2)
+        if table_guid is not None:  # FMI 3.0: the documentation is the FMI 2.0 form's
+            guid = effective_guid(table, pfile)
         replaced = {"modelDescription.xml": xml}
         if doc is not None:
             replaced[DOCUMENTATION] = _documentation(doc.decode("utf-8"), values,
@@ -203,6 +231,22 @@ def _described(source: Path, joints: int, descriptions: str | os.PathLike | None
     except FileNotFoundError:
         raise FreeFloatError(f"{folder}: no description of {source.stem} for {joints} joints "
                              "(the build writes 6 to 12: make build)") from None
+
+
+def fmi2_guid(dist: str | os.PathLike, name: str, joints: int | None = None) -> str:
+    """The GUID of FMU ``name``'s FMI 2.0 table in ``dist`` (for a joint count, of the build's
+    description for it): the table the parameter file of its FMI 3.0 form names."""
+    if joints is None:
+        return parse_xml_guid(Path(dist) / f"{name}.fmu")
+    folder = Path(dist) / "descriptions" / name / str(joints)
+    try:
+        m = _GUID.search((folder / "modelDescription.xml").read_text("utf-8"))
+    except FileNotFoundError:
+        raise FreeFloatError(f"{folder}: no description of {name} for {joints} joints "
+                             "(the build writes 6 to 12: make build)") from None
+    if m is None:
+        raise FreeFloatError(f"{folder}/modelDescription.xml: no guid")
+    return m.group(2)
 
 
 def start_values(fmu: str | os.PathLike, name: str):

@@ -79,7 +79,7 @@ def plan(urdf: str | Path, ee: str, dist: str | Path, *, ee_offset: Placement | 
          satellite: Satellite | None = None, base_as_is: bool = False,
          q0_deg: list[float] | None = None, amplitude: float | None = None,
          direction: list[float] | None = None, locks: dict[str, float] | None = None,
-         freeze: Sequence[str] = ()) -> Planned:
+         freeze: Sequence[str] = (), fmi: int = 2) -> Planned:
     """The stages read, tree, mount and arrange of :func:`write_fmus` (same parameters)."""
     dist = Path(dist)
     if base_as_is and satellite is not None:
@@ -91,6 +91,8 @@ def plan(urdf: str | Path, ee: str, dist: str | Path, *, ee_offset: Placement | 
     robot = mount(reduce_tree(model, ee, ee_offset, lock_values(model, locks), freeze),
                   satellite)
     _check_dist(dist, robot.n)
+    if fmi == 3:
+        _check_dist(dist / "fmi3", robot.n)
     arranged = arrange(robot, q0_deg, start_values(dist / "plant.fmu", "target.com"),
                        amplitude=amplitude or CHAPTER_AMPLITUDE,
                        direction=None if direction is None else np.asarray(direction, float))
@@ -101,7 +103,8 @@ def write_fmus(urdf: str | Path, ee: str, out: str | Path, dist: str | Path, *,
                ee_offset: Placement | None = None, satellite: Satellite | None = None,
                base_as_is: bool = False, q0_deg: list[float] | None = None,
                amplitude: float | None = None, direction: list[float] | None = None,
-               locks: dict[str, float] | None = None, freeze: Sequence[str] = ()) -> Written:
+               locks: dict[str, float] | None = None, freeze: Sequence[str] = (),
+               fmi: int = 2) -> Written:
     """Writes the six FMUs, freefloat.ssp and variants/ for the robot of a URDF file.
 
     Parameters:
@@ -117,14 +120,15 @@ def write_fmus(urdf: str | Path, ee: str, out: str | Path, dist: str | Path, *,
             workspace); direction: of the motion (default: base CoM to target CoM);
             locks: joint -> value (deg; m for a prismatic joint) it is locked at (``--lock``);
             freeze: links whose branch is frozen at zero (``--freeze``; today every branch off
-            the chain is).
+            the chain is); fmi: 3 for the FMI 3.0 forms of the six FMUs, without an SSP
+            (:mod:`~freefloat.robot.write`).
 
     Everything is checked before anything is written (UrdfError or FreeFloatError, one line).
     """
     p = plan(urdf, ee, dist, ee_offset=ee_offset, satellite=satellite, base_as_is=base_as_is,
              q0_deg=q0_deg, amplitude=amplitude, direction=direction, locks=locks,
-             freeze=freeze)
-    files, amplitude = write(p.robot, p.arranged, Path(dist), Path(out), amplitude)
+             freeze=freeze, fmi=fmi)
+    files, amplitude = write(p.robot, p.arranged, Path(dist), Path(out), amplitude, fmi)
     t = p.arranged.values["trajectory"]
     c = p.arranged.configuration
     return Written(p.robot, p.arranged.q0, amplitude, files, p.robot.notices, c.q0_deg, c.how,
@@ -139,7 +143,8 @@ def lock_values(model: UrdfModel, locks: dict[str, float] | None) -> dict[str, f
 
 
 def _check_dist(dist: Path, n: int) -> None:
-    """dist/ has the six FMUs and the build's descriptions of the robot FMUs for n joints."""
+    """dist/ (or dist/fmi3/) has the six FMUs and the build's descriptions of the robot FMUs
+    for n joints."""
     missing = [name for name in FMUS if not (dist / f"{name}.fmu").is_file()]
     if missing:
         raise FreeFloatError(f"{dist}: no {missing[0]}.fmu (build dist/ first: make build)")

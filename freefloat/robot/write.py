@@ -11,6 +11,11 @@ Table 4 motion; adaptation and sensor are copied as they are. The plant also car
 every parameter set carries the robot's numbers. The Table 4 amplitude is the largest that
 keeps the staged set's run in the workspace, which only a run tells: the trajectory FMU is
 written again with it.
+
+With ``fmi=3`` the six FMUs written are the FMI 3.0 forms (dist/fmi3/, DESIGN §19) with the
+same start values, parameter files and drawing, their descriptions the build's for the joint
+count (dist/fmi3/descriptions/); the FMI 2.0 set is still staged and run to choose the
+amplitude, but neither it nor an SSP is written: SSP 1.0 wires FMI 2.0 FMUs only.
 """
 
 from __future__ import annotations
@@ -25,7 +30,7 @@ import numpy as np
 
 from freefloat.errors import FreeFloatError, UrdfError
 from freefloat.robot.arrange import Arranged
-from freefloat.robot.fmu_writer import start_values, write_fmu
+from freefloat.robot.fmu_writer import fmi2_guid, start_values, write_fmu
 from freefloat.robot.model import Robot
 from freefloat.robot.shapes import drawing_json
 
@@ -38,12 +43,12 @@ AMPLITUDES = (0.3, 0.2, 0.15, 0.1, 0.05)
 
 
 def write(robot: Robot, arranged: Arranged, dist: Path, out: Path,
-          amplitude: float | None = None) -> tuple[list[Path], float]:
+          amplitude: float | None = None, fmi: int = 2) -> tuple[list[Path], float]:
     """Writes the six FMUs, freefloat.ssp and variants/ into ``out`` (staged in a hidden folder
     of it, then moved: the files it already has of these names are replaced); returns the
     files written and the Table 4 amplitude (m): ``amplitude`` if given (``--amplitude``, its
     run checked as each trial's), else the largest of AMPLITUDES that stays in the
-    workspace."""
+    workspace. ``fmi=3``: the six FMI 3.0 FMUs instead, and no SSP (the module's docstring)."""
     values = arranged.values
     out.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(dir=out, prefix=".fmus-") as tmp:
@@ -64,9 +69,11 @@ def write(robot: Robot, arranged: Arranged, dist: Path, out: Path,
             else (amplitude,)
         amplitude = _amplitude(stage, robot, tried)
         if amplitude != chapter:
-            write_fmu(dist / "trajectory.fmu", stage / "trajectory.fmu",
-                      {**values["trajectory"], "A": amplitude})
+            values = {**values, "trajectory": {**values["trajectory"], "A": amplitude}}
+            write_fmu(dist / "trajectory.fmu", stage / "trajectory.fmu", values["trajectory"])
             _write_ssp(stage)
+        if fmi == 3:
+            stage = _write_fmi3(robot, values, dist, stage / ".fmi3")
         files = []
         for path in sorted(stage.rglob("*")):
             if path.is_file():
@@ -75,6 +82,25 @@ def write(robot: Robot, arranged: Arranged, dist: Path, out: Path,
                 path.replace(target)
                 files.append(target)
     return files, amplitude
+
+
+def _write_fmi3(robot: Robot, values: dict[str, dict[str, float]], dist: Path,
+                stage: Path) -> Path:
+    """The FMI 3.0 forms of the six FMUs, with the FMI 2.0 set's start values, in ``stage``."""
+    stage.mkdir()
+    drawing = {DRAWING: drawing_json(robot.name, robot.drawing)}
+    for name in FMUS:
+        source, target = dist / "fmi3" / f"{name}.fmu", stage / f"{name}.fmu"
+        if name in ROBOT_FMUS:
+            write_fmu(source, target, values[name], joints=robot.n,
+                      descriptions=dist / "fmi3" / "descriptions",
+                      extra=drawing if name == "plant" else None,
+                      table_guid=fmi2_guid(dist, name, robot.n))
+        elif name in values:
+            write_fmu(source, target, values[name], table_guid=fmi2_guid(dist, name))
+        else:
+            shutil.copyfile(source, target)
+    return stage
 
 
 def _table() -> Path:
