@@ -19,8 +19,9 @@ import numpy as np
 import pytest
 from fmi3kit import extract_to, fmi3_manifest
 from fmikit import extract_fmu
-from fmurun import WINE, run, wine_env
+from fmurun import WINE, run, windows_path, wine_env
 from fmurun3 import profiles3
+from robotkit import SHIPPED
 from test_win64_wine import DEFAULT_TOLERANCE, TOLERANCE, dist_names
 
 
@@ -72,3 +73,42 @@ def test_fmi3_win64_binary_under_wine_equals_x86_64_linux(name, runners, build_d
         tol = TOLERANCE.get(p.name, DEFAULT_TOLERANCE)
         assert err.max() <= tol, (f"{p.name}: {p.output_names[j]} at row {k}: Windows "
                                   f"{b[k, j]!r} vs Linux {a[k, j]!r} ({err.max():.3g} > {tol:g})")
+
+
+@pytest.fixture(params=["panda", "ur5"])
+def arm_fmi3_plant(request, shared, dist_dir):
+    """(name, the FMI 2.0 set's folder, the FMI 3.0 set's plant.fmu) of a shipped arm
+    (test_robot_fmi3.py's sets)."""
+    from test_robot_fmi3 import write_arm3
+    name = request.param
+    out2, _ = request.getfixturevalue(f"{name}_set")
+    out3, _ = shared.get("arm3", (name, str(dist_dir)),
+                         lambda: write_arm3(shared.folder / f"{name}_set3", dist_dir, name))
+    return name, out2, out3 / "plant.fmu"
+
+
+def test_arm_fmi3_plant_win64_under_wine_reads_its_resource(arm_fmi3_plant, runners, tmp_path):
+    """The x86_64-windows binary of a robot's FMI 3.0 plant (`freefloat fmus --fmi 3`) finds
+    resources/parameters.txt from a Windows resourcePath (Z:\\...\\resources\\), builds the table
+    of its joint count, and runs the arm as the x86_64-linux binary does (the acceleration-mode
+    profile; the tolerance of test_win64_wine.py's plant in that mode)."""
+    _, native3, wine, env = runners
+    name, out2, fmu3 = arm_fmi3_plant
+    unzipped = extract_to(fmu3, tmp_path / "fmu")
+    _, p = profiles3(out2 / "plant.fmu", fmu3, out2 / "freefloat.ssp")[0]
+    assert p.name == "plant-acceleration", p.name
+    resources = (unzipped / "resources").resolve()
+    p.resources = f"{resources}/"
+    lin_profile = p.write(tmp_path / "linux.txt")
+    p.resources = windows_path(resources) + "\\"
+    win_profile = p.write(tmp_path / "win.txt")
+    so = unzipped / "binaries" / "x86_64-linux" / "plant.so"
+    dll = unzipped / "binaries" / "x86_64-windows" / "plant.dll"
+    lin = run(native3, so, lin_profile, tmp_path / "out.linux")
+    win = run(wine, dll, win_profile, tmp_path / "out.windows", env, wine=True)
+    for r in (lin, win):
+        assert r.stdout.strip().endswith("warnings 0"), r.stderr
+    # the robot's plant (its token holds the file: without it, no instance): n joints
+    assert sum(n.startswith("q[") for n in p.output_names) == SHIPPED[name][2]
+    scale = np.maximum(np.abs(lin.outputs).max(axis=0), 1e-300)
+    assert (np.abs(lin.outputs - win.outputs) / scale).max() <= DEFAULT_TOLERANCE
