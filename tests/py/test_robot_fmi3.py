@@ -20,6 +20,7 @@ the choices of their FMI 2.0 sets (robotkit.write_arm, the README's rows):
 from __future__ import annotations
 
 import re
+import shutil
 import zipfile
 
 import clikit
@@ -32,6 +33,8 @@ from fmpy.validation import validate_fmu
 from fmurun3 import elements
 from robotkit import ARMS, MOUNT, SHIPPED
 
+from freefloat.errors import FreeFloatError
+from freefloat.robot.pipeline import write_fmus
 from freefloat.robot.write import FMUS
 
 JOINT_ARRAYS = ("q", "qd", "tau", "qdd_cmd", "q0", "qd0")
@@ -219,3 +222,20 @@ def test_command_writes_fmi3_and_says_no_ssp(tmp_path):
     md = read_model_description(str(out / "plant.fmu"))
     assert md.fmiVersion == "3.0"
     assert [int(v.start) for v in md.modelVariables if v.name == "robot.joints"] == [6]
+
+
+def test_a_joint_count_without_fmi3_descriptions_is_refused_before_writing(tmp_path, dist_dir):
+    """A dist/ whose FMI 3.0 part lacks the descriptions for the robot's count: one line naming
+    dist/fmi3 and the FMU, nothing written (the FMI 2.0 part is complete)."""
+    dist = tmp_path / "dist"
+    shutil.copytree(dist_dir / "descriptions", dist / "descriptions")
+    shutil.copytree(dist_dir / "fmi3", dist / "fmi3")
+    for name in FMUS:
+        shutil.copyfile(dist_dir / f"{name}.fmu", dist / f"{name}.fmu")
+    shutil.rmtree(dist / "fmi3" / "descriptions" / "plant" / "6")
+    path, ee, _ = SHIPPED["ur5"]
+    with pytest.raises(FreeFloatError, match=r"fmi3: no description of plant.fmu for 6 joints"):
+        write_fmus(path, ee, tmp_path / "out", dist, fmi=3)
+    assert not (tmp_path / "out").exists()
+    write_fmus(path, ee, tmp_path / "out2", dist)  # FMI 2.0 from the same dist/: complete
+    assert (tmp_path / "out2" / "freefloat.ssp").is_file()
