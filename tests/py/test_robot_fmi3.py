@@ -78,7 +78,7 @@ def test_joint_arrays_have_the_robots_joint_count(arm_sets, fmu):
     joints = by_name["robot.joints"]
     assert (joints.type, joints.variability, int(joints.start)) == ("UInt64", "constant", n)
     arrays = [by_name[a] for a in JOINT_ARRAYS if a in by_name]
-    assert by_name.keys() >= {"q", "qd"} if fmu == "plant" else arrays, f"{name} {fmu}"
+    assert len(arrays) >= 3, f"{name} {fmu}: {[v.name for v in arrays]}"
     md2 = {v.name: v for v in read_model_description(str(out2 / f"{fmu}.fmu")).modelVariables}
     for v in arrays:
         assert [d.valueReference for d in v.dimensions] == [joints.valueReference], v.name
