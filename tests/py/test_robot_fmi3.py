@@ -3,6 +3,7 @@ binaries and the build's FMI 3.0 descriptions for the joint count (dist/fmi3/des
 
 For the Panda (7 joints) and the UR5 (6 joints, another count than the build's), written with
 the choices of their FMI 2.0 sets (robotkit.write_arm, the README's rows):
+- the build's FMI 3.0 description of every joint count 6 to 12 is valid, of that count;
 - the set is the six FMI 3.0 FMUs and nothing else (no SSP: SSP 1.0 wires FMI 2.0 FMUs only),
   each valid for fmpy, with the same amplitude and q0 as the FMI 2.0 set;
 - the plant's joint count `robot.joints` is the robot's, and its joint arrays have that length;
@@ -239,3 +240,35 @@ def test_a_joint_count_without_fmi3_descriptions_is_refused_before_writing(tmp_p
     assert not (tmp_path / "out").exists()
     write_fmus(path, ee, tmp_path / "out2", dist)  # FMI 2.0 from the same dist/: complete
     assert (tmp_path / "out2" / "freefloat.ssp").is_file()
+
+
+@pytest.mark.parametrize("fmu", ["plant", "controller", "controller_gj"])
+def test_every_count_has_a_valid_fmi3_description(dist_dir, fmu, tmp_path, monkeypatch):
+    """dist/fmi3/descriptions/<fmu>/<n>/ for n = 6 .. 12: fmpy validates each (the description
+    alone in an archive), robot.joints = n and the joint arrays of that dimension, a token per
+    count; the build's count 7 is dist/fmi3/<fmu>.fmu's own description byte for byte."""
+    from fmpy.validation import validate_fmu
+    from test_robot_joint_counts import COUNTS, _NameParser
+    monkeypatch.setattr("lark.Lark", _NameParser)  # as test_robot_joint_counts: names parsed once
+    tokens = set()
+    for n in COUNTS:
+        folder = dist_dir / "fmi3" / "descriptions" / fmu / str(n)
+        archive = tmp_path / f"{fmu}{n}.fmu"
+        with zipfile.ZipFile(archive, "w") as z:
+            z.write(folder / "modelDescription.xml", "modelDescription.xml")
+        assert validate_fmu(str(archive)) == [], (fmu, n)
+        md = read_model_description(str(archive), validate=False)
+        assert md.fmiVersion == "3.0"
+        tokens.add(md.instantiationToken)
+        by_name = {v.name: v for v in md.modelVariables}
+        joints = by_name["robot.joints"]
+        assert (joints.type, joints.variability, int(joints.start)) == ("UInt64", "constant", n)
+        assert [d.valueReference for d in by_name["q"].dimensions] == [joints.valueReference]
+        starts = [v for a, v in by_name.items() if a in JOINT_ARRAYS and v.start is not None]
+        assert all(len(str(v.start).split()) == n for v in starts), (fmu, n)
+    assert len(tokens) == len(COUNTS)
+    with zipfile.ZipFile(dist_dir / "fmi3" / f"{fmu}.fmu") as z:
+        own = dist_dir / "fmi3" / "descriptions" / fmu / "7"
+        assert (own / "modelDescription.xml").read_bytes() == z.read("modelDescription.xml")
+        assert (own / "documentation" / "index.html").read_bytes() == z.read(
+            "documentation/index.html")
