@@ -5,7 +5,8 @@ add_library(freefloat_plant_core STATIC
   src/plant_dynamics.cpp
   src/cvode_integrator.cpp
   src/erk_integrator.cpp
-  src/plant_checks.cpp)
+  src/plant_checks.cpp
+  src/capture.cpp)
 set_target_properties(freefloat_plant_core PROPERTIES
   POSITION_INDEPENDENT_CODE ON CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
 target_include_directories(freefloat_plant_core
@@ -13,7 +14,7 @@ target_include_directories(freefloat_plant_core
 target_link_libraries(freefloat_plant_core PUBLIC freefloat_dynamics FreeFloat::fmi FreeFloat::cvode)
 
 freefloat_add_fmu(NAME plant
-  SOURCES src/plant_model.cpp src/plant_description.cpp src/plant_me.cpp
+  SOURCES src/plant_model.cpp src/plant_description.cpp src/plant_me.cpp src/plant_capture.cpp
   LIBS freefloat_plant_core FreeFloat::robot_fmi
   DOCS README.md
   JOINTS 6 7 8 9 10 11 12)

@@ -58,7 +58,7 @@ def _replace_option(p: argparse.ArgumentParser) -> None:
     p.add_argument("--replace", action="append", default=[], type=_replacement,
                    metavar="COMPONENT=FILE",
                    help="run a user's FMI 2.0 co-simulation FMU in place of a component, e.g. "
-                        "controller=my.fmu (repeatable; README 'Your own FMU')")
+                        "controller=my.fmu (repeatable; docs/own-fmu.md)")
 
 
 def _isolate_options(p: argparse.ArgumentParser) -> None:
@@ -206,6 +206,7 @@ def _build_parser() -> argparse.ArgumentParser:
                          "ranges from 0 (e.g. 0,3,10-12)")
     sw.add_argument("--no-progress", action="store_true", help="no progress bar")
     _fmus_parser(sub)
+    _capture_parser(sub)
     return parser
 
 
@@ -238,14 +239,18 @@ def _lock(text: str) -> tuple[str, float]:
 def _fmus_parser(sub) -> None:
     p = sub.add_parser("fmus", help="the FMU set and SSP for a robot of a URDF file",
                        description="Write plant.fmu, controller.fmu, controller_gj.fmu, "
-                                   "adaptation.fmu, trajectory.fmu, sensor.fmu, freefloat.ssp "
-                                   "and variants/ for the robot of a URDF file (the shipped "
-                                   "binaries; no compiler).")
+                                   "adaptation.fmu, trajectory.fmu, sensor.fmu, target.fmu, "
+                                   "freefloat.ssp and variants/ for the robot of a URDF file "
+                                   "(the shipped binaries; no compiler).")
     p.add_argument("urdf", help="the URDF file, e.g. robots/chapter.urdf")
     p.add_argument("--ee", required=True, metavar="LINK",
                    help="the end-effector link: any link but the root (what hangs off it is "
                         "lumped into it)")
     p.add_argument("--out", required=True, metavar="DIR", help="output directory")
+    p.add_argument("--fmi", type=int, choices=(2, 3), default=2,
+                   help="the FMI version of the FMUs (default 2); 3: their FMI 3.0 forms, "
+                        "arrays of the joint count, and no freefloat.ssp or variants/ (SSP 1.0 "
+                        "wires FMI 2.0 FMUs only)")
     p.add_argument("--ee-xyz", type=_numbers(3), metavar="X,Y,Z",
                    help="end-effector frame origin in the LINK frame (m)")
     p.add_argument("--ee-rpy", type=_numbers(3), metavar="R,P,Y",
@@ -290,13 +295,38 @@ def _fmus_parser(sub) -> None:
                            "and inertia are the base's), e.g. robots/chapter.urdf")
 
 
+def _capture_parser(sub) -> None:
+    p = sub.add_parser("capture", help="the capture: approach, grasp and adaptation (DESIGN §17)",
+                       description="Run the capture scenario (scenarios/capture.json) with the "
+                                   "composite law (variant Capture) and without adaptation "
+                                   "(CaptureNoAdaptation); print per law the capture time, the "
+                                   "impulse, the base's peak angular rate and the position RMS "
+                                   "error after the grasp; write capture.json, capture.md, CSVs "
+                                   "and PNGs.")
+    p.add_argument("--ssp", default=str(DIST_DIR / "freefloat.ssp"),
+                   help="the archive (default: dist/freefloat.ssp of this checkout)")
+    p.add_argument("--stop", type=_positive, metavar="T",
+                   help="stop time in s (default: the scenario's end)")
+    p.add_argument("--step", type=_positive, metavar="H",
+                   help="communication step in s (default: the FMUs' DefaultExperiment)")
+    p.add_argument("--set", action="append", default=[], metavar="COMPONENT.VARIABLE=VALUE",
+                   help="override a parameter of a component in both runs (repeatable)")
+    p.add_argument("--out", default="out/capture", metavar="DIR",
+                   help="output directory (default out/capture)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    _view_options(p)
+
+
 def _dispatch(name: str) -> Callable[[argparse.Namespace], int]:
+    if name == "capture":  # a module of its own (freefloat/cli/capture.py)
+        from freefloat.cli.capture import capture
+        return capture
     from freefloat.cli import commands  # heavy imports (numpy, matplotlib) only when needed
     return getattr(commands, name)
 
 
 COMMANDS: dict[str, str] = {"run": "run", "table4": "table4", "sweep": "sweep", "view": "view",
-                            "check": "check", "fmus": "fmus"}
+                            "check": "check", "fmus": "fmus", "capture": "capture"}
 
 
 def _subparser(parser: argparse.ArgumentParser, command: str) -> argparse.ArgumentParser:

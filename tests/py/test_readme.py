@@ -62,7 +62,7 @@ def user_dir(tmp_path: Path, dist_dir: Path, freefloat_ssp: Path) -> Path:
 def test_the_first_screen_holds_what_a_new_user_needs():
     text = first_screen()
     assert text.startswith("# FreeFloat\n")
-    assert "FMI 2.0 co-simulation FMUs" in text and "SSP" in text
+    assert "FMI 2.0 and 3.0 co-simulation" in text and "SSP" in text
     assert "](docs/replay_table4.png)" in text, "the first screen shows the replay's picture"
     commands = shell_commands(text)
     assert ["make", "table4"] in commands and ["make", "test"] in commands
@@ -122,7 +122,8 @@ def test_the_table4_figures_quoted_are_those_of_the_scenarios_page():
 
 
 def test_the_variants_listed_are_the_archives(freefloat_ssp: Path):
-    listed = re.findall(r"^\| `(\w+)`(?: \(default\))? \|", first_screen(), re.MULTILINE)
+    rows = re.findall(r"^\| (`\w+`(?:, `\w+`)*)(?: \(default\))? \|", first_screen(), re.MULTILINE)
+    listed = [name for row in rows for name in re.findall(r"`(\w+)`", row)]
     with zipfile.ZipFile(freefloat_ssp) as z:
         ssds = {Path(n).stem for n in z.namelist() if n.endswith(".ssd") and "/" not in n}
     assert sorted(listed) == sorted(ssds)

@@ -44,6 +44,24 @@ struct PlantState {
   double effort[kMaxJoints];
   double lower[kMaxJoints];
   double upper[kMaxJoints];
+  // ---- capture (DESIGN §17): parameters, inputs and what a capture leaves
+  int capture = 0;  ///< Boolean: start with an empty hand, grasp the target on command
+  double captureTolR = 0.0, captureTolAngle = 0.0, captureTolV = 0.0;
+  /// Boolean in meaning (> 0.5: true), Real in type: masters that transfer only Real values
+  /// (ours, DESIGN §8) connect them. Likewise `captured` (0 or 1).
+  double grasp = 0.0;
+  double handleR[3];
+  double handleQuat[4];
+  double handleTwist[6];
+  double captured = 0.0;
+  int graspBefore = 0;         ///< grasp at the last step: a refused command is counted once
+  double captureMisses = 0.0;  ///< a count, Real so that the masters record it
+  double captureTime = 0.0;
+  double captureImpulse[6];
+  double eeMhR[9];  ///< handle in the end-effector frame at the capture (column-major R)
+  double eeMhP[3];
+  double payloadPi[10];  ///< the target about the ee origin, ee axes, after the capture
+  double heldR[3], heldQuat[4], heldTwist[6];  ///< outputs: the held handle, world
   // ---- inputs
   double qddCmd[kMaxJoints];
   double tau[kMaxJoints];
