@@ -297,13 +297,12 @@ def _fmus_parser(sub) -> None:
 
 def _capture_parser(sub) -> None:
     p = sub.add_parser("capture", help="the capture: approach, grasp and adaptation (DESIGN §17)",
-                       description="Run the capture scenario (scenarios/capture.json) with the "
-                                   "composite law (variant Capture) and without adaptation "
-                                   "(CaptureNoAdaptation); print per law the capture time, the "
-                                   "impulse, the base's peak angular rate and the position RMS "
-                                   "error after the grasp; write capture.json, capture.md, CSVs "
-                                   "and PNGs.")
-    p.add_argument("--ssp", default=str(DIST_DIR / "freefloat.ssp"),
+                       description="Run scenarios/capture.json with the composite law "
+                                   "(Capture) and without adaptation (CaptureNoAdaptation); print "
+                                   "per law the capture time, the impulse, the base's peak angular "
+                                   "rate and the position RMS error after the grasp; write "
+                                   "capture.json, capture.md, CSVs and PNGs.")
+    p.add_argument("--ssp", default=SSP,
                    help="the archive (default: dist/freefloat.ssp of this checkout)")
     p.add_argument("--stop", type=_positive, metavar="T",
                    help="stop time in s (default: the scenario's end)")
@@ -311,8 +310,7 @@ def _capture_parser(sub) -> None:
                    help="communication step in s (default: the FMUs' DefaultExperiment)")
     p.add_argument("--set", action="append", default=[], metavar="COMPONENT.VARIABLE=VALUE",
                    help="override a parameter of a component in both runs (repeatable)")
-    p.add_argument("--out", default="out/capture", metavar="DIR",
-                   help="output directory (default out/capture)")
+    p.add_argument("--out", default="out/capture", metavar="DIR", help="output dir (%(default)s)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     _view_options(p)
 

@@ -84,7 +84,7 @@ def ssd(sys_: System, variant: str) -> ET.ElementTree:
     connections = _whole(fmus, v, f"variant {variant}")
     wired = {end for _, end in connections}
     used: set[str] = set()
-    for comp in sys_.components:
+    for comp in v.components:  # the system's and the variant's own (DESIGN §17: the target)
         fmu = fmus[v.fmus[comp]]
         el = ET.SubElement(elements_el, _q(SSD, "Component"), name=comp,
                            source=f"resources/{fmu.name}.fmu", description=fmu.description,

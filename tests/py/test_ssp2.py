@@ -64,7 +64,8 @@ def test_every_document_is_valid_ssp2(ssp2):
             assert root.get("version") == "2.0", n
             assert schemas[n[-4:]].validate(root), (n, schemas[n[-4:]].error_log)
             checked += 1
-    assert checked == 14  # 5 variants, 9 sets
+    # every variant and set of the FMI 2.0 archive (the test above: the same names)
+    assert checked == sum(n[-4:] in schemas for n in _names(ssp2)) >= 14
     # the schema can fail: an SSP 2.0 Dimension without its size attribute's type
     root = _xml(ssp2, "SystemStructure.ssd")
     root.find(".//ssc:Dimension", SSD_NS).set("size", "seven")
@@ -272,5 +273,19 @@ def test_realistic_sensing_binds_the_same_values_from_either_archive(ssp2, freef
                  progress=False)
     b = simulate(ssp2, "CompositeFiltered", stop=0.3, overrides=over, record=RECORD,
                  progress=False)
+    for name in a.names:
+        assert np.array_equal(a.column(name), b.column(name)), name
+
+
+def test_the_capture_from_the_ssp2_archive_is_the_fmi2_archives(ssp2, freefloat_ssp):
+    """The Capture variant (six FMUs, the target among them, DESIGN §17) through the grasp
+    (about 10.5 s in the scenario): the FMI 3.0 FMUs give the FMI 2.0 forms' values bit for bit
+    and the master moves the same values in the same order, so the capture happens at the same
+    point with the same impulse."""
+    record = RECORD + ["plant.captured", "plant.capture.time", "plant.capture.impulse"]
+    a = simulate(freefloat_ssp, "Capture", stop=11.0, record=record, progress=False)
+    b = simulate(ssp2, "Capture", stop=11.0, record=record, progress=False)
+    assert a.names == b.names
+    assert a.column("plant.captured")[-1] == 1.0, "the scenario captures before 11 s"
     for name in a.names:
         assert np.array_equal(a.column(name), b.column(name)), name
