@@ -33,3 +33,33 @@ import os as _os
 # wall time); a study runs one process per core and would pay it in every one.
 for _name in ("OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     _os.environ.setdefault(_name, "1")
+
+
+def _import_fmpy() -> None:
+    """fmpy, imported once here without its one subprocess: on Linux it finds the C library
+    (for calloc and free) with ctypes.util.find_library("c"), which runs `/sbin/ldconfig -p`
+    and reads its output (10-25 ms of every run's start, and a process). With glibc that
+    library is libc.so.6, the one this process already runs on; elsewhere fmpy looks as it
+    does. Without fmpy (the build's system Python) nothing is imported."""
+    import sys
+
+    if "fmpy" in sys.modules or not sys.platform.startswith("linux"):
+        return
+    try:
+        glibc = bool(_os.confstr("CS_GNU_LIBC_VERSION"))
+    except (ValueError, OSError):
+        glibc = False
+    import ctypes.util
+
+    find = ctypes.util.find_library
+    if glibc:
+        ctypes.util.find_library = lambda name: "libc.so.6" if name == "c" else find(name)
+    try:
+        import fmpy  # noqa: F401
+    except ImportError:
+        pass
+    finally:
+        ctypes.util.find_library = find
+
+
+_import_fmpy()

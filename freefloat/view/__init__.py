@@ -16,9 +16,27 @@ tests/py/test_layout.py): `freefloat view` and `--view` call into this package, 
 way round.
 """
 
-from freefloat.view.frames import REPLAY_RECORD, RunFrames, sample_run
-from freefloat.view.page import write_replay
-from freefloat.view.robot import RobotModel, TargetBody
+from importlib import import_module
+
+#: The package's names -> the module that defines them, imported when first asked for (PEP
+#: 562): `freefloat run` writes its parameters file with results.py and needs neither the
+#: page nor the robot model (nor the robot reader they import).
+_LAZY = {"REPLAY_RECORD": "freefloat.view.frames", "RunFrames": "freefloat.view.frames",
+         "sample_run": "freefloat.view.frames", "write_replay": "freefloat.view.page",
+         "RobotModel": "freefloat.view.robot", "TargetBody": "freefloat.view.robot"}
 
 __all__ = ["REPLAY_RECORD", "RobotModel", "RunFrames", "TargetBody", "sample_run",
            "write_replay"]
+
+
+def __getattr__(name: str) -> object:
+    """A name of _LAZY, imported from its module the first time it is asked for."""
+    if name not in _LAZY:
+        raise AttributeError(f"module 'freefloat.view' has no attribute '{name}'")
+    value = getattr(import_module(_LAZY[name]), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_LAZY))

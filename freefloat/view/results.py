@@ -11,14 +11,17 @@ from __future__ import annotations
 import json
 import re
 from pathlib import Path
-from typing import Mapping, Sequence
+from typing import TYPE_CHECKING, Mapping, Sequence
 
 import numpy as np
 
 from freefloat.errors import ViewError
 from freefloat.view.frames import DEFAULT_RATE, PLANT, sample_run
-from freefloat.view.page import write_replay
-from freefloat.view.robot import RobotModel
+
+if TYPE_CHECKING:
+    from freefloat.view.robot import RobotModel
+# The page and the robot model (the robot reader's geometry) are imported by the functions
+# that draw: `freefloat run` imports this module for write_parameters alone, after its loop.
 
 _RESULT = re.compile(r"^result(?:_(?P<name>.+))?\.(?P<ext>csv|parquet)$")
 
@@ -83,6 +86,8 @@ def find_results(folder: Path) -> dict[str | None, Path]:
 def robot_of(parameters: Mapping[str, float] | None, ssp: str | Path | None,
              where: str) -> RobotModel:
     """The robot from a run's parameters, else from the archive's plant start values."""
+    from freefloat.view.robot import RobotModel
+
     if parameters:
         return RobotModel.from_parameters(parameters, PLANT, where)
     if ssp is None or not Path(ssp).is_file():
@@ -103,6 +108,8 @@ def view_directory(folder: str | Path, ssp: str | Path | None = None,
                    rate: float = DEFAULT_RATE, out: str | Path | None = None) -> Path:
     """Writes folder/replay.html (or `out`) from the result files in `folder`: every run in it
     (the Table 4 laws side by side), drawn with its own parameters where they were saved."""
+    from freefloat.view.page import write_replay
+
     folder = Path(folder)
     if not folder.is_dir():
         raise ViewError(f"{folder}: not a result directory")
@@ -133,6 +140,9 @@ def view_results(out: str | Path, results: Mapping[str, object], rate: float = D
                  title: str = "FreeFloat replay", labels: Sequence[str] | None = None) -> Path:
     """Writes out/replay.html of runs just made: name -> SimulationResult, drawn with the first
     run's parameters."""
+    from freefloat.view.page import write_replay
+    from freefloat.view.robot import RobotModel
+
     names = list(results)
     first = results[names[0]]
     robot = RobotModel.from_parameters(first.parameters, PLANT)

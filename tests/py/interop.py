@@ -126,7 +126,7 @@ def run_libcosim(ssp: str | Path, variant: str, stop: float, step: float,
     from libcosimpy.CosimObserver import CosimObserver
     log_output_level(CosimLogLevel.ERROR)
     n = round(stop / step)
-    with SspArchive(ssp) as archive:
+    with SspArchive(ssp, write_fmus=True) as archive:  # libcosim reads the FMU files
         name = variant if variant.endswith(".ssd") else variant + ".ssd"
         ssd = archive.file(name, f"libcosim: variant '{variant}'")
         ex = CosimExecution.from_ssp_file(str(ssd), step_size=round(step * 1e9))

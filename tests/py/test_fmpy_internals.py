@@ -96,3 +96,31 @@ def test_bound_parameters_carry_name_type_value_and_unit(ssd_and_system):
             assert got == expected, pb.source
             checked += len(got)
     assert checked > 100  # the robot set alone has 128
+
+
+def test_the_engine_imports_fmpy_without_ldconfig_and_with_the_same_c_library():
+    """freefloat.cosim imports fmpy with ctypes.util.find_library("c") answered without
+    running /sbin/ldconfig (a process at every run's start): no process is started, and the C
+    library fmpy allocates with is the one find_library itself names."""
+    import os
+    import subprocess
+    import sys
+
+    if not os.confstr("CS_GNU_LIBC_VERSION"):
+        pytest.skip("not glibc: fmpy looks for the C library itself")
+    code = ("import subprocess, sys\n"
+            "started = []\n"
+            "popen = subprocess.Popen.__init__\n"
+            "def record(self, args, *a, **k):\n"
+            "    started.append(args)\n"
+            "    popen(self, args, *a, **k)\n"
+            "subprocess.Popen.__init__ = record\n"
+            "import freefloat.cosim, fmpy\n"
+            "print(started, fmpy.libc._name)\n"
+            "import ctypes.util\n"
+            "print(ctypes.util.find_library('c'), len(started) > 0)\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         cwd=ROOT, check=True).stdout.split("\n")
+    assert out[0] == "[] libc.so.6", out
+    # find_library, asked afterwards, does start ldconfig (the recorder works) and names it
+    assert out[1] == "libc.so.6 True", out

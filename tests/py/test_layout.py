@@ -145,6 +145,18 @@ def test_the_build_time_modules_import_no_engine(module):
     assert _fresh(code) == "[]"
 
 
+def test_the_run_command_imports_nothing_of_the_replay_it_does_not_draw():
+    """`freefloat run` writes parameters.json with freefloat.view.results; without --view it
+    needs neither the page, the robot model nor the robot reader they import (their import
+    is part of every run's start)."""
+    code = ("import sys, freefloat.view.results, freefloat.cli.commands\n"
+            "print(sorted(m for m in sys.modules if m.startswith(('freefloat.robot', "
+            "'freefloat.view.page', 'freefloat.view.robot', 'matplotlib'))))\n"
+            "from freefloat.view import RobotModel\n"
+            "print('freefloat.view.robot' in sys.modules)")
+    assert _fresh(code).splitlines() == ["[]", "True"]
+
+
 def test_the_engine_is_folders_and_each_folder_imports_only_those_before_it():
     cosim = PACKAGE / "cosim"
     folders = {p.name for p in cosim.iterdir() if (p / "__init__.py").exists()}

@@ -3,6 +3,7 @@ directory (and the temporary directory is removed again)."""
 
 from __future__ import annotations
 
+import io
 import stat
 import zipfile
 from pathlib import Path
@@ -112,7 +113,7 @@ def test_size_lie_is_stopped(tmp_path: Path, work: Path):
 
 def safe_extract_with(zf: zipfile.ZipFile, infos, dest: Path) -> None:
     # Same code path as safe_extract, with headers we altered in memory.
-    from freefloat.cosim.loading.archive import _write_entry
+    from freefloat.cosim.loading.unzip import _write_entry
     for info in infos:
         _write_entry(zf, Path("h.ssp"), dest.resolve(), info, info.filename)
 
@@ -215,6 +216,28 @@ def test_master_extracts_what_running_needs(freefloat_ssp: Path):
             plats = {p.name for p in (c.unzipdir / "binaries").iterdir()}
             assert names <= {"modelDescription.xml", "binaries", "resources"}, c.name
             assert plats == {fmpy.platform}, c.name
-            with zipfile.ZipFile(c.fmu_file if Path(c.fmu_file).is_absolute()
-                                 else m.archive.dir / c.fmu_file) as zf:
+            with zipfile.ZipFile(freefloat_ssp) as ssp, \
+                    zipfile.ZipFile(io.BytesIO(ssp.read(c.fmu_file))) as zf:
                 assert any(n.startswith("sources/") for n in zf.namelist())
+
+
+def test_the_archive_writes_its_documents_and_the_variants_fmus_only(freefloat_ssp: Path):
+    """The archive holds the FMUs of every variant as zips: a run writes none of those zips,
+    and extracts the FMUs of its own components only (SystemStructure runs no controller_gj),
+    each once (one directory with one model description per component)."""
+    with zipfile.ZipFile(freefloat_ssp) as zf:
+        names = [n for n in zf.namelist() if not n.endswith("/")]
+    fmus = {n for n in names if n.endswith(".fmu")}
+    assert "resources/controller_gj.fmu" in fmus
+    with Master(freefloat_ssp, "SystemStructure") as m:
+        root = m.archive.dir
+        written = {p.relative_to(root).as_posix() for p in root.rglob("*") if p.is_file()}
+        assert {n for n in names if n not in fmus} <= written  # the .ssd and .ssv files
+        assert not any(w.endswith(".fmu") for w in written)
+        used = {c.fmu_file for c in m.system.components.values()}
+        assert "resources/controller_gj.fmu" not in used and used < fmus
+        descriptions = sorted(root.rglob("modelDescription.xml"))
+        assert sorted(c.unzipdir / "modelDescription.xml"
+                      for c in m.system.components.values()) == descriptions
+        r = m.run(stop=0.01)
+    assert r.steps == 10 and not root.exists()

@@ -1,11 +1,13 @@
 """Stage 1 of loading a run: open the archive safely.
 
 An SSP or FMU comes from somewhere else: it is checked completely before a single byte is
-written, and XML is parsed without DTDs, entity expansion or network access. Everything of a
-run that touches the archive's bytes happens here (`open_variant`): the SSP extracted, the
-variant's .ssd and the .ssv sets it binds parsed and checked against the SSP 1.0 schemas, and
-each component's FMU extracted (only what running needs) with its modelDescription.xml
-checked. The next stage (ssp.py) reads the system description from what this one hands on.
+written (unzip.py, whose safe_extract this module hands on), and XML is parsed without DTDs,
+entity expansion or network access. Everything of a run that touches the archive's bytes
+happens here (`open_variant`): the SSP's documents extracted (its FMUs are read from it when
+a component runs one), the variant's .ssd and the .ssv sets it binds parsed and checked
+against the SSP 1.0 schemas, and each component's FMU extracted (only what running needs)
+with its modelDescription.xml checked. The next stage (ssp.py) reads the system description
+from what this one hands on.
 """
 
 from __future__ import annotations
@@ -13,7 +15,6 @@ from __future__ import annotations
 import os
 import posixpath
 import shutil
-import stat
 import tempfile
 import zipfile
 import zlib
@@ -25,138 +26,10 @@ from typing import Callable
 import fmpy
 from lxml import etree
 
+from freefloat.cosim.loading.unzip import entry_name, safe_extract
 from freefloat.errors import ArchiveError, SspError
 
-# Limits far above any legitimate FreeFloat archive (the SSP is ~10 MB) and far below what a
-# zip bomb expands to.
-MAX_ENTRIES = 10_000
-MAX_TOTAL_BYTES = 2 << 30
-# Deflate compresses an FMU binary ~3:1 and XML ~10-20:1; 100:1 or more is what a bomb (a
-# run of zeros, ~1000:1) claims. Entries below the floor may compress as they like. The whole
-# content may not exceed what the archive's own size makes plausible either.
-MAX_RATIO = 100
-RATIO_FLOOR_BYTES = 1 << 20
 MAX_XML_BYTES = 64 << 20
-_CHUNK = 1 << 20
-
-
-def _check_name(archive: Path, name: str) -> str:
-    """Returns the normalized relative path of an entry, or raises naming the entry."""
-    def bad(why: str) -> ArchiveError:
-        return ArchiveError(f"{archive.name}: entry '{name}' {why}; nothing was extracted")
-
-    if not name or "\x00" in name:
-        raise bad("has an empty or NUL-containing name")
-    if "\\" in name:
-        raise bad("contains a backslash (a Windows path separator)")
-    if name.startswith("/") or (len(name) > 1 and name[1] == ":"):
-        raise bad("is an absolute path")
-    parts = [p for p in name.split("/") if p not in ("", ".")]
-    if ".." in parts:
-        raise bad("leaves the extraction directory ('..')")
-    if not parts:
-        raise bad("has no file name")
-    return posixpath.join(*parts)
-
-
-def _check_entry(archive: Path, info: zipfile.ZipInfo) -> str:
-    rel = _check_name(archive, info.filename)
-    mode = info.external_attr >> 16
-    if stat.S_ISLNK(mode):
-        raise ArchiveError(f"{archive.name}: entry '{info.filename}' is a symbolic link; "
-                           "nothing was extracted")
-    # Type bits 0 (archivers that store permissions only) count as a regular file.
-    if stat.S_IFMT(mode) not in (0, stat.S_IFREG, stat.S_IFDIR):
-        raise ArchiveError(f"{archive.name}: entry '{info.filename}' is not a regular file "
-                           f"(mode {oct(mode)}); nothing was extracted")
-    if info.flag_bits & 0x1:
-        raise ArchiveError(f"{archive.name}: entry '{info.filename}' is encrypted")
-    return rel
-
-
-def safe_extract(archive: str | os.PathLike, dest: str | os.PathLike,
-                 only: Callable[[str], bool] | None = None) -> list[Path]:
-    """Extracts a zip archive into the directory dest after checking every entry.
-
-    Rejected, before anything is written: absolute paths, '..' components, backslashes,
-    symbolic links and other non-regular entries, duplicate names, encrypted entries, more
-    than MAX_ENTRIES entries, an entry above RATIO_FLOOR_BYTES that claims more than
-    MAX_RATIO times its compressed size, and more content in all than MAX_RATIO times the
-    archive's size (plus RATIO_FLOOR_BYTES) or MAX_TOTAL_BYTES.
-
-    Parameters:
-        archive: path of the zip file (.ssp or .fmu).
-        dest: an existing directory, normally a fresh temporary one.
-        only: if given, only the entries whose normalized path it accepts are written (every
-            entry is checked all the same).
-
-    Returns the extracted regular files.
-    """
-    archive, dest = Path(archive), Path(dest).resolve()
-    try:
-        zf = zipfile.ZipFile(archive)
-    except (zipfile.BadZipFile, OSError) as e:
-        raise ArchiveError(f"{archive.name}: not a readable zip archive ({e})") from None
-    with zf:
-        infos = zf.infolist()
-        if len(infos) > MAX_ENTRIES:
-            raise ArchiveError(f"{archive.name}: {len(infos)} entries (limit {MAX_ENTRIES})")
-        plan, seen, total = [], set(), 0
-        limit = min(MAX_TOTAL_BYTES, MAX_RATIO * archive.stat().st_size + RATIO_FLOOR_BYTES)
-        for info in infos:
-            rel = _check_entry(archive, info)
-            if rel in seen:
-                raise ArchiveError(f"{archive.name}: entry '{info.filename}' appears twice; "
-                                   "nothing was extracted")
-            seen.add(rel)
-            _check_ratio(archive, info)
-            total += info.file_size
-            if total > limit:
-                raise ArchiveError(f"{archive.name}: its entries claim more than {limit} bytes "
-                                   f"(at most {MAX_RATIO}x the archive's size, 2 GiB in all) at "
-                                   f"'{info.filename}'; nothing was extracted")
-            if only is None or only(rel):
-                plan.append((info, rel))
-        return [p for p in (_write_entry(zf, archive, dest, info, rel) for info, rel in plan)
-                if p is not None]
-
-
-def _check_ratio(archive: Path, info: zipfile.ZipInfo) -> None:
-    """Refuses an entry whose claimed size is implausible for its compressed size."""
-    if info.file_size <= RATIO_FLOOR_BYTES:
-        return
-    ratio = info.file_size / max(info.compress_size, 1)
-    if ratio > MAX_RATIO:
-        raise ArchiveError(f"{archive.name}: entry '{info.filename}' claims {info.file_size} "
-                           f"bytes from {info.compress_size} compressed (ratio {ratio:.0f}:1, "
-                           f"limit {MAX_RATIO}:1); nothing was extracted")
-
-
-def _write_entry(zf: zipfile.ZipFile, archive: Path, dest: Path, info: zipfile.ZipInfo,
-                 rel: str) -> Path | None:
-    target = dest / rel
-    # The names were checked above; this guards against anything already inside dest.
-    if not target.resolve().is_relative_to(dest):
-        raise ArchiveError(f"{archive.name}: entry '{info.filename}' resolves outside the "
-                           "extraction directory")
-    if info.is_dir():
-        target.mkdir(parents=True, exist_ok=True)
-        return None
-    target.parent.mkdir(parents=True, exist_ok=True)
-    flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_NOFOLLOW", 0)
-    fd = os.open(target, flags, 0o755 if info.external_attr >> 16 & 0o111 else 0o644)
-    written = 0
-    try:
-        with os.fdopen(fd, "wb") as out, zf.open(info) as src:
-            while chunk := src.read(_CHUNK):
-                written += len(chunk)
-                if written > info.file_size:  # the header lied: stop a bomb early
-                    raise ArchiveError(f"{archive.name}: entry '{info.filename}' is larger "
-                                       "than its declared size")
-                out.write(chunk)
-    except (zipfile.BadZipFile, zlib.error, EOFError) as e:
-        raise ArchiveError(f"{archive.name}: entry '{info.filename}' is corrupt ({e})") from None
-    return target
 
 
 _PARSER = etree.XMLParser(resolve_entities=False, no_network=True, load_dtd=False,
@@ -208,18 +81,34 @@ FMU_TYPE = "application/x-fmu-sharedlibrary"
 _SSD_NS = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription"}
 
 
-class SspArchive:
-    """An SSP archive extracted safely into a private temporary directory.
+def is_fmu(rel: str) -> bool:
+    """An archive entry that is an FMU (by its name, as SSP 1.0 §4 names components')."""
+    return rel.lower().endswith(".fmu")
 
+
+class SspArchive:
+    """An SSP archive extracted safely into a private temporary directory: every entry is
+    checked, the documents (.ssd, .ssv, other resources) are written, the FMUs are not. An FMU
+    is extracted from the archive when a component runs it (`extract_fmu`: only what running
+    needs), so that a run writes neither the zip of each FMU nor the FMUs its variant does not
+    use (an archive holds the FMUs of all its variants).
+
+    With write_fmus, the FMUs are written too (a directory another tool reads, libcosim's).
     Use as a context manager; the directory is removed on exit."""
 
-    def __init__(self, path: str | Path, workdir: str | Path | None = None) -> None:
+    def __init__(self, path: str | Path, workdir: str | Path | None = None,
+                 write_fmus: bool = False) -> None:
         self.path = Path(path)
         if not self.path.is_file():
             raise SspError(f"{self.path}: no such SSP file")
         self.dir = Path(tempfile.mkdtemp(prefix="freefloat-ssp-", dir=workdir))
         try:
-            safe_extract(self.path, self.dir)
+            safe_extract(self.path, self.dir, None if write_fmus else lambda r: not is_fmu(r))
+            with zipfile.ZipFile(self.path) as zf:  # every entry checked: the names are safe
+                #: normalized entry name -> its ZipInfo, for the FMUs (not written)
+                self.fmus = {} if write_fmus else {
+                    rel: i for i in zf.infolist()
+                    if not i.is_dir() and is_fmu(rel := entry_name(self.path, i.filename))}
         except BaseException:
             shutil.rmtree(self.dir, ignore_errors=True)
             raise
@@ -238,11 +127,27 @@ class SspArchive:
         return sorted(p.stem for p in self.dir.glob("*.ssd") if p.is_file())
 
     def file(self, rel: str, what: str) -> Path:
-        """Path of an archive member named by a relative URI; raises naming `what`."""
+        """Path of an archive member named by a relative URI (an FMU: extract_fmu); raises
+        naming `what`."""
         p = (self.dir / rel).resolve()
         if not p.is_relative_to(self.dir.resolve()) or not p.is_file():
             raise SspError(f"{what}: '{rel}' is not in the archive {self.path.name}")
         return p
+
+    def extract_fmu(self, rel: str, what: str, dest: Path,
+                    only: Callable[[str], bool] | None = None) -> list[Path]:
+        """The FMU at rel (a relative URI) extracted into dest (as safe_extract does, `only`
+        its filter) from the archive itself, not from a written copy; raises naming `what`
+        when the archive has no file there."""
+        key = posixpath.normpath(rel)
+        if key not in self.fmus:  # not in the archive, or a file of another name: written
+            return safe_extract(self.file(rel, what), dest, only)
+        try:
+            with zipfile.ZipFile(self.path) as zf:
+                data = zf.read(self.fmus[key])
+        except (zipfile.BadZipFile, zlib.error, EOFError, OSError) as e:
+            raise ArchiveError(f"{self.path.name}: entry '{rel}' is corrupt ({e})") from None
+        return safe_extract(key, dest, only, member=data)
 
     def parameter_set(self, rel: str) -> etree._ElementTree:
         """An archive's .ssv, parsed without DTDs and checked against the SSP schema."""
@@ -347,11 +252,10 @@ def open_variant(archive: SspArchive, variant: str | None = None,
 
 def _open_fmu(archive: SspArchive, ssd: str, k: int, comp: etree._Element) -> OpenedFmu:
     name, source = comp.get("name"), comp.get("source")
-    path = archive.file(source, f"{ssd}: component '{name}'")
     # A fresh directory per component, not one named after it: the name is the archive's text
     # ('../..' would land outside) and the archive may hold a directory of that name.
     unzip = Path(tempfile.mkdtemp(prefix=f"fmu{k}-", dir=archive.dir))
-    safe_extract(path, unzip, needed_to_run)
+    archive.extract_fmu(source or "", f"{ssd}: component '{name}'", unzip, needed_to_run)
     md_file = unzip / "modelDescription.xml"
     if not md_file.is_file():
         raise SspError(f"{source}: no modelDescription.xml (component '{name}')")
