@@ -86,6 +86,20 @@ def is_fmu(rel: str) -> bool:
     return rel.lower().endswith(".fmu")
 
 
+def remove_tree(root: Path) -> None:
+    """root and what it holds removed, its subdirectories (one per FMU) side by side in
+    threads: on some file systems each directory's removal waits on the disk (1-4 ms on ext4
+    mounted with discard), and a run's extraction has three per FMU."""
+    try:
+        subdirs = [p for p in root.iterdir() if p.is_dir() and not p.is_symlink()]
+    except OSError:
+        subdirs = []
+    if len(subdirs) > 1:
+        with ThreadPoolExecutor(max_workers=min(8, len(subdirs))) as pool:
+            list(pool.map(lambda d: shutil.rmtree(d, ignore_errors=True), subdirs))
+    shutil.rmtree(root, ignore_errors=True)
+
+
 class SspArchive:
     """An SSP archive extracted safely into a private temporary directory: every entry is
     checked, the documents (.ssd, .ssv, other resources) are written, the FMUs are not. An FMU
@@ -120,7 +134,7 @@ class SspArchive:
         self.close()
 
     def close(self) -> None:
-        shutil.rmtree(self.dir, ignore_errors=True)
+        remove_tree(self.dir)
 
     def variants(self) -> list[str]:
         """Names (without .ssd) of the system structures at the archive root."""
