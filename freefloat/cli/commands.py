@@ -10,6 +10,7 @@ import tempfile
 import time
 from pathlib import Path
 
+from freefloat.cosim.loading.archive import SspArchive
 from freefloat.cosim.loading.pipeline import check_replacements
 from freefloat.cosim.loading.replace import Check, group
 from freefloat.cosim.master import Master, Recording, load_result
@@ -118,18 +119,24 @@ def _record(record: list[str] | None, view: bool) -> list[str] | None:
 
 
 def run(args: argparse.Namespace) -> int:
+    _logging()
+    out = output_dir(args.out)
+    # One extraction for the start's probe and the run (its FMUs extracted once).
+    with SspArchive(args.ssp) as archive:
+        return _run(args, out, archive)
+
+
+def _run(args: argparse.Namespace, out: Path, archive: SspArchive) -> int:
     from freefloat.cli.start import followed_start
     from freefloat.view.results import view_results, write_parameters
 
-    _logging()
-    out = output_dir(args.out)
-    overrides, moved = followed_start(args.ssp, args.variant, args.set, replacements(args),
+    overrides, moved = followed_start(archive, args.variant, args.set, replacements(args),
                                       args.isolate, args.timeout)
     if moved:
         print(f"notice: {moved}", file=sys.stderr)
     began = time.time() - 0.02  # file times come from a coarser clock (a tick behind)
     try:
-        with Master(args.ssp, args.variant, overrides, _record(args.record, args.view),
+        with Master(archive, args.variant, overrides, _record(args.record, args.view),
                     replace=replacements(args), isolate=args.isolate,
                     timeout=args.timeout) as m:
             notices(m.check, m.system)

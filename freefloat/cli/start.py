@@ -13,7 +13,10 @@ its own, with a notice. A --set of trajectory.p0 or quat0 is the user's own star
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Mapping, Sequence
+from typing import TYPE_CHECKING, Mapping, Sequence
+
+if TYPE_CHECKING:
+    from freefloat.cosim.loading.archive import SspArchive
 
 #: The plant's end-effector pose at t = 0 -> the trajectory's start parameters (DESIGN §5).
 POSE = (("plant.ee.r", "trajectory.p0", 3), ("plant.ee.quat", "trajectory.quat0", 4))
@@ -27,12 +30,13 @@ def _keys(overrides: Sequence[str]) -> list[str]:
     return [o.partition("=")[0].strip() for o in overrides]
 
 
-def followed_start(ssp: str | Path, variant: str | None, overrides: Sequence[str],
+def followed_start(ssp: str | Path | SspArchive, variant: str | None, overrides: Sequence[str],
                    replace: Mapping[str, str] | None = None, isolate: object = None,
                    timeout: float | None = None) -> tuple[list[str], str | None]:
     """The --set values with the trajectory's start following the plant's pose at t = 0, and
     the notice that says so (None: nothing to follow). replace, isolate, timeout: as the run
-    has them (Master), so that the pose is read as the run will start."""
+    has them (Master), so that the pose is read as the run will start. ssp an open SspArchive:
+    the run that follows reuses the FMUs extracted here."""
     keys = _keys(overrides)
     if not any(k.startswith("plant.") for k in keys) or \
             any(k.startswith(("trajectory.p0", "trajectory.quat0")) for k in keys):

@@ -22,6 +22,7 @@ import freefloat
 from freefloat.cosim.access import BetweenSteps
 from freefloat.cosim.changes.modifiers import Changes
 from freefloat.cosim.changes.scenario import Scenario, load_scenario
+from freefloat.cosim.loading.archive import SspArchive
 from freefloat.cosim.loading.limits import check_points, count_points
 from freefloat.cosim.loading.pipeline import load_run
 from freefloat.cosim.recording.record import RunRecord
@@ -41,7 +42,8 @@ ScenarioLike = str | Path | Mapping | Scenario | None
 class Master(BetweenSteps):
     """Loads an SSP variant and runs it, at once (`run`) or step by step. Parameters:
 
-    ssp: path of the .ssp archive.
+    ssp: path of the .ssp archive, or an open SspArchive (loading/archive.py) that runs one
+        after the other share, with the FMUs extracted for the first (its owner closes it).
     variant: .ssd name inside the archive (default SystemStructure).
     overrides: 'component.variable=value' strings applied after every .ssv binding.
     record: outputs to record: 'component.variable' names, prefixes ('plant', 'plant.q' for
@@ -66,13 +68,14 @@ class Master(BetweenSteps):
             r = m.result()
     """
 
-    def __init__(self, ssp: str | Path, variant: str | None = None,
+    def __init__(self, ssp: str | Path | SspArchive, variant: str | None = None,
                  overrides: Sequence[str] | Mapping[str, object] = (),
                  record: Sequence[str] | None = None, workdir: str | Path | None = None,
                  replace: Mapping[str, str | Path] | None = None, isolate: object = None,
                  timeout: float | None = None):
         loaded = load_run(ssp, variant, overrides, record, workdir, replace, isolate, timeout)
-        self.ssp = Path(ssp)
+        self.ssp = loaded.archive.path
+        self._owns_archive = loaded.owned
         self.archive, self.spec, self.system = loaded.archive, loaded.spec, loaded.system
         self.check = loaded.check  # the replacements' compatibility table, or None
         self.schedule, self.buffers = loaded.schedule, loaded.buffers
@@ -83,7 +86,8 @@ class Master(BetweenSteps):
 
     def close(self) -> None:
         self.terminate()
-        self.archive.close()
+        if self._owns_archive:
+            self.archive.close()
 
     def __enter__(self) -> "Master":
         return self

@@ -241,3 +241,23 @@ def test_the_archive_writes_its_documents_and_the_variants_fmus_only(freefloat_s
                       for c in m.system.components.values()) == descriptions
         r = m.run(stop=0.01)
     assert r.steps == 10 and not root.exists()
+
+
+def test_runs_sharing_an_archive_extract_its_fmus_once(freefloat_ssp: Path):
+    """`freefloat run` opens the archive once for the start's probe (cli/start.py) and the
+    run: the second Master runs the FMUs the first extracted, gives the same rows, and
+    leaves the archive open to its owner."""
+    import numpy as np
+    with SspArchive(freefloat_ssp) as archive:
+        with Master(archive, "SystemStructure", record=["controller.e_p"]) as a:
+            first = {n: c.unzipdir for n, c in a.system.components.items()}
+            ra = a.run(stop=0.02)
+        assert archive.dir.is_dir() and all(d.is_dir() for d in first.values())
+        with Master(archive, "gradient", record=["controller.e_p"]) as b:
+            assert {n: c.unzipdir for n, c in b.system.components.items()} == first
+            rb = b.run(stop=0.02)
+        assert len(list(archive.dir.rglob("modelDescription.xml"))) == len(first)
+        assert b.ssp == freefloat_ssp
+    assert not archive.dir.exists()
+    assert ra.steps == rb.steps == 20
+    np.testing.assert_array_equal(ra.data["controller.e_p[1]"], rb.data["controller.e_p[1]"])

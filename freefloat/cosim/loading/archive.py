@@ -116,6 +116,7 @@ class SspArchive:
         if not self.path.is_file():
             raise SspError(f"{self.path}: no such SSP file")
         self.dir = Path(tempfile.mkdtemp(prefix="freefloat-ssp-", dir=workdir))
+        self.extracted: dict[str, OpenedFmu] = {}  # by source: the FMUs open_variant extracted
         try:
             safe_extract(self.path, self.dir, None if write_fmus else lambda r: not is_fmu(r))
             with zipfile.ZipFile(self.path) as zf:  # every entry checked: the names are safe
@@ -254,13 +255,19 @@ def open_variant(archive: SspArchive, variant: str | None = None,
         comps = tree.getroot().findall("ssd:System/ssd:Elements/ssd:Component", _SSD_NS)
         todo = [(k, c) for k, c in enumerate(comps)
                 if c.get("type", FMU_TYPE) == FMU_TYPE and c.get("name") not in opened.fmus]
+        # An FMU this archive extracted for an earlier run (the start's probe, cli/start.py)
+        # serves again, once per variant: two components of one FMU keep a directory each.
+        kept = dict(archive.extracted)
+        again = {c.get("name"): kept.pop(c.get("source"), None) for _, c in todo}
         # In threads: inflating the binaries (zlib) releases the GIL, and it is most of the
         # time a run takes to load. Each FMU gets a directory of its own; the first error
         # (in the SSD's order) is raised.
         with ThreadPoolExecutor(max_workers=min(4, len(todo) or 1)) as pool:
-            done = [pool.submit(_open_fmu, archive, name, k, c) for k, c in todo]
+            done = [again[c.get("name")] or pool.submit(_open_fmu, archive, name, k, c)
+                    for k, c in todo]
         for (_, c), f in zip(todo, done):
-            opened.fmus[c.get("name")] = f.result()
+            opened.fmus[c.get("name")] = f if isinstance(f, OpenedFmu) else f.result()
+            archive.extracted.setdefault(c.get("source"), opened.fmus[c.get("name")])
     return opened
 
 

@@ -40,17 +40,20 @@ class LoadedRun:
     schedule: Schedule
     buffers: Buffers
     check: Check | None = None  # the replacements' compatibility check, with replace
+    owned: bool = True          # the extraction is the run's own (closed with it)
 
 
-def load_run(ssp: str | Path, variant: str | None = None,
+def load_run(ssp: str | Path | SspArchive, variant: str | None = None,
              overrides: Sequence[str] | Mapping[str, object] = (),
              record: Sequence[str] | None = None,
              workdir: str | Path | None = None, replace: Replacements | None = None,
              isolate: object = None, timeout: float | None = None) -> LoadedRun:
     """The five stages for one variant of an archive, with components replaced by users' FMUs
     between the second and the third (see Master for the parameters). On any error the
-    extraction is removed before the error propagates."""
-    archive = SspArchive(ssp, workdir)
+    extraction is removed before the error propagates (ssp an SspArchive: its owner's, used
+    as it is and left open)."""
+    owned = not isinstance(ssp, SspArchive)
+    archive = SspArchive(ssp, workdir) if owned else ssp
     try:
         opened = open_variant(archive, variant)
         spec, check = _replaced(archive, opened, read_system(opened), replace)
@@ -59,9 +62,10 @@ def load_run(ssp: str | Path, variant: str | None = None,
                                      list(replace or ()), timeout)
         schedule = schedule_system(system)
         return LoadedRun(archive, spec, system, schedule, allocate(system, schedule, record),
-                         check)
+                         check, owned)
     except BaseException:
-        archive.close()
+        if owned:
+            archive.close()
         raise
 
 
