@@ -21,22 +21,19 @@
 //   - fmi2Reset: the reset instance replays the first rows with bit-identical outputs.
 // Warnings and errors the FMU logs are printed to stderr and counted on the last line of stdout.
 #include <cstdio>
-#include <cstring>
-#include <fstream>
+#include <cstdlib>
 #include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "fmi2Functions.h"
-
-#ifdef _WIN32
-#include <windows.h>
-#else
-#include <dlfcn.h>
-#endif
+#include "runner_common.hpp"
 
 namespace {
+
+using runner::bind;
+using runner::Lines;
 
 struct Api {
   fmi2InstantiateTYPE* instantiate;
@@ -58,28 +55,8 @@ struct Api {
   fmi2DoStepTYPE* doStep;
 };
 
-template <class F>
-void bind(void* lib, const char* name, F*& f) {
-#ifdef _WIN32
-  // Through void (*)(), which GCC lets match any function type (-Wcast-function-type).
-  f = reinterpret_cast<F*>(
-      reinterpret_cast<void (*)()>(GetProcAddress(static_cast<HMODULE>(lib), name)));
-#else
-  f = reinterpret_cast<F*>(dlsym(lib, name));
-#endif
-  if (!f) throw std::runtime_error(std::string("the binary does not export ") + name);
-}
-
 Api load(const std::string& path) {
-#ifdef _WIN32
-  void* lib = LoadLibraryA(path.c_str());
-  if (!lib)
-    throw std::runtime_error("LoadLibrary(" + path + ") failed: error " +
-                             std::to_string(GetLastError()));
-#else
-  void* lib = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
-  if (!lib) throw std::runtime_error(std::string("dlopen: ") + dlerror());
-#endif
+  void* lib = runner::openLibrary(path);
   Api a{};
   bind(lib, "fmi2Instantiate", a.instantiate);
   bind(lib, "fmi2FreeInstance", a.freeInstance);
@@ -120,14 +97,8 @@ std::vector<unsigned> readRefs(std::istringstream& line) {
 }
 
 Profile readProfile(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error("cannot read " + path);
   Profile p;
-  std::string text;
-  for (int lineNo = 1; std::getline(in, text); ++lineNo) {
-    std::istringstream line(text);
-    std::string key;
-    if (!(line >> key)) continue;
+  runner::readDirectives(path, [&p](const std::string& key, std::istringstream& line) {
     if (key == "guid") {
       line >> p.guid;
     } else if (key == "resources") {
@@ -147,23 +118,19 @@ Profile readProfile(const std::string& path) {
     } else if (key == "outputs") {
       p.outputs = readRefs(line);
     } else if (key == "row") {
-      std::vector<double> row(p.inputs.size());
-      for (auto& x : row) line >> x;
-      p.rows.push_back(row);
+      p.rows.push_back(runner::readRow(line, p.inputs.size()));
     } else {
-      throw std::runtime_error(path + ":" + std::to_string(lineNo) + ": unknown '" + key + "'");
+      return false;
     }
-    if (line.fail()) throw std::runtime_error(path + ":" + std::to_string(lineNo) + ": bad line");
-  }
+    return true;
+  });
   return p;
 }
-
-int warnings = 0;
 
 void logger(fmi2ComponentEnvironment, fmi2String instance, fmi2Status status, fmi2String category,
             fmi2String message, ...) {
   if (status == fmi2OK) return;
-  ++warnings;
+  ++runner::warnings;
   std::fprintf(stderr, "[%s] %s (status %d): %s\n", instance, category, static_cast<int>(status),
                message);
 }
@@ -175,8 +142,6 @@ void check(fmi2Status s, const char* what) {
     throw std::runtime_error(std::string(what) + " returned status " + std::to_string(s));
 }
 
-using Lines = std::vector<std::vector<double>>;
-
 class Run {
  public:
   Run(const Api& api, const Profile& p, const char* name) : a_(api), p_(p) {
@@ -185,7 +150,6 @@ class Run {
     if (!c_) throw std::runtime_error(std::string("fmi2Instantiate of ") + name + " failed");
   }
   ~Run() { a_.freeInstance(c_); }
-  fmi2Component c() const { return c_; }
 
   void initialize() {
     check(a_.setupExperiment(c_, fmi2False, 0.0, 0.0, fmi2False, 0.0), "fmi2SetupExperiment");
@@ -215,109 +179,46 @@ class Run {
     return y;
   }
 
+  std::vector<fmi2Byte> takeState() {
+    fmi2FMUstate s = nullptr;
+    check(a_.getState(c_, &s), "fmi2GetFMUstate");
+    std::size_t n = 0;
+    check(a_.serializedSize(c_, s, &n), "fmi2SerializedFMUstateSize");
+    std::vector<fmi2Byte> bytes(n);
+    check(a_.serialize(c_, s, bytes.data(), n), "fmi2SerializeFMUstate");
+    check(a_.freeState(c_, &s), "fmi2FreeFMUstate");
+    return bytes;
+  }
+
+  void restoreState(const std::vector<fmi2Byte>& bytes) {
+    fmi2FMUstate s = nullptr;
+    check(a_.deserialize(c_, bytes.data(), bytes.size(), &s), "fmi2DeSerializeFMUstate");
+    check(a_.setState(c_, s), "fmi2SetFMUstate");
+    check(a_.freeState(c_, &s), "fmi2FreeFMUstate");
+  }
+
+  void terminate() { check(a_.terminate(c_), "fmi2Terminate"); }
+  void reset() { check(a_.reset(c_), "fmi2Reset"); }
+
+  // The standard's state machine (FMI 2.0, 4.2.4): these calls are errors where
+  // runner::checkStateMachine makes them.
+  bool stepRefused() { return a_.doStep(c_, 0.0, p_.step, fmi2True) == fmi2Error; }
+  bool exitInitRefused() { return a_.exitInit(c_) == fmi2Error; }
+
  private:
   const Api& a_;
   const Profile& p_;
   fmi2Component c_;
 };
 
-void expect(bool ok, const std::string& what) {
-  if (!ok) throw std::runtime_error("check failed: " + what);
-}
-
-// The standard's state machine: these calls are errors in these states (FMI 2.0, 4.2.4).
-void checkStateMachine(const Api& a, const Profile& p) {
-  const int before = warnings;
-  {
-    Run r(a, p, "order1");
-    expect(a.doStep(r.c(), 0.0, p.step, fmi2True) == fmi2Error, "doStep before initialization");
-  }
-  {
-    Run r(a, p, "order2");
-    expect(a.exitInit(r.c()) == fmi2Error, "exitInitializationMode before enter");
-  }
-  {
-    Run r(a, p, "order3");
-    r.initialize();
-    check(a.terminate(r.c()), "fmi2Terminate");
-    expect(a.doStep(r.c(), 0.0, p.step, fmi2True) == fmi2Error, "doStep after fmi2Terminate");
-  }
-  warnings = before;  // the three refusals are logged as errors, as they should be
-}
-
-std::vector<fmi2Byte> takeState(const Api& a, fmi2Component c) {
-  fmi2FMUstate s = nullptr;
-  check(a.getState(c, &s), "fmi2GetFMUstate");
-  std::size_t n = 0;
-  check(a.serializedSize(c, s, &n), "fmi2SerializedFMUstateSize");
-  std::vector<fmi2Byte> bytes(n);
-  check(a.serialize(c, s, bytes.data(), n), "fmi2SerializeFMUstate");
-  check(a.freeState(c, &s), "fmi2FreeFMUstate");
-  return bytes;
-}
-
-void restoreState(const Api& a, fmi2Component c, const std::vector<fmi2Byte>& bytes) {
-  fmi2FMUstate s = nullptr;
-  check(a.deserialize(c, bytes.data(), bytes.size(), &s), "fmi2DeSerializeFMUstate");
-  check(a.setState(c, s), "fmi2SetFMUstate");
-  check(a.freeState(c, &s), "fmi2FreeFMUstate");
-}
-
-bool same(const Lines& x, const Lines& y, std::size_t offset) {
-  for (std::size_t k = 0; k < x.size(); ++k)
-    if (std::memcmp(x[k].data(), y[offset + k].data(), x[k].size() * sizeof(double)) != 0)
-      return false;
-  return true;
-}
-
-int runAll(const std::string& binary, const std::string& profile, const std::string& output) {
-  const Api a = load(binary);
-  const Profile p = readProfile(profile);
-  checkStateMachine(a, p);
-
-  const std::size_t n = p.rows.size(), mid = n / 2;
-  Run main(a, p, "main");
-  main.initialize();
-  Lines lines = main.play(0, mid);
-  const std::vector<fmi2Byte> bytes = takeState(a, main.c());
-  const Lines second = main.play(mid, n);
-  lines.insert(lines.end(), second.begin(), second.end());
-
-  Run restored(a, p, "restored");
-  restored.initialize();
-  restoreState(a, restored.c(), bytes);
-  expect(same(restored.play(mid, n), lines, mid),
-         "outputs after deserializing the state of row " + std::to_string(mid));
-
-  check(a.terminate(main.c()), "fmi2Terminate");
-  check(a.reset(main.c()), "fmi2Reset");
-  main.initialize();
-  expect(same(main.play(0, mid < 20 ? mid : 20), lines, 0), "outputs after fmi2Reset");
-
-  std::FILE* f = std::fopen(output.c_str(), "w");
-  if (!f) throw std::runtime_error("cannot write " + output);
-  for (const auto& y : lines) {
-    for (std::size_t i = 0; i < y.size(); ++i) std::fprintf(f, i ? " %.17g" : "%.17g", y[i]);
-    std::fputc('\n', f);
-  }
-  std::fclose(f);
-  std::printf("rows %zu, state of row %zu: %zu bytes, state machine, serialize, reset: ok\n", n,
-              mid, bytes.size());
-  std::printf("warnings %d\n", warnings);
-  return 0;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc != 4) {
-    std::fprintf(stderr, "usage: %s BINARY PROFILE OUTPUT\n", argv[0]);
-    return 2;
-  }
-  try {
-    return runAll(argv[1], argv[2], argv[3]);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "fmu_runner: %s: %s\n", argv[1], e.what());
-    return 1;
-  }
+  return runner::runMain(
+      argc, argv, "fmu_runner",
+      [](const std::string& binary, const std::string& profile, const std::string& output) {
+        const Api a = load(binary);
+        const Profile p = readProfile(profile);
+        return runner::runAll<Run>(a, p, output, "fmi2");
+      });
 }

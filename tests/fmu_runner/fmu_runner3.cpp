@@ -23,22 +23,18 @@
 //   - fmi3Reset: the reset instance replays the first rows with bit-identical outputs.
 // Warnings and errors the FMU logs are printed to stderr and counted on the last line of stdout.
 #include <cstdio>
-#include <cstring>
-#include <fstream>
 #include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "fmi3FunctionTypes.h"
-
-#ifdef _WIN32
-#include <windows.h>
-#else
-#include <dlfcn.h>
-#endif
+#include "runner_common.hpp"
 
 namespace {
+
+using runner::bind;
+using runner::Lines;
 
 struct Api {
   fmi3InstantiateCoSimulationTYPE* instantiate;
@@ -60,28 +56,8 @@ struct Api {
   fmi3DoStepTYPE* doStep;
 };
 
-template <class F>
-void bind(void* lib, const char* name, F*& f) {
-#ifdef _WIN32
-  // Through void (*)(), which GCC lets match any function type (-Wcast-function-type).
-  f = reinterpret_cast<F*>(
-      reinterpret_cast<void (*)()>(GetProcAddress(static_cast<HMODULE>(lib), name)));
-#else
-  f = reinterpret_cast<F*>(dlsym(lib, name));
-#endif
-  if (!f) throw std::runtime_error(std::string("the binary does not export ") + name);
-}
-
 Api load(const std::string& path) {
-#ifdef _WIN32
-  void* lib = LoadLibraryA(path.c_str());
-  if (!lib)
-    throw std::runtime_error("LoadLibrary(" + path + ") failed: error " +
-                             std::to_string(GetLastError()));
-#else
-  void* lib = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
-  if (!lib) throw std::runtime_error(std::string("dlopen: ") + dlerror());
-#endif
+  void* lib = runner::openLibrary(path);
   Api a{};
   bind(lib, "fmi3InstantiateCoSimulation", a.instantiate);
   bind(lib, "fmi3FreeInstance", a.freeInstance);
@@ -133,14 +109,8 @@ Refs readRefs(std::istringstream& line) {
 }
 
 Profile readProfile(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error("cannot read " + path);
   Profile p;
-  std::string text;
-  for (int lineNo = 1; std::getline(in, text); ++lineNo) {
-    std::istringstream line(text);
-    std::string key;
-    if (!(line >> key)) continue;
+  runner::readDirectives(path, [&p](const std::string& key, std::istringstream& line) {
     if (key == "token") {
       line >> p.token;
     } else if (key == "resources") {
@@ -160,24 +130,20 @@ Profile readProfile(const std::string& path) {
     } else if (key == "outputs") {
       p.outputs = readRefs(line);
     } else if (key == "row") {
-      std::vector<double> row(p.inputs.values);
-      for (auto& x : row) line >> x;
-      p.rows.push_back(row);
+      p.rows.push_back(runner::readRow(line, p.inputs.values));
     } else {
-      throw std::runtime_error(path + ":" + std::to_string(lineNo) + ": unknown '" + key + "'");
+      return false;
     }
-    if (line.fail()) throw std::runtime_error(path + ":" + std::to_string(lineNo) + ": bad line");
-  }
+    return true;
+  });
   return p;
 }
-
-int warnings = 0;
 
 // FMI 3.0 passes no instance name to the logger: the instance environment is the name.
 void logger(fmi3InstanceEnvironment env, fmi3Status status, fmi3String category,
             fmi3String message) {
   if (status == fmi3OK) return;
-  ++warnings;
+  ++runner::warnings;
   std::fprintf(stderr, "[%s] %s (status %d): %s\n", static_cast<const char*>(env), category,
                static_cast<int>(status), message);
 }
@@ -187,7 +153,11 @@ void check(fmi3Status s, const char* what) {
     throw std::runtime_error(std::string(what) + " returned status " + std::to_string(s));
 }
 
-using Lines = std::vector<std::vector<double>>;
+fmi3Status stepOnce(const Api& a, fmi3Instance inst, double h) {
+  fmi3Boolean event = fmi3False, terminate = fmi3False, early = fmi3False;
+  fmi3Float64 last = 0.0;
+  return a.doStep(inst, 0.0, h, fmi3True, &event, &terminate, &early, &last);
+}
 
 class Run {
  public:
@@ -199,7 +169,6 @@ class Run {
       throw std::runtime_error(std::string("fmi3InstantiateCoSimulation of ") + name + " failed");
   }
   ~Run() { a_.freeInstance(inst_); }
-  fmi3Instance inst() const { return inst_; }
 
   void initialize() {
     for (const auto& [vr, x] : p_.float64s)
@@ -244,115 +213,46 @@ class Run {
     return y;
   }
 
+  std::vector<fmi3Byte> takeState() {
+    fmi3FMUState s = nullptr;
+    check(a_.getState(inst_, &s), "fmi3GetFMUState");
+    std::size_t n = 0;
+    check(a_.serializedSize(inst_, s, &n), "fmi3SerializedFMUStateSize");
+    std::vector<fmi3Byte> bytes(n);
+    check(a_.serialize(inst_, s, bytes.data(), n), "fmi3SerializeFMUState");
+    check(a_.freeState(inst_, &s), "fmi3FreeFMUState");
+    return bytes;
+  }
+
+  void restoreState(const std::vector<fmi3Byte>& bytes) {
+    fmi3FMUState s = nullptr;
+    check(a_.deserialize(inst_, bytes.data(), bytes.size(), &s), "fmi3DeserializeFMUState");
+    check(a_.setState(inst_, s), "fmi3SetFMUState");
+    check(a_.freeState(inst_, &s), "fmi3FreeFMUState");
+  }
+
+  void terminate() { check(a_.terminate(inst_), "fmi3Terminate"); }
+  void reset() { check(a_.reset(inst_), "fmi3Reset"); }
+
+  // The standard's state machine (FMI 3.0, 4.3): these calls are errors where
+  // runner::checkStateMachine makes them.
+  bool stepRefused() { return stepOnce(a_, inst_, p_.step) == fmi3Error; }
+  bool exitInitRefused() { return a_.exitInit(inst_) == fmi3Error; }
+
  private:
   const Api& a_;
   const Profile& p_;
   fmi3Instance inst_;
 };
 
-void expect(bool ok, const std::string& what) {
-  if (!ok) throw std::runtime_error("check failed: " + what);
-}
-
-fmi3Status stepOnce(const Api& a, fmi3Instance inst, double h) {
-  fmi3Boolean event = fmi3False, terminate = fmi3False, early = fmi3False;
-  fmi3Float64 last = 0.0;
-  return a.doStep(inst, 0.0, h, fmi3True, &event, &terminate, &early, &last);
-}
-
-// The standard's state machine: these calls are errors in these states (FMI 3.0, 4.3).
-void checkStateMachine(const Api& a, const Profile& p) {
-  const int before = warnings;
-  {
-    Run r(a, p, "order1");
-    expect(stepOnce(a, r.inst(), p.step) == fmi3Error, "doStep before initialization");
-  }
-  {
-    Run r(a, p, "order2");
-    expect(a.exitInit(r.inst()) == fmi3Error, "exitInitializationMode before enter");
-  }
-  {
-    Run r(a, p, "order3");
-    r.initialize();
-    check(a.terminate(r.inst()), "fmi3Terminate");
-    expect(stepOnce(a, r.inst(), p.step) == fmi3Error, "doStep after fmi3Terminate");
-  }
-  warnings = before;  // the three refusals are logged as errors, as they should be
-}
-
-std::vector<fmi3Byte> takeState(const Api& a, fmi3Instance inst) {
-  fmi3FMUState s = nullptr;
-  check(a.getState(inst, &s), "fmi3GetFMUState");
-  std::size_t n = 0;
-  check(a.serializedSize(inst, s, &n), "fmi3SerializedFMUStateSize");
-  std::vector<fmi3Byte> bytes(n);
-  check(a.serialize(inst, s, bytes.data(), n), "fmi3SerializeFMUState");
-  check(a.freeState(inst, &s), "fmi3FreeFMUState");
-  return bytes;
-}
-
-void restoreState(const Api& a, fmi3Instance inst, const std::vector<fmi3Byte>& bytes) {
-  fmi3FMUState s = nullptr;
-  check(a.deserialize(inst, bytes.data(), bytes.size(), &s), "fmi3DeserializeFMUState");
-  check(a.setState(inst, s), "fmi3SetFMUState");
-  check(a.freeState(inst, &s), "fmi3FreeFMUState");
-}
-
-bool same(const Lines& x, const Lines& y, std::size_t offset) {
-  for (std::size_t k = 0; k < x.size(); ++k)
-    if (std::memcmp(x[k].data(), y[offset + k].data(), x[k].size() * sizeof(double)) != 0)
-      return false;
-  return true;
-}
-
-int runAll(const std::string& binary, const std::string& profile, const std::string& output) {
-  const Api a = load(binary);
-  const Profile p = readProfile(profile);
-  checkStateMachine(a, p);
-
-  const std::size_t n = p.rows.size(), mid = n / 2;
-  Run main(a, p, "main");
-  main.initialize();
-  Lines lines = main.play(0, mid);
-  const std::vector<fmi3Byte> bytes = takeState(a, main.inst());
-  const Lines second = main.play(mid, n);
-  lines.insert(lines.end(), second.begin(), second.end());
-
-  Run restored(a, p, "restored");
-  restored.initialize();
-  restoreState(a, restored.inst(), bytes);
-  expect(same(restored.play(mid, n), lines, mid),
-         "outputs after deserializing the state of row " + std::to_string(mid));
-
-  check(a.terminate(main.inst()), "fmi3Terminate");
-  check(a.reset(main.inst()), "fmi3Reset");
-  main.initialize();
-  expect(same(main.play(0, mid < 20 ? mid : 20), lines, 0), "outputs after fmi3Reset");
-
-  std::FILE* f = std::fopen(output.c_str(), "w");
-  if (!f) throw std::runtime_error("cannot write " + output);
-  for (const auto& y : lines) {
-    for (std::size_t i = 0; i < y.size(); ++i) std::fprintf(f, i ? " %.17g" : "%.17g", y[i]);
-    std::fputc('\n', f);
-  }
-  std::fclose(f);
-  std::printf("rows %zu, state of row %zu: %zu bytes, state machine, serialize, reset: ok\n", n,
-              mid, bytes.size());
-  std::printf("warnings %d\n", warnings);
-  return 0;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc != 4) {
-    std::fprintf(stderr, "usage: %s BINARY PROFILE OUTPUT\n", argv[0]);
-    return 2;
-  }
-  try {
-    return runAll(argv[1], argv[2], argv[3]);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "fmu_runner3: %s: %s\n", argv[1], e.what());
-    return 1;
-  }
+  return runner::runMain(
+      argc, argv, "fmu_runner3",
+      [](const std::string& binary, const std::string& profile, const std::string& output) {
+        const Api a = load(binary);
+        const Profile p = readProfile(profile);
+        return runner::runAll<Run>(a, p, output, "fmi3");
+      });
 }
