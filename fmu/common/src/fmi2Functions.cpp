@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "freefloat/fmi/registration.hpp"
+#include "guarded.hpp"
 #include "instance.hpp"
 #include "me_table.hpp"
 #include "parameter_file.hpp"
@@ -47,46 +48,12 @@ Instance* toInstance(fmi2Component c) {
   return inst && inst->magic == Instance::kMagic ? inst : nullptr;
 }
 
-fmi2Status fail(Instance& inst, const std::string& message) {
-  inst.log(fmi2Error, Category::Error, inst.where() + ": " + message);
-  inst.bk.fmiState = kError;  // FMI 2.0: after fmi2Error the simulation cannot go on as it was
-  return fmi2Error;
-}
-
 template <class Body>
 fmi2Status guarded(fmi2Component c, const char* function, unsigned allowed, Body&& body) {
   Instance* inst = toInstance(c);
   if (!inst) return fmi2Error;  // no instance, so no logger to tell
-  if (inst->bk.fmiState == kFatal) return fmi2Fatal;
-  inst->beginCall(function);
-  if (!(inst->bk.fmiState & allowed))
-    return fail(*inst, std::string("illegal call sequence: not allowed in state ") +
-                           stateName(inst->bk.fmiState));
-  try {
-    const fmi2Status s = body(*inst);
-    return s > inst->callStatus() ? s : inst->callStatus();
-  } catch (const Discard& e) {
-    if (std::strcmp(function, "fmi2DoStep") != 0) return fail(*inst, e.what());
-    inst->log(fmi2Discard, Category::Discard,
-              inst->where() + ": " + e.what() + " (last successful time " +
-                  std::to_string(e.lastSuccessfulTime) + ")");
-    return fmi2Discard;
-  } catch (const std::exception& e) {
-    return fail(*inst, e.what());
-  } catch (...) {
-    inst->log(fmi2Fatal, Category::Fatal, inst->where() + ": unknown exception");
-    inst->bk.fmiState = kFatal;
-    return fmi2Fatal;
-  }
-}
-
-void requireArgument(const void* p, const char* name) {
-  if (!p) throw Error(std::string(name) + " is NULL");
-}
-
-void requireArray(const void* p, std::size_t n, const char* name) {
-  if (n > 0 && !p)
-    throw Error(std::string(name) + " is NULL but its length is " + std::to_string(n));
+  return ff::fmi::guarded<fmi2Status>(*inst, function, "fmi2DoStep", allowed,
+                                      [&] { return body(*inst); });
 }
 
 fmi2Status notSupported(Instance&, const char* what) {

@@ -12,12 +12,12 @@
 // logged. The plant's FMU has both interfaces (its Model Exchange table: fmi3_view.hpp).
 #include "fmi3Functions.h"
 
-#include <cstring>
 #include <memory>
 #include <string>
 
 #include "fmi3_instance.hpp"
 #include "freefloat/fmi/registration.hpp"
+#include "guarded.hpp"
 #include "me_table.hpp"
 #include "parameter_file.hpp"
 #include "table.hpp"
@@ -41,48 +41,17 @@ Instance3* toInstance(fmi3Instance c) {
   return inst && inst->magic == Instance3::kMagic ? inst : nullptr;
 }
 
-fmi3Status fail(Instance& inst, const std::string& message) {
-  inst.log(fmi2Error, Category::Error, inst.where() + ": " + message);
-  inst.bk.fmiState = kError;
-  return fmi3Error;
-}
+// ff::fmi::guarded returns the fmi2Status values as Status.
+static_assert(int(fmi3OK) == int(fmi2OK) && int(fmi3Warning) == int(fmi2Warning) &&
+              int(fmi3Discard) == int(fmi2Discard) && int(fmi3Error) == int(fmi2Error) &&
+              int(fmi3Fatal) == int(fmi2Fatal));
 
 template <class Body>
 fmi3Status guarded(fmi3Instance c, const char* function, unsigned allowed, Body&& body) {
   Instance3* inst3 = toInstance(c);
   if (!inst3) return fmi3Error;  // no instance, so no logger to tell
-  Instance& inst = inst3->core;
-  if (inst.bk.fmiState == kFatal) return fmi3Fatal;
-  inst.beginCall(function);
-  if (!(inst.bk.fmiState & allowed))
-    return fail(inst, std::string("illegal call sequence: not allowed in state ") +
-                          stateName(inst.bk.fmiState));
-  try {
-    const fmi3Status s = body(*inst3);
-    const auto call = static_cast<fmi3Status>(inst.callStatus());
-    return s > call ? s : call;
-  } catch (const Discard& e) {
-    if (std::strcmp(function, "fmi3DoStep") != 0) return fail(inst, e.what());
-    inst.log(fmi2Discard, Category::Discard,
-             inst.where() + ": " + e.what() + " (last successful time " +
-                 std::to_string(e.lastSuccessfulTime) + ")");
-    return fmi3Discard;
-  } catch (const std::exception& e) {
-    return fail(inst, e.what());
-  } catch (...) {
-    inst.log(fmi2Fatal, Category::Fatal, inst.where() + ": unknown exception");
-    inst.bk.fmiState = kFatal;
-    return fmi3Fatal;
-  }
-}
-
-void requireArgument(const void* p, const char* name) {
-  if (!p) throw Error(std::string(name) + " is NULL");
-}
-
-void requireArray(const void* p, std::size_t n, const char* name) {
-  if (n > 0 && !p)
-    throw Error(std::string(name) + " is NULL but its length is " + std::to_string(n));
+  return ff::fmi::guarded<fmi3Status>(inst3->core, function, "fmi3DoStep", allowed,
+                                      [&] { return body(*inst3); });
 }
 
 fmi3Status notSupported(const std::string& what) { throw Error("not supported: " + what); }
