@@ -24,6 +24,19 @@ std::string modelDescriptionXml3(const ModelDescription& md);
 /// <UnitDefinitions> of every unit the table uses, with their display units (both versions).
 void writeUnits(std::ostream& o, const ModelDescription& md);
 
+/// <LogCategories>: every Category with its description, "fmi2" there read as fmi ("fmi2",
+/// "fmi3"), and logAll (both versions).
+void writeLogCategories(std::ostream& o, const char* fmi);
+
+/// <DefaultExperiment> of the table (both versions).
+void writeDefaultExperiment(std::ostream& o, const ModelDescription& md);
+
+/// The XML declaration and <fmiModelDescription> up to its last attribute, open: fmiVersion,
+/// modelName, tokenName ("guid", "instantiationToken") = the table's GUID, description, version,
+/// generationTool, variableNamingConvention. The caller adds its own attributes and the ">".
+void writeRootStart(std::ostream& o, const ModelDescription& md, const char* fmiVersion,
+                    const char* tokenName);
+
 /// ` name="value"`, the value escaped.
 std::string xmlAttribute(const char* name, const std::string& value);
 
