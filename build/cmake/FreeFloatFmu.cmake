@@ -18,6 +18,7 @@
 # Targets: fmu_<NAME>_model (OBJECT), fmu_<NAME> (the .so), fmu_<NAME>_mdgen, fmu_<NAME>_package
 # (part of `all`), and `fmus`, which depends on every FMU. <build>/fmus/manifest.txt lists them.
 include_guard(GLOBAL)
+include(FreeFloatFmuBinary)
 include(FreeFloatFmuSources)
 include(FreeFloatFmu3)
 include(FreeFloatFmuMe)
@@ -68,27 +69,15 @@ function(freefloat_add_fmu)
   set_target_properties(fmu_${name}_model PROPERTIES CXX_VISIBILITY_PRESET hidden
                         VISIBILITY_INLINES_HIDDEN ON POSITION_INDEPENDENT_CODE ON)
 
-  add_library(fmu_${name} SHARED $<TARGET_OBJECTS:fmu_${name}_model>
-                                  $<TARGET_OBJECTS:freefloat_fmi_runtime>)
-  target_link_libraries(fmu_${name} PRIVATE FreeFloat::fmi ${FMU_LIBS})
+  freefloat_fmu_binary(fmu_${name} ${name} freefloat_fmi_runtime "${stage}/binaries/linux64"
+                       "${PROJECT_BINARY_DIR}/binaries" "${FREEFLOAT_FMI_EXPORTS}" ${FMU_LIBS})
   if(WIN32)
-    # <build>/binaries/<id>.dll: exports are the FMI header's __declspec(dllexport) functions
-    # only; the runtime of the compiler is linked in (see the toolchain file), no lib prefix,
-    # no import library.
-    set_target_properties(fmu_${name} PROPERTIES PREFIX "" OUTPUT_NAME ${name}
-                          RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/binaries")
-    target_link_options(fmu_${name} PRIVATE -s -Wl,--no-undefined -Wl,--exclude-libs,ALL)
+    # <build>/binaries/<id>.dll (freefloat_fmu_binary), and the FMI 3.0 form's.
     if(FMU_DIST)
       _ff_fmi3_binary(${name} "" ${FMU_LIBS})
     endif()
     return()
   endif()
-  set_target_properties(fmu_${name} PROPERTIES PREFIX "" OUTPUT_NAME ${name} SUFFIX ".so"
-                        LIBRARY_OUTPUT_DIRECTORY "${stage}/binaries/linux64"
-                        LINK_DEPENDS "${FREEFLOAT_FMI_EXPORTS}")
-  target_link_options(fmu_${name} PRIVATE -static-libstdc++ -static-libgcc
-                      -Wl,--no-undefined -Wl,-z,defs -Wl,--exclude-libs,ALL
-                      "-Wl,--version-script=${FREEFLOAT_FMI_EXPORTS}")
 
   add_executable(fmu_${name}_mdgen $<TARGET_OBJECTS:fmu_${name}_model>
                                    "${FREEFLOAT_GENERATOR_MAIN}")

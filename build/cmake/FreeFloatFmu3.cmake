@@ -6,6 +6,7 @@
 # and sources/ with its buildDescription.xml. Targets: fmu3_<name> (the binary),
 # fmu3_<name>_package (part of `all` and of `fmus`).
 include_guard(GLOBAL)
+include(FreeFloatFmuBinary)
 
 set(FREEFLOAT_FMI3_EXPORTS "${CMAKE_CURRENT_LIST_DIR}/fmi3_exports.map" CACHE INTERNAL "")
 # <build>/fmus/manifest_fmi3.txt: "<name> fmi3 <path of the .fmu>" per FMI 3.0 FMU, for tests.
@@ -14,21 +15,9 @@ file(WRITE "${FREEFLOAT_FMI3_MANIFEST}" "")
 
 # The binary of FMU <name> for FMI 3.0; on Windows (the cross build) into binaries/fmi3/.
 function(_ff_fmi3_binary name stage)
-  add_library(fmu3_${name} SHARED $<TARGET_OBJECTS:fmu_${name}_model>
-                                  $<TARGET_OBJECTS:freefloat_fmi3_runtime>)
-  target_link_libraries(fmu3_${name} PRIVATE FreeFloat::fmi ${ARGN})
-  if(WIN32)
-    set_target_properties(fmu3_${name} PROPERTIES PREFIX "" OUTPUT_NAME ${name}
-                          RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/binaries/fmi3")
-    target_link_options(fmu3_${name} PRIVATE -s -Wl,--no-undefined -Wl,--exclude-libs,ALL)
-    return()
-  endif()
-  set_target_properties(fmu3_${name} PROPERTIES PREFIX "" OUTPUT_NAME ${name} SUFFIX ".so"
-                        LIBRARY_OUTPUT_DIRECTORY "${stage}/binaries/x86_64-linux"
-                        LINK_DEPENDS "${FREEFLOAT_FMI3_EXPORTS}")
-  target_link_options(fmu3_${name} PRIVATE -static-libstdc++ -static-libgcc
-                      -Wl,--no-undefined -Wl,-z,defs -Wl,--exclude-libs,ALL
-                      "-Wl,--version-script=${FREEFLOAT_FMI3_EXPORTS}")
+  freefloat_fmu_binary(fmu3_${name} ${name} freefloat_fmi3_runtime
+                       "${stage}/binaries/x86_64-linux" "${PROJECT_BINARY_DIR}/binaries/fmi3"
+                       "${FREEFLOAT_FMI3_EXPORTS}" ${ARGN})
 endfunction()
 
 # The FMU: description, sources/, the zip. DOCS and JOINTS as freefloat_add_fmu's: for each

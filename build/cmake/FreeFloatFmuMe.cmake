@@ -7,6 +7,7 @@
 # and binaries/win64 (the cross build's <build>/win64/binaries/me). No sources/: that folder's
 # CMakeLists.txt builds the co-simulation runtime. Targets: fmume_<NAME>, fmume_<NAME>_package.
 include_guard(GLOBAL)
+include(FreeFloatFmuBinary)
 
 set(FREEFLOAT_ME_MANIFEST "${PROJECT_BINARY_DIR}/fmus/manifest_me.txt" CACHE INTERNAL "")
 file(WRITE "${FREEFLOAT_ME_MANIFEST}" "")
@@ -18,21 +19,11 @@ function(freefloat_add_me_fmu)
     message(FATAL_ERROR "freefloat_add_me_fmu(${name}): declare it with freefloat_add_fmu first")
   endif()
   set(stage "${CMAKE_CURRENT_BINARY_DIR}/${name}.me.d")
-  add_library(fmume_${name} SHARED $<TARGET_OBJECTS:fmu_${name}_model>
-                                   $<TARGET_OBJECTS:freefloat_fmi_me_runtime>)
-  target_link_libraries(fmume_${name} PRIVATE FreeFloat::fmi ${ME_LIBS})
+  freefloat_fmu_binary(fmume_${name} ${name} freefloat_fmi_me_runtime "${stage}/binaries/linux64"
+                       "${PROJECT_BINARY_DIR}/binaries/me" "${FREEFLOAT_FMI_EXPORTS}" ${ME_LIBS})
   if(WIN32)
-    set_target_properties(fmume_${name} PROPERTIES PREFIX "" OUTPUT_NAME ${name}
-                          RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/binaries/me")
-    target_link_options(fmume_${name} PRIVATE -s -Wl,--no-undefined -Wl,--exclude-libs,ALL)
     return()
   endif()
-  set_target_properties(fmume_${name} PROPERTIES PREFIX "" OUTPUT_NAME ${name} SUFFIX ".so"
-                        LIBRARY_OUTPUT_DIRECTORY "${stage}/binaries/linux64"
-                        LINK_DEPENDS "${FREEFLOAT_FMI_EXPORTS}")
-  target_link_options(fmume_${name} PRIVATE -static-libstdc++ -static-libgcc
-                      -Wl,--no-undefined -Wl,-z,defs -Wl,--exclude-libs,ALL
-                      "-Wl,--version-script=${FREEFLOAT_FMI_EXPORTS}")
   add_custom_command(
     OUTPUT "${stage}/modelDescription.xml" "${stage}/documentation/index.html"
     COMMAND fmu_${name}_mdgen --me "${stage}"
