@@ -19,7 +19,6 @@ from __future__ import annotations
 import argparse
 import sys
 import tempfile
-import tomllib
 import xml.etree.ElementTree as ET
 import zipfile
 from pathlib import Path
@@ -28,7 +27,7 @@ from freefloat.errors import GenerateError, PackageError
 from freefloat.sspgen import package, system
 from freefloat.sspgen.fmi3 import Fmu3, read_fmu3
 from freefloat.sspgen.system import DIMENSIONLESS, FMU_TYPE, SET_TYPE, SSC, SSD, SSV, System
-from freefloat.sspgen.writer import render, write_sources
+from freefloat.sspgen.writer import render_sources, write_sources
 
 VERSION = "2.0"
 
@@ -146,19 +145,12 @@ def ssv(sys_: System, name: str) -> ET.ElementTree:
 
 def load(table: str | Path, fmus: list[str | Path]) -> System:
     """The table resolved against FMI 3.0 FMU files (named resources/<stem>.fmu)."""
-    table = Path(table)
-    try:
-        spec = tomllib.loads(table.read_text())
-    except (OSError, tomllib.TOMLDecodeError) as e:
-        raise GenerateError(f"{table}: {e}") from None
-    return System(spec, {Path(f).stem: read_fmu3(f) for f in fmus}, table.name)
+    return system.load(table, fmus, read_fmu3)
 
 
 def sources(sys_: System) -> dict[str, bytes]:
     """Archive-relative file name -> content of every generated SSP 2.0 source."""
-    out = {f"{name}.ssd": render(ssd(sys_, name)) for name in sys_.variants}
-    out.update({f"resources/{name}.ssv": render(ssv(sys_, name)) for name in sys_.sets})
-    return out
+    return render_sources(sys_, ssd, ssv)
 
 
 def write_archive(table: str | Path, fmus: list[str | Path], output: str | Path) -> None:

@@ -13,8 +13,10 @@ from __future__ import annotations
 import tomllib
 import xml.etree.ElementTree as ET
 import zipfile
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 from freefloat.errors import GenerateError
 
@@ -283,11 +285,18 @@ class System:
         return exp
 
 
-def load(table: str | Path, fmus: list[str | Path]) -> System:
-    """The table resolved against the FMU files (named resources/<stem>.fmu)."""
+def load(
+    table: str | Path, fmus: list[str | Path], read: Callable[[str | Path], Any] = read_fmu
+) -> System:
+    """The table resolved against the FMU files (named resources/<stem>.fmu).
+
+    table: the hand-written system table (TOML).
+    fmus: the .fmu files of the system.
+    read: what reads one FMU's variables (read_fmu; ssp2.py: fmi3.read_fmu3 for FMI 3.0).
+    """
     table = Path(table)
     try:
         spec = tomllib.loads(table.read_text())
     except (OSError, tomllib.TOMLDecodeError) as e:
         raise GenerateError(f"{table}: {e}") from None
-    return System(spec, {Path(f).stem: read_fmu(f) for f in fmus}, table.name)
+    return System(spec, {Path(f).stem: read(f) for f in fmus}, table.name)

@@ -14,6 +14,7 @@ import argparse
 import sys
 import xml.etree.ElementTree as ET
 import zipfile
+from collections.abc import Callable
 from pathlib import Path
 
 from freefloat.errors import GenerateError
@@ -104,11 +105,25 @@ def render(tree: ET.ElementTree) -> bytes:
     return ET.tostring(tree.getroot(), encoding="UTF-8", xml_declaration=True) + b"\n"
 
 
+def render_sources(
+    system: System,
+    ssd_of: Callable[[System, str], ET.ElementTree],
+    ssv_of: Callable[[System, str], ET.ElementTree],
+) -> dict[str, bytes]:
+    """Archive-relative file name -> content: <variant>.ssd of every variant, resources/<set>.ssv
+    of every parameter set.
+
+    system: the resolved table.
+    ssd_of, ssv_of: the version's writers (ssd and ssv here; ssp2.py's for SSP 2.0).
+    """
+    out = {f"{name}.ssd": render(ssd_of(system, name)) for name in system.variants}
+    out.update({f"resources/{name}.ssv": render(ssv_of(system, name)) for name in system.sets})
+    return out
+
+
 def sources(system: System) -> dict[str, bytes]:
     """Archive-relative file name -> content of every generated source."""
-    out = {f"{name}.ssd": render(ssd(system, name)) for name in system.variants}
-    out.update({f"resources/{name}.ssv": render(ssv(system, name)) for name in system.sets})
-    return out
+    return render_sources(system, ssd, ssv)
 
 
 def main(argv: list[str] | None = None) -> int:
