@@ -18,6 +18,7 @@
 #include "freefloat/fmi/registration.hpp"
 #include "guarded.hpp"
 #include "instance.hpp"
+#include "instantiation.hpp"
 #include "me_table.hpp"
 #include "parameter_file.hpp"
 #include "table.hpp"
@@ -99,39 +100,19 @@ fmi2Component instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2String 
   try {
     if (!instanceName || !*instanceName) return reject("instanceName must be a non-empty string");
     // Start values written for this FMU (a robot of `freefloat fmus`) replace the table's and
-    // enter the GUID: the modelDescription.xml beside them is the only one accepted. Their
-    // 'joints' line picks the table (the arm's joint count) before anything else is read.
-    std::string text;
-    const std::string path = parameterFilePath(resourceLocation);
-    const bool hasFile = !path.empty() && readParameterText(path, text);
-    const int joints = hasFile ? parameterFileJoints(text) : 0;
-    // The one range check of the count (detail::Tables::find), with the file's line in front.
-    const detail::Tables& tables = detail::tables();
-    const detail::CheckedTable* found = tables.find(joints);
-    if (!found)
-      return reject(std::string(parameterFileName()) + ": line 3: joints " +
-                    std::to_string(joints) + ": " + tables.rangeText());
-    const detail::CheckedTable& table = *found;
+    // enter the GUID: the modelDescription.xml beside them is the only one accepted.
+    const TableChoice choice = chooseTable(parameterFilePath(resourceLocation));
+    const detail::CheckedTable& table = *choice.table;
     const ModelDescription& md = table.md;
-    if (!table.problem.empty()) return reject("invalid variable table: " + table.problem);
     if (!kModelExchange && fmuType != fmi2CoSimulation)
       return reject("model '" + md.modelName + "' supports co-simulation only (fmi2CoSimulation)");
     if (kModelExchange && fmuType != fmi2ModelExchange)
       return reject("this FMU of model '" + md.modelName +
                     "' is its Model Exchange form (fmi2ModelExchange)");
     ModelDescription effective = kModelExchange ? withContinuousStates(md) : md;
-    std::string guid = kModelExchange ? computeGuid(effective) : table.guid;
-    if (hasFile) {
-      const ParameterFile file = parseParameterFile(text, md, table.guid);
-      for (const auto& [vr, start] : file.overrides) effective.variables[vr].start = start;
-      guid = effectiveGuid(guid, file.text);
-    }
-    if (!fmuGUID || guid != fmuGUID)
-      return reject("GUID '" + std::string(fmuGUID ? fmuGUID : "(null)") +
-                    "' does not match this binary of model '" + md.modelName + "' (" + guid +
-                    (hasFile ? std::string(" with its ") + parameterFileName()
-                             : std::string(", no ") + parameterFileName()) +
-                    "): the modelDescription.xml belongs to another build or robot");
+    const std::string guid =
+        applyParameterFile(choice, effective, kModelExchange ? computeGuid(effective) : table.guid);
+    checkGuid(choice, "GUID", fmuGUID, guid);
     return new Instance(name, std::make_unique<Fmi2Log>(*functions), loggingOn != fmi2False,
                         std::move(effective), guid);
   } catch (const std::exception& e) {

@@ -18,6 +18,7 @@
 #include "fmi3_instance.hpp"
 #include "freefloat/fmi/registration.hpp"
 #include "guarded.hpp"
+#include "instantiation.hpp"
 #include "me_table.hpp"
 #include "parameter_file.hpp"
 #include "table.hpp"
@@ -70,33 +71,16 @@ fmi3Instance instantiate(bool modelExchange, fmi3String instanceName, fmi3String
     if (!instanceName || !*instanceName) return reject("instanceName must be a non-empty string");
     // As fmi2Instantiate: the start values of resources/parameters.txt (a robot of `freefloat
     // fmus`) pick the table and enter the instantiation token.
-    std::string text;
-    const std::string path = parameterFilePathInFolder(resourcePath);
-    const bool hasFile = !path.empty() && readParameterText(path, text);
-    const int joints = hasFile ? parameterFileJoints(text) : 0;
-    const detail::Tables& tables = detail::tables();
-    const detail::CheckedTable* found = tables.find(joints);
-    if (!found)
-      return reject(std::string(parameterFileName()) + ": line 3: joints " +
-                    std::to_string(joints) + ": " + tables.rangeText());
-    const ModelDescription& md = found->md;
-    if (!found->problem.empty()) return reject("invalid variable table: " + found->problem);
+    const TableChoice choice = chooseTable(parameterFilePathInFolder(resourcePath));
+    const ModelDescription& md = choice.table->md;
     if (modelExchange && md.continuousStates.empty())
       return reject("model '" + md.modelName + "' is co-simulation only");
     // The table of the modelDescription.xml (with the states of a Model Exchange model).
     ModelDescription effective = table3(md);
-    std::string guid = md.continuousStates.empty() ? found->guid : computeGuid(effective);
-    if (hasFile) {
-      const ParameterFile file = parseParameterFile(text, md, found->guid);
-      for (const auto& [vr, start] : file.overrides) effective.variables[vr].start = start;
-      guid = effectiveGuid(guid, file.text);
-    }
-    if (!token || guid != token)
-      return reject("instantiationToken '" + std::string(token ? token : "(null)") +
-                    "' does not match this binary of model '" + md.modelName + "' (" + guid +
-                    (hasFile ? std::string(" with its ") + parameterFileName()
-                             : std::string(", no ") + parameterFileName()) +
-                    "): the modelDescription.xml belongs to another build or robot");
+    const std::string guid = applyParameterFile(
+        choice, effective,
+        md.continuousStates.empty() ? choice.table->guid : computeGuid(effective));
+    checkGuid(choice, "instantiationToken", token, guid);
     auto inst = std::make_unique<Instance3>(instanceName, env, logMessage, loggingOn,
                                             std::move(effective), guid);
     inst->modelExchange = modelExchange;
