@@ -1,21 +1,15 @@
 #include "fmi3_model.hpp"
 
-#include <expat.h>
-
-#include <cstring>
-#include <fstream>
 #include <map>
 #include <sstream>
 #include <stdexcept>
 
+#include "xml_file.hpp"
+
 namespace ff::fuzz3 {
 namespace {
 
-const char* attr(const char** atts, const char* name) {
-  for (int i = 0; atts[i]; i += 2)
-    if (std::strcmp(atts[i], name) == 0) return atts[i + 1];
-  return nullptr;
-}
+const auto attr = fuzz::xml::attribute;
 
 struct Parser {
   Model md;
@@ -74,22 +68,12 @@ struct Parser {
 
 Model readModel(const std::string& dir) {
   const std::string path = dir + "/modelDescription.xml";
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error("cannot read " + path);
-  std::stringstream text;
-  text << in.rdbuf();
-  const std::string xml = text.str();
+  std::string text;
+  if (!fuzz::xml::readFile(path, text)) throw std::runtime_error("cannot read " + path);
   Parser p;
-  XML_Parser x = XML_ParserCreate(nullptr);
-  XML_SetUserData(x, &p);
-  XML_SetElementHandler(
-      x,
-      [](void* d, const char* el, const char** atts) { static_cast<Parser*>(d)->start(el, atts); },
-      [](void* d, const char* el) { static_cast<Parser*>(d)->end(el); });
-  const bool ok = XML_Parse(x, xml.data(), static_cast<int>(xml.size()), 1) == XML_STATUS_OK;
-  const std::string error = ok ? "" : XML_ErrorString(XML_GetErrorCode(x));
-  XML_ParserFree(x);
-  if (!ok) throw std::runtime_error(path + ": " + error);
+  std::string error;
+  unsigned long line = 0;
+  if (!fuzz::xml::parse(text, p, error, line)) throw std::runtime_error(path + ": " + error);
   p.sizes();
   return p.md;
 }

@@ -1,11 +1,9 @@
 #include "model_description.hpp"
 
-#include <expat.h>
-
-#include <cstring>
-#include <fstream>
-#include <sstream>
 #include <stdexcept>
+#include <string>
+
+#include "xml_file.hpp"
 
 namespace ff::fuzz {
 namespace {
@@ -18,9 +16,7 @@ struct Parser {
   std::vector<std::string> typeOfVar;    // declaredType of each variable's Enumeration
 
   static const char* attr(const char** atts, const char* name) {
-    for (int i = 0; atts[i]; i += 2)
-      if (std::strcmp(atts[i], name) == 0) return atts[i + 1];
-    return nullptr;
+    return xml::attribute(atts, name);
   }
 
   void start(const char* el, const char** atts) {
@@ -85,26 +81,14 @@ struct Parser {
 
 ModelDescription readModelDescription(const std::string& dir) {
   const std::string path = dir + "/modelDescription.xml";
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(path + ": cannot be read");
-  std::stringstream text;
-  text << in.rdbuf();
-  const std::string xml = text.str();
+  std::string xml;
+  if (!xml::readFile(path, xml)) throw std::runtime_error(path + ": cannot be read");
 
   Parser p;
-  XML_Parser x = XML_ParserCreate(nullptr);
-  XML_SetUserData(x, &p);
-  XML_SetElementHandler(
-      x,
-      [](void* u, const XML_Char* el, const XML_Char** atts) {
-        static_cast<Parser*>(u)->start(el, atts);
-      },
-      [](void* u, const XML_Char* el) { static_cast<Parser*>(u)->end(el); });
-  const bool ok = XML_Parse(x, xml.data(), static_cast<int>(xml.size()), 1) != XML_STATUS_ERROR;
-  const std::string err = ok ? "" : XML_ErrorString(XML_GetErrorCode(x));
-  const auto line = XML_GetCurrentLineNumber(x);
-  XML_ParserFree(x);
-  if (!ok) throw std::runtime_error(path + ":" + std::to_string(line) + ": " + err);
+  std::string err;
+  unsigned long line = 0;
+  if (!xml::parse(xml, p, err, line))
+    throw std::runtime_error(path + ":" + std::to_string(line) + ": " + err);
   if (p.md.guid.empty() || p.md.modelIdentifier.empty())
     throw std::runtime_error(path + ": no guid or no modelIdentifier");
   p.finish();
