@@ -10,7 +10,6 @@ capture.json, capture.md, one CSV per law and the figures.
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -20,7 +19,7 @@ import numpy as np
 
 from freefloat.cosim.master import SimulationResult, StreamedResult, simulate
 from freefloat.report.analysis import columns, true_pi
-from freefloat.report.plots import plot_errors, plot_estimates, plot_trajectory, write_csv
+from freefloat.report.plots import plot_runs, write_csv, write_summary
 
 #: law -> variant (.ssd) of dist/freefloat.ssp
 VARIANTS = {"none": "CaptureNoAdaptation", "composite": "Capture"}
@@ -115,16 +114,8 @@ def run_capture(ssp: str | Path, out: str | Path, overrides: Sequence[str] = (),
         files.append(write_csv(r.data, out / f"result_{law}.csv"))
     first = results["none"]
     md = markdown_table(rows, first.step, first.stop)
-    (out / "capture.json").write_text(json.dumps(rows, indent=2) + "\n")
-    (out / "capture.md").write_text(md)
-    files += [out / "capture.json", out / "capture.md"]
+    files += write_summary(rows, md, out, "capture")
     drawn = {law: r.table(max_points=FIGURE_POINTS) for law, r in results.items()}
-    for law, data in drawn.items():
-        files.append(out / f"trajectory_{law}.png")
-        plot_trajectory(data, f"End-effector trajectory, capture, {law}", files[-1])
-    files.append(out / "error.png")
-    plot_errors(drawn, files[-1])
-    files.append(out / "estimates.png")
-    plot_estimates({"composite": drawn["composite"]}, true_pi(results["composite"].parameters),
-                   files[-1])
+    files += plot_runs(drawn, lambda law: f"End-effector trajectory, capture, {law}",
+                       ["composite"], lambda: true_pi(results["composite"].parameters), out)
     return Capture(rows, results, md, files)

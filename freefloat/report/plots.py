@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
-from typing import TYPE_CHECKING, Mapping, Sequence
+from typing import TYPE_CHECKING, Callable, Mapping, Sequence
 
 import numpy as np
 
@@ -193,3 +194,40 @@ def plot_changes(result: np.ndarray, changed: Sequence[tuple[str, str | None]],
     fig.suptitle("Scenario: changed signals (solid: what the consumer got or the value set; "
                  "dashed: the producer's)", fontsize=10)
     return _finish(fig, filename)
+
+
+def write_summary(rows: Mapping[str, object], md: str, out: Path, stem: str) -> list[Path]:
+    """A table of runs as <stem>.json (rows) and <stem>.md (md) in out; returns both paths.
+
+    rows: law -> its figures (JSON-serializable).
+    md: the table as Markdown.
+    out: the output directory (exists).
+    stem: the file name without its suffix ("table4", "capture").
+    """
+    files = [out / f"{stem}.json", out / f"{stem}.md"]
+    files[0].write_text(json.dumps(rows, indent=2) + "\n")
+    files[1].write_text(md)
+    return files
+
+
+def plot_runs(drawn: Mapping[str, np.ndarray], title: Callable[[str], str],
+              estimated: Sequence[str], true_pi: Callable[[], np.ndarray],
+              out: Path) -> list[Path]:
+    """The figures of a set of runs in out: trajectory_<law>.png of each, error.png of all,
+    estimates.png of the laws that adapt; returns their paths in that order.
+
+    drawn: law -> its (thinned) result, in the order of the table.
+    title: law -> the title of its trajectory figure.
+    estimated: the laws whose estimates are drawn, in that order.
+    true_pi: the true parameters (10), drawn dotted; asked for when that figure is drawn.
+    out: the output directory (exists).
+    """
+    files = []
+    for law, data in drawn.items():
+        files.append(out / f"trajectory_{law}.png")
+        plot_trajectory(data, title(law), files[-1])
+    files.append(out / "error.png")
+    plot_errors(drawn, files[-1])
+    files.append(out / "estimates.png")
+    plot_estimates({law: drawn[law] for law in estimated}, true_pi(), files[-1])
+    return files

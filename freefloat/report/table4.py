@@ -13,7 +13,6 @@ fourth row.
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Mapping, Sequence
@@ -23,7 +22,7 @@ from freefloat.cosim.loading.pipeline import check_replacements, parameter_value
 from freefloat.cosim.master import Recording, SimulationResult, StreamedResult, simulate
 from freefloat.errors import ParameterError, ReplaceError
 from freefloat.report.analysis import E_P, rms_of_run, true_pi
-from freefloat.report.plots import plot_errors, plot_estimates, plot_trajectory, write_csv
+from freefloat.report.plots import plot_runs, write_csv, write_summary
 
 #: law -> variant (.ssd) of dist/freefloat.ssp
 VARIANTS = {law: ALIASES[law] for law in ("none", "gradient", "composite", "composite_filtered")}
@@ -199,16 +198,9 @@ def run_table4(ssp: str | Path, out: str | Path, overrides: Sequence[str] = (),
     from freefloat import DIST_DIR
     md = markdown_table(rms, first.step, first.stop, sensing, first.record_interval,
                         is_chapter_robot(first.parameters, DIST_DIR / "plant.fmu"))
-    (out / "table4.json").write_text(json.dumps(rms, indent=2) + "\n")
-    (out / "table4.md").write_text(md)
-    files += [out / "table4.json", out / "table4.md"]
+    files += write_summary(rms, md, out, "table4")
     drawn = {law: r.table(max_points=FIGURE_POINTS) for law, r in results.items()}
-    for law, data in drawn.items():
-        files.append(out / f"trajectory_{law}.png")
-        plot_trajectory(data, f"End-effector trajectory, {TITLES[law]}", files[-1])
-    files.append(out / "error.png")
-    plot_errors(drawn, files[-1])
-    files.append(out / "estimates.png")
-    plot_estimates({law: d for law, d in drawn.items() if law != "none"},
-                   true_pi(results["gradient"].parameters), files[-1])
+    files += plot_runs(drawn, lambda law: f"End-effector trajectory, {TITLES[law]}",
+                       [law for law in drawn if law != "none"],
+                       lambda: true_pi(results["gradient"].parameters), out)
     return Table4(rms, results, md, files)

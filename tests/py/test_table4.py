@@ -12,7 +12,7 @@ import pytest
 from clikit import run_cli
 
 from freefloat.cosim.master import simulate
-from freefloat.report import table4
+from freefloat.report import plots
 from freefloat.report.analysis import columns, rms_position_error, true_pi
 from freefloat.report.table4 import SENSING, VARIANTS, markdown_table, run_table4
 
@@ -63,7 +63,7 @@ def test_tracking_error_is_the_reference_minus_the_plant(table4_run):
 def test_set_applies_to_every_law(ssp: Path, tmp_path: Path, monkeypatch):
     # The figures are the CLI test's (below); drawing them again here would double its cost.
     for plot in ("plot_trajectory", "plot_errors", "plot_estimates"):
-        monkeypatch.setattr(table4, plot, lambda *args: None)
+        monkeypatch.setattr(plots, plot, lambda *args: None)
     t = run_table4(ssp, tmp_path, ["plant.target.mass=50", "trajectory.A=0.2"], stop=0.2)
     for law, r in t.results.items():
         assert r.parameters["plant.target.mass"] == 50.0, law
