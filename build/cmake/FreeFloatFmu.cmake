@@ -19,6 +19,7 @@
 # (part of `all`), and `fmus`, which depends on every FMU. <build>/fmus/manifest.txt lists them.
 include_guard(GLOBAL)
 include(FreeFloatFmuBinary)
+include(FreeFloatFmuPackage)
 include(FreeFloatFmuSources)
 include(FreeFloatFmu3)
 include(FreeFloatFmuMe)
@@ -122,19 +123,8 @@ function(freefloat_add_fmu)
     list(APPEND entries "binaries/win64/${name}.dll=${dll}")
     list(APPEND doc_deps freefloat_win64 "${dll}")
   endif()
-  foreach(doc IN LISTS FMU_DOCS)
-    get_filename_component(doc_abs "${doc}" ABSOLUTE)
-    get_filename_component(doc_name "${doc}" NAME)
-    list(APPEND entries "documentation/${doc_name}=${doc_abs}")
-    list(APPEND doc_deps "${doc_abs}")
-  endforeach()
-  add_custom_command(
-    OUTPUT "${fmu_file}"
-    COMMAND "${FREEFLOAT_PYTHON}" "${FREEFLOAT_PACKAGE_FMU}" --output "${fmu_file}"
-            --model-identifier ${name} ${entries}
-    DEPENDS fmu_${name} "${stage}/modelDescription.xml" "${stage}/documentation/index.html"
-            "${FREEFLOAT_PACKAGE_FMU}" ${doc_deps}
-    COMMENT "Packaging ${fmu_file}" VERBATIM)
+  freefloat_package_fmu(${name} fmu_${name} "${stage}" "${fmu_file}"
+                        ENTRIES ${entries} DEPENDS ${doc_deps} DOCS ${FMU_DOCS})
   add_custom_target(fmu_${name}_package ALL DEPENDS "${fmu_file}" ${joint_descriptions})
   add_dependencies(fmus fmu_${name}_package)
   if(FMU_DIST)

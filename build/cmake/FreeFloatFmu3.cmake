@@ -7,6 +7,7 @@
 # fmu3_<name>_package (part of `all` and of `fmus`).
 include_guard(GLOBAL)
 include(FreeFloatFmuBinary)
+include(FreeFloatFmuPackage)
 
 set(FREEFLOAT_FMI3_EXPORTS "${CMAKE_CURRENT_LIST_DIR}/fmi3_exports.map" CACHE INTERNAL "")
 # <build>/fmus/manifest_fmi3.txt: "<name> fmi3 <path of the .fmu>" per FMI 3.0 FMU, for tests.
@@ -54,19 +55,8 @@ function(_ff_fmi3_fmu name stage)
     list(APPEND entries "binaries/x86_64-windows/${name}.dll=${dll}")
     list(APPEND deps freefloat_win64 "${dll}")
   endif()
-  foreach(doc IN LISTS F3_DOCS)
-    get_filename_component(doc_abs "${doc}" ABSOLUTE)
-    get_filename_component(doc_name "${doc}" NAME)
-    list(APPEND entries "documentation/${doc_name}=${doc_abs}")
-    list(APPEND deps "${doc_abs}")
-  endforeach()
-  add_custom_command(
-    OUTPUT "${fmu_file}"
-    COMMAND "${FREEFLOAT_PYTHON}" "${FREEFLOAT_PACKAGE_FMU}" --output "${fmu_file}"
-            --model-identifier ${name} ${entries}
-    DEPENDS fmu3_${name} "${stage}/modelDescription.xml" "${stage}/documentation/index.html"
-            "${FREEFLOAT_PACKAGE_FMU}" ${deps}
-    COMMENT "Packaging ${fmu_file}" VERBATIM)
+  freefloat_package_fmu(${name} fmu3_${name} "${stage}" "${fmu_file}"
+                        ENTRIES ${entries} DEPENDS ${deps} DOCS ${F3_DOCS})
   add_custom_target(fmu3_${name}_package ALL DEPENDS "${fmu_file}" ${joint_descriptions})
   add_dependencies(fmus fmu3_${name}_package)
   # Every FMI 3.0 FMU of the build with the folder of its unzipped layout (tests/fuzz).

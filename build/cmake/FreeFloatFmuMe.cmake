@@ -8,6 +8,7 @@
 # CMakeLists.txt builds the co-simulation runtime. Targets: fmume_<NAME>, fmume_<NAME>_package.
 include_guard(GLOBAL)
 include(FreeFloatFmuBinary)
+include(FreeFloatFmuPackage)
 
 set(FREEFLOAT_ME_MANIFEST "${PROJECT_BINARY_DIR}/fmus/manifest_me.txt" CACHE INTERNAL "")
 file(WRITE "${FREEFLOAT_ME_MANIFEST}" "")
@@ -40,19 +41,8 @@ function(freefloat_add_me_fmu)
     list(APPEND entries "binaries/win64/${name}.dll=${dll}")
     list(APPEND deps freefloat_win64 "${dll}")
   endif()
-  foreach(doc IN LISTS ME_DOCS)
-    get_filename_component(doc_abs "${doc}" ABSOLUTE)
-    get_filename_component(doc_name "${doc}" NAME)
-    list(APPEND entries "documentation/${doc_name}=${doc_abs}")
-    list(APPEND deps "${doc_abs}")
-  endforeach()
-  add_custom_command(
-    OUTPUT "${fmu_file}"
-    COMMAND "${FREEFLOAT_PYTHON}" "${FREEFLOAT_PACKAGE_FMU}" --output "${fmu_file}"
-            --model-identifier ${name} ${entries}
-    DEPENDS fmume_${name} "${stage}/modelDescription.xml" "${stage}/documentation/index.html"
-            "${FREEFLOAT_PACKAGE_FMU}" ${deps}
-    COMMENT "Packaging ${fmu_file}" VERBATIM)
+  freefloat_package_fmu(${name} fmume_${name} "${stage}" "${fmu_file}"
+                        ENTRIES ${entries} DEPENDS ${deps} DOCS ${ME_DOCS})
   add_custom_target(fmume_${name}_package ALL DEPENDS "${fmu_file}")
   add_dependencies(fmus fmume_${name}_package)
   set_property(GLOBAL APPEND PROPERTY FREEFLOAT_ME_FMUS "${name}=${stage}")
