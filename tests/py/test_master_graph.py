@@ -56,6 +56,40 @@ def test_every_connected_input_is_set_once_after_its_source_was_read():
     assert sorted(set_) == sorted(src)
 
 
+def test_an_fmu_whose_early_outputs_can_wait_is_read_once():
+    """The capture's wiring reduced: the trajectory feeds through from the target, which feeds
+    through from the plant, so the controller's error (from ref.r, level 0) is level 1 and its
+    command (from ref.twist, level 2) level 3. Nothing needs the error before stage 3 (the
+    adaptation takes it with doStep): one get of the controller, at stage 3. Where a consumer
+    needs the early output sooner (below), the two gets stay."""
+    outputs = {"plant": ["q", "held"], "target": ["handle"], "trajectory": ["r", "twist"],
+               "controller": ["e", "qdd"], "adaptation": ["ahat"]}
+    deps = {"plant": {"q": set(), "held": set()}, "target": {"handle": {"held"}},
+            "trajectory": {"r": set(), "twist": {"handle"}},
+            "controller": {"e": {"ref.r", "q"}, "qdd": {"ref.r", "ref.twist", "q"}},
+            "adaptation": {"ahat": set()}}
+    links = [Link(("plant", "held"), ("target", "held")),
+             Link(("target", "handle"), ("trajectory", "handle")),
+             Link(("plant", "q"), ("controller", "q")),
+             Link(("trajectory", "r"), ("controller", "ref.r")),
+             Link(("trajectory", "twist"), ("controller", "ref.twist")),
+             Link(("controller", "e"), ("adaptation", "e"))]
+    comps = list(outputs)
+    s = build_schedule(comps, outputs, deps, links)
+    assert s.levels[("controller", "e")] == 1 and s.levels[("controller", "qdd")] == 3
+    assert s.describe() == ("get plant[2]; get trajectory[1]; get adaptation[1]; "
+                            "set target[1]; set controller[2]; get target[1]; "
+                            "set trajectory[1]; get trajectory[1]; set controller[1]; "
+                            "get controller[2]; set adaptation[1]")
+    # The error feeding an input that the trajectory's level-2 output depends on: it must be
+    # read at stage 1, before that input is set at stage 2.
+    deps["trajectory"]["twist"] = {"handle", "e"}
+    links.append(Link(("controller", "e"), ("trajectory", "e")))
+    s = build_schedule(comps, outputs, deps, links)
+    assert s.describe().count("get controller") == 2
+    assert s.describe().index("get controller[1]") < s.describe().index("set trajectory[2]")
+
+
 def test_feedthrough_cycle_is_an_algebraic_loop_naming_its_path():
     with pytest.raises(AlgebraicLoopError) as err:
         build_schedule(COMPS, *_freefloat(adaptation_feedthrough=True))

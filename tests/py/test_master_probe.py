@@ -92,10 +92,11 @@ def test_one_transfer_call_per_fmu_and_stage(tmp_path: Path, probe_fmu: Path, mo
         r = m.run(stop=1.0, step=0.01)
     assert m.loop == loop
     # a.x, b.x are final after doStep (level 0); a.u <- b.x, then a.y (level 1); b.u <- a.y,
-    # then b.y (level 2).
-    assert ops == "get a[1]; get b[1]; set a[1]; get a[1]; set b[1]; get b[1]"
+    # then b.y (level 2). a.x feeds nothing: it is read with a.y, one get of a (and one update
+    # of its outputs) fewer; b.x feeds a.u, set at stage 1, so b is read twice.
+    assert ops == "get b[1]; set a[1]; get a[2]; set b[1]; get b[1]"
     points = r.steps + 2  # every communication point, plus the initialization-mode pass
-    assert calls == {"get": 4 * points, "set": 2 * points, "step": 2 * r.steps}
+    assert calls == {"get": 3 * points, "set": 2 * points, "step": 2 * r.steps}
 
 
 def test_record_selection_progress_and_csv(tmp_path: Path, probe_fmu: Path):

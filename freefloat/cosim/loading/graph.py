@@ -8,8 +8,10 @@ can only be read after those inputs were set at the same communication point. Le
     L(output) = 1 + max L(source of i), i in deps   otherwise
 
 Stage s sets the inputs that some level-s output depends on, then gets the level-s outputs;
-inputs nothing reads before doStep are set last, together in one call per FMU. A cycle in
-this graph is an algebraic loop, which a master without iteration cannot solve: reported.
+inputs nothing reads before doStep are set last, together in one call per FMU. An FMU's
+level-s outputs that nothing needs before its next get are read with that get (one update of
+its outputs fewer). A cycle in this graph is an algebraic loop, which a master without
+iteration cannot solve: reported.
 
 Stage 4 of loading a run (`schedule_system`): the bound system's transfer order.
 """
@@ -89,7 +91,8 @@ def build_schedule(components: list[str], outputs: dict[str, list[str]],
     if missing:
         raise ValueError(f"link sources not among the outputs read: {missing[:3]}")
     levels = _levels(deps, source)
-    return Schedule(_ops(components, outputs, deps, source, levels, connected), levels)
+    read = _read_stages(components, outputs, deps, source, levels)
+    return Schedule(_ops(components, outputs, deps, source, levels, read, connected), levels)
 
 
 def _levels(deps: dict[tuple[str, str], list[str]], source: dict[tuple[str, str],
@@ -131,13 +134,49 @@ def _loop_message(cycle: list[tuple[str, str]], inputs: list[str]) -> str:
             + ", ".join(flow) + "; a master without iteration cannot solve it")
 
 
-def _ops(components: list[str], outputs: dict[str, list[str]],
-         deps: dict[tuple[str, str], list[str]], source: dict[tuple[str, str], tuple[str, str]],
-         levels: dict[tuple[str, str], int], connected: dict[str, list[str]]) -> list[Op]:
-    need: dict[tuple[str, str], float] = {(c, i): INF for c in components for i in connected[c]}
+def _need(deps: dict[tuple[str, str], list[str]], levels: dict[tuple[str, str], int],
+          inputs: list[tuple[str, str]]) -> dict[tuple[str, str], float]:
+    """The stage at which each input is set: the lowest level of the outputs depending on it
+    (INF: none does; it is set with a later set of its FMU, or last)."""
+    need: dict[tuple[str, str], float] = {key: INF for key in inputs}
     for (c, o), ins in deps.items():
         for i in ins:
             need[(c, i)] = min(need[(c, i)], levels[(c, o)])
+    return need
+
+
+def _read_stages(components: list[str], outputs: dict[str, list[str]],
+                 deps: dict[tuple[str, str], list[str]],
+                 source: dict[tuple[str, str], tuple[str, str]],
+                 levels: dict[tuple[str, str], int]) -> dict[tuple[str, str], int]:
+    """The stage at which each output is read: its level, or the stage of its FMU's next get
+    where every output of its level may wait that long (no input it feeds is set before).
+    A get after a set makes the FMU compute its outputs again: a controller whose position
+    errors are level 1 and its command level 3 (a trajectory feeding through from a third FMU)
+    is read once, at stage 3, with the same values (an output depends on no input set between
+    its level and its read, or it would have a higher level)."""
+    need = _need(deps, levels, list(source))
+    deadline: dict[tuple[str, str], float] = {}  # the last stage an output may be read at
+    for dst, src in source.items():
+        deadline[src] = min(deadline.get(src, INF), need[dst] - 1)
+    read = dict(levels)
+    for c in components:
+        stages = sorted({levels.get((c, o), 0) for o in outputs[c]}, reverse=True)
+        later = stages[0] if stages else 0  # the next get of c still made, going down
+        for s in stages[1:]:
+            here = [o for o in outputs[c] if levels.get((c, o), 0) == s]
+            if all(deadline.get((c, o), INF) >= later for o in here):
+                read.update({(c, o): later for o in here})
+            else:
+                later = s
+    return read
+
+
+def _ops(components: list[str], outputs: dict[str, list[str]],
+         deps: dict[tuple[str, str], list[str]], source: dict[tuple[str, str], tuple[str, str]],
+         levels: dict[tuple[str, str], int], read: dict[tuple[str, str], int],
+         connected: dict[str, list[str]]) -> list[Op]:
+    need = _need(deps, levels, [(c, i) for c in components for i in connected[c]])
     top = max([0] + list(levels.values()))
     done: set[tuple[str, str]] = set()
     ops: list[Op] = []
@@ -146,11 +185,11 @@ def _ops(components: list[str], outputs: dict[str, list[str]],
             now = [i for i in connected[c] if need[(c, i)] == s]
             if now:  # also pass the deferred inputs that are ready, saving a call later
                 now += [i for i in connected[c] if need[(c, i)] == INF
-                        and levels[source[(c, i)]] < s and (c, i) not in done]
+                        and read[source[(c, i)]] < s and (c, i) not in done]
                 done.update((c, i) for i in now)
                 ops.append(Op("set", c, sorted(now, key=connected[c].index)))
         for c in components:
-            got = [o for o in outputs[c] if levels.get((c, o), 0) == s]
+            got = [o for o in outputs[c] if read.get((c, o), 0) == s]
             if got:
                 ops.append(Op("get", c, got))
     for c in components:
