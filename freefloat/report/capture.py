@@ -28,7 +28,8 @@ SCENARIO = Path(__file__).resolve().parents[2] / "scenarios" / "capture.json"
 #: What the table and the figures need.
 RECORD = ["controller.e_p", "controller.e_o", "plant.ee.r", "trajectory.ref.r",
           "adaptation.ahat", "plant.base.twist", "plant.captured", "plant.capture",
-          "trajectory.grasp", "target.handle.r", "plant.momentum"]
+          "trajectory.grasp", "target.handle.r", "target.handle.quat", "plant.held.r",
+          "plant.held.quat", "plant.momentum"]
 FIGURE_POINTS = 20_000
 
 

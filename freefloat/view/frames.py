@@ -4,7 +4,10 @@ A frame is a recorded row (never an interpolated or re-integrated state): for ea
 instant t0 + k / rate the row nearest in time. The kinematics need the plant's base pose and
 joint angles (DESIGN §5: plant.base.r, plant.base.quat, plant.q); the readout and the overlays
 use what else was recorded (controller.e_p, adaptation.ahat[1], trajectory.ref.r, and a
-scenario's plant.base_wrench).
+scenario's plant.base_wrench). A system with a target FMU (the capture, DESIGN §17) places the
+target at its recorded handle pose (target.handle.r, target.handle.quat): flying free until
+the grasp, then the held handle the plant gives it (attached, its outputs are the plant's
+held.*); without one, the target rides in the hand from t = 0.
 """
 
 from __future__ import annotations
@@ -17,9 +20,12 @@ import numpy as np
 from freefloat.errors import ViewError
 
 PLANT = "plant"
-#: What `--view` adds to a narrowed --record: the kinematics and the readout's signals.
+TARGET = "target"
+#: What `--view` adds to a narrowed --record: the kinematics, the readout's signals and the
+#: target FMU's handle pose (none without a target FMU).
 REPLAY_RECORD = [f"{PLANT}.base.r", f"{PLANT}.base.quat", f"{PLANT}.q", "controller.e_p",
-                 "adaptation.ahat[1]", "trajectory.ref.r"]
+                 "adaptation.ahat[1]", "trajectory.ref.r", f"{TARGET}.handle.r",
+                 f"{TARGET}.handle.quat"]
 #: Frames per simulated second by default, and the most a page holds: an hour at 30 per second
 #: would be 108 000 frames (some 30 MB a run); longer runs are sampled more sparsely.
 DEFAULT_RATE = 30.0
@@ -40,6 +46,8 @@ class RunFrames:
     ref_r: np.ndarray | None = None  # (N, 3) m, world
     wrench: np.ndarray | None = None  # (N, 6) base wrench, base frame (N, N m)
     rows: int = 0                    # recorded rows it was sampled from
+    target_r: np.ndarray | None = None     # (N, 3) m, world: the target's handle frame (target
+    target_quat: np.ndarray | None = None  # (N, 4) FMU); None: the target is in the hand
 
 
 def _block(data: np.ndarray, name: str, n: int | None, where: str,
@@ -115,7 +123,15 @@ def sample_run(data: np.ndarray, name: str, label: str | None = None,
         None if e_p is None else np.linalg.norm(e_p, axis=1),
         np.asarray(d[ahat], dtype=float) if ahat in d.dtype.names else None,
         _block(d, "trajectory.ref.r", 3, where, required=False), wrench, len(data))
-    for field_name in ("base_r", "base_quat", "q", "e_p", "mass", "ref_r", "wrench"):
+    handle_quat = _block(d, f"{TARGET}.handle.quat", 4, where, required=False)
+    if handle_quat is not None:
+        frames.target_r = _block(d, f"{TARGET}.handle.r", 3, where, required=False)
+        if frames.target_r is None:
+            raise ViewError(f"{where}: '{TARGET}.handle.quat' recorded without "
+                            f"'{TARGET}.handle.r': record both (or run with --view)")
+        frames.target_quat = handle_quat / np.linalg.norm(handle_quat, axis=1)[:, None]
+    for field_name in ("base_r", "base_quat", "q", "e_p", "mass", "ref_r", "wrench", "target_r",
+                       "target_quat"):
         value = getattr(frames, field_name)
         if value is not None and not np.all(np.isfinite(value)):
             k = int(np.flatnonzero(~np.all(np.isfinite(value.reshape(len(d), -1)), axis=1))[0])

@@ -66,7 +66,8 @@ def _box(sides: np.ndarray, axes: np.ndarray, centre) -> dict:
 def robot_scene(robot: RobotModel) -> dict:
     """What the page draws of a robot, in the frames the chain moves: the base box (base
     frame), per joint its placement in its parent, axis, CoM and the segment to the next joint
-    (a capsule in its own frame), the end-effector placement and the target box (ee frame)."""
+    (a capsule in its own frame), the end-effector placement and the target box (ee frame, or
+    the handle frame of a run that recorded the target FMU's handle pose)."""
     links = []
     for i, link in enumerate(robot.links):
         nxt = robot.links[i + 1].placement if i + 1 < robot.joints else robot.ee
@@ -102,7 +103,7 @@ def run_scene(run: RunFrames, joints: int) -> dict:
     out = {"name": run.name, "label": run.label, "rows": run.rows, "t": _Numbers(run.time),
            "base_r": _Numbers(run.base_r), "base_quat": _Numbers(run.base_quat),
            "q": _Numbers(run.q)}
-    for key in ("e_p", "mass", "ref_r", "wrench"):
+    for key in ("e_p", "mass", "ref_r", "wrench", "target_r", "target_quat"):
         value = getattr(run, key)
         out[key] = None if value is None else _Numbers(value)
     return out

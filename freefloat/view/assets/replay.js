@@ -2,8 +2,10 @@
 // three.js (the global THREE of the inlined bundle). Every frame places each body from the
 // recorded base pose and joint angles through the robot's placements (the plant's own
 // parameters): oM_0 = (base.r, base.quat), oM_i = oM_{i-1} · P_i · Rot(axis_i, q_i),
-// oM_ee = oM_n · P_ee. Nothing is integrated here. window.replay is the page's small API
-// (used by the tests, handy from the browser's console).
+// oM_ee = oM_n · P_ee; the target rides on the end-effector, or, where the run recorded the
+// target FMU's handle pose (the capture, DESIGN §17), stands at that pose: flying free until the
+// grasp, then the handle the plant holds. Nothing is integrated here. window.replay is the
+// page's small API (used by the tests, handy from the browser's console).
 "use strict";
 (function () {
   const S = JSON.parse(document.getElementById("scene").textContent);
@@ -15,6 +17,9 @@
 
   const M4 = (a) => new THREE.Matrix4().fromArray(a);
   const V3 = (a, k = 0) => new THREE.Vector3(a[3 * k], a[3 * k + 1], a[3 * k + 2]);
+  // a recorded (w, x, y, z) quaternion, frame k
+  const Q4 = (a, k) => new THREE.Quaternion(a[4 * k + 1], a[4 * k + 2], a[4 * k + 3], a[4 * k]);
+  const ONE = new THREE.Vector3(1, 1, 1);
   const links = R.links.map((l) => ({
     P: M4(l.placement), axis: V3(l.axis).normalize(), com: V3(l.com), to: V3(l.to),
   }));
@@ -24,10 +29,8 @@
   // ---- kinematics ---------------------------------------------------------------------------
   // oM of the base, joints 1..n and the end-effector at frame k of run (Matrix4, doubles).
   function chain(run, k) {
-    const qu = run.base_quat;
-    const rot = new THREE.Quaternion(qu[4 * k + 1], qu[4 * k + 2], qu[4 * k + 3], qu[4 * k]);
-    let M = new THREE.Matrix4().compose(V3(run.base_r, k), rot.normalize(),
-                                        new THREE.Vector3(1, 1, 1));
+    let M = new THREE.Matrix4().compose(V3(run.base_r, k), Q4(run.base_quat, k).normalize(),
+                                        ONE);
     const out = [M];
     const J = new THREE.Matrix4();
     for (let i = 0; i < n; i++) {
@@ -145,7 +148,16 @@
     const ee = placed(world);
     ee.name = "ee:" + run.name;
     ee.add(axes(0.15));
-    if (R.target) ee.add(box(R.target.box, mats.target));
+    // The target's box is given in the frame that holds it (the end-effector's, the handle's).
+    let target = null, targetBox = null;
+    if (R.target) {
+      targetBox = box(R.target.box, mats.target);
+      if (run.target_r) {
+        target = placed(world);
+        target.name = "target:" + run.name;
+      }
+      (target || ee).add(targetBox);
+    }
     const frames = run.t.length;
     const trail = new Float32Array(3 * frames);
     const oMee = [];
@@ -168,8 +180,8 @@
       }
     }
     base.add(force, torque);
-    return { run, color, world, base, bodies, attached, ee, trailLine, oMee, force, torque,
-             mat: Object.values(mats), k: 0 };
+    return { run, color, world, base, bodies, attached, ee, target, targetBox, trailLine, oMee,
+             force, torque, mat: Object.values(mats), k: 0 };
   }
 
   function setArrow(arrow, w, k, o, scale) {
@@ -188,6 +200,7 @@
     v.base.matrix.copy(M[0]);
     v.bodies.forEach((b, i) => b.matrix.copy(M[i + 1]));
     v.ee.matrix.copy(M[n + 1]);
+    if (v.target) v.target.matrix.compose(V3(v.run.target_r, k), Q4(v.run.target_quat, k), ONE);
     v.trailLine.geometry.instanceCount = k; // the segments up to frame k
     v.trailLine.visible = k > 0;
     if (v.run.wrench) {
@@ -284,6 +297,11 @@
     const half = new THREE.Vector3(...R.base.box.sides).length() / 2;
     const base = new THREE.Box3();
     for (let k = 0; k < v.run.t.length; k++) base.expandByPoint(V3(v.run.base_r, k));
+    if (v.target) {                 // the target's flight, widened by its box
+      const free = new THREE.Box3();
+      for (let k = 0; k < v.run.t.length; k++) free.expandByPoint(V3(v.run.target_r, k));
+      b.union(free.expandByScalar(new THREE.Vector3(...R.target.box.sides).length() / 2));
+    }
     return b.union(base.expandByScalar(half));
   }
   function fit() {
@@ -315,7 +333,8 @@
   slider.max = String(timeline.length - 1);
   el("title").textContent = S.title;
   el("source").textContent = "robot: " + R.source + (R.target ? " · target " +
-    R.target.mass + " kg (box of its inertia)" : "") + " · " + timeline.length +
+    R.target.mass + " kg (box of its inertia" + (views.some((v) => v.target) ?
+      ", free until the grasp)" : ")") : "") + " · " + timeline.length +
     " frames of " + views[0].run.rows + " recorded rows";
   const rows = views.map((v) => {
     const tr = document.createElement("tr");
@@ -397,6 +416,30 @@
       scene.updateMatrixWorld(true);
       const M = new THREE.Matrix4().copy(v.world.matrixWorld).invert().multiply(v.ee.matrixWorld);
       return new THREE.Vector3().setFromMatrixPosition(M).toArray();
+    },
+    // The target as drawn: its frame's position and (w, x, y, z) attitude in its run's world
+    // frame (null where it rides on the end-effector); shown or hidden; and where a point of
+    // a run's world frame is on the canvas (pixels from its top left).
+    targetPose(r) {
+      const v = views[r];
+      if (!v.target) return null;
+      scene.updateMatrixWorld(true);
+      const M = new THREE.Matrix4().copy(v.world.matrixWorld).invert()
+        .multiply(v.target.matrixWorld);
+      const p = new THREE.Vector3(), q = new THREE.Quaternion(), s = new THREE.Vector3();
+      M.decompose(p, q, s);
+      return [...p.toArray(), q.w, q.x, q.y, q.z];
+    },
+    showTarget(r, visible) {
+      if (views[r].targetBox) views[r].targetBox.visible = visible;
+      render();
+    },
+    pixelOfPoint(r, point) {
+      scene.updateMatrixWorld(true);
+      const p = new THREE.Vector3(...point).applyMatrix4(views[r].world.matrixWorld)
+        .project(camera);
+      const c = renderer.domElement;
+      return [(p.x + 1) / 2 * c.width, (1 - p.y) / 2 * c.height];
     },
     readout: () => el("readout").innerText,
     // The links drawn beyond the chain, their visibility, and where one is on the canvas
