@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 from freefloat.cosim.loading.graph import Link, build_schedule
@@ -77,9 +78,10 @@ def test_an_fmu_whose_early_outputs_can_wait_is_read_once():
     comps = list(outputs)
     s = build_schedule(comps, outputs, deps, links)
     assert s.levels[("controller", "e")] == 1 and s.levels[("controller", "qdd")] == 3
-    assert s.describe() == ("get plant[2]; get trajectory[1]; get adaptation[1]; "
-                            "set target[1]; set controller[2]; get target[1]; "
-                            "set trajectory[1]; get trajectory[1]; set controller[1]; "
+    # Then the controller's inputs go in at stage 3, and the trajectory's ref.r, which only
+    # they take, waits for its twist: one get of the trajectory and one set of the controller.
+    assert s.describe() == ("get plant[2]; get adaptation[1]; set target[1]; get target[1]; "
+                            "set trajectory[1]; get trajectory[2]; set controller[3]; "
                             "get controller[2]; set adaptation[1]")
     # The error feeding an input that the trajectory's level-2 output depends on: it must be
     # read at stage 1, before that input is set at stage 2.
@@ -88,6 +90,31 @@ def test_an_fmu_whose_early_outputs_can_wait_is_read_once():
     s = build_schedule(comps, outputs, deps, links)
     assert s.describe().count("get controller") == 2
     assert s.describe().index("get controller[1]") < s.describe().index("set trajectory[2]")
+
+
+def test_reads_that_wait_give_the_same_values(freefloat_ssp, monkeypatch):
+    """The capture (DESIGN §17) with its reads moved (one get of the controller and of the
+    trajectory a point) and read at their levels: every recorded value bit for bit the same,
+    through the grasp (near 10.47 s)."""
+    from freefloat import simulate
+    from freefloat.cosim.loading import graph
+    from freefloat.cosim.master import Master
+    from freefloat.report.capture import SCENARIO
+
+    def run():
+        with Master(freefloat_ssp, "Capture") as m:
+            gets = m.schedule.describe().count("get controller")
+        return gets, simulate(freefloat_ssp, "Capture", stop=11.0, scenario=str(SCENARIO),
+                              progress=False)
+
+    gets, moved = run()
+    monkeypatch.setattr(graph, "_read_stages", lambda c, o, d, s, levels: dict(levels))
+    gets_at_levels, at_levels = run()
+    assert (gets, gets_at_levels) == (1, 2)
+    assert moved.data["plant.captured"][-1] == 1.0
+    assert moved.data.dtype.names == at_levels.data.dtype.names
+    for name in moved.data.dtype.names:
+        assert np.array_equal(moved.data[name], at_levels.data[name]), name
 
 
 def test_feedthrough_cycle_is_an_algebraic_loop_naming_its_path():

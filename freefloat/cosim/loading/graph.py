@@ -134,14 +134,14 @@ def _loop_message(cycle: list[tuple[str, str]], inputs: list[str]) -> str:
             + ", ".join(flow) + "; a master without iteration cannot solve it")
 
 
-def _need(deps: dict[tuple[str, str], list[str]], levels: dict[tuple[str, str], int],
+def _need(deps: dict[tuple[str, str], list[str]], read: dict[tuple[str, str], int],
           inputs: list[tuple[str, str]]) -> dict[tuple[str, str], float]:
-    """The stage at which each input is set: the lowest level of the outputs depending on it
-    (INF: none does; it is set with a later set of its FMU, or last)."""
+    """The stage at which each input is set: the first stage at which an output depending on
+    it is read (INF: none does; it is set with a later set of its FMU, or last)."""
     need: dict[tuple[str, str], float] = {key: INF for key in inputs}
     for (c, o), ins in deps.items():
         for i in ins:
-            need[(c, i)] = min(need[(c, i)], levels[(c, o)])
+            need[(c, i)] = min(need[(c, i)], read[(c, o)])
     return need
 
 
@@ -150,25 +150,31 @@ def _read_stages(components: list[str], outputs: dict[str, list[str]],
                  source: dict[tuple[str, str], tuple[str, str]],
                  levels: dict[tuple[str, str], int]) -> dict[tuple[str, str], int]:
     """The stage at which each output is read: its level, or the stage of its FMU's next get
-    where every output of its level may wait that long (no input it feeds is set before).
+    where every output read with it may wait that long (no input it feeds is set before).
     A get after a set makes the FMU compute its outputs again: a controller whose position
     errors are level 1 and its command level 3 (a trajectory feeding through from a third FMU)
     is read once, at stage 3, with the same values (an output depends on no input set between
-    its level and its read, or it would have a higher level)."""
-    need = _need(deps, levels, list(source))
-    deadline: dict[tuple[str, str], float] = {}  # the last stage an output may be read at
-    for dst, src in source.items():
-        deadline[src] = min(deadline.get(src, INF), need[dst] - 1)
+    its level and its read, or it would have a higher level). Its inputs are then set at stage
+    3 too, so the trajectory's outputs it reads may wait in turn: repeated until nothing
+    moves (each pass only moves reads later, and no read goes past the last level)."""
     read = dict(levels)
-    for c in components:
-        stages = sorted({levels.get((c, o), 0) for o in outputs[c]}, reverse=True)
-        later = stages[0] if stages else 0  # the next get of c still made, going down
-        for s in stages[1:]:
-            here = [o for o in outputs[c] if levels.get((c, o), 0) == s]
-            if all(deadline.get((c, o), INF) >= later for o in here):
-                read.update({(c, o): later for o in here})
-            else:
-                later = s
+    moved = True
+    while moved:
+        moved = False
+        need = _need(deps, read, list(source))
+        deadline: dict[tuple[str, str], float] = {}  # the last stage an output may be read at
+        for dst, src in source.items():
+            deadline[src] = min(deadline.get(src, INF), need[dst] - 1)
+        for c in components:
+            stages = sorted({read[(c, o)] for o in outputs[c]}, reverse=True)
+            later = stages[0] if stages else 0  # the next get of c still made, going down
+            for s in stages[1:]:
+                here = [o for o in outputs[c] if read[(c, o)] == s]
+                if all(deadline.get((c, o), INF) >= later for o in here):
+                    read.update({(c, o): later for o in here})
+                    moved = True
+                else:
+                    later = s
     return read
 
 
@@ -176,7 +182,7 @@ def _ops(components: list[str], outputs: dict[str, list[str]],
          deps: dict[tuple[str, str], list[str]], source: dict[tuple[str, str], tuple[str, str]],
          levels: dict[tuple[str, str], int], read: dict[tuple[str, str], int],
          connected: dict[str, list[str]]) -> list[Op]:
-    need = _need(deps, levels, [(c, i) for c in components for i in connected[c]])
+    need = _need(deps, read, [(c, i) for c in components for i in connected[c]])
     top = max([0] + list(levels.values()))
     done: set[tuple[str, str]] = set()
     ops: list[Op] = []
