@@ -119,7 +119,9 @@ def test_overflow_mid_run(tmp_path: Path, probe_fmu: Path):
     ssp = _ssp(tmp_path, probe_fmu, comps, [("a", "x", "b", "u", "")], stop=3.0)
     with pytest.raises(FmuCallError) as err:
         simulate(ssp, step=0.01)
-    assert _one_line(err).startswith("fmi2GetReal (y): component 'b' returned Error at t=0.36 s: ")
+    # b's x and y are read in one get (x, which nothing takes, waits for y: DESIGN §8), so the
+    # call names no single variable; the FMU's message names it.
+    assert _one_line(err).startswith("fmi2GetReal: component 'b' returned Error at t=0.36 s: ")
     assert "output 'y' (vr 10) is inf, not a finite number" in str(err.value)
 
 
