@@ -48,8 +48,9 @@ def test_an_unknown_variant_lists_the_laws(tmp_path: Path, freefloat_ssp: Path):
     r = run_cli(["run", freefloat_ssp, "--variant", "gradiant", "--out", tmp_path])
     assert r.returncode == 1
     assert r.stderr.strip() == (
-        "freefloat: error: freefloat.ssp: no variant 'gradiant.ssd' (available: Composite, "
-        "CompositeFiltered, GeneralizedJacobian, NoAdaptation, SystemStructure; by law: none "
+        "freefloat: error: freefloat.ssp: no variant 'gradiant.ssd' (available: Capture, "
+        "CaptureNoAdaptation, Composite, CompositeFiltered, GeneralizedJacobian, NoAdaptation, "
+        "SystemStructure; by law: none "
         "(NoAdaptation), gradient (SystemStructure), composite (Composite), composite_filtered "
         "(CompositeFiltered), gj (GeneralizedJacobian))")
 

@@ -10,7 +10,8 @@ can only be read after those inputs were set at the same communication point. Le
 Stage s sets the inputs that some level-s output depends on, then gets the level-s outputs;
 inputs nothing reads before doStep are set last, together in one call per FMU. An FMU's
 level-s outputs that nothing needs before its next get are read with that get (one update of
-its outputs fewer). A cycle in this graph is an algebraic loop, which a master without
+its outputs fewer), and an input is set at the first read of an output depending on it
+(`_read_stages`). A cycle in this graph is an algebraic loop, which a master without
 iteration cannot solve: reported.
 
 Stage 4 of loading a run (`schedule_system`): the bound system's transfer order.
