@@ -10,6 +10,7 @@ import tempfile
 import time
 from pathlib import Path
 
+from freefloat.cosim.loading.archive import SspArchive
 from freefloat.cosim.loading.pipeline import check_replacements
 from freefloat.cosim.loading.replace import Check, group
 from freefloat.cosim.master import Master, Recording, load_result
@@ -118,18 +119,24 @@ def _record(record: list[str] | None, view: bool) -> list[str] | None:
 
 
 def run(args: argparse.Namespace) -> int:
+    _logging()
+    out = output_dir(args.out)
+    # One extraction for the start's probe and the run (its FMUs extracted once).
+    with SspArchive(args.ssp) as archive:
+        return _run(args, out, archive)
+
+
+def _run(args: argparse.Namespace, out: Path, archive: SspArchive) -> int:
     from freefloat.cli.start import followed_start
     from freefloat.view.results import view_results, write_parameters
 
-    _logging()
-    out = output_dir(args.out)
-    overrides, moved = followed_start(args.ssp, args.variant, args.set, replacements(args),
+    overrides, moved = followed_start(archive, args.variant, args.set, replacements(args),
                                       args.isolate, args.timeout)
     if moved:
         print(f"notice: {moved}", file=sys.stderr)
     began = time.time() - 0.02  # file times come from a coarser clock (a tick behind)
     try:
-        with Master(args.ssp, args.variant, overrides, _record(args.record, args.view),
+        with Master(archive, args.variant, overrides, _record(args.record, args.view),
                     replace=replacements(args), isolate=args.isolate,
                     timeout=args.timeout) as m:
             notices(m.check, m.system)
@@ -294,6 +301,7 @@ def _fmus_replay(args: argparse.Namespace, w) -> str:
     the q0, amplitude and direction found): it writes the same set again. Numbers as
     --option=VALUE, so that a negative first number is not read as an option."""
     argv = ["freefloat", "fmus", args.urdf, "--ee", args.ee, "--out", args.out]
+    argv += ["--fmi", "3"] if args.fmi == 3 else []
     numbers = [("--ee-xyz", args.ee_xyz), ("--ee-rpy", args.ee_rpy)]
     numbers = [(flag, value) for flag, value in numbers if value is not None]
     if w.satellite is None:
@@ -342,7 +350,8 @@ def fmus(args: argparse.Namespace) -> int:
     w = write_fmus(args.urdf, args.ee, out, DIST_DIR,
                    ee_offset=placement(args.ee_xyz, args.ee_rpy), satellite=satellite,
                    base_as_is=args.base_as_is, q0_deg=args.q0, amplitude=args.amplitude,
-                   direction=args.direction, locks=dict(args.lock), freeze=args.freeze)
+                   direction=args.direction, locks=dict(args.lock), freeze=args.freeze,
+                   fmi=args.fmi)
     for line in w.notices:
         print(f"notice: {line}", file=sys.stderr)
     r = w.robot
@@ -350,6 +359,11 @@ def fmus(args: argparse.Namespace) -> int:
           f"{r.base.mass:g} kg, q0 = ({degrees(w.q0)}) deg, Table 4 amplitude {w.amplitude:g} m")
     print(f"{w.q0_how}; every choice, to run again: {_fmus_replay(args, w)}")
     print(f"wrote {len(w.files)} files to {out}: " + _listing(out, w.files))
+    if args.fmi == 3:
+        print("FMI 3.0 FMUs, no SSP: freefloat.ssp (SSP 1.0) wires FMI 2.0 FMUs only; for it "
+              "(and `freefloat run`), write the set again without --fmi 3"
+              + (f" (the {out / 'freefloat.ssp'} there is of an earlier FMI 2.0 set)"
+                 if (out / "freefloat.ssp").exists() else ""))
     return 0
 
 

@@ -247,6 +247,10 @@ def _fmus_parser(sub) -> None:
                    help="the end-effector link: any link but the root (what hangs off it is "
                         "lumped into it)")
     p.add_argument("--out", required=True, metavar="DIR", help="output directory")
+    p.add_argument("--fmi", type=int, choices=(2, 3), default=2,
+                   help="the FMI version of the FMUs (default 2); 3: their FMI 3.0 forms, "
+                        "arrays of the joint count, and no freefloat.ssp or variants/ (SSP 1.0 "
+                        "wires FMI 2.0 FMUs only)")
     p.add_argument("--ee-xyz", type=_numbers(3), metavar="X,Y,Z",
                    help="end-effector frame origin in the LINK frame (m)")
     p.add_argument("--ee-rpy", type=_numbers(3), metavar="R,P,Y",
@@ -293,13 +297,12 @@ def _fmus_parser(sub) -> None:
 
 def _capture_parser(sub) -> None:
     p = sub.add_parser("capture", help="the capture: approach, grasp and adaptation (DESIGN §17)",
-                       description="Run the capture scenario (scenarios/capture.json) with the "
-                                   "composite law (variant Capture) and without adaptation "
-                                   "(CaptureNoAdaptation); print per law the capture time, the "
-                                   "impulse, the base's peak angular rate and the position RMS "
-                                   "error after the grasp; write capture.json, capture.md, CSVs "
-                                   "and PNGs.")
-    p.add_argument("--ssp", default=str(DIST_DIR / "freefloat.ssp"),
+                       description="Run scenarios/capture.json with the composite law "
+                                   "(Capture) and without adaptation (CaptureNoAdaptation); print "
+                                   "per law the capture time, the impulse, the base's peak angular "
+                                   "rate and the position RMS error after the grasp; write "
+                                   "capture.json, capture.md, CSVs and PNGs.")
+    p.add_argument("--ssp", default=SSP,
                    help="the archive (default: dist/freefloat.ssp of this checkout)")
     p.add_argument("--stop", type=_positive, metavar="T",
                    help="stop time in s (default: the scenario's end)")
@@ -307,8 +310,7 @@ def _capture_parser(sub) -> None:
                    help="communication step in s (default: the FMUs' DefaultExperiment)")
     p.add_argument("--set", action="append", default=[], metavar="COMPONENT.VARIABLE=VALUE",
                    help="override a parameter of a component in both runs (repeatable)")
-    p.add_argument("--out", default="out/capture", metavar="DIR",
-                   help="output directory (default out/capture)")
+    p.add_argument("--out", default="out/capture", metavar="DIR", help="output dir (%(default)s)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     _view_options(p)
 

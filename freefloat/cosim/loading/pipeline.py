@@ -3,6 +3,7 @@ stage's input.
 
     open the archive safely     archive.open_variant   -> OpenedVariant
     read the system description ssp.read_system        -> SystemSpec
+                                 (ssp2.read_system for SSP 2.0)
     (replace components         replace.replace_components -> SystemSpec, Check:
                                  users' FMUs opened by archive.open_user_fmu, --replace)
     bind components and units   binding.bind           -> BoundSystem
@@ -19,16 +20,33 @@ from pathlib import Path
 from typing import Mapping, Sequence
 
 from freefloat.cosim.isolation.client import isolation
+from freefloat.cosim.loading import ssp2
 from freefloat.cosim.loading.archive import SspArchive, open_user_fmu, open_variant
 from freefloat.cosim.loading.binding import BoundSystem, bind
 from freefloat.cosim.loading.buffers import Buffers, allocate
 from freefloat.cosim.loading.graph import Schedule, schedule_system
 from freefloat.cosim.loading.replace import Check, check_variant, read_fmu, replace_components
-from freefloat.cosim.loading.ssp import SystemSpec, read_system
+from freefloat.cosim.loading.ssp import SystemSpec
+from freefloat.cosim.loading.ssp import parameter_values as _ssp1_values
+from freefloat.cosim.loading.ssp import read_system as _read_ssp1
 from freefloat.errors import ReplaceError
 
 #: --replace as given: component -> the user's FMU file
 Replacements = Mapping[str, "str | Path"]
+
+
+def read_system(opened) -> SystemSpec:
+    """Stage 2: ssp.read_system, or ssp2.read_system for an SSP 2.0 variant."""
+    return (ssp2.read_system if ssp2.is_ssp2(opened) else _read_ssp1)(opened)
+
+
+def parameter_values(archive: SspArchive, rel: str) -> list[tuple[str, str]]:
+    """(name, value text) of an archive's .ssv: ssp.parameter_values, or for an SSP 2.0 set
+    its values element by element (ssp2.set_parameters)."""
+    tree = archive.parameter_set(rel)
+    if tree.getroot().get("version") != "2.0":
+        return _ssp1_values(archive, rel)
+    return [(p.name, p.value) for p in ssp2.set_parameters(tree, rel)]
 
 
 @dataclass
@@ -40,17 +58,20 @@ class LoadedRun:
     schedule: Schedule
     buffers: Buffers
     check: Check | None = None  # the replacements' compatibility check, with replace
+    owned: bool = True          # the extraction is the run's own (closed with it)
 
 
-def load_run(ssp: str | Path, variant: str | None = None,
+def load_run(ssp: str | Path | SspArchive, variant: str | None = None,
              overrides: Sequence[str] | Mapping[str, object] = (),
              record: Sequence[str] | None = None,
              workdir: str | Path | None = None, replace: Replacements | None = None,
              isolate: object = None, timeout: float | None = None) -> LoadedRun:
     """The five stages for one variant of an archive, with components replaced by users' FMUs
     between the second and the third (see Master for the parameters). On any error the
-    extraction is removed before the error propagates."""
-    archive = SspArchive(ssp, workdir)
+    extraction is removed before the error propagates (ssp an SspArchive: its owner's, used
+    as it is and left open)."""
+    owned = not isinstance(ssp, SspArchive)
+    archive = SspArchive(ssp, workdir) if owned else ssp
     try:
         opened = open_variant(archive, variant)
         spec, check = _replaced(archive, opened, read_system(opened), replace)
@@ -59,9 +80,10 @@ def load_run(ssp: str | Path, variant: str | None = None,
                                      list(replace or ()), timeout)
         schedule = schedule_system(system)
         return LoadedRun(archive, spec, system, schedule, allocate(system, schedule, record),
-                         check)
+                         check, owned)
     except BaseException:
-        archive.close()
+        if owned:
+            archive.close()
         raise
 
 

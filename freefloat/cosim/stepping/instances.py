@@ -23,6 +23,8 @@ from fmpy.fmi2 import (
 
 from freefloat.cosim.isolation.client import RemoteSlave
 from freefloat.cosim.loading.binding import BoundSystem
+from freefloat.cosim.stepping.fmi3 import Slave3, fmi3_call
+from freefloat.cosim.stepping.fmi3 import do_step as fmi3_do_step
 from freefloat.errors import FmuCallError, IsolationError, SspError
 
 log = logging.getLogger("freefloat.fmu")
@@ -87,16 +89,28 @@ class Instances:
         self.calls: dict[str, FmuCalls] = {}  # the stepping loop's calls, per instance
         self.log = FmuLog(system.components)
         self.messages, self.first_error = self.log.messages, self.log.first_error
-        self._error = self.log.error
         self._initialized: set[str] = set()
         self.t0 = system.spec.start_time  # the run's start time, for messages
         iso = system.isolation
         self.isolated = iso.components if iso is not None else frozenset()
         self.remote: dict[str, RemoteSlave] = {}  # the isolated ones among the slaves
 
-    def _slave(self, name: str, c) -> FMU2Slave | RemoteSlave:
+    def _error(self, e: FMICallException, call: str, comp: str, t: float,
+               variable: str | None = None) -> FmuCallError:
+        """The error of a failed call, named by the FMI 3.0 function for an FMI 3.0 FMU."""
+        if self.system.components[comp].elements is not None:
+            call = fmi3_call(call)
+        return self.log.error(e, call, comp, t, variable)
+
+    def _slave(self, name: str, c) -> FMU2Slave | RemoteSlave | Slave3:
         args = dict(guid=c.md.guid, unzipDirectory=str(c.unzipdir),
                     modelIdentifier=c.md.coSimulation.modelIdentifier, instanceName=name)
+        if c.elements is not None:  # FMI 3.0 (fmi3.py)
+            if name in self.isolated:
+                raise SspError("an FMI 3.0 FMU, which --isolate does not run (run it in "
+                               "the master's process)")
+            return Slave3(c.elements, lambda status, text: self.log.record(name, status, text),
+                          **args)
         if name not in self.isolated:
             return FMU2Slave(**args)
         slave = RemoteSlave(name, c.unzipdir, c.md.guid, args["modelIdentifier"],
@@ -125,8 +139,9 @@ class Instances:
             except Exception:
                 if name in self.remote:  # its server: nothing more to do there
                     self.remote.pop(name).close()
-                raise FmuCallError(f"fmi2Instantiate: component '{name}' failed to instantiate"
-                                   + self.log.last(name), call="fmi2Instantiate", instance=name,
+                call = fmi3_call("fmi2Instantiate") if c.elements else "fmi2Instantiate"
+                raise FmuCallError(f"{call}: component '{name}' failed to instantiate"
+                                   + self.log.last(name), call=call, instance=name,
                                    time=t0) from None
             self.slaves[name] = slave
             self.calls[name] = FmuCalls.of(slave)
@@ -211,19 +226,28 @@ class Instances:
 
     def get_real(self, op, t: float) -> None:
         c = self.calls[op.comp]
-        status = c.get_real(c.component, op.vr, op.n, op.ptr)
+        if c.fmi3:
+            status = c.get_real(c.component, op.vr3, op.nvr, op.ptr, op.n)
+        else:
+            status = c.get_real(c.component, op.vr, op.n, op.ptr)
         if status > fmi2Warning:
             raise self.status_error("fmi2GetReal", op.comp, status, t, single_variable(op))
 
     def set_real(self, op, t: float) -> None:
         c = self.calls[op.comp]
-        status = c.set_real(c.component, op.vr, op.n, op.ptr)
+        if c.fmi3:
+            status = c.set_real(c.component, op.vr3, op.nvr, op.ptr, op.n)
+        else:
+            status = c.set_real(c.component, op.vr, op.n, op.ptr)
         if status > fmi2Warning:
             raise self.status_error("fmi2SetReal", op.comp, status, t, single_variable(op))
 
     def do_step(self, t: float, h: float) -> None:
         for name, c in self.calls.items():
-            status = c.do_step(c.component, t, h, fmi2True)
+            if c.fmi3:
+                status = fmi3_do_step(c.do_step, c.component, t, h)
+            else:
+                status = c.do_step(c.component, t, h, fmi2True)
             if status > fmi2Warning:
                 raise self.status_error("fmi2DoStep", name, status, t)
         for slave in self.remote.values():  # isolated FMUs stepped meanwhile: their replies
@@ -255,9 +279,12 @@ class FmuCalls:
     get_real: Callable
     set_real: Callable
     do_step: Callable
+    fmi3: bool = False  # fmi3GetFloat64, fmi3SetFloat64, fmi3DoStep (their signatures)
 
     @staticmethod
-    def of(slave: FMU2Slave | RemoteSlave) -> "FmuCalls":
+    def of(slave: FMU2Slave | RemoteSlave | Slave3) -> "FmuCalls":
+        if isinstance(slave, Slave3):
+            return FmuCalls(*slave.calls(), fmi3=True)
         if isinstance(slave, RemoteSlave):  # the same signature, through its server
             return FmuCalls(None, slave.get_real, slave.set_real, slave.do_step)
         f = slave._functions  # fmpy 0.3.32 (pinned): name -> ctypes function, types set
