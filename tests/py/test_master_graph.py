@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 from freefloat.cosim.loading.graph import Link, build_schedule
@@ -54,6 +55,66 @@ def test_every_connected_input_is_set_once_after_its_source_was_read():
                 assert src[(op.component, v)] in got
                 set_.append((op.component, v))
     assert sorted(set_) == sorted(src)
+
+
+def test_an_fmu_whose_early_outputs_can_wait_is_read_once():
+    """The capture's wiring reduced: the trajectory feeds through from the target, which feeds
+    through from the plant, so the controller's error (from ref.r, level 0) is level 1 and its
+    command (from ref.twist, level 2) level 3. Nothing needs the error before stage 3 (the
+    adaptation takes it with doStep): one get of the controller, at stage 3. Where a consumer
+    needs the early output sooner (below), the two gets stay."""
+    outputs = {"plant": ["q", "held"], "target": ["handle"], "trajectory": ["r", "twist"],
+               "controller": ["e", "qdd"], "adaptation": ["ahat"]}
+    deps = {"plant": {"q": set(), "held": set()}, "target": {"handle": {"held"}},
+            "trajectory": {"r": set(), "twist": {"handle"}},
+            "controller": {"e": {"ref.r", "q"}, "qdd": {"ref.r", "ref.twist", "q"}},
+            "adaptation": {"ahat": set()}}
+    links = [Link(("plant", "held"), ("target", "held")),
+             Link(("target", "handle"), ("trajectory", "handle")),
+             Link(("plant", "q"), ("controller", "q")),
+             Link(("trajectory", "r"), ("controller", "ref.r")),
+             Link(("trajectory", "twist"), ("controller", "ref.twist")),
+             Link(("controller", "e"), ("adaptation", "e"))]
+    comps = list(outputs)
+    s = build_schedule(comps, outputs, deps, links)
+    assert s.levels[("controller", "e")] == 1 and s.levels[("controller", "qdd")] == 3
+    # Then the controller's inputs go in at stage 3, and the trajectory's ref.r, which only
+    # they take, waits for its twist: one get of the trajectory and one set of the controller.
+    assert s.describe() == ("get plant[2]; get adaptation[1]; set target[1]; get target[1]; "
+                            "set trajectory[1]; get trajectory[2]; set controller[3]; "
+                            "get controller[2]; set adaptation[1]")
+    # The error feeding an input that the trajectory's level-2 output depends on: it must be
+    # read at stage 1, before that input is set at stage 2.
+    deps["trajectory"]["twist"] = {"handle", "e"}
+    links.append(Link(("controller", "e"), ("trajectory", "e")))
+    s = build_schedule(comps, outputs, deps, links)
+    assert s.describe().count("get controller") == 2
+    assert s.describe().index("get controller[1]") < s.describe().index("set trajectory[2]")
+
+
+def test_reads_that_wait_give_the_same_values(freefloat_ssp, monkeypatch):
+    """The capture (DESIGN §17) with its reads moved (one get of the controller and of the
+    trajectory a point) and read at their levels: every recorded value bit for bit the same,
+    through the grasp (near 10.47 s)."""
+    from freefloat import simulate
+    from freefloat.cosim.loading import graph
+    from freefloat.cosim.master import Master
+    from freefloat.report.capture import SCENARIO
+
+    def run():
+        with Master(freefloat_ssp, "Capture") as m:
+            gets = m.schedule.describe().count("get controller")
+        return gets, simulate(freefloat_ssp, "Capture", stop=11.0, scenario=str(SCENARIO),
+                              progress=False)
+
+    gets, moved = run()
+    monkeypatch.setattr(graph, "_read_stages", lambda c, o, d, s, levels: dict(levels))
+    gets_at_levels, at_levels = run()
+    assert (gets, gets_at_levels) == (1, 2)
+    assert moved.data["plant.captured"][-1] == 1.0
+    assert moved.data.dtype.names == at_levels.data.dtype.names
+    for name in moved.data.dtype.names:
+        assert np.array_equal(moved.data[name], at_levels.data[name]), name
 
 
 def test_feedthrough_cycle_is_an_algebraic_loop_naming_its_path():
