@@ -15,7 +15,8 @@ from freefloat.report.capture import SCENARIO
 STEP = 1e-3
 STOP = json.loads(SCENARIO.read_text())["end"]
 RECORD = ["plant.captured", "plant.capture.time", "controller.e_p[1]", "controller.e_p[2]",
-          "controller.e_p[3]", "adaptation.ahat[1]"]
+          "controller.e_p[3]", *[f"adaptation.ahat[{i}]" for i in range(1, 11)],
+          *[f"sensor.{v}[{i}]" for v in ("ee.twist", "ee.acc", "ft.wrench") for i in range(1, 7)]]
 
 
 def figures(data):
@@ -57,11 +58,11 @@ def test_rms_after_the_grasp_close_without_adaptation(runs):
 
 
 def test_composite_law_learns_the_captured_target_in_both_masters(runs):
-    # With the composite law the estimate comes from the wrench of the held target, whose
-    # first sample sits at the capture point: there the two masters differ by their step of
-    # lag, and the weakly excited parameters settle elsewhere (position RMS after the grasp
-    # 1.9 mm ours, 0.45 mm libcosim). What both must show: the mass learnt (87.5 kg, Table 3)
-    # and a better tracking than without adaptation.
+    # The position RMS after the grasp differs between the masters with the composite law
+    # (1.9 mm ours, 0.45 mm libcosim; docs/capture.md, "Two masters"): the weakly excited
+    # parameters settle where the braking after the grasp leaves them, and that transient is
+    # three steps of lag apart. What both must show: the mass learnt (87.5 kg, Table 3) and a
+    # better tracking than without adaptation.
     for i in (0, 1):
         with_law = runs["Capture"][i][1]
         without = runs["CaptureNoAdaptation"][i][1]
@@ -69,6 +70,75 @@ def test_composite_law_learns_the_captured_target_in_both_masters(runs):
     for data in runs["Capture"][2:]:
         assert data["adaptation.ahat[1]"][-1] == pytest.approx(87.5, rel=0.02)
     assert runs["CaptureNoAdaptation"][2]["adaptation.ahat[1]"][-1] == 0.0
+
+
+def held_target_wrench(data, k):
+    """The F/T wrench the held target needs at point k by Newton-Euler (Pinocchio), from the
+    sensor's own twist and acceleration, the target's true numbers in the end-effector frame."""
+    import pinocchio as pin
+    inertia = pin.Inertia(87.5, np.array([0, 0, 0.5]), np.diag([11.25, 12.5, 12.5]))
+    nu, acc = (pin.Motion(np.array([data[f"sensor.{v}[{i}]"][k] for i in range(1, 7)]))
+               for v in ("ee.twist", "ee.acc"))
+    return (inertia * acc + nu.cross(inertia * nu)).vector
+
+
+@pytest.mark.parametrize("master", [2, 3], ids=["ours", "libcosim"])
+def test_the_law_sees_a_consistent_wrench_through_the_braking_after_the_grasp(runs, master):
+    """No spike at the capture point: the weld happens inside a step, so no recorded
+    acceleration or wrench holds the impulse; at every point after it the wrench is that of the
+    held target at the recorded acceleration, in both masters. The large values are the
+    braking of the target's tumble (the reference leaves the handle's velocity for the Table 4
+    motion from rest), which the law learns from in both; the estimates it leaves settle."""
+    data = runs["Capture"][master]
+    k = int(np.argmax(data["plant.captured"] > 0.5))
+    wrench = np.column_stack([data[f"sensor.ft.wrench[{i}]"] for i in range(1, 7)])
+    peak = k + int(np.argmax(np.linalg.norm(wrench[k:k + 100, :3], axis=1)))
+    # The braking: a few hundred newtons within 10 steps of the capture (measured 208 and
+    # 178 N of force).
+    assert peak - k <= 10 and np.linalg.norm(wrench[peak, :3]) > 100.0
+    # The sensor's wrench leaves 0 at the plant's first point holding the target (libcosim:
+    # one step after `captured`, its Jacobi step passes the plant's outputs on a step later).
+    first = k + int(np.argmax(np.abs(wrench[k:]).sum(axis=1) > 0))
+    assert first - k <= 1
+    for j in range(first, first + 20):
+        # The target is lumped at the handle's pose at the grasp, within the approach's 2 mm
+        # and 0.5 deg of the end-effector frame used here: 0.5 deg turns h = 43.75 kg m by
+        # 0.9 % and 2 mm moves it by 0.4 %: 2 % of the wrench (measured at most 1.6 %).
+        assert np.allclose(wrench[j], held_target_wrench(data, j),
+                           atol=0.02 * np.linalg.norm(wrench[j]) + 1e-3), j
+    # Within 0.2 s of the capture the weakly excited I_xx is where it stays (Table 4's motion
+    # barely excites it): measured 37.2 ours and 7.8 libcosim kg m2 (true 33.1), moving by
+    # 0.06 % and 0.25 % from there to the end; 1 % says "settled".
+    ixx = data["adaptation.ahat[5]"]
+    assert ixx[-1] == pytest.approx(ixx[k + 200], rel=0.01)
+
+
+def test_the_masters_leave_the_braking_with_different_estimates(runs):
+    ours, theirs = runs["Capture"][2:]
+    # That is the RMS difference: the same physics three steps apart leaves I_xx 4.8 times
+    # apart (docs/capture.md); the mass agrees to 0.5 % in both.
+    assert ours["adaptation.ahat[5]"][-1] > 2 * theirs["adaptation.ahat[5]"][-1]
+    assert ours["adaptation.ahat[1]"][-1] == pytest.approx(theirs["adaptation.ahat[1]"][-1],
+                                                           rel=0.01)
+
+
+def test_libcosim_comes_to_our_estimate_as_its_lag_shrinks(freefloat_ssp, runs):
+    """The difference is libcosim's step of lag at the instant the estimate is decided: at half
+    the step its run moves towards ours, ours hardly moves (docs/capture.md)."""
+    half = STEP / 2
+    ours = simulate(freefloat_ssp, "Capture", stop=STOP, step=half,
+                    record=[r.split("[")[0] for r in RECORD[:15]], progress=False).data
+    theirs = run_libcosim(freefloat_ssp, "Capture", STOP, half, RECORD[:15]).data
+    (_, rms_ours), (_, rms_lc), ours_1ms, lc_1ms = runs["Capture"]
+    # Measured at 1 ms / 0.5 ms: RMS ours 1.92 / 2.01 mm, libcosim 0.45 / 0.93 mm; I_xx ours
+    # 37.2 / 39.2, libcosim 7.8 / 38.0 kg m2 (and at 0.25 ms: RMS 2.05 and 1.46 mm, I_xx 39.7
+    # and 40.5). Ours is converged to 10 % at 1 ms; libcosim's RMS grows by half at least and
+    # its I_xx comes within 10 % of ours (it was 4.8 times below).
+    assert figures(ours)[1] == pytest.approx(rms_ours, rel=0.10)
+    assert figures(theirs)[1] > 1.5 * rms_lc
+    assert lc_1ms["adaptation.ahat[5]"][-1] < 0.5 * ours_1ms["adaptation.ahat[5]"][-1]
+    assert theirs["adaptation.ahat[5]"][-1] == pytest.approx(ours["adaptation.ahat[5]"][-1],
+                                                             rel=0.10)
 
 
 def test_freefloat_capture_prints_and_writes_the_table(tmp_path):
