@@ -75,7 +75,9 @@ def _simulate(ssp: str | Path, request: dict[str, Any], masters: dict | None):
         return simulate(ssp, request["variant"], overrides=overrides, record=RECORD, **times,
                         **opts)
     key = (str(ssp), request["variant"], repr(opts))
-    m = masters.pop(key, None) or Master(ssp, request["variant"], record=RECORD, **opts)
+    # The extraction beside the worker's copy of the archive: one folder to remove per worker.
+    m = masters.pop(key, None) or Master(ssp, request["variant"], record=RECORD,
+                                         workdir=Path(ssp).parent, **opts)
     try:
         for name, value in overrides.items():
             m.set(name, value)
@@ -163,12 +165,23 @@ def _archive_file(blob: bytes, digest: str) -> Path:
         if digest not in _files:
             if hashlib.sha256(blob).hexdigest() != digest:
                 raise ValueError("the archive arrived corrupted (sha256 differs)")
-            folder = Path(tempfile.mkdtemp(prefix="freefloat-sweep-"))
+            folder = Path(tempfile.mkdtemp(prefix="freefloat-sweep-", dir=_scratch()))
             atexit.register(shutil.rmtree, folder, ignore_errors=True)
             path = folder / f"{digest[:16]}.ssp"
             path.write_bytes(blob)
             _files[digest] = path
         return _files[digest]
+
+
+def _scratch() -> str | None:
+    """Where this worker keeps its files: a Dask worker's own directory, which Dask removes when
+    the worker ends and purges when a killed worker left it (so a sweep leaves no archive copy
+    or extraction behind); else the system's temporary directory."""
+    try:
+        from distributed import get_worker
+        return get_worker().local_directory
+    except (ImportError, ValueError):
+        return None
 
 
 def _runner() -> Runner:
@@ -208,7 +221,9 @@ def main() -> int:
     while True:
         try:
             ssp, request = receive(requests)
-        except EOFError:
+        except EOFError:  # the worker is done with this runner: its extractions go too
+            for m in masters.values():
+                m.close()
             return 0
         send(rows, run_case(ssp, request, masters))
 

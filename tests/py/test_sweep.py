@@ -117,3 +117,25 @@ def test_runner_turns_a_timeout_and_a_dying_process_into_rows(ssp):
     assert row["status"] == "ok" and row["parameters"] == {"plant.target.mass": 87.5}
     assert row == dict(run_case(ssp, request), wall_s=row["wall_s"])
     runner.kill()
+
+
+def test_a_sweep_leaves_no_archive_copy_or_extraction_behind(tmp_path, ssp, monkeypatch):
+    """The workers' copies of the archive and their runners' extractions live in each Dask
+    worker's own directory and go with it: after a sweep on a cluster of our own and the
+    cluster stopped (SIGTERM, as a user ends `dask worker`), the temporary directory the
+    workers were given holds no freefloat-sweep-* or freefloat-ssp-* folder. (Before, each
+    worker left its archive copy in the system's temp dir and each runner its extractions.)"""
+    from sweepkit import dask_cluster
+
+    tmp = tmp_path / "tmp"
+    tmp.mkdir()
+    monkeypatch.setenv("TMPDIR", str(tmp))  # the cluster's processes inherit it
+    study = write_study(tmp_path, ssp, samples=0)
+    (tmp_path / "dask").mkdir()
+    with dask_cluster(tmp_path / "dask") as (address, _):
+        p = subprocess.run(sweep_command(study, tmp_path / "out", "--scheduler", address),
+                           capture_output=True, text=True, timeout=300)
+        assert p.returncode == 0, p.stderr
+        assert "4 rows (4 run now, 2 errors)" in p.stdout
+    left = [str(f.relative_to(tmp)) for f in tmp.rglob("freefloat-*")]
+    assert not left, f"left behind: {left}"
