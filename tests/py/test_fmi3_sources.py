@@ -7,7 +7,6 @@ on the same code compute the same bits)."""
 
 from __future__ import annotations
 
-import os
 import shutil
 import subprocess
 import xml.etree.ElementTree as ET
@@ -16,7 +15,7 @@ import zipfile
 import numpy as np
 import pytest
 from fmpy import simulate_fmu
-from test_fmu_sources import build_env, compiler_cache  # noqa: F401 (a fixture)
+from test_fmu_sources import build_sources, compiler_cache  # noqa: F401 (a fixture)
 
 NAMES = ["adaptation", "controller", "controller_gj", "plant", "sensor", "trajectory"]
 
@@ -36,14 +35,7 @@ def test_fmi3_sources_build_a_binary_equal_to_the_shipped_one(name, dist_dir, tm
     for d in build_description.iter("IncludeDirectory"):
         assert (unzipped / "sources" / d.get("name")).is_dir(), d.get("name")
     build = tmp_path / "b"
-    with compiler_cache.turn():
-        for cmd in (["cmake", "-S", "sources", "-B", str(build), "-DCMAKE_BUILD_TYPE=Release",
-                     *compiler_cache.cmake_args],
-                    ["cmake", "--build", str(build), "-j", str(os.cpu_count() or 2)]):
-            proc = subprocess.run(cmd, cwd=unzipped, capture_output=True, text=True,
-                                  env={**build_env(), **compiler_cache.env}, timeout=1200)
-            assert proc.returncode == 0, f"{name}: {' '.join(cmd)}:\n{proc.stdout[-3000:]}" \
-                                         f"{proc.stderr[-3000:]}"
+    build_sources(unzipped, build, name, compiler_cache)
     built = build / "binaries" / "x86_64-linux" / f"{name}.so"
     assert built.is_file(), f"{name}: the sources build made no {built}"
     symbols = subprocess.run(["nm", "-D", "--defined-only", str(built)], capture_output=True,

@@ -70,6 +70,21 @@ class CompilerCache:
             yield
 
 
+def build_sources(unzipped: pathlib.Path, build: pathlib.Path, name: str,
+                  compiler_cache: CompilerCache) -> None:
+    """Configures and builds an unzipped FMU's sources/ into build, as a user's CMake would
+    (Release, every core), through the shared compiler cache; a failure names the FMU and the
+    command with the end of its output."""
+    with compiler_cache.turn():
+        for cmd in (["cmake", "-S", "sources", "-B", str(build), "-DCMAKE_BUILD_TYPE=Release",
+                     *compiler_cache.cmake_args],
+                    ["cmake", "--build", str(build), "-j", str(os.cpu_count() or 2)]):
+            proc = subprocess.run(cmd, cwd=unzipped, capture_output=True, text=True,
+                                  env={**build_env(), **compiler_cache.env}, timeout=1200)
+            assert proc.returncode == 0, f"{name}: {' '.join(cmd)}:\n{proc.stdout[-3000:]}" \
+                                         f"{proc.stderr[-3000:]}"
+
+
 @pytest.fixture(scope="session")
 def compiler_cache(tmp_path_factory) -> CompilerCache:
     root = tmp_path_factory.getbasetemp().parent  # shared by the xdist workers
@@ -103,14 +118,7 @@ def test_sources_build_a_binary_equal_to_the_shipped_one(name, dist_dir, build_d
         assert licences, f"{name}: no licence file in sources/{folder}"
 
     build = tmp_path / "b"
-    with compiler_cache.turn():
-        for cmd in (["cmake", "-S", "sources", "-B", str(build), "-DCMAKE_BUILD_TYPE=Release",
-                     *compiler_cache.cmake_args],
-                    ["cmake", "--build", str(build), "-j", str(os.cpu_count() or 2)]):
-            proc = subprocess.run(cmd, cwd=unzipped, capture_output=True, text=True,
-                                  env={**build_env(), **compiler_cache.env}, timeout=1200)
-            assert proc.returncode == 0, f"{name}: {' '.join(cmd)}:\n{proc.stdout[-3000:]}" \
-                                         f"{proc.stderr[-3000:]}"
+    build_sources(unzipped, build, name, compiler_cache)
     built = build / "binaries" / "linux64" / f"{name}.so"
     assert built.is_file(), f"{name}: the sources build made no {built}"
 
