@@ -16,15 +16,15 @@ from __future__ import annotations
 import argparse
 import contextlib
 import sys
-import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from bench_master import timed_calls  # noqa: E402 (this folder: the same call timing)
+
 from freefloat import DIST_DIR, simulate  # noqa: E402
 from freefloat.cosim.loading import graph  # noqa: E402
-from freefloat.cosim.master import Master  # noqa: E402
 
 VARIANTS = {"table4 (Composite)": "Composite", "capture (Capture)": "Capture"}
 RECORD = ["plant.captured"]
@@ -44,15 +44,7 @@ def reads_at_levels():
 
 def breakdown(ssp: str, variant: str, stop: float) -> dict[str, float]:
     """µs per step inside each FMU call of one run, 'rest' the master's own, and 'total'."""
-    with Master(ssp, variant, record=RECORD) as m:
-        m.initialize(stop=stop, progress=False)
-        if m._stepper is None:
-            raise RuntimeError("the C stepping loop is not built (pip install -e .)")
-        m._stepper.time_calls()
-        w0 = time.perf_counter()
-        m.step_until(stop)
-        wall = time.perf_counter() - w0
-        spent, n, schedule = m._stepper.call_seconds(m.order), m.n, m.schedule.describe()
+    spent, n, wall, schedule = timed_calls(ssp, variant, RECORD, stop, None)
     out = {k: v / n * 1e6 for k, v in spent.items()}
     out["rest"] = (wall - sum(spent.values())) / n * 1e6
     out["total"] = wall / n * 1e6

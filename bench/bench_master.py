@@ -192,12 +192,11 @@ def monolithic(exe: Path, stop: float, step: float) -> Run:
                float(f["rms"]))
 
 
-def breakdown(ssp: Path, stop: float, step: float) -> list[tuple[str, float]]:
-    """µs per macro step inside each FMU call of our master, and the rest (the master's own:
-    the C loop's transfers and checks, the recording, and the Python around it), from one run
-    in which the C loop reads a clock around every FMU call (~50 ns a call, counted in the
-    calls)."""
-    with Master(ssp, record=["controller.e_p"]) as m:
+def timed_calls(ssp: Path | str, variant: str | None, record: list[str], stop: float,
+                step: float | None) -> tuple[dict[str, float], int, float, str]:
+    """One run of a variant in which the C loop reads a clock around every FMU call: the
+    seconds spent in each call, the steps, the loop's wall time and the schedule."""
+    with Master(ssp, variant, record=record) as m:
         m.initialize(stop=stop, step=step, progress=False)
         if m._stepper is None:
             raise RuntimeError("the C stepping loop is not built (pip install -e .)")
@@ -205,8 +204,15 @@ def breakdown(ssp: Path, stop: float, step: float) -> list[tuple[str, float]]:
         w0 = time.perf_counter()
         m.step_until(stop)
         wall = time.perf_counter() - w0
-        spent = m._stepper.call_seconds(m.order)
-        n = m.n
+        return m._stepper.call_seconds(m.order), m.n, wall, m.schedule.describe()
+
+
+def breakdown(ssp: Path, stop: float, step: float) -> list[tuple[str, float]]:
+    """µs per macro step inside each FMU call of our master, and the rest (the master's own:
+    the C loop's transfers and checks, the recording, and the Python around it), from one run
+    in which the C loop reads a clock around every FMU call (~50 ns a call, counted in the
+    calls)."""
+    spent, n, wall, _ = timed_calls(ssp, None, ["controller.e_p"], stop, step)
     rows = [(k, v / n * 1e6) for k, v in spent.items() if v > 0]
     rows.append(("master (the rest)", (wall - sum(spent.values())) / n * 1e6))
     rows.append(("total", wall / n * 1e6))
