@@ -147,7 +147,9 @@ def test_fmpy_validate_finds_no_problems(fmu_path):
 def test_ports_and_no_direct_feedthrough(unzipped):
     md = read_model_description(unzipped)
     inputs = [v.name for v in md.modelVariables if v.causality == "input"]
-    assert inputs == [f"{n}[{i}]" for n in INPUTS for i in range(1, 7)]
+    assert inputs == [f"{n}[{i}]" for n in INPUTS for i in range(1, 7)] + ["hold"]
+    hold = next(v for v in md.modelVariables if v.name == "hold")
+    assert (hold.type, hold.variability, float(hold.start)) == ("Real", "discrete", 1.0)
     assert [v.name for v in md.modelVariables if v.causality == "output"] == AHAT
     law = next(v for v in md.modelVariables if v.name == "law")
     assert (law.type, law.start) == ("Integer", "1")
@@ -299,6 +301,33 @@ def test_law_none_keeps_ahat0_bit_exactly(adapt):
     for k in range(50):
         adapt.set("s", random_inputs(k)["s"])
         assert np.array_equal(adapt.step(1e-3), x0)
+
+
+@pytest.mark.parametrize("law", [1, 2, 3])
+def test_hold_0_keeps_ahat_then_1_learns_as_from_the_start(adapt, unzipped, law):
+    """hold = 0 (no target held, DESIGN §17): ahat stays bit for bit while the inputs change;
+    set to 1 it learns, and (laws 1 and 2, whose step depends on ahat and the inputs only) the
+    steps are the very steps of an instance that learnt from the start at that ahat. Law 3's
+    filter runs on through the hold: it is settled to the inputs when learning starts."""
+    x0 = 0.3 * PI_TRUE
+    u = random_inputs(7)
+    adapt.start({"law": law, "ahat0": x0}, u)
+    adapt.set("hold", 0.0)
+    for k in range(20):
+        adapt.set("s", random_inputs(k)["s"])
+        assert np.array_equal(adapt.step(1e-3), x0), k
+    adapt.set("s", u["s"])
+    adapt.set("hold", 1.0)
+    learnt = [adapt.step(1e-3) for _ in range(3)]
+    assert np.abs(learnt[-1] - x0).max() > 1e-3  # it learns
+    if law == 3:
+        return
+    fresh = Adaptation(unzipped)
+    try:
+        fresh.start({"law": law, "ahat0": x0}, u)
+        assert all(np.array_equal(x, fresh.step(1e-3)) for x in learnt)
+    finally:
+        fresh.close()
 
 
 def test_output_waits_for_the_step(adapt):

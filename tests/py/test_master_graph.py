@@ -110,7 +110,11 @@ def test_reads_that_wait_give_the_same_values(freefloat_ssp, monkeypatch):
     gets, moved = run()
     monkeypatch.setattr(graph, "_read_stages", lambda c, o, d, s, levels: dict(levels))
     gets_at_levels, at_levels = run()
-    assert (gets, gets_at_levels) == (1, 2)
+    # At their levels the controller is read three times: after the plant (q, qd, ee.*), after
+    # the trajectory's ref.r, ref.quat (they feed through from the plant's captured and ee.*,
+    # the detumble's start) and after its ref.twist, ref.acc (from the target's handle, which
+    # comes after the plant's held.*).
+    assert (gets, gets_at_levels) == (1, 3)
     assert moved.data["plant.captured"][-1] == 1.0
     assert moved.data.dtype.names == at_levels.data.dtype.names
     for name in moved.data.dtype.names:

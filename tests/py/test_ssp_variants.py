@@ -9,8 +9,8 @@ Jacobi, as libcosim does: the plant integrates each step with the command comput
 previous point's state, one step (1 ms) late; the RMS error differs from our Gauss-Seidel
 master's by what that lag makes of each law (measured: +0.06 % without adaptation, -3.59 %
 gradient and generalized Jacobian, +1.55 % composite, +1.63 % composite filtered;
-docs/other-tools.md). libcosim runs each one-variant archive too, with the same results
-as the variant in the full archive.
+docs/other-tools.md; the Capture variants from the capture on). libcosim runs each
+one-variant archive too, with the same results as the variant in the full archive.
 """
 
 from __future__ import annotations
@@ -47,10 +47,10 @@ STOP, STEP = 20.0, 1e-3
 # twice it would be wider than that.
 ECOS_BOUND = {"NoAdaptation": 0.0015, "Composite": 0.035, "CompositeFiltered": 0.035,
               "SystemStructure": 0.05, "GeneralizedJacobian": 0.05,
-              # the capture (DESIGN §17): without adaptation measured 0.03 %; with the
-              # composite law 12.7 %, the estimate's first step at the capture point differing
-              # by the lag (tests/py/test_capture_scenario.py)
-              "Capture": 0.25, "CaptureNoAdaptation": 0.001}
+              # the capture (DESIGN §17), its RMS from the capture to 20 s: measured +0.20 %
+              # without adaptation, +2.90 % with the composite law (libcosim alike,
+              # tests/py/test_capture_scenario.py)
+              "Capture": 0.06, "CaptureNoAdaptation": 0.004}
 E_P = ["controller.e_p[1]", "controller.e_p[2]", "controller.e_p[3]"]
 
 
@@ -75,8 +75,9 @@ def test_variant_archive_holds_that_variant_only(variant, dist_dir):
         assert {n for n in names if n.endswith(".fmu")} == used
 
 
-def ecos_rms(path: pathlib.Path) -> float:
-    """RMS position error of the archive's SystemStructure.ssd run in Ecos, .ssv applied."""
+def ecos_rms(path: pathlib.Path, from_capture: bool = False) -> float:
+    """RMS position error of the archive's SystemStructure.ssd run in Ecos, .ssv applied; with
+    from_capture, from the first point where plant.captured is 1 (DESIGN §17) to the end."""
     import ecospy
     with SspArchive(path) as a:
         spec = read_variant(a)
@@ -92,8 +93,9 @@ def ecos_rms(path: pathlib.Path) -> float:
                     setters[p.type](f"{comp.name}::{p.name}", p.value)
             assert sim.init(0, None), ecospy.EcosLib.get_last_error()
             n = round(STOP / STEP)
-            e = np.empty((n + 1, 3))
             keys = [f"controller::e_p[{i}]" for i in (1, 2, 3)]
+            keys += ["plant::captured"] if from_capture else []
+            e = np.empty((n + 1, len(keys)))
             e[0] = [sim.get_real(k) for k in keys]
             for k in range(1, n + 1):
                 sim.step(1)
@@ -102,16 +104,35 @@ def ecos_rms(path: pathlib.Path) -> float:
             sim.terminate()
         finally:
             sim.free()
+    if from_capture:
+        e = e[int(np.argmax(e[:, 3] > 0.5)):, :3]
+    return float(np.sqrt((e ** 2).sum(axis=1).mean()))
+
+
+def rms_from_capture(ssp: pathlib.Path, variant: str) -> float:
+    """Our master's RMS position error of the variant from the capture to STOP."""
+    from freefloat import simulate
+    data = simulate(ssp, variant, stop=STOP, step=STEP, record=["controller.e_p", "plant.captured"],
+                    progress=False).data
+    k = int(np.argmax(data["plant.captured"] > 0.5))
+    e = np.column_stack([data[f"controller.e_p[{i}]"] for i in (1, 2, 3)])[k:]
     return float(np.sqrt((e ** 2).sum(axis=1).mean()))
 
 
 @pytest.mark.parametrize("variant", VARIANTS)
 def test_ecos_runs_the_variant_to_the_lag_it_makes(variant, dist_dir, shared_run):
-    ours = shared_run(variant)  # the archive's experiment, the session's shared run
-    assert (ours.start, ours.stop, ours.step) == (0.0, STOP, STEP)
-    ours = rms_position_error(ours.data)
+    # The capture's figure is the RMS from the capture (DESIGN §17): before it the Jacobi
+    # masters track the approach's moving reference up to 4.8 mm behind (ours 0.3 mm; first
+    # order in the step, docs/capture.md), which over 0-20 s outweighs what follows.
+    capture = variant.startswith("Capture")
+    if capture:
+        ours = rms_from_capture(dist_dir / "freefloat.ssp", variant)
+    else:
+        ours = shared_run(variant)  # the archive's experiment, the session's shared run
+        assert (ours.start, ours.stop, ours.step) == (0.0, STOP, STEP)
+        ours = rms_position_error(ours.data)
     left = set(pathlib.Path(tempfile.gettempdir()).glob("ecos_ssp_*"))
-    theirs = ecos_rms(variant_archive(dist_dir, variant))
+    theirs = ecos_rms(variant_archive(dist_dir, variant), from_capture=capture)
     # Ecos unpacked the archive into ecos_scratch, which is gone: nothing new in the temporary
     # directory (every Ecos run of the suite goes through ecos_scratch)
     assert set(pathlib.Path(tempfile.gettempdir()).glob("ecos_ssp_*")) <= left

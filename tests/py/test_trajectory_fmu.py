@@ -104,7 +104,9 @@ def test_ports_are_the_contract(unzipped):
     inputs = [v.name for v in md.modelVariables if v.causality == "input"]
     assert inputs == ([f"handle.r[{i}]" for i in range(1, 4)]
                       + [f"handle.quat[{i}]" for i in range(1, 5)]
-                      + [f"handle.twist[{i}]" for i in range(1, 7)] + ["captured"])
+                      + [f"handle.twist[{i}]" for i in range(1, 7)] + ["captured"]
+                      + [f"ee.r[{i}]" for i in range(1, 4)] + [f"ee.quat[{i}]" for i in range(1, 5)]
+                      + [f"ee.twist[{i}]" for i in range(1, 7)])  # the detumble's
     units = {v.name: v.unit for v in md.modelVariables}
     assert [units[f"ref.twist[{i}]"] for i in (1, 4)] == ["m/s", "rad/s"]
     assert [units[f"ref.acc[{i}]"] for i in (1, 4)] == ["m/s2", "rad/s2"]

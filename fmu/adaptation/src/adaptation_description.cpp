@@ -28,6 +28,14 @@ void declareInputs(ff::fmi::Declarer<S>& d) {
       .input()
       .units(linearAngular("N", "N.m"))
       .description("Wrist F/T wrench, ee axes");
+  // DESIGN §17: the capture starts with an empty hand; the Capture variants connect the plant's
+  // captured here, so that nothing is learnt of a target that is not held. Real 0/1 as the
+  // capture's flags are; 1 by default (Table 4 holds the target from t = 0).
+  d.real("hold", &S::hold)
+      .input()
+      .variability(ff::fmi::Variability::Discrete)
+      .description("The target is held (1: learn; 0: ahat stays where it is; 0 or 1, Real)")
+      .start(1.0);
 }
 
 }  // namespace

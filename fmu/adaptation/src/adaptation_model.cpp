@@ -83,8 +83,9 @@ void AdaptationModel::doStep(ff::fmi::Context& ctx, double t, double h) {
     constexpr double kTwoPi = 6.283185307179586476925286766559;
     ff::adapt::Filtered f = filter();
     next = ff::adapt::compositeFilteredStep(x, gammaInv, R, kTwoPi * s.filter_cutoff, in, f, h);
-    if (next.allFinite()) storeFilter(f);
+    if (next.allFinite()) storeFilter(f);  // the filter runs on while the estimate is held
   }
+  if (!(s.hold > 0.5)) return;  // no target held: nothing to learn, ahat stays
   if (!next.allFinite())
     throw ff::fmi::Error("ahat is no longer finite after the step from t = " + str(t) +
                          " (h = " + str(h) + "); inputs or gains too large");

@@ -17,6 +17,7 @@ struct AdaptationState {
   // inputs (end-effector body coordinates)
   double ee_twist[6] = {}, ee_acc[6] = {}, eta[6] = {}, deta[6] = {}, s[6] = {};
   double ft_wrench[6] = {};
+  double hold = 1.0;  ///< 1: the target is held, learn; 0: ahat stays (0 or 1, Real)
   // output and continuous state
   double ahat[10] = {};
   double x[10] = {};

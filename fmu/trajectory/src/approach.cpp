@@ -1,5 +1,6 @@
 #include "approach.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace ff::traj {
@@ -61,6 +62,34 @@ void advance(const Sample& s, double dt, Vec3& pd, Quat& qd) {
   const double angle = turn.norm();
   const Quat step = angle > 0.0 ? Quat(Eigen::AngleAxisd(angle, turn / angle)) : Quat::Identity();
   qd = (step * s.q).normalized();
+}
+
+double detumbleDuration(const Vec3& v, const Vec3& w, double aMax, double alphaMax) {
+  constexpr double kPeakRate = 1.875;  // max of dσ/dτ = 30 τ² (1 − τ)², at τ = 1/2
+  return kPeakRate * std::max(v.norm() / aMax, w.norm() / alphaMax);
+}
+
+Sample detumble(const Detumble& c, double t) {
+  Sample s;
+  // G(τ) = ∫₀^τ (1 − σ) dτ' = τ − 5/2 τ⁴ + 3 τ⁵ − τ⁶ (1/2 at τ = 1), times the duration.
+  double g = 0.0, rest = 0.0, rate = 0.0;
+  if (c.duration > 0.0) {
+    const double tau = std::clamp(t / c.duration, 0.0, 1.0);
+    const double tau4 = tau * tau * tau * tau;
+    g = c.duration * (tau + tau4 * (-2.5 + tau * (3.0 - tau)));
+    const TimeLaw law = quintic(t, c.duration);
+    rest = 1.0 - law.s;
+    rate = -law.ds;
+  }
+  s.p = c.p + g * c.v;
+  const Vec3 turn = g * c.w;
+  const double angle = turn.norm();
+  s.q = angle > 0.0 ? (Quat(Eigen::AngleAxisd(angle, turn / angle)) * c.q).normalized() : c.q;
+  s.v = rest * c.v;
+  s.w = rest * c.w;
+  s.a = rate * c.v;
+  s.dw = rate * c.w;
+  return s;
 }
 
 }  // namespace ff::traj

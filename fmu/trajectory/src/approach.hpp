@@ -45,4 +45,21 @@ PoseError poseError(const Handle& h, const Vec3& pd, const Quat& qd);
 /// The reference pose after a step of dt with the twist of `s` held (the exponential map).
 void advance(const Sample& s, double dt, Vec3& pd, Quat& qd);
 
+/// The detumble after the capture: from the pose (p, q) and twist (v, w) of the reference at
+/// the capture, the twist brought to rest on the quintic law over `duration` with its direction
+/// held, v_d = v (1 − σ), ω_d = ω (1 − σ); the pose is their integral in closed form (the
+/// angular velocity keeps its axis, so the attitude turns about it: q_d = exp(ω G) q). The
+/// peak acceleration is 1.875 |v| / duration (σ̇ peaks at 1.875 / duration).
+struct Detumble {
+  Vec3 p = Vec3::Zero();
+  Quat q = Quat::Identity();
+  Vec3 v = Vec3::Zero(), w = Vec3::Zero();
+  double duration = 0.0;  ///< s; 0: at rest already
+};
+/// The shortest duration that keeps the linear acceleration within aMax (m/s2) and the angular
+/// one within alphaMax (rad/s2).
+double detumbleDuration(const Vec3& v, const Vec3& w, double aMax, double alphaMax);
+/// The reference at time t from the capture (constant at the rest pose from `duration` on).
+Sample detumble(const Detumble& c, double t);
+
 }  // namespace ff::traj

@@ -131,6 +131,26 @@ void declareApproach(ff::fmi::Declarer<S>& d) {
       .displayUnit("deg")
       .description("approach: ... and its axes this close to the handle's")
       .start(0.5 * 3.14159265358979323846 / 180.0);
+  // The detumble: the held target's twist at the capture (2.5 cm/s and 2.7 deg/s in the
+  // chapter's scenario) brought to rest before `after`, within a sixteenth of Table 4's peak
+  // acceleration (0.8 m/s2): at most 4.4 N on the chapter's 87.5 kg; there 1.75 s, under 1 N.
+  d.boolean("approach.detumble", &S::approach_detumble)
+      .parameter()
+      .description(
+          "approach: after the capture, bring the reference from the twist it has to rest "
+          "(bounded acceleration) before `after`; false: `after` at once")
+      .start(1.0);
+  d.real("approach.brake_acc", &S::approach_brake_acc)
+      .parameter()
+      .unit("m/s2")
+      .description("approach: largest linear acceleration of the detumble")
+      .start(0.05);
+  d.real("approach.brake_alpha", &S::approach_brake_alpha)
+      .parameter()
+      .unit("rad/s2")
+      .displayUnit("deg/s2")
+      .description("approach: largest angular acceleration of the detumble")
+      .start(0.05);
   d.enumType({"After",
               "What the approach does after the capture",
               {{"hold", "hold the pose of the capture"},
@@ -162,12 +182,26 @@ void declareApproach(ff::fmi::Declarer<S>& d) {
       .variability(ff::fmi::Variability::Discrete)
       .description("approach: the plant's captured (1: held, then `after`)")
       .start(0.0);
+  // Zero by default: a detumble that finds them unconnected is an error naming ee.quat.
+  d.real("ee.r", &S::ee_r)
+      .input()
+      .unit("m")
+      .description("approach: the end-effector's position, world (the detumble starts there)");
+  d.real("ee.quat", &S::ee_quat)
+      .input()
+      .description("approach: the end-effector's attitude (w, x, y, z), world <- end-effector");
+  d.real("ee.twist", &S::ee_twist)
+      .input()
+      .units(linearAngular("m/s", "rad/s"))
+      .description("approach: the end-effector's body twist (R^T dp/dt, R^T w)");
 }
 
 ff::fmi::ModelDescription describeTrajectory() {
   ff::fmi::ModelDescription md;
   md.modelName = "trajectory";
-  md.description = "FreeFloat desired end-effector trajectory (Table 4, minimum jerk, circle)";
+  md.description =
+      "FreeFloat desired end-effector trajectory (Table 4, minimum jerk, circle; approach to a "
+      "target's handle and detumble)";
   md.defaultExperiment = ff::fmi::kTable4Experiment;
   ff::fmi::Declarer<S> d(md);
   declareParameters(d);
@@ -191,7 +225,11 @@ ff::fmi::ModelDescription describeTrajectory() {
   // The approach's reference twist and acceleration follow the handle at the same instant (its
   // pose is the state reached); the other shapes have no input (declared on the union).
   for (const char* out : {"ref.twist", "ref.acc", "grasp"})
-    d.feedthrough(out, {"handle.r", "handle.quat", "handle.twist", "captured"});
+    d.feedthrough(out, {"handle.r", "handle.quat", "handle.twist", "captured", "ee.r", "ee.quat",
+                        "ee.twist"});
+  // ... and at the point where captured rises the pose is the end-effector's (the detumble).
+  for (const char* out : {"ref.r", "ref.quat"})
+    d.feedthrough(out, {"captured", "ee.r", "ee.quat", "ee.twist"});
   return md;
 }
 

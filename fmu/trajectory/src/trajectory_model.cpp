@@ -33,8 +33,11 @@ class TrajectoryModel : public ff::fmi::ModelT<TrajectoryState> {
   ff::traj::Sample evaluate() const;
   /// approach (DESIGN §17): the handle of the inputs, the reference at the instance time (the
   /// approach's, or after the capture `after`'s), whether the grasp is (to be) raised.
-  ff::traj::Handle handle(double h) const;
+  ff::traj::Handle handle() const;
   ff::traj::Sample approachSample(bool& inside) const;
+  /// The detumble of the capture: latched, or (at the point where captured rose, before the
+  /// step that latches it) from the end-effector's pose and twist of that point.
+  ff::traj::Detumble detumbleFromCapture() const;
 };
 
 void TrajectoryModel::exitInitialization(ff::fmi::Context& ctx) {
@@ -51,6 +54,10 @@ void TrajectoryModel::exitInitialization(ff::fmi::Context& ctx) {
     requirePositive("approach.ramp", s.approach_ramp);
     requirePositive("approach.tol_r", s.approach_tol_r);
     requirePositive("approach.tol_angle", s.approach_tol_angle);
+    if (s.approach_detumble) {
+      requirePositive("approach.brake_acc", s.approach_brake_acc);
+      requirePositive("approach.brake_alpha", s.approach_brake_alpha);
+    }
     if (s.after != ff::traj::kHold && s.after != ff::traj::kAfterTable4)
       throw ff::fmi::Error("parameter 'after' = " + std::to_string(s.after) +
                            " is not one of hold (1), table4 (2)");
@@ -61,6 +68,7 @@ void TrajectoryModel::exitInitialization(ff::fmi::Context& ctx) {
     // The reference starts at the start pose, nothing raised or latched.
     for (int i = 0; i < 3; ++i) s.pd[i] = s.p0[i];
     for (int i = 0; i < 4; ++i) s.qd[i] = s.q0n[i];
+    for (int i = 0; i < 6; ++i) s.handleRate[i] = 0.0;
     s.haveLastTwist = s.raised = s.latched = 0;
     s.grasp = 0.0;
   } else if (s.shape == kTable4) {
@@ -81,7 +89,37 @@ Vec3 vec(const double* x) { return Vec3(x[0], x[1], x[2]); }
 Quat quat(const double* x) { return Quat(x[0], x[1], x[2], x[3]); }
 }  // namespace
 
-ff::traj::Handle TrajectoryModel::handle(double h) const {
+ff::traj::Detumble TrajectoryModel::detumbleFromCapture() const {
+  ff::traj::Detumble d;
+  if (s.latched) {
+    d.p = vec(s.pc);
+    d.q = quat(s.qc);
+    d.v = vec(s.twistC);
+    d.w = vec(s.twistC + 3);
+    d.duration = s.tBrake;
+    return d;
+  }
+  if (!s.approach_detumble) {  // at rest at once, at the reference's pose: `after` starts there
+    d.p = vec(s.pd);
+    d.q = quat(s.qd);
+    return d;
+  }
+  // The end-effector's pose and twist at the point where captured rose (the plant's outputs of
+  // that point in any master): the held target moves with it, the reference starts there.
+  const Quat q = quat(s.ee_quat);
+  if (!(q.norm() > 1e-9))
+    throw ff::fmi::Error("input ee.quat is not a rotation (norm " + std::to_string(q.norm()) +
+                         "): approach.detumble starts from the end-effector's pose at the "
+                         "capture; connect the plant's ee.r, ee.quat, ee.twist");
+  d.p = vec(s.ee_r);
+  d.q = q.normalized();
+  d.v = d.q * vec(s.ee_twist);  // body -> world
+  d.w = d.q * vec(s.ee_twist + 3);
+  d.duration = ff::traj::detumbleDuration(d.v, d.w, s.approach_brake_acc, s.approach_brake_alpha);
+  return d;
+}
+
+ff::traj::Handle TrajectoryModel::handle() const {
   ff::traj::Handle hd;
   hd.p = vec(s.handle_r);
   const Quat q = quat(s.handle_quat);
@@ -91,29 +129,27 @@ ff::traj::Handle TrajectoryModel::handle(double h) const {
   hd.q = q.normalized();
   hd.v = vec(s.handle_twist);
   hd.w = vec(s.handle_twist + 3);
-  if (s.haveLastTwist && h > 0.0) {  // the handle's rates: backward difference over the step
-    hd.a = (hd.v - vec(s.lastTwist)) / h;
-    hd.dw = (hd.w - vec(s.lastTwist + 3)) / h;
-  }
+  // The rates of the last step (held until the next), so that the reference is the same
+  // whether a master sets new inputs before it reads the outputs (Gauss-Seidel) or not (Jacobi).
+  hd.a = vec(s.handleRate);
+  hd.dw = vec(s.handleRate + 3);
   return hd;
 }
 
 ff::traj::Sample TrajectoryModel::approachSample(bool& inside) const {
   inside = false;
   if (s.latched || s.captured > 0.5) {
-    // After the capture: `after` from the pose of the capture (the reference's, at the step
-    // where captured rose).
-    const Vec3 pc = s.latched ? vec(s.pc) : vec(s.pd);
-    const Quat qc = s.latched ? quat(s.qc) : quat(s.qd);
-    const double tc = s.latched ? s.tCapture : s.time;
-    if (s.after == ff::traj::kAfterTable4)
-      return ff::traj::table4({pc, qc, vec(s.un), s.A, s.n, s.T}, s.time - tc);
-    ff::traj::Sample hold;
-    hold.p = pc;
-    hold.q = qc;
-    return hold;
+    // After the capture: the detumble from the pose and twist of the reference at the step
+    // where captured rose, then `after` from the pose where it comes to rest.
+    const ff::traj::Detumble d = detumbleFromCapture();
+    const double t = s.time - (s.latched ? s.tCapture : s.time);
+    if (s.after == ff::traj::kAfterTable4 && t > d.duration) {
+      const ff::traj::Sample rest = ff::traj::detumble(d, d.duration);
+      return ff::traj::table4({rest.p, rest.q, vec(s.un), s.A, s.n, s.T}, t - d.duration);
+    }
+    return ff::traj::detumble(d, t);  // hold: at rest from d.duration on
   }
-  const ff::traj::Handle hd = handle(s.time - s.lastTime);
+  const ff::traj::Handle hd = handle();
   const ff::traj::Approach c{s.approach_gain, s.approach_v_max, s.approach_w_max, s.approach_ramp};
   const double t = s.time - s.t_start;
   const ff::traj::PoseError e = ff::traj::poseError(hd, vec(s.pd), quat(s.qd));
@@ -124,17 +160,26 @@ ff::traj::Sample TrajectoryModel::approachSample(bool& inside) const {
 void TrajectoryModel::doStep(ff::fmi::Context&, double t, double h) {
   if (s.shape == kApproach) {
     if (!s.latched && s.captured > 0.5) {
-      bool inside = false;
-      const ff::traj::Sample now = approachSample(inside);
-      for (int i = 0; i < 3; ++i) s.pc[i] = now.p[i];
-      s.qc[0] = now.q.w();
-      s.qc[1] = now.q.x();
-      s.qc[2] = now.q.y();
-      s.qc[3] = now.q.z();
+      const ff::traj::Detumble d = detumbleFromCapture();
+      for (int i = 0; i < 3; ++i) {
+        s.pc[i] = d.p[i];
+        s.twistC[i] = d.v[i];
+        s.twistC[3 + i] = d.w[i];
+      }
+      s.qc[0] = d.q.w();
+      s.qc[1] = d.q.x();
+      s.qc[2] = d.q.y();
+      s.qc[3] = d.q.z();
+      s.tBrake = d.duration;
       s.tCapture = t;
       s.latched = 1;
     }
     if (!s.latched) {
+      // The handle's rates over the step that ended at t: backward difference of its twist.
+      const double dt = s.time - s.lastTime;
+      for (int i = 0; i < 6; ++i)
+        s.handleRate[i] =
+            s.haveLastTwist && dt > 0.0 ? (s.handle_twist[i] - s.lastTwist[i]) / dt : 0.0;
       bool inside = false;
       const ff::traj::Sample now = approachSample(inside);
       if (inside) s.raised = 1;
