@@ -82,7 +82,7 @@ def test_chapter_motion_is_the_trajectory_fmus_defaults(dist_fmu):
     ours = trajectory_parameters(robot, initial_configuration(robot).q0, np.array([0, 0, 0.5]))
     starts = {v.name: float(v.start) for v in
               fmikit.model_description(dist_fmu("trajectory")).modelVariables
-              if v.start is not None}
+              if v.start is not None and v.type == "Real"}  # the motion's are Reals
     assert ours == {name: starts[name] for name in ours}
 
 

@@ -104,8 +104,17 @@ def test_every_bound_value_is_the_fmu_default_unless_the_set_changes_it(freefloa
                         assert p.value == listed[p.name], where
                         changed += 1
                     else:
-                        assert float(p.value) == float(start[p.name]), where
+                        assert number(p.value) == number(start[p.name]), where
     assert changed > 0  # the exceptions are bound somewhere: the check sees them
+
+
+def number(value) -> float:
+    """A start value as a number: a Boolean's 'true' / 'false' (the .ssv's and the
+    modelDescription's spelling, e.g. trajectory approach.detumble) as 1 / 0."""
+    text = str(value).lower()
+    if text in ("true", "false"):
+        return float(text == "true")
+    return float(value)
 
 
 def test_variants_differ_only_as_the_table_says(unpacked: Path, entries, ssp_system):

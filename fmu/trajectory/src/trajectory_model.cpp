@@ -139,7 +139,7 @@ ff::traj::Handle TrajectoryModel::handle() const {
 ff::traj::Sample TrajectoryModel::approachSample(bool& inside) const {
   inside = false;
   if (s.latched || s.captured > 0.5) {
-    // After the capture: the detumble from the pose and twist of the reference at the step
+    // After the capture: the detumble from the end-effector's pose and twist at the point
     // where captured rose, then `after` from the pose where it comes to rest.
     const ff::traj::Detumble d = detumbleFromCapture();
     const double t = s.time - (s.latched ? s.tCapture : s.time);
