@@ -272,8 +272,7 @@ def _fmus_parser(sub) -> None:
                         "it hangs from (repeatable)")
     p.add_argument("--freeze", action="append", default=[], metavar="LINK",
                    help="fold the branch from LINK down into the body it hangs from, its joints "
-                        "at zero (repeatable; today every branch off the chain to --ee is "
-                        "frozen so, named or not)")
+                        "at zero (repeatable; every other branch is active, DESIGN §18)")
     base = p.add_argument_group(
         "base", "the URDF's root link is mounted on a satellite: by default the chapter's (140 kg, "
         "CoM at its origin, inertia diag(18, 20, 22) kg m2 about it, the root's frame at the "

@@ -19,7 +19,13 @@ import numpy as np
 from freefloat.errors import UrdfError
 from freefloat.robot.geometry import quaternion_wxyz
 from freefloat.robot.model import Robot
-from freefloat.robot.search import GOOD_COND, MAX_JACOBIAN_COND, condition, ee_jacobian, search_q0
+from freefloat.robot.search import (
+    GOOD_COND,
+    MAX_JACOBIAN_COND,
+    ee_condition,
+    ee_jacobian,
+    search_q0,
+)
 
 __all__ = ["CHAPTER_Q0_DEG", "MAX_JACOBIAN_COND", "Arranged", "arrange", "ee_jacobian",
            "initial_configuration", "trajectory_parameters", "unit_direction"]
@@ -75,7 +81,7 @@ def initial_configuration(robot: Robot, q0_deg: list[float] | None = None, *,
             raise UrdfError(f"{where}: --q0 of joint '{j.name}' ({math.degrees(angle):g} deg) "
                             f"is outside its limits [{math.degrees(j.limit.lower):g}, "
                             f"{math.degrees(j.limit.upper):g}] deg")
-    cond = condition(ee_jacobian(robot, q))
+    cond = ee_condition(robot, q)
     if not cond <= MAX_JACOBIAN_COND:
         shown = ", ".join(f"{a:.6g}" for a in deg)
         raise UrdfError(f"{where}: --q0 ({shown}) deg is singular: the end-effector "
@@ -134,7 +140,8 @@ def arrange(robot: Robot, q0_deg: list[float] | None, target_com: np.ndarray, *,
             direction: np.ndarray | None = None) -> Arranged:
     """q0 and what each robot FMU gets: the plant the robot, its limits and q0; the
     controllers the robot and the rest pose at q0; the trajectory the Table 4 motion's start
-    pose and direction (``target_com``: the grasped body's CoM in the ee frame, the plant's;
+    pose and direction; a tree's controllers also q0, the rest pose of the joints off the
+    end-effector's chain (``target_com``: the grasped body's CoM in the ee frame, the plant's;
     ``amplitude``: the largest the write stage tries, the motion the q0 search follows)."""
     configuration = initial_configuration(robot, q0_deg, amplitude=amplitude,
                                           direction=direction, target_com=target_com)
@@ -143,6 +150,8 @@ def arrange(robot: Robot, q0_deg: list[float] | None, target_com: np.ndarray, *,
     plant = {**params, **robot.limit_parameters(),
              **{f"q0[{k + 1}]": float(a) for k, a in enumerate(q0)}}
     controller = {**params, **_rest_pose(robot, q0)}
+    if not robot.serial:  # the rest pose the joints off the ee's chain hold (DESIGN §18)
+        controller.update({f"q0[{k + 1}]": float(a) for k, a in enumerate(q0)})
     return Arranged(q0, {"plant": plant, "controller": controller, "controller_gj": controller,
                          "trajectory": trajectory_parameters(robot, q0, target_com, direction)},
                     configuration)

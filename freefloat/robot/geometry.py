@@ -180,21 +180,39 @@ class Placement:
 
 def forward_kinematics(joints: Sequence[Placement], q, ee: Placement,
                        base: Placement | None = None,
-                       axes: Sequence[np.ndarray] | None = None
+                       axes: Sequence[np.ndarray] | None = None,
+                       parents: Sequence[int] | None = None, ee_joint: int = 0
                        ) -> tuple[list[Placement], Placement]:
     """World placements of the joint frames (each after its rotation q_i) and of the ee.
 
-    joints: joint i's frame in joint i-1's (the base's for the first); q: joint angles (rad);
-    ee: the end-effector frame in the last joint's; base: world M base (default: the
-    identity, t = 0); axes: the joints' unit axes in their frames (default: z, DESIGN §13).
+    joints: joint i's frame in its parent's (the base's for parent 0); q: joint angles (rad);
+    ee: the end-effector frame in joint ``ee_joint``'s (0: the last joint's); base: world M
+    base (default: the identity, t = 0); axes: the joints' unit axes in their frames (default:
+    z, DESIGN §13); parents: joint i's parent (1-based, 0 the base; DESIGN §18: parents come
+    before their children), default the serial chain (joint i-1).
     """
     o = base or Placement.identity()
-    frames = []
+    frames: list[Placement] = []
     for k, (joint, angle) in enumerate(zip(joints, np.asarray(q, dtype=float), strict=True)):
         turn = rz(angle) if axes is None else axis_angle_matrix(axes[k], angle)
-        o = o * joint * Placement(turn, np.zeros(3))
-        frames.append(o)
-    return frames, o * ee
+        up = k if parents is None else int(parents[k])
+        if not 0 <= up <= k:
+            raise ValueError(f"joint {k + 1}: parent {up} does not exist (0 = the base, "
+                             f"1..{k} = the joints before it)")
+        frames.append((o if up == 0 else frames[up - 1]) * joint * Placement(turn, np.zeros(3)))
+    holder = frames[(ee_joint or len(frames)) - 1] if frames else o
+    return frames, holder * ee
+
+
+def chain_mask(parents: Sequence[int], ee_joint: int = 0) -> np.ndarray:
+    """Which joints are on the path from the base to joint ``ee_joint`` (0: the last one):
+    the end-effector's chain (DESIGN §18), a boolean per joint."""
+    on = np.zeros(len(parents), dtype=bool)
+    k = ee_joint or len(parents)
+    while k > 0:
+        on[k - 1] = True
+        k = int(parents[k - 1])
+    return on
 
 
 @dataclass(frozen=True)

@@ -1,8 +1,9 @@
 """The robot as the FMUs model it: what the tree stage hands on to mount, arrange and write.
 
-Data only (the numbers in the FMUs' terms, DESIGN §2: each joint's frame as xyz and rpy,
-R = Rx Ry Rz, in the previous joint's frame; each link's mass, CoM and inertia about the CoM
-in its joint's frame; the end-effector frame in the last joint's frame), with the views of it
+Data only (the numbers in the FMUs' terms, DESIGN §2 and §18: each joint's parent, 0 the base,
+and its frame as xyz and rpy, R = Rx Ry Rz, in its parent's frame; each link's mass, CoM and
+inertia about the CoM in its joint's frame; the end-effector frame in its joint's frame (the
+last joint's for a serial chain)), with the views of it
 the later stages read: its placements, its forward kinematics (:mod:`~freefloat.robot.geometry`)
 and its FMU parameter names.
 """
@@ -15,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from freefloat.robot.geometry import Inertia, Placement, forward_kinematics
+from freefloat.robot.geometry import Inertia, Placement, chain_mask, forward_kinematics
 
 
 @dataclass(frozen=True)
@@ -44,8 +45,8 @@ class Body:
 
 @dataclass(frozen=True)
 class Joint:
-    """One joint of the chain: its frame in the previous joint's frame (the base frame for the
-    first), its link (lumped), and its URDF limits (infinite where absent)."""
+    """One joint of the tree: its frame in its parent's frame (the base frame for parent 0), its
+    link (lumped), and its URDF limits (infinite where absent)."""
 
     name: str
     xyz: np.ndarray  # m
@@ -59,7 +60,11 @@ class Joint:
 
 @dataclass(frozen=True)
 class Robot:
-    """A free-floating robot: base, n revolute-z joints, end-effector frame."""
+    """A free-floating robot: base, n revolute-z joints in a tree, end-effector frame.
+
+    ``parents[i]`` is joint i+1's parent (0 the base, else 1..i: DESIGN §18's depth-first
+    numbering); empty for the serial chain (joint i's parent i-1). ``ee_joint``: the joint
+    whose frame holds the end-effector frame (0: the last one, the serial default)."""
 
     name: str
     source: Path
@@ -71,10 +76,32 @@ class Robot:
     ee_rpy: np.ndarray
     notices: tuple[str, ...]
     drawing: tuple = ()  # shapes.DrawnLink of every URDF link, for the replay
+    parents: tuple[int, ...] = ()
+    ee_joint: int = 0
 
     @property
     def n(self) -> int:
         return len(self.joints)
+
+    @property
+    def tree(self) -> tuple[int, ...]:
+        """Every joint's parent (0 the base), serial chain or not."""
+        return self.parents or tuple(range(self.n))
+
+    @property
+    def ee_number(self) -> int:
+        """The joint (1..n) whose frame holds the end-effector frame."""
+        return self.ee_joint or self.n
+
+    @property
+    def serial(self) -> bool:
+        """Whether the robot is the serial chain (every joint's parent the one before it, the
+        end-effector on the last): its parameters are today's, without the tree's."""
+        return self.tree == tuple(range(self.n)) and self.ee_number == self.n
+
+    def ee_chain(self) -> np.ndarray:
+        """Which joints are on the path from the base to the end-effector (booleans)."""
+        return chain_mask(self.tree, self.ee_number)
 
     def ee_placement(self) -> Placement:
         return Placement.of_rpy(self.ee_xyz, self.ee_rpy)
@@ -86,10 +113,12 @@ class Robot:
         q: joint angles (rad, n); base: world M base (default: the identity, t = 0).
         """
         return forward_kinematics([j.placement() for j in self.joints], q, self.ee_placement(),
-                                  base)
+                                  base, parents=self.tree, ee_joint=self.ee_number)
 
     def parameters(self) -> dict[str, float]:
-        """The robot as the FMUs' parameters (DESIGN §2 names, SI units, angles in rad)."""
+        """The robot as the FMUs' parameters (DESIGN §2 names, SI units, angles in rad); a tree
+        (not :attr:`serial`) also its Integer parameters robot.joint[i].parent and robot.ee.joint
+        (DESIGN §18; a serial chain's are the FMUs' defaults, so its files stay today's)."""
         out: dict[str, float] = {}
 
         def put(name: str, values) -> None:
@@ -111,6 +140,10 @@ class Robot:
             put(f"robot.joint[{i}].rpy", j.rpy)
         put("robot.ee.xyz", self.ee_xyz)
         put("robot.ee.rpy", self.ee_rpy)
+        if not self.serial:
+            for i, up in enumerate(self.tree, start=1):
+                out[f"robot.joint[{i}].parent"] = int(up)
+            out["robot.ee.joint"] = int(self.ee_number)
         return out
 
     def limit_parameters(self) -> dict[str, float]:

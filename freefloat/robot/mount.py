@@ -3,10 +3,10 @@
 An arm whose URDF root is a small flange goes on a satellite base: by default the chapter's
 (:data:`DEFAULT_SATELLITE`: 140 kg, CoM at its origin, diag(18, 20, 22) kg m2, the URDF's root
 at its origin), else the one of ``--base-*`` and ``--mount-*`` (each number not given the
-chapter's). The root's inertia is lumped into the base, the first joint's frame moves by the
-mount placement. With ``--base-as-is`` (no satellite) the robot is its URDF's: the root link
-is the spacecraft. Either way every body is then checked as the FMUs need it (positive mass
-and inertia), before anything is written.
+chapter's). The root's inertia is lumped into the base, the frames of the joints on it (the
+first joint's of a serial arm) move by the mount placement. With ``--base-as-is`` (no
+satellite) the robot is its URDF's: the root link is the spacecraft. Either way every body is
+then checked as the FMUs need it (positive mass and inertia), before anything is written.
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ import numpy as np
 
 from freefloat.errors import UrdfError
 from freefloat.robot.geometry import Inertia, Placement, inertia_tensor, matrix_to_rpy
-from freefloat.robot.model import Body, Robot
+from freefloat.robot.model import Body, Joint, Robot
 
 #: The chapter's base (DESIGN §2): mass, CoM, inertia about the CoM.
 CHAPTER_BASE = Body(140.0, np.zeros(3), np.array([18.0, 20.0, 22.0, 0.0, 0.0, 0.0]))
@@ -55,13 +55,16 @@ def on_satellite(robot: Robot, base: Body = CHAPTER_BASE,
     root = Inertia(robot.base.mass, robot.base.com,
                    inertia_tensor(robot.base.inertia)).moved(mount)
     lumped = Inertia(base.mass, np.asarray(base.com, float), inertia_tensor(base.inertia)) + root
-    first = robot.joints[0]
-    placed = mount * first.placement()
-    joints = (dataclasses.replace(first, xyz=placed.p, rpy=matrix_to_rpy(placed.R)),
-              *robot.joints[1:])
+    joints = tuple(_moved(j, mount) if up == 0 else j for j, up in zip(robot.joints, robot.tree))
     drawing = tuple(dataclasses.replace(d, placement=mount * d.placement) if d.body == 0 else d
                     for d in robot.drawing)
     return dataclasses.replace(robot, base=Body.of(lumped), joints=joints, drawing=drawing)
+
+
+def _moved(joint: Joint, mount: Placement) -> Joint:
+    """A joint on the root link (parent 0), its frame moved by the mount placement."""
+    placed = mount * joint.placement()
+    return dataclasses.replace(joint, xyz=placed.p, rpy=matrix_to_rpy(placed.R))
 
 
 def _check_physical_for_fmus(robot: Robot) -> None:

@@ -2,7 +2,7 @@
 entered once, its output the next stage's input.
 
     read the URDF file            read.read_urdf         -> UrdfModel (links, joints)
-    reduce its tree to the chain  tree.reduce_tree       -> Robot (the FMUs' numbers)
+    reduce its tree               tree.reduce_tree       -> Robot (the FMUs' numbers)
     mount it on its satellite     mount.mount            -> Robot (bodies checked for the FMUs)
     arrange the Table 4 run       arrange.arrange        -> Arranged (q0, start values by FMU)
     write the FMUs and the SSP    write.write            -> files, the Table 4 amplitude
@@ -61,7 +61,7 @@ def read_robot(path: str | os.PathLike, ee: str,
 
     Raises UrdfError (one line, naming the joint or link) for a file that is not URDF, a link
     with two parents, a missing ee link, a prismatic, floating, planar or mimic joint on the
-    chain, fewer than 6 (or more than 12) joints, a non-physical inertia.
+    chain, fewer than 6 joints on the chain or more than 24 in all, a non-physical inertia.
     """
     return reduce_tree(read_urdf(path), ee, ee_offset)
 
@@ -119,8 +119,8 @@ def write_fmus(urdf: str | Path, ee: str, out: str | Path, dist: str | Path, *,
             Table 4 motion (m; default the largest of write.AMPLITUDES that stays in the
             workspace); direction: of the motion (default: base CoM to target CoM);
             locks: joint -> value (deg; m for a prismatic joint) it is locked at (``--lock``);
-            freeze: links whose branch is frozen at zero (``--freeze``; today every branch off
-            the chain is); fmi: 3 for the FMI 3.0 forms of the six FMUs, without an SSP
+            freeze: links whose branch is frozen at zero (``--freeze``; every other branch is
+            active, DESIGN §18); fmi: 3 for the FMI 3.0 forms of the six FMUs, without an SSP
             (:mod:`~freefloat.robot.write`).
 
     Everything is checked before anything is written (UrdfError or FreeFloatError, one line).

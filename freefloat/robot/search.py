@@ -19,10 +19,16 @@ the smallest largest condition number along its motion, if that is below MAX_JAC
 The fixed-base Jacobian stands for the controller's generalized one (cond(H_em)): on a
 satellite of 140 kg the base moves little; the amplitude trials of the write stage then check
 the real run.
+
+A tree (DESIGN §18): the search runs over the end-effector's chain as over a serial arm (the
+Jacobian's columns of the other joints are zero: they do not move the end-effector); the joints
+off it hold the middle of their ranges (to 0.1 deg, 0 for a continuous joint), the rest pose
+their joint-space task keeps.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from typing import Callable, Iterator
@@ -51,13 +57,36 @@ PATH_TOL = 1e-4
 
 def ee_jacobian(robot: Robot, q: np.ndarray) -> np.ndarray:
     """The end-effector body Jacobian with respect to the joint rates, base held (6 x n):
-    (linear velocity of the ee origin, angular velocity), both in ee axes."""
+    (linear velocity of the ee origin, angular velocity), both in ee axes; zero columns for
+    the joints off the end-effector's chain."""
     frames, ee = robot.forward_kinematics(q)
     cols = []
-    for f in frames:
-        z = f.R[:, 2]
+    for f, on in zip(frames, robot.ee_chain()):
+        z = f.R[:, 2] if on else np.zeros(3)
         cols.append(np.concatenate([ee.R.T @ np.cross(z, ee.p - f.p), ee.R.T @ z]))
     return np.array(cols).T
+
+
+def ee_condition(robot: Robot, q: np.ndarray) -> float:
+    """The condition number of :func:`ee_jacobian` over the end-effector's chain."""
+    return condition(ee_jacobian(robot, q)[:, robot.ee_chain()])
+
+
+def chain_of(robot: Robot) -> Robot:
+    """The end-effector's chain of a tree as a serial arm (the same base, joint frames and
+    end-effector frame; the other joints left out)."""
+    if robot.serial:
+        return robot
+    on = robot.ee_chain()
+    return dataclasses.replace(robot, joints=tuple(j for j, c in zip(robot.joints, on) if c),
+                               parents=(), ee_joint=0)
+
+
+def off_chain_rest(robot: Robot) -> np.ndarray:
+    """The joints' rest angles off the end-effector's chain: the middle of each range, deg to
+    0.1 (0 for a continuous joint); the chain's entries are 0."""
+    lo, hi = search_limits(robot)
+    return np.where(robot.ee_chain(), 0.0, np.round(0.5 * (lo + hi), 1))
 
 
 def condition(jacobian: np.ndarray) -> float:
@@ -140,6 +169,19 @@ def search_q0(robot: Robot, chapter_deg: tuple[float, ...], amplitude: float,
 
     direction_of: q0 (rad) -> the unit direction of the motion from there (the user's, or the
     base-CoM-to-target-CoM line, which moves with the end-effector)."""
+    if not robot.serial:  # the chain's search, the other joints at rest (module docstring)
+        on, rest = robot.ee_chain(), off_chain_rest(robot)
+
+        def whole(chain: np.ndarray, others: np.ndarray) -> np.ndarray:
+            out = others.copy()
+            out[on] = chain
+            return out
+        found = search_q0(chain_of(robot), chapter_deg, amplitude,
+                          lambda q: direction_of(whole(q, rest * (math.pi / 180.0))))
+        if found is None:
+            return None
+        deg = whole(found.q0_deg, rest)
+        return dataclasses.replace(found, q0_deg=deg, q0=deg * (math.pi / 180.0))
     best: Found | None = None
     tried = 0
     for what, deg in candidates(robot, chapter_deg):

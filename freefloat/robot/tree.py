@@ -1,24 +1,26 @@
-"""Stage 2 of a URDF's way (:mod:`freefloat.robot.pipeline`), tree: the URDF's tree of links
-reduced to the chain from its root link to the end-effector link, as the FMUs model it.
+"""Stage 2 of a URDF's way (:mod:`freefloat.robot.pipeline`), tree: the URDF's tree of links as
+the FMUs model it (DESIGN §13, §18), the end-effector link named.
 
 Read as Pinocchio's ``buildModelFromUrdf(path, JointModelFreeFlyer())`` reads the file, then
-reduced as its ``buildReducedModel`` would reduce it with every joint off the chain locked at
-zero:
+reduced as its ``buildReducedModel`` would reduce it with every joint the FMUs do not move
+locked at zero:
 - the root link is the base (the free-floating body; the world is its frame at t = 0);
-- revolute and continuous joints on the chain are the robot's joints, about any axis; each
-  joint frame is re-expressed so that its axis is the local z (the core's convention,
-  DESIGN §13) and its link's inertia is given in that frame;
+- every revolute and continuous joint is one of the robot's joints, about any axis, numbered
+  as Pinocchio numbers them (depth first; its parent the joint its link hangs from, 0 the
+  base); each joint frame is re-expressed so that its axis is the local z (the core's
+  convention, DESIGN §13) and its link's inertia is given in that frame;
 - fixed joints are merged: their child link's inertia is lumped into the parent's body;
-- links off the chain (gripper fingers, other branches, mimic joints) are frozen at zero and
-  lumped into the body they hang from, each reported in one notice line (``--freeze LINK``
-  names such a branch; today every branch off the chain is frozen, named or not);
+- a branch of ``--freeze LINK``, and one whose joint the plant cannot take (a gripper's
+  prismatic or mimic fingers), is frozen at zero and lumped into the body it hangs from, each
+  link reported in one notice line;
 - a joint of ``--lock JOINT=VALUE`` (revolute, continuous or prismatic, on the chain or off it)
   is a fixed joint at that value: what it carries is lumped into the body it hangs from;
-- the end-effector may be any link but the root (a wrist with fingers and cameras hanging off
-  it too: those are off the chain).
-The numbers come out in the FMUs' terms (DESIGN §2): each joint's frame as xyz and
-rpy (R = Rx Ry Rz) in the previous joint's frame, each link's mass, CoM and inertia about the
-CoM in its joint's frame, the end-effector frame in the last joint's frame.
+- the end-effector may be any link but the root; the chain from the root to it must have at
+  least 6 joints, the tree at most 24.
+The numbers come out in the FMUs' terms (DESIGN §2): each joint's parent and its frame as xyz
+and rpy (R = Rx Ry Rz) in its parent's frame, each link's mass, CoM and inertia about the CoM in
+its joint's frame, the end-effector frame in its joint's frame. A serial chain (every joint's
+parent the one before it, the end-effector on the last) comes out as it always has.
 """
 
 from __future__ import annotations
@@ -37,8 +39,8 @@ from freefloat.robot.shapes import DrawnLink
 
 #: Fewer joints cannot move the end-effector in 6 degrees of freedom.
 MIN_JOINTS = 6
-#: The largest arm the FMUs are built for (their compile-time maximum size).
-MAX_JOINTS = 12
+#: The most joints the FMUs are built for (their compile-time maximum size, DESIGN §18).
+MAX_JOINTS = 24
 _MOVING = ("revolute", "continuous")
 #: What ``--lock`` can fix: the one-degree-of-freedom joints.
 _LOCKABLE = _MOVING + ("prismatic",)
@@ -66,8 +68,9 @@ def _tree(model: UrdfModel) -> tuple[str, dict[str, UrdfJoint], dict[str, list[U
         todo.extend(j.child for j in down[link])
     lost = [name for name in model.links if name not in seen]
     if lost:
-        raise UrdfError(f"{what}: link '{lost[0]}' is not connected to the root link "
-                        f"'{roots[0]}' (its joints form a cycle)")
+        raise UrdfError(f"{what}: joint '{up[lost[0]].name}' closes a loop (its link "
+                        f"'{lost[0]}' is not connected to the root link '{roots[0]}'): a URDF "
+                        "robot is a tree")
     return roots[0], up, down
 
 
@@ -154,9 +157,62 @@ def _chain(model: UrdfModel, root: str, ee: str, up: dict[str, UrdfJoint],
     return path
 
 
+def _classify(model: UrdfModel, root: str, down: dict[str, list[UrdfJoint]],
+              locks: dict[str, float], frozen: dict[str, str]) -> tuple[list[UrdfJoint],
+                                                                        dict[str, str]]:
+    """The active joints in Pinocchio's order (DESIGN §18: depth first from the root link, a
+    link's children in the order of their joints' names, as urdfdom's map of joints gives them
+    to ``buildModelFromUrdf``), and why each other one off them is frozen at zero."""
+    active: list[UrdfJoint] = []
+    why: dict[str, str] = {}
+
+    def visit(link: str, below: str | None) -> None:
+        for j in sorted(down[link], key=lambda j: j.name):
+            reason, under = None, below
+            if j.name in frozen:
+                reason, under = f"--freeze {frozen[j.name]}", j.name
+            elif below is not None:
+                reason = f"below frozen joint '{below}'"
+            elif j.name in locks or j.type == "fixed":
+                pass
+            elif j.type in _MOVING and j.mimic is None:
+                active.append(j)
+            else:  # a gripper's prismatic or mimic fingers: the plant cannot take them
+                reason = f"it mimics joint '{j.mimic}'" if j.mimic is not None else \
+                    "the plant takes revolute and continuous joints"
+                under = j.name
+            if reason is not None and j.type != "fixed" and j.name not in locks:
+                why[j.name] = reason
+            visit(j.child, under)
+    visit(root, None)
+    return active, why
+
+
+def _check_count(model: UrdfModel, active: list[UrdfJoint], parent: dict[str, int],
+                 on_chain: set[str]) -> None:
+    """At most MAX_JOINTS joints: else one line naming the branches --freeze could fold."""
+    if len(active) <= MAX_JOINTS:
+        return
+    sizes: dict[str, int] = {}
+    top: dict[str, str] = {}  # an off-chain joint -> the first off-chain joint above it
+    for j in active:
+        if j.name in on_chain:
+            continue
+        up = parent[j.name]
+        above = active[up - 1].name if up else None
+        top[j.name] = top[above] if above in top else j.name
+        sizes[top[j.name]] = sizes.get(top[j.name], 0) + 1
+    by_name = {j.name: j for j in active}
+    shown = ", ".join(f"{by_name[n].child} ({k} joint{'s' if k > 1 else ''})"
+                      for n, k in sizes.items())
+    raise UrdfError(f"{model.path.name}: {len(active)} joints: at most {MAX_JOINTS} are supported "
+                    f"(give --freeze LINK for some of the branches off the chain: {shown})")
+
+
 def reduce_tree(model: UrdfModel, ee: str, ee_offset: Placement | None = None,
                 locks: dict[str, float] | None = None, freeze: Sequence[str] = ()) -> Robot:
-    """The free-floating robot of a URDF model, from its root link to the link ``ee``.
+    """The free-floating robot of a URDF model: its tree from the root link, ``ee`` the
+    end-effector link (DESIGN §18).
 
     Parameters:
         model: the URDF's links and joints (stage read).
@@ -167,26 +223,28 @@ def reduce_tree(model: UrdfModel, ee: str, ee_offset: Placement | None = None,
             (``--lock``): a locked joint is a fixed joint of that placement, on the chain or
             off it.
         freeze: links whose branch (from the joint above them down) is frozen at zero
-            (``--freeze``): today every branch off the chain is, named or not.
+            (``--freeze``); every other revolute or continuous joint is active, but those a
+            joint the plant cannot take carries (prismatic or mimic fingers: frozen too).
 
     Raises UrdfError (one line, naming the joint or link) for a link with two parents, a
     missing ee link, an unlocked prismatic, floating, planar or mimic joint on the chain, fewer
-    than 6 (or more than 12) joints, a lock or a freeze that does not fit.
+    than 6 joints on the chain or more than 24 in all, a lock or a freeze that does not fit.
     """
     locks = dict(locks or {})
     _check_locks(model, locks, freeze)
     root, up, down = _tree(model)
     chain = _chain(model, root, ee, up, locks, freeze)
-    moving = [j for j in chain if j.type in _MOVING and j.name not in locks]
-    index = {j.name: k + 1 for k, j in enumerate(moving)}  # body of each chain joint; base 0
     on_chain = {j.name for j in chain}
-    frozen = _frozen(model, down, freeze)
-    body_names = ["the base"] + [f"joint '{j.name}''s link" for j in moving]
+    active, why = _classify(model, root, down, locks, _frozen(model, down, freeze))
+    index = {j.name: k + 1 for k, j in enumerate(active)}  # body of each joint; base 0
+    body_names = ["the base"] + [f"joint '{j.name}''s link" for j in active]
     # Each link: (its body, link frame in the body frame). The body frame of joint k is its URDF
-    # joint frame turned by axis_to_z, so the link frame is R_a^T in it.
+    # joint frame turned by axis_to_z, so the link frame is R_a^T in it. The links are visited
+    # breadth first in the file's order (the lumping's sums in today's order).
     where: dict[str, tuple[int, Placement]] = {root: (0, Placement.identity())}
-    frames: dict[int, Placement] = {}  # joint k's frame in body k-1's frame
-    inertia = [Inertia.zero() for _ in range(len(moving) + 1)]
+    frames: dict[int, Placement] = {}  # joint k's frame in its parent body's frame
+    parent: dict[str, int] = {}
+    inertia = [Inertia.zero() for _ in range(len(active) + 1)]
     notices: list[str] = list(model.notices)
     todo = [root]
     while todo:
@@ -197,28 +255,31 @@ def reduce_tree(model: UrdfModel, ee: str, ee_offset: Placement | None = None,
             if j.name in index:
                 ra = axis_to_z(j.axis)
                 frames[index[j.name]] = oMl * j.origin * Placement(ra, np.zeros(3))
+                parent[j.name] = body
                 where[j.child] = (index[j.name], Placement(ra.T, np.zeros(3)))
             elif j.name in locks:
                 where[j.child] = (body, oMl * j.origin * _motion(j, locks[j.name]))
                 notices.append(_notice(model, j, ee, body_names[body], locks[j.name]))
             else:
-                # A fixed joint merges; any other joint off the chain is frozen at zero, where
-                # its motion is the identity: either way the child rides on this body.
+                # A fixed joint merges; a frozen one is at zero, where its motion is the
+                # identity: either way the child rides on this body.
                 where[j.child] = (body, oMl * j.origin)
                 if j.name not in on_chain:
-                    notices.append(_notice(model, j, ee, body_names[body],
-                                           frozen=frozen.get(j.name)))
+                    notices.append(_notice(model, j, ee, body_names[body], why=why.get(j.name)))
             todo.append(j.child)
+    _check_count(model, active, parent, on_chain)
     ee_body, oMe = where[ee]
     if ee_offset is not None:
         oMe = oMe * ee_offset
-    assert ee_body == len(moving)
     joints = tuple(Joint(j.name, frames[k + 1].p, matrix_to_rpy(frames[k + 1].R),
-                         Body.of(inertia[k + 1]), j.limit) for k, j in enumerate(moving))
+                         Body.of(inertia[k + 1]), j.limit) for k, j in enumerate(active))
+    parents = tuple(parent[j.name] for j in active)
+    serial = parents == tuple(range(len(active))) and ee_body == len(active)
     drawing = tuple(DrawnLink(name, *where[name], model.shapes.get(name, ()), model.links[name])
                     for name in model.links)
     return Robot(model.name, model.path, root, ee, Body.of(inertia[0]), joints, oMe.p,
-                 matrix_to_rpy(oMe.R), tuple(notices), drawing)
+                 matrix_to_rpy(oMe.R), tuple(notices), drawing,
+                 () if serial else parents, 0 if serial else ee_body)
 
 
 def _frozen(model: UrdfModel, down: dict[str, list[UrdfJoint]],
@@ -236,7 +297,7 @@ def _frozen(model: UrdfModel, down: dict[str, list[UrdfJoint]],
 
 
 def _notice(model: UrdfModel, j: UrdfJoint, ee: str, body: str, locked: float | None = None,
-            frozen: str | None = None) -> str:
+            why: str | None = None) -> str:
     mass = model.links[j.child].mass
     if locked is not None:
         value = f"{locked:g} m" if j.type == "prismatic" else f"{math.degrees(locked):g} deg"
@@ -245,7 +306,6 @@ def _notice(model: UrdfModel, j: UrdfJoint, ee: str, body: str, locked: float | 
     if j.type == "fixed":
         how = f"merged (fixed joint '{j.name}')"
     else:
-        why = f"--freeze {frozen}" if frozen else "as every branch off the chain"
         how = f"frozen at zero ({j.type} joint '{j.name}', {why})"
     return (f"{model.path.name}: link '{j.child}' is off the chain to '{ee}': {how}, its "
             f"{mass:g} kg lumped into {body}")

@@ -54,16 +54,18 @@ def oracle(path: pathlib.Path, robot: Robot) -> pin.Model:
 
 
 def from_robot(robot: Robot) -> pin.Model:
-    """The reader's numbers as a Pinocchio model: free flyer, revolute-z joints, frame "ee"."""
+    """The reader's numbers as a Pinocchio model: free flyer, revolute-z joints on their
+    parents (robot.tree: Pinocchio joint k + 1 for the reader's k, the free flyer for 0),
+    frame "ee" on the ee joint."""
     model = pin.Model()
-    parent = model.addJoint(0, pin.JointModelFreeFlyer(), pin.SE3.Identity(), "root_joint")
-    model.appendBodyToJoint(parent, _inertia(robot.base), pin.SE3.Identity())
-    for j in robot.joints:
+    root = model.addJoint(0, pin.JointModelFreeFlyer(), pin.SE3.Identity(), "root_joint")
+    model.appendBodyToJoint(root, _inertia(robot.base), pin.SE3.Identity())
+    for j, up in zip(robot.joints, robot.tree):
         placement = pin.SE3(rpy_matrix(j.rpy), j.xyz.copy())
-        parent = model.addJoint(parent, pin.JointModelRZ(), placement, j.name)
-        model.appendBodyToJoint(parent, _inertia(j.link), pin.SE3.Identity())
+        jid = model.addJoint(up + 1, pin.JointModelRZ(), placement, j.name)
+        model.appendBodyToJoint(jid, _inertia(j.link), pin.SE3.Identity())
     ee = pin.SE3(rpy_matrix(robot.ee_rpy), robot.ee_xyz.copy())
-    model.addFrame(pin.Frame("ee", parent, ee, pin.FrameType.OP_FRAME))
+    model.addFrame(pin.Frame("ee", robot.ee_number + 1, ee, pin.FrameType.OP_FRAME))
     model.gravity = pin.Motion.Zero()
     return model
 

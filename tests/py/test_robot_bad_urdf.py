@@ -58,7 +58,8 @@ CASES = {
                               "joint 'j2' on the chain from 'l0' to 'tool' is floating"),
     "planar on the chain": (chain_urdf(kinds={2: "planar"}), "tool", "joint 'j2' on the chain"),
     "fewer than 6 joints": (chain_urdf(n=5), "tool", "5 revolute joints from 'l0' to 'tool'"),
-    "more than 12 joints": (chain_urdf(n=13), "tool", "13 revolute joints"),
+    "more than 24 joints": (chain_urdf(n=25), "tool", "25 revolute joints from 'l0' to 'tool': "
+                            "at most 24"),
     "two parents": (chain_urdf(extra='<joint name="again" type="fixed"><parent link="l1"/>'
                                      '<child link="l4"/></joint>'), "tool",
                     "link 'l4' has two parents (joints 'j4' and 'again')"),
@@ -110,7 +111,8 @@ def test_missing_file(tmp_path):
 
 def test_general_chain_reads_as_pinocchio_reads_it(tmp_path):
     """Unaligned and negative axes, a continuous joint, inertial frames turned, a fixed link
-    with mass mid-chain (lumped into j3's link), a revolute branch off l5 (frozen at zero)."""
+    with mass mid-chain (lumped into j3's link), a revolute branch off l5 (an active joint 8,
+    its parent joint 5, DESIGN §18)."""
     axes = {1: "0 0 1", 2: "0.3 -0.5 0.8", 3: "0 -1 0", 4: "1 0 0", 5: "0 0 -1", 6: "-0.6 0 0.8",
             7: "0 1 0"}
     text = chain_urdf(n=7, axis=axes, kinds={6: "continuous"}, extra=(
@@ -125,17 +127,17 @@ def test_general_chain_reads_as_pinocchio_reads_it(tmp_path):
     path = tmp_path / "general.urdf"
     path.write_text(text)
     robot = read_robot(path, "tool")
-    assert robot.n == 7 and len(robot.notices) == 1
-    assert "link 'side'" in robot.notices[0] and "joint 'j5''s link" in robot.notices[0]
-    assert "frozen at zero (revolute joint 'branch', as every branch off the chain)" in \
-        robot.notices[0]
+    assert robot.n == 8 and robot.notices == ()
+    # Pinocchio's order: l5's children by joint name, "branch" before "j6".
+    assert robot.tree == (0, 1, 2, 3, 4, 5, 5, 7) and robot.ee_number == 8
     model = robotkit.oracle(path, robot)
+    assert list(model.names[2:]) == [j.name for j in robot.joints]
     ours = robotkit.from_robot(robot)
     data = model.createData()
     rng = np.random.default_rng(3)
     for _ in range(4):
         base = pin.SE3.Random()
-        q = rng.uniform(-math.pi, math.pi, 7)
+        q = rng.uniform(-math.pi, math.pi, 8)
         qp = robotkit.pin_configuration(model, base, q)
         pin.framesForwardKinematics(model, data, qp)
         frames, ee = robot.forward_kinematics(q, Placement(base.rotation, base.translation))
