@@ -188,23 +188,22 @@ def _classify(model: UrdfModel, root: str, down: dict[str, list[UrdfJoint]],
     return active, why
 
 
-def _check_count(model: UrdfModel, active: list[UrdfJoint], parent: dict[str, int],
-                 on_chain: set[str]) -> None:
-    """At most MAX_JOINTS joints: else one line naming the branches --freeze could fold."""
+def _check_count(model: UrdfModel, active: list[UrdfJoint], up: dict[str, UrdfJoint],
+                 chain: list[UrdfJoint], root: str) -> None:
+    """At most MAX_JOINTS joints: else one line naming the branches --freeze could fold (the
+    first link off the chain of each, with its joint count)."""
     if len(active) <= MAX_JOINTS:
         return
+    on_chain = {root} | {j.child for j in chain}
     sizes: dict[str, int] = {}
-    top: dict[str, str] = {}  # an off-chain joint -> the first off-chain joint above it
     for j in active:
-        if j.name in on_chain:
+        link = j.child
+        if link in on_chain:
             continue
-        up = parent[j.name]
-        above = active[up - 1].name if up else None
-        top[j.name] = top[above] if above in top else j.name
-        sizes[top[j.name]] = sizes.get(top[j.name], 0) + 1
-    by_name = {j.name: j for j in active}
-    shown = ", ".join(f"{by_name[n].child} ({k} joint{'s' if k > 1 else ''})"
-                      for n, k in sizes.items())
+        while up[link].parent not in on_chain:
+            link = up[link].parent
+        sizes[link] = sizes.get(link, 0) + 1
+    shown = ", ".join(f"{link} ({k} joint{'s' if k > 1 else ''})" for link, k in sizes.items())
     raise UrdfError(f"{model.path.name}: {len(active)} joints: at most {MAX_JOINTS} are supported "
                     f"(give --freeze LINK for some of the branches off the chain: {shown})")
 
@@ -267,7 +266,7 @@ def reduce_tree(model: UrdfModel, ee: str, ee_offset: Placement | None = None,
                 if j.name not in on_chain:
                     notices.append(_notice(model, j, ee, body_names[body], why=why.get(j.name)))
             todo.append(j.child)
-    _check_count(model, active, parent, on_chain)
+    _check_count(model, active, up, chain, root)
     ee_body, oMe = where[ee]
     if ee_offset is not None:
         oMe = oMe * ee_offset
@@ -280,6 +279,25 @@ def reduce_tree(model: UrdfModel, ee: str, ee_offset: Placement | None = None,
     return Robot(model.name, model.path, root, ee, Body.of(inertia[0]), joints, oMe.p,
                  matrix_to_rpy(oMe.R), tuple(notices), drawing,
                  () if serial else parents, 0 if serial else ee_body)
+
+
+def off_chain_branches(model: UrdfModel, ee: str) -> list[str]:
+    """The links whose ``--freeze`` folds every branch off the chain from the root link to
+    ``ee`` that has a revolute or continuous joint (the top link of each): the serial chain
+    the FMUs modelled before DESIGN §18, every other branch frozen at zero."""
+    root, up, down = _tree(model)
+    if ee not in model.links:
+        raise UrdfError(unknown("link", ee, [n for n in model.links if n != root],
+                                model.path.name, "for the end-effector (any link but the root)"))
+    chain, link = {root}, ee
+    while link != root:
+        chain.add(link)
+        link = up[link].parent
+
+    def moves(j: UrdfJoint) -> bool:
+        return j.type in _MOVING or any(moves(c) for c in down[j.child])
+    return [j.child for link in model.links if link in chain for j in down[link]
+            if j.child not in chain and moves(j)]
 
 
 def _frozen(model: UrdfModel, down: dict[str, list[UrdfJoint]],

@@ -63,22 +63,34 @@ def _box(sides: np.ndarray, axes: np.ndarray, centre) -> dict:
             "placement": _matrix(Placement(axes, np.asarray(centre, dtype=float)).matrix())}
 
 
+def _translation(p) -> np.ndarray:
+    """The 4x4 translation to point p."""
+    m = np.eye(4)
+    m[:3, 3] = p
+    return m
+
+
 def robot_scene(robot: RobotModel) -> dict:
-    """What the page draws of a robot, in the frames the chain moves: the base box (base
-    frame), per joint its placement in its parent, axis, CoM and the segment to the next joint
-    (a capsule in its own frame), the end-effector placement and the target box (ee frame, or
-    the handle frame of a run that recorded the target FMU's handle pose)."""
-    links = []
+    """What the page draws of a robot, in the frames the tree moves: the base box (base
+    frame), per joint its parent (0 the base), placement in its parent, axis, CoM and the
+    segment to its first child joint (the end-effector on the ee joint, the CoM on a leaf;
+    a capsule in its own frame), the end-effector placement on its joint and the target box (ee
+    frame, or the handle frame of a run that recorded the target FMU's handle pose)."""
+    links, tree = [], robot.tree
     for i, link in enumerate(robot.links):
-        nxt = robot.links[i + 1].placement if i + 1 < robot.joints else robot.ee
-        links.append({"placement": _matrix(link.placement), "axis": _Numbers(link.axis),
+        child = next((k for k in range(i + 1, robot.joints) if tree[k] == i + 1), None)
+        nxt = robot.links[child].placement if child is not None else \
+            robot.ee if robot.ee_number == i + 1 else _translation(link.com)
+        links.append({"parent": tree[i], "placement": _matrix(link.placement),
+                      "axis": _Numbers(link.axis),
                       "com": _Numbers(link.com), "mass": link.mass,
                       "to": _Numbers(nxt[:3, 3]),
                       "visuals": [_visual(v) for v in link.visuals]})
     scene = {"base": {"box": _box(*robot.base_box(), robot.base_com), "com": _Numbers(
                  robot.base_com), "mount": _Numbers(robot.links[0].placement[:3, 3]),
                       "mass": robot.base_mass},
-             "links": links, "ee": _matrix(robot.ee), "target": None, "source": robot.source}
+             "links": links, "ee": _matrix(robot.ee), "ee_joint": robot.ee_number,
+             "target": None, "source": robot.source}
     if robot.target is not None:
         scene["target"] = {"box": _box(*robot.target.box(), robot.target.com),
                            "mass": robot.target.mass}

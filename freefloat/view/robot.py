@@ -1,7 +1,7 @@
-"""The robot a replay draws: its kinematic chain and bodies, from the plant's own parameters.
+"""The robot a replay draws: its kinematic tree and bodies, from the plant's own parameters.
 
-DESIGN §2: every number of the robot is a plant FMU parameter (robot.joint[i].xyz, .rpy,
-robot.link[i].com, robot.base.*, robot.ee.*; target.* for the grasped body), so the replay
+DESIGN §2, §18: every number of the robot is a plant FMU parameter (robot.joint[i].xyz, .rpy,
+.parent, robot.link[i].com, robot.base.*, robot.ee.*; target.* for the grasped body), so the replay
 reads them from a run's parameters (`from_parameters`) or, for a result without them, from
 the start values of the plant's modelDescription.xml (`from_model_description`): never from
 a copy typed here. A RobotModel is the input of the scene builder (page.py); a robot read
@@ -63,7 +63,7 @@ class Visual:
 @dataclass(frozen=True)
 class Link:
     """Joint i and the link it moves."""
-    placement: np.ndarray           # 4x4: joint i's frame in its parent's (joint i-1, or base)
+    placement: np.ndarray           # 4x4: joint i's frame in its parent's (a joint, or base)
     axis: np.ndarray                # unit joint axis in joint i's frame (z for the core's robots)
     com: np.ndarray                 # link CoM in joint i's frame (m)
     mass: float
@@ -138,18 +138,32 @@ def _drawing(ssp: str | Path, component: str) -> bytes | None:
 
 @dataclass(frozen=True)
 class RobotModel:
-    """The chain from the base to the end-effector, as the FMUs model it (DESIGN §2, §13)."""
+    """The robot's tree from the base, as the FMUs model it (DESIGN §2, §13, §18): ``parents``
+    joint i+1's parent (0 the base; empty: the serial chain), ``ee_joint`` the joint whose frame
+    holds the end-effector frame (0: the last)."""
     base_mass: float
     base_com: np.ndarray            # in the base frame (m)
     base_inertia: np.ndarray        # six values about the base CoM, base axes
     links: tuple[Link, ...]
-    ee: np.ndarray                  # 4x4: end-effector frame in the last joint's frame
+    ee: np.ndarray                  # 4x4: end-effector frame in its joint's frame
     base_visuals: tuple[Visual, ...] = ()
     target: TargetBody | None = None
     source: str = ""                # where the numbers came from, for the page's caption
     extra: dict = field(default_factory=dict)
     name: str = ""                  # the robot's (its URDF's), for the page's title
     attached: tuple[Attached, ...] = ()  # the whole robot beyond the chain (drawing.json)
+    parents: tuple[int, ...] = ()
+    ee_joint: int = 0
+
+    @property
+    def tree(self) -> tuple[int, ...]:
+        """Every joint's parent (0 the base), serial chain or not."""
+        return self.parents or tuple(range(self.joints))
+
+    @property
+    def ee_number(self) -> int:
+        """The joint (1..n) whose frame holds the end-effector frame."""
+        return self.ee_joint or self.joints
 
     def with_drawing(self, ssp: str | Path | None, component: str = "plant") -> "RobotModel":
         """This robot with the name and the links of the archive's plant drawing.json (as it
@@ -176,7 +190,8 @@ class RobotModel:
         base = Placement(quaternion_matrix(base_quat), np.array(base_r, dtype=float))
         frames, ee = forward_kinematics([Placement.of_matrix(k.placement) for k in self.links],
                                         q, Placement.of_matrix(self.ee), base,
-                                        [k.axis for k in self.links])
+                                        [k.axis for k in self.links], self.tree,
+                                        self.ee_number)
         return [m.matrix() for m in (base, *frames, ee)]
 
     def same_chain(self, other: "RobotModel") -> bool:
@@ -187,7 +202,8 @@ class RobotModel:
 
         mine = [self.base_com, self.base_inertia, [self.base_mass], self.ee]
         theirs = [other.base_com, other.base_inertia, [other.base_mass], other.ee]
-        if self.joints != other.joints or (self.target is None) != (other.target is None):
+        if self.joints != other.joints or (self.target is None) != (other.target is None) or \
+                self.tree != other.tree or self.ee_number != other.ee_number:
             return False
         for a, b in zip(self.links, other.links):
             mine += [a.placement, a.axis, a.com]
@@ -223,12 +239,24 @@ class RobotModel:
         if not links:
             raise ViewError(f"robot model: {where} have no '{pre}robot.joint[1].xyz[1]' "
                             f"(is '{component}' the robot's component?)")
+        tree = tuple(int(get(f"robot.joint[{i}].parent")) for i in range(1, len(links) + 1)) \
+            if f"{pre}robot.joint[1].parent" in values else ()
+        ee_joint = int(get("robot.ee.joint")) if pre + "robot.ee.joint" in values else 0
+        for i, up in enumerate(tree, start=1):
+            if not 0 <= up < i:
+                raise ViewError(f"robot model: {where}: {pre}robot.joint[{i}].parent is {up} "
+                                f"(0 = the base, 1..{i - 1} = the joints before it)")
+        if not 0 <= ee_joint <= len(links):
+            raise ViewError(f"robot model: {where}: {pre}robot.ee.joint is {ee_joint} (the "
+                            f"robot has {len(links)} joints)")
+        if tree == tuple(range(len(links))) and ee_joint in (0, len(links)):
+            tree, ee_joint = (), 0  # the serial chain, as a robot without these parameters
         target = None
         if pre + "target.mass" in values and get("target.mass") > 0:
             target = TargetBody(get("target.mass"), vec("target.com", 3), vec("target.inertia", 6))
         return cls(get("robot.base.mass"), vec("robot.base.com", 3), vec("robot.base.inertia", 6),
                    tuple(links), placement(vec("robot.ee.xyz", 3), vec("robot.ee.rpy", 3)),
-                   target=target, source=where)
+                   target=target, source=where, parents=tree, ee_joint=ee_joint)
 
     @classmethod
     def from_model_description(cls, fmu: str | Path) -> "RobotModel":
@@ -237,7 +265,8 @@ class RobotModel:
 
         md = read_model_description(str(fmu), validate=False)
         values = {v.name: float(v.start) for v in md.modelVariables
-                  if v.start is not None and v.type == "Real"}
+                  if v.start is not None and (v.type == "Real" or v.name.endswith(
+                      (".parent", "robot.ee.joint")))}
         return cls.from_parameters(values, "", f"the start values of {Path(fmu).name}")
 
     @classmethod

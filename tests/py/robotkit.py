@@ -110,6 +110,16 @@ THIRD_PARTY = {"kinova": ("kinova_description/robots/kinova.urdf", "j2s6s200_end
                "talos_left_arm": ("talos_data/robots/talos_left_arm.urdf",
                                   "gripper_left_base_link"),
                "b1_z1": ("b1_description/urdf/b1-z1.urdf", "gripperStator")}
+#: The branches each of them folds with --freeze to stay the serial arm docs/robots.md's rows
+#: give (DESIGN §18: every other branch is active): Talos' gripper, B1's legs and the Z1's
+#: gripper jaw (freefloat.robot.tree.off_chain_branches).
+FREEZE = {"kinova": (), "talos_left_arm": ("gripper_left_motor_double_link",),
+          "b1_z1": ("FR_hip", "FL_hip", "RR_hip", "RL_hip", "gripperMover")}
+
+
+def freeze_args(name: str) -> list[str]:
+    """The --freeze options of THIRD_PARTY[name] (FREEZE)."""
+    return [a for link in FREEZE[name] for a in ("--freeze", link)]
 
 
 def point_masses(notices) -> list[str]:

@@ -1,6 +1,8 @@
 """Any robot as it comes (README "Your robot", docs/robots.md): robots of example-robot-data
 that are not shipped, taken as a new user takes them, `freefloat fmus URDF --ee LINK --out DIR`
-with no other option, then `freefloat table4` on DIR (the three laws, 0 to 20 s at 1 ms).
+with no other option but the --freeze of the branches off the arm (robotkit.FREEZE: every
+branch is active otherwise, DESIGN §18), then `freefloat table4` on DIR (the three laws, 0 to
+20 s at 1 ms).
 
 Pinocchio is the oracle of the numbers: its free-flyer model of the same URDF, reduced with
 the same joints locked, the tiny links the reader took as point masses zeroed in a copy of the
@@ -26,7 +28,7 @@ import clikit
 import numpy as np
 import pytest
 import robotkit
-from robotkit import THIRD_PARTY
+from robotkit import FREEZE, THIRD_PARTY
 
 from freefloat import DIST_DIR
 from freefloat.robot.fmu_writer import start_values
@@ -44,7 +46,8 @@ def _tried(name: str, folder):
     out = folder / f"any_{name}"
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        fmus = clikit.run_cli(["fmus", robotkit.share() / rel, "--ee", ee, "--out", out])
+        fmus = clikit.run_cli(["fmus", robotkit.share() / rel, "--ee", ee, "--out", out,
+                               *robotkit.freeze_args(name)])
         t4 = clikit.run_cli(["table4", "--ssp", out, "--out", out / "table4",
                              "--no-progress"]) if fmus.returncode == 0 else None
     runtime = [str(w.message) for w in caught if issubclass(w.category, RuntimeWarning)]
@@ -105,7 +108,7 @@ def test_fmus_numbers_are_pinocchios(tried, tmp_path):
     name, t = tried
     rel, ee = THIRD_PARTY[name]
     path = robotkit.share() / rel
-    p = plan(path, ee, DIST_DIR)
+    p = plan(path, ee, DIST_DIR, freeze=FREEZE[name])
     plant = t["out"] / "plant.fmu"
     import fmpy
     starts = {v.name: float(v.start) for v in
@@ -120,10 +123,10 @@ def test_fmus_numbers_are_pinocchios(tried, tmp_path):
 def test_q0_search_is_deterministic_and_inside_the_limits(tried):
     name, t = tried
     rel, ee = THIRD_PARTY[name]
-    a = plan(robotkit.share() / rel, ee, DIST_DIR).arranged
-    b = plan(robotkit.share() / rel, ee, DIST_DIR).arranged
+    a = plan(robotkit.share() / rel, ee, DIST_DIR, freeze=FREEZE[name]).arranged
+    b = plan(robotkit.share() / rel, ee, DIST_DIR, freeze=FREEZE[name]).arranged
     np.testing.assert_array_equal(a.q0, b.q0)
-    robot = plan(robotkit.share() / rel, ee, DIST_DIR).robot
+    robot = plan(robotkit.share() / rel, ee, DIST_DIR, freeze=FREEZE[name]).robot
     for j, q in zip(robot.joints, a.q0):
         if math.isfinite(j.limit.upper - j.limit.lower):
             margin = MARGIN * (j.limit.upper - j.limit.lower) - 1e-9  # 0.1 deg grid, inward

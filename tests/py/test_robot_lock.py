@@ -18,6 +18,9 @@ from freefloat.errors import UrdfError
 from freefloat.robot.pipeline import plan
 
 TIAGO = ("tiago_description/robots/tiago.urdf", "arm_7_link")
+#: TIAGo's branches off the arm but its locked head and wheel: the hand (36 joints), the
+#: head's tilt, the other wheel (DESIGN §18: every branch is active unless frozen).
+TIAGO_FREEZE = ("arm_tool_link", "head_2_link", "wheel_left_link")
 
 
 def test_tiagos_torso_lift_needs_a_lock():
@@ -36,7 +39,7 @@ def test_locked_joints_of_every_kind_are_pinocchios(tmp_path):
     masses)."""
     rel, ee = TIAGO
     locks = {"torso_lift_joint": 0.1, "head_1_joint": 30.0, "wheel_right_joint": -45.0}
-    p = plan(robotkit.share() / rel, ee, DIST_DIR, locks=locks)
+    p = plan(robotkit.share() / rel, ee, DIST_DIR, locks=locks, freeze=TIAGO_FREEZE)
     assert p.robot.n == 7 and "torso_lift_joint" not in [j.name for j in p.robot.joints]
     assert sorted(robotkit.point_masses(p.robot.notices)) == ["base_antenna_left_link",
                                                               "base_antenna_right_link"]
@@ -49,7 +52,8 @@ def test_locked_joints_of_every_kind_are_pinocchios(tmp_path):
                                locked=radians)
     # A lock is not a freeze at zero: the head at 30 deg moves the base's CoM.
     q0 = plan(robotkit.share() / rel, ee, DIST_DIR,
-              locks={"torso_lift_joint": 0.1, "wheel_right_joint": -45.0})
+              locks={"torso_lift_joint": 0.1, "wheel_right_joint": -45.0},
+              freeze=TIAGO_FREEZE)
     assert q0.robot.base.com.tolist() != p.robot.base.com.tolist()
 
 
@@ -68,16 +72,24 @@ def test_bad_locks(locks, expected):
     assert expected in str(err.value) and "\n" not in str(err.value), str(err.value)
 
 
-def test_freeze_names_todays_behaviour_and_refuses_the_chain():
+def test_freeze_folds_a_branch_and_refuses_the_chain():
+    """B1-Z1 with every branch off the arm frozen is the serial arm; one leg less frozen, that
+    leg's three joints are active (joints 1-3 on the base, DESIGN §18's numbering), the rest
+    of the robot the same numbers."""
     rel, ee = THIRD_PARTY["b1_z1"]
     path = robotkit.share() / rel
-    plain = plan(path, ee, DIST_DIR)
-    frozen = plan(path, ee, DIST_DIR, freeze=["FR_hip"])
-    assert frozen.robot.parameters() == plain.robot.parameters()  # today's: the same numbers
+    frozen = plan(path, ee, DIST_DIR, freeze=robotkit.FREEZE["b1_z1"])
+    assert frozen.robot.serial and frozen.robot.n == 6
     named = [n for n in frozen.robot.notices if "--freeze FR_hip" in n]
     assert {n.split("'")[1] for n in named} == {"FR_hip", "FR_thigh", "FR_calf"}, named
-    assert all("as every branch off the chain" in n for n in plain.robot.notices
-               if "frozen at zero" in n)
+    from freefloat.robot.read import read_urdf
+    from freefloat.robot.tree import reduce_tree
+    one_leg = reduce_tree(read_urdf(path), ee, freeze=[f for f in robotkit.FREEZE["b1_z1"]
+                                                       if f != "FL_hip"])
+    assert [j.name for j in one_leg.joints[:3]] == ["FL_hip_joint", "FL_thigh_joint",
+                                                    "FL_calf_joint"], one_leg.joints
+    assert one_leg.tree[:4] == (0, 1, 2, 0) and one_leg.ee_number == 9
+    assert [j.name for j in one_leg.joints[3:]] == [j.name for j in frozen.robot.joints]
     with pytest.raises(UrdfError, match=r"--freeze link03: the link is on the chain from 'base' "
                                         r"to 'gripperStator' \(give --lock JOINT=VALUE"):
         plan(path, ee, DIST_DIR, freeze=["link03"])
@@ -137,7 +149,8 @@ def test_the_printed_line_carries_the_locks_and_freezes():
     rel, ee = TIAGO
     path = str(robotkit.share() / rel)
     argv = ["fmus", path, "--ee", ee, "--out", "out", "--lock", "torso_lift_joint=0.15",
-            "--lock", "head_1_joint=-30", "--freeze", "wheel_left_link"]
+            "--lock", "head_1_joint=-30", "--freeze", "wheel_left_link", "--freeze",
+            "arm_tool_link", "--freeze", "head_2_link", "--freeze", "wheel_right_link"]
     args = _build_parser().parse_args(argv)
     p = plan(path, ee, DIST_DIR, locks=dict(args.lock), freeze=args.freeze)
     t = p.arranged.values["trajectory"]
@@ -146,6 +159,7 @@ def test_the_printed_line_carries_the_locks_and_freezes():
     line = commands._fmus_replay(args, written)
     again = _build_parser().parse_args(shlex.split(line)[1:])
     assert again.lock == [("torso_lift_joint", 0.15), ("head_1_joint", -30.0)]
-    assert again.freeze == ["wheel_left_link"] and again.amplitude == 0.2
+    assert again.freeze == ["wheel_left_link", "arm_tool_link", "head_2_link",
+                            "wheel_right_link"] and again.amplitude == 0.2
     assert again.q0 == list(p.arranged.configuration.q0_deg)
     assert again.base_mass == 140 and again.base_inertia == [18, 20, 22, 0, 0, 0]

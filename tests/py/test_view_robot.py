@@ -1,6 +1,6 @@
 """The replay draws the whole robot (DESIGN §14, docs/robots.md): Baxter of example-robot-data
-with its left arm as the chain (`freefloat fmus baxter.urdf --ee left_gripper`, no other
-option), its right arm, head and pedestal frozen on the base. The drawing the plant carries
+with its left arm as the chain (`freefloat fmus baxter.urdf --ee left_gripper --freeze head
+--freeze right_arm_mount`), its right arm, head and pedestal frozen on the base. The drawing the plant carries
 (resources/drawing.json) puts every URDF link where Pinocchio's full model of the URDF puts it
 (1e-12 m, as test_robot_urdf.py's kinematics); the page, in headless Chromium
 (tests/py/browser.py), is titled with the robot's name and shows the right arm: the canvas's
@@ -26,13 +26,17 @@ from freefloat.robot.pipeline import plan
 from freefloat.view.robot import attached_of_drawing
 
 BAXTER = ("baxter_description/urdf/baxter.urdf", "left_gripper")
+#: The head and the right arm folded onto the base (else they are active, DESIGN §18: the tree's
+#: replay is tests/py/test_tree_view.py).
+FREEZE = ("head", "right_arm_mount")
 #: Right-arm links (frozen: drawn on the base) whose pixels the test looks at.
 RIGHT_ARM = ("right_upper_shoulder", "right_lower_elbow", "right_upper_forearm", "right_wrist")
 
 
 def _baxter(folder):
     out = folder / "view_baxter"
-    r = clikit.run_cli(["fmus", robotkit.share() / BAXTER[0], "--ee", BAXTER[1], "--out", out])
+    r = clikit.run_cli(["fmus", robotkit.share() / BAXTER[0], "--ee", BAXTER[1], "--out", out,
+                        *[a for link in FREEZE for a in ("--freeze", link)]])
     assert r.returncode == 0, r.stderr
     run = clikit.run_cli(["run", out / "freefloat.ssp", "--stop", "0.2", "--view", "--out",
                           out / "run", "--no-progress"])
@@ -48,7 +52,7 @@ def baxter(shared):
 def test_every_link_is_drawn_where_pinocchio_puts_it(baxter):
     rel, ee = BAXTER
     path = robotkit.share() / rel
-    p = plan(path, ee, DIST_DIR)
+    p = plan(path, ee, DIST_DIR, freeze=FREEZE)
     with zipfile.ZipFile(baxter / "plant.fmu") as z:
         name, attached = attached_of_drawing(z.read("resources/drawing.json"), p.robot.n)
     from freefloat.robot.read import read_urdf

@@ -1,8 +1,8 @@
 // The replay viewer: draws the scene of <script id="scene"> (freefloat/view/page.py) with
 // three.js (the global THREE of the inlined bundle). Every frame places each body from the
 // recorded base pose and joint angles through the robot's placements (the plant's own
-// parameters): oM_0 = (base.r, base.quat), oM_i = oM_{i-1} · P_i · Rot(axis_i, q_i),
-// oM_ee = oM_n · P_ee; the target rides on the end-effector, or, where the run recorded the
+// parameters, DESIGN §18's tree): oM_0 = (base.r, base.quat), oM_i = oM_parent(i) · P_i ·
+// Rot(axis_i, q_i), oM_ee = oM_eeJoint · P_ee (the serial chain: parent(i) = i - 1, the ee on n); the target rides on the end-effector, or, where the run recorded the
 // target FMU's handle pose (the capture, DESIGN §17), stands at that pose: flying free until the
 // grasp, then the handle the plant holds. Nothing is integrated here. window.replay is the
 // page's small API (used by the tests, handy from the browser's console).
@@ -20,11 +20,13 @@
   // a recorded (w, x, y, z) quaternion, frame k
   const Q4 = (a, k) => new THREE.Quaternion(a[4 * k + 1], a[4 * k + 2], a[4 * k + 3], a[4 * k]);
   const ONE = new THREE.Vector3(1, 1, 1);
-  const links = R.links.map((l) => ({
+  const links = R.links.map((l, i) => ({
     P: M4(l.placement), axis: V3(l.axis).normalize(), com: V3(l.com), to: V3(l.to),
+    parent: l.parent === undefined ? i : l.parent,
   }));
   const EE = M4(R.ee);
   const n = links.length;
+  const EE_JOINT = R.ee_joint || n;
 
   // ---- kinematics ---------------------------------------------------------------------------
   // oM of the base, joints 1..n and the end-effector at frame k of run (Matrix4, doubles).
@@ -35,10 +37,10 @@
     const J = new THREE.Matrix4();
     for (let i = 0; i < n; i++) {
       J.makeRotationAxis(links[i].axis, run.q[n * k + i]);
-      M = M.clone().multiply(links[i].P).multiply(J);
+      M = out[links[i].parent].clone().multiply(links[i].P).multiply(J);
       out.push(M);
     }
-    out.push(M.clone().multiply(EE));
+    out.push(out[EE_JOINT].clone().multiply(EE));
     return out;
   }
 
@@ -456,6 +458,15 @@
         .project(camera);
       const c = renderer.domElement;
       return [(p.x + 1) / 2 * c.width, (1 - p.y) / 2 * c.height];
+    },
+    // A drawn link's frame as drawn: its 4x4 in its run's world frame (column-major), so a
+    // test can hold every branch's motion against the forward kinematics.
+    linkPose(r, name) {
+      const v = views[r];
+      scene.updateMatrixWorld(true);
+      const o = v.attached.find((a) => a.name === "attached:" + name);
+      return new THREE.Matrix4().copy(v.world.matrixWorld).invert().multiply(o.matrixWorld)
+        .toArray();
     },
     // The base wrench arrows as drawn: [force, torque] lengths in m, 0 when hidden.
     arrows: (r) => [views[r].force, views[r].torque].map((a) => (a.visible ? a.line.scale.y +
