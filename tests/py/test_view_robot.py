@@ -1,8 +1,8 @@
 """The replay draws the whole robot (DESIGN §14, docs/robots.md): Baxter of example-robot-data
 with its left arm as the chain (`freefloat fmus baxter.urdf --ee left_gripper --freeze head
 --freeze right_arm_mount`), its right arm, head and pedestal frozen on the base. The drawing
-the plant carries (resources/drawing.json) puts every URDF link where Pinocchio's full model of the URDF puts it
-(1e-12 m, as test_robot_urdf.py's kinematics); the page, in headless Chromium
+the plant carries (resources/drawing.json) puts every URDF link where Pinocchio's full model of
+the URDF puts it (1e-12 m, as test_robot_urdf.py's kinematics); the page, in headless Chromium
 (tests/py/browser.py), is titled with the robot's name and shows the right arm: the canvas's
 pixels where its links are projected change when those links are hidden. The screenshot stays
 in out/test-replay/baxter.png for a person to look at."""
