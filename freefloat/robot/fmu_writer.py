@@ -1,17 +1,17 @@
 """An FMU of dist/ with other start values: a robot's numbers, for the shipped binaries.
 
 The FMUs read ``resources/parameters.txt`` at ``fmi2Instantiate`` (fmu/common,
-``parameter_file.hpp``): start values of Real parameters (and inputs) that replace those
-compiled in, checked against the binary's own variable table (its GUID), and folded into the
-FMU's GUID. This module
-writes that file and the ``modelDescription.xml`` that goes with it: the binary's own
-description with those start values and the derived GUID, every other byte unchanged (and its
-``documentation/index.html`` with the same start values and GUID). For a robot of n joints the
-description is the one the build wrote for n (``dist/descriptions/<fmu>/<n>/``, by the same
-generator from the same variable table as the FMU's own), and the file's ``joints n`` line makes
-the binary build that table at instantiation. An FMI 3.0 FMU (dist/fmi3/) is written the same
-way (DESIGN §19): the same parameter file, naming the table of its FMI 2.0 form (the binary
-checks it against that table), its description the build's for n
+``parameter_file.hpp``): start values of Real parameters (and inputs) and of Integer parameters
+(a robot's tree: ``robot.joint[i].parent``, ``robot.ee.joint``) that replace those compiled in,
+checked against the binary's own variable table (its GUID), and folded into the FMU's GUID.
+This module writes that file and the ``modelDescription.xml`` that goes with it: the binary's
+own description with those start values and the derived GUID, every other byte unchanged (and
+its ``documentation/index.html`` with the same start values and GUID). For a robot of n joints
+the description is the one the build wrote for n (``dist/descriptions/<fmu>/<n>/``, by the same
+generator from the same variable table as the FMU's own), and the file's ``joints n`` line
+makes the binary build that table at instantiation. An FMI 3.0 FMU (dist/fmi3/) is written the
+same way (DESIGN §19): the same parameter file, naming the table of its FMI 2.0 form (the
+binary checks it against that table), its description the build's for n
 (``dist/fmi3/descriptions/<fmu>/<n>/``, the arrays of dimension n), each array's start values
 replaced element by element, and its instantiationToken derived from the description's as the
 GUID is. Two
@@ -81,23 +81,37 @@ def format_real(x: float) -> str:
     return ("-" if sign else "") + (fixed if len(fixed) <= len(sci) else sci)
 
 
+def format_integer(name: str, x: float) -> str:
+    """An Integer variable's value as the file and the description print it (an integer
+    literal, ``std::to_string``); FreeFloatError naming ``name`` if ``x`` is not an integer."""
+    if isinstance(x, bool) or not float(x).is_integer() or abs(x) >= 2**31:
+        raise FreeFloatError(f"{name}: value {x!r} of an Integer variable is not an integer "
+                             "(32 bit)")
+    return str(int(x))
+
+
 def parameter_file(model: str, table_guid: str, values: dict[str, float],
-                   joints: int | None = None) -> bytes:
-    """The text of resources/parameters.txt (format: fmu/common/src/parameter_file.hpp)."""
+                   joints: int | None = None, integers: frozenset[str] = frozenset()) -> bytes:
+    """The text of resources/parameters.txt (format: fmu/common/src/parameter_file.hpp); the
+    names in ``integers`` are Integer variables (their values written as integer literals)."""
     lines = ["FreeFloat parameters 1", f"model {model}"]
     if joints is not None:
         lines.append(f"joints {joints}")
     lines += [f"table {table_guid}", f"count {len(values)}"]
-    lines += [f"{name} {format_real(float(v))}" for name, v in values.items()]
+    lines += [f"{name} {format_integer(name, v) if name in integers else format_real(float(v))}"
+              for name, v in values.items()]
     body = ("\n".join(lines) + "\n").encode()
     return body + f"end {fnv1a(body):016x}\n".encode()
 
 
-_VARIABLE = re.compile(r'(<ScalarVariable\s+name="([^"]*)"[^>]*>\s*<Real\b[^>]*?\sstart=")'
-                       r'([^"]*)(")')
-# FMI 3.0: a Float64 variable's start, of a scalar (the tag ends "/>") or of an array (">",
-# then its <Dimension>: the start is the elements' values, space separated).
-_VARIABLE3 = re.compile(r'(<Float64\s+name="([^"]*)"[^>]*?\sstart=")([^"]*)("[^>]*?(/?)>)')
+# FMI 2.0: a Real or Integer variable's start (group 2 the name, 3 the type, 4 the start).
+_VARIABLE = re.compile(r'(<ScalarVariable\s+name="([^"]*)"[^>]*>\s*<(Real|Integer)\b[^>]*?'
+                       r'\sstart=")([^"]*)(")')
+# FMI 3.0: a Float64 or Int32 variable's start, of a scalar (the tag ends "/>") or of an array
+# (">", then its <Dimension>: the start is the elements' values, space separated).
+_VARIABLE3 = re.compile(r'(<(Float64|Int32)\s+name="([^"]*)"[^>]*?\sstart=")([^"]*)'
+                        r'("[^>]*?(/?)>)')
+_INTEGER_TYPES = ("Integer", "Int32")
 # The GUID (FMI 2.0) or the instantiationToken (FMI 3.0).
 _GUID = re.compile(r'(\s(?:guid|instantiationToken)=")(\{[0-9a-f-]+\})(")')
 
@@ -114,32 +128,55 @@ def _description(xml: bytes, values: dict[str, float], what: str, joints: int | 
     fmi3 = 'fmiVersion="3.0"' in text
     if fmi3 and table_guid is None:
         raise FreeFloatError(f"{what}: an FMI 3.0 FMU needs the GUID of its FMI 2.0 table")
-    pfile = parameter_file(model.group(1), table_guid if fmi3 else guid.group(2), values, joints)
+    integers = _integer_names(text, fmi3)
+    try:
+        pfile = parameter_file(model.group(1), table_guid if fmi3 else guid.group(2), values,
+                               joints, integers)
+    except FreeFloatError as e:
+        raise FreeFloatError(f"{what}: {e}") from None
     left = set(values)
+
+    def value(name: str, integer: bool) -> str:
+        return format_integer(name, values[name]) if integer else format_real(float(values[name]))
 
     def start(m: re.Match) -> str:
         name = m.group(2)
         if name not in values:
             return m.group(0)
         left.discard(name)
-        return m.group(1) + format_real(float(values[name])) + m.group(4)
+        return m.group(1) + value(name, m.group(3) in _INTEGER_TYPES) + m.group(5)
 
     def start3(m: re.Match) -> str:
-        name, parts = m.group(2), m.group(3).split(" ")
-        names = [name] if m.group(5) else [f"{name}[{k}]" for k in range(1, len(parts) + 1)]
+        name, parts = m.group(3), m.group(4).split(" ")
+        names = [name] if m.group(6) else [f"{name}[{k}]" for k in range(1, len(parts) + 1)]
         if not left.intersection(names):
             return m.group(0)
         left.difference_update(names)
-        parts = [format_real(float(values[n])) if n in values else p for n, p in zip(names, parts)]
-        return m.group(1) + " ".join(parts) + m.group(4)
+        integer = m.group(2) in _INTEGER_TYPES
+        parts = [value(n, integer) if n in values else p for n, p in zip(names, parts)]
+        return m.group(1) + " ".join(parts) + m.group(5)
     text = _VARIABLE3.sub(start3, text) if fmi3 else _VARIABLE.sub(start, text)
     if left:
-        raise FreeFloatError(f"{what}: no Real parameter or input '{sorted(left)[0]}' with a start "
-                             "value "
+        raise FreeFloatError(f"{what}: no Real parameter or input, nor Integer parameter, "
+                             f"'{sorted(left)[0]}' with a start value "
                              f"(of {len(left)} names not found)")
     text = _GUID.sub(lambda m: m.group(1) + effective_guid(guid.group(2), pfile) + m.group(3),
                      text, count=1)
     return text.encode("utf-8"), table_guid if fmi3 else guid.group(2), pfile
+
+
+def _integer_names(text: str, fmi3: bool) -> frozenset[str]:
+    """The names of a description's Integer (FMI 3.0: Int32) variables with a start value,
+    arrays element by element (name[k])."""
+    names = set()
+    for m in (_VARIABLE3 if fmi3 else _VARIABLE).finditer(text):
+        if m.group(2 if fmi3 else 3) not in _INTEGER_TYPES:
+            continue
+        if not fmi3 or m.group(6):
+            names.add(m.group(3 if fmi3 else 2))
+        else:
+            names.update(f"{m.group(3)}[{k}]" for k in range(1, len(m.group(4).split()) + 1))
+    return frozenset(names)
 
 
 _ROW = re.compile(r"(<tr><td><code>)([^<]+)(</code></td>(?:<td>[^<]*</td>){4}<td>)([^<]*)(</td>)")
@@ -157,7 +194,9 @@ def _documentation(text: str, values: dict[str, float], guid: str) -> str:
         parts = starts.split(", ")
         if not starts or len(parts) != len(names) or not any(n in values for n in names):
             return m.group(0)
-        parts = [format_real(float(values[n])) if n in values else p for n, p in zip(names, parts)]
+        integer = "<td>Integer</td>" in m.group(3)
+        parts = [(format_integer(n, values[n]) if integer else format_real(float(values[n])))
+                 if n in values else p for n, p in zip(names, parts)]
         return m.group(1) + m.group(2) + m.group(3) + ", ".join(parts) + m.group(5)
     text = _ROW.sub(row, text)
     return re.sub(r"GUID <code>\{[0-9a-f-]+\}</code>", f"GUID <code>{guid}</code>", text, count=1)
@@ -172,8 +211,8 @@ def write_fmu(source: str | os.PathLike, target: str | os.PathLike,
     Parameters:
         source: an FMU of dist/ (its description is the binary's own: no parameters.txt yet).
         target: the FMU to write (replaced if it exists).
-        values: Real parameter (or input) name -> start value; every name must be one of
-            the FMU with a start value.
+        values: Real parameter (or input) or Integer parameter name -> start value; every
+            name must be one of the FMU with a start value (an Integer's an integer).
         joints: for a robot FMU, the arm's joint count: its description is then
             ``descriptions/<fmu>/<joints>/`` (modelDescription.xml and
             documentation/index.html), the table the binary builds for that count.
@@ -230,7 +269,7 @@ def _described(source: Path, joints: int, descriptions: str | os.PathLike | None
                 (folder / DOCUMENTATION).read_bytes())
     except FileNotFoundError:
         raise FreeFloatError(f"{folder}: no description of {source.stem} for {joints} joints "
-                             "(the build writes 6 to 12: make build)") from None
+                             "(the build writes 6 to 24: make build)") from None
 
 
 def fmi2_guid(dist: str | os.PathLike, name: str, joints: int | None = None) -> str:
@@ -243,7 +282,7 @@ def fmi2_guid(dist: str | os.PathLike, name: str, joints: int | None = None) -> 
         m = _GUID.search((folder / "modelDescription.xml").read_text("utf-8"))
     except FileNotFoundError:
         raise FreeFloatError(f"{folder}: no description of {name} for {joints} joints "
-                             "(the build writes 6 to 12: make build)") from None
+                             "(the build writes 6 to 24: make build)") from None
     if m is None:
         raise FreeFloatError(f"{folder}/modelDescription.xml: no guid")
     return m.group(2)

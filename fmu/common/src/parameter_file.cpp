@@ -68,13 +68,16 @@ class Lines {
 };
 
 /// What a file may set: a Real parameter's start value, or a Real input's (the value the FMU
-/// computes with until an importer sets the input: a controller's rest pose).
+/// computes with until an importer sets the input: a controller's rest pose), or an Integer
+/// parameter's (a robot's tree: robot.joint[i].parent, robot.ee.joint).
 bool settableStart(const Variable& v) {
-  return v.type == Type::Real && v.hasStart &&
+  if (!v.hasStart) return false;
+  if (v.type == Type::Integer) return v.causality == Causality::Parameter;
+  return v.type == Type::Real &&
          (v.causality == Causality::Parameter || v.causality == Causality::Input);
 }
 
-std::size_t realParameters(const ModelDescription& md) {
+std::size_t settableParameters(const ModelDescription& md) {
   std::size_t n = 0;
   for (const auto& v : md.variables) n += settableStart(v);
   return n;
@@ -88,7 +91,7 @@ std::size_t parseCount(std::size_t line, const std::string& text, std::size_t li
     badLine(line, "count '" + shown(text) + "' is not a non-negative integer");
   if (n > limit)
     badLine(line, "count " + text + " exceeds the " + std::to_string(limit) +
-                      " Real parameters and inputs of model '" + model + "'");
+                      " Real and Integer parameters and Real inputs of model '" + model + "'");
   return n;
 }
 
@@ -117,7 +120,17 @@ std::pair<unsigned, double> parseOverride(std::size_t line, const std::string& t
     badLine(line, "model '" + md.modelName + "' has no variable '" + shown(name) + "'");
   }
   if (!settableStart(*v))
-    badLine(line, "'" + name + "' is not a Real parameter or input with a start value");
+    badLine(line, "'" + name +
+                      "' is not a Real parameter or input, nor an Integer parameter, with a start "
+                      "value");
+  if (v->type == Type::Integer) {  // an integer literal: '-1', '12'; not '1.0', '+1', '1e1'
+    int k = 0;
+    const auto [end, ec] = std::from_chars(number.data(), number.data() + number.size(), k);
+    if (ec != std::errc() || end != number.data() + number.size() || number.empty())
+      badLine(line, "value '" + shown(number) + "' of Integer '" + name +
+                        "' is not an integer literal");
+    return {v->valueReference, static_cast<double>(k)};
+  }
   double x = 0;
   const auto [end, ec] =
       std::from_chars(number.data(), number.data() + number.size(), x, std::chars_format::general);
@@ -202,7 +215,7 @@ ParameterFile parseParameterFile(const std::string& text, const ModelDescription
   if (const std::string table = lines.field("table"); table != tableGuid)
     badLine(at, "written for another build of '" + md.modelName + "' (table " + shown(table) +
                     ", this binary's " + tableGuid + ")");
-  const std::size_t n = parseCount(at + 1, lines.field("count"), realParameters(md), md.modelName);
+  const std::size_t n = parseCount(at + 1, lines.field("count"), settableParameters(md), md.modelName);
   ParameterFile out;
   out.text = text;
   std::set<unsigned> seen;

@@ -7,12 +7,14 @@
 //   model plant
 //   joints 6                    <- optional: the robot's joint count (absent: the build's 7)
 //   table {GUID of the binary's table for that joint count, computeGuid}
-//   count 2
+//   count 3
 //   robot.base.mass 140
 //   robot.link[1].mass 3.3
+//   robot.joint[5].parent 0     <- an Integer parameter: an integer literal
 //   end 0123456789abcdef        <- FNV-1a 64 of every byte before this line, 16 hex digits
 //
-// Every named variable must be a Real parameter or input with a start value, named once.
+// Every named variable must be a Real parameter or input, or an Integer parameter, with a start
+// value, named once.
 // freefloat's freefloat/robot/fmu_writer.py writes the file and mirrors effectiveGuid().
 #pragma once
 

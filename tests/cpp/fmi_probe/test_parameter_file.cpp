@@ -19,6 +19,8 @@ struct S {
   double q[2] = {0, 0};
   double u = 0;
   double y = 0;
+  int k = 0;
+  int m = 0;
 };
 
 ModelDescription small() {
@@ -29,6 +31,8 @@ ModelDescription small() {
   d.real("q", &S::q).parameter().unit("m").description("lengths");
   d.real("u", &S::u).input().unit("N.m").description("torque");
   d.real("y", &S::y).output().unit("N.m").description("out");
+  d.integer("k", &S::k).parameter().description("a parent").start(3);
+  d.integer("m", &S::m).output().description("a count");
   return md;
 }
 
@@ -68,6 +72,11 @@ TEST(ParameterFile, ValidFileGivesTheStartValues) {
   EXPECT_EQ(md.variables[f.overrides[1].first].name, "q[2]");
   EXPECT_EQ(f.overrides[1].second, -1e-05);
   EXPECT_NE(effectiveGuid(computeGuid(md), text), computeGuid(md));
+  const ParameterFile withInteger = parseParameterFile(
+      file("k -2\np 1\n", 2, computeGuid(md)), md, computeGuid(md));  // an Integer parameter
+  ASSERT_EQ(withInteger.overrides.size(), 2u);
+  EXPECT_EQ(md.variables[withInteger.overrides[0].first].name, "k");
+  EXPECT_EQ(withInteger.overrides[0].second, -2.0);
   EXPECT_EQ(effectiveGuid(computeGuid(md), text), effectiveGuid(computeGuid(md), text));
   EXPECT_NE(effectiveGuid(computeGuid(md), text),
             effectiveGuid(computeGuid(md), file("p 0.5\nq[2] -1e-06\n", 2, computeGuid(md))));
@@ -141,11 +150,16 @@ TEST(ParameterFile, EachWrongFileHasItsMessage) {
     std::string text, expected;
   } cases[] = {
       {file("", 1000000000, g),
-       "line 4: count 1000000000 exceeds the 4 Real parameters and inputs"},
+       "line 4: count 1000000000 exceeds the 5 Real and Integer parameters and Real inputs"},
       {"FreeFloat parameters 1\nmodel small\ntable " + g + "\ncount -1\n",
        "line 4: count '-1' is not a non-negative integer"},
       {file("nope 1\n", 1, g), "line 5: model 'small' has no variable 'nope'"},
-      {file("y 1\n", 1, g), "line 5: 'y' is not a Real parameter or input with a start value"},
+      {file("y 1\n", 1, g), "line 5: 'y' is not a Real parameter or input, nor an Integer"},
+      {file("m 1\n", 1, g), "line 5: 'm' is not a Real parameter or input, nor an Integer"},
+      {file("k 1.0\n", 1, g), "line 5: value '1.0' of Integer 'k' is not an integer literal"},
+      {file("k +1\n", 1, g), "line 5: value '+1' of Integer 'k' is not an integer literal"},
+      {file("k 1e1\n", 1, g), "line 5: value '1e1' of Integer 'k' is not an integer literal"},
+      {file("k 99999999999\n", 1, g), "line 5: value '99999999999' of Integer 'k' is not an"},
       {file("p 1\np 2\n", 2, g), "line 6: 'p' is given twice"},
       {file("p inf\n", 1, g), "line 5: value 'inf' of 'p' is not a finite number"},
       {file("p nan\n", 1, g), "line 5: value 'nan' of 'p' is not a finite number"},
