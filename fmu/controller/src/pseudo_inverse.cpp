@@ -86,6 +86,6 @@ double PseudoInverse<N, MaxN>::lambda() const {
 }
 
 template class PseudoInverse<7>;
-template class PseudoInverse<Eigen::Dynamic, 12>;  // the largest arm, ff::dyn::kMaxJoints
+template class PseudoInverse<Eigen::Dynamic, 24>;  // the largest arm, ff::dyn::kMaxJoints
 
 }  // namespace ff::ctrl

@@ -9,11 +9,16 @@ namespace ff::dyn {
 Data::Data(const Model& model) {
   if (model.nj < 0 || model.nj > kMaxJoints || model.nv != model.nj + 6 ||
       static_cast<int>(model.jointPlacement.size()) != model.nj ||
-      static_cast<int>(model.linkPi.size()) != model.nj)
+      static_cast<int>(model.linkPi.size()) != model.nj ||
+      static_cast<int>(model.parent.size()) != model.nj ||
+      static_cast<int>(model.eeChain.size()) != model.nj || model.eeJoint < 1 ||
+      model.eeJoint > model.nj)
     throw std::invalid_argument(
         "ff::dyn::Data: inconsistent Model (nj = " + std::to_string(model.nj) +
         ", nv = " + std::to_string(model.nv) + ", " + std::to_string(model.jointPlacement.size()) +
-        " placements, " + std::to_string(model.linkPi.size()) + " links)");
+        " placements, " + std::to_string(model.linkPi.size()) + " links, " +
+        std::to_string(model.parent.size()) + " parents, ee joint " +
+        std::to_string(model.eeJoint) + ")");
   const int nb = model.nj + 1, nv = model.nv;
   oMi.assign(nb, SE3());
   nu.setZero();

@@ -77,6 +77,27 @@ SE3 placement(const std::array<double, 3>& xyz, const std::array<double, 3>& rpy
   return M;
 }
 
+/// The tree checks of buildTreeModel and validate(RobotParams), one line each naming the joint.
+/// Joints are numbered parents first (depth first, as Pinocchio's buildModelFromUrdf numbers
+/// them), so a loop always shows as a parent that is not before its child.
+void checkTree(int nj, const int* parent, int eeJoint) {
+  if (nj > kMaxJoints)
+    throw std::invalid_argument(std::to_string(kMaxJoints) + " joints at most, got " +
+                                std::to_string(nj));
+  for (int i = 1; i <= nj; ++i) {
+    const int p = parent[i - 1];
+    if (p >= 0 && p < i) continue;
+    const std::string before = i == 1   ? "joint 1 is the first"
+                               : i == 2 ? "1 = the joint before it"
+                                        : "1.." + std::to_string(i - 1) + " = the joints before it";
+    throw std::invalid_argument("joint " + std::to_string(i) + ": parent " + std::to_string(p) +
+                                " does not exist (0 = the base, " + before + ")");
+  }
+  if (eeJoint < 1 || eeJoint > nj)
+    throw std::invalid_argument("ee joint " + std::to_string(eeJoint) + " does not exist (1.." +
+                                std::to_string(nj) + " = the joints)");
+}
+
 }  // namespace
 
 RobotParams::RobotParams() {
@@ -104,6 +125,7 @@ RobotParams::RobotParams() {
     jointXyz[i] = xyz[i];
     jointRpy[i] = {rollDeg[i] * kDeg, 0, 0};
   }
+  for (int i = 0; i < kMaxJoints; ++i) parent[i] = i;
   for (int i = kJoints; i < kMaxJoints; ++i) {
     linkMass[i] = linkMass[kJoints - 1];
     linkCom[i] = linkCom[kJoints - 1];
@@ -123,9 +145,15 @@ std::array<double, kMaxJoints> defaultQ0() {
 }
 
 void validate(const RobotParams& r) {
-  if (r.nj < 1 || r.nj > kMaxJoints)
+  if (r.nj > kMaxJoints) checkTree(r.nj, r.parent.data(), r.nj);  // "24 joints at most, got n"
+  if (r.nj < 1)
     bad("RobotParams.nj",
         std::to_string(r.nj) + " joints, expected 1 to " + std::to_string(kMaxJoints));
+  // eeJoint 0 means the last joint; anything else out of 1..nj is named as it was given
+  if (r.eeJoint < 0 || r.eeJoint > r.nj)
+    throw std::invalid_argument("ee joint " + std::to_string(r.eeJoint) + " does not exist (1.." +
+                                std::to_string(r.nj) + " = the joints, 0 = the last)");
+  checkTree(r.nj, r.parent.data(), r.eeJoint == 0 ? r.nj : r.eeJoint);
   checkBody({"RobotParams.baseMass", "RobotParams.baseCom", "RobotParams.baseInertia"}, r.baseMass,
             r.baseCom, r.baseInertia, false);
   for (int i = 0; i < r.nj; ++i) {
@@ -146,34 +174,51 @@ void validate(const TargetParams& t) {
             t.inertia, true);
 }
 
+Model buildTreeModel(const Vec10& basePi, const std::vector<int>& parent,
+                     const std::vector<SE3>& jointPlacement, const std::vector<Vec10>& linkPi,
+                     int eeJoint, const SE3& eePlacement, const Vec10& payloadPi) {
+  if (jointPlacement.size() != linkPi.size() || parent.size() != linkPi.size())
+    bad("buildTreeModel", "parent has " + std::to_string(parent.size()) +
+                              " entries, jointPlacement has " +
+                              std::to_string(jointPlacement.size()) + ", linkPi has " +
+                              std::to_string(linkPi.size()));
+  // the capacity of VecX and MatX, the parents, the ee joint
+  checkTree(static_cast<int>(linkPi.size()), parent.data(), eeJoint);
+  const auto finite = [](const auto& x) { return x.allFinite(); };
+  if (!finite(basePi)) bad("buildTreeModel: basePi", "not finite");
+  if (!finite(payloadPi)) bad("buildTreeModel: payloadPi", "not finite");
+  if (!finite(eePlacement.R) || !finite(eePlacement.p))
+    bad("buildTreeModel: eePlacement", "not finite");
+  for (std::size_t i = 0; i < linkPi.size(); ++i) {
+    if (!finite(linkPi[i])) bad(indexed("buildTreeModel: linkPi", int(i)), "not finite");
+    if (!finite(jointPlacement[i].R) || !finite(jointPlacement[i].p))
+      bad(indexed("buildTreeModel: jointPlacement", int(i)), "not finite");
+  }
+  Model m;
+  m.nj = static_cast<int>(linkPi.size());
+  m.nv = 6 + m.nj;
+  m.basePi = basePi;
+  m.parent = parent;
+  m.jointPlacement = jointPlacement;
+  m.linkPi = linkPi;
+  m.eeJoint = eeJoint;
+  m.eeChain.assign(m.nj, 0);
+  for (int k = eeJoint; k > 0; k = parent[k - 1]) m.eeChain[k - 1] = 1;
+  m.eePlacement = eePlacement;
+  m.payloadPi = payloadPi;
+  return m;
+}
+
 Model buildChainModel(const Vec10& basePi, const std::vector<SE3>& jointPlacement,
                       const std::vector<Vec10>& linkPi, const SE3& eePlacement,
                       const Vec10& payloadPi) {
   if (jointPlacement.size() != linkPi.size())
     bad("buildChainModel", "jointPlacement has " + std::to_string(jointPlacement.size()) +
                                " entries, linkPi has " + std::to_string(linkPi.size()));
-  if (linkPi.size() > static_cast<std::size_t>(kMaxJoints))  // the capacity of VecX and MatX
-    bad("buildChainModel", std::to_string(linkPi.size()) + " joints, at most " +
-                               std::to_string(kMaxJoints) + " are supported");
-  const auto finite = [](const auto& x) { return x.allFinite(); };
-  if (!finite(basePi)) bad("buildChainModel: basePi", "not finite");
-  if (!finite(payloadPi)) bad("buildChainModel: payloadPi", "not finite");
-  if (!finite(eePlacement.R) || !finite(eePlacement.p))
-    bad("buildChainModel: eePlacement", "not finite");
-  for (std::size_t i = 0; i < linkPi.size(); ++i) {
-    if (!finite(linkPi[i])) bad(indexed("buildChainModel: linkPi", int(i)), "not finite");
-    if (!finite(jointPlacement[i].R) || !finite(jointPlacement[i].p))
-      bad(indexed("buildChainModel: jointPlacement", int(i)), "not finite");
-  }
-  Model m;
-  m.nj = static_cast<int>(linkPi.size());
-  m.nv = 6 + m.nj;
-  m.basePi = basePi;
-  m.jointPlacement = jointPlacement;
-  m.linkPi = linkPi;
-  m.eePlacement = eePlacement;
-  m.payloadPi = payloadPi;
-  return m;
+  std::vector<int> parent(linkPi.size());
+  for (std::size_t i = 0; i < parent.size(); ++i) parent[i] = static_cast<int>(i);
+  return buildTreeModel(basePi, parent, jointPlacement, linkPi, static_cast<int>(linkPi.size()),
+                        eePlacement, payloadPi);
 }
 
 Model buildModel(const RobotParams& r) {
@@ -184,8 +229,9 @@ Model buildModel(const RobotParams& r) {
     placements.push_back(placement(r.jointXyz[i], r.jointRpy[i]));
     links.push_back(bodyPi(r.linkMass[i], r.linkCom[i], r.linkInertia[i]));
   }
-  return buildChainModel(bodyPi(r.baseMass, r.baseCom, r.baseInertia), placements, links,
-                         placement(r.eeXyz, r.eeRpy));
+  const std::vector<int> parent(r.parent.begin(), r.parent.begin() + r.nj);
+  return buildTreeModel(bodyPi(r.baseMass, r.baseCom, r.baseInertia), parent, placements, links,
+                        r.eeJoint == 0 ? r.nj : r.eeJoint, placement(r.eeXyz, r.eeRpy));
 }
 
 Model buildModel(const RobotParams& robot, const TargetParams& target) {

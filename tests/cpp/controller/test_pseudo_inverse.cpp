@@ -28,7 +28,7 @@ VectorXd spread(double cond) {  // singular values from 100 down to 100 / cond
   return s;
 }
 
-constexpr int kMax = 12;  // the capacity the controllers use (ff::dyn::kMaxJoints)
+constexpr int kMax = 24;  // the capacity the controllers use (ff::dyn::kMaxJoints)
 
 // Round-off of an SVD-based inverse is ~ cond * eps relative; cond <= 100 here gives ~2e-14.
 constexpr double kTol = 1e-11;

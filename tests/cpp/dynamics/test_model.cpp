@@ -142,7 +142,7 @@ TEST(Model, ChainOfAnyLengthAndItsChecks) {
       [&] {
         buildChainModel(pi, std::vector<SE3>(most + 1), std::vector<Vec10>(most + 1, pi), SE3());
       },
-      {"13 joints", "at most 12"});
+      {"24 joints at most, got 25"});
 }
 
 TEST(Model, SizesAndFinitenessCheckedOnEntry) {

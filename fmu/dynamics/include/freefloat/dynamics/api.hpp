@@ -34,11 +34,12 @@ using Vec6 = Eigen::Matrix<double, 6, 1>;
 using Mat6 = Eigen::Matrix<double, 6, 6>;
 using Vec10 = Eigen::Matrix<double, 10, 1>;
 using Mat6x10 = Eigen::Matrix<double, 6, 10>;
-/// The largest arm an FMU takes, and its generalized-velocity size (base twist + joints). The
+/// The most joints a robot (a kinematic tree) has, and its generalized-velocity size (base
+/// twist + joints). The
 /// n-sized vectors and matrices below have this fixed capacity and a size set at run time: they
 /// live inside their owner (no heap), so sizing a Data for any n up to kMaxJoints allocates
 /// nothing per step, and copying one is a plain copy.
-constexpr int kMaxJoints = 12;
+constexpr int kMaxJoints = 24;
 constexpr int kMaxDofs = 6 + kMaxJoints;
 using VecX = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxDofs, 1>;
 using MatX = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxDofs, kMaxDofs>;
@@ -152,9 +153,15 @@ struct RobotParams {
   std::array<double, kMaxJoints> linkMass;                    ///< 3.3 each
   std::array<std::array<double, 3>, kMaxJoints> linkCom;      ///< in joint i's frame
   std::array<std::array<double, 6>, kMaxJoints> linkInertia;  ///< 0.0056 diagonal
-  std::array<std::array<double, 3>, kMaxJoints> jointXyz;     ///< in parent joint frame
+  std::array<std::array<double, 3>, kMaxJoints> jointXyz;     ///< in the parent joint's frame
   std::array<std::array<double, 3>, kMaxJoints> jointRpy;     ///< rad
-  std::array<double, 3> eeXyz{0, 0, 0.15};                    ///< in the last joint's frame
+  /// parent[i]: the number (1-based) of joint i+1's parent joint, 0 = the base; parents come
+  /// before their children (depth first, as Pinocchio's buildModelFromUrdf numbers them).
+  /// Default parent[i] = i: the serial chain.
+  std::array<int, kMaxJoints> parent;
+  /// The joint (1..nj) whose frame holds the end-effector frame (eeXyz, eeRpy); 0 = nj.
+  int eeJoint = 0;
+  std::array<double, 3> eeXyz{0, 0, 0.15};  ///< in joint eeJoint's frame
   std::array<double, 3> eeRpy{0, 0, 0};
   /// The DESIGN §2 defaults for joints 1..7; joints 8..kMaxJoints (used by an arm of more
   /// joints) default to link 7's body and an identity placement, so every entry is physical.
@@ -171,24 +178,37 @@ struct TargetParams {
 /// Default initial joint angles q0 (rad) of DESIGN §2 (joints 8..kMaxJoints: 0).
 std::array<double, kMaxJoints> defaultQ0();
 
-/// Constant model of a serial chain of n revolute (z) joints on a free-floating base, with an
-/// optional payload rigidly fixed to the end-effector (the grasped target).
+/// Constant model of a kinematic tree of n revolute (z) joints on a free-floating base (a serial
+/// chain is the tree with parent[i-1] = i-1), with an optional payload rigidly fixed to the
+/// end-effector (the grasped target), i.e. to the body of joint eeJoint.
 struct Model {
   int nj = 0;                       ///< number of joints
   int nv = 0;                       ///< 6 + nj
   Vec10 basePi;                     ///< base inertia parameters about the base origin
-  std::vector<SE3> jointPlacement;  ///< parent-joint frame (base frame for 1) M joint i
+  std::vector<int> parent;          ///< parent[i-1] of joint i: 0 = the base, else 1..i-1
+  std::vector<SE3> jointPlacement;  ///< parent-joint frame (base frame for parent 0) M joint i
   std::vector<Vec10> linkPi;        ///< link i about joint i's origin, joint-i axes
-  SE3 eePlacement;                  ///< last joint frame M end-effector frame
+  int eeJoint = 0;                  ///< the joint (1..nj) whose body holds the ee
+  std::vector<char> eeChain;        ///< eeChain[i-1] = 1 if joint i is on the path base -> ee
+  SE3 eePlacement;                  ///< joint eeJoint's frame M end-effector frame
   Vec10 payloadPi = Vec10::Zero();  ///< payload about the ee origin, ee axes (0 = none)
 };
-/// A model of any serial chain (nj = linkPi.size() joints). Checks that the sizes agree and that
-/// every number is finite (std::invalid_argument naming the argument and the index).
+/// A model of any tree (nj = linkPi.size() joints, parent[i-1] the parent of joint i, 0 = the
+/// base). Checks that the sizes agree, that every number is finite (std::invalid_argument naming
+/// the argument and the index) and the tree, one line each: "joint 5: parent 9 does not exist
+/// (0 = the base, 1..4 = the joints before it)", "24 joints at most, got 30", "ee joint 0 does
+/// not exist (1..7 = the joints)".
+Model buildTreeModel(const Vec10& basePi, const std::vector<int>& parent,
+                     const std::vector<SE3>& jointPlacement, const std::vector<Vec10>& linkPi,
+                     int eeJoint, const SE3& eePlacement, const Vec10& payloadPi = Vec10::Zero());
+/// A model of any serial chain (nj = linkPi.size() joints): buildTreeModel with parent[i-1] =
+/// i-1 and eeJoint = nj.
 Model buildChainModel(const Vec10& basePi, const std::vector<SE3>& jointPlacement,
                       const std::vector<Vec10>& linkPi, const SE3& eePlacement,
                       const Vec10& payloadPi = Vec10::Zero());
 /// Throws std::invalid_argument naming the field for a non-physical value (mass <= 0, inertia
-/// not positive definite or violating the triangle inequality, non-finite numbers).
+/// not positive definite or violating the triangle inequality, non-finite numbers) and for a bad
+/// tree (the messages of buildTreeModel; eeJoint 0 means nj there).
 Model buildModel(const RobotParams& robot);
 Model buildModel(const RobotParams& robot, const TargetParams& target);
 void validate(const RobotParams& robot);  ///< the checks of buildModel, without building
