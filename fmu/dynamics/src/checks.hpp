@@ -38,6 +38,9 @@ inline void checkData(const char* func, const Model& model, const Data& data) {
 /// Column offset of body k's joint in v (base: 0..5, joint i: 5 + i).
 inline int colOf(int k) { return k == 0 ? 0 : 5 + k; }
 
+/// The parent body of joint k (1..nj): 0 = the base.
+inline int parentOf(const Model& model, int k) { return model.parent[k - 1]; }
+
 // Internal passes shared by several algorithms (defined in kinematics.cpp / rnea.cpp).
 void bodyVelocities(const Model& model, Data& data, const VecX& v);  ///< ws.ov, ws.dJw
 void compositeInertias(const Model& model, Data& data);              ///< ws.oYcrb

@@ -3,7 +3,10 @@
 // Jacobian J_k, velocity v_k, inertia Y_k:
 //   C = sum_k J_k^T (Y_k dJ_k + B_k J_k),  B_k = 1/2 (v_k x* Y_k - Y_k v_k x) + 1/2 [Y_k v_k]x̄,
 // where [f]x̄ m = m x* f. B_k + B_k^T = dY_k/dt, hence dM/dt - 2C is skew-symmetric.
-// Summed over subtrees it becomes the two-pass algorithm below.
+// Summed over subtrees it becomes the two-pass algorithm below; C(i, j) = 0 where neither joint
+// is an ancestor of the other.
+#include <array>
+
 #include "checks.hpp"
 
 namespace ff::dyn {
@@ -46,20 +49,65 @@ void forceDerivative(Data& data, int k, int c) {
   ws.dFdv.middleCols<w>(c).noalias() += ws.B[k] * ws.Jw.middleCols<w>(c);
 }
 
-/// Rows of C for the columns [c, c + w) of body k (w = 6 for the base, 1 for a joint).
-template <int w>
-void coriolisRows(const Model& model, Data& data, int k, int c) {
+/// Calls f(col, width) for the maximal runs of consecutive columns of the joints j in [from, nj]
+/// with in[j] set (in DFS numbering a subtree is one run; on a serial chain, all of them).
+template <typename F>
+void forRuns(int from, int nj, const bool* in, F&& f) {
+  for (int j = from; j <= nj;) {
+    if (!in[j]) {
+      ++j;
+      continue;
+    }
+    int end = j + 1;
+    while (end <= nj && in[end]) ++end;
+    f(detail::colOf(j), end - j);
+    j = end;
+  }
+}
+
+/// The base rows of C (w = 6): every column is a descendant, C(0, j) = S_0^T dFdv_j.
+void coriolisBaseRows(const Model& model, Data& data) {
   auto& ws = data.ws;
-  const auto S = ws.Jw.middleCols<w>(c);
-  forceDerivative<w>(data, k, c);
+  forceDerivative<6>(data, 0, 0);
+  data.C.block(0, 0, 6, model.nv).noalias() =
+      ws.Jw.middleCols<6>(0).transpose() * ws.dFdv.rightCols(model.nv);
+}
+
+/// The row of C of joint k (column c).
+void coriolisJointRow(const Model& model, Data& data, int k) {
+  auto& ws = data.ws;
+  const int c = detail::colOf(k);
+  const auto S = ws.Jw.col(c);
+  forceDerivative<1>(data, k, c);
   // descendants (and k itself): C(k, j) = S_k^T dFdv_j
-  data.C.block(c, c, w, model.nv - c).noalias() = S.transpose() * ws.dFdv.rightCols(model.nv - c);
-  if (c == 0) return;
-  // ancestors: C(k, j) = (Ycrb_k S_k)^T dJ_j + S_k^T B_k J_j
-  const Eigen::Matrix<double, 6, w> Ag = ws.oYcrb[k] * S;
-  const Eigen::Matrix<double, w, 6> SB = S.transpose() * ws.B[k];
-  data.C.block(c, 0, w, c).noalias() = Ag.transpose() * ws.dJw.leftCols(c);
-  data.C.block(c, 0, w, c).noalias() += SB * ws.Jw.leftCols(c);
+  std::array<bool, kMaxJoints + 1> sub{};
+  sub[k] = true;
+  for (int j = k + 1; j <= model.nj; ++j) {
+    const int p = detail::parentOf(model, j);
+    sub[j] = p >= k && sub[p];
+  }
+  forRuns(k, model.nj, sub.data(), [&](int col, int n) {
+    data.C.block(c, col, 1, n).noalias() = S.transpose() * ws.dFdv.middleCols(col, n);
+  });
+  // ancestors (the base's six columns and the joints on the path): C(k, j) = (Ycrb_k S_k)^T dJ_j
+  // + S_k^T B_k J_j, in runs of consecutive columns (a serial chain: the one run [0, c))
+  const Vec6 Ag = ws.oYcrb[k] * S;
+  const Eigen::Matrix<double, 1, 6> SB = S.transpose() * ws.B[k];
+  const auto ancestorRun = [&](int col, int n) {
+    data.C.block(c, col, 1, n).noalias() = Ag.transpose() * ws.dJw.middleCols(col, n);
+    data.C.block(c, col, 1, n).noalias() += SB * ws.Jw.middleCols(col, n);
+  };
+  std::array<bool, kMaxJoints + 1> anc{};
+  for (int a = detail::parentOf(model, k); a > 0; a = detail::parentOf(model, a)) anc[a] = true;
+  if (k > 1 && anc[1]) {  // the run of the base's columns goes on through joint 1
+    int end = 2;
+    while (end < k && anc[end]) ++end;
+    ancestorRun(0, detail::colOf(end));
+    forRuns(end, k - 1, anc.data(), ancestorRun);
+  } else {
+    ancestorRun(0, 6);
+    forRuns(1, k - 1, anc.data(), ancestorRun);
+  }
 }
 
 /// Velocities, the factors B_k summed over subtrees, composite inertias: what every row needs.
@@ -68,7 +116,7 @@ void coriolisPrelude(const Model& model, Data& data, const VecX& v) {
   detail::bodyVelocities(model, data, v);
   for (int k = 0; k <= model.nj; ++k) ws.B[k] = coriolisFactor(ws.oY[k], ws.ov[k]);
   detail::compositeInertias(model, data);
-  for (int k = model.nj - 1; k >= 0; --k) ws.B[k] += ws.B[k + 1];
+  for (int k = model.nj; k >= 1; --k) ws.B[detail::parentOf(model, k)] += ws.B[k];
 }
 
 }  // namespace
@@ -77,8 +125,8 @@ void coriolisMatrix(const Model& model, Data& data, const VecX& v) {
   detail::checkData("coriolisMatrix", model, data);
   detail::checkVector("coriolisMatrix", "v", v, model.nv);
   coriolisPrelude(model, data, v);
-  for (int k = model.nj; k >= 1; --k) coriolisRows<1>(model, data, k, detail::colOf(k));
-  coriolisRows<6>(model, data, 0, 0);
+  for (int k = model.nj; k >= 1; --k) coriolisJointRow(model, data, k);
+  coriolisBaseRows(model, data);
 }
 
 void coriolisMatrixTopRows(const Model& model, Data& data, const VecX& v) {
@@ -87,7 +135,7 @@ void coriolisMatrixTopRows(const Model& model, Data& data, const VecX& v) {
   coriolisPrelude(model, data, v);
   // The base rows read dF/dv of every column; the joint rows themselves are not formed.
   for (int k = model.nj; k >= 1; --k) forceDerivative<1>(data, k, detail::colOf(k));
-  coriolisRows<6>(model, data, 0, 0);
+  coriolisBaseRows(model, data);
 }
 
 }  // namespace ff::dyn

@@ -34,20 +34,22 @@ Mat6 transformInertia(const SE3& aMb, const Vec10& pi) {
 
 void bodyVelocities(const Model& model, Data& data, const VecX& v) {
   auto& ws = data.ws;
-  // World-frame velocities add along the chain; columns move with their body, d/dt S = ov x S.
+  // World-frame velocities add along the path from the base; columns move with their body,
+  // d/dt S = ov x S.
   ws.ov[0].noalias() = ws.Jw.leftCols<6>() * v.head<6>();
   ws.dJw.leftCols<6>().noalias() = crossMotion(ws.ov[0]) * ws.Jw.leftCols<6>();
   for (int k = 1; k <= model.nj; ++k) {
     const int c = colOf(k);
-    ws.ov[k] = ws.ov[k - 1] + ws.Jw.col(c) * v[c];
+    ws.ov[k] = ws.ov[parentOf(model, k)] + ws.Jw.col(c) * v[c];
     ws.dJw.col(c).noalias() = crossMotion(ws.ov[k]) * ws.Jw.col(c);
   }
 }
 
 void compositeInertias(const Model& model, Data& data) {
   auto& ws = data.ws;
-  ws.oYcrb[model.nj] = ws.oY[model.nj];
-  for (int k = model.nj - 1; k >= 0; --k) ws.oYcrb[k] = ws.oY[k] + ws.oYcrb[k + 1];
+  // parents come before their children: a subtree is complete before it is added to its parent
+  for (int k = 0; k <= model.nj; ++k) ws.oYcrb[k] = ws.oY[k];
+  for (int k = model.nj; k >= 1; --k) ws.oYcrb[parentOf(model, k)] += ws.oYcrb[k];
 }
 
 }  // namespace detail
@@ -69,23 +71,23 @@ void forwardKinematics(const Model& model, Data& data, const Vec3& pb, const Qua
   for (int k = 1; k <= model.nj; ++k) {
     SE3 joint;  // revolute about the local z axis
     joint.R = Eigen::AngleAxisd(q[k - 1], Vec3::UnitZ()).toRotationMatrix();
-    data.oMi[k] = data.oMi[k - 1] * (model.jointPlacement[k - 1] * joint);
+    data.oMi[k] = data.oMi[detail::parentOf(model, k)] * (model.jointPlacement[k - 1] * joint);
     ws.oY[k] = detail::transformInertia(data.oMi[k], model.linkPi[k - 1]);
     const Vec3 z = data.oMi[k].R.col(2);
     ws.Jw.col(detail::colOf(k)) << data.oMi[k].p.cross(z), z;
   }
-  data.oMee = data.oMi[model.nj] * model.eePlacement;
+  data.oMee = data.oMi[model.eeJoint] * model.eePlacement;
   ws.eeMo = data.oMee.inverse();
   data.eeMb = ws.eeMo * data.oMi[0];
-  // The payload is rigidly fixed to the ee, i.e. part of the last body (DESIGN §3).
-  ws.oY[model.nj] += detail::transformInertia(data.oMee, model.payloadPi);
+  // The payload is rigidly fixed to the ee, i.e. part of the ee joint's body (DESIGN §3).
+  ws.oY[model.eeJoint] += detail::transformInertia(data.oMee, model.payloadPi);
 }
 
 void computeVelocities(const Model& model, Data& data, const VecX& v) {
   detail::checkData("computeVelocities", model, data);
   detail::checkVector("computeVelocities", "v", v, model.nv);
   detail::bodyVelocities(model, data, v);
-  data.nu.noalias() = actionMotion(data.ws.eeMo) * data.ws.ov[model.nj];
+  data.nu.noalias() = actionMotion(data.ws.eeMo) * data.ws.ov[model.eeJoint];
 }
 
 }  // namespace ff::dyn

@@ -1,5 +1,5 @@
 // Recursive Newton-Euler inverse dynamics (RBDA §5.3) in the world frame, no gravity:
-//   a_k = a_{k-1} + S_k qdd_k + dS_k qd_k,  f_k = Y_k a_k + v_k x* Y_k v_k,
+//   a_k = a_{parent(k)} + S_k qdd_k + dS_k qd_k,  f_k = Y_k a_k + v_k x* Y_k v_k,
 //   tau_k = S_k^T sum_{j in subtree(k)} f_j.
 #include "checks.hpp"
 
@@ -13,7 +13,7 @@ void rneaInto(const Model& model, Data& data, const VecX& v, const VecX* a, VecX
   if (a) ws.oa[0].noalias() += ws.Jw.leftCols<6>() * a->head<6>();
   for (int k = 1; k <= model.nj; ++k) {
     const int c = colOf(k);
-    ws.oa[k] = ws.oa[k - 1] + ws.dJw.col(c) * v[c];
+    ws.oa[k] = ws.oa[parentOf(model, k)] + ws.dJw.col(c) * v[c];
     if (a) ws.oa[k] += ws.Jw.col(c) * (*a)[c];
   }
   for (int k = 0; k <= model.nj; ++k) {
@@ -23,7 +23,7 @@ void rneaInto(const Model& model, Data& data, const VecX& v, const VecX* a, VecX
   }
   for (int k = model.nj; k >= 1; --k) {
     out[colOf(k)] = ws.Jw.col(colOf(k)).dot(ws.of[k]);
-    ws.of[k - 1] += ws.of[k];
+    ws.of[parentOf(model, k)] += ws.of[k];
   }
   out.head<6>().noalias() = ws.Jw.leftCols<6>().transpose() * ws.of[0];
 }
