@@ -3,8 +3,9 @@ the FMU set of that robot on the shipped binaries.
 
 A URDF's way is a pipeline (:mod:`freefloat.robot.pipeline`, :func:`write_fmus`), each stage
 one module entered once: read (:mod:`~freefloat.robot.read`, the file's links and joints) →
-tree (:mod:`~freefloat.robot.tree`, the chain from the root link to the end-effector link,
-fixed joints merged, off-chain links frozen and lumped) → mount
+tree (:mod:`~freefloat.robot.tree`, the tree from the root link, every revolute branch
+active, its joints numbered as Pinocchio numbers them, fixed joints merged, ``--freeze``
+branches frozen and lumped; DESIGN §18) → mount
 (:mod:`~freefloat.robot.mount`, the arm on its satellite) → arrange
 (:mod:`~freefloat.robot.arrange`, q0 and every FMU's start values) → write
 (:mod:`~freefloat.robot.write`, the FMUs and the SSP). What the stages share: the robot's types

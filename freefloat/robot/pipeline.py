@@ -51,8 +51,8 @@ class Written:
 
 def read_robot(path: str | os.PathLike, ee: str,
                ee_offset: Placement | None = None) -> Robot:
-    """Reads the free-floating robot of a URDF file, from its root link to the link ``ee``
-    (the stages read and tree).
+    """Reads the free-floating robot of a URDF file, its tree from the root link, ``ee`` the
+    end-effector link (the stages read and tree).
 
     Parameters:
         path: the URDF file.

@@ -180,3 +180,18 @@ def test_dist_has_no_description_for_a_tree_yet_or_takes_it():
         pytest.skip("dist/ takes 14 joints: test_tree_table4.py runs the set")
     with pytest.raises(Exception, match="no description of plant.fmu for 14 joints"):
         plan(path, BAXTER[1], DIST_DIR, freeze=["head"])
+
+
+def test_baxters_q0_and_the_controllers_rest_pose(baxter):
+    """The left arm's q0 found over its chain (condition below GOOD_COND along the motion), the
+    right arm at the middle of its ranges; the controllers get it as q0[1..14], the plant too."""
+    from freefloat.robot.arrange import arrange
+    from freefloat.robot.search import GOOD_COND, search_limits
+    _, robot = baxter
+    a = arrange(robot, None, np.array([0.0, 0.0, 0.5]))
+    lo, hi = search_limits(robot)
+    np.testing.assert_array_equal(a.configuration.q0_deg[7:], np.round(0.5 * (lo + hi), 1)[7:])
+    assert ee_condition(robot, a.q0) <= GOOD_COND, a.configuration.how
+    for fmu in ("plant", "controller", "controller_gj"):
+        assert [a.values[fmu][f"q0[{k}]"] for k in range(1, 15)] == list(a.q0), fmu
+    assert a.values["controller"]["robot.ee.joint"] == 7
