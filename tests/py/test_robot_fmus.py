@@ -28,6 +28,7 @@ from freefloat.robot.fmu_writer import format_real
 from freefloat.robot.geometry import Placement
 from freefloat.robot.mount import CHAPTER_BASE, Satellite
 from freefloat.robot.pipeline import write_fmus
+from freefloat.robot.tree import MAX_JOINTS
 from freefloat.robot.write import AMPLITUDES, FMUS
 
 
@@ -123,7 +124,8 @@ def test_arm_plant_puts_the_ee_where_pinocchio_does(arm_set, tmp_path, dist_fmu)
     ("bit flipped", "does not match the file's"),
     ("huge count", "exceeds the"),
     ("huge joint count", "line 3: joints '4000000000' is not a joint count from 1 to 64"),
-    ("other joint count", "line 3: joints 13: model 'plant' takes 6 to 12 joints"),
+    ("other joint count", f"line 3: joints {MAX_JOINTS + 1}: model 'plant' takes 6 to "
+                          f"{MAX_JOINTS} joints"),
     ("another table's joint count", "line 4: written for another build of 'plant'"),
     ("wrong model", "written for model 'controller', this is 'plant'"),
 ])
@@ -144,7 +146,7 @@ def test_damaged_resource_fails_to_instantiate(panda_set, tmp_path, damage, expe
     elif damage == "huge joint count":
         resource.write_bytes(text.replace(b"\njoints 7\n", b"\njoints 4000000000\n"))
     elif damage == "other joint count":
-        resource.write_bytes(text.replace(b"\njoints 7\n", b"\njoints 13\n"))
+        resource.write_bytes(text.replace(b"\njoints 7\n", f"\njoints {MAX_JOINTS + 1}\n".encode()))
     elif damage == "another table's joint count":  # a count the binary takes: its table is 8's
         resource.write_bytes(text.replace(b"\njoints 7\n", b"\njoints 8\n"))
     elif damage == "wrong model":

@@ -26,6 +26,7 @@ from fmpy import read_model_description
 from freefloat.robot.geometry import Placement
 from freefloat.robot.mount import CHAPTER_BASE, Satellite
 from freefloat.robot.pipeline import write_fmus
+from freefloat.robot.tree import MAX_JOINTS
 from freefloat.robot.write import ROBOT_FMUS
 
 COUNTS = range(6, 13)
@@ -168,7 +169,7 @@ def test_the_description_must_be_the_resources_count(ur5_set, dist_dir, tmp_path
     slave, messages = fmikit.try_instantiate(good)
     assert slave is None and messages == [
         "fmi2Instantiate: resources/parameters.txt: line 3: joints 5: model 'plant' takes 6 "
-        "to 12 joints"], messages
+        f"to {MAX_JOINTS} joints"], messages
 
 
 def test_a_state_of_another_joint_count_is_refused(ur5_set, dist_fmu, tmp_path):
