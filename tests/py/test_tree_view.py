@@ -87,3 +87,17 @@ def test_the_page_moves_both_arms_where_the_kinematics_puts_them(baxter, tmp_pat
     for link in LEFT[1:] + RIGHT[1:]:  # past the shoulder joint: each arm moves
         assert np.linalg.norm(poses[link, len(TIMES) - 1] - poses[link, 0]) > 0.05, link
     assert {on[link].body for link in RIGHT} <= set(range(8, 15))  # on the right arm's joints
+
+
+def test_a_bad_parent_in_the_parameters_is_refused_naming_it(baxter):
+    from freefloat.errors import ViewError
+    robot, _ = baxter
+    values = robot.parameters()
+    with pytest.raises(ViewError, match=r"robot.joint\[8\].parent is 9 \(0 = the base, 1..7 "):
+        RobotModel.from_parameters({**values, "robot.joint[8].parent": 9}, "", "here")
+    with pytest.raises(ViewError, match=r"robot.ee.joint is 15 \(the robot has 14 joints\)"):
+        RobotModel.from_parameters({**values, "robot.ee.joint": 15}, "", "here")
+    # A serial chain's parents (a plant's defaults) read as the serial chain.
+    serial = {k: v for k, v in values.items() if k != "robot.ee.joint"}
+    serial.update({f"robot.joint[{i}].parent": i - 1 for i in range(1, 15)})
+    assert RobotModel.from_parameters(serial, "", "here").parents == ()
