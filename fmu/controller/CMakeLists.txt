@@ -14,10 +14,10 @@ freefloat_add_fmu(NAME controller
           src/controller_state.cpp
   LIBS freefloat_controller_law FreeFloat::robot_fmi
   DOCS README.md
-  JOINTS 6 7 8 9 10 11 12)
+  JOINTS 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24)
 freefloat_add_fmu(NAME controller_gj
   SOURCES src/controller_gj_model.cpp src/controller_gj_description.cpp
           src/controller_description.cpp src/controller_checks.cpp src/controller_state.cpp
   LIBS freefloat_controller_law FreeFloat::robot_fmi
   DOCS README.md
-  JOINTS 6 7 8 9 10 11 12)
+  JOINTS 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24)

@@ -127,8 +127,8 @@ std::pair<unsigned, double> parseOverride(std::size_t line, const std::string& t
     int k = 0;
     const auto [end, ec] = std::from_chars(number.data(), number.data() + number.size(), k);
     if (ec != std::errc() || end != number.data() + number.size() || number.empty())
-      badLine(line, "value '" + shown(number) + "' of Integer '" + name +
-                        "' is not an integer literal");
+      badLine(line,
+              "value '" + shown(number) + "' of Integer '" + name + "' is not an integer literal");
     return {v->valueReference, static_cast<double>(k)};
   }
   double x = 0;
@@ -215,7 +215,8 @@ ParameterFile parseParameterFile(const std::string& text, const ModelDescription
   if (const std::string table = lines.field("table"); table != tableGuid)
     badLine(at, "written for another build of '" + md.modelName + "' (table " + shown(table) +
                     ", this binary's " + tableGuid + ")");
-  const std::size_t n = parseCount(at + 1, lines.field("count"), settableParameters(md), md.modelName);
+  const std::size_t n =
+      parseCount(at + 1, lines.field("count"), settableParameters(md), md.modelName);
   ParameterFile out;
   out.text = text;
   std::set<unsigned> seen;

@@ -2,8 +2,10 @@
 // current inputs and parameters, recomputed in updateOutputs (direct feedthrough).
 #pragma once
 
+#include <algorithm>
 #include <freefloat/dynamics/api.hpp>
 #include <freefloat/fmi/model.hpp>
+#include <freefloat/robot_fmi/robot_parameters.hpp>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -16,7 +18,10 @@ namespace ff::ctrl {
 
 class ControllerBase : public ff::fmi::ModelT<ControllerState> {
  public:
-  void onReset(ff::fmi::Context&) override { ready_ = false; }
+  void onReset(ff::fmi::Context&) override {
+    ready_ = false;
+    ff::fmi::validateTree(s.robot);  // a parameters file's tree: refused at instantiation
+  }
   void enterInitialization(ff::fmi::Context&, double) override { initializing_ = true; }
   void exitInitialization(ff::fmi::Context&) override {
     prepare();
@@ -72,13 +77,24 @@ class ControllerBase : public ff::fmi::ModelT<ControllerState> {
     ff::dyn::crbaTopRows(m, d);  // both laws read the base rows of M only
   }
 
-  /// qdd_cmd = A^+ rhs + (1 - A^+ A)(-k_null qd): the task command plus null-space damping of
-  /// the joint rates; logs the conditioning of A (named matrixName) and stores cond.
+  /// qdd_cmd = A^+ rhs + (1 - A^+ A) qdd_0: the task command plus, in its null space,
+  /// qdd_0 = -k_null qd on the ee's chain (damping of the joint rates) and the joint-space task
+  /// -Kq (q - q0) - Dq qd off it (DESIGN §18); logs the conditioning of A (named matrixName) and
+  /// stores cond.
   void commandThrough(ff::fmi::Context& ctx, const TaskInverse::WideRef& A, const Vec6& rhs,
                       const char* matrixName) {
     pinv_.compute(A, s.condMax, s.pinvDamping);
     qdd_.noalias() = pinv_.pinv() * rhs;
-    qdd_.noalias() -= s.kNull * pinv_.nullProjector() * qd_;  // null-space damping (no temporary)
+    if (serial_) {
+      // Every joint on the ee's chain: the serial arm's command as it always was (bit for bit).
+      qdd_.noalias() -= s.kNull * pinv_.nullProjector() * qd_;  // no temporary
+    } else {
+      const ff::dyn::Model& m = *model_;
+      qdd0_.resize(m.nj);  // fixed capacity: no allocation
+      for (int i = 0; i < m.nj; ++i)
+        qdd0_[i] = m.eeChain[i] ? -s.kNull * qd_[i] : -s.Kq * (q_[i] - s.q0[i]) - s.Dq * qd_[i];
+      qdd_.noalias() += pinv_.nullProjector() * qdd0_;
+    }
     Eigen::Map<Eigen::VectorXd>(s.qddCmd, qdd_.size()) = qdd_;
     reportConditioning(s, ctx, matrixName, pinv_.cond(), pinv_.damped(), pinv_.lambda());
   }
@@ -86,7 +102,7 @@ class ControllerBase : public ff::fmi::ModelT<ControllerState> {
   std::optional<ff::dyn::Model> model_;  ///< robot only; derived from s.robot
   std::optional<ff::dyn::Data> data_;
   // Sized to the model's joint count by robotAtInputs (storage of fixed capacity: no allocation).
-  ff::dyn::VecX q_, qd_, qdd_;
+  ff::dyn::VecX q_, qd_, qdd_, qdd0_;
   ff::dyn::VecX v_;  ///< (base twist, qd)
   TaskInverse pinv_;
 
@@ -96,13 +112,18 @@ class ControllerBase : public ff::fmi::ModelT<ControllerState> {
     try {
       model_ = ff::dyn::buildModel(s.robot);
     } catch (const std::invalid_argument& e) {
-      throw ff::fmi::Error(std::string("robot parameters: ") + e.what());
+      const std::string tree = ff::fmi::treeParameterName(e.what());
+      throw ff::fmi::Error(tree.empty() ? std::string("robot parameters: ") + e.what()
+                                        : "parameter " + tree);
     }
     data_.emplace(*model_);
+    serial_ = std::all_of(model_->eeChain.begin(), model_->eeChain.end(),
+                          [](char onChain) { return onChain != 0; });
     ready_ = true;
   }
 
   bool ready_ = false;
+  bool serial_ = true;  ///< every joint on the ee's chain (no joint-space task)
   bool initializing_ = false;
 };
 

@@ -28,6 +28,11 @@ void validateGains(const ControllerState& s) {
     if (!positive(s.Lambda[i]))
       requirePositive("Lambda[" + std::to_string(i + 1) + "]", s.Lambda[i]);
   }
+  // The joint-space task of the joints off the ee's chain: zero gains switch it off.
+  if (!(std::isfinite(s.Kq) && s.Kq >= 0.0))
+    throw ff::fmi::Error("parameter Kq = " + str(s.Kq) + " must be finite and >= 0");
+  if (!(std::isfinite(s.Dq) && s.Dq >= 0.0))
+    throw ff::fmi::Error("parameter Dq = " + str(s.Dq) + " must be finite and >= 0");
 }
 
 void validateParameters(const ControllerState& s) {
@@ -37,6 +42,10 @@ void validateParameters(const ControllerState& s) {
   requirePositive("pinv_damping", s.pinvDamping);
   if (!(std::isfinite(s.condMax) && s.condMax > 1.0))
     throw ff::fmi::Error("parameter cond_max = " + str(s.condMax) + " must be finite and > 1");
+  for (int i = 0; i < s.robot.nj; ++i)
+    if (!std::isfinite(s.q0[i]))
+      throw ff::fmi::Error("parameter q0[" + std::to_string(i + 1) + "] = " + str(s.q0[i]) +
+                           " is not finite");
 }
 
 void checkOutputsFinite(const ControllerState& s, double t) {

@@ -45,6 +45,27 @@ void declareParameters(ff::fmi::Declarer<S>& d, int n) {
       .parameter()
       .description("Condition number above which the pseudo-inverse is damped (warning logged)")
       .start(500.0);
+  // The joint-space task of the joints off the end-effector's chain (DESIGN §18): critically
+  // damped by default (s^2 + Dq s + Kq = (s + 5)^2), in the null space of the ee task.
+  d.real("Kq", &S::Kq)
+      .parameter()
+      .variability(T)
+      .unit("1/s2")
+      .description("Stiffness of the joints off the ee's chain: (1 - A^+ A)(-Kq (q - q0) - Dq qd)")
+      .start(25.0);
+  d.real("Dq", &S::Dq)
+      .parameter()
+      .variability(T)
+      .unit("1/s")
+      .description("Damping of the joints off the ee's chain: (1 - A^+ A)(-Kq (q - q0) - Dq qd)")
+      .start(10.0);
+  const std::array<double, kMaxJoints> q0 = ff::dyn::defaultQ0();
+  d.real("q0", &S::q0, n)
+      .parameter()
+      .unit("rad")
+      .description("Rest pose the joints off the end-effector's chain hold (null-space task)")
+      .starts(q0.data());
+  d.displayUnit("q0", "deg");
   ff::fmi::declareRobotParameters(d, &S::robot, n);
 }
 

@@ -44,6 +44,6 @@ void PassivityController::compute(ff::fmi::Context& ctx) {
 }  // namespace
 }  // namespace ff::ctrl
 
-// Arms of 6 (a 6 x n task matrix of full rank needs n >= 6) to 12 joints; the build: 7.
+// Robots of 6 (a 6 x n task matrix of full rank needs n >= 6) to 24 joints; the build: 7.
 FF_FMI_REGISTER_ROBOT_MODEL(ff::ctrl::PassivityController, ff::ctrl::describePassivityController, 6,
                             ff::ctrl::kMaxJoints, ff::dyn::RobotParams::kChapterJoints)

@@ -24,6 +24,11 @@ struct ControllerState {
   double kNull = 0.0;
   double pinvDamping = 0.0;
   double condMax = 0.0;
+  /// The joint-space task of the joints off the ee's chain (DESIGN §18), in the null space of
+  /// the ee task: qdd_0 = -Kq (q - q0) - Dq qd there, -k_null qd on the chain.
+  double Kq = 0.0;
+  double Dq = 0.0;
+  double q0[kMaxJoints];
   ff::dyn::RobotParams robot;
   // ---- inputs
   double q[kMaxJoints];
@@ -66,7 +71,8 @@ ff::fmi::ModelDescription describeGeneralizedJacobianController(int joints);
 /// ff::fmi::Error naming the parameter.
 void validateParameters(const ControllerState& s);
 
-/// Checks the tunable gains Kv and Lambda (at every evaluation: they may change between steps).
+/// Checks the tunable gains Kv, Lambda, Kq and Dq (at every evaluation: they may change between
+/// steps).
 void validateGains(const ControllerState& s);
 
 /// Reads the task inputs of State: normalizes a non-unit quaternion (a warning on entering that

@@ -9,8 +9,8 @@ namespace ff::ctrl {
 
 /// Computes A^+ = A^T (A A^T + lambda^2 1)^-1 and the null-space projector 1 - A^+ A of a 6 x N
 /// matrix. N fixed at compile time makes every product fixed-size; N = Eigen::Dynamic takes any
-/// 6 x n with 6 <= n <= MaxN in storage of that fixed capacity (MaxN = 12, the largest arm
-/// ff::dyn::kMaxJoints, is the one instantiated). Neither allocates. The eigenvalues
+/// 6 x n with 6 <= n <= MaxN in storage of that fixed capacity (MaxN = ff::dyn::kMaxJoints, the
+/// largest arm, is the one instantiated). Neither allocates. The eigenvalues
 /// sigma^2 of the 6 x 6 Gram matrix A A^T give cond and the damping; a Cholesky factorization of
 /// A A^T + lambda^2 1 gives A^+. With A = U Sigma V^T this is exactly
 /// V diag(sigma / (sigma^2 + lambda^2)) U^T, the damped least-squares inverse of an SVD, at a

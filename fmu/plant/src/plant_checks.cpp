@@ -3,6 +3,7 @@
 #include <cmath>
 #include <freefloat/fmi/checks.hpp>
 #include <freefloat/fmi/model.hpp>
+#include <freefloat/robot_fmi/robot_parameters.hpp>
 #include <regex>
 #include <stdexcept>
 
@@ -32,6 +33,7 @@ void validateTunables(const PlantState& s) {
 }
 
 std::string toParameterName(const std::string& message) {
+  if (std::string tree = ff::fmi::treeParameterName(message); !tree.empty()) return tree;
   struct Rule {
     std::regex pattern;
     std::string name;  // $1 = 0-based index in the dynamics core, replaced below by index + 1

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <freefloat/fmi/checks.hpp>
 #include <freefloat/fmi/registration.hpp>
+#include <freefloat/robot_fmi/robot_parameters.hpp>
 #include <stdexcept>
 #include <string>
 
@@ -94,6 +95,7 @@ void PlantModel::onReset(ff::fmi::Context&) {
   s.nx = 0;
   dynamics_.reset();
   solver_.reset();
+  ff::fmi::validateTree(s.robot);  // a parameters file's tree: refused at instantiation
 }
 
 void PlantModel::prepare() {
@@ -260,6 +262,6 @@ void PlantModel::checkOutputsFinite() const {
 
 }  // namespace ff::plant
 
-// Arms of 6 to 12 joints (the URDF reader's range); the build's own table is the chapter's 7.
+// Robots of 6 to 24 joints (DESIGN §18); the build's own table is the chapter's 7.
 FF_FMI_REGISTER_ROBOT_MODEL(ff::plant::PlantModel, ff::plant::describePlant, 6,
                             ff::plant::kMaxJoints, ff::dyn::RobotParams::kChapterJoints)

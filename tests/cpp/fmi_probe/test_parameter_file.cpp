@@ -72,8 +72,8 @@ TEST(ParameterFile, ValidFileGivesTheStartValues) {
   EXPECT_EQ(md.variables[f.overrides[1].first].name, "q[2]");
   EXPECT_EQ(f.overrides[1].second, -1e-05);
   EXPECT_NE(effectiveGuid(computeGuid(md), text), computeGuid(md));
-  const ParameterFile withInteger = parseParameterFile(
-      file("k -2\np 1\n", 2, computeGuid(md)), md, computeGuid(md));  // an Integer parameter
+  const ParameterFile withInteger = parseParameterFile(file("k -2\np 1\n", 2, computeGuid(md)), md,
+                                                       computeGuid(md));  // an Integer parameter
   ASSERT_EQ(withInteger.overrides.size(), 2u);
   EXPECT_EQ(md.variables[withInteger.overrides[0].first].name, "k");
   EXPECT_EQ(withInteger.overrides[0].second, -2.0);

@@ -48,7 +48,7 @@ class Tables {
   const CheckedTable* find(int joints) const;
   /// The table for `joints`; throws Error("joints <n>: " + range text) for a count outside it.
   const CheckedTable& at(int joints) const;
-  /// What the model takes, for messages: "model 'plant' takes 6 to 12 joints" or
+  /// What the model takes, for messages: "model 'plant' takes 6 to 24 joints" or
   /// "model 'sensor' has no robot".
   std::string rangeText() const;
   const JointCounts& range() const { return range_; }
@@ -69,7 +69,7 @@ const Tables& tables();
 /// where `ff::fmi::ModelDescription describeSensor()` builds the table and SensorModel derives
 /// from ModelT<SensorState> and is default-constructible. A model of the robot arm whose table
 /// depends on its joint count instead registers
-///   FF_FMI_REGISTER_ROBOT_MODEL(PlantModel, describePlant, 6, 12, 7)
+///   FF_FMI_REGISTER_ROBOT_MODEL(PlantModel, describePlant, 6, 24, 7)
 /// with `ModelDescription describePlant(int joints)` and the range and build count; its State
 /// keeps storage for the largest count, and the instance's joint count comes from its table.
 /// (Trailing return types: `std::unique_ptr<...> ::ff::fmi::createModel()` would parse as a

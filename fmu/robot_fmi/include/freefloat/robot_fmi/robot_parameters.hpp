@@ -12,12 +12,15 @@
 // default of RobotParams / TargetParams (angles in rad, shown in deg). Inertias are
 // (I_xx, I_yy, I_zz, I_xy, I_yz, I_xz) about the body's CoM in body axes.
 //
-// Names (i = 1..n, n the table's joint count: 7 for the chapter's arm, 6 .. 12 for a URDF's):
+// Names (i = 1..n, n the table's joint count: 7 for the chapter's arm, 6 .. 24 for a URDF's):
 //   robot.joints (constant local Integer n), robot.base.mass, robot.base.com[1..3],
 //   robot.base.inertia[1..6], robot.link[i].mass, robot.link[i].com[1..3],
-//   robot.link[i].inertia[1..6], robot.joint[i].xyz[1..3], robot.joint[i].rpy[1..3],
-//   robot.ee.xyz[1..3], robot.ee.rpy[1..3]; target.mass, target.com[1..3] (end-effector frame),
-//   target.inertia[1..6].
+//   robot.link[i].inertia[1..6], robot.joint[i].xyz[1..3], robot.joint[i].rpy[1..3] (in the
+//   parent joint's frame), robot.ee.xyz[1..3], robot.ee.rpy[1..3] (in joint robot.ee.joint's
+//   frame), robot.joint[i].parent (Integer, 0 = the base; start i - 1: the serial chain),
+//   robot.ee.joint (Integer, 1..n; start n); target.mass, target.com[1..3] (end-effector frame),
+//   target.inertia[1..6]. The tree (DESIGN §18) is checked where the model is built
+//   (ff::dyn::buildModel), not here: a bad one fails the instantiation naming the joint.
 // Header-only; the FMU links the dynamics library for the RobotParams constructor.
 #pragma once
 
@@ -104,21 +107,60 @@ void declareRobotParameters(Declarer<State>& d, ff::dyn::RobotParams State::* me
   for (int i = 0; i < joints; ++i) {
     const std::string joint = "robot.joint[" + std::to_string(i + 1) + "]";
     const std::string n = std::to_string(i + 1);
-    const std::string parent =
-        i == 0 ? std::string("the base frame") : "joint " + std::to_string(i) + "'s frame";
     declareFixedArray(d, base, def, def.jointXyz[i], joint + ".xyz", "m",
-                      "Position of joint " + n + "'s frame in " + parent);
+                      "Position of joint " + n + "'s frame in its parent's frame");
     declareFixedArray(
         d, base, def, def.jointRpy[i], joint + ".rpy", "rad",
-        "Roll, pitch, yaw of joint " + n + "'s frame in " + parent + " (R = Rx Ry Rz)");
+        "Roll, pitch, yaw of joint " + n + "'s frame in its parent's frame (R = Rx Ry Rz)");
     d.displayUnit(joint + ".rpy", "deg");
   }
-  const std::string last = "joint " + std::to_string(joints) + "'s frame";
+  const std::string holder = "the frame of joint robot.ee.joint";
   declareFixedArray(d, base, def, def.eeXyz, "robot.ee.xyz", "m",
-                    "Position of the end-effector frame in " + last);
+                    "Position of the end-effector frame in " + holder);
   declareFixedArray(d, base, def, def.eeRpy, "robot.ee.rpy", "rad",
-                    "Roll, pitch, yaw of the end-effector frame in " + last + " (R = Rx Ry Rz)");
+                    "Roll, pitch, yaw of the end-effector frame in " + holder + " (R = Rx Ry Rz)");
   d.displayUnit("robot.ee.rpy", "deg");
+  // The tree (DESIGN §18): Integer fixed parameters, their starts the serial chain.
+  for (int i = 0; i < joints; ++i)
+    d.integerAt("robot.joint[" + std::to_string(i + 1) + "].parent",
+                base + detail::fieldOffset(def, def.parent[i]))
+        .parameter()
+        .description("Parent of joint " + std::to_string(i + 1) + " (0 = the base)")
+        .start(i);
+  d.integerAt("robot.ee.joint", base + detail::fieldOffset(def, def.eeJoint))
+      .parameter()
+      .description("The joint whose frame holds the end-effector frame (1.." +
+                   std::to_string(joints) + "; default the last)")
+      .start(joints);
+}
+
+/// The variable a tree message of the dynamics core names (ff::dyn::buildTreeModel: "joint 8:
+/// parent 9 does not exist (...)", "ee joint 10 does not exist (...)"), with the message:
+/// "robot.joint[8].parent: parent 9 does not exist (...)"; "" for any other message.
+inline std::string treeParameterName(const std::string& message) {
+  if (message.rfind("ee joint ", 0) == 0) return "robot.ee.joint: " + message;
+  if (message.rfind("joint ", 0) != 0) return "";
+  const std::size_t colon = message.find(": parent ");
+  const std::string digits = message.substr(6, colon == std::string::npos ? 0 : colon - 6);
+  if (digits.empty() || digits.find_first_not_of("0123456789") != std::string::npos) return "";
+  return "robot.joint[" + digits + "].parent" + message.substr(colon);
+}
+
+/// Checks the tree of `robot` (its joint count, parents and ee joint) with the dynamics core's
+/// own checks, and nothing else of it: at instantiation, where a parameters file's start values
+/// arrive (the rest of the robot is checked with the model, at initialization). Throws
+/// Error("parameter robot.joint[8].parent: parent 9 does not exist ...").
+inline void validateTree(const ff::dyn::RobotParams& robot) {
+  ff::dyn::RobotParams tree;  // the defaults: every other number physical
+  tree.nj = robot.nj;
+  tree.parent = robot.parent;
+  tree.eeJoint = robot.eeJoint;
+  try {
+    ff::dyn::validate(tree);
+  } catch (const std::invalid_argument& e) {
+    const std::string named = treeParameterName(e.what());
+    throw Error("parameter " + (named.empty() ? std::string(e.what()) : named));
+  }
 }
 
 /// Declares target.mass, target.com[1..3], target.inertia[1..6] for the TargetParams member.
