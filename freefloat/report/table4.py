@@ -118,7 +118,8 @@ def is_chapter_robot(parameters: Mapping[str, float], plant_fmu: str | Path) -> 
         return True  # no defaults to compare with: the archive's own table stays as it was
     md = fmpy.read_model_description(str(plant_fmu), validate=False)
     defaults = {f"plant.{v.name}": float(v.start) for v in md.modelVariables
-                if v.causality == "parameter" and v.start is not None and v.type == "Real"
+                if v.causality == "parameter" and v.start is not None
+                and v.type in ("Real", "Integer")  # Integer: the tree (DESIGN §18)
                 and v.name.startswith(("robot.", "q0["))}
     ours = {k: v for k, v in parameters.items()
             if k.startswith(("plant.robot.", "plant.q0[")) and not k.endswith("joints")}
