@@ -7,9 +7,19 @@ Reused by the dynamics, plant and controller tests. Conventions (those of the C+
   body origin; Pinocchio's dynamic parameters are (m, h_x, h_y, h_z, I_xx, I_xy, I_yy, I_xz,
   I_yz, I_zz), see :func:`pi_to_pin` and :func:`pin_to_pi`;
 - the model has zero gravity; ``crba`` fills only the upper triangle (use :func:`mass_matrix`).
+
+Random kinematic trees are built twice, for the core (the spec of capi.cpp) and in
+Pinocchio: :func:`random_tree`, :class:`Tree`, :class:`TreeCore`. A tree is a list of parents
+(parent[i] of joint i + 1, 0 = the base), numbered depth first as Pinocchio numbers the joints
+it is given parents first; every joint is revolute about its z axis. Placements and bodies are
+random: rotations from random unit quaternions, offsets of some tenths of a metre, physical
+inertias (second moments of random mass distributions).
 """
 
 from __future__ import annotations
+
+import ctypes
+from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
@@ -147,3 +157,132 @@ def total_momentum(model: pin.Model, data: pin.Data, q_pin: np.ndarray,
     for i in range(1, model.njoints):
         h += data.oMi[i].act(model.inertias[i] * data.v[i])
     return h.vector.copy()
+
+def random_rotation(rng) -> np.ndarray:
+    q = rng.normal(size=4)
+    q /= np.linalg.norm(q)
+    return pin.Quaternion(q[0], q[1], q[2], q[3]).toRotationMatrix()
+
+
+def random_placement(rng, scale=0.3) -> pin.SE3:
+    return pin.SE3(random_rotation(rng), scale * rng.normal(size=3))
+
+
+def random_inertia(rng, mass_range=(0.5, 5.0)) -> pin.Inertia:
+    """A rigid body: mass, CoM, and inertia about the CoM tr(S) 1 - S of a random second-moment
+    matrix S (positive definite), which satisfies the triangle inequality by construction."""
+    m = rng.uniform(*mass_range)
+    a = rng.normal(size=(3, 3)) * 0.2
+    s = m * (a @ a.T + 0.01 * np.eye(3))
+    return pin.Inertia(m, 0.1 * rng.normal(size=3), np.trace(s) * np.eye(3) - s)
+
+
+@dataclass
+class Tree:
+    parent: list[int]
+    ee_joint: int
+    base: pin.Inertia
+    placements: list[pin.SE3]
+    links: list[pin.Inertia]
+    ee: pin.SE3
+    payload: pin.Inertia | None
+
+    @property
+    def nj(self) -> int:
+        return len(self.parent)
+
+    def spec(self) -> np.ndarray:
+        """basePi, per joint (R row-major, p, linkPi), ee (R, p), payloadPi (capi.cpp's order)."""
+        def pi(inertia):
+            return pin_to_pi(inertia.toDynamicParameters())
+
+        def se3(m):
+            return np.concatenate([m.rotation.ravel(), m.translation])
+
+        parts = [pi(self.base)]
+        for m, link in zip(self.placements, self.links):
+            parts += [se3(m), pi(link)]
+        parts += [se3(self.ee), np.zeros(10) if self.payload is None else pi(self.payload)]
+        return np.concatenate(parts)
+
+    def pinocchio(self) -> pin.Model:
+        """The same tree in Pinocchio: free-flyer root, JointModelRZ joints, frame "ee", the
+        payload appended to the ee joint at the ee frame, zero gravity."""
+        model = pin.Model()
+        ids = [model.addJoint(0, pin.JointModelFreeFlyer(), pin.SE3.Identity(), "base")]
+        model.appendBodyToJoint(ids[0], self.base, pin.SE3.Identity())
+        for i, (p, m, link) in enumerate(zip(self.parent, self.placements, self.links)):
+            ids.append(model.addJoint(ids[p], pin.JointModelRZ(), m, f"joint{i + 1}"))
+            model.appendBodyToJoint(ids[-1], link, pin.SE3.Identity())
+        model.addFrame(pin.Frame("ee", ids[self.ee_joint], self.ee, pin.FrameType.OP_FRAME))
+        if self.payload is not None:
+            model.appendBodyToJoint(ids[self.ee_joint], self.payload, self.ee)
+        model.gravity = pin.Motion.Zero()
+        return model
+
+
+def random_tree(rng, parent, ee_joint, payload=True) -> Tree:
+    n = len(parent)
+    return Tree(list(parent), ee_joint, random_inertia(rng, (50.0, 200.0)),
+                [random_placement(rng) for _ in range(n)],
+                [random_inertia(rng) for _ in range(n)], random_placement(rng, 0.2),
+                random_inertia(rng, (10.0, 100.0)) if payload else None)
+
+
+#: Two arms of 7 and 5 joints on the base and a 2-joint branch off the middle (joint 4) of the
+#: first, numbered depth first: arm A 1-4, the branch 5-6, the rest of arm A 7-9, arm B 10-14.
+TWO_ARMS = [0, 1, 2, 3, 4, 5, 4, 7, 8, 0, 10, 11, 12, 13]
+#: 24 joints: four arms of six.
+FOUR_ARMS = [0 if i % 6 == 0 else i for i in range(24)]
+
+
+def sizes(nj: int) -> dict[str, tuple[int, ...]]:
+    """The outputs of ffdyn_tree_eval, in order, with their shapes."""
+    nv = 6 + nj
+    return {"oMi": (nj + 1, 12), "oMee": (12,), "M": (nv, nv), "C": (nv, nv), "nle": (nv,),
+            "rnea": (nv,), "J": (6, nv), "dJ": (6, nv), "nu": (6,), "aee": (6,), "ddq": (nv,),
+            "ddq_b": (nv,), "h": (6,), "ke": (1,), "T": (nv, nv), "dT": (nv, nv),
+            "Hp": (nv, nv), "Cp": (nv, nv), "Hp_top": (6, nv), "Cp_top": (6, nv), "vb": (6,)}
+
+
+class TreeCore:
+    """ctypes wrapper of the tree functions of libffdyn_capi (tests/cpp/dynamics/capi.cpp)."""
+
+    def __init__(self, path):
+        self.lib = ctypes.CDLL(str(path))
+        self.lib.ffdyn_last_error.restype = ctypes.c_char_p
+        ptr = ctypes.c_void_p
+        self.lib.ffdyn_tree_build.argtypes = [ctypes.c_int, ptr, ctypes.c_int, ptr]
+        self.lib.ffdyn_tree_params.argtypes = [ctypes.c_int, ptr, ctypes.c_int]
+        self.lib.ffdyn_tree_eval.argtypes = [ctypes.c_int, ptr, ctypes.c_int] + [ptr] * 6
+
+    def _check(self, rc):
+        if rc != 0:
+            raise ValueError(self.lib.ffdyn_last_error().decode())
+
+    @staticmethod
+    def _ints(values):
+        return np.ascontiguousarray(values, dtype=np.int32)
+
+    def build(self, parent, ee_joint, spec):
+        par, spec = self._ints(parent), np.ascontiguousarray(spec, dtype=float)
+        self._check(self.lib.ffdyn_tree_build(len(parent), par.ctypes.data, ee_joint,
+                                              spec.ctypes.data))
+
+    def params(self, nj, parent, ee_joint):
+        par = self._ints(list(parent) + [0] * max(0, 24 - len(parent)))
+        self._check(self.lib.ffdyn_tree_params(nj, par.ctypes.data, ee_joint))
+
+    def eval(self, tree: Tree, x, v, vdot, tau) -> dict[str, np.ndarray]:
+        shapes = sizes(tree.nj)
+        out = np.zeros(sum(int(np.prod(s)) for s in shapes.values()))
+        args = [np.ascontiguousarray(a, dtype=float) for a in (tree.spec(), x, v, vdot, tau)]
+        par = self._ints(tree.parent)
+        self._check(self.lib.ffdyn_tree_eval(tree.nj, par.ctypes.data, tree.ee_joint,
+                                             *[a.ctypes.data for a in args], out.ctypes.data))
+        res, k = {}, 0
+        for name, shape in shapes.items():
+            n = int(np.prod(shape))
+            res[name] = out[k:k + n].reshape(shape)
+            k += n
+        return res

@@ -145,6 +145,56 @@ TEST(Model, ChainOfAnyLengthAndItsChecks) {
       {"24 joints at most, got 25"});
 }
 
+// A tree: its parents, its ee chain, and the trees refused in one line naming the joint.
+TEST(Model, TreeParentsEeChainAndChecks) {
+  const Vec10 pi = inertiaParameters(1.0, Vec3(0.1, 0, 0), Mat3::Identity());
+  const std::vector<int> parent{0, 1, 2, 1, 4, 0, 6};  // two branches off joint 1, an arm
+  const auto tree = [&](const std::vector<int>& p, int ee) {
+    return buildTreeModel(pi, p, std::vector<SE3>(p.size()), std::vector<Vec10>(p.size(), pi), ee,
+                          SE3());
+  };
+  const Model m = tree(parent, 5);
+  EXPECT_EQ(m.parent, parent);
+  EXPECT_EQ(m.eeJoint, 5);
+  EXPECT_EQ(m.eeChain, (std::vector<char>{1, 0, 0, 1, 1, 0, 0}));
+  EXPECT_EQ(tree(parent, 7).eeChain, (std::vector<char>{0, 0, 0, 0, 0, 1, 1}));
+  const Model chain = buildChainModel(pi, std::vector<SE3>(3), std::vector<Vec10>(3, pi), SE3());
+  EXPECT_EQ(chain.parent, (std::vector<int>{0, 1, 2}));
+  EXPECT_EQ(chain.eeJoint, 3);
+  EXPECT_EQ(chain.eeChain, (std::vector<char>(3, 1)));
+  const auto message = [&](const std::vector<int>& p, int ee) {
+    try {
+      tree(p, ee);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_EQ(message({0, 1, 2, 3, 9}, 5),
+            "joint 5: parent 9 does not exist (0 = the base, 1..4 = the joints before it)");
+  EXPECT_EQ(message({0, 3, 1}, 3),  // a loop 2 -> 3 -> 1: joint 2's parent is not before it
+            "joint 2: parent 3 does not exist (0 = the base, 1 = the joint before it)");
+  EXPECT_EQ(message(std::vector<int>(30, 0), 1), "24 joints at most, got 30");
+  EXPECT_EQ(message(parent, 0), "ee joint 0 does not exist (1..7 = the joints)");
+  EXPECT_EQ(message(parent, 8), "ee joint 8 does not exist (1..7 = the joints)");
+  // RobotParams: the same checks in validate and buildModel, eeJoint 0 meaning the last joint
+  RobotParams r;
+  EXPECT_EQ(buildModel(r).eeJoint, 7);
+  r.parent[4] = 5;
+  expectInvalid([&] { validate(r); }, {"joint 5: parent 5 does not exist"});
+  expectInvalid([&] { buildModel(r); }, {"joint 5: parent 5 does not exist"});
+  r.parent[4] = 0;
+  r.eeJoint = 3;
+  const Model branched = buildModel(r);
+  EXPECT_EQ(branched.eeChain, (std::vector<char>{1, 1, 1, 0, 0, 0, 0}));
+  r.eeJoint = 8;
+  expectInvalid([&] { validate(r); },
+                {"ee joint 8 does not exist (1..7 = the joints, 0 = the last)"});
+  r.eeJoint = 0;
+  r.nj = 25;
+  expectInvalid([&] { validate(r); }, {"24 joints at most, got 25"});
+}
+
 TEST(Model, SizesAndFinitenessCheckedOnEntry) {
   const Model m = defaultModel(true);
   Data d(m);

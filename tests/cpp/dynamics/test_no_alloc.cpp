@@ -2,6 +2,8 @@
 // by alloc_counter.hpp (its own test binary, because it replaces the allocation functions).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "../alloc_counter.hpp"
 #include "helpers.hpp"
 
@@ -26,8 +28,9 @@ TEST(NoAlloc, CountersSeeOperatorNewAndEigen) {
   EXPECT_LE(g_mallocs - before, g_news - beforeNew);
 }
 
-TEST(NoAlloc, HotPathDoesNotAllocate) {
-  const Model m = defaultModel(true);
+namespace {
+
+void expectNoAlloc(const Model& m) {
   Data d(m);
   std::mt19937 rng(60);
   const State st = randomState(m, rng);
@@ -58,4 +61,21 @@ TEST(NoAlloc, HotPathDoesNotAllocate) {
   EXPECT_EQ(g_news - news, 0);
   EXPECT_EQ(g_mallocs - mallocs, 0);
   EXPECT_TRUE(std::isfinite(sink));
+}
+
+}  // namespace
+
+TEST(NoAlloc, HotPathDoesNotAllocate) { expectNoAlloc(defaultModel(true)); }
+
+// The largest tree: four arms of six joints on the base, the ee (and the target) in the middle
+// of the third arm, so that every walk over parents, subtrees and the ee chain is exercised.
+TEST(NoAlloc, TreeHotPathDoesNotAllocate) {
+  RobotParams r;
+  r.nj = kMaxJoints;
+  for (int i = 0; i < r.nj; ++i) r.parent[i] = i % 6 == 0 ? 0 : i;
+  r.eeJoint = 15;
+  const Model m = buildModel(r, TargetParams());
+  ASSERT_EQ(m.nj, 24);
+  ASSERT_EQ(std::count(m.eeChain.begin(), m.eeChain.end(), 1), 3);  // joints 13, 14, 15
+  expectNoAlloc(m);
 }
