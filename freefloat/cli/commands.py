@@ -355,7 +355,9 @@ def fmus(args: argparse.Namespace) -> int:
     for line in w.notices:
         print(f"notice: {line}", file=sys.stderr)
     r = w.robot
-    print(f"{r.name}: {r.n} joints from '{r.base_link}' to '{r.ee_link}', base "
+    joints = f"{r.n} joints from '{r.base_link}' to '{r.ee_link}'" if r.serial else \
+        f"{r.n} joints, {int(r.ee_chain().sum())} from '{r.base_link}' to '{r.ee_link}'"
+    print(f"{r.name}: {joints}, base "
           f"{r.base.mass:g} kg, q0 = ({degrees(w.q0)}) deg, Table 4 amplitude {w.amplitude:g} m")
     print(f"{w.q0_how}; every choice, to run again: {_fmus_replay(args, w)}")
     print(f"wrote {len(w.files)} files to {out}: " + _listing(out, w.files))

@@ -22,7 +22,6 @@ import pytest
 import robotkit
 from test_robot_bad_urdf import INERTIAL, LIMIT, chain_urdf
 
-from freefloat import DIST_DIR
 from freefloat.errors import UrdfError
 from freefloat.robot.geometry import Placement
 from freefloat.robot.mount import DEFAULT_SATELLITE, mount
@@ -169,17 +168,6 @@ def test_the_shipped_arms_fmus_have_no_tree_line(panda_set):
         assert "robot.joint[1].xyz[1] " in text and ".parent " not in text, fmu
         assert "robot.ee.joint " not in text, fmu
         assert ("\nq0[1] " in text) == (fmu == "plant"), fmu  # the controllers' q0: a tree's
-
-
-def test_dist_has_no_description_for_a_tree_yet_or_takes_it():
-    """The FMU set of Baxter's two arms needs the 14-joint descriptions of dist/ (the FMUs'
-    side of DESIGN §18): either the build has them, or the intake says which is missing."""
-    from freefloat.robot.pipeline import plan
-    path = robotkit.share() / BAXTER[0]
-    if (DIST_DIR / "descriptions" / "plant" / "14").is_dir():
-        pytest.skip("dist/ takes 14 joints: test_tree_table4.py runs the set")
-    with pytest.raises(Exception, match="no description of plant.fmu for 14 joints"):
-        plan(path, BAXTER[1], DIST_DIR, freeze=["head"])
 
 
 def test_baxters_q0_and_the_controllers_rest_pose(baxter):

@@ -1,0 +1,148 @@
+"""Baxter's two arms through the FMU set (DESIGN §18; docs/robots.md, "Robots with more than
+one arm"): `freefloat fmus baxter.urdf --ee left_gripper --freeze head --out DIR` (14 joints,
+the grippers' fingers frozen) and `freefloat table4 --ssp DIR --view` as a user runs them.
+
+- The plant FMU, started at random states (joint angles and rates, base pose and twist), puts
+  the end-effector where Pinocchio's free-flyer model of the same URDF (reduced with the same
+  joints locked, the satellite and the plant's target added as the plant has them) puts it,
+  and its momentum and kinetic energy (½ vᵀ M v: the mass matrix) are Pinocchio's. Tolerances:
+  1e-12 m for the pose (a product of ~15 placements of entries <= 1 m, rounding a few 1e-16),
+  1e-12 of the largest component for the momentum and of the energy for the energy (sums of
+  20 bodies' terms of ~1e2, rounding ~1e-14 relative).
+- Table 4 with the target in the left hand keeps the chapter's ordering none > gradient >
+  composite, and the right arm's joints hold their q0 within RIGHT_ARM_BOUND (measured, see
+  there).
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import clikit
+import fmikit
+import numpy as np
+import pinocchio as pin
+import pytest
+import robotkit
+
+from freefloat import DIST_DIR
+from freefloat.robot.mount import DEFAULT_SATELLITE
+from freefloat.robot.pipeline import plan
+
+BAXTER = ("baxter_description/urdf/baxter.urdf", "left_gripper")
+FREEZE = ("head",)
+LAWS = ("none", "gradient", "composite")
+#: The right arm's largest distance from its q0 (rad) over any law's 0 to 20 s run: measured,
+#: not derived. The joint-space task (Kq 25 /s², Dq 10 /s) acts only in the null space of the
+#: end-effector task, whose generalized Jacobian has right-arm columns (the arm moves the base,
+#: the base the hand): while the hand accelerates, the right arm is pulled off q0 and brought
+#: back. Measured 0.127 rad (7.3 deg, right_s1, the composite law; none and gradient 0.126),
+#: back within 0.003 rad at 20 s; the bound is that with a margin of about 50 %.
+RIGHT_ARM_BOUND = 0.2
+
+
+def _baxter(folder):
+    out = folder / "tree_baxter"
+    argv = ["fmus", robotkit.share() / BAXTER[0], "--ee", BAXTER[1], "--out", out]
+    argv += [a for link in FREEZE for a in ("--freeze", link)]
+    r = clikit.run_cli(argv)
+    assert r.returncode == 0, r.stderr
+    t4 = clikit.run_cli(["table4", "--ssp", out, "--view", "--out", out / "table4",
+                         "--no-progress"])
+    assert t4.returncode == 0, t4.stderr
+    return out, r.stdout, t4.stdout
+
+
+@pytest.fixture(scope="module")
+def baxter(shared):
+    return shared.get("tree-baxter", (str(DIST_DIR),), lambda: _baxter(shared.folder))
+
+
+@pytest.fixture(scope="module")
+def planned():
+    return plan(robotkit.share() / BAXTER[0], BAXTER[1], DIST_DIR, freeze=FREEZE)
+
+
+def _oracle(planned, plant) -> pin.Model:
+    """Pinocchio's reduced model of the URDF with the satellite on its root and the plant's
+    target (its start values) on the end-effector frame."""
+    from freefloat.robot.fmu_writer import start_values
+    path = robotkit.share() / BAXTER[0]
+    model = robotkit.oracle_on(path, planned.robot, DEFAULT_SATELLITE)
+    six = start_values(plant, "target.inertia")
+    tensor = np.array([[six[0], six[3], six[5]], [six[3], six[1], six[4]],
+                       [six[5], six[4], six[2]]])
+    target = pin.Inertia(float(start_values(plant, "target.mass")[0]),
+                         np.asarray(start_values(plant, "target.com"), float), tensor)
+    fid = model.getFrameId(BAXTER[1], pin.FrameType.BODY)
+    model.appendBodyToJoint(model.frames[fid].parentJoint, target, model.frames[fid].placement)
+    return model
+
+
+def test_the_plant_fmu_is_pinocchios(baxter, planned, tmp_path):
+    out, _, _ = baxter
+    n = planned.robot.n
+    assert n == 14
+    model = _oracle(planned, out / "plant.fmu")
+    data = model.createData()
+    fid = model.getFrameId(BAXTER[1], pin.FrameType.BODY)
+    unzipped = fmikit.extract_fmu(out / "plant.fmu", tmp_path / "plant")
+    rng = np.random.default_rng(18)
+    for k in range(3):
+        q, qd = planned.arranged.q0 + rng.uniform(-0.5, 0.5, n), rng.uniform(-0.5, 0.5, n)
+        quat = rng.normal(size=4)
+        quat = quat / np.linalg.norm(quat) * np.sign(quat[0])
+        r0, twist = rng.uniform(-1, 1, 3), rng.uniform(-0.2, 0.2, 6)
+        params = {**{f"q0[{i + 1}]": q[i] for i in range(n)},
+                  **{f"qd0[{i + 1}]": qd[i] for i in range(n)},
+                  **{f"base.r0[{i + 1}]": r0[i] for i in range(3)},
+                  **{f"base.quat0[{i + 1}]": quat[i] for i in range(4)},
+                  **{f"base.twist0[{i + 1}]": twist[i] for i in range(6)}}
+        probe = fmikit.Probe(unzipped, name=f"baxter{k}")
+        try:
+            probe.start(stop_time=1.0, **params)
+            ee = np.array(probe.reals([f"ee.r[{i}]" for i in (1, 2, 3)]
+                                      + [f"ee.quat[{i}]" for i in (1, 2, 3, 4)]))
+            h = np.array(probe.reals([f"momentum[{i}]" for i in range(1, 7)]))
+            energy = probe.real("kinetic_energy")
+        finally:
+            probe.free()
+        base = pin.SE3(pin.Quaternion(quat[0], *quat[1:]).matrix(), r0)
+        qp = robotkit.pin_configuration(model, base, q)
+        v = np.concatenate([twist, qd])
+        pin.framesForwardKinematics(model, data, qp)
+        oMe = data.oMf[fid]
+        np.testing.assert_allclose(ee[:3], oMe.translation, rtol=0, atol=1e-12)
+        want = pin.Quaternion(oMe.rotation)
+        want = np.array([want.w, want.x, want.y, want.z]) * np.sign(want.w * ee[3])
+        np.testing.assert_allclose(ee[3:], want, rtol=0, atol=1e-12)
+        pin.forwardKinematics(model, data, qp, v)
+        h_pin = sum((data.oMi[i].act(model.inertias[i] * data.v[i])).vector
+                    for i in range(1, model.njoints))
+        np.testing.assert_allclose(h, h_pin, rtol=0, atol=1e-12 * np.abs(h_pin).max())
+        m = robotkit.mass_matrix(model, qp)
+        e_pin = 0.5 * v @ m @ v
+        assert abs(energy - e_pin) <= 1e-12 * e_pin, (energy, e_pin)
+
+
+def _right_arm_excursion(table4: Path, law: str, q0: np.ndarray) -> float:
+    path = table4 / f"result_{law}.csv"
+    names = path.read_text().split("\n", 1)[0].split(",")
+    data = np.loadtxt(path, skiprows=1, delimiter=",")
+    q = data[:, [names.index(f"plant.q[{i}]") for i in range(8, 15)]]
+    return float(np.abs(q - q0[7:]).max())
+
+
+def test_table4_keeps_the_ordering_and_the_right_arm_its_q0(baxter, planned):
+    out, fmus_out, t4_out = baxter
+    rms = json.loads((out / "table4" / "table4.json").read_text())
+    assert list(rms) == list(LAWS), rms
+    assert rms["none"] > rms["gradient"] > rms["composite"] > 0, rms
+    excursion = {law: _right_arm_excursion(out / "table4", law, planned.arranged.q0)
+                 for law in LAWS}
+    print("Table 4:", rms, "right arm excursion (rad):", excursion)
+    assert max(excursion.values()) <= RIGHT_ARM_BOUND, excursion
+    assert min(excursion.values()) > 1e-3  # the right arm is a plant arm: the base moves it
+    assert "14 joints, 7 from 'base' to 'left_gripper'" in fmus_out and t4_out.rstrip().endswith(
+        "Ordering: none > gradient > composite (the chapter's).")
