@@ -146,3 +146,42 @@ def test_table4_keeps_the_ordering_and_the_right_arm_its_q0(baxter, planned):
     assert min(excursion.values()) > 1e-3  # the right arm is a plant arm: the base moves it
     assert "14 joints, 7 from 'base' to 'left_gripper'" in fmus_out and t4_out.rstrip().endswith(
         "Ordering: none > gradient > composite (the chapter's).")
+
+
+def test_the_runs_replay_moves_both_arms(baxter, planned, tmp_path):
+    """table4 --view's page (robot from the runs' parameters: robot.joint[i].parent, robot.ee.joint
+    as the plant had them) at two recorded frames: the left and the right wrist where the
+    intake's forward kinematics puts them for that frame's recorded base pose and q (1e-8 m:
+    the page's 10 digits, tests/py/test_tree_view.py), and both arms moved between them."""
+    from browser import Chromium
+
+    from freefloat.robot.geometry import Placement, quaternion_matrix
+    out, _, _ = baxter
+    path = out / "table4" / "result_none.csv"
+    names = path.read_text().split("\n", 1)[0].split(",")
+    data = np.loadtxt(path, skiprows=1, delimiter=",")
+
+    def col(name: str, n: int) -> np.ndarray:
+        return data[:, [names.index(f"{name}[{i}]") for i in range(1, n + 1)]]
+    q, base_r, base_quat = col("plant.q", 14), col("plant.base.r", 3), col("plant.base.quat", 4)
+    on = {d.name: d for d in planned.robot.drawing}
+    seen = {}
+    with Chromium(tmp_path / "chromium") as page:
+        page.open(out / "table4" / "replay.html")
+        assert page.evaluate("window.replay.runs")[0].endswith("none")
+        for when in (0.0, 8.0):
+            t = page.evaluate(f"window.replay.setTime({when})")
+            row = int(np.argmin(np.abs(data[:, 0] - t)))
+            assert abs(data[row, 0] - t) < 1e-9
+            base = Placement(quaternion_matrix(base_quat[row]), base_r[row])
+            frames, _ = planned.robot.forward_kinematics(q[row], base)
+            bodies = [base.matrix()] + [f.matrix() for f in frames]
+            for link in ("left_wrist", "right_wrist"):
+                drawn = np.array(page.evaluate(f"window.replay.linkPose(0, '{link}')"))
+                drawn = drawn.reshape(4, 4).T
+                want = bodies[on[link].body] @ on[link].placement.matrix()
+                np.testing.assert_allclose(drawn, want, rtol=0, atol=1e-8, err_msg=link)
+                seen[link, when] = drawn[:3, 3]
+        assert page.errors() == [] and page.requests_off_disk() == []
+    for link in ("left_wrist", "right_wrist"):  # 8 s: the right arm is 0.08 rad off q0
+        assert np.linalg.norm(seen[link, 8.0] - seen[link, 0.0]) > 5e-3, link
