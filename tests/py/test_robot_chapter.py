@@ -42,10 +42,17 @@ def test_numbers_are_the_design_table(chapter):
 
 def test_parameters_are_the_plant_fmus_defaults(chapter, plant_fmu):
     """Every robot parameter of the chapter URDF equals the plant FMU's start value (the C++
-    defaults, printed by the description generator to 17 significant digits)."""
+    defaults, printed by the description generator to 17 significant digits); its tree (the
+    Integer robot.joint[i].parent, robot.ee.joint, DESIGN §18) is the serial chain, which the
+    FMUs' defaults are, so none of them is written."""
     variables = fmikit.model_description(plant_fmu).modelVariables
-    starts = {v.name: float(v.start) for v in variables
-              if v.name.startswith("robot.") and v.causality == "parameter"}
+    starts = {v.name: float(v.start) for v in variables if v.name.startswith("robot.")
+              and v.causality == "parameter" and v.type == "Real"}
+    tree = {v.name: int(v.start) for v in variables if v.name.startswith("robot.")
+            and v.causality == "parameter" and v.type == "Integer"}
+    assert tree == {**{f"robot.joint[{i}].parent": up for i, up in
+                       enumerate(chapter.tree, start=1)}, "robot.ee.joint": chapter.ee_number}
+    assert chapter.serial
     # The table's joint count, a constant (the length of q): the URDF's.
     assert [(v.type, v.variability, int(v.start)) for v in variables
             if v.name == "robot.joints"] == [("Integer", "constant", chapter.n)]
