@@ -1,0 +1,135 @@
+"""The controllers on a kinematic tree (DESIGN §18; the tree of treekit.py: the end-effector on
+joint 7, joints 8 and 9 a branch off the base): the joint-space task of the joints off the
+ee's chain, qdd_0 = -Kq (q - q0) - Dq qd, acts in the null space of the ee task only, drives
+an off-chain joint back to its q0 against the plant, and a serial arm's command does not
+depend on Kq, Dq or q0 at all."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinmodel as pm
+import pytest
+import treekit as tk
+from fmikit import Instance
+
+H = 1e-3
+N = tk.N
+CONTROLLERS = ["controller", "controller_gj"]
+
+
+@pytest.fixture(scope="module")
+def tree_fmus(dist_dir, tmp_path_factory):
+    out = tmp_path_factory.mktemp("tree_controllers")
+    robot = tk.robot_values()
+    fmus = {"plant": tk.write(dist_dir, "plant", out, robot | tk.array("q0", tk.Q0))}
+    for name in CONTROLLERS:
+        fmus[name] = tk.write(dist_dir, name, out, robot | tk.array("q0", tk.Q0))
+    return fmus
+
+
+def started(fmu, name, params=None):
+    inst = Instance(fmu, name, params)
+    inst.fmu.exitInitializationMode()
+    return inst
+
+
+FROM_PLANT = ["q", "qd", "ee.r", "ee.quat", "ee.twist"]
+
+
+def command(ctrl, plant_out: np.ndarray, ref: np.ndarray) -> np.ndarray:
+    """The controller's qdd_cmd at the plant's outputs (FROM_PLANT) and the reference
+    (ref.r, ref.quat, ref.twist, ref.acc)."""
+    ctrl.port(FROM_PLANT).set(plant_out)
+    ctrl.port(["ref.r", "ref.quat", "ref.twist", "ref.acc"]).set(ref)
+    return ctrl.port(["qdd_cmd"]).get().copy()
+
+
+@pytest.mark.parametrize("name", CONTROLLERS)
+def test_the_joint_task_leaves_the_ee_task_rows_unchanged(tree_fmus, name):
+    """At a state with the branch off its q0 and every joint moving: the command with the
+    default Kq, Dq differs from the one with Kq = Dq = 0 (by the null-space part), and the
+    plant's end-effector acceleration under either is the same, i.e. the difference lies in
+    the null space of the task rows (a_e = J* qdd + b: the rows of H_em, or of J*, are the
+    only way qdd reaches the ee)."""
+    q = tk.Q0 + np.r_[np.zeros(7), 0.3, -0.25]
+    qd = 0.1 * np.sin(1.0 + np.arange(N))
+    plant = started(tree_fmus["plant"], f"p_{name}", {"q0": q, "qd0": qd})
+    ctrls = [started(tree_fmus[name], f"c_{name}_{k}", {"ahat": pm.TARGET_PI} | gains)
+             for k, gains in enumerate([{}, {"Kq": 0.0, "Dq": 0.0}])]
+    try:
+        out = plant.port(FROM_PLANT).get().copy()
+        ref = np.concatenate([out[2 * N:2 * N + 3] + [0.01, -0.02, 0.005], out[2 * N + 3:2 * N + 7],
+                              [0.01, 0, 0, 0, 0.02, 0], np.zeros(6)])
+        with_task, without = (command(c, out, ref) for c in ctrls)
+        acc = []
+        for qdd in (with_task, without):
+            plant.port(["qdd_cmd"]).set(qdd)
+            acc.append(plant.port(["ee.acc"]).get().copy())
+    finally:
+        for inst in [plant, *ctrls]:
+            inst.close()
+    diff = with_task - without
+    print(f"{name}: null-space part {np.abs(diff).max():.3g} rad/s2, ee.acc change "
+          f"{np.abs(acc[0] - acc[1]).max():.2e}")
+    # The branch is 0.3 rad off: Kq 25 and Dq 10 ask for ~7 rad/s2 there.
+    assert np.abs(diff[7:]).max() > 1.0
+    # The exact pseudo-inverse (cond < cond_max) makes A (1 - A^+ A) zero to ~cond^2 eps
+    # relative (pseudo_inverse.hpp: ~1e-11 at cond 500); the ee acceleration is O(1): 1e-9.
+    scale = max(1.0, np.abs(acc[1]).max())
+    np.testing.assert_allclose(acc[0], acc[1], rtol=0, atol=1e-9 * scale)
+
+
+@pytest.mark.parametrize("name", CONTROLLERS)
+def test_closed_loop_drives_the_branch_back_to_its_q0(tree_fmus, name):
+    """Plant and controller in a loop of 1 ms steps for 3 s, the reference the ee's initial
+    pose at rest: the branch starts 0.3 rad off the controller's q0 and ends on it, the ee
+    stays where it was; with Kq = Dq = 0 the branch stays off (only k_null's damping)."""
+    offset = np.r_[np.zeros(7), 0.3, -0.3]
+    final = {}
+    for gains in ({}, {"Kq": 0.0, "Dq": 0.0}):
+        plant = started(tree_fmus["plant"], f"loop_p_{name}_{len(gains)}", {"q0": tk.Q0 + offset})
+        ctrl = started(tree_fmus[name], f"loop_c_{name}_{len(gains)}",
+                       {"ahat": pm.TARGET_PI} | gains)
+        try:
+            out = plant.port(FROM_PLANT)
+            ee0 = plant.port(["ee.r", "ee.quat"]).get().copy()
+            ref = np.concatenate([ee0, np.zeros(12)])
+            qdd = plant.port(["qdd_cmd"])
+            ee_err = 0.0
+            for k in range(3000):
+                qdd.set(command(ctrl, out.get(), ref))
+                plant.fmu.doStep(k * H, H)
+                ee_err = max(ee_err, np.abs(plant.port(["ee.r"]).get() - ee0[:3]).max())
+            final[len(gains)] = (out.get()[:N].copy(), ee_err)
+        finally:
+            plant.close()
+            ctrl.close()
+    (q, ee_err), (q_free, _) = final[0], final[2]
+    print(f"{name}: branch error {np.abs(q[7:] - tk.Q0[7:]).max():.2e} rad (without the task "
+          f"{np.abs(q_free[7:] - tk.Q0[7:]).max():.2e}), ee drift {ee_err:.2e} m")
+    # Critically damped at (s + 5)^2 for the branch's own coordinates: e^-15 (1 + 15) ~ 5e-6 of
+    # the 0.3 rad after 3 s; the projection couples it with the chain's redundant motion, so
+    # 1e-3 rad bounds it with margin; without the task the branch is not pulled back at all.
+    assert np.abs(q[7:] - tk.Q0[7:]).max() < 1e-3
+    assert np.abs(q_free[7:] - tk.Q0[7:]).max() > 0.1
+    # The ee task holds its pose: the null-space motion reaches it only through the 1 ms hold
+    # of the command (the base moves as the branch swings), an error of O(h^2 qdd) ~ 1e-6 per
+    # step that the task's gains remove again (1e-7 m seen); 1e-5 m bounds it.
+    assert ee_err < 1e-5
+
+
+@pytest.mark.parametrize("name", CONTROLLERS)
+def test_a_serial_arms_command_does_not_see_the_joint_task(dist_fmu, name):
+    """Every joint of the chapter's arm is on the ee's chain: Kq, Dq and q0 change nothing,
+    bit for bit."""
+    commands = []
+    for k, params in enumerate([{}, {"Kq": 3.0, "Dq": 7.0, "q0": np.zeros(pm.N_JOINTS)}]):
+        inst = started(dist_fmu(name), f"serial_{name}_{k}",
+                       params | {"qd": 0.1 * np.ones(pm.N_JOINTS),
+                                 "ref.twist": [0.01, 0, 0.02, 0, 0, 0.03]})
+        try:
+            commands.append(inst.port(["qdd_cmd"]).get().copy())
+        finally:
+            inst.close()
+    assert np.abs(commands[0]).max() > 1e-3
+    np.testing.assert_array_equal(commands[0], commands[1])
