@@ -1,8 +1,9 @@
 """The plant on a kinematic tree (DESIGN §18; the tree of treekit.py: the chapter's arm with a
 two-joint branch on the base, the end-effector and its target on joint 7 of 9), written by
-fmu_writer: an open-loop torque run against Pinocchio's forward dynamics of the same tree, the
-end-effector outputs, F/T wrench and momentum against Pinocchio's, the FMU state, a capture,
-and bad trees refused at instantiation naming the variable."""
+fmu_writer: an open-loop torque run against Pinocchio's forward dynamics of the same tree (in
+co-simulation, and as Model Exchange under fmpy's CVode), the end-effector outputs, F/T wrench
+and momentum against Pinocchio's, the FMU state, a capture, and bad trees refused at
+instantiation naming the variable."""
 
 from __future__ import annotations
 
@@ -12,6 +13,7 @@ import pytest
 import treekit as tk
 from fmikit import Instance, try_instantiate
 from plant_harness import STATE_OUTPUTS, Oracle, ivp_zoh
+from scipy.integrate import solve_ivp
 
 from freefloat.robot.fmu_writer import start_values
 
@@ -139,6 +141,38 @@ def test_ee_outputs_ft_wrench_and_momentum_are_pinocchios(tree_plant):
     np.testing.assert_allclose(out["ft.wrench"], f.vector, rtol=0, atol=1e-9)
     assert np.abs(f.vector).max() > 1e-2
     np.testing.assert_allclose(out["momentum"], oracle.momentum(state), rtol=0, atol=1e-11)
+
+
+def test_model_exchange_of_the_tree_is_pinocchios_forward_dynamics(dist_dir, tmp_path):
+    """The FMI 3.0 plant of the tree (Model Exchange and co-simulation in one FMU) integrated by
+    fmpy's CVode for 1 s under a constant torque on every joint, against DOP853 on Pinocchio.
+
+    Tolerance: CVode's error test holds each internal step's local error to rtol |x| + atol
+    (fmpy: atol = rtol * nominal, 1 here); over the ~1e3 internal steps of 1 s these add, and
+    the error estimate is an estimate (x 10): |error| <= 1e4 rtol (max|x| + 1), ~7e-6 at rtol
+    1e-10 (1.6e-7 seen); DOP853 at 1e-12 adds nothing at that scale."""
+    from fmpy import simulate_fmu
+    fmu = tk.write_fmi3(dist_dir, "plant", tmp_path, tk.robot_values() | tk.array("q0", tk.Q0)
+                        | tk.array("qd0", QD0))
+    tau = 0.3 * np.sin(np.arange(N))
+    rows = np.zeros(2, dtype=[("time", float), ("tau", float, (N,))])
+    rows["time"], rows["tau"] = [0.0, 1.0], tau
+    rtol = 1e-10
+    me = simulate_fmu(str(fmu), stop_time=1.0, output_interval=0.01, input=rows, solver="CVode",
+                      relative_tolerance=rtol, fmi_type="ModelExchange", record_events=False,
+                      start_values={"actuation": 2}, output=["q", "qd"])
+    oracle = Oracle(tk.pin_model())
+    y_0 = np.concatenate([np.zeros(3), [1.0, 0, 0, 0], tk.Q0, np.zeros(6), QD0])
+    sol = solve_ivp(lambda _t, y: oracle.rhs_torque(y, np.r_[np.zeros(6), tau]), (0.0, 1.0), y_0,
+                    method="DOP853", rtol=1e-12, atol=1e-13, t_eval=me["time"])
+    assert sol.success
+    ref = {"q": sol.y[7:7 + N].T, "qd": sol.y[13 + N:].T}
+    for name in ("q", "qd"):
+        bound = 1e4 * rtol * (np.abs(ref[name]).max() + 1.0)
+        err = np.abs(me[name] - ref[name]).max()
+        print(f"{name}: {err:.2e} (bound {bound:.1e})")
+        assert err < bound, name
+    assert np.ptp(ref["q"][:, 7:], axis=0).max() > 0.1  # the branch moves
 
 
 def test_fmu_state_of_the_tree_is_bit_identical(tree_plant):
