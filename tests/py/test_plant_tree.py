@@ -248,3 +248,25 @@ def test_bad_tree_is_refused_at_instantiation_naming_the_variable(dist_dir, tmp_
     assert slave is None, log
     lines = [m for m in log if variable in m]
     assert len(lines) == 1 and expected in lines[0], log
+
+
+@pytest.mark.parametrize("name", ["plant", "controller"])
+def test_fuzzer_on_a_tree_robots_fmu(dist_dir, build_dir, tmp_path, name):
+    """fmi_fuzz (tests/fuzz) on the tree's FMU: its resources/parameters.txt holds the tree
+    (Integer lines); the legal life cycle succeeds, and its random sequences include
+    instantiations with the file truncated, bit-flipped, removed or claiming a huge count or
+    another joint count, and random fmi2SetInteger calls on the tree's parents, each of which
+    must be refused with one line or an fmi2Error, never a crash."""
+    import subprocess
+
+    import fmpy
+    fuzz = build_dir / "tests" / "fuzz" / "fmi_fuzz"
+    assert fuzz.is_file(), f"{fuzz} missing: build first (make build)"
+    values = tk.robot_values() | tk.array("q0", tk.Q0)
+    unzipped = tmp_path / "unzipped"
+    fmpy.extract(str(tk.write(dist_dir, name, tmp_path, values)), str(unzipped))
+    assert "robot.joint[8].parent 0\n" in (unzipped / "resources" / "parameters.txt").read_text()
+    r = subprocess.run([str(fuzz), str(unzipped), "--sequences", "150"], capture_output=True,
+                       text=True, timeout=600)
+    assert r.returncode == 0, r.stderr[-3000:]
+    assert "legal life cycles, every call fmi2OK" in r.stdout and "0 wrong statuses" in r.stdout
