@@ -6,6 +6,8 @@ depend on Kq, Dq or q0 at all."""
 
 from __future__ import annotations
 
+import pathlib
+
 import numpy as np
 import pinmodel as pm
 import pytest
@@ -133,3 +135,49 @@ def test_a_serial_arms_command_does_not_see_the_joint_task(dist_fmu, name):
             inst.close()
     assert np.abs(commands[0]).max() > 1e-3
     np.testing.assert_array_equal(commands[0], commands[1])
+
+
+def test_the_trees_ssp_binds_the_tree_and_runs(tree_fmus, dist_dir, tmp_path):
+    """The SSP of the tree's FMUs (the build's generator on ssp/system.toml, as `freefloat
+    fmus` writes it): robot.ssv carries the tree (Integer parents, ee joint), controller_gains
+    the joint task (Kq, Dq, q0 of 9 joints); the Table 4 system runs on it for 3 s, the ee
+    following the reference and the branch holding its q0."""
+    import shutil
+    import xml.etree.ElementTree as ET
+    import zipfile
+
+    from freefloat import simulate
+    from freefloat.sspgen import writer
+    stage = tmp_path / "stage"
+    stage.mkdir()
+    for name in ("plant", "controller", "controller_gj", "adaptation", "trajectory", "sensor",
+                 "target"):
+        shutil.copy(tree_fmus.get(name, dist_dir / f"{name}.fmu"), stage / f"{name}.fmu")
+    ssp = tmp_path / "tree.ssp"
+    writer.write_archives(pathlib.Path(__file__).parents[2] / "ssp" / "system.toml",
+                          sorted(stage.glob("*.fmu")), tmp_path / "sources", ssp=ssp)
+    ns = {"ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues"}
+
+    def values(set_name):
+        with zipfile.ZipFile(ssp) as z:
+            root = ET.fromstring(z.read(f"resources/{set_name}.ssv"))
+        return {p.get("name"): next(iter(p)).get("value")
+                for p in root.iterfind(".//ssv:Parameter", ns)}
+    robot, gains = values("robot"), values("controller_gains")
+    assert [robot[f"robot.joint[{k}].parent"] for k in range(1, N + 1)] == [
+        str(p) for p in tk.PARENT]
+    assert robot["robot.ee.joint"] == str(tk.EE_JOINT)
+    np.testing.assert_array_equal([float(gains[f"q0[{k}]"]) for k in range(1, N + 1)], tk.Q0)
+    assert float(gains["Kq"]) == 25.0 and float(gains["Dq"]) == 10.0
+    r = simulate(ssp, stop=3.0, record=["plant.q", "controller.e_p"])
+    q = np.column_stack([r.column(f"plant.q[{k}]") for k in range(1, N + 1)])
+    e_p = np.column_stack([r.column(f"controller.e_p[{k}]") for k in (1, 2, 3)])
+    print(f"tree SSP: |e_p| max {np.abs(e_p).max():.2e} m, branch off q0 by "
+          f"{np.abs(q[:, 7:] - tk.Q0[7:]).max():.2e} rad")
+    assert np.ptp(q[:, :7], axis=0).max() > 1e-2  # the arm moves along the Table 4 motion
+    # The chapter's arm on the chapter's base follows the Table 4 reference (gradient law) as
+    # the serial arm does, within a few mm (its RMS over 20 s: 3.6 mm; 1.6 mm seen here at
+    # most); the branch is pushed only by the base's motion and held by Kq, Dq (1.3 mrad seen):
+    # 1 cm and 5 mrad bound them.
+    assert np.abs(e_p).max() < 0.01
+    assert np.abs(q[:, 7:] - tk.Q0[7:]).max() < 5e-3
