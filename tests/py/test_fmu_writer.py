@@ -110,3 +110,24 @@ def test_a_joint_count_beyond_24_is_refused(dist_dir, tmp_path):
     with pytest.raises(FreeFloatError, match="no description of plant for 25 joints"):
         write_fmu(dist_dir / "plant.fmu", tmp_path / "p.fmu", {}, joints=25,
                   descriptions=dist_dir / "descriptions")
+
+
+@pytest.mark.parametrize("name", ["plant", "controller", "controller_gj"])
+@pytest.mark.parametrize("joints", [6, 24])
+def test_the_ends_of_the_joint_range_instantiate_and_step(dist_dir, tmp_path, name, joints):
+    """6 and 24 joints (DESIGN §18): the build's description for the count, the binary's table
+    for it (ports of n elements), a few steps without error."""
+    fmu = tmp_path / f"{name}.fmu"
+    write_fmu(dist_dir / f"{name}.fmu", fmu, {}, joints=joints,
+              descriptions=dist_dir / "descriptions")
+    inst = Instance(fmu, f"n{joints}_{name}")
+    try:
+        inst.fmu.exitInitializationMode()
+        for k in range(5):
+            inst.fmu.doStep(k * 1e-3, 1e-3)
+        out = inst.port(["qdd_cmd" if name != "plant" else "q"]).get()
+        assert len(out) == joints and all(abs(x) < 1e3 for x in out)
+        vr = inst.variables["robot.joints"].valueReference
+        assert inst.fmu.getInteger([vr]) == [joints]
+    finally:
+        inst.close()

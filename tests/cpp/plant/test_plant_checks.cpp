@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <freefloat/fmi/model.hpp>
+#include <freefloat/robot_fmi/robot_parameters.hpp>
 #include <string>
 
 #include "plant_checks.hpp"
@@ -103,4 +104,30 @@ TEST(PlantChecks, UnknownMessagesPassThrough) {
   EXPECT_EQ(toParameterName("something else: x"), "something else: x");
   EXPECT_EQ(toParameterName("RobotParams.jointRpy[0] (link 1): component 2 is not finite"),
             "robot.joint[1].rpy: component 2 is not finite");
+}
+
+// The tree (DESIGN §18): the core's messages name the joint; the FMU names the variable, and
+// checks the tree alone at instantiation (ff::fmi::validateTree).
+TEST(PlantChecks, TreeMessagesNameTheVariable) {
+  EXPECT_EQ(toParameterName("joint 8: parent 9 does not exist (0 = the base, 1..7 = the joints "
+                            "before it)"),
+            "robot.joint[8].parent: parent 9 does not exist (0 = the base, 1..7 = the joints "
+            "before it)");
+  EXPECT_EQ(toParameterName("ee joint 10 does not exist (1..9 = the joints)"),
+            "robot.ee.joint: ee joint 10 does not exist (1..9 = the joints)");
+  EXPECT_EQ(ff::fmi::treeParameterName("joint x: parent 1"), "");
+  PlantState s = validState();
+  s.robot.parent[3] = 5;  // joint 4 on joint 5: not before it (a loop)
+  std::string message;
+  try {
+    ff::fmi::validateTree(s.robot);
+  } catch (const ff::fmi::Error& e) {
+    message = e.what();
+  }
+  EXPECT_EQ(message.rfind("parameter robot.joint[4].parent: parent 5 does not exist", 0), 0u)
+      << message;
+  s.robot.parent[3] = 3;
+  s.robot.linkMass[0] = -1.0;  // not the tree: left to the checks at initialization
+  EXPECT_NO_THROW(ff::fmi::validateTree(s.robot));
+  EXPECT_NE(errorOf(s), "");
 }
