@@ -15,11 +15,20 @@ void crbaUpTo(const Model& model, Data& data, bool allJoints) {
   for (int k = model.nj; k >= 1; --k) {
     const int c = detail::colOf(k);
     const Vec6 F = ws.oYcrb[k] * ws.Jw.col(c);  // force per unit rate of joint k
-    for (int j = 0; j < 6; ++j) data.M(c, j) = data.M(j, c) = F.dot(ws.Jw.col(j));
-    if (!allJoints) continue;
-    for (int a = k; a > 0; a = detail::parentOf(model, a)) {
-      const int j = detail::colOf(a);
-      data.M(c, j) = data.M(j, c) = F.dot(ws.Jw.col(j));
+    if (!allJoints) {
+      for (int j = 0; j < 6; ++j) data.M(c, j) = data.M(j, c) = F.dot(ws.Jw.col(j));
+      continue;
+    }
+    // k and its ancestors in runs of consecutive joints b..a (one run on a serial chain), the
+    // base's columns with the run that reaches joint 1
+    for (int a = k; a > 0;) {
+      int b = a;
+      while (b > 1 && detail::parentOf(model, b) == b - 1) --b;
+      for (int j = b == 1 ? 0 : detail::colOf(b); j <= detail::colOf(a); ++j)
+        data.M(c, j) = data.M(j, c) = F.dot(ws.Jw.col(j));
+      a = detail::parentOf(model, b);
+      if (a == 0 && b != 1)
+        for (int j = 0; j < 6; ++j) data.M(c, j) = data.M(j, c) = F.dot(ws.Jw.col(j));
     }
   }
   Mat6 F0, Mbb;

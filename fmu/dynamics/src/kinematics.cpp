@@ -1,5 +1,6 @@
 // Forward kinematics: placements, world-frame body inertias and joint columns (all functions of
 // the configuration only), and the body velocities of a given v.
+#include <array>
 #include <cmath>
 #include <string>
 
@@ -47,9 +48,21 @@ void bodyVelocities(const Model& model, Data& data, const VecX& v) {
 
 void compositeInertias(const Model& model, Data& data) {
   auto& ws = data.ws;
-  // parents come before their children: a subtree is complete before it is added to its parent
-  for (int k = 0; k <= model.nj; ++k) ws.oYcrb[k] = ws.oY[k];
-  for (int k = model.nj; k >= 1; --k) ws.oYcrb[parentOf(model, k)] += ws.oYcrb[k];
+  // Parents come before their children, so going down from the last joint a subtree is complete
+  // before it is added to its parent; a body's own inertia comes with its first child (a leaf's
+  // alone). A serial chain: Ycrb_k = Y_k + Ycrb_(k+1), one sum per body.
+  std::array<bool, kMaxJoints + 1> started{};
+  for (int k = model.nj; k >= 1; --k) {
+    if (!started[k]) ws.oYcrb[k] = ws.oY[k];
+    const int p = parentOf(model, k);
+    if (started[p]) {
+      ws.oYcrb[p] += ws.oYcrb[k];
+    } else {
+      ws.oYcrb[p] = ws.oY[p] + ws.oYcrb[k];
+      started[p] = true;
+    }
+  }
+  if (!started[0]) ws.oYcrb[0] = ws.oY[0];  // no joint at all
 }
 
 }  // namespace detail
