@@ -3,8 +3,9 @@
 The FMUs are dist/'s (the same linux64 and win64 binaries and sources/), each that needs
 the robot with a ``resources/parameters.txt`` and its ``modelDescription.xml`` rewritten by
 :mod:`freefloat.robot.fmu_writer`: plant, controller and controller_gj get the robot, of any
-joint count from 6 to 12 (their description is the build's for that count, and the file's
-``joints`` line makes the binary build the same table at instantiation), the trajectory the
+joint count from 6 to 24 (their description is the build's for that count, and the file's
+``joints`` line makes the binary build the same table at instantiation; a tree's parents and
+ee joint, DESIGN §18, and the controllers' rest pose q0 with it), the trajectory the
 Table 4 motion, the target (DESIGN §17) its start pose at this robot's hand; adaptation and
 sensor are copied as they are. The plant also carries ``resources/drawing.json``, every URDF
 link where the replay draws it (DESIGN §14). ``freefloat.ssp`` and ``variants/`` are then
