@@ -8,6 +8,7 @@ instantiation naming the variable."""
 from __future__ import annotations
 
 import numpy as np
+import pinmodel as pm
 import pinocchio as pin
 import pytest
 import treekit as tk
@@ -270,3 +271,48 @@ def test_fuzzer_on_a_tree_robots_fmu(dist_dir, build_dir, tmp_path, name):
                        text=True, timeout=600)
     assert r.returncode == 0, r.stderr[-3000:]
     assert "legal life cycles, every call fmi2OK" in r.stdout and "0 wrong statuses" in r.stdout
+
+
+EE2_XYZ, EE2_RPY = (0.1, -0.05, 0.2), (0.3, -0.2, 0.5)
+
+
+def test_second_end_effector_outputs_are_pinocchios(dist_dir, tmp_path):
+    """robot.ee2.joint = 9 (the branch's tip) with a placement there: ee2.r, ee2.quat and
+    ee2.twist after 200 ms of torque are Pinocchio's frame on joint 9 (round-off apart); with
+    robot.ee2.joint = 0 they are zero and the identity."""
+    values = tk.robot_values() | tk.array("q0", tk.Q0) | {"robot.ee2.joint": 9} | tk.array(
+        "robot.ee2.xyz", EE2_XYZ) | tk.array("robot.ee2.rpy", EE2_RPY)
+    fmu = tk.write(dist_dir, "plant", tmp_path, values)
+    inst = open_tree(fmu, {"actuation": 2, "qd0": QD0, "base.twist0": TWIST0}, "ee2")
+    try:
+        inst.port(["tau"]).set(torque_profile(0.3))
+        for k in range(200):
+            inst.fmu.doStep(k * H, H)
+        state = oracle_rows(inst.port(STATE_OUTPUTS).get()[None, :])[0]
+        r, quat, twist = (inst.port([n]).get().copy() for n in ("ee2.r", "ee2.quat", "ee2.twist"))
+    finally:
+        inst.close()
+    model = tk.pin_model()
+    joint9 = model.getJointId("joint9")
+    fid = model.addFrame(pin.Frame("ee2", joint9, pin.SE3(pm.rpy_matrix(*EE2_RPY),
+                                                             np.array(EE2_XYZ)),
+                                   pin.FrameType.OP_FRAME))
+    oracle = Oracle(model)
+    pin.forwardKinematics(model, oracle.data, oracle.pin_q(state), state[7 + N:])
+    pin.updateFramePlacements(model, oracle.data)
+    oM2 = oracle.data.oMf[fid]
+    np.testing.assert_allclose(r, oM2.translation, rtol=0, atol=1e-12)
+    q = pin.Quaternion(oM2.rotation)
+    wxyz = np.array([q.w, q.x, q.y, q.z])
+    assert min(np.abs(quat - wxyz).max(), np.abs(quat + wxyz).max()) < 1e-12
+    nu2 = pin.getFrameVelocity(model, oracle.data, fid, pin.LOCAL).vector
+    np.testing.assert_allclose(twist, nu2, rtol=0, atol=1e-12)
+    assert np.abs(nu2).max() > 1e-2
+    # No second end-effector (the default): zero position and twist, the identity attitude.
+    (tmp_path / "none").mkdir()
+    inst = open_tree(tk.write(dist_dir, "plant", tmp_path / "none", tk.robot_values()), {}, "no2")
+    try:
+        got = inst.port(["ee2.r", "ee2.quat", "ee2.twist"]).get()
+    finally:
+        inst.close()
+    np.testing.assert_array_equal(got, np.r_[np.zeros(3), 1.0, np.zeros(3), np.zeros(6)])

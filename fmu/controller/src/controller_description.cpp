@@ -67,6 +67,7 @@ void declareParameters(ff::fmi::Declarer<S>& d, int n) {
       .starts(q0.data());
   d.displayUnit("q0", "deg");
   ff::fmi::declareRobotParameters(d, &S::robot, n);
+  ff::fmi::declareEe2Parameters(d, &S::ee2, n);
 }
 
 // The plant's initial state with the default robot (DESIGN §2; of n joints: its first n, or

@@ -7,6 +7,7 @@
 
 #include <freefloat/dynamics/api.hpp>
 #include <freefloat/fmi/model.hpp>
+#include <freefloat/robot_fmi/robot_parameters.hpp>
 #include <string>
 #include <vector>
 
@@ -30,6 +31,7 @@ struct ControllerState {
   double Dq = 0.0;
   double q0[kMaxJoints];
   ff::dyn::RobotParams robot;
+  ff::fmi::Ee2Params ee2;  ///< a second end-effector (DESIGN §18), joint 0 = none
   // ---- inputs
   double q[kMaxJoints];
   double qd[kMaxJoints];

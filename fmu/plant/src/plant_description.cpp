@@ -77,6 +77,17 @@ void declareOutputs(ff::fmi::Declarer<S>& d, int n) {
       .output()
       .unit("J")
       .description("Total kinetic energy");
+  d.real("ee2.r", &S::ee2R)
+      .output()
+      .unit("m")
+      .description("Second end-effector position, world (robot.ee2.joint 0: zero)");
+  d.real("ee2.quat", &S::ee2Quat)
+      .output()
+      .description("Second end-effector attitude (w, x, y, z), world <- ee2; sign kept continuous");
+  d.real("ee2.twist", &S::ee2Twist)
+      .output()
+      .units(twist)
+      .description("Second end-effector body twist (R_2^T dp_2/dt, R_2^T w_2)");
 }
 
 void declareInitialState(ff::fmi::Declarer<S>& d, int n) {
@@ -277,6 +288,7 @@ ff::fmi::ModelDescription describePlant(int joints) {
   declareInputs(d, joints);
   declareOutputs(d, joints);
   ff::fmi::declareRobotParameters(d, &S::robot, joints);
+  ff::fmi::declareEe2Parameters(d, &S::ee2, joints);
   ff::fmi::declareTargetParameters(d, &S::target);
   declareInitialState(d, joints);
   declareSettings(d);

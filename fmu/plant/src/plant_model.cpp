@@ -105,6 +105,12 @@ void PlantModel::prepare() {
   } catch (const std::invalid_argument& e) {
     throw ff::fmi::Error(toParameterName(e.what()));
   }
+  ee2Data_.reset();
+  ee2Model_.reset();
+  if (s.ee2.joint != 0) {
+    ee2Model_ = ff::fmi::ee2Model(s.robot, s.ee2);
+    ee2Data_.emplace(*ee2Model_);
+  }
   if (initialized()) return;
   dynamics_->initialState(s, s.x);
   s.rhsEvals = 0;
@@ -113,6 +119,7 @@ void PlantModel::prepare() {
   s.positionSteps = 0;
   resetCapture(s);
   for (double& c : s.eeQuat) c = 0.0;  // no previous attitude: start with w >= 0
+  for (double& c : s.ee2Quat) c = 0.0;
 }
 
 std::unique_ptr<Integrator> PlantModel::defaultIntegrator(const PlantState& s) {
@@ -232,7 +239,28 @@ void PlantModel::writeOutputs() {
   }
   s.kineticEnergy = dyn.kineticEnergy();
   writeHeld();
+  writeEe2();
   checkOutputsFinite();
+}
+
+void PlantModel::writeEe2() {
+  using namespace ff::dyn;
+  if (!ee2Model_) {
+    for (double& x : s.ee2R) x = 0.0;
+    for (double& x : s.ee2Twist) x = 0.0;
+    for (int i = 0; i < 4; ++i) s.ee2Quat[i] = i == 0 ? 1.0 : 0.0;
+    return;
+  }
+  // The same joints and base twist as the plant's model: only the frame of the ee differs.
+  Data& d = *ee2Data_;
+  const int n = s.robot.nj;
+  const Quat Qb(s.baseQuat[0], s.baseQuat[1], s.baseQuat[2], s.baseQuat[3]);
+  forwardKinematics(*ee2Model_, d, Vec3(s.baseR[0], s.baseR[1], s.baseR[2]), Qb,
+                    Eigen::Map<const Eigen::VectorXd>(s.q, n));
+  computeVelocities(*ee2Model_, d, dynamics_->v());
+  for (int i = 0; i < 3; ++i) s.ee2R[i] = d.oMee.p[i];
+  for (int i = 0; i < 6; ++i) s.ee2Twist[i] = d.nu[i];
+  writeContinuousQuaternion(Quat(d.oMee.R), s.ee2Quat);
 }
 
 void PlantModel::checkOutputsFinite() const {
@@ -252,7 +280,9 @@ void PlantModel::checkOutputsFinite() const {
                  {"base.twist", s.baseTwist, 6},
                  {"ft.wrench", s.ftWrench, 6},
                  {"momentum", s.momentum, 6},
-                 {"kinetic_energy", &s.kineticEnergy, 1}};
+                 {"kinetic_energy", &s.kineticEnergy, 1},
+                 {"ee2.r", s.ee2R, 3},
+                 {"ee2.twist", s.ee2Twist, 6}};
   for (const auto& out : outputs)
     for (int i = 0; i < out.n; ++i)
       if (!std::isfinite(out.values[i]))

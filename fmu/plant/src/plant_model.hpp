@@ -4,6 +4,7 @@
 #include <freefloat/fmi/model.hpp>
 #include <functional>
 #include <memory>
+#include <optional>
 
 #include "cvode_integrator.hpp"
 #include "erk_integrator.hpp"
@@ -63,7 +64,12 @@ class PlantModel : public ff::fmi::ModelT<PlantState>, private OdeSystem {
 
   bool initialized() const { return s.nx > 0; }
 
+  /// The second end-effector's kinematics (robot.ee2.joint != 0): its own model and data.
+  void writeEe2();
+
   std::unique_ptr<PlantDynamics> dynamics_;
+  std::optional<ff::dyn::Model> ee2Model_;
+  std::optional<ff::dyn::Data> ee2Data_;
   std::unique_ptr<Integrator> solver_;
   IntegratorFactory factory_;
   PlantInputs stepInputs_;  // the inputs frozen for the step being integrated

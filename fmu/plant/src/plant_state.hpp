@@ -2,6 +2,7 @@
 #pragma once
 
 #include <freefloat/dynamics/api.hpp>
+#include <freefloat/robot_fmi/robot_parameters.hpp>
 
 namespace ff::plant {
 
@@ -29,6 +30,7 @@ constexpr int kMaxSize = sizeServo(kMaxJoints);  ///< capacity of x
 struct PlantState {
   // ---- parameters
   ff::dyn::RobotParams robot;
+  ff::fmi::Ee2Params ee2;  ///< a second end-effector (outputs ee2.*), joint 0 = none
   ff::dyn::TargetParams target;
   double q0[kMaxJoints];
   double qd0[kMaxJoints];
@@ -84,6 +86,7 @@ struct PlantState {
   double ftWrench[6];
   double momentum[6];
   double kineticEnergy = 0.0;
+  double ee2R[3], ee2Quat[4], ee2Twist[6];  ///< the second end-effector (robot.ee2.joint)
   int clippedSteps = 0;   ///< steps in which a joint torque exceeded its effort limit
   int positionSteps = 0;  ///< steps that ended with a joint beyond its position limits
 };

@@ -37,8 +37,9 @@ double readAt(const RobotState& s, const Variable& v) {
 
 TEST(RobotParameters, NamesCountsAndValidity) {
   const ModelDescription md = describe();
-  // robot.joints, base 1+3+6, links 7*(1+3+6), joints 7*(3+3), ee 3+3, target 1+3+6, "before"
-  EXPECT_EQ(md.variables.size(), 1u + 1 + 10 + 70 + 42 + 6 + 10);
+  // robot.joints, base 1+3+6, links 7*(1+3+6), joints 7*(3+3), ee 3+3, the tree 7+1 (parents,
+  // ee joint), target 1+3+6, "before"
+  EXPECT_EQ(md.variables.size(), 1u + 1 + 10 + 70 + 42 + 6 + 8 + 10);
   EXPECT_NO_THROW(validateDescription(md));
   EXPECT_EQ(md.joints, 7);
   const Variable& joints = md.find("robot.joints");
@@ -53,6 +54,18 @@ TEST(RobotParameters, NamesCountsAndValidity) {
   EXPECT_EQ(md.find("robot.joint[3].xyz[1]").displayUnit, "");
   EXPECT_EQ(md.find("robot.ee.rpy[3]").displayUnit, "deg");
   EXPECT_EQ(md.find("target.com[3]").unit, "m");
+  // The tree (DESIGN §18): Integer parameters, the serial chain by default.
+  for (int i = 1; i <= 7; ++i) {
+    const Variable& parent = md.find("robot.joint[" + std::to_string(i) + "].parent");
+    EXPECT_EQ(parent.type, Type::Integer);
+    EXPECT_EQ(parent.start, i - 1.0);
+    EXPECT_EQ(parent.description, "Parent of joint " + std::to_string(i) + " (0 = the base)");
+    EXPECT_NE(md.find("robot.joint[" + std::to_string(i) + "].xyz[1]")
+                  .description.find("in its parent's frame"),
+              std::string::npos);
+  }
+  EXPECT_EQ(md.find("robot.ee.joint").type, Type::Integer);
+  EXPECT_EQ(md.find("robot.ee.joint").start, 7.0);
   for (const auto& v : md.variables) {
     if (v.name == "robot.joints") continue;
     EXPECT_EQ(v.causality, Causality::Parameter) << v.name;
@@ -71,6 +84,15 @@ TEST(RobotParameters, StartsAreTheDefaultsAndOffsetsAddressTheFields) {
   s.robot.linkInertia[0][5] = 5;
   s.target.inertia[3] = 6;
   s.target.mass = 7;
+  s.robot.parent[5] = 2;
+  s.robot.eeJoint = 6;
+  const auto readInt = [&s](const Variable& v) {
+    int k;
+    std::memcpy(&k, reinterpret_cast<const char*>(&s) + v.offset, sizeof k);
+    return k;
+  };
+  EXPECT_EQ(readInt(md.find("robot.joint[6].parent")), 2);
+  EXPECT_EQ(readInt(md.find("robot.ee.joint")), 6);
   EXPECT_EQ(readAt(s, md.find("robot.base.mass")), 1);
   EXPECT_EQ(readAt(s, md.find("robot.link[5].com[2]")), 2);
   EXPECT_EQ(readAt(s, md.find("robot.joint[7].rpy[3]")), 3);
@@ -89,21 +111,22 @@ TEST(RobotParameters, StartsAreTheDefaultsAndOffsetsAddressTheFields) {
   EXPECT_EQ(md.find("target.mass").start, 87.5);
 }
 
-// An arm of n joints: n links and joints, robot.joints = n (its offset addresses nj), the
-// ee placement named after the last joint; a count outside 1..kMaxJoints is refused.
+// A robot of n joints: n links and joints, robot.joints = n (its offset addresses nj), the
+// ee joint's start n; a count outside 1..kMaxJoints is refused.
 TEST(RobotParameters, AnyJointCount) {
-  for (int n : {1, 6, 7, 12}) {
+  for (int n : {1, 6, 7, 12, ff::dyn::kMaxJoints}) {
     const ModelDescription md = describe(n);
     SCOPED_TRACE(n);
-    EXPECT_EQ(md.variables.size(), 1u + 1 + 10 + 10u * n + 6u * n + 6 + 10);
+    EXPECT_EQ(md.variables.size(), 1u + 1 + 10 + 10u * n + 6u * n + 6 + (n + 1u) + 10);
     EXPECT_NO_THROW(validateDescription(md));
     EXPECT_EQ(md.joints, n);
     EXPECT_EQ(md.find("robot.joints").start, n);
     const std::string last = std::to_string(n);
     EXPECT_NO_THROW(md.find("robot.link[" + last + "].inertia[6]"));
     EXPECT_THROW(md.find("robot.link[" + std::to_string(n + 1) + "].mass"), std::out_of_range);
-    EXPECT_NE(md.find("robot.ee.xyz[1]").description.find("joint " + last + "'s frame"),
-              std::string::npos);
+    EXPECT_EQ(md.find("robot.ee.joint").start, n);
+    EXPECT_NE(md.find("robot.ee.joint").description.find("1.." + last), std::string::npos);
+    EXPECT_EQ(md.find("robot.joint[" + last + "].parent").start, n - 1.0);
     RobotState s;
     s.robot.nj = -5;
     int read = 0;

@@ -134,6 +134,51 @@ void declareRobotParameters(Declarer<State>& d, ff::dyn::RobotParams State::* me
       .start(joints);
 }
 
+/// A second end-effector (DESIGN §18, `--ee2`): a frame fixed in joint `joint`'s frame at
+/// (xyz, rpy); joint 0 = none. Plant and controllers declare it as robot.ee2.joint (Integer),
+/// robot.ee2.xyz[1..3], robot.ee2.rpy[1..3] (declareEe2Parameters), so robot.ssv binds it too.
+struct Ee2Params {
+  int joint = 0;
+  std::array<double, 3> xyz{0, 0, 0};
+  std::array<double, 3> rpy{0, 0, 0};
+};
+
+/// Declares the Ee2Params member of State (names above), for a robot of `joints` joints.
+template <class State>
+void declareEe2Parameters(Declarer<State>& d, Ee2Params State::* member, int joints) {
+  const Ee2Params def{};
+  const std::size_t base = Declarer<State>::offsetOf(member);
+  d.integerAt("robot.ee2.joint", base + detail::fieldOffset(def, def.joint))
+      .parameter()
+      .description("The joint whose frame holds a second end-effector frame (1.." +
+                   std::to_string(joints) + "; 0 = none)")
+      .start(0);
+  detail::declareFixedArray(d, base, def, def.xyz, "robot.ee2.xyz", "m",
+                            "Position of the second end-effector frame in joint robot.ee2.joint's");
+  detail::declareFixedArray(d, base, def, def.rpy, "robot.ee2.rpy", "rad",
+                            "Roll, pitch, yaw of the second end-effector frame in joint "
+                            "robot.ee2.joint's (R = Rx Ry Rz)");
+  d.displayUnit("robot.ee2.rpy", "deg");
+}
+
+/// The robot with ee2 as its end-effector and no payload: the dynamics core's model of the
+/// second end-effector's kinematics (its oMee, nu, J, dJ). Throws Error naming robot.ee2.joint
+/// if it is not a joint (1..nj); call it only for ee2.joint != 0.
+inline ff::dyn::Model ee2Model(const ff::dyn::RobotParams& robot, const Ee2Params& ee2) {
+  if (ee2.joint < 1 || ee2.joint > robot.nj)
+    throw Error("parameter robot.ee2.joint: " + std::to_string(ee2.joint) +
+                " is not a joint (0 = none, 1.." + std::to_string(robot.nj) + " = the joints)");
+  ff::dyn::RobotParams r = robot;
+  r.eeJoint = ee2.joint;
+  r.eeXyz = ee2.xyz;
+  r.eeRpy = ee2.rpy;
+  try {
+    return ff::dyn::buildModel(r);
+  } catch (const std::invalid_argument& e) {
+    throw Error(std::string("parameter robot.ee2: ") + e.what());
+  }
+}
+
 /// The variable a tree message of the dynamics core names (ff::dyn::buildTreeModel: "joint 8:
 /// parent 9 does not exist (...)", "ee joint 10 does not exist (...)"), with the message:
 /// "robot.joint[8].parent: parent 9 does not exist (...)"; "" for any other message.
