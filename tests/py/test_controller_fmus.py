@@ -33,9 +33,11 @@ def test_identical_port_sets(dist_fmu):
     assert [(v.name, v.valueReference) for v in a.modelVariables] == \
         [(v.name, v.valueReference) for v in b.modelVariables]
     ports = {c: sorted(n for n, s in sa.items() if s[0] == c) for c in ("input", "output")}
-    assert {n.split("[")[0] for n in ports["input"]} == set(INPUTS)
+    # The law's inputs, and those of a second end-effector's task (DESIGN §18, --ee2).
+    second = {"ee2.r", "ee2.quat", "ee2.twist", "ref2.r", "ref2.quat", "ref2.twist", "ref2.acc"}
+    assert {n.split("[")[0] for n in ports["input"]} == set(INPUTS) | second
     assert {n.split("[")[0] for n in ports["output"]} == set(OUTPUTS)
-    assert len(ports["input"]) == 7 + 7 + 3 + 4 + 6 + 3 + 4 + 6 + 6 + 10
+    assert len(ports["input"]) == 7 + 7 + 3 + 4 + 6 + 3 + 4 + 6 + 6 + 10 + 3 + 4 + 6 + 3 + 4 + 6 + 6
     units = {n: s[3] for n, s in sa.items()}
     assert units["ee.twist[1]"] == "m/s" and units["ee.twist[4]"] == "rad/s"
     assert units["qdd_cmd[1]"] == "rad/s2" and units["ahat[1]"] == "kg"

@@ -181,3 +181,68 @@ def test_the_trees_ssp_binds_the_tree_and_runs(tree_fmus, dist_dir, tmp_path):
     # 1 cm and 5 mrad bound them.
     assert np.abs(e_p).max() < 0.01
     assert np.abs(q[:, 7:] - tk.Q0[7:]).max() < 5e-3
+
+
+@pytest.fixture(scope="module")
+def dual_fmus(dist_dir, tmp_path_factory):
+    """The dual arm of treekit (14 joints, ee on 7, ee2 on 14): plant and both controllers."""
+    out = tmp_path_factory.mktemp("dual")
+    values = tk.dual_values() | tk.array("q0", tk.DUAL_Q0)
+    return {name: tk.write_dual(dist_dir, name, out, values)
+            for name in ["plant", *CONTROLLERS]}
+
+
+FROM_PLANT2 = ["ee2.r", "ee2.quat", "ee2.twist"]
+
+
+@pytest.mark.parametrize("name", CONTROLLERS)
+def test_the_second_task_follows_its_reference_below_the_first(dual_fmus, name):
+    """--ee2 (DESIGN §18): the second end-effector's pose task stacked below the held target's.
+    At one state its part of the command leaves the plant's ee acceleration unchanged (the
+    first task's rows); in closed loop for 3 s the second hand reaches a reference 2 cm and
+    0.1 rad off its start while the first holds its pose."""
+    plant = started(dual_fmus["plant"], f"d_p_{name}")
+    ctrls = [started(dual_fmus[name], f"d_c_{name}_{k}", {"ahat": pm.TARGET_PI} | extra)
+             for k, extra in enumerate([{}, {"robot.ee2.joint": 0}])]
+    try:
+        out, out2 = plant.port(FROM_PLANT), plant.port(FROM_PLANT2)
+        ee0 = plant.port(["ee.r", "ee.quat"]).get().copy()
+        ee20 = plant.port(["ee2.r", "ee2.quat"]).get().copy()
+        half = np.array([np.cos(0.05), np.sin(0.05), 0.0, 0.0])  # 0.1 rad about x
+        w, v = ee20[3], ee20[4:7]
+        quat2 = np.r_[half[0] * w - half[1:] @ v,
+                      half[0] * v + w * half[1:] + np.cross(half[1:], v)]
+        ref = np.concatenate([ee0, np.zeros(12)])
+        ref2 = np.concatenate([ee20[:3] + [0.02, 0.0, -0.01], quat2, np.zeros(12)])
+        for c in ctrls:
+            c.port(["ref2.r", "ref2.quat", "ref2.twist", "ref2.acc"]).set(ref2)
+            c.port(FROM_PLANT2).set(out2.get())
+        with_ee2, without = (command(c, out.get(), ref) for c in ctrls)
+        acc = []
+        for qdd in (with_ee2, without):
+            plant.port(["qdd_cmd"]).set(qdd)
+            acc.append(plant.port(["ee.acc"]).get().copy())
+        assert np.abs(with_ee2 - without).max() > 0.1
+        np.testing.assert_allclose(acc[0], acc[1], rtol=0,
+                                   atol=1e-9 * max(1.0, np.abs(acc[1]).max()))
+        qdd = plant.port(["qdd_cmd"])
+        drift = 0.0
+        for k in range(3000):
+            ctrls[0].port(FROM_PLANT2).set(out2.get())
+            qdd.set(command(ctrls[0], out.get(), ref))
+            plant.fmu.doStep(k * H, H)
+            drift = max(drift, np.abs(plant.port(["ee.r"]).get() - ee0[:3]).max())
+        r2, q2 = plant.port(["ee2.r"]).get(), plant.port(["ee2.quat"]).get()
+    finally:
+        for inst in [plant, *ctrls]:
+            inst.close()
+    err_r = np.abs(r2 - ref2[:3]).max()
+    err_q = min(np.abs(q2 - ref2[3:7]).max(), np.abs(q2 + ref2[3:7]).max())
+    print(f"{name}: ee2 error {err_r:.2e} m, quat {err_q:.2e}; ee drift {drift:.2e} m")
+    # Kp2 = 10, Kv2 = 20 1/s: the pose error decays as e^-10t at least, 2 cm and 0.1 rad ->
+    # ~1e-15 after 3 s with every direction to the second task; the 1 ms hold of the command
+    # and the second task's pseudo-inverse below the first leave more (3e-14 m, 2e-8 in the
+    # quaternion seen): 1e-6 bounds both. The first task: as the joint task above, only the
+    # 1 ms hold reaches it: 1e-5 m.
+    assert err_r < 1e-6 and err_q < 1e-6
+    assert drift < 1e-5

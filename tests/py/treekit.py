@@ -107,3 +107,41 @@ def pin_model(with_target: bool = True) -> pin.Model:
 def target_inertia() -> pin.Inertia:
     """The true target (DESIGN §2) about the ee frame, ee axes."""
     return pin.Inertia(pm.TARGET_MASS, np.array(pm.TARGET_COM), pm.TARGET_INERTIA)
+
+
+#: A dual arm of 14 joints: the chapter's arm (1..7, the ee on joint 7) and its copy (8..14)
+#: on the other side of the base, turned by 180 deg about z, a second end-effector on joint 14.
+DUAL_N = 14
+DUAL_PARENT = [0, 1, 2, 3, 4, 5, 6, 0, 8, 9, 10, 11, 12, 13]
+DUAL_Q0 = np.concatenate([pm.default_q0(), pm.default_q0()])
+
+
+def dual_values(ee2: bool = True) -> dict:
+    """The robot.* (and robot.ee2.*) start values of the dual arm."""
+    v: dict = {}
+    inertia = (pm.LINK_INERTIA[0, 0], pm.LINK_INERTIA[1, 1], pm.LINK_INERTIA[2, 2], 0.0, 0.0,
+               0.0)
+    for i in range(DUAL_N):
+        k, a = i + 1, i % 7
+        xyz_i = (-0.3, 0.0, 0.5) if i == 7 else pm.JOINT_XYZ[a]
+        rpy_i = np.array((0, 0, 180) if i == 7 else pm.JOINT_RPY_DEG[a]) * pm.DEG
+        v[f"robot.link[{k}].mass"] = pm.LINK_MASS
+        for c in range(3):
+            v[f"robot.link[{k}].com[{c + 1}]"] = pm.LINK_COM[a][c]
+            v[f"robot.joint[{k}].xyz[{c + 1}]"] = xyz_i[c]
+            v[f"robot.joint[{k}].rpy[{c + 1}]"] = rpy_i[c]
+        for c in range(6):
+            v[f"robot.link[{k}].inertia[{c + 1}]"] = inertia[c]
+        v[f"robot.joint[{k}].parent"] = DUAL_PARENT[i]
+    v["robot.ee.joint"] = 7
+    if ee2:
+        v["robot.ee2.joint"] = 14
+        v |= array("robot.ee2.xyz", pm.EE_XYZ)
+    return v
+
+
+def write_dual(dist: pathlib.Path, name: str, out: pathlib.Path, values: dict) -> pathlib.Path:
+    target = out / f"{name}.fmu"
+    write_fmu(dist / f"{name}.fmu", target, values, joints=DUAL_N,
+              descriptions=dist / "descriptions")
+    return target

@@ -85,7 +85,7 @@ class ControllerBase : public ff::fmi::ModelT<ControllerState> {
                       const char* matrixName) {
     pinv_.compute(A, s.condMax, s.pinvDamping);
     qdd_.noalias() = pinv_.pinv() * rhs;
-    if (serial_) {
+    if (serial_ && !ee2Model_) {
       // Every joint on the ee's chain: the serial arm's command as it always was (bit for bit).
       qdd_.noalias() -= s.kNull * pinv_.nullProjector() * qd_;  // no temporary
     } else {
@@ -93,10 +93,50 @@ class ControllerBase : public ff::fmi::ModelT<ControllerState> {
       qdd0_.resize(m.nj);  // fixed capacity: no allocation
       for (int i = 0; i < m.nj; ++i)
         qdd0_[i] = m.eeChain[i] ? -s.kNull * qd_[i] : -s.Kq * (q_[i] - s.q0[i]) - s.Dq * qd_[i];
-      qdd_.noalias() += pinv_.nullProjector() * qdd0_;
+      if (ee2Model_)
+        stackSecondTask(ctx);
+      else
+        qdd_.noalias() += pinv_.nullProjector() * qdd0_;
     }
     Eigen::Map<Eigen::VectorXd>(s.qddCmd, qdd_.size()) = qdd_;
     reportConditioning(s, ctx, matrixName, pinv_.cond(), pinv_.damped(), pinv_.lambda());
+  }
+
+  /// The second end-effector's pose task (robot.ee2.joint != 0), stacked below the first:
+  /// with N1 = 1 - A^+ A and B = J2* N1 (J2* its generalized Jacobian of the model with the
+  /// estimated target ahat, a_2 = J2* qdd + b_2),
+  ///   qdd += B^+ (a_2,des - b_2 - J2* qdd) + (N1 - B^+ B) qdd_0,
+  /// both terms in the range of N1: the first task's rows do not see it.
+  void stackSecondTask(ff::fmi::Context& ctx) {
+    namespace dyn = ff::dyn;
+    const int n = model_->nj;
+    loaded_->payloadPi = Eigen::Map<const dyn::Vec10>(s.ahat);
+    dyn::Data& L = *loadedData_;
+    dyn::forwardKinematics(*loaded_, L, dyn::Vec3::Zero(), dyn::Quat::Identity(), q_);
+    dyn::crbaTopRows(*loaded_, L);
+    dyn::nonLinearEffects(*loaded_, L, v_);
+    const Eigen::LLT<dyn::Mat6> Hbb(L.M.topLeftCorner<6, 6>());
+    if (Hbb.info() != Eigen::Success)
+      throw ff::fmi::Error(
+          "input ahat: the estimated target makes the base inertia H_bb of the model not "
+          "positive definite, so the second end-effector's generalized Jacobian does not exist");
+    dyn::Data& E = *ee2Data_;
+    dyn::forwardKinematics(*ee2Model_, E, dyn::Vec3::Zero(), dyn::Quat::Identity(), q_);
+    dyn::computeJacobianTimeVariation(*ee2Model_, E, v_);
+    const auto J2b = E.J.leftCols<6>();
+    const dyn::Mat6X Hbm = L.M.topRightCorner(6, n);
+    J2star_ = E.J.rightCols(n);
+    J2star_.noalias() -= J2b * Hbb.solve(Hbm);
+    const Vec6 b2 = E.dJ * v_ - J2b * Hbb.solve(L.nle.head<6>());
+    const TaskReference r2 = taskReference(readTask2Inputs(s, ctx), Eigen::Map<const Vec6>(s.Kp2));
+    const Vec6 a2 = r2.deta + Eigen::Map<const Vec6>(s.Kv2).cwiseProduct(r2.s);
+    B_.noalias() = J2star_ * pinv_.nullProjector();
+    pinv2_.compute(B_, s.condMax, s.pinvDamping);
+    const Vec6 rhs2 = a2 - b2 - J2star_ * qdd_;
+    qdd_.noalias() += pinv2_.pinv() * rhs2;
+    N12_ = pinv_.nullProjector();
+    N12_.noalias() -= pinv2_.pinv() * B_;
+    qdd_.noalias() += N12_ * qdd0_;
   }
 
   std::optional<ff::dyn::Model> model_;  ///< robot only; derived from s.robot
@@ -105,6 +145,12 @@ class ControllerBase : public ff::fmi::ModelT<ControllerState> {
   ff::dyn::VecX q_, qd_, qdd_, qdd0_;
   ff::dyn::VecX v_;  ///< (base twist, qd)
   TaskInverse pinv_;
+  // The second end-effector (robot.ee2.joint != 0): its model, the robot with ahat, the task.
+  std::optional<ff::dyn::Model> ee2Model_, loaded_;
+  std::optional<ff::dyn::Data> ee2Data_, loadedData_;
+  ff::dyn::Mat6X J2star_, B_;
+  ff::dyn::MatX N12_;
+  TaskInverse pinv2_;
 
  private:
   void prepare() {
@@ -117,6 +163,16 @@ class ControllerBase : public ff::fmi::ModelT<ControllerState> {
                                         : "parameter " + tree);
     }
     data_.emplace(*model_);
+    ee2Data_.reset();
+    loadedData_.reset();
+    ee2Model_.reset();
+    loaded_.reset();
+    if (s.ee2.joint != 0) {
+      ee2Model_ = ff::fmi::ee2Model(s.robot, s.ee2);
+      ee2Data_.emplace(*ee2Model_);
+      loaded_ = *model_;
+      loadedData_.emplace(*loaded_);
+    }
     serial_ = std::all_of(model_->eeChain.begin(), model_->eeChain.end(),
                           [](char onChain) { return onChain != 0; });
     ready_ = true;

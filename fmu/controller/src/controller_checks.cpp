@@ -28,6 +28,10 @@ void validateGains(const ControllerState& s) {
     if (!positive(s.Lambda[i]))
       requirePositive("Lambda[" + std::to_string(i + 1) + "]", s.Lambda[i]);
   }
+  for (int i = 0; i < 6; ++i)  // the second end-effector's task (used if robot.ee2.joint != 0)
+    if (!positive(s.Kv2[i]) || !positive(s.Kp2[i]))
+      requirePositive((positive(s.Kv2[i]) ? "Kp2[" : "Kv2[") + std::to_string(i + 1) + "]",
+                      positive(s.Kv2[i]) ? s.Kp2[i] : s.Kv2[i]);
   // The joint-space task of the joints off the ee's chain: zero gains switch it off.
   if (!(std::isfinite(s.Kq) && s.Kq >= 0.0))
     throw ff::fmi::Error("parameter Kq = " + str(s.Kq) + " must be finite and >= 0");

@@ -68,6 +68,20 @@ void declareParameters(ff::fmi::Declarer<S>& d, int n) {
   d.displayUnit("q0", "deg");
   ff::fmi::declareRobotParameters(d, &S::robot, n);
   ff::fmi::declareEe2Parameters(d, &S::ee2, n);
+  // The second end-effector's pose task, below the first (robot.ee2.joint != 0): a resolved
+  // acceleration a_2 = deta_2 + Kv2 s_2, s_2 = eta_2 - nu_2, eta_2 = body(v_d + Kp2 e).
+  d.real("Kv2", &S::Kv2)
+      .parameter()
+      .variability(T)
+      .unit("1/s")
+      .description("Second end-effector: gain of its reference error s_2 (position, orientation)")
+      .start(std::array<double, 6>{20, 20, 20, 20, 20, 20});
+  d.real("Kp2", &S::Kp2)
+      .parameter()
+      .variability(T)
+      .unit("1/s")
+      .description("Second end-effector: gain of its pose error in eta_2 (position, orientation)")
+      .start(std::array<double, 6>{10, 10, 10, 10, 10, 10});
 }
 
 // The plant's initial state with the default robot (DESIGN §2; of n joints: its first n, or
@@ -135,6 +149,29 @@ void declareInputs(ff::fmi::Declarer<S>& d, int n) {
       .input()
       .units(ff::fmi::piUnits())
       .description("Estimated target inertia parameters pi (DESIGN §3 order)");
+  const std::array<double, 4> identity{1, 0, 0, 0};
+  d.real("ee2.r", &S::ee2R).input().unit("m").description("Second end-effector position, world");
+  d.real("ee2.quat", &S::ee2Quat)
+      .input()
+      .description("Second end-effector attitude (w, x, y, z), world <- ee2")
+      .start(identity);
+  d.real("ee2.twist", &S::ee2Twist)
+      .input()
+      .units(twist)
+      .description("Second end-effector body twist");
+  d.real("ref2.r", &S::ref2R).input().unit("m").description("Desired ee2 position, world");
+  d.real("ref2.quat", &S::ref2Quat)
+      .input()
+      .description("Desired ee2 attitude (w, x, y, z), world <- ee2")
+      .start(identity);
+  d.real("ref2.twist", &S::ref2Twist)
+      .input()
+      .units(twist)
+      .description("Desired ee2 (pdot, omega), world");
+  d.real("ref2.acc", &S::ref2Acc)
+      .input()
+      .units(linearAngular("m/s2", "rad/s2"))
+      .description("Desired ee2 (pddot, omegadot), world");
 }
 
 void declareOutputs(ff::fmi::Declarer<S>& d, int n, const std::string& condOf) {
@@ -177,7 +214,8 @@ ff::fmi::ModelDescription describeController(int joints, const std::string& mode
   std::vector<std::string> detaIn = sIn;
   detaIn.push_back("ref.acc");
   d.feedthrough("qdd_cmd", {"q", "qd", "ee.r", "ee.quat", "ee.twist", "ref.r", "ref.quat",
-                            "ref.twist", "ref.acc", "ahat"});
+                            "ref.twist", "ref.acc", "ahat", "ee2.r", "ee2.quat", "ee2.twist",
+                            "ref2.r", "ref2.quat", "ref2.twist", "ref2.acc"});
   d.feedthrough("s", sIn);
   d.feedthrough("eta", etaIn);
   d.feedthrough("deta", detaIn);

@@ -41,6 +41,19 @@ TaskInputs readTaskInputs(ControllerState& s, ff::fmi::Context& ctx) {
   return in;
 }
 
+TaskInputs readTask2Inputs(ControllerState& s, ff::fmi::Context& ctx) {
+  TaskInputs in;
+  in.p = Eigen::Map<const Vec3>(s.ee2R);
+  static const std::string ee2Quat = "input ee2.quat", ref2Quat = "input ref2.quat";
+  in.Q = readQuaternion(s.ee2Quat, ee2Quat, s.ee2QuatOffUnit, ctx);
+  in.nu = Eigen::Map<const Vec6>(s.ee2Twist);
+  in.pd = Eigen::Map<const Vec3>(s.ref2R);
+  in.Qd = readQuaternion(s.ref2Quat, ref2Quat, s.ref2QuatOffUnit, ctx);
+  in.refTwist = Eigen::Map<const Vec6>(s.ref2Twist);
+  in.refAcc = Eigen::Map<const Vec6>(s.ref2Acc);
+  return in;
+}
+
 void writeTaskOutputs(ControllerState& s, const TaskReference& r) {
   Eigen::Map<Vec3>(s.eP) = r.ep;
   Eigen::Map<Vec3>(s.eO) = r.eo;

@@ -32,6 +32,8 @@ struct ControllerState {
   double q0[kMaxJoints];
   ff::dyn::RobotParams robot;
   ff::fmi::Ee2Params ee2;  ///< a second end-effector (DESIGN §18), joint 0 = none
+  double Kv2[6];           ///< its task: a_2 = deta_2 + Kv2 s_2, eta_2 with the error gain Kp2
+  double Kp2[6];
   // ---- inputs
   double q[kMaxJoints];
   double qd[kMaxJoints];
@@ -43,6 +45,8 @@ struct ControllerState {
   double refTwist[6];
   double refAcc[6];
   double ahat[10];
+  double ee2R[3], ee2Quat[4], ee2Twist[6];  ///< the second end-effector (robot.ee2.joint)
+  double ref2R[3], ref2Quat[4], ref2Twist[6], ref2Acc[6];  ///< and its reference
   // ---- outputs
   double qddCmd[kMaxJoints];
   double s[6];
@@ -55,6 +59,8 @@ struct ControllerState {
   int damped = 0;          ///< the last pseudo-inverse was damped
   int eeQuatOffUnit = 0;   ///< the last ee.quat input was not unit
   int refQuatOffUnit = 0;  ///< the last ref.quat input was not unit
+  int ee2QuatOffUnit = 0;
+  int ref2QuatOffUnit = 0;
 };
 
 /// The common variable table for an arm of `joints` joints (controller_description.cpp).
@@ -80,6 +86,9 @@ void validateGains(const ControllerState& s);
 /// Reads the task inputs of State: normalizes a non-unit quaternion (a warning on entering that
 /// condition), rejects a zero or non-finite one with an Error naming the variable.
 TaskInputs readTaskInputs(ControllerState& s, ff::fmi::Context& ctx);
+
+/// The second end-effector's task inputs (ee2.*, ref2.*), as readTaskInputs.
+TaskInputs readTask2Inputs(ControllerState& s, ff::fmi::Context& ctx);
 
 /// Writes e_p, e_o, eta, deta, s into State.
 void writeTaskOutputs(ControllerState& s, const TaskReference& r);
