@@ -47,11 +47,14 @@ def test_parameters_are_the_plant_fmus_defaults(chapter, plant_fmu):
     FMUs' defaults are, so none of them is written."""
     variables = fmikit.model_description(plant_fmu).modelVariables
     starts = {v.name: float(v.start) for v in variables if v.name.startswith("robot.")
-              and v.causality == "parameter" and v.type == "Real"}
+              and v.causality == "parameter" and v.type == "Real"
+              and not v.name.startswith("robot.ee2.")}  # off: the second ee's frame unused
     tree = {v.name: int(v.start) for v in variables if v.name.startswith("robot.")
             and v.causality == "parameter" and v.type == "Integer"}
+    # robot.ee2.joint 0: no second end-effector (DESIGN §18's --ee2), the FMUs' default too.
     assert tree == {**{f"robot.joint[{i}].parent": up for i, up in
-                       enumerate(chapter.tree, start=1)}, "robot.ee.joint": chapter.ee_number}
+                       enumerate(chapter.tree, start=1)}, "robot.ee.joint": chapter.ee_number,
+                    "robot.ee2.joint": 0}
     assert chapter.serial
     # The table's joint count, a constant (the length of q): the URDF's.
     assert [(v.type, v.variability, int(v.start)) for v in variables
