@@ -54,16 +54,18 @@ def oracle(path: pathlib.Path, robot: Robot) -> pin.Model:
 
 
 def from_robot(robot: Robot) -> pin.Model:
-    """The reader's numbers as a Pinocchio model: free flyer, revolute-z joints, frame "ee"."""
+    """The reader's numbers as a Pinocchio model: free flyer, revolute-z joints on their
+    parents (robot.tree: Pinocchio joint k + 1 for the reader's k, the free flyer for 0),
+    frame "ee" on the ee joint."""
     model = pin.Model()
-    parent = model.addJoint(0, pin.JointModelFreeFlyer(), pin.SE3.Identity(), "root_joint")
-    model.appendBodyToJoint(parent, _inertia(robot.base), pin.SE3.Identity())
-    for j in robot.joints:
+    root = model.addJoint(0, pin.JointModelFreeFlyer(), pin.SE3.Identity(), "root_joint")
+    model.appendBodyToJoint(root, _inertia(robot.base), pin.SE3.Identity())
+    for j, up in zip(robot.joints, robot.tree):
         placement = pin.SE3(rpy_matrix(j.rpy), j.xyz.copy())
-        parent = model.addJoint(parent, pin.JointModelRZ(), placement, j.name)
-        model.appendBodyToJoint(parent, _inertia(j.link), pin.SE3.Identity())
+        jid = model.addJoint(up + 1, pin.JointModelRZ(), placement, j.name)
+        model.appendBodyToJoint(jid, _inertia(j.link), pin.SE3.Identity())
     ee = pin.SE3(rpy_matrix(robot.ee_rpy), robot.ee_xyz.copy())
-    model.addFrame(pin.Frame("ee", parent, ee, pin.FrameType.OP_FRAME))
+    model.addFrame(pin.Frame("ee", robot.ee_number + 1, ee, pin.FrameType.OP_FRAME))
     model.gravity = pin.Motion.Zero()
     return model
 
@@ -108,6 +110,16 @@ THIRD_PARTY = {"kinova": ("kinova_description/robots/kinova.urdf", "j2s6s200_end
                "talos_left_arm": ("talos_data/robots/talos_left_arm.urdf",
                                   "gripper_left_base_link"),
                "b1_z1": ("b1_description/urdf/b1-z1.urdf", "gripperStator")}
+#: The branches each of them folds with --freeze to stay the serial arm docs/robots.md's rows
+#: give (DESIGN §18: every other branch is active): Talos' gripper, B1's legs and the Z1's
+#: gripper jaw (freefloat.robot.tree.off_chain_branches).
+FREEZE = {"kinova": (), "talos_left_arm": ("gripper_left_motor_double_link",),
+          "b1_z1": ("FR_hip", "FL_hip", "RR_hip", "RL_hip", "gripperMover")}
+
+
+def freeze_args(name: str) -> list[str]:
+    """The --freeze options of THIRD_PARTY[name] (FREEZE)."""
+    return [a for link in FREEZE[name] for a in ("--freeze", link)]
 
 
 def point_masses(notices) -> list[str]:

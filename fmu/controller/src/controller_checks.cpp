@@ -28,6 +28,15 @@ void validateGains(const ControllerState& s) {
     if (!positive(s.Lambda[i]))
       requirePositive("Lambda[" + std::to_string(i + 1) + "]", s.Lambda[i]);
   }
+  for (int i = 0; i < 6; ++i)  // the second end-effector's task (used if robot.ee2.joint != 0)
+    if (!positive(s.Kv2[i]) || !positive(s.Kp2[i]))
+      requirePositive((positive(s.Kv2[i]) ? "Kp2[" : "Kv2[") + std::to_string(i + 1) + "]",
+                      positive(s.Kv2[i]) ? s.Kp2[i] : s.Kv2[i]);
+  // The joint-space task of the joints off the ee's chain: zero gains switch it off.
+  if (!(std::isfinite(s.Kq) && s.Kq >= 0.0))
+    throw ff::fmi::Error("parameter Kq = " + str(s.Kq) + " must be finite and >= 0");
+  if (!(std::isfinite(s.Dq) && s.Dq >= 0.0))
+    throw ff::fmi::Error("parameter Dq = " + str(s.Dq) + " must be finite and >= 0");
 }
 
 void validateParameters(const ControllerState& s) {
@@ -37,6 +46,10 @@ void validateParameters(const ControllerState& s) {
   requirePositive("pinv_damping", s.pinvDamping);
   if (!(std::isfinite(s.condMax) && s.condMax > 1.0))
     throw ff::fmi::Error("parameter cond_max = " + str(s.condMax) + " must be finite and > 1");
+  for (int i = 0; i < s.robot.nj; ++i)
+    if (!std::isfinite(s.q0[i]))
+      throw ff::fmi::Error("parameter q0[" + std::to_string(i + 1) + "] = " + str(s.q0[i]) +
+                           " is not finite");
 }
 
 void checkOutputsFinite(const ControllerState& s, double t) {
