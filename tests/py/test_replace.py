@@ -255,10 +255,15 @@ def test_the_archives_own_controller_as_a_replacement_changes_nothing(freefloat_
     assert {r.status for r in check.rows if r.status != "free"} == {"ok"} and len(fit) >= 4
     free = {f"{r.component}.{r.port}" for r in group(check.rows, by_unit=False)
             if r.status == "free"}
-    # the archive leaves them; the capture's inputs are wired in the Capture variants only
+    # the archive leaves them; the capture's inputs are wired in the Capture variants only,
+    # the controller's second end-effector's (DESIGN §18, --ee2) in none: this system has none
     assert free == {"plant.tau[1..7]", "plant.base_wrench[1..6]", "plant.grasp",
                     "plant.handle.r[1..3]", "plant.handle.quat[1]", "plant.handle.quat[2..4]",
-                    "plant.handle.twist[1..6]"}
+                    "plant.handle.twist[1..6]", "controller.ee2.r[1..3]", "controller.ee2.quat[1]",
+                    "controller.ee2.quat[2..4]", "controller.ee2.twist[1..6]",
+                    "controller.ref2.r[1..3]", "controller.ref2.quat[1]",
+                    "controller.ref2.quat[2..4]", "controller.ref2.twist[1..6]",
+                    "controller.ref2.acc[1..6]"}
     assert len(re.findall(r"(\d+) of \1 bound values apply", check.table())) == 2
     for variant in TABLE4_VARIANTS.values():
         kw = dict(stop=0.1, record=TABLE4_RECORD)

@@ -194,7 +194,7 @@ def test_an_invalid_ssp2_document_is_named_with_its_schema(ssp2, tmp_path):
 def test_a_set_of_part_of_an_array_is_refused_by_the_generator(repo_root, dist_dir, tmp_path):
     from freefloat.sspgen import ssp2 as gen
     table = (repo_root / "ssp" / "system.toml").read_text().replace(
-        'variables = ["Kv", "Lambda", "k_null"]', 'variables = ["Kv[1]", "Lambda", "k_null"]')
+        'variables = ["Kv", "Lambda"', 'variables = ["Kv[1]", "Lambda"')
     (tmp_path / "system.toml").write_text(table)
     fmus = sorted((dist_dir / "fmi3").glob("*.fmu"))
     with pytest.raises(GenerateError, match="part of the array 'Kv'"):
