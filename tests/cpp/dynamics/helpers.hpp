@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 #include <cmath>
 #include <random>
+#include <vector>
 
 #include "freefloat/dynamics/api.hpp"
 
@@ -15,6 +16,31 @@ constexpr double kEps = 2.220446049250313e-16;
 inline Model defaultModel(bool withTarget) {
   return withTarget ? buildModel(RobotParams(), TargetParams()) : buildModel(RobotParams());
 }
+
+/// A tree of 14 joints (tests/py/pinmodel.py's TWO_ARMS): two arms of 7 and 5 joints on the
+/// base and a 2-joint branch off joint 4 of the first, numbered depth first (arm A 1-4, the
+/// branch 5-6, arm A 7-9, arm B 10-14); the chapter's links and placements in turn, the ee and
+/// the target on the branch's last joint (6), so that joints on and off the ee chain both hang
+/// off every kind of ancestor.
+inline Model treeModel() {
+  RobotParams r;
+  const int parent[14] = {0, 1, 2, 3, 4, 5, 4, 7, 8, 0, 10, 11, 12, 13};
+  r.nj = 14;
+  for (int i = 0; i < r.nj; ++i) {
+    const int k = i % RobotParams::kChapterJoints;
+    r.parent[i] = parent[i];
+    r.linkMass[i] = r.linkMass[k];
+    r.linkCom[i] = r.linkCom[k];
+    r.jointXyz[i] = r.jointXyz[k];
+    r.jointRpy[i] = r.jointRpy[k];
+  }
+  r.jointXyz[9] = {-0.3, 0.1, 0.5};  // arm B on the other side of the base
+  r.eeJoint = 6;
+  return buildModel(r, TargetParams());
+}
+
+/// The models the property tests hold for: the chapter's robot with its target, and the tree.
+inline std::vector<Model> propertyModels() { return {defaultModel(true), treeModel()}; }
 
 inline VecX q0() {
   const auto a = defaultQ0();
@@ -41,19 +67,20 @@ inline State randomState(const Model& m, std::mt19937& rng) {
   return s;
 }
 
-/// The tests that compare a cheaper pass with the full one: two Data of the model with the
-/// target at the same n random states (seeded), forward kinematics done on both, then
+/// The tests that compare a cheaper pass with the full one: two Data of each of
+/// propertyModels() at the same n random states (seeded), forward kinematics done on both, then
 /// check(model, full, part, state, index).
 template <typename F>
 void forPairedStates(unsigned seed, int n, F&& check) {
-  const Model m = defaultModel(true);
-  Data full(m), part(m);
-  std::mt19937 rng(seed);
-  for (int s = 0; s < n; ++s) {
-    const State st = randomState(m, rng);
-    forwardKinematics(m, full, st.pb, st.Qb, st.q);
-    forwardKinematics(m, part, st.pb, st.Qb, st.q);
-    check(m, full, part, st, s);
+  for (const Model& m : propertyModels()) {
+    Data full(m), part(m);
+    std::mt19937 rng(seed);
+    for (int s = 0; s < n; ++s) {
+      const State st = randomState(m, rng);
+      forwardKinematics(m, full, st.pb, st.Qb, st.q);
+      forwardKinematics(m, part, st.pb, st.Qb, st.q);
+      check(m, full, part, st, s);
+    }
   }
 }
 

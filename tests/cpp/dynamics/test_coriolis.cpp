@@ -37,29 +37,30 @@ TEST(Coriolis, TopRowsAreThoseOfTheFullMatrix) {
 }
 
 TEST(Coriolis, MassMatrixDerivativeMinusTwiceCIsSkew) {
-  const Model m = defaultModel(true);
-  Data d(m);
-  std::mt19937 rng(21);
-  for (int s = 0; s < 5; ++s) {
-    const Trajectory tr(m, rng);
-    auto M = [&](double t) {
+  for (const Model& m : propertyModels()) {
+    Data d(m);
+    std::mt19937 rng(21);
+    for (int s = 0; s < 5; ++s) {
+      const Trajectory tr(m, rng);
+      auto M = [&](double t) {
+        tr.kinematics(m, d, t);
+        crba(m, d);
+        return MatX(d.M);
+      };
+      const double t = 0.7, h = 1e-4;
+      // rounding of M: CRBA sums nv products of O(|M|) terms: rho = nv eps
+      const auto [dM, bound] = centralDerivative(M, t, h, m.nv * kEps);
       tr.kinematics(m, d, t);
-      crba(m, d);
-      return MatX(d.M);
-    };
-    const double t = 0.7, h = 1e-4;
-    // rounding of M: CRBA sums nv products of O(|M|) terms: rho = nv eps
-    const auto [dM, bound] = centralDerivative(M, t, h, m.nv * kEps);
-    tr.kinematics(m, d, t);
-    coriolisMatrix(m, d, tr.v(t));
-    const MatX S = dM - 2 * d.C;
-    // C itself is exact to rounding, so the symmetric part of S is bounded by the FD error;
-    // the factor 2 covers the remainder of the bound (helpers.hpp).
-    const double sym = (0.5 * (S + S.transpose())).cwiseAbs().maxCoeff();
-    std::printf("dM/dt - 2C: max|sym| = %.2e, bound 2 x %.2e\n", sym, bound);
-    EXPECT_LT(sym, 2 * bound);
-    // and the identity is not trivially satisfied: dM/dt is far above the bound
-    EXPECT_GT(dM.cwiseAbs().maxCoeff(), 1e4 * bound);
+      coriolisMatrix(m, d, tr.v(t));
+      const MatX S = dM - 2 * d.C;
+      // C itself is exact to rounding, so the symmetric part of S is bounded by the FD error;
+      // the factor 2 covers the remainder of the bound (helpers.hpp).
+      const double sym = (0.5 * (S + S.transpose())).cwiseAbs().maxCoeff();
+      std::printf("dM/dt - 2C: max|sym| = %.2e, bound 2 x %.2e\n", sym, bound);
+      EXPECT_LT(sym, 2 * bound);
+      // and the identity is not trivially satisfied: dM/dt is far above the bound
+      EXPECT_GT(dM.cwiseAbs().maxCoeff(), 1e4 * bound);
+    }
   }
 }
 

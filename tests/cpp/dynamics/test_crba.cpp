@@ -15,20 +15,21 @@ using namespace ff::dyn::test;
 constexpr double kRel = 1e-12;
 
 TEST(Crba, EqualsRneaColumnsAndIsSymmetricPositiveDefinite) {
-  const Model m = defaultModel(true);
-  Data d(m);
-  std::mt19937 rng(10);
-  const VecX zero = VecX::Zero(m.nv);
-  for (int s = 0; s < 20; ++s) {
-    const State st = randomState(m, rng);
-    forwardKinematics(m, d, st.pb, st.Qb, st.q);
-    crba(m, d);
-    MatX Mr(m.nv, m.nv);
-    for (int j = 0; j < m.nv; ++j) Mr.col(j) = rnea(m, d, zero, VecX::Unit(m.nv, j));
-    EXPECT_LT(relErr(d.M, Mr), kRel);
-    EXPECT_EQ(d.M.transpose(), d.M);  // filled symmetric, not just to rounding
-    const double lmin = Eigen::SelfAdjointEigenSolver<MatX>(d.M).eigenvalues().minCoeff();
-    EXPECT_GT(lmin, 0.0);
+  for (const Model& m : propertyModels()) {
+    Data d(m);
+    std::mt19937 rng(10);
+    const VecX zero = VecX::Zero(m.nv);
+    for (int s = 0; s < 20; ++s) {
+      const State st = randomState(m, rng);
+      forwardKinematics(m, d, st.pb, st.Qb, st.q);
+      crba(m, d);
+      MatX Mr(m.nv, m.nv);
+      for (int j = 0; j < m.nv; ++j) Mr.col(j) = rnea(m, d, zero, VecX::Unit(m.nv, j));
+      EXPECT_LT(relErr(d.M, Mr), kRel);
+      EXPECT_EQ(d.M.transpose(), d.M);  // filled symmetric, not just to rounding
+      const double lmin = Eigen::SelfAdjointEigenSolver<MatX>(d.M).eigenvalues().minCoeff();
+      EXPECT_GT(lmin, 0.0);
+    }
   }
 }
 

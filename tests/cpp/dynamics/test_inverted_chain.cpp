@@ -32,70 +32,73 @@ Mat6 forceBar(const Vec6& f) {
 }  // namespace
 
 TEST(InvertedChain, Property1SymmetricPositiveDefinite) {
-  const Model m = defaultModel(true);
-  Data d(m);
-  std::mt19937 rng(50);
-  for (int s = 0; s < 20; ++s) {
-    const State st = randomState(m, rng);
-    forwardKinematics(m, d, st.pb, st.Qb, st.q);
-    allInvertedChain(m, d, st.v);
-    EXPECT_LT(relErr(d.Hp.transpose(), d.Hp), 1e-13);
-    EXPECT_GT(Eigen::SelfAdjointEigenSolver<MatX>(d.Hp).eigenvalues().minCoeff(), 0.0);
-    // T maps (nu, qd) to v
-    VecX zeta(m.nv);
-    zeta << d.nu, st.v.tail(m.nj);
-    EXPECT_LT(relErr(d.T * zeta, st.v), 1e-12);
+  for (const Model& m : propertyModels()) {
+    Data d(m);
+    std::mt19937 rng(50);
+    for (int s = 0; s < 20; ++s) {
+      const State st = randomState(m, rng);
+      forwardKinematics(m, d, st.pb, st.Qb, st.q);
+      allInvertedChain(m, d, st.v);
+      EXPECT_LT(relErr(d.Hp.transpose(), d.Hp), 1e-13);
+      EXPECT_GT(Eigen::SelfAdjointEigenSolver<MatX>(d.Hp).eigenvalues().minCoeff(), 0.0);
+      // T maps (nu, qd) to v
+      VecX zeta(m.nv);
+      zeta << d.nu, st.v.tail(m.nj);
+      EXPECT_LT(relErr(d.T * zeta, st.v), 1e-12);
+    }
   }
 }
 
 TEST(InvertedChain, Property2SkewSymmetryAlongATrajectory) {
-  const Model m = defaultModel(true);
-  Data d(m);
-  std::mt19937 rng(51);
-  for (int s = 0; s < 5; ++s) {
-    const Trajectory tr(m, rng);
-    auto H = [&](double t) {
-      tr.kinematics(m, d, t);
-      allInvertedChain(m, d, tr.v(t));
-      return MatX(d.Hp);
-    };
-    auto T = [&](double t) {
+  for (const Model& m : propertyModels()) {
+    Data d(m);
+    std::mt19937 rng(51);
+    for (int s = 0; s < 5; ++s) {
+      const Trajectory tr(m, rng);
+      auto H = [&](double t) {
+        tr.kinematics(m, d, t);
+        allInvertedChain(m, d, tr.v(t));
+        return MatX(d.Hp);
+      };
+      auto T = [&](double t) {
+        H(t);
+        return MatX(d.T);
+      };
+      const double t = 0.9, h = 1e-4;
+      // H' = T^T M T: three chained products of nv terms each, rho = 3 nv eps (helpers.hpp
+      // derives the bound; the factor 2 covers its remainder).
+      const auto [dH, bound] = centralDerivative(H, t, h, 3 * m.nv * kEps);
+      const auto [dTfd, bT] = centralDerivative(T, t, h, m.nv * kEps);
       H(t);
-      return MatX(d.T);
-    };
-    const double t = 0.9, h = 1e-4;
-    // H' = T^T M T: three chained products of nv terms each, rho = 3 nv eps (helpers.hpp
-    // derives the bound; the factor 2 covers its remainder).
-    const auto [dH, bound] = centralDerivative(H, t, h, 3 * m.nv * kEps);
-    const auto [dTfd, bT] = centralDerivative(T, t, h, m.nv * kEps);
-    H(t);
-    const MatX S = dH - 2 * d.Cp;
-    const double sym = (0.5 * (S + S.transpose())).cwiseAbs().maxCoeff();
-    std::printf("Property 2: max|sym(dH'-2C')| = %.2e, bound 2 x %.2e, max|dH'| = %.2e\n", sym,
-                bound, dH.cwiseAbs().maxCoeff());
-    EXPECT_LT(sym, 2 * bound);
-    EXPECT_GT(dH.cwiseAbs().maxCoeff(), 1e4 * bound);
-    EXPECT_LT((d.dT - dTfd).cwiseAbs().maxCoeff(), 2 * bT);
+      const MatX S = dH - 2 * d.Cp;
+      const double sym = (0.5 * (S + S.transpose())).cwiseAbs().maxCoeff();
+      std::printf("Property 2: max|sym(dH'-2C')| = %.2e, bound 2 x %.2e, max|dH'| = %.2e\n", sym,
+                  bound, dH.cwiseAbs().maxCoeff());
+      EXPECT_LT(sym, 2 * bound);
+      EXPECT_GT(dH.cwiseAbs().maxCoeff(), 1e4 * bound);
+      EXPECT_LT((d.dT - dTfd).cwiseAbs().maxCoeff(), 2 * bT);
+    }
   }
 }
 
 TEST(InvertedChain, EquationsOfMotionInEeCoordinates) {
   // H' zetadot + C' zeta = T^T tau with zeta = (nu, qd), zetadot = (a_e, qdd).
-  const Model m = defaultModel(true);
-  Data d(m);
-  std::mt19937 rng(52);
-  for (int s = 0; s < 20; ++s) {
-    const State st = randomState(m, rng);
-    const VecX tau = 5.0 * VecX::Random(m.nv);
-    forwardKinematics(m, d, st.pb, st.Qb, st.q);
-    forwardDynamics(m, d, st.v, tau);
-    const VecX ddq = d.ddq;
-    allInvertedChain(m, d, st.v);
-    VecX zeta(m.nv), zetadot(m.nv);
-    zeta << d.nu, st.v.tail(m.nj);
-    zetadot << eeAcceleration(m, d, ddq), ddq.tail(m.nj);
-    const VecX rhs = d.T.transpose() * tau;
-    EXPECT_LT(relErr(d.Hp * zetadot + d.Cp * zeta, rhs), 1e-10);
+  for (const Model& m : propertyModels()) {
+    Data d(m);
+    std::mt19937 rng(52);
+    for (int s = 0; s < 20; ++s) {
+      const State st = randomState(m, rng);
+      const VecX tau = 5.0 * VecX::Random(m.nv);
+      forwardKinematics(m, d, st.pb, st.Qb, st.q);
+      forwardDynamics(m, d, st.v, tau);
+      const VecX ddq = d.ddq;
+      allInvertedChain(m, d, st.v);
+      VecX zeta(m.nv), zetadot(m.nv);
+      zeta << d.nu, st.v.tail(m.nj);
+      zetadot << eeAcceleration(m, d, ddq), ddq.tail(m.nj);
+      const VecX rhs = d.T.transpose() * tau;
+      EXPECT_LT(relErr(d.Hp * zetadot + d.Cp * zeta, rhs), 1e-10);
+    }
   }
 }
 

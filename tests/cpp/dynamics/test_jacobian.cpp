@@ -10,18 +10,19 @@ using namespace ff::dyn;
 using namespace ff::dyn::test;
 
 TEST(Jacobian, MapsVelocityToEeBodyTwist) {
-  const Model m = defaultModel(true);
-  Data d(m);
-  std::mt19937 rng(40);
-  for (int s = 0; s < 20; ++s) {
-    const State st = randomState(m, rng);
-    forwardKinematics(m, d, st.pb, st.Qb, st.q);
-    computeJacobian(m, d);
-    computeVelocities(m, d, st.v);
-    EXPECT_LT(relErr(d.J * st.v, d.nu), 1e-13);
-    // J_b is the adjoint of eeMb, and the base twist is recovered from (nu, qd)
-    EXPECT_LT(relErr(d.J.leftCols<6>(), actionMotion(d.eeMb)), 1e-13);
-    EXPECT_LT(relErr(baseTwistFromEe(m, d, d.nu, st.v.tail(m.nj)), st.v.head<6>()), 1e-12);
+  for (const Model& m : propertyModels()) {
+    Data d(m);
+    std::mt19937 rng(40);
+    for (int s = 0; s < 20; ++s) {
+      const State st = randomState(m, rng);
+      forwardKinematics(m, d, st.pb, st.Qb, st.q);
+      computeJacobian(m, d);
+      computeVelocities(m, d, st.v);
+      EXPECT_LT(relErr(d.J * st.v, d.nu), 1e-13);
+      // J_b is the adjoint of eeMb, and the base twist is recovered from (nu, qd)
+      EXPECT_LT(relErr(d.J.leftCols<6>(), actionMotion(d.eeMb)), 1e-13);
+      EXPECT_LT(relErr(baseTwistFromEe(m, d, d.nu, st.v.tail(m.nj)), st.v.head<6>()), 1e-12);
+    }
   }
 }
 
@@ -43,31 +44,32 @@ TEST(Jacobian, UpdatedTimeVariationIsTheComputedOne) {
 }
 
 TEST(Jacobian, TimeVariationAndEeAccelerationByFiniteDifferences) {
-  const Model m = defaultModel(true);
-  Data d(m);
-  std::mt19937 rng(41);
-  for (int s = 0; s < 5; ++s) {
-    const Trajectory tr(m, rng);
-    const double t = 0.4, h = 1e-4;
-    auto J = [&](double ts) {
-      tr.kinematics(m, d, ts);
-      computeJacobian(m, d);
-      return MatX(d.J);
-    };
-    auto nu = [&](double ts) {
-      tr.kinematics(m, d, ts);
-      computeVelocities(m, d, tr.v(ts));
-      return MatX(d.nu);
-    };
-    // rounding of J and nu: a chain of ~nj placements and one adjoint, rho = nv eps;
-    // the factor 2 covers the remainder of the bound (helpers.hpp).
-    const auto [dJfd, bJ] = centralDerivative(J, t, h, m.nv * kEps);
-    const auto [afd, bA] = centralDerivative(nu, t, h, m.nv * kEps);
-    tr.kinematics(m, d, t);
-    computeJacobianTimeVariation(m, d, tr.v(t));
-    std::printf("dJ vs FD: %.2e (bound 2 x %.2e)\n", (d.dJ - dJfd).cwiseAbs().maxCoeff(), bJ);
-    EXPECT_LT((d.dJ - dJfd).cwiseAbs().maxCoeff(), 2 * bJ);
-    EXPECT_LT((eeAcceleration(m, d, tr.vdot(t)) - afd).cwiseAbs().maxCoeff(), 2 * bA);
-    EXPECT_GT(d.dJ.cwiseAbs().maxCoeff(), 1e4 * bJ);  // the check is not vacuous
+  for (const Model& m : propertyModels()) {
+    Data d(m);
+    std::mt19937 rng(41);
+    for (int s = 0; s < 5; ++s) {
+      const Trajectory tr(m, rng);
+      const double t = 0.4, h = 1e-4;
+      auto J = [&](double ts) {
+        tr.kinematics(m, d, ts);
+        computeJacobian(m, d);
+        return MatX(d.J);
+      };
+      auto nu = [&](double ts) {
+        tr.kinematics(m, d, ts);
+        computeVelocities(m, d, tr.v(ts));
+        return MatX(d.nu);
+      };
+      // rounding of J and nu: a chain of ~nj placements and one adjoint, rho = nv eps;
+      // the factor 2 covers the remainder of the bound (helpers.hpp).
+      const auto [dJfd, bJ] = centralDerivative(J, t, h, m.nv * kEps);
+      const auto [afd, bA] = centralDerivative(nu, t, h, m.nv * kEps);
+      tr.kinematics(m, d, t);
+      computeJacobianTimeVariation(m, d, tr.v(t));
+      std::printf("dJ vs FD: %.2e (bound 2 x %.2e)\n", (d.dJ - dJfd).cwiseAbs().maxCoeff(), bJ);
+      EXPECT_LT((d.dJ - dJfd).cwiseAbs().maxCoeff(), 2 * bJ);
+      EXPECT_LT((eeAcceleration(m, d, tr.vdot(t)) - afd).cwiseAbs().maxCoeff(), 2 * bA);
+      EXPECT_GT(d.dJ.cwiseAbs().maxCoeff(), 1e4 * bJ);  // the check is not vacuous
+    }
   }
 }
