@@ -172,9 +172,15 @@ def main(argv=None) -> int:
     build_dir = pathlib.Path(os.environ.get("FREEFLOAT_BUILD_DIR", ROOT / "_build"))
     if not (build_dir / "CMakeCache.txt").is_file():
         parser.error(f"{build_dir}: not configured, run `make build`")
-    base = args.base or subprocess.run(["git", "-C", str(ROOT), "merge-base", "HEAD", "main"],
-                                       check=True, capture_output=True,
-                                       text=True).stdout.strip()
+    base = args.base
+    for ref in ("main", "origin/main"):
+        if base:
+            break
+        found = subprocess.run(["git", "-C", str(ROOT), "merge-base", "HEAD", ref],
+                               capture_output=True, text=True)
+        base = found.stdout.strip() if found.returncode == 0 else None
+    if not base:
+        parser.error("no branch main or origin/main to compare with: give --base REV")
     cxx, includes = build_flags(build_dir)
     with tempfile.TemporaryDirectory() as tmp:
         tmp = pathlib.Path(tmp)
