@@ -246,3 +246,21 @@ def test_the_second_task_follows_its_reference_below_the_first(dual_fmus, name):
     # 1 ms hold reaches it: 1e-5 m.
     assert err_r < 1e-6 and err_q < 1e-6
     assert drift < 1e-5
+
+
+@pytest.mark.parametrize(("param", "value", "expected"), [
+    ("Kq", -1.0, "parameter Kq = -1 must be finite and >= 0"),
+    ("Dq", -0.5, "parameter Dq = -0.5 must be finite and >= 0"),
+    ("Kv2[2]", 0.0, "parameter Kv2[2] = 0 must be finite and > 0"),
+    ("Kp2[6]", -3.0, "parameter Kp2[6] = -3 must be finite and > 0"),
+    ("robot.ee2.joint", 15, "parameter robot.ee2.joint: 15 is not a joint (0 = none, 1..14"),
+])
+def test_bad_gains_of_the_tasks_are_errors_naming_them(dual_fmus, param, value, expected):
+    from fmpy.fmi1 import FMICallException
+    inst = Instance(dual_fmus["controller"], f"bad_{param}", {param: value})
+    try:
+        with pytest.raises(FMICallException):
+            inst.fmu.exitInitializationMode()
+        assert any(expected in m for _, _, m in inst.log), inst.log
+    finally:
+        inst.close()
