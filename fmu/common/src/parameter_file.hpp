@@ -28,7 +28,7 @@ namespace ff::fmi {
 
 /// The file's name inside the FMU, as messages give it.
 inline const char* parameterFileName() { return "resources/parameters.txt"; }
-/// Largest file accepted: a robot of 12 joints needs ~12 kB.
+/// Largest file accepted: a robot of 24 joints needs ~25 kB.
 constexpr std::size_t kMaxParameterFileBytes = 1u << 20;
 
 struct ParameterFile {
