@@ -87,6 +87,20 @@ void TrajectoryModel::exitInitialization(ff::fmi::Context& ctx) {
 namespace {
 Vec3 vec(const double* x) { return Vec3(x[0], x[1], x[2]); }
 Quat quat(const double* x) { return Quat(x[0], x[1], x[2], x[3]); }
+/// Writes q as (w, x, y, z), the order of every quaternion of the table.
+void store(double* x, const Quat& q) {
+  x[0] = q.w();
+  x[1] = q.x();
+  x[2] = q.y();
+  x[3] = q.z();
+}
+/// Writes a twist or acceleration as (linear, angular).
+void store(double* x, const Vec3& linear, const Vec3& angular) {
+  for (int i = 0; i < 3; ++i) {
+    x[i] = linear[i];
+    x[3 + i] = angular[i];
+  }
+}
 }  // namespace
 
 ff::traj::Detumble TrajectoryModel::detumbleFromCapture() const {
@@ -161,15 +175,9 @@ void TrajectoryModel::doStep(ff::fmi::Context&, double t, double h) {
   if (s.shape == kApproach) {
     if (!s.latched && s.captured > 0.5) {
       const ff::traj::Detumble d = detumbleFromCapture();
-      for (int i = 0; i < 3; ++i) {
-        s.pc[i] = d.p[i];
-        s.twistC[i] = d.v[i];
-        s.twistC[3 + i] = d.w[i];
-      }
-      s.qc[0] = d.q.w();
-      s.qc[1] = d.q.x();
-      s.qc[2] = d.q.y();
-      s.qc[3] = d.q.z();
+      for (int i = 0; i < 3; ++i) s.pc[i] = d.p[i];
+      store(s.twistC, d.v, d.w);
+      store(s.qc, d.q);
       s.tBrake = d.duration;
       s.tCapture = t;
       s.latched = 1;
@@ -187,10 +195,7 @@ void TrajectoryModel::doStep(ff::fmi::Context&, double t, double h) {
       Quat qd = quat(s.qd);
       ff::traj::advance(now, h, pd, qd);
       for (int i = 0; i < 3; ++i) s.pd[i] = pd[i];
-      s.qd[0] = qd.w();
-      s.qd[1] = qd.x();
-      s.qd[2] = qd.y();
-      s.qd[3] = qd.z();
+      store(s.qd, qd);
       for (int i = 0; i < 6; ++i) s.lastTwist[i] = s.handle_twist[i];
       s.haveLastTwist = 1;
     }
@@ -214,17 +219,10 @@ void TrajectoryModel::updateOutputs(ff::fmi::Context&) {
   bool inside = false;
   const ff::traj::Sample r = s.shape == kApproach ? approachSample(inside) : evaluate();
   s.grasp = (s.shape == kApproach && (s.raised || inside || s.latched)) ? 1.0 : 0.0;
-  for (int i = 0; i < 3; ++i) {
-    s.ref_r[i] = r.p[i];
-    s.ref_twist[i] = r.v[i];
-    s.ref_twist[3 + i] = r.w[i];
-    s.ref_acc[i] = r.a[i];
-    s.ref_acc[3 + i] = r.dw[i];
-  }
-  s.ref_quat[0] = r.q.w();
-  s.ref_quat[1] = r.q.x();
-  s.ref_quat[2] = r.q.y();
-  s.ref_quat[3] = r.q.z();
+  for (int i = 0; i < 3; ++i) s.ref_r[i] = r.p[i];
+  store(s.ref_twist, r.v, r.w);
+  store(s.ref_acc, r.a, r.dw);
+  store(s.ref_quat, r.q);
 }
 
 }  // namespace
