@@ -117,6 +117,24 @@ def number(value) -> float:
     return float(value)
 
 
+def test_every_set_gives_an_enumeration_by_its_integer_twin(entries, ssp_system, ssp_fmus):
+    """An importer without Enumeration variables (OSP libcosim) skips an ssv:Enumeration, so a
+    set that changes a setting with an Integer twin (`<name>_code`, fmu/sensor acc.source)
+    gives the twin: the setting then reaches every importer."""
+    twins = 0
+    for name, spec in ssp_system.sets.items():
+        md = read_model_description(str(ssp_fmus[spec["fmu"]]))
+        kinds = {v.name: v.type for v in md.modelVariables}
+        tree = etree.fromstring(entries[f"resources/{name}.ssv"])
+        for p in tree.iter(f"{{{NS['ssv']}}}Parameter"):
+            pname = p.get("name")
+            if kinds.get(pname) == "Enumeration" and kinds.get(pname + "_code") == "Integer":
+                raise AssertionError(f"resources/{name}.ssv sets the Enumeration {pname}: give "
+                                     f"{pname}_code (Integer) instead")
+            twins += pname.endswith("_code") and kinds.get(pname) == "Integer"
+    assert twins >= 3  # capture_trajectory's shape and after, sensing_realistic's acc.source
+
+
 def test_variants_differ_only_as_the_table_says(unpacked: Path, entries, ssp_system):
     path = unpacked.parent / "sources_only.ssp"
     with zipfile.ZipFile(path, "w") as zf:
