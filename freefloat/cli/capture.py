@@ -6,6 +6,7 @@ from __future__ import annotations
 import argparse
 import sys
 
+from freefloat.cli.archives import archive_of
 from freefloat.report.capture import run_capture
 
 
@@ -20,7 +21,7 @@ def capture(args: argparse.Namespace) -> int:
         print(f"law {law}: {variant}.ssd", file=sys.stderr, flush=True)
 
     out = output_dir(args.out)
-    c = run_capture(args.ssp, out, args.set, step=args.step, stop=args.stop,
+    c = run_capture(archive_of(args.ssp), out, args.set, step=args.step, stop=args.stop,
                     progress=_progress(args), on_start=starting,
                     record_extra=REPLAY_RECORD if args.view else ())
     c.files += [write_parameters(out, r, law) for law, r in c.results.items()]

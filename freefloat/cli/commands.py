@@ -10,6 +10,7 @@ import tempfile
 import time
 from pathlib import Path
 
+from freefloat.cli.archives import archive_of
 from freefloat.cosim.loading.archive import SspArchive
 from freefloat.cosim.loading.pipeline import check_replacements
 from freefloat.cosim.loading.replace import Check, group
@@ -122,7 +123,7 @@ def run(args: argparse.Namespace) -> int:
     _logging()
     out = output_dir(args.out)
     # One extraction for the start's probe and the run (its FMUs extracted once).
-    with SspArchive(args.ssp) as archive:
+    with SspArchive(archive_of(args.ssp)) as archive:
         return _run(args, out, archive)
 
 
@@ -151,7 +152,7 @@ def _run(args: argparse.Namespace, out: Path, archive: SspArchive) -> int:
         if kept:
             e.args = (f"{e}{kept}",)  # the same error, its one line saying where they are
         raise
-    files = [f for f in r.files if f.suffix != ".json"] + [write_parameters(out, r)]
+    files = list(r.files) + [write_parameters(out, r)]  # every file it wrote
     if args.plots:  # figures when asked: drawing them takes longer than the run's loop
         files += _plots(r, out)
     if args.view:
@@ -223,8 +224,7 @@ def table4(args: argparse.Namespace) -> int:
     from freefloat.view.results import view_results, write_parameters
 
     out = output_dir(args.out)
-    if Path(args.ssp).is_dir():  # the --out folder of `freefloat fmus`
-        args.ssp = str(Path(args.ssp) / "freefloat.ssp")
+    args.ssp = archive_of(args.ssp)  # or the --out folder of `freefloat fmus`
     overrides, moved = followed_start(args.ssp, None, args.set, replacements(args),
                                       args.isolate, args.timeout)
     if moved:

@@ -133,8 +133,8 @@ def _build_parser() -> argparse.ArgumentParser:
                          description="Run one system structure of an SSP archive and write "
                                      "DIR/result.parquet and result.json (result.csv with "
                                      "--format csv or both, figures with --plots).")
-    run.add_argument("ssp", nargs="?", default=SSP,
-                     help="the .ssp archive (default: dist/freefloat.ssp of this checkout)")
+    run.add_argument("ssp", nargs="?", default=SSP, help="the .ssp archive, or the --out folder of "
+                     "`freefloat fmus` (default: dist/freefloat.ssp of this checkout)")
     run.add_argument("--variant", metavar="NAME", help=VARIANT_HELP)
     _common(run, "out/run")
     run.add_argument("--record", action="append", metavar="NAME",
@@ -301,8 +301,8 @@ def _capture_parser(sub) -> None:
                                    "per law the capture time, the impulse, the base's peak angular "
                                    "rate and the position RMS error after the grasp; write "
                                    "capture.json, capture.md, CSVs and PNGs.")
-    p.add_argument("--ssp", default=SSP,
-                   help="the archive (default: dist/freefloat.ssp of this checkout)")
+    p.add_argument("--ssp", default=SSP, help="the archive, or the --out folder of `freefloat "
+                   "fmus` (default: dist/freefloat.ssp of this checkout)")
     p.add_argument("--stop", type=_positive, metavar="T",
                    help="stop time in s (default: the scenario's end)")
     p.add_argument("--step", type=_positive, metavar="H",

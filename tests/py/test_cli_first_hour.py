@@ -25,7 +25,10 @@ def test_run_defaults_to_the_archive_and_writes_no_figures_or_csv(tmp_path: Path
     assert r.stdout.startswith("SystemStructure.ssd: 10 steps of 0.001 s")
     assert sorted(p.name for p in out.iterdir()) == ["parameters.json", "result.json",
                                                      "result.parquet"]
-    assert f"wrote {out / 'result.parquet'}, {out / 'parameters.json'}\n" in r.stdout
+    # every file the run wrote, named once
+    wrote = next(line for line in r.stdout.splitlines() if line.startswith("wrote "))
+    assert sorted(wrote.removeprefix("wrote ").split(", ")) == \
+        sorted(str(out / n) for n in ("parameters.json", "result.json", "result.parquet"))
     # the figures and the CSV when asked
     r = run_cli(["run", "--stop", "0.01", "--out", out, "--no-progress", "--plots",
                  "--format", "both"], cwd=tmp_path)
@@ -150,3 +153,31 @@ def test_sweep_cases_option_takes_n_or_a_selection(tmp_path: Path):
     assert r.returncode == 2
     assert "argument --cases: '4-2' is not N or a list of case numbers and ranges such as " \
            "0,3,10-12" in r.stderr
+
+
+def test_run_takes_the_fmus_folder_and_says_what_a_folder_without_an_archive_holds(
+        tmp_path: Path, freefloat_ssp: Path):
+    """`freefloat run DIR`, DIR the --out folder of `freefloat fmus`, runs DIR/freefloat.ssp
+    as table4 does; a folder of FMI 3.0 FMUs (`fmus --fmi 3` writes no SSP 1.0 archive) and
+    any other folder are refused in one line saying why."""
+    import shutil
+    import zipfile
+
+    folder = tmp_path / "set"
+    folder.mkdir()
+    shutil.copy(freefloat_ssp, folder / "freefloat.ssp")
+    r = run_cli(["run", folder, "--stop", "0.01", "--out", tmp_path / "o", "--no-progress"])
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.startswith("SystemStructure.ssd: 10 steps")
+    fmi3 = tmp_path / "fmi3"
+    fmi3.mkdir()
+    with zipfile.ZipFile(fmi3 / "plant.fmu", "w") as z:
+        z.writestr("modelDescription.xml", '<?xml version="1.0"?>\n'
+                   '<fmiModelDescription fmiVersion="3.0" modelName="plant"/>\n')
+    for args in (["run", fmi3], ["capture", "--ssp", fmi3], ["table4", "--ssp", fmi3]):
+        r = run_cli([*args, "--out", tmp_path / "o", "--no-progress"])
+        assert r.returncode != 0 and r.stderr.count("\n") == 1, (args, r.stderr)
+        assert f"{fmi3}: FMI 3.0 FMUs and no freefloat.ssp" in r.stderr, r.stderr
+        assert "without --fmi 3" in r.stderr
+    r = run_cli(["run", tmp_path / "o", "--no-progress"])
+    assert r.returncode != 0 and "a folder without freefloat.ssp" in r.stderr, r.stderr
