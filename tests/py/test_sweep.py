@@ -107,10 +107,12 @@ def test_runner_turns_a_timeout_and_a_dying_process_into_rows(ssp):
     for _ in range(2):  # start-up, then a run on the runner's built master: its time alone
         warm = runner.run(ssp, request, timeout=600)
         assert warm["status"] == "ok"
-    # 20 s of simulation take about 20 times the 1 s just timed; the kill comes after a quarter
-    # of that: mid-run on a slow machine and on a fast one.
+    # The 1 s just timed is its loop plus the run's fixed cost (initialization and the
+    # recording's set-up); 100 s of simulation take 100 such loops plus that cost once.
+    # The kill comes after five times the 1 s run: mid-run unless the fixed cost alone were
+    # above ~20 loops of a second (measured: about 3), on a slow machine and on a fast one.
     threading.Timer(5 * warm["wall_s"], runner.proc.kill).start()
-    row = runner.run(ssp, dict(request, stop=20.0), timeout=600)
+    row = runner.run(ssp, dict(request, stop=100.0), timeout=600)
     assert row == dict(row, status="error", message="the run's process died (killed by SIGKILL)")
     runner = Runner()
     row = runner.run(ssp, request, timeout=600)
