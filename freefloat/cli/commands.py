@@ -301,6 +301,7 @@ def _fmus_replay(args: argparse.Namespace, w) -> str:
     the q0, amplitude and direction found): it writes the same set again. Numbers as
     --option=VALUE, so that a negative first number is not read as an option."""
     argv = ["freefloat", "fmus", args.urdf, "--ee", args.ee, "--out", args.out]
+    argv += ["--ee2", args.ee2] if args.ee2 else []
     argv += ["--fmi", "3"] if args.fmi == 3 else []
     numbers = [("--ee-xyz", args.ee_xyz), ("--ee-rpy", args.ee_rpy)]
     numbers = [(flag, value) for flag, value in numbers if value is not None]
@@ -351,12 +352,15 @@ def fmus(args: argparse.Namespace) -> int:
                    ee_offset=placement(args.ee_xyz, args.ee_rpy), satellite=satellite,
                    base_as_is=args.base_as_is, q0_deg=args.q0, amplitude=args.amplitude,
                    direction=args.direction, locks=dict(args.lock), freeze=args.freeze,
-                   fmi=args.fmi)
+                   fmi=args.fmi, ee2=args.ee2)
     for line in w.notices:
         print(f"notice: {line}", file=sys.stderr)
     r = w.robot
     joints = f"{r.n} joints from '{r.base_link}' to '{r.ee_link}'" if r.serial else \
         f"{r.n} joints, {int(r.ee_chain().sum())} from '{r.base_link}' to '{r.ee_link}'"
+    if r.ee2_joint:
+        joints += (f", a second end-effector '{r.ee2_link}' on joint "
+                   f"'{r.joints[r.ee2_joint - 1].name}'")
     print(f"{r.name}: {joints}, base "
           f"{r.base.mass:g} kg, q0 = ({degrees(w.q0)}) deg, Table 4 amplitude {w.amplitude:g} m")
     print(f"{w.q0_how}; every choice, to run again: {_fmus_replay(args, w)}")

@@ -152,9 +152,25 @@ def arrange(robot: Robot, q0_deg: list[float] | None, target_com: np.ndarray, *,
     controller = {**params, **_rest_pose(robot, q0)}
     if not robot.serial:  # the rest pose the joints off the ee's chain hold (DESIGN §18)
         controller.update({f"q0[{k + 1}]": float(a) for k, a in enumerate(q0)})
-    return Arranged(q0, {"plant": plant, "controller": controller, "controller_gj": controller,
-                         "trajectory": trajectory_parameters(robot, q0, target_com, direction)},
-                    configuration)
+    trajectory = trajectory_parameters(robot, q0, target_com, direction)
+    values = {"plant": plant, "controller": controller, "controller_gj": controller,
+              "trajectory": trajectory}
+    if robot.ee2_joint:
+        values["trajectory2"] = _second_reference(robot, q0, trajectory)
+    return Arranged(q0, values, configuration)
+
+
+def _second_reference(robot: Robot, q0: np.ndarray,
+                      trajectory: dict[str, float]) -> dict[str, float]:
+    """The reference of the second end-effector (``--ee2``, DESIGN §18), as the parameters of
+    the SSP's second trajectory instance: its pose at q0 (DECIMALS, as the first's), held (the
+    Table 4 shape of amplitude A = 0); u the first motion's, for a run that sets an A."""
+    ee2 = robot.ee2_pose(q0)
+    out = {"A": 0.0, **{f"u[{k}]": trajectory[f"u[{k}]"] for k in (1, 2, 3)}}
+    for name, values in (("p0", ee2.p), ("quat0", quaternion_wxyz(ee2.R))):
+        for k, v in enumerate(values, start=1):
+            out[f"{name}[{k}]"] = round(float(v), DECIMALS) + 0.0
+    return out
 
 
 def _rest_pose(robot: Robot, q0: np.ndarray) -> dict[str, float]:
@@ -164,6 +180,11 @@ def _rest_pose(robot: Robot, q0: np.ndarray) -> dict[str, float]:
     _, ee = robot.forward_kinematics(q0)
     quat = quaternion_wxyz(ee.R)
     out = {f"q[{k + 1}]": float(a) for k, a in enumerate(q0)}
-    for port, values in (("ee.r", ee.p), ("ee.quat", quat), ("ref.r", ee.p), ("ref.quat", quat)):
+    ports = [("ee.r", ee.p), ("ee.quat", quat), ("ref.r", ee.p), ("ref.quat", quat)]
+    if robot.ee2_joint:  # the second end-effector's, as its task reads them (--ee2)
+        ee2 = robot.ee2_pose(q0)
+        quat2 = quaternion_wxyz(ee2.R)
+        ports += [("ee2.r", ee2.p), ("ee2.quat", quat2), ("ref2.r", ee2.p), ("ref2.quat", quat2)]
+    for port, values in ports:
         out.update({f"{port}[{k + 1}]": float(v) for k, v in enumerate(values)})
     return out

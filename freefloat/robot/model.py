@@ -11,7 +11,7 @@ and its FMU parameter names.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -64,7 +64,9 @@ class Robot:
 
     ``parents[i]`` is joint i+1's parent (0 the base, else 1..i: DESIGN §18's depth-first
     numbering); empty for the serial chain (joint i's parent i-1). ``ee_joint``: the joint
-    whose frame holds the end-effector frame (0: the last one, the serial default)."""
+    whose frame holds the end-effector frame (0: the last one, the serial default).
+    ``ee2_joint``: the joint whose frame holds a second end-effector frame (``--ee2``, DESIGN
+    §18; 0 = none), at ``ee2_xyz``, ``ee2_rpy`` in it, ``ee2_link`` its URDF link."""
 
     name: str
     source: Path
@@ -78,6 +80,10 @@ class Robot:
     drawing: tuple = ()  # shapes.DrawnLink of every URDF link, for the replay
     parents: tuple[int, ...] = ()
     ee_joint: int = 0
+    ee2_link: str = ""
+    ee2_joint: int = 0
+    ee2_xyz: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    ee2_rpy: np.ndarray = field(default_factory=lambda: np.zeros(3))
 
     @property
     def n(self) -> int:
@@ -115,10 +121,17 @@ class Robot:
         return forward_kinematics([j.placement() for j in self.joints], q, self.ee_placement(),
                                   base, parents=self.tree, ee_joint=self.ee_number)
 
+    def ee2_pose(self, q: np.ndarray, base: Placement | None = None) -> Placement:
+        """World placement of the second end-effector frame (``ee2_joint`` not 0)."""
+        return forward_kinematics([j.placement() for j in self.joints], q,
+                                  Placement.of_rpy(self.ee2_xyz, self.ee2_rpy), base,
+                                  parents=self.tree, ee_joint=self.ee2_joint)[1]
+
     def parameters(self) -> dict[str, float]:
         """The robot as the FMUs' parameters (DESIGN §2 names, SI units, angles in rad); a tree
         (not :attr:`serial`) also its Integer parameters robot.joint[i].parent and robot.ee.joint
-        (DESIGN §18; a serial chain's are the FMUs' defaults, so its files stay today's)."""
+        (DESIGN §18; a serial chain's are the FMUs' defaults, so its files stay today's), and
+        with a second end-effector robot.ee2.joint, robot.ee2.xyz, robot.ee2.rpy."""
         out: dict[str, float] = {}
 
         def put(name: str, values) -> None:
@@ -144,6 +157,10 @@ class Robot:
             for i, up in enumerate(self.tree, start=1):
                 out[f"robot.joint[{i}].parent"] = int(up)
             out["robot.ee.joint"] = int(self.ee_number)
+        if self.ee2_joint:
+            out["robot.ee2.joint"] = int(self.ee2_joint)
+            put("robot.ee2.xyz", self.ee2_xyz)
+            put("robot.ee2.rpy", self.ee2_rpy)
         return out
 
     def limit_parameters(self) -> dict[str, float]:
@@ -151,7 +168,7 @@ class Robot:
         (an absent bound as the largest double, as Pinocchio keeps it)."""
         big = float(np.finfo(float).max)
         out: dict[str, float] = {}
-        for field in ("effort", "lower", "upper"):
+        for bound in ("effort", "lower", "upper"):
             for i, j in enumerate(self.joints, start=1):
-                out[f"limits.{field}[{i}]"] = float(np.clip(getattr(j.limit, field), -big, big))
+                out[f"limits.{bound}[{i}]"] = float(np.clip(getattr(j.limit, bound), -big, big))
         return out

@@ -79,7 +79,7 @@ def plan(urdf: str | Path, ee: str, dist: str | Path, *, ee_offset: Placement | 
          satellite: Satellite | None = None, base_as_is: bool = False,
          q0_deg: list[float] | None = None, amplitude: float | None = None,
          direction: list[float] | None = None, locks: dict[str, float] | None = None,
-         freeze: Sequence[str] = (), fmi: int = 2) -> Planned:
+         freeze: Sequence[str] = (), fmi: int = 2, ee2: str | None = None) -> Planned:
     """The stages read, tree, mount and arrange of :func:`write_fmus` (same parameters)."""
     dist = Path(dist)
     if base_as_is and satellite is not None:
@@ -88,7 +88,7 @@ def plan(urdf: str | Path, ee: str, dist: str | Path, *, ee_offset: Placement | 
     if not base_as_is:
         satellite = satellite or DEFAULT_SATELLITE
     model = read_urdf(urdf)
-    robot = mount(reduce_tree(model, ee, ee_offset, lock_values(model, locks), freeze),
+    robot = mount(reduce_tree(model, ee, ee_offset, lock_values(model, locks), freeze, ee2),
                   satellite)
     _check_dist(dist, robot.n)
     if fmi == 3:
@@ -104,7 +104,7 @@ def write_fmus(urdf: str | Path, ee: str, out: str | Path, dist: str | Path, *,
                base_as_is: bool = False, q0_deg: list[float] | None = None,
                amplitude: float | None = None, direction: list[float] | None = None,
                locks: dict[str, float] | None = None, freeze: Sequence[str] = (),
-               fmi: int = 2) -> Written:
+               fmi: int = 2, ee2: str | None = None) -> Written:
     """Writes the six FMUs, freefloat.ssp and variants/ for the robot of a URDF file.
 
     Parameters:
@@ -121,13 +121,15 @@ def write_fmus(urdf: str | Path, ee: str, out: str | Path, dist: str | Path, *,
             locks: joint -> value (deg; m for a prismatic joint) it is locked at (``--lock``);
             freeze: links whose branch is frozen at zero (``--freeze``; every other branch is
             active, DESIGN §18); fmi: 3 for the FMI 3.0 forms of the six FMUs, without an SSP
-            (:mod:`~freefloat.robot.write`).
+            (:mod:`~freefloat.robot.write`); ee2: a second end-effector link (``--ee2``, on a
+            branch off the ee's chain): its pose task's parameters, and in the SSP a second
+            trajectory instance ``trajectory2`` holding its pose at q0.
 
     Everything is checked before anything is written (UrdfError or FreeFloatError, one line).
     """
     p = plan(urdf, ee, dist, ee_offset=ee_offset, satellite=satellite, base_as_is=base_as_is,
              q0_deg=q0_deg, amplitude=amplitude, direction=direction, locks=locks,
-             freeze=freeze, fmi=fmi)
+             freeze=freeze, fmi=fmi, ee2=ee2)
     files, amplitude = write(p.robot, p.arranged, Path(dist), Path(out), amplitude, fmi)
     t = p.arranged.values["trajectory"]
     c = p.arranged.configuration

@@ -32,7 +32,14 @@ from typing import Sequence
 import numpy as np
 
 from freefloat.errors import UrdfError
-from freefloat.robot.geometry import Inertia, Placement, axis_angle_matrix, axis_to_z, matrix_to_rpy
+from freefloat.robot.geometry import (
+    Inertia,
+    Placement,
+    axis_angle_matrix,
+    axis_to_z,
+    chain_mask,
+    matrix_to_rpy,
+)
 from freefloat.robot.model import Body, Joint, Robot
 from freefloat.robot.read import UrdfJoint, UrdfModel
 from freefloat.robot.shapes import DrawnLink
@@ -209,7 +216,8 @@ def _check_count(model: UrdfModel, active: list[UrdfJoint], up: dict[str, UrdfJo
 
 
 def reduce_tree(model: UrdfModel, ee: str, ee_offset: Placement | None = None,
-                locks: dict[str, float] | None = None, freeze: Sequence[str] = ()) -> Robot:
+                locks: dict[str, float] | None = None, freeze: Sequence[str] = (),
+                ee2: str | None = None) -> Robot:
     """The free-floating robot of a URDF model: its tree from the root link, ``ee`` the
     end-effector link (DESIGN §18).
 
@@ -224,13 +232,19 @@ def reduce_tree(model: UrdfModel, ee: str, ee_offset: Placement | None = None,
         freeze: links whose branch (from the joint above them down) is frozen at zero
             (``--freeze``); every other revolute or continuous joint is active, but those a
             joint the plant cannot take carries (prismatic or mimic fingers: frozen too).
+        ee2: name of a second end-effector link (``--ee2``), its frame the second
+            end-effector frame: on a moving joint off the chain to ``ee``.
 
     Raises UrdfError (one line, naming the joint or link) for a link with two parents, a
     missing ee link, an unlocked prismatic, floating, planar or mimic joint on the chain, fewer
-    than 6 joints on the chain or more than 24 in all, a lock or a freeze that does not fit.
+    than 6 joints on the chain or more than 24 in all, a lock or a freeze that does not fit,
+    an ee2 link that is not there, rides on the base or on the chain to ``ee``.
     """
     locks = dict(locks or {})
     _check_locks(model, locks, freeze)
+    if ee2 is not None and ee2 not in model.links:
+        raise UrdfError(unknown("link", ee2, [n for n in model.links if n != ee], model.path.name,
+                                f"for --ee2 (a link on a branch off the chain to '{ee}')"))
     root, up, down = _tree(model)
     chain = _chain(model, root, ee, up, locks, freeze)
     on_chain = {j.name for j in chain}
@@ -276,9 +290,31 @@ def reduce_tree(model: UrdfModel, ee: str, ee_offset: Placement | None = None,
     serial = parents == tuple(range(len(active))) and ee_body == len(active)
     drawing = tuple(DrawnLink(name, *where[name], model.shapes.get(name, ()), model.links[name])
                     for name in model.links)
+    second = {}
+    if ee2 is not None:
+        ee2_body, oMe2 = where[ee2]
+        _check_ee2(model, ee2, ee, ee2_body, parents, ee_body, active, up)
+        second = dict(ee2_link=ee2, ee2_joint=ee2_body, ee2_xyz=oMe2.p,
+                      ee2_rpy=matrix_to_rpy(oMe2.R))
     return Robot(model.name, model.path, root, ee, Body.of(inertia[0]), joints, oMe.p,
                  matrix_to_rpy(oMe.R), tuple(notices), drawing,
-                 () if serial else parents, 0 if serial else ee_body)
+                 () if serial else parents, 0 if serial else ee_body, **second)
+
+
+def _check_ee2(model: UrdfModel, ee2: str, ee: str, body: int, parents: tuple[int, ...],
+               ee_body: int, active: list[UrdfJoint], up: dict[str, UrdfJoint]) -> None:
+    """A second end-effector rides on a joint off the chain to the first (DESIGN §18): its
+    task moves what the first task leaves free, which is nothing on the first's own chain."""
+    what = model.path.name
+    if body == 0:
+        how = "is the root link" if ee2 not in up else "rides on the base (no moving joint " \
+            "above it, or its branch frozen)"
+        raise UrdfError(f"{what}: --ee2 {ee2}: the link {how}: a second end-effector needs a "
+                        f"branch of its own off the chain to '{ee}'")
+    if chain_mask(parents, ee_body)[body - 1]:
+        raise UrdfError(f"{what}: --ee2 {ee2}: the link rides on joint '{active[body - 1].name}' "
+                        f"of the chain to '{ee}': a second end-effector needs a branch of its own "
+                        "off that chain")
 
 
 def off_chain_branches(model: UrdfModel, ee: str) -> list[str]:

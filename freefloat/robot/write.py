@@ -10,7 +10,9 @@ Table 4 motion, the target (DESIGN §17) its start pose at this robot's hand; ad
 sensor are copied as they are. The plant also carries ``resources/drawing.json``, every URDF
 link where the replay draws it (DESIGN §14). ``freefloat.ssp`` and ``variants/`` are then
 generated from those FMUs by the SSP generator, so every parameter set carries the robot's
-numbers. The Table 4 amplitude is the largest that keeps the staged set's run in the
+numbers; a robot with a second end-effector (``--ee2``, DESIGN §18) takes the table's option
+``ee2``: a second trajectory instance, ``trajectory2``, for its reference in every variant
+(:func:`_options`). The Table 4 amplitude is the largest that keeps the staged set's run in the
 workspace, which only a run tells: the trajectory FMU is written again with it.
 
 With ``fmi=3`` the seven FMUs written are the FMI 3.0 forms (dist/fmi3/, DESIGN §19) with the
@@ -67,7 +69,8 @@ def write(robot: Robot, arranged: Arranged, dist: Path, out: Path,
                 write_fmu(dist / f"{name}.fmu", stage / f"{name}.fmu", values[name])
             else:
                 shutil.copyfile(dist / f"{name}.fmu", stage / f"{name}.fmu")
-        _write_ssp(stage)
+        options = _options(values)
+        _write_ssp(stage, options)
         chapter = float(start_values(dist / "trajectory.fmu", "A")[0])
         tried = (chapter, *[x for x in AMPLITUDES if x < chapter]) if amplitude is None \
             else (amplitude,)
@@ -75,7 +78,7 @@ def write(robot: Robot, arranged: Arranged, dist: Path, out: Path,
         if amplitude != chapter:
             values = {**values, "trajectory": {**values["trajectory"], "A": amplitude}}
             write_fmu(dist / "trajectory.fmu", stage / "trajectory.fmu", values["trajectory"])
-            _write_ssp(stage)
+            _write_ssp(stage, options)
         if fmi == 3:
             stage = _write_fmi3(robot, values, dist, stage / ".fmi3")
         files = []
@@ -167,8 +170,18 @@ def _amplitude(stage: Path, robot: Robot, tried: tuple[float, ...]) -> float:
                     f"{shown}); give another --q0, --amplitude or --direction")
 
 
-def _write_ssp(stage: Path) -> None:
-    """freefloat.ssp and variants/ of the staged FMUs, by the build's own SSP generator."""
+def _options(values: dict[str, dict[str, float]]) -> dict[str, dict[str, dict[str, float]]]:
+    """The options of ssp/system.toml the robot takes, with its values of their sets: ee2
+    (``--ee2``, DESIGN §18), the trajectory2 set the second end-effector's pose at q0, held
+    (arrange.py); none for a robot without one, whose SSP is the build's table's."""
+    if "trajectory2" not in values:
+        return {}
+    return {"ee2": {"trajectory2": values["trajectory2"]}}
+
+
+def _write_ssp(stage: Path, options: dict[str, dict[str, dict[str, float]]]) -> None:
+    """freefloat.ssp and variants/ of the staged FMUs, by the build's own SSP generator (with
+    the table's ``options`` merged in)."""
     from freefloat.sspgen import writer
     from freefloat.sspgen.package import PackageError
     from freefloat.sspgen.system import GenerateError
@@ -176,7 +189,7 @@ def _write_ssp(stage: Path) -> None:
     sources = stage / ".ssp-sources"
     try:
         writer.write_archives(_table(), fmus, sources, ssp=stage / "freefloat.ssp",
-                              variants_dir=stage / "variants")
+                              variants_dir=stage / "variants", options=options)
     except (GenerateError, PackageError) as e:  # the generator's own one-line messages
         raise FreeFloatError(f"the SSP of the robot's FMUs: {e}") from None
     finally:

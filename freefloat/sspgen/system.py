@@ -286,17 +286,51 @@ class System:
 
 
 def load(
-    table: str | Path, fmus: list[str | Path], read: Callable[[str | Path], Any] = read_fmu
+    table: str | Path, fmus: list[str | Path], read: Callable[[str | Path], Any] = read_fmu,
+    options: dict[str, dict[str, dict[str, object]]] | None = None,
 ) -> System:
     """The table resolved against the FMU files (named resources/<stem>.fmu).
 
     table: the hand-written system table (TOML).
     fmus: the .fmu files of the system.
     read: what reads one FMU's variables (read_fmu; ssp2.py: fmi3.read_fmu3 for FMI 3.0).
+    options: the table's [options.<name>] to merge in (with_options), by name.
     """
     table = Path(table)
     try:
         spec = tomllib.loads(table.read_text())
     except (OSError, tomllib.TOMLDecodeError) as e:
         raise GenerateError(f"{table}: {e}") from None
+    if options:
+        spec = with_options(spec, options, table.name)
     return System(spec, {Path(f).stem: read(f) for f in fmus}, table.name)
+
+
+def with_options(spec: dict, options: dict[str, dict[str, dict[str, object]]],
+                 where: str) -> dict:
+    """The table with the options of `options` merged in: their components, parameter sets and
+    connections added to the system's (so every variant has them). `options`: option name ->
+    {parameter set of the option -> the values its `set` gets besides the table's} (a robot's
+    numbers, freefloat/robot/write.py)."""
+    known = spec.get("options", {})
+    out = {**spec, "components": dict(spec.get("components", {})),
+           "parameter_sets": dict(spec.get("parameter_sets", {})),
+           "connections": list(spec.get("connections", []))}
+    for name, values in options.items():
+        if name not in known:
+            raise GenerateError(f"{where}: no option '{name}' (options: "
+                                f"{', '.join(sorted(known)) or 'none'})")
+        option = known[name]
+        for key in ("components", "parameter_sets"):
+            clash = set(option.get(key, {})) & set(out[key])
+            if clash:
+                raise GenerateError(f"{where}: option {name}: {key} {sorted(clash)} are the "
+                                    "system's already")
+            out[key].update(option.get(key, {}))
+        out["connections"] += option.get("connections", [])
+        for set_name, given in values.items():
+            if set_name not in option.get("parameter_sets", {}):
+                raise GenerateError(f"{where}: option {name} has no parameter set '{set_name}'")
+            ps = out["parameter_sets"][set_name]
+            out["parameter_sets"][set_name] = {**ps, "set": {**ps.get("set", {}), **given}}
+    return out

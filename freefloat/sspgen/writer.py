@@ -154,7 +154,8 @@ def write_sources(files: dict[str, bytes], out: Path) -> None:
 
 
 def write_archives(table: str | Path, fmus: list[str | Path], sources: str | Path,
-                   ssp: str | Path | None = None, variants_dir: str | Path | None = None) -> None:
+                   ssp: str | Path | None = None, variants_dir: str | Path | None = None,
+                   options: dict[str, dict[str, dict[str, object]]] | None = None) -> None:
     """Generates the sources of `table` on `fmus` into the folder `sources` and packages them:
     every variant into the archive `ssp`, one archive per variant into `variants_dir`.
 
@@ -164,9 +165,11 @@ def write_archives(table: str | Path, fmus: list[str | Path], sources: str | Pat
         sources: a folder for the generated .ssd and resources/*.ssv.
         ssp: the archive of every variant to write (None: none).
         variants_dir: the folder for <Variant>.ssp archives (None: none).
+        options: the table's [options.<name>] merged in, with their sets' values
+            (system.with_options; None: none, the build's archives).
     Raises GenerateError or PackageError (freefloat.errors) naming what is wrong.
     """
-    write_sources(sources_of(table, fmus), Path(sources))
+    write_sources(sources_of(table, fmus, options), Path(sources))
     files = package.entries(str(sources), [str(f) for f in fmus])
     package.check_references(files)
     if ssp is not None:
@@ -175,9 +178,12 @@ def write_archives(table: str | Path, fmus: list[str | Path], sources: str | Pat
         package.write_variants(str(variants_dir), files)
 
 
-def sources_of(table: str | Path, fmus: list[str | Path]) -> dict[str, bytes]:
-    """Archive-relative name -> content of every source generated from table and FMUs."""
-    return sources(load(table, [Path(f) for f in fmus]))
+def sources_of(table: str | Path, fmus: list[str | Path],
+               options: dict[str, dict[str, dict[str, object]]] | None = None
+               ) -> dict[str, bytes]:
+    """Archive-relative name -> content of every source generated from table and FMUs (with
+    the table's `options` merged in)."""
+    return sources(load(table, [Path(f) for f in fmus], options=options))
 
 
 if __name__ == "__main__":
