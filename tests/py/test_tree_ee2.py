@@ -190,4 +190,16 @@ def test_the_command_refuses_it_in_one_line(tmp_path):
     r = clikit.run_cli(["fmus", robotkit.share() / BAXTER, "--ee", EE, "--ee2", "left_wrist",
                         "--freeze", "head", "--out", tmp_path / "out"])
     assert r.returncode == 1 and r.stderr.count("\n") == 1, r.stderr
-    assert "--ee2 left_wrist: the link rides on joint" in r.stderr and not (tmp_path / "out" / "plant.fmu").exists()
+    assert "--ee2 left_wrist: the link rides on joint" in r.stderr, r.stderr
+    assert not (tmp_path / "out" / "plant.fmu").exists()
+
+
+@pytest.mark.parametrize("variant", ["Capture", "CaptureNoAdaptation"])
+def test_a_capture_runs_with_the_second_task_off(baxter, variant):
+    """The capture variants have trajectory2 too; with the second task on they stop after the
+    grasp (docs/robots.md, "A second end-effector"), with it off
+    (controller.robot.ee2.joint = 0, as docs/robots.md says to run one) they capture and end."""
+    out, _, _ = baxter
+    d = simulate(out / "freefloat.ssp", variant, record=["plant.captured"],
+                 overrides=["controller.robot.ee2.joint=0"], progress=False).data
+    assert d["time"][-1] == pytest.approx(20.0) and d["plant.captured"][-1] == 1.0
