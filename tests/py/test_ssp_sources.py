@@ -183,3 +183,30 @@ def test_a_table_error_names_the_place(ssp_generator, ssp_fmus, edit, message):
     with pytest.raises(ssp_generator.GenerateError) as err:
         ssp_generator.System(table, fmus)
     assert str(err.value).startswith("system.toml: ") and message in str(err.value)
+
+
+def test_an_option_adds_to_every_variant_and_a_wrong_one_is_named(ssp_generator, ssp_fmus):
+    """[options.ee2] (freefloat fmus --ee2): merged in, trajectory2 is a component of every
+    variant, bound to its set with the values given, its ports wired; the table alone has none
+    of it; an option or a set of it that is not there is named."""
+    import tomllib
+
+    from freefloat.sspgen.system import with_options
+    table = tomllib.loads((ROOT / "ssp" / "system.toml").read_text())
+    fmus = {name: ssp_generator.read_fmu(path) for name, path in ssp_fmus.items()}
+    alone = ssp_generator.System(table, fmus)
+    merged = ssp_generator.System(
+        with_options(table, {"ee2": {"trajectory2": {"A": 0.05, "p0[1]": 0.5}}}, "system.toml"),
+        fmus)
+    assert all("trajectory2" not in v.components for v in alone.variants.values())
+    for v in merged.variants.values():
+        assert v.components.count("trajectory2") == 1 and v.fmus["trajectory2"] == "trajectory"
+        wired = [c for c in v.connections if "trajectory2" in (c.start[0], c.end[0])]
+        assert len(wired) == 3 + 4 + 6 + 6 and all(c.end[0] == "controller" for c in wired)
+        assert len(v.connections) == len(alone.variants[v.name].connections) + len(wired) + 13
+    values = {var.name: value for var, value in merged.set_values["trajectory2"]}
+    assert values["A"] == "0.05" and values["p0[1]"] == "0.5" and values["n"] == "4.0"
+    with pytest.raises(ssp_generator.GenerateError, match=r"no option 'ee3' \(options: ee2\)"):
+        with_options(table, {"ee3": {}}, "system.toml")
+    with pytest.raises(ssp_generator.GenerateError, match="option ee2 has no parameter set 'x'"):
+        with_options(table, {"ee2": {"x": {}}}, "system.toml")

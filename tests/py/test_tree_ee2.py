@@ -17,6 +17,8 @@ hand's ports recorded.
 from __future__ import annotations
 
 import json
+import shlex
+import zipfile
 
 import clikit
 import fmikit
@@ -203,3 +205,23 @@ def test_a_capture_runs_with_the_second_task_off(baxter, variant):
     d = simulate(out / "freefloat.ssp", variant, record=["plant.captured"],
                  overrides=["controller.robot.ee2.joint=0"], progress=False).data
     assert d["time"][-1] == pytest.approx(20.0) and d["plant.captured"][-1] == 1.0
+
+
+def test_the_printed_command_writes_the_same_set(baxter, tmp_path):
+    """The line of choices `fmus` prints (with --ee2 and the 14 angles of --q0), run again,
+    writes the same archive: every .ssd and .ssv of freefloat.ssp, trajectory2's among them."""
+    out, fmus_out, _ = baxter
+    replay = "every choice, to run again: "
+    line = next(x for x in fmus_out.splitlines() if replay in x).split(replay, 1)[1]
+    argv = shlex.split(line)
+    assert argv[:2] == ["freefloat", "fmus"] and argv[argv.index("--ee2") + 1] == EE2
+    assert len(argv[-3].removeprefix("--q0=").split(",")) == 14, argv[-3]
+    argv[argv.index("--out") + 1] = str(tmp_path / "again")
+    r = clikit.run_cli(argv[1:])
+    assert r.returncode == 0, r.stderr
+    with zipfile.ZipFile(out / "freefloat.ssp") as a, \
+            zipfile.ZipFile(tmp_path / "again" / "freefloat.ssp") as b:
+        documents = [m for m in a.namelist() if m.endswith((".ssd", ".ssv"))]
+        assert "resources/trajectory2.ssv" in documents and b.namelist() == a.namelist()
+        for member in documents:
+            assert a.read(member) == b.read(member), member
