@@ -225,3 +225,24 @@ def test_the_printed_command_writes_the_same_set(baxter, tmp_path):
         assert "resources/trajectory2.ssv" in documents and b.namelist() == a.namelist()
         for member in documents:
             assert a.read(member) == b.read(member), member
+
+
+def test_trajectory2_starts_where_a_set_q0_puts_the_second_hand(baxter, tmp_path):
+    """--set plant.q0[9] (right_s1) moves the second hand at t = 0: trajectory2 starts there (as
+    the trajectory follows the first hand, freefloat/cli/start.py), with a notice, and the
+    second hand starts on its reference (its p0, quat0 the plant's own, to round-off)."""
+    out, _, _ = baxter
+    r = clikit.run_cli(["run", out / "freefloat.ssp", "--variant", "NoAdaptation", "--set",
+                        "plant.q0[9]=-0.5", "--stop", "1", "--out", tmp_path / "run",
+                        "--record", "plant.ee2.r", "--record", "trajectory2.ref.r",
+                        "--format", "csv", "--no-progress"])
+    assert r.returncode == 0, r.stderr
+    assert "moves the second end effector (ee2) at t = 0 by " in r.stderr, r.stderr
+    assert "moves the end effector" not in r.stderr  # the right arm does not move the left hand
+    path = tmp_path / "run" / "result.csv"
+    names = path.read_text().split("\n", 1)[0].split(",")
+    data = np.loadtxt(path, skiprows=1, delimiter=",")
+    e = np.linalg.norm(data[:, [names.index(f"plant.ee2.r[{k}]") for k in (1, 2, 3)]]
+                       - data[:, [names.index(f"trajectory2.ref.r[{k}]") for k in (1, 2, 3)]],
+                       axis=1)
+    assert e[0] <= 1e-12 and e.max() <= HELD_BOUND[0], (e[0], e.max())
