@@ -151,7 +151,7 @@ def test_table4_keeps_the_ordering_and_the_second_hand_its_pose(baxter, held):
     assert held["composite"]["r2"].max() < held["none"]["r2"].max()
 
 
-@pytest.mark.parametrize("law", ["none", "composite"])
+@pytest.mark.parametrize("law", list(LAWS))
 def test_the_second_hand_follows_its_own_motion(baxter, held, law):
     """trajectory2.A = 0.1 (--set of the archive's trajectory2): the right hand's reference
     moves 0.1 m along u and back over the 20 s, as Table 4 moves the left one."""
