@@ -185,3 +185,55 @@ def test_the_runs_replay_moves_both_arms(baxter, planned, tmp_path):
         assert page.errors() == [] and page.requests_off_disk() == []
     for link in ("left_wrist", "right_wrist"):  # 8 s: the right arm is 0.08 rad off q0
         assert np.linalg.norm(seen[link, 8.0] - seen[link, 0.0]) > 5e-3, link
+
+
+def test_an_open_loop_torque_run_is_pinocchios_forward_dynamics(baxter, planned):
+    """The plant of Baxter's FMU set in the torque mode, 0.5 s under a torque on every one of
+    its 14 joints (held over 10 ms segments, 10 plant steps each), from a moving start (joint
+    rates and a base twist), against scipy's DOP853 integration of Pinocchio's forward dynamics
+    (ABA) of the same URDF's free-flyer model (`_oracle`), segment by segment with the same
+    piecewise-constant input; the plant's momentum stays constant (no base wrench)."""
+    from fmikit import Instance
+    from plant_harness import STATE_OUTPUTS, Oracle, ivp_zoh
+
+    out, _, _ = baxter
+    n = planned.robot.n
+    h, seg, n_seg = 1e-3, 10, 50
+    i = np.arange(n)
+    taus = np.array([np.concatenate([np.zeros(6), 2.0 * np.sin(0.8 * (1 + 0.2 * i) * k * seg * h
+                                                                 + i)])
+                     for k in range(n_seg)])
+    qd0 = 0.2 * np.cos(i)
+    twist0 = np.array([0.01, -0.02, 0.015, 0.02, -0.01, 0.03])
+    inst = Instance(out / "plant.fmu", "baxter_torque",
+                    {"actuation": 2, "qd0": qd0, "base.twist0": twist0})
+    try:
+        inst.fmu.exitInitializationMode()
+        u_tau, y, mom = inst.port(["tau"]), inst.port(STATE_OUTPUTS), inst.port(["momentum"])
+        h0 = mom.get().copy()
+        rows = [y.get().copy()]
+        for k, tau in enumerate(taus):
+            u_tau.set(tau[6:])
+            for s in range(seg):
+                inst.fmu.doStep((k * seg + s) * h, h)
+            rows.append(y.get().copy())
+        h1 = mom.get().copy()
+    finally:
+        inst.close()
+    rows = np.array(rows)
+    # (base.r, base.quat, base.twist, q, qd) -> the oracle's (p, quat, q, v_b, qd)
+    fmu = np.concatenate([rows[:, 0:7], rows[:, 13:13 + n], rows[:, 7:13], rows[:, 13 + n:]],
+                         axis=1)
+    oracle = Oracle(_oracle(planned, out / "plant.fmu"))
+    assert oracle.n == n
+    ref = ivp_zoh(oracle.rhs_torque, fmu[0], taus, seg * h)
+    err = np.abs(fmu - ref).max(axis=0)
+    # Tolerance as test_plant_tree.py derives it: CVODE at rtol 1e-13 in the plant, DOP853 at
+    # rtol 1e-12 / atol 1e-13 per segment, global errors ~1e-8 over such a run on O(1) states;
+    # 1e-6 still fails for any wrong term: 1 % more mass on one link of the right arm moves
+    # the state by 1e-3 over this run (measured 3e-9 as it is), and every joint moves by more
+    # than 1e-3 rad (checked below: the torques reach every joint).
+    assert err.max() < 1e-6, err.max()
+    assert np.abs(ref[-1, 7:7 + n] - ref[0, 7:7 + n]).min() > 1e-3  # every joint moves
+    assert np.abs(h0).max() > 1e-2
+    np.testing.assert_allclose(h1, h0, rtol=0, atol=1e-12 * np.abs(h0).max())
